@@ -1,0 +1,555 @@
+"""Scenario configuration: dataclasses, YAML loading and validation.
+
+A scenario is everything needed to reproduce a run: the UAV and its autopilot, the moving
+platform, the cue, the camera, the estimator and controller settings, the landing threshold,
+the initial conditions, the duration and the seed. It is loaded the way Drake's
+``examples/hardware_sim`` loads its ``Scenario``: ``yaml_load_typed`` from a file, then YAML
+override text merged on top.
+
+Before anything reaches ``yaml_load_typed`` the raw YAML is checked against the schema here,
+so that a wrong key or a wrong type is a one-line :class:`ConfigError` naming the dotted field
+(``platform.speed_mps: ...``) rather than a message from deep inside Drake. After loading,
+:func:`validate` rejects impossible values the same way.
+
+Frames: W is the world (z up). P is the platform frame at the pad centre on the pad surface,
+x forward along the vehicle's heading, y to the left, z up. "Forward" and "side" in this
+file are P's x and y.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
+
+GRAVITY_MPS2 = 9.81
+
+PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary")
+CAMERA_KINDS = ("rendered",)  # "keypoints" arrives with the estimator issue [B].
+
+
+class ConfigError(ValueError):
+    """An invalid scenario. ``str(error)`` is one line that starts with the dotted field."""
+
+    def __init__(self, field_name: str, message: str):
+        self.field_name = field_name
+        super().__init__(f"{field_name}: {message}" if field_name else message)
+
+
+# --------------------------------------------------------------------------------------------
+# The schema.
+
+
+@dataclass
+class UavParams:
+    """Parrot Anafi class quadrotor, "x" rotor layout.
+
+    Sources and estimates:
+    - mass 0.320 kg and the unfolded size 175 x 240 x 65 mm (length x width x height) are
+      Parrot's published specifications;
+    - the inertia is a uniform solid box of that mass and size, I = m/12 (b^2 + c^2): an
+      estimate (the real mass is concentrated nearer the centre, so these are upper bounds);
+    - rotor hubs at (+-rotor_x_m, +-rotor_y_m) from the centre of mass, estimated from photos
+      of the unfolded airframe;
+    - max_rotor_thrust_n gives a thrust-to-weight ratio of about 2.3, typical of camera drones;
+    - yaw_torque_per_thrust_m (rotor drag torque / thrust) is a typical value for small props;
+    - drag: isotropic, F = -(c1 |v| + c2 |v|^2) v/|v|, with c1 and c2 derived (not given) so
+      that the sustained level speed at the autopilot's maximum tilt is max_speed_mps, and
+      drag_linear_fraction of the drag at that speed is the linear (rotor) part.
+    """
+
+    mass_kg: float = 0.320
+    inertia_diag_kgm2: list[float] = field(
+        default_factory=lambda: [1.649e-3, 9.29e-4, 2.353e-3])
+    rotor_x_m: float = 0.07
+    rotor_y_m: float = 0.095
+    max_rotor_thrust_n: float = 1.8
+    yaw_torque_per_thrust_m: float = 0.016
+    max_speed_mps: float = 10.5
+    drag_linear_fraction: float = 0.3
+    body_size_m: list[float] = field(default_factory=lambda: [0.175, 0.24, 0.065])
+
+
+@dataclass
+class AutopilotParams:
+    """Inner loop, as Parrot's piloting interface defines the commands (-100..100 %).
+
+    roll/pitch: % of max_tilt_deg (positive roll = right, positive pitch = nose down,
+    forward); yaw: % of max_yaw_rate_deg_s (positive = clockwise seen from above, i.e. right);
+    throttle: % of max_vertical_speed_mps (positive = up).
+    """
+
+    max_tilt_deg: float = 25.0
+    max_yaw_rate_deg_s: float = 60.0
+    max_vertical_speed_mps: float = 4.0
+    attitude_bandwidth_rad_s: float = 10.0
+    attitude_damping_ratio: float = 0.8
+    yaw_rate_gain_per_s: float = 6.0
+    vertical_speed_gain_per_s: float = 4.0
+
+
+@dataclass
+class PlatformConfig:
+    """The moving vehicle that carries the pad and the cue. Starts at the world origin,
+    heading heading_deg, at rest, and accelerates from t = 0 at accel_mps2 to speed_mps."""
+
+    kind: str = "straight"
+    speed_mps: float = 0.5
+    accel_mps2: float = 1.0
+    heading_deg: float = 0.0
+    circle_radius_m: float = 8.0
+    s_amplitude_deg: float = 30.0
+    s_wavelength_m: float = 20.0
+    deck_height_m: float = 0.9
+    pad_size_m: float = 0.9144
+    vehicle_length_m: float = 3.0
+    vehicle_width_m: float = 1.6
+
+
+@dataclass
+class CueConfig:
+    """The vertical checkerboard: 4 x 4 squares with a white margin of one square (so the
+    panel is 6 squares wide), its plane forward_offset_m ahead of the pad centre and its
+    centre height_m above the pad surface, facing the approaching UAV."""
+
+    square_m: float = 0.12
+    forward_offset_m: float = 1.0
+    height_m: float = 0.25
+
+
+@dataclass
+class CameraConfig:
+    """Front camera on an ideal gimbal (follows the UAV's position and yaw only)."""
+
+    kind: str = "rendered"
+    width: int = 1280
+    height: int = 720
+    hfov_deg: float = 69.0
+    offset_forward_m: float = 0.08
+    offset_up_m: float = 0.0
+    near_m: float = 0.05
+    far_m: float = 120.0
+
+
+@dataclass
+class EstimatorConfig:
+    """Cue pose estimator settings (used from issue [B] on)."""
+
+    filter_window: int = 10
+    band_fwd_m: float = 0.5
+    band_side_m: float = 0.3
+    band_vert_m: float = 0.3
+    band_yaw_deg: float = 10.0
+    max_reprojection_error_px: float = 2.0
+
+
+@dataclass
+class PidGains:
+    kp: float = 0.0
+    ki: float = 0.0
+    kd: float = 0.0
+
+
+@dataclass
+class ControllerConfig:
+    """Gain-scheduled PID outer loop (used from issue [C] on). Gains map metres (or
+    radians, for yaw) of error to % of command. Levels are listed from far to near."""
+
+    pitch_levels: list[PidGains] = field(default_factory=lambda: [
+        PidGains(kp=40.0, ki=0.0, kd=10.0),
+        PidGains(kp=25.0, ki=1.0, kd=12.0),
+        PidGains(kp=30.0, ki=5.0, kd=15.0)])
+    pitch_switch_m: list[float] = field(default_factory=lambda: [6.0, 1.5])
+    roll_levels: list[PidGains] = field(default_factory=lambda: [
+        PidGains(kp=30.0, ki=0.0, kd=10.0),
+        PidGains(kp=35.0, ki=5.0, kd=15.0)])
+    roll_switch_m: float = 1.5
+    yaw_levels: list[PidGains] = field(default_factory=lambda: [
+        PidGains(kp=120.0, ki=0.0, kd=5.0),
+        PidGains(kp=80.0, ki=5.0, kd=5.0)])
+    yaw_switch_deg: float = 15.0
+    yaw_level1_scale: float = 0.5
+    throttle: PidGains = field(default_factory=lambda: PidGains(kp=60.0, ki=5.0, kd=10.0))
+    hover_height_m: float = 0.15
+
+
+@dataclass
+class LandingConfig:
+    """threshold_m is the half-width of the square landing box: 0.15 means |forward| and
+    |side| error both <= 0.15 m (the paper's "15 x 15 cm")."""
+
+    threshold_m: float = 0.15
+
+
+@dataclass
+class InitialConfig:
+    """UAV start relative to the pad centre in the platform frame P at t = 0, on the ground.
+    side_m is positive to the left (P's +y)."""
+
+    forward_m: float = -3.0
+    side_m: float = 1.5
+    yaw_deg: float = 0.0
+
+
+@dataclass
+class CommandStep:
+    """From t_s on, hold these commands (%), until the next step."""
+
+    t_s: float = 0.0
+    roll_pct: float = 0.0
+    pitch_pct: float = 0.0
+    yaw_pct: float = 0.0
+    throttle_pct: float = 0.0
+
+
+@dataclass
+class Scenario:
+    seed: int = 0
+    duration_s: float = 30.0
+    outer_loop_period_s: float = 0.1
+    uav: UavParams = field(default_factory=UavParams)
+    autopilot: AutopilotParams = field(default_factory=AutopilotParams)
+    platform: PlatformConfig = field(default_factory=PlatformConfig)
+    cue: CueConfig = field(default_factory=CueConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    landing: LandingConfig = field(default_factory=LandingConfig)
+    initial: InitialConfig = field(default_factory=InitialConfig)
+    # Open-loop commands flown until the closed loop arrives (issue [C]): by default a
+    # take-off to about the cue height, then hover.
+    commands: list[CommandStep] = field(default_factory=lambda: [
+        CommandStep(t_s=0.0, throttle_pct=50.0),
+        CommandStep(t_s=0.5, throttle_pct=0.0)])
+    simulator: SimulatorConfig = field(default_factory=lambda: SimulatorConfig(
+        integration_scheme="runge_kutta3", accuracy=1e-5, max_step_size=0.01,
+        use_error_control=True))
+
+
+# --------------------------------------------------------------------------------------------
+# Structural check of raw YAML against the schema (names the dotted field on error).
+
+
+def _schema_fields(schema) -> dict[str, typing.Any]:
+    if dataclasses.is_dataclass(schema):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints[f.name] for f in dataclasses.fields(schema)}
+    if hasattr(schema, "__fields__"):  # pydrake's bound structs, e.g. SimulatorConfig.
+        return {f.name: f.type for f in schema.__fields__}
+    raise TypeError(f"not a schema: {schema}")
+
+
+def _is_struct(schema) -> bool:
+    return dataclasses.is_dataclass(schema) or hasattr(schema, "__fields__")
+
+
+def _type_name(value) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "a list", dict: "a mapping", type(None): "null"}.get(
+                type(value), type(value).__name__)
+
+
+def _check_raw(value, schema, path: str) -> None:
+    origin = typing.get_origin(schema)
+    if _is_struct(schema):
+        if not isinstance(value, dict):
+            raise ConfigError(path, f"expected a mapping of fields, got {_type_name(value)}")
+        fields = _schema_fields(schema)
+        for key, sub in value.items():
+            sub_path = f"{path}.{key}" if path else str(key)
+            if key not in fields:
+                known = ", ".join(fields)
+                raise ConfigError(sub_path, f"unknown key (known keys here: {known})")
+            _check_raw(sub, fields[key], sub_path)
+    elif origin is list:
+        (item_type,) = typing.get_args(schema)
+        if not isinstance(value, list):
+            raise ConfigError(path, f"expected a list, got {_type_name(value)}")
+        for i, item in enumerate(value):
+            _check_raw(item, item_type, f"{path}[{i}]")
+    elif origin is typing.Union:
+        args = [a for a in typing.get_args(schema) if a is not type(None)]
+        if value is not None:
+            _check_raw(value, args[0], path)
+    elif schema is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(path, f"expected a number, got {_type_name(value)} ({value!r})")
+    elif schema is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(path, f"expected an integer, got {_type_name(value)} ({value!r})")
+    elif schema is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(path, f"expected true or false, got {_type_name(value)} ({value!r})")
+    elif schema is str:
+        if not isinstance(value, str):
+            raise ConfigError(path, f"expected a string, got {_type_name(value)} ({value!r})")
+
+
+def _parse_yaml(text: str, where: str):
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        first = str(e).strip().splitlines()
+        raise ConfigError("", f"{where}: invalid YAML: {' '.join(s.strip() for s in first)}")
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError("", f"{where}: expected a mapping of scenario fields")
+    return data
+
+
+def _expand_dotted(data: dict) -> dict:
+    """{'platform.speed_mps': 8.5} -> {'platform': {'speed_mps': 8.5}}; merges siblings."""
+    out: dict = {}
+    for key, value in data.items():
+        parts = str(key).split(".")
+        node = out
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(key, "conflicts with another override of its parent")
+        if isinstance(value, dict):
+            value = _expand_dotted(value)
+        node[parts[-1]] = value
+    return out
+
+
+def _load_onto(base: Scenario, data: dict) -> Scenario:
+    _check_raw(data, Scenario, "")
+    if not data:
+        return base
+    text = yaml.safe_dump(data)
+    try:
+        return yaml_load_typed(schema=Scenario, data=text, defaults=base)
+    except Exception as e:  # Anything the structural check let through.
+        raise ConfigError("", f"could not load scenario: {str(e).splitlines()[0]}")
+
+
+def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
+                  *, validate_result: bool = True) -> Scenario:
+    """Loads a scenario from a YAML file (None: the defaults) plus override snippets, each
+    YAML text with dotted keys, e.g. ``'platform.speed_mps: 8.5'``; later ones win."""
+    scenario = Scenario()
+    if filename is not None:
+        path = Path(filename)
+        if not path.is_file():
+            raise ConfigError("", f"scenario file not found: {path}")
+        scenario = _load_onto(scenario, _expand_dotted(_parse_yaml(path.read_text(), str(path))))
+    for text in overrides:
+        scenario = _load_onto(scenario, _expand_dotted(_parse_yaml(text, f"--set '{text}'")))
+    if validate_result:
+        validate(scenario)
+    return scenario
+
+
+def scenario_to_dict(scenario: Scenario) -> dict:
+    """Plain-data form of the scenario (for result.json), round-trippable through YAML."""
+
+    def convert(value):
+        if _is_struct(value.__class__) and not isinstance(value, type):
+            return {name: convert(getattr(value, name)) for name in _schema_fields(type(value))}
+        if isinstance(value, list):
+            return [convert(v) for v in value]
+        return value
+
+    return convert(scenario)
+
+
+# --------------------------------------------------------------------------------------------
+# Semantic validation.
+
+
+def _require(condition: bool, field_name: str, message: str) -> None:
+    if not condition:
+        raise ConfigError(field_name, message)
+
+
+def _finite(scenario: Scenario) -> None:
+    def walk(value, path):
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(path, f"must be finite (got {value})")
+        if isinstance(value, list):
+            for i, v in enumerate(value):
+                walk(v, f"{path}[{i}]")
+        elif _is_struct(type(value)):
+            for name in _schema_fields(type(value)):
+                walk(getattr(value, name), f"{path}.{name}" if path else name)
+
+    walk(scenario, "")
+
+
+def _positive(value: float, name: str) -> None:
+    _require(value > 0, name, f"must be > 0 (got {value})")
+
+
+def camera_vertical_fov_rad(camera: CameraConfig) -> float:
+    half_h = math.tan(math.radians(camera.hfov_deg) / 2)
+    return 2 * math.atan(half_h * camera.height / camera.width)
+
+
+def closest_setpoint_view_margin(scenario: Scenario) -> tuple[float, float]:
+    """Margins (as fractions of the half image, > 0 means inside) of the 4 x 4 squares of the
+    cue seen from the closest setpoint: the UAV centre over the pad centre at the hover
+    height, level, facing the cue. Returns (horizontal, vertical)."""
+    cam, cue = scenario.camera, scenario.cue
+    distance = cue.forward_offset_m - cam.offset_forward_m
+    half_squares = 2 * cue.square_m
+    tan_h = math.tan(math.radians(cam.hfov_deg) / 2)
+    tan_v = math.tan(camera_vertical_fov_rad(cam) / 2)
+    camera_height = scenario.controller.hover_height_m + cam.offset_up_m
+    vertical_extent = abs(cue.height_m - camera_height) + half_squares
+    return (1 - half_squares / distance / tan_h, 1 - vertical_extent / distance / tan_v)
+
+
+def validate(s: Scenario) -> None:
+    """Rejects impossible values with a ConfigError naming the field."""
+    _finite(s)
+    _require(s.seed >= 0, "seed", f"must be >= 0 (got {s.seed})")
+    _positive(s.duration_s, "duration_s")
+    _positive(s.outer_loop_period_s, "outer_loop_period_s")
+
+    u = s.uav
+    _positive(u.mass_kg, "uav.mass_kg")
+    _require(len(u.inertia_diag_kgm2) == 3, "uav.inertia_diag_kgm2",
+             f"needs 3 values (Ixx, Iyy, Izz), got {len(u.inertia_diag_kgm2)}")
+    for i, v in enumerate(u.inertia_diag_kgm2):
+        _positive(v, f"uav.inertia_diag_kgm2[{i}]")
+    _positive(u.rotor_x_m, "uav.rotor_x_m")
+    _positive(u.rotor_y_m, "uav.rotor_y_m")
+    _positive(u.yaw_torque_per_thrust_m, "uav.yaw_torque_per_thrust_m")
+    _positive(u.max_speed_mps, "uav.max_speed_mps")
+    _require(0.0 <= u.drag_linear_fraction <= 1.0, "uav.drag_linear_fraction",
+             f"must be in [0, 1] (got {u.drag_linear_fraction})")
+    _require(len(u.body_size_m) == 3, "uav.body_size_m",
+             f"needs 3 values (length, width, height), got {len(u.body_size_m)}")
+    for i, v in enumerate(u.body_size_m):
+        _positive(v, f"uav.body_size_m[{i}]")
+
+    a = s.autopilot
+    _require(0 < a.max_tilt_deg < 60, "autopilot.max_tilt_deg",
+             f"must be in (0, 60) deg (got {a.max_tilt_deg})")
+    _positive(a.max_yaw_rate_deg_s, "autopilot.max_yaw_rate_deg_s")
+    _positive(a.max_vertical_speed_mps, "autopilot.max_vertical_speed_mps")
+    _positive(a.attitude_bandwidth_rad_s, "autopilot.attitude_bandwidth_rad_s")
+    _positive(a.attitude_damping_ratio, "autopilot.attitude_damping_ratio")
+    _positive(a.yaw_rate_gain_per_s, "autopilot.yaw_rate_gain_per_s")
+    _positive(a.vertical_speed_gain_per_s, "autopilot.vertical_speed_gain_per_s")
+    weight = u.mass_kg * GRAVITY_MPS2
+    needed = weight / math.cos(math.radians(a.max_tilt_deg))
+    _require(4 * u.max_rotor_thrust_n > 1.2 * needed, "uav.max_rotor_thrust_n",
+             f"4 rotors x {u.max_rotor_thrust_n} N cannot hold level flight at max tilt with a "
+             f"20% margin (needs > {1.2 * needed / 4:.3f} N per rotor)")
+
+    p = s.platform
+    _require(p.kind in PLATFORM_KINDS, "platform.kind",
+             f"must be one of {', '.join(PLATFORM_KINDS)} (got {p.kind!r})")
+    _require(p.speed_mps >= 0, "platform.speed_mps", f"must be >= 0 (got {p.speed_mps})")
+    if p.kind == "stationary":
+        _require(p.speed_mps == 0, "platform.speed_mps",
+                 f"must be 0 for platform.kind 'stationary' (got {p.speed_mps})")
+    _positive(p.accel_mps2, "platform.accel_mps2")
+    _positive(p.circle_radius_m, "platform.circle_radius_m")
+    _require(0 < p.s_amplitude_deg < 90, "platform.s_amplitude_deg",
+             f"must be in (0, 90) deg (got {p.s_amplitude_deg})")
+    _positive(p.s_wavelength_m, "platform.s_wavelength_m")
+    _require(p.deck_height_m >= 0, "platform.deck_height_m",
+             f"must be >= 0 (got {p.deck_height_m})")
+    _positive(p.pad_size_m, "platform.pad_size_m")
+    _require(p.vehicle_length_m >= p.pad_size_m, "platform.vehicle_length_m",
+             f"must be >= platform.pad_size_m ({p.pad_size_m}) (got {p.vehicle_length_m})")
+    _require(p.vehicle_width_m >= p.pad_size_m, "platform.vehicle_width_m",
+             f"must be >= platform.pad_size_m ({p.pad_size_m}) (got {p.vehicle_width_m})")
+
+    c = s.cue
+    _positive(c.square_m, "cue.square_m")
+    _require(c.forward_offset_m > p.pad_size_m / 2, "cue.forward_offset_m",
+             f"must put the cue beyond the pad's front edge (> {p.pad_size_m / 2:.4f} m, "
+             f"got {c.forward_offset_m})")
+    _require(c.height_m - 3 * c.square_m > -p.deck_height_m, "cue.height_m",
+             f"puts the cue panel below the ground (got {c.height_m})")
+
+    cam = s.camera
+    if cam.kind == "keypoints":
+        raise ConfigError("camera.kind", "'keypoints' is not implemented yet (issue [B]); "
+                          "use 'rendered'")
+    _require(cam.kind in CAMERA_KINDS, "camera.kind",
+             f"must be one of {', '.join(CAMERA_KINDS)} (got {cam.kind!r})")
+    _require(cam.width >= 1, "camera.width", f"must be >= 1 pixel (got {cam.width})")
+    _require(cam.height >= 1, "camera.height", f"must be >= 1 pixel (got {cam.height})")
+    _require(0 < cam.hfov_deg < 180, "camera.hfov_deg",
+             f"must be in (0, 180) deg (got {cam.hfov_deg})")
+    _positive(cam.near_m, "camera.near_m")
+    _require(cam.far_m > cam.near_m, "camera.far_m",
+             f"must be > camera.near_m ({cam.near_m}) (got {cam.far_m})")
+    _require(cam.offset_forward_m < c.forward_offset_m - cam.near_m, "camera.offset_forward_m",
+             f"puts the camera at or past the cue at the closest setpoint (got "
+             f"{cam.offset_forward_m})")
+
+    e = s.estimator
+    _require(e.filter_window >= 1, "estimator.filter_window",
+             f"must be >= 1 (got {e.filter_window})")
+    for name in ("band_fwd_m", "band_side_m", "band_vert_m", "band_yaw_deg",
+                 "max_reprojection_error_px"):
+        _positive(getattr(e, name), f"estimator.{name}")
+
+    k = s.controller
+    _require(len(k.pitch_levels) == 3, "controller.pitch_levels",
+             f"needs 3 levels (far, middle, near), got {len(k.pitch_levels)}")
+    _require(len(k.pitch_switch_m) == 2 and k.pitch_switch_m[0] > k.pitch_switch_m[1] > 0,
+             "controller.pitch_switch_m", f"needs 2 distances, far > near > 0 (got "
+             f"{k.pitch_switch_m})")
+    _require(len(k.roll_levels) == 2, "controller.roll_levels",
+             f"needs 2 levels (far, near), got {len(k.roll_levels)}")
+    _positive(k.roll_switch_m, "controller.roll_switch_m")
+    _require(len(k.yaw_levels) == 2, "controller.yaw_levels",
+             f"needs 2 levels (large, small error), got {len(k.yaw_levels)}")
+    _require(0 < k.yaw_switch_deg < 90, "controller.yaw_switch_deg",
+             f"must be in (0, 90) deg (got {k.yaw_switch_deg})")
+    _require(0 < k.yaw_level1_scale <= 1, "controller.yaw_level1_scale",
+             f"must be in (0, 1] (got {k.yaw_level1_scale})")
+    for axis in ("pitch_levels", "roll_levels", "yaw_levels"):
+        for i, g in enumerate(getattr(k, axis)):
+            for term in ("kp", "ki", "kd"):
+                _require(getattr(g, term) >= 0, f"controller.{axis}[{i}].{term}",
+                         f"must be >= 0 (got {getattr(g, term)})")
+    for term in ("kp", "ki", "kd"):
+        _require(getattr(k.throttle, term) >= 0, f"controller.throttle.{term}",
+                 f"must be >= 0 (got {getattr(k.throttle, term)})")
+    _require(k.hover_height_m > u.body_size_m[2] / 2, "controller.hover_height_m",
+             f"must keep the UAV above the pad (> {u.body_size_m[2] / 2} m, got "
+             f"{k.hover_height_m})")
+
+    _require(0 < s.landing.threshold_m < p.pad_size_m / 2, "landing.threshold_m",
+             f"must be in (0, {p.pad_size_m / 2:.4f}) m, inside the pad (got "
+             f"{s.landing.threshold_m})")
+
+    _require(-180 <= s.initial.yaw_deg <= 180, "initial.yaw_deg",
+             f"must be in [-180, 180] deg (got {s.initial.yaw_deg})")
+
+    last_t = -math.inf
+    for i, step in enumerate(s.commands):
+        _require(step.t_s >= 0, f"commands[{i}].t_s", f"must be >= 0 (got {step.t_s})")
+        _require(step.t_s > last_t, f"commands[{i}].t_s",
+                 f"must be later than the previous step (got {step.t_s})")
+        last_t = step.t_s
+        for name in ("roll_pct", "pitch_pct", "yaw_pct", "throttle_pct"):
+            v = getattr(step, name)
+            _require(-100 <= v <= 100, f"commands[{i}].{name}",
+                     f"must be in [-100, 100] % (got {v})")
+
+    sim = s.simulator
+    _positive(sim.max_step_size, "simulator.max_step_size")
+    _positive(sim.accuracy, "simulator.accuracy")
+
+    h_margin, v_margin = closest_setpoint_view_margin(s)
+    if h_margin <= 0 or v_margin <= 0:
+        raise ConfigError(
+            "cue.square_m", f"a {4 * c.square_m:.3f} m board does not fit in the camera view "
+            f"at the closest setpoint ({c.forward_offset_m - cam.offset_forward_m:.3f} m from "
+            f"the camera, camera.hfov_deg {cam.hfov_deg}, {cam.width}x{cam.height})")

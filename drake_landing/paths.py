@@ -1,0 +1,58 @@
+"""Where the package's shipped data lives, from a source tree and from an installed wheel.
+
+``models/`` and ``scenarios/`` sit at the repository root and are installed as the package
+data ``drake_landing.models`` and ``drake_landing.scenarios`` (see pyproject.toml), so
+importlib finds them either way.
+"""
+
+from __future__ import annotations
+
+import functools
+from importlib import resources
+from pathlib import Path
+
+from pydrake.multibody.parsing import PackageMap
+
+MODELS_PACKAGE = "drake_landing_models"  # The name in models/package.xml.
+DEFAULT_SCENARIO = "straight_0.5mps.yaml"
+
+
+def _resource_dir(name: str) -> Path:
+    path = Path(str(resources.files(name)))
+    if not path.is_dir():
+        raise FileNotFoundError(f"package data {name} not found at {path}")
+    return path
+
+
+def models_dir() -> Path:
+    return _resource_dir("drake_landing.models")
+
+
+def scenarios_dir() -> Path:
+    return _resource_dir("drake_landing.scenarios")
+
+
+def scenario_path(name: str) -> Path:
+    """A shipped scenario by file name (``straight_2mps.yaml``) or stem (``straight_2mps``)."""
+    path = scenarios_dir() / (name if name.endswith(".yaml") else name + ".yaml")
+    if not path.is_file():
+        known = ", ".join(sorted(p.name for p in scenarios_dir().glob("*.yaml")))
+        raise FileNotFoundError(f"no shipped scenario {name!r} (known: {known})")
+    return path
+
+
+@functools.cache
+def _package_map() -> PackageMap:
+    package_map = PackageMap()
+    package_map.AddPackageXml(str(models_dir() / "package.xml"))
+    return package_map
+
+
+def package_map() -> PackageMap:
+    """A PackageMap that knows ``package://drake_landing_models/...``."""
+    return _package_map()
+
+
+def resolve_model_url(url: str) -> str:
+    """``package://drake_landing_models/cue_board.obj`` -> an absolute file path."""
+    return package_map().ResolveUrl(url)
