@@ -16,8 +16,7 @@ x forward along the vehicle's heading, y to the left, z up. "Forward" and "side"
 file are P's x and y.
 """
 
-from __future__ import annotations
-
+# No "from __future__ import annotations": Drake's YAML loader reads the field types.
 import dataclasses
 import math
 import typing
@@ -328,7 +327,8 @@ def _load_onto(base: Scenario, data: dict) -> Scenario:
     try:
         return yaml_load_typed(schema=Scenario, data=text, defaults=base)
     except Exception as e:  # Anything the structural check let through.
-        raise ConfigError("", f"could not load scenario: {str(e).splitlines()[0]}")
+        first_line = (str(e).strip().splitlines() or [type(e).__name__])[0]
+        raise ConfigError("", f"could not load scenario: {first_line}")
 
 
 def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),

@@ -18,18 +18,26 @@ DEFAULT_SCENARIO = "straight_0.5mps.yaml"
 
 
 def _resource_dir(name: str) -> Path:
-    path = Path(str(resources.files(name)))
+    # A source checkout imported straight from the tree (e.g. `python -m pytest` at the root)
+    # has the folder beside the package; an installed package has it as package data.
+    source_tree = Path(__file__).resolve().parent.parent / name
+    if source_tree.is_dir() and (Path(__file__).resolve().parent.parent / "pyproject.toml").is_file():
+        return source_tree
+    try:
+        path = Path(str(resources.files(f"drake_landing.{name}")))
+    except (ModuleNotFoundError, NotADirectoryError) as e:
+        raise FileNotFoundError(f"package data drake_landing.{name} is not installed") from e
     if not path.is_dir():
-        raise FileNotFoundError(f"package data {name} not found at {path}")
+        raise FileNotFoundError(f"package data drake_landing.{name} not found at {path}")
     return path
 
 
 def models_dir() -> Path:
-    return _resource_dir("drake_landing.models")
+    return _resource_dir("models")
 
 
 def scenarios_dir() -> Path:
-    return _resource_dir("drake_landing.scenarios")
+    return _resource_dir("scenarios")
 
 
 def scenario_path(name: str) -> Path:

@@ -1,0 +1,60 @@
+"""The rendered camera: VTK render engine with a world light, and an RgbdSensor on the gimbal."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange,
+                              DepthRenderCamera, LightParameter, MakeRenderEngineVtk,
+                              RenderCameraCore, RenderEngineVtkParams)
+from pydrake.math import RigidTransform
+from pydrake.systems.sensors import CameraInfo, RgbdSensor
+
+from .config import CameraConfig, camera_vertical_fov_rad
+from .gimbal_frame import R_GC
+
+RENDERER_NAME = "vtk"
+SKY_RGB = np.array([0.72, 0.80, 0.92])
+
+
+def render_engine_params() -> RenderEngineVtkParams:
+    """A sun from above and behind, a weaker sky light from the other side so that no face
+    is black, and a dim headlight: with the headlight alone a level camera sees a black
+    ground."""
+    sun = LightParameter(type="directional", frame="world", intensity=0.8,
+                         direction=np.array([0.6, 0.3, -0.75]))
+    sky = LightParameter(type="directional", frame="world", intensity=0.35,
+                         direction=np.array([-0.3, -0.5, -0.8]))
+    fill = LightParameter(type="directional", frame="camera", intensity=0.3,
+                          direction=np.array([0.0, 0.0, 1.0]))
+    return RenderEngineVtkParams(lights=[sun, sky, fill], default_clear_color=SKY_RGB)
+
+
+def add_renderer(scene_graph) -> None:
+    if not scene_graph.HasRenderer(RENDERER_NAME):
+        scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(render_engine_params()))
+
+
+def camera_info(camera: CameraConfig) -> CameraInfo:
+    return CameraInfo(width=camera.width, height=camera.height,
+                      fov_y=camera_vertical_fov_rad(camera))
+
+
+def render_camera_core(camera: CameraConfig, info: CameraInfo | None = None) -> RenderCameraCore:
+    return RenderCameraCore(RENDERER_NAME, info or camera_info(camera),
+                            ClippingRange(camera.near_m, camera.far_m), RigidTransform())
+
+
+def make_rgbd_sensor(camera: CameraConfig, gimbal_frame_id) -> RgbdSensor:
+    """An RgbdSensor on the gimbal frame, looking along the gimbal's x axis (forward)."""
+    core = render_camera_core(camera)
+    color = ColorRenderCamera(core, show_window=False)
+    # Depth is not used by the estimator; 65 m keeps it inside a 16-bit depth image.
+    depth = DepthRenderCamera(core, DepthRange(camera.near_m * 1.01,
+                                               min(camera.far_m * 0.99, 65.0)))
+    return RgbdSensor(gimbal_frame_id, RigidTransform(R_GC, [0, 0, 0]), color, depth)
+
+
+def focal_length_px(camera: CameraConfig) -> float:
+    return camera.width / 2 / math.tan(math.radians(camera.hfov_deg) / 2)

@@ -1,0 +1,53 @@
+"""The checkerboard cue's geometry (pure; no rendering).
+
+Cue frame Q: origin at the centre of the 3 x 3 inner-corner grid, Qx to the right and Qy
+down as the approaching UAV sees the board, Qz into the board (the platform's forward
+direction). A level camera facing the board head-on therefore has the same orientation as
+Q (OpenCV's camera convention: x right, y down, z forward), and the paper's forward Z, side X
+and vertical Y distances are the coordinates of the cue origin seen from the camera.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from .config import CueConfig
+from .frames import R_FLU_RDF
+
+SQUARES = 4  # Squares per side; the board has (SQUARES - 1)^2 = 9 inner corners.
+MARGIN_SQUARES = 1  # White margin around the squares, in squares.
+PANEL_SQUARES = SQUARES + 2 * MARGIN_SQUARES
+TEXTURE_PX_PER_SQUARE = 100
+
+# The cue frame Q (right-down-forward) in the platform frame P (forward-left-up).
+R_PQ = R_FLU_RDF
+
+
+def panel_size_m(cue: CueConfig) -> float:
+    return PANEL_SQUARES * cue.square_m
+
+
+def X_PQ(cue: CueConfig) -> RigidTransform:
+    """Cue frame in the platform frame (pad centre on the pad surface)."""
+    return RigidTransform(R_PQ, [cue.forward_offset_m, 0.0, cue.height_m])
+
+
+def inner_corners_Q(cue: CueConfig) -> np.ndarray:
+    """(9, 3) inner corners in Q, row by row from the top-left as the UAV sees the board."""
+    n = SQUARES - 1
+    offsets = (np.arange(n) - (n - 1) / 2) * cue.square_m
+    return np.array([[x, y, 0.0] for y in offsets for x in offsets])
+
+
+def texture_image() -> np.ndarray:
+    """The panel's texture as an (H, W) uint8 image: the squares with a white margin, the
+    top-left square black (as seen from the front)."""
+    px = TEXTURE_PX_PER_SQUARE
+    image = np.full((PANEL_SQUARES * px, PANEL_SQUARES * px), 255, np.uint8)
+    for r in range(SQUARES):
+        for c in range(SQUARES):
+            if (r + c) % 2 == 0:
+                r0, c0 = (r + MARGIN_SQUARES) * px, (c + MARGIN_SQUARES) * px
+                image[r0:r0 + px, c0:c0 + px] = 0
+    return image

@@ -1,0 +1,160 @@
+"""Assembles the landing scene into one Drake Diagram.
+
+::
+
+    PlatformTrajectory ─platform_state─► PlatformGeometry ─► SceneGraph ◄─ UavGeometry ◄─┐
+                                                                │  ▲                     │
+                                               query_object     │  └── GimbalFrame ◄─────┤
+                                                                ▼                        │
+                                                      RgbdSensor (on the gimbal)         │
+                                                           │ color_image (exported)      │
+    commands (TrajectorySource, % ) ──► Autopilot ──rotor_thrusts──► UavPlant ──state────┘
+
+Until the estimator and controller issues land, the commands are the scenario's open-loop
+``commands`` schedule (a zero-order hold of the listed steps).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.geometry import SceneGraph
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
+from pydrake.systems.sensors import RgbdSensor
+from pydrake.trajectories import PiecewisePolynomial
+
+from . import camera as camera_lib
+from .autopilot import Autopilot
+from .config import Scenario
+from .gimbal_frame import GimbalFrame
+from .platform_geometry import PlatformGeometry
+from .platform_path import PlatformPath
+from .platform_trajectory import PlatformTrajectory
+from .uav_dynamics import STATE_SIZE, InnerLoop
+from .uav_geometry import UavGeometry
+from .uav_plant import UavPlant
+from .world_geometry import add_ground
+
+
+@dataclasses.dataclass
+class LandingDiagram:
+    """The built diagram and handles to its parts."""
+
+    diagram: Diagram
+    scene_graph: SceneGraph
+    plant: UavPlant
+    autopilot: Autopilot
+    platform: PlatformTrajectory
+    gimbal: GimbalFrame
+    camera: RgbdSensor | None
+    uav_log: VectorLogSink
+    platform_log: VectorLogSink
+    command_log: VectorLogSink
+    visualizer: object | None = None  # MeshcatVisualizer, when built with meshcat.
+
+
+def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
+    """Zero-order hold of the scenario's command steps (zero before the first step)."""
+    steps = scenario.commands
+    breaks, samples = [], []
+    if not steps or steps[0].t_s > 0:
+        breaks.append(0.0)
+        samples.append([0.0] * 4)
+    for s in steps:
+        breaks.append(s.t_s)
+        samples.append([s.roll_pct, s.pitch_pct, s.yaw_pct, s.throttle_pct])
+    end = max(scenario.duration_s, breaks[-1]) + 1.0
+    breaks.append(end)
+    samples.append(samples[-1])
+    return PiecewisePolynomial.ZeroOrderHold(breaks, np.array(samples).T)
+
+
+def build_landing_diagram(scenario: Scenario, *, meshcat=None,
+                          with_camera: bool = True) -> LandingDiagram:
+    """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer."""
+    builder = DiagramBuilder()
+    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+    add_ground(scene_graph)
+
+    platform = builder.AddNamedSystem(
+        "platform_trajectory", PlatformTrajectory(scenario.platform, scenario.duration_s))
+    platform_geometry = builder.AddNamedSystem(
+        "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue))
+    builder.Connect(platform.platform_state_output_port(),
+                    platform_geometry.platform_state_input_port())
+    builder.Connect(platform_geometry.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(platform_geometry.source_id))
+
+    inner_loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
+    plant = builder.AddNamedSystem("uav_plant", UavPlant(inner_loop.model))
+    autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))
+    builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
+    builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
+
+    commands = builder.AddNamedSystem("commands", TrajectorySource(command_schedule(scenario)))
+    builder.Connect(commands.get_output_port(), autopilot.command_input_port())
+
+    uav_geometry = builder.AddNamedSystem("uav_geometry", UavGeometry(scene_graph, scenario.uav))
+    builder.Connect(plant.state_output_port(), uav_geometry.uav_state_input_port())
+    builder.Connect(uav_geometry.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(uav_geometry.source_id))
+
+    gimbal = builder.AddNamedSystem("gimbal", GimbalFrame(scene_graph, scenario.camera))
+    builder.Connect(plant.state_output_port(), gimbal.uav_state_input_port())
+    builder.Connect(gimbal.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(gimbal.source_id))
+
+    sensor = None
+    if with_camera:
+        camera_lib.add_renderer(scene_graph)
+        sensor = builder.AddNamedSystem(
+            "camera", camera_lib.make_rgbd_sensor(scenario.camera, gimbal.frame_id))
+        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+        builder.ExportOutput(sensor.color_image_output_port(), "color_image")
+
+    period = scenario.outer_loop_period_s
+    uav_log = LogVectorOutput(plant.state_output_port(), builder, period)
+    uav_log.set_name("uav_log")
+    platform_log = LogVectorOutput(platform.platform_state_output_port(), builder, period)
+    platform_log.set_name("platform_log")
+    command_log = LogVectorOutput(commands.get_output_port(), builder, period)
+    command_log.set_name("command_log")
+
+    builder.ExportOutput(plant.state_output_port(), "uav_state")
+    builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
+
+    visualizer = None
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
+
+    diagram = builder.Build()
+    diagram.set_name("drake_landing")
+    return LandingDiagram(diagram=diagram, scene_graph=scene_graph, plant=plant,
+                          autopilot=autopilot, platform=platform, gimbal=gimbal,
+                          camera=sensor, uav_log=uav_log, platform_log=platform_log,
+                          command_log=command_log, visualizer=visualizer)
+
+
+def initial_uav_state(scenario: Scenario) -> np.ndarray:
+    """On the ground at (initial.forward_m, initial.side_m) from the pad centre in the
+    platform frame at t = 0, yawed initial.yaw_deg from the platform's heading."""
+    p0 = PlatformPath(scenario.platform, scenario.duration_s).state(0.0)
+    heading = p0[3]
+    fwd, side = scenario.initial.forward_m, scenario.initial.side_m
+    x = np.zeros(STATE_SIZE)
+    x[0] = p0[0] + math.cos(heading) * fwd - math.sin(heading) * side
+    x[1] = p0[1] + math.sin(heading) * fwd + math.cos(heading) * side
+    x[2] = scenario.uav.body_size_m[2] / 2  # Resting on the ground (z = 0).
+    x[5] = heading + math.radians(scenario.initial.yaw_deg)
+    return x
+
+
+def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scenario) -> None:
+    plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
+    plant_context.SetContinuousState(initial_uav_state(scenario))
+

@@ -1,0 +1,109 @@
+"""The vehicle, the landing pad and the checkerboard cue, posed by the platform state."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import Box, FramePoseVector, GeometryFrame, Mesh, Rgba
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+from . import cue_model
+from .config import CueConfig, PlatformConfig
+from .geometry_util import add_visual
+from .paths import MODELS_PACKAGE, resolve_model_url
+from .platform_path import PLATFORM_STATE_SIZE
+from .platform_trajectory import X_WP_from_state
+
+CUE_URL = f"package://{MODELS_PACKAGE}/cue_board.obj"
+# Light surfaces next to the board keep the contrast the chessboard detector needs.
+DECK_RGBA = Rgba(0.78, 0.78, 0.76, 1.0)
+PAD_RGBA = Rgba(0.93, 0.80, 0.55, 1.0)
+BODY_RGBA = Rgba(0.35, 0.42, 0.60, 1.0)
+POST_RGBA = Rgba(0.35, 0.35, 0.35, 1.0)
+LABEL_PLATFORM, LABEL_PAD, LABEL_CUE = 2, 3, 4
+PAD_THICKNESS_M = 0.004
+DECK_FRONT_BEYOND_PAD_M = 0.1
+
+
+class PlatformGeometry(LeafSystem):
+    """Registers the vehicle (a deck on a body), the 3 x 3 ft pad and the cue board with
+    SceneGraph on one frame P (pad centre on the pad surface), and poses it.
+
+    .. pydrake_system::
+
+        name: PlatformGeometry
+        input_ports:
+        - platform_state
+        output_ports:
+        - geometry_pose
+
+    - ``platform_state`` (8): from :class:`PlatformTrajectory`.
+    - ``geometry_pose``: connect to SceneGraph's source pose input.
+    """
+
+    def __init__(self, scene_graph, platform: PlatformConfig, cue: CueConfig):
+        super().__init__()
+        self._source_id = scene_graph.RegisterSource("platform")
+        self._frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame("platform"))
+        self._register(scene_graph, platform, cue)
+        self._input = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
+        self._output = self.DeclareAbstractOutputPort(
+            "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), self._calc_pose)
+
+    def _register(self, sg, platform: PlatformConfig, cue: CueConfig) -> None:
+        src, frame = self._source_id, self._frame_id
+        half_pad = platform.pad_size_m / 2
+        deck_front = half_pad + DECK_FRONT_BEYOND_PAD_M
+        length, width, height = (platform.vehicle_length_m, platform.vehicle_width_m,
+                                 platform.deck_height_m)
+        deck_top = -PAD_THICKNESS_M
+        if height > 0:
+            deck_thickness = min(0.05, height)
+            add_visual(sg, src, frame, "deck", Box(length, width, deck_thickness),
+                       RigidTransform([deck_front - length / 2, 0, deck_top - deck_thickness / 2]),
+                       DECK_RGBA, label=LABEL_PLATFORM)
+            body_height = height - deck_thickness - 0.25
+            if body_height > 0.05:  # A body under the deck, with ground clearance.
+                add_visual(sg, src, frame, "body", Box(length, width * 0.95, body_height),
+                           RigidTransform([deck_front - length / 2, 0,
+                                           deck_top - deck_thickness - body_height / 2]),
+                           BODY_RGBA, label=LABEL_PLATFORM)
+        add_visual(sg, src, frame, "pad", Box(platform.pad_size_m, platform.pad_size_m,
+                                              PAD_THICKNESS_M),
+                   RigidTransform([0, 0, -PAD_THICKNESS_M / 2]), PAD_RGBA, label=LABEL_PAD)
+
+        panel = cue_model.panel_size_m(cue)
+        X_PQ = cue_model.X_PQ(cue)
+        add_visual(sg, src, frame, "cue_board",
+                   Mesh(resolve_model_url(CUE_URL), np.array([panel, panel, 1.0])),
+                   X_PQ, None, label=LABEL_CUE)
+        backing = 0.01
+        add_visual(sg, src, frame, "cue_backing", Box(panel, panel, backing),
+                   X_PQ @ RigidTransform([0, 0, backing / 2 + 0.002]), POST_RGBA,
+                   label=LABEL_CUE)
+        post_bottom = -height
+        post_top = cue.height_m - panel / 2
+        if post_top - post_bottom > 0.01:
+            add_visual(sg, src, frame, "cue_post", Box(0.05, 0.05, post_top - post_bottom),
+                       RigidTransform([cue.forward_offset_m + 0.04, 0,
+                                       (post_top + post_bottom) / 2]),
+                       POST_RGBA, label=LABEL_PLATFORM)
+
+    @property
+    def source_id(self):
+        return self._source_id
+
+    @property
+    def frame_id(self):
+        return self._frame_id
+
+    def platform_state_input_port(self):
+        return self._input
+
+    def geometry_pose_output_port(self):
+        return self._output
+
+    def _calc_pose(self, context, output):
+        X_WP = X_WP_from_state(self._input.Eval(context))
+        output.get_mutable_value().set_value(self._frame_id, X_WP)

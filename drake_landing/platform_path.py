@@ -1,0 +1,131 @@
+"""Pure platform trajectories: where the pad centre is, and how fast it moves, at time t.
+
+A path is a heading function of arc length, psi(s); a speed profile gives s(t): from rest at
+t = 0, constant acceleration up to the cruise speed, then constant speed. The four kinds:
+
+- ``straight``: psi(s) = heading;
+- ``circle``: psi(s) = heading + s / R (a left turn; curvature 1/R);
+- ``s_pattern``: psi(s) = heading + A sin(2 pi s / wavelength) (curvature up to
+  A 2 pi / wavelength);
+- ``stationary``: no motion.
+
+The pad centre moves in the horizontal plane at the deck height; ``platform_state`` returns
+``[x, y, z, yaw, vx, vy, vz, yaw_rate]`` in the world frame.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import PlatformConfig
+
+PLATFORM_STATE_SIZE = 8
+
+
+class SpeedProfile:
+    """s(t), v(t), a(t) for a ramp from rest at accel_mps2 to speed_mps, starting at t = 0."""
+
+    def __init__(self, speed_mps: float, accel_mps2: float):
+        self.speed = speed_mps
+        self.accel = accel_mps2
+        self.t_ramp = speed_mps / accel_mps2
+
+    def distance(self, t: float) -> float:
+        t = max(t, 0.0)
+        if t <= self.t_ramp:
+            return 0.5 * self.accel * t * t
+        return 0.5 * self.accel * self.t_ramp**2 + self.speed * (t - self.t_ramp)
+
+    def speed_at(self, t: float) -> float:
+        return 0.0 if t <= 0 else min(self.accel * t, self.speed)
+
+    def accel_at(self, t: float) -> float:
+        return self.accel if 0 < t < self.t_ramp else 0.0
+
+
+class PlatformPath:
+    """Pad-centre trajectory for a PlatformConfig (pure; no Drake)."""
+
+    # Arc-length step for integrating the S-pattern's position (m); the cubic Hermite
+    # interpolation between knots is then accurate to well below a micrometre.
+    _S_STEP_M = 0.05
+
+    def __init__(self, config: PlatformConfig, duration_s: float):
+        self.config = config
+        self.kind = config.kind
+        self.heading = math.radians(config.heading_deg)
+        self.z = config.deck_height_m
+        speed = 0.0 if config.kind == "stationary" else config.speed_mps
+        self.profile = SpeedProfile(speed, config.accel_mps2)
+        self.radius = config.circle_radius_m
+        self.s_amplitude = math.radians(config.s_amplitude_deg)
+        self.s_wavenumber = 2 * math.pi / config.s_wavelength_m
+        if self.kind == "s_pattern":
+            s_max = self.profile.distance(duration_s + 10.0) + 1.0
+            self._knots = np.arange(0.0, s_max + 2 * self._S_STEP_M, self._S_STEP_M)
+            self._xy = self._integrate_s_pattern(self._knots)
+
+    # -- the path as a function of arc length s ------------------------------------------
+
+    def heading_at_s(self, s: float) -> float:
+        if self.kind == "circle":
+            return self.heading + s / self.radius
+        if self.kind == "s_pattern":
+            return self.heading + self.s_amplitude * math.sin(self.s_wavenumber * s)
+        return self.heading
+
+    def curvature_at_s(self, s: float) -> float:
+        if self.kind == "circle":
+            return 1.0 / self.radius
+        if self.kind == "s_pattern":
+            return self.s_amplitude * self.s_wavenumber * math.cos(self.s_wavenumber * s)
+        return 0.0
+
+    def _integrate_s_pattern(self, knots: np.ndarray) -> np.ndarray:
+        # Simpson's rule on each interval of the unit tangent (cos psi, sin psi).
+        psi = self.heading + self.s_amplitude * np.sin(self.s_wavenumber * knots)
+        mid = 0.5 * (knots[1:] + knots[:-1])
+        psi_mid = self.heading + self.s_amplitude * np.sin(self.s_wavenumber * mid)
+        h = np.diff(knots)
+        dx = h / 6 * (np.cos(psi[:-1]) + 4 * np.cos(psi_mid) + np.cos(psi[1:]))
+        dy = h / 6 * (np.sin(psi[:-1]) + 4 * np.sin(psi_mid) + np.sin(psi[1:]))
+        xy = np.zeros((len(knots), 2))
+        xy[1:, 0] = np.cumsum(dx)
+        xy[1:, 1] = np.cumsum(dy)
+        return xy
+
+    def position_at_s(self, s: float) -> tuple[float, float]:
+        if self.kind == "circle":
+            phi = s / self.radius
+            along, left = self.radius * math.sin(phi), self.radius * (1 - math.cos(phi))
+            ch, sh = math.cos(self.heading), math.sin(self.heading)
+            return ch * along - sh * left, sh * along + ch * left
+        if self.kind == "s_pattern":
+            if s > self._knots[-1]:
+                raise ValueError(f"platform path evaluated past its end (s = {s:.1f} m)")
+            i = min(int(s / self._S_STEP_M), len(self._knots) - 2)
+            s0, h = self._knots[i], self._S_STEP_M
+            u = (s - s0) / h
+            # Cubic Hermite with the exact tangents at the knots.
+            h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+            h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
+            p0, p1 = self._xy[i], self._xy[i + 1]
+            t0 = self.heading_at_s(s0)
+            t1 = self.heading_at_s(s0 + h)
+            x = h00 * p0[0] + h10 * h * math.cos(t0) + h01 * p1[0] + h11 * h * math.cos(t1)
+            y = h00 * p0[1] + h10 * h * math.sin(t0) + h01 * p1[1] + h11 * h * math.sin(t1)
+            return x, y
+        return s * math.cos(self.heading), s * math.sin(self.heading)
+
+    # -- as a function of time ------------------------------------------------------------
+
+    def state(self, t: float) -> np.ndarray:
+        """[x, y, z, yaw, vx, vy, vz, yaw_rate] of the pad centre (on its surface) at t."""
+        s = self.profile.distance(t)
+        v = self.profile.speed_at(t)
+        x, y = self.position_at_s(s)
+        psi = self.heading_at_s(s)
+        return np.array([x, y, self.z, psi, v * math.cos(psi), v * math.sin(psi), 0.0,
+                         v * self.curvature_at_s(s)])
