@@ -1,14 +1,13 @@
 """Where the package's shipped data lives, from a source tree and from an installed wheel.
 
-``models/`` and ``scenarios/`` sit at the repository root and are installed as the package
-data ``drake_landing.models`` and ``drake_landing.scenarios`` (see pyproject.toml), so
-importlib finds them either way.
+``models/`` and ``scenarios/`` sit at the repository root and are installed as package data
+inside the package, ``drake_landing/models`` and ``drake_landing/scenarios`` (see
+pyproject.toml).
 """
 
 from __future__ import annotations
 
 import functools
-from importlib import resources
 from pathlib import Path
 
 from pydrake.multibody.parsing import PackageMap
@@ -18,18 +17,14 @@ DEFAULT_SCENARIO = "straight_0.5mps.yaml"
 
 
 def _resource_dir(name: str) -> Path:
-    # A source checkout imported straight from the tree (e.g. `python -m pytest` at the root)
-    # has the folder beside the package; an installed package has it as package data.
-    source_tree = Path(__file__).resolve().parent.parent / name
-    if source_tree.is_dir() and (Path(__file__).resolve().parent.parent / "pyproject.toml").is_file():
-        return source_tree
-    try:
-        path = Path(str(resources.files(f"drake_landing.{name}")))
-    except (ModuleNotFoundError, NotADirectoryError) as e:
-        raise FileNotFoundError(f"package data drake_landing.{name} is not installed") from e
-    if not path.is_dir():
-        raise FileNotFoundError(f"package data drake_landing.{name} not found at {path}")
-    return path
+    package_dir = Path(__file__).resolve().parent
+    # Installed: package data beside the modules. Source tree (e.g. `python -m pytest` at
+    # the root, or an editable install): the folder at the repository root.
+    for candidate in (package_dir / name, package_dir.parent / name):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError(f"drake_landing's {name}/ folder was not installed "
+                            f"(looked in {package_dir} and {package_dir.parent})")
 
 
 def models_dir() -> Path:

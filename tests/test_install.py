@@ -1,0 +1,49 @@
+"""A non-editable install finds models/ and scenarios/ as package data, away from the tree."""
+
+import site
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+CHECK = r"""
+import json, sys
+import drake_landing, drake_landing.paths as paths
+from drake_landing.config import load_scenario
+from drake_landing.diagram import build_landing_diagram
+scenario = load_scenario(paths.scenario_path(paths.DEFAULT_SCENARIO))
+landing = build_landing_diagram(scenario)  # Resolves package://drake_landing_models/...
+context = landing.diagram.CreateDefaultContext()
+image = landing.diagram.GetOutputPort("color_image").Eval(context)
+print(json.dumps({"package": drake_landing.__file__, "models": str(paths.models_dir()),
+                  "scenarios": sorted(p.name for p in paths.scenarios_dir().glob("*.yaml")),
+                  "width": image.width()}))
+"""
+
+
+def test_non_editable_install_in_a_temporary_venv(tmp_path):
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    site_dir = Path(subprocess.run(
+        [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True, capture_output=True, text=True).stdout.strip())
+    # Reuse this environment's dependencies (drake is large) through a .pth file, but install
+    # drake_landing itself from the source tree as a regular (non-editable) wheel.
+    ours = [sysconfig.get_paths()["purelib"], *site.getsitepackages()]
+    (site_dir / "_outer_deps.pth").write_text("\n".join(dict.fromkeys(ours)) + "\n")
+    subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps", str(REPO)],
+                   check=True, timeout=600)
+    run_dir = tmp_path / "elsewhere"
+    run_dir.mkdir()
+    proc = subprocess.run([python, "-c", CHECK], cwd=run_dir, capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    import json
+    info = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert info["package"].startswith(str(site_dir)), info
+    assert info["models"].startswith(str(site_dir)), info
+    assert "straight_0.5mps.yaml" in info["scenarios"] and len(info["scenarios"]) == 8
+    assert info["width"] == 1280

@@ -1,0 +1,93 @@
+"""The simulate CLI end to end: outputs written, histories consistent with the physics."""
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from drake_landing import paths
+from drake_landing.config import load_scenario
+from drake_landing.platform_path import PlatformPath
+from drake_landing.simulate import LOG_COLUMNS, main
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    status = main(["--set", "duration_s: 4.0", "--output", str(out), "--snapshot", "2.0",
+                   "--quiet"])
+    assert status == 0
+    return out
+
+
+def read_log(path):
+    with path.open() as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        rows = np.array([[float(v) for v in row] for row in reader])
+    return header, rows
+
+
+def test_result_json(default_run):
+    result = json.loads((default_run / "result.json").read_text())
+    assert result["termination"] == "duration"
+    assert result["sim_time_s"] == pytest.approx(4.0)
+    assert result["wall_time_s"] > 0
+    assert result["realtime_factor"] == pytest.approx(
+        result["sim_time_s"] / result["wall_time_s"])
+    # The resolved scenario is recorded and reloads to the same thing.
+    scenario = result["scenario"]
+    assert scenario["platform"]["speed_mps"] == 0.5 and scenario["duration_s"] == 4.0
+    assert result["snapshots"] == ["camera_2s.png"]
+
+
+def test_log_csv_is_consistent(default_run):
+    header, rows = read_log(default_run / "log.csv")
+    assert tuple(header) == LOG_COLUMNS
+    col = {name: i for i, name in enumerate(header)}
+    t = rows[:, col["t"]]
+    np.testing.assert_allclose(np.diff(t), 0.1, atol=1e-9)  # One row per outer-loop period.
+    assert t[0] == 0.0 and t[-1] == pytest.approx(4.0)
+    # The platform columns are the configured path (pad centre, on its surface).
+    scenario = load_scenario(paths.scenario_path("straight_0.5mps"))
+    path = PlatformPath(scenario.platform, 4.0)
+    expected = np.array([path.state(ti) for ti in t])
+    np.testing.assert_allclose(rows[:, col["platform_x"]], expected[:, 0], atol=1e-5)
+    np.testing.assert_allclose(rows[:, col["platform_z"]], scenario.platform.deck_height_m)
+    # Scripted take-off: climbs on 50 % throttle (2 m/s) and then holds altitude.
+    z = rows[:, col["uav_z"]]
+    assert z[0] == pytest.approx(scenario.uav.body_size_m[2] / 2)
+    assert 0.8 < z[-1] < 1.3
+    assert abs(z[-1] - z[-6]) < 0.02
+    assert rows[0, col["cmd_throttle"]] == 50 and rows[-1, col["cmd_throttle"]] == 0
+    # Relative position is the UAV in the pad frame.
+    np.testing.assert_allclose(rows[:, col["rel_forward"]],
+                               rows[:, col["uav_x"]] - rows[:, col["platform_x"]], atol=1e-5)
+
+
+def test_snapshot_png_shows_the_scene(default_run):
+    import cv2
+    image = cv2.imread(str(default_run / "camera_2s.png"))
+    assert image.shape == (720, 1280, 3)
+    assert image.std() > 10  # Not blank.
+
+
+def test_ground_contact_ends_the_run(tmp_path):
+    status = main(["--set", "commands: [{t_s: 0, throttle_pct: -20}]", "--set",
+                   "duration_s: 5", "--output", str(tmp_path), "--quiet"])
+    assert status == 0
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["termination"] == "ground_contact"
+    assert result["sim_time_s"] < 0.2
+    _, rows = read_log(tmp_path / "log.csv")
+    assert rows[-1, 0] == pytest.approx(result["sim_time_s"])  # Last row: the final state.
+
+
+def test_html_replay(tmp_path):
+    status = main(["--set", "duration_s: 1.0", "--output", str(tmp_path), "--html",
+                   "--quiet"])
+    assert status == 0
+    html = (tmp_path / "replay.html").read_text()
+    assert html.startswith("<") and len(html) > 10_000 and "platform" in html
