@@ -13,6 +13,7 @@ from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from .config import CameraConfig, camera_vertical_fov_rad
 from .gimbal_frame import R_GC
+from .vision import camera_matrix_from_info
 
 RENDERER_NAME = "vtk"
 SKY_RGB = np.array([0.72, 0.80, 0.92])
@@ -36,9 +37,22 @@ def add_renderer(scene_graph) -> None:
         scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(render_engine_params()))
 
 
-def camera_info(camera: CameraConfig) -> CameraInfo:
-    return CameraInfo(width=camera.width, height=camera.height,
+def camera_info(camera: CameraConfig, factor: int = 1) -> CameraInfo:
+    """Intrinsics of the rendered image, factor times the configured resolution."""
+    return CameraInfo(width=camera.width * factor, height=camera.height * factor,
                       fov_y=camera_vertical_fov_rad(camera))
+
+
+def opencv_camera_matrix(camera: CameraConfig) -> np.ndarray:
+    """K of the image the estimator sees (after any supersampling), OpenCV convention.
+    Area-averaging factor k maps a render pixel coordinate U to (U - (k - 1) / 2) / k."""
+    k = camera.supersample
+    K = camera_matrix_from_info(camera_info(camera, k))
+    K[0, 0] /= k
+    K[1, 1] /= k
+    K[0, 2] = (K[0, 2] - (k - 1) / 2) / k
+    K[1, 2] = (K[1, 2] - (k - 1) / 2) / k
+    return K
 
 
 def render_camera_core(camera: CameraConfig, info: CameraInfo | None = None) -> RenderCameraCore:
@@ -47,8 +61,9 @@ def render_camera_core(camera: CameraConfig, info: CameraInfo | None = None) -> 
 
 
 def make_rgbd_sensor(camera: CameraConfig, gimbal_frame_id) -> RgbdSensor:
-    """An RgbdSensor on the gimbal frame, looking along the gimbal's x axis (forward)."""
-    core = render_camera_core(camera)
+    """An RgbdSensor on the gimbal frame, looking along the gimbal's x axis (forward), at
+    camera.supersample times the configured resolution."""
+    core = render_camera_core(camera, camera_info(camera, camera.supersample))
     color = ColorRenderCamera(core, show_window=False)
     # Depth is not used by the estimator; 65 m keeps it inside a 16-bit depth image.
     depth = DepthRenderCamera(core, DepthRange(camera.near_m * 1.01,

@@ -30,7 +30,7 @@ from pydrake.systems.analysis import SimulatorConfig
 GRAVITY_MPS2 = 9.81
 
 PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary")
-CAMERA_KINDS = ("rendered",)  # "keypoints" arrives with the estimator issue [B].
+CAMERA_KINDS = ("rendered", "keypoints")
 
 
 class ConfigError(ValueError):
@@ -134,18 +134,33 @@ class CameraConfig:
     offset_up_m: float = 0.0
     near_m: float = 0.05
     far_m: float = 120.0
+    # Rendered camera: render at this many times the resolution and average down (area), as
+    # a real sensor integrates light over each pixel; 1 = one ray per pixel (aliased edges).
+    supersample: int = 1
+    # Keypoint camera: Gaussian pixel noise on each projected corner, and the range beyond
+    # which the cue is not seen (from the rendered detection range study).
+    keypoint_noise_px: float = 0.3
+    keypoint_max_range_m: float = 25.0
 
 
 @dataclass
 class EstimatorConfig:
-    """Cue pose estimator settings (used from issue [B] on)."""
+    """Cue pose estimator settings (drake_landing.vision and drake_landing.pose_filter)."""
 
     filter_window: int = 10
     band_fwd_m: float = 0.5
     band_side_m: float = 0.3
     band_vert_m: float = 0.3
     band_yaw_deg: float = 10.0
+    filter_trend: bool = True
+    max_filter_rejections: int = 3
     max_reprojection_error_px: float = 2.0
+    # Detection: a crop around the last detection, rescaled so a square spans about
+    # target_square_px pixels; findChessboardCornersSB on the crop as the long-range fallback.
+    crop_margin_squares: float = 3.0
+    target_square_px: float = 18.0
+    max_upscale: float = 4.0
+    long_range_fallback: bool = True
 
 
 @dataclass
@@ -475,9 +490,6 @@ def validate(s: Scenario) -> None:
              f"puts the cue panel below the ground (got {c.height_m})")
 
     cam = s.camera
-    if cam.kind == "keypoints":
-        raise ConfigError("camera.kind", "'keypoints' is not implemented yet (issue [B]); "
-                          "use 'rendered'")
     _require(cam.kind in CAMERA_KINDS, "camera.kind",
              f"must be one of {', '.join(CAMERA_KINDS)} (got {cam.kind!r})")
     _require(cam.width >= 1, "camera.width", f"must be >= 1 pixel (got {cam.width})")
@@ -487,6 +499,11 @@ def validate(s: Scenario) -> None:
     _positive(cam.near_m, "camera.near_m")
     _require(cam.far_m > cam.near_m, "camera.far_m",
              f"must be > camera.near_m ({cam.near_m}) (got {cam.far_m})")
+    _require(1 <= cam.supersample <= 4, "camera.supersample",
+             f"must be 1, 2, 3 or 4 (got {cam.supersample})")
+    _require(cam.keypoint_noise_px >= 0, "camera.keypoint_noise_px",
+             f"must be >= 0 (got {cam.keypoint_noise_px})")
+    _positive(cam.keypoint_max_range_m, "camera.keypoint_max_range_m")
     _require(cam.offset_forward_m < c.forward_offset_m - cam.near_m, "camera.offset_forward_m",
              f"puts the camera at or past the cue at the closest setpoint (got "
              f"{cam.offset_forward_m})")
@@ -495,8 +512,12 @@ def validate(s: Scenario) -> None:
     _require(e.filter_window >= 1, "estimator.filter_window",
              f"must be >= 1 (got {e.filter_window})")
     for name in ("band_fwd_m", "band_side_m", "band_vert_m", "band_yaw_deg",
-                 "max_reprojection_error_px"):
+                 "max_reprojection_error_px", "crop_margin_squares", "target_square_px"):
         _positive(getattr(e, name), f"estimator.{name}")
+    _require(e.max_filter_rejections >= 0, "estimator.max_filter_rejections",
+             f"must be >= 0 (got {e.max_filter_rejections})")
+    _require(1 <= e.max_upscale <= 8, "estimator.max_upscale",
+             f"must be in [1, 8] (got {e.max_upscale})")
 
     k = s.controller
     _require(len(k.pitch_levels) == 3, "controller.pitch_levels",

@@ -51,3 +51,14 @@ def texture_image() -> np.ndarray:
                 r0, c0 = (r + MARGIN_SQUARES) * px, (c + MARGIN_SQUARES) * px
                 image[r0:r0 + px, c0:c0 + px] = 0
     return image
+
+
+def relative_pose(X_WC: RigidTransform, X_WQ: RigidTransform) -> np.ndarray:
+    """Ground truth in the estimator's terms: [fwd, side, vert, yaw] of the cue origin from
+    the camera C, in the cue frame Q (see drake_landing.vision). yaw is C's heading relative
+    to Q about the down axis, positive to the right."""
+    X_QC = X_WQ.inverse() @ X_WC
+    p_QC = X_QC.translation()
+    R = X_QC.rotation().matrix()
+    yaw = float(np.arctan2(R[0, 2], R[2, 2]))
+    return np.array([-p_QC[2], -p_QC[0], -p_QC[1], yaw])

@@ -8,10 +8,13 @@
                                                                 ▼                        │
                                                       RgbdSensor (on the gimbal)         │
                                                            │ color_image (exported)      │
+                                                      CuePoseEstimator (0.1 s)           │
+                                                           │ cue_pose (exported)         │
     commands (TrajectorySource, % ) ──► Autopilot ──rotor_thrusts──► UavPlant ──state────┘
 
-Until the estimator and controller issues land, the commands are the scenario's open-loop
-``commands`` schedule (a zero-order hold of the listed steps).
+With ``camera.kind: keypoints`` a KeypointCamera (fed by the gimbal pose and the platform
+state) replaces the renderer and RgbdSensor. Until the controller issue lands, the commands
+are the scenario's open-loop ``commands`` schedule (a zero-order hold of the listed steps).
 """
 
 from __future__ import annotations
@@ -29,7 +32,10 @@ from pydrake.trajectories import PiecewisePolynomial
 from . import camera as camera_lib
 from .autopilot import Autopilot
 from .config import Scenario
+from .cue_pose_estimator import CuePoseEstimator, EstimatorSetup
 from .gimbal_frame import GimbalFrame
+from .image_downsampler import ImageDownsampler
+from .keypoint_camera import KeypointCamera
 from .platform_geometry import PlatformGeometry
 from .platform_path import PlatformPath
 from .platform_trajectory import PlatformTrajectory
@@ -49,10 +55,13 @@ class LandingDiagram:
     autopilot: Autopilot
     platform: PlatformTrajectory
     gimbal: GimbalFrame
-    camera: RgbdSensor | None
+    camera: RgbdSensor | None  # None with camera.kind keypoints.
+    keypoint_camera: KeypointCamera | None
+    estimator: CuePoseEstimator
     uav_log: VectorLogSink
     platform_log: VectorLogSink
     command_log: VectorLogSink
+    estimate_log: VectorLogSink
     visualizer: object | None = None  # MeshcatVisualizer, when built with meshcat.
 
 
@@ -72,8 +81,7 @@ def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
     return PiecewisePolynomial.ZeroOrderHold(breaks, np.array(samples).T)
 
 
-def build_landing_diagram(scenario: Scenario, *, meshcat=None,
-                          with_camera: bool = True) -> LandingDiagram:
+def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram:
     """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer."""
     builder = DiagramBuilder()
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
@@ -107,13 +115,35 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder.Connect(gimbal.geometry_pose_output_port(),
                     scene_graph.get_source_pose_port(gimbal.source_id))
 
-    sensor = None
-    if with_camera:
+    cam = scenario.camera
+    K = camera_lib.opencv_camera_matrix(cam)
+    setup = EstimatorSetup.from_scenario(scenario, K)
+    sensor, keypoint_camera = None, None
+    if cam.kind == "rendered":
         camera_lib.add_renderer(scene_graph)
-        sensor = builder.AddNamedSystem(
-            "camera", camera_lib.make_rgbd_sensor(scenario.camera, gimbal.frame_id))
+        sensor = builder.AddNamedSystem("camera", camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
         builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
-        builder.ExportOutput(sensor.color_image_output_port(), "color_image")
+        image_port = sensor.color_image_output_port()
+        if cam.supersample > 1:
+            downsampler = builder.AddNamedSystem(
+                "image_downsampler", ImageDownsampler(cam.supersample, cam.width, cam.height))
+            builder.Connect(image_port, downsampler.image_in_input_port())
+            image_port = downsampler.image_out_output_port()
+        builder.ExportOutput(image_port, "color_image")
+        estimator = builder.AddNamedSystem("cue_pose_estimator",
+                                           CuePoseEstimator(setup, source="image"))
+        builder.Connect(image_port, estimator.color_image_input_port())
+    else:
+        keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
+            K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed))
+        builder.Connect(gimbal.X_WG_output_port(), keypoint_camera.X_WG_input_port())
+        builder.Connect(platform.platform_state_output_port(),
+                        keypoint_camera.platform_state_input_port())
+        estimator = builder.AddNamedSystem("cue_pose_estimator",
+                                           CuePoseEstimator(setup, source="keypoints"))
+        builder.Connect(keypoint_camera.keypoints_output_port(),
+                        estimator.keypoints_input_port())
+    builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
 
     period = scenario.outer_loop_period_s
     uav_log = LogVectorOutput(plant.state_output_port(), builder, period)
@@ -122,6 +152,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     platform_log.set_name("platform_log")
     command_log = LogVectorOutput(commands.get_output_port(), builder, period)
     command_log.set_name("command_log")
+    estimate_log = LogVectorOutput(estimator.cue_pose_output_port(), builder, period)
+    estimate_log.set_name("estimate_log")
 
     builder.ExportOutput(plant.state_output_port(), "uav_state")
     builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
@@ -136,8 +168,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     diagram.set_name("drake_landing")
     return LandingDiagram(diagram=diagram, scene_graph=scene_graph, plant=plant,
                           autopilot=autopilot, platform=platform, gimbal=gimbal,
-                          camera=sensor, uav_log=uav_log, platform_log=platform_log,
-                          command_log=command_log, visualizer=visualizer)
+                          camera=sensor, keypoint_camera=keypoint_camera, estimator=estimator,
+                          uav_log=uav_log, platform_log=platform_log, command_log=command_log,
+                          estimate_log=estimate_log, visualizer=visualizer)
 
 
 def initial_uav_state(scenario: Scenario) -> np.ndarray:

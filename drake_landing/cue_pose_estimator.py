@@ -1,0 +1,175 @@
+"""The cue pose estimator as a Drake system, on the outer loop's 0.1 s tick."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.sensors import ImageRgba8U
+
+from . import cue_model, pose_filter, vision
+from .config import Scenario
+
+CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
+                   "px_offset_y", "corner_count", "reprojection_error_px")
+CUE_POSE_SIZE = len(CUE_POSE_FIELDS)
+I = {name: i for i, name in enumerate(CUE_POSE_FIELDS)}  # Index of each field.
+_TRACK_SIZE = 5  # [has_box, u_min, v_min, u_max, v_max]
+
+
+@dataclass(frozen=True)
+class EstimatorSetup:
+    """Everything the estimator needs, derived from a scenario."""
+
+    K: np.ndarray
+    width: int
+    height: int
+    corners_Q: np.ndarray
+    detector: vision.DetectorParams
+    pose: vision.PoseParams
+    filter: pose_filter.FilterParams
+    period_s: float
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> "EstimatorSetup":
+        e, cam = scenario.estimator, scenario.camera
+        return cls(
+            K=K, width=cam.width, height=cam.height,
+            corners_Q=cue_model.inner_corners_Q(scenario.cue),
+            detector=vision.DetectorParams(
+                target_square_px=e.target_square_px, max_upscale=e.max_upscale,
+                crop_margin_squares=e.crop_margin_squares,
+                use_sb_fallback=e.long_range_fallback),
+            pose=vision.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px),
+            filter=pose_filter.FilterParams(
+                window=e.filter_window,
+                bands=(e.band_fwd_m, e.band_side_m, e.band_vert_m, math.radians(e.band_yaw_deg)),
+                trend=e.filter_trend, max_rejections=e.max_filter_rejections),
+            period_s=scenario.outer_loop_period_s)
+
+
+def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.ndarray | None,
+                  prior_box) -> tuple[vision.CuePose | None, np.ndarray | None]:
+    """One frame's raw measurement: (pose or None, the ordered corners used or None)."""
+    if grey is not None:
+        detection = vision.detect_corners(grey, prior_box, setup.detector)
+        if detection is None:
+            return None, None
+        corners, p_Q = detection.corners, setup.corners_Q
+    else:
+        seen = np.all(np.isfinite(keypoints), axis=1)
+        if seen.sum() < 4:
+            return None, None
+        corners, p_Q = keypoints[seen], setup.corners_Q[seen]
+    pose = vision.estimate_pose(setup.K, p_Q, corners, setup.pose)
+    return pose, (corners if pose is not None else None)
+
+
+class CuePoseEstimator(LeafSystem):
+    """Detects the cue, solves its pose and filters it, every ``period_s``.
+
+    The update at each tick reads the camera at that instant and stores the estimate in
+    discrete state; the ``cue_pose`` output is that state, so a controller updating on the
+    same tick acts on the previous frame's estimate (one sample of vision latency, the
+    paper's 0.1 s cycle).
+
+    .. pydrake_system::
+
+        name: CuePoseEstimator
+        input_ports:
+        - color_image (source="image") or keypoints (source="keypoints")
+        output_ports:
+        - cue_pose
+        - raw_cue_pose
+
+    - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
+    - ``keypoints``: (9, 2) array of pixel positions, NaN rows for unseen corners, in the
+      order of :func:`drake_landing.cue_model.inner_corners_Q` (the synthetic camera).
+    - ``cue_pose`` (10): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
+      px_offset_x, px_offset_y (fractions of width/height from the image centre), corner_count,
+      reprojection_error_px]``, filtered. An invalid frame keeps the last valid estimate with
+      valid = 0.
+    - ``raw_cue_pose`` (10): the same, unfiltered (filter_active is 0).
+    """
+
+    def __init__(self, setup: EstimatorSetup, source: str = "image"):
+        super().__init__()
+        if source not in ("image", "keypoints"):
+            raise ValueError(f"source must be 'image' or 'keypoints', got {source!r}")
+        self._setup = setup
+        self._source = source
+        if source == "image":
+            self._input = self.DeclareAbstractInputPort(
+                "color_image", AbstractValue.Make(ImageRgba8U()))
+        else:
+            self._input = self.DeclareAbstractInputPort(
+                "keypoints", AbstractValue.Make(np.full((vision.N_CORNERS, 2), np.nan)))
+        self._pose_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
+        self._raw_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
+        self._filter_state = self.DeclareDiscreteState(
+            pose_filter.initial_state(setup.filter.window))
+        self._track_state = self.DeclareDiscreteState(_TRACK_SIZE)
+        self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
+        self._cue_pose = self.DeclareStateOutputPort("cue_pose", self._pose_state)
+        self._raw_pose = self.DeclareStateOutputPort("raw_cue_pose", self._raw_state)
+
+    @property
+    def setup(self) -> EstimatorSetup:
+        return self._setup
+
+    def color_image_input_port(self):
+        if self._source != "image":
+            raise RuntimeError("this estimator reads keypoints, not images")
+        return self._input
+
+    def keypoints_input_port(self):
+        if self._source != "keypoints":
+            raise RuntimeError("this estimator reads images, not keypoints")
+        return self._input
+
+    def cue_pose_output_port(self):
+        return self._cue_pose
+
+    def raw_cue_pose_output_port(self):
+        return self._raw_pose
+
+    def _update(self, context, discrete_state):
+        setup = self._setup
+        pose_vec = context.get_discrete_state(self._pose_state).get_value().copy()
+        raw_vec = context.get_discrete_state(self._raw_state).get_value().copy()
+        filt = context.get_discrete_state(self._filter_state).get_value()
+        track = context.get_discrete_state(self._track_state).get_value()
+        prior_box = tuple(track[1:]) if track[0] > 0 else None
+
+        value = self._input.Eval(context)
+        if self._source == "image":
+            rgba = np.asarray(value.data)
+            grey = cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY)
+            pose, corners = measure_frame(setup, grey, None, prior_box)
+        else:
+            pose, corners = measure_frame(setup, None, np.asarray(value, float), None)
+
+        if pose is None:
+            pose_vec[I["valid"]] = 0.0
+            raw_vec[I["valid"]] = 0.0
+            discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
+            discrete_state.get_mutable_vector(self._raw_state).SetFromVector(raw_vec)
+            discrete_state.get_mutable_vector(self._track_state).SetFromVector(
+                np.zeros(_TRACK_SIZE))
+            return
+
+        offset = vision.cue_pixel_offset(corners, setup.width, setup.height)
+        raw = pose.as_array()
+        new_filter, out = pose_filter.filter_step(filt, raw, setup.filter)
+        common = [*offset, pose.n_corners, pose.reprojection_error_px]
+        discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
+            np.r_[1.0, raw, 0.0, common])
+        discrete_state.get_mutable_vector(self._pose_state).SetFromVector(
+            np.r_[1.0, out.value, float(out.active), common])
+        discrete_state.get_mutable_vector(self._filter_state).SetFromVector(new_filter)
+        discrete_state.get_mutable_vector(self._track_state).SetFromVector(
+            np.r_[1.0, vision.corner_box(corners)])

@@ -1,0 +1,94 @@
+"""The synthetic keypoint camera: the cue's corners projected with pixel noise."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+from . import cue_model
+from .config import CameraConfig, CueConfig
+from .gimbal_frame import R_GC
+from .platform_path import PLATFORM_STATE_SIZE
+from .platform_trajectory import X_WP_from_state
+from .vision import N_CORNERS
+
+X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
+
+
+def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
+                      corners_Q: np.ndarray, width: int, height: int, max_range_m: float,
+                      noise_px: float, rng: np.random.Generator | None) -> np.ndarray:
+    """(9, 2) pixel positions of the cue corners; NaN rows for corners out of the image, and
+    all NaN if the cue is beyond max_range_m, behind the camera or seen from its back."""
+    out = np.full((len(corners_Q), 2), np.nan)
+    X_CQ = X_WC.inverse() @ X_WQ
+    p_QC = X_CQ.inverse().translation()
+    if p_QC[2] >= 0 or np.linalg.norm(X_CQ.translation()) > max_range_m:
+        return out  # Behind the board, or too far.
+    p_C = X_CQ.multiply(corners_Q.T).T
+    in_front = p_C[:, 2] > 1e-3
+    uv = p_C[:, :2] / np.where(in_front, p_C[:, 2], 1.0)[:, None]
+    uv = uv * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+    if rng is not None and noise_px > 0:
+        uv = uv + rng.normal(0.0, noise_px, uv.shape)
+    inside = in_front & (uv[:, 0] >= 0) & (uv[:, 0] <= width - 1) & (uv[:, 1] >= 0) & (
+        uv[:, 1] <= height - 1)
+    out[inside] = uv[inside]
+    return out
+
+
+class KeypointCamera(LeafSystem):
+    """Projects the 9 inner corners of the cue through the same intrinsics and gimbal pose
+    as the rendered camera, adds Gaussian pixel noise, and drops corners outside the image or
+    beyond the configured range. Noise is drawn from (seed, frame index), so a run is
+    reproducible and the output is a pure function of time and inputs.
+
+    .. pydrake_system::
+
+        name: KeypointCamera
+        input_ports:
+        - X_WG
+        - platform_state
+        output_ports:
+        - keypoints
+
+    - ``X_WG`` (RigidTransform): the gimbal frame (from :class:`GimbalFrame`).
+    - ``platform_state`` (8): from :class:`PlatformTrajectory`.
+    - ``keypoints``: (9, 2) array, NaN rows for unseen corners.
+    """
+
+    def __init__(self, K: np.ndarray, camera: CameraConfig, cue: CueConfig, period_s: float,
+                 seed: int):
+        super().__init__()
+        self._K = np.asarray(K, float)
+        self._camera = camera
+        self._corners_Q = cue_model.inner_corners_Q(cue)
+        self._X_PQ = cue_model.X_PQ(cue)
+        self._period = period_s
+        self._seed = seed
+        self._X_WG = self.DeclareAbstractInputPort("X_WG", AbstractValue.Make(RigidTransform()))
+        self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
+        self._output = self.DeclareAbstractOutputPort(
+            "keypoints", lambda: AbstractValue.Make(np.full((N_CORNERS, 2), np.nan)),
+            self._calc)
+
+    def X_WG_input_port(self):
+        return self._X_WG
+
+    def platform_state_input_port(self):
+        return self._platform
+
+    def keypoints_output_port(self):
+        return self._output
+
+    def _calc(self, context, output):
+        frame = int(round(context.get_time() / self._period))
+        rng = np.random.default_rng([self._seed, frame])
+        X_WC = self._X_WG.Eval(context) @ X_GC
+        X_WQ = X_WP_from_state(self._platform.Eval(context)) @ self._X_PQ
+        cam = self._camera
+        output.set_value(project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
+                                           cam.height, cam.keypoint_max_range_m,
+                                           cam.keypoint_noise_px, rng))

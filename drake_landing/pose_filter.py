@@ -1,0 +1,93 @@
+"""The paper's moving-average filter with outlier rejection, as a pure function of a state
+array (so a Drake system can keep it in discrete state).
+
+Each of the four quantities (fwd, side, vert, yaw) is filtered over a window of the last N
+accepted samples. A new sample further than its band from the window's prediction is an
+outlier: the prediction replaces it (the paper: "rejects that value and takes an average
+value"). The filter is *active* once the window is full; the mode selector waits for that.
+Until then samples pass through unfiltered.
+
+Beyond the paper, the prediction is the window's least-squares line evaluated at the newest
+sample (``trend=True``, the default), not the plain mean: a plain mean lags a closing UAV by
+(N - 1) / 2 samples (0.9 m at 2 m/s and N = 10) and, with a fixed band, then rejects every
+true sample. After ``max_rejections`` outliers in a row the window restarts from the current
+sample, so a real jump (re-acquisition after a loss) is accepted rather than locked out.
+
+State layout (``state_size(N)``): ``[count, rejections, samples (N x 4, oldest first)]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+N_QUANTITIES = 4
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    window: int = 10
+    bands: tuple[float, float, float, float] = (0.5, 0.3, 0.3, np.radians(10.0))
+    trend: bool = True
+    max_rejections: int = 3
+
+
+def state_size(window: int) -> int:
+    return 2 + N_QUANTITIES * window
+
+
+def initial_state(window: int) -> np.ndarray:
+    return np.zeros(state_size(window))
+
+
+def _unpack(state: np.ndarray, window: int):
+    return int(state[0]), int(state[1]), state[2:].reshape(window, N_QUANTITIES)
+
+
+def _prediction(samples: np.ndarray, trend: bool) -> np.ndarray:
+    if not trend or len(samples) < 3:
+        return samples.mean(axis=0)
+    k = np.arange(len(samples), dtype=float)
+    slope, intercept = np.polyfit(k, samples, 1)
+    return intercept + slope * k[-1]
+
+
+@dataclass
+class FilterOutput:
+    value: np.ndarray  # (4,) filtered fwd, side, vert, yaw
+    active: bool  # window full
+    rejected: np.ndarray  # (4,) bool: which quantities were replaced by the prediction
+
+
+def filter_step(state: np.ndarray, sample: np.ndarray,
+                params: FilterParams) -> tuple[np.ndarray, FilterOutput]:
+    """Feeds one valid sample; returns the new state and the filtered value."""
+    n = params.window
+    count, rejections, window = _unpack(state, n)
+    sample = np.asarray(sample, float)
+    history = window[n - count:] if count else window[:0]
+    rejected = np.zeros(N_QUANTITIES, bool)
+    value = sample.copy()
+    if count == n:
+        predicted = _prediction(history, params.trend)
+        rejected = np.abs(sample - predicted) > np.asarray(params.bands)
+        if rejected.any():
+            rejections += 1
+            if rejections > params.max_rejections:
+                # Persistent disagreement: the cue really moved; restart from this sample.
+                new = initial_state(n)
+                new[0], new[2 + (n - 1) * N_QUANTITIES:] = 1, sample
+                return new, FilterOutput(sample.copy(), False, np.zeros(N_QUANTITIES, bool))
+            value = np.where(rejected, predicted, sample)
+        else:
+            rejections = 0
+    new_window = np.vstack([window[1:], value])
+    count = min(count + 1, n)
+    active = count == n
+    history = new_window[n - count:]
+    # Until the window is full the raw sample passes through (the paper's first second).
+    output = _prediction(history, params.trend) if active else value
+    new_state = np.concatenate([[count, rejections], new_window.ravel()])
+    return new_state, FilterOutput(output, active, rejected)
+

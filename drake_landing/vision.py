@@ -1,0 +1,330 @@
+"""Cue pose estimation from an image: pure functions, no Drake systems.
+
+Pipeline (the paper's "Computer Vision System", with the fixes measured in DESIGN.md):
+
+1. :func:`detect_corners`: the 3 x 3 inner corners, searched in a crop around the previous
+   detection when there is one (rescaled so a square spans a detector-friendly number of
+   pixels: this is what keeps a far cue tracked), else in the full frame; sub-pixel
+   refinement (``cornerSubPix``, Forstner's least squares); ``findChessboardCornersSB`` on the
+   crop as a fallback; every search is bounded in size.
+2. :func:`order_corners`: a fixed order from the board geometry (rows top to bottom, then left
+   to right): the level gimballed camera makes image position unambiguous, whereas OpenCV's
+   own order can flip for the 180-degree-symmetric board.
+3. :func:`estimate_pose`: ``solvePnPRansac`` (first estimate, inliers), iterative
+   Levenberg-Marquardt ``solvePnP``, then the paper's modified rotation: only the yaw is
+   kept, and the level-camera 4-DoF problem (yaw, x, y, z) is solved by least squares, which
+   removes the two-fold planar ambiguity that flips the yaw of a 6-DoF solution. The result
+   is accepted only if its reprojection error is below a bound.
+
+Conventions: the camera C and the cue Q are right-down-forward (see
+:mod:`drake_landing.cue_model`). The pose is reported as the paper's distances from the
+camera to the cue origin in the cue frame: ``fwd`` (Z, along the cue's normal, > 0), ``side``
+(X, the cue origin to the right of the camera), ``vert`` (Y, the cue origin below the
+camera), and ``yaw`` (rad), the camera's heading relative to the cue's normal, positive when
+the camera is turned to the right (clockwise from above).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+PATTERN = (3, 3)
+N_CORNERS = 9
+_SUBPIX_CRITERIA = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 40, 1e-3)
+_CB_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+
+
+# --------------------------------------------------------------------------------------------
+# Camera model.
+
+
+def camera_matrix(width: int, height: int, focal_x: float, focal_y: float,
+                  center_x: float, center_y: float) -> np.ndarray:
+    """OpenCV K from Drake CameraInfo values. Drake's VTK renderer puts the optical axis
+    half a pixel up-left of CameraInfo's (center_x, center_y) in OpenCV's pixel convention
+    (measured: detected corners sit at the projection minus 0.5 px), hence the shift."""
+    return np.array([[focal_x, 0.0, center_x - 0.5],
+                     [0.0, focal_y, center_y - 0.5],
+                     [0.0, 0.0, 1.0]])
+
+
+def camera_matrix_from_info(info) -> np.ndarray:
+    return camera_matrix(info.width(), info.height(), info.focal_x(), info.focal_y(),
+                         info.center_x(), info.center_y())
+
+
+def rot_y(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def project(K: np.ndarray, R_CQ: np.ndarray, t_C: np.ndarray, p_Q: np.ndarray) -> np.ndarray:
+    """Pixel coordinates (N, 2) of cue-frame points p_Q (N, 3): p_C = R_CQ p_Q + t_C."""
+    p_C = p_Q @ R_CQ.T + t_C
+    uv = p_C[:, :2] / p_C[:, 2:3]
+    return uv * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+
+
+# --------------------------------------------------------------------------------------------
+# Detection.
+
+
+@dataclass
+class Detection:
+    corners: np.ndarray  # (9, 2) pixel positions, in the fixed order of order_corners.
+    method: str  # "crop", "full", "crop_sb", "full_sb"
+
+
+def order_corners(corners: np.ndarray) -> np.ndarray:
+    """Rows from the top of the image, each row from the left: index 3 r + c matches
+    cue_model.inner_corners_Q. Valid for a level camera (rows stay near horizontal)."""
+    pts = np.asarray(corners, float).reshape(-1, 2)
+    by_row = pts[np.argsort(pts[:, 1], kind="stable")]
+    rows = [row[np.argsort(row[:, 0], kind="stable")] for row in by_row.reshape(3, 3, 2)]
+    return np.concatenate(rows)
+
+
+def _looks_like_grid(corners: np.ndarray) -> bool:
+    """Cheap shape check before PnP: 3 rows of 3, rows separated vertically, columns
+    horizontally, and spacings of one scale (a wrong grid has none of these)."""
+    g = corners.reshape(3, 3, 2)
+    dx = np.diff(g[:, :, 0], axis=1)
+    dy = np.diff(g[:, :, 1], axis=0)
+    if dx.min() <= 0 or dy.min() <= 0:
+        return False
+    spacing = np.concatenate([dx.ravel(), dy.ravel()])
+    return spacing.max() < 3.0 * spacing.min()
+
+
+def _refine(grey: np.ndarray, corners: np.ndarray, square_px: float) -> np.ndarray:
+    half = int(np.clip(round(square_px * 0.35), 2, 11))
+    pts = corners.reshape(-1, 1, 2).astype(np.float32)
+    cv2.cornerSubPix(grey, pts, (half, half), (-1, -1), _SUBPIX_CRITERIA)
+    return pts.reshape(-1, 2).astype(float)
+
+
+def _square_px(corners: np.ndarray) -> float:
+    g = order_corners(corners).reshape(3, 3, 2)
+    return float(np.median(np.concatenate([
+        np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
+        np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])))
+
+
+@dataclass(frozen=True)
+class DetectorParams:
+    # Target size of a square in the (rescaled) search image, px: findChessboardCorners is
+    # reliable from about 10 px per square.
+    target_square_px: float = 18.0
+    max_upscale: float = 4.0
+    # A crop is the previous corner box grown by this many squares on each side.
+    crop_margin_squares: float = 3.0
+    # Largest image handed to a detector, in pixels (bounds the time per frame).
+    max_search_pixels: int = 1280 * 720
+    use_sb_fallback: bool = True
+
+
+def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
+            use_sb: bool) -> tuple[np.ndarray | None, str]:
+    sub = grey[y0:y1, x0:x1]
+    if sub.size == 0:
+        return None, ""
+    if scale != 1.0:
+        interp = cv2.INTER_CUBIC if scale > 1 else cv2.INTER_AREA
+        sub = cv2.resize(sub, None, fx=scale, fy=scale, interpolation=interp)
+    found, pts = cv2.findChessboardCorners(sub, PATTERN, flags=_CB_FLAGS)
+    how = "cb"
+    if not found and use_sb:
+        found, pts = cv2.findChessboardCornersSB(sub, PATTERN, flags=cv2.CALIB_CB_NORMALIZE_IMAGE)
+        how = "sb"
+    if not found or pts is None or len(pts) != N_CORNERS:
+        return None, ""
+    pts = pts.reshape(-1, 2).astype(float)
+    # Map back to full-frame pixel coordinates (pixel centres at integers in both).
+    pts = (pts + 0.5) / scale - 0.5 + [x0, y0]
+    return pts, how
+
+
+def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float] | None = None,
+                   params: DetectorParams = DetectorParams()) -> Detection | None:
+    """Finds and orders the 9 inner corners. prior_box = (u_min, v_min, u_max, v_max) of the
+    previous detection's corners: search a crop around it first."""
+    h, w = grey.shape
+    attempts = []
+    if prior_box is not None:
+        u0, v0, u1, v1 = prior_box
+        square = max(u1 - u0, v1 - v0) / 2.0  # The inner corners span two squares.
+        margin = params.crop_margin_squares * square + 4
+        x0, y0 = int(max(0, math.floor(u0 - margin))), int(max(0, math.floor(v0 - margin)))
+        x1, y1 = int(min(w, math.ceil(u1 + margin))), int(min(h, math.ceil(v1 + margin)))
+        scale = float(np.clip(params.target_square_px / max(square, 1e-3), 0.25,
+                              params.max_upscale))
+        scale = min(scale, math.sqrt(params.max_search_pixels / max((x1 - x0) * (y1 - y0), 1)))
+        attempts.append(("crop", (x0, y0, x1, y1), scale, params.use_sb_fallback))
+    full_scale = min(1.0, math.sqrt(params.max_search_pixels / (w * h)))
+    attempts.append(("full", (0, 0, w, h), full_scale, False))
+    for name, (x0, y0, x1, y1), scale, use_sb in attempts:
+        pts, how = _search(grey, x0, y0, x1, y1, scale, use_sb)
+        if pts is None:
+            continue
+        ordered = order_corners(pts)
+        if not _looks_like_grid(ordered):
+            continue
+        refined = order_corners(_refine(grey, ordered, _square_px(ordered)))
+        if not _looks_like_grid(refined):
+            continue
+        return Detection(corners=refined, method=name if how == "cb" else name + "_sb")
+    return None
+
+
+def corner_box(corners: np.ndarray) -> tuple[float, float, float, float]:
+    return (float(corners[:, 0].min()), float(corners[:, 1].min()),
+            float(corners[:, 0].max()), float(corners[:, 1].max()))
+
+
+# --------------------------------------------------------------------------------------------
+# Pose.
+
+
+@dataclass
+class CuePose:
+    fwd: float  # Z: camera to cue origin along the cue normal, m.
+    side: float  # X: cue origin to the right of the camera, m.
+    vert: float  # Y: cue origin below the camera, m.
+    yaw: float  # camera heading relative to the cue normal, rad, positive to the right.
+    reprojection_error_px: float  # RMS over the corners used.
+    n_corners: int
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.fwd, self.side, self.vert, self.yaw])
+
+
+def pose_from_level_camera(yaw: float, p_QC: np.ndarray, rms: float, n: int) -> CuePose:
+    return CuePose(fwd=-p_QC[2], side=-p_QC[0], vert=-p_QC[1], yaw=yaw,
+                   reprojection_error_px=rms, n_corners=n)
+
+
+def _level_translation(yaw: float, xn: np.ndarray, p_Q: np.ndarray) -> np.ndarray:
+    """Linear least squares for t_C with R_CQ = Ry(yaw)^T fixed; xn = normalized image
+    coordinates. Algebraic error: x_n (R p + t)_z = (R p + t)_x, likewise y."""
+    rp = p_Q @ rot_y(yaw)  # rows: (R_CQ p)^T with R_CQ = Ry(yaw)^T
+    n = len(p_Q)
+    A = np.zeros((2 * n, 3))
+    b = np.zeros(2 * n)
+    A[:n, 0], A[:n, 2] = 1.0, -xn[:, 0]
+    A[n:, 1], A[n:, 2] = 1.0, -xn[:, 1]
+    b[:n] = xn[:, 0] * rp[:, 2] - rp[:, 0]
+    b[n:] = xn[:, 1] * rp[:, 2] - rp[:, 1]
+    return np.linalg.lstsq(A, b, rcond=None)[0]
+
+
+def _residuals(params: np.ndarray, K, p_Q, uv) -> np.ndarray:
+    yaw, t = params[0], params[1:]
+    return (project(K, rot_y(yaw).T, t, p_Q) - uv).ravel()
+
+
+def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
+                    yaw_seeds: list[float]) -> tuple[float, np.ndarray, float]:
+    """4-DoF (yaw about the camera's vertical axis + translation) reprojection-error
+    minimization. Returns (yaw, t_C, rms px). Each seed gets a linear translation; the best
+    is refined by Levenberg-Marquardt."""
+    xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
+    best = None
+    for yaw in yaw_seeds:
+        t = _level_translation(yaw, xn, p_Q)
+        if t[2] <= 0:
+            continue
+        r = _residuals(np.r_[yaw, t], K, p_Q, uv)
+        cost = float(r @ r)
+        if best is None or cost < best[0]:
+            best = (cost, np.r_[yaw, t])
+    if best is None:
+        raise ValueError("no level-camera pose puts the cue in front of the camera")
+    x = best[1]
+    lam = 1e-3
+    r = _residuals(x, K, p_Q, uv)
+    cost = r @ r
+    for _ in range(30):
+        J = np.empty((len(r), 4))
+        for j in range(4):
+            step = 1e-6 * max(1.0, abs(x[j]))
+            dx = np.zeros(4)
+            dx[j] = step
+            J[:, j] = (_residuals(x + dx, K, p_Q, uv) - r) / step
+        JTJ, JTr = J.T @ J, J.T @ r
+        while True:
+            delta = np.linalg.solve(JTJ + lam * np.diag(np.diag(JTJ) + 1e-12), -JTr)
+            x_new = x + delta
+            r_new = _residuals(x_new, K, p_Q, uv)
+            cost_new = r_new @ r_new
+            if cost_new < cost:
+                x, r, lam = x_new, r_new, max(lam / 10, 1e-9)
+                improved = cost - cost_new
+                cost = cost_new
+                break
+            lam *= 10
+            if lam > 1e8:
+                improved = 0.0
+                break
+        if improved < 1e-12 * max(cost, 1e-12) or np.abs(delta).max() < 1e-10:
+            break
+    rms = math.sqrt(cost / len(p_Q))
+    return float(x[0]), x[1:], rms
+
+
+def yaw_of(R_QC: np.ndarray) -> float:
+    """Heading of C relative to Q about the shared down axis (R_QC = Ry(yaw) if level)."""
+    return math.atan2(R_QC[0, 2], R_QC[2, 2])
+
+
+@dataclass(frozen=True)
+class PoseParams:
+    max_reprojection_error_px: float = 2.0
+    ransac_reprojection_px: float = 3.0
+    max_abs_yaw_rad: float = math.radians(80.0)
+    level_camera: bool = True
+
+
+def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
+                  params: PoseParams = PoseParams()) -> CuePose | None:
+    """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected."""
+    if len(uv) < 4 or np.any(~np.isfinite(uv)):
+        return None
+    obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
+    img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
+    ok, rvec, tvec, inliers = cv2.solvePnPRansac(
+        obj, img, K, None, flags=cv2.SOLVEPNP_IPPE,
+        reprojectionError=params.ransac_reprojection_px, iterationsCount=50, confidence=0.999)
+    # A grid from the detector is all right or wrong: any RANSAC outlier rejects it.
+    if not ok or inliers is None or len(inliers) < len(uv):
+        return None
+    ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, rvec, tvec, useExtrinsicGuess=True,
+                                  flags=cv2.SOLVEPNP_ITERATIVE)
+    if not ok:
+        return None
+    R_CQ, _ = cv2.Rodrigues(rvec)
+    yaw6 = yaw_of(R_CQ.T)
+    if not params.level_camera:
+        p_QC = -R_CQ.T @ tvec.ravel()
+        rms = float(np.sqrt(np.mean(np.sum(
+            (project(K, R_CQ, tvec.ravel(), p_Q) - uv) ** 2, axis=1))))
+        pose = pose_from_level_camera(yaw6, p_QC, rms, len(uv))
+    else:
+        # The modified rotation: the planar two-fold ambiguity gives a second yaw of the
+        # opposite sign, so seed both, plus head-on.
+        yaw, t_C, rms = solve_level_pnp(K, p_Q, uv, [yaw6, -yaw6, 0.0])
+        pose = pose_from_level_camera(yaw, -rot_y(yaw) @ t_C, rms, len(uv))
+    if not (pose.fwd > 0 and abs(pose.yaw) < params.max_abs_yaw_rad
+            and pose.reprojection_error_px <= params.max_reprojection_error_px):
+        return None
+    return pose
+
+
+def cue_pixel_offset(corners: np.ndarray, width: int, height: int) -> tuple[float, float]:
+    """Centre of the detected corners from the image centre, as fractions of width and
+    height (positive right and down)."""
+    c = corners.mean(axis=0)
+    return float(c[0] / width - 0.5), float(c[1] / height - 0.5)

@@ -1,0 +1,192 @@
+"""Pure vision functions: pose from projected points, corner ordering, rejection of wrong
+grids, detection on synthetic images, the filter's band and window behaviour."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from drake_landing import cue_model, pose_filter, vision
+from drake_landing.config import CueConfig
+
+CUE = CueConfig()
+P_Q = cue_model.inner_corners_Q(CUE)
+K = vision.camera_matrix(1280, 720, 931.0, 931.0, 639.5, 359.5)
+
+
+def view(fwd, side, vert, yaw):
+    """R_CQ, t_C of a level camera whose cue origin is at (side, vert, fwd) in the cue
+    frame, heading yaw (rad, positive right) relative to the cue normal."""
+    R_QC = vision.rot_y(yaw)
+    p_QC = -np.array([side, vert, fwd])
+    R_CQ = R_QC.T
+    return R_CQ, -R_CQ @ p_QC
+
+
+@pytest.mark.parametrize("truth", [(1.0, 0.0, 0.0, 0.0), (3.0, 0.4, -0.2, 0.3),
+                                   (5.0, -0.5, 0.3, -0.4), (10.0, 1.0, 0.5, 0.2),
+                                   (2.0, 0.1, 0.05, math.radians(-30))])
+def test_pose_from_exact_projections(truth):
+    R, t = view(*truth)
+    uv = vision.project(K, R, t, P_Q)
+    pose = vision.estimate_pose(K, P_Q, uv)
+    assert pose is not None
+    np.testing.assert_allclose(pose.as_array(), truth, atol=1e-6)
+    assert pose.reprojection_error_px < 1e-6 and pose.n_corners == 9
+
+
+@pytest.mark.parametrize("fwd", [3.0, 6.0, 8.0])
+def test_level_solve_keeps_the_yaw_with_noise(fwd):
+    """With 0.1 px corner noise the level-camera solve never lands more than 10 deg off (a
+    flip), and is at least as precise as the 6-DoF solution it starts from."""
+    rng = np.random.default_rng(0)
+    truth = (fwd, 0.3, 0.1, math.radians(20))
+    R, t = view(*truth)
+    clean = vision.project(K, R, t, P_Q)
+    level_err, full_err = [], []
+    for _ in range(200):
+        uv = clean + rng.normal(0, 0.1, clean.shape)
+        level = vision.estimate_pose(K, P_Q, uv)
+        full = vision.estimate_pose(K, P_Q, uv, vision.PoseParams(level_camera=False))
+        assert level is not None and full is not None
+        level_err.append(level.yaw - truth[3])
+        full_err.append(full.yaw - truth[3])
+    assert np.max(np.abs(level_err)) < math.radians(10)
+    assert np.std(level_err) <= np.std(full_err) * 1.01
+
+
+def test_order_is_fixed_under_180_degree_relabelling():
+    R, t = view(3.0, 0.2, 0.1, 0.2)
+    uv = vision.project(K, R, t, P_Q)
+    np.testing.assert_array_equal(vision.order_corners(uv[::-1]), uv)  # OpenCV's flipped order.
+    rng = np.random.default_rng(1)
+    np.testing.assert_array_equal(vision.order_corners(uv[rng.permutation(9)]), uv)
+
+
+def test_shuffled_grid_is_rejected():
+    R, t = view(3.0, 0.2, 0.1, 0.2)
+    uv = vision.project(K, R, t, P_Q)
+    wrong = uv.copy()
+    wrong[[0, 4]] = wrong[[4, 0]]  # Two corners swapped: not a board.
+    assert vision.estimate_pose(K, P_Q, wrong) is None
+    wrong = uv.copy()
+    wrong[:, 1] *= 1.3  # A grid of the wrong shape.
+    assert vision.estimate_pose(K, P_Q, wrong) is None
+
+
+def test_pose_behind_or_outside_limits_is_rejected():
+    R, t = view(3.0, 0.0, 0.0, math.radians(85))
+    uv = vision.project(K, R, t, P_Q)
+    assert vision.estimate_pose(K, P_Q, uv) is None  # |yaw| beyond the 80 deg bound.
+    assert vision.estimate_pose(K, P_Q, np.full((9, 2), np.nan)) is None
+
+
+def synthetic_board_image(fwd, side, vert, yaw, width=1280, height=720, supersample=4):
+    """Renders the textured panel by warping the texture with the true homography at
+    supersample x resolution, then area-averages (anti-aliased like a real sensor)."""
+    tex = cue_model.texture_image()
+    panel = cue_model.panel_size_m(CUE)
+    R, t = view(fwd, side, vert, yaw)
+    # Texture pixel (i, j) centre -> panel point in Q.
+    n = tex.shape[0]
+    corners_tex = np.array([[-0.5, -0.5], [n - 0.5, -0.5], [n - 0.5, n - 0.5], [-0.5, n - 0.5]])
+    corners_Q = np.c_[(corners_tex + 0.5) / n * panel - panel / 2, np.zeros(4)]
+    Ks = K.copy()
+    Ks[:2] *= supersample
+    Ks[0, 2] = (K[0, 2] + 0.5) * supersample - 0.5
+    Ks[1, 2] = (K[1, 2] + 0.5) * supersample - 0.5
+    uv = vision.project(Ks, R, t, corners_Q)
+    H = cv2.getPerspectiveTransform(corners_tex.astype(np.float32), uv.astype(np.float32))
+    big = cv2.warpPerspective(tex, H, (width * supersample, height * supersample),
+                              flags=cv2.INTER_LINEAR, borderValue=110)
+    return cv2.resize(big, (width, height), interpolation=cv2.INTER_AREA)
+
+
+@pytest.mark.parametrize("truth", [(2.0, 0.3, -0.1, math.radians(10)),
+                                   (4.0, -0.6, 0.2, math.radians(-20))])
+def test_detect_and_estimate_on_a_synthetic_image(truth):
+    grey = synthetic_board_image(*truth)
+    detection = vision.detect_corners(grey)
+    assert detection is not None and detection.method == "full"
+    pose = vision.estimate_pose(K, P_Q, detection.corners)
+    assert pose is not None
+    err = pose.as_array() - truth
+    assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01
+    assert abs(math.degrees(err[3])) < 1.5
+
+
+def test_crop_search_tracks_a_far_board_that_the_full_frame_misses():
+    truth = (24.0, 0.2, 0.0, 0.0)
+    grey = synthetic_board_image(*truth)
+    R, t = view(*truth)
+    box = vision.corner_box(vision.project(K, R, t, P_Q))
+    tracked = vision.detect_corners(grey, prior_box=box)
+    assert tracked is not None and tracked.method.startswith("crop")
+    pose = vision.estimate_pose(K, P_Q, tracked.corners)
+    assert pose is not None and abs(pose.fwd - 24.0) < 0.24  # 1 % of range.
+
+
+def test_blank_image_gives_nothing():
+    assert vision.detect_corners(np.full((720, 1280), 120, np.uint8)) is None
+
+
+def test_camera_matrix_half_pixel_shift():
+    K2 = vision.camera_matrix(1280, 720, 900.0, 900.0, 639.5, 359.5)
+    assert (K2[0, 2], K2[1, 2]) == (639.0, 359.0)
+
+
+# ---- the moving-average filter --------------------------------------------------------------
+
+PARAMS = pose_filter.FilterParams(window=10, bands=(0.5, 0.3, 0.3, math.radians(10)),
+                                  trend=False)
+
+
+def run_filter(samples, params=PARAMS):
+    state = pose_filter.initial_state(params.window)
+    outputs = []
+    for s in samples:
+        state, out = pose_filter.filter_step(state, s, params)
+        outputs.append(out)
+    return state, outputs
+
+
+def test_filter_activates_when_the_window_is_full_and_averages():
+    samples = [np.array([5.0 + 0.01 * k, 0.1, 0.0, 0.02]) for k in range(12)]
+    _, outs = run_filter(samples)
+    assert [o.active for o in outs] == [False] * 9 + [True] * 3
+    np.testing.assert_allclose(outs[3].value, samples[3])  # Inactive: raw sample.
+    np.testing.assert_allclose(outs[9].value, np.mean(samples[:10], axis=0))
+    np.testing.assert_allclose(outs[11].value, np.mean(samples[2:12], axis=0))
+
+
+def test_filter_replaces_an_outlier_with_the_average():
+    samples = [np.array([5.0, 0.1, 0.0, 0.02])] * 10
+    _, outs = run_filter(samples + [np.array([5.0, 0.9, 0.0, 0.02])])  # side jumps 0.8 m
+    last = outs[-1]
+    assert last.rejected.tolist() == [False, True, False, False]
+    np.testing.assert_allclose(last.value, [5.0, 0.1, 0.0, 0.02])
+    # Inside the band: accepted.
+    _, outs = run_filter(samples + [np.array([5.0, 0.35, 0.0, 0.02])])
+    assert not outs[-1].rejected.any()
+    assert outs[-1].value[1] == pytest.approx((9 * 0.1 + 0.35) / 10)
+
+
+def test_filter_restarts_after_persistent_outliers():
+    params = pose_filter.FilterParams(window=10, trend=False, max_rejections=3)
+    samples = [np.array([5.0, 0.1, 0.0, 0.0])] * 10 + [np.array([5.0, 1.5, 0.0, 0.0])] * 4
+    _, outs = run_filter(samples, params)
+    assert [o.rejected[1] for o in outs[10:13]] == [True] * 3
+    assert not outs[13].active and outs[13].value[1] == 1.5  # Restarted from the new value.
+
+
+def test_trend_prediction_follows_a_closing_uav():
+    """At 4 m/s closing (0.4 m per frame) a plain mean lags 1.8 m and rejects every sample;
+    the trend prediction accepts them and has no lag."""
+    samples = [np.array([20.0 - 0.4 * k, 0.0, 0.0, 0.0]) for k in range(20)]
+    _, plain = run_filter(samples, PARAMS)
+    trend_params = pose_filter.FilterParams(window=10, bands=PARAMS.bands, trend=True)
+    _, trend = run_filter(samples, trend_params)
+    assert any(o.rejected[0] for o in plain)
+    assert not any(o.rejected[0] for o in trend)
+    np.testing.assert_allclose(trend[-1].value[0], samples[-1][0], atol=1e-9)
