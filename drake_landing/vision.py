@@ -297,10 +297,11 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
     ok, rvec, tvec, inliers = cv2.solvePnPRansac(
         obj, img, K, None, flags=cv2.SOLVEPNP_IPPE,
-        reprojectionError=params.ransac_reprojection_px, iterationsCount=50, confidence=0.999)
-    # A grid from the detector is all right or wrong: any RANSAC outlier rejects it.
-    if not ok or inliers is None or len(inliers) < len(uv):
+        reprojectionError=params.ransac_reprojection_px, iterationsCount=100, confidence=0.999)
+    if not ok or inliers is None or len(inliers) < 4:
         return None
+    # Refine on every corner: a grid from the detector is all right or all wrong, and the
+    # reprojection check below is what rejects a wrong one.
     ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, rvec, tvec, useExtrinsicGuess=True,
                                   flags=cv2.SOLVEPNP_ITERATIVE)
     if not ok:
@@ -308,15 +309,19 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     R_CQ, _ = cv2.Rodrigues(rvec)
     yaw6 = yaw_of(R_CQ.T)
     if not params.level_camera:
-        p_QC = -R_CQ.T @ tvec.ravel()
-        rms = float(np.sqrt(np.mean(np.sum(
-            (project(K, R_CQ, tvec.ravel(), p_Q) - uv) ** 2, axis=1))))
-        pose = pose_from_level_camera(yaw6, p_QC, rms, len(uv))
+        R_fit, t_fit = R_CQ, tvec.ravel()
+        yaw, p_QC = yaw6, -R_CQ.T @ t_fit
     else:
         # The modified rotation: the planar two-fold ambiguity gives a second yaw of the
         # opposite sign, so seed both, plus head-on.
-        yaw, t_C, rms = solve_level_pnp(K, p_Q, uv, [yaw6, -yaw6, 0.0])
-        pose = pose_from_level_camera(yaw, -rot_y(yaw) @ t_C, rms, len(uv))
+        yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, [yaw6, -yaw6, 0.0])
+        R_fit = rot_y(yaw).T
+        p_QC = -rot_y(yaw) @ t_fit
+    errors = np.linalg.norm(project(K, R_fit, t_fit, p_Q) - uv, axis=1)
+    rms = float(np.sqrt(np.mean(errors**2)))
+    if errors.max() > 2 * params.max_reprojection_error_px:
+        return None
+    pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))
     if not (pose.fwd > 0 and abs(pose.yaw) < params.max_abs_yaw_rad
             and pose.reprojection_error_px <= params.max_reprojection_error_px):
         return None

@@ -1,0 +1,180 @@
+"""The CuePoseEstimator and KeypointCamera systems: fixed inputs, periodic updates, and
+rendered frames against ground truth."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.sensors import ImageRgba8U
+
+from drake_landing import cue_model, paths, vision
+from drake_landing.camera import opencv_camera_matrix
+from drake_landing.config import load_scenario
+from drake_landing.cue_pose_estimator import (CUE_POSE_SIZE, CuePoseEstimator, EstimatorSetup,
+                                              I)
+from drake_landing.diagram import build_landing_diagram
+from drake_landing.gimbal_frame import X_WG_from_state
+from drake_landing.keypoint_camera import X_GC, KeypointCamera
+
+from test_vision import synthetic_board_image
+
+
+def setup_for(overrides=()):
+    scenario = load_scenario(None, list(overrides))
+    return scenario, EstimatorSetup.from_scenario(scenario, opencv_camera_matrix(scenario.camera))
+
+
+def image_value(grey):
+    image = ImageRgba8U(grey.shape[1], grey.shape[0])
+    image.mutable_data[:, :, :3] = grey[:, :, None]
+    image.mutable_data[:, :, 3] = 255
+    return image
+
+
+def test_estimator_update_with_a_fixed_image():
+    scenario, setup = setup_for()
+    truth = (3.0, 0.25, -0.1, math.radians(8))
+    estimator = CuePoseEstimator(setup, source="image")
+    context = estimator.CreateDefaultContext()
+    estimator.color_image_input_port().FixValue(context, image_value(
+        synthetic_board_image(*truth)))
+    assert estimator.cue_pose_output_port().Eval(context)[I["valid"]] == 0  # Before a tick.
+    state = estimator.EvalUniquePeriodicDiscreteUpdate(context)
+    context.SetDiscreteState(state)
+    pose = estimator.cue_pose_output_port().Eval(context)
+    assert pose.shape == (CUE_POSE_SIZE,)
+    assert pose[I["valid"]] == 1 and pose[I["filter_active"]] == 0
+    err = pose[I["fwd"]:I["yaw"] + 1] - truth
+    assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01  # fwd and vert within 1 cm at 3 m.
+    assert abs(err[1]) < 0.05 and abs(math.degrees(err[3])) < 1.0  # side, yaw: see README.
+    assert pose[I["corner_count"]] == 9 and pose[I["reprojection_error_px"]] < 0.5
+    # The pixel offset of the cue centre, as a fraction of the width: the cue is 4.8 deg to
+    # the right of the camera but the camera looks 8 deg right, so it shows left of centre.
+    bearing = math.atan2(truth[1], truth[0]) - truth[3]
+    expected = setup.K[0, 0] * math.tan(bearing) / scenario.camera.width
+    assert pose[I["px_offset_x"]] == pytest.approx(expected, abs=0.002)
+    assert pose[I["px_offset_y"]] < 0  # vert = -0.1: the cue is above the camera.
+    raw = estimator.raw_cue_pose_output_port().Eval(context)
+    np.testing.assert_allclose(raw[I["fwd"]:I["yaw"] + 1], pose[I["fwd"]:I["yaw"] + 1])
+
+    # A blank frame: invalid, and the last valid estimate is kept.
+    estimator.color_image_input_port().FixValue(
+        context, image_value(np.full((720, 1280), 120, np.uint8)))
+    context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(context))
+    blank = estimator.cue_pose_output_port().Eval(context)
+    assert blank[I["valid"]] == 0
+    np.testing.assert_array_equal(blank[I["fwd"]:I["yaw"] + 1], pose[I["fwd"]:I["yaw"] + 1])
+
+
+def test_filter_activates_after_the_window_in_a_simulation():
+    scenario, setup = setup_for()
+    estimator = CuePoseEstimator(setup, source="keypoints")
+    context = estimator.CreateDefaultContext()
+    p_C = cue_model.inner_corners_Q(scenario.cue) + [0.2, 0.1, 4.0]
+    uv = p_C[:, :2] / p_C[:, 2:] * [setup.K[0, 0], setup.K[1, 1]] + setup.K[:2, 2]
+    estimator.keypoints_input_port().FixValue(context, uv)
+    simulator = Simulator(estimator, context)
+    simulator.AdvanceTo(0.85)  # Ticks at 0, 0.1, ..., 0.8: nine samples.
+    assert estimator.cue_pose_output_port().Eval(context)[I["filter_active"]] == 0
+    simulator.AdvanceTo(0.95)  # The tenth.
+    pose = estimator.cue_pose_output_port().Eval(context)
+    assert pose[I["filter_active"]] == 1
+    # Cue origin 0.2 m right of and 0.1 m below the camera, 4 m ahead, head-on.
+    np.testing.assert_allclose(pose[I["fwd"]:I["yaw"] + 1], [4.0, 0.2, 0.1, 0.0], atol=1e-9)
+
+
+def test_keypoint_camera_matches_the_rendered_geometry():
+    scenario, setup = setup_for(["camera.keypoint_noise_px: 0"])
+    camera = KeypointCamera(setup.K, scenario.camera, scenario.cue, 0.1, seed=1)
+    context = camera.CreateDefaultContext()
+    x = np.zeros(12)
+    x[:3] = [-3.0, 0.4, 1.1]
+    x[5] = math.radians(5)
+    platform = np.array([0, 0, scenario.platform.deck_height_m, 0, 0, 0, 0, 0])
+    camera.X_WG_input_port().FixValue(context, X_WG_from_state(x, scenario.camera))
+    camera.platform_state_input_port().FixValue(context, platform)
+    uv = camera.keypoints_output_port().Eval(context)
+    pose = vision.estimate_pose(setup.K, setup.corners_Q, uv)
+    X_WQ = RigidTransform(RollPitchYaw(0, 0, 0), platform[:3]) @ cue_model.X_PQ(scenario.cue)
+    truth = cue_model.relative_pose(X_WG_from_state(x, scenario.camera) @ X_GC, X_WQ)
+    np.testing.assert_allclose(pose.as_array(), truth, atol=1e-6)
+    # Out of range: nothing seen.
+    far = scenario.camera.keypoint_max_range_m + 1
+    x[0] = -far
+    camera.X_WG_input_port().FixValue(context, X_WG_from_state(x, scenario.camera))
+    assert np.all(np.isnan(camera.keypoints_output_port().Eval(context)))
+
+
+def test_keypoint_noise_is_seeded_per_frame():
+    scenario, setup = setup_for()
+    camera = KeypointCamera(setup.K, scenario.camera, scenario.cue, 0.1, seed=4)
+    context = camera.CreateDefaultContext()
+    x = np.zeros(12)
+    x[:3] = [-3.0, 0.0, 1.15]
+    camera.X_WG_input_port().FixValue(context, X_WG_from_state(x, scenario.camera))
+    camera.platform_state_input_port().FixValue(
+        context, np.array([0, 0, 0.9, 0, 0, 0, 0, 0]))
+    context.SetTime(0.3)
+    a = camera.keypoints_output_port().Eval(context).copy()
+    context.SetTime(0.3)
+    b = camera.keypoints_output_port().Eval(context)
+    np.testing.assert_array_equal(a, b)
+    context.SetTime(0.4)
+    c = camera.keypoints_output_port().Eval(context)
+    noise = (c - a).ravel()
+    assert 0.2 < np.std(noise) / math.sqrt(2) < 0.45  # 0.3 px per corner.
+
+
+@pytest.fixture(scope="module")
+def rendered():
+    scenario = load_scenario(paths.scenario_path("stationary_yaw45"),
+                             ["camera.supersample: 2"])
+    landing = build_landing_diagram(scenario)
+    return scenario, landing
+
+
+def render_and_estimate(rendered, x, prior_steps=()):
+    """Runs the estimator's update on frames rendered from x (after rendering the prior
+    states, so the crop path has a track)."""
+    scenario, landing = rendered
+    context = landing.diagram.CreateDefaultContext()
+    estimator = landing.estimator
+    est_context = estimator.GetMyMutableContextFromRoot(context)
+    for xs in [*prior_steps, x]:
+        landing.plant.GetMyMutableContextFromRoot(context).SetContinuousState(xs)
+        est_context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(est_context))
+    pose = estimator.raw_cue_pose_output_port().Eval(est_context)
+    X_WQ = RigidTransform(RollPitchYaw(0, 0, 0), [0, 0, scenario.platform.deck_height_m]) @ \
+        cue_model.X_PQ(scenario.cue)
+    truth = cue_model.relative_pose(X_WG_from_state(x, scenario.camera) @ X_GC, X_WQ)
+    return pose, truth
+
+
+def uav_at(scenario, fwd, side, vert, yaw_deg):
+    x = np.zeros(12)
+    cue_z = scenario.platform.deck_height_m + scenario.cue.height_m
+    x[:3] = [scenario.cue.forward_offset_m - fwd - scenario.camera.offset_forward_m, -side,
+             cue_z - vert]
+    x[5] = math.radians(yaw_deg)
+    return x
+
+
+def test_rendered_estimate_at_3m(rendered):
+    scenario, _ = rendered
+    pose, truth = render_and_estimate(rendered, uav_at(scenario, 3.0, 0.3, 0.1, 0.0))
+    assert pose[I["valid"]] == 1
+    err = pose[I["fwd"]:I["yaw"] + 1] - truth
+    assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01  # fwd, vert within 1 cm
+    assert abs(err[1]) < 0.05 and abs(math.degrees(err[3])) < 1.0
+
+
+def test_rendered_estimate_at_15m_tracked(rendered):
+    scenario, _ = rendered
+    approach = [uav_at(scenario, d, 0.2, 0.0, 0.0) for d in (10.0, 12.0, 13.5)]
+    pose, truth = render_and_estimate(rendered, uav_at(scenario, 15.0, 0.2, 0.0, 0.0), approach)
+    assert pose[I["valid"]] == 1
+    err = pose[I["fwd"]:I["yaw"] + 1] - truth
+    assert abs(err[0]) < 0.01 * 15.0  # 1 % of range
+    assert abs(err[2]) < 0.05
