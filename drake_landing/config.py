@@ -109,6 +109,9 @@ class PlatformConfig:
     pad_size_m: float = 0.9144
     vehicle_length_m: float = 3.0
     vehicle_width_m: float = 1.6
+    # false: only the cue on its post (the paper's motion-capture set-up, for vision studies:
+    # from below the deck the vehicle hides the board).
+    show_vehicle: bool = True
 
 
 @dataclass

@@ -58,7 +58,7 @@ class PlatformGeometry(LeafSystem):
         length, width, height = (platform.vehicle_length_m, platform.vehicle_width_m,
                                  platform.deck_height_m)
         deck_top = -PAD_THICKNESS_M
-        if height > 0:
+        if height > 0 and platform.show_vehicle:
             deck_thickness = min(0.05, height)
             add_visual(sg, src, frame, "deck", Box(length, width, deck_thickness),
                        RigidTransform([deck_front - length / 2, 0, deck_top - deck_thickness / 2]),
@@ -69,9 +69,10 @@ class PlatformGeometry(LeafSystem):
                            RigidTransform([deck_front - length / 2, 0,
                                            deck_top - deck_thickness - body_height / 2]),
                            BODY_RGBA, label=LABEL_PLATFORM)
-        add_visual(sg, src, frame, "pad", Box(platform.pad_size_m, platform.pad_size_m,
-                                              PAD_THICKNESS_M),
-                   RigidTransform([0, 0, -PAD_THICKNESS_M / 2]), PAD_RGBA, label=LABEL_PAD)
+        if platform.show_vehicle:
+            add_visual(sg, src, frame, "pad", Box(platform.pad_size_m, platform.pad_size_m,
+                                                  PAD_THICKNESS_M),
+                       RigidTransform([0, 0, -PAD_THICKNESS_M / 2]), PAD_RGBA, label=LABEL_PAD)
 
         panel = cue_model.panel_size_m(cue)
         X_PQ = cue_model.X_PQ(cue)

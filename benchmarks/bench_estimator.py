@@ -1,0 +1,104 @@
+"""Times the cue pose estimator alone on a fixed set of rendered 1280x720 frames.
+
+    python benchmarks/bench_estimator.py [--frames 90] [--json FILE]
+
+Three ways over the same frames, in one process: the naive baseline (full-frame
+findChessboardCorners, cornerSubPix, solvePnPRansac + solvePnP, as a first prototype would
+do), the estimator's full-frame search (no track), and its crop path (seeded with the box of
+the corners seen from 5 % further away, as while tracking). Also frames with no cue in view
+(the camera turned away), where a full-frame search costs the most. Prints median, 95th
+percentile and maximum ms per frame, and each median as a ratio of the baseline's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "analysis"))
+
+from drake_landing import vision  # noqa: E402
+from drake_landing.cue_pose_estimator import measure_frame  # noqa: E402
+from drake_landing.vision_study import CueRenderer  # noqa: E402
+from vision_validation import sample_poses  # noqa: E402
+
+
+def naive(setup, grey):
+    found, corners = cv2.findChessboardCorners(grey, (3, 3), flags=cv2.CALIB_CB_ADAPTIVE_THRESH
+                                               | cv2.CALIB_CB_NORMALIZE_IMAGE)
+    if not found:
+        return None
+    corners = cv2.cornerSubPix(grey, corners, (5, 5), (-1, -1),
+                               (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 1e-3))
+    obj = setup.corners_Q.reshape(-1, 1, 3)
+    ok, rvec, tvec, _ = cv2.solvePnPRansac(obj, corners, setup.K, None)
+    if not ok:
+        return None
+    return cv2.solvePnP(obj, corners, setup.K, None, rvec, tvec, useExtrinsicGuess=True)
+
+
+def time_ms(fn, repeats=3):
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best * 1e3
+
+
+def summary(ms):
+    ms = np.asarray(ms)
+    return {"median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)),
+            "max_ms": float(ms.max()), "n": int(len(ms))}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=90)
+    parser.add_argument("--json", type=Path)
+    parser.add_argument("--set", dest="overrides", action="append", default=[])
+    args = parser.parse_args(argv)
+    renderer = CueRenderer(overrides=args.overrides)
+    setup = renderer.setup
+    rng = np.random.default_rng(1)
+    frames = []
+    for pose in sample_poses(renderer, args.frames, rng):
+        grey, truth = renderer.render(*pose)
+        prior = vision.corner_box(renderer.projected_corners(
+            np.array([pose[0] * 1.05, *pose[1:]])))
+        frames.append((grey, prior))
+    empty = [renderer.render(5.0, 0.0, 0.0, math.radians(a))[0] for a in (120, 150, 180, -150)]
+
+    results = {
+        "baseline_naive_full_frame": summary([time_ms(lambda g=g: naive(setup, g))
+                                              for g, _ in frames]),
+        "full_frame": summary([time_ms(lambda g=g: measure_frame(setup, g, None, None))
+                               for g, _ in frames]),
+        "crop_tracking": summary([time_ms(lambda g=g, p=p: measure_frame(setup, g, None, p))
+                                  for g, p in frames]),
+        "no_cue_full_frame": summary([time_ms(lambda g=g: measure_frame(setup, g, None, None))
+                                      for g in empty]),
+    }
+    base = results["baseline_naive_full_frame"]["median_ms"]
+    cam = renderer.scenario.camera
+    print(f"estimator, {cam.width}x{cam.height}, supersample {cam.supersample}, "
+          f"{len(frames)} frames (best of 3 per frame)")
+    print(f"{'path':28s} {'median':>8s} {'p95':>8s} {'max':>8s}  ratio to baseline")
+    for name, r in results.items():
+        results[name]["ratio_to_baseline"] = r["median_ms"] / base
+        print(f"{name:28s} {r['median_ms']:8.2f} {r['p95_ms']:8.2f} {r['max_ms']:8.2f}  "
+              f"{r['median_ms'] / base:.2f}")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
