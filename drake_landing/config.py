@@ -30,6 +30,7 @@ from pydrake.systems.analysis import SimulatorConfig
 GRAVITY_MPS2 = 9.81
 
 PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary")
+CONTROL_KINDS = ("closed_loop", "script")
 CAMERA_KINDS = ("rendered", "keypoints")
 
 
@@ -151,8 +152,8 @@ class EstimatorConfig:
     """Cue pose estimator settings (drake_landing.vision and drake_landing.pose_filter)."""
 
     filter_window: int = 10
-    band_fwd_m: float = 0.5
-    band_side_m: float = 0.3
+    band_fwd_m: float = 1.0
+    band_side_m: float = 0.5
     band_vert_m: float = 0.3
     band_yaw_deg: float = 10.0
     filter_trend: bool = True
@@ -175,25 +176,50 @@ class PidGains:
 
 @dataclass
 class ControllerConfig:
-    """Gain-scheduled PID outer loop (used from issue [C] on). Gains map metres (or
-    radians, for yaw) of error to % of command. Levels are listed from far to near."""
+    """Gain-scheduled PID outer loop and the flight modes. Gains map metres of error (radians
+    for yaw) to % of command: kp in %/m, ki in %/(m s), kd in %/(m/s). Levels are listed from
+    far to near; pitch switches on the forward error, roll on the side error, yaw on the
+    relative yaw (level 1, above yaw_switch_deg, also scales pitch and roll by
+    yaw_level1_scale so the cue stays in view)."""
 
     pitch_levels: list[PidGains] = field(default_factory=lambda: [
-        PidGains(kp=40.0, ki=0.0, kd=10.0),
-        PidGains(kp=25.0, ki=1.0, kd=12.0),
-        PidGains(kp=30.0, ki=5.0, kd=15.0)])
+        PidGains(kp=25.0, ki=3.0, kd=30.0),
+        PidGains(kp=16.0, ki=3.0, kd=38.0),
+        PidGains(kp=20.0, ki=8.0, kd=38.0)])
     pitch_switch_m: list[float] = field(default_factory=lambda: [6.0, 1.5])
     roll_levels: list[PidGains] = field(default_factory=lambda: [
-        PidGains(kp=30.0, ki=0.0, kd=10.0),
-        PidGains(kp=35.0, ki=5.0, kd=15.0)])
+        PidGains(kp=15.0, ki=0.0, kd=35.0),
+        PidGains(kp=18.0, ki=6.0, kd=35.0)])
     roll_switch_m: float = 1.5
     yaw_levels: list[PidGains] = field(default_factory=lambda: [
-        PidGains(kp=120.0, ki=0.0, kd=5.0),
-        PidGains(kp=80.0, ki=5.0, kd=5.0)])
+        PidGains(kp=110.0, ki=0.0, kd=10.0),
+        PidGains(kp=90.0, ki=10.0, kd=10.0)])
     yaw_switch_deg: float = 15.0
     yaw_level1_scale: float = 0.5
-    throttle: PidGains = field(default_factory=lambda: PidGains(kp=60.0, ki=5.0, kd=10.0))
-    hover_height_m: float = 0.15
+    throttle: PidGains = field(default_factory=lambda: PidGains(kp=50.0, ki=5.0, kd=5.0))
+    level_hysteresis: float = 0.05  # fraction of each switching value
+    integral_limit_pct: float = 100.0
+    bumpless_bleed_s: float = 1.0  # a level without integral action bleeds its bias away
+    hover_height_m: float = 0.15  # UAV centre above the pad surface at the setpoint
+    # Take-off (the Anafi's own, on its own altitude sensing) to this altitude above the
+    # ground, then the flight modes begin.
+    takeoff_altitude_m: float = 1.05
+    takeoff_gain_pct_per_m: float = 50.0
+    takeoff_tolerance_m: float = 0.05
+    # Scanning: brake (on the autopilot's own velocity estimate), then yaw at this rate.
+    scan_yaw_pct: float = 30.0
+    scan_brake_gain_pct_per_mps: float = 25.0
+    scan_stopped_speed_mps: float = 0.3
+    cue_lost_timeout_s: float = 0.3
+    scan_backoff_m: float = 1.5
+    scan_backoff_pitch_pct: float = -15.0
+    # Safety: directional approach (roll from the cue's pixel offset, yaw 0) while the filter
+    # is filling or beyond directional_range_m, where side and yaw are unreliable.
+    directional_roll_pct: float = 10.0
+    directional_offset_fraction: float = 0.15
+    directional_range_m: float = 6.0
+    collision_pitch_pct: float = -10.0
+    landing_throttle_pct: float = -100.0
 
 
 @dataclass
@@ -239,8 +265,9 @@ class Scenario:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     landing: LandingConfig = field(default_factory=LandingConfig)
     initial: InitialConfig = field(default_factory=InitialConfig)
-    # Open-loop commands flown until the closed loop arrives (issue [C]): by default a
-    # take-off to about the cue height, then hover.
+    # closed_loop: the estimator, flight modes and PID fly the UAV; script: the open-loop
+    # `commands` below (for identification and tests of the plant).
+    control: str = "closed_loop"
     commands: list[CommandStep] = field(default_factory=lambda: [
         CommandStep(t_s=0.0, throttle_pct=50.0),
         CommandStep(t_s=0.5, throttle_pct=0.0)])
@@ -545,6 +572,23 @@ def validate(s: Scenario) -> None:
     for term in ("kp", "ki", "kd"):
         _require(getattr(k.throttle, term) >= 0, f"controller.throttle.{term}",
                  f"must be >= 0 (got {getattr(k.throttle, term)})")
+    for name in ("bumpless_bleed_s", "integral_limit_pct", "takeoff_altitude_m",
+                 "takeoff_gain_pct_per_m", "takeoff_tolerance_m", "scan_stopped_speed_mps",
+                 "cue_lost_timeout_s", "directional_offset_fraction", "directional_range_m"):
+        _positive(getattr(k, name), f"controller.{name}")
+    _require(0 <= k.level_hysteresis < 0.5, "controller.level_hysteresis",
+             f"must be in [0, 0.5) (got {k.level_hysteresis})")
+    _positive(k.scan_backoff_m, "controller.scan_backoff_m")
+    for name in ("scan_yaw_pct", "directional_roll_pct", "collision_pitch_pct",
+                 "landing_throttle_pct", "scan_brake_gain_pct_per_mps",
+                 "scan_backoff_pitch_pct"):
+        v = getattr(k, name)
+        _require(-100 <= v <= 100, f"controller.{name}", f"must be in [-100, 100] (got {v})")
+    _require(k.scan_yaw_pct != 0, "controller.scan_yaw_pct", "must not be 0 (no scanning)")
+    _require(k.landing_throttle_pct < 0, "controller.landing_throttle_pct",
+             f"must be < 0 to descend (got {k.landing_throttle_pct})")
+    _require(s.control in CONTROL_KINDS, "control",
+             f"must be one of {', '.join(CONTROL_KINDS)} (got {s.control!r})")
     _require(k.hover_height_m > u.body_size_m[2] / 2, "controller.hover_height_m",
              f"must keep the UAV above the pad (> {u.body_size_m[2] / 2} m, got "
              f"{k.hover_height_m})")

@@ -10,11 +10,18 @@
                                                            │ color_image (exported)      │
                                                       CuePoseEstimator (0.1 s)           │
                                                            │ cue_pose (exported)         │
-    commands (TrajectorySource, % ) ──► Autopilot ──rotor_thrusts──► UavPlant ──state────┘
+                                       ┌───────────────────┴──────────┐                  │
+                                 ScheduledPid (0.1 s) ─pid_command─► FlightModeSelector ◄┤
+                                       ▲ applied_command                │ (0.1 s)        │
+                                       └────────────── command ─────────┤ mode           │
+                                                                        ▼                │
+                                               Autopilot ──rotor_thrusts──► UavPlant ─state
+                                                              LandingMonitor ◄─┘ (witness)
 
 With ``camera.kind: keypoints`` a KeypointCamera (fed by the gimbal pose and the platform
-state) replaces the renderer and RgbdSensor. Until the controller issue lands, the commands
-are the scenario's open-loop ``commands`` schedule (a zero-order hold of the listed steps).
+state) replaces the renderer and RgbdSensor. With ``control: script`` the scenario's
+open-loop ``commands`` (a zero-order hold of the listed steps) replace the PID and the mode
+selector.
 """
 
 from __future__ import annotations
@@ -33,9 +40,13 @@ from . import camera as camera_lib
 from .autopilot import Autopilot
 from .config import Scenario
 from .cue_pose_estimator import CuePoseEstimator, EstimatorSetup
+from .flight_mode_selector import FlightModeSelector
+from .flight_modes import ModeParams
 from .gimbal_frame import GimbalFrame
 from .image_downsampler import ImageDownsampler
 from .keypoint_camera import KeypointCamera
+from .landing_monitor import LandingMonitor, TouchdownGeometry
+from .scheduled_pid import PidSetup, ScheduledPid
 from .platform_geometry import PlatformGeometry
 from .platform_path import PlatformPath
 from .platform_trajectory import PlatformTrajectory
@@ -58,10 +69,14 @@ class LandingDiagram:
     camera: RgbdSensor | None  # None with camera.kind keypoints.
     keypoint_camera: KeypointCamera | None
     estimator: CuePoseEstimator
+    pid: ScheduledPid | None  # None with control: script.
+    selector: FlightModeSelector | None
+    monitor: LandingMonitor
     uav_log: VectorLogSink
     platform_log: VectorLogSink
     command_log: VectorLogSink
     estimate_log: VectorLogSink
+    mode_log: VectorLogSink | None
     visualizer: object | None = None  # MeshcatVisualizer, when built with meshcat.
 
 
@@ -101,9 +116,6 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram
     autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))
     builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
     builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
-
-    commands = builder.AddNamedSystem("commands", TrajectorySource(command_schedule(scenario)))
-    builder.Connect(commands.get_output_port(), autopilot.command_input_port())
 
     uav_geometry = builder.AddNamedSystem("uav_geometry", UavGeometry(scene_graph, scenario.uav))
     builder.Connect(plant.state_output_port(), uav_geometry.uav_state_input_port())
@@ -145,12 +157,37 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram
                         estimator.keypoints_input_port())
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
 
+    pid, selector, mode_log = None, None, None
     period = scenario.outer_loop_period_s
+    if scenario.control == "closed_loop":
+        pid = builder.AddNamedSystem("scheduled_pid", ScheduledPid(PidSetup.from_scenario(scenario)))
+        selector = builder.AddNamedSystem(
+            "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
+        builder.Connect(estimator.cue_pose_output_port(), pid.cue_pose_input_port())
+        builder.Connect(estimator.cue_pose_output_port(), selector.cue_pose_input_port())
+        builder.Connect(pid.pid_command_output_port(), selector.pid_command_input_port())
+        builder.Connect(selector.command_output_port(), pid.applied_command_input_port())
+        builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
+        command_port = selector.command_output_port()
+        mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
+        mode_log.set_name("mode_log")
+        builder.ExportOutput(selector.mode_output_port(), "mode")
+    else:
+        commands = builder.AddNamedSystem("commands",
+                                          TrajectorySource(command_schedule(scenario)))
+        command_port = commands.get_output_port()
+    builder.Connect(command_port, autopilot.command_input_port())
+
+    monitor = builder.AddNamedSystem(
+        "landing_monitor", LandingMonitor(TouchdownGeometry.from_scenario(scenario)))
+    builder.Connect(plant.state_output_port(), monitor.uav_state_input_port())
+    builder.Connect(platform.platform_state_output_port(), monitor.platform_state_input_port())
+
     uav_log = LogVectorOutput(plant.state_output_port(), builder, period)
     uav_log.set_name("uav_log")
     platform_log = LogVectorOutput(platform.platform_state_output_port(), builder, period)
     platform_log.set_name("platform_log")
-    command_log = LogVectorOutput(commands.get_output_port(), builder, period)
+    command_log = LogVectorOutput(command_port, builder, period)
     command_log.set_name("command_log")
     estimate_log = LogVectorOutput(estimator.cue_pose_output_port(), builder, period)
     estimate_log.set_name("estimate_log")
@@ -169,8 +206,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram
     return LandingDiagram(diagram=diagram, scene_graph=scene_graph, plant=plant,
                           autopilot=autopilot, platform=platform, gimbal=gimbal,
                           camera=sensor, keypoint_camera=keypoint_camera, estimator=estimator,
-                          uav_log=uav_log, platform_log=platform_log, command_log=command_log,
-                          estimate_log=estimate_log, visualizer=visualizer)
+                          pid=pid, selector=selector, monitor=monitor, uav_log=uav_log,
+                          platform_log=platform_log, command_log=command_log,
+                          estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer)
 
 
 def initial_uav_state(scenario: Scenario) -> np.ndarray:
@@ -191,3 +229,15 @@ def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scen
     plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
     plant_context.SetContinuousState(initial_uav_state(scenario))
 
+
+
+def make_simulator(landing: LandingDiagram, scenario: Scenario):
+    """A Simulator configured from scenario.simulator, with the initial conditions set. The
+    context's accuracy is set too: the LandingMonitor's witness functions need it."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+    simulator = Simulator(landing.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    context.SetAccuracy(scenario.simulator.accuracy)
+    set_initial_conditions(landing, context, scenario)
+    return simulator

@@ -1,9 +1,9 @@
 """Runs one landing scenario: ``python -m drake_landing.simulate [--scenario FILE] ...``.
 
-Writes ``DIR/result.json`` (a summary, with the resolved scenario), ``DIR/log.csv`` (one
-row per outer-loop period, plus the final state) and, on request, camera snapshots
-``DIR/camera_<t>s.png``, a Meshcat session (``--meshcat``) and a self-contained replay
-(``--html``: ``DIR/replay.html``).
+Writes ``DIR/result.json`` (the outcome, with the resolved scenario), ``DIR/log.csv`` (one
+row per outer-loop period, the last row the touchdown state), the paper's figures as PNGs
+and, on request, camera snapshots ``DIR/camera_<t>s.png``, a Meshcat session
+(``--meshcat``) and a self-contained replay (``--html``: ``DIR/replay.html``).
 """
 
 from __future__ import annotations
@@ -19,13 +19,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.math import RotationMatrix
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import EventStatus
 
-from . import paths
+from . import cue_model, paths
 from .config import ConfigError, Scenario, load_scenario, scenario_to_dict
-from .diagram import LandingDiagram, build_landing_diagram, set_initial_conditions
+from .cue_pose_estimator import I
+from .diagram import LandingDiagram, build_landing_diagram, make_simulator
+from .flight_modes import MODE_NAMES
+from .gimbal_frame import X_WG_from_state
+from .keypoint_camera import X_GC
+from .landing_monitor import relative_to_pad
+from .platform_trajectory import X_WP_from_state
 
 LOG_COLUMNS = (
     "t",
@@ -33,10 +36,11 @@ LOG_COLUMNS = (
     "uav_vx", "uav_vy", "uav_vz",
     "platform_x", "platform_y", "platform_z", "platform_yaw", "platform_vx", "platform_vy",
     "rel_forward", "rel_side", "rel_up",
+    "est_valid", "est_fwd", "est_side", "est_vert", "est_yaw", "est_filter_active",
+    "true_fwd", "true_side", "true_vert", "true_yaw",
+    "mode",
     "cmd_roll", "cmd_pitch", "cmd_yaw", "cmd_throttle",
 )
-# Below this height of its underside the UAV has hit the ground (m).
-GROUND_CONTACT_TOLERANCE_M = 0.01
 
 
 @dataclass
@@ -46,21 +50,26 @@ class RunOptions:
     html: bool = False
     snapshot_times_s: list[float] = field(default_factory=list)
     quiet: bool = False
+    figures: bool = True
 
 
-def relative_to_pad(uav_xyz, platform_state) -> np.ndarray:
-    """UAV centre relative to the pad centre in the platform frame P: [forward, side (left),
-    up]."""
-    R_WP = RotationMatrix.MakeZRotation(platform_state[3])
-    return R_WP.inverse().multiply(np.asarray(uav_xyz) - platform_state[:3])
+def true_cue_pose(scenario: Scenario, uav_state, platform_state) -> np.ndarray:
+    """Ground truth of what the estimator measures: [fwd, side, vert, yaw]."""
+    X_WC = X_WG_from_state(uav_state, scenario.camera) @ X_GC
+    X_WQ = X_WP_from_state(platform_state) @ cue_model.X_PQ(scenario.cue)
+    return cue_model.relative_pose(X_WC, X_WQ)
 
 
-def log_rows(times, uav, platform, command) -> list[list[float]]:
+def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[list]:
     rows = []
     for k, t in enumerate(times):
-        x, p, u = uav[:, k], platform[:, k], command[:, k]
+        x, p, e, u = uav[:, k], platform[:, k], estimate[:, k], command[:, k]
         rel = relative_to_pad(x[:3], p)
-        rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], *rel, *u])
+        truth = true_cue_pose(scenario, x, p)
+        mode = modes[k]
+        rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], *rel,
+                     e[I["valid"]], e[I["fwd"]], e[I["side"]], e[I["vert"]], e[I["yaw"]],
+                     e[I["filter_active"]], *truth, mode, *u])
     return rows
 
 
@@ -69,7 +78,7 @@ def _write_log(path: Path, rows) -> None:
         writer = csv.writer(f)
         writer.writerow(LOG_COLUMNS)
         for row in rows:
-            writer.writerow([f"{v:.6g}" for v in row])
+            writer.writerow([v if isinstance(v, str) else f"{v:.6g}" for v in row])
 
 
 def _save_snapshot(landing: LandingDiagram, context, path: Path) -> None:
@@ -78,8 +87,28 @@ def _save_snapshot(landing: LandingDiagram, context, path: Path) -> None:
     cv2.imwrite(str(path), cv2.cvtColor(np.asarray(image.data), cv2.COLOR_RGBA2BGR))
 
 
+def mode_segments(times, modes) -> list[dict]:
+    """[{"mode", "start_s", "duration_s"}] from the per-step mode names."""
+    segments = []
+    for t, mode in zip(times, modes):
+        if not segments or segments[-1]["mode"] != mode:
+            segments.append({"mode": mode, "start_s": float(t), "duration_s": 0.0})
+        segments[-1]["duration_s"] = float(t) - segments[-1]["start_s"]
+    return segments
+
+
+def _mode_names(landing: LandingDiagram, context, n: int) -> list[str]:
+    if landing.mode_log is None:
+        return ["script"] * n
+    codes = landing.mode_log.FindLog(context).data()[0]
+    return [MODE_NAMES[int(c)] for c in codes[:n]]
+
+
 def run(scenario: Scenario, options: RunOptions) -> dict:
     """Builds and simulates the scenario; writes the outputs; returns the result summary."""
+    if options.snapshot_times_s and scenario.camera.kind != "rendered":
+        raise ConfigError("camera.kind", "snapshots need the rendered camera (got "
+                          f"{scenario.camera.kind!r})")
     out = Path(options.output_dir)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -88,58 +117,55 @@ def run(scenario: Scenario, options: RunOptions) -> dict:
         from pydrake.geometry import StartMeshcat
         meshcat = StartMeshcat()
     landing = build_landing_diagram(scenario, meshcat=meshcat)
-    simulator = Simulator(landing.diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
+    simulator = make_simulator(landing, scenario)
     if options.meshcat:
         simulator.set_target_realtime_rate(1.0)
     context = simulator.get_mutable_context()
-    set_initial_conditions(landing, context, scenario)
-
-    ground_z = scenario.uav.body_size_m[2] / 2 - GROUND_CONTACT_TOLERANCE_M
-    termination = {"reason": "duration"}
-
-    def monitor(root_context):
-        x = landing.plant.GetMyContextFromRoot(root_context).get_continuous_state_vector()
-        if x[2] < ground_z:
-            termination["reason"] = "ground_contact"
-            return EventStatus.ReachedTermination(landing.diagram, "UAV hit the ground")
-        return EventStatus.Succeeded()
-
-    simulator.set_monitor(monitor)
     if landing.visualizer is not None and options.html:
         landing.visualizer.StartRecording()
 
     wall_start = time.perf_counter()
     simulator.Initialize()
     snapshots = []
+    terminated = False
     for t_snap in sorted(options.snapshot_times_s):
-        if t_snap > scenario.duration_s or termination["reason"] != "duration":
+        if t_snap > scenario.duration_s:
             break
         status = simulator.AdvanceTo(t_snap)
         if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+            terminated = True
             break
         path = out / f"camera_{t_snap:g}s.png"
         _save_snapshot(landing, context, path)
         snapshots.append(path.name)
-    if termination["reason"] == "duration":
-        simulator.AdvanceTo(scenario.duration_s)
+    if not terminated:
+        status = simulator.AdvanceTo(scenario.duration_s)
+        terminated = status.reason() == status.ReturnReason.kReachedTerminationCondition
     wall_time = time.perf_counter() - wall_start
     sim_time = context.get_time()
 
-    # Histories at the outer-loop rate, then the final state as the last row.
-    uav_log = landing.uav_log.FindLog(context)
-    platform_log = landing.platform_log.FindLog(context)
-    command_log = landing.command_log.FindLog(context)
-    times = uav_log.sample_times()
-    rows = log_rows(times, uav_log.data(), platform_log.data(), command_log.data())
-    x_final = landing.plant.state_output_port().Eval(
-        landing.plant.GetMyContextFromRoot(context))
-    p_final = landing.platform.platform_state_output_port().Eval(
-        landing.platform.GetMyContextFromRoot(context))
-    u_final = landing.autopilot.command_input_port().Eval(
-        landing.autopilot.GetMyContextFromRoot(context))
-    if len(times) == 0 or sim_time > times[-1] + 1e-9:
-        rows += log_rows([sim_time], x_final[:, None], p_final[:, None], u_final[:, None])
+    # Histories at the outer-loop rate, then the final (touchdown) state as the last row.
+    logs = [landing.uav_log, landing.platform_log, landing.estimate_log, landing.command_log]
+    uav, platform, estimate, command = (log.FindLog(context).data() for log in logs)
+    times = landing.uav_log.FindLog(context).sample_times()
+    n = len(times)
+    modes = _mode_names(landing, context, n)
+    rows = log_rows(scenario, times, uav, platform, estimate, modes, command)
+
+    def port_value(system, port):
+        return port.Eval(system.GetMyContextFromRoot(context))
+
+    x_final = port_value(landing.plant, landing.plant.state_output_port())
+    p_final = port_value(landing.platform, landing.platform.platform_state_output_port())
+    e_final = port_value(landing.estimator, landing.estimator.cue_pose_output_port())
+    u_final = port_value(landing.autopilot, landing.autopilot.command_input_port())
+    mode_final = modes[-1] if modes else "script"
+    if landing.selector is not None:
+        mode_final = MODE_NAMES[int(port_value(landing.selector,
+                                               landing.selector.mode_output_port())[0])]
+    if n == 0 or sim_time > times[-1] + 1e-9:
+        rows += log_rows(scenario, [sim_time], x_final[:, None], p_final[:, None],
+                         e_final[:, None], [mode_final], u_final[:, None])
     _write_log(out / "log.csv", rows)
 
     if landing.visualizer is not None and options.html:
@@ -147,20 +173,43 @@ def run(scenario: Scenario, options: RunOptions) -> dict:
         landing.visualizer.PublishRecording()
         (out / "replay.html").write_text(meshcat.StaticHtml())
 
+    touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context)) \
+        if terminated else None
+    timing = [math.nan, math.nan]
+    if landing.selector is not None:
+        timing = port_value(landing.selector, landing.selector.timing_output_port())
+    tracking_start, threshold_t = float(timing[0]), float(timing[1])
     rel = relative_to_pad(x_final[:3], p_final)
+
+    def finite_or_none(v):
+        return None if v is None or not math.isfinite(v) else float(v)
+
     result = {
-        "termination": termination["reason"],
+        "landed": bool(touchdown is not None and touchdown.landed),
+        "termination": "touchdown" if terminated else "timeout",
+        "touchdown_surface": None if touchdown is None else touchdown.kind,
+        "landing_error_m": None if touchdown is None else touchdown.error_m,
+        "landing_error_forward_m": None if touchdown is None else touchdown.forward_m,
+        "landing_error_side_m": None if touchdown is None else touchdown.side_m,
+        "touchdown_relative_vz_mps": None if touchdown is None else touchdown.relative_vz_mps,
+        "time_to_threshold_s": finite_or_none(threshold_t - tracking_start),
+        "tracking_start_s": finite_or_none(tracking_start),
+        "touchdown_time_s": sim_time if terminated else None,
         "sim_time_s": sim_time,
         "wall_time_s": wall_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else math.inf,
+        "modes": mode_segments([r[0] for r in rows], [r[LOG_COLUMNS.index("mode")]
+                                                      for r in rows]),
         "final_uav_position_m": [float(v) for v in x_final[:3]],
-        "final_uav_rpy_rad": [float(v) for v in x_final[3:6]],
         "final_relative_to_pad_m": {"forward": float(rel[0]), "side": float(rel[1]),
                                     "up": float(rel[2])},
         "snapshots": snapshots,
         "scenario": scenario_to_dict(scenario),
     }
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
+    if options.figures:
+        from .plots import write_figures
+        write_figures(out / "log.csv", out, scenario)
     if options.meshcat and sys.stdin.isatty():
         print(f"Meshcat is serving at {meshcat.web_url()}; press Ctrl-C to exit.")
         try:
@@ -169,6 +218,23 @@ def run(scenario: Scenario, options: RunOptions) -> dict:
         except KeyboardInterrupt:
             pass
     return result
+
+
+def summary_line(name: str, result: dict) -> str:
+    modes = ", ".join(f"{m['mode']} {m['duration_s']:.1f} s" for m in result["modes"]
+                      if m["duration_s"] > 0)
+    if result["termination"] == "touchdown":
+        outcome = (f"landed {'yes' if result['landed'] else 'no'} "
+                   f"({result['touchdown_surface']}), error "
+                   f"{100 * result['landing_error_m']:.1f} cm (fwd "
+                   f"{100 * result['landing_error_forward_m']:+.1f}, side "
+                   f"{100 * result['landing_error_side_m']:+.1f})")
+    else:
+        outcome = "landed no (timeout)"
+    ttt = result["time_to_threshold_s"]
+    ttt_text = "-" if ttt is None else f"{ttt:.1f} s"
+    return (f"{name}: {outcome}; time to threshold {ttt_text}; modes: {modes}; "
+            f"real-time factor {result['realtime_factor']:.1f}")
 
 
 def _default_output_dir(scenario_file: Path) -> Path:
@@ -215,6 +281,7 @@ def make_parser() -> argparse.ArgumentParser:
     parser.add_argument("--snapshot", dest="snapshots", action="append", default=[],
                         type=_nonnegative_float, metavar="T",
                         help="save the camera image at T seconds (repeatable)")
+    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--quiet", action="store_true", help="print only the output folder")
     return parser
 
@@ -228,15 +295,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     output_dir = args.output or _default_output_dir(scenario_file)
-    result = run(scenario, RunOptions(output_dir=output_dir, meshcat=args.meshcat,
-                                      html=args.html, snapshot_times_s=args.snapshots,
-                                      quiet=args.quiet))
+    try:
+        result = run(scenario, RunOptions(output_dir=output_dir, meshcat=args.meshcat,
+                                          html=args.html, snapshot_times_s=args.snapshots,
+                                          quiet=args.quiet, figures=not args.no_figures))
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     if not args.quiet:
-        rel = result["final_relative_to_pad_m"]
-        print(f"{scenario_file.name}: {result['termination']} at t = "
-              f"{result['sim_time_s']:.2f} s; UAV at forward {rel['forward']:+.2f} m, side "
-              f"{rel['side']:+.2f} m, up {rel['up']:+.2f} m from the pad centre; real-time "
-              f"factor {result['realtime_factor']:.1f}")
+        print(summary_line(scenario_file.name, result))
     print(output_dir)
     return 0
 

@@ -16,23 +16,26 @@ from drake_landing.simulate import LOG_COLUMNS, main
 @pytest.fixture(scope="module")
 def default_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("run")
-    status = main(["--set", "duration_s: 4.0", "--output", str(out), "--snapshot", "2.0",
-                   "--quiet"])
+    status = main(["--set", "duration_s: 4.0", "--set", "control: script", "--output", str(out),
+                   "--snapshot", "2.0", "--quiet"])
     assert status == 0
     return out
 
 
 def read_log(path):
+    """Header and the numeric columns (mode, a name, reads as NaN)."""
     with path.open() as f:
         reader = csv.reader(f)
         header = next(reader)
-        rows = np.array([[float(v) for v in row] for row in reader])
+        mode = header.index("mode")
+        rows = np.array([[math.nan if i == mode else float(v) for i, v in enumerate(row)]
+                         for row in reader])
     return header, rows
 
 
 def test_result_json(default_run):
     result = json.loads((default_run / "result.json").read_text())
-    assert result["termination"] == "duration"
+    assert result["termination"] == "timeout" and result["landed"] is False
     assert result["sim_time_s"] == pytest.approx(4.0)
     assert result["wall_time_s"] > 0
     assert result["realtime_factor"] == pytest.approx(
@@ -76,18 +79,21 @@ def test_snapshot_png_shows_the_scene(default_run):
 
 def test_ground_contact_ends_the_run(tmp_path):
     status = main(["--set", "commands: [{t_s: 0, throttle_pct: -20}]", "--set",
-                   "duration_s: 5", "--output", str(tmp_path), "--quiet"])
+                   "control: script", "--set", "duration_s: 5", "--output", str(tmp_path),
+                   "--quiet", "--no-figures"])
     assert status == 0
     result = json.loads((tmp_path / "result.json").read_text())
-    assert result["termination"] == "ground_contact"
-    assert result["sim_time_s"] < 0.2
+    assert result["termination"] == "touchdown" and result["touchdown_surface"] == "ground"
+    assert result["landed"] is False
+    # Descending at 0.8 m/s from resting on the ground: the witness fires within a few ms.
+    assert result["sim_time_s"] < 0.1
     _, rows = read_log(tmp_path / "log.csv")
     assert rows[-1, 0] == pytest.approx(result["sim_time_s"])  # Last row: the final state.
 
 
 def test_html_replay(tmp_path):
     status = main(["--set", "duration_s: 1.0", "--output", str(tmp_path), "--html",
-                   "--quiet"])
+                   "--quiet", "--no-figures", "--set", "camera.kind: keypoints"])
     assert status == 0
     html = (tmp_path / "replay.html").read_text()
     assert html.startswith("<") and len(html) > 10_000 and "platform" in html

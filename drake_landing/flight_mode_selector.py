@@ -1,0 +1,95 @@
+"""The flight mode selector as a Drake system on the 0.1 s tick."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from . import flight_modes
+from .cue_pose_estimator import CUE_POSE_SIZE
+from .uav_dynamics import STATE_SIZE
+
+
+class FlightModeSelector(LeafSystem):
+    """Chooses, every period_s, between take-off, scanning, tracking and the safety modes
+    (see :mod:`drake_landing.flight_modes`), and applies its overrides to the PID's command.
+
+    .. pydrake_system::
+
+        name: FlightModeSelector
+        input_ports:
+        - cue_pose
+        - pid_command
+        - uav_state
+        output_ports:
+        - command
+        - mode
+        - timing
+
+    - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
+    - ``pid_command`` (4, %): from :class:`ScheduledPid`.
+    - ``uav_state`` (12): the autopilot's own state estimate (altitude for take-off,
+      velocity for braking); the relative pose comes only from the cue.
+    - ``command`` (4, %): to the autopilot (direct feedthrough of ``pid_command``).
+    - ``mode`` (1): the mode code, ``flight_modes.MODE_NAMES``.
+    - ``timing`` (2): ``[tracking start time, time the threshold was reached]`` (s, NaN
+      until they happen).
+    """
+
+    def __init__(self, params: flight_modes.ModeParams, period_s: float):
+        super().__init__()
+        self._params = params
+        self._cue_pose = self.DeclareVectorInputPort("cue_pose", CUE_POSE_SIZE)
+        self._pid = self.DeclareVectorInputPort("pid_command", 4)
+        self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
+        self._state = self.DeclareDiscreteState(flight_modes.initial_state())
+        self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
+        self._command = self.DeclareVectorOutputPort(
+            "command", BasicVector(4), self._calc_command,
+            prerequisites_of_calc={self.xd_ticket(), self._pid.ticket()})
+        self._mode = self.DeclareVectorOutputPort(
+            "mode", BasicVector(1), self._calc_mode, prerequisites_of_calc={self.xd_ticket()})
+        self._timing = self.DeclareVectorOutputPort(
+            "timing", BasicVector(2), self._calc_timing, prerequisites_of_calc={self.xd_ticket()})
+
+    @property
+    def params(self) -> flight_modes.ModeParams:
+        return self._params
+
+    def cue_pose_input_port(self):
+        return self._cue_pose
+
+    def pid_command_input_port(self):
+        return self._pid
+
+    def uav_state_input_port(self):
+        return self._uav
+
+    def command_output_port(self):
+        return self._command
+
+    def mode_output_port(self):
+        return self._mode
+
+    def timing_output_port(self):
+        return self._timing
+
+    def _selector_state(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._state).get_value()
+
+    def _update(self, context, discrete_state):
+        new = flight_modes.step(self._params, self._selector_state(context), context.get_time(),
+                                self._cue_pose.Eval(context), self._uav.Eval(context))
+        discrete_state.get_mutable_vector(self._state).SetFromVector(new)
+
+    def _calc_command(self, context, output):
+        output.SetFromVector(flight_modes.combine(self._selector_state(context),
+                                                  self._pid.Eval(context)))
+
+    def _calc_mode(self, context, output):
+        output.SetAtIndex(0, flight_modes.mode_of(self._selector_state(context)))
+
+    def _calc_timing(self, context, output):
+        state = self._selector_state(context)
+        output.SetFromVector([flight_modes.tracking_start_time(state),
+                              flight_modes.threshold_time(state)])

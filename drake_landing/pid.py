@@ -1,0 +1,125 @@
+"""Gain-scheduled discrete PID, pure (no Drake): one axis, one 0.1 s step at a time.
+
+Per axis the state is ``[integral (%), previous error, level, previous output (%),
+initialized, previous scale, transfer offset (%)]``. Each step:
+
+- the level is chosen from |error| against the switching distances, far to near, with a
+  small hysteresis band so that noise at a boundary does not chatter between levels;
+- ``derivative = (error - previous error) / T`` (zero on the first step, or after the cue was
+  lost);
+- **bumpless switching**: on a level change (or a change of the output scale) a transfer
+  offset is set so that the new level's output equals the previous output; the offset then
+  decays with time constant ``bleed_s``, so the new gains take over smoothly (at most
+  ``1 - exp(-T / bleed_s)`` of the offset per step) and no bias is left behind;
+- **anti-windup**: the integral accumulates the error predicted ``kd / kp`` ahead
+  (``e + (kd / kp) de/dt``), which is near zero while the error is closing steadily, so a
+  long approach does not wind it up; it does not grow while the output is saturated in the
+  direction of the error, nor while the mode selector overrides this axis (``applied``
+  differs from the PID's output); and it is clamped to +-``integral_limit``;
+- the output is clipped to [-100, 100] %.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+AXIS_STATE_SIZE = 7
+_I, _E, _LEVEL, _U, _INIT, _SCALE, _B = range(AXIS_STATE_SIZE)
+
+
+@dataclass(frozen=True)
+class Gains:
+    kp: float
+    ki: float
+    kd: float
+
+
+@dataclass(frozen=True)
+class AxisSchedule:
+    """levels[0] is the farthest; switch_at[i] is the |error| below which level i + 1 takes
+    over from level i (so len(switch_at) == len(levels) - 1, decreasing)."""
+
+    levels: tuple[Gains, ...]
+    switch_at: tuple[float, ...]
+    hysteresis: float = 0.05  # fraction of the switching value
+    integral_limit: float = 100.0
+    bleed_s: float = 1.0
+
+    def __post_init__(self):
+        if len(self.switch_at) != len(self.levels) - 1:
+            raise ValueError("need one switching value between each pair of levels")
+        if any(a <= b for a, b in zip(self.switch_at, self.switch_at[1:])):
+            raise ValueError("switching values must decrease from far to near")
+
+
+def initial_axis_state() -> np.ndarray:
+    return np.zeros(AXIS_STATE_SIZE)
+
+
+def select_level(schedule: AxisSchedule, magnitude: float, previous: int | None) -> int:
+    """Level for |error| = magnitude; with hysteresis around each switch relative to the
+    previous level."""
+    level = 0
+    for i, s in enumerate(schedule.switch_at):
+        band = schedule.hysteresis * s
+        threshold = s
+        if previous is not None:
+            # Moving inwards past switch i needs magnitude < s - band if we were outside it,
+            # moving outwards needs magnitude > s + band if we were inside it.
+            threshold = s - band if previous <= i else s + band
+        if magnitude < threshold:
+            level = i + 1
+    return level
+
+
+@dataclass
+class PidStep:
+    output: float  # % (clipped)
+    level: int
+    p: float
+    i: float
+    d: float
+    offset: float
+
+
+def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
+             applied: float | None = None, scale: float = 1.0,
+             fresh: bool = False) -> tuple[np.ndarray, PidStep]:
+    """One step. applied: the command actually flown over the last step (None: the PID's own
+    output was flown; otherwise a difference means an override, and the integral holds).
+    scale multiplies the output (the yaw schedule's level-1 slow-down). fresh: the previous
+    error is stale (the cue was lost in between): no derivative kick."""
+    s = state.copy()
+    first = s[_INIT] == 0
+    previous_level = None if first else int(s[_LEVEL])
+    level = select_level(schedule, abs(error), previous_level)
+    g = schedule.levels[level]
+    d = 0.0 if (first or fresh) else (error - s[_E]) / dt
+    integral, offset = s[_I], s[_B]
+    u_prev = s[_U]
+    overridden = applied is not None and not first and abs(applied - u_prev) > 1e-9
+    if not first:
+        offset *= math.exp(-dt / schedule.bleed_s)
+        if g.ki > 0 and not overridden:
+            # Integrate the error predicted kd / kp ahead, not the error: while closing in
+            # fast that is near zero, so the approach does not wind the integral up.
+            lead = g.kd / g.kp if g.kp > 0 else 0.0
+            candidate = integral + g.ki * (error + lead * d) * dt
+            u_candidate = (g.kp * error + candidate + g.kd * d + offset) * scale
+            saturating = abs(u_candidate) >= 100.0 and np.sign(u_candidate) == np.sign(error)
+            if not saturating:
+                integral = candidate
+        integral = float(np.clip(integral, -schedule.integral_limit, schedule.integral_limit))
+        rescaled = abs(scale - s[_SCALE]) > 1e-12
+        if (level != previous_level or rescaled) and scale > 0:
+            # Bumpless: this step's output equals the previous one.
+            offset = u_prev / scale - (g.kp * error + integral + g.kd * d)
+    raw = (g.kp * error + integral + g.kd * d + offset) * scale
+    out = float(np.clip(raw, -100.0, 100.0))
+    s[_I], s[_E], s[_LEVEL], s[_U], s[_INIT], s[_SCALE], s[_B] = (
+        integral, error, level, out, 1.0, scale, offset)
+    return s, PidStep(output=out, level=level, p=g.kp * error * scale, i=integral * scale,
+                      d=g.kd * d * scale, offset=offset * scale)

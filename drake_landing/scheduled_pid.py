@@ -1,0 +1,147 @@
+"""The gain-scheduled PID outer loop as a Drake system on the 0.1 s tick."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from . import pid
+from .config import Scenario
+from .cue_pose_estimator import CUE_POSE_SIZE, I
+from .flight_modes import forward_setpoint_m, vertical_setpoint_m
+
+AXES = ("roll", "pitch", "yaw", "throttle")
+# Per-axis diagnostics: [level, p, i, d] x 4.
+DIAGNOSTICS_SIZE = 16
+
+
+@dataclass(frozen=True)
+class PidSetup:
+    roll: pid.AxisSchedule
+    pitch: pid.AxisSchedule
+    yaw: pid.AxisSchedule
+    throttle: pid.AxisSchedule
+    fwd_setpoint_m: float
+    vert_setpoint_m: float
+    yaw_level1_scale: float
+    period_s: float
+
+    @classmethod
+    def from_scenario(cls, s: Scenario) -> "PidSetup":
+        k = s.controller
+
+        def schedule(levels, switches):
+            return pid.AxisSchedule(
+                levels=tuple(pid.Gains(g.kp, g.ki, g.kd) for g in levels),
+                switch_at=tuple(switches), hysteresis=k.level_hysteresis,
+                integral_limit=k.integral_limit_pct, bleed_s=k.bumpless_bleed_s)
+
+        return cls(roll=schedule(k.roll_levels, [k.roll_switch_m]),
+                   pitch=schedule(k.pitch_levels, k.pitch_switch_m),
+                   yaw=schedule(k.yaw_levels, [math.radians(k.yaw_switch_deg)]),
+                   throttle=schedule([k.throttle], []),
+                   fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
+                   yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s)
+
+
+def errors(setup: PidSetup, cue_pose: np.ndarray) -> np.ndarray:
+    """Per-axis errors, signed so that a positive error asks for a positive command:
+    [side (cue to the right: roll right), forward (behind the setpoint: pitch forward),
+    -yaw (looking right of the cue normal: yaw left), -(vert - setpoint) (too high: down)]."""
+    return np.array([cue_pose[I["side"]], cue_pose[I["fwd"]] - setup.fwd_setpoint_m,
+                     -cue_pose[I["yaw"]], -(cue_pose[I["vert"]] - setup.vert_setpoint_m)])
+
+
+def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
+               applied: np.ndarray, fresh: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(new per-axis states (4, 6), commands (4), diagnostics (16)) for one valid estimate."""
+    e = errors(setup, cue_pose)
+    dt = setup.period_s
+    new = states.copy()
+    commands = np.zeros(4)
+    diagnostics = np.zeros(DIAGNOSTICS_SIZE)
+    new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, applied[2], fresh=fresh)
+    scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
+    new[0], roll = pid.pid_step(setup.roll, states[0], e[0], dt, applied[0], scale, fresh)
+    new[1], pitch = pid.pid_step(setup.pitch, states[1], e[1], dt, applied[1], scale, fresh)
+    new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, applied[3],
+                                    fresh=fresh)
+    for k, step in enumerate((roll, pitch, yaw, throttle)):
+        commands[k] = step.output
+        diagnostics[4 * k:4 * k + 4] = [step.level, step.p, step.i, step.d]
+    return new, commands, diagnostics
+
+
+class ScheduledPid(LeafSystem):
+    """Gain-scheduled PIDs on the cue pose, every period_s: pitch from the forward error
+    (3 levels), roll from the side error (2), yaw from the relative yaw (2; level 1 also
+    scales pitch and roll down), throttle from the vertical error (1). Integrators, previous
+    errors and levels live in discrete state. Bumpless level switching and anti-windup, and
+    the integrators track ``applied_command`` (what the mode selector actually flew) so
+    control resumes without a jump after an override. With an invalid estimate the commands
+    are held.
+
+    .. pydrake_system::
+
+        name: ScheduledPid
+        input_ports:
+        - cue_pose
+        - applied_command
+        output_ports:
+        - pid_command
+        - diagnostics
+
+    - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
+    - ``applied_command`` (4, %): the command flown over the last period.
+    - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
+    - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
+    """
+
+    def __init__(self, setup: PidSetup):
+        super().__init__()
+        self._setup = setup
+        self._cue_pose = self.DeclareVectorInputPort("cue_pose", CUE_POSE_SIZE)
+        self._applied = self.DeclareVectorInputPort("applied_command", 4)
+        self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
+        self._command = self.DeclareDiscreteState(4)
+        self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
+        self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
+        self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
+        self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
+        self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
+
+    @property
+    def setup(self) -> PidSetup:
+        return self._setup
+
+    def cue_pose_input_port(self):
+        return self._cue_pose
+
+    def applied_command_input_port(self):
+        return self._applied
+
+    def pid_command_output_port(self):
+        return self._pid_command
+
+    def diagnostics_output_port(self):
+        return self._diagnostics_port
+
+    def _update(self, context, discrete_state):
+        cue_pose = self._cue_pose.Eval(context)
+        applied = self._applied.Eval(context) if self._applied.HasValue(context) else \
+            context.get_discrete_state(self._command).get_value()
+        if cue_pose[I["valid"]] < 0.5:
+            discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
+            return
+        states = context.get_discrete_state(self._axes).get_value().reshape(
+            4, pid.AXIS_STATE_SIZE)
+        fresh = context.get_discrete_state(self._stale).get_value()[0] > 0.5
+        new, commands, diagnostics = pid_update(self._setup, states, cue_pose,
+                                                np.asarray(applied), fresh)
+        discrete_state.get_mutable_vector(self._axes).SetFromVector(new.ravel())
+        discrete_state.get_mutable_vector(self._command).SetFromVector(commands)
+        discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)
+        discrete_state.get_mutable_vector(self._stale).SetFromVector([0.0])
