@@ -1,0 +1,137 @@
+"""The flight mode selector's transition table, on the Drake system with fixed inputs."""
+
+import math
+
+import numpy as np
+import pytest
+
+from drake_landing import flight_modes as fm
+from drake_landing.config import load_scenario
+from drake_landing.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.flight_mode_selector import FlightModeSelector
+
+SCENARIO = load_scenario(None)
+PARAMS = fm.ModeParams.from_scenario(SCENARIO)
+FWD_SP = fm.forward_setpoint_m(SCENARIO)
+PID_CMD = np.array([12.0, 34.0, -5.0, 7.0])
+
+
+def pose(valid=True, fwd=3.0, side=0.5, active=True, px=0.0):
+    p = np.zeros(CUE_POSE_SIZE)
+    p[I["valid"]], p[I["fwd"]], p[I["side"]] = float(valid), fwd, side
+    p[I["filter_active"]], p[I["px_offset_x"]], p[I["corner_count"]] = float(active), px, 9
+    return p
+
+
+def uav(z=SCENARIO.controller.takeoff_altitude_m, vx=0.0, vz=0.0):
+    x = np.zeros(12)
+    x[2], x[6], x[8] = z, vx, vz
+    return x
+
+
+class Selector:
+    def __init__(self):
+        self.system = FlightModeSelector(PARAMS, SCENARIO.outer_loop_period_s)
+        self.context = self.system.CreateDefaultContext()
+        self.system.pid_command_input_port().FixValue(self.context, PID_CMD)
+
+    def tick(self, t, cue_pose, uav_state):
+        self.context.SetTime(t)
+        self.system.cue_pose_input_port().FixValue(self.context, cue_pose)
+        self.system.uav_state_input_port().FixValue(self.context, uav_state)
+        self.context.SetDiscreteState(self.system.EvalUniquePeriodicDiscreteUpdate(self.context))
+        mode = int(self.system.mode_output_port().Eval(self.context)[0])
+        return fm.MODE_NAMES[mode], self.system.command_output_port().Eval(self.context).copy()
+
+    def airborne(self, cue_pose=None):
+        """Past take-off with a valid, filtered cue in view."""
+        return self.tick(0.0, pose() if cue_pose is None else cue_pose, uav())
+
+
+def test_takeoff_climbs_then_hands_over():
+    s = Selector()
+    mode, cmd = s.tick(0.0, pose(), uav(z=0.03))
+    assert mode == "takeoff"
+    assert cmd[fm.THROTTLE] == pytest.approx(
+        PARAMS.takeoff_gain_pct_per_m * (PARAMS.takeoff_altitude_m - 0.03))
+    assert list(cmd[:3]) == [0, 0, 0]
+    mode, cmd = s.tick(0.1, pose(), uav(vz=0.5))  # At altitude but still climbing fast.
+    assert mode == "takeoff"
+    mode, cmd = s.tick(0.2, pose(), uav())
+    assert mode == "tracking"
+    np.testing.assert_array_equal(cmd, PID_CMD)  # The PIDs fly.
+
+
+def test_takeoff_without_a_cue_starts_scanning():
+    s = Selector()
+    mode, cmd = s.tick(0.0, pose(valid=False), uav())
+    assert mode == "scanning"
+    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # At rest: turn at once.
+
+
+def test_brief_dropout_keeps_tracking_then_scanning_stops_first():
+    s = Selector()
+    assert s.airborne()[0] == "tracking"
+    mode, cmd = s.tick(0.2, pose(valid=False), uav(vx=2.0))  # 0.2 s < 0.3 s timeout
+    assert mode == "tracking"
+    np.testing.assert_array_equal(cmd, PID_CMD)
+    mode, cmd = s.tick(0.4, pose(valid=False), uav(vx=2.0))
+    assert mode == "scanning"
+    assert cmd[fm.PITCH] == pytest.approx(-PARAMS.scan_brake_gain_pct_per_mps * 2.0)  # Brake.
+    assert cmd[fm.YAW] == 0.0  # Not while moving.
+    mode, cmd = s.tick(0.5, pose(valid=False), uav(vx=0.1))
+    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # Stopped: scan.
+    mode, cmd = s.tick(0.6, pose(), uav())  # One valid detection ends scanning.
+    assert mode == "tracking"
+
+
+def test_lost_from_close_backs_away():
+    s = Selector()
+    s.airborne(pose(fwd=1.0, side=0.5))
+    mode, cmd = s.tick(0.5, pose(valid=False), uav())
+    assert mode == "scanning"
+    assert cmd[fm.PITCH] == PARAMS.scan_backoff_pitch_pct and cmd[fm.YAW] == 0.0
+
+
+@pytest.mark.parametrize("px,roll", [(0.2, 10.0), (-0.3, -10.0), (0.1, 0.0), (-0.14, 0.0)])
+def test_directional_approach_while_the_filter_fills(px, roll):
+    s = Selector()
+    mode, cmd = s.airborne(pose(active=False, px=px))
+    assert mode == "directional"
+    assert cmd[fm.ROLL] == roll and cmd[fm.YAW] == 0.0
+    assert cmd[fm.PITCH] == PID_CMD[fm.PITCH] and cmd[fm.THROTTLE] == PID_CMD[fm.THROTTLE]
+
+
+def test_directional_approach_at_range():
+    s = Selector()
+    mode, cmd = s.airborne(pose(fwd=PARAMS.directional_range_m + 1.0, px=0.25))
+    assert mode == "directional" and cmd[fm.ROLL] == 10.0
+
+
+def test_collision_prevention_past_the_pad_centre():
+    s = Selector()
+    mode, cmd = s.airborne(pose(fwd=FWD_SP - 0.3, side=0.5))
+    assert mode == "collision"
+    assert cmd[fm.PITCH] == PARAMS.collision_pitch_pct  # min(34, -10)
+    assert cmd[fm.ROLL] == PID_CMD[fm.ROLL]
+
+
+def test_immediate_landing_inside_the_threshold_is_latched():
+    s = Selector()
+    thr = SCENARIO.landing.threshold_m
+    mode, _ = s.airborne(pose(fwd=FWD_SP + thr * 1.1, side=0.0))
+    assert mode == "tracking"  # Just outside.
+    mode, cmd = s.tick(0.1, pose(fwd=FWD_SP + thr * 0.9, side=-thr * 0.9), uav())
+    assert mode == "landing"
+    assert cmd[fm.THROTTLE] == PARAMS.landing_throttle_pct
+    np.testing.assert_array_equal(cmd[:3], PID_CMD[:3])
+    mode, cmd = s.tick(0.2, pose(fwd=FWD_SP + 0.5, side=0.4), uav(z=0.98))
+    assert mode == "landing" and cmd[fm.THROTTLE] == -100  # Latched.
+    timing = s.system.timing_output_port().Eval(s.context)
+    assert timing[0] == 0.0 and timing[1] == pytest.approx(0.1)
+
+
+def test_landing_needs_the_filter():
+    s = Selector()
+    mode, _ = s.airborne(pose(fwd=FWD_SP, side=0.0, active=False))
+    assert mode == "directional"

@@ -1,0 +1,59 @@
+"""Closed-loop landings (keypoint camera) and the touchdown monitor."""
+
+import json
+
+import numpy as np
+import pytest
+
+from drake_landing import paths
+from drake_landing.config import load_scenario
+from drake_landing.diagram import build_landing_diagram, make_simulator
+from drake_landing.landing_monitor import CONTACT_TOLERANCE_M
+from drake_landing.simulate import main
+
+
+def test_monitor_stops_at_touchdown_on_the_moving_pad():
+    scenario = load_scenario(None, ["camera.kind: keypoints", "control: script",
+                                    "platform.speed_mps: 2.0", "duration_s: 5",
+                                    "commands: [{t_s: 0, throttle_pct: -25}]"])
+    landing = build_landing_diagram(scenario)
+    simulator = make_simulator(landing, scenario)
+    context = simulator.get_mutable_context()
+    # Start 0.3 m above the pad centre, moving with the platform (at rest at t = 0), 4 cm
+    # forward and 3 cm left of the centre.
+    x = np.zeros(12)
+    x[:3] = [0.04, 0.03, scenario.platform.deck_height_m + 0.3]
+    landing.plant.GetMyMutableContextFromRoot(context).SetContinuousState(x)
+    status = simulator.AdvanceTo(scenario.duration_s)
+    assert status.reason() == status.ReturnReason.kReachedTerminationCondition
+    touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context))
+    assert touchdown.kind == "pad" and touchdown.landed
+    # The platform moved off underneath (it accelerates), so the UAV lands behind the centre.
+    t = context.get_time()
+    assert touchdown.forward_m == pytest.approx(0.04 - 0.5 * 1.0 * t**2, abs=0.01)
+    assert touchdown.side_m == pytest.approx(0.03, abs=1e-6)
+    # The witness located the contact: underside at the pad surface within a millimetre.
+    z = landing.plant.GetMyContextFromRoot(context).get_continuous_state_vector()[2]
+    underside = z - scenario.uav.body_size_m[2] / 2
+    assert underside - scenario.platform.deck_height_m == pytest.approx(-CONTACT_TOLERANCE_M,
+                                                                         abs=1e-3)
+    # 25 % throttle asks for -1 m/s, reached with the vertical-speed loop's 4 /s first-order
+    # response: vz(t) = -(1 - exp(-4 t)).
+    gain = scenario.autopilot.vertical_speed_gain_per_s
+    assert touchdown.relative_vz_mps == pytest.approx(-(1 - np.exp(-gain * t)), abs=0.01)
+
+
+@pytest.mark.parametrize("name", ["straight_0.5mps", "straight_2mps"])
+def test_closed_loop_landing_with_the_keypoint_camera(name, tmp_path):
+    status = main(["--scenario", name, "--set", "camera.kind: keypoints", "--output",
+                   str(tmp_path), "--quiet", "--no-figures"])
+    assert status == 0
+    result = json.loads((tmp_path / "result.json").read_text())
+    threshold = result["scenario"]["landing"]["threshold_m"]
+    assert result["landed"] is True and result["touchdown_surface"] == "pad"
+    assert abs(result["landing_error_forward_m"]) <= threshold
+    assert abs(result["landing_error_side_m"]) <= threshold
+    assert result["time_to_threshold_s"] > 0
+    assert [m["mode"] for m in result["modes"]][:2] == ["takeoff", "tracking"] or \
+        result["modes"][1]["mode"] == "directional"
+    assert result["modes"][-1]["mode"] == "landing"
