@@ -38,9 +38,10 @@ def test_monitor_stops_at_touchdown_on_the_moving_pad():
     assert underside - scenario.platform.deck_height_m == pytest.approx(-CONTACT_TOLERANCE_M,
                                                                          abs=1e-3)
     # 25 % throttle asks for -1 m/s, reached with the vertical-speed loop's 4 /s first-order
-    # response: vz(t) = -(1 - exp(-4 t)).
+    # response, vz(t) = -(1 - exp(-4 t)), a little slower for the drag (0.04 N at 0.85 m/s).
     gain = scenario.autopilot.vertical_speed_gain_per_s
-    assert touchdown.relative_vz_mps == pytest.approx(-(1 - np.exp(-gain * t)), abs=0.01)
+    ideal = -(1 - np.exp(-gain * t))
+    assert ideal < touchdown.relative_vz_mps < ideal + 0.04
 
 
 @pytest.mark.parametrize("name", ["straight_0.5mps", "straight_2mps"])
