@@ -159,6 +159,11 @@ class EstimatorConfig:
     filter_trend: bool = True
     max_filter_rejections: int = 3
     max_reprojection_error_px: float = 2.0
+    # While tracking, the filtered yaw is a Gaussian prior of this standard deviation on the
+    # next frame's level-camera solve (0: none, every frame on its own as in the paper);
+    # corner_noise_px is the corner noise that weighs it.
+    yaw_prior_sigma_deg: float = 3.0
+    corner_noise_px: float = 0.3
     # Detection: a crop around the last detection, rescaled so a square spans about
     # target_square_px pixels; findChessboardCornersSB on the crop as the long-range fallback.
     crop_margin_squares: float = 3.0
@@ -184,12 +189,12 @@ class ControllerConfig:
 
     pitch_levels: list[PidGains] = field(default_factory=lambda: [
         PidGains(kp=25.0, ki=3.0, kd=30.0),
-        PidGains(kp=16.0, ki=3.0, kd=38.0),
-        PidGains(kp=20.0, ki=8.0, kd=38.0)])
+        PidGains(kp=30.0, ki=3.0, kd=45.0),
+        PidGains(kp=25.0, ki=6.0, kd=40.0)])
     pitch_switch_m: list[float] = field(default_factory=lambda: [6.0, 1.5])
     roll_levels: list[PidGains] = field(default_factory=lambda: [
         PidGains(kp=15.0, ki=0.0, kd=35.0),
-        PidGains(kp=18.0, ki=6.0, kd=35.0)])
+        PidGains(kp=25.0, ki=8.0, kd=40.0)])
     roll_switch_m: float = 1.5
     yaw_levels: list[PidGains] = field(default_factory=lambda: [
         PidGains(kp=110.0, ki=0.0, kd=10.0),
@@ -219,7 +224,14 @@ class ControllerConfig:
     directional_offset_fraction: float = 0.15
     directional_range_m: float = 6.0
     collision_pitch_pct: float = -10.0
+    # Collision prevention acts once the UAV is this far past the pad centre (the board is
+    # cue.forward_offset_m ahead): braking at the centre itself would throw a landing at
+    # speed off the pad.
+    collision_margin_m: float = 0.2
     landing_throttle_pct: float = -100.0
+    # Land only when the predicted touchdown point is inside this fraction of the landing
+    # threshold (0: the paper's trigger, on the current error alone).
+    landing_predicted_fraction: float = 0.5
 
 
 @dataclass
@@ -544,6 +556,9 @@ def validate(s: Scenario) -> None:
     for name in ("band_fwd_m", "band_side_m", "band_vert_m", "band_yaw_deg",
                  "max_reprojection_error_px", "crop_margin_squares", "target_square_px"):
         _positive(getattr(e, name), f"estimator.{name}")
+    _require(e.yaw_prior_sigma_deg >= 0, "estimator.yaw_prior_sigma_deg",
+             f"must be >= 0 (got {e.yaw_prior_sigma_deg})")
+    _positive(e.corner_noise_px, "estimator.corner_noise_px")
     _require(e.max_filter_rejections >= 0, "estimator.max_filter_rejections",
              f"must be >= 0 (got {e.max_filter_rejections})")
     _require(1 <= e.max_upscale <= 8, "estimator.max_upscale",
@@ -579,6 +594,8 @@ def validate(s: Scenario) -> None:
     _require(0 <= k.level_hysteresis < 0.5, "controller.level_hysteresis",
              f"must be in [0, 0.5) (got {k.level_hysteresis})")
     _positive(k.scan_backoff_m, "controller.scan_backoff_m")
+    _require(0 <= k.collision_margin_m < c.forward_offset_m, "controller.collision_margin_m",
+             f"must be in [0, cue.forward_offset_m) (got {k.collision_margin_m})")
     for name in ("scan_yaw_pct", "directional_roll_pct", "collision_pitch_pct",
                  "landing_throttle_pct", "scan_brake_gain_pct_per_mps",
                  "scan_backoff_pitch_pct"):
@@ -587,6 +604,8 @@ def validate(s: Scenario) -> None:
     _require(k.scan_yaw_pct != 0, "controller.scan_yaw_pct", "must not be 0 (no scanning)")
     _require(k.landing_throttle_pct < 0, "controller.landing_throttle_pct",
              f"must be < 0 to descend (got {k.landing_throttle_pct})")
+    _require(0 <= k.landing_predicted_fraction <= 1, "controller.landing_predicted_fraction",
+             f"must be in [0, 1] (got {k.landing_predicted_fraction})")
     _require(s.control in CONTROL_KINDS, "control",
              f"must be one of {', '.join(CONTROL_KINDS)} (got {s.control!r})")
     _require(k.hover_height_m > u.body_size_m[2] / 2, "controller.hover_height_m",

@@ -33,6 +33,7 @@ class EstimatorSetup:
     pose: vision.PoseParams
     filter: pose_filter.FilterParams
     period_s: float
+    yaw_prior_sigma_rad: float  # 0: no prior
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> "EstimatorSetup":
@@ -44,17 +45,20 @@ class EstimatorSetup:
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
                 use_sb_fallback=e.long_range_fallback),
-            pose=vision.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px),
+            pose=vision.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px,
+                                   corner_noise_px=e.corner_noise_px),
             filter=pose_filter.FilterParams(
                 window=e.filter_window,
                 bands=(e.band_fwd_m, e.band_side_m, e.band_vert_m, math.radians(e.band_yaw_deg)),
                 trend=e.filter_trend, max_rejections=e.max_filter_rejections),
-            period_s=scenario.outer_loop_period_s)
+            period_s=scenario.outer_loop_period_s,
+            yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg))
 
 
 def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.ndarray | None,
-                  prior_box) -> tuple[vision.CuePose | None, np.ndarray | None]:
-    """One frame's raw measurement: (pose or None, the ordered corners used or None)."""
+                  prior_box, yaw_prior=None) -> tuple[vision.CuePose | None, np.ndarray | None]:
+    """One frame's raw measurement: (pose or None, the ordered corners used or None).
+    yaw_prior: (yaw, sigma) rad from the filter while tracking, or None."""
     if grey is not None:
         detection = vision.detect_corners(grey, prior_box, setup.detector)
         if detection is None:
@@ -65,7 +69,7 @@ def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.
         if seen.sum() < 4:
             return None, None
         corners, p_Q = keypoints[seen], setup.corners_Q[seen]
-    pose = vision.estimate_pose(setup.K, p_Q, corners, setup.pose)
+    pose = vision.estimate_pose(setup.K, p_Q, corners, setup.pose, yaw_prior)
     return pose, (corners if pose is not None else None)
 
 
@@ -146,12 +150,18 @@ class CuePoseEstimator(LeafSystem):
         prior_box = tuple(track[1:]) if track[0] > 0 else None
 
         value = self._input.Eval(context)
+        # While the filter is active (and the last frame was seen), its yaw is the prior.
+        yaw_prior = None
+        if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["filter_active"]] > 0.5 \
+                and pose_vec[I["valid"]] > 0.5:
+            yaw_prior = (pose_vec[I["yaw"]], setup.yaw_prior_sigma_rad)
         if self._source == "image":
             rgba = np.asarray(value.data)
             grey = cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY)
-            pose, corners = measure_frame(setup, grey, None, prior_box)
+            pose, corners = measure_frame(setup, grey, None, prior_box, yaw_prior)
         else:
-            pose, corners = measure_frame(setup, None, np.asarray(value, float), None)
+            pose, corners = measure_frame(setup, None, np.asarray(value, float), None,
+                                          yaw_prior)
 
         if pose is None:
             pose_vec[I["valid"]] = 0.0

@@ -23,6 +23,7 @@ class FlightModeSelector(LeafSystem):
         - uav_state
         output_ports:
         - command
+        - overridden
         - mode
         - timing
 
@@ -31,6 +32,7 @@ class FlightModeSelector(LeafSystem):
     - ``uav_state`` (12): the autopilot's own state estimate (altitude for take-off,
       velocity for braking); the relative pose comes only from the cue.
     - ``command`` (4, %): to the autopilot (direct feedthrough of ``pid_command``).
+    - ``overridden`` (4): 1 on each axis where ``command`` is not the PID's.
     - ``mode`` (1): the mode code, ``flight_modes.MODE_NAMES``.
     - ``timing`` (2): ``[tracking start time, time the threshold was reached]`` (s, NaN
       until they happen).
@@ -46,6 +48,9 @@ class FlightModeSelector(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(
             "command", BasicVector(4), self._calc_command,
+            prerequisites_of_calc={self.xd_ticket(), self._pid.ticket()})
+        self._overridden = self.DeclareVectorOutputPort(
+            "overridden", BasicVector(4), self._calc_overridden,
             prerequisites_of_calc={self.xd_ticket(), self._pid.ticket()})
         self._mode = self.DeclareVectorOutputPort(
             "mode", BasicVector(1), self._calc_mode, prerequisites_of_calc={self.xd_ticket()})
@@ -68,6 +73,9 @@ class FlightModeSelector(LeafSystem):
     def command_output_port(self):
         return self._command
 
+    def overridden_output_port(self):
+        return self._overridden
+
     def mode_output_port(self):
         return self._mode
 
@@ -85,6 +93,10 @@ class FlightModeSelector(LeafSystem):
     def _calc_command(self, context, output):
         output.SetFromVector(flight_modes.combine(self._selector_state(context),
                                                   self._pid.Eval(context)))
+
+    def _calc_overridden(self, context, output):
+        output.SetFromVector(flight_modes.overridden_axes(self._selector_state(context),
+                                                          self._pid.Eval(context)))
 
     def _calc_mode(self, context, output):
         output.SetAtIndex(0, flight_modes.mode_of(self._selector_state(context)))

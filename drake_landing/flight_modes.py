@@ -12,9 +12,14 @@ Modes (the paper's, plus the take-off that precedes them):
 - safety, which supersedes tracking, axis by axis:
   ``DIRECTIONAL`` (filter not yet active, or beyond the range where side and yaw are
   reliable: roll +-10 % from the cue's pixel offset when it is more than 15 % off centre,
-  yaw 0), ``COLLISION`` (forward error past the pad centre: pitch at most -10 %),
+  yaw 0), ``COLLISION`` (forward error past the pad centre by more than
+  ``collision_margin_m``: pitch at most -10 %),
   ``LANDING`` (inside the landing threshold in both horizontal axes with the filter active:
-  throttle -100 % until touchdown; latched).
+  throttle -100 % until touchdown; latched). Beyond the paper, the trigger also waits until
+  the touchdown point predicted from the error's rate, one frame of latency and the fall
+  (with the fall-back that drag causes while the thrust is cut) lies inside
+  ``landing_predicted_fraction`` of the threshold; the time the threshold was first reached
+  is recorded as the paper's "time to achieve the landing threshold".
 
 The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
 TRACKING). Each axis of the override is ``PID`` (the PID's command), ``SET`` (the override
@@ -28,8 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import Scenario
+from .config import GRAVITY_MPS2, Scenario
 from .cue_pose_estimator import I
+from .uav_dynamics import drag_coefficients
 
 TAKEOFF, SCANNING, TRACKING, DIRECTIONAL, COLLISION, LANDING = range(6)
 MODE_NAMES = ("takeoff", "scanning", "tracking", "directional", "collision", "landing")
@@ -37,11 +43,13 @@ PID, SET, AT_MOST = 0.0, 1.0, 2.0
 ROLL, PITCH, YAW, THROTTLE = range(4)
 
 # Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
-#                  last_valid_fwd, override (4), how (4)]
-STATE_SIZE = 14
-_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD = range(6)
-_OVERRIDE = slice(6, 10)
-_HOW = slice(10, 14)
+#                  last_valid_fwd, previous fwd error, previous side error, override (4),
+#                  how (4)]
+STATE_SIZE = 16
+(_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD, _PREV_EF,
+ _PREV_ES) = range(8)
+_OVERRIDE = slice(8, 12)
+_HOW = slice(12, 16)
 
 
 @dataclass(frozen=True)
@@ -59,13 +67,24 @@ class ModeParams:
     directional_offset_fraction: float
     directional_range_m: float
     collision_pitch_pct: float
+    collision_margin_m: float
     landing_throttle_pct: float
     scan_backoff_m: float
     scan_backoff_pitch_pct: float
+    period_s: float
+    # Predictive landing: the touchdown point predicted from the error, its rate and the
+    # fall-back while the thrust is cut must be inside this fraction of the threshold
+    # (0: off, the paper's trigger on the error alone).
+    landing_predicted_fraction: float
+    fall_time_s: float  # from the hover height with the thrust cut
+    drag_linear: float  # N/(m/s), the UAV's drag model (for the fall-back)
+    drag_quadratic: float
+    mass_kg: float
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> "ModeParams":
         k = s.controller
+        c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
         return cls(fwd_setpoint_m=forward_setpoint_m(s), threshold_m=s.landing.threshold_m,
                    takeoff_altitude_m=k.takeoff_altitude_m,
                    takeoff_gain_pct_per_m=k.takeoff_gain_pct_per_m,
@@ -77,9 +96,15 @@ class ModeParams:
                    directional_offset_fraction=k.directional_offset_fraction,
                    directional_range_m=k.directional_range_m,
                    collision_pitch_pct=k.collision_pitch_pct,
+                   collision_margin_m=k.collision_margin_m,
                    landing_throttle_pct=k.landing_throttle_pct,
                    scan_backoff_m=k.scan_backoff_m,
-                   scan_backoff_pitch_pct=k.scan_backoff_pitch_pct)
+                   scan_backoff_pitch_pct=k.scan_backoff_pitch_pct,
+                   period_s=s.outer_loop_period_s,
+                   landing_predicted_fraction=k.landing_predicted_fraction,
+                   fall_time_s=math.sqrt(2 * max(k.hover_height_m - s.uav.body_size_m[2] / 2,
+                                                 0.0) / GRAVITY_MPS2),
+                   drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg)
 
 
 def forward_setpoint_m(s: Scenario) -> float:
@@ -100,6 +125,7 @@ def initial_state() -> np.ndarray:
     state[_TRACK_START] = math.nan
     state[_THRESHOLD_T] = math.nan
     state[_LAST_FWD] = math.inf
+    state[_PREV_EF] = state[_PREV_ES] = math.nan
     return state
 
 
@@ -185,17 +211,53 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
                 roll = math.copysign(params.directional_roll_pct, offset)
             override[ROLL], override[YAW] = roll, 0.0
             how[ROLL] = how[YAW] = SET
-        if fwd_error < 0:
+        if fwd_error < -params.collision_margin_m:
             mode = COLLISION
             override[PITCH], how[PITCH] = params.collision_pitch_pct, AT_MOST
-        if (filter_active and abs(fwd_error) <= params.threshold_m
-                and abs(side_error) <= params.threshold_m):
+        inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
+        if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
+            s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
+        if filter_active and inside and _touchdown_predicted_inside(
+                params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state):
             mode = LANDING
             s[_LATCHED] = 1.0
-            s[_THRESHOLD_T] = t
             override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
+        s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
     s[_MODE], s[_OVERRIDE], s[_HOW] = mode, override, how
     return s
+
+
+def fall_back_m(params: "ModeParams", uav_state) -> float:
+    """How far the UAV drops back relative to the platform while it falls onto the pad with
+    the thrust cut: only drag acts, (drag / m) t_fall^2 / 2 at its own airspeed."""
+    speed = math.hypot(uav_state[6], uav_state[7])
+    drag_accel = (params.drag_linear * speed + params.drag_quadratic * speed**2) / params.mass_kg
+    return 0.5 * drag_accel * params.fall_time_s**2
+
+
+def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_fwd,
+                                prev_side, uav_state) -> bool:
+    """Whether the touchdown point, predicted one frame of latency plus the fall ahead, is
+    inside landing_predicted_fraction of the threshold. While the thrust is cut only drag
+    acts, so the UAV falls back relative to the platform by (drag / m) t^2 / 2."""
+    if params.landing_predicted_fraction <= 0:
+        return True
+    if math.isnan(prev_fwd):
+        return False  # Need a rate first.
+    lead = params.period_s + params.fall_time_s
+    fwd_rate = (fwd_error - prev_fwd) / params.period_s
+    side_rate = (side_error - prev_side) / params.period_s
+    fall_back = fall_back_m(params, uav_state)
+    predicted_fwd = fwd_error + fwd_rate * lead + fall_back
+    predicted_side = side_error + side_rate * lead
+    limit = params.landing_predicted_fraction * params.threshold_m
+    return abs(predicted_fwd) <= limit and abs(predicted_side) <= limit
+
+
+def overridden_axes(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
+    """1 for each axis on which the selector flies something else than the PID's command."""
+    override, how = state[_OVERRIDE], state[_HOW]
+    return ((how == SET) | ((how == AT_MOST) & (pid_command > override))).astype(float)
 
 
 def combine(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:

@@ -10,12 +10,14 @@ initialized, previous scale, transfer offset (%)]``. Each step:
 - **bumpless switching**: on a level change (or a change of the output scale) a transfer
   offset is set so that the new level's output equals the previous output; the offset then
   decays with time constant ``bleed_s``, so the new gains take over smoothly (at most
-  ``1 - exp(-T / bleed_s)`` of the offset per step) and no bias is left behind;
+  ``1 - exp(-T / bleed_s)`` of the offset per step) and no bias is left behind. While the
+  mode selector overrides the axis (``applied`` differs from the PID's output) the offset
+  tracks the applied command, so control resumes from what was flown;
 - **anti-windup**: the integral accumulates the error predicted ``kd / kp`` ahead
   (``e + (kd / kp) de/dt``), which is near zero while the error is closing steadily, so a
   long approach does not wind it up; it does not grow while the output is saturated in the
-  direction of the error, nor while the mode selector overrides this axis (``applied``
-  differs from the PID's output); and it is clamped to +-``integral_limit``;
+  direction of the error, nor while the axis is overridden; and it is clamped to
+  +-``integral_limit``;
 - the output is clipped to [-100, 100] %.
 """
 
@@ -88,10 +90,10 @@ class PidStep:
 def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
              applied: float | None = None, scale: float = 1.0,
              fresh: bool = False) -> tuple[np.ndarray, PidStep]:
-    """One step. applied: the command actually flown over the last step (None: the PID's own
-    output was flown; otherwise a difference means an override, and the integral holds).
-    scale multiplies the output (the yaw schedule's level-1 slow-down). fresh: the previous
-    error is stale (the cue was lost in between): no derivative kick."""
+    """One step. applied: the command the mode selector flew instead of the PID's over the
+    last step (None: the PID's own output was flown); then the integral holds and the output
+    tracks it. scale multiplies the output (the yaw schedule's level-1 slow-down). fresh:
+    the previous error is stale (the cue was lost in between): no derivative kick."""
     s = state.copy()
     first = s[_INIT] == 0
     previous_level = None if first else int(s[_LEVEL])
@@ -100,7 +102,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
     d = 0.0 if (first or fresh) else (error - s[_E]) / dt
     integral, offset = s[_I], s[_B]
     u_prev = s[_U]
-    overridden = applied is not None and not first and abs(applied - u_prev) > 1e-9
+    overridden = applied is not None and not first
     if not first:
         offset *= math.exp(-dt / schedule.bleed_s)
         if g.ki > 0 and not overridden:
@@ -114,7 +116,10 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
                 integral = candidate
         integral = float(np.clip(integral, -schedule.integral_limit, schedule.integral_limit))
         rescaled = abs(scale - s[_SCALE]) > 1e-12
-        if (level != previous_level or rescaled) and scale > 0:
+        if scale > 0 and overridden:
+            # Track what is flown, so that control resumes from it when the override ends.
+            offset = applied / scale - (g.kp * error + integral + g.kd * d)
+        elif scale > 0 and (level != previous_level or rescaled):
             # Bumpless: this step's output equals the previous one.
             offset = u_prev / scale - (g.kp * error + integral + g.kd * d)
     raw = (g.kp * error + integral + g.kd * d + offset) * scale

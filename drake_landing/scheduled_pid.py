@@ -11,7 +11,8 @@ from pydrake.systems.framework import LeafSystem
 from . import pid
 from .config import Scenario
 from .cue_pose_estimator import CUE_POSE_SIZE, I
-from .flight_modes import forward_setpoint_m, vertical_setpoint_m
+from .flight_modes import ModeParams, fall_back_m, forward_setpoint_m, vertical_setpoint_m
+from .uav_dynamics import STATE_SIZE
 
 AXES = ("roll", "pitch", "yaw", "throttle")
 # Per-axis diagnostics: [level, p, i, d] x 4.
@@ -28,6 +29,7 @@ class PidSetup:
     vert_setpoint_m: float
     yaw_level1_scale: float
     period_s: float
+    modes: ModeParams  # for the fall-back of the landing aim point
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> "PidSetup":
@@ -44,30 +46,40 @@ class PidSetup:
                    yaw=schedule(k.yaw_levels, [math.radians(k.yaw_switch_deg)]),
                    throttle=schedule([k.throttle], []),
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
-                   yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s)
+                   yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
+                   modes=ModeParams.from_scenario(s))
 
 
-def errors(setup: PidSetup, cue_pose: np.ndarray) -> np.ndarray:
+def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None) -> np.ndarray:
     """Per-axis errors, signed so that a positive error asks for a positive command:
     [side (cue to the right: roll right), forward (behind the setpoint: pitch forward),
-    -yaw (looking right of the cue normal: yaw left), -(vert - setpoint) (too high: down)]."""
-    return np.array([cue_pose[I["side"]], cue_pose[I["fwd"]] - setup.fwd_setpoint_m,
+    -yaw (looking right of the cue normal: yaw left), -(vert - setpoint) (too high: down)].
+    The forward setpoint leads the pad centre by the fall-back of the final drop at the UAV's
+    own speed (zero at rest), so a landing released there touches down at the centre."""
+    lead = 0.0 if uav_state is None else fall_back_m(setup.modes, uav_state)
+    return np.array([cue_pose[I["side"]], cue_pose[I["fwd"]] - setup.fwd_setpoint_m + lead,
                      -cue_pose[I["yaw"]], -(cue_pose[I["vert"]] - setup.vert_setpoint_m)])
 
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
-               applied: np.ndarray, fresh: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(new per-axis states (4, 6), commands (4), diagnostics (16)) for one valid estimate."""
-    e = errors(setup, cue_pose)
+               applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
+               uav_state=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(new per-axis states (4, 7), commands (4), diagnostics (16)) for one valid estimate.
+    applied/overridden: what the selector flew, and on which axes it replaced the PID."""
+    e = errors(setup, cue_pose, uav_state)
+
+    def flown(k):
+        return None if overridden is None or overridden[k] < 0.5 else float(applied[k])
+
     dt = setup.period_s
     new = states.copy()
     commands = np.zeros(4)
     diagnostics = np.zeros(DIAGNOSTICS_SIZE)
-    new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, applied[2], fresh=fresh)
+    new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh)
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
-    new[0], roll = pid.pid_step(setup.roll, states[0], e[0], dt, applied[0], scale, fresh)
-    new[1], pitch = pid.pid_step(setup.pitch, states[1], e[1], dt, applied[1], scale, fresh)
-    new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, applied[3],
+    new[0], roll = pid.pid_step(setup.roll, states[0], e[0], dt, flown(0), scale, fresh)
+    new[1], pitch = pid.pid_step(setup.pitch, states[1], e[1], dt, flown(1), scale, fresh)
+    new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, flown(3),
                                     fresh=fresh)
     for k, step in enumerate((roll, pitch, yaw, throttle)):
         commands[k] = step.output
@@ -89,13 +101,19 @@ class ScheduledPid(LeafSystem):
         name: ScheduledPid
         input_ports:
         - cue_pose
-        - applied_command
+        - applied_command (optional)
+        - overridden (optional)
+        - uav_state (optional)
         output_ports:
         - pid_command
         - diagnostics
 
     - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
-    - ``applied_command`` (4, %): the command flown over the last period.
+    - ``applied_command`` (4, %): the command flown over the last period, and
+      ``overridden`` (4): 1 on the axes where it was not the PID's (from the mode selector):
+      there the integral holds and the output tracks what was flown.
+    - ``uav_state`` (12): the autopilot's own velocity, for the landing aim point's lead
+      (unconnected: no lead).
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
     """
@@ -105,6 +123,8 @@ class ScheduledPid(LeafSystem):
         self._setup = setup
         self._cue_pose = self.DeclareVectorInputPort("cue_pose", CUE_POSE_SIZE)
         self._applied = self.DeclareVectorInputPort("applied_command", 4)
+        self._overridden = self.DeclareVectorInputPort("overridden", 4)
+        self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
         self._command = self.DeclareDiscreteState(4)
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
@@ -123,6 +143,12 @@ class ScheduledPid(LeafSystem):
     def applied_command_input_port(self):
         return self._applied
 
+    def overridden_input_port(self):
+        return self._overridden
+
+    def uav_state_input_port(self):
+        return self._uav
+
     def pid_command_output_port(self):
         return self._pid_command
 
@@ -131,16 +157,18 @@ class ScheduledPid(LeafSystem):
 
     def _update(self, context, discrete_state):
         cue_pose = self._cue_pose.Eval(context)
-        applied = self._applied.Eval(context) if self._applied.HasValue(context) else \
-            context.get_discrete_state(self._command).get_value()
+        applied = self._applied.Eval(context) if self._applied.HasValue(context) else None
+        overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
+            else None
         if cue_pose[I["valid"]] < 0.5:
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
             return
         states = context.get_discrete_state(self._axes).get_value().reshape(
             4, pid.AXIS_STATE_SIZE)
         fresh = context.get_discrete_state(self._stale).get_value()[0] > 0.5
-        new, commands, diagnostics = pid_update(self._setup, states, cue_pose,
-                                                np.asarray(applied), fresh)
+        uav_state = self._uav.Eval(context) if self._uav.HasValue(context) else None
+        new, commands, diagnostics = pid_update(self._setup, states, cue_pose, applied,
+                                                overridden, fresh, uav_state)
         discrete_state.get_mutable_vector(self._axes).SetFromVector(new.ravel())
         discrete_state.get_mutable_vector(self._command).SetFromVector(commands)
         discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)

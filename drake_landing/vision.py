@@ -221,23 +221,29 @@ def _level_translation(yaw: float, xn: np.ndarray, p_Q: np.ndarray) -> np.ndarra
     return np.linalg.lstsq(A, b, rcond=None)[0]
 
 
-def _residuals(params: np.ndarray, K, p_Q, uv) -> np.ndarray:
+def _residuals(params: np.ndarray, K, p_Q, uv, prior=None) -> np.ndarray:
     yaw, t = params[0], params[1:]
-    return (project(K, rot_y(yaw).T, t, p_Q) - uv).ravel()
+    r = (project(K, rot_y(yaw).T, t, p_Q) - uv).ravel()
+    if prior is None:
+        return r
+    yaw_prior, weight = prior
+    return np.r_[r, weight * (yaw - yaw_prior)]
 
 
 def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
-                    yaw_seeds: list[float]) -> tuple[float, np.ndarray, float]:
+                    yaw_seeds: list[float],
+                    prior: tuple[float, float] | None = None) -> tuple[float, np.ndarray, float]:
     """4-DoF (yaw about the camera's vertical axis + translation) reprojection-error
-    minimization. Returns (yaw, t_C, rms px). Each seed gets a linear translation; the best
-    is refined by Levenberg-Marquardt."""
+    minimization. Returns (yaw, t_C, rms px over the corners). Each seed gets a linear
+    translation; the best is refined by Levenberg-Marquardt. prior = (yaw, weight px/rad)
+    adds a Gaussian prior on the yaw (a tracker's prediction), MAP instead of ML."""
     xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
     best = None
     for yaw in yaw_seeds:
         t = _level_translation(yaw, xn, p_Q)
         if t[2] <= 0:
             continue
-        r = _residuals(np.r_[yaw, t], K, p_Q, uv)
+        r = _residuals(np.r_[yaw, t], K, p_Q, uv, prior)
         cost = float(r @ r)
         if best is None or cost < best[0]:
             best = (cost, np.r_[yaw, t])
@@ -245,7 +251,7 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
         raise ValueError("no level-camera pose puts the cue in front of the camera")
     x = best[1]
     lam = 1e-3
-    r = _residuals(x, K, p_Q, uv)
+    r = _residuals(x, K, p_Q, uv, prior)
     cost = r @ r
     for _ in range(30):
         J = np.empty((len(r), 4))
@@ -253,12 +259,12 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
             step = 1e-6 * max(1.0, abs(x[j]))
             dx = np.zeros(4)
             dx[j] = step
-            J[:, j] = (_residuals(x + dx, K, p_Q, uv) - r) / step
+            J[:, j] = (_residuals(x + dx, K, p_Q, uv, prior) - r) / step
         JTJ, JTr = J.T @ J, J.T @ r
         while True:
             delta = np.linalg.solve(JTJ + lam * np.diag(np.diag(JTJ) + 1e-12), -JTr)
             x_new = x + delta
-            r_new = _residuals(x_new, K, p_Q, uv)
+            r_new = _residuals(x_new, K, p_Q, uv, prior)
             cost_new = r_new @ r_new
             if cost_new < cost:
                 x, r, lam = x_new, r_new, max(lam / 10, 1e-9)
@@ -271,7 +277,8 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                 break
         if improved < 1e-12 * max(cost, 1e-12) or np.abs(delta).max() < 1e-10:
             break
-    rms = math.sqrt(cost / len(p_Q))
+    fit = _residuals(x, K, p_Q, uv)
+    rms = math.sqrt(float(fit @ fit) / len(p_Q))
     return float(x[0]), x[1:], rms
 
 
@@ -286,11 +293,17 @@ class PoseParams:
     ransac_reprojection_px: float = 3.0
     max_abs_yaw_rad: float = math.radians(80.0)
     level_camera: bool = True
+    # Weight of a yaw prior (from the filter, while tracking): corner noise (px) over the
+    # prior's standard deviation (rad). At range the corners barely constrain the yaw and
+    # the side distance with it; the prior keeps both from wandering.
+    corner_noise_px: float = 0.3
 
 
 def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
-                  params: PoseParams = PoseParams()) -> CuePose | None:
-    """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected."""
+                  params: PoseParams = PoseParams(),
+                  yaw_prior: tuple[float, float] | None = None) -> CuePose | None:
+    """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
+    yaw_prior = (yaw, standard deviation) in rad, from a tracker: MAP level-camera solve."""
     if len(uv) < 4 or np.any(~np.isfinite(uv)):
         return None
     obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
@@ -314,7 +327,11 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     else:
         # The modified rotation: the planar two-fold ambiguity gives a second yaw of the
         # opposite sign, so seed both, plus head-on.
-        yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, [yaw6, -yaw6, 0.0])
+        prior = None
+        if yaw_prior is not None:
+            prior = (yaw_prior[0], params.corner_noise_px / yaw_prior[1])
+        seeds = [yaw6, -yaw6, 0.0] + ([yaw_prior[0]] if yaw_prior is not None else [])
+        yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, seeds, prior)
         R_fit = rot_y(yaw).T
         p_QC = -rot_y(yaw) @ t_fit
     errors = np.linalg.norm(project(K, R_fit, t_fit, p_Q) - uv, axis=1)

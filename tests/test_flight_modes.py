@@ -1,5 +1,6 @@
 """The flight mode selector's transition table, on the Drake system with fixed inputs."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -30,8 +31,8 @@ def uav(z=SCENARIO.controller.takeoff_altitude_m, vx=0.0, vz=0.0):
 
 
 class Selector:
-    def __init__(self):
-        self.system = FlightModeSelector(PARAMS, SCENARIO.outer_loop_period_s)
+    def __init__(self, params=PARAMS):
+        self.system = FlightModeSelector(params, SCENARIO.outer_loop_period_s)
         self.context = self.system.CreateDefaultContext()
         self.system.pid_command_input_port().FixValue(self.context, PID_CMD)
 
@@ -117,7 +118,8 @@ def test_collision_prevention_past_the_pad_centre():
 
 
 def test_immediate_landing_inside_the_threshold_is_latched():
-    s = Selector()
+    """The paper's trigger (landing_predicted_fraction 0): inside the box, land."""
+    s = Selector(dataclasses.replace(PARAMS, landing_predicted_fraction=0.0))
     thr = SCENARIO.landing.threshold_m
     mode, _ = s.airborne(pose(fwd=FWD_SP + thr * 1.1, side=0.0))
     assert mode == "tracking"  # Just outside.
@@ -129,6 +131,23 @@ def test_immediate_landing_inside_the_threshold_is_latched():
     assert mode == "landing" and cmd[fm.THROTTLE] == -100  # Latched.
     timing = s.system.timing_output_port().Eval(s.context)
     assert timing[0] == 0.0 and timing[1] == pytest.approx(0.1)
+
+
+def test_predictive_landing_waits_for_a_touchdown_inside():
+    s = Selector()
+    thr = SCENARIO.landing.threshold_m
+    s.airborne(pose(fwd=FWD_SP + 0.5, side=0.0))
+    # Entering the box at 1 m/s: the predicted touchdown point is past the far edge.
+    mode, _ = s.tick(0.1, pose(fwd=FWD_SP + 0.9 * thr, side=0.0), uav())
+    assert mode == "tracking"
+    timing = s.system.timing_output_port().Eval(s.context)
+    assert timing[1] == pytest.approx(0.1)  # The threshold was reached, though.
+    mode, _ = s.tick(0.2, pose(fwd=FWD_SP + 0.3 * thr, side=0.0), uav())
+    assert mode == "tracking"  # Still closing at 0.9 m/s.
+    mode, _ = s.tick(0.3, pose(fwd=FWD_SP + 0.2 * thr, side=0.0), uav())
+    assert mode == "landing"  # Slow now: touchdown predicted near the centre.
+    # At speed, the aim point leads: the drop falls back by (drag / m) t^2 / 2.
+    assert fm.fall_back_m(PARAMS, uav(vx=8.5)) == pytest.approx(0.039, abs=0.002)
 
 
 def test_landing_needs_the_filter():
