@@ -79,15 +79,17 @@ class PlatformGeometry(LeafSystem):
         add_visual(sg, src, frame, "cue_board",
                    Mesh(resolve_model_url(CUE_URL), np.array([panel, panel, 1.0])),
                    X_PQ, None, label=LABEL_CUE)
+        # A backing panel 3 cm behind the board (nearer, the depth buffer cannot separate
+        # it from the board at 30 m and it shows through the texture).
         backing = 0.01
         add_visual(sg, src, frame, "cue_backing", Box(panel, panel, backing),
-                   X_PQ @ RigidTransform([0, 0, backing / 2 + 0.002]), POST_RGBA,
+                   X_PQ @ RigidTransform([0, 0, 0.03 + backing / 2]), POST_RGBA,
                    label=LABEL_CUE)
         post_bottom = -height
         post_top = cue.height_m - panel / 2
         if post_top - post_bottom > 0.01:
             add_visual(sg, src, frame, "cue_post", Box(0.05, 0.05, post_top - post_bottom),
-                       RigidTransform([cue.forward_offset_m + 0.04, 0,
+                       RigidTransform([cue.forward_offset_m + 0.07, 0,
                                        (post_top + post_bottom) / 2]),
                        POST_RGBA, label=LABEL_PLATFORM)
 

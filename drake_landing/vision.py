@@ -164,6 +164,11 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
                               params.max_upscale))
         scale = min(scale, math.sqrt(params.max_search_pixels / max((x1 - x0) * (y1 - y0), 1)))
         attempts.append(("crop", (x0, y0, x1, y1), scale, params.use_sb_fallback))
+        # The detectors fail on some frames at one scale and not at another (aliasing at a
+        # few px per square): one retry at a larger scale before the full-frame search.
+        retry = min(scale * 1.5, params.max_upscale * 1.5)
+        if retry > scale * 1.2:
+            attempts.append(("crop", (x0, y0, x1, y1), retry, False))
     full_scale = min(1.0, math.sqrt(params.max_search_pixels / (w * h)))
     attempts.append(("full", (0, 0, w, h), full_scale, False))
     for name, (x0, y0, x1, y1), scale, use_sb in attempts:
