@@ -157,6 +157,7 @@ class EstimatorConfig:
     band_vert_m: float = 0.3
     band_yaw_deg: float = 10.0
     filter_trend: bool = True
+    filter_trend_degree: int = 2  # 1: a line through the window, 2: a parabola
     max_filter_rejections: int = 3
     max_reprojection_error_px: float = 2.0
     # While tracking, the filtered yaw is a Gaussian prior of this standard deviation on the
@@ -202,6 +203,10 @@ class ControllerConfig:
     yaw_switch_deg: float = 15.0
     yaw_level1_scale: float = 0.5
     throttle: PidGains = field(default_factory=lambda: PidGains(kp=50.0, ki=5.0, kd=5.0))
+    # Beyond the paper: add the pitch/roll that holds the UAV's own velocity (its autopilot's
+    # estimate) against drag, times this fraction, so that flying alongside a moving platform
+    # needs no integral windup. 0: the paper's pure PID.
+    drag_feedforward_fraction: float = 0.9
     level_hysteresis: float = 0.05  # fraction of each switching value
     integral_limit_pct: float = 100.0
     bumpless_bleed_s: float = 1.0  # a level without integral action bleeds its bias away
@@ -556,6 +561,11 @@ def validate(s: Scenario) -> None:
     for name in ("band_fwd_m", "band_side_m", "band_vert_m", "band_yaw_deg",
                  "max_reprojection_error_px", "crop_margin_squares", "target_square_px"):
         _positive(getattr(e, name), f"estimator.{name}")
+    _require(e.filter_trend_degree in (1, 2), "estimator.filter_trend_degree",
+             f"must be 1 or 2 (got {e.filter_trend_degree})")
+    _require(e.filter_trend_degree + 2 <= e.filter_window or not e.filter_trend,
+             "estimator.filter_window",
+             f"must be >= filter_trend_degree + 2 for a trend (got {e.filter_window})")
     _require(e.yaw_prior_sigma_deg >= 0, "estimator.yaw_prior_sigma_deg",
              f"must be >= 0 (got {e.yaw_prior_sigma_deg})")
     _positive(e.corner_noise_px, "estimator.corner_noise_px")
@@ -591,6 +601,8 @@ def validate(s: Scenario) -> None:
                  "takeoff_gain_pct_per_m", "takeoff_tolerance_m", "scan_stopped_speed_mps",
                  "cue_lost_timeout_s", "directional_offset_fraction", "directional_range_m"):
         _positive(getattr(k, name), f"controller.{name}")
+    _require(0 <= k.drag_feedforward_fraction <= 1, "controller.drag_feedforward_fraction",
+             f"must be in [0, 1] (got {k.drag_feedforward_fraction})")
     _require(0 <= k.level_hysteresis < 0.5, "controller.level_hysteresis",
              f"must be in [0, 0.5) (got {k.level_hysteresis})")
     _positive(k.scan_backoff_m, "controller.scan_backoff_m")

@@ -50,7 +50,8 @@ class EstimatorSetup:
             filter=pose_filter.FilterParams(
                 window=e.filter_window,
                 bands=(e.band_fwd_m, e.band_side_m, e.band_vert_m, math.radians(e.band_yaw_deg)),
-                trend=e.filter_trend, max_rejections=e.max_filter_rejections),
+                trend=e.filter_trend, trend_degree=e.filter_trend_degree,
+                max_rejections=e.max_filter_rejections),
             period_s=scenario.outer_loop_period_s,
             yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg))
 

@@ -11,8 +11,8 @@ initialized, previous scale, transfer offset (%)]``. Each step:
   offset is set so that the new level's output equals the previous output; the offset then
   decays with time constant ``bleed_s``, so the new gains take over smoothly (at most
   ``1 - exp(-T / bleed_s)`` of the offset per step) and no bias is left behind. While the
-  mode selector overrides the axis (``applied`` differs from the PID's output) the offset
-  tracks the applied command, so control resumes from what was flown;
+  mode selector overrides the axis there is no offset: the law takes over as it stands when
+  the override ends;
 - **anti-windup**: the integral accumulates the error predicted ``kd / kp`` ahead
   (``e + (kd / kp) de/dt``), which is near zero while the error is closing steadily, so a
   long approach does not wind it up; it does not grow while the output is saturated in the
@@ -89,11 +89,11 @@ class PidStep:
 
 def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
              applied: float | None = None, scale: float = 1.0,
-             fresh: bool = False) -> tuple[np.ndarray, PidStep]:
+             fresh: bool = False, feedforward: float = 0.0) -> tuple[np.ndarray, PidStep]:
     """One step. applied: the command the mode selector flew instead of the PID's over the
-    last step (None: the PID's own output was flown); then the integral holds and the output
-    tracks it. scale multiplies the output (the yaw schedule's level-1 slow-down). fresh:
-    the previous error is stale (the cue was lost in between): no derivative kick."""
+    last step (None: the PID's own output was flown); then the integral holds. scale multiplies the output (the yaw schedule's level-1 slow-down). fresh:
+    the previous error is stale (the cue was lost in between): no derivative kick.
+    feedforward (%) is added to the scaled law before the output is clipped."""
     s = state.copy()
     first = s[_INIT] == 0
     previous_level = None if first else int(s[_LEVEL])
@@ -110,19 +110,20 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
             # fast that is near zero, so the approach does not wind the integral up.
             lead = g.kd / g.kp if g.kp > 0 else 0.0
             candidate = integral + g.ki * (error + lead * d) * dt
-            u_candidate = (g.kp * error + candidate + g.kd * d + offset) * scale
+            u_candidate = (g.kp * error + candidate + g.kd * d + offset) * scale + feedforward
             saturating = abs(u_candidate) >= 100.0 and np.sign(u_candidate) == np.sign(error)
             if not saturating:
                 integral = candidate
         integral = float(np.clip(integral, -schedule.integral_limit, schedule.integral_limit))
         rescaled = abs(scale - s[_SCALE]) > 1e-12
-        if scale > 0 and overridden:
-            # Track what is flown, so that control resumes from it when the override ends.
-            offset = applied / scale - (g.kp * error + integral + g.kd * d)
+        if overridden:
+            # The law takes over as it stands when the override ends (tracking the flown
+            # command instead carried derivative spikes of the override into the offset).
+            offset = 0.0
         elif scale > 0 and (level != previous_level or rescaled):
             # Bumpless: this step's output equals the previous one.
-            offset = u_prev / scale - (g.kp * error + integral + g.kd * d)
-    raw = (g.kp * error + integral + g.kd * d + offset) * scale
+            offset = (u_prev - feedforward) / scale - (g.kp * error + integral + g.kd * d)
+    raw = (g.kp * error + integral + g.kd * d + offset) * scale + feedforward
     out = float(np.clip(raw, -100.0, 100.0))
     s[_I], s[_E], s[_LEVEL], s[_U], s[_INIT], s[_SCALE], s[_B] = (
         integral, error, level, out, 1.0, scale, offset)

@@ -30,6 +30,7 @@ class FilterParams:
     window: int = 10
     bands: tuple[float, float, float, float] = (0.5, 0.3, 0.3, np.radians(10.0))
     trend: bool = True
+    trend_degree: int = 1
     max_rejections: int = 3
 
 
@@ -45,12 +46,12 @@ def _unpack(state: np.ndarray, window: int):
     return int(state[0]), int(state[1]), state[2:].reshape(window, N_QUANTITIES)
 
 
-def _prediction(samples: np.ndarray, trend: bool) -> np.ndarray:
-    if not trend or len(samples) < 3:
+def _prediction(samples: np.ndarray, trend: bool, degree: int = 1) -> np.ndarray:
+    if not trend or len(samples) < degree + 2:
         return samples.mean(axis=0)
     k = np.arange(len(samples), dtype=float)
-    slope, intercept = np.polyfit(k, samples, 1)
-    return intercept + slope * k[-1]
+    coefficients = np.polyfit(k, samples, degree)
+    return np.array([np.polyval(coefficients[:, j], k[-1]) for j in range(samples.shape[1])])
 
 
 @dataclass
@@ -70,7 +71,7 @@ def filter_step(state: np.ndarray, sample: np.ndarray,
     rejected = np.zeros(N_QUANTITIES, bool)
     value = sample.copy()
     if count == n:
-        predicted = _prediction(history, params.trend)
+        predicted = _prediction(history, params.trend, params.trend_degree)
         rejected = np.abs(sample - predicted) > np.asarray(params.bands)
         if rejected.any():
             rejections += 1
@@ -87,7 +88,7 @@ def filter_step(state: np.ndarray, sample: np.ndarray,
     active = count == n
     history = new_window[n - count:]
     # Until the window is full the raw sample passes through (the paper's first second).
-    output = _prediction(history, params.trend) if active else value
+    output = _prediction(history, params.trend, params.trend_degree) if active else value
     new_state = np.concatenate([[count, rejections], new_window.ravel()])
     return new_state, FilterOutput(output, active, rejected)
 

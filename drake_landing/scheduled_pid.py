@@ -30,6 +30,8 @@ class PidSetup:
     yaw_level1_scale: float
     period_s: float
     modes: ModeParams  # for the fall-back of the landing aim point
+    drag_feedforward_fraction: float
+    max_tilt_rad: float
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> "PidSetup":
@@ -47,7 +49,9 @@ class PidSetup:
                    throttle=schedule([k.throttle], []),
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
                    yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
-                   modes=ModeParams.from_scenario(s))
+                   modes=ModeParams.from_scenario(s),
+                   drag_feedforward_fraction=k.drag_feedforward_fraction,
+                   max_tilt_rad=math.radians(s.autopilot.max_tilt_deg))
 
 
 def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None) -> np.ndarray:
@@ -59,6 +63,24 @@ def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None) -> np.ndarray:
     lead = 0.0 if uav_state is None else fall_back_m(setup.modes, uav_state)
     return np.array([cue_pose[I["side"]], cue_pose[I["fwd"]] - setup.fwd_setpoint_m + lead,
                      -cue_pose[I["yaw"]], -(cue_pose[I["vert"]] - setup.vert_setpoint_m)])
+
+
+def drag_feedforward(setup: PidSetup, uav_state) -> tuple[float, float]:
+    """(roll, pitch) % that hold the UAV's own velocity against its drag: what flying
+    alongside a moving platform takes, so the PIDs only correct the relative position
+    (the autopilot's velocity estimate is its own, no GPS)."""
+    if uav_state is None or setup.drag_feedforward_fraction == 0:
+        return 0.0, 0.0
+    m = setup.modes
+    yaw = uav_state[5]
+    vx, vy = uav_state[6], uav_state[7]
+    forward = math.cos(yaw) * vx + math.sin(yaw) * vy
+    left = -math.sin(yaw) * vx + math.cos(yaw) * vy
+    speed = math.hypot(vx, vy)
+    per_speed = (m.drag_linear + m.drag_quadratic * speed) / (m.mass_kg * 9.81)
+    k = setup.drag_feedforward_fraction * 100.0 / setup.max_tilt_rad
+    # Tilt that cancels the drag: forward pitch for forward motion, roll left for leftward.
+    return -k * math.atan(per_speed * left), k * math.atan(per_speed * forward)
 
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
@@ -77,8 +99,11 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     diagnostics = np.zeros(DIAGNOSTICS_SIZE)
     new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh)
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
-    new[0], roll = pid.pid_step(setup.roll, states[0], e[0], dt, flown(0), scale, fresh)
-    new[1], pitch = pid.pid_step(setup.pitch, states[1], e[1], dt, flown(1), scale, fresh)
+    roll_ff, pitch_ff = drag_feedforward(setup, uav_state)
+    new[0], roll = pid.pid_step(setup.roll, states[0], e[0], dt, flown(0), scale, fresh,
+                                roll_ff)
+    new[1], pitch = pid.pid_step(setup.pitch, states[1], e[1], dt, flown(1), scale, fresh,
+                                 pitch_ff)
     new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, flown(3),
                                     fresh=fresh)
     for k, step in enumerate((roll, pitch, yaw, throttle)):

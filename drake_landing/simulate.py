@@ -24,7 +24,7 @@ from . import cue_model, paths
 from .config import ConfigError, Scenario, load_scenario, scenario_to_dict
 from .cue_pose_estimator import I
 from .diagram import LandingDiagram, build_landing_diagram, make_simulator
-from .flight_modes import MODE_NAMES
+from .flight_modes import MODE_NAMES, forward_setpoint_m
 from .gimbal_frame import X_WG_from_state
 from .keypoint_camera import X_GC
 from .landing_monitor import relative_to_pad
@@ -195,6 +195,8 @@ def run(scenario: Scenario, options: RunOptions) -> dict:
         "time_to_threshold_s": finite_or_none(threshold_t - tracking_start),
         "tracking_start_s": finite_or_none(tracking_start),
         "touchdown_time_s": sim_time if terminated else None,
+        "final_approach_sign_changes": final_approach_sign_changes(
+            rows, forward_setpoint_m(scenario)),
         "sim_time_s": sim_time,
         "wall_time_s": wall_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else math.inf,
@@ -218,6 +220,17 @@ def run(scenario: Scenario, options: RunOptions) -> dict:
         except KeyboardInterrupt:
             pass
     return result
+
+
+def final_approach_sign_changes(rows, fwd_setpoint_m: float, within_m: float = 1.5) -> int:
+    """Sign changes of the true forward error (camera to cue minus setpoint) over the final
+    approach: from the last entry inside within_m to the end. 0 or 1: no oscillation."""
+    col = LOG_COLUMNS.index("true_fwd")
+    errors = np.array([r[col] for r in rows]) - fwd_setpoint_m
+    outside = np.nonzero(np.abs(errors) >= within_m)[0]
+    tail = errors[outside[-1] + 1:] if len(outside) else errors
+    signs = np.sign(tail[np.abs(tail) > 1e-3])
+    return int(np.sum(signs[1:] != signs[:-1]))
 
 
 def summary_line(name: str, result: dict) -> str:

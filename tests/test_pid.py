@@ -94,12 +94,9 @@ def test_override_holds_the_integral():
     for _ in range(5):
         state, step = pid.pid_step(ONE, state, 1.0, DT, applied=-10.0)  # Overridden.
     assert state[0] == integral_before
-    assert step.output == -10.0  # Tracks what is flown ...
-    state, step = pid.pid_step(ONE, state, 1.0, DT)  # Flown again.
+    state, step = pid.pid_step(ONE, state, 1.0, DT)  # Flown again: the law as it stands.
     assert state[0] == pytest.approx(integral_before + 2.0 * 1.0 * DT)
-    # ... and resumes from it, the offset bleeding away.
-    assert step.output == pytest.approx(10.0 + state[0] + (-10.0 - 10.0 - integral_before)
-                                        * math.exp(-DT / ONE.bleed_s))
+    assert step.output == pytest.approx(10.0 * 1.0 + state[0])
 
 
 def test_scale_change_is_bumpless():
