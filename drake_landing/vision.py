@@ -317,7 +317,11 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
         obj, img, K, None, flags=cv2.SOLVEPNP_IPPE,
         reprojectionError=params.ransac_reprojection_px, iterationsCount=100, confidence=0.999)
     if not ok or inliers is None or len(inliers) < 4:
-        return None
+        # RANSAC's minimal samples degenerate on a small, far board; every corner at once
+        # still fits (the reprojection check below stays the judge).
+        ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, flags=cv2.SOLVEPNP_IPPE)
+        if not ok:
+            return None
     # Refine on every corner: a grid from the detector is all right or all wrong, and the
     # reprojection check below is what rejects a wrong one.
     ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, rvec, tvec, useExtrinsicGuess=True,
