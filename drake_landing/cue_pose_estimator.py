@@ -18,7 +18,9 @@ CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_o
                    "px_offset_y", "corner_count", "reprojection_error_px")
 CUE_POSE_SIZE = len(CUE_POSE_FIELDS)
 I = {name: i for i, name in enumerate(CUE_POSE_FIELDS)}  # Index of each field.
-_TRACK_SIZE = 5  # [has_box, u_min, v_min, u_max, v_max]
+_TRACK_SIZE = 6  # [has_box, u_min, v_min, u_max, v_max, frames since the last valid one]
+# After this many frames without the cue the filter's window is stale: restart it.
+FILTER_STALE_FRAMES = 3
 
 
 @dataclass(frozen=True)
@@ -97,7 +99,8 @@ class CuePoseEstimator(LeafSystem):
     - ``cue_pose`` (10): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
       px_offset_x, px_offset_y (fractions of width/height from the image centre), corner_count,
       reprojection_error_px]``, filtered. An invalid frame keeps the last valid estimate with
-      valid = 0.
+      valid = 0; after FILTER_STALE_FRAMES invalid frames the filter restarts on the next
+      detection.
     - ``raw_cue_pose`` (10): the same, unfiltered (filter_active is 0).
     """
 
@@ -148,7 +151,7 @@ class CuePoseEstimator(LeafSystem):
         raw_vec = context.get_discrete_state(self._raw_state).get_value().copy()
         filt = context.get_discrete_state(self._filter_state).get_value()
         track = context.get_discrete_state(self._track_state).get_value()
-        prior_box = tuple(track[1:]) if track[0] > 0 else None
+        prior_box = tuple(track[1:5]) if track[0] > 0 else None
 
         value = self._input.Eval(context)
         # While the filter is active (and the last frame was seen), its yaw is the prior.
@@ -164,14 +167,18 @@ class CuePoseEstimator(LeafSystem):
             pose, corners = measure_frame(setup, None, np.asarray(value, float), None,
                                           yaw_prior)
 
+        missed = track[5]
         if pose is None:
             pose_vec[I["valid"]] = 0.0
             raw_vec[I["valid"]] = 0.0
             discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
             discrete_state.get_mutable_vector(self._raw_state).SetFromVector(raw_vec)
             discrete_state.get_mutable_vector(self._track_state).SetFromVector(
-                np.zeros(_TRACK_SIZE))
+                np.r_[np.zeros(_TRACK_SIZE - 1), missed + 1])
             return
+        if missed >= FILTER_STALE_FRAMES:
+            # Re-acquired after a loss: the window holds where the cue was, not where it is.
+            filt = pose_filter.initial_state(setup.filter.window)
 
         offset = vision.cue_pixel_offset(corners, setup.width, setup.height)
         raw = pose.as_array()
@@ -183,4 +190,4 @@ class CuePoseEstimator(LeafSystem):
             np.r_[1.0, out.value, float(out.active), common])
         discrete_state.get_mutable_vector(self._filter_state).SetFromVector(new_filter)
         discrete_state.get_mutable_vector(self._track_state).SetFromVector(
-            np.r_[1.0, vision.corner_box(corners)])
+            np.r_[1.0, vision.corner_box(corners), 0.0])
