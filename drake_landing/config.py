@@ -209,7 +209,9 @@ class ControllerConfig:
     drag_feedforward_fraction: float = 0.9
     level_hysteresis: float = 0.05  # fraction of each switching value
     integral_limit_pct: float = 100.0
-    bumpless_bleed_s: float = 1.0  # a level without integral action bleeds its bias away
+    bumpless_bleed_s: float = 1.0  # a level switch's transfer offset decays with this
+    # The integrals accumulate only while |d error / dt| is below this (m/s; rad/s for yaw).
+    integration_rate: float = 0.3
     hover_height_m: float = 0.15  # UAV centre above the pad surface at the setpoint
     # Take-off (the Anafi's own, on its own altitude sensing) to this altitude above the
     # ground, then the flight modes begin.
@@ -597,7 +599,8 @@ def validate(s: Scenario) -> None:
     for term in ("kp", "ki", "kd"):
         _require(getattr(k.throttle, term) >= 0, f"controller.throttle.{term}",
                  f"must be >= 0 (got {getattr(k.throttle, term)})")
-    for name in ("bumpless_bleed_s", "integral_limit_pct", "takeoff_altitude_m",
+    for name in ("bumpless_bleed_s", "integration_rate", "integral_limit_pct",
+                 "takeoff_altitude_m",
                  "takeoff_gain_pct_per_m", "takeoff_tolerance_m", "scan_stopped_speed_mps",
                  "cue_lost_timeout_s", "directional_offset_fraction", "directional_range_m"):
         _positive(getattr(k, name), f"controller.{name}")

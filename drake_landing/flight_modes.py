@@ -13,7 +13,8 @@ Modes (the paper's, plus the take-off that precedes them):
   ``DIRECTIONAL`` (filter not yet active, or beyond the range where side and yaw are
   reliable: roll +-10 % from the cue's pixel offset when it is more than 15 % off centre,
   yaw 0), ``COLLISION`` (forward error past the pad centre by more than
-  ``collision_margin_m``: pitch at most -10 %),
+  ``collision_margin_m``: pitch at most 10 % below what keeps pace with the platform, -10 %
+  at rest),
   ``LANDING`` (inside the landing threshold in both horizontal axes with the filter active:
   throttle -100 % until touchdown; latched). Beyond the paper, the trigger also waits until
   the touchdown point predicted from the error's rate, one frame of latency and the fall
@@ -80,6 +81,8 @@ class ModeParams:
     drag_linear: float  # N/(m/s), the UAV's drag model (for the fall-back)
     drag_quadratic: float
     mass_kg: float
+    max_tilt_rad: float
+    drag_feedforward_fraction: float
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> "ModeParams":
@@ -104,7 +107,9 @@ class ModeParams:
                    landing_predicted_fraction=k.landing_predicted_fraction,
                    fall_time_s=math.sqrt(2 * max(k.hover_height_m - s.uav.body_size_m[2] / 2,
                                                  0.0) / GRAVITY_MPS2),
-                   drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg)
+                   drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
+                   max_tilt_rad=math.radians(s.autopilot.max_tilt_deg),
+                   drag_feedforward_fraction=k.drag_feedforward_fraction)
 
 
 def forward_setpoint_m(s: Scenario) -> float:
@@ -213,7 +218,15 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             how[ROLL] = how[YAW] = SET
         if fwd_error < -params.collision_margin_m:
             mode = COLLISION
-            override[PITCH], how[PITCH] = params.collision_pitch_pct, AT_MOST
+            # Pitch back relative to the pitch that keeps pace with the platform (at rest,
+            # the paper's -10 %): an absolute -10 % at speed is a violent brake.
+            hold = 0.0
+            if not math.isnan(s[_PREV_EF]):
+                fwd_rate = (fwd_error - s[_PREV_EF]) / params.period_s
+                side_rate = (side_error - s[_PREV_ES]) / params.period_s
+                hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
+                                                                side_rate))[1]
+            override[PITCH], how[PITCH] = hold + params.collision_pitch_pct, AT_MOST
         inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
         if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
             s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
@@ -225,6 +238,33 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
     s[_MODE], s[_OVERRIDE], s[_HOW] = mode, override, how
     return s
+
+
+def body_velocity(uav_state) -> tuple[float, float]:
+    """The UAV's own horizontal velocity along its heading: (forward, left), m/s."""
+    yaw = uav_state[5]
+    vx, vy = uav_state[6], uav_state[7]
+    return (math.cos(yaw) * vx + math.sin(yaw) * vy, -math.sin(yaw) * vx + math.cos(yaw) * vy)
+
+
+def platform_velocity(uav_state, fwd_rate: float, side_rate: float) -> tuple[float, float]:
+    """The platform's velocity in the UAV's heading frame (forward, left), from the UAV's own
+    velocity and the rates of the cue's forward and side distances (side is to the right)."""
+    forward, left = body_velocity(uav_state)
+    return forward + fwd_rate, left - side_rate
+
+
+def hold_tilt_pct(params: "ModeParams", forward_mps: float, left_mps: float) -> tuple[float, float]:
+    """(roll, pitch) % whose tilt balances the drag at this velocity (times the configured
+    fraction): what flying alongside a platform at that velocity takes."""
+    if params.drag_feedforward_fraction == 0:
+        return 0.0, 0.0
+    speed = math.hypot(forward_mps, left_mps)
+    per_speed = (params.drag_linear + params.drag_quadratic * speed) / (params.mass_kg
+                                                                        * GRAVITY_MPS2)
+    k = params.drag_feedforward_fraction * 100.0 / params.max_tilt_rad
+    # Forward motion needs nose down (+pitch); leftward motion needs roll left (-roll).
+    return -k * math.atan(per_speed * left_mps), k * math.atan(per_speed * forward_mps)
 
 
 def fall_back_m(params: "ModeParams", uav_state) -> float:

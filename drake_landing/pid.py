@@ -13,11 +13,10 @@ initialized, previous scale, transfer offset (%)]``. Each step:
   ``1 - exp(-T / bleed_s)`` of the offset per step) and no bias is left behind. While the
   mode selector overrides the axis there is no offset: the law takes over as it stands when
   the override ends;
-- **anti-windup**: the integral accumulates the error predicted ``kd / kp`` ahead
-  (``e + (kd / kp) de/dt``), which is near zero while the error is closing steadily, so a
-  long approach does not wind it up; it does not grow while the output is saturated in the
-  direction of the error, nor while the axis is overridden; and it is clamped to
-  +-``integral_limit``;
+- **anti-windup**: the integral accumulates only while the error is nearly steady
+  (``|de/dt| < integration_rate``), so an approach does not wind it up either way; it does
+  not grow while the output is saturated in the direction of the error, nor while the axis
+  is overridden; and it is clamped to +-``integral_limit``;
 - the output is clipped to [-100, 100] %.
 """
 
@@ -30,6 +29,7 @@ import numpy as np
 
 AXIS_STATE_SIZE = 7
 _I, _E, _LEVEL, _U, _INIT, _SCALE, _B = range(AXIS_STATE_SIZE)
+PREVIOUS_ERROR, INITIALIZED = _E, _INIT
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,7 @@ class AxisSchedule:
     hysteresis: float = 0.05  # fraction of the switching value
     integral_limit: float = 100.0
     bleed_s: float = 1.0
+    integration_rate: float = 0.3  # |de/dt| below which the integral accumulates
 
     def __post_init__(self):
         if len(self.switch_at) != len(self.levels) - 1:
@@ -105,11 +106,10 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
     overridden = applied is not None and not first
     if not first:
         offset *= math.exp(-dt / schedule.bleed_s)
-        if g.ki > 0 and not overridden:
-            # Integrate the error predicted kd / kp ahead, not the error: while closing in
-            # fast that is near zero, so the approach does not wind the integral up.
-            lead = g.kd / g.kp if g.kp > 0 else 0.0
-            candidate = integral + g.ki * (error + lead * d) * dt
+        if g.ki > 0 and not overridden and abs(d) < schedule.integration_rate:
+            # Integrate only while the error is nearly steady (tracking with an offset, what
+            # integral action is for), not while it sweeps through an approach.
+            candidate = integral + g.ki * error * dt
             u_candidate = (g.kp * error + candidate + g.kd * d + offset) * scale + feedforward
             saturating = abs(u_candidate) >= 100.0 and np.sign(u_candidate) == np.sign(error)
             if not saturating:

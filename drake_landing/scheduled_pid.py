@@ -11,7 +11,8 @@ from pydrake.systems.framework import LeafSystem
 from . import pid
 from .config import Scenario
 from .cue_pose_estimator import CUE_POSE_SIZE, I
-from .flight_modes import ModeParams, fall_back_m, forward_setpoint_m, vertical_setpoint_m
+from .flight_modes import (ModeParams, fall_back_m, forward_setpoint_m, hold_tilt_pct,
+                           platform_velocity, vertical_setpoint_m)
 from .uav_dynamics import STATE_SIZE
 
 AXES = ("roll", "pitch", "yaw", "throttle")
@@ -30,8 +31,6 @@ class PidSetup:
     yaw_level1_scale: float
     period_s: float
     modes: ModeParams  # for the fall-back of the landing aim point
-    drag_feedforward_fraction: float
-    max_tilt_rad: float
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> "PidSetup":
@@ -41,7 +40,8 @@ class PidSetup:
             return pid.AxisSchedule(
                 levels=tuple(pid.Gains(g.kp, g.ki, g.kd) for g in levels),
                 switch_at=tuple(switches), hysteresis=k.level_hysteresis,
-                integral_limit=k.integral_limit_pct, bleed_s=k.bumpless_bleed_s)
+                integral_limit=k.integral_limit_pct, bleed_s=k.bumpless_bleed_s,
+                integration_rate=k.integration_rate)
 
         return cls(roll=schedule(k.roll_levels, [k.roll_switch_m]),
                    pitch=schedule(k.pitch_levels, k.pitch_switch_m),
@@ -49,9 +49,7 @@ class PidSetup:
                    throttle=schedule([k.throttle], []),
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
                    yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
-                   modes=ModeParams.from_scenario(s),
-                   drag_feedforward_fraction=k.drag_feedforward_fraction,
-                   max_tilt_rad=math.radians(s.autopilot.max_tilt_deg))
+                   modes=ModeParams.from_scenario(s))
 
 
 def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None) -> np.ndarray:
@@ -65,22 +63,14 @@ def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None) -> np.ndarray:
                      -cue_pose[I["yaw"]], -(cue_pose[I["vert"]] - setup.vert_setpoint_m)])
 
 
-def drag_feedforward(setup: PidSetup, uav_state) -> tuple[float, float]:
-    """(roll, pitch) % that hold the UAV's own velocity against its drag: what flying
-    alongside a moving platform takes, so the PIDs only correct the relative position
-    (the autopilot's velocity estimate is its own, no GPS)."""
-    if uav_state is None or setup.drag_feedforward_fraction == 0:
+def drag_feedforward(setup: PidSetup, uav_state, fwd_rate: float,
+                     side_rate: float) -> tuple[float, float]:
+    """(roll, pitch) % that keep pace with the platform against drag: its velocity is the
+    UAV's own (its autopilot's estimate, no GPS) plus the rate of the cue's distance, so the
+    PIDs only correct the relative position and a catching-up UAV gets no extra push."""
+    if uav_state is None:
         return 0.0, 0.0
-    m = setup.modes
-    yaw = uav_state[5]
-    vx, vy = uav_state[6], uav_state[7]
-    forward = math.cos(yaw) * vx + math.sin(yaw) * vy
-    left = -math.sin(yaw) * vx + math.cos(yaw) * vy
-    speed = math.hypot(vx, vy)
-    per_speed = (m.drag_linear + m.drag_quadratic * speed) / (m.mass_kg * 9.81)
-    k = setup.drag_feedforward_fraction * 100.0 / setup.max_tilt_rad
-    # Tilt that cancels the drag: forward pitch for forward motion, roll left for leftward.
-    return -k * math.atan(per_speed * left), k * math.atan(per_speed * forward)
+    return hold_tilt_pct(setup.modes, *platform_velocity(uav_state, fwd_rate, side_rate))
 
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
@@ -99,7 +89,11 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     diagnostics = np.zeros(DIAGNOSTICS_SIZE)
     new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh)
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
-    roll_ff, pitch_ff = drag_feedforward(setup, uav_state)
+    rates = np.zeros(4)
+    if not fresh:
+        initialized = states[:, pid.INITIALIZED] > 0
+        rates = np.where(initialized, (e - states[:, pid.PREVIOUS_ERROR]) / dt, 0.0)
+    roll_ff, pitch_ff = drag_feedforward(setup, uav_state, rates[1], rates[0])
     new[0], roll = pid.pid_step(setup.roll, states[0], e[0], dt, flown(0), scale, fresh,
                                 roll_ff)
     new[1], pitch = pid.pid_step(setup.pitch, states[1], e[1], dt, flown(1), scale, fresh,
