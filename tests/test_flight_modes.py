@@ -154,3 +154,24 @@ def test_landing_needs_the_filter():
     s = Selector()
     mode, _ = s.airborne(pose(fwd=FWD_SP, side=0.0, active=False))
     assert mode == "directional"
+
+
+def test_hold_tilt_balances_drag_at_the_configured_top_speed():
+    """At max_speed_mps the drag equals m g tan(max tilt): the hold pitch is the full
+    command times the feedforward fraction; sideways motion needs the same roll."""
+    top = SCENARIO.uav.max_speed_mps
+    roll, pitch = fm.hold_tilt_pct(PARAMS, top, 0.0)
+    assert roll == pytest.approx(0.0) and pitch == pytest.approx(
+        100.0 * PARAMS.drag_feedforward_fraction)
+    roll, pitch = fm.hold_tilt_pct(PARAMS, 0.0, -top)  # Moving right: roll right.
+    assert roll == pytest.approx(100.0 * PARAMS.drag_feedforward_fraction)
+    assert fm.hold_tilt_pct(PARAMS, 0.0, 0.0) == (0.0, 0.0)
+
+
+def test_platform_velocity_from_own_velocity_and_cue_rates():
+    x = uav(vx=3.0)
+    x[5] = 0.0
+    # Closing on the cue at 1 m/s while the cue drifts right at 0.2 m/s: the platform does
+    # 2 m/s forward and 0.2 m/s to the right (-0.2 left).
+    forward, left = fm.platform_velocity(x, fwd_rate=-1.0, side_rate=0.2)
+    assert forward == pytest.approx(2.0) and left == pytest.approx(-0.2)

@@ -18,18 +18,24 @@ def test_p_i_d_terms_by_hand():
     state = pid.initial_axis_state()
     state, step = pid.pid_step(ONE, state, 1.0, DT)
     assert (step.p, step.i, step.d, step.output) == (10.0, 0.0, 0.0, 10.0)  # First step: P.
-    state, step = pid.pid_step(ONE, state, 0.8, DT)
-    d = (0.8 - 1.0) / DT  # -2 m/s
-    lead = 4.0 / 10.0  # kd / kp
-    integral = 2.0 * (0.8 + lead * d) * DT  # the error predicted kd/kp ahead
+    state, step = pid.pid_step(ONE, state, 0.98, DT)
+    d = (0.98 - 1.0) / DT  # -0.2 m/s: nearly steady, so the integral accumulates
     assert step.d == pytest.approx(4.0 * d)
-    assert step.i == pytest.approx(integral)
-    assert step.output == pytest.approx(10.0 * 0.8 + integral + 4.0 * d)
+    assert step.i == pytest.approx(2.0 * 0.98 * DT)
+    assert step.output == pytest.approx(10.0 * 0.98 + 2.0 * 0.98 * DT + 4.0 * d)
     # A constant error integrates at ki * e per second.
     for _ in range(10):
-        state, step = pid.pid_step(ONE, state, 0.8, DT)
-    assert step.i == pytest.approx(integral + 2.0 * 0.8 * DT * 10)
+        state, step = pid.pid_step(ONE, state, 0.98, DT)
+    assert step.i == pytest.approx(2.0 * 0.98 * DT * 11)
     assert step.d == 0.0
+
+
+def test_no_integration_while_the_error_sweeps():
+    """An approach (|de/dt| above integration_rate) does not wind the integral either way."""
+    state = pid.initial_axis_state()
+    for e in np.linspace(5.0, 0.5, 46):  # closing at 1 m/s
+        state, step = pid.pid_step(ONE, state, e, DT)
+    assert step.i == 0.0
 
 
 def test_output_clips_and_integral_does_not_wind_up():
