@@ -190,12 +190,12 @@ class ControllerConfig:
 
     pitch_levels: list[PidGains] = field(default_factory=lambda: [
         PidGains(kp=25.0, ki=3.0, kd=30.0),
-        PidGains(kp=30.0, ki=3.0, kd=45.0),
-        PidGains(kp=25.0, ki=6.0, kd=40.0)])
+        PidGains(kp=30.0, ki=3.0, kd=40.0),
+        PidGains(kp=25.0, ki=6.0, kd=35.0)])
     pitch_switch_m: list[float] = field(default_factory=lambda: [6.0, 1.5])
     roll_levels: list[PidGains] = field(default_factory=lambda: [
-        PidGains(kp=15.0, ki=0.0, kd=35.0),
-        PidGains(kp=25.0, ki=8.0, kd=40.0)])
+        PidGains(kp=22.0, ki=0.0, kd=35.0),
+        PidGains(kp=28.0, ki=8.0, kd=40.0)])
     roll_switch_m: float = 1.5
     yaw_levels: list[PidGains] = field(default_factory=lambda: [
         PidGains(kp=110.0, ki=0.0, kd=10.0),

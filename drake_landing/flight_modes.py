@@ -168,6 +168,8 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     if valid:
         s[_LAST_VALID] = t
         s[_LAST_FWD] = cue_pose[I["fwd"]]
+    else:
+        s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
     mode = int(s[_MODE])
 
     if mode == TAKEOFF:
@@ -226,7 +228,9 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
                 side_rate = (side_error - s[_PREV_ES]) / params.period_s
                 hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
                                                                 side_rate))[1]
-            override[PITCH], how[PITCH] = hold + params.collision_pitch_pct, AT_MOST
+            # A command, so within [-100, 100] % like every other.
+            override[PITCH] = float(np.clip(hold + params.collision_pitch_pct, -100, 100))
+            how[PITCH] = AT_MOST
         inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
         if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
             s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
@@ -263,8 +267,11 @@ def hold_tilt_pct(params: "ModeParams", forward_mps: float, left_mps: float) -> 
     per_speed = (params.drag_linear + params.drag_quadratic * speed) / (params.mass_kg
                                                                         * GRAVITY_MPS2)
     k = params.drag_feedforward_fraction * 100.0 / params.max_tilt_rad
-    # Forward motion needs nose down (+pitch); leftward motion needs roll left (-roll).
-    return -k * math.atan(per_speed * left_mps), k * math.atan(per_speed * forward_mps)
+    # Forward motion needs nose down (+pitch); leftward motion needs roll left (-roll). Past
+    # the top speed no command holds the pace: the hold saturates at the full command.
+    roll = float(np.clip(-k * math.atan(per_speed * left_mps), -100.0, 100.0))
+    pitch = float(np.clip(k * math.atan(per_speed * forward_mps), -100.0, 100.0))
+    return roll, pitch
 
 
 def fall_back_m(params: "ModeParams", uav_state) -> float:

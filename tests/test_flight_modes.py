@@ -175,3 +175,14 @@ def test_platform_velocity_from_own_velocity_and_cue_rates():
     # 2 m/s forward and 0.2 m/s to the right (-0.2 left).
     forward, left = fm.platform_velocity(x, fwd_rate=-1.0, side_rate=0.2)
     assert forward == pytest.approx(2.0) and left == pytest.approx(-0.2)
+
+
+def test_collision_after_a_gap_uses_no_stale_rate():
+    """A rate across a dropout would be a jump, not a velocity: after one, the collision
+    pitch is the plain -10 % (it once came out at -237 %)."""
+    s = Selector()
+    s.airborne(pose(fwd=FWD_SP + 3.0))
+    s.tick(0.1, pose(valid=False), uav(vx=1.0))
+    mode, cmd = s.tick(0.2, pose(fwd=FWD_SP - 0.5), uav(vx=1.0))
+    assert mode == "collision"
+    assert cmd[fm.PITCH] == PARAMS.collision_pitch_pct
