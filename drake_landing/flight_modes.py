@@ -6,8 +6,8 @@ Modes (the paper's, plus the take-off that precedes them):
 - ``TAKEOFF``: climb on the UAV's own altitude sensing to the take-off altitude;
 - ``SCANNING``: no valid cue for longer than the loss timeout: stop (brake on the
   autopilot's own velocity estimate), then yaw at a constant rate until one valid detection;
-  if the cue was last seen closer than ``scan_backoff_m`` (it overfills the view), back
-  away instead of turning;
+  the turn is towards the side of the image where the cue was last seen; if it was last seen
+  closer than ``scan_backoff_m``, back away while turning;
 - ``TRACKING``: the gain-scheduled PIDs fly all four axes;
 - safety, which supersedes tracking, axis by axis:
   ``DIRECTIONAL`` (filter not yet active, or beyond the range where side and yaw are
@@ -44,13 +44,13 @@ PID, SET, AT_MOST = 0.0, 1.0, 2.0
 ROLL, PITCH, YAW, THROTTLE = range(4)
 
 # Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
-#                  last_valid_fwd, previous fwd error, previous side error, override (4),
-#                  how (4)]
-STATE_SIZE = 16
+#                  last_valid_fwd, previous fwd error, previous side error,
+#                  last pixel offset x, override (4), how (4)]
+STATE_SIZE = 17
 (_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD, _PREV_EF,
- _PREV_ES) = range(8)
-_OVERRIDE = slice(8, 12)
-_HOW = slice(12, 16)
+ _PREV_ES, _LAST_PX) = range(9)
+_OVERRIDE = slice(9, 13)
+_HOW = slice(13, 17)
 
 
 @dataclass(frozen=True)
@@ -168,6 +168,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     if valid:
         s[_LAST_VALID] = t
         s[_LAST_FWD] = cue_pose[I["fwd"]]
+        s[_LAST_PX] = cue_pose[I["px_offset_x"]]
     else:
         s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
     mode = int(s[_MODE])
@@ -194,10 +195,16 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         mode = SCANNING
         roll, pitch = _brake(params, uav_state)
         speed = math.hypot(uav_state[6], uav_state[7])
-        yaw = params.scan_yaw_pct if speed < params.scan_stopped_speed_mps else 0.0
+        # Turn towards the side of the image where the cue was last seen (positive yaw is to
+        # the right), or the configured way if it was near the centre.
+        scan = params.scan_yaw_pct
+        if abs(s[_LAST_PX]) > 0.05:
+            scan = math.copysign(abs(params.scan_yaw_pct), s[_LAST_PX])
+        yaw = scan if speed < params.scan_stopped_speed_mps else 0.0
         if s[_LAST_FWD] < params.scan_backoff_m:
-            # Lost from close by (the cue overfills the view): back away, do not turn.
-            pitch, yaw = params.scan_backoff_pitch_pct, 0.0
+            # Lost from close by (the cue overfills the view or slid off its edge): back
+            # away, turning towards where it went.
+            pitch, yaw = params.scan_backoff_pitch_pct, scan
         override[:] = [roll, pitch, yaw, 0.0]
         how[:] = SET
     elif not valid:

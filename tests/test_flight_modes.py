@@ -86,12 +86,13 @@ def test_brief_dropout_keeps_tracking_then_scanning_stops_first():
     assert mode == "tracking"
 
 
-def test_lost_from_close_backs_away():
+def test_lost_from_close_backs_away_turning_after_the_cue():
     s = Selector()
-    s.airborne(pose(fwd=1.0, side=0.5))
+    s.airborne(pose(fwd=1.0, side=0.5, px=-0.4))  # Last seen near the left edge.
     mode, cmd = s.tick(0.5, pose(valid=False), uav())
     assert mode == "scanning"
-    assert cmd[fm.PITCH] == PARAMS.scan_backoff_pitch_pct and cmd[fm.YAW] == 0.0
+    assert cmd[fm.PITCH] == PARAMS.scan_backoff_pitch_pct
+    assert cmd[fm.YAW] == -abs(PARAMS.scan_yaw_pct)  # Turn left, after it.
 
 
 @pytest.mark.parametrize("px,roll", [(0.2, 10.0), (-0.3, -10.0), (0.1, 0.0), (-0.14, 0.0)])
