@@ -1,10 +1,14 @@
-"""Small helpers to register visual/perception geometry with SceneGraph (pure wiring)."""
+"""Helpers to register visual/perception geometry with SceneGraph, and the base of the
+systems that pose one SceneGraph frame."""
 
 from __future__ import annotations
 
-from pydrake.geometry import (GeometryInstance, MakePhongIllustrationProperties,
-                              PerceptionProperties, RenderLabel, Rgba)
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import (FramePoseVector, GeometryFrame, GeometryInstance,
+                              MakePhongIllustrationProperties, PerceptionProperties,
+                              RenderLabel, Rgba)
 from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
 
 
 def add_visual(scene_graph, source_id, frame_id, name: str, shape, X_FG: RigidTransform,
@@ -25,3 +29,37 @@ def add_visual(scene_graph, source_id, frame_id, name: str, shape, X_FG: RigidTr
     if frame_id is None:
         return scene_graph.RegisterAnchoredGeometry(source_id, instance)
     return scene_graph.RegisterGeometry(source_id, frame_id, instance)
+
+
+class FramePoseSource(LeafSystem):
+    """Base of the systems that own one SceneGraph frame and pose it from a vector input:
+    registers the source and the frame, declares the input and the ``geometry_pose`` output
+    (connect it to SceneGraph's source pose port). Subclasses give ``pose_from_input``."""
+
+    def __init__(self, scene_graph, source_name: str, frame_name: str, input_name: str,
+                 input_size: int):
+        super().__init__()
+        self._source_id = scene_graph.RegisterSource(source_name)
+        self._frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame(frame_name))
+        self._input = self.DeclareVectorInputPort(input_name, input_size)
+        self._geometry_pose = self.DeclareAbstractOutputPort(
+            "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()),
+            self._calc_geometry_pose)
+
+    @property
+    def source_id(self):
+        return self._source_id
+
+    @property
+    def frame_id(self):
+        return self._frame_id
+
+    def geometry_pose_output_port(self):
+        return self._geometry_pose
+
+    def pose_from_input(self, value) -> RigidTransform:
+        raise NotImplementedError
+
+    def _calc_geometry_pose(self, context, output):
+        output.get_mutable_value().set_value(
+            self._frame_id, self.pose_from_input(self._input.Eval(context)))

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import FramePoseVector, GeometryFrame
 from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.systems.framework import LeafSystem
 
 from .config import CameraConfig
 from .frames import R_FLU_RDF
+from .geometry_util import FramePoseSource
 from .uav_dynamics import STATE_SIZE
 
 # The camera's optical frame C (right-down-forward) in the gimbal frame G (forward-left-up).
@@ -25,7 +24,7 @@ def X_WG_from_state(x, camera: CameraConfig) -> RigidTransform:
     return RigidTransform(RollPitchYaw(0.0, 0.0, x[5]), p_WG)
 
 
-class GimbalFrame(LeafSystem):
+class GimbalFrame(FramePoseSource):
     """Poses a SceneGraph frame for the camera from the UAV state: the mount point on the
     body, the UAV's yaw, and never its roll or pitch (the gimbal keeps the camera level).
 
@@ -43,36 +42,19 @@ class GimbalFrame(LeafSystem):
     """
 
     def __init__(self, scene_graph, camera: CameraConfig):
-        super().__init__()
+        super().__init__(scene_graph, "gimbal", "gimbal", "uav_state", STATE_SIZE)
         self._camera = camera
-        self._source_id = scene_graph.RegisterSource("gimbal")
-        self._frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame("gimbal"))
-        self._input = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
-        self._poses = self.DeclareAbstractOutputPort(
-            "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), self._calc_poses)
         self._X_WG = self.DeclareAbstractOutputPort(
             "X_WG", lambda: AbstractValue.Make(RigidTransform()), self._calc_X_WG)
-
-    @property
-    def frame_id(self):
-        return self._frame_id
-
-    @property
-    def source_id(self):
-        return self._source_id
 
     def uav_state_input_port(self):
         return self._input
 
-    def geometry_pose_output_port(self):
-        return self._poses
-
     def X_WG_output_port(self):
         return self._X_WG
 
-    def _calc_poses(self, context, output):
-        output.get_mutable_value().set_value(
-            self._frame_id, X_WG_from_state(self._input.Eval(context), self._camera))
+    def pose_from_input(self, value) -> RigidTransform:
+        return X_WG_from_state(value, self._camera)
 
     def _calc_X_WG(self, context, output):
         output.set_value(X_WG_from_state(self._input.Eval(context), self._camera))

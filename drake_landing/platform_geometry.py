@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.geometry import Box, FramePoseVector, GeometryFrame, Mesh, Rgba
-from pydrake.common.value import AbstractValue
+from pydrake.geometry import Box, Mesh, Rgba
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem
 
 from . import cue_model
 from .config import CueConfig, PlatformConfig
-from .geometry_util import add_visual
+from .geometry_util import FramePoseSource, add_visual
 from .paths import MODELS_PACKAGE, resolve_model_url
 from .platform_path import PLATFORM_STATE_SIZE
 from .platform_trajectory import X_WP_from_state
@@ -26,7 +24,7 @@ PAD_THICKNESS_M = 0.004
 DECK_FRONT_BEYOND_PAD_M = 0.1
 
 
-class PlatformGeometry(LeafSystem):
+class PlatformGeometry(FramePoseSource):
     """Registers the vehicle (a deck on a body), the 3 x 3 ft pad and the cue board with
     SceneGraph on one frame P (pad centre on the pad surface), and poses it.
 
@@ -43,13 +41,9 @@ class PlatformGeometry(LeafSystem):
     """
 
     def __init__(self, scene_graph, platform: PlatformConfig, cue: CueConfig):
-        super().__init__()
-        self._source_id = scene_graph.RegisterSource("platform")
-        self._frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame("platform"))
+        super().__init__(scene_graph, "platform", "platform", "platform_state",
+                         PLATFORM_STATE_SIZE)
         self._register(scene_graph, platform, cue)
-        self._input = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
-        self._output = self.DeclareAbstractOutputPort(
-            "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), self._calc_pose)
 
     def _register(self, sg, platform: PlatformConfig, cue: CueConfig) -> None:
         src, frame = self._source_id, self._frame_id
@@ -93,20 +87,8 @@ class PlatformGeometry(LeafSystem):
                                        (post_top + post_bottom) / 2]),
                        POST_RGBA, label=LABEL_PLATFORM)
 
-    @property
-    def source_id(self):
-        return self._source_id
-
-    @property
-    def frame_id(self):
-        return self._frame_id
-
     def platform_state_input_port(self):
         return self._input
 
-    def geometry_pose_output_port(self):
-        return self._output
-
-    def _calc_pose(self, context, output):
-        X_WP = X_WP_from_state(self._input.Eval(context))
-        output.get_mutable_value().set_value(self._frame_id, X_WP)
+    def pose_from_input(self, value) -> RigidTransform:
+        return X_WP_from_state(value)

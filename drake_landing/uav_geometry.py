@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-from pydrake.common.value import AbstractValue
-from pydrake.geometry import Box, Cylinder, FramePoseVector, GeometryFrame, Rgba
+from pydrake.geometry import Box, Cylinder, Rgba
 from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.systems.framework import LeafSystem
 
 from .config import UavParams
-from .geometry_util import add_visual
+from .geometry_util import FramePoseSource, add_visual
 from .uav_dynamics import STATE_SIZE, x_layout
 
 BODY_RGBA = Rgba(0.15, 0.15, 0.15, 1.0)
@@ -19,7 +17,7 @@ def X_WB_from_state(x) -> RigidTransform:
     return RigidTransform(RollPitchYaw(x[3], x[4], x[5]), x[:3])
 
 
-class UavGeometry(LeafSystem):
+class UavGeometry(FramePoseSource):
     """Registers a box body and four rotor discs on a frame posed from the plant state.
     Its own SceneGraph source, so no download of Drake's quadrotor model is needed.
 
@@ -33,9 +31,7 @@ class UavGeometry(LeafSystem):
     """
 
     def __init__(self, scene_graph, params: UavParams):
-        super().__init__()
-        self._source_id = scene_graph.RegisterSource("uav")
-        self._frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame("uav_body"))
+        super().__init__(scene_graph, "uav", "uav_body", "uav_state", STATE_SIZE)
         length, width, height = params.body_size_m
         add_visual(scene_graph, self._source_id, self._frame_id, "body",
                    Box(0.6 * length, 0.35 * width, height), RigidTransform(), BODY_RGBA,
@@ -45,20 +41,9 @@ class UavGeometry(LeafSystem):
             add_visual(scene_graph, self._source_id, self._frame_id, f"rotor_{i}",
                        Cylinder(radius, 0.005), RigidTransform([x, y, height / 2]),
                        ROTOR_RGBA, perception=False)
-        self._input = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
-        self._output = self.DeclareAbstractOutputPort(
-            "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), self._calc_pose)
-
-    @property
-    def source_id(self):
-        return self._source_id
 
     def uav_state_input_port(self):
         return self._input
 
-    def geometry_pose_output_port(self):
-        return self._output
-
-    def _calc_pose(self, context, output):
-        output.get_mutable_value().set_value(
-            self._frame_id, X_WB_from_state(self._input.Eval(context)))
+    def pose_from_input(self, value) -> RigidTransform:
+        return X_WB_from_state(value)
