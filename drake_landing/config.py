@@ -260,6 +260,19 @@ class InitialConfig:
 
 
 @dataclass
+class MonteCarloConfig:
+    """Per-run draws of drake_landing.monte_carlo: initial conditions uniform in these
+    [low, high] ranges, and the platform speed and landing threshold cycling through these
+    lists (empty: the scenario's own value), run i taking cell i mod (speeds x thresholds)."""
+
+    initial_forward_m: list[float] = field(default_factory=lambda: [-3.5, -2.5])
+    initial_side_m: list[float] = field(default_factory=lambda: [1.0, 2.0])
+    initial_yaw_deg: list[float] = field(default_factory=lambda: [-10.0, 10.0])
+    speeds_mps: list[float] = field(default_factory=list)
+    thresholds_m: list[float] = field(default_factory=list)
+
+
+@dataclass
 class CommandStep:
     """From t_s on, hold these commands (%), until the next step."""
 
@@ -284,6 +297,7 @@ class Scenario:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     landing: LandingConfig = field(default_factory=LandingConfig)
     initial: InitialConfig = field(default_factory=InitialConfig)
+    monte_carlo: MonteCarloConfig = field(default_factory=MonteCarloConfig)
     # closed_loop: the estimator, flight modes and PID fly the UAV; script: the open-loop
     # `commands` below (for identification and tests of the plant).
     control: str = "closed_loop"
@@ -471,6 +485,17 @@ def closest_setpoint_view_margin(scenario: Scenario) -> tuple[float, float]:
     return (1 - half_squares / distance / tan_h, 1 - vertical_extent / distance / tan_v)
 
 
+def _starts_inside_vehicle(s: Scenario, forward_m: float, side_m: float) -> bool:
+    """Whether a start on the ground at (forward, side) from the pad centre is under the
+    vehicle (its deck spans pad_size / 2 + 0.1 m ahead of the pad centre, back to its
+    length)."""
+    p = s.platform
+    if not p.show_vehicle:
+        return False
+    front = p.pad_size_m / 2 + 0.1
+    return front - p.vehicle_length_m <= forward_m <= front and abs(side_m) <= p.vehicle_width_m / 2
+
+
 def validate(s: Scenario) -> None:
     """Rejects impossible values with a ConfigError naming the field."""
     _finite(s)
@@ -633,6 +658,28 @@ def validate(s: Scenario) -> None:
 
     _require(-180 <= s.initial.yaw_deg <= 180, "initial.yaw_deg",
              f"must be in [-180, 180] deg (got {s.initial.yaw_deg})")
+    _require(not _starts_inside_vehicle(s, s.initial.forward_m, s.initial.side_m),
+             "initial.side_m", "puts the UAV's start inside the vehicle's footprint")
+
+    mc = s.monte_carlo
+    for name in ("initial_forward_m", "initial_side_m", "initial_yaw_deg"):
+        r = getattr(mc, name)
+        _require(len(r) == 2 and r[0] <= r[1], f"monte_carlo.{name}",
+                 f"needs [low, high] with low <= high (got {r})")
+    _require(-180 <= mc.initial_yaw_deg[0] and mc.initial_yaw_deg[1] <= 180,
+             "monte_carlo.initial_yaw_deg", f"must be within [-180, 180] (got {mc.initial_yaw_deg})")
+    for f in mc.initial_forward_m:
+        for side in mc.initial_side_m:
+            _require(not _starts_inside_vehicle(s, f, side), "monte_carlo.initial_side_m",
+                     "lets the UAV start inside the vehicle's footprint")
+    for i, v in enumerate(mc.speeds_mps):
+        _require(v >= 0, f"monte_carlo.speeds_mps[{i}]", f"must be >= 0 (got {v})")
+        if p.kind == "stationary":
+            _require(v == 0, f"monte_carlo.speeds_mps[{i}]",
+                     f"must be 0 for platform.kind 'stationary' (got {v})")
+    for i, v in enumerate(mc.thresholds_m):
+        _require(0 < v < p.pad_size_m / 2, f"monte_carlo.thresholds_m[{i}]",
+                 f"must be in (0, {p.pad_size_m / 2:.4f}) m (got {v})")
 
     last_t = -math.inf
     for i, step in enumerate(s.commands):

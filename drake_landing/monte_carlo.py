@@ -1,0 +1,297 @@
+"""Monte-Carlo landings: ``python -m drake_landing.monte_carlo --scenario FILE --runs N ...``.
+
+Each run is one independent landing: the scenario plus a per-run draw (initial position and
+heading within ``monte_carlo``'s ranges, the keypoint noise through the run's seed, and the
+platform speed and landing threshold cycling through ``monte_carlo``'s sweep lists), seeded
+from (seed, run index). Each run's resolved scenario is written to ``DIR/configs/`` so any
+single run replays exactly with ``python -m drake_landing.simulate --scenario`` on it.
+
+Runs execute on a local process pool by default (``--workers``, default all cores), or on an
+existing dask.distributed cluster (``--scheduler tcp://HOST:PORT``) through the same
+``concurrent.futures`` executor interface. Workers get plain configs and return plain results
+(Drake objects do not pickle). Results are appended to ``DIR/runs.csv`` as runs finish;
+``--resume`` skips runs already there; a run that raises is recorded with its error and the
+sweep goes on. ``DIR/summary.json`` has the statistics, overall and per (speed, threshold).
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import csv
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import paths
+from .config import ConfigError, Scenario, load_scenario, scenario_to_dict
+
+RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forward_m",
+               "landing_error_side_m", "time_to_threshold_s", "wall_time_s", "error",
+               "speed_mps", "threshold_m", "initial_forward_m", "initial_side_m",
+               "initial_yaw_deg", "touchdown_surface", "sim_time_s", "modes_scanning",
+               "modes_directional", "modes_collision")
+
+
+def run_seed(seed: int, index: int) -> int:
+    """The run's own seed, from the sweep's seed and the run index (stable across machines)."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0] % (2**31 - 1))
+
+
+def draw_run(scenario: Scenario, seed: int, index: int) -> dict:
+    """The per-run overrides (dotted keys) for run `index` of a sweep seeded `seed`."""
+    mc = scenario.monte_carlo
+    rng = np.random.default_rng([seed, index])
+    draw = {
+        "seed": run_seed(seed, index),
+        "initial.forward_m": float(rng.uniform(*mc.initial_forward_m)),
+        "initial.side_m": float(rng.uniform(*mc.initial_side_m)),
+        "initial.yaw_deg": float(rng.uniform(*mc.initial_yaw_deg)),
+    }
+    speeds = mc.speeds_mps or [scenario.platform.speed_mps]
+    thresholds = mc.thresholds_m or [scenario.landing.threshold_m]
+    cell = index % (len(speeds) * len(thresholds))
+    draw["platform.speed_mps"] = float(speeds[cell // len(thresholds)])
+    draw["landing.threshold_m"] = float(thresholds[cell % len(thresholds)])
+    return draw
+
+
+def run_config(scenario: Scenario, seed: int, index: int) -> dict:
+    """The plain-data scenario of one run (what a worker receives and what is recorded)."""
+    draw = draw_run(scenario, seed, index)
+    text = yaml.safe_dump(scenario_to_dict(scenario))
+    resolved = load_scenario(None, [text, *(f"{k}: {v}" for k, v in draw.items())])
+    return scenario_to_dict(resolved)
+
+
+def simulate_one(index: int, config: dict) -> dict:
+    """Runs one landing in this process; returns a runs.csv row (never raises)."""
+    from .simulate import RunOptions, run
+    start = time.perf_counter()
+    row = {"run": index, "seed": config["seed"], "landed": False, "error": "",
+           "speed_mps": config["platform"]["speed_mps"],
+           "threshold_m": config["landing"]["threshold_m"],
+           "initial_forward_m": config["initial"]["forward_m"],
+           "initial_side_m": config["initial"]["side_m"],
+           "initial_yaw_deg": config["initial"]["yaw_deg"]}
+    try:
+        scenario = load_scenario(None, [yaml.safe_dump(config)])
+        with tempfile.TemporaryDirectory(prefix="drake_landing_run_") as tmp:
+            result = run(scenario, RunOptions(output_dir=Path(tmp), figures=False, quiet=True))
+        modes = {}
+        for segment in result["modes"]:
+            modes[segment["mode"]] = modes.get(segment["mode"], 0) + 1
+        row.update(landed=result["landed"], landing_error_m=result["landing_error_m"],
+                   landing_error_forward_m=result["landing_error_forward_m"],
+                   landing_error_side_m=result["landing_error_side_m"],
+                   time_to_threshold_s=result["time_to_threshold_s"],
+                   touchdown_surface=result["touchdown_surface"],
+                   sim_time_s=result["sim_time_s"],
+                   modes_scanning=modes.get("scanning", 0),
+                   modes_directional=modes.get("directional", 0),
+                   modes_collision=modes.get("collision", 0))
+    except Exception as e:  # Recorded, and the sweep goes on.
+        row["error"] = f"{type(e).__name__}: {e}".replace("\n", " ")[:500]
+        traceback.print_exc(file=sys.stderr)
+    row["wall_time_s"] = time.perf_counter() - start
+    return row
+
+
+def _format(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.6g}"
+    return str(value)
+
+
+def read_runs(path: Path) -> list[dict]:
+    """runs.csv as dicts with numbers parsed (empty cells: None)."""
+    if not path.is_file():
+        return []
+    rows = []
+    with path.open(newline="") as f:
+        for raw in csv.DictReader(f):
+            row = {}
+            for key, value in raw.items():
+                if value == "":
+                    row[key] = None
+                elif key in ("error", "touchdown_surface"):
+                    row[key] = value
+                elif key == "landed":
+                    row[key] = value == "True"
+                else:
+                    row[key] = float(value)
+            row["run"] = int(row["run"])
+            rows.append(row)
+    return rows
+
+
+def _percentiles(values) -> dict | None:
+    if not values:
+        return None
+    v = np.asarray(values, float)
+    return {"p50": float(np.percentile(v, 50)), "p95": float(np.percentile(v, 95)),
+            "p99": float(np.percentile(v, 99)), "max": float(v.max())}
+
+
+def _stats(rows: list[dict], wall_time_s: float | None) -> dict:
+    landed = [r for r in rows if r["landed"]]
+    failed = [r for r in rows if r.get("error")]
+    times = [r["time_to_threshold_s"] for r in rows if r.get("time_to_threshold_s") is not None]
+    run_time = sum(r["wall_time_s"] or 0.0 for r in rows)
+    hours = (wall_time_s if wall_time_s else run_time) / 3600.0
+    return {"runs": len(rows), "landed": len(landed), "failed": len(failed),
+            "success_rate": len(landed) / len(rows) if rows else None,
+            "landing_error_m": _percentiles([r["landing_error_m"] for r in landed]),
+            "time_to_threshold_s": None if not times else {
+                "mean": float(np.mean(times)), "std": float(np.std(times))},
+            "landings_per_hour": len(landed) / hours if hours > 0 else None}
+
+
+def summarize(rows: list[dict], wall_time_s: float | None = None) -> dict:
+    """Statistics over the runs, and per (speed, threshold) group."""
+    summary = _stats(rows, wall_time_s)
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["speed_mps"], r["threshold_m"]), []).append(r)
+    summary["groups"] = [{"speed_mps": s, "threshold_m": t, **_stats(g, None)}
+                         for (s, t), g in sorted(groups.items())]
+    return summary
+
+
+@dataclass
+class SweepOptions:
+    output_dir: Path
+    runs: int
+    seed: int = 0
+    workers: int | None = None
+    scheduler: str | None = None
+    resume: bool = False
+    quiet: bool = False
+
+
+def _executor(options: SweepOptions):
+    if options.scheduler:
+        try:
+            from distributed import Client
+        except ImportError as e:
+            raise ConfigError("--scheduler", "needs dask.distributed: pip install -e "
+                              "'.[distributed]'") from e
+        address = options.scheduler.replace("dask://", "tcp://", 1)
+        client = Client(address)
+        return client.get_executor(), client
+    workers = options.workers or os.cpu_count() or 1
+    return concurrent.futures.ProcessPoolExecutor(max_workers=workers), None
+
+
+def run_monte_carlo(scenario: Scenario, options: SweepOptions, runner=simulate_one) -> dict:
+    """Runs the sweep (see the module docstring); returns the summary. runner(index, config)
+    -> row runs in the workers (a picklable top-level function)."""
+    out = Path(options.output_dir)
+    (out / "configs").mkdir(parents=True, exist_ok=True)
+    runs_path = out / "runs.csv"
+    done = {r["run"] for r in read_runs(runs_path)} if options.resume else set()
+    if not options.resume and runs_path.exists():
+        runs_path.unlink()
+    todo = [i for i in range(options.runs) if i not in done]
+    configs = {}
+    for i in todo:
+        configs[i] = run_config(scenario, options.seed, i)
+        (out / "configs" / f"run_{i:05d}.yaml").write_text(yaml.safe_dump(configs[i]))
+
+    new_file = not runs_path.exists()
+    start = time.perf_counter()
+    executor, client = _executor(options)
+    try:
+        with runs_path.open("a", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=RUN_COLUMNS)
+            if new_file:
+                writer.writeheader()
+                f.flush()
+            futures = [executor.submit(runner, i, configs[i]) for i in todo]
+            progress = None
+            if not options.quiet:
+                from tqdm import tqdm
+                progress = tqdm(total=len(todo), unit="run", desc="landings")
+            successes = 0
+            for future in concurrent.futures.as_completed(futures):
+                row = future.result()
+                writer.writerow({k: _format(row.get(k)) for k in RUN_COLUMNS})
+                f.flush()  # A killed sweep loses only the runs in flight.
+                successes += bool(row.get("landed"))
+                if progress is not None:
+                    progress.update(1)
+                    progress.set_postfix(landed=successes)
+            if progress is not None:
+                progress.close()
+    finally:
+        executor.shutdown(wait=True)
+        if client is not None:
+            client.close()
+    wall = time.perf_counter() - start
+    rows = sorted(read_runs(runs_path), key=lambda r: r["run"])
+    summary = summarize(rows, wall if not done else None)
+    summary["seed"] = options.seed
+    summary["wall_time_s"] = wall
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m drake_landing.monte_carlo",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", help="scenario YAML file or shipped name (default: "
+                        f"{paths.DEFAULT_SCENARIO})")
+    parser.add_argument("--set", dest="overrides", action="append", default=[])
+    parser.add_argument("--runs", type=int, required=True)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--camera", choices=("rendered", "keypoints"))
+    parser.add_argument("--workers", type=int)
+    parser.add_argument("--scheduler", help="tcp://HOST:PORT (or dask://...) of a dask "
+                        "scheduler; default: a local process pool")
+    parser.add_argument("--resume", action="store_true", help="skip runs already in runs.csv")
+    parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--output", type=Path, required=True)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = make_parser().parse_args(argv)
+    from .simulate import _resolve_scenario_file
+    try:
+        if args.runs < 1:
+            raise ConfigError("--runs", f"must be >= 1 (got {args.runs})")
+        if args.seed < 0:
+            raise ConfigError("--seed", f"must be >= 0 (got {args.seed})")
+        if args.workers is not None and args.workers < 1:
+            raise ConfigError("--workers", f"must be >= 1 (got {args.workers})")
+        overrides = list(args.overrides)
+        if args.camera:
+            overrides.append(f"camera.kind: {args.camera}")
+        scenario = load_scenario(_resolve_scenario_file(args.scenario), overrides)
+        summary = run_monte_carlo(scenario, SweepOptions(
+            output_dir=args.output, runs=args.runs, seed=args.seed, workers=args.workers,
+            scheduler=args.scheduler, resume=args.resume, quiet=args.quiet))
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    err = summary["landing_error_m"]
+    print(f"{summary['landed']}/{summary['runs']} landed ({summary['failed']} failed), "
+          f"landing error p50 {100 * err['p50']:.1f} cm, p95 {100 * err['p95']:.1f} cm"
+          if err else f"{summary['landed']}/{summary['runs']} landed")
+    print(args.output)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
