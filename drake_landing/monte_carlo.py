@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
+import copy
 import csv
 import json
 import math
@@ -33,7 +34,7 @@ import numpy as np
 import yaml
 
 from . import paths
-from .config import ConfigError, Scenario, load_scenario, scenario_to_dict
+from .config import ConfigError, Scenario, load_scenario, scenario_to_dict, validate
 
 RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forward_m",
                "landing_error_side_m", "time_to_threshold_s", "wall_time_s", "error",
@@ -67,9 +68,14 @@ def draw_run(scenario: Scenario, seed: int, index: int) -> dict:
 
 def run_config(scenario: Scenario, seed: int, index: int) -> dict:
     """The plain-data scenario of one run (what a worker receives and what is recorded)."""
-    draw = draw_run(scenario, seed, index)
-    text = yaml.safe_dump(scenario_to_dict(scenario))
-    resolved = load_scenario(None, [text, *(f"{k}: {v}" for k, v in draw.items())])
+    resolved = copy.deepcopy(scenario)
+    for key, value in draw_run(scenario, seed, index).items():
+        *parents, name = key.split(".")
+        node = resolved
+        for part in parents:
+            node = getattr(node, part)
+        setattr(node, name, value)
+    validate(resolved)  # A draw must be a valid scenario as much as a file is.
     return scenario_to_dict(resolved)
 
 
