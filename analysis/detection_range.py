@@ -79,8 +79,8 @@ def main(argv=None) -> int:
                          "supersample": renderer.scenario.camera.supersample,
                          "fwd_err_at_range_m": next((t["fwd_err_m"] for t in reversed(trace)
                                                      if t["ok"]), None)})
-            print(f"{height}p {square_mm} mm: {reach:.2f} m (paper {PAPER_M[(height, square_mm)]} m)",
-                  flush=True)
+            paper = PAPER_M[(height, square_mm)]
+            print(f"{height}p {square_mm} mm: {reach:.2f} m (paper {paper} m)", flush=True)
     (args.output / "detection_range.json").write_text(json.dumps({"rows": rows}, indent=2) + "\n")
     lines = ["| resolution | 80 mm squares (paper) | 120 mm squares (paper) |", "|---|---|---|"]
     for height in args.heights:

@@ -115,8 +115,8 @@ def table2(summary: dict) -> str:
                 continue
             t = g["time_to_threshold_s"]
             e = g["landing_error_m"]
-            time_text = "-" if t is None else "%.1f" % t["mean"]
-            error_text = "-" if e is None else "%.1f / %.1f" % (100 * e["p50"], 100 * e["max"])
+            time_text = "-" if t is None else f"{t['mean']:.1f}"
+            error_text = "-" if e is None else f"{100 * e['p50']:.1f} / {100 * e['max']:.1f}"
             row.append(f" {time_text} ({PAPER_S[(speed, threshold)]}); "
                        f"{g['landed']}/{g['runs']}; {error_text}")
         lines.append(" |".join(row) + " |")

@@ -64,13 +64,12 @@ def main(argv=None) -> int:
              "| case | landed | time to threshold (s) | forward dev. (cm) | side dev. (cm) | "
              "sign changes < 1.5 m | real-time factor |", "|---|---|---|---|---|---|---|"]
     for r in rows:
-        p = r["paper"]
+        p = {k: ("-" if v is None else v) for k, v in r["paper"].items()}
         ttt = "-" if r["time_to_threshold_s"] is None else f"{r['time_to_threshold_s']:.1f}"
         lines.append(
             f"| {r['case']} ({p['paper']}) | {'yes' if r['landed'] else 'no'} | {ttt} "
-            f"({p['time_s'] if p['time_s'] is not None else '-'}) | "
-            f"{cm(r['landing_error_forward_m'])} ({p['fwd_cm'] if p['fwd_cm'] is not None else '-'}) | "
-            f"{cm(r['landing_error_side_m'])} ({p['side_cm'] if p['side_cm'] is not None else '-'}) | "
+            f"({p['time_s']}) | {cm(r['landing_error_forward_m'])} ({p['fwd_cm']}) | "
+            f"{cm(r['landing_error_side_m'])} ({p['side_cm']}) | "
             f"{r['final_approach_sign_changes']} | {r['realtime_factor']:.1f} |")
     (args.output / "tracking_cases.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -80,7 +80,7 @@ def validate(renderer: CueRenderer, n_poses: int, seed: int) -> dict:
                            if r["tracked"] is not None]).reshape(-1, 4)
         absolute = np.abs(errors)
 
-        def stat(column, fn, scale=1.0):
+        def stat(column, fn, scale=1.0, absolute=absolute):
             return float(fn(absolute[:, column]) * scale) if len(absolute) else None
 
         bins.append({

@@ -24,10 +24,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "analysis"))
 
+from vision_validation import sample_poses  # noqa: E402
+
 from drake_landing import vision  # noqa: E402
 from drake_landing.cue_pose_estimator import measure_frame  # noqa: E402
 from drake_landing.vision_study import CueRenderer  # noqa: E402
-from vision_validation import sample_poses  # noqa: E402
 
 
 def naive(setup, grey):

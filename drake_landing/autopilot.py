@@ -58,7 +58,7 @@ def Autopilot_(T):
         def _construct(self, inner_loop: InnerLoop, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._loop = inner_loop
-            self._math = math if T == float else drake_math
+            self._math = math if T is float else drake_math
             self._command = self.DeclareVectorInputPort("command", 4)
             self._state = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
             self._thrusts = self.DeclareVectorOutputPort(
@@ -92,7 +92,7 @@ def Autopilot_(T):
 
         def _calc_thrusts(self, context, output):
             thrusts, _ = self._solve(context)
-            output.SetFromVector(np.array(thrusts, dtype=object if T != float else float))
+            output.SetFromVector(np.array(thrusts, dtype=float if T is float else object))
 
         def _calc_saturated(self, context, output):
             _, saturated = self._solve(context)

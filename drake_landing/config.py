@@ -373,7 +373,8 @@ def _parse_yaml(text: str, where: str):
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
         first = str(e).strip().splitlines()
-        raise ConfigError("", f"{where}: invalid YAML: {' '.join(s.strip() for s in first)}")
+        raise ConfigError(
+            "", f"{where}: invalid YAML: {' '.join(s.strip() for s in first)}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -406,7 +407,7 @@ def _load_onto(base: Scenario, data: dict) -> Scenario:
         return yaml_load_typed(schema=Scenario, data=text, defaults=base)
     except Exception as e:  # Anything the structural check let through.
         first_line = (str(e).strip().splitlines() or [type(e).__name__])[0]
-        raise ConfigError("", f"could not load scenario: {first_line}")
+        raise ConfigError("", f"could not load scenario: {first_line}") from e
 
 
 def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
@@ -667,7 +668,8 @@ def validate(s: Scenario) -> None:
         _require(len(r) == 2 and r[0] <= r[1], f"monte_carlo.{name}",
                  f"needs [low, high] with low <= high (got {r})")
     _require(-180 <= mc.initial_yaw_deg[0] and mc.initial_yaw_deg[1] <= 180,
-             "monte_carlo.initial_yaw_deg", f"must be within [-180, 180] (got {mc.initial_yaw_deg})")
+             "monte_carlo.initial_yaw_deg",
+             f"must be within [-180, 180] (got {mc.initial_yaw_deg})")
     for f in mc.initial_forward_m:
         for side in mc.initial_side_m:
             _require(not _starts_inside_vehicle(s, f, side), "monte_carlo.initial_side_m",

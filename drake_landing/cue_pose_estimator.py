@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
 from . import cue_model, pose_filter, vision
@@ -38,7 +38,7 @@ class EstimatorSetup:
     yaw_prior_sigma_rad: float  # 0: no prior
 
     @classmethod
-    def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> "EstimatorSetup":
+    def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> EstimatorSetup:
         e, cam = scenario.estimator, scenario.camera
         return cls(
             K=K, width=cam.width, height=cam.height,

@@ -46,10 +46,10 @@ from .gimbal_frame import GimbalFrame
 from .image_downsampler import ImageDownsampler
 from .keypoint_camera import KeypointCamera
 from .landing_monitor import LandingMonitor, TouchdownGeometry
-from .scheduled_pid import PidSetup, ScheduledPid
 from .platform_geometry import PlatformGeometry
 from .platform_path import PlatformPath
 from .platform_trajectory import PlatformTrajectory
+from .scheduled_pid import PidSetup, ScheduledPid
 from .uav_dynamics import STATE_SIZE, InnerLoop
 from .uav_geometry import UavGeometry
 from .uav_plant import UavPlant
@@ -160,7 +160,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram
     pid, selector, mode_log = None, None, None
     period = scenario.outer_loop_period_s
     if scenario.control == "closed_loop":
-        pid = builder.AddNamedSystem("scheduled_pid", ScheduledPid(PidSetup.from_scenario(scenario)))
+        pid = builder.AddNamedSystem("scheduled_pid",
+                                     ScheduledPid(PidSetup.from_scenario(scenario)))
         selector = builder.AddNamedSystem(
             "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
         builder.Connect(estimator.cue_pose_output_port(), pid.cue_pose_input_port())

@@ -85,7 +85,7 @@ class ModeParams:
     drag_feedforward_fraction: float
 
     @classmethod
-    def from_scenario(cls, s: Scenario) -> "ModeParams":
+    def from_scenario(cls, s: Scenario) -> ModeParams:
         k = s.controller
         c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
         return cls(fwd_setpoint_m=forward_setpoint_m(s), threshold_m=s.landing.threshold_m,
@@ -265,7 +265,7 @@ def platform_velocity(uav_state, fwd_rate: float, side_rate: float) -> tuple[flo
     return forward + fwd_rate, left - side_rate
 
 
-def hold_tilt_pct(params: "ModeParams", forward_mps: float, left_mps: float) -> tuple[float, float]:
+def hold_tilt_pct(params: ModeParams, forward_mps: float, left_mps: float) -> tuple[float, float]:
     """(roll, pitch) % whose tilt balances the drag at this velocity (times the configured
     fraction): what flying alongside a platform at that velocity takes."""
     if params.drag_feedforward_fraction == 0:
@@ -281,7 +281,7 @@ def hold_tilt_pct(params: "ModeParams", forward_mps: float, left_mps: float) -> 
     return roll, pitch
 
 
-def fall_back_m(params: "ModeParams", uav_state) -> float:
+def fall_back_m(params: ModeParams, uav_state) -> float:
     """How far the UAV drops back relative to the platform while it falls onto the pad with
     the thrust cut: only drag acts, (drag / m) t_fall^2 / 2 at its own airspeed."""
     speed = math.hypot(uav_state[6], uav_state[7])

@@ -4,9 +4,15 @@ systems that pose one SceneGraph frame."""
 from __future__ import annotations
 
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import (FramePoseVector, GeometryFrame, GeometryInstance,
-                              MakePhongIllustrationProperties, PerceptionProperties,
-                              RenderLabel, Rgba)
+from pydrake.geometry import (
+    FramePoseVector,
+    GeometryFrame,
+    GeometryInstance,
+    MakePhongIllustrationProperties,
+    PerceptionProperties,
+    RenderLabel,
+    Rgba,
+)
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 

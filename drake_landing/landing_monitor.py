@@ -7,8 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RotationMatrix
-from pydrake.systems.framework import (EventStatus, LeafSystem, PublishEvent,
-                                       WitnessFunctionDirection)
+from pydrake.systems.framework import (
+    EventStatus,
+    LeafSystem,
+    PublishEvent,
+    WitnessFunctionDirection,
+)
 
 from .config import Scenario
 from .platform_geometry import DECK_FRONT_BEYOND_PAD_M
@@ -42,7 +46,7 @@ class TouchdownGeometry:
     threshold_m: float
 
     @classmethod
-    def from_scenario(cls, s: Scenario) -> "TouchdownGeometry":
+    def from_scenario(cls, s: Scenario) -> TouchdownGeometry:
         p = s.platform
         front = p.pad_size_m / 2 + DECK_FRONT_BEYOND_PAD_M
         return cls(half_height_m=s.uav.body_size_m[2] / 2, pad_half_m=p.pad_size_m / 2,

@@ -92,9 +92,10 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
              applied: float | None = None, scale: float = 1.0,
              fresh: bool = False, feedforward: float = 0.0) -> tuple[np.ndarray, PidStep]:
     """One step. applied: the command the mode selector flew instead of the PID's over the
-    last step (None: the PID's own output was flown); then the integral holds. scale multiplies the output (the yaw schedule's level-1 slow-down). fresh:
-    the previous error is stale (the cue was lost in between): no derivative kick.
-    feedforward (%) is added to the scaled law before the output is clipped."""
+    last step (None: the PID's own output was flown); then the integral holds. scale
+    multiplies the output (the yaw schedule's level-1 slow-down). fresh: the previous error
+    is stale (the cue was lost in between): no derivative kick. feedforward (%) is added to
+    the scaled law before the output is clipped."""
     s = state.copy()
     first = s[_INIT] == 0
     previous_level = None if first else int(s[_LEVEL])

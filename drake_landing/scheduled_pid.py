@@ -11,8 +11,14 @@ from pydrake.systems.framework import LeafSystem
 from . import pid
 from .config import Scenario
 from .cue_pose_estimator import CUE_POSE_SIZE, I
-from .flight_modes import (ModeParams, fall_back_m, forward_setpoint_m, hold_tilt_pct,
-                           platform_velocity, vertical_setpoint_m)
+from .flight_modes import (
+    ModeParams,
+    fall_back_m,
+    forward_setpoint_m,
+    hold_tilt_pct,
+    platform_velocity,
+    vertical_setpoint_m,
+)
 from .uav_dynamics import STATE_SIZE
 
 AXES = ("roll", "pitch", "yaw", "throttle")
@@ -33,7 +39,7 @@ class PidSetup:
     modes: ModeParams  # for the fall-back of the landing aim point
 
     @classmethod
-    def from_scenario(cls, s: Scenario) -> "PidSetup":
+    def from_scenario(cls, s: Scenario) -> PidSetup:
         k = s.controller
 
         def schedule(levels, switches):

@@ -264,14 +264,14 @@ def _resolve_scenario_file(name: str | None) -> Path:
     try:
         return paths.scenario_path(name)
     except FileNotFoundError:
-        raise ConfigError("", f"scenario file not found: {name}")
+        raise ConfigError("", f"scenario file not found: {name}") from None
 
 
 def _nonnegative_float(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not (value >= 0 and math.isfinite(value)):
         raise argparse.ArgumentTypeError(f"must be a time >= 0 s, got {text!r}")
     return value

@@ -148,7 +148,7 @@ class InnerLoop:
     max_rotor_thrust_n: float
 
     @classmethod
-    def from_params(cls, uav: UavParams, ap: AutopilotParams) -> "InnerLoop":
+    def from_params(cls, uav: UavParams, ap: AutopilotParams) -> InnerLoop:
         wn = ap.attitude_bandwidth_rad_s
         return cls(model=make_rigid_body_model(uav, ap),
                    max_tilt_rad=math.radians(ap.max_tilt_deg),

@@ -38,7 +38,7 @@ def UavPlant_(T):
         def _construct(self, model: RigidBodyModel, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._model = model
-            self._math = math if T == float else drake_math
+            self._math = math if T is float else drake_math
             self._thrusts = self.DeclareVectorInputPort("rotor_thrusts", 4)
             self._force = self.DeclareVectorInputPort("external_force", 3)
             self.DeclareContinuousState(STATE_SIZE)

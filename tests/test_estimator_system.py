@@ -8,17 +8,15 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageRgba8U
+from test_vision import synthetic_board_image
 
 from drake_landing import cue_model, paths, vision
 from drake_landing.camera import opencv_camera_matrix
 from drake_landing.config import load_scenario
-from drake_landing.cue_pose_estimator import (CUE_POSE_SIZE, CuePoseEstimator, EstimatorSetup,
-                                              I)
+from drake_landing.cue_pose_estimator import CUE_POSE_SIZE, CuePoseEstimator, EstimatorSetup, I
 from drake_landing.diagram import build_landing_diagram
 from drake_landing.gimbal_frame import X_WG_from_state
 from drake_landing.keypoint_camera import X_GC, KeypointCamera
-
-from test_vision import synthetic_board_image
 
 
 def setup_for(overrides=()):

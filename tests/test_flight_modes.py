@@ -1,7 +1,6 @@
 """The flight mode selector's transition table, on the Drake system with fixed inputs."""
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest

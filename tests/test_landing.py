@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 
-from drake_landing import paths
 from drake_landing.config import load_scenario
 from drake_landing.diagram import build_landing_diagram, make_simulator
 from drake_landing.landing_monitor import CONTACT_TOLERANCE_M

@@ -3,13 +3,19 @@
 import csv
 import json
 
+import mc_helpers
 import pytest
 
 from drake_landing.config import load_scenario
-from drake_landing.monte_carlo import (RUN_COLUMNS, SweepOptions, draw_run, main, read_runs,
-                                       run_monte_carlo, summarize)
-
-import mc_helpers
+from drake_landing.monte_carlo import (
+    RUN_COLUMNS,
+    SweepOptions,
+    draw_run,
+    main,
+    read_runs,
+    run_monte_carlo,
+    summarize,
+)
 
 FAST = ["camera.kind: keypoints", "platform.speed_mps: 2.0", "duration_s: 30",
         "monte_carlo.thresholds_m: [0.15, 0.25]"]

@@ -8,8 +8,11 @@ import pytest
 from pydrake.examples import QuadrotorPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (ConstantVectorSource, Linearize, LogVectorOutput,
-                                        TrajectorySource)
+from pydrake.systems.primitives import (
+    Linearize,
+    LogVectorOutput,
+    TrajectorySource,
+)
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_landing.autopilot import Autopilot, CommandRangeError
