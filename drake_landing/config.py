@@ -486,15 +486,24 @@ def closest_setpoint_view_margin(scenario: Scenario) -> tuple[float, float]:
     return (1 - half_squares / distance / tan_h, 1 - vertical_extent / distance / tan_v)
 
 
+# The vehicle's deck ends this far ahead of the pad's front edge.
+DECK_FRONT_BEYOND_PAD_M = 0.1
+
+
+def deck_x_range_m(platform: PlatformConfig) -> tuple[float, float]:
+    """(rear, front) of the vehicle's deck along the platform frame's x (pad centre at 0)."""
+    front = platform.pad_size_m / 2 + DECK_FRONT_BEYOND_PAD_M
+    return front - platform.vehicle_length_m, front
+
+
 def _starts_inside_vehicle(s: Scenario, forward_m: float, side_m: float) -> bool:
     """Whether a start on the ground at (forward, side) from the pad centre is under the
-    vehicle (its deck spans pad_size / 2 + 0.1 m ahead of the pad centre, back to its
-    length)."""
+    vehicle."""
     p = s.platform
     if not p.show_vehicle:
         return False
-    front = p.pad_size_m / 2 + 0.1
-    return front - p.vehicle_length_m <= forward_m <= front and abs(side_m) <= p.vehicle_width_m / 2
+    rear, front = deck_x_range_m(p)
+    return rear <= forward_m <= front and abs(side_m) <= p.vehicle_width_m / 2
 
 
 def validate(s: Scenario) -> None:

@@ -14,8 +14,7 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
-from .config import Scenario
-from .platform_geometry import DECK_FRONT_BEYOND_PAD_M
+from .config import Scenario, deck_x_range_m
 from .platform_path import PLATFORM_STATE_SIZE
 from .uav_dynamics import STATE_SIZE
 
@@ -48,9 +47,8 @@ class TouchdownGeometry:
     @classmethod
     def from_scenario(cls, s: Scenario) -> TouchdownGeometry:
         p = s.platform
-        front = p.pad_size_m / 2 + DECK_FRONT_BEYOND_PAD_M
         return cls(half_height_m=s.uav.body_size_m[2] / 2, pad_half_m=p.pad_size_m / 2,
-                   deck_x_range_m=(front - p.vehicle_length_m, front),
+                   deck_x_range_m=deck_x_range_m(p),
                    deck_half_width_m=p.vehicle_width_m / 2,
                    has_deck=p.show_vehicle and p.deck_height_m > 0,
                    deck_height_m=p.deck_height_m, cue_plane_m=s.cue.forward_offset_m,

@@ -273,7 +273,7 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = make_parser().parse_args(argv)
-    from .simulate import _resolve_scenario_file
+    from .simulate import resolve_scenario_file
     try:
         if args.runs < 1:
             raise ConfigError("--runs", f"must be >= 1 (got {args.runs})")
@@ -284,7 +284,7 @@ def main(argv=None) -> int:
         overrides = list(args.overrides)
         if args.camera:
             overrides.append(f"camera.kind: {args.camera}")
-        scenario = load_scenario(_resolve_scenario_file(args.scenario), overrides)
+        scenario = load_scenario(resolve_scenario_file(args.scenario), overrides)
         summary = run_monte_carlo(scenario, SweepOptions(
             output_dir=args.output, runs=args.runs, seed=args.seed, workers=args.workers,
             scheduler=args.scheduler, resume=args.resume, quiet=args.quiet))

@@ -7,7 +7,7 @@ from pydrake.geometry import Box, Mesh, Rgba
 from pydrake.math import RigidTransform
 
 from . import cue_model
-from .config import CueConfig, PlatformConfig
+from .config import CueConfig, PlatformConfig, deck_x_range_m
 from .geometry_util import FramePoseSource, add_visual
 from .paths import MODELS_PACKAGE, resolve_model_url
 from .platform_path import PLATFORM_STATE_SIZE
@@ -21,7 +21,6 @@ BODY_RGBA = Rgba(0.35, 0.42, 0.60, 1.0)
 POST_RGBA = Rgba(0.35, 0.35, 0.35, 1.0)
 LABEL_PLATFORM, LABEL_PAD, LABEL_CUE = 2, 3, 4
 PAD_THICKNESS_M = 0.004
-DECK_FRONT_BEYOND_PAD_M = 0.1
 
 
 class PlatformGeometry(FramePoseSource):
@@ -47,8 +46,7 @@ class PlatformGeometry(FramePoseSource):
 
     def _register(self, sg, platform: PlatformConfig, cue: CueConfig) -> None:
         src, frame = self._source_id, self._frame_id
-        half_pad = platform.pad_size_m / 2
-        deck_front = half_pad + DECK_FRONT_BEYOND_PAD_M
+        _, deck_front = deck_x_range_m(platform)
         length, width, height = (platform.vehicle_length_m, platform.vehicle_width_m,
                                  platform.deck_height_m)
         deck_top = -PAD_THICKNESS_M

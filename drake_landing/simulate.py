@@ -255,7 +255,7 @@ def _default_output_dir(scenario_file: Path) -> Path:
     return Path("runs") / f"{stamp}_{scenario_file.stem}"
 
 
-def _resolve_scenario_file(name: str | None) -> Path:
+def resolve_scenario_file(name: str | None) -> Path:
     if name is None:
         return paths.scenario_path(paths.DEFAULT_SCENARIO)
     path = Path(name)
@@ -302,7 +302,7 @@ def make_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
     try:
-        scenario_file = _resolve_scenario_file(args.scenario)
+        scenario_file = resolve_scenario_file(args.scenario)
         scenario = load_scenario(scenario_file, args.overrides)
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)

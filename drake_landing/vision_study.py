@@ -17,6 +17,7 @@ from .config import Scenario, load_scenario
 from .diagram import build_landing_diagram
 from .keypoint_camera import X_GC
 from .platform_trajectory import X_WP_from_state
+from .vision import project
 
 
 class CueRenderer:
@@ -81,5 +82,4 @@ class CueRenderer:
         fwd, side, vert, yaw = truth
         R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
         t_C = -R_CQ @ np.array([-side, -vert, -fwd])
-        from .vision import project
         return project(self.setup.K, R_CQ, t_C, self.setup.corners_Q)
