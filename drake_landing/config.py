@@ -188,14 +188,16 @@ class ControllerConfig:
     relative yaw (level 1, above yaw_switch_deg, also scales pitch and roll by
     yaw_level1_scale so the cue stays in view)."""
 
+    # Tuned with analysis/tune_gains.py for >= 6 dB gain and >= 45 deg phase margin at every
+    # level and operating speed, latency and filter included (analysis/frequency_response.py).
     pitch_levels: list[PidGains] = field(default_factory=lambda: [
-        PidGains(kp=25.0, ki=3.0, kd=30.0),
-        PidGains(kp=30.0, ki=3.0, kd=40.0),
-        PidGains(kp=25.0, ki=6.0, kd=35.0)])
+        PidGains(kp=20.0, ki=0.0, kd=50.0),
+        PidGains(kp=20.0, ki=3.0, kd=50.0),
+        PidGains(kp=20.0, ki=6.0, kd=50.0)])
     pitch_switch_m: list[float] = field(default_factory=lambda: [6.0, 1.5])
     roll_levels: list[PidGains] = field(default_factory=lambda: [
-        PidGains(kp=22.0, ki=0.0, kd=35.0),
-        PidGains(kp=28.0, ki=8.0, kd=40.0)])
+        PidGains(kp=20.0, ki=0.0, kd=50.0),
+        PidGains(kp=20.0, ki=6.0, kd=55.0)])
     roll_switch_m: float = 1.5
     yaw_levels: list[PidGains] = field(default_factory=lambda: [
         PidGains(kp=110.0, ki=0.0, kd=10.0),
@@ -207,6 +209,16 @@ class ControllerConfig:
     # estimate) against drag, times this fraction, so that flying alongside a moving platform
     # needs no integral windup. 0: the paper's pure PID.
     drag_feedforward_fraction: float = 0.9
+    # Beyond the paper: the platform's velocity (own velocity + the vision error's rate) is
+    # smoothed by an alpha-beta tracker with this memory (s), and pitch and roll take their
+    # derivative from it minus the UAV's own velocity: a complementary filter whose fast
+    # part is the autopilot's undelayed velocity, not the latency-laden differentiated
+    # vision error (the gain margin it buys is in analysis/frequency_response.py). 0: the
+    # paper's derivative of the vision error.
+    velocity_filter_s: float = 1.0
+    # With velocity_filter_s > 0, pitch and roll act on the vision error predicted this far
+    # ahead with that relative velocity: the frame's latency (0: the error as seen).
+    latency_lead_s: float = 0.1
     level_hysteresis: float = 0.05  # fraction of each switching value
     integral_limit_pct: float = 100.0
     bumpless_bleed_s: float = 1.0  # a level switch's transfer offset decays with this
@@ -639,6 +651,10 @@ def validate(s: Scenario) -> None:
                  "takeoff_gain_pct_per_m", "takeoff_tolerance_m", "scan_stopped_speed_mps",
                  "cue_lost_timeout_s", "directional_offset_fraction", "directional_range_m"):
         _positive(getattr(k, name), f"controller.{name}")
+    _require(math.isfinite(k.velocity_filter_s) and k.velocity_filter_s >= 0,
+             "controller.velocity_filter_s", f"must be >= 0 s (got {k.velocity_filter_s})")
+    _require(math.isfinite(k.latency_lead_s) and k.latency_lead_s >= 0,
+             "controller.latency_lead_s", f"must be >= 0 s (got {k.latency_lead_s})")
     _require(0 <= k.drag_feedforward_fraction <= 1, "controller.drag_feedforward_fraction",
              f"must be in [0, 1] (got {k.drag_feedforward_fraction})")
     _require(0 <= k.level_hysteresis < 0.5, "controller.level_hysteresis",

@@ -175,6 +175,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
         mode_log.set_name("mode_log")
         builder.ExportOutput(selector.mode_output_port(), "mode")
+        # Unconnected in a landing (zero offset); loop_analysis steps it.
+        builder.ExportInput(pid.setpoint_offset_input_port(), "setpoint_offset")
     else:
         commands = builder.AddNamedSystem("commands",
                                           TrajectorySource(command_schedule(scenario)))

@@ -90,18 +90,25 @@ class PidStep:
 
 def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
              applied: float | None = None, scale: float = 1.0,
-             fresh: bool = False, feedforward: float = 0.0) -> tuple[np.ndarray, PidStep]:
+             fresh: bool = False, feedforward: float = 0.0,
+             derivative: float | None = None) -> tuple[np.ndarray, PidStep]:
     """One step. applied: the command the mode selector flew instead of the PID's over the
     last step (None: the PID's own output was flown); then the integral holds. scale
     multiplies the output (the yaw schedule's level-1 slow-down). fresh: the previous error
     is stale (the cue was lost in between): no derivative kick. feedforward (%) is added to
-    the scaled law before the output is clipped."""
+    the scaled law before the output is clipped. derivative: the error's rate from elsewhere
+    (a complementary estimate); None: the difference of the last two errors."""
     s = state.copy()
     first = s[_INIT] == 0
     previous_level = None if first else int(s[_LEVEL])
     level = select_level(schedule, abs(error), previous_level)
     g = schedule.levels[level]
-    d = 0.0 if (first or fresh) else (error - s[_E]) / dt
+    if first or fresh:
+        d = 0.0
+    elif derivative is not None:
+        d = float(derivative)
+    else:
+        d = (error - s[_E]) / dt
     integral, offset = s[_I], s[_B]
     u_prev = s[_U]
     overridden = applied is not None and not first

@@ -92,3 +92,11 @@ def filter_step(state: np.ndarray, sample: np.ndarray,
     new_state = np.concatenate([[count, rejections], new_window.ravel()])
     return new_state, FilterOutput(output, active, rejected)
 
+
+
+def fir_taps(window: int, trend: bool = True, trend_degree: int = 1) -> np.ndarray:
+    """The filter's output (window full, no outlier) as weights on the window, oldest
+    first: the prediction is linear in the samples, so feeding it unit samples gives the
+    taps of the FIR it is (for the frequency-domain analysis)."""
+    eye = np.eye(window)
+    return np.array([_prediction(eye[:, [j]], trend, trend_degree)[0] for j in range(window)])

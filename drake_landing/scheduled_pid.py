@@ -13,6 +13,7 @@ from .config import Scenario
 from .cue_pose_estimator import CUE_POSE_SIZE, I
 from .flight_modes import (
     ModeParams,
+    body_velocity,
     fall_back_m,
     forward_setpoint_m,
     hold_tilt_pct,
@@ -37,6 +38,8 @@ class PidSetup:
     yaw_level1_scale: float
     period_s: float
     modes: ModeParams  # for the fall-back of the landing aim point
+    velocity_filter_s: float = 0.0  # the platform-velocity estimate's time constant
+    latency_lead_s: float = 0.0  # pitch/roll errors predicted this far ahead
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:
@@ -55,36 +58,74 @@ class PidSetup:
                    throttle=schedule([k.throttle], []),
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
                    yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
-                   modes=ModeParams.from_scenario(s))
+                   modes=ModeParams.from_scenario(s), velocity_filter_s=k.velocity_filter_s,
+                   latency_lead_s=k.latency_lead_s)
 
 
-def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None) -> np.ndarray:
+def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None,
+           setpoint_offset=None) -> np.ndarray:
     """Per-axis errors, signed so that a positive error asks for a positive command:
     [side (cue to the right: roll right), forward (behind the setpoint: pitch forward),
     -yaw (looking right of the cue normal: yaw left), -(vert - setpoint) (too high: down)].
     The forward setpoint leads the pad centre by the fall-back of the final drop at the UAV's
-    own speed (zero at rest), so a landing released there touches down at the centre."""
+    own speed (zero at rest), so a landing released there touches down at the centre.
+    setpoint_offset (4): added to the [side (m), fwd (m), yaw (rad), vert (m)] setpoints of
+    the estimator's quantities (None: zero)."""
     lead = 0.0 if uav_state is None else fall_back_m(setup.modes, uav_state)
-    return np.array([cue_pose[I["side"]], cue_pose[I["fwd"]] - setup.fwd_setpoint_m + lead,
-                     -cue_pose[I["yaw"]], -(cue_pose[I["vert"]] - setup.vert_setpoint_m)])
+    d = np.zeros(4) if setpoint_offset is None else np.asarray(setpoint_offset, float)
+    return np.array([cue_pose[I["side"]] - d[0],
+                     cue_pose[I["fwd"]] - (setup.fwd_setpoint_m + d[1]) + lead,
+                     -(cue_pose[I["yaw"]] - d[2]),
+                     -(cue_pose[I["vert"]] - (setup.vert_setpoint_m + d[3]))])
 
 
-def drag_feedforward(setup: PidSetup, uav_state, fwd_rate: float,
-                     side_rate: float) -> tuple[float, float]:
-    """(roll, pitch) % that keep pace with the platform against drag: its velocity is the
-    UAV's own (its autopilot's estimate, no GPS) plus the rate of the cue's distance, so the
-    PIDs only correct the relative position and a catching-up UAV gets no extra push."""
-    if uav_state is None:
-        return 0.0, 0.0
-    return hold_tilt_pct(setup.modes, *platform_velocity(uav_state, fwd_rate, side_rate))
+def drag_feedforward(setup: PidSetup, platform_velocity_mps) -> tuple[float, float]:
+    """(roll, pitch) % that keep pace with the platform against drag, from its velocity
+    (forward, left) in the UAV's heading frame, so the PIDs only correct the relative
+    position and a catching-up UAV gets no extra push."""
+    return hold_tilt_pct(setup.modes, *platform_velocity_mps)
+
+
+# Platform-velocity estimate state: [initialized, velocity forward, left (m/s), the side and
+# forward errors as seen at the last update (m), acceleration forward, left (m/s^2)].
+PLATFORM_VELOCITY_STATE_SIZE = 7
+
+
+def alpha_beta_gains(period_s: float, time_constant_s: float) -> tuple[float, float]:
+    """The critically damped alpha-beta tracker (discounted least squares) with memory
+    time_constant_s: a constant-acceleration model, so a platform that speeds up is tracked
+    without lag, unlike a first-order low-pass."""
+    lam = math.exp(-period_s / time_constant_s)
+    return 1.0 - lam * lam, (1.0 - lam) ** 2
+
+
+def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_rate: float,
+                             side_rate: float, fresh: bool, errors_seen) -> np.ndarray:
+    """The platform's velocity in the UAV's heading frame: its autopilot's own velocity (no
+    GPS) plus the rates of the cue's forward and side errors, smoothed by an alpha-beta
+    tracker of time constant velocity_filter_s (restarted after a gap in the estimates).
+    errors_seen: this update's (side, forward) errors, kept for the next rates."""
+    measured = np.array(platform_velocity(uav_state, fwd_rate, side_rate))
+    if fresh or state[0] < 0.5 or setup.velocity_filter_s == 0:
+        return np.r_[1.0, measured, errors_seen, 0.0, 0.0]
+    T = setup.period_s
+    alpha, beta = alpha_beta_gains(T, setup.velocity_filter_s)
+    velocity, accel = state[1:3], state[5:7]
+    predicted = velocity + accel * T
+    residual = measured - predicted
+    return np.r_[1.0, predicted + alpha * residual, errors_seen,
+                 accel + beta / T * residual]
 
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
-               uav_state=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(new per-axis states (4, 7), commands (4), diagnostics (16)) for one valid estimate.
-    applied/overridden: what the selector flew, and on which axes it replaced the PID."""
-    e = errors(setup, cue_pose, uav_state)
+               uav_state=None, setpoint_offset=None, velocity_state=None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
+    state (5)) for one valid estimate. applied/overridden: what the selector flew, and on
+    which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
+    there is no feedforward and every derivative is the vision error's difference."""
+    e = errors(setup, cue_pose, uav_state, setpoint_offset)
 
     def flown(k):
         return None if overridden is None or overridden[k] < 0.5 else float(applied[k])
@@ -96,27 +137,50 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh)
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
     rates = np.zeros(4)
+    velocity = np.zeros(PLATFORM_VELOCITY_STATE_SIZE) if velocity_state is None \
+        else np.asarray(velocity_state, float)
     if not fresh:
         initialized = states[:, pid.INITIALIZED] > 0
-        rates = np.where(initialized, (e - states[:, pid.PREVIOUS_ERROR]) / dt, 0.0)
-    roll_ff, pitch_ff = drag_feedforward(setup, uav_state, rates[1], rates[0])
-    new[0], roll = pid.pid_step(setup.roll, states[0], e[0], dt, flown(0), scale, fresh,
-                                roll_ff)
-    new[1], pitch = pid.pid_step(setup.pitch, states[1], e[1], dt, flown(1), scale, fresh,
-                                 pitch_ff)
+        # Rates of the errors as seen (the PID's previous pitch and roll errors may carry
+        # the latency lead; the velocity state keeps the raw ones).
+        previous = states[:, pid.PREVIOUS_ERROR].copy()
+        if velocity[0] > 0.5:
+            previous[0], previous[1] = velocity[3], velocity[4]
+        rates = np.where(initialized, (e - previous) / dt, 0.0)
+    e_side, e_fwd = e[0], e[1]
+    roll_ff = pitch_ff = 0.0
+    d_side = d_fwd = None
+    if uav_state is not None:
+        velocity = platform_velocity_update(setup, velocity, uav_state, rates[1], rates[0],
+                                            fresh, (e[0], e[1]))
+        roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
+        if setup.velocity_filter_s > 0:
+            # The relative velocity: the platform's (slow, filtered) minus the UAV's own
+            # (fast, undelayed); and the error predicted over the frame's latency with it.
+            forward, left = body_velocity(uav_state)
+            d_fwd, d_side = velocity[1] - forward, left - velocity[2]
+            if not fresh:
+                e_side += setup.latency_lead_s * d_side
+                e_fwd += setup.latency_lead_s * d_fwd
+    new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale, fresh,
+                                roll_ff, d_side)
+    new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale, fresh,
+                                 pitch_ff, d_fwd)
     new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, flown(3),
                                     fresh=fresh)
     for k, step in enumerate((roll, pitch, yaw, throttle)):
         commands[k] = step.output
         diagnostics[4 * k:4 * k + 4] = [step.level, step.p, step.i, step.d]
-    return new, commands, diagnostics
+    return new, commands, diagnostics, velocity
 
 
 class ScheduledPid(LeafSystem):
     """Gain-scheduled PIDs on the cue pose, every period_s: pitch from the forward error
     (3 levels), roll from the side error (2), yaw from the relative yaw (2; level 1 also
     scales pitch and roll down), throttle from the vertical error (1). Integrators, previous
-    errors and levels live in discrete state. Bumpless level switching and anti-windup, and
+    errors, levels and the platform-velocity estimate (drag feedforward; pitch and roll
+    derivatives, see ``controller.velocity_filter_s``) live in discrete state. Bumpless
+    level switching and anti-windup, and
     the integrators track ``applied_command`` (what the mode selector actually flew) so
     control resumes without a jump after an override. With an invalid estimate the commands
     are held.
@@ -129,6 +193,7 @@ class ScheduledPid(LeafSystem):
         - applied_command (optional)
         - overridden (optional)
         - uav_state (optional)
+        - setpoint_offset (optional)
         output_ports:
         - pid_command
         - diagnostics
@@ -139,6 +204,9 @@ class ScheduledPid(LeafSystem):
       there the integral holds and the output tracks what was flown.
     - ``uav_state`` (12): the autopilot's own velocity, for the landing aim point's lead
       (unconnected: no lead).
+    - ``setpoint_offset`` (4): moves the setpoints of ``[side (m), fwd (m), yaw (rad),
+      vert (m)]`` (unconnected: zero); the frequency-domain validation steps it. The flight
+      modes (landing box, collision) keep the pad's own setpoints.
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
     """
@@ -150,10 +218,12 @@ class ScheduledPid(LeafSystem):
         self._applied = self.DeclareVectorInputPort("applied_command", 4)
         self._overridden = self.DeclareVectorInputPort("overridden", 4)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
+        self._offset = self.DeclareVectorInputPort("setpoint_offset", 4)
         self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
         self._command = self.DeclareDiscreteState(4)
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
         self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
+        self._velocity = self.DeclareDiscreteState(PLATFORM_VELOCITY_STATE_SIZE)
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
         self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
@@ -174,6 +244,9 @@ class ScheduledPid(LeafSystem):
     def uav_state_input_port(self):
         return self._uav
 
+    def setpoint_offset_input_port(self):
+        return self._offset
+
     def pid_command_output_port(self):
         return self._pid_command
 
@@ -192,9 +265,13 @@ class ScheduledPid(LeafSystem):
             4, pid.AXIS_STATE_SIZE)
         fresh = context.get_discrete_state(self._stale).get_value()[0] > 0.5
         uav_state = self._uav.Eval(context) if self._uav.HasValue(context) else None
-        new, commands, diagnostics = pid_update(self._setup, states, cue_pose, applied,
-                                                overridden, fresh, uav_state)
+        offset = self._offset.Eval(context) if self._offset.HasValue(context) else None
+        velocity = context.get_discrete_state(self._velocity).get_value()
+        new, commands, diagnostics, velocity = pid_update(
+            self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
+            velocity)
         discrete_state.get_mutable_vector(self._axes).SetFromVector(new.ravel())
         discrete_state.get_mutable_vector(self._command).SetFromVector(commands)
         discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)
         discrete_state.get_mutable_vector(self._stale).SetFromVector([0.0])
+        discrete_state.get_mutable_vector(self._velocity).SetFromVector(velocity)
