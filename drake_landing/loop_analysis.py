@@ -43,8 +43,8 @@ from . import cue_model, pose_filter
 from .autopilot import Autopilot
 from .config import GRAVITY_MPS2, PidGains, Scenario
 from .cue_pose_estimator import CUE_POSE_SIZE, I
-from .gimbal_frame import R_GC, X_WG_from_state
 from .flight_modes import platform_velocity
+from .gimbal_frame import R_GC, X_WG_from_state
 from .scheduled_pid import PidSetup, alpha_beta_gains, drag_feedforward, errors
 from .uav_dynamics import STATE_SIZE, InnerLoop, drag_coefficients
 from .uav_plant import UavPlant
@@ -392,28 +392,37 @@ def loop_model(scenario: Scenario, axis: str, level: int, speed_mps: float,
                      reference=reference, sensitivities=sens, period_s=T)
 
 
-def margins(model: LoopModel, points: int = 20000) -> dict:
-    """The loop's margins in the fields of margins.json, from its exact frequency response
-    on a dense grid (points) up to the Nyquist frequency. A margin with no crossover is
-    None."""
-    omega = model.frequency_grid(points)
-    frd = control.frd(model.loop_response(omega), omega, dt=model.period_s)
+def loop_margins(loop: control.StateSpace, points: int = 20000) -> dict:
+    """Gain margin (dB), phase margin (deg), their crossovers (rad/s) and the delay margin
+    (s) of a discrete SISO loop transfer (negative feedback), from its exact frequency
+    response on a dense grid up to the Nyquist frequency (python-control's
+    stability_margins on it). A margin with no crossover is None."""
+    omega = np.logspace(-2, math.log10(math.pi / loop.dt), points)
+    frd = control.frd(_evaluate(loop, omega), omega, dt=loop.dt)
     gm, pm, _, w_pc, w_gc, _ = control.stability_margins(frd)
 
     def finite(v):
-        return None if v is None or not np.isfinite(v) or (isinstance(v, float) and
-                                                          math.isnan(v)) else float(v)
+        return None if v is None or not np.isfinite(v) else float(v)
 
     gm, pm, w_gc, w_pc = finite(gm), finite(pm), finite(w_gc), finite(w_pc)
-    gm_db = 20 * math.log10(gm) if gm and gm > 0 else None
-    delay = math.radians(pm) / w_gc if pm is not None and w_gc else None
+    return {"gain_margin_db": 20 * math.log10(gm) if gm and gm > 0 else None,
+            "phase_margin_deg": pm, "gain_crossover_rad_s": w_gc,
+            "phase_crossover_rad_s": w_pc,
+            "delay_margin_s": math.radians(pm) / w_gc if pm is not None and w_gc else None}
+
+
+def margins(model: LoopModel, points: int = 20000) -> dict:
+    """One entry of margins.json: the loop's margins, the closed loop's bandwidth and
+    largest pole magnitude (< 1: stable), and the gains."""
+    m = loop_margins(model.loop, points)
     return {"axis": model.axis, "level": model.level, "speed_mps": model.speed_mps,
             "kp": model.gains.kp, "ki": model.gains.ki, "kd": model.gains.kd,
-            "gain_margin_db": gm_db, "phase_margin_deg": pm,
-            "gain_crossover_rad_s": w_gc, "phase_crossover_rad_s": w_pc,
+            "gain_margin_db": m["gain_margin_db"], "phase_margin_deg": m["phase_margin_deg"],
+            "gain_crossover_rad_s": m["gain_crossover_rad_s"],
+            "phase_crossover_rad_s": m["phase_crossover_rad_s"],
             "bandwidth_rad_s": _bandwidth(model),
             "max_pole_magnitude": float(np.abs(model.closed_loop_poles).max()),
-            "delay_margin_s": delay}
+            "delay_margin_s": m["delay_margin_s"]}
 
 
 def _bandwidth(model: LoopModel) -> float | None:
@@ -477,12 +486,13 @@ def frozen_level(scenario: Scenario, axis: str, level: int) -> Scenario:
 
 def nonlinear_forward_step(scenario: Scenario, level: int, speed_mps: float,
                            step_m: float = 0.2, standoff_m: float = 1.0,
-                           settle_s: float = 12.0, duration_s: float = 12.0
+                           settle_s: float = 30.0, duration_s: float = 12.0
                            ) -> tuple[np.ndarray, np.ndarray]:
     """(t, y): the full landing diagram (keypoint camera, flight modes) with the pitch
     schedule frozen at `level`, flying alongside the platform at speed_mps standoff_m behind
     the pad (outside every landing box), then the forward setpoint moved step_m closer at
-    t = settle_s. y is the true forward distance change / -step_m, t from the step."""
+    t = settle_s (long enough for the integral to take over the drag the feedforward
+    leaves). y is the true forward distance change / -step_m, t from the step."""
     from pydrake.systems.analysis import Simulator
 
     from .diagram import build_landing_diagram

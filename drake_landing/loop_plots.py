@@ -1,0 +1,100 @@
+"""Bode and Nyquist figures of drake_landing.loop_analysis models (plotting only: the
+frequency responses come from the models)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .loop_analysis import LoopModel
+
+_SPEED_STYLES = ("-", "--", "-.", ":")
+_LEVEL_COLOURS = ("tab:red", "tab:blue", "tab:green")
+
+
+def _unwrapped_phase_deg(response: np.ndarray) -> np.ndarray:
+    phase = np.degrees(np.unwrap(np.angle(response)))
+    # Start within (-360, 0] so loops read as the usual -180 deg crossing.
+    return phase - 360.0 * np.ceil(phase[0] / 360.0)
+
+
+def bode_figure(models: list[LoopModel], title: str = ""):
+    """Magnitude and phase of L(e^(j w T)) for each model: levels by colour, operating
+    speeds by line style; the -180 deg line and the Nyquist frequency marked."""
+    import matplotlib.pyplot as plt
+    fig, (ax_mag, ax_phase) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    speeds = sorted({m.speed_mps for m in models})
+    for m in models:
+        omega = m.frequency_grid(2000)
+        response = m.loop_response(omega)
+        style = _SPEED_STYLES[speeds.index(m.speed_mps) % len(_SPEED_STYLES)]
+        colour = _LEVEL_COLOURS[(m.level - 1) % len(_LEVEL_COLOURS)]
+        label = f"level {m.level}, {m.speed_mps:g} m/s"
+        ax_mag.semilogx(omega, 20 * np.log10(np.abs(response)), style, color=colour,
+                        label=label, lw=1.2)
+        ax_phase.semilogx(omega, _unwrapped_phase_deg(response), style, color=colour, lw=1.2)
+    nyquist = math.pi / models[0].period_s
+    for ax in (ax_mag, ax_phase):
+        ax.axvline(nyquist, color="grey", lw=0.8)
+        ax.grid(True, which="both", alpha=0.3)
+    ax_mag.axhline(0.0, color="k", lw=0.8)
+    ax_phase.axhline(-180.0, color="k", lw=0.8)
+    ax_mag.set_ylabel("|L| (dB)")
+    ax_phase.set_ylabel("phase L (deg)")
+    ax_phase.set_xlabel("frequency (rad/s); grey: Nyquist")
+    ax_mag.set_title(title)
+    ax_mag.legend(fontsize=7, ncol=2)
+    ax_mag.set_ylim(-60, 60)
+    fig.tight_layout()
+    return fig
+
+
+def nyquist_figure(models: list[LoopModel], title: str = ""):
+    """L(e^(j w T)) in the complex plane near -1, with the unit circle."""
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 6))
+    speeds = sorted({m.speed_mps for m in models})
+    for m in models:
+        response = m.loop_response(m.frequency_grid(4000))
+        style = _SPEED_STYLES[speeds.index(m.speed_mps) % len(_SPEED_STYLES)]
+        colour = _LEVEL_COLOURS[(m.level - 1) % len(_LEVEL_COLOURS)]
+        ax.plot(response.real, response.imag, style, color=colour, lw=1.0,
+                label=f"level {m.level}, {m.speed_mps:g} m/s")
+    circle = np.exp(1j * np.linspace(0, 2 * np.pi, 200))
+    ax.plot(circle.real, circle.imag, color="grey", lw=0.8)
+    ax.plot([-1], [0], "k+", ms=12)
+    ax.set_xlim(-3, 1)
+    ax.set_ylim(-2, 2)
+    ax.set_aspect("equal")
+    ax.grid(True, alpha=0.3)
+    ax.set_xlabel("Re L")
+    ax.set_ylabel("Im L")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def step_figure(t_linear, y_linear, t_nonlinear, y_nonlinear, title: str = ""):
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(t_linear, y_linear, "k-", label="linear closed loop")
+    ax.plot(t_nonlinear, y_nonlinear, "r--", label="full diagram (keypoint camera)")
+    ax.axhline(1.0, color="grey", lw=0.8)
+    ax.axhline(0.9, color="grey", lw=0.5, ls=":")
+    ax.set_xlabel("time from the setpoint step (s)")
+    ax.set_ylabel("forward distance change / step")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
