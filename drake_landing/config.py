@@ -251,6 +251,9 @@ class ControllerConfig:
     # Land only when the predicted touchdown point is inside this fraction of the landing
     # threshold (0: the paper's trigger, on the current error alone).
     landing_predicted_fraction: float = 0.5
+    # ... relaxed linearly to the whole box over this time after the box is first reached
+    # (0: never), so that noise at speed cannot hold the landing off for ever.
+    landing_predicted_relax_s: float = 10.0
 
 
 @dataclass
@@ -670,6 +673,9 @@ def validate(s: Scenario) -> None:
     _require(k.scan_yaw_pct != 0, "controller.scan_yaw_pct", "must not be 0 (no scanning)")
     _require(k.landing_throttle_pct < 0, "controller.landing_throttle_pct",
              f"must be < 0 to descend (got {k.landing_throttle_pct})")
+    _require(math.isfinite(k.landing_predicted_relax_s) and k.landing_predicted_relax_s >= 0,
+             "controller.landing_predicted_relax_s",
+             f"must be >= 0 s (got {k.landing_predicted_relax_s})")
     _require(0 <= k.landing_predicted_fraction <= 1, "controller.landing_predicted_fraction",
              f"must be in [0, 1] (got {k.landing_predicted_fraction})")
     _require(s.control in CONTROL_KINDS, "control",

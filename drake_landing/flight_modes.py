@@ -19,8 +19,9 @@ Modes (the paper's, plus the take-off that precedes them):
   throttle -100 % until touchdown; latched). Beyond the paper, the trigger also waits until
   the touchdown point predicted from the error's rate, one frame of latency and the fall
   (with the fall-back that drag causes while the thrust is cut) lies inside
-  ``landing_predicted_fraction`` of the threshold; the time the threshold was first reached
-  is recorded as the paper's "time to achieve the landing threshold".
+  ``landing_predicted_fraction`` of the threshold (relaxed to the whole box over
+  ``landing_predicted_relax_s`` after it is first reached); the time the threshold was
+  first reached is recorded as the paper's "time to achieve the landing threshold".
 
 The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
 TRACKING). Each axis of the override is ``PID`` (the PID's command), ``SET`` (the override
@@ -77,6 +78,7 @@ class ModeParams:
     # fall-back while the thrust is cut must be inside this fraction of the threshold
     # (0: off, the paper's trigger on the error alone).
     landing_predicted_fraction: float
+    landing_predicted_relax_s: float
     fall_time_s: float  # from the hover height with the thrust cut
     drag_linear: float  # N/(m/s), the UAV's drag model (for the fall-back)
     drag_quadratic: float
@@ -105,6 +107,7 @@ class ModeParams:
                    scan_backoff_pitch_pct=k.scan_backoff_pitch_pct,
                    period_s=s.outer_loop_period_s,
                    landing_predicted_fraction=k.landing_predicted_fraction,
+                   landing_predicted_relax_s=k.landing_predicted_relax_s,
                    fall_time_s=math.sqrt(2 * max(k.hover_height_m - s.uav.body_size_m[2] / 2,
                                                  0.0) / GRAVITY_MPS2),
                    drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
@@ -242,7 +245,8 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
             s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
         if filter_active and inside and _touchdown_predicted_inside(
-                params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state):
+                params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
+                t - s[_THRESHOLD_T]):
             mode = LANDING
             s[_LATCHED] = 1.0
             override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
@@ -289,11 +293,21 @@ def fall_back_m(params: ModeParams, uav_state) -> float:
     return 0.5 * drag_accel * params.fall_time_s**2
 
 
+def predicted_fraction(params: ModeParams, since_threshold_s: float) -> float:
+    """The fraction of the box the predicted touchdown must be inside: landing_predicted_
+    fraction when the box is first reached, growing linearly to 1 over
+    landing_predicted_relax_s (0: never), so noise at speed cannot hold the landing off."""
+    f = params.landing_predicted_fraction
+    if params.landing_predicted_relax_s <= 0 or not since_threshold_s > 0:
+        return f
+    return f + (1.0 - f) * min(1.0, since_threshold_s / params.landing_predicted_relax_s)
+
+
 def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_fwd,
-                                prev_side, uav_state) -> bool:
+                                prev_side, uav_state, since_threshold_s: float = 0.0) -> bool:
     """Whether the touchdown point, predicted one frame of latency plus the fall ahead, is
-    inside landing_predicted_fraction of the threshold. While the thrust is cut only drag
-    acts, so the UAV falls back relative to the platform by (drag / m) t^2 / 2."""
+    inside predicted_fraction() of the threshold. While the thrust is cut only drag acts,
+    so the UAV falls back relative to the platform by (drag / m) t^2 / 2."""
     if params.landing_predicted_fraction <= 0:
         return True
     if math.isnan(prev_fwd):
@@ -304,7 +318,7 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
     fall_back = fall_back_m(params, uav_state)
     predicted_fwd = fwd_error + fwd_rate * lead + fall_back
     predicted_side = side_error + side_rate * lead
-    limit = params.landing_predicted_fraction * params.threshold_m
+    limit = predicted_fraction(params, since_threshold_s) * params.threshold_m
     return abs(predicted_fwd) <= limit and abs(predicted_side) <= limit
 
 

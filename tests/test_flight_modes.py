@@ -1,6 +1,7 @@
 """The flight mode selector's transition table, on the Drake system with fixed inputs."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -186,3 +187,16 @@ def test_collision_after_a_gap_uses_no_stale_rate():
     mode, cmd = s.tick(0.2, pose(fwd=FWD_SP - 0.5), uav(vx=1.0))
     assert mode == "collision"
     assert cmd[fm.PITCH] == PARAMS.collision_pitch_pct
+
+
+def test_predicted_fraction_relaxes_to_the_whole_box():
+    """Half the box when it is first reached, the whole box after landing_predicted_relax_s:
+    noise at speed can delay the landing but not hold it off for ever."""
+    p = dataclasses.replace(PARAMS, landing_predicted_fraction=0.5,
+                            landing_predicted_relax_s=10.0)
+    assert fm.predicted_fraction(p, 0.0) == 0.5
+    assert fm.predicted_fraction(p, 5.0) == pytest.approx(0.75)
+    assert fm.predicted_fraction(p, 30.0) == 1.0
+    assert fm.predicted_fraction(p, math.nan) == 0.5  # threshold not reached yet
+    never = dataclasses.replace(p, landing_predicted_relax_s=0.0)
+    assert fm.predicted_fraction(never, 30.0) == 0.5
