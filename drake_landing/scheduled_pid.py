@@ -87,8 +87,13 @@ def drag_feedforward(setup: PidSetup, platform_velocity_mps) -> tuple[float, flo
 
 
 # Platform-velocity estimate state: [initialized, velocity forward, left (m/s), the side and
-# forward errors as seen at the last update (m), acceleration forward, left (m/s^2)].
-PLATFORM_VELOCITY_STATE_SIZE = 7
+# forward errors as seen at the last update (m), acceleration forward, left (m/s^2),
+# consecutive gated-out updates].
+PLATFORM_VELOCITY_STATE_SIZE = 8
+# Updates whose measured velocity is further than this from the prediction are skipped (a
+# flipped or re-acquired estimate jumps by metres in one frame); this many in a row restart it.
+VELOCITY_GATE_MPS = 2.0
+VELOCITY_GATE_RESTART = 5
 
 
 def alpha_beta_gains(period_s: float, time_constant_s: float) -> tuple[float, float]:
@@ -100,21 +105,31 @@ def alpha_beta_gains(period_s: float, time_constant_s: float) -> tuple[float, fl
 
 
 def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_rate: float,
-                             side_rate: float, fresh: bool, errors_seen) -> np.ndarray:
+                             side_rate: float, fresh: bool, errors_seen,
+                             trusted: bool = True) -> np.ndarray:
     """The platform's velocity in the UAV's heading frame: its autopilot's own velocity (no
     GPS) plus the rates of the cue's forward and side errors, smoothed by an alpha-beta
     tracker of time constant velocity_filter_s (restarted after a gap in the estimates).
-    errors_seen: this update's (side, forward) errors, kept for the next rates."""
+    errors_seen: this update's (side, forward) errors, kept for the next rates. Untrusted
+    estimates (the pose filter restarting) only propagate it, and a measurement more than
+    VELOCITY_GATE_MPS from the prediction is skipped, so an estimate that jumps cannot
+    poison the derivative for the tracker's memory."""
     measured = np.array(platform_velocity(uav_state, fwd_rate, side_rate))
     if fresh or state[0] < 0.5 or setup.velocity_filter_s == 0:
-        return np.r_[1.0, measured, errors_seen, 0.0, 0.0]
+        return np.r_[1.0, measured, errors_seen, 0.0, 0.0, 0.0]
     T = setup.period_s
     alpha, beta = alpha_beta_gains(T, setup.velocity_filter_s)
     velocity, accel = state[1:3], state[5:7]
     predicted = velocity + accel * T
     residual = measured - predicted
+    if not trusted:
+        return np.r_[1.0, predicted, errors_seen, accel, state[7]]
+    if np.abs(residual).max() > VELOCITY_GATE_MPS:
+        if state[7] + 1 >= VELOCITY_GATE_RESTART:
+            return np.r_[1.0, measured, errors_seen, 0.0, 0.0, 0.0]
+        return np.r_[1.0, predicted, errors_seen, accel, state[7] + 1]
     return np.r_[1.0, predicted + alpha * residual, errors_seen,
-                 accel + beta / T * residual]
+                 accel + beta / T * residual, 0.0]
 
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
@@ -122,7 +137,7 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                uav_state=None, setpoint_offset=None, velocity_state=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
-    state (5)) for one valid estimate. applied/overridden: what the selector flew, and on
+    state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
     which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
     there is no feedforward and every derivative is the vision error's difference."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
@@ -152,7 +167,8 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     d_side = d_fwd = None
     if uav_state is not None:
         velocity = platform_velocity_update(setup, velocity, uav_state, rates[1], rates[0],
-                                            fresh, (e[0], e[1]))
+                                            fresh, (e[0], e[1]),
+                                            trusted=cue_pose[I["filter_active"]] > 0.5)
         roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
         if setup.velocity_filter_s > 0:
             # The relative velocity: the platform's (slow, filtered) minus the UAV's own
