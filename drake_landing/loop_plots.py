@@ -3,7 +3,6 @@ frequency responses come from the models)."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -14,39 +13,25 @@ _SPEED_STYLES = ("-", "--", "-.", ":")
 _LEVEL_COLOURS = ("tab:red", "tab:blue", "tab:green")
 
 
-def _unwrapped_phase_deg(response: np.ndarray) -> np.ndarray:
-    phase = np.degrees(np.unwrap(np.angle(response)))
-    # Start within (-360, 0] so loops read as the usual -180 deg crossing.
-    return phase - 360.0 * np.ceil(phase[0] / 360.0)
-
-
 def bode_figure(models: list[LoopModel], title: str = ""):
-    """Magnitude and phase of L(e^(j w T)) for each model: levels by colour, operating
-    speeds by line style; the -180 deg line and the Nyquist frequency marked."""
+    """python-control's Bode plot of L(e^(j w T)) for each model (its exact frequency
+    response as FRD data): levels by colour, operating speeds by line style."""
+    import control
     import matplotlib.pyplot as plt
-    fig, (ax_mag, ax_phase) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True, squeeze=False)
     speeds = sorted({m.speed_mps for m in models})
     for m in models:
         omega = m.frequency_grid(2000)
-        response = m.loop_response(omega)
-        style = _SPEED_STYLES[speeds.index(m.speed_mps) % len(_SPEED_STYLES)]
-        colour = _LEVEL_COLOURS[(m.level - 1) % len(_LEVEL_COLOURS)]
-        label = f"level {m.level}, {m.speed_mps:g} m/s"
-        ax_mag.semilogx(omega, 20 * np.log10(np.abs(response)), style, color=colour,
-                        label=label, lw=1.2)
-        ax_phase.semilogx(omega, _unwrapped_phase_deg(response), style, color=colour, lw=1.2)
-    nyquist = math.pi / models[0].period_s
-    for ax in (ax_mag, ax_phase):
-        ax.axvline(nyquist, color="grey", lw=0.8)
-        ax.grid(True, which="both", alpha=0.3)
-    ax_mag.axhline(0.0, color="k", lw=0.8)
-    ax_phase.axhline(-180.0, color="k", lw=0.8)
-    ax_mag.set_ylabel("|L| (dB)")
-    ax_phase.set_ylabel("phase L (deg)")
-    ax_phase.set_xlabel("frequency (rad/s); grey: Nyquist")
-    ax_mag.set_title(title)
-    ax_mag.legend(fontsize=7, ncol=2)
-    ax_mag.set_ylim(-60, 60)
+        data = control.frd(m.loop_response(omega), omega, dt=m.period_s,
+                           name=f"{m.axis}{m.level}")
+        control.bode_plot(
+            data, ax=axes, dB=True, deg=True, wrap_phase=False,
+            color=_LEVEL_COLOURS[(m.level - 1) % len(_LEVEL_COLOURS)],
+            linestyle=_SPEED_STYLES[speeds.index(m.speed_mps) % len(_SPEED_STYLES)],
+            label=f"level {m.level}, {m.speed_mps:g} m/s", title=title)
+    axes[0, 0].axhline(0.0, color="k", lw=0.8)
+    axes[1, 0].axhline(-180.0, color="k", lw=0.8)
+    axes[0, 0].set_ylim(-60, 60)
     fig.tight_layout()
     return fig
 
