@@ -331,13 +331,15 @@ def controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities, axis
     sigma = sens.kappa_r  # pitch: d = v_p - own; roll: d = own - v_p
 
     def step(x, w):
-        buffer, e_prev, integral, v_hat, a_hat = x[:n], x[n], x[n + 1], x[n + 2], x[n + 3]
+        buffer, e_prev, integral, v_hat, a_hat, m_prev = x[:n], *x[n:n + 5]
         pos, vel, r = w
-        e = sens.h_pos * taps @ buffer + sens.h_vel * vel + sens.s_r * r
-        rate = (e - e_prev) / T
+        measured = sens.h_pos * taps @ buffer + sens.h_vel * vel
+        e = measured + sens.s_r * r
+        rate = (e - e_prev) / T  # the PID's own difference (the paper's derivative)
+        measured_rate = (measured - m_prev) / T  # what the platform-velocity tracker sees
         if complementary:
             predicted = v_hat + a_hat * T
-            residual = sens.kappa_v * vel + sens.kappa_r * rate - predicted
+            residual = sens.kappa_v * vel + sens.kappa_r * measured_rate - predicted
             v_hat, a_hat = predicted + alpha * residual, a_hat + beta / T * residual
             d = sigma * (v_hat - sens.kappa_v * vel) if tau > 0 else rate
             # The error predicted over the frame's latency with that rate.
@@ -347,9 +349,9 @@ def controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities, axis
         else:
             integral = integral + gains.ki * T * e
             u = gains.kp * e + integral + gains.kd * rate
-        return np.r_[pos, buffer[:-1], e, integral, v_hat, a_hat], u
+        return np.r_[pos, buffer[:-1], e, integral, v_hat, a_hat, measured], u
 
-    size = n + 4
+    size = n + 5
     A, B = np.zeros((size, size)), np.zeros((size, 3))
     C, D = np.zeros((1, size)), np.zeros((1, 3))
     for i in range(size):

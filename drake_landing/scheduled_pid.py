@@ -154,20 +154,22 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     rates = np.zeros(4)
     velocity = np.zeros(PLATFORM_VELOCITY_STATE_SIZE) if velocity_state is None \
         else np.asarray(velocity_state, float)
+    # The measured errors (no setpoint offset: a moved setpoint is not platform motion).
+    e_measured = e if setpoint_offset is None else errors(setup, cue_pose, uav_state)
     if not fresh:
         initialized = states[:, pid.INITIALIZED] > 0
-        # Rates of the errors as seen (the PID's previous pitch and roll errors may carry
-        # the latency lead; the velocity state keeps the raw ones).
+        # Rates of the errors as measured (the PID's previous pitch and roll errors may carry
+        # the latency lead and the offset; the velocity state keeps the measured ones).
         previous = states[:, pid.PREVIOUS_ERROR].copy()
         if velocity[0] > 0.5:
             previous[0], previous[1] = velocity[3], velocity[4]
-        rates = np.where(initialized, (e - previous) / dt, 0.0)
+        rates = np.where(initialized, (e_measured - previous) / dt, 0.0)
     e_side, e_fwd = e[0], e[1]
     roll_ff = pitch_ff = 0.0
     d_side = d_fwd = None
     if uav_state is not None:
         velocity = platform_velocity_update(setup, velocity, uav_state, rates[1], rates[0],
-                                            fresh, (e[0], e[1]),
+                                            fresh, (e_measured[0], e_measured[1]),
                                             trusted=cue_pose[I["filter_active"]] > 0.5)
         roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
         if setup.velocity_filter_s > 0:

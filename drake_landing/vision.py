@@ -240,21 +240,31 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                     prior: tuple[float, float] | None = None) -> tuple[float, np.ndarray, float]:
     """4-DoF (yaw about the camera's vertical axis + translation) reprojection-error
     minimization. Returns (yaw, t_C, rms px over the corners). Each seed gets a linear
-    translation; the best is refined by Levenberg-Marquardt. prior = (yaw, weight px/rad)
+    translation and is refined by Levenberg-Marquardt; the lowest refined cost wins.
+    prior = (yaw, weight px/rad)
     adds a Gaussian prior on the yaw (a tracker's prediction), MAP instead of ML."""
     xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
     best = None
+    # Multi-start: each seed is refined, and the lowest refined cost wins. Near eye level
+    # the two-fold planar ambiguity leaves two minima of similar initial cost; choosing on
+    # the unrefined cost picked the wrong one in a few frames out of a hundred.
     for yaw in yaw_seeds:
         t = _level_translation(yaw, xn, p_Q)
         if t[2] <= 0:
             continue
-        r = _residuals(np.r_[yaw, t], K, p_Q, uv, prior)
-        cost = float(r @ r)
+        x, cost = _refine_level(np.r_[yaw, t], K, p_Q, uv, prior)
         if best is None or cost < best[0]:
-            best = (cost, np.r_[yaw, t])
+            best = (cost, x)
     if best is None:
         raise ValueError("no level-camera pose puts the cue in front of the camera")
     x = best[1]
+    fit = _residuals(x, K, p_Q, uv)
+    rms = math.sqrt(float(fit @ fit) / len(p_Q))
+    return float(x[0]), x[1:], rms
+
+
+def _refine_level(x: np.ndarray, K, p_Q, uv, prior) -> tuple[np.ndarray, float]:
+    """Levenberg-Marquardt on the level-camera residuals from x; (x, final cost)."""
     lam = 1e-3
     r = _residuals(x, K, p_Q, uv, prior)
     cost = r @ r
@@ -282,9 +292,7 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                 break
         if improved < 1e-12 * max(cost, 1e-12) or np.abs(delta).max() < 1e-10:
             break
-    fit = _residuals(x, K, p_Q, uv)
-    rms = math.sqrt(float(fit @ fit) / len(p_Q))
-    return float(x[0]), x[1:], rms
+    return x, float(cost)
 
 
 def yaw_of(R_QC: np.ndarray) -> float:
