@@ -35,16 +35,15 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Linearize
 
-from . import cue_model, pose_filter
+from . import pose_filter
 from .autopilot import Autopilot
 from .config import GRAVITY_MPS2, PidGains, Scenario
 from .cue_pose_estimator import CUE_POSE_SIZE, I
 from .flight_modes import platform_velocity
-from .gimbal_frame import R_GC, X_WG_from_state
+from .platform_path import PlatformPath
 from .scheduled_pid import PidSetup, alpha_beta_gains, drag_feedforward, errors
 from .uav_dynamics import STATE_SIZE, InnerLoop, drag_coefficients
 from .uav_plant import UavPlant
@@ -211,15 +210,15 @@ class Sensitivities:
 
 
 def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
-    """The noise-free cue pose (filter active) seen from UAV state x, platform at the world
-    origin heading +x."""
-    X_WC = X_WG_from_state(x, scenario.camera) @ RigidTransform(R_GC, [0.0, 0.0, 0.0])
-    p = scenario.platform
-    X_WP = RigidTransform([0.0, 0.0, p.deck_height_m])
-    fwd, side, vert, yaw = cue_model.relative_pose(X_WC, X_WP @ cue_model.X_PQ(scenario.cue))
+    """The noise-free cue pose (filter active) seen from UAV state x, the platform at rest
+    at its start (the world origin, heading +x)."""
+    from .simulate import true_cue_pose
+    platform = dataclasses.replace(scenario.platform, kind="straight", heading_deg=0.0)
+    truth = true_cue_pose(scenario, x, PlatformPath(platform, 1.0).state(0.0))
     pose = np.zeros(CUE_POSE_SIZE)
     pose[I["valid"]] = pose[I["filter_active"]] = 1.0
-    pose[I["fwd"]], pose[I["side"]], pose[I["vert"]], pose[I["yaw"]] = fwd, side, vert, yaw
+    for name, value in zip(("fwd", "side", "vert", "yaw"), truth):
+        pose[I[name]] = value
     return pose
 
 
@@ -495,10 +494,7 @@ def nonlinear_forward_step(scenario: Scenario, level: int, speed_mps: float,
     the pad (outside every landing box), then the forward setpoint moved step_m closer at
     t = settle_s (long enough for the integral to take over the drag the feedforward
     leaves). y is the true forward distance change / -step_m, t from the step."""
-    from pydrake.systems.analysis import Simulator
-
-    from .diagram import build_landing_diagram
-    from .platform_path import PlatformPath
+    from .diagram import build_landing_diagram, make_simulator
     s = frozen_level(scenario, "pitch", level)
     s = dataclasses.replace(
         s, duration_s=settle_s + duration_s + 1.0,
@@ -506,11 +502,9 @@ def nonlinear_forward_step(scenario: Scenario, level: int, speed_mps: float,
         platform=dataclasses.replace(s.platform, kind="straight", speed_mps=speed_mps,
                                      accel_mps2=1000.0, heading_deg=0.0))
     landing = build_landing_diagram(s)
-    simulator = Simulator(landing.diagram)
-    from pydrake.systems.analysis import ApplySimulatorConfig
-    ApplySimulatorConfig(s.simulator, simulator)
+    simulator = make_simulator(landing, s)
     context = simulator.get_mutable_context()
-    context.SetAccuracy(s.simulator.accuracy)
+    # In flight at the trim, standoff_m behind the pad, instead of on the ground.
     x0, _ = trim(s, speed_mps)
     x0[0] -= standoff_m
     landing.plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0)
