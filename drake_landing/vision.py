@@ -248,27 +248,34 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     # Multi-start: each seed is refined, and the lowest refined cost wins. Near eye level
     # the two-fold planar ambiguity leaves two minima of similar initial cost; choosing on
     # the unrefined cost picked the wrong one in a few frames out of a hundred.
+    # A few iterations from each seed tell the basins apart; only the winner is refined to
+    # convergence (the cost of a frame stays close to one solve).
+    tried = []
     for yaw in yaw_seeds:
+        if any(abs(yaw - other) < 0.03 for other in tried):  # the same basin
+            continue
+        tried.append(yaw)
         t = _level_translation(yaw, xn, p_Q)
         if t[2] <= 0:
             continue
-        x, cost = _refine_level(np.r_[yaw, t], K, p_Q, uv, prior)
+        x, cost = _refine_level(np.r_[yaw, t], K, p_Q, uv, prior, iterations=3)
         if best is None or cost < best[0]:
             best = (cost, x)
     if best is None:
         raise ValueError("no level-camera pose puts the cue in front of the camera")
-    x = best[1]
+    x, _ = _refine_level(best[1], K, p_Q, uv, prior)
     fit = _residuals(x, K, p_Q, uv)
     rms = math.sqrt(float(fit @ fit) / len(p_Q))
     return float(x[0]), x[1:], rms
 
 
-def _refine_level(x: np.ndarray, K, p_Q, uv, prior) -> tuple[np.ndarray, float]:
+def _refine_level(x: np.ndarray, K, p_Q, uv, prior, iterations: int = 30
+                  ) -> tuple[np.ndarray, float]:
     """Levenberg-Marquardt on the level-camera residuals from x; (x, final cost)."""
     lam = 1e-3
     r = _residuals(x, K, p_Q, uv, prior)
     cost = r @ r
-    for _ in range(30):
+    for _ in range(iterations):
         J = np.empty((len(r), 4))
         for j in range(4):
             step = 1e-6 * max(1.0, abs(x[j]))
