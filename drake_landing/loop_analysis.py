@@ -67,7 +67,6 @@ AXIS_SPECS = {
     "yaw": AxisSpec(command=2, position=5, velocity=11, error=2, quantity="yaw"),
     "throttle": AxisSpec(command=3, position=2, velocity=8, error=3, quantity="vert"),
 }
-_QUANTITY_INDEX = {"fwd": 0, "side": 1, "vert": 2, "yaw": 3}  # in relative_pose
 
 
 def axis_levels(scenario: Scenario, axis: str) -> list[PidGains]:
@@ -119,7 +118,7 @@ def linearize_uav(scenario: Scenario, speed_mps: float) -> control.StateSpace:
     context.SetContinuousState(x0)
     diagram.get_input_port(0).FixValue(context, u0)
     xdot = diagram.EvalTimeDerivatives(context).CopyToVector()
-    drift = np.abs(xdot[3:] - np.r_[np.zeros(3), np.zeros(6)]).max()
+    drift = np.abs(xdot[3:]).max()  # every state but the position is steady
     if drift > 1e-6:
         raise RuntimeError(f"trim at {speed_mps} m/s is not steady: |d/dt| = {drift:.2e}")
     # Only the position drifts (checked above), and nothing depends on it: the expansion is
@@ -167,18 +166,6 @@ def plant_channel(plant_ct: control.StateSpace, axis: str, period_s: float
 
 # ----------------------------------------------------------------------- the controller
 
-def pid_tf(gains: PidGains, period_s: float) -> control.TransferFunction:
-    """C(z) of pid_step: kp e + ki T sum(e) (this step included) + kd (e - e_prev) / T."""
-    T = period_s
-    z = control.tf([1, 0], [1], T)
-    return gains.kp + gains.ki * T * z / (z - 1) + gains.kd * (z - 1) / (T * z)
-
-
-def rate_tf(period_s: float) -> control.TransferFunction:
-    z = control.tf([1, 0], [1], period_s)
-    return (z - 1) / (period_s * z)
-
-
 def filter_fir(scenario: Scenario) -> np.ndarray:
     """The filter's taps, oldest sample first: its output is taps @ window."""
     e = scenario.estimator
@@ -190,10 +177,6 @@ def filter_tf(scenario: Scenario) -> control.TransferFunction:
     n = len(taps)
     # Newest sample first in z^-k powers: taps[n - 1] z^0 + taps[n - 2] z^-1 + ...
     return control.tf(taps[::-1].tolist(), [1.0] + [0.0] * (n - 1), scenario.outer_loop_period_s)
-
-
-def delay_tf(period_s: float, samples: int = 1) -> control.TransferFunction:
-    return control.tf([1.0], [1.0] + [0.0] * samples, period_s)
 
 
 @dataclass(frozen=True)
@@ -236,8 +219,8 @@ def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
         x[index] += d
         return x
 
-    q = _QUANTITY_INDEX[spec.quantity]
-    q_pos = central(lambda d: cue_model_quantity(scenario, with_state(spec.position, d), q))
+    field = I[spec.quantity]
+    q_pos = central(lambda d: _cue_pose(scenario, with_state(spec.position, d))[field])
     h_pos = central(lambda d: errors(setup, _cue_pose(scenario, with_state(spec.position, d)),
                                      x0)[spec.error])
     pose0 = _cue_pose(scenario, x0)
@@ -265,10 +248,6 @@ def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
         kappa_r = central(lambda d: platform_velocity(x0, *rates(d))[component])
     return Sensitivities(h_pos=h_pos, h_vel=h_vel, s_r=s_r, q_pos=q_pos, g_ff=g_ff,
                          kappa_v=kappa_v, kappa_r=kappa_r)
-
-
-def cue_model_quantity(scenario: Scenario, x: np.ndarray, index: int) -> float:
-    return float(_cue_pose(scenario, x)[[I["fwd"], I["side"], I["vert"], I["yaw"]][index]])
 
 
 # ------------------------------------------------------------------------------ the loop
