@@ -39,6 +39,7 @@ class EstimatorSetup:
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> EstimatorSetup:
+        """The estimator's parameters from a scenario and the camera matrix K."""
         e, cam = scenario.estimator, scenario.camera
         return cls(
             K=K, width=cam.width, height=cam.height,
@@ -154,10 +155,12 @@ class CuePoseEstimator(LeafSystem):
         prior_box = tuple(track[1:5]) if track[0] > 0 else None
 
         value = self._input.Eval(context)
-        # While the filter is active (and the last frame was seen), its yaw is the prior.
+        # While the cue is in sight, the last estimate's yaw (filtered once the window is
+        # full) is the prior: near eye level the planar ambiguity's mirror branch wins a few
+        # frames in ten without it, and one such frame while the window fills used to lock
+        # the filter onto the mirror (side and yaw flipped).
         yaw_prior = None
-        if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["filter_active"]] > 0.5 \
-                and pose_vec[I["valid"]] > 0.5:
+        if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["valid"]] > 0.5:
             yaw_prior = (pose_vec[I["yaw"]], setup.yaw_prior_sigma_rad)
         if self._source == "image":
             rgba = np.asarray(value.data)

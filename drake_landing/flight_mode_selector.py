@@ -21,6 +21,7 @@ class FlightModeSelector(LeafSystem):
         - cue_pose
         - pid_command
         - uav_state
+        - platform_velocity (optional)
         output_ports:
         - command
         - overridden
@@ -31,6 +32,10 @@ class FlightModeSelector(LeafSystem):
     - ``pid_command`` (4, %): from :class:`ScheduledPid`.
     - ``uav_state`` (12): the autopilot's own state estimate (altitude for take-off,
       velocity for braking); the relative pose comes only from the cue.
+    - ``platform_velocity`` (2, m/s): the platform's velocity ``[forward, left]`` in the UAV's
+      heading frame (from :class:`ScheduledPid`'s tracker): the predicted touchdown point's
+      side rate is the UAV's own lateral velocity minus it; unconnected or NaN: the
+      difference of the last two estimates.
     - ``command`` (4, %): to the autopilot (direct feedthrough of ``pid_command``).
     - ``overridden`` (4): 1 on each axis where ``command`` is not the PID's.
     - ``mode`` (1): the mode code, ``flight_modes.MODE_NAMES``.
@@ -44,6 +49,7 @@ class FlightModeSelector(LeafSystem):
         self._cue_pose = self.DeclareVectorInputPort("cue_pose", CUE_POSE_SIZE)
         self._pid = self.DeclareVectorInputPort("pid_command", 4)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
+        self._platform_velocity = self.DeclareVectorInputPort("platform_velocity", 2)
         self._state = self.DeclareDiscreteState(flight_modes.initial_state())
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(
@@ -70,6 +76,9 @@ class FlightModeSelector(LeafSystem):
     def uav_state_input_port(self):
         return self._uav
 
+    def platform_velocity_input_port(self):
+        return self._platform_velocity
+
     def command_output_port(self):
         return self._command
 
@@ -86,8 +95,11 @@ class FlightModeSelector(LeafSystem):
         return context.get_discrete_state(self._state).get_value()
 
     def _update(self, context, discrete_state):
+        velocity = self._platform_velocity.Eval(context) \
+            if self._platform_velocity.HasValue(context) else None
         new = flight_modes.step(self._params, self._selector_state(context), context.get_time(),
-                                self._cue_pose.Eval(context), self._uav.Eval(context))
+                                self._cue_pose.Eval(context), self._uav.Eval(context),
+                                velocity)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)
 
     def _calc_command(self, context, output):

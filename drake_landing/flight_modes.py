@@ -19,8 +19,9 @@ Modes (the paper's, plus the take-off that precedes them):
   throttle -100 % until touchdown; latched). Beyond the paper, the trigger also waits until
   the touchdown point predicted from the error's rate, one frame of latency and the fall
   (with the fall-back that drag causes while the thrust is cut) lies inside
-  ``landing_predicted_fraction`` of the threshold (relaxed to the whole box over
-  ``landing_predicted_relax_s`` after it is first reached); the time the threshold was
+  ``landing_predicted_fraction`` of the threshold (relaxed to
+  ``landing_predicted_max_fraction`` over ``landing_predicted_relax_s`` after it is first
+  reached); the time the threshold was
   first reached is recorded as the paper's "time to achieve the landing threshold".
 
 The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
@@ -56,6 +57,7 @@ _HOW = slice(13, 17)
 
 @dataclass(frozen=True)
 class ModeParams:
+    """The mode selector's parameters (from the scenario's controller, landing and UAV sections)."""
     fwd_setpoint_m: float
     threshold_m: float
     takeoff_altitude_m: float
@@ -79,6 +81,7 @@ class ModeParams:
     # (0: off, the paper's trigger on the error alone).
     landing_predicted_fraction: float
     landing_predicted_relax_s: float
+    landing_predicted_max_fraction: float
     fall_time_s: float  # from the hover height with the thrust cut
     drag_linear: float  # N/(m/s), the UAV's drag model (for the fall-back)
     drag_quadratic: float
@@ -88,6 +91,7 @@ class ModeParams:
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> ModeParams:
+        """The selector's parameters from a scenario."""
         k = s.controller
         c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
         return cls(fwd_setpoint_m=forward_setpoint_m(s), threshold_m=s.landing.threshold_m,
@@ -108,6 +112,7 @@ class ModeParams:
                    period_s=s.outer_loop_period_s,
                    landing_predicted_fraction=k.landing_predicted_fraction,
                    landing_predicted_relax_s=k.landing_predicted_relax_s,
+                   landing_predicted_max_fraction=k.landing_predicted_max_fraction,
                    fall_time_s=math.sqrt(2 * max(k.hover_height_m - s.uav.body_size_m[2] / 2,
                                                  0.0) / GRAVITY_MPS2),
                    drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
@@ -127,6 +132,7 @@ def vertical_setpoint_m(s: Scenario) -> float:
 
 
 def initial_state() -> np.ndarray:
+    """The selector's state before the first tick: take-off, nothing seen yet."""
     state = np.zeros(STATE_SIZE)
     state[_MODE] = TAKEOFF
     state[_LAST_VALID] = -math.inf
@@ -138,14 +144,17 @@ def initial_state() -> np.ndarray:
 
 
 def mode_of(state: np.ndarray) -> int:
+    """The current mode code (an index of MODE_NAMES)."""
     return int(state[_MODE])
 
 
 def tracking_start_time(state: np.ndarray) -> float:
+    """When tracking began (s), NaN until it has."""
     return float(state[_TRACK_START])
 
 
 def threshold_time(state: np.ndarray) -> float:
+    """When the landing box was first reached (s), NaN until it has."""
     return float(state[_THRESHOLD_T])
 
 
@@ -162,8 +171,11 @@ def _brake(params: ModeParams, uav_state: np.ndarray) -> tuple[float, float]:
 
 
 def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
-         uav_state: np.ndarray) -> np.ndarray:
-    """The selector's update at time t, from the estimate of the previous frame."""
+         uav_state: np.ndarray, platform_velocity_mps=None) -> np.ndarray:
+    """The selector's update at time t, from the estimate of the previous frame.
+    platform_velocity_mps: (forward, left) in the UAV's heading frame from a tracker (the
+    PID's); with it the predicted touchdown's side rate is the UAV's own lateral velocity
+    minus the platform's, else (None or NaN) the difference of the last two estimates."""
     s = state.copy()
     override = np.zeros(4)
     how = np.full(4, PID)
@@ -246,7 +258,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
         if filter_active and inside and _touchdown_predicted_inside(
                 params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
-                t - s[_THRESHOLD_T]):
+                t - s[_THRESHOLD_T], platform_velocity_mps):
             mode = LANDING
             s[_LATCHED] = 1.0
             override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
@@ -295,19 +307,28 @@ def fall_back_m(params: ModeParams, uav_state) -> float:
 
 def predicted_fraction(params: ModeParams, since_threshold_s: float) -> float:
     """The fraction of the box the predicted touchdown must be inside: landing_predicted_
-    fraction when the box is first reached, growing linearly to 1 over
-    landing_predicted_relax_s (0: never), so noise at speed cannot hold the landing off."""
+    fraction when the box is first reached, growing linearly to landing_predicted_max_
+    fraction over landing_predicted_relax_s (0: never), so noise at speed cannot hold the
+    landing off, while the predicted point's own error still has room inside the box."""
     f = params.landing_predicted_fraction
     if params.landing_predicted_relax_s <= 0 or not since_threshold_s > 0:
         return f
-    return f + (1.0 - f) * min(1.0, since_threshold_s / params.landing_predicted_relax_s)
+    ramp = min(1.0, since_threshold_s / params.landing_predicted_relax_s)
+    return f + (params.landing_predicted_max_fraction - f) * ramp
 
 
 def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_fwd,
-                                prev_side, uav_state, since_threshold_s: float = 0.0) -> bool:
+                                prev_side, uav_state, since_threshold_s: float = 0.0,
+                                platform_velocity_mps=None) -> bool:
     """Whether the touchdown point, predicted one frame of latency plus the fall ahead, is
     inside predicted_fraction() of the threshold. While the thrust is cut only drag acts,
-    so the UAV falls back relative to the platform by (drag / m) t^2 / 2."""
+    so the UAV falls back relative to the platform by (drag / m) t^2 / 2. The forward rate is
+    the difference of the last two estimates; the side rate is the UAV's own (fast, now) minus
+    the platform's lateral velocity from a tracker when it has one: the difference of two
+    estimates is noisy (5 mm of estimate noise is 0.05 m/s of rate, 1-3 cm of predicted
+    point), and sideways the platform hardly accelerates. Forward it does (0 to 8.5 m/s at
+    1 m/s^2), and the tracker overshoots by up to 0.4 m/s for a second after the
+    acceleration ends: touchdowns then landed 5-13 cm ahead of the prediction."""
     if params.landing_predicted_fraction <= 0:
         return True
     if math.isnan(prev_fwd):
@@ -315,6 +336,8 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
     lead = params.period_s + params.fall_time_s
     fwd_rate = (fwd_error - prev_fwd) / params.period_s
     side_rate = (side_error - prev_side) / params.period_s
+    if platform_velocity_mps is not None and np.all(np.isfinite(platform_velocity_mps)):
+        side_rate = body_velocity(uav_state)[1] - float(platform_velocity_mps[1])
     fall_back = fall_back_m(params, uav_state)
     predicted_fwd = fwd_error + fwd_rate * lead + fall_back
     predicted_side = side_error + side_rate * lead

@@ -29,6 +29,7 @@ DIAGNOSTICS_SIZE = 16
 
 @dataclass(frozen=True)
 class PidSetup:
+    """The ScheduledPid's parameters: one schedule per axis, setpoints and the tracker's."""
     roll: pid.AxisSchedule
     pitch: pid.AxisSchedule
     yaw: pid.AxisSchedule
@@ -40,9 +41,13 @@ class PidSetup:
     modes: ModeParams  # for the fall-back of the landing aim point
     velocity_filter_s: float = 0.0  # the platform-velocity estimate's time constant
     latency_lead_s: float = 0.0  # pitch/roll errors predicted this far ahead
+    approach_speed_mps: float = 0.0  # closing-speed reference far from the setpoint (0: off)
+    approach_gain_per_s: float = 1.0
+    approach_start_m: float = 0.3
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:
+        """The PID's parameters from a scenario."""
         k = s.controller
 
         def schedule(levels, switches):
@@ -59,7 +64,21 @@ class PidSetup:
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
                    yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
                    modes=ModeParams.from_scenario(s), velocity_filter_s=k.velocity_filter_s,
-                   latency_lead_s=k.latency_lead_s)
+                   latency_lead_s=k.latency_lead_s, approach_speed_mps=k.approach_speed_mps,
+                   approach_gain_per_s=k.approach_gain_per_s,
+                   approach_start_m=k.approach_start_m)
+
+
+def approach_rate(setup: PidSetup, error: float) -> float:
+    """The closing speed (m/s) asked for at this error: zero inside approach_start_m (the
+    linear loop the margins were computed for), then a ramp of approach_gain_per_s up to
+    approach_speed_mps. Added to the error's rate it makes the derivative act on the
+    deviation from that closing speed."""
+    if setup.approach_speed_mps <= 0:
+        return 0.0
+    excess = max(abs(error) - setup.approach_start_m, 0.0)
+    return math.copysign(min(setup.approach_speed_mps, setup.approach_gain_per_s * excess),
+                         error)
 
 
 def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None,
@@ -180,6 +199,12 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
             if not fresh:
                 e_side += setup.latency_lead_s * d_side
                 e_fwd += setup.latency_lead_s * d_fwd
+            if cue_pose[I["filter_active"]] > 0.5:
+                # Only on a settled estimate: while the pose filter restarts the tracker
+                # coasts, and a closing speed asked on top of a stale velocity drove one
+                # approach at 3 m/s into the cue.
+                d_side += approach_rate(setup, e_side)
+                d_fwd += approach_rate(setup, e_fwd)
     new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale, fresh,
                                 roll_ff, d_side)
     new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale, fresh,
@@ -215,6 +240,7 @@ class ScheduledPid(LeafSystem):
         output_ports:
         - pid_command
         - diagnostics
+        - platform_velocity
 
     - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
     - ``applied_command`` (4, %): the command flown over the last period, and
@@ -227,6 +253,9 @@ class ScheduledPid(LeafSystem):
       modes (landing box, collision) keep the pad's own setpoints.
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
+    - ``platform_velocity`` (2, m/s): the tracker's platform velocity ``[forward, left]`` in
+      the UAV's heading frame (NaN until it has one, or with ``velocity_filter_s`` 0): the
+      mode selector predicts the touchdown's side drift with it.
     """
 
     def __init__(self, setup: PidSetup):
@@ -242,9 +271,12 @@ class ScheduledPid(LeafSystem):
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
         self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
         self._velocity = self.DeclareDiscreteState(PLATFORM_VELOCITY_STATE_SIZE)
+        self._platform_velocity = self.DeclareDiscreteState(np.full(2, np.nan))
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
         self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
+        self._platform_velocity_port = self.DeclareStateOutputPort(
+            "platform_velocity", self._platform_velocity)
 
     @property
     def setup(self) -> PidSetup:
@@ -271,6 +303,9 @@ class ScheduledPid(LeafSystem):
     def diagnostics_output_port(self):
         return self._diagnostics_port
 
+    def platform_velocity_output_port(self):
+        return self._platform_velocity_port
+
     def _update(self, context, discrete_state):
         cue_pose = self._cue_pose.Eval(context)
         applied = self._applied.Eval(context) if self._applied.HasValue(context) else None
@@ -293,3 +328,6 @@ class ScheduledPid(LeafSystem):
         discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)
         discrete_state.get_mutable_vector(self._stale).SetFromVector([0.0])
         discrete_state.get_mutable_vector(self._velocity).SetFromVector(velocity)
+        known = uav_state is not None and self._setup.velocity_filter_s > 0 and velocity[0] > 0.5
+        discrete_state.get_mutable_vector(self._platform_velocity).SetFromVector(
+            velocity[1:3] if known else np.full(2, np.nan))

@@ -176,3 +176,34 @@ def test_rendered_estimate_at_15m_tracked(rendered):
     err = pose[I["fwd"]:I["yaw"] + 1] - truth
     assert abs(err[0]) < 0.01 * 15.0  # 1 % of range
     assert abs(err[2]) < 0.05
+
+
+def test_yaw_prior_holds_the_branch_while_the_filter_fills():
+    """At eye level with the cue, 4.5 m ahead and 1.2 m to the side, the planar ambiguity's
+    mirror branch (yaw and side flipped) wins a few frames in ten when each frame is solved
+    alone. The estimator carries the last estimate's yaw as a prior from the first frame in
+    sight, so no frame of the window that fills after acquisition flips."""
+    scenario, setup = setup_for()
+    truth = np.array([4.5, 1.17, -0.05, 0.15])  # fwd, side, vert (m), yaw (rad)
+    R_CQ = RollPitchYaw(0.0, truth[3], 0.0).ToRotationMatrix().matrix().T
+    t_C = -R_CQ @ np.array([-truth[1], -truth[2], -truth[0]])
+    clean = vision.project(setup.K, R_CQ, t_C, setup.corners_Q)
+    rng = np.random.default_rng(18)
+    frames = [clean + rng.normal(0, 0.3, clean.shape) for _ in range(40)]
+    alone = [vision.estimate_pose(setup.K, setup.corners_Q, uv, setup.pose) for uv in frames]
+    flips_alone = [k for k, p in enumerate(alone) if abs(p.yaw - truth[3]) > 0.1]
+    # The ambiguity is real at this pose, and hits the window that fills (frames 0-9), where
+    # the filter is not active yet; the first frame is right (acquisition happens below eye
+    # level, where the solve is unambiguous, see the take-off).
+    assert abs(alone[0].yaw - truth[3]) < 0.05
+    assert any(k < setup.filter.window for k in flips_alone) and len(flips_alone) >= 4
+    first = 0
+    estimator = CuePoseEstimator(setup, source="keypoints")
+    context = estimator.CreateDefaultContext()
+    flipped = 0
+    for uv in frames[first:]:
+        estimator.keypoints_input_port().FixValue(context, uv)
+        context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(context))
+        raw = estimator.raw_cue_pose_output_port().Eval(context)
+        flipped += abs(raw[I["yaw"]] - truth[3]) > 0.1
+    assert flipped == 0

@@ -189,14 +189,47 @@ def test_collision_after_a_gap_uses_no_stale_rate():
     assert cmd[fm.PITCH] == PARAMS.collision_pitch_pct
 
 
-def test_predicted_fraction_relaxes_to_the_whole_box():
+def test_predicted_fraction_relaxes_to_its_maximum():
     """Half the box when it is first reached, the whole box after landing_predicted_relax_s:
     noise at speed can delay the landing but not hold it off for ever."""
     p = dataclasses.replace(PARAMS, landing_predicted_fraction=0.5,
-                            landing_predicted_relax_s=10.0)
+                            landing_predicted_relax_s=10.0, landing_predicted_max_fraction=1.0)
     assert fm.predicted_fraction(p, 0.0) == 0.5
     assert fm.predicted_fraction(p, 5.0) == pytest.approx(0.75)
     assert fm.predicted_fraction(p, 30.0) == 1.0
+    capped = dataclasses.replace(p, landing_predicted_max_fraction=0.8)
+    assert fm.predicted_fraction(capped, 5.0) == pytest.approx(0.65)
+    assert fm.predicted_fraction(capped, 30.0) == pytest.approx(0.8)
     assert fm.predicted_fraction(p, math.nan) == 0.5  # threshold not reached yet
     never = dataclasses.replace(p, landing_predicted_relax_s=0.0)
     assert fm.predicted_fraction(never, 30.0) == 0.5
+
+
+def test_predicted_side_drift_uses_the_platform_velocity_when_given():
+    """Inside the box, two estimates whose difference says the UAV drifts back towards the
+    centre, while its own velocity says it moves out at 0.3 m/s: on the estimates alone the
+    landing fires; with the tracker's platform velocity (at rest here) the predicted point
+    is outside and it waits."""
+    box = PARAMS.threshold_m
+    side0, side1 = 0.55 * box, 0.45 * box  # estimates: moving in
+
+    def run(platform_velocity):
+        system = FlightModeSelector(PARAMS, SCENARIO.outer_loop_period_s)
+        context = system.CreateDefaultContext()
+        system.pid_command_input_port().FixValue(context, PID_CMD)
+        if platform_velocity is not None:
+            system.platform_velocity_input_port().FixValue(context, platform_velocity)
+        mode = None
+        for t, side in ((0.0, side0), (0.1, side1)):
+            context.SetTime(t)
+            system.cue_pose_input_port().FixValue(context, pose(fwd=FWD_SP, side=side))
+            x = uav()
+            x[7] = 0.3  # moving left at 0.3 m/s: the cue, to its right, moves further right
+            system.uav_state_input_port().FixValue(context, x)
+            context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
+            mode = fm.MODE_NAMES[int(system.mode_output_port().Eval(context)[0])]
+        return mode
+
+    assert run(None) == "landing"
+    assert run(np.zeros(2)) == "tracking"
+    assert run(np.full(2, np.nan)) == "landing"  # unknown: back to the estimates

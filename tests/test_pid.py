@@ -113,3 +113,23 @@ def test_scale_change_is_bumpless():
     for _ in range(40):
         state, scaled = pid.pid_step(ONE, state, 2.0, DT, scale=0.5)
     assert scaled.output < 0.6 * step.output + 0.5 * scaled.i * 2  # ... then halved P.
+
+
+def test_closing_speed_reference_only_far_out():
+    """approach_rate: nothing inside approach_start_m (the analysed linear loop), a ramp of
+    approach_gain_per_s beyond it, capped at approach_speed_mps, with the error's sign."""
+    import dataclasses
+
+    from drake_landing.config import load_scenario
+    from drake_landing.scheduled_pid import PidSetup, approach_rate
+
+    setup = PidSetup.from_scenario(load_scenario(None))
+    assert (setup.approach_speed_mps, setup.approach_gain_per_s,
+            setup.approach_start_m) == (1.0, 1.0, 0.3)
+    assert approach_rate(setup, 0.0) == 0.0
+    assert approach_rate(setup, 0.3) == 0.0 and approach_rate(setup, -0.29) == 0.0
+    assert approach_rate(setup, 0.8) == pytest.approx(0.5)
+    assert approach_rate(setup, -0.8) == pytest.approx(-0.5)
+    assert approach_rate(setup, 5.0) == 1.0 and approach_rate(setup, -5.0) == -1.0
+    off = dataclasses.replace(setup, approach_speed_mps=0.0)
+    assert approach_rate(off, 5.0) == 0.0
