@@ -160,9 +160,10 @@ class EstimatorConfig:
     filter_trend_degree: int = 2  # 1: a line through the window, 2: a parabola
     max_filter_rejections: int = 3
     max_reprojection_error_px: float = 2.0
-    # While tracking, the filtered yaw is a Gaussian prior of this standard deviation on the
-    # next frame's level-camera solve (0: none, every frame on its own as in the paper);
-    # corner_noise_px is the corner noise that weighs it.
+    # While the cue is in sight, the last estimate's yaw (filtered once the window is full)
+    # is a Gaussian prior of this standard deviation on the next frame's level-camera solve
+    # (0: none, every frame on its own as in the paper); corner_noise_px is the corner noise
+    # that weighs it.
     yaw_prior_sigma_deg: float = 3.0
     corner_noise_px: float = 0.3
     # Detection: a crop around the last detection, rescaled so a square spans about
@@ -175,6 +176,7 @@ class EstimatorConfig:
 
 @dataclass
 class PidGains:
+    """One PID level's gains, in % of the command range per m (per rad for yaw)."""
     kp: float = 0.0
     ki: float = 0.0
     kd: float = 0.0
@@ -219,6 +221,14 @@ class ControllerConfig:
     # With velocity_filter_s > 0, pitch and roll act on the vision error predicted this far
     # ahead with that relative velocity: the frame's latency (0: the error as seen).
     latency_lead_s: float = 0.1
+    # Beyond the paper: a closing-speed reference for pitch and roll far from the setpoint,
+    # min(approach_speed_mps, approach_gain_per_s * (|error| - approach_start_m)), added to
+    # the derivative's target (2-DOF: inside approach_start_m the loop is the analysed one,
+    # margins unchanged). It buys the time to threshold the kd/kp ratio the margins need costs
+    # (0: off).
+    approach_speed_mps: float = 1.0
+    approach_gain_per_s: float = 1.0
+    approach_start_m: float = 0.3
     level_hysteresis: float = 0.05  # fraction of each switching value
     integral_limit_pct: float = 100.0
     bumpless_bleed_s: float = 1.0  # a level switch's transfer offset decays with this
@@ -254,6 +264,9 @@ class ControllerConfig:
     # ... relaxed linearly to the whole box over this time after the box is first reached
     # (0: never), so that noise at speed cannot hold the landing off for ever.
     landing_predicted_relax_s: float = 10.0
+    # ... but to at most this fraction: the predicted point is good to about 5 mm, and a
+    # 5 cm box relaxed to its edge let touchdowns land a few mm outside.
+    landing_predicted_max_fraction: float = 0.8
 
 
 @dataclass
@@ -300,6 +313,7 @@ class CommandStep:
 
 @dataclass
 class Scenario:
+    """A whole run: every section of the YAML schema (see README), with its defaults."""
     seed: int = 0
     duration_s: float = 30.0
     outer_loop_period_s: float = 0.1
@@ -483,6 +497,7 @@ def _positive(value: float, name: str) -> None:
 
 
 def camera_vertical_fov_rad(camera: CameraConfig) -> float:
+    """The vertical field of view (rad) that the horizontal one and the aspect ratio give."""
     half_h = math.tan(math.radians(camera.hfov_deg) / 2)
     return 2 * math.atan(half_h * camera.height / camera.width)
 
@@ -658,6 +673,10 @@ def validate(s: Scenario) -> None:
              "controller.velocity_filter_s", f"must be >= 0 s (got {k.velocity_filter_s})")
     _require(math.isfinite(k.latency_lead_s) and k.latency_lead_s >= 0,
              "controller.latency_lead_s", f"must be >= 0 s (got {k.latency_lead_s})")
+    for name, unit in (("approach_speed_mps", "m/s"), ("approach_start_m", "m")):
+        _require(math.isfinite(getattr(k, name)) and getattr(k, name) >= 0,
+                 f"controller.{name}", f"must be >= 0 {unit} (got {getattr(k, name)})")
+    _positive(k.approach_gain_per_s, "controller.approach_gain_per_s")
     _require(0 <= k.drag_feedforward_fraction <= 1, "controller.drag_feedforward_fraction",
              f"must be in [0, 1] (got {k.drag_feedforward_fraction})")
     _require(0 <= k.level_hysteresis < 0.5, "controller.level_hysteresis",
@@ -676,6 +695,10 @@ def validate(s: Scenario) -> None:
     _require(math.isfinite(k.landing_predicted_relax_s) and k.landing_predicted_relax_s >= 0,
              "controller.landing_predicted_relax_s",
              f"must be >= 0 s (got {k.landing_predicted_relax_s})")
+    _require(k.landing_predicted_fraction <= k.landing_predicted_max_fraction <= 1,
+             "controller.landing_predicted_max_fraction",
+             "must be in [controller.landing_predicted_fraction, 1] "
+             f"(got {k.landing_predicted_max_fraction})")
     _require(0 <= k.landing_predicted_fraction <= 1, "controller.landing_predicted_fraction",
              f"must be in [0, 1] (got {k.landing_predicted_fraction})")
     _require(s.control in CONTROL_KINDS, "control",

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 from pydrake.geometry import SceneGraph
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
 from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
@@ -69,7 +69,7 @@ class LandingDiagram:
     camera: RgbdSensor | None  # None with camera.kind keypoints.
     keypoint_camera: KeypointCamera | None
     estimator: CuePoseEstimator
-    pid: ScheduledPid | None  # None with control: script.
+    pid: System | None  # ScheduledPid, or the controller passed in; None with script.
     selector: FlightModeSelector | None
     monitor: LandingMonitor
     uav_log: VectorLogSink
@@ -96,8 +96,19 @@ def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
     return PiecewisePolynomial.ZeroOrderHold(breaks, np.array(samples).T)
 
 
-def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram:
-    """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer."""
+def build_landing_diagram(scenario: Scenario, *, meshcat=None,
+                          controller: System | None = None) -> LandingDiagram:
+    """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer.
+
+    controller: a system to fly instead of the scenario's ScheduledPid (closed loop only).
+    It needs an input port ``cue_pose`` (10, the estimator's output) and an output port
+    ``pid_command`` (4, % roll, pitch, yaw, throttle), like ScheduledPid; any of
+    ``applied_command`` (4), ``overridden`` (4), ``uav_state`` (12) and ``setpoint_offset``
+    (4) it declares is connected as for ScheduledPid. The flight mode selector still
+    supervises it (take-off, scanning, safety, landing)."""
+    if controller is not None and scenario.control != "closed_loop":
+        raise ValueError("a controller replaces the PID of control: closed_loop (this "
+                         f"scenario flies control: {scenario.control})")
     builder = DiagramBuilder()
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     add_ground(scene_graph)
@@ -160,23 +171,38 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None) -> LandingDiagram
     pid, selector, mode_log = None, None, None
     period = scenario.outer_loop_period_s
     if scenario.control == "closed_loop":
-        pid = builder.AddNamedSystem("scheduled_pid",
-                                     ScheduledPid(PidSetup.from_scenario(scenario)))
+        if controller is None:
+            pid = builder.AddNamedSystem("scheduled_pid",
+                                         ScheduledPid(PidSetup.from_scenario(scenario)))
+        else:
+            for name, kind in (("cue_pose", "input"), ("pid_command", "output")):
+                has = controller.HasInputPort if kind == "input" else controller.HasOutputPort
+                if not has(name):
+                    raise ValueError(f"the controller {controller.GetName()!r} has no "
+                                     f"{kind} port named {name!r}")
+            pid = builder.AddSystem(controller)
         selector = builder.AddNamedSystem(
             "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
-        builder.Connect(estimator.cue_pose_output_port(), pid.cue_pose_input_port())
+        builder.Connect(estimator.cue_pose_output_port(), pid.GetInputPort("cue_pose"))
         builder.Connect(estimator.cue_pose_output_port(), selector.cue_pose_input_port())
-        builder.Connect(pid.pid_command_output_port(), selector.pid_command_input_port())
-        builder.Connect(selector.command_output_port(), pid.applied_command_input_port())
-        builder.Connect(selector.overridden_output_port(), pid.overridden_input_port())
+        builder.Connect(pid.GetOutputPort("pid_command"), selector.pid_command_input_port())
+        sources = {"applied_command": selector.command_output_port(),
+                   "overridden": selector.overridden_output_port(),
+                   "uav_state": plant.state_output_port()}
+        for name, source in sources.items():
+            if pid.HasInputPort(name):
+                builder.Connect(source, pid.GetInputPort(name))
+        if pid.HasOutputPort("platform_velocity"):
+            builder.Connect(pid.GetOutputPort("platform_velocity"),
+                            selector.platform_velocity_input_port())
         builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
-        builder.Connect(plant.state_output_port(), pid.uav_state_input_port())
         command_port = selector.command_output_port()
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
         mode_log.set_name("mode_log")
         builder.ExportOutput(selector.mode_output_port(), "mode")
         # Unconnected in a landing (zero offset); loop_analysis steps it.
-        builder.ExportInput(pid.setpoint_offset_input_port(), "setpoint_offset")
+        if pid.HasInputPort("setpoint_offset"):
+            builder.ExportInput(pid.GetInputPort("setpoint_offset"), "setpoint_offset")
     else:
         commands = builder.AddNamedSystem("commands",
                                           TrajectorySource(command_schedule(scenario)))
@@ -231,6 +257,7 @@ def initial_uav_state(scenario: Scenario) -> np.ndarray:
 
 
 def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scenario) -> None:
+    """Puts the UAV at the scenario's initial state in the root context."""
     plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
     plant_context.SetContinuousState(initial_uav_state(scenario))
 

@@ -177,6 +177,7 @@ def summarize(rows: list[dict], wall_time_s: float | None = None) -> dict:
 
 @dataclass
 class SweepOptions:
+    """How to run a sweep: where, how many runs, seed, workers or Dask scheduler, resume."""
     output_dir: Path
     runs: int
     seed: int = 0
@@ -253,25 +254,52 @@ def run_monte_carlo(scenario: Scenario, options: SweepOptions, runner=simulate_o
     return summary
 
 
+EXAMPLES = """\
+examples:
+  python -m drake_landing.monte_carlo --runs 100 --camera keypoints --output /tmp/mc
+      100 landings of the default scenario, keypoint camera, all cores
+  python -m drake_landing.monte_carlo --scenario straight_2mps --runs 50 --seed 3 \\
+      --set 'monte_carlo.thresholds_m: [0.05, 0.15]' --output /tmp/mc2
+      cycle two thresholds, seed 3 (runs are reproducible from seed and index)
+  python -m drake_landing.monte_carlo --runs 100 --output /tmp/mc --resume
+      continue a killed sweep: runs already in runs.csv are skipped
+  python -m drake_landing.monte_carlo --runs 1000 --scheduler tcp://10.0.0.5:8786 --output DIR
+      on an existing dask.distributed cluster (pip install -e ".[distributed]")
+
+writes DIR/runs.csv (a row per run as it finishes), DIR/summary.json and DIR/configs/
+(replay run i: python -m drake_landing.simulate --scenario DIR/configs/run_<i>.yaml).
+"""
+
+
 def make_parser() -> argparse.ArgumentParser:
+    """The command line of python -m drake_landing.monte_carlo."""
     parser = argparse.ArgumentParser(prog="python -m drake_landing.monte_carlo",
-                                     description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", help="scenario YAML file or shipped name (default: "
-                        f"{paths.DEFAULT_SCENARIO})")
-    parser.add_argument("--set", dest="overrides", action="append", default=[])
-    parser.add_argument("--runs", type=int, required=True)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--camera", choices=("rendered", "keypoints"))
-    parser.add_argument("--workers", type=int)
-    parser.add_argument("--scheduler", help="tcp://HOST:PORT (or dask://...) of a dask "
-                        "scheduler; default: a local process pool")
+                                     description=__doc__.splitlines()[0], epilog=EXAMPLES,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--scenario", metavar="FILE", help="scenario YAML file or shipped "
+                        f"name (default: {paths.DEFAULT_SCENARIO})")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="'key.sub: value'", help="override a scenario field "
+                        "(repeatable), e.g. --set 'monte_carlo.speeds_mps: [0.5, 2]'")
+    parser.add_argument("--runs", type=int, required=True, metavar="N",
+                        help="number of landings, e.g. --runs 1500")
+    parser.add_argument("--seed", type=int, default=0, metavar="S",
+                        help="sweep seed; run i draws from (S, i) (default 0)")
+    parser.add_argument("--camera", choices=("rendered", "keypoints"),
+                        help="override camera.kind, e.g. --camera keypoints (fast)")
+    parser.add_argument("--workers", type=int, metavar="K",
+                        help="local processes (default: all cores), e.g. --workers 2")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="tcp://HOST:PORT (or "
+                        "dask://...) of a dask scheduler; default: a local process pool")
     parser.add_argument("--resume", action="store_true", help="skip runs already in runs.csv")
-    parser.add_argument("--quiet", action="store_true")
-    parser.add_argument("--output", type=Path, required=True)
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--output", type=Path, required=True, metavar="DIR",
+                        help="output folder, e.g. --output /tmp/mc")
     return parser
 
 
 def main(argv=None) -> int:
+    """Runs the CLI; exit status 0, or 2 with one line on stderr for bad input."""
     args = make_parser().parse_args(argv)
     from .simulate import resolve_scenario_file
     try:

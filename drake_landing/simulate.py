@@ -45,6 +45,7 @@ LOG_COLUMNS = (
 
 @dataclass
 class RunOptions:
+    """What a run writes and shows besides result.json and log.csv."""
     output_dir: Path
     meshcat: bool = False
     html: bool = False
@@ -61,6 +62,7 @@ def true_cue_pose(scenario: Scenario, uav_state, platform_state) -> np.ndarray:
 
 
 def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[list]:
+    """The rows of log.csv (LOG_COLUMNS) from the logged histories."""
     rows = []
     for k, t in enumerate(times):
         x, p, e, u = uav[:, k], platform[:, k], estimate[:, k], command[:, k]
@@ -104,8 +106,9 @@ def _mode_names(landing: LandingDiagram, context, n: int) -> list[str]:
     return [MODE_NAMES[int(c)] for c in codes[:n]]
 
 
-def run(scenario: Scenario, options: RunOptions) -> dict:
-    """Builds and simulates the scenario; writes the outputs; returns the result summary."""
+def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
+    """Builds and simulates the scenario; writes the outputs; returns the result summary.
+    controller: a system to fly instead of the ScheduledPid (see build_landing_diagram)."""
     if options.snapshot_times_s and scenario.camera.kind != "rendered":
         raise ConfigError("camera.kind", "snapshots need the rendered camera (got "
                           f"{scenario.camera.kind!r})")
@@ -116,7 +119,7 @@ def run(scenario: Scenario, options: RunOptions) -> dict:
     if options.meshcat or options.html:
         from pydrake.geometry import StartMeshcat
         meshcat = StartMeshcat()
-    landing = build_landing_diagram(scenario, meshcat=meshcat)
+    landing = build_landing_diagram(scenario, meshcat=meshcat, controller=controller)
     simulator = make_simulator(landing, scenario)
     if options.meshcat:
         simulator.set_target_realtime_rate(1.0)
@@ -234,6 +237,7 @@ def final_approach_sign_changes(rows, fwd_setpoint_m: float, within_m: float = 1
 
 
 def summary_line(name: str, result: dict) -> str:
+    """The one-line outcome printed after a run."""
     modes = ", ".join(f"{m['mode']} {m['duration_s']:.1f} s" for m in result["modes"]
                       if m["duration_s"] > 0)
     if result["termination"] == "touchdown":
@@ -256,6 +260,7 @@ def _default_output_dir(scenario_file: Path) -> Path:
 
 
 def resolve_scenario_file(name: str | None) -> Path:
+    """A scenario argument as a file: a path, or a shipped scenario's name."""
     if name is None:
         return paths.scenario_path(paths.DEFAULT_SCENARIO)
     path = Path(name)
@@ -277,29 +282,56 @@ def _nonnegative_float(text: str) -> float:
     return value
 
 
+EXAMPLES = """\
+examples:
+  python -m drake_landing.simulate
+      the paper's Case 1 (straight, 0.5 m/s), rendered camera, output under runs/
+  python -m drake_landing.simulate --scenario straight_8.5mps --output /tmp/case2
+      a shipped scenario by name (scenarios/*.yaml), written to /tmp/case2
+  python -m drake_landing.simulate --scenario my_scenario.yaml
+      your own YAML file: only the fields that differ from the defaults (see README)
+  python -m drake_landing.simulate --set 'camera.kind: keypoints' --set 'platform.speed_mps: 4'
+      override any field by its dotted name; later --set wins
+  python -m drake_landing.simulate --snapshot 2 --snapshot 8.5
+      also save the camera image at 2 s and 8.5 s (DIR/camera_2s.png, ...)
+  python -m drake_landing.simulate --meshcat
+      watch it in a browser (Meshcat prints its URL; simulates at real time)
+  python -m drake_landing.simulate --html --no-figures --quiet
+      a self-contained DIR/replay.html, no PNGs, print only the output folder
+
+writes DIR/result.json, DIR/log.csv and the figures; exit status 2 with one line on
+stderr for a bad scenario or option.
+"""
+
+
 def make_parser() -> argparse.ArgumentParser:
+    """The command line of python -m drake_landing.simulate."""
     parser = argparse.ArgumentParser(
-        prog="python -m drake_landing.simulate", description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", help="scenario YAML file, or the name of a shipped one "
+        prog="python -m drake_landing.simulate", description=__doc__.splitlines()[0],
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--scenario", metavar="FILE", help="scenario YAML file, or the name "
+                        "of a shipped one, e.g. straight_2mps "
                         f"(default: {paths.DEFAULT_SCENARIO})")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="'key.sub: value'", help="override a scenario field "
                         "(repeatable), e.g. --set 'platform.speed_mps: 8.5'")
-    parser.add_argument("--output", type=Path, help="output folder (default: a new folder "
-                        "under runs/)")
+    parser.add_argument("--output", type=Path, metavar="DIR", help="output folder, e.g. "
+                        "--output /tmp/run1 (default: a new folder under runs/)")
     parser.add_argument("--meshcat", action="store_true", help="serve a Meshcat view "
                         "(simulates at real time)")
     parser.add_argument("--html", action="store_true",
                         help="write a self-contained Meshcat replay, DIR/replay.html")
     parser.add_argument("--snapshot", dest="snapshots", action="append", default=[],
                         type=_nonnegative_float, metavar="T",
-                        help="save the camera image at T seconds (repeatable)")
+                        help="save the camera image at T seconds as DIR/camera_<T>s.png "
+                        "(repeatable; rendered camera), e.g. --snapshot 5")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--quiet", action="store_true", help="print only the output folder")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Runs the CLI; exit status 0, or 2 with one line on stderr for bad input."""
     args = make_parser().parse_args(argv)
     try:
         scenario_file = resolve_scenario_file(args.scenario)

@@ -6,11 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import LeafSystem
 
-from drake_landing import paths
+from drake_landing import paths, plots
 from drake_landing.config import load_scenario
+from drake_landing.diagram import build_landing_diagram
+from drake_landing.image_downsampler import ImageDownsampler
 from drake_landing.platform_path import PlatformPath
-from drake_landing.simulate import LOG_COLUMNS, main
+from drake_landing.simulate import LOG_COLUMNS, RunOptions, main, run
 
 
 @pytest.fixture(scope="module")
@@ -97,3 +100,38 @@ def test_html_replay(tmp_path):
     assert status == 0
     html = (tmp_path / "replay.html").read_text()
     assert html.startswith("<") and len(html) > 10_000 and "platform" in html
+
+
+class _HoverController(LeafSystem):
+    """A replacement controller that asks for nothing: every command 0 %."""
+
+    def __init__(self):
+        super().__init__()
+        self.DeclareVectorInputPort("cue_pose", 10)
+        self.DeclareVectorOutputPort("pid_command", 4, lambda context, out: out.SetZero())
+
+
+def test_a_replacement_controller_is_flown_under_the_mode_selector(tmp_path):
+    """build_landing_diagram(controller=...) flies the given system instead of the
+    ScheduledPid: with all-zero commands the UAV takes off (the selector's take-off), then
+    hovers where it is and never reaches the pad."""
+    scenario = load_scenario(None, ["camera.kind: keypoints", "duration_s: 6",
+                                    "platform.kind: stationary", "platform.speed_mps: 0"])
+    result = run(scenario, RunOptions(output_dir=tmp_path, figures=False, quiet=True),
+                 controller=_HoverController())
+    assert result["termination"] == "timeout" and not result["landed"]
+    log = plots.read_log(tmp_path / "log.csv")
+    flying = np.array([m not in ("takeoff",) for m in log["mode"]])
+    assert flying.any()
+    # Tracking with the replacement's zero commands: the UAV holds its place.
+    tracking = np.array([m == "tracking" for m in log["mode"]])
+    assert tracking.any()
+    assert np.all(np.abs(log["cmd_pitch"][tracking]) == 0.0)
+    assert np.ptp(log["uav_x"][tracking]) < 0.2
+    assert abs(log["uav_z"][-1] - scenario.controller.takeoff_altitude_m) < 0.1
+
+
+def test_a_replacement_controller_needs_the_two_ports():
+    scenario = load_scenario(None, ["camera.kind: keypoints"])
+    with pytest.raises(ValueError, match="no input port named 'cue_pose'"):
+        build_landing_diagram(scenario, controller=ImageDownsampler(1, 4, 4))
