@@ -19,44 +19,12 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from drake_landing import vision
-from drake_landing.cue_pose_estimator import measure_frame
-from drake_landing.vision_study import CueRenderer
+from drake_landing.vision_study import CueRenderer, max_range
 
 RESOLUTIONS = {540: (960, 540), 720: (1280, 720), 1080: (1920, 1080), 2160: (3840, 2160)}
 SQUARES_MM = (80, 120)
 PAPER_M = {(540, 80): 13, (540, 120): 15.5, (720, 80): 14, (720, 120): 17.5,
            (1080, 80): 15, (1080, 120): 19, (2160, 80): 17, (2160, 120): 25}
-WRONG_GRID_PX = 3.0
-
-
-def distances(start: float = 2.0, stop: float = 120.0):
-    d = start
-    while d <= stop:
-        yield d
-        d += 0.25 if d < 10 else (0.5 if d < 30 else 1.0)
-
-
-def max_range(renderer: CueRenderer) -> tuple[float, list[dict]]:
-    prior = None
-    last_ok = 0.0
-    trace = []
-    for d in distances():
-        grey, truth = renderer.render(d, 0.1, 0.0, 0.0)
-        estimate, corners = measure_frame(renderer.setup, grey, None, prior)
-        ok = estimate is not None
-        if ok:
-            ok = np.max(np.linalg.norm(corners - renderer.projected_corners(truth),
-                                       axis=1)) <= WRONG_GRID_PX
-        trace.append({"distance_m": d, "ok": bool(ok),
-                      "fwd_err_m": None if estimate is None else float(estimate.fwd - truth[0])})
-        if not ok:
-            break
-        last_ok = d
-        prior = vision.corner_box(corners)
-    return last_ok, trace
 
 
 def main(argv=None) -> int:

@@ -24,52 +24,20 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from drake_landing import paths
+from drake_landing import landing_study, paths
 from drake_landing.config import ConfigError, load_scenario
 from drake_landing.monte_carlo import SweepOptions, read_runs, run_config, run_monte_carlo
 from drake_landing.plots import read_log
 from drake_landing.simulate import RunOptions, run
 
-SPEEDS = (0.5, 2.0, 4.0, 6.0, 8.5)
-THRESHOLDS = (0.25, 0.15, 0.05)
-PAPER_S = {(0.5, 0.05): 15.3, (0.5, 0.15): 4.6, (0.5, 0.25): 3.3, (2.0, 0.05): 25.6,
-           (2.0, 0.15): 7.0, (2.0, 0.25): 6.8, (4.0, 0.05): 26.9, (4.0, 0.15): 13.8,
-           (4.0, 0.25): 10.3, (6.0, 0.05): 28.6, (6.0, 0.15): 16.4, (6.0, 0.25): 16.2,
-           (8.5, 0.05): 35.2, (8.5, 0.15): 23.0, (8.5, 0.25): 22.9}
-COLOURS = dict(zip(SPEEDS, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")))
+SPEEDS, THRESHOLDS = landing_study.SPEEDS_MPS, landing_study.THRESHOLDS_M
+COLOURS = landing_study.SPEED_COLOURS
 
 
-def plot_landing_points(rows, pad_size_m: float, out: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def save_landing_points(rows, pad_size_m: float, out: Path) -> None:
     for threshold in THRESHOLDS:
-        fig, ax = plt.subplots(figsize=(5.5, 5.5))
-        h = pad_size_m / 2
-        ax.plot([-h, h, h, -h, -h], [-h, -h, h, h, -h], "g-", lw=2, label="landing pad")
-        ax.plot([-threshold, threshold, threshold, -threshold, -threshold],
-                [-threshold, -threshold, threshold, threshold, -threshold], "k--", lw=1,
-                label="threshold")
-        for speed in SPEEDS:
-            pts = [(r["landing_error_side_m"], r["landing_error_forward_m"]) for r in rows
-                   if r["threshold_m"] == threshold and r["speed_mps"] == speed
-                   and r["landing_error_m"] is not None]
-            if pts:
-                pts = np.array(pts)
-                # Side positive to the left: plot right as +x, as seen from behind.
-                ax.plot(-pts[:, 0], pts[:, 1], "o", ms=4, color=COLOURS[speed],
-                        label=f"{speed:g} m/s")
-        ax.set_xlabel("side (m, right +)")
-        ax.set_ylabel("forward (m)")
-        ax.set_title(f"Landing points, {100 * threshold:.0f} x {100 * threshold:.0f} cm")
-        ax.set_aspect("equal")
-        ax.set_xlim(-h * 1.1, h * 1.1)
-        ax.set_ylim(-h * 1.1, h * 1.1)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
-        fig.tight_layout()
+        fig = landing_study.landing_points_figure(rows, pad_size_m, threshold)
         fig.savefig(out / f"landing_points_{100 * threshold:.0f}cm.png", dpi=110)
-        plt.close(fig)
 
 
 def plot_relative_distance(scenario, seed: int, out: Path) -> None:
@@ -101,28 +69,6 @@ def plot_relative_distance(scenario, seed: int, out: Path) -> None:
     plt.close(fig)
 
 
-def table2(summary: dict) -> str:
-    cells = {(g["speed_mps"], g["threshold_m"]): g for g in summary["groups"]}
-    lines = ["Mean time to the landing threshold (s) from the start of tracking, paper's Table 2 "
-             "in brackets; success (landed / runs); landing error p50 / max (cm).", "",
-             "| speed | 5 x 5 cm | 15 x 15 cm | 25 x 25 cm |", "|---|---|---|---|"]
-    for speed in SPEEDS:
-        row = [f"| {speed:g} m/s"]
-        for threshold in (0.05, 0.15, 0.25):
-            g = cells.get((speed, threshold))
-            if g is None:
-                row.append(" -")
-                continue
-            t = g["time_to_threshold_s"]
-            e = g["landing_error_m"]
-            time_text = "-" if t is None else f"{t['mean']:.1f}"
-            error_text = "-" if e is None else f"{100 * e['p50']:.1f} / {100 * e['max']:.1f}"
-            row.append(f" {time_text} ({PAPER_S[(speed, threshold)]}); "
-                       f"{g['landed']}/{g['runs']}; {error_text}")
-        lines.append(" |".join(row) + " |")
-    return "\n".join(lines) + "\n"
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, required=True)
@@ -149,14 +95,16 @@ def main(argv=None) -> int:
         output_dir=args.output, runs=runs, seed=args.seed, workers=args.workers,
         scheduler=args.scheduler, resume=args.resume, quiet=args.quiet))
     rows = read_runs(args.output / "runs.csv")
-    plot_landing_points(rows, scenario.platform.pad_size_m, args.output)
+    save_landing_points(rows, scenario.platform.pad_size_m, args.output)
     if not args.no_histories:
         plot_relative_distance(scenario, args.seed, args.output)
-    text = table2(summary)
+    text = landing_study.table2_markdown(summary)
     (args.output / "table2.md").write_text(text)
     print(text)
-    print(json.dumps({k: summary[k] for k in ("runs", "landed", "failed", "success_rate",
-                                              "landings_per_hour", "wall_time_s")}))
+    good, total = landing_study.cells_at_or_below_paper(summary)
+    print(json.dumps({**{k: summary[k] for k in ("runs", "landed", "failed", "success_rate",
+                                                 "landings_per_hour", "wall_time_s")},
+                      "cells_at_or_below_paper": f"{good}/{total}"}))
     return 0
 
 

@@ -40,6 +40,7 @@ def render_engine_params() -> RenderEngineVtkParams:
 
 
 def add_renderer(scene_graph) -> None:
+    """Adds the VTK renderer (world lights, see render_engine_params) to the scene graph."""
     if not scene_graph.HasRenderer(RENDERER_NAME):
         scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(render_engine_params()))
 
@@ -63,6 +64,7 @@ def opencv_camera_matrix(camera: CameraConfig) -> np.ndarray:
 
 
 def render_camera_core(camera: CameraConfig, info: CameraInfo | None = None) -> RenderCameraCore:
+    """The render camera (intrinsics, clipping, body pose on the gimbal) for this config."""
     return RenderCameraCore(RENDERER_NAME, info or camera_info(camera),
                             ClippingRange(camera.near_m, camera.far_m), RigidTransform())
 
@@ -79,4 +81,5 @@ def make_rgbd_sensor(camera: CameraConfig, gimbal_frame_id) -> RgbdSensor:
 
 
 def focal_length_px(camera: CameraConfig) -> float:
+    """Focal length in pixels from the width and the horizontal field of view."""
     return camera.width / 2 / math.tan(math.radians(camera.hfov_deg) / 2)

@@ -25,6 +25,7 @@ R_PQ = R_FLU_RDF
 
 
 def panel_size_m(cue: CueConfig) -> float:
+    """Side of the cue's square panel (m): the 4 x 4 squares plus a one-square margin."""
     return PANEL_SQUARES * cue.square_m
 
 

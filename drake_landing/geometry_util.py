@@ -54,16 +54,19 @@ class FramePoseSource(LeafSystem):
 
     @property
     def source_id(self):
+        """The SceneGraph source this system registered."""
         return self._source_id
 
     @property
     def frame_id(self):
+        """The SceneGraph frame this system poses."""
         return self._frame_id
 
     def geometry_pose_output_port(self):
         return self._geometry_pose
 
     def pose_from_input(self, value) -> RigidTransform:
+        """The frame's pose in the world from the input vector (each subclass says how)."""
         raise NotImplementedError
 
     def _calc_geometry_pose(self, context, output):

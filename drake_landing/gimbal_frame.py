@@ -54,6 +54,7 @@ class GimbalFrame(FramePoseSource):
         return self._X_WG
 
     def pose_from_input(self, value) -> RigidTransform:
+        """X_WG from the UAV state: its position and yaw, never its roll or pitch."""
         return X_WG_from_state(value, self._camera)
 
     def _calc_X_WG(self, context, output):

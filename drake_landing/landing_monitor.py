@@ -32,6 +32,7 @@ def relative_to_pad(uav_xyz, platform_state) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TouchdownGeometry:
+    """Where the UAV can touch down: pad, deck, cue and ground, in the platform frame."""
     half_height_m: float  # UAV centre to its underside
     pad_half_m: float
     deck_x_range_m: tuple[float, float]  # in P
@@ -46,6 +47,7 @@ class TouchdownGeometry:
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> TouchdownGeometry:
+        """The touchdown surfaces of a scenario's platform and cue."""
         p = s.platform
         return cls(half_height_m=s.uav.body_size_m[2] / 2, pad_half_m=p.pad_size_m / 2,
                    deck_x_range_m=deck_x_range_m(p),
@@ -57,6 +59,7 @@ class TouchdownGeometry:
                    threshold_m=s.landing.threshold_m)
 
     def over_deck(self, rel) -> bool:
+        """Whether a point (platform frame, m) is over the vehicle's deck."""
         return self.has_deck and (self.deck_x_range_m[0] <= rel[0] <= self.deck_x_range_m[1]
                                   and abs(rel[1]) <= self.deck_half_width_m)
 
@@ -78,6 +81,7 @@ class TouchdownGeometry:
 
 @dataclass
 class Touchdown:
+    """Where and how the UAV touched down (the result's touchdown fields)."""
     kind: str  # "pad", "deck" (off the pad), "ground", "cue" (hit the board)
     forward_m: float  # UAV centre relative to the pad centre, platform frame
     side_m: float  # positive to the left
@@ -87,6 +91,7 @@ class Touchdown:
 
 
 def evaluate(geometry: TouchdownGeometry, uav_state, platform_state) -> Touchdown:
+    """The touchdown record for the UAV and platform states at first contact."""
     rel = relative_to_pad(uav_state[:3], platform_state)
     if geometry.cue_clearance_m(uav_state, platform_state) <= 0:
         kind = "cue"
@@ -129,6 +134,7 @@ class LandingMonitor(LeafSystem):
 
     @property
     def geometry(self) -> TouchdownGeometry:
+        """The touchdown surfaces this monitor checks."""
         return self._geometry
 
     def uav_state_input_port(self):
@@ -138,6 +144,7 @@ class LandingMonitor(LeafSystem):
         return self._platform
 
     def DoGetWitnessFunctions(self, context):
+        """The witness functions that locate the first contact in time."""
         return [self._touchdown, self._strike]
 
     def _clearance(self, context):

@@ -54,6 +54,7 @@ AXES = ("pitch", "roll", "yaw", "throttle")
 
 @dataclass(frozen=True)
 class AxisSpec:
+    """Indices that define one axis's loop: its command, the state it moves, its error."""
     command: int  # index in [roll, pitch, yaw, throttle]
     position: int  # index in the UAV state of what the loop moves
     velocity: int  # its rate's index in the state
@@ -173,6 +174,7 @@ def filter_fir(scenario: Scenario) -> np.ndarray:
 
 
 def filter_tf(scenario: Scenario) -> control.TransferFunction:
+    """The pose filter's FIR as a discrete transfer function (python-control)."""
     taps = filter_fir(scenario)
     n = len(taps)
     # Newest sample first in z^-k powers: taps[n - 1] z^0 + taps[n - 2] z^-1 + ...
@@ -207,6 +209,8 @@ def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
 
 def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
                   step: float = 1e-4) -> Sensitivities:
+    """How the PID's error, feedforward and tracker inputs respond to the axis's position and
+    velocity at this operating point (finite differences of the package's own functions)."""
     spec = AXIS_SPECS[axis]
     setup = PidSetup.from_scenario(scenario)
     x0, _ = trim(scenario, speed_mps)
@@ -268,6 +272,7 @@ class LoopModel:
 
     @property
     def closed_loop_poles(self) -> np.ndarray:
+        """The closed loop's poles (z-plane)."""
         return self.reference.poles()
 
     def loop_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
@@ -275,9 +280,11 @@ class LoopModel:
         return _evaluate(self.loop, omega_rad_s)
 
     def reference_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """The reference-to-output frequency response on a grid of rad/s."""
         return _evaluate(self.reference, omega_rad_s)
 
     def frequency_grid(self, points: int = 4000) -> np.ndarray:
+        """A frequency grid (rad/s) up to the Nyquist frequency."""
         return np.logspace(-2, math.log10(math.pi / self.period_s), points)
 
 
@@ -430,6 +437,7 @@ def analyse(scenario: Scenario, speeds_mps=OPERATING_SPEEDS_MPS) -> list[LoopMod
 
 @dataclass
 class StepMetrics:
+    """A normalized step response's overshoot, 90 % rise time and settled value."""
     overshoot: float  # fraction of the step
     rise_time_s: float  # to 90 % of the step, from the step
     settled: float  # mean of the last second, fraction of the step

@@ -63,6 +63,7 @@ def nyquist_figure(models: list[LoopModel], title: str = ""):
 
 
 def step_figure(t_linear, y_linear, t_nonlinear, y_nonlinear, title: str = ""):
+    """The linear and the simulated step responses on one axis."""
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t_linear, y_linear, "k-", label="linear closed loop")
@@ -79,6 +80,7 @@ def step_figure(t_linear, y_linear, t_nonlinear, y_nonlinear, title: str = ""):
 
 
 def save(fig, path: Path) -> Path:
+    """Saves a figure as a PNG and closes it."""
     import matplotlib.pyplot as plt
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -28,10 +28,12 @@ def _resource_dir(name: str) -> Path:
 
 
 def models_dir() -> Path:
+    """The models/ folder (SDF, OBJ, PNG, package.xml)."""
     return _resource_dir("models")
 
 
 def scenarios_dir() -> Path:
+    """The shipped scenarios/ folder."""
     return _resource_dir("scenarios")
 
 

@@ -34,6 +34,7 @@ PREVIOUS_ERROR, INITIALIZED = _E, _INIT
 
 @dataclass(frozen=True)
 class Gains:
+    """One level's gains: % per m (per rad), % per m s, % per m/s."""
     kp: float
     ki: float
     kd: float
@@ -59,6 +60,7 @@ class AxisSchedule:
 
 
 def initial_axis_state() -> np.ndarray:
+    """An axis's state before its first step."""
     return np.zeros(AXIS_STATE_SIZE)
 
 
@@ -80,6 +82,7 @@ def select_level(schedule: AxisSchedule, magnitude: float, previous: int | None)
 
 @dataclass
 class PidStep:
+    """One step's output and its terms (for the diagnostics port)."""
     output: float  # % (clipped)
     level: int
     p: float

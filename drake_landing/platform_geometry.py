@@ -89,4 +89,5 @@ class PlatformGeometry(FramePoseSource):
         return self._input
 
     def pose_from_input(self, value) -> RigidTransform:
+        """X_WP from the platform state."""
         return X_WP_from_state(value)

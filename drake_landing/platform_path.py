@@ -33,15 +33,18 @@ class SpeedProfile:
         self.t_ramp = speed_mps / accel_mps2
 
     def distance(self, t: float) -> float:
+        """Distance travelled (m) at time t."""
         t = max(t, 0.0)
         if t <= self.t_ramp:
             return 0.5 * self.accel * t * t
         return 0.5 * self.accel * self.t_ramp**2 + self.speed * (t - self.t_ramp)
 
     def speed_at(self, t: float) -> float:
+        """Speed (m/s) at time t."""
         return 0.0 if t <= 0 else min(self.accel * t, self.speed)
 
     def accel_at(self, t: float) -> float:
+        """Acceleration (m/s^2) at time t."""
         return self.accel if 0 < t < self.t_ramp else 0.0
 
 
@@ -70,6 +73,7 @@ class PlatformPath:
     # -- the path as a function of arc length s ------------------------------------------
 
     def heading_at_s(self, s: float) -> float:
+        """Heading (rad) at path length s."""
         if self.kind == "circle":
             return self.heading + s / self.radius
         if self.kind == "s_pattern":
@@ -77,6 +81,7 @@ class PlatformPath:
         return self.heading
 
     def curvature_at_s(self, s: float) -> float:
+        """Curvature (1/m, left positive) at path length s."""
         if self.kind == "circle":
             return 1.0 / self.radius
         if self.kind == "s_pattern":
@@ -97,6 +102,7 @@ class PlatformPath:
         return xy
 
     def position_at_s(self, s: float) -> tuple[float, float]:
+        """Position (x, y) in the world at path length s."""
         if self.kind == "circle":
             phi = s / self.radius
             along, left = self.radius * math.sin(phi), self.radius * (1 - math.cos(phi))

@@ -53,4 +53,5 @@ class PlatformTrajectory(LeafSystem):
 
 
 def X_WP_from_state(platform_state) -> RigidTransform:
+    """The pad centre's pose in the world from a platform state vector."""
     return RigidTransform(RollPitchYaw(0.0, 0.0, platform_state[3]), platform_state[:3])

@@ -27,6 +27,7 @@ N_QUANTITIES = 4
 
 @dataclass(frozen=True)
 class FilterParams:
+    """Window length, outlier bands (fwd, side, vert m; yaw rad), trend and restarts."""
     window: int = 10
     bands: tuple[float, float, float, float] = (0.5, 0.3, 0.3, np.radians(10.0))
     trend: bool = True
@@ -35,10 +36,12 @@ class FilterParams:
 
 
 def state_size(window: int) -> int:
+    """The filter state's length for a window of N samples."""
     return 2 + N_QUANTITIES * window
 
 
 def initial_state(window: int) -> np.ndarray:
+    """An empty filter state."""
     return np.zeros(state_size(window))
 
 
@@ -56,6 +59,7 @@ def _prediction(samples: np.ndarray, trend: bool, degree: int = 1) -> np.ndarray
 
 @dataclass
 class FilterOutput:
+    """One step's filtered value, whether the window is full, and which samples were replaced."""
     value: np.ndarray  # (4,) filtered fwd, side, vert, yaw
     active: bool  # window full
     rejected: np.ndarray  # (4,) bool: which quantities were replaced by the prediction

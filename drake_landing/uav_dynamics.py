@@ -59,11 +59,13 @@ def drag_coefficients(params: UavParams, max_tilt_deg: float) -> tuple[float, fl
 
 
 def x_layout(rotor_x_m: float, rotor_y_m: float) -> tuple[tuple[float, float], ...]:
+    """Rotor hub positions (x, y) in m, x layout: front left, front right, rear right, rear left."""
     return ((rotor_x_m, rotor_y_m), (rotor_x_m, -rotor_y_m),
             (-rotor_x_m, -rotor_y_m), (-rotor_x_m, rotor_y_m))
 
 
 def make_rigid_body_model(params: UavParams, autopilot: AutopilotParams) -> RigidBodyModel:
+    """The rigid-body and drag model of the UAV from its parameters."""
     c1, c2 = drag_coefficients(params, autopilot.max_tilt_deg)
     return RigidBodyModel(
         mass_kg=params.mass_kg, inertia_diag=tuple(params.inertia_diag_kgm2),
@@ -149,6 +151,7 @@ class InnerLoop:
 
     @classmethod
     def from_params(cls, uav: UavParams, ap: AutopilotParams) -> InnerLoop:
+        """The inner loop (model, gains, mixer) from the UAV and autopilot configs."""
         wn = ap.attitude_bandwidth_rad_s
         return cls(model=make_rigid_body_model(uav, ap),
                    max_tilt_rad=math.radians(ap.max_tilt_deg),
@@ -161,6 +164,7 @@ class InnerLoop:
 
     @property
     def inverse_mixer(self) -> np.ndarray:
+        """The matrix taking a body wrench (collective thrust, torques) to rotor thrusts (N)."""
         return np.linalg.inv(self.model.mixer)
 
     def setpoints(self, cmd_pct):

@@ -14,6 +14,7 @@ ROTOR_RGBA = Rgba(0.6, 0.6, 0.65, 0.6)
 
 
 def X_WB_from_state(x) -> RigidTransform:
+    """The UAV body's pose in the world from its state vector."""
     return RigidTransform(RollPitchYaw(x[3], x[4], x[5]), x[:3])
 
 
@@ -46,4 +47,5 @@ class UavGeometry(FramePoseSource):
         return self._input
 
     def pose_from_input(self, value) -> RigidTransform:
+        """X_WB from the UAV state."""
         return X_WB_from_state(value)

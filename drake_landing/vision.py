@@ -53,11 +53,13 @@ def camera_matrix(width: int, height: int, focal_x: float, focal_y: float,
 
 
 def camera_matrix_from_info(info) -> np.ndarray:
+    """The OpenCV camera matrix K of a Drake CameraInfo."""
     return camera_matrix(info.width(), info.height(), info.focal_x(), info.focal_y(),
                          info.center_x(), info.center_y())
 
 
 def rot_y(angle: float) -> np.ndarray:
+    """Rotation about the y axis (the cue's and camera's down axis) by an angle (rad)."""
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
@@ -75,6 +77,7 @@ def project(K: np.ndarray, R_CQ: np.ndarray, t_C: np.ndarray, p_Q: np.ndarray) -
 
 @dataclass
 class Detection:
+    """The 9 ordered inner corners (px) and which search found them."""
     corners: np.ndarray  # (9, 2) pixel positions, in the fixed order of order_corners.
     method: str  # "crop", "full", "crop_sb", "full_sb"
 
@@ -118,6 +121,7 @@ def _square_px(corners: np.ndarray) -> float:
 class DetectorParams:
     # Target size of a square in the (rescaled) search image, px: findChessboardCorners is
     # reliable from about 10 px per square.
+    """Crop tracking and rescaling parameters of the corner detector."""
     target_square_px: float = 18.0
     max_upscale: float = 4.0
     # A crop is the previous corner box grown by this many squares on each side.
@@ -186,6 +190,7 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
 
 
 def corner_box(corners: np.ndarray) -> tuple[float, float, float, float]:
+    """(u_min, v_min, u_max, v_max) of a set of corners (px)."""
     return (float(corners[:, 0].min()), float(corners[:, 1].min()),
             float(corners[:, 0].max()), float(corners[:, 1].max()))
 
@@ -196,6 +201,7 @@ def corner_box(corners: np.ndarray) -> tuple[float, float, float, float]:
 
 @dataclass
 class CuePose:
+    """One estimate: the camera relative to the cue (m, rad), its fit and corner count."""
     fwd: float  # Z: camera to cue origin along the cue normal, m.
     side: float  # X: cue origin to the right of the camera, m.
     vert: float  # Y: cue origin below the camera, m.
@@ -204,10 +210,12 @@ class CuePose:
     n_corners: int
 
     def as_array(self) -> np.ndarray:
+        """[fwd, side, vert, yaw]."""
         return np.array([self.fwd, self.side, self.vert, self.yaw])
 
 
 def pose_from_level_camera(yaw: float, p_QC: np.ndarray, rms: float, n: int) -> CuePose:
+    """The CuePose of a level-camera fit: yaw and the camera's position in the cue frame."""
     return CuePose(fwd=-p_QC[2], side=-p_QC[0], vert=-p_QC[1], yaw=yaw,
                    reprojection_error_px=rms, n_corners=n)
 
@@ -309,6 +317,7 @@ def yaw_of(R_QC: np.ndarray) -> float:
 
 @dataclass(frozen=True)
 class PoseParams:
+    """PnP acceptance limits, the level-camera switch and the yaw prior's noise scale."""
     max_reprojection_error_px: float = 2.0
     ransac_reprojection_px: float = 3.0
     max_abs_yaw_rad: float = math.radians(80.0)

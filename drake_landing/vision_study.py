@@ -1,23 +1,25 @@
-"""Rendering the cue from chosen relative poses, for validation studies, benchmarks and
-notebooks: the same diagram the simulator flies, with a stationary platform shown as the cue
-on its post alone (the paper's motion-capture set-up; the vehicle would hide the board from
-below its deck), and the UAV placed so that its gimballed camera has the requested pose
-relative to the cue."""
+"""Rendering the cue from chosen relative poses, and the vision studies built on it (the
+paper's motion-capture validation, the detection range), for the analysis scripts,
+benchmarks and notebooks. The renderer is the same diagram the simulator flies, with a
+stationary platform shown as the cue on its post alone (the paper's motion-capture set-up;
+the vehicle would hide the board from below its deck), and the UAV placed so that its
+gimballed camera has the requested pose relative to the cue."""
 
 from __future__ import annotations
 
 import math
+import time
 
 import cv2
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from . import cue_model
+from . import cue_model, pose_filter, vision
 from .config import Scenario, load_scenario
+from .cue_pose_estimator import measure_frame
 from .diagram import build_landing_diagram
 from .keypoint_camera import X_GC
 from .platform_trajectory import X_WP_from_state
-from .vision import project
 
 
 class CueRenderer:
@@ -38,6 +40,7 @@ class CueRenderer:
         self._image_port = self.landing.diagram.GetOutputPort("color_image")
 
     def uav_state_for(self, fwd: float, side: float, vert: float, yaw: float) -> np.ndarray:
+        """The UAV state whose gimballed camera sees the cue from this relative pose."""
         X_QC = RigidTransform(RollPitchYaw(0.0, yaw, 0.0), [-side, -vert, -fwd])
         X_WG = self.X_WQ @ X_QC @ X_GC.inverse()
         yaw_W = RollPitchYaw(X_WG.rotation()).yaw_angle()
@@ -50,6 +53,7 @@ class CueRenderer:
         return x
 
     def truth(self) -> np.ndarray:
+        """The camera's ground-truth pose relative to the cue in the current context."""
         X_WC = self.landing.camera.body_pose_in_world_output_port().Eval(
             self.landing.camera.GetMyContextFromRoot(self.context))
         return cue_model.relative_pose(X_WC, self.X_WQ)
@@ -82,4 +86,189 @@ class CueRenderer:
         fwd, side, vert, yaw = truth
         R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
         t_C = -R_CQ @ np.array([-side, -vert, -fwd])
-        return project(self.setup.K, R_CQ, t_C, self.setup.corners_Q)
+        return vision.project(self.setup.K, R_CQ, t_C, self.setup.corners_Q)
+
+
+# Validation against ground truth (analysis/vision_validation.py).
+BINS_M = (1.0, 2.0, 3.0, 5.0, 7.5, 10.0, 15.0, 20.0, 25.0)
+WRONG_GRID_PX = 3.0
+
+
+def sample_poses(renderer: CueRenderer, n: int, rng: np.random.Generator) -> list[tuple]:
+    """n poses spread over the distance bins, each with the whole board in view."""
+    poses = []
+    per_bin = int(math.ceil(n / len(BINS_M)))
+    for d in BINS_M:
+        got = 0
+        while got < per_bin:
+            fwd = d * rng.uniform(0.97, 1.03)
+            pose = (fwd, rng.uniform(-2, 2), rng.uniform(-1, 1), math.radians(rng.uniform(-30, 30)))
+            if renderer.board_in_view(*pose):
+                poses.append(pose)
+                got += 1
+    return poses
+
+
+def measure(renderer: CueRenderer, pose, prior_box):
+    """One rendered frame through the estimator: (estimate, truth, ms, wrong grid accepted)."""
+    grey, truth = renderer.render(*pose)
+    t0 = time.perf_counter()
+    estimate, corners = measure_frame(renderer.setup, grey, None, prior_box)
+    elapsed_ms = (time.perf_counter() - t0) * 1e3
+    wrong = False
+    if corners is not None:
+        wrong = bool(np.max(np.linalg.norm(
+            corners - renderer.projected_corners(truth), axis=1)) > WRONG_GRID_PX)
+    return estimate, truth, elapsed_ms, wrong
+
+
+def validate(renderer: CueRenderer, n_poses: int, seed: int) -> dict:
+    """The validation study: n_poses random poses over the distance bins, cold and tracked; a JSON-
+    ready dict."""
+    rng = np.random.default_rng(seed)
+    records = []
+    for pose in sample_poses(renderer, n_poses, rng):
+        # The prior a tracker would hold: the corners seen from 5 % further away.
+        farther = (pose[0] * 1.05, *pose[1:])
+        prior = vision.corner_box(renderer.projected_corners(np.array(farther)))
+        cold, truth, cold_ms, cold_wrong = measure(renderer, pose, None)
+        tracked, _, tracked_ms, tracked_wrong = measure(renderer, pose, prior)
+        records.append(dict(pose=pose, truth=truth, cold=cold, tracked=tracked,
+                            cold_ms=cold_ms, tracked_ms=tracked_ms,
+                            wrong=cold_wrong or tracked_wrong))
+    bins = []
+    for d in BINS_M:
+        rs = [r for r in records if abs(r["pose"][0] / d - 1) < 0.05]
+        errors = np.array([r["tracked"].as_array() - r["truth"] for r in rs
+                           if r["tracked"] is not None]).reshape(-1, 4)
+        absolute = np.abs(errors)
+
+        def stat(column, fn, scale=1.0, absolute=absolute):
+            return float(fn(absolute[:, column]) * scale) if len(absolute) else None
+
+        bins.append({
+            "distance_m": d, "n": len(rs),
+            "detection_rate": float(np.mean([r["tracked"] is not None for r in rs])),
+            "cold_detection_rate": float(np.mean([r["cold"] is not None for r in rs])),
+            "fwd_err_median_m": stat(0, np.median), "fwd_err_max_m": stat(0, np.max),
+            "side_err_median_m": stat(1, np.median), "side_err_max_m": stat(1, np.max),
+            "vert_err_median_m": stat(2, np.median), "vert_err_max_m": stat(2, np.max),
+            "yaw_err_median_deg": stat(3, np.median, 180 / math.pi),
+            "yaw_err_max_deg": stat(3, np.max, 180 / math.pi),
+            "flips": int(np.sum(absolute[:, 3] > math.radians(10))) if len(absolute) else 0,
+            "wrong_grid_accepted": int(sum(r["wrong"] for r in rs)),
+            "cold_ms_median": float(np.median([r["cold_ms"] for r in rs])),
+            "tracked_ms_median": float(np.median([r["tracked_ms"] for r in rs])),
+        })
+    cam = renderer.scenario.camera
+    return {"resolution": [cam.width, cam.height], "hfov_deg": cam.hfov_deg,
+            "supersample": cam.supersample, "square_m": renderer.scenario.cue.square_m,
+            "n_poses": len(records), "seed": seed,
+            "max_frame_ms": float(max(max(r["cold_ms"], r["tracked_ms"]) for r in records)),
+            "bins": bins}
+
+
+def approach(renderer: CueRenderer, seconds: float = 12.0) -> dict:
+    """A flown approach at 10 Hz: 12 m to 1 m ahead, weaving sideways and in yaw."""
+    params = renderer.setup.filter
+    t = np.arange(0.0, seconds, 0.1)
+    s = t / seconds
+    fwd = 12.0 - 11.0 * s
+    side = 0.6 * np.sin(2 * math.pi * 0.15 * t) * (0.3 + 0.7 * (fwd / 12))
+    vert = 0.15 * np.sin(2 * math.pi * 0.1 * t)
+    yaw = np.radians(8.0 * np.sin(2 * math.pi * 0.12 * t + 0.5))
+    state = pose_filter.initial_state(params.window)
+    truth, raw, filtered = [], [], []
+    prior = None
+    for k in range(len(t)):
+        grey, tr = renderer.render(fwd[k], side[k], vert[k], yaw[k])
+        estimate, corners = measure_frame(renderer.setup, grey, None, prior)
+        truth.append(tr)
+        if estimate is None:
+            raw.append(np.full(4, np.nan))
+            filtered.append(np.full(4, np.nan))
+            prior = None
+            continue
+        prior = vision.corner_box(corners)
+        state, out = pose_filter.filter_step(state, estimate.as_array(), params)
+        raw.append(estimate.as_array())
+        filtered.append(out.value if out.active else np.full(4, np.nan))
+    return {"t": t, "truth": np.array(truth), "raw": np.array(raw),
+            "filtered": np.array(filtered)}
+
+
+def approach_figure(track: dict):
+    """The paper's validation figure: estimate (raw and filtered) against ground truth
+    along :func:`approach`. Returns a matplotlib Figure."""
+    from matplotlib.figure import Figure
+    names = [("forward Z (m)", 1.0), ("sideward X (m)", 1.0), ("vertical Y (m)", 1.0),
+             ("relative yaw (deg)", 180 / math.pi)]
+    fig = Figure(figsize=(8, 10))
+    axes = fig.subplots(4, 1, sharex=True)
+    for i, (ax, (name, scale)) in enumerate(zip(axes, names)):
+        ax.plot(track["t"], track["truth"][:, i] * scale, "b-", label="ground truth")
+        ax.plot(track["t"], track["raw"][:, i] * scale, "r.", ms=3, label="estimate (raw)")
+        ax.plot(track["t"], track["filtered"][:, i] * scale, "g-",
+                label="estimate (moving-average filter)")
+        ax.set_ylabel(name)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time (s): approach from 12 m to 1 m")
+    fig.tight_layout()
+    return fig
+
+
+def validation_markdown(result: dict) -> str:
+    """The validation study's table, one row per distance bin."""
+    w, h = result["resolution"]
+    lines = [f"Vision validation, {w}x{h}, HFOV {result['hfov_deg']} deg, supersample "
+             f"{result['supersample']}, {result['n_poses']} poses (seed {result['seed']}). "
+             "Errors are absolute, tracked estimates, no filter.", "",
+             "| distance (m) | n | detected (tracked / cold) | fwd med / max (cm) | "
+             "side med / max (cm) | vert med / max (cm) | yaw med / max (deg) | flips | "
+             "wrong grids |", "|---|---|---|---|---|---|---|---|---|"]
+
+    def cm(v):
+        return "-" if v is None else f"{100 * v:.1f}"
+
+    for b in result["bins"]:
+        yaw = "-" if b["yaw_err_median_deg"] is None else (
+            f"{b['yaw_err_median_deg']:.2f} / {b['yaw_err_max_deg']:.2f}")
+        lines.append(
+            f"| {b['distance_m']:g} | {b['n']} | {100 * b['detection_rate']:.0f} % / "
+            f"{100 * b['cold_detection_rate']:.0f} % | {cm(b['fwd_err_median_m'])} / "
+            f"{cm(b['fwd_err_max_m'])} | {cm(b['side_err_median_m'])} / "
+            f"{cm(b['side_err_max_m'])} | {cm(b['vert_err_median_m'])} / "
+            f"{cm(b['vert_err_max_m'])} | {yaw} | {b['flips']} | {b['wrong_grid_accepted']} |")
+    return "\n".join(lines) + "\n"
+
+
+
+# Detection range (analysis/detection_range.py).
+def distances(start: float = 2.0, stop: float = 120.0):
+    """The range study's distances (m): finer steps near, coarser far."""
+    d = start
+    while d <= stop:
+        yield d
+        d += 0.25 if d < 10 else (0.5 if d < 30 else 1.0)
+
+
+def max_range(renderer: CueRenderer) -> tuple[float, list[dict]]:
+    """Backs away head-on from 2 m while tracking: (last distance with a correct pose, trace)."""
+    prior = None
+    last_ok = 0.0
+    trace = []
+    for d in distances():
+        grey, truth = renderer.render(d, 0.1, 0.0, 0.0)
+        estimate, corners = measure_frame(renderer.setup, grey, None, prior)
+        ok = estimate is not None
+        if ok:
+            ok = np.max(np.linalg.norm(corners - renderer.projected_corners(truth),
+                                       axis=1)) <= WRONG_GRID_PX
+        trace.append({"distance_m": d, "ok": bool(ok),
+                      "fwd_err_m": None if estimate is None else float(estimate.fwd - truth[0])})
+        if not ok:
+            break
+        last_ok = d
+        prior = vision.corner_box(corners)
+    return last_ok, trace

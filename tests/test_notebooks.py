@@ -1,31 +1,36 @@
-"""The notebooks run top to bottom (their code cells, in order, in one namespace, figures
-to a non-interactive backend), and say what they promise."""
+"""Every notebook runs top to bottom in a fresh Jupyter kernel, in the short mode
+(``DRAKE_LANDING_SHORT=1``: fewer runs, shorter flights, a smaller camera), and its last
+cell asserts what it showed. Outputs are stripped in git."""
 
 import json
 from pathlib import Path
 
-import matplotlib
 import pytest
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+ALL = sorted(NOTEBOOKS.glob("*.ipynb"))
 
 
-def run_notebook(path: Path) -> dict:
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    namespace = {"__name__": "__main__"}
-    cells = json.loads(path.read_text())["cells"]
-    for k, cell in enumerate(cells):
+def test_the_five_notebooks_are_there():
+    assert [p.stem[:2] for p in ALL] == ["01", "02", "03", "04", "05"]
+
+
+@pytest.mark.parametrize("path", ALL, ids=[p.stem for p in ALL])
+def test_outputs_are_stripped(path):
+    for cell in json.loads(path.read_text())["cells"]:
         if cell["cell_type"] == "code":
-            exec(compile("".join(cell["source"]), f"{path.name}[{k}]", "exec"), namespace)
-    plt.close("all")
-    return namespace
+            assert cell["outputs"] == [] and cell["execution_count"] is None
 
 
-@pytest.mark.skipif(not (NOTEBOOKS / "05_frequency_domain.ipynb").exists(), reason="none")
-def test_frequency_response_notebook_shows_the_gain_in_both_views():
-    ns = run_notebook(NOTEBOOKS / "05_frequency_domain.ipynb")
-    from drake_landing import loop_analysis
-    # The default gain is what the notebook starts from, and it meets the margins.
-    m = loop_analysis.margins(ns["model"], points=3000)
-    assert m["phase_margin_deg"] >= 45 and m["max_pole_magnitude"] < 1
+@pytest.mark.parametrize("path", ALL, ids=[p.stem for p in ALL])
+def test_notebook_runs_in_a_fresh_kernel(path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    monkeypatch.setenv("DRAKE_LANDING_SHORT", "1")
+    nb = nbformat.read(path, as_version=4)
+    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                                     resources={"metadata": {"path": str(NOTEBOOKS)}})
+    client.execute()  # raises CellExecutionError, with the cell and traceback, on failure
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
+              if o.output_type == "error"]
+    assert not errors
