@@ -261,8 +261,10 @@ examples:
   python -m drake_landing.monte_carlo --scenario straight_2mps --runs 50 --seed 3 \\
       --set 'monte_carlo.thresholds_m: [0.05, 0.15]' --output /tmp/mc2
       cycle two thresholds, seed 3 (runs are reproducible from seed and index)
-  python -m drake_landing.monte_carlo --runs 100 --output /tmp/mc --resume
-      continue a killed sweep: runs already in runs.csv are skipped
+  python -m drake_landing.monte_carlo --runs 100 --output /tmp/mc --resume --quiet
+      continue a killed sweep: runs already in runs.csv are skipped; no progress bar
+  python -m drake_landing.monte_carlo --runs 30 --camera rendered --workers 1 --output /tmp/r
+      the full pixel pipeline (slower), one process
   python -m drake_landing.monte_carlo --runs 1000 --scheduler tcp://10.0.0.5:8786 --output DIR
       on an existing dask.distributed cluster (pip install -e ".[distributed]")
 

@@ -135,3 +135,18 @@ def test_a_replacement_controller_needs_the_two_ports():
     scenario = load_scenario(None, ["camera.kind: keypoints"])
     with pytest.raises(ValueError, match="no input port named 'cue_pose'"):
         build_landing_diagram(scenario, controller=ImageDownsampler(1, 4, 4))
+
+
+@pytest.mark.parametrize("module", ["simulate", "monte_carlo"])
+def test_help_has_an_example_for_every_option(module):
+    """--help documents every option, and its examples section uses each one."""
+    import importlib
+    cli = importlib.import_module(f"drake_landing.{module}")
+    parser = cli.make_parser()
+    examples = parser.epilog.split("examples:", 1)[1]
+    for action in parser._actions:
+        option = max(action.option_strings, key=len, default=None)
+        if option is None or option == "--help":
+            continue
+        assert action.help, f"{option} has no help"
+        assert option in examples, f"no example uses {option}"
