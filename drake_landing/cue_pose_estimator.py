@@ -13,6 +13,7 @@ from pydrake.systems.sensors import ImageRgba8U
 
 from . import cue_model, pose_filter, vision
 from .config import Scenario
+from .uav_dynamics import STATE_SIZE
 
 CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
                    "px_offset_y", "corner_count", "reprojection_error_px")
@@ -90,6 +91,7 @@ class CuePoseEstimator(LeafSystem):
         name: CuePoseEstimator
         input_ports:
         - color_image (source="image") or keypoints (source="keypoints")
+        - uav_state (optional)
         output_ports:
         - cue_pose
         - raw_cue_pose
@@ -97,6 +99,11 @@ class CuePoseEstimator(LeafSystem):
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
     - ``keypoints``: (9, 2) array of pixel positions, NaN rows for unseen corners, in the
       order of :func:`drake_landing.cue_model.inner_corners_Q` (the synthetic camera).
+    - ``uav_state`` (12): only its heading (index 5, the autopilot's own attitude estimate,
+      no GPS) is read: the yaw prior is carried over the UAV's turn since the last frame, so
+      the prior follows the cue when the UAV yaws instead of holding the solve back (and,
+      at eye level, onto the mirror branch, which moves the other way). Unconnected: the
+      prior is the last yaw as it was.
     - ``cue_pose`` (10): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
       px_offset_x, px_offset_y (fractions of width/height from the image centre), corner_count,
       reprojection_error_px]``, filtered. An invalid frame keeps the last valid estimate with
@@ -122,6 +129,8 @@ class CuePoseEstimator(LeafSystem):
         self._filter_state = self.DeclareDiscreteState(
             pose_filter.initial_state(setup.filter.window))
         self._track_state = self.DeclareDiscreteState(_TRACK_SIZE)
+        self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
+        self._heading_state = self.DeclareDiscreteState(np.full(1, np.nan))  # at last update
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._cue_pose = self.DeclareStateOutputPort("cue_pose", self._pose_state)
         self._raw_pose = self.DeclareStateOutputPort("raw_cue_pose", self._raw_state)
@@ -139,6 +148,9 @@ class CuePoseEstimator(LeafSystem):
         if self._source != "keypoints":
             raise RuntimeError("this estimator reads images, not keypoints")
         return self._input
+
+    def uav_state_input_port(self):
+        return self._uav
 
     def cue_pose_output_port(self):
         return self._cue_pose
@@ -159,9 +171,15 @@ class CuePoseEstimator(LeafSystem):
         # full) is the prior: near eye level the planar ambiguity's mirror branch wins a few
         # frames in ten without it, and one such frame while the window fills used to lock
         # the filter onto the mirror (side and yaw flipped).
+        heading = self._uav.Eval(context)[5] if self._uav.HasValue(context) else math.nan
+        previous_heading = context.get_discrete_state(self._heading_state).get_value()[0]
+        discrete_state.get_mutable_vector(self._heading_state).SetFromVector([heading])
         yaw_prior = None
         if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["valid"]] > 0.5:
-            yaw_prior = (pose_vec[I["yaw"]], setup.yaw_prior_sigma_rad)
+            turned = heading - previous_heading  # NaN without a heading: no carry-over
+            turned = math.remainder(turned, math.tau) if math.isfinite(turned) else 0.0
+            # The relative yaw is about the cue's down axis: a left turn (+) decreases it.
+            yaw_prior = (pose_vec[I["yaw"]] - turned, setup.yaw_prior_sigma_rad)
         if self._source == "image":
             rgba = np.asarray(value.data)
             grey = cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY)

@@ -167,6 +167,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(keypoint_camera.keypoints_output_port(),
                         estimator.keypoints_input_port())
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
+    builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
     pid, selector, mode_log = None, None, None
     period = scenario.outer_loop_period_s
@@ -178,7 +179,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             for name, kind in (("cue_pose", "input"), ("pid_command", "output")):
                 has = controller.HasInputPort if kind == "input" else controller.HasOutputPort
                 if not has(name):
-                    raise ValueError(f"the controller {controller.GetName()!r} has no "
+                    raise ValueError(f"the controller {controller.get_name()!r} has no "
                                      f"{kind} port named {name!r}")
             pid = builder.AddSystem(controller)
         selector = builder.AddNamedSystem(
