@@ -61,7 +61,7 @@ def validate(scenario, level: int, speed: float, step_m: float, output: Path) ->
             "within_tolerance": overshoot_err <= STEP_TOLERANCE and rise_err <= STEP_TOLERANCE}
 
 
-def markdown(loops: list[dict], validation: list[dict]) -> str:
+def markdown(loops: list[dict], validation: list[dict], ramp: list[dict] = ()) -> str:
     lines = [f"Loop margins (targets: gain >= {MIN_GAIN_MARGIN_DB:g} dB, phase >= "
              f"{MIN_PHASE_MARGIN_DEG:g} deg; '-' = no crossover); latency and filter included.",
              "", "| axis | level | speed (m/s) | kp / ki / kd | GM (dB) | PM (deg) | "
@@ -85,6 +85,16 @@ def markdown(loops: list[dict], validation: list[dict]) -> str:
                 f"{v['nonlinear_overshoot']:.1%} | {v['linear_rise_time_s']:.1f} / "
                 f"{v['nonlinear_rise_time_s']:.1f} | "
                 f"{'yes' if v['within_tolerance'] else 'NO'} |")
+    if ramp:
+        lines += ["", "Inside the closing-speed reference's ramp (|error| beyond "
+                  "approach_start_m, the far approach): kp + kd x approach_gain_per_s; a "
+                  "large-signal region, not held to the targets.", "",
+                  "| axis | level | speed (m/s) | kp (effective) | GM (dB) | PM (deg) | "
+                  "max pole |", "|---|---|---|---|---|---|---|"]
+        for e in ramp:
+            lines.append(f"| {e['axis']} | {e['level']} | {e['speed_mps']:g} | {e['kp']:g} | "
+                         f"{_fmt(e['gain_margin_db'], 1)} | {_fmt(e['phase_margin_deg'], 1)} | "
+                         f"{e['max_pole_magnitude']:.3f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -114,14 +124,21 @@ def main(argv=None) -> int:
                         args.output / f"bode_{axis}.png")
         loop_plots.save(loop_plots.nyquist_figure(mine, f"{axis} loop L(z)"),
                         args.output / f"nyquist_{axis}.png")
+    # The far approach's own loop (inside the closing-speed reference's ramp), for the record:
+    # a large-signal region, not held to the targets.
+    ramp_models = []
+    if scenario.controller.approach_speed_mps > 0:
+        ramp_scenario = la.approach_ramp_scenario(scenario)
+        ramp_models = [m for m in la.analyse(ramp_scenario) if m.axis in ("pitch", "roll")]
+    ramp = [la.margins(m) for m in ramp_models]
     validation = []
     if not args.no_validation:
         for speed in la.OPERATING_SPEEDS_MPS:
             for level in range(1, len(scenario.controller.pitch_levels) + 1):
                 validation.append(validate(scenario, level, speed, args.step_m, args.output))
     (args.output / "margins.json").write_text(json.dumps(
-        {"loops": loops, "validation": validation}, indent=2))
-    table = markdown(loops, validation)
+        {"loops": loops, "validation": validation, "approach_ramp": ramp}, indent=2))
+    table = markdown(loops, validation, ramp)
     (args.output / "margins.md").write_text(table)
     print(table)
     ok = all(meets_targets(e) for e in loops) and all(v["within_tolerance"]

@@ -1,7 +1,7 @@
 """The README's picture: one rendered landing (the paper's Case 1), a camera frame with the
 corners the estimator detects in it, beside the top view of the trajectories.
 
-    python analysis/overview_figure.py --output DIR [--time 4.0] [--set 'key: value' ...]
+    python analysis/overview_figure.py --output DIR [--time 2.0] [--set 'key: value' ...]
 
 Writes DIR/overview.png (the README shows a copy, docs/overview.png) and the run's own
 outputs in DIR/run/.
@@ -23,7 +23,7 @@ from drake_landing.simulate import RunOptions, run
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, required=True)
-    parser.add_argument("--time", type=float, default=4.0, help="the frame's time (s)")
+    parser.add_argument("--time", type=float, default=2.0, help="the frame's time (s)")
     parser.add_argument("--set", dest="overrides", action="append", default=[])
     args = parser.parse_args(argv)
     try:

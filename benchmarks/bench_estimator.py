@@ -22,13 +22,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "analysis"))
-
-from vision_validation import sample_poses  # noqa: E402
-
-from drake_landing import vision  # noqa: E402
-from drake_landing.cue_pose_estimator import measure_frame  # noqa: E402
-from drake_landing.vision_study import CueRenderer  # noqa: E402
+from drake_landing import vision
+from drake_landing.cue_pose_estimator import measure_frame
+from drake_landing.vision_study import CueRenderer, sample_poses
 
 
 def naive(setup, grey):

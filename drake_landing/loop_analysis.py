@@ -472,6 +472,22 @@ def frozen_level(scenario: Scenario, axis: str, level: int) -> Scenario:
     return dataclasses.replace(scenario, controller=controller)
 
 
+def approach_ramp_scenario(scenario: Scenario) -> Scenario:
+    """The scenario whose pitch and roll PIDs are the loop inside the closing-speed
+    reference's ramp (approach_start_m < |error| and the reference below its cap): the
+    reference adds approach_gain_per_s x (|error| - start) to the derivative's target, so
+    locally kp becomes kp + kd x approach_gain_per_s. Its margins say how the far approach
+    is damped (a large-signal region; the loop at the setpoint is the scenario's own)."""
+    k = scenario.controller
+    a = k.approach_gain_per_s
+
+    def ramp(levels):
+        return [dataclasses.replace(g, kp=g.kp + g.kd * a) for g in levels]
+
+    return dataclasses.replace(scenario, controller=dataclasses.replace(
+        k, pitch_levels=ramp(k.pitch_levels), roll_levels=ramp(k.roll_levels)))
+
+
 def nonlinear_forward_step(scenario: Scenario, level: int, speed_mps: float,
                            step_m: float = 0.2, standoff_m: float = 1.0,
                            settle_s: float = 30.0, duration_s: float = 12.0
@@ -480,11 +496,16 @@ def nonlinear_forward_step(scenario: Scenario, level: int, speed_mps: float,
     schedule frozen at `level`, flying alongside the platform at speed_mps standoff_m behind
     the pad (outside every landing box), then the forward setpoint moved step_m closer at
     t = settle_s (long enough for the integral to take over the drag the feedforward
-    leaves). y is the true forward distance change / -step_m, t from the step."""
+    leaves). y is the true forward distance change / -step_m, t from the step.
+    The closing-speed reference is off: the analysed loop is the one inside
+    controller.approach_start_m, and a frozen level without integral (level 1) sits about
+    0.3 m off at 6-8.5 m/s (the drag the feedforward leaves), where the reference would act;
+    its own loop is :func:`approach_ramp_scenario`'s."""
     from .diagram import build_landing_diagram, make_simulator
     s = frozen_level(scenario, "pitch", level)
     s = dataclasses.replace(
         s, duration_s=settle_s + duration_s + 1.0,
+        controller=dataclasses.replace(s.controller, approach_speed_mps=0.0),
         camera=dataclasses.replace(s.camera, kind="keypoints"),
         platform=dataclasses.replace(s.platform, kind="straight", speed_mps=speed_mps,
                                      accel_mps2=1000.0, heading_deg=0.0))

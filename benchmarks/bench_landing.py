@@ -1,0 +1,216 @@
+"""Times one reference landing three ways in one process: where the wall time goes.
+
+    python benchmarks/bench_landing.py [--json FILE] [--profile DIR] [--only NAME ...]
+
+The reference landing is the shipped straight_8.5mps scenario (15 cm threshold, seed 0),
+flown with (a) the rendered camera at 1280x720 (``rendered_720p``), (b) the rendered camera
+at 640x360 (``rendered_360p``) and (c) the keypoint camera (``keypoints``). For each it prints
+the real-time factor (simulated s per wall s) and the wall ms per 0.1 s step split into
+
+- ``render``: producing the frame (the RgbdSensor's VTK render, or the keypoint projection),
+- ``detection``: ``vision.detect_corners``; ``pose``: ``vision.estimate_pose``;
+  ``filter``: ``pose_filter.filter_step``;
+- ``control``: the ScheduledPid and FlightModeSelector updates;
+- ``python_overhead``: the rest of the estimator's update (colour conversion, state);
+- ``dynamics``: everything else (integrator, UavPlant and Autopilot, geometry, witness
+  functions, logging),
+
+and the peak resident memory of that landing. The ``baseline`` is measured in the same run:
+the naive per-frame pipeline a first prototype would run (a 720p frame rendered, full-frame
+``findChessboardCorners``, ``cornerSubPix``, ``solvePnPRansac`` + ``solvePnP``), so ratios to it
+compare across machines. ``--json FILE`` writes ``{"rendered_720p": {...}, "rendered_360p":
+{...}, "keypoints": {...}, "baseline": {...}}``, each with ``realtime_factor``,
+``ms_per_step`` (per stage) and ``peak_rss_mb``. ``--profile DIR`` also writes a pyinstrument
+profile per configuration (``pip install pyinstrument``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from drake_landing import paths, pose_filter, vision
+from drake_landing.config import load_scenario
+from drake_landing.cue_pose_estimator import CuePoseEstimator
+from drake_landing.flight_mode_selector import FlightModeSelector
+from drake_landing.scheduled_pid import ScheduledPid
+from drake_landing.simulate import RunOptions, run
+
+STAGES = ("render", "detection", "pose", "filter", "control", "python_overhead", "dynamics")
+CONFIGS = {
+    "rendered_720p": ["camera.kind: rendered", "camera.width: 1280", "camera.height: 720"],
+    "rendered_360p": ["camera.kind: rendered", "camera.width: 640", "camera.height: 360"],
+    "keypoints": ["camera.kind: keypoints"],
+}
+
+
+class StageClock:
+    """Wall seconds accumulated per stage by the wrappers :func:`instrument` installs."""
+
+    def __init__(self):
+        self.seconds = dict.fromkeys((*STAGES, "estimator_update"), 0.0)
+
+    def timed(self, stage, fn):
+        @functools.wraps(fn)
+        def wrapper(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.seconds[stage] += time.perf_counter() - t0
+        return wrapper
+
+
+def instrument(clock: StageClock):
+    """Wraps the estimator's stages and the controllers' updates with timers (before the
+    diagram is built: the systems bind their update methods then). Returns an undo."""
+    originals = [(vision, "detect_corners"), (vision, "estimate_pose"),
+                 (pose_filter, "filter_step"), (CuePoseEstimator, "_update"),
+                 (ScheduledPid, "_update"), (FlightModeSelector, "_update")]
+    saved = [(owner, name, getattr(owner, name)) for owner, name in originals]
+    vision.detect_corners = clock.timed("detection", vision.detect_corners)
+    vision.estimate_pose = clock.timed("pose", vision.estimate_pose)
+    pose_filter.filter_step = clock.timed("filter", pose_filter.filter_step)
+    estimator_update = CuePoseEstimator._update
+
+    def timed_estimator_update(self, context, discrete_state):
+        t0 = time.perf_counter()
+        self._input.Eval(context)  # renders (or projects) now; the update reads the cache
+        t1 = time.perf_counter()
+        estimator_update(self, context, discrete_state)
+        clock.seconds["render"] += t1 - t0
+        clock.seconds["estimator_update"] += time.perf_counter() - t0
+
+    CuePoseEstimator._update = timed_estimator_update
+    ScheduledPid._update = clock.timed("control", ScheduledPid._update)
+    FlightModeSelector._update = clock.timed("control", FlightModeSelector._update)
+
+    def undo():
+        for owner, name, fn in saved:
+            setattr(owner, name, fn)
+    return undo
+
+
+def reset_peak_rss() -> bool:
+    """Resets the kernel's peak-RSS mark for this process (Linux); False if it cannot."""
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+        return True
+    except OSError:
+        return False
+
+
+def peak_rss_mb() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def bench_landing(name: str, profile_dir: Path | None = None) -> dict:
+    scenario = load_scenario(paths.scenario_path("straight_8.5mps"),
+                             [*CONFIGS[name], "landing.threshold_m: 0.15", "seed: 0"])
+    clock = StageClock()
+    undo = instrument(clock)
+    profiler = None
+    if profile_dir is not None:
+        from pyinstrument import Profiler
+        profiler = Profiler(interval=0.002)
+    fresh_peak = reset_peak_rss()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            if profiler:
+                profiler.start()
+            result = run(scenario, RunOptions(output_dir=Path(tmp), figures=False, quiet=True))
+            if profiler:
+                profiler.stop()
+    finally:
+        undo()
+    steps = result["sim_time_s"] / scenario.outer_loop_period_s
+    s = clock.seconds
+    s["python_overhead"] = s["estimator_update"] - (s["render"] + s["detection"] + s["pose"]
+                                                    + s["filter"])
+    s["dynamics"] = result["wall_time_s"] - s["estimator_update"] - s["control"]
+    if profiler:
+        profile_dir.mkdir(parents=True, exist_ok=True)
+        (profile_dir / f"{name}.txt").write_text(profiler.output_text(unicode=False))
+        (profile_dir / f"{name}.html").write_text(profiler.output_html())
+    return {"realtime_factor": result["realtime_factor"], "landed": result["landed"],
+            "sim_time_s": result["sim_time_s"], "wall_time_s": result["wall_time_s"],
+            "ms_per_step": {k: 1e3 * s[k] / steps for k in STAGES},
+            "ms_per_step_total": 1e3 * result["wall_time_s"] / steps,
+            "peak_rss_mb": peak_rss_mb(), "peak_rss_is_this_run": fresh_peak}
+
+
+def bench_baseline(frames: int = 20) -> dict:
+    """The naive per-frame pipeline on 720p frames of the cue 2-10 m ahead: render, full-frame
+    findChessboardCorners + cornerSubPix, solvePnPRansac + solvePnP."""
+    from drake_landing.vision_study import CueRenderer
+    reset_peak_rss()
+    renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720"])
+    K, obj = renderer.setup.K, renderer.setup.corners_Q.reshape(-1, 1, 3)
+    seconds = dict.fromkeys(("render", "detection", "pose"), 0.0)
+    renderer.render(5.0, 0.2, 0.0, 0.0)  # warm-up (the first render builds the pipeline)
+    for k in range(frames):
+        fwd = 2.0 + 8.0 * k / max(frames - 1, 1)
+        t0 = time.perf_counter()
+        grey, _ = renderer.render(fwd, 0.3 * np.sin(k), -0.1, 0.05 * np.cos(k))
+        t1 = time.perf_counter()
+        found, corners = cv2.findChessboardCorners(
+            grey, (3, 3), flags=cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE)
+        if found:
+            corners = cv2.cornerSubPix(grey, corners, (5, 5), (-1, -1), (
+                cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 1e-3))
+        t2 = time.perf_counter()
+        if found:
+            ok, rvec, tvec, _ = cv2.solvePnPRansac(obj, corners, K, None)
+            if ok:
+                cv2.solvePnP(obj, corners, K, None, rvec, tvec, useExtrinsicGuess=True)
+        t3 = time.perf_counter()
+        seconds["render"] += t1 - t0
+        seconds["detection"] += t2 - t1
+        seconds["pose"] += t3 - t2
+    ms = {k: 1e3 * v / frames for k, v in seconds.items()}
+    total = sum(ms.values())
+    return {"realtime_factor": 100.0 / total, "ms_per_step": ms, "ms_per_step_total": total,
+            "peak_rss_mb": peak_rss_mb(), "frames": frames}
+
+
+def report(name: str, r: dict, baseline: dict | None) -> str:
+    parts = ", ".join(f"{k} {v:.2f}" for k, v in r["ms_per_step"].items())
+    ratio = ""
+    if baseline is not None and name != "baseline":
+        ratio = f"; {r['ms_per_step_total'] / baseline['ms_per_step_total']:.2f}x the baseline"
+    return (f"{name:14s} real-time factor {r['realtime_factor']:6.2f}; "
+            f"{r['ms_per_step_total']:7.2f} ms/step{ratio}; peak RSS {r['peak_rss_mb']:.0f} MB"
+            f"\n{'':14s} ms/step: {parts}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", type=Path, help="write the results here")
+    parser.add_argument("--profile", type=Path, metavar="DIR",
+                        help="write a pyinstrument profile per configuration here")
+    parser.add_argument("--only", nargs="*", choices=list(CONFIGS), default=list(CONFIGS))
+    args = parser.parse_args(argv)
+    results = {"baseline": bench_baseline()}
+    print(report("baseline", results["baseline"], None), flush=True)
+    for name in args.only:
+        results[name] = bench_landing(name, args.profile)
+        print(report(name, results[name], results["baseline"]), flush=True)
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
