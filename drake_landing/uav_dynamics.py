@@ -15,6 +15,7 @@ and 2 react a +z torque on the body (they spin clockwise seen from above), 1 and
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -162,9 +163,11 @@ class InnerLoop:
                    vertical_speed_gain=ap.vertical_speed_gain_per_s,
                    max_rotor_thrust_n=uav.max_rotor_thrust_n)
 
-    @property
+    @functools.cached_property
     def inverse_mixer(self) -> np.ndarray:
-        """The matrix taking a body wrench (collective thrust, torques) to rotor thrusts (N)."""
+        """The matrix taking a body wrench (collective thrust, torques) to rotor thrusts (N).
+        Computed once: inverting it at every derivative evaluation was a tenth of a keypoint
+        landing's wall time."""
         return np.linalg.inv(self.model.mixer)
 
     def setpoints(self, cmd_pct):

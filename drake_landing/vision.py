@@ -240,7 +240,7 @@ def _residuals(params: np.ndarray, K, p_Q, uv, prior=None) -> np.ndarray:
     if prior is None:
         return r
     yaw_prior, weight = prior
-    return np.r_[r, weight * (yaw - yaw_prior)]
+    return np.append(r, weight * (yaw - yaw_prior))  # (np.r_ costs 10 x more here)
 
 
 def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
