@@ -271,12 +271,12 @@ class ScheduledPid(LeafSystem):
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
         self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
         self._velocity = self.DeclareDiscreteState(PLATFORM_VELOCITY_STATE_SIZE)
-        self._platform_velocity = self.DeclareDiscreteState(np.full(2, np.nan))
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
         self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
-        self._platform_velocity_port = self.DeclareStateOutputPort(
-            "platform_velocity", self._platform_velocity)
+        self._platform_velocity_port = self.DeclareVectorOutputPort(
+            "platform_velocity", 2, self._calc_platform_velocity,
+            prerequisites_of_calc={self.xd_ticket()})
 
     @property
     def setup(self) -> PidSetup:
@@ -328,6 +328,9 @@ class ScheduledPid(LeafSystem):
         discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)
         discrete_state.get_mutable_vector(self._stale).SetFromVector([0.0])
         discrete_state.get_mutable_vector(self._velocity).SetFromVector(velocity)
-        known = uav_state is not None and self._setup.velocity_filter_s > 0 and velocity[0] > 0.5
-        discrete_state.get_mutable_vector(self._platform_velocity).SetFromVector(
-            velocity[1:3] if known else np.full(2, np.nan))
+
+    def _calc_platform_velocity(self, context, output):
+        velocity = context.get_discrete_state(self._velocity).get_value()
+        known = self._setup.velocity_filter_s > 0 and velocity[0] > 0.5 \
+            and self._uav.HasValue(context)
+        output.SetFromVector(velocity[1:3] if known else np.full(2, np.nan))
