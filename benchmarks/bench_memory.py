@@ -1,0 +1,74 @@
+"""Resident memory over many landings in one process: does building a diagram per run leak?
+
+    python benchmarks/bench_memory.py [--runs 200] [--camera keypoints|rendered] [--json FILE]
+
+Flies the Monte-Carlo study's runs one after another in this process (each builds its own
+diagram, as a worker does) and prints the resident set size after every tenth, the peak, and
+the growth per run fitted over the second half (the first runs warm caches: VTK, OpenCV,
+imports).
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from drake_landing import landing_study, paths
+from drake_landing.config import load_scenario
+from drake_landing.monte_carlo import run_config
+from drake_landing.simulate import RunOptions, run
+
+
+def rss_mb() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError("no /proc/self/status: Linux only")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=200)
+    parser.add_argument("--camera", choices=("keypoints", "rendered"), default="keypoints")
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    scenario = load_scenario(paths.scenario_path("straight_0.5mps"), [
+        f"camera.kind: {args.camera}", "duration_s: 80",
+        f"monte_carlo.speeds_mps: {list(landing_study.SPEEDS_MPS)}",
+        f"monte_carlo.thresholds_m: {list(landing_study.THRESHOLDS_M)}"])
+    samples, landed = [], 0
+    start = time.perf_counter()
+    for i in range(args.runs):
+        config = run_config(scenario, 0, i)
+        with tempfile.TemporaryDirectory() as tmp:
+            result = run(load_scenario(None, [yaml.safe_dump(config)]),
+                         RunOptions(output_dir=Path(tmp), figures=False, quiet=True))
+        landed += result["landed"]
+        gc.collect()
+        samples.append(rss_mb())
+        if (i + 1) % 10 == 0:
+            print(f"run {i + 1:4d}: RSS {samples[-1]:7.1f} MB, landed {landed}/{i + 1}",
+                  flush=True)
+    half = len(samples) // 2
+    slope = float(np.polyfit(np.arange(half, len(samples)), samples[half:], 1)[0]) \
+        if len(samples) - half >= 2 else float("nan")
+    summary = {"runs": args.runs, "camera": args.camera, "landed": landed,
+               "rss_first_mb": samples[0], "rss_last_mb": samples[-1],
+               "rss_max_mb": max(samples), "growth_mb_per_run_second_half": slope,
+               "wall_time_s": time.perf_counter() - start}
+    print(json.dumps(summary, indent=2))
+    if args.json:
+        args.json.write_text(json.dumps({**summary, "rss_mb": samples}, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
