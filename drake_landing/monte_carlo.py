@@ -6,8 +6,10 @@ platform speed and landing threshold cycling through ``monte_carlo``'s sweep lis
 from (seed, run index). Each run's resolved scenario is written to ``DIR/configs/`` so any
 single run replays exactly with ``python -m drake_landing.simulate --scenario`` on it.
 
-Runs execute on a local process pool by default (``--workers``, default all cores), or on an
-existing dask.distributed cluster (``--scheduler tcp://HOST:PORT``) through the same
+Runs execute on a local process pool by default (``--workers``, default all cores; each
+worker process is replaced after ``--runs-per-worker`` runs, because pydrake 1.51 never frees
+a Python system's diagram, about 1.4 MB a landing), or on an existing dask.distributed
+cluster (``--scheduler tcp://HOST:PORT``) through the same
 ``concurrent.futures`` executor interface. Workers get plain configs and return plain results
 (Drake objects do not pickle). Results are appended to ``DIR/runs.csv`` as runs finish;
 ``--resume`` skips runs already there; a run that raises is recorded with its error and the
@@ -40,7 +42,7 @@ RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forwar
                "landing_error_side_m", "time_to_threshold_s", "wall_time_s", "error",
                "speed_mps", "threshold_m", "initial_forward_m", "initial_side_m",
                "initial_yaw_deg", "touchdown_surface", "sim_time_s", "modes_scanning",
-               "modes_directional", "modes_collision")
+               "modes_directional", "modes_collision", "worker_rss_mb")
 
 
 def run_seed(seed: int, index: int) -> int:
@@ -79,6 +81,17 @@ def run_config(scenario: Scenario, seed: int, index: int) -> dict:
     return scenario_to_dict(resolved)
 
 
+def resident_mb() -> float | None:
+    """This process's resident set size (MB), from /proc (None where there is none)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return None
+
+
 def simulate_one(index: int, config: dict) -> dict:
     """Runs one landing in this process; returns a runs.csv row (never raises)."""
     from .simulate import RunOptions, run
@@ -109,6 +122,7 @@ def simulate_one(index: int, config: dict) -> dict:
         row["error"] = f"{type(e).__name__}: {e}".replace("\n", " ")[:500]
         traceback.print_exc(file=sys.stderr)
     row["wall_time_s"] = time.perf_counter() - start
+    row["worker_rss_mb"] = resident_mb()
     return row
 
 
@@ -185,6 +199,10 @@ class SweepOptions:
     scheduler: str | None = None
     resume: bool = False
     quiet: bool = False
+    # Local pool: replace each worker process after this many runs (None: never). pydrake
+    # 1.51 leaks every diagram built with Python systems (about 1.4 MB a landing,
+    # benchmarks/bench_memory.py), so a long-lived worker grows without bound.
+    runs_per_worker: int | None = 50
 
 
 def _executor(options: SweepOptions):
@@ -198,7 +216,14 @@ def _executor(options: SweepOptions):
         client = Client(address)
         return client.get_executor(), client
     workers = options.workers or os.cpu_count() or 1
-    return concurrent.futures.ProcessPoolExecutor(max_workers=workers), None
+    if options.runs_per_worker is None:
+        return concurrent.futures.ProcessPoolExecutor(max_workers=workers), None
+    # Replacing workers needs a start method other than fork; spawn re-imports the package
+    # in each new worker (about 2 s, once per runs_per_worker runs).
+    import multiprocessing
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+        max_tasks_per_child=options.runs_per_worker), None
 
 
 def run_monte_carlo(scenario: Scenario, options: SweepOptions, runner=simulate_one) -> dict:
@@ -265,6 +290,8 @@ examples:
       continue a killed sweep: runs already in runs.csv are skipped; no progress bar
   python -m drake_landing.monte_carlo --runs 30 --camera rendered --workers 1 --output /tmp/r
       the full pixel pipeline (slower), one process
+  python -m drake_landing.monte_carlo --runs 5000 --runs-per-worker 200 --output /tmp/big
+      a fresh worker process every 200 runs (each leaks about 1.4 MB a run; 0: never)
   python -m drake_landing.monte_carlo --runs 1000 --scheduler tcp://10.0.0.5:8786 --output DIR
       on an existing dask.distributed cluster (pip install -e ".[distributed]")
 
@@ -293,6 +320,10 @@ def make_parser() -> argparse.ArgumentParser:
                         help="local processes (default: all cores), e.g. --workers 2")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="tcp://HOST:PORT (or "
                         "dask://...) of a dask scheduler; default: a local process pool")
+    parser.add_argument("--runs-per-worker", type=int, default=50, metavar="N",
+                        help="replace each local worker process after N runs, bounding its "
+                        "memory (pydrake leaks each diagram; 0: never), e.g. "
+                        "--runs-per-worker 100")
     parser.add_argument("--resume", action="store_true", help="skip runs already in runs.csv")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--output", type=Path, required=True, metavar="DIR",
@@ -311,13 +342,17 @@ def main(argv=None) -> int:
             raise ConfigError("--seed", f"must be >= 0 (got {args.seed})")
         if args.workers is not None and args.workers < 1:
             raise ConfigError("--workers", f"must be >= 1 (got {args.workers})")
+        if args.runs_per_worker < 0:
+            raise ConfigError("--runs-per-worker",
+                              f"must be >= 0 (got {args.runs_per_worker}; 0: never)")
         overrides = list(args.overrides)
         if args.camera:
             overrides.append(f"camera.kind: {args.camera}")
         scenario = load_scenario(resolve_scenario_file(args.scenario), overrides)
         summary = run_monte_carlo(scenario, SweepOptions(
             output_dir=args.output, runs=args.runs, seed=args.seed, workers=args.workers,
-            scheduler=args.scheduler, resume=args.resume, quiet=args.quiet))
+            scheduler=args.scheduler, resume=args.resume, quiet=args.quiet,
+            runs_per_worker=args.runs_per_worker or None))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -26,7 +26,9 @@ def scenario():
 
 
 def comparable(rows):
-    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+    # Measurements of the machine, not of the landing.
+    return [{k: v for k, v in r.items() if k not in ("wall_time_s", "worker_rss_mb")}
+            for r in rows]
 
 
 def test_draws_are_seeded_per_run_and_cycle_the_cells():
@@ -132,3 +134,20 @@ def test_cli_rejects_bad_arguments(tmp_path, capsys):
     assert main(["--runs", "2", "--set", "monte_carlo.initial_side_m: [2, 1]",
                  "--output", str(tmp_path)]) == 2
     assert "monte_carlo.initial_side_m" in capsys.readouterr().err
+
+
+def test_workers_are_replaced_and_results_do_not_change(tmp_path):
+    """runs_per_worker=1: a fresh (spawned) worker process per run gives the same rows as
+    one long-lived forked worker, and each row records its worker's resident memory."""
+    fresh = run_monte_carlo(scenario(), SweepOptions(tmp_path / "fresh", runs=3, seed=4,
+                                                     workers=1, quiet=True,
+                                                     runs_per_worker=1))
+    kept = run_monte_carlo(scenario(), SweepOptions(tmp_path / "kept", runs=3, seed=4,
+                                                    workers=1, quiet=True,
+                                                    runs_per_worker=None))
+    assert fresh["runs"] == kept["runs"] == 3
+    rows_fresh = read_runs(tmp_path / "fresh" / "runs.csv")
+    rows_kept = read_runs(tmp_path / "kept" / "runs.csv")
+    key = lambda r: r["run"]  # noqa: E731
+    assert comparable(sorted(rows_fresh, key=key)) == comparable(sorted(rows_kept, key=key))
+    assert all(r["worker_rss_mb"] > 50 for r in rows_fresh + rows_kept)
