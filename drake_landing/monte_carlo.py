@@ -6,10 +6,8 @@ platform speed and landing threshold cycling through ``monte_carlo``'s sweep lis
 from (seed, run index). Each run's resolved scenario is written to ``DIR/configs/`` so any
 single run replays exactly with ``python -m drake_landing.simulate --scenario`` on it.
 
-Runs execute on a local process pool by default (``--workers``, default all cores; each
-worker process is replaced after ``--runs-per-worker`` runs, because pydrake 1.51 never frees
-a Python system's diagram, about 1.4 MB a landing), or on an existing dask.distributed
-cluster (``--scheduler tcp://HOST:PORT``) through the same
+Runs execute on a local process pool by default (``--workers``, default all cores), or on an
+existing dask.distributed cluster (``--scheduler tcp://HOST:PORT``) through the same
 ``concurrent.futures`` executor interface. Workers get plain configs and return plain results
 (Drake objects do not pickle). Results are appended to ``DIR/runs.csv`` as runs finish;
 ``--resume`` skips runs already there; a run that raises is recorded with its error and the
@@ -199,10 +197,6 @@ class SweepOptions:
     scheduler: str | None = None
     resume: bool = False
     quiet: bool = False
-    # Local pool: replace each worker process after this many runs (None: never). pydrake
-    # 1.51 leaks every diagram built with Python systems (about 1.4 MB a landing,
-    # benchmarks/bench_memory.py), so a long-lived worker grows without bound.
-    runs_per_worker: int | None = 50
 
 
 def _executor(options: SweepOptions):
@@ -216,14 +210,10 @@ def _executor(options: SweepOptions):
         client = Client(address)
         return client.get_executor(), client
     workers = options.workers or os.cpu_count() or 1
-    if options.runs_per_worker is None:
-        return concurrent.futures.ProcessPoolExecutor(max_workers=workers), None
-    # Replacing workers needs a start method other than fork; spawn re-imports the package
-    # in each new worker (about 2 s, once per runs_per_worker runs).
-    import multiprocessing
-    return concurrent.futures.ProcessPoolExecutor(
-        max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-        max_tasks_per_child=options.runs_per_worker), None
+    # (Replacing workers after N runs, max_tasks_per_child, would bound the pydrake leak in
+    # each worker, about 1.4 MB a landing; on Python 3.11 the pool hung when the first
+    # workers were replaced, so it is not used.)
+    return concurrent.futures.ProcessPoolExecutor(max_workers=workers), None
 
 
 def run_monte_carlo(scenario: Scenario, options: SweepOptions, runner=simulate_one) -> dict:
@@ -290,8 +280,6 @@ examples:
       continue a killed sweep: runs already in runs.csv are skipped; no progress bar
   python -m drake_landing.monte_carlo --runs 30 --camera rendered --workers 1 --output /tmp/r
       the full pixel pipeline (slower), one process
-  python -m drake_landing.monte_carlo --runs 5000 --runs-per-worker 200 --output /tmp/big
-      a fresh worker process every 200 runs (each leaks about 1.4 MB a run; 0: never)
   python -m drake_landing.monte_carlo --runs 1000 --scheduler tcp://10.0.0.5:8786 --output DIR
       on an existing dask.distributed cluster (pip install -e ".[distributed]")
 
@@ -320,10 +308,6 @@ def make_parser() -> argparse.ArgumentParser:
                         help="local processes (default: all cores), e.g. --workers 2")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="tcp://HOST:PORT (or "
                         "dask://...) of a dask scheduler; default: a local process pool")
-    parser.add_argument("--runs-per-worker", type=int, default=50, metavar="N",
-                        help="replace each local worker process after N runs, bounding its "
-                        "memory (pydrake leaks each diagram; 0: never), e.g. "
-                        "--runs-per-worker 100")
     parser.add_argument("--resume", action="store_true", help="skip runs already in runs.csv")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--output", type=Path, required=True, metavar="DIR",
@@ -342,17 +326,13 @@ def main(argv=None) -> int:
             raise ConfigError("--seed", f"must be >= 0 (got {args.seed})")
         if args.workers is not None and args.workers < 1:
             raise ConfigError("--workers", f"must be >= 1 (got {args.workers})")
-        if args.runs_per_worker < 0:
-            raise ConfigError("--runs-per-worker",
-                              f"must be >= 0 (got {args.runs_per_worker}; 0: never)")
         overrides = list(args.overrides)
         if args.camera:
             overrides.append(f"camera.kind: {args.camera}")
         scenario = load_scenario(resolve_scenario_file(args.scenario), overrides)
         summary = run_monte_carlo(scenario, SweepOptions(
             output_dir=args.output, runs=args.runs, seed=args.seed, workers=args.workers,
-            scheduler=args.scheduler, resume=args.resume, quiet=args.quiet,
-            runs_per_worker=args.runs_per_worker or None))
+            scheduler=args.scheduler, resume=args.resume, quiet=args.quiet))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

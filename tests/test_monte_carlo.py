@@ -136,18 +136,10 @@ def test_cli_rejects_bad_arguments(tmp_path, capsys):
     assert "monte_carlo.initial_side_m" in capsys.readouterr().err
 
 
-def test_workers_are_replaced_and_results_do_not_change(tmp_path):
-    """runs_per_worker=1: a fresh (spawned) worker process per run gives the same rows as
-    one long-lived forked worker, and each row records its worker's resident memory."""
-    fresh = run_monte_carlo(scenario(), SweepOptions(tmp_path / "fresh", runs=3, seed=4,
-                                                     workers=1, quiet=True,
-                                                     runs_per_worker=1))
-    kept = run_monte_carlo(scenario(), SweepOptions(tmp_path / "kept", runs=3, seed=4,
-                                                    workers=1, quiet=True,
-                                                    runs_per_worker=None))
-    assert fresh["runs"] == kept["runs"] == 3
-    rows_fresh = read_runs(tmp_path / "fresh" / "runs.csv")
-    rows_kept = read_runs(tmp_path / "kept" / "runs.csv")
-    key = lambda r: r["run"]  # noqa: E731
-    assert comparable(sorted(rows_fresh, key=key)) == comparable(sorted(rows_kept, key=key))
-    assert all(r["worker_rss_mb"] > 50 for r in rows_fresh + rows_kept)
+def test_rows_record_the_workers_resident_memory(tmp_path):
+    """Each row has its worker's resident set size after the run (pydrake keeps every
+    diagram, so this is how a sweep shows the growth)."""
+    run_monte_carlo(scenario(), SweepOptions(tmp_path, runs=2, seed=4, workers=1, quiet=True))
+    rows = sorted(read_runs(tmp_path / "runs.csv"), key=lambda r: r["run"])
+    assert all(50 < r["worker_rss_mb"] < 4000 for r in rows)
+    assert rows[1]["worker_rss_mb"] >= rows[0]["worker_rss_mb"] - 5  # one worker, in order
