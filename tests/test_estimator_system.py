@@ -207,3 +207,41 @@ def test_yaw_prior_holds_the_branch_while_the_filter_fills():
         raw = estimator.raw_cue_pose_output_port().Eval(context)
         flipped += abs(raw[I["yaw"]] - truth[3]) > 0.1
     assert flipped == 0
+
+
+def test_yaw_prior_is_carried_over_the_uavs_own_turn():
+    """Two frames 12 m out (where the corners barely fix the yaw and the prior matters): the
+    UAV turns 6 deg left between them, so the relative yaw drops by 6 deg. With the heading
+    connected the prior follows the turn and the second estimate is right; the sign is the
+    scene's (the UAV state giving relative yaw y + d has heading h - d)."""
+    from drake_landing.vision_study import CueRenderer
+    renderer = CueRenderer(overrides=["camera.width: 64", "camera.height: 36"])
+    yaw0, turn = 0.10, math.radians(6)
+    x0 = renderer.uav_state_for(12.0, 0.5, -0.1, yaw0)
+    x1 = renderer.uav_state_for(12.0, 0.5, -0.1, yaw0 - turn)
+    assert math.remainder(x1[5] - x0[5], math.tau) == pytest.approx(turn, abs=1e-9)
+
+    scenario, setup = setup_for()
+
+    def keypoints(yaw, noise_px):
+        R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
+        t_C = -R_CQ @ np.array([-0.5, 0.1, -12.0])
+        uv = vision.project(setup.K, R_CQ, t_C, setup.corners_Q)
+        return uv + np.random.default_rng(3).normal(0, noise_px, uv.shape)
+
+    def second_yaw(connect_heading):
+        estimator = CuePoseEstimator(setup, source="keypoints")
+        context = estimator.CreateDefaultContext()
+        # An exact first frame, then a noisy one (at 12 m 0.3 px moves the yaw of a frame
+        # solved alone by about 0.1 rad).
+        for yaw, x, noise in ((yaw0, x0, 0.0), (yaw0 - turn, x1, 0.3)):
+            estimator.keypoints_input_port().FixValue(context, keypoints(yaw, noise))
+            if connect_heading:
+                estimator.uav_state_input_port().FixValue(context, x)
+            context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(context))
+        return estimator.raw_cue_pose_output_port().Eval(context)[I["yaw"]]
+
+    with_heading = abs(second_yaw(True) - (yaw0 - turn))
+    without = abs(second_yaw(False) - (yaw0 - turn))
+    assert with_heading < math.radians(1.5)
+    assert without > 1.5 * with_heading  # the stale prior holds the solve back
