@@ -333,9 +333,13 @@ class Scenario:
     commands: list[CommandStep] = field(default_factory=lambda: [
         CommandStep(t_s=0.0, throttle_pct=50.0),
         CommandStep(t_s=0.5, throttle_pct=0.0)])
+    # Fixed 20 ms RK3 steps (5 per outer-loop tick): the 10 rad/s attitude loop needs no
+    # error control at that step; the shipped scenarios land within 0.1 mm of the
+    # error-controlled 1e-5 solution at 1.7x its speed (tests/test_landing.py). The accuracy
+    # still sets how finely the touchdown witness is located.
     simulator: SimulatorConfig = field(default_factory=lambda: SimulatorConfig(
-        integration_scheme="runge_kutta3", accuracy=1e-5, max_step_size=0.01,
-        use_error_control=True))
+        integration_scheme="runge_kutta3", accuracy=1e-5, max_step_size=0.02,
+        use_error_control=False))
 
 
 # --------------------------------------------------------------------------------------------

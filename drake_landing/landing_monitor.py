@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.math import RotationMatrix
 from pydrake.systems.framework import (
     EventStatus,
     LeafSystem,
@@ -26,8 +25,12 @@ CONTACT_TOLERANCE_M = 0.005
 def relative_to_pad(uav_xyz, platform_state) -> np.ndarray:
     """UAV centre relative to the pad centre in the platform frame P: [forward, side (left),
     up] (m)."""
-    R_WP = RotationMatrix.MakeZRotation(platform_state[3])
-    return R_WP.inverse().multiply(np.asarray(uav_xyz) - np.asarray(platform_state[:3]))
+    # R_WP is a rotation about z by the platform heading; R_PW d in plain floats (the
+    # witness functions evaluate this at every integrator step).
+    c, s = math.cos(platform_state[3]), math.sin(platform_state[3])
+    dx = uav_xyz[0] - platform_state[0]
+    dy = uav_xyz[1] - platform_state[1]
+    return np.array([c * dx + s * dy, -s * dx + c * dy, uav_xyz[2] - platform_state[2]])
 
 
 @dataclass(frozen=True)

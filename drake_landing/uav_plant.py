@@ -6,7 +6,7 @@ import math
 
 import pydrake.math as drake_math
 from pydrake.autodiffutils import AutoDiffXd
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from .uav_dynamics import STATE_SIZE, RigidBodyModel, state_derivatives
@@ -42,9 +42,8 @@ def UavPlant_(T):
             self._thrusts = self.DeclareVectorInputPort("rotor_thrusts", 4)
             self._force = self.DeclareVectorInputPort("external_force", 3)
             self.DeclareContinuousState(STATE_SIZE)
-            self._state = self.DeclareVectorOutputPort(
-                "state", BasicVector_[T](STATE_SIZE), self._copy_state,
-                prerequisites_of_calc={self.xc_ticket()})
+            # Copied by Drake in C++: a Python copy here ran at every derivative evaluation.
+            self._state = self.DeclareStateOutputPort("state", ContinuousStateIndex(0))
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._model, converter=converter)
@@ -61,9 +60,6 @@ def UavPlant_(T):
 
         def state_output_port(self):
             return self._state
-
-        def _copy_state(self, context, output):
-            output.SetFromVector(context.get_continuous_state_vector().CopyToVector())
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             x = context.get_continuous_state_vector().CopyToVector()

@@ -277,27 +277,55 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     return float(x[0]), x[1:], rms
 
 
+def _residuals_and_jacobian(x: np.ndarray, K, p_Q, uv, prior=None
+                            ) -> tuple[np.ndarray, np.ndarray]:
+    """The residuals of :func:`_residuals` and their analytic Jacobian (rows as r, columns
+    yaw, tx, ty, tz): p_C = Ry(yaw)^T p_Q + t, u = fx X / Z + cx, v = fy Y / Z + cy."""
+    c, s = math.cos(x[0]), math.sin(x[0])
+    px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
+    # Ry(yaw)^T p and its derivative in yaw.
+    X = c * px - s * pz + x[1]
+    Y = py + x[2]
+    Z = s * px + c * pz + x[3]
+    dX = -s * px - c * pz
+    dZ = c * px - s * pz
+    fx, fy = K[0, 0], K[1, 1]
+    iz = 1.0 / Z
+    n = len(p_Q)
+    m = 2 * n + (prior is not None)
+    r = np.empty(m)
+    J = np.zeros((m, 4))
+    r[0:2 * n:2] = fx * X * iz + K[0, 2] - uv[:, 0]
+    r[1:2 * n:2] = fy * Y * iz + K[1, 2] - uv[:, 1]
+    J[0:2 * n:2, 0] = fx * (dX * iz - X * dZ * iz * iz)
+    J[0:2 * n:2, 1] = fx * iz
+    J[0:2 * n:2, 3] = -fx * X * iz * iz
+    J[1:2 * n:2, 0] = -fy * Y * dZ * iz * iz
+    J[1:2 * n:2, 2] = fy * iz
+    J[1:2 * n:2, 3] = -fy * Y * iz * iz
+    if prior is not None:
+        yaw_prior, weight = prior
+        r[-1] = weight * (x[0] - yaw_prior)
+        J[-1, 0] = weight
+    return r, J
+
+
 def _refine_level(x: np.ndarray, K, p_Q, uv, prior, iterations: int = 30
                   ) -> tuple[np.ndarray, float]:
-    """Levenberg-Marquardt on the level-camera residuals from x; (x, final cost)."""
+    """Levenberg-Marquardt on the level-camera residuals from x; (x, final cost). The
+    Jacobian is analytic (finite differences cost four more residual evaluations a step)."""
     lam = 1e-3
-    r = _residuals(x, K, p_Q, uv, prior)
+    r, J = _residuals_and_jacobian(x, K, p_Q, uv, prior)
     cost = r @ r
     for _ in range(iterations):
-        J = np.empty((len(r), 4))
-        for j in range(4):
-            step = 1e-6 * max(1.0, abs(x[j]))
-            dx = np.zeros(4)
-            dx[j] = step
-            J[:, j] = (_residuals(x + dx, K, p_Q, uv, prior) - r) / step
         JTJ, JTr = J.T @ J, J.T @ r
         while True:
             delta = np.linalg.solve(JTJ + lam * np.diag(np.diag(JTJ) + 1e-12), -JTr)
             x_new = x + delta
-            r_new = _residuals(x_new, K, p_Q, uv, prior)
+            r_new, J_new = _residuals_and_jacobian(x_new, K, p_Q, uv, prior)
             cost_new = r_new @ r_new
             if cost_new < cost:
-                x, r, lam = x_new, r_new, max(lam / 10, 1e-9)
+                x, r, J, lam = x_new, r_new, J_new, max(lam / 10, 1e-9)
                 improved = cost - cost_new
                 cost = cost_new
                 break

@@ -57,3 +57,23 @@ def test_closed_loop_landing_with_the_keypoint_camera(name, tmp_path):
     assert [m["mode"] for m in result["modes"]][:2] == ["takeoff", "tracking"] or \
         result["modes"][1]["mode"] == "directional"
     assert result["modes"][-1]["mode"] == "landing"
+
+
+@pytest.mark.parametrize("name", ["straight_8.5mps", "circle_1mps"])
+def test_fixed_step_default_lands_where_error_control_does(name, tmp_path):
+    """The default fixed 20 ms RK3 steps give the landing of an error-controlled RK3 at
+    accuracy 1e-5 (max step 10 ms) to a tenth of a millimetre, touching down at the same
+    instant: the speed-up costs no accuracy."""
+    results = {}
+    for label, overrides in (("fixed", []), ("controlled", [
+            "simulator.use_error_control: true", "simulator.max_step_size: 0.01"])):
+        out = tmp_path / label
+        assert main(["--scenario", name, "--set", "camera.kind: keypoints", *sum(
+            (["--set", o] for o in overrides), []), "--output", str(out), "--quiet",
+            "--no-figures"]) == 0
+        results[label] = json.loads((out / "result.json").read_text())
+    assert results["fixed"]["scenario"]["simulator"]["use_error_control"] is False
+    for key in ("landing_error_forward_m", "landing_error_side_m"):
+        assert results["fixed"][key] == pytest.approx(results["controlled"][key], abs=1e-4)
+    assert results["fixed"]["touchdown_time_s"] == pytest.approx(
+        results["controlled"]["touchdown_time_s"], abs=1e-3)

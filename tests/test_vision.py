@@ -190,3 +190,22 @@ def test_trend_prediction_follows_a_closing_uav():
     assert any(o.rejected[0] for o in plain)
     assert not any(o.rejected[0] for o in trend)
     np.testing.assert_allclose(trend[-1].value[0], samples[-1][0], atol=1e-9)
+
+
+@pytest.mark.parametrize("prior", [None, (0.1, 30.0)])
+def test_level_jacobian_matches_finite_differences(prior):
+    """The analytic Jacobian of the level-camera residuals equals central differences (and
+    its residuals are the reference _residuals), so LM takes the same steps."""
+    rng = np.random.default_rng(1)
+    uv = vision.project(K, *view(4.0, 0.3, -0.2, 0.2), P_Q) + rng.normal(0, 0.5, (9, 2))
+    for x in ([0.2, -0.3, 0.2, 4.0], [-0.6, 1.0, 0.5, 9.0], [0.0, 0.0, 0.0, 1.0]):
+        x = np.array(x)
+        r, J = vision._residuals_and_jacobian(x, K, P_Q, uv, prior)
+        np.testing.assert_allclose(r, vision._residuals(x, K, P_Q, uv, prior), atol=1e-9)
+        J_fd = np.empty_like(J)
+        for j in range(4):
+            dx = np.zeros(4)
+            dx[j] = 1e-6
+            J_fd[:, j] = (vision._residuals(x + dx, K, P_Q, uv, prior)
+                          - vision._residuals(x - dx, K, P_Q, uv, prior)) / 2e-6
+        np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-4)
