@@ -141,6 +141,12 @@ class CameraConfig:
     # Rendered camera: render at this many times the resolution and average down (area), as
     # a real sensor integrates light over each pixel; 1 = one ray per pixel (aliased edges).
     supersample: int = 1
+    # Rendered camera: while the estimator tracks the cue, render only a window around its
+    # last corners (this many squares beyond them on each side, and the optical axis, which
+    # Drake's CameraInfo needs inside the image), the rest of the frame filled with sky;
+    # the full frame whenever the cue was not found. Off: every frame is rendered whole.
+    render_window: bool = False
+    render_window_margin_squares: float = 4.0
     # Keypoint camera: Gaussian pixel noise on each projected corner, and the range beyond
     # which the cue is not seen (from the rendered detection range study).
     keypoint_noise_px: float = 0.3
@@ -619,6 +625,11 @@ def validate(s: Scenario) -> None:
              f"must be > camera.near_m ({cam.near_m}) (got {cam.far_m})")
     _require(1 <= cam.supersample <= 4, "camera.supersample",
              f"must be 1, 2, 3 or 4 (got {cam.supersample})")
+    _require(cam.render_window_margin_squares >= s.estimator.crop_margin_squares,
+             "camera.render_window_margin_squares",
+             f"must be >= estimator.crop_margin_squares ({s.estimator.crop_margin_squares}: the "
+             f"detector's crop must lie inside the window) (got "
+             f"{cam.render_window_margin_squares})")
     _require(cam.keypoint_noise_px >= 0, "camera.keypoint_noise_px",
              f"must be >= 0 (got {cam.keypoint_noise_px})")
     _positive(cam.keypoint_max_range_m, "camera.keypoint_max_range_m")

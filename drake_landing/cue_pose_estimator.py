@@ -95,6 +95,7 @@ class CuePoseEstimator(LeafSystem):
         output_ports:
         - cue_pose
         - raw_cue_pose
+        - cue_box
 
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
     - ``keypoints``: (9, 2) array of pixel positions, NaN rows for unseen corners, in the
@@ -110,6 +111,9 @@ class CuePoseEstimator(LeafSystem):
       valid = 0; after FILTER_STALE_FRAMES invalid frames the filter restarts on the next
       detection.
     - ``raw_cue_pose`` (10): the same, unfiltered (filter_active is 0).
+    - ``cue_box`` (6): ``[has_box, u_min, v_min, u_max, v_max, frames missed]``: the last
+      frame's corner box (px; has_box 0 when that frame missed the cue) and how many frames
+      in a row missed it (the WindowedCamera renders around the box).
     """
 
     def __init__(self, setup: EstimatorSetup, source: str = "image"):
@@ -134,6 +138,7 @@ class CuePoseEstimator(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._cue_pose = self.DeclareStateOutputPort("cue_pose", self._pose_state)
         self._raw_pose = self.DeclareStateOutputPort("raw_cue_pose", self._raw_state)
+        self._cue_box = self.DeclareStateOutputPort("cue_box", self._track_state)
 
     @property
     def setup(self) -> EstimatorSetup:
@@ -157,6 +162,9 @@ class CuePoseEstimator(LeafSystem):
 
     def raw_cue_pose_output_port(self):
         return self._raw_pose
+
+    def cue_box_output_port(self):
+        return self._cue_box
 
     def _update(self, context, discrete_state):
         setup = self._setup

@@ -6,7 +6,7 @@
                                                                 │  ▲                     │
                                                query_object     │  └── GimbalFrame ◄─────┤
                                                                 ▼                        │
-                                                      RgbdSensor (on the gimbal)         │
+                                     RgbdSensor (on the gimbal), or WindowedCamera      │
                                                            │ color_image (exported)      │
                                                       CuePoseEstimator (0.1 s)           │
                                                            │ cue_pose (exported)         │
@@ -21,7 +21,9 @@
 With ``camera.kind: keypoints`` a KeypointCamera (fed by the gimbal pose and the platform
 state) replaces the renderer and RgbdSensor. With ``control: script`` the scenario's
 open-loop ``commands`` (a zero-order hold of the listed steps) replace the PID and the mode
-selector.
+selector. With ``camera.render_window`` a WindowedCamera renders the estimator's frames (a
+window around the cue while it is tracked, fed back from the estimator's ``cue_box``); the
+RgbdSensor stays for the exported whole ``color_image``.
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ from .scheduled_pid import PidSetup, ScheduledPid
 from .uav_dynamics import STATE_SIZE, InnerLoop
 from .uav_geometry import UavGeometry
 from .uav_plant import UavPlant
+from .window_camera import WindowedCamera
 from .world_geometry import add_ground
 
 
@@ -78,6 +81,7 @@ class LandingDiagram:
     estimate_log: VectorLogSink
     mode_log: VectorLogSink | None
     visualizer: object | None = None  # MeshcatVisualizer, when built with meshcat.
+    windowed_camera: WindowedCamera | None = None  # with camera.render_window
 
 
 def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
@@ -141,7 +145,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     cam = scenario.camera
     K = camera_lib.opencv_camera_matrix(cam)
     setup = EstimatorSetup.from_scenario(scenario, K)
-    sensor, keypoint_camera = None, None
+    sensor, keypoint_camera, windowed = None, None, None
     if cam.kind == "rendered":
         camera_lib.add_renderer(scene_graph)
         sensor = builder.AddNamedSystem("camera", camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
@@ -152,10 +156,25 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                 "image_downsampler", ImageDownsampler(cam.supersample, cam.width, cam.height))
             builder.Connect(image_port, downsampler.image_in_input_port())
             image_port = downsampler.image_out_output_port()
-        builder.ExportOutput(image_port, "color_image")
+        builder.ExportOutput(image_port, "color_image")  # the whole frame
+        if cam.render_window:
+            windowed = builder.AddNamedSystem(
+                "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
+            builder.Connect(scene_graph.get_query_output_port(),
+                            windowed.query_object_input_port())
+            image_port = windowed.color_image_output_port()
+            if cam.supersample > 1:
+                downsampler = builder.AddNamedSystem(
+                    "windowed_image_downsampler",
+                    ImageDownsampler(cam.supersample, cam.width, cam.height))
+                builder.Connect(image_port, downsampler.image_in_input_port())
+                image_port = downsampler.image_out_output_port()
+            builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
         estimator = builder.AddNamedSystem("cue_pose_estimator",
                                            CuePoseEstimator(setup, source="image"))
         builder.Connect(image_port, estimator.color_image_input_port())
+        if windowed is not None:
+            builder.Connect(estimator.cue_box_output_port(), windowed.cue_box_input_port())
     else:
         keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
             K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed))
@@ -240,7 +259,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           camera=sensor, keypoint_camera=keypoint_camera, estimator=estimator,
                           pid=pid, selector=selector, monitor=monitor, uav_log=uav_log,
                           platform_log=platform_log, command_log=command_log,
-                          estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer)
+                          estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
+                          windowed_camera=windowed)
 
 
 def initial_uav_state(scenario: Scenario) -> np.ndarray:

@@ -6,18 +6,20 @@ platform speed and landing threshold cycling through ``monte_carlo``'s sweep lis
 from (seed, run index). Each run's resolved scenario is written to ``DIR/configs/`` so any
 single run replays exactly with ``python -m drake_landing.simulate --scenario`` on it.
 
-Runs execute on a local process pool by default (``--workers``, default all cores), or on an
-existing dask.distributed cluster (``--scheduler tcp://HOST:PORT``) through the same
-``concurrent.futures`` executor interface. Workers get plain configs and return plain results
-(Drake objects do not pickle). Results are appended to ``DIR/runs.csv`` as runs finish;
-``--resume`` skips runs already there; a run that raises is recorded with its error and the
-sweep goes on. ``DIR/summary.json`` has the statistics, overall and per (speed, threshold).
+Runs execute on a local process pool by default (``--workers``, default all cores; each
+worker is replaced after ``--runs-per-worker`` runs, and a worker that dies is replaced and
+its run retried once: :mod:`drake_landing.worker_pool`), or on an existing dask.distributed
+cluster (``--scheduler tcp://HOST:PORT``, one retry too). Workers get plain configs and return
+plain results (Drake objects do not pickle). Results are appended to ``DIR/runs.csv`` as runs
+finish, each row fsync'd before the next (``attempts`` says how many tries it took);
+``--resume`` skips runs already there; a run that raises, or whose worker died twice, is
+recorded with its error and the sweep goes on. ``DIR/summary.json`` (written whole, then
+renamed into place) has the statistics, overall and per (speed, threshold).
 """
 
 from __future__ import annotations
 
 import argparse
-import concurrent.futures
 import copy
 import csv
 import json
@@ -27,6 +29,7 @@ import sys
 import tempfile
 import time
 import traceback
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,12 +38,13 @@ import yaml
 
 from . import paths
 from .config import ConfigError, Scenario, load_scenario, scenario_to_dict, validate
+from .worker_pool import RecyclingPool
 
 RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forward_m",
                "landing_error_side_m", "time_to_threshold_s", "wall_time_s", "error",
                "speed_mps", "threshold_m", "initial_forward_m", "initial_side_m",
                "initial_yaw_deg", "touchdown_surface", "sim_time_s", "modes_scanning",
-               "modes_directional", "modes_collision", "worker_rss_mb")
+               "modes_directional", "modes_collision", "worker_rss_mb", "attempts")
 
 
 def run_seed(seed: int, index: int) -> int:
@@ -197,23 +201,59 @@ class SweepOptions:
     scheduler: str | None = None
     resume: bool = False
     quiet: bool = False
+    # Local workers are replaced after this many runs (0: never), which bounds the memory
+    # pydrake keeps from each landing (about 1.4 MB) in a long sweep.
+    runs_per_worker: int = 50
 
 
-def _executor(options: SweepOptions):
+def _dask_results(options: SweepOptions, runner, tasks) -> Iterator[tuple]:
+    try:
+        from distributed import Client, as_completed
+    except ImportError as e:
+        raise ConfigError("--scheduler", "needs dask.distributed: pip install -e "
+                          "'.[distributed]'") from e
+    address = options.scheduler.replace("dask://", "tcp://", 1)
+    with Client(address) as client:
+        # retries=1: Dask resubmits a task whose worker died, once.
+        futures = {client.submit(runner, *args, pure=False, retries=1): key
+                   for key, args in tasks}
+        for future in as_completed(futures):
+            try:
+                yield futures[future], future.result(), None, 1
+            except Exception as e:
+                yield futures[future], None, e, 2
+
+
+def _results(options: SweepOptions, runner, tasks) -> Iterator[tuple]:
+    """(run, row, error, attempts) as runs finish, on Dask or the local recycling pool."""
     if options.scheduler:
-        try:
-            from distributed import Client
-        except ImportError as e:
-            raise ConfigError("--scheduler", "needs dask.distributed: pip install -e "
-                              "'.[distributed]'") from e
-        address = options.scheduler.replace("dask://", "tcp://", 1)
-        client = Client(address)
-        return client.get_executor(), client
-    workers = options.workers or os.cpu_count() or 1
-    # (Replacing workers after N runs, max_tasks_per_child, would bound the pydrake leak in
-    # each worker, about 1.4 MB a landing; on Python 3.11 the pool hung when the first
-    # workers were replaced, so it is not used.)
-    return concurrent.futures.ProcessPoolExecutor(max_workers=workers), None
+        yield from _dask_results(options, runner, tasks)
+        return
+    pool = RecyclingPool(options.workers or os.cpu_count() or 1,
+                         options.runs_per_worker or None, retries=1)
+    yield from pool.imap_unordered(runner, tasks)
+
+
+def _failed_row(index: int, config: dict, error: BaseException) -> dict:
+    """The runs.csv row of a run that never returned (its worker died twice, say)."""
+    return {"run": index, "seed": config["seed"], "landed": False,
+            "error": f"{type(error).__name__}: {error}".replace("\n", " ")[:500],
+            "speed_mps": config["platform"]["speed_mps"],
+            "threshold_m": config["landing"]["threshold_m"],
+            "initial_forward_m": config["initial"]["forward_m"],
+            "initial_side_m": config["initial"]["side_m"],
+            "initial_yaw_deg": config["initial"]["yaw_deg"]}
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Writes text to path through a temporary file renamed over it (fsync'd): a reader or
+    a crash sees the old file or the new one, never half of one."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("w") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
 
 
 def run_monte_carlo(scenario: Scenario, options: SweepOptions, runner=simulate_one) -> dict:
@@ -233,39 +273,36 @@ def run_monte_carlo(scenario: Scenario, options: SweepOptions, runner=simulate_o
 
     new_file = not runs_path.exists()
     start = time.perf_counter()
-    executor, client = _executor(options)
-    try:
-        with runs_path.open("a", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=RUN_COLUMNS)
-            if new_file:
-                writer.writeheader()
-                f.flush()
-            futures = [executor.submit(runner, i, configs[i]) for i in todo]
-            progress = None
-            if not options.quiet:
-                from tqdm import tqdm
-                progress = tqdm(total=len(todo), unit="run", desc="landings")
-            successes = 0
-            for future in concurrent.futures.as_completed(futures):
-                row = future.result()
-                writer.writerow({k: _format(row.get(k)) for k in RUN_COLUMNS})
-                f.flush()  # A killed sweep loses only the runs in flight.
-                successes += bool(row.get("landed"))
-                if progress is not None:
-                    progress.update(1)
-                    progress.set_postfix(landed=successes)
+    with runs_path.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=RUN_COLUMNS)
+        if new_file:
+            writer.writeheader()
+        progress = None
+        if not options.quiet:
+            from tqdm import tqdm
+            progress = tqdm(total=len(todo), unit="run", desc="landings")
+        successes = 0
+        tasks = [(i, (i, configs[i])) for i in todo]
+        for i, row, error, attempts in _results(options, runner, tasks):
+            if error is not None:
+                row = _failed_row(i, configs[i], error)
+            row["attempts"] = attempts
+            writer.writerow({k: _format(row.get(k)) for k in RUN_COLUMNS})
+            # Each row on disk before the next: a killed sweep loses only the runs in flight.
+            f.flush()
+            os.fsync(f.fileno())
+            successes += bool(row.get("landed"))
             if progress is not None:
-                progress.close()
-    finally:
-        executor.shutdown(wait=True)
-        if client is not None:
-            client.close()
+                progress.update(1)
+                progress.set_postfix(landed=successes)
+        if progress is not None:
+            progress.close()
     wall = time.perf_counter() - start
     rows = sorted(read_runs(runs_path), key=lambda r: r["run"])
     summary = summarize(rows, wall if not done else None)
     summary["seed"] = options.seed
     summary["wall_time_s"] = wall
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary
 
 
@@ -280,6 +317,8 @@ examples:
       continue a killed sweep: runs already in runs.csv are skipped; no progress bar
   python -m drake_landing.monte_carlo --runs 30 --camera rendered --workers 1 --output /tmp/r
       the full pixel pipeline (slower), one process
+  python -m drake_landing.monte_carlo --runs 2000 --runs-per-worker 20 --output /tmp/mc
+      replace each worker after 20 runs (flatter memory, a second of start-up each time)
   python -m drake_landing.monte_carlo --runs 1000 --scheduler tcp://10.0.0.5:8786 --output DIR
       on an existing dask.distributed cluster (pip install -e ".[distributed]")
 
@@ -306,6 +345,9 @@ def make_parser() -> argparse.ArgumentParser:
                         help="override camera.kind, e.g. --camera keypoints (fast)")
     parser.add_argument("--workers", type=int, metavar="K",
                         help="local processes (default: all cores), e.g. --workers 2")
+    parser.add_argument("--runs-per-worker", type=int, default=50, metavar="N",
+                        help="replace each local worker after N runs, bounding its memory "
+                        "(0: never; default 50), e.g. --runs-per-worker 20")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="tcp://HOST:PORT (or "
                         "dask://...) of a dask scheduler; default: a local process pool")
     parser.add_argument("--resume", action="store_true", help="skip runs already in runs.csv")
@@ -326,13 +368,16 @@ def main(argv=None) -> int:
             raise ConfigError("--seed", f"must be >= 0 (got {args.seed})")
         if args.workers is not None and args.workers < 1:
             raise ConfigError("--workers", f"must be >= 1 (got {args.workers})")
+        if args.runs_per_worker < 0:
+            raise ConfigError("--runs-per-worker", f"must be >= 0 (got {args.runs_per_worker})")
         overrides = list(args.overrides)
         if args.camera:
             overrides.append(f"camera.kind: {args.camera}")
         scenario = load_scenario(resolve_scenario_file(args.scenario), overrides)
         summary = run_monte_carlo(scenario, SweepOptions(
             output_dir=args.output, runs=args.runs, seed=args.seed, workers=args.workers,
-            scheduler=args.scheduler, resume=args.resume, quiet=args.quiet))
+            scheduler=args.scheduler, resume=args.resume, quiet=args.quiet,
+            runs_per_worker=args.runs_per_worker))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

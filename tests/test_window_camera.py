@@ -1,0 +1,110 @@
+"""The render window: only the pixels around the tracked cue, equal to the full frame's."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from drake_landing import paths, vision
+from drake_landing.config import ConfigError, load_scenario
+from drake_landing.cue_pose_estimator import measure_frame
+from drake_landing.diagram import build_landing_diagram, make_simulator
+from drake_landing.vision_study import CueRenderer
+from drake_landing.window_camera import WindowedCamera, render_window
+
+
+def test_window_holds_the_grown_box_and_the_principal_point():
+    # Inner corners 40 px apart (2 squares = 40 px): 4 squares of margin = 80 px (+4).
+    box = np.array([1.0, 900.0, 200.0, 940.0, 240.0, 0.0])
+    x0, y0, x1, y1 = render_window(box, 1280, 720, 640.0, 360.0, 4.0)
+    assert (x0, y0) == (math.floor(min(900 - 84, 639)), 116)
+    assert (x1, y1) == (1024, 361)  # the optical axis (360) and a pixel below it
+    assert x0 < 640 < x1 and y0 < 360 < y1
+    # Supersampled render: the same window in render pixels, edges on whole blocks.
+    w2 = render_window(box, 1280, 720, 1280.0, 720.0, 4.0, factor=2)
+    assert w2 == tuple(2 * v for v in (x0, y0, x1, y1))
+    # No box (cue not found last frame), or a non-finite one: the whole frame.
+    assert render_window(np.zeros(6), 1280, 720, 640.0, 360.0, 4.0) == (0, 0, 1280, 720)
+    bad = box.copy()
+    bad[2] = np.nan
+    assert render_window(bad, 1280, 720, 640.0, 360.0, 4.0) == (0, 0, 1280, 720)
+    # A box near the image edge is clipped to the image.
+    edge = np.array([1.0, 5.0, 5.0, 45.0, 45.0, 0.0])
+    assert render_window(edge, 1280, 720, 640.0, 360.0, 4.0)[:2] == (0, 0)
+
+
+def test_margin_smaller_than_the_detector_crop_is_rejected():
+    with pytest.raises(ConfigError, match="camera.render_window_margin_squares"):
+        load_scenario(None, ["camera.render_window_margin_squares: 2.0"])
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    return CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
+                                  "camera.render_window: true"])
+
+
+POSES = [(1.5, 0.1, -0.3, 0.1), (2.5, -0.3, -0.4, -0.2), (4.0, 0.5, 0.2, 0.25),
+         (6.0, -0.6, -0.5, 0.1), (8.0, 0.8, 0.3, -0.15), (10.0, -1.0, -0.6, 0.2),
+         (12.0, 0.9, 0.1, -0.1)]
+
+
+@pytest.mark.parametrize("pose", POSES)
+def test_window_pixels_and_estimates_equal_the_full_frame(renderer, pose):
+    """At 1.5-12 m the window (the cue's box grown by 4 squares, around the board whole)
+    holds the full frame's pixels within 1 grey level, but for at most one pixel a frame
+    (VTK's texture interpolation differs by a few levels there), and the estimator's pose
+    from the windowed frame equals the full frame's within 1 mm (with the yaw prior it
+    flies with; without it the side at 10 m, ill-conditioned, moved up to 5 mm)."""
+    setup = renderer.setup
+    grey_full, truth = renderer.render(*pose)
+    detection = vision.detect_corners(grey_full, None, setup.detector)
+    assert detection is not None
+    box = vision.corner_box(detection.corners)
+    camera = renderer.landing.windowed_camera
+    context = camera.GetMyContextFromRoot(renderer.context)
+    camera.cue_box_input_port().FixValue(context, np.r_[1.0, box, 0.0])
+    grey_window = cv2.cvtColor(np.asarray(camera.color_image_output_port().Eval(context).data),
+                               cv2.COLOR_RGBA2GRAY)
+    x0, y0, x1, y1 = (int(v) for v in camera.render_window_output_port().Eval(context))
+    assert (x1 - x0) * (y1 - y0) < 0.7 * 1280 * 720
+    diff = np.abs(grey_window[y0:y1, x0:x1].astype(int) - grey_full[y0:y1, x0:x1])
+    assert np.count_nonzero(diff > 1) <= 1 and diff.max() <= 8
+    prior = (truth[3], setup.yaw_prior_sigma_rad)
+    full, _ = measure_frame(setup, grey_full, None, box, prior)
+    windowed, _ = measure_frame(setup, grey_window, None, box, prior)
+    assert full is not None and windowed is not None
+    np.testing.assert_allclose(windowed.as_array()[:3], full.as_array()[:3], atol=1e-3)
+    assert windowed.yaw == pytest.approx(full.yaw, abs=math.radians(0.05))
+    # And both are the cue's pose (the 720p accuracy of [B]).
+    assert abs(full.fwd - truth[0]) < 0.02 * truth[0]
+
+
+def test_windowed_landing_renders_a_fraction_of_the_pixels(monkeypatch):
+    """A rendered landing with the render window lands within its threshold, rendering the
+    whole frame only until the cue is first found, and under half of it on average then."""
+    areas = []
+    calc = WindowedCamera._calc_image
+
+    def counted(self, context, output):
+        x0, y0, x1, y1 = self.window(context)
+        areas.append((x1 - x0) * (y1 - y0) / (1280 * 720))
+        calc(self, context, output)
+
+    monkeypatch.setattr(WindowedCamera, "_calc_image", counted)
+    scenario = load_scenario(paths.scenario_path("straight_2mps"),
+                             ["camera.render_window: true", "seed: 0"])
+    landing = build_landing_diagram(scenario)
+    simulator = make_simulator(landing, scenario)
+    simulator.AdvanceTo(scenario.duration_s)
+    context = simulator.get_context()
+    touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context))
+    assert touchdown.landed
+    frames = context.get_time() / scenario.outer_loop_period_s
+    assert len(areas) == pytest.approx(frames, abs=2)  # one render a frame, no more
+    # Whole frames until the cue is first found (take-off), windows from then on: 5-13 %
+    # of the frame beyond 5 m, growing to 88 % in the last metre (measured).
+    first = next(i for i, a in enumerate(areas) if a < 1.0)
+    assert first > 0 and all(a < 0.9 for a in areas[first:])
+    assert np.mean(areas[first:]) < 0.5
