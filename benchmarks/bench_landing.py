@@ -3,8 +3,10 @@
     python benchmarks/bench_landing.py [--json FILE] [--profile DIR] [--only NAME ...]
 
 The reference landing is the shipped straight_8.5mps scenario (15 cm threshold, seed 0),
-flown with (a) the rendered camera at 1280x720 (``rendered_720p``), (b) the rendered camera
-at 640x360 (``rendered_360p``) and (c) the keypoint camera (``keypoints``). For each it prints
+flown with (a) the rendered camera at 1280x720 (``rendered_720p``, the default render
+window: only the pixels around the tracked cue; ``rendered_720p_full_frame`` renders every
+frame whole), (b) the rendered camera at 640x360 (``rendered_360p``) and (c) the keypoint
+camera (``keypoints``). For each it prints
 the real-time factor (simulated s per wall s) and the wall ms per 0.1 s step split into
 
 - ``render``: producing the frame (the RgbdSensor's VTK render, or the keypoint projection),
@@ -47,6 +49,8 @@ from drake_landing.simulate import RunOptions, run
 STAGES = ("render", "detection", "pose", "filter", "control", "python_overhead", "dynamics")
 CONFIGS = {
     "rendered_720p": ["camera.kind: rendered", "camera.width: 1280", "camera.height: 720"],
+    "rendered_720p_full_frame": ["camera.kind: rendered", "camera.width: 1280",
+                                 "camera.height: 720", "camera.render_window: false"],
     "rendered_360p": ["camera.kind: rendered", "camera.width: 640", "camera.height: 360"],
     "keypoints": ["camera.kind: keypoints"],
 }

@@ -145,7 +145,8 @@ class CameraConfig:
     # last corners (this many squares beyond them on each side, and the optical axis, which
     # Drake's CameraInfo needs inside the image), the rest of the frame filled with sky;
     # the full frame whenever the cue was not found. Off: every frame is rendered whole.
-    render_window: bool = False
+    # Equal pixels in the window, poses within 1 mm (tests/test_window_camera.py).
+    render_window: bool = True
     render_window_margin_squares: float = 4.0
     # Keypoint camera: Gaussian pixel noise on each projected corner, and the range beyond
     # which the cue is not seen (from the rendered detection range study).

@@ -18,6 +18,7 @@ from .gimbal_frame import R_GC
 # The estimator's track state: [has_box, u_min, v_min, u_max, v_max, frames missed].
 CUE_BOX_SIZE = 6
 SKY_RGBA8 = np.r_[np.round(camera_lib.SKY_RGB * 255), 255].astype(np.uint8)
+_SKY_WORD = SKY_RGBA8.view(np.uint32)[0]  # one RGBA pixel as a 32-bit word
 
 
 def render_window(cue_box, width: int, height: int, center_x: float, center_y: float,
@@ -121,5 +122,6 @@ class WindowedCamera(LeafSystem):
         if info is self._info:
             pixels[:] = rendered.data
         else:
-            pixels[:] = SKY_RGBA8
+            # Filled as 32-bit words: broadcasting 4 bytes over the frame cost 6 ms.
+            pixels.view(np.uint32)[:] = _SKY_WORD
             pixels[y0:y1, x0:x1] = rendered.data
