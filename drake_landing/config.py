@@ -19,6 +19,7 @@ file are P's x and y.
 # No "from __future__ import annotations": Drake's YAML loader reads the field types.
 import dataclasses
 import math
+import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -113,6 +114,46 @@ class PlatformConfig:
     # false: only the cue on its post (the paper's motion-capture set-up, for vision studies:
     # from below the deck the vehicle hides the board).
     show_vehicle: bool = True
+    # A disturbance: at speed_step_time_s (null: none) the vehicle changes to
+    # speed_step_mps at speed_step_accel_mps2 (sudden braking, or a surge).
+    speed_step_time_s: float | None = None
+    speed_step_mps: float = 0.0
+    speed_step_accel_mps2: float = 3.0
+
+
+@dataclass
+class FaultsConfig:
+    """Camera faults between the camera and the estimator, seeded from the scenario's seed;
+    all off by default. Times in s, on the outer loop's frames."""
+
+    blackout_start_s: float = 0.0
+    blackout_duration_s: float = 0.0  # no frames at all in [start, start + duration)
+    drop_probability: float = 0.0  # each frame lost independently
+    latency_s: float = 0.0  # constant delay: a whole number of frames
+    latency_random_s: float = 0.0  # plus a uniform random delay per frame, whole frames
+    # Rendered camera only (the keypoint camera's noise is camera.keypoint_noise_px):
+    pixel_noise_std: float = 0.0  # Gaussian noise on each grey level (0-255 scale)
+    salt_pepper_fraction: float = 0.0  # pixels set to black or white
+    motion_blur: bool = False  # blur along the image motion of the UAV's velocity
+    exposure: float = 1.0  # intensity gain: < 1 under-, > 1 over-exposed (saturates)
+    jpeg_quality: int = 0  # 0: off; 1-100 JPEG-compress each frame
+    # Both cameras: a vertical bar in front of the cue covering this fraction of its width
+    # (centred), and a second checkerboard beside the road (rendered camera).
+    occlusion_fraction: float = 0.0
+    distractor: bool = False
+
+
+@dataclass
+class WindConfig:
+    """Wind as an air velocity that the drag acts on: steady, plus 1-cosine gusts of
+    gust_length_s along the same direction at seeded random times (gust_interval_s apart on
+    average). direction_deg: where it blows towards, anticlockwise from the world x axis."""
+
+    speed_mps: float = 0.0
+    direction_deg: float = 0.0
+    gust_amplitude_mps: float = 0.0
+    gust_length_s: float = 2.0
+    gust_interval_s: float = 5.0
 
 
 @dataclass
@@ -334,6 +375,8 @@ class Scenario:
     landing: LandingConfig = field(default_factory=LandingConfig)
     initial: InitialConfig = field(default_factory=InitialConfig)
     monte_carlo: MonteCarloConfig = field(default_factory=MonteCarloConfig)
+    faults: FaultsConfig = field(default_factory=FaultsConfig)
+    wind: WindConfig = field(default_factory=WindConfig)
     # closed_loop: the estimator, flight modes and PID fly the UAV; script: the open-loop
     # `commands` below (for identification and tests of the plant).
     control: str = "closed_loop"
@@ -390,7 +433,7 @@ def _check_raw(value, schema, path: str) -> None:
             raise ConfigError(path, f"expected a list, got {_type_name(value)}")
         for i, item in enumerate(value):
             _check_raw(item, item_type, f"{path}[{i}]")
-    elif origin is typing.Union:
+    elif origin is typing.Union or origin is types.UnionType:
         args = [a for a in typing.get_args(schema) if a is not type(None)]
         if value is not None:
             _check_raw(value, args[0], path)
@@ -547,6 +590,48 @@ def _starts_inside_vehicle(s: Scenario, forward_m: float, side_m: float) -> bool
     return rear <= forward_m <= front and abs(side_m) <= p.vehicle_width_m / 2
 
 
+def _whole_frames(value: float, period: float) -> bool:
+    return abs(value / period - round(value / period)) < 1e-6
+
+
+def _validate_faults(s: Scenario) -> None:
+    f, period = s.faults, s.outer_loop_period_s
+    for name in ("blackout_start_s", "blackout_duration_s", "latency_s", "latency_random_s",
+                 "pixel_noise_std", "occlusion_fraction"):
+        _require(getattr(f, name) >= 0, f"faults.{name}", f"must be >= 0 (got "
+                 f"{getattr(f, name)})")
+    _require(0 <= f.drop_probability <= 1, "faults.drop_probability",
+             f"must be in [0, 1] (got {f.drop_probability})")
+    _require(0 <= f.salt_pepper_fraction <= 1, "faults.salt_pepper_fraction",
+             f"must be in [0, 1] (got {f.salt_pepper_fraction})")
+    _require(f.occlusion_fraction < 1, "faults.occlusion_fraction",
+             f"must be < 1 (got {f.occlusion_fraction})")
+    for name in ("latency_s", "latency_random_s"):
+        _require(_whole_frames(getattr(f, name), period), f"faults.{name}",
+                 f"must be a whole number of outer-loop periods ({period} s): frames are "
+                 f"delayed whole (got {getattr(f, name)})")
+    _require(f.latency_s + f.latency_random_s <= 2.0, "faults.latency_s",
+             f"latency_s + latency_random_s must be <= 2 s (got "
+             f"{f.latency_s + f.latency_random_s})")
+    _positive(f.exposure, "faults.exposure")
+    _require(0 <= f.jpeg_quality <= 100, "faults.jpeg_quality",
+             f"must be 0 (off) or 1-100 (got {f.jpeg_quality})")
+    if s.camera.kind == "keypoints":
+        image_only = {"pixel_noise_std": f.pixel_noise_std != 0,
+                      "salt_pepper_fraction": f.salt_pepper_fraction != 0,
+                      "motion_blur": f.motion_blur, "exposure": f.exposure != 1.0,
+                      "jpeg_quality": f.jpeg_quality != 0, "distractor": f.distractor}
+        for name, on in image_only.items():
+            _require(not on, f"faults.{name}", "degrades images: needs camera.kind "
+                     "rendered (the keypoint camera's noise is camera.keypoint_noise_px)")
+    w = s.wind
+    _require(w.speed_mps >= 0, "wind.speed_mps", f"must be >= 0 (got {w.speed_mps})")
+    _require(w.gust_amplitude_mps >= 0, "wind.gust_amplitude_mps",
+             f"must be >= 0 (got {w.gust_amplitude_mps})")
+    _positive(w.gust_length_s, "wind.gust_length_s")
+    _positive(w.gust_interval_s, "wind.gust_interval_s")
+
+
 def validate(s: Scenario) -> None:
     """Rejects impossible values with a ConfigError naming the field."""
     _finite(s)
@@ -605,6 +690,14 @@ def validate(s: Scenario) -> None:
              f"must be >= platform.pad_size_m ({p.pad_size_m}) (got {p.vehicle_length_m})")
     _require(p.vehicle_width_m >= p.pad_size_m, "platform.vehicle_width_m",
              f"must be >= platform.pad_size_m ({p.pad_size_m}) (got {p.vehicle_width_m})")
+    if p.speed_step_time_s is not None:
+        _require(p.kind != "stationary", "platform.speed_step_time_s",
+                 "needs a moving platform (platform.kind is 'stationary')")
+        _require(p.speed_step_time_s >= 0, "platform.speed_step_time_s",
+                 f"must be >= 0 or null (got {p.speed_step_time_s})")
+        _require(p.speed_step_mps >= 0, "platform.speed_step_mps",
+                 f"must be >= 0 (got {p.speed_step_mps})")
+        _positive(p.speed_step_accel_mps2, "platform.speed_step_accel_mps2")
 
     c = s.cue
     _positive(c.square_m, "cue.square_m")
@@ -767,6 +860,7 @@ def validate(s: Scenario) -> None:
     sim = s.simulator
     _positive(sim.max_step_size, "simulator.max_step_size")
     _positive(sim.accuracy, "simulator.accuracy")
+    _validate_faults(s)
 
     h_margin, v_margin = closest_setpoint_view_margin(s)
     if h_margin <= 0 or v_margin <= 0:

@@ -41,17 +41,25 @@ def inner_corners_Q(cue: CueConfig) -> np.ndarray:
     return np.array([[x, y, 0.0] for y in offsets for x in offsets])
 
 
-def texture_image() -> np.ndarray:
-    """The panel's texture as an (H, W) uint8 image: the squares with a white margin, the
-    top-left square black (as seen from the front)."""
+def texture_image(squares: int = SQUARES) -> np.ndarray:
+    """The panel's texture as an (H, W) uint8 image: squares x squares with a white margin
+    of one square, the top-left square black (as seen from the front). squares = 5 is the
+    fault layer's distractor board (models/distractor_checkerboard_5x5.png)."""
     px = TEXTURE_PX_PER_SQUARE
-    image = np.full((PANEL_SQUARES * px, PANEL_SQUARES * px), 255, np.uint8)
-    for r in range(SQUARES):
-        for c in range(SQUARES):
+    panel = squares + 2 * MARGIN_SQUARES
+    image = np.full((panel * px, panel * px), 255, np.uint8)
+    for r in range(squares):
+        for c in range(squares):
             if (r + c) % 2 == 0:
                 r0, c0 = (r + MARGIN_SQUARES) * px, (c + MARGIN_SQUARES) * px
                 image[r0:r0 + px, c0:c0 + px] = 0
     return image
+
+
+DISTRACTOR_SQUARES = 5  # a 5 x 5 board: 16 inner corners, checkerboard-like but not the cue
+# Where the distractor stands in the cue frame Q: beside the cue, to the UAV's left.
+DISTRACTOR_OFFSET_Q = (-1.5, 0.0, 0.0)
+OCCLUSION_OFFSET_M = 0.05  # the occluding bar stands this far in front of the board
 
 
 def relative_pose(X_WC: RigidTransform, X_WQ: RigidTransform) -> np.ndarray:

@@ -92,6 +92,7 @@ class CuePoseEstimator(LeafSystem):
         input_ports:
         - color_image (source="image") or keypoints (source="keypoints")
         - uav_state (optional)
+        - frame_info (optional)
         output_ports:
         - cue_pose
         - raw_cue_pose
@@ -105,6 +106,9 @@ class CuePoseEstimator(LeafSystem):
       the prior follows the cue when the UAV yaws instead of holding the solve back (and,
       at eye level, onto the mirror branch, which moves the other way). Unconnected: the
       prior is the last yaw as it was.
+    - ``frame_info`` (2): ``[frame delivered, index of the frame captured]`` from
+      CameraFaults; the filter fits each sample at its capture time and outputs the trend
+      at the current frame. Unconnected: every frame is captured now.
     - ``cue_pose`` (10): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
       px_offset_x, px_offset_y (fractions of width/height from the image centre), corner_count,
       reprojection_error_px]``, filtered. An invalid frame keeps the last valid estimate with
@@ -134,6 +138,7 @@ class CuePoseEstimator(LeafSystem):
             pose_filter.initial_state(setup.filter.window))
         self._track_state = self.DeclareDiscreteState(_TRACK_SIZE)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
+        self._frame_info = self.DeclareVectorInputPort("frame_info", 2)
         self._heading_state = self.DeclareDiscreteState(np.full(1, np.nan))  # at last update
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._cue_pose = self.DeclareStateOutputPort("cue_pose", self._pose_state)
@@ -157,6 +162,9 @@ class CuePoseEstimator(LeafSystem):
     def uav_state_input_port(self):
         return self._uav
 
+    def frame_info_input_port(self):
+        return self._frame_info
+
     def cue_pose_output_port(self):
         return self._cue_pose
 
@@ -179,6 +187,7 @@ class CuePoseEstimator(LeafSystem):
         # full) is the prior: near eye level the planar ambiguity's mirror branch wins a few
         # frames in ten without it, and one such frame while the window fills used to lock
         # the filter onto the mirror (side and yaw flipped).
+        tick = round(context.get_time() / setup.period_s)
         heading = self._uav.Eval(context)[5] if self._uav.HasValue(context) else math.nan
         previous_heading = context.get_discrete_state(self._heading_state).get_value()[0]
         discrete_state.get_mutable_vector(self._heading_state).SetFromVector([heading])
@@ -211,7 +220,15 @@ class CuePoseEstimator(LeafSystem):
 
         offset = vision.cue_pixel_offset(corners, setup.width, setup.height)
         raw = pose.as_array()
-        new_filter, out = pose_filter.filter_step(filt, raw, setup.filter)
+        # The filter fits against when each frame was captured and answers for now: a late
+        # frame's estimate is carried forward by the trend (latency compensation).
+        captured = tick
+        if self._frame_info.HasValue(context):
+            info = self._frame_info.Eval(context)
+            if info[0] > 0.5:
+                captured = int(info[1])
+        new_filter, out = pose_filter.filter_step(filt, raw, setup.filter, float(captured),
+                                                  float(tick))
         common = [*offset, pose.n_corners, pose.reprojection_error_px]
         discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
             np.r_[1.0, raw, 0.0, common])

@@ -39,7 +39,10 @@ from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
 from . import camera as camera_lib
+from . import cue_model
+from . import faults as faults_lib
 from .autopilot import Autopilot
+from .camera_faults import CameraFaults
 from .config import Scenario
 from .cue_pose_estimator import CuePoseEstimator, EstimatorSetup
 from .flight_mode_selector import FlightModeSelector
@@ -55,6 +58,7 @@ from .scheduled_pid import PidSetup, ScheduledPid
 from .uav_dynamics import STATE_SIZE, InnerLoop
 from .uav_geometry import UavGeometry
 from .uav_plant import UavPlant
+from .wind import Wind
 from .window_camera import WindowedCamera
 from .world_geometry import add_ground
 
@@ -82,6 +86,8 @@ class LandingDiagram:
     mode_log: VectorLogSink | None
     visualizer: object | None = None  # MeshcatVisualizer, when built with meshcat.
     windowed_camera: WindowedCamera | None = None  # with camera.render_window
+    camera_faults: CameraFaults | None = None  # with frame faults on
+    wind: Wind | None = None  # with wind
 
 
 def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
@@ -120,7 +126,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     platform = builder.AddNamedSystem(
         "platform_trajectory", PlatformTrajectory(scenario.platform, scenario.duration_s))
     platform_geometry = builder.AddNamedSystem(
-        "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue))
+        "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue,
+                                              scenario.faults))
     builder.Connect(platform.platform_state_output_port(),
                     platform_geometry.platform_state_input_port())
     builder.Connect(platform_geometry.geometry_pose_output_port(),
@@ -145,7 +152,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     cam = scenario.camera
     K = camera_lib.opencv_camera_matrix(cam)
     setup = EstimatorSetup.from_scenario(scenario, K)
-    sensor, keypoint_camera, windowed = None, None, None
+    sensor, keypoint_camera, windowed, camera_faults = None, None, None, None
     if cam.kind == "rendered":
         camera_lib.add_renderer(scene_graph)
         sensor = builder.AddNamedSystem("camera", camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
@@ -170,6 +177,12 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                 builder.Connect(image_port, downsampler.image_in_input_port())
                 image_port = downsampler.image_out_output_port()
             builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
+        if faults_lib.frame_faults_active(scenario.faults):
+            camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+                "image", scenario.faults, scenario.seed, scenario.outer_loop_period_s, K,
+                cue_model.X_PQ(scenario.cue), cam.width, cam.height))
+            builder.Connect(image_port, camera_faults.frame_in_input_port())
+            image_port = camera_faults.frame_out_output_port()
         estimator = builder.AddNamedSystem("cue_pose_estimator",
                                            CuePoseEstimator(setup, source="image"))
         builder.Connect(image_port, estimator.color_image_input_port())
@@ -177,14 +190,31 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             builder.Connect(estimator.cue_box_output_port(), windowed.cue_box_input_port())
     else:
         keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
-            K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed))
+            K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed,
+            scenario.faults.occlusion_fraction))
         builder.Connect(gimbal.X_WG_output_port(), keypoint_camera.X_WG_input_port())
         builder.Connect(platform.platform_state_output_port(),
                         keypoint_camera.platform_state_input_port())
+        keypoints_port = keypoint_camera.keypoints_output_port()
+        if faults_lib.frame_faults_active(scenario.faults):
+            camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+                "keypoints", scenario.faults, scenario.seed, scenario.outer_loop_period_s))
+            builder.Connect(keypoints_port, camera_faults.frame_in_input_port())
+            keypoints_port = camera_faults.frame_out_output_port()
         estimator = builder.AddNamedSystem("cue_pose_estimator",
                                            CuePoseEstimator(setup, source="keypoints"))
-        builder.Connect(keypoint_camera.keypoints_output_port(),
-                        estimator.keypoints_input_port())
+        builder.Connect(keypoints_port, estimator.keypoints_input_port())
+    if camera_faults is not None:
+        builder.Connect(camera_faults.frame_delivered_output_port(),
+                        estimator.frame_info_input_port())
+        builder.Connect(plant.state_output_port(), camera_faults.uav_state_input_port())
+        builder.Connect(platform.platform_state_output_port(),
+                        camera_faults.platform_state_input_port())
+    wind = None
+    if scenario.wind.speed_mps > 0 or scenario.wind.gust_amplitude_mps > 0:
+        wind = builder.AddNamedSystem("wind", Wind(scenario.wind, scenario.duration_s,
+                                                   scenario.seed))
+        builder.Connect(wind.wind_velocity_output_port(), plant.wind_velocity_input_port())
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
@@ -260,7 +290,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           pid=pid, selector=selector, monitor=monitor, uav_log=uav_log,
                           platform_log=platform_log, command_log=command_log,
                           estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
-                          windowed_camera=windowed)
+                          windowed_camera=windowed, camera_faults=camera_faults, wind=wind)
 
 
 def initial_uav_state(scenario: Scenario) -> np.ndarray:

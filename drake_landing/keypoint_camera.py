@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from . import cue_model
+from . import cue_model, faults
 from .config import CameraConfig, CueConfig
 from .gimbal_frame import R_GC
 from .platform_path import PLATFORM_STATE_SIZE
@@ -19,9 +19,12 @@ X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
 
 def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
                       corners_Q: np.ndarray, width: int, height: int, max_range_m: float,
-                      noise_px: float, rng: np.random.Generator | None) -> np.ndarray:
-    """(9, 2) pixel positions of the cue corners; NaN rows for corners out of the image, and
-    all NaN if the cue is beyond max_range_m, behind the camera or seen from its back."""
+                      noise_px: float, rng: np.random.Generator | None,
+                      occlusion_half_width_m: float = 0.0) -> np.ndarray:
+    """(9, 2) pixel positions of the cue corners; NaN rows for corners out of the image or
+    behind the fault layer's occluding bar (half width occlusion_half_width_m, see
+    faults.occluded), and all NaN if the cue is beyond max_range_m, behind the camera or seen
+    from its back."""
     out = np.full((len(corners_Q), 2), np.nan)
     X_CQ = X_WC.inverse() @ X_WQ
     p_QC = X_CQ.inverse().translation()
@@ -35,6 +38,9 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
         uv = uv + rng.normal(0.0, noise_px, uv.shape)
     inside = in_front & (uv[:, 0] >= 0) & (uv[:, 0] <= width - 1) & (uv[:, 1] >= 0) & (
         uv[:, 1] <= height - 1)
+    if occlusion_half_width_m > 0:
+        inside &= ~faults.occluded(p_QC, corners_Q, occlusion_half_width_m,
+                                   cue_model.OCCLUSION_OFFSET_M)
     out[inside] = uv[inside]
     return out
 
@@ -60,8 +66,9 @@ class KeypointCamera(LeafSystem):
     """
 
     def __init__(self, K: np.ndarray, camera: CameraConfig, cue: CueConfig, period_s: float,
-                 seed: int):
+                 seed: int, occlusion_fraction: float = 0.0):
         super().__init__()
+        self._occlusion_half_width = 0.5 * occlusion_fraction * cue_model.SQUARES * cue.square_m
         self._K = np.asarray(K, float)
         self._camera = camera
         self._corners_Q = cue_model.inner_corners_Q(cue)
@@ -91,4 +98,5 @@ class KeypointCamera(LeafSystem):
         cam = self._camera
         output.set_value(project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
                                            cam.height, cam.keypoint_max_range_m,
-                                           cam.keypoint_noise_px, rng))
+                                           cam.keypoint_noise_px, rng,
+                                           self._occlusion_half_width))

@@ -7,13 +7,14 @@ from pydrake.geometry import Box, Mesh, Rgba
 from pydrake.math import RigidTransform
 
 from . import cue_model
-from .config import CueConfig, PlatformConfig, deck_x_range_m
+from .config import CueConfig, FaultsConfig, PlatformConfig, deck_x_range_m
 from .geometry_util import FramePoseSource, add_visual
 from .paths import MODELS_PACKAGE, resolve_model_url
 from .platform_path import PLATFORM_STATE_SIZE
 from .platform_trajectory import X_WP_from_state
 
 CUE_URL = f"package://{MODELS_PACKAGE}/cue_board.obj"
+DISTRACTOR_URL = f"package://{MODELS_PACKAGE}/distractor_board.obj"
 # Light surfaces next to the board keep the contrast the chessboard detector needs.
 DECK_RGBA = Rgba(0.78, 0.78, 0.76, 1.0)
 PAD_RGBA = Rgba(0.93, 0.80, 0.55, 1.0)
@@ -39,10 +40,35 @@ class PlatformGeometry(FramePoseSource):
     - ``geometry_pose``: connect to SceneGraph's source pose input.
     """
 
-    def __init__(self, scene_graph, platform: PlatformConfig, cue: CueConfig):
+    def __init__(self, scene_graph, platform: PlatformConfig, cue: CueConfig,
+                 faults: FaultsConfig | None = None):
         super().__init__(scene_graph, "platform", "platform", "platform_state",
                          PLATFORM_STATE_SIZE)
         self._register(scene_graph, platform, cue)
+        if faults is not None:
+            self._register_faults(scene_graph, cue, faults)
+
+    def _register_faults(self, sg, cue: CueConfig, faults: FaultsConfig) -> None:
+        """The fault layer's scene: a vertical bar in front of the cue covering
+        occlusion_fraction of its squares' width, and a 5 x 5 distractor board beside it."""
+        src, frame = self._source_id, self._frame_id
+        X_PQ = cue_model.X_PQ(cue)
+        panel = cue_model.panel_size_m(cue)
+        if faults.occlusion_fraction > 0:
+            width = faults.occlusion_fraction * cue_model.SQUARES * cue.square_m
+            thickness = 0.02
+            add_visual(sg, src, frame, "occluding_bar", Box(width, panel, thickness),
+                       X_PQ @ RigidTransform([0, 0, -cue_model.OCCLUSION_OFFSET_M
+                                              - thickness / 2]), POST_RGBA,
+                       label=LABEL_PLATFORM)
+        if faults.distractor:
+            side = (cue_model.DISTRACTOR_SQUARES + 2 * cue_model.MARGIN_SQUARES) * cue.square_m
+            X_PD = X_PQ @ RigidTransform(list(cue_model.DISTRACTOR_OFFSET_Q))
+            add_visual(sg, src, frame, "distractor_board",
+                       Mesh(resolve_model_url(DISTRACTOR_URL), np.array([side, side, 1.0])),
+                       X_PD, None, label=LABEL_PLATFORM)
+            add_visual(sg, src, frame, "distractor_backing", Box(side, side, 0.01),
+                       X_PD @ RigidTransform([0, 0, 0.035]), POST_RGBA, label=LABEL_PLATFORM)
 
     def _register(self, sg, platform: PlatformConfig, cue: CueConfig) -> None:
         src, frame = self._source_id, self._frame_id

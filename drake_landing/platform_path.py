@@ -25,27 +25,68 @@ PLATFORM_STATE_SIZE = 8
 
 
 class SpeedProfile:
-    """s(t), v(t), a(t) for a ramp from rest at accel_mps2 to speed_mps, starting at t = 0."""
+    """s(t), v(t), a(t) for a ramp from rest at accel_mps2 to speed_mps, starting at t = 0;
+    with step_time_s (None: none) a second ramp, at step_accel_mps2, from whatever the speed
+    is then to step_speed_mps (sudden braking, or a surge). Piecewise constant acceleration:
+    segments (t0, s0, v0, a) in time order."""
 
-    def __init__(self, speed_mps: float, accel_mps2: float):
+    def __init__(self, speed_mps: float, accel_mps2: float, step_time_s: float | None = None,
+                 step_speed_mps: float = 0.0, step_accel_mps2: float = 1.0):
         self.speed = speed_mps
         self.accel = accel_mps2
         self.t_ramp = speed_mps / accel_mps2
+        # (start time, ramp target speed, acceleration magnitude)
+        ramps = [(0.0, speed_mps, accel_mps2)]
+        if step_time_s is not None:
+            ramps.append((step_time_s, step_speed_mps, step_accel_mps2))
+        segments = []
+        t, s, v = 0.0, 0.0, 0.0
+        for k, (t_start, target, a_mag) in enumerate(ramps):
+            t_next = ramps[k + 1][0] if k + 1 < len(ramps) else math.inf
+            if t_start > t:  # coast at v until this ramp starts
+                segments.append((t, s, v, 0.0))
+                s, t = s + v * (t_start - t), t_start
+            a = math.copysign(a_mag, target - v) if target != v else 0.0
+            t_reach = t + (abs(target - v) / a_mag if a else 0.0)
+            t_end = min(t_reach, t_next)
+            if t_end > t:
+                segments.append((t, s, v, a))
+                dt = t_end - t
+                s, v, t = s + v * dt + 0.5 * a * dt * dt, v + a * dt, t_end
+                if t_end == t_reach:
+                    v = target  # exactly: braking to rest must not leave -1e-16 m/s
+        segments.append((t, s, v, 0.0))
+        self._segments = segments
+
+    def _segment(self, t: float):
+        seg = self._segments[0]
+        for candidate in self._segments:
+            if candidate[0] <= t:
+                seg = candidate
+            else:
+                break
+        return seg
 
     def distance(self, t: float) -> float:
         """Distance travelled (m) at time t."""
         t = max(t, 0.0)
-        if t <= self.t_ramp:
-            return 0.5 * self.accel * t * t
-        return 0.5 * self.accel * self.t_ramp**2 + self.speed * (t - self.t_ramp)
+        t0, s0, v0, a = self._segment(t)
+        dt = t - t0
+        return s0 + v0 * dt + 0.5 * a * dt * dt
 
     def speed_at(self, t: float) -> float:
         """Speed (m/s) at time t."""
-        return 0.0 if t <= 0 else min(self.accel * t, self.speed)
+        if t <= 0:
+            return 0.0
+        t0, _, v0, a = self._segment(t)
+        return v0 + a * (t - t0)
 
     def accel_at(self, t: float) -> float:
         """Acceleration (m/s^2) at time t."""
-        return self.accel if 0 < t < self.t_ramp else 0.0
+        if t <= 0:
+            return 0.0
+        t0, _, _, a = self._segment(t)
+        return a if t > t0 else 0.0
 
 
 class PlatformPath:
@@ -61,7 +102,8 @@ class PlatformPath:
         self.heading = math.radians(config.heading_deg)
         self.z = config.deck_height_m
         speed = 0.0 if config.kind == "stationary" else config.speed_mps
-        self.profile = SpeedProfile(speed, config.accel_mps2)
+        self.profile = SpeedProfile(speed, config.accel_mps2, config.speed_step_time_s,
+                                    config.speed_step_mps, config.speed_step_accel_mps2)
         self.radius = config.circle_radius_m
         self.s_amplitude = math.radians(config.s_amplitude_deg)
         self.s_wavenumber = 2 * math.pi / config.s_wavelength_m

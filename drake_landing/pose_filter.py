@@ -13,7 +13,13 @@ sample (``trend=True``, the default), not the plain mean: a plain mean lags a cl
 true sample. After ``max_rejections`` outliers in a row the window restarts from the current
 sample, so a real jump (re-acquisition after a loss) is accepted rather than locked out.
 
-State layout (``state_size(N)``): ``[count, rejections, samples (N x 4, oldest first)]``.
+Samples carry their capture times (in frames): with frames lost or late the trend is fitted
+against when each sample was seen, not its place in the window, and evaluated at the time
+asked for (the current frame: latency compensation). With every frame on time that is the
+newest sample, as above.
+
+State layout (``state_size(N)``): ``[count, rejections, samples (N x 4, oldest first),
+times (N, frames)]``.
 """
 
 from __future__ import annotations
@@ -37,7 +43,7 @@ class FilterParams:
 
 def state_size(window: int) -> int:
     """The filter state's length for a window of N samples."""
-    return 2 + N_QUANTITIES * window
+    return 2 + (N_QUANTITIES + 1) * window
 
 
 def initial_state(window: int) -> np.ndarray:
@@ -46,15 +52,25 @@ def initial_state(window: int) -> np.ndarray:
 
 
 def _unpack(state: np.ndarray, window: int):
-    return int(state[0]), int(state[1]), state[2:].reshape(window, N_QUANTITIES)
+    end = 2 + N_QUANTITIES * window
+    return (int(state[0]), int(state[1]), state[2:end].reshape(window, N_QUANTITIES),
+            state[end:end + window])
 
 
-def _prediction(samples: np.ndarray, trend: bool, degree: int = 1) -> np.ndarray:
+def _prediction(samples: np.ndarray, trend: bool, degree: int = 1, times=None,
+                t_eval: float | None = None) -> np.ndarray:
+    """The window's mean, or its least-squares polynomial in time evaluated at t_eval
+    (default: the newest sample). times None: one frame apart."""
     if not trend or len(samples) < degree + 2:
         return samples.mean(axis=0)
-    k = np.arange(len(samples), dtype=float)
+    if times is None:
+        k = np.arange(len(samples), dtype=float)
+    else:
+        k = np.asarray(times, float) - times[-1] + (len(samples) - 1)
+    at = k[-1] if t_eval is None else k[-1] + (t_eval - (times[-1] if times is not None
+                                                         else k[-1]))
     coefficients = np.polyfit(k, samples, degree)
-    return np.array([np.polyval(coefficients[:, j], k[-1]) for j in range(samples.shape[1])])
+    return np.array([np.polyval(coefficients[:, j], at) for j in range(samples.shape[1])])
 
 
 @dataclass
@@ -65,37 +81,47 @@ class FilterOutput:
     rejected: np.ndarray  # (4,) bool: which quantities were replaced by the prediction
 
 
-def filter_step(state: np.ndarray, sample: np.ndarray,
-                params: FilterParams) -> tuple[np.ndarray, FilterOutput]:
-    """Feeds one valid sample; returns the new state and the filtered value."""
+def filter_step(state: np.ndarray, sample: np.ndarray, params: FilterParams,
+                t: float | None = None, t_eval: float | None = None
+                ) -> tuple[np.ndarray, FilterOutput]:
+    """Feeds one valid sample captured at frame t (None: one frame after the previous
+    sample); returns the new state and the filtered value at frame t_eval (None: t)."""
     n = params.window
-    count, rejections, window = _unpack(state, n)
+    count, rejections, window, times = _unpack(state, n)
+    if t is None:
+        t = times[-1] + 1.0 if count else 0.0
+    if t_eval is None:
+        t_eval = t
     sample = np.asarray(sample, float)
     history = window[n - count:] if count else window[:0]
+    history_t = times[n - count:] if count else times[:0]
     rejected = np.zeros(N_QUANTITIES, bool)
     value = sample.copy()
     if count == n:
-        predicted = _prediction(history, params.trend, params.trend_degree)
+        predicted = _prediction(history, params.trend, params.trend_degree, history_t, t)
         rejected = np.abs(sample - predicted) > np.asarray(params.bands)
         if rejected.any():
             rejections += 1
             if rejections > params.max_rejections:
                 # Persistent disagreement: the cue really moved; restart from this sample.
                 new = initial_state(n)
-                new[0], new[2 + (n - 1) * N_QUANTITIES:] = 1, sample
+                new[0] = 1
+                new[2 + (n - 1) * N_QUANTITIES:2 + n * N_QUANTITIES] = sample
+                new[-1] = t
                 return new, FilterOutput(sample.copy(), False, np.zeros(N_QUANTITIES, bool))
             value = np.where(rejected, predicted, sample)
         else:
             rejections = 0
     new_window = np.vstack([window[1:], value])
+    new_times = np.r_[times[1:], t]
     count = min(count + 1, n)
     active = count == n
-    history = new_window[n - count:]
     # Until the window is full the raw sample passes through (the paper's first second).
-    output = _prediction(history, params.trend, params.trend_degree) if active else value
-    new_state = np.concatenate([[count, rejections], new_window.ravel()])
+    output = value
+    if active:
+        output = _prediction(new_window, params.trend, params.trend_degree, new_times, t_eval)
+    new_state = np.concatenate([[count, rejections], new_window.ravel(), new_times])
     return new_state, FilterOutput(output, active, rejected)
-
 
 
 def fir_taps(window: int, trend: bool = True, trend_degree: int = 1) -> np.ndarray:

@@ -101,20 +101,22 @@ def _smooth_norm(vx, vy, vz, m):
 
 
 def state_derivatives(model: RigidBodyModel, x, thrusts, m=np,
-                      force_W=(0.0, 0.0, 0.0)) -> list:
-    """xdot for the state layout above, rotor thrusts in N; force_W is an external force."""
+                      force_W=(0.0, 0.0, 0.0), wind_W=(0.0, 0.0, 0.0)) -> list:
+    """xdot for the state layout above, rotor thrusts in N; force_W is an external force,
+    wind_W the air's velocity (m/s, world): the drag acts on the velocity relative to it."""
     roll, pitch, yaw = x[3], x[4], x[5]
     vx, vy, vz = x[6], x[7], x[8]
     w = (x[9], x[10], x[11])
     R = rotation_matrix(roll, pitch, yaw, m)
 
     total = thrusts[0] + thrusts[1] + thrusts[2] + thrusts[3]
-    speed = _smooth_norm(vx, vy, vz, m)
+    rx, ry, rz = vx - wind_W[0], vy - wind_W[1], vz - wind_W[2]
+    speed = _smooth_norm(rx, ry, rz, m)
     drag = model.drag_linear + model.drag_quadratic * speed
     inv_m = 1.0 / model.mass_kg
-    ax = (R[0][2] * total - drag * vx + force_W[0]) * inv_m
-    ay = (R[1][2] * total - drag * vy + force_W[1]) * inv_m
-    az = (R[2][2] * total - drag * vz + force_W[2]) * inv_m - model.gravity
+    ax = (R[0][2] * total - drag * rx + force_W[0]) * inv_m
+    ay = (R[1][2] * total - drag * ry + force_W[1]) * inv_m
+    az = (R[2][2] * total - drag * rz + force_W[2]) * inv_m - model.gravity
 
     Mx = sum(thrusts[i] * model.rotor_xy_m[i][1] for i in range(4))
     My = sum(-thrusts[i] * model.rotor_xy_m[i][0] for i in range(4))

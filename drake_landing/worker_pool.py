@@ -49,9 +49,11 @@ class _Worker:
 
 
 class RecyclingPool:
-    """Runs ``fn(*args)`` for each ``(key, args)`` in up to ``workers`` processes
-    (``spawn``ed: no inherited Drake or OpenCV state). A worker exits after
-    ``tasks_per_worker`` tasks (None: never) and a fresh one takes its place.
+    """Runs ``fn(*args)`` for each ``(key, args)`` in up to ``workers`` processes, forked
+    where the platform can (like ``ProcessPoolExecutor``'s default on Linux; a spawned
+    worker re-imports the caller's ``__main__``, which breaks scripts without a main guard).
+    A worker exits after ``tasks_per_worker`` tasks (None: never) and a fresh one takes its
+    place.
 
     :meth:`imap_unordered` yields ``(key, result, error, attempts)`` as tasks finish: error
     is None, the exception ``fn`` raised, or :class:`WorkerDied` when the worker's process
@@ -59,7 +61,7 @@ class RecyclingPool:
     task queued again until then)."""
 
     def __init__(self, workers: int, tasks_per_worker: int | None = None, retries: int = 1,
-                 start_method: str = "spawn"):
+                 start_method: str | None = None):
         if workers < 1:
             raise ValueError(f"workers must be >= 1 (got {workers})")
         if tasks_per_worker is not None and tasks_per_worker < 1:
@@ -70,6 +72,9 @@ class RecyclingPool:
         self.tasks_per_worker = tasks_per_worker
         self.retries = retries
         self.deaths: list[tuple] = []  # (key, exit code) of every worker lost mid-task
+        if start_method is None:
+            methods = multiprocessing.get_all_start_methods()
+            start_method = "fork" if "fork" in methods else "spawn"
         self._ctx = multiprocessing.get_context(start_method)
         self.started = 0  # worker processes started (for tests and reports)
 

@@ -93,3 +93,19 @@ def test_system_outputs_the_path():
     assert X_WP.rotation().ToRollPitchYaw().yaw_angle() == pytest.approx(
         math.remainder(state[3], 2 * math.pi))
     assert state[2] == cfg.deck_height_m  # The pad surface.
+
+
+def test_speed_step_brakes_and_surges_continuously():
+    from drake_landing.platform_path import SpeedProfile
+    brake = SpeedProfile(4.0, 1.0, step_time_s=6.0, step_speed_mps=0.0, step_accel_mps2=3.0)
+    assert brake.speed_at(5.0) == 4.0 and brake.speed_at(7.0) == pytest.approx(1.0)
+    assert brake.speed_at(8.0) == 0.0 and brake.accel_at(6.5) == -3.0
+    # distance: 8 m of ramp, 8 m cruising, 4 * 4/3 - 1.5 * (4/3)^2 = 8/3 m braking
+    assert brake.distance(20.0) == pytest.approx(8 + 8 + 8 / 3)
+    # A step during the first ramp: from 2 m/s at t = 2 up to 6 m/s at 2 m/s^2.
+    surge = SpeedProfile(4.0, 1.0, step_time_s=2.0, step_speed_mps=6.0, step_accel_mps2=2.0)
+    assert surge.speed_at(3.0) == pytest.approx(4.0) and surge.speed_at(10.0) == 6.0
+    for profile in (brake, surge):
+        for t in np.linspace(0.05, 15, 60):  # the distance's derivative is the speed
+            rate = (profile.distance(t + 1e-6) - profile.distance(t - 1e-6)) / 2e-6
+            assert rate == pytest.approx(profile.speed_at(t), abs=1e-5)
