@@ -40,7 +40,14 @@ class ConfigError(ValueError):
 
     def __init__(self, field_name: str, message: str):
         self.field_name = field_name
-        super().__init__(f"{field_name}: {message}" if field_name else message)
+        # One line whatever a user typed: a key or value with a line break is escaped.
+        name = _one_line(str(field_name))
+        text = _one_line(str(message))
+        super().__init__(f"{name}: {text}" if name else text)
+
+
+def _one_line(text: str) -> str:
+    return text if text.isprintable() else repr(text)[1:-1]
 
 
 # --------------------------------------------------------------------------------------------
@@ -293,8 +300,16 @@ class ControllerConfig:
     scan_brake_gain_pct_per_mps: float = 25.0
     scan_stopped_speed_mps: float = 0.3
     cue_lost_timeout_s: float = 0.3
+    # Lost: first hold station relative to the platform this long (the cue, moving with it,
+    # is still where it was: a blackout ends with it in view), then turn to scan.
+    scan_hold_s: float = 3.0
     scan_backoff_m: float = 1.5
     scan_backoff_pitch_pct: float = -15.0
+    # Lost in the final approach (last seen within this distance of the landing point):
+    # climb to lost_climb_altitude_m above the ground (over the cue board) while scanning,
+    # rather than stay low and blind next to the vehicle. 0: never climb.
+    lost_climb_range_m: float = 1.5
+    lost_climb_altitude_m: float = 2.5
     # Safety: directional approach (roll from the cue's pixel offset, yaw 0) while the filter
     # is filling or beyond directional_range_m, where side and yaw are unreliable.
     directional_roll_pct: float = 10.0
@@ -502,7 +517,15 @@ def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
         path = Path(filename)
         if not path.is_file():
             raise ConfigError("", f"scenario file not found: {path}")
-        scenario = _load_onto(scenario, _expand_dotted(_parse_yaml(path.read_text(), str(path))))
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as e:
+            raise ConfigError("", f"cannot read scenario file {path}: "
+                                  f"{getattr(e, 'strerror', None) or e}") from None
+        if not text.strip():
+            raise ConfigError("", f"scenario file is empty: {path} (an empty scenario is "
+                                  "not the defaults by accident: write {} for those)")
+        scenario = _load_onto(scenario, _expand_dotted(_parse_yaml(text, str(path))))
     for text in overrides:
         scenario = _load_onto(scenario, _expand_dotted(_parse_yaml(text, f"--set '{text}'")))
     if validate_result:
@@ -791,6 +814,10 @@ def validate(s: Scenario) -> None:
     _require(0 <= k.level_hysteresis < 0.5, "controller.level_hysteresis",
              f"must be in [0, 0.5) (got {k.level_hysteresis})")
     _positive(k.scan_backoff_m, "controller.scan_backoff_m")
+    _require(k.scan_hold_s >= 0, "controller.scan_hold_s", f"must be >= 0 (got {k.scan_hold_s})")
+    _require(k.lost_climb_range_m >= 0, "controller.lost_climb_range_m",
+             f"must be >= 0 (got {k.lost_climb_range_m})")
+    _positive(k.lost_climb_altitude_m, "controller.lost_climb_altitude_m")
     _require(0 <= k.collision_margin_m < c.forward_offset_m, "controller.collision_margin_m",
              f"must be in [0, cue.forward_offset_m) (got {k.collision_margin_m})")
     for name in ("scan_yaw_pct", "directional_roll_pct", "collision_pitch_pct",

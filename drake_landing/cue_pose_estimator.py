@@ -229,6 +229,9 @@ class CuePoseEstimator(LeafSystem):
                 captured = int(info[1])
         new_filter, out = pose_filter.filter_step(filt, raw, setup.filter, float(captured),
                                                   float(tick))
+        if not np.all(np.isfinite(out.value)):  # cannot happen with a finite sample: guard
+            new_filter, out = pose_filter.initial_state(setup.filter.window), \
+                pose_filter.FilterOutput(raw.copy(), False, np.zeros(4, bool))
         common = [*offset, pose.n_corners, pose.reprojection_error_px]
         discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
             np.r_[1.0, raw, 0.0, common])

@@ -4,10 +4,15 @@ replaced, decided once per 0.1 s tick.
 Modes (the paper's, plus the take-off that precedes them):
 
 - ``TAKEOFF``: climb on the UAV's own altitude sensing to the take-off altitude;
-- ``SCANNING``: no valid cue for longer than the loss timeout: stop (brake on the
-  autopilot's own velocity estimate), then yaw at a constant rate until one valid detection;
+- ``SCANNING``: no valid cue for longer than the loss timeout: stop relative to the
+  platform (brake, on the autopilot's own velocity estimate, to the platform velocity the
+  PID's tracker last reported, 0 without one) and hold for ``scan_hold_s``, then yaw at a
+  constant rate until one valid detection;
   the turn is towards the side of the image where the cue was last seen; if it was last seen
-  closer than ``scan_backoff_m``, back away while turning;
+  closer than ``scan_backoff_m``, back away (``scan_backoff_pitch_pct`` relative to holding
+  station); if it was lost in the final
+  approach (last seen within ``lost_climb_range_m`` of the landing point), climb to
+  ``lost_climb_altitude_m`` while scanning instead of holding the altitude;
 - ``TRACKING``: the gain-scheduled PIDs fly all four axes;
 - safety, which supersedes tracking, axis by axis:
   ``DIRECTIONAL`` (filter not yet active, or beyond the range where side and yaw are
@@ -47,12 +52,14 @@ ROLL, PITCH, YAW, THROTTLE = range(4)
 
 # Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
 #                  last_valid_fwd, previous fwd error, previous side error,
-#                  last pixel offset x, override (4), how (4)]
-STATE_SIZE = 17
+#                  last pixel offset x, override (4), how (4),
+#                  platform velocity in the world at the last valid frame (vx, vy)]
+STATE_SIZE = 19
 (_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD, _PREV_EF,
  _PREV_ES, _LAST_PX) = range(9)
 _OVERRIDE = slice(9, 13)
 _HOW = slice(13, 17)
+_PLATFORM_VW = slice(17, 19)
 
 
 @dataclass(frozen=True)
@@ -75,6 +82,9 @@ class ModeParams:
     landing_throttle_pct: float
     scan_backoff_m: float
     scan_backoff_pitch_pct: float
+    lost_climb_range_m: float
+    lost_climb_altitude_m: float
+    scan_hold_s: float
     period_s: float
     # Predictive landing: the touchdown point predicted from the error, its rate and the
     # fall-back while the thrust is cut must be inside this fraction of the threshold
@@ -109,6 +119,9 @@ class ModeParams:
                    landing_throttle_pct=k.landing_throttle_pct,
                    scan_backoff_m=k.scan_backoff_m,
                    scan_backoff_pitch_pct=k.scan_backoff_pitch_pct,
+                   lost_climb_range_m=k.lost_climb_range_m,
+                   lost_climb_altitude_m=k.lost_climb_altitude_m,
+                   scan_hold_s=k.scan_hold_s,
                    period_s=s.outer_loop_period_s,
                    landing_predicted_fraction=k.landing_predicted_fraction,
                    landing_predicted_relax_s=k.landing_predicted_relax_s,
@@ -140,6 +153,7 @@ def initial_state() -> np.ndarray:
     state[_THRESHOLD_T] = math.nan
     state[_LAST_FWD] = math.inf
     state[_PREV_EF] = state[_PREV_ES] = math.nan
+    state[_PLATFORM_VW] = 0.0
     return state
 
 
@@ -158,15 +172,21 @@ def threshold_time(state: np.ndarray) -> float:
     return float(state[_THRESHOLD_T])
 
 
-def _brake(params: ModeParams, uav_state: np.ndarray) -> tuple[float, float]:
-    """Roll, pitch (%) opposing the body-frame horizontal velocity."""
+def _brake(params: ModeParams, uav_state: np.ndarray,
+           target_vw=(0.0, 0.0)) -> tuple[float, float]:
+    """Roll, pitch (%) that bring the UAV's horizontal velocity to target_vw (world, m/s;
+    the platform's last known velocity: hold station relative to it), with the tilt that
+    holds that speed against the drag."""
     yaw = uav_state[5]
-    vx, vy = uav_state[6], uav_state[7]
-    forward = math.cos(yaw) * vx + math.sin(yaw) * vy
-    left = -math.sin(yaw) * vx + math.cos(yaw) * vy
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = uav_state[6] - target_vw[0], uav_state[7] - target_vw[1]
+    forward = c * vx + s * vy
+    left = -s * vx + c * vy
+    hold_roll, hold_pitch = hold_tilt_pct(params, c * target_vw[0] + s * target_vw[1],
+                                          -s * target_vw[0] + c * target_vw[1])
     k = params.scan_brake_gain_pct_per_mps
-    pitch = float(np.clip(-k * forward, -50, 50))
-    roll = float(np.clip(k * left, -50, 50))  # Moving left: roll right (+) to stop.
+    pitch = float(np.clip(hold_pitch - k * forward, -100, 100))
+    roll = float(np.clip(hold_roll + k * left, -100, 100))  # Drifting left: roll right.
     return roll, pitch
 
 
@@ -179,11 +199,16 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     s = state.copy()
     override = np.zeros(4)
     how = np.full(4, PID)
-    valid = cue_pose[I["valid"]] > 0.5
+    valid = cue_pose[I["valid"]] > 0.5 and bool(np.all(np.isfinite(cue_pose[1:5])))
     if valid:
         s[_LAST_VALID] = t
         s[_LAST_FWD] = cue_pose[I["fwd"]]
         s[_LAST_PX] = cue_pose[I["px_offset_x"]]
+        if platform_velocity_mps is not None and all(
+                math.isfinite(v) for v in platform_velocity_mps):
+            c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+            f, left = platform_velocity_mps
+            s[_PLATFORM_VW] = (c * f - sn * left, sn * f + c * left)
     else:
         s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
     mode = int(s[_MODE])
@@ -208,19 +233,31 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             override[:3], how[:3] = 0.0, SET
     elif lost:
         mode = SCANNING
-        roll, pitch = _brake(params, uav_state)
-        speed = math.hypot(uav_state[6], uav_state[7])
+        # Hold station relative to the platform (its last known velocity): the cue, moving
+        # with it, stays where it was; then turn to search.
+        target = s[_PLATFORM_VW]
+        roll, pitch = _brake(params, uav_state, target)
+        speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
         # Turn towards the side of the image where the cue was last seen (positive yaw is to
         # the right), or the configured way if it was near the centre.
         scan = params.scan_yaw_pct
         if abs(s[_LAST_PX]) > 0.05:
             scan = math.copysign(abs(params.scan_yaw_pct), s[_LAST_PX])
-        yaw = scan if speed < params.scan_stopped_speed_mps else 0.0
+        held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
+        yaw = scan if speed < params.scan_stopped_speed_mps and held >= params.scan_hold_s \
+            else 0.0
         if s[_LAST_FWD] < params.scan_backoff_m:
             # Lost from close by (the cue overfills the view or slid off its edge): back
-            # away, turning towards where it went.
-            pitch, yaw = params.scan_backoff_pitch_pct, scan
-        override[:] = [roll, pitch, yaw, 0.0]
+            # away from it, relative to the platform, until it is in view again.
+            pitch = float(np.clip(pitch + params.scan_backoff_pitch_pct, -100, 100))
+        throttle = 0.0  # hold the altitude
+        if s[_LAST_FWD] - params.fwd_setpoint_m < params.lost_climb_range_m:
+            # Lost in the final approach: climb clear of the vehicle and the board instead
+            # of staying low and blind beside them (on the UAV's own altitude sensing).
+            throttle = float(np.clip(params.takeoff_gain_pct_per_m
+                                     * (params.lost_climb_altitude_m - uav_state[2]),
+                                     -100, 100))
+        override[:] = [roll, pitch, yaw, throttle]
         how[:] = SET
     elif not valid:
         # A brief dropout: keep flying the PID, which holds its last command.
@@ -352,8 +389,11 @@ def overridden_axes(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
 
 
 def combine(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
-    """The command flown: the PID's, with the selector's overrides applied."""
+    """The command flown: the PID's, with the selector's overrides applied. A non-finite
+    PID command (a controller plugged in may send one) is flown as 0 %: level, no yaw, hold
+    the altitude; the autopilot never sees a NaN."""
     override, how = state[_OVERRIDE], state[_HOW]
     out = np.asarray(pid_command, float).copy()
+    out = np.where(np.isfinite(out), out, 0.0)
     out = np.where(how == SET, override, out)
     return np.where(how == AT_MOST, np.minimum(out, override), out)

@@ -32,6 +32,20 @@ def models_dir() -> Path:
     return _resource_dir("models")
 
 
+MODEL_FILES = ("package.xml", "cue_board.obj", "cue_board.mtl", "cue_checkerboard_4x4.png",
+               "distractor_board.obj", "distractor_board.mtl",
+               "distractor_checkerboard_5x5.png")
+
+
+def missing_model_files() -> list[str]:
+    """The model files the scene needs that are not installed (empty when all are)."""
+    try:
+        folder = models_dir()
+    except FileNotFoundError:
+        return list(MODEL_FILES)
+    return [name for name in MODEL_FILES if not (folder / name).is_file()]
+
+
 def scenarios_dir() -> Path:
     """The shipped scenarios/ folder."""
     return _resource_dir("scenarios")

@@ -311,7 +311,8 @@ class ScheduledPid(LeafSystem):
         applied = self._applied.Eval(context) if self._applied.HasValue(context) else None
         overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
             else None
-        if cue_pose[I["valid"]] < 0.5:
+        if cue_pose[I["valid"]] < 0.5 or not np.all(np.isfinite(cue_pose[1:5])):
+            # No estimate (or a non-finite one, which the estimator never sends): hold.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
             return
         states = context.get_discrete_state(self._axes).get_value().reshape(
@@ -323,6 +324,10 @@ class ScheduledPid(LeafSystem):
         new, commands, diagnostics, velocity = pid_update(
             self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
             velocity)
+        if not np.all(np.isfinite(commands)):
+            # A NaN command can not reach the autopilot: keep the last one and the state.
+            discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
+            return
         discrete_state.get_mutable_vector(self._axes).SetFromVector(new.ravel())
         discrete_state.get_mutable_vector(self._command).SetFromVector(commands)
         discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)

@@ -40,6 +40,7 @@ LOG_COLUMNS = (
     "true_fwd", "true_side", "true_vert", "true_yaw",
     "mode",
     "cmd_roll", "cmd_pitch", "cmd_yaw", "cmd_throttle",
+    "cue_lost_s", "event",
 )
 
 
@@ -61,8 +62,48 @@ def true_cue_pose(scenario: Scenario, uav_state, platform_state) -> np.ndarray:
     return cue_model.relative_pose(X_WC, X_WQ)
 
 
+def cue_loss_events(times, valid, modes, throttle_pct):
+    """Per logged step: how long the cue has been lost (s since the last valid estimate; 0
+    while valid or before it was first seen) and the event that step starts, if any:
+    ``cue_lost`` (the first invalid frame after a valid one, outside take-off and the
+    committed landing), ``cue_reacquired``, ``climb`` (scanning with a climb: lost in the
+    final approach); and the duration of each loss (to reacquisition, or to the end).
+    Returns (lost_s, events, durations)."""
+    lost_s, events, durations = [], [], []
+    last_valid, losing, climbing = None, False, False
+    for t, v, mode, throttle in zip(times, valid, modes, throttle_pct):
+        event = ""
+        if v > 0.5:
+            if losing:
+                event = "cue_reacquired"
+                durations[-1] = float(t - last_valid)
+            losing, last_valid = False, t
+        elif last_valid is not None and not losing and mode not in ("takeoff", "landing"):
+            losing, event = True, "cue_lost"
+            durations.append(0.0)
+        if losing:
+            durations[-1] = float(t - last_valid)
+        lost_s.append(0.0 if last_valid is None or v > 0.5 else float(t - last_valid))
+        climb = mode == "scanning" and throttle > 0
+        if climb and not climbing and not event:
+            event = "climb"
+        climbing = (climbing or climb) and losing  # one climb a loss
+        events.append(event)
+    return lost_s, events, durations
+
+
+def loss_summary(times, valid, modes, throttle_pct) -> dict:
+    """result.json's cue-loss fields: how many losses in flight, the longest (s), and how
+    many climbs they caused."""
+    _, events, durations = cue_loss_events(times, valid, modes, throttle_pct)
+    return {"cue_lost_events": events.count("cue_lost"),
+            "max_cue_lost_s": max(durations, default=0.0),
+            "climb_events": events.count("climb")}
+
+
 def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[list]:
     """The rows of log.csv (LOG_COLUMNS) from the logged histories."""
+    lost_s, events, _ = cue_loss_events(times, estimate[I["valid"]], modes, command[3])
     rows = []
     for k, t in enumerate(times):
         x, p, e, u = uav[:, k], platform[:, k], estimate[:, k], command[:, k]
@@ -71,7 +112,7 @@ def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[l
         mode = modes[k]
         rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], *rel,
                      e[I["valid"]], e[I["fwd"]], e[I["side"]], e[I["vert"]], e[I["yaw"]],
-                     e[I["filter_active"]], *truth, mode, *u])
+                     e[I["filter_active"]], *truth, mode, *u, lost_s[k], events[k]])
     return rows
 
 
@@ -200,6 +241,8 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         "touchdown_time_s": sim_time if terminated else None,
         "final_approach_sign_changes": final_approach_sign_changes(
             rows, forward_setpoint_m(scenario)),
+        **loss_summary(*([r[LOG_COLUMNS.index(c)] for r in rows]
+                         for c in ("t", "est_valid", "mode", "cmd_throttle"))),
         "sim_time_s": sim_time,
         "wall_time_s": wall_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else math.inf,
@@ -336,6 +379,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         scenario_file = resolve_scenario_file(args.scenario)
         scenario = load_scenario(scenario_file, args.overrides)
+        missing = paths.missing_model_files()
+        if missing:
+            raise ConfigError("models", f"missing model files in {paths.models_dir()}: "
+                                        f"{', '.join(missing)} (reinstall drake_landing)")
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

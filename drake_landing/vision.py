@@ -400,6 +400,8 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     if errors.max() > 2 * params.max_reprojection_error_px:
         return None
     pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))
+    if not np.all(np.isfinite(pose.as_array())) or not math.isfinite(rms):
+        return None  # never a NaN or Inf pose, whatever the corners were
     if not (pose.fwd > 0 and abs(pose.yaw) < params.max_abs_yaw_rad
             and pose.reprojection_error_px <= params.max_reprojection_error_px):
         return None

@@ -133,3 +133,30 @@ def test_cli_subprocess_prints_no_traceback(tmp_path):
     assert proc.stderr.strip().splitlines() == [
         "error: camera.hfov_deg: must be in (0, 180) deg (got 200.0)"]
     assert "Traceback" not in proc.stdout + proc.stderr
+
+
+def test_bad_input_files_exit_2_with_one_line(tmp_path, capsys, monkeypatch):
+    """Empty, undecodable and wrongly typed files, and missing model files: status 2 and
+    one line naming the problem, no traceback, no output folder."""
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("  \n")
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    typed = tmp_path / "typed.yaml"
+    typed.write_text("platform: {speed_mps: fast}\n")
+    cases = {empty: "scenario file is empty", binary: "cannot read scenario file",
+             typed: "platform.speed_mps: expected a number", tmp_path: "not found"}
+    for path, expected in cases.items():
+        status = main(["--scenario", str(path), "--output", str(tmp_path / "out")])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert status == 2 and len(err) == 1 and expected in err[0], (path, err)
+    models = tmp_path / "models"
+    models.mkdir()
+    (models / "package.xml").write_text("<package/>")
+    from drake_landing import paths
+    monkeypatch.setattr(paths, "models_dir", lambda: models)
+    status = main(["--output", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and "missing model files" in err[0]
+    assert "cue_checkerboard_4x4.png" in err[0]
+    assert not (tmp_path / "out").exists()
