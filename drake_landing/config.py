@@ -273,6 +273,11 @@ class ControllerConfig:
     # vision error (the gain margin it buys is in analysis/frequency_response.py). 0: the
     # paper's derivative of the vision error.
     velocity_filter_s: float = 1.0
+    # Beyond the paper: a disturbance observer. The horizontal acceleration the UAV's own
+    # velocity shows, less what its attitude and still-air drag explain (wind, a gust, any
+    # unmodelled force), low-passed with this time constant (s), is cancelled by tilting
+    # against it. 0: off (the drag feedforward then assumes still air).
+    disturbance_filter_s: float = 1.0
     # With velocity_filter_s > 0, pitch and roll act on the vision error predicted this far
     # ahead with that relative velocity: the frame's latency (0: the error as seen).
     latency_lead_s: float = 0.1
@@ -801,6 +806,8 @@ def validate(s: Scenario) -> None:
                  "takeoff_gain_pct_per_m", "takeoff_tolerance_m", "scan_stopped_speed_mps",
                  "cue_lost_timeout_s", "directional_offset_fraction", "directional_range_m"):
         _positive(getattr(k, name), f"controller.{name}")
+    _require(k.disturbance_filter_s >= 0, "controller.disturbance_filter_s",
+             f"must be >= 0 (got {k.disturbance_filter_s})")
     _require(math.isfinite(k.velocity_filter_s) and k.velocity_filter_s >= 0,
              "controller.velocity_filter_s", f"must be >= 0 s (got {k.velocity_filter_s})")
     _require(math.isfinite(k.latency_lead_s) and k.latency_lead_s >= 0,

@@ -245,6 +245,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         if pid.HasOutputPort("platform_velocity"):
             builder.Connect(pid.GetOutputPort("platform_velocity"),
                             selector.platform_velocity_input_port())
+        if pid.HasOutputPort("disturbance_tilt"):
+            builder.Connect(pid.GetOutputPort("disturbance_tilt"),
+                            selector.disturbance_tilt_input_port())
         builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
         command_port = selector.command_output_port()
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)

@@ -22,6 +22,7 @@ class FlightModeSelector(LeafSystem):
         - pid_command
         - uav_state
         - platform_velocity (optional)
+        - disturbance_tilt (optional)
         output_ports:
         - command
         - overridden
@@ -32,6 +33,8 @@ class FlightModeSelector(LeafSystem):
     - ``pid_command`` (4, %): from :class:`ScheduledPid`.
     - ``uav_state`` (12): the autopilot's own state estimate (altitude for take-off,
       velocity for braking); the relative pose comes only from the cue.
+    - ``disturbance_tilt`` (2, %): roll and pitch that cancel the observed disturbance
+      (ScheduledPid's), added to the take-off's and scanning's station keeping.
     - ``platform_velocity`` (2, m/s): the platform's velocity ``[forward, left]`` in the UAV's
       heading frame (from :class:`ScheduledPid`'s tracker): the predicted touchdown point's
       side rate is the UAV's own lateral velocity minus it; unconnected or NaN: the
@@ -50,6 +53,7 @@ class FlightModeSelector(LeafSystem):
         self._pid = self.DeclareVectorInputPort("pid_command", 4)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._platform_velocity = self.DeclareVectorInputPort("platform_velocity", 2)
+        self._disturbance_tilt = self.DeclareVectorInputPort("disturbance_tilt", 2)
         self._state = self.DeclareDiscreteState(flight_modes.initial_state())
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(
@@ -79,6 +83,9 @@ class FlightModeSelector(LeafSystem):
     def platform_velocity_input_port(self):
         return self._platform_velocity
 
+    def disturbance_tilt_input_port(self):
+        return self._disturbance_tilt
+
     def command_output_port(self):
         return self._command
 
@@ -97,9 +104,11 @@ class FlightModeSelector(LeafSystem):
     def _update(self, context, discrete_state):
         velocity = self._platform_velocity.Eval(context) \
             if self._platform_velocity.HasValue(context) else None
+        tilt = self._disturbance_tilt.Eval(context) \
+            if self._disturbance_tilt.HasValue(context) else (0.0, 0.0)
         new = flight_modes.step(self._params, self._selector_state(context), context.get_time(),
                                 self._cue_pose.Eval(context), self._uav.Eval(context),
-                                velocity)
+                                velocity, tilt)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)
 
     def _calc_command(self, context, output):

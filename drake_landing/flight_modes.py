@@ -191,11 +191,14 @@ def _brake(params: ModeParams, uav_state: np.ndarray,
 
 
 def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
-         uav_state: np.ndarray, platform_velocity_mps=None) -> np.ndarray:
+         uav_state: np.ndarray, platform_velocity_mps=None,
+         disturbance_tilt_pct=(0.0, 0.0)) -> np.ndarray:
     """The selector's update at time t, from the estimate of the previous frame.
     platform_velocity_mps: (forward, left) in the UAV's heading frame from a tracker (the
     PID's); with it the predicted touchdown's side rate is the UAV's own lateral velocity
-    minus the platform's, else (None or NaN) the difference of the last two estimates."""
+    minus the platform's, else (None or NaN) the difference of the last two estimates.
+    disturbance_tilt_pct: (roll, pitch) % cancelling an observed disturbance (wind), added
+    where the selector keeps station without the cue (take-off, scanning)."""
     s = state.copy()
     override = np.zeros(4)
     how = np.full(4, PID)
@@ -204,11 +207,19 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         s[_LAST_VALID] = t
         s[_LAST_FWD] = cue_pose[I["fwd"]]
         s[_LAST_PX] = cue_pose[I["px_offset_x"]]
-        if platform_velocity_mps is not None and all(
+        if platform_velocity_mps is not None and cue_pose[I["filter_active"]] > 0.5 and all(
                 math.isfinite(v) for v in platform_velocity_mps):
             c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
             f, left = platform_velocity_mps
-            s[_PLATFORM_VW] = (c * f - sn * left, sn * f + c * left)
+            v_world = (c * f - sn * left, sn * f + c * left)
+            # Only its speed along the platform's heading (the cue's normal: the UAV's
+            # heading plus the relative yaw) is kept, never negative: the tracker's lateral
+            # part swings with the UAV's own manoeuvres, and holding a wrong one in a loss
+            # flew a UAV 200 m sideways.
+            heading = uav_state[5] + cue_pose[I["yaw"]]
+            u = (math.cos(heading), math.sin(heading))
+            speed = max(0.0, v_world[0] * u[0] + v_world[1] * u[1])
+            s[_PLATFORM_VW] = (speed * u[0], speed * u[1])
     else:
         s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
     mode = int(s[_MODE])
@@ -220,6 +231,9 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             mode = TRACKING if valid else SCANNING
         else:
             override[:] = 0.0
+            # Hold position over the ground while climbing (only the wind's tilt: at rest).
+            override[ROLL] = float(np.clip(disturbance_tilt_pct[0], -100, 100))
+            override[PITCH] = float(np.clip(disturbance_tilt_pct[1], -100, 100))
             override[THROTTLE] = float(np.clip(params.takeoff_gain_pct_per_m * error, -100, 100))
             how[:] = SET
             s[_MODE], s[_OVERRIDE], s[_HOW] = TAKEOFF, override, how
@@ -237,6 +251,8 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         # with it, stays where it was; then turn to search.
         target = s[_PLATFORM_VW]
         roll, pitch = _brake(params, uav_state, target)
+        roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
+        pitch = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
         speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
         # Turn towards the side of the image where the cue was last seen (positive yaw is to
         # the right), or the configured way if it was near the centre.
@@ -275,6 +291,8 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             roll = 0.0
             if abs(offset) > params.directional_offset_fraction:
                 roll = math.copysign(params.directional_roll_pct, offset)
+            # (plus the wind's tilt: a fixed roll alone drifts off in a crosswind)
+            roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
             override[ROLL], override[YAW] = roll, 0.0
             how[ROLL] = how[YAW] = SET
         if fwd_error < -params.collision_margin_m:

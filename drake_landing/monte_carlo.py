@@ -44,7 +44,8 @@ RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forwar
                "landing_error_side_m", "time_to_threshold_s", "wall_time_s", "error",
                "speed_mps", "threshold_m", "initial_forward_m", "initial_side_m",
                "initial_yaw_deg", "touchdown_surface", "sim_time_s", "modes_scanning",
-               "modes_directional", "modes_collision", "worker_rss_mb", "attempts")
+               "modes_directional", "modes_collision", "worker_rss_mb", "attempts",
+               "cue_lost_events", "max_cue_lost_s", "valid_estimates", "false_poses")
 
 
 def run_seed(seed: int, index: int) -> int:
@@ -119,7 +120,11 @@ def simulate_one(index: int, config: dict) -> dict:
                    sim_time_s=result["sim_time_s"],
                    modes_scanning=modes.get("scanning", 0),
                    modes_directional=modes.get("directional", 0),
-                   modes_collision=modes.get("collision", 0))
+                   modes_collision=modes.get("collision", 0),
+                   cue_lost_events=result["cue_lost_events"],
+                   max_cue_lost_s=result["max_cue_lost_s"],
+                   valid_estimates=result["valid_estimates"],
+                   false_poses=result["false_poses"])
     except Exception as e:  # Recorded, and the sweep goes on.
         row["error"] = f"{type(e).__name__}: {e}".replace("\n", " ")[:500]
         traceback.print_exc(file=sys.stderr)

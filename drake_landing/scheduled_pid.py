@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from . import pid
-from .config import Scenario
+from .config import GRAVITY_MPS2, Scenario
 from .cue_pose_estimator import CUE_POSE_SIZE, I
 from .flight_modes import (
     ModeParams,
@@ -44,6 +44,7 @@ class PidSetup:
     approach_speed_mps: float = 0.0  # closing-speed reference far from the setpoint (0: off)
     approach_gain_per_s: float = 1.0
     approach_start_m: float = 0.3
+    disturbance_filter_s: float = 0.0  # the disturbance observer's time constant (0: off)
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:
@@ -66,7 +67,8 @@ class PidSetup:
                    modes=ModeParams.from_scenario(s), velocity_filter_s=k.velocity_filter_s,
                    latency_lead_s=k.latency_lead_s, approach_speed_mps=k.approach_speed_mps,
                    approach_gain_per_s=k.approach_gain_per_s,
-                   approach_start_m=k.approach_start_m)
+                   approach_start_m=k.approach_start_m,
+                   disturbance_filter_s=k.disturbance_filter_s)
 
 
 def approach_rate(setup: PidSetup, error: float) -> float:
@@ -103,6 +105,55 @@ def drag_feedforward(setup: PidSetup, platform_velocity_mps) -> tuple[float, flo
     (forward, left) in the UAV's heading frame, so the PIDs only correct the relative
     position and a catching-up UAV gets no extra push."""
     return hold_tilt_pct(setup.modes, *platform_velocity_mps)
+
+
+# Disturbance observer state: [initialized, disturbance x, y (world, m/s^2), the UAV's
+# velocity x, y and the still-air model's acceleration x, y at the last update].
+DISTURBANCE_STATE_SIZE = 7
+
+
+def model_acceleration(setup: PidSetup, uav_state) -> np.ndarray:
+    """The horizontal acceleration (world, m/s^2) the UAV's attitude and still-air drag
+    give: the autopilot holds the vertical force at m g, so the thrust's horizontal part is
+    g (R_02, R_12) / R_22."""
+    m = setup.modes
+    roll, pitch, yaw = uav_state[3], uav_state[4], uav_state[5]
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    tilt = np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr]) * GRAVITY_MPS2 / (cp * cr)
+    v = np.array([uav_state[6], uav_state[7]])
+    speed = math.sqrt(float(v @ v) + uav_state[8] ** 2)
+    return tilt - (m.drag_linear + m.drag_quadratic * speed) * v / m.mass_kg
+
+
+def disturbance_update(setup: PidSetup, state: np.ndarray, uav_state) -> np.ndarray:
+    """One observer step: the acceleration seen over the last period (the difference of the
+    UAV's own velocities) less the model's (the average of its two ends), low-passed."""
+    new = np.asarray(state, float).copy()
+    a_model = model_acceleration(setup, uav_state)
+    v = np.array([uav_state[6], uav_state[7]])
+    if new[0] > 0.5:
+        seen = (v - new[3:5]) / setup.period_s - 0.5 * (a_model + new[5:7])
+        alpha = 1.0 - math.exp(-setup.period_s / setup.disturbance_filter_s)
+        new[1:3] += alpha * (seen - new[1:3])
+    new[0], new[3:5], new[5:7] = 1.0, v, a_model
+    return new
+
+
+def disturbance_feedforward(setup: PidSetup, state: np.ndarray, uav_state
+                            ) -> tuple[float, float]:
+    """(roll, pitch) % whose tilt cancels the observed disturbance acceleration."""
+    if setup.disturbance_filter_s <= 0 or state[0] < 0.5:
+        return 0.0, 0.0
+    yaw = uav_state[5]
+    c, s = math.cos(yaw), math.sin(yaw)
+    forward = c * state[1] + s * state[2]
+    left = -s * state[1] + c * state[2]
+    k = 100.0 / setup.modes.max_tilt_rad
+    # Nose down (+pitch) accelerates forward; roll right (+) accelerates to the right.
+    pitch = k * math.atan(-forward / GRAVITY_MPS2)
+    roll = k * math.atan(left / GRAVITY_MPS2)
+    return float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100))
 
 
 # Platform-velocity estimate state: [initialized, velocity forward, left (m/s), the side and
@@ -153,7 +204,8 @@ def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
-               uav_state=None, setpoint_offset=None, velocity_state=None
+               uav_state=None, setpoint_offset=None, velocity_state=None,
+               disturbance_state=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
     state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
@@ -191,6 +243,9 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                                             fresh, (e_measured[0], e_measured[1]),
                                             trusted=cue_pose[I["filter_active"]] > 0.5)
         roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
+        if disturbance_state is not None:
+            roll_d, pitch_d = disturbance_feedforward(setup, disturbance_state, uav_state)
+            roll_ff, pitch_ff = roll_ff + roll_d, pitch_ff + pitch_d
         if setup.velocity_filter_s > 0:
             # The relative velocity: the platform's (slow, filtered) minus the UAV's own
             # (fast, undelayed); and the error predicted over the frame's latency with it.
@@ -241,6 +296,7 @@ class ScheduledPid(LeafSystem):
         - pid_command
         - diagnostics
         - platform_velocity
+        - disturbance_tilt
 
     - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
     - ``applied_command`` (4, %): the command flown over the last period, and
@@ -256,6 +312,10 @@ class ScheduledPid(LeafSystem):
     - ``platform_velocity`` (2, m/s): the tracker's platform velocity ``[forward, left]`` in
       the UAV's heading frame (NaN until it has one, or with ``velocity_filter_s`` 0): the
       mode selector predicts the touchdown's side drift with it.
+    - ``disturbance_tilt`` (2, %): ``[roll, pitch]`` that cancel the disturbance observer's
+      estimate (``controller.disturbance_filter_s``; zeros when off): the mode selector's
+      take-off and station keeping add it, so wind does not blow the UAV off while it
+      cannot see the cue.
     """
 
     def __init__(self, setup: PidSetup):
@@ -271,12 +331,17 @@ class ScheduledPid(LeafSystem):
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
         self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
         self._velocity = self.DeclareDiscreteState(PLATFORM_VELOCITY_STATE_SIZE)
+        self._disturbance = self.DeclareDiscreteState(DISTURBANCE_STATE_SIZE)
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
         self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
         self._platform_velocity_port = self.DeclareVectorOutputPort(
             "platform_velocity", 2, self._calc_platform_velocity,
             prerequisites_of_calc={self.xd_ticket()})
+        self._disturbance_tilt_port = self.DeclareVectorOutputPort(
+            "disturbance_tilt", 2, self._calc_disturbance_tilt,
+            prerequisites_of_calc={self.xd_ticket(),
+                                   self._uav.ticket()})
 
     @property
     def setup(self) -> PidSetup:
@@ -311,6 +376,11 @@ class ScheduledPid(LeafSystem):
         applied = self._applied.Eval(context) if self._applied.HasValue(context) else None
         overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
             else None
+        disturbance = context.get_discrete_state(self._disturbance).get_value()
+        if self._setup.disturbance_filter_s > 0 and self._uav.HasValue(context):
+            # Observed every tick, with or without the cue: it needs only the UAV's own state.
+            disturbance = disturbance_update(self._setup, disturbance, self._uav.Eval(context))
+            discrete_state.get_mutable_vector(self._disturbance).SetFromVector(disturbance)
         if cue_pose[I["valid"]] < 0.5 or not np.all(np.isfinite(cue_pose[1:5])):
             # No estimate (or a non-finite one, which the estimator never sends): hold.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
@@ -323,7 +393,7 @@ class ScheduledPid(LeafSystem):
         velocity = context.get_discrete_state(self._velocity).get_value()
         new, commands, diagnostics, velocity = pid_update(
             self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
-            velocity)
+            velocity, disturbance if self._setup.disturbance_filter_s > 0 else None)
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
@@ -333,6 +403,17 @@ class ScheduledPid(LeafSystem):
         discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)
         discrete_state.get_mutable_vector(self._stale).SetFromVector([0.0])
         discrete_state.get_mutable_vector(self._velocity).SetFromVector(velocity)
+
+    def disturbance_tilt_output_port(self):
+        return self._disturbance_tilt_port
+
+    def _calc_disturbance_tilt(self, context, output):
+        state = context.get_discrete_state(self._disturbance).get_value()
+        if not self._uav.HasValue(context):
+            output.SetFromVector([0.0, 0.0])
+            return
+        output.SetFromVector(disturbance_feedforward(self._setup, state,
+                                                     self._uav.Eval(context)))
 
     def _calc_platform_velocity(self, context, output):
         velocity = context.get_discrete_state(self._velocity).get_value()

@@ -92,6 +92,28 @@ def cue_loss_events(times, valid, modes, throttle_pct):
     return lost_s, events, durations
 
 
+FALSE_POSE_M = 0.5  # an accepted estimate further than this from the truth is a false pose
+
+
+def false_pose_count(rows, side_range_m: float = math.inf) -> tuple[int, int]:
+    """(valid estimates, of them false) in log rows: a false pose is off by more than
+    FALSE_POSE_M in the forward or vertical distance, or in the side distance within
+    side_range_m of the cue (beyond it, controller.directional_range_m, the side is known to
+    be unreliable and the flight modes do not use it: README, Known limits)."""
+    col = {c: LOG_COLUMNS.index(c) for c in ("est_valid", "est_fwd", "est_side", "est_vert",
+                                             "true_fwd", "true_side", "true_vert")}
+    valid = false = 0
+    for r in rows:
+        if r[col["est_valid"]] > 0.5:
+            valid += 1
+            off = [abs(r[col["est_fwd"]] - r[col["true_fwd"]]),
+                   abs(r[col["est_vert"]] - r[col["true_vert"]])]
+            if r[col["true_fwd"]] <= side_range_m:
+                off.append(abs(r[col["est_side"]] - r[col["true_side"]]))
+            false += bool(max(off) > FALSE_POSE_M)
+    return int(valid), int(false)
+
+
 def loss_summary(times, valid, modes, throttle_pct) -> dict:
     """result.json's cue-loss fields: how many losses in flight, the longest (s), and how
     many climbs they caused."""
@@ -243,6 +265,8 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
             rows, forward_setpoint_m(scenario)),
         **loss_summary(*([r[LOG_COLUMNS.index(c)] for r in rows]
                          for c in ("t", "est_valid", "mode", "cmd_throttle"))),
+        **dict(zip(("valid_estimates", "false_poses"), false_pose_count(
+            rows, scenario.controller.directional_range_m))),
         "sim_time_s": sim_time,
         "wall_time_s": wall_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else math.inf,

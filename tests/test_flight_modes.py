@@ -70,7 +70,7 @@ def test_takeoff_without_a_cue_starts_scanning():
     assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # At rest: turn at once.
 
 
-def test_brief_dropout_keeps_tracking_then_scanning_stops_first():
+def test_brief_dropout_keeps_tracking_then_scanning_holds_then_turns():
     s = Selector()
     assert s.airborne()[0] == "tracking"
     mode, cmd = s.tick(0.2, pose(valid=False), uav(vx=2.0))  # 0.2 s < 0.3 s timeout
@@ -78,21 +78,45 @@ def test_brief_dropout_keeps_tracking_then_scanning_stops_first():
     np.testing.assert_array_equal(cmd, PID_CMD)
     mode, cmd = s.tick(0.4, pose(valid=False), uav(vx=2.0))
     assert mode == "scanning"
-    assert cmd[fm.PITCH] == pytest.approx(-PARAMS.scan_brake_gain_pct_per_mps * 2.0)  # Brake.
+    # No platform velocity known here: hold station means stop.
+    assert cmd[fm.PITCH] == pytest.approx(-PARAMS.scan_brake_gain_pct_per_mps * 2.0)
     assert cmd[fm.YAW] == 0.0  # Not while moving.
     mode, cmd = s.tick(0.5, pose(valid=False), uav(vx=0.1))
-    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # Stopped: scan.
-    mode, cmd = s.tick(0.6, pose(), uav())  # One valid detection ends scanning.
+    assert cmd[fm.YAW] == 0.0  # Stopped, but holding for scan_hold_s first.
+    t_turn = 0.1 + PARAMS.cue_lost_timeout_s + PARAMS.scan_hold_s + 0.05
+    mode, cmd = s.tick(t_turn, pose(valid=False), uav(vx=0.1))
+    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # Held long enough, stopped: scan.
+    mode, cmd = s.tick(t_turn + 0.1, pose(), uav())  # One valid detection ends scanning.
     assert mode == "tracking"
 
 
-def test_lost_from_close_backs_away_turning_after_the_cue():
+def test_lost_from_close_backs_away_climbs_then_turns_after_the_cue():
     s = Selector()
-    s.airborne(pose(fwd=1.0, side=0.5, px=-0.4))  # Last seen near the left edge.
+    s.airborne(pose(fwd=1.0, side=0.5, px=-0.4))  # Last seen near the left edge, close.
     mode, cmd = s.tick(0.5, pose(valid=False), uav())
     assert mode == "scanning"
-    assert cmd[fm.PITCH] == PARAMS.scan_backoff_pitch_pct
+    assert cmd[fm.PITCH] == PARAMS.scan_backoff_pitch_pct  # at rest: the back-off alone
+    assert cmd[fm.YAW] == 0.0
+    # Lost in the final approach: climb towards lost_climb_altitude_m on its own altimeter.
+    z = SCENARIO.controller.takeoff_altitude_m
+    assert cmd[fm.THROTTLE] == pytest.approx(min(
+        100.0, PARAMS.takeoff_gain_pct_per_m * (PARAMS.lost_climb_altitude_m - z)))
+    mode, cmd = s.tick(0.5 + PARAMS.scan_hold_s, pose(valid=False), uav())
     assert cmd[fm.YAW] == -abs(PARAMS.scan_yaw_pct)  # Turn left, after it.
+
+
+def test_scanning_holds_the_platform_velocity_it_last_knew():
+    """Lost while flying with a 2 m/s platform: the brake aims at 2 m/s over the ground (the
+    platform's last known velocity), with the tilt that holds that pace, not at rest."""
+    s = Selector()
+    s.airborne()
+    s.system.platform_velocity_input_port().FixValue(s.context, np.array([2.0, 0.0]))
+    s.tick(0.2, pose(fwd=4.0), uav(vx=2.0))  # valid: remembers the platform velocity
+    mode, cmd = s.tick(0.6, pose(valid=False), uav(vx=2.0))
+    assert mode == "scanning"
+    hold = fm.hold_tilt_pct(PARAMS, 2.0, 0.0)[1]
+    assert cmd[fm.PITCH] == pytest.approx(hold) and hold > 0
+    assert cmd[fm.THROTTLE] == 0.0  # last seen 4 m out: not the final approach, no climb
 
 
 @pytest.mark.parametrize("px,roll", [(0.2, 10.0), (-0.3, -10.0), (0.1, 0.0), (-0.14, 0.0)])

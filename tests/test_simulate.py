@@ -26,12 +26,12 @@ def default_run(tmp_path_factory):
 
 
 def read_log(path):
-    """Header and the numeric columns (mode, a name, reads as NaN)."""
+    """Header and the numeric columns (mode and event, names, read as NaN)."""
     with path.open() as f:
         reader = csv.reader(f)
         header = next(reader)
-        mode = header.index("mode")
-        rows = np.array([[math.nan if i == mode else float(v) for i, v in enumerate(row)]
+        text = {header.index("mode"), header.index("event")}
+        rows = np.array([[math.nan if i in text else float(v) for i, v in enumerate(row)]
                          for row in reader])
     return header, rows
 
