@@ -28,7 +28,7 @@ from drake_landing.config import ConfigError, load_scenario
 from drake_landing.monte_carlo import SweepOptions, read_runs, run_monte_carlo
 
 BASE = ["duration_s: 60", "monte_carlo.speeds_mps: [2.0]", "monte_carlo.thresholds_m: [0.15]"]
-BLACKOUT = ["faults.blackout_start_s: 6.0"]
+BLACKOUT = ["faults.blackout_start_s: 4.0"]
 WIND = ["wind.gust_amplitude_mps: 3.0", "wind.gust_length_s: 2.0", "wind.gust_interval_s: 5.0"]
 
 # (row name, fault, level as printed, overrides, camera, runs option)
@@ -40,7 +40,7 @@ ROWS = [
      ["faults.latency_random_s: 0.2"], "keypoints", "runs"),
     *[(f"drop_{v:g}", "faults.drop_probability", f"{v:g}", [f"faults.drop_probability: {v}"],
        "keypoints", "runs") for v in (0.05, 0.1, 0.2, 0.3)],
-    *[(f"blackout_{v:g}", "faults.blackout_duration_s", f"{v:g} s at 6 s",
+    *[(f"blackout_{v:g}", "faults.blackout_duration_s", f"{v:g} s at 4 s",
        [*BLACKOUT, f"faults.blackout_duration_s: {v}"], "keypoints", "runs") for v in (2.0, 4.0)],
     ("occlusion_0.25", "faults.occlusion_fraction", "0.25", ["faults.occlusion_fraction: 0.25"],
      "keypoints", "runs"),

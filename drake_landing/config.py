@@ -278,6 +278,10 @@ class ControllerConfig:
     # unmodelled force), low-passed with this time constant (s), is cancelled by tilting
     # against it. 0: off (the drag feedforward then assumes still air).
     disturbance_filter_s: float = 1.0
+    # Beyond the paper: with frames arriving late (the estimator's frame_age a), pitch, roll
+    # and throttle act with their gains times 1 / (1 + a / latency_scale_s): the crossover
+    # comes down with the delay, keeping the phase margin. 0: off.
+    latency_scale_s: float = 0.2
     # With velocity_filter_s > 0, pitch and roll act on the vision error predicted this far
     # ahead with that relative velocity: the frame's latency (0: the error as seen).
     latency_lead_s: float = 0.1
@@ -806,6 +810,8 @@ def validate(s: Scenario) -> None:
                  "takeoff_gain_pct_per_m", "takeoff_tolerance_m", "scan_stopped_speed_mps",
                  "cue_lost_timeout_s", "directional_offset_fraction", "directional_range_m"):
         _positive(getattr(k, name), f"controller.{name}")
+    _require(k.latency_scale_s >= 0, "controller.latency_scale_s",
+             f"must be >= 0 (got {k.latency_scale_s})")
     _require(k.disturbance_filter_s >= 0, "controller.disturbance_filter_s",
              f"must be >= 0 (got {k.disturbance_filter_s})")
     _require(math.isfinite(k.velocity_filter_s) and k.velocity_filter_s >= 0,

@@ -97,6 +97,7 @@ class CuePoseEstimator(LeafSystem):
         - cue_pose
         - raw_cue_pose
         - cue_box
+        - frame_age
 
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
     - ``keypoints``: (9, 2) array of pixel positions, NaN rows for unseen corners, in the
@@ -118,6 +119,8 @@ class CuePoseEstimator(LeafSystem):
     - ``cue_box`` (6): ``[has_box, u_min, v_min, u_max, v_max, frames missed]``: the last
       frame's corner box (px; has_box 0 when that frame missed the cue) and how many frames
       in a row missed it (the WindowedCamera renders around the box).
+    - ``frame_age`` (1, s): how old the frame behind the last valid estimate was when it
+      arrived (0 unless CameraFaults delays frames): the PID softens its gains with it.
     """
 
     def __init__(self, setup: EstimatorSetup, source: str = "image"):
@@ -144,6 +147,8 @@ class CuePoseEstimator(LeafSystem):
         self._cue_pose = self.DeclareStateOutputPort("cue_pose", self._pose_state)
         self._raw_pose = self.DeclareStateOutputPort("raw_cue_pose", self._raw_state)
         self._cue_box = self.DeclareStateOutputPort("cue_box", self._track_state)
+        self._age_state = self.DeclareDiscreteState(1)
+        self._frame_age = self.DeclareStateOutputPort("frame_age", self._age_state)
 
     @property
     def setup(self) -> EstimatorSetup:
@@ -173,6 +178,9 @@ class CuePoseEstimator(LeafSystem):
 
     def cue_box_output_port(self):
         return self._cue_box
+
+    def frame_age_output_port(self):
+        return self._frame_age
 
     def _update(self, context, discrete_state):
         setup = self._setup
@@ -229,6 +237,8 @@ class CuePoseEstimator(LeafSystem):
                 captured = int(info[1])
         new_filter, out = pose_filter.filter_step(filt, raw, setup.filter, float(captured),
                                                   float(tick))
+        discrete_state.get_mutable_vector(self._age_state).SetFromVector(
+            [(tick - captured) * setup.period_s])
         if not np.all(np.isfinite(out.value)):  # cannot happen with a finite sample: guard
             new_filter, out = pose_filter.initial_state(setup.filter.window), \
                 pose_filter.FilterOutput(raw.copy(), False, np.zeros(4, bool))

@@ -245,6 +245,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         if pid.HasOutputPort("platform_velocity"):
             builder.Connect(pid.GetOutputPort("platform_velocity"),
                             selector.platform_velocity_input_port())
+        if pid.HasInputPort("frame_age"):
+            builder.Connect(estimator.frame_age_output_port(), pid.GetInputPort("frame_age"))
         if pid.HasOutputPort("disturbance_tilt"):
             builder.Connect(pid.GetOutputPort("disturbance_tilt"),
                             selector.disturbance_tilt_input_port())

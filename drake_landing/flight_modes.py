@@ -6,8 +6,9 @@ Modes (the paper's, plus the take-off that precedes them):
 - ``TAKEOFF``: climb on the UAV's own altitude sensing to the take-off altitude;
 - ``SCANNING``: no valid cue for longer than the loss timeout: stop relative to the
   platform (brake, on the autopilot's own velocity estimate, to the platform velocity the
-  PID's tracker last reported, 0 without one) and hold for ``scan_hold_s``, then yaw at a
-  constant rate until one valid detection;
+  PID's tracker last reported, 0 without one) for ``scan_hold_s`` if the cue vanished in
+  mid-view, then (or at once, if it slid off the image edge) stop over the ground and yaw at
+  a constant rate until one valid detection;
   the turn is towards the side of the image where the cue was last seen; if it was last seen
   closer than ``scan_backoff_m``, back away (``scan_backoff_pitch_pct`` relative to holding
   station); if it was lost in the final
@@ -48,6 +49,9 @@ from .uav_dynamics import drag_coefficients
 TAKEOFF, SCANNING, TRACKING, DIRECTIONAL, COLLISION, LANDING = range(6)
 MODE_NAMES = ("takeoff", "scanning", "tracking", "directional", "collision", "landing")
 PID, SET, AT_MOST = 0.0, 1.0, 2.0
+# Lost with the cue's centre within this fraction of the width from the image centre: it
+# vanished in view (hold station); beyond it, it slid off the edge (stop and turn).
+SCAN_HOLD_MAX_OFFSET = 0.3
 ROLL, PITCH, YAW, THROTTLE = range(4)
 
 # Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
@@ -249,7 +253,13 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         mode = SCANNING
         # Hold station relative to the platform (its last known velocity): the cue, moving
         # with it, stays where it was; then turn to search.
-        target = s[_PLATFORM_VW]
+        held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
+        # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
+        # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid
+        # out while manoeuvring), or after the hold: the paper's stop over the ground and
+        # turn towards where it went.
+        hold_s = params.scan_hold_s if abs(s[_LAST_PX]) < SCAN_HOLD_MAX_OFFSET else 0.0
+        target = s[_PLATFORM_VW] if held < hold_s else (0.0, 0.0)
         roll, pitch = _brake(params, uav_state, target)
         roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
         pitch = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
@@ -259,9 +269,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         scan = params.scan_yaw_pct
         if abs(s[_LAST_PX]) > 0.05:
             scan = math.copysign(abs(params.scan_yaw_pct), s[_LAST_PX])
-        held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
-        yaw = scan if speed < params.scan_stopped_speed_mps and held >= params.scan_hold_s \
-            else 0.0
+        yaw = scan if speed < params.scan_stopped_speed_mps and held >= hold_s else 0.0
         if s[_LAST_FWD] < params.scan_backoff_m:
             # Lost from close by (the cue overfills the view or slid off its edge): back
             # away from it, relative to the platform, until it is in view again.

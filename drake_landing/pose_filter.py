@@ -98,7 +98,9 @@ def filter_step(state: np.ndarray, sample: np.ndarray, params: FilterParams,
     rejected = np.zeros(N_QUANTITIES, bool)
     value = sample.copy()
     if count == n:
-        predicted = _prediction(history, params.trend, params.trend_degree, history_t, t)
+        # The paper's test: the sample against the window's value a frame before it (the band
+        # absorbs a frame's motion); over a gap of lost frames, the trend carried across it.
+        predicted = _prediction(history, params.trend, params.trend_degree, history_t, t - 1.0)
         rejected = np.abs(sample - predicted) > np.asarray(params.bands)
         if rejected.any():
             rejections += 1

@@ -45,6 +45,7 @@ class PidSetup:
     approach_gain_per_s: float = 1.0
     approach_start_m: float = 0.3
     disturbance_filter_s: float = 0.0  # the disturbance observer's time constant (0: off)
+    latency_scale_s: float = 0.0  # gains / (1 + frame age / this) (0: off)
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:
@@ -68,7 +69,8 @@ class PidSetup:
                    latency_lead_s=k.latency_lead_s, approach_speed_mps=k.approach_speed_mps,
                    approach_gain_per_s=k.approach_gain_per_s,
                    approach_start_m=k.approach_start_m,
-                   disturbance_filter_s=k.disturbance_filter_s)
+                   disturbance_filter_s=k.disturbance_filter_s,
+                   latency_scale_s=k.latency_scale_s)
 
 
 def approach_rate(setup: PidSetup, error: float) -> float:
@@ -107,6 +109,7 @@ def drag_feedforward(setup: PidSetup, platform_velocity_mps) -> tuple[float, flo
     return hold_tilt_pct(setup.modes, *platform_velocity_mps)
 
 
+HISTORY_FRAMES = 24  # > the 2 s of latency the faults allow, in 0.1 s ticks
 # Disturbance observer state: [initialized, disturbance x, y (world, m/s^2), the UAV's
 # velocity x, y and the still-air model's acceleration x, y at the last update].
 DISTURBANCE_STATE_SIZE = 7
@@ -205,7 +208,7 @@ def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
                uav_state=None, setpoint_offset=None, velocity_state=None,
-               disturbance_state=None
+               disturbance_state=None, frame_age_s: float = 0.0, uav_state_at_capture=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
     state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
@@ -236,10 +239,17 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
             previous[0], previous[1] = velocity[3], velocity[4]
         rates = np.where(initialized, (e_measured - previous) / dt, 0.0)
     e_side, e_fwd = e[0], e[1]
+    late = 1.0
+    if setup.latency_scale_s > 0 and frame_age_s > 0:
+        late = 1.0 / (1.0 + frame_age_s / setup.latency_scale_s)
     roll_ff = pitch_ff = 0.0
     d_side = d_fwd = None
     if uav_state is not None:
-        velocity = platform_velocity_update(setup, velocity, uav_state, rates[1], rates[0],
+        # The platform velocity pairs the vision rate with the UAV's own velocity of the same
+        # instant: with late frames, its velocity when the frame was captured (else, while it
+        # accelerates, the platform looks as fast as the UAV is becoming).
+        at_capture = uav_state if uav_state_at_capture is None else uav_state_at_capture
+        velocity = platform_velocity_update(setup, velocity, at_capture, rates[1], rates[0],
                                             fresh, (e_measured[0], e_measured[1]),
                                             trusted=cue_pose[I["filter_active"]] > 0.5)
         roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
@@ -258,13 +268,14 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                 # Only on a settled estimate: while the pose filter restarts the tracker
                 # coasts, and a closing speed asked on top of a stale velocity drove one
                 # approach at 3 m/s into the cue.
-                d_side += approach_rate(setup, e_side)
-                d_fwd += approach_rate(setup, e_fwd)
-    new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale, fresh,
-                                roll_ff, d_side)
-    new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale, fresh,
-                                 pitch_ff, d_fwd)
-    new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, flown(3),
+                # (slower with late frames, like the gains)
+                d_side += late * approach_rate(setup, e_side)
+                d_fwd += late * approach_rate(setup, e_fwd)
+    new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale * late,
+                                fresh, roll_ff, d_side)
+    new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale * late,
+                                 fresh, pitch_ff, d_fwd)
+    new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, flown(3), late,
                                     fresh=fresh)
     for k, step in enumerate((roll, pitch, yaw, throttle)):
         commands[k] = step.output
@@ -292,6 +303,7 @@ class ScheduledPid(LeafSystem):
         - overridden (optional)
         - uav_state (optional)
         - setpoint_offset (optional)
+        - frame_age (optional)
         output_ports:
         - pid_command
         - diagnostics
@@ -307,6 +319,8 @@ class ScheduledPid(LeafSystem):
     - ``setpoint_offset`` (4): moves the setpoints of ``[side (m), fwd (m), yaw (rad),
       vert (m)]`` (unconnected: zero); the frequency-domain validation steps it. The flight
       modes (landing box, collision) keep the pad's own setpoints.
+    - ``frame_age`` (1, s): the estimator's; pitch, roll and throttle gains are divided by
+      ``1 + age / controller.latency_scale_s`` (unconnected: 0).
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
     - ``platform_velocity`` (2, m/s): the tracker's platform velocity ``[forward, left]`` in
@@ -326,12 +340,17 @@ class ScheduledPid(LeafSystem):
         self._overridden = self.DeclareVectorInputPort("overridden", 4)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._offset = self.DeclareVectorInputPort("setpoint_offset", 4)
+        self._frame_age = self.DeclareVectorInputPort("frame_age", 1)
         self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
         self._command = self.DeclareDiscreteState(4)
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
         self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
         self._velocity = self.DeclareDiscreteState(PLATFORM_VELOCITY_STATE_SIZE)
         self._disturbance = self.DeclareDiscreteState(DISTURBANCE_STATE_SIZE)
+        # The UAV's own [yaw, vx, vy] at each of the last HISTORY_FRAMES ticks (by tick
+        # modulo, with the tick), to pair a late frame with the velocity of its instant.
+        self._history = self.DeclareDiscreteState(np.r_[np.full(HISTORY_FRAMES, -1.0),
+                                                        np.zeros(3 * HISTORY_FRAMES)])
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
         self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
@@ -391,9 +410,26 @@ class ScheduledPid(LeafSystem):
         uav_state = self._uav.Eval(context) if self._uav.HasValue(context) else None
         offset = self._offset.Eval(context) if self._offset.HasValue(context) else None
         velocity = context.get_discrete_state(self._velocity).get_value()
+        age = float(self._frame_age.Eval(context)[0]) if self._frame_age.HasValue(context) \
+            else 0.0
+        at_capture = None
+        if uav_state is not None:
+            tick = round(context.get_time() / self._setup.period_s)
+            history = context.get_discrete_state(self._history).get_value().copy()
+            row = tick % HISTORY_FRAMES
+            history[row] = tick
+            history[HISTORY_FRAMES + 3 * row:HISTORY_FRAMES + 3 * row + 3] = \
+                [uav_state[5], uav_state[6], uav_state[7]]
+            discrete_state.get_mutable_vector(self._history).SetFromVector(history)
+            captured = tick - round(age / self._setup.period_s)
+            j = captured % HISTORY_FRAMES
+            if age > 0 and history[j] == captured:
+                at_capture = np.array(uav_state, float)
+                at_capture[5:8] = history[HISTORY_FRAMES + 3 * j:HISTORY_FRAMES + 3 * j + 3]
         new, commands, diagnostics, velocity = pid_update(
             self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
-            velocity, disturbance if self._setup.disturbance_filter_s > 0 else None)
+            velocity, disturbance if self._setup.disturbance_filter_s > 0 else None, age,
+            at_capture)
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])

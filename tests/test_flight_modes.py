@@ -90,19 +90,26 @@ def test_brief_dropout_keeps_tracking_then_scanning_holds_then_turns():
     assert mode == "tracking"
 
 
-def test_lost_from_close_backs_away_climbs_then_turns_after_the_cue():
+def test_lost_from_close_backs_away_climbs_and_turns_after_the_cue():
     s = Selector()
     s.airborne(pose(fwd=1.0, side=0.5, px=-0.4))  # Last seen near the left edge, close.
     mode, cmd = s.tick(0.5, pose(valid=False), uav())
     assert mode == "scanning"
     assert cmd[fm.PITCH] == PARAMS.scan_backoff_pitch_pct  # at rest: the back-off alone
-    assert cmd[fm.YAW] == 0.0
+    assert cmd[fm.YAW] == -abs(PARAMS.scan_yaw_pct)  # slid off the edge: turn left, after it
     # Lost in the final approach: climb towards lost_climb_altitude_m on its own altimeter.
     z = SCENARIO.controller.takeoff_altitude_m
     assert cmd[fm.THROTTLE] == pytest.approx(min(
         100.0, PARAMS.takeoff_gain_pct_per_m * (PARAMS.lost_climb_altitude_m - z)))
+
+
+def test_lost_in_mid_view_holds_before_turning():
+    s = Selector()
+    s.airborne(pose(fwd=3.0, side=0.1, px=0.05))  # In the middle of the image: a blackout.
+    mode, cmd = s.tick(0.5, pose(valid=False), uav())
+    assert mode == "scanning" and cmd[fm.YAW] == 0.0
     mode, cmd = s.tick(0.5 + PARAMS.scan_hold_s, pose(valid=False), uav())
-    assert cmd[fm.YAW] == -abs(PARAMS.scan_yaw_pct)  # Turn left, after it.
+    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # held long enough: scan
 
 
 def test_scanning_holds_the_platform_velocity_it_last_knew():
