@@ -188,12 +188,17 @@ def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_
     VELOCITY_GATE_MPS from the prediction is skipped, so an estimate that jumps cannot
     poison the derivative for the tracker's memory."""
     measured = np.array(platform_velocity(uav_state, fwd_rate, side_rate))
-    if fresh or state[0] < 0.5 or setup.velocity_filter_s == 0:
+    if state[0] < 0.5 or setup.velocity_filter_s == 0:
         return np.r_[1.0, measured, errors_seen, 0.0, 0.0, 0.0]
     T = setup.period_s
     alpha, beta = alpha_beta_gains(T, setup.velocity_filter_s)
     velocity, accel = state[1:3], state[5:7]
     predicted = velocity + accel * T
+    if fresh:
+        # The first estimate after a gap has no rate: coast, and keep its errors for the
+        # next. (Restarting from the UAV's own velocity here made a single dropped frame
+        # read as "the platform is as fast as I am" and drove an approach into the cue.)
+        return np.r_[1.0, predicted, errors_seen, accel, state[7]]
     residual = measured - predicted
     if not trusted:
         return np.r_[1.0, predicted, errors_seen, accel, state[7]]

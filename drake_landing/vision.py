@@ -185,8 +185,58 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
         refined = order_corners(_refine(grey, ordered, _square_px(ordered)))
         if not _looks_like_grid(refined):
             continue
+        if not has_cue_margin(grey, refined):
+            continue  # 3 x 3 corners of some other checkerboard: not the cue
         return Detection(corners=refined, method=name if how == "cb" else name + "_sb")
     return None
+
+
+# Board coordinates in squares, origin at the centre of the inner corners (which are at -1,
+# 0, 1): the 4 x 4 squares span -2..2, the white margin -3..-2 and 2..3.
+_MARGIN_SAMPLES = np.array([(x, y) for y in (-2.5, 2.5) for x in (-2.0, -1.0, 0.0, 1.0, 2.0)]
+                           + [(x, y) for x in (-2.5, 2.5) for y in (-2.0, -1.0, 0.0, 1.0, 2.0)])
+_BLACK_SAMPLES = np.array([(-1.5, -1.5), (0.5, -1.5), (-0.5, -0.5), (1.5, -0.5),
+                           (-1.5, 0.5), (0.5, 0.5), (-0.5, 1.5), (1.5, 1.5)])
+_WHITE_SAMPLES = np.array([(x + 1.0, y) for x, y in _BLACK_SAMPLES if x + 1.0 < 2.0]
+                          + [(x - 1.0, y) for x, y in _BLACK_SAMPLES if x - 1.0 > -2.0])
+_GRID = np.array([(x, y) for y in (-1.0, 0.0, 1.0) for x in (-1.0, 0.0, 1.0)])
+
+
+def has_cue_margin(grey: np.ndarray, corners: np.ndarray) -> bool:
+    """Whether the 3 x 3 corners are the cue's: the squares around them alternate as the
+    4 x 4 board does and a white margin surrounds it, sampled through the homography of the
+    corners. A 3 x 3 patch of a larger checkerboard (the fault layer's distractor) has
+    squares where the cue has its margin. Samples outside the image are not judged; fewer
+    than 8 margin samples in view (the board at the image edge) pass."""
+    H, _ = cv2.findHomography(_GRID.astype(np.float32), corners.astype(np.float32))
+    if H is None:
+        return False
+    h, w = grey.shape
+
+    def values(points):
+        uv = cv2.perspectiveTransform(points.reshape(-1, 1, 2).astype(np.float32), H)
+        uv = uv.reshape(-1, 2)
+        out = []
+        for u, v in uv:
+            x, y = int(round(u)), int(round(v))
+            if 1 <= x < w - 1 and 1 <= y < h - 1:
+                out.append(float(np.median(grey[y - 1:y + 2, x - 1:x + 2])))
+            else:
+                out.append(math.nan)
+        return np.array(out)
+
+    black, white = values(_BLACK_SAMPLES), values(_WHITE_SAMPLES)
+    margin = values(_MARGIN_SAMPLES)
+    black, white = black[np.isfinite(black)], white[np.isfinite(white)]
+    seen = margin[np.isfinite(margin)]
+    if len(black) < 4 or len(white) < 4:
+        return False
+    threshold = 0.5 * (np.median(black) + np.median(white))
+    if np.median(white) - np.median(black) < 20:  # no contrast to judge by
+        return False
+    if len(seen) < 8:
+        return True
+    return bool(np.all(seen > threshold))
 
 
 def corner_box(corners: np.ndarray) -> tuple[float, float, float, float]:

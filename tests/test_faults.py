@@ -200,3 +200,30 @@ def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path):
     assert lost and 6.0 <= lost[0] <= 6.2
     during = [float(r["uav_z"]) for r in rows if 6.0 < float(r["t"]) < 11.0]
     assert max(during) == pytest.approx(2.5, abs=0.1)  # climbed clear, not blind and low
+
+
+def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):
+    """With the search crop on the 5 x 5 distractor (a tracker that strayed), OpenCV finds
+    3 x 3 inner corners on it (plain or SB detector); the margin check rejects them: at
+    1.6 m, the cue out of view, the estimator reports no pose; from 3-6 m the cue, beside
+    it, is the one found."""
+    from drake_landing.cue_pose_estimator import measure_frame
+    from drake_landing.vision_study import CueRenderer
+    renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
+                                      "faults.distractor: true", "camera.render_window: false"])
+    setup = renderer.setup
+    offset = -cue_model.DISTRACTOR_OFFSET_Q[0]  # the camera in front of the distractor
+    check = vision.has_cue_margin
+    for fwd in (1.6, 3.0, 6.0):
+        grey, truth = renderer.render(fwd, offset, 0.0, 0.0)
+        half = 0.12 * setup.K[0, 0] / fwd  # a square, px: the crop on the distractor
+        box = (639.5 - half, 359.5 - half, 639.5 + half, 359.5 + half)
+        monkeypatch.setattr(vision, "has_cue_margin", lambda g, c: True)
+        fooled = vision.detect_corners(grey, box, setup.detector)
+        monkeypatch.setattr(vision, "has_cue_margin", check)
+        assert fooled is not None and abs(fooled.corners[:, 0].mean() - 639.5) < 2 * half
+        pose, _ = measure_frame(setup, grey, None, box, (truth[3], setup.yaw_prior_sigma_rad))
+        if fwd < 2:
+            assert pose is None
+        else:
+            assert pose is not None and abs(pose.side - truth[1]) < 0.2

@@ -48,3 +48,17 @@ def test_a_jump_is_skipped_and_a_persistent_one_restarts_the_tracker():
     for _ in range(sp.VELOCITY_GATE_RESTART):
         state = sp.platform_velocity_update(SETUP, state, hovering(), 6.0, 0.0, False, (0, 0))
     assert state[1] == pytest.approx(6.0) and state[7] == 0
+
+
+def test_the_first_estimate_after_a_dropped_frame_coasts():
+    """Flying behind a 2 m/s platform at 5 m/s, one frame lost: the next estimate has no
+    rate (fresh). The tracker coasts at 2 m/s; it used to restart from the UAV's own
+    5 m/s (the rate taken as 0), and the approach it fed drove into the cue."""
+    flying = hovering()
+    flying[6] = 5.0
+    state = np.zeros(sp.PLATFORM_VELOCITY_STATE_SIZE)
+    for _ in range(50):  # closing at 3 m/s: the forward error's rate is -3 m/s
+        state = sp.platform_velocity_update(SETUP, state, flying, -3.0, 0.0, False, (0, 0))
+    assert state[1] == pytest.approx(2.0, abs=1e-3)
+    after_gap = sp.platform_velocity_update(SETUP, state, flying, 0.0, 0.0, True, (0, 0))
+    assert after_gap[1] == pytest.approx(2.0, abs=1e-3)
