@@ -11,7 +11,15 @@ degradations (and the distractor board) with the rendered camera on fewer runs. 
 ``DIR/robustness.json`` (per row: the fault, its level, runs, success rate, median landing
 error, false poses among the accepted estimates, the longest cue loss) and
 ``DIR/robustness.md``, and each sweep's runs under ``DIR/<row>/``. A false pose is an
-accepted (valid) estimate more than 0.5 m from the truth.
+accepted (valid) estimate more than 0.5 m off in forward or vertical distance, or in side
+within ``controller.directional_range_m`` (6 m; beyond it the side is known to be weak and
+the flight modes do not use it).
+
+Then ``--vision-frames`` (2000) single rendered frames through the estimator, each with one
+image fault, the cue out of view, or the cue occluded, and the distractor board always in
+the scene (``drake_landing.vision_study.fault_sweep``): the false poses the estimator itself
+accepts, frame by frame (``vision_fault_sweep`` in robustness.json). ``--only vision`` runs
+just that.
 """
 
 from __future__ import annotations
@@ -110,12 +118,13 @@ def main(argv=None) -> int:
     parser.add_argument("--rendered-runs", type=int, default=3, help="runs per rendered row")
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--only", nargs="*", choices=[r[0] for r in ROWS])
+    parser.add_argument("--vision-frames", type=int, default=2000)
+    parser.add_argument("--only", nargs="*", choices=[r[0] for r in ROWS] + ["vision"])
     args = parser.parse_args(argv)
     counts = {"runs": args.runs, "wind_runs": args.wind_runs, "rendered_runs": args.rendered_runs}
     results = []
     for name, fault, level, overrides, camera, count in ROWS:
-        if args.only and name not in args.only:
+        if args.only is not None and name not in args.only:
             continue
         try:
             scenario = load_scenario(paths.scenario_path("straight_2mps"),
@@ -132,12 +141,30 @@ def main(argv=None) -> int:
         results.append(result)
         print(f"{name:24s} {result['landed']:3d}/{result['runs']:<3d} landed, false poses "
               f"{result['false_poses']}/{result['valid_estimates']}", flush=True)
-        args.output.mkdir(parents=True, exist_ok=True)
-        (args.output / "robustness.json").write_text(json.dumps(results, indent=2) + "\n")
+        args.output.mkdir(parents=True, exist_ok=True)  # written as it goes
+        (args.output / "robustness.json").write_text(json.dumps({"rows": results}, indent=2)
+                                                     + "\n")
         (args.output / "robustness.md").write_text(markdown(results))
     total_false = sum(r["false_poses"] for r in results)
     total_valid = sum(r["valid_estimates"] for r in results)
-    print(f"false poses: {total_false} of {total_valid} accepted estimates")
+    print(f"in flight: false poses {total_false} of {total_valid} accepted estimates")
+    report = {"rows": results}
+    md = markdown(results) if results else ""
+    if args.vision_frames > 0 and (not args.only or "vision" in args.only):
+        from drake_landing.vision_study import fault_sweep
+        sweep = fault_sweep(args.vision_frames, args.seed)
+        report["vision_fault_sweep"] = sweep
+        md += ("\nSingle rendered frames (720p, the distractor in every frame): kind, frames, "
+               "accepted, false\n\n| kind | frames | accepted | false |\n|---|---|---|---|\n")
+        for kind, s in sweep["per_kind"].items():
+            md += f"| {kind} | {s['frames']} | {s['accepted']} | {s['false']} |\n"
+        t = sweep["total"]
+        md += f"| all | {t['frames']} | {t['accepted']} | {t['false']} |\n"
+        print(f"single frames: {t['false']} false of {t['accepted']} accepted "
+              f"({t['frames']} frames)")
+    args.output.mkdir(parents=True, exist_ok=True)
+    (args.output / "robustness.json").write_text(json.dumps(report, indent=2) + "\n")
+    (args.output / "robustness.md").write_text(md)
     print(args.output / "robustness.md")
     return 0
 

@@ -272,3 +272,68 @@ def max_range(renderer: CueRenderer) -> tuple[float, list[dict]]:
         last_ok = d
         prior = vision.corner_box(corners)
     return last_ok, trace
+
+
+FAULT_KINDS = ("none", "noise", "salt_pepper", "motion_blur", "under_exposed", "over_exposed",
+               "jpeg", "absent", "occluded")
+
+
+def fault_sweep(frames: int = 2000, seed: int = 0, side_range_m: float = 6.0) -> dict:
+    """The estimator on rendered 720p frames with the fault layer's image faults and the
+    distractor board always in the scene: each frame a random pose 1.5-12 m from the cue and
+    one fault in turn (FAULT_KINDS; ``absent``: the camera turned 50-85 deg away, the cue out
+    of view; ``occluded``: a bar over a quarter of the board). Counts the frames, the
+    accepted estimates and the false ones among them (more than 0.5 m off in forward or
+    vertical distance, or in side within side_range_m, where the flight modes use it), with
+    the yaw prior the estimator flies with. Returns per kind and in total."""
+    from .config import FaultsConfig
+    from .faults import degrade_image
+    renderers = {
+        False: CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
+                                      "camera.render_window: false", "faults.distractor: true"]),
+        True: CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
+                                     "camera.render_window: false", "faults.distractor: true",
+                                     "faults.occlusion_fraction: 0.25"])}
+    configs = {"noise": FaultsConfig(pixel_noise_std=10.0),
+               "salt_pepper": FaultsConfig(salt_pepper_fraction=0.01),
+               "motion_blur": FaultsConfig(motion_blur=True),
+               "under_exposed": FaultsConfig(exposure=0.3),
+               "over_exposed": FaultsConfig(exposure=2.5),
+               "jpeg": FaultsConfig(jpeg_quality=15)}
+    rng = np.random.default_rng(seed)
+    stats = {k: {"frames": 0, "accepted": 0, "false": 0} for k in FAULT_KINDS}
+    worst = []
+    start = time.perf_counter()
+    for i in range(frames):
+        kind = FAULT_KINDS[i % len(FAULT_KINDS)]
+        renderer = renderers[kind == "occluded"]
+        fwd = rng.uniform(1.5, 12.0)
+        side = rng.uniform(-0.1, 0.1) * fwd
+        vert, yaw = rng.uniform(-0.5, 0.3), rng.uniform(-0.3, 0.3)
+        if kind == "absent":
+            yaw = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.9, 1.5))
+        x = renderer.uav_state_for(fwd, side, vert, yaw)
+        renderer.landing.plant.GetMyMutableContextFromRoot(renderer.context).SetContinuousState(x)
+        rgba = np.asarray(renderer._image_port.Eval(renderer.context).data)
+        truth = renderer.truth()
+        if kind in configs:
+            blur = (rng.uniform(-12.0, 12.0), rng.uniform(-4.0, 4.0))
+            rgba = degrade_image(rgba, configs[kind], seed, i, blur)
+        grey = cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY)
+        setup = renderer.setup
+        pose, _ = measure_frame(setup, grey, None, None, (truth[3], setup.yaw_prior_sigma_rad))
+        s = stats[kind]
+        s["frames"] += 1
+        if pose is None:
+            continue
+        s["accepted"] += 1
+        off = [abs(pose.fwd - truth[0]), abs(pose.vert - truth[2])]
+        if truth[0] <= side_range_m:
+            off.append(abs(pose.side - truth[1]))
+        if max(off) > 0.5:
+            s["false"] += 1
+            worst.append({"kind": kind, "truth": truth.tolist(), "estimate":
+                          pose.as_array().tolist()})
+    total = {k: sum(s[k] for s in stats.values()) for k in ("frames", "accepted", "false")}
+    return {"per_kind": stats, "total": total, "false_examples": worst[:20],
+            "wall_time_s": time.perf_counter() - start}
