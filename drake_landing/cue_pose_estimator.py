@@ -205,6 +205,18 @@ class CuePoseEstimator(LeafSystem):
             turned = math.remainder(turned, math.tau) if math.isfinite(turned) else 0.0
             # The relative yaw is about the cue's down axis: a left turn (+) decreases it.
             yaw_prior = (pose_vec[I["yaw"]] - turned, setup.yaw_prior_sigma_rad)
+        missed = track[5]
+        if self._frame_info.HasValue(context) and self._frame_info.Eval(context)[0] < 0.5 \
+                and pose_vec[I["valid"]] > 0.5 and missed < FILTER_STALE_FRAMES:
+            # No new frame this tick (dropped, late): not a miss of the cue. The filter's trend
+            # carries the estimate to now, for at most FILTER_STALE_FRAMES ticks.
+            predicted = pose_filter.predict(filt, setup.filter, float(tick))
+            if predicted is not None and np.all(np.isfinite(predicted)):
+                pose_vec[1:5] = predicted
+                discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
+                discrete_state.get_mutable_vector(self._track_state).SetFromVector(
+                    np.r_[track[:5], missed + 1])
+                return
         if self._source == "image":
             rgba = np.asarray(value.data)
             grey = cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY)

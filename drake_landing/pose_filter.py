@@ -126,6 +126,16 @@ def filter_step(state: np.ndarray, sample: np.ndarray, params: FilterParams,
     return new_state, FilterOutput(output, active, rejected)
 
 
+def predict(state: np.ndarray, params: FilterParams, t_eval: float) -> np.ndarray | None:
+    """The window's trend at frame t_eval without a new sample (a frame that never came):
+    None unless the filter is active."""
+    n = params.window
+    count, _, window, times = _unpack(state, n)
+    if count < n:
+        return None
+    return _prediction(window, params.trend, params.trend_degree, times, t_eval)
+
+
 def fir_taps(window: int, trend: bool = True, trend_degree: int = 1) -> np.ndarray:
     """The filter's output (window full, no outlier) as weights on the window, oldest
     first: the prediction is linear in the samples, so feeding it unit samples gives the

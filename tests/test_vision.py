@@ -209,3 +209,21 @@ def test_level_jacobian_matches_finite_differences(prior):
             J_fd[:, j] = (vision._residuals(x + dx, K, P_Q, uv, prior)
                           - vision._residuals(x - dx, K, P_Q, uv, prior)) / 2e-6
         np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-4)
+
+
+def test_filter_fits_capture_times_and_predicts_across_missing_frames():
+    """A UAV closing at 0.2 m a frame, with frames 3 and 7 lost: the trend is fitted against
+    the frames' times, so the estimate at a frame that never came (predict) and a late
+    sample's answer for now are on the line."""
+    params = pose_filter.FilterParams(window=6, bands=(1.0, 1.0, 1.0, 1.0), trend=True,
+                                      trend_degree=1)
+    state = pose_filter.initial_state(params.window)
+    for k in [0, 1, 2, 4, 5, 6, 8]:
+        sample = np.array([10.0 - 0.2 * k, 0.1, 0.0, 0.0])
+        state, out = pose_filter.filter_step(state, sample, params, float(k), float(k))
+    assert out.active and out.value[0] == pytest.approx(10.0 - 0.2 * 8)
+    assert pose_filter.predict(state, params, 9.0)[0] == pytest.approx(10.0 - 0.2 * 9)
+    # A sample captured at frame 9 that arrives at frame 11: the answer is for frame 11.
+    state, out = pose_filter.filter_step(state, np.array([10.0 - 1.8, 0.1, 0, 0]), params,
+                                         9.0, 11.0)
+    assert out.value[0] == pytest.approx(10.0 - 0.2 * 11)
