@@ -225,7 +225,6 @@ class CuePoseEstimator(LeafSystem):
             pose, corners = measure_frame(setup, None, np.asarray(value, float), None,
                                           yaw_prior)
 
-        missed = track[5]
         if pose is None:
             pose_vec[I["valid"]] = 0.0
             raw_vec[I["valid"]] = 0.0
