@@ -12,6 +12,7 @@ from pydrake.systems.sensors import ImageRgba8U
 from . import faults
 from .config import FaultsConfig
 from .platform_path import PLATFORM_STATE_SIZE
+from .platform_trajectory import X_WP_from_state
 from .uav_dynamics import STATE_SIZE
 from .vision import N_CORNERS
 
@@ -115,7 +116,6 @@ class CameraFaults(LeafSystem):
     def _blur_px(self, context) -> tuple[float, float]:
         if self._kind != "image" or not self._config.motion_blur:
             return 0.0, 0.0
-        from .platform_trajectory import X_WP_from_state
         x = self._uav.Eval(context)
         p = self._platform.Eval(context)
         X_WQ = X_WP_from_state(p) @ self._X_PQ

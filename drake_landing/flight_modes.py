@@ -251,8 +251,6 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             override[:3], how[:3] = 0.0, SET
     elif lost:
         mode = SCANNING
-        # Hold station relative to the platform (its last known velocity): the cue, moving
-        # with it, stays where it was; then turn to search.
         held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
         # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
         # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid

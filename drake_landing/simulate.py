@@ -114,18 +114,24 @@ def false_pose_count(rows, side_range_m: float = math.inf) -> tuple[int, int]:
     return int(valid), int(false)
 
 
-def loss_summary(times, valid, modes, throttle_pct) -> dict:
-    """result.json's cue-loss fields: how many losses in flight, the longest (s), and how
-    many climbs they caused."""
-    _, events, durations = cue_loss_events(times, valid, modes, throttle_pct)
+def add_loss_columns(rows) -> dict:
+    """Fills log rows' ``cue_lost_s`` and ``event`` columns (over the whole run, the final
+    touchdown row included) and returns result.json's cue-loss fields: how many losses in
+    flight, the longest (s), and how many climbs they caused."""
+    col = {c: LOG_COLUMNS.index(c) for c in ("t", "est_valid", "mode", "cmd_throttle",
+                                             "cue_lost_s", "event")}
+    lost_s, events, durations = cue_loss_events(
+        *([r[col[c]] for r in rows] for c in ("t", "est_valid", "mode", "cmd_throttle")))
+    for r, lost, event in zip(rows, lost_s, events):
+        r[col["cue_lost_s"]], r[col["event"]] = lost, event
     return {"cue_lost_events": events.count("cue_lost"),
             "max_cue_lost_s": max(durations, default=0.0),
             "climb_events": events.count("climb")}
 
 
 def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[list]:
-    """The rows of log.csv (LOG_COLUMNS) from the logged histories."""
-    lost_s, events, _ = cue_loss_events(times, estimate[I["valid"]], modes, command[3])
+    """The rows of log.csv (LOG_COLUMNS) from the logged histories; cue_lost_s and event
+    are left for :func:`add_loss_columns`, which needs the whole run."""
     rows = []
     for k, t in enumerate(times):
         x, p, e, u = uav[:, k], platform[:, k], estimate[:, k], command[:, k]
@@ -134,7 +140,7 @@ def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[l
         mode = modes[k]
         rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], *rel,
                      e[I["valid"]], e[I["fwd"]], e[I["side"]], e[I["vert"]], e[I["yaw"]],
-                     e[I["filter_active"]], *truth, mode, *u, lost_s[k], events[k]])
+                     e[I["filter_active"]], *truth, mode, *u, 0.0, ""])
     return rows
 
 
@@ -232,6 +238,7 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     if n == 0 or sim_time > times[-1] + 1e-9:
         rows += log_rows(scenario, [sim_time], x_final[:, None], p_final[:, None],
                          e_final[:, None], [mode_final], u_final[:, None])
+    loss = add_loss_columns(rows)
     _write_log(out / "log.csv", rows)
 
     if landing.visualizer is not None and options.html:
@@ -263,8 +270,7 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         "touchdown_time_s": sim_time if terminated else None,
         "final_approach_sign_changes": final_approach_sign_changes(
             rows, forward_setpoint_m(scenario)),
-        **loss_summary(*([r[LOG_COLUMNS.index(c)] for r in rows]
-                         for c in ("t", "est_valid", "mode", "cmd_throttle"))),
+        **loss,
         **dict(zip(("valid_estimates", "false_poses"), false_pose_count(
             rows, scenario.controller.directional_range_m))),
         "sim_time_s": sim_time,

@@ -231,3 +231,24 @@ def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):
             assert pose is None
         else:
             assert pose is not None and abs(pose.side - truth[1]) < 0.2
+
+
+def test_loss_columns_cover_the_whole_run_to_the_last_row():
+    """Two losses: one reacquired (0.3 s), one lasting to the final row (0.45 s, touchdown
+    between ticks); take-off misses and the committed landing's are not counted."""
+    from drake_landing.simulate import LOG_COLUMNS, add_loss_columns
+    ticks = [(0.0, 0, "takeoff"), (0.1, 1, "tracking"), (0.2, 0, "tracking"),
+             (0.3, 0, "tracking"), (0.4, 1, "tracking"), (0.5, 1, "tracking"),
+             (0.6, 0, "scanning"), (0.7, 0, "scanning"), (0.95, 0, "scanning")]
+    rows = []
+    for t, valid, mode in ticks:
+        row = [0.0] * len(LOG_COLUMNS)
+        row[LOG_COLUMNS.index("t")], row[LOG_COLUMNS.index("est_valid")] = t, valid
+        row[LOG_COLUMNS.index("mode")], row[LOG_COLUMNS.index("event")] = mode, ""
+        rows.append(row)
+    loss = add_loss_columns(rows)
+    assert loss["cue_lost_events"] == 2
+    assert loss["max_cue_lost_s"] == pytest.approx(0.45)
+    events = [r[LOG_COLUMNS.index("event")] for r in rows]
+    assert events == ["", "", "cue_lost", "", "cue_reacquired", "", "cue_lost", "", ""]
+    assert rows[-1][LOG_COLUMNS.index("cue_lost_s")] == pytest.approx(0.45)

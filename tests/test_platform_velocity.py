@@ -62,3 +62,21 @@ def test_the_first_estimate_after_a_dropped_frame_coasts():
     assert state[1] == pytest.approx(2.0, abs=1e-3)
     after_gap = sp.platform_velocity_update(SETUP, state, flying, 0.0, 0.0, True, (0, 0))
     assert after_gap[1] == pytest.approx(2.0, abs=1e-3)
+
+
+def test_disturbance_observer_finds_the_force_that_holds_a_level_uav_at_speed():
+    """Level, flying steadily at 3 m/s along +x: still air would slow it by drag / m, so a
+    push of exactly that (a tailwind) is what holds it. The observer converges on it in a
+    few time constants and the feedforward tilts the nose up by atan(d / g)."""
+    setup = sp.PidSetup.from_scenario(Scenario())
+    x = np.zeros(12)
+    x[6] = 3.0
+    m = setup.modes
+    drag = (m.drag_linear + m.drag_quadratic * 3.0) * 3.0 / m.mass_kg
+    state = np.zeros(sp.DISTURBANCE_STATE_SIZE)
+    for _ in range(int(5 * setup.disturbance_filter_s / setup.period_s)):
+        state = sp.disturbance_update(setup, state, x)
+    assert state[1] == pytest.approx(drag, rel=0.01) and state[2] == pytest.approx(0.0)
+    roll, pitch = sp.disturbance_feedforward(setup, state, x)
+    assert roll == pytest.approx(0.0, abs=1e-9)
+    assert pitch == pytest.approx(-100 / m.max_tilt_rad * np.arctan(drag / 9.81), rel=0.01)
