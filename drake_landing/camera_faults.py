@@ -12,7 +12,7 @@ from pydrake.systems.sensors import ImageRgba8U
 from . import faults
 from .config import FaultsConfig
 from .platform_path import PLATFORM_STATE_SIZE
-from .platform_trajectory import X_WP_from_state
+from .platform_trajectory import X_WQ_from_state
 from .uav_dynamics import STATE_SIZE
 from .vision import N_CORNERS
 
@@ -62,20 +62,20 @@ class CameraFaults(LeafSystem):
         - frame_delivered
 
     - ``frame_in``: ImageRgba8U (kind "image") or the (9, 2) keypoints (kind "keypoints").
-    - ``uav_state`` (12), ``platform_state`` (8): for the motion blur (optional otherwise).
+    - ``uav_state`` (12), ``platform_state`` (12): for the motion blur (optional otherwise).
     - ``frame_out``: the same type as frame_in.
     - ``frame_delivered`` (2): ``[1 if a frame arrived this tick, the index of the
       captured frame delivered (-1 for none)]``.
     """
 
     def __init__(self, kind: str, config: FaultsConfig, seed: int, period_s: float,
-                 K: np.ndarray | None = None, X_PQ=None, width: int = 0, height: int = 0):
+                 K: np.ndarray | None = None, cue=None, width: int = 0, height: int = 0):
         super().__init__()
         if kind not in ("image", "keypoints"):
             raise ValueError(f"kind must be 'image' or 'keypoints', got {kind!r}")
         self._kind, self._config, self._seed, self._period = kind, config, seed, period_s
         self._K = K
-        self._X_PQ = X_PQ
+        self._cue = cue  # CueConfig, for the motion blur
         self._keep = int(round((config.latency_s + config.latency_random_s) / period_s)) + 1
         if kind == "image":
             model = AbstractValue.Make(ImageRgba8U(width, height))
@@ -118,7 +118,7 @@ class CameraFaults(LeafSystem):
             return 0.0, 0.0
         x = self._uav.Eval(context)
         p = self._platform.Eval(context)
-        X_WQ = X_WP_from_state(p) @ self._X_PQ
+        X_WQ = X_WQ_from_state(p, self._cue)
         yaw = x[5]
         # Camera frame C of the level gimbal: right, down, forward.
         c, s = math.cos(yaw), math.sin(yaw)

@@ -30,7 +30,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 GRAVITY_MPS2 = 9.81
 
-PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary")
+PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary", "ship")
 CONTROL_KINDS = ("closed_loop", "script")
 CAMERA_KINDS = ("rendered", "keypoints")
 
@@ -105,7 +105,13 @@ class AutopilotParams:
 @dataclass
 class PlatformConfig:
     """The moving vehicle that carries the pad and the cue. Starts at the world origin,
-    heading heading_deg, at rest, and accelerates from t = 0 at accel_mps2 to speed_mps."""
+    heading heading_deg, at rest, and accelerates from t = 0 at accel_mps2 to speed_mps.
+
+    kind ``ship``: a hull under way at speed_mps from t = 0 on a straight course, its deck
+    heaving, pitching and rolling in sea state sea_state (0-6, the NATO table Froude-scaled
+    by froude_scale; see drake_landing.sea_state); the flight deck is vehicle_length_m x
+    vehicle_width_m at the stern of a ship_length_m x ship_beam_m hull, the pad pad_aft_m
+    behind the hull's centre of motion and deck_height_m above the water (z = 0)."""
 
     kind: str = "straight"
     speed_mps: float = 0.5
@@ -126,6 +132,18 @@ class PlatformConfig:
     speed_step_time_s: float | None = None
     speed_step_mps: float = 0.0
     speed_step_accel_mps2: float = 3.0
+    # kind ship only (model scale; the defaults are a 40 m patrol vessel at 1/4 scale):
+    sea_state: int = 4
+    wave_from_deg: float = 30.0  # where the waves come from, off the bow (+: port)
+    froude_scale: float = 0.25  # lengths x this, times x its square root
+    ship_length_m: float = 10.0
+    ship_beam_m: float = 2.0
+    pad_aft_m: float = 3.5  # the pad centre behind the hull's centre of motion
+    heave_period_s: float = 2.0  # natural periods
+    pitch_period_s: float = 2.0
+    roll_period_s: float = 3.0
+    heave_pitch_damping_ratio: float = 0.4
+    roll_damping_ratio: float = 0.1
 
 
 @dataclass
@@ -172,6 +190,10 @@ class CueConfig:
     square_m: float = 0.12
     forward_offset_m: float = 1.0
     height_m: float = 0.25
+    # On a gyro-stabilised mount (the horizon reference bar): the board's centre moves with
+    # the deck, the board stays vertical and level. false: fixed to the deck, it rolls and
+    # pitches with it (the same on a vehicle that does neither).
+    stabilized: bool = True
 
 
 @dataclass
@@ -278,6 +300,16 @@ class ControllerConfig:
     # unmodelled force), low-passed with this time constant (s), is cancelled by tilting
     # against it. 0: off (the drag feedforward then assumes still air).
     disturbance_filter_s: float = 1.0
+    # Beyond the paper, for a moving deck: hold station relative to the cue's mean place
+    # instead of following its oscillation (the pilot's rule; drake_landing.deck_motion_
+    # filter). Time constants (s) of the horizontal tracker and of the height's low-pass;
+    # 0 and 0: the filter is not in the diagram.
+    deck_filter_s: float = 0.0
+    heave_filter_s: float = 0.0
+    # Beyond the paper, for a ship: fly the approach this much higher than the hover height
+    # (m) while more than 1.5 m behind the hover point, blending down to it by 0.5 m
+    # behind: over a pitching stern, not into it. 0: off.
+    approach_height_m: float = 0.0
     # Beyond the paper: with frames arriving late (the estimator's frame_age a), pitch, roll
     # and throttle act with their gains times 1 / (1 + a / latency_scale_s): the crossover
     # comes down with the delay, keeping the phase margin. 0: off.
@@ -339,6 +371,16 @@ class ControllerConfig:
     # ... but to at most this fraction: the predicted point is good to about 5 mm, and a
     # 5 cm box relaxed to its edge let touchdowns land a few mm outside.
     landing_predicted_max_fraction: float = 0.8
+    # Beyond the paper, for a controlled descent (a ship): land only after the predicted
+    # touchdown has stayed inside the box this long (s), holding station: a UAV still
+    # settling drifts off during a long descent. 0: off (the paper's immediate drop).
+    landing_dwell_s: float = 0.0
+    # Beyond the paper: a landing-period indicator from vision. With a DeckMotionFilter
+    # (deck_filter_s or heave_filter_s > 0), land only in a lull of the deck's motion: the
+    # cue within landing_quiet_heave_m (m) of its mean height and moving slower than
+    # landing_quiet_rate_mps. 0: off.
+    landing_quiet_heave_m: float = 0.0
+    landing_quiet_rate_mps: float = 0.15
 
 
 @dataclass
@@ -347,16 +389,25 @@ class LandingConfig:
     |side| error both <= 0.15 m (the paper's "15 x 15 cm")."""
 
     threshold_m: float = 0.15
+    # A safe touchdown: landed (above), closing on the deck at most max_touchdown_vz_mps,
+    # the deck within max_deck_roll_deg / max_deck_pitch_deg. Defaults: the 12 ft/s (3.66 m/s)
+    # limit sink rate of naval helicopter landing gear Froude-scaled by sqrt(1/4), and the
+    # 5 deg roll / 3 deg pitch design limits for helicopter operations from ships.
+    max_touchdown_vz_mps: float = 1.8
+    max_deck_roll_deg: float = 5.0
+    max_deck_pitch_deg: float = 3.0
 
 
 @dataclass
 class InitialConfig:
-    """UAV start relative to the pad centre in the platform frame P at t = 0, on the ground.
-    side_m is positive to the left (P's +y)."""
+    """UAV start relative to the pad centre in the platform frame P at t = 0, on the ground
+    (altitude_m 0) or airborne at altitude_m above the ground or sea, flying with the
+    platform (a ship's astern approach). side_m is positive to the left (P's +y)."""
 
     forward_m: float = -3.0
     side_m: float = 1.5
     yaw_deg: float = 0.0
+    altitude_m: float = 0.0
 
 
 @dataclass
@@ -616,7 +667,7 @@ def _starts_inside_vehicle(s: Scenario, forward_m: float, side_m: float) -> bool
     """Whether a start on the ground at (forward, side) from the pad centre is under the
     vehicle."""
     p = s.platform
-    if not p.show_vehicle:
+    if not p.show_vehicle or s.initial.altitude_m > 0:
         return False
     rear, front = deck_x_range_m(p)
     return rear <= forward_m <= front and abs(side_m) <= p.vehicle_width_m / 2
@@ -662,6 +713,36 @@ def _validate_faults(s: Scenario) -> None:
              f"must be >= 0 (got {w.gust_amplitude_mps})")
     _positive(w.gust_length_s, "wind.gust_length_s")
     _positive(w.gust_interval_s, "wind.gust_interval_s")
+
+
+def _validate_ship(s: Scenario) -> None:
+    p = s.platform
+    _require(isinstance(p.sea_state, int) and 0 <= p.sea_state <= 6, "platform.sea_state",
+             f"must be an integer 0-6 (got {p.sea_state})")
+    _require(0 < p.froude_scale <= 1, "platform.froude_scale",
+             f"must be in (0, 1] (got {p.froude_scale})")
+    for name in ("ship_length_m", "ship_beam_m", "heave_period_s", "pitch_period_s",
+                 "roll_period_s"):
+        _positive(getattr(p, name), f"platform.{name}")
+    for name in ("heave_pitch_damping_ratio", "roll_damping_ratio"):
+        _require(0 < getattr(p, name) <= 2, f"platform.{name}",
+                 f"must be in (0, 2] (got {getattr(p, name)})")
+    _require(-180 <= p.wave_from_deg <= 180, "platform.wave_from_deg",
+             f"must be in [-180, 180] deg (got {p.wave_from_deg})")
+    rear, front = deck_x_range_m(p)
+    _require(p.pad_aft_m - p.ship_length_m / 2 <= rear, "platform.vehicle_length_m",
+             f"puts the flight deck's rear ({rear:.2f} m from the pad) behind the hull's "
+             f"stern ({p.pad_aft_m - p.ship_length_m / 2:.2f} m: platform.pad_aft_m - "
+             f"ship_length_m / 2) (got {p.vehicle_length_m})")
+    _require(front <= p.pad_aft_m + p.ship_length_m / 2, "platform.pad_aft_m",
+             f"puts the pad beyond the bow (got {p.pad_aft_m})")
+    _require(p.ship_beam_m >= p.vehicle_width_m, "platform.ship_beam_m",
+             f"must be >= platform.vehicle_width_m, the flight deck ({p.vehicle_width_m}) "
+             f"(got {p.ship_beam_m})")
+    _require(p.speed_step_time_s is None, "platform.speed_step_time_s",
+             "a ship keeps its speed (must be null for platform.kind 'ship')")
+    _require(s.initial.altitude_m > 0, "initial.altitude_m",
+             "must be > 0 for platform.kind 'ship': the UAV starts airborne, astern")
 
 
 def validate(s: Scenario) -> None:
@@ -730,6 +811,9 @@ def validate(s: Scenario) -> None:
         _require(p.speed_step_mps >= 0, "platform.speed_step_mps",
                  f"must be >= 0 (got {p.speed_step_mps})")
         _positive(p.speed_step_accel_mps2, "platform.speed_step_accel_mps2")
+
+    if p.kind == "ship":
+        _validate_ship(s)
 
     c = s.cue
     _positive(c.square_m, "cue.square_m")
@@ -814,6 +898,9 @@ def validate(s: Scenario) -> None:
              f"must be >= 0 (got {k.latency_scale_s})")
     _require(k.disturbance_filter_s >= 0, "controller.disturbance_filter_s",
              f"must be >= 0 (got {k.disturbance_filter_s})")
+    for name in ("deck_filter_s", "heave_filter_s", "approach_height_m"):
+        _require(getattr(k, name) >= 0, f"controller.{name}",
+                 f"must be >= 0 (got {getattr(k, name)})")
     _require(math.isfinite(k.velocity_filter_s) and k.velocity_filter_s >= 0,
              "controller.velocity_filter_s", f"must be >= 0 s (got {k.velocity_filter_s})")
     _require(math.isfinite(k.latency_lead_s) and k.latency_lead_s >= 0,
@@ -848,6 +935,14 @@ def validate(s: Scenario) -> None:
              "controller.landing_predicted_max_fraction",
              "must be in [controller.landing_predicted_fraction, 1] "
              f"(got {k.landing_predicted_max_fraction})")
+    _require(k.landing_dwell_s >= 0, "controller.landing_dwell_s",
+             f"must be >= 0 s (got {k.landing_dwell_s})")
+    _require(k.landing_quiet_heave_m >= 0, "controller.landing_quiet_heave_m",
+             f"must be >= 0 (got {k.landing_quiet_heave_m})")
+    _positive(k.landing_quiet_rate_mps, "controller.landing_quiet_rate_mps")
+    _require(k.landing_quiet_heave_m == 0 or k.deck_filter_s > 0 or k.heave_filter_s > 0,
+             "controller.landing_quiet_heave_m", "needs the deck motion filter "
+             "(controller.deck_filter_s or heave_filter_s > 0), which measures the heave")
     _require(0 <= k.landing_predicted_fraction <= 1, "controller.landing_predicted_fraction",
              f"must be in [0, 1] (got {k.landing_predicted_fraction})")
     _require(s.control in CONTROL_KINDS, "control",
@@ -860,6 +955,12 @@ def validate(s: Scenario) -> None:
              f"must be in (0, {p.pad_size_m / 2:.4f}) m, inside the pad (got "
              f"{s.landing.threshold_m})")
 
+    _require(s.initial.altitude_m >= 0, "initial.altitude_m",
+             f"must be >= 0 (got {s.initial.altitude_m})")
+    _positive(s.landing.max_touchdown_vz_mps, "landing.max_touchdown_vz_mps")
+    for name in ("max_deck_roll_deg", "max_deck_pitch_deg"):
+        _require(0 < getattr(s.landing, name) < 90, f"landing.{name}",
+                 f"must be in (0, 90) deg (got {getattr(s.landing, name)})")
     _require(-180 <= s.initial.yaw_deg <= 180, "initial.yaw_deg",
              f"must be in [-180, 180] deg (got {s.initial.yaw_deg})")
     _require(not _starts_inside_vehicle(s, s.initial.forward_m, s.initial.side_m),

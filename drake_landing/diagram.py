@@ -39,12 +39,12 @@ from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
 from . import camera as camera_lib
-from . import cue_model
 from . import faults as faults_lib
 from .autopilot import Autopilot
 from .camera_faults import CameraFaults
 from .config import Scenario
 from .cue_pose_estimator import CuePoseEstimator, EstimatorSetup
+from .deck_motion_filter import DeckFilterParams, DeckMotionFilter
 from .flight_mode_selector import FlightModeSelector
 from .flight_modes import ModeParams
 from .gimbal_frame import GimbalFrame
@@ -88,6 +88,7 @@ class LandingDiagram:
     windowed_camera: WindowedCamera | None = None  # with camera.render_window
     camera_faults: CameraFaults | None = None  # with frame faults on
     wind: Wind | None = None  # with wind
+    deck_filter: DeckMotionFilter | None = None  # with controller.deck/heave_filter_s
 
 
 def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
@@ -121,10 +122,11 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                          f"scenario flies control: {scenario.control})")
     builder = DiagramBuilder()
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
-    add_ground(scene_graph)
+    add_ground(scene_graph, sea=scenario.platform.kind == "ship")
 
     platform = builder.AddNamedSystem(
-        "platform_trajectory", PlatformTrajectory(scenario.platform, scenario.duration_s))
+        "platform_trajectory", PlatformTrajectory(scenario.platform, scenario.duration_s,
+                                                  scenario.seed))
     platform_geometry = builder.AddNamedSystem(
         "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue,
                                               scenario.faults))
@@ -180,7 +182,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         if faults_lib.frame_faults_active(scenario.faults):
             camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
                 "image", scenario.faults, scenario.seed, scenario.outer_loop_period_s, K,
-                cue_model.X_PQ(scenario.cue), cam.width, cam.height))
+                scenario.cue, cam.width, cam.height))
             builder.Connect(image_port, camera_faults.frame_in_input_port())
             image_port = camera_faults.frame_out_output_port()
         estimator = builder.AddNamedSystem("cue_pose_estimator",
@@ -218,8 +220,16 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
-    pid, selector, mode_log = None, None, None
+    pid, selector, mode_log, deck_filter = None, None, None, None
     period = scenario.outer_loop_period_s
+    control_pose_port = estimator.cue_pose_output_port()
+    if scenario.control == "closed_loop" and (scenario.controller.deck_filter_s > 0
+                                              or scenario.controller.heave_filter_s > 0):
+        deck_filter = builder.AddNamedSystem(
+            "deck_motion_filter", DeckMotionFilter(DeckFilterParams.from_scenario(scenario)))
+        builder.Connect(estimator.cue_pose_output_port(), deck_filter.cue_pose_in_input_port())
+        builder.Connect(plant.state_output_port(), deck_filter.uav_state_input_port())
+        control_pose_port = deck_filter.cue_pose_output_port()
     if scenario.control == "closed_loop":
         if controller is None:
             pid = builder.AddNamedSystem("scheduled_pid",
@@ -233,8 +243,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             pid = builder.AddSystem(controller)
         selector = builder.AddNamedSystem(
             "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
-        builder.Connect(estimator.cue_pose_output_port(), pid.GetInputPort("cue_pose"))
-        builder.Connect(estimator.cue_pose_output_port(), selector.cue_pose_input_port())
+        builder.Connect(control_pose_port, pid.GetInputPort("cue_pose"))
+        builder.Connect(control_pose_port, selector.cue_pose_input_port())
         builder.Connect(pid.GetOutputPort("pid_command"), selector.pid_command_input_port())
         sources = {"applied_command": selector.command_output_port(),
                    "overridden": selector.overridden_output_port(),
@@ -251,6 +261,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             builder.Connect(pid.GetOutputPort("disturbance_tilt"),
                             selector.disturbance_tilt_input_port())
         builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
+        if deck_filter is not None:
+            builder.Connect(deck_filter.deck_heave_output_port(),
+                            selector.deck_heave_input_port())
         command_port = selector.command_output_port()
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
         mode_log.set_name("mode_log")
@@ -295,13 +308,14 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           pid=pid, selector=selector, monitor=monitor, uav_log=uav_log,
                           platform_log=platform_log, command_log=command_log,
                           estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
-                          windowed_camera=windowed, camera_faults=camera_faults, wind=wind)
+                          windowed_camera=windowed, camera_faults=camera_faults, wind=wind,
+                          deck_filter=deck_filter)
 
 
 def initial_uav_state(scenario: Scenario) -> np.ndarray:
     """On the ground at (initial.forward_m, initial.side_m) from the pad centre in the
     platform frame at t = 0, yawed initial.yaw_deg from the platform's heading."""
-    p0 = PlatformPath(scenario.platform, scenario.duration_s).state(0.0)
+    p0 = PlatformPath(scenario.platform, scenario.duration_s, scenario.seed).state(0.0)
     heading = p0[3]
     fwd, side = scenario.initial.forward_m, scenario.initial.side_m
     x = np.zeros(STATE_SIZE)
@@ -309,6 +323,12 @@ def initial_uav_state(scenario: Scenario) -> np.ndarray:
     x[1] = p0[1] + math.sin(heading) * fwd + math.cos(heading) * side
     x[2] = scenario.uav.body_size_m[2] / 2  # Resting on the ground (z = 0).
     x[5] = heading + math.radians(scenario.initial.yaw_deg)
+    if scenario.initial.altitude_m > 0:
+        # Airborne, flying with the platform's mean velocity (its course and speed, not the
+        # deck's oscillation).
+        x[2] = scenario.initial.altitude_m
+        speed = scenario.platform.speed_mps if scenario.platform.kind == "ship" else 0.0
+        x[6], x[7] = speed * math.cos(heading), speed * math.sin(heading)
     return x
 
 

@@ -23,6 +23,7 @@ class FlightModeSelector(LeafSystem):
         - uav_state
         - platform_velocity (optional)
         - disturbance_tilt (optional)
+        - deck_heave (optional)
         output_ports:
         - command
         - overridden
@@ -39,8 +40,12 @@ class FlightModeSelector(LeafSystem):
       heading frame (from :class:`ScheduledPid`'s tracker): the predicted touchdown point's
       side rate is the UAV's own lateral velocity minus it; unconnected or NaN: the
       difference of the last two estimates.
+    - ``deck_heave`` (2): the cue's ``[height above its mean (m), rate (m/s)]`` from
+      :class:`DeckMotionFilter`: with ``controller.landing_quiet_heave_m`` the landing waits
+      for a lull (unconnected: no lull needed).
     - ``command`` (4, %): to the autopilot (direct feedthrough of ``pid_command``).
-    - ``overridden`` (4): 1 on each axis where ``command`` is not the PID's.
+    - ``overridden`` (4): 1 on each axis where ``command`` replaces the PID's, 2 where it
+      caps it (the collision mode's pitch), 0 where it is the PID's.
     - ``mode`` (1): the mode code, ``flight_modes.MODE_NAMES``.
     - ``timing`` (2): ``[tracking start time, time the threshold was reached]`` (s, NaN
       until they happen).
@@ -54,6 +59,7 @@ class FlightModeSelector(LeafSystem):
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._platform_velocity = self.DeclareVectorInputPort("platform_velocity", 2)
         self._disturbance_tilt = self.DeclareVectorInputPort("disturbance_tilt", 2)
+        self._deck_heave = self.DeclareVectorInputPort("deck_heave", 2)
         self._state = self.DeclareDiscreteState(flight_modes.initial_state())
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(
@@ -86,6 +92,9 @@ class FlightModeSelector(LeafSystem):
     def disturbance_tilt_input_port(self):
         return self._disturbance_tilt
 
+    def deck_heave_input_port(self):
+        return self._deck_heave
+
     def command_output_port(self):
         return self._command
 
@@ -106,9 +115,11 @@ class FlightModeSelector(LeafSystem):
             if self._platform_velocity.HasValue(context) else None
         tilt = self._disturbance_tilt.Eval(context) \
             if self._disturbance_tilt.HasValue(context) else (0.0, 0.0)
+        heave = self._deck_heave.Eval(context) if self._deck_heave.HasValue(context) \
+            else None
         new = flight_modes.step(self._params, self._selector_state(context), context.get_time(),
                                 self._cue_pose.Eval(context), self._uav.Eval(context),
-                                velocity, tilt)
+                                velocity, tilt, heave)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)
 
     def _calc_command(self, context, output):

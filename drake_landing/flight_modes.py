@@ -57,13 +57,15 @@ ROLL, PITCH, YAW, THROTTLE = range(4)
 # Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
 #                  last_valid_fwd, previous fwd error, previous side error,
 #                  last pixel offset x, override (4), how (4),
-#                  platform velocity in the world at the last valid frame (vx, vy)]
-STATE_SIZE = 19
+#                  platform velocity in the world at the last valid frame (vx, vy),
+#                  since when the predicted touchdown has been inside the box (NaN: not)]
+STATE_SIZE = 20
 (_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD, _PREV_EF,
  _PREV_ES, _LAST_PX) = range(9)
 _OVERRIDE = slice(9, 13)
 _HOW = slice(13, 17)
 _PLATFORM_VW = slice(17, 19)
+_INSIDE_SINCE = 19
 
 
 @dataclass(frozen=True)
@@ -96,7 +98,14 @@ class ModeParams:
     landing_predicted_fraction: float
     landing_predicted_relax_s: float
     landing_predicted_max_fraction: float
-    fall_time_s: float  # from the hover height with the thrust cut
+    landing_dwell_s: float
+    landing_quiet_heave_m: float
+    landing_quiet_rate_mps: float
+    fall_time_s: float  # the descent from the hover height at the landing throttle
+    # The double time integral of the thrust's deficit fraction over that descent (s^2): the
+    # fall-back is the drag's deceleration times this (t^2 / 2 with the thrust cut; ~0 in a
+    # controlled descent, where the tilt keeps its horizontal part).
+    fall_back_s2: float
     drag_linear: float  # N/(m/s), the UAV's drag model (for the fall-back)
     drag_quadratic: float
     mass_kg: float
@@ -108,6 +117,10 @@ class ModeParams:
         """The selector's parameters from a scenario."""
         k = s.controller
         c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
+        descent = descent_profile(
+            max(k.hover_height_m - s.uav.body_size_m[2] / 2, 0.0),
+            k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
+            s.autopilot.vertical_speed_gain_per_s)
         return cls(fwd_setpoint_m=forward_setpoint_m(s), threshold_m=s.landing.threshold_m,
                    takeoff_altitude_m=k.takeoff_altitude_m,
                    takeoff_gain_pct_per_m=k.takeoff_gain_pct_per_m,
@@ -130,11 +143,31 @@ class ModeParams:
                    landing_predicted_fraction=k.landing_predicted_fraction,
                    landing_predicted_relax_s=k.landing_predicted_relax_s,
                    landing_predicted_max_fraction=k.landing_predicted_max_fraction,
-                   fall_time_s=math.sqrt(2 * max(k.hover_height_m - s.uav.body_size_m[2] / 2,
-                                                 0.0) / GRAVITY_MPS2),
+                   landing_dwell_s=k.landing_dwell_s,
+                   landing_quiet_heave_m=k.landing_quiet_heave_m,
+                   landing_quiet_rate_mps=k.landing_quiet_rate_mps,
+                   fall_time_s=descent[0], fall_back_s2=descent[1],
                    drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
                    max_tilt_rad=math.radians(s.autopilot.max_tilt_deg),
                    drag_feedforward_fraction=k.drag_feedforward_fraction)
+
+
+def descent_profile(height_m: float, vz_command_mps: float, gain_per_s: float,
+                    dt: float = 1e-3) -> tuple[float, float]:
+    """(time to descend height_m, the double integral of the thrust's deficit fraction) for
+    the autopilot's vertical loop from hover: vertical acceleration gain (vz_cmd - vz), no
+    lower than -g (the thrust cannot pull down). With the landing throttle at -100 % the
+    thrust is cut at once: sqrt(2 h / g) and t^2 / 2."""
+    t = z = vz = inner = outer = 0.0
+    while z < height_m and t < 60.0:
+        accel = max(gain_per_s * (vz_command_mps - vz), -GRAVITY_MPS2)
+        deficit = -accel / GRAVITY_MPS2 if accel < 0 else 0.0
+        vz += accel * dt
+        z -= vz * dt
+        inner += deficit * dt
+        outer += inner * dt
+        t += dt
+    return t, outer
 
 
 def forward_setpoint_m(s: Scenario) -> float:
@@ -158,6 +191,7 @@ def initial_state() -> np.ndarray:
     state[_LAST_FWD] = math.inf
     state[_PREV_EF] = state[_PREV_ES] = math.nan
     state[_PLATFORM_VW] = 0.0
+    state[_INSIDE_SINCE] = math.nan
     return state
 
 
@@ -196,13 +230,15 @@ def _brake(params: ModeParams, uav_state: np.ndarray,
 
 def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
          uav_state: np.ndarray, platform_velocity_mps=None,
-         disturbance_tilt_pct=(0.0, 0.0)) -> np.ndarray:
+         disturbance_tilt_pct=(0.0, 0.0), deck_heave=None) -> np.ndarray:
     """The selector's update at time t, from the estimate of the previous frame.
     platform_velocity_mps: (forward, left) in the UAV's heading frame from a tracker (the
     PID's); with it the predicted touchdown's side rate is the UAV's own lateral velocity
     minus the platform's, else (None or NaN) the difference of the last two estimates.
     disturbance_tilt_pct: (roll, pitch) % cancelling an observed disturbance (wind), added
-    where the selector keeps station without the cue (take-off, scanning)."""
+    where the selector keeps station without the cue (take-off, scanning).
+    deck_heave: the cue's [height above its mean (m), rate (m/s)] (a DeckMotionFilter's):
+    with landing_quiet_heave_m the landing also waits until both are small (a lull)."""
     s = state.copy()
     override = np.zeros(4)
     how = np.full(4, PID)
@@ -226,6 +262,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             s[_PLATFORM_VW] = (speed * u[0], speed * u[1])
     else:
         s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
+        s[_INSIDE_SINCE] = math.nan  # and no dwell
     mode = int(s[_MODE])
 
     if mode == TAKEOFF:
@@ -247,8 +284,18 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     if s[_LATCHED] > 0:
         mode = LANDING
         override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
-        if not valid:  # Blind for the last centimetres: hold the attitude level.
-            override[:3], how[:3] = 0.0, SET
+        if not valid:
+            # Blind for the last centimetres (the cue above the view): keep pace with the
+            # platform's last known velocity, as level as that allows (with the thrust cut
+            # the attitude hardly matters; in a controlled descent onto a ship, levelling
+            # would brake the UAV off the pad), plus the wind's tilt.
+            c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+            vx, vy = s[_PLATFORM_VW]
+            roll, pitch = hold_tilt_pct(params, c * vx + sn * vy, -sn * vx + c * vy)
+            override[ROLL] = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
+            override[PITCH] = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
+            override[YAW] = 0.0
+            how[:3] = SET
     elif lost:
         mode = SCANNING
         held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
@@ -317,15 +364,33 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
         if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
             s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
-        if filter_active and inside and _touchdown_predicted_inside(
-                params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
-                t - s[_THRESHOLD_T], platform_velocity_mps):
+        predicted_inside = filter_active and inside and _touchdown_predicted_inside(
+            params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
+            t - s[_THRESHOLD_T], platform_velocity_mps)
+        if not predicted_inside:
+            s[_INSIDE_SINCE] = math.nan
+        elif math.isnan(s[_INSIDE_SINCE]):
+            s[_INSIDE_SINCE] = t
+        if predicted_inside and t - s[_INSIDE_SINCE] >= params.landing_dwell_s - 1e-9 \
+                and deck_quiet(params, deck_heave):
             mode = LANDING
             s[_LATCHED] = 1.0
             override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
         s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
     s[_MODE], s[_OVERRIDE], s[_HOW] = mode, override, how
     return s
+
+
+def deck_quiet(params: ModeParams, deck_heave) -> bool:
+    """Whether the deck is in a lull where the cue stands: its height within
+    landing_quiet_heave_m of its mean and moving slower than landing_quiet_rate_mps (always,
+    with landing_quiet_heave_m 0). Unknown (None, NaN) is not quiet."""
+    if params.landing_quiet_heave_m <= 0:
+        return True
+    if deck_heave is None or not np.all(np.isfinite(deck_heave)):
+        return False
+    return (abs(deck_heave[0]) <= params.landing_quiet_heave_m
+            and abs(deck_heave[1]) <= params.landing_quiet_rate_mps)
 
 
 def body_velocity(uav_state) -> tuple[float, float]:
@@ -363,7 +428,7 @@ def fall_back_m(params: ModeParams, uav_state) -> float:
     the thrust cut: only drag acts, (drag / m) t_fall^2 / 2 at its own airspeed."""
     speed = math.hypot(uav_state[6], uav_state[7])
     drag_accel = (params.drag_linear * speed + params.drag_quadratic * speed**2) / params.mass_kg
-    return 0.5 * drag_accel * params.fall_time_s**2
+    return drag_accel * params.fall_back_s2
 
 
 def predicted_fraction(params: ModeParams, since_threshold_s: float) -> float:
@@ -407,9 +472,12 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
 
 
 def overridden_axes(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
-    """1 for each axis on which the selector flies something else than the PID's command."""
+    """For each axis on which the selector flies something else than the PID's command: 1
+    where it replaces it, 2 where it caps it (AT_MOST, the PID's command above the cap);
+    0 elsewhere."""
     override, how = state[_OVERRIDE], state[_HOW]
-    return ((how == SET) | ((how == AT_MOST) & (pid_command > override))).astype(float)
+    capped = (how == AT_MOST) & (pid_command > override)
+    return np.where(how == SET, 1.0, np.where(capped, 2.0, 0.0))
 
 
 def combine(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:

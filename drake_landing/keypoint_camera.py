@@ -11,7 +11,7 @@ from . import cue_model, faults
 from .config import CameraConfig, CueConfig
 from .gimbal_frame import R_GC
 from .platform_path import PLATFORM_STATE_SIZE
-from .platform_trajectory import X_WP_from_state
+from .platform_trajectory import X_WQ_from_state
 from .vision import N_CORNERS
 
 X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
@@ -61,7 +61,7 @@ class KeypointCamera(LeafSystem):
         - keypoints
 
     - ``X_WG`` (RigidTransform): the gimbal frame (from :class:`GimbalFrame`).
-    - ``platform_state`` (8): from :class:`PlatformTrajectory`.
+    - ``platform_state`` (12): from :class:`PlatformTrajectory`.
     - ``keypoints``: (9, 2) array, NaN rows for unseen corners.
     """
 
@@ -72,7 +72,7 @@ class KeypointCamera(LeafSystem):
         self._K = np.asarray(K, float)
         self._camera = camera
         self._corners_Q = cue_model.inner_corners_Q(cue)
-        self._X_PQ = cue_model.X_PQ(cue)
+        self._cue = cue
         self._period = period_s
         self._seed = seed
         self._X_WG = self.DeclareAbstractInputPort("X_WG", AbstractValue.Make(RigidTransform()))
@@ -94,7 +94,7 @@ class KeypointCamera(LeafSystem):
         frame = int(round(context.get_time() / self._period))
         rng = np.random.default_rng([self._seed, frame])
         X_WC = self._X_WG.Eval(context) @ X_GC
-        X_WQ = X_WP_from_state(self._platform.Eval(context)) @ self._X_PQ
+        X_WQ = X_WQ_from_state(self._platform.Eval(context), self._cue)
         cam = self._camera
         output.set_value(project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
                                            cam.height, cam.keypoint_max_range_m,

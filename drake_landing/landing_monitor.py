@@ -14,7 +14,16 @@ from pydrake.systems.framework import (
 )
 
 from .config import Scenario, deck_x_range_m
-from .platform_path import PLATFORM_STATE_SIZE
+from .platform_path import (
+    PITCH,
+    PITCH_RATE,
+    PLATFORM_STATE_SIZE,
+    ROLL,
+    ROLL_RATE,
+    YAW,
+    YAW_RATE,
+)
+from .sea_state import angular_velocity, rotation_rpy
 from .uav_dynamics import STATE_SIZE
 
 # The witness fires this far below first contact, so a UAV resting on the ground at the start
@@ -22,15 +31,34 @@ from .uav_dynamics import STATE_SIZE
 CONTACT_TOLERANCE_M = 0.005
 
 
+def _tilted(platform_state) -> bool:
+    return len(platform_state) > PITCH and (platform_state[ROLL] != 0.0
+                                           or platform_state[PITCH] != 0.0)
+
+
 def relative_to_pad(uav_xyz, platform_state) -> np.ndarray:
     """UAV centre relative to the pad centre in the platform frame P: [forward, side (left),
-    up] (m)."""
-    # R_WP is a rotation about z by the platform heading; R_PW d in plain floats (the
-    # witness functions evaluate this at every integrator step).
-    c, s = math.cos(platform_state[3]), math.sin(platform_state[3])
+    up] (m); on a rolling and pitching deck, along the deck's axes (up: its normal)."""
     dx = uav_xyz[0] - platform_state[0]
     dy = uav_xyz[1] - platform_state[1]
-    return np.array([c * dx + s * dy, -s * dx + c * dy, uav_xyz[2] - platform_state[2]])
+    dz = uav_xyz[2] - platform_state[2]
+    if _tilted(platform_state):
+        R_WP = rotation_rpy(platform_state[ROLL], platform_state[PITCH], platform_state[YAW])
+        return R_WP.T @ np.array([dx, dy, dz])
+    # A rotation about z by the heading: R_PW d in plain floats (the witness functions
+    # evaluate this at every integrator step).
+    c, s = math.cos(platform_state[YAW]), math.sin(platform_state[YAW])
+    return np.array([c * dx + s * dy, -s * dx + c * dy, dz])
+
+
+def deck_velocity_at(point_xyz, platform_state) -> np.ndarray:
+    """The world velocity (m/s) of the deck's material point at point_xyz (world): the pad
+    centre's plus the deck's angular velocity crossed with the offset."""
+    w = angular_velocity(platform_state[ROLL], platform_state[PITCH], platform_state[YAW],
+                         platform_state[ROLL_RATE], platform_state[PITCH_RATE],
+                         platform_state[YAW_RATE])
+    offset = np.asarray(point_xyz[:3], float) - np.asarray(platform_state[:3], float)
+    return np.asarray(platform_state[4:7], float) + np.cross(w, offset)
 
 
 @dataclass(frozen=True)
@@ -47,6 +75,10 @@ class TouchdownGeometry:
     cue_centre_up_m: float
     uav_half_length_m: float
     threshold_m: float
+    cue_stabilized: bool = True
+    max_touchdown_vz_mps: float = math.inf
+    max_deck_roll_deg: float = 90.0
+    max_deck_pitch_deg: float = 90.0
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> TouchdownGeometry:
@@ -59,7 +91,10 @@ class TouchdownGeometry:
                    deck_height_m=p.deck_height_m, cue_plane_m=s.cue.forward_offset_m,
                    cue_half_m=3 * s.cue.square_m, cue_centre_up_m=s.cue.height_m,
                    uav_half_length_m=s.uav.body_size_m[0] / 2,
-                   threshold_m=s.landing.threshold_m)
+                   threshold_m=s.landing.threshold_m, cue_stabilized=s.cue.stabilized,
+                   max_touchdown_vz_mps=s.landing.max_touchdown_vz_mps,
+                   max_deck_roll_deg=s.landing.max_deck_roll_deg,
+                   max_deck_pitch_deg=s.landing.max_deck_pitch_deg)
 
     def over_deck(self, rel) -> bool:
         """Whether a point (platform frame, m) is over the vehicle's deck."""
@@ -67,16 +102,25 @@ class TouchdownGeometry:
                                   and abs(rel[1]) <= self.deck_half_width_m)
 
     def clearance_m(self, uav_state, platform_state) -> float:
-        """Height of the UAV's underside above the surface below it (deck or ground)."""
+        """Height of the UAV's underside above the surface below it: the deck (along its
+        normal when it rolls or pitches) or the ground (the sea's still surface)."""
         rel = relative_to_pad(uav_state[:3], platform_state)
-        underside = uav_state[2] - self.half_height_m
-        surface = platform_state[2] if self.over_deck(rel) else 0.0
-        return underside - surface
+        if self.over_deck(rel):
+            return rel[2] - self.half_height_m
+        return uav_state[2] - self.half_height_m
 
     def cue_clearance_m(self, uav_state, platform_state) -> float:
         """Distance of the UAV's nose behind the cue plane, where it is level with the
         panel; +1 m elsewhere (no board to hit)."""
         rel = relative_to_pad(uav_state[:3], platform_state)
+        if self.cue_stabilized and _tilted(platform_state):
+            # The board stands level about its centre: the UAV in the yaw-only frame there.
+            centre = np.array([self.cue_plane_m, 0.0, self.cue_centre_up_m])
+            R_WP = rotation_rpy(platform_state[ROLL], platform_state[PITCH],
+                                platform_state[YAW])
+            R_WH = rotation_rpy(0.0, 0.0, platform_state[YAW])
+            p_W = R_WP @ rel - R_WP @ centre  # UAV from the board's centre, world
+            rel = R_WH.T @ p_W + centre
         if abs(rel[1]) > self.cue_half_m or abs(rel[2] - self.cue_centre_up_m) > self.cue_half_m:
             return 1.0
         return self.cue_plane_m - (rel[0] + self.uav_half_length_m)
@@ -89,8 +133,11 @@ class Touchdown:
     forward_m: float  # UAV centre relative to the pad centre, platform frame
     side_m: float  # positive to the left
     error_m: float  # horizontal distance to the pad centre
-    relative_vz_mps: float
+    relative_vz_mps: float  # UAV minus the deck's point under it (< 0: closing)
     landed: bool  # on the pad, within the landing threshold in both axes
+    deck_roll_deg: float = 0.0
+    deck_pitch_deg: float = 0.0
+    safe: bool = False  # landed, closing and deck attitude within the landing limits
 
 
 def evaluate(geometry: TouchdownGeometry, uav_state, platform_state) -> Touchdown:
@@ -104,9 +151,17 @@ def evaluate(geometry: TouchdownGeometry, uav_state, platform_state) -> Touchdow
         kind = "ground"
     landed = (kind == "pad" and abs(rel[0]) <= geometry.threshold_m
               and abs(rel[1]) <= geometry.threshold_m)
+    surface_vz = deck_velocity_at(uav_state[:3], platform_state)[2] if kind in (
+        "pad", "deck", "cue") else 0.0
+    relative_vz = float(uav_state[8] - surface_vz)
+    roll = math.degrees(platform_state[ROLL]) if len(platform_state) > PITCH else 0.0
+    pitch = math.degrees(platform_state[PITCH]) if len(platform_state) > PITCH else 0.0
+    safe = (landed and -relative_vz <= geometry.max_touchdown_vz_mps
+            and abs(roll) <= geometry.max_deck_roll_deg
+            and abs(pitch) <= geometry.max_deck_pitch_deg)
     return Touchdown(kind=kind, forward_m=float(rel[0]), side_m=float(rel[1]),
-                     error_m=float(math.hypot(rel[0], rel[1])),
-                     relative_vz_mps=float(uav_state[8] - platform_state[6]), landed=landed)
+                     error_m=float(math.hypot(rel[0], rel[1])), relative_vz_mps=relative_vz,
+                     landed=landed, deck_roll_deg=roll, deck_pitch_deg=pitch, safe=bool(safe))
 
 
 class LandingMonitor(LeafSystem):

@@ -45,7 +45,9 @@ RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forwar
                "speed_mps", "threshold_m", "initial_forward_m", "initial_side_m",
                "initial_yaw_deg", "touchdown_surface", "sim_time_s", "modes_scanning",
                "modes_directional", "modes_collision", "worker_rss_mb", "attempts",
-               "cue_lost_events", "max_cue_lost_s", "valid_estimates", "false_poses")
+               "cue_lost_events", "max_cue_lost_s", "valid_estimates", "false_poses",
+               "touchdown_relative_vz_mps", "touchdown_deck_roll_deg",
+               "touchdown_deck_pitch_deg", "safe_touchdown")
 
 
 def run_seed(seed: int, index: int) -> int:
@@ -124,7 +126,11 @@ def simulate_one(index: int, config: dict) -> dict:
                    cue_lost_events=result["cue_lost_events"],
                    max_cue_lost_s=result["max_cue_lost_s"],
                    valid_estimates=result["valid_estimates"],
-                   false_poses=result["false_poses"])
+                   false_poses=result["false_poses"],
+                   touchdown_relative_vz_mps=result["touchdown_relative_vz_mps"],
+                   touchdown_deck_roll_deg=result["touchdown_deck_roll_deg"],
+                   touchdown_deck_pitch_deg=result["touchdown_deck_pitch_deg"],
+                   safe_touchdown=result["safe_touchdown"])
     except Exception as e:  # Recorded, and the sweep goes on.
         row["error"] = f"{type(e).__name__}: {e}".replace("\n", " ")[:500]
         traceback.print_exc(file=sys.stderr)
@@ -154,7 +160,7 @@ def read_runs(path: Path) -> list[dict]:
                     row[key] = None
                 elif key in ("error", "touchdown_surface"):
                     row[key] = value
-                elif key == "landed":
+                elif key in ("landed", "safe_touchdown"):
                     row[key] = value == "True"
                 else:
                     row[key] = float(value)

@@ -16,7 +16,9 @@ initialized, previous scale, transfer offset (%)]``. Each step:
 - **anti-windup**: the integral accumulates only while the error is nearly steady
   (``|de/dt| < integration_rate``), so an approach does not wind it up either way; it does
   not grow while the output is saturated in the direction of the error, nor while the axis
-  is overridden; and it is clamped to +-``integral_limit``;
+  is overridden (but for unwinding towards the flown command under a cap, such as the
+  collision mode's, when the error asks for less than the law gives); and it is clamped to
+  +-``integral_limit``;
 - the output is clipped to [-100, 100] %.
 """
 
@@ -94,13 +96,15 @@ class PidStep:
 def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
              applied: float | None = None, scale: float = 1.0,
              fresh: bool = False, feedforward: float = 0.0,
-             derivative: float | None = None) -> tuple[np.ndarray, PidStep]:
+             derivative: float | None = None, capped: bool = False
+             ) -> tuple[np.ndarray, PidStep]:
     """One step. applied: the command the mode selector flew instead of the PID's over the
     last step (None: the PID's own output was flown); then the integral holds. scale
     multiplies the output (the yaw schedule's level-1 slow-down). fresh: the previous error
     is stale (the cue was lost in between): no derivative kick. feedforward (%) is added to
     the scaled law before the output is clipped. derivative: the error's rate from elsewhere
-    (a complementary estimate); None: the difference of the last two errors."""
+    (a complementary estimate); None: the difference of the last two errors. capped: the
+    override was a cap on this law's command (the collision mode's), not a replacement."""
     s = state.copy()
     first = s[_INIT] == 0
     previous_level = None if first else int(s[_LEVEL])
@@ -117,7 +121,11 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
     overridden = applied is not None and not first
     if not first:
         offset *= math.exp(-dt / schedule.bleed_s)
-        if g.ki > 0 and not overridden and abs(d) < schedule.integration_rate:
+        # Overridden towards the error's side (the selector flew less than this law when the
+        # error asks for less: the collision mode's cap), the integral may still unwind:
+        # held, a wound-up integral pushes past the cap again the moment it lifts.
+        unwinding = overridden and capped and (applied - u_prev) * error > 0
+        if g.ki > 0 and (not overridden or unwinding) and abs(d) < schedule.integration_rate:
             # Integrate only while the error is nearly steady (tracking with an offset, what
             # integral action is for), not while it sweeps through an approach.
             candidate = integral + g.ki * error * dt

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.geometry import Box, Mesh, Rgba
+from pydrake.geometry import Box, GeometryFrame, Mesh, Rgba
 from pydrake.math import RigidTransform
 
 from . import cue_model
@@ -11,7 +11,7 @@ from .config import CueConfig, FaultsConfig, PlatformConfig, deck_x_range_m
 from .geometry_util import FramePoseSource, add_visual
 from .paths import MODELS_PACKAGE, resolve_model_url
 from .platform_path import PLATFORM_STATE_SIZE
-from .platform_trajectory import X_WP_from_state
+from .platform_trajectory import X_WP_from_state, X_WQ_from_state
 
 CUE_URL = f"package://{MODELS_PACKAGE}/cue_board.obj"
 DISTRACTOR_URL = f"package://{MODELS_PACKAGE}/distractor_board.obj"
@@ -20,13 +20,20 @@ DECK_RGBA = Rgba(0.78, 0.78, 0.76, 1.0)
 PAD_RGBA = Rgba(0.93, 0.80, 0.55, 1.0)
 BODY_RGBA = Rgba(0.35, 0.42, 0.60, 1.0)
 POST_RGBA = Rgba(0.35, 0.35, 0.35, 1.0)
+HULL_RGBA = Rgba(0.30, 0.33, 0.36, 1.0)
+HANGAR_RGBA = Rgba(0.62, 0.64, 0.66, 1.0)
+# A ship's hangar face stands this far beyond the cue's plane (the board, 3 cm in front of
+# its backing, is mounted on it).
+HANGAR_BEHIND_CUE_M = 0.1
 LABEL_PLATFORM, LABEL_PAD, LABEL_CUE = 2, 3, 4
 PAD_THICKNESS_M = 0.004
 
 
 class PlatformGeometry(FramePoseSource):
-    """Registers the vehicle (a deck on a body), the 3 x 3 ft pad and the cue board with
-    SceneGraph on one frame P (pad centre on the pad surface), and poses it.
+    """Registers the vehicle (a deck on a body, or a ship's flight deck on its hull with a
+    hangar forward) and the 3 x 3 ft pad with SceneGraph on the frame P (pad centre on the
+    pad surface), the cue board on its own frame Q (on the deck, or on its stabilised
+    mount: cue.stabilized), and poses both.
 
     .. pydrake_system::
 
@@ -36,7 +43,7 @@ class PlatformGeometry(FramePoseSource):
         output_ports:
         - geometry_pose
 
-    - ``platform_state`` (8): from :class:`PlatformTrajectory`.
+    - ``platform_state`` (12): from :class:`PlatformTrajectory`.
     - ``geometry_pose``: connect to SceneGraph's source pose input.
     """
 
@@ -44,6 +51,8 @@ class PlatformGeometry(FramePoseSource):
                  faults: FaultsConfig | None = None):
         super().__init__(scene_graph, "platform", "platform", "platform_state",
                          PLATFORM_STATE_SIZE)
+        self._cue = cue
+        self._cue_frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame("cue"))
         self._register(scene_graph, platform, cue)
         if faults is not None:
             self._register_faults(scene_graph, cue, faults)
@@ -51,8 +60,8 @@ class PlatformGeometry(FramePoseSource):
     def _register_faults(self, sg, cue: CueConfig, faults: FaultsConfig) -> None:
         """The fault layer's scene: a vertical bar in front of the cue covering
         occlusion_fraction of its squares' width, and a 5 x 5 distractor board beside it."""
-        src, frame = self._source_id, self._frame_id
-        X_PQ = cue_model.X_PQ(cue)
+        src, frame = self._source_id, self._cue_frame_id
+        X_PQ = RigidTransform()  # on the cue's own frame
         panel = cue_model.panel_size_m(cue)
         if faults.occlusion_fraction > 0:
             width = faults.occlusion_fraction * cue_model.SQUARES * cue.square_m
@@ -87,20 +96,23 @@ class PlatformGeometry(FramePoseSource):
                            RigidTransform([deck_front - length / 2, 0,
                                            deck_top - deck_thickness - body_height / 2]),
                            BODY_RGBA, label=LABEL_PLATFORM)
+        if platform.kind == "ship" and platform.show_vehicle:
+            self._register_ship(sg, platform, cue)
         if platform.show_vehicle:
             add_visual(sg, src, frame, "pad", Box(platform.pad_size_m, platform.pad_size_m,
                                                   PAD_THICKNESS_M),
                        RigidTransform([0, 0, -PAD_THICKNESS_M / 2]), PAD_RGBA, label=LABEL_PAD)
 
         panel = cue_model.panel_size_m(cue)
-        X_PQ = cue_model.X_PQ(cue)
-        add_visual(sg, src, frame, "cue_board",
+        X_PQ = RigidTransform()  # the board and its backing on the cue frame
+        cue_frame = self._cue_frame_id
+        add_visual(sg, src, cue_frame, "cue_board",
                    Mesh(resolve_model_url(CUE_URL), np.array([panel, panel, 1.0])),
                    X_PQ, None, label=LABEL_CUE)
         # A backing panel 3 cm behind the board (nearer, the depth buffer cannot separate
         # it from the board at 30 m and it shows through the texture).
         backing = 0.01
-        add_visual(sg, src, frame, "cue_backing", Box(panel, panel, backing),
+        add_visual(sg, src, cue_frame, "cue_backing", Box(panel, panel, backing),
                    X_PQ @ RigidTransform([0, 0, 0.03 + backing / 2]), POST_RGBA,
                    label=LABEL_CUE)
         post_bottom = -height
@@ -111,9 +123,42 @@ class PlatformGeometry(FramePoseSource):
                                        (post_top + post_bottom) / 2]),
                        POST_RGBA, label=LABEL_PLATFORM)
 
+    def _register_ship(self, sg, platform: PlatformConfig, cue: CueConfig) -> None:
+        """The hull (from the flight deck's underside to 0.3 m below the water, centred on
+        the centre of motion) and a hangar from just beyond the cue to the bow's half."""
+        src, frame = self._source_id, self._frame_id
+        deck_bottom = -PAD_THICKNESS_M - min(0.05, platform.deck_height_m)
+        draft = 0.3
+        hull_height = platform.deck_height_m + deck_bottom + draft
+        centre_x = platform.pad_aft_m
+        add_visual(sg, src, frame, "hull",
+                   Box(platform.ship_length_m, platform.ship_beam_m, hull_height),
+                   RigidTransform([centre_x, 0, deck_bottom - hull_height / 2]), HULL_RGBA,
+                   label=LABEL_PLATFORM)
+        hangar_rear = cue.forward_offset_m + HANGAR_BEHIND_CUE_M
+        hangar_front = centre_x + platform.ship_length_m / 4
+        if hangar_front > hangar_rear:
+            height = cue.height_m + 3 * cue.square_m + 0.3
+            add_visual(sg, src, frame, "hangar",
+                       Box(hangar_front - hangar_rear, 0.9 * platform.ship_beam_m, height),
+                       RigidTransform([(hangar_front + hangar_rear) / 2, 0,
+                                       deck_bottom + height / 2]), HANGAR_RGBA,
+                       label=LABEL_PLATFORM)
+
     def platform_state_input_port(self):
         return self._input
+
+    @property
+    def cue_frame_id(self):
+        """The SceneGraph frame of the cue board."""
+        return self._cue_frame_id
 
     def pose_from_input(self, value) -> RigidTransform:
         """X_WP from the platform state."""
         return X_WP_from_state(value)
+
+    def _calc_geometry_pose(self, context, output):
+        value = self._input.Eval(context)
+        poses = output.get_mutable_value()
+        poses.set_value(self._frame_id, X_WP_from_state(value))
+        poses.set_value(self._cue_frame_id, X_WQ_from_state(value, self._cue))

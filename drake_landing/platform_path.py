@@ -7,10 +7,14 @@ t = 0, constant acceleration up to the cruise speed, then constant speed. The fo
 - ``circle``: psi(s) = heading + s / R (a left turn; curvature 1/R);
 - ``s_pattern``: psi(s) = heading + A sin(2 pi s / wavelength) (curvature up to
   A 2 pi / wavelength);
-- ``stationary``: no motion.
+- ``stationary``: no motion;
+- ``ship``: straight, under way at the cruise speed from t = 0, the deck heaving, pitching
+  and rolling (drake_landing.sea_state).
 
-The pad centre moves in the horizontal plane at the deck height; ``platform_state`` returns
-``[x, y, z, yaw, vx, vy, vz, yaw_rate]`` in the world frame.
+The pad centre moves in the horizontal plane at the deck height (a ship's deck about it);
+``platform_state`` returns ``[x, y, z, yaw, vx, vy, vz, yaw_rate, roll, pitch, roll_rate,
+pitch_rate]`` in the world frame (angles as Drake's RollPitchYaw, rad and rad/s; the last
+four zero but on a ship).
 """
 
 from __future__ import annotations
@@ -20,8 +24,11 @@ import math
 import numpy as np
 
 from .config import PlatformConfig
+from .sea_state import DeckMotion, ShipParams, pad_offset
 
-PLATFORM_STATE_SIZE = 8
+PLATFORM_STATE_SIZE = 12
+# Indices into platform_state.
+X, Y, Z, YAW, VX, VY, VZ, YAW_RATE, ROLL, PITCH, ROLL_RATE, PITCH_RATE = range(12)
 
 
 class SpeedProfile:
@@ -31,16 +38,17 @@ class SpeedProfile:
     segments (t0, s0, v0, a) in time order."""
 
     def __init__(self, speed_mps: float, accel_mps2: float, step_time_s: float | None = None,
-                 step_speed_mps: float = 0.0, step_accel_mps2: float = 1.0):
+                 step_speed_mps: float = 0.0, step_accel_mps2: float = 1.0,
+                 under_way: bool = False):
         self.speed = speed_mps
         self.accel = accel_mps2
-        self.t_ramp = speed_mps / accel_mps2
+        self.t_ramp = 0.0 if under_way else speed_mps / accel_mps2
         # (start time, ramp target speed, acceleration magnitude)
         ramps = [(0.0, speed_mps, accel_mps2)]
         if step_time_s is not None:
             ramps.append((step_time_s, step_speed_mps, step_accel_mps2))
         segments = []
-        t, s, v = 0.0, 0.0, 0.0
+        t, s, v = 0.0, 0.0, (speed_mps if under_way else 0.0)
         for k, (t_start, target, a_mag) in enumerate(ramps):
             t_next = ramps[k + 1][0] if k + 1 < len(ramps) else math.inf
             if t_start > t:  # coast at v until this ramp starts
@@ -68,18 +76,17 @@ class SpeedProfile:
         return seg
 
     def distance(self, t: float) -> float:
-        """Distance travelled (m) at time t."""
-        t = max(t, 0.0)
+        """Distance travelled (m) at time t (from t = 0; a ship under way at t < 0 too)."""
+        if t < 0:
+            return self._segments[0][2] * t
         t0, s0, v0, a = self._segment(t)
         dt = t - t0
         return s0 + v0 * dt + 0.5 * a * dt * dt
 
     def speed_at(self, t: float) -> float:
         """Speed (m/s) at time t."""
-        if t <= 0:
-            return 0.0
-        t0, _, v0, a = self._segment(t)
-        return v0 + a * (t - t0)
+        t0, _, v0, a = self._segment(max(t, 0.0))
+        return v0 + a * (max(t, 0.0) - t0)
 
     def accel_at(self, t: float) -> float:
         """Acceleration (m/s^2) at time t."""
@@ -96,14 +103,18 @@ class PlatformPath:
     # interpolation between knots is then accurate to well below a micrometre.
     _S_STEP_M = 0.05
 
-    def __init__(self, config: PlatformConfig, duration_s: float):
+    def __init__(self, config: PlatformConfig, duration_s: float, seed: int = 0):
         self.config = config
         self.kind = config.kind
         self.heading = math.radians(config.heading_deg)
         self.z = config.deck_height_m
         speed = 0.0 if config.kind == "stationary" else config.speed_mps
         self.profile = SpeedProfile(speed, config.accel_mps2, config.speed_step_time_s,
-                                    config.speed_step_mps, config.speed_step_accel_mps2)
+                                    config.speed_step_mps, config.speed_step_accel_mps2,
+                                    under_way=config.kind == "ship")
+        self.deck_motion = None
+        if config.kind == "ship":
+            self.deck_motion = DeckMotion(ShipParams.from_platform(config), seed)
         self.radius = config.circle_radius_m
         self.s_amplitude = math.radians(config.s_amplitude_deg)
         self.s_wavenumber = 2 * math.pi / config.s_wavelength_m
@@ -170,10 +181,16 @@ class PlatformPath:
     # -- as a function of time ------------------------------------------------------------
 
     def state(self, t: float) -> np.ndarray:
-        """[x, y, z, yaw, vx, vy, vz, yaw_rate] of the pad centre (on its surface) at t."""
+        """platform_state (PLATFORM_STATE_SIZE) of the pad centre (on its surface) at t."""
         s = self.profile.distance(t)
         v = self.profile.speed_at(t)
         x, y = self.position_at_s(s)
         psi = self.heading_at_s(s)
-        return np.array([x, y, self.z, psi, v * math.cos(psi), v * math.sin(psi), 0.0,
-                         v * self.curvature_at_s(s)])
+        out = np.array([x, y, self.z, psi, v * math.cos(psi), v * math.sin(psi), 0.0,
+                        v * self.curvature_at_s(s), 0.0, 0.0, 0.0, 0.0])
+        if self.deck_motion is not None:
+            displacement, velocity, attitude = pad_offset(self.deck_motion, t, psi)
+            out[X:Z + 1] += displacement
+            out[VX:VZ + 1] += velocity
+            out[ROLL:] = attitude
+        return out

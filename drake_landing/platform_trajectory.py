@@ -6,8 +6,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .config import PlatformConfig
-from .platform_path import PLATFORM_STATE_SIZE, PlatformPath
+from . import cue_model
+from .config import CueConfig, PlatformConfig
+from .platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, YAW, PlatformPath
 
 
 class PlatformTrajectory(LeafSystem):
@@ -20,14 +21,15 @@ class PlatformTrajectory(LeafSystem):
         - platform_state
         - X_WP
 
-    - ``platform_state`` (8): ``[x, y, z (m), yaw (rad), vx, vy, vz (m/s), yaw_rate
-      (rad/s)]`` in the world frame.
+    - ``platform_state`` (12): ``[x, y, z (m), yaw (rad), vx, vy, vz (m/s), yaw_rate
+      (rad/s), roll, pitch (rad), roll_rate, pitch_rate (rad/s)]`` in the world frame (the
+      deck's roll and pitch zero but on a ship).
     - ``X_WP`` (RigidTransform): the platform frame P (x forward, z up) in the world.
     """
 
-    def __init__(self, config: PlatformConfig, duration_s: float):
+    def __init__(self, config: PlatformConfig, duration_s: float, seed: int = 0):
         super().__init__()
-        self._path = PlatformPath(config, duration_s)
+        self._path = PlatformPath(config, duration_s, seed)
         self._state = self.DeclareVectorOutputPort(
             "platform_state", BasicVector(PLATFORM_STATE_SIZE), self._calc_state,
             prerequisites_of_calc={self.time_ticket()})
@@ -53,5 +55,17 @@ class PlatformTrajectory(LeafSystem):
 
 
 def X_WP_from_state(platform_state) -> RigidTransform:
-    """The pad centre's pose in the world from a platform state vector."""
-    return RigidTransform(RollPitchYaw(0.0, 0.0, platform_state[3]), platform_state[:3])
+    """The pad centre's pose in the world from a platform state vector (the deck's roll and
+    pitch included)."""
+    return RigidTransform(RollPitchYaw(platform_state[ROLL], platform_state[PITCH],
+                                       platform_state[YAW]), platform_state[:3])
+
+
+def X_WQ_from_state(platform_state, cue: CueConfig) -> RigidTransform:
+    """The cue frame Q in the world: fixed to the deck, or on its stabilised mount (centred
+    where the deck carries it, vertical and level: only the platform's yaw)."""
+    X_WQ = X_WP_from_state(platform_state) @ cue_model.X_PQ(cue)
+    if not cue.stabilized:
+        return X_WQ
+    return RigidTransform(RollPitchYaw(0.0, 0.0, platform_state[YAW]).ToRotationMatrix()
+                          @ cue_model.R_PQ, X_WQ.translation())

@@ -46,6 +46,7 @@ class PidSetup:
     approach_start_m: float = 0.3
     disturbance_filter_s: float = 0.0  # the disturbance observer's time constant (0: off)
     latency_scale_s: float = 0.0  # gains / (1 + frame age / this) (0: off)
+    approach_height_m: float = 0.0  # higher while far behind the hover point (0: off)
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:
@@ -70,7 +71,7 @@ class PidSetup:
                    approach_gain_per_s=k.approach_gain_per_s,
                    approach_start_m=k.approach_start_m,
                    disturbance_filter_s=k.disturbance_filter_s,
-                   latency_scale_s=k.latency_scale_s)
+                   latency_scale_s=k.latency_scale_s, approach_height_m=k.approach_height_m)
 
 
 def approach_rate(setup: PidSetup, error: float) -> float:
@@ -85,6 +86,20 @@ def approach_rate(setup: PidSetup, error: float) -> float:
                          error)
 
 
+# The approach height applies in full this far behind the hover point (m) and fades out by
+# APPROACH_HEIGHT_END_M.
+APPROACH_HEIGHT_START_M, APPROACH_HEIGHT_END_M = 1.5, 0.5
+
+
+def approach_height(setup: PidSetup, fwd_error: float) -> float:
+    """How much higher than the hover height to fly (m) at this forward error."""
+    if setup.approach_height_m <= 0:
+        return 0.0
+    ramp = (fwd_error - APPROACH_HEIGHT_END_M) / (APPROACH_HEIGHT_START_M
+                                                  - APPROACH_HEIGHT_END_M)
+    return setup.approach_height_m * min(max(ramp, 0.0), 1.0)
+
+
 def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None,
            setpoint_offset=None) -> np.ndarray:
     """Per-axis errors, signed so that a positive error asks for a positive command:
@@ -96,10 +111,11 @@ def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None,
     the estimator's quantities (None: zero)."""
     lead = 0.0 if uav_state is None else fall_back_m(setup.modes, uav_state)
     d = np.zeros(4) if setpoint_offset is None else np.asarray(setpoint_offset, float)
-    return np.array([cue_pose[I["side"]] - d[0],
-                     cue_pose[I["fwd"]] - (setup.fwd_setpoint_m + d[1]) + lead,
+    fwd_error = cue_pose[I["fwd"]] - (setup.fwd_setpoint_m + d[1]) + lead
+    higher = approach_height(setup, fwd_error)
+    return np.array([cue_pose[I["side"]] - d[0], fwd_error,
                      -(cue_pose[I["yaw"]] - d[2]),
-                     -(cue_pose[I["vert"]] - (setup.vert_setpoint_m + d[3]))])
+                     -(cue_pose[I["vert"]] - (setup.vert_setpoint_m + d[3] + higher))])
 
 
 def drag_feedforward(setup: PidSetup, platform_velocity_mps) -> tuple[float, float]:
@@ -224,11 +240,15 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     def flown(k):
         return None if overridden is None or overridden[k] < 0.5 else float(applied[k])
 
+    def capped(k):
+        return overridden is not None and overridden[k] > 1.5
+
     dt = setup.period_s
     new = states.copy()
     commands = np.zeros(4)
     diagnostics = np.zeros(DIAGNOSTICS_SIZE)
-    new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh)
+    new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh,
+                               capped=capped(2))
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
     rates = np.zeros(4)
     velocity = np.zeros(PLATFORM_VELOCITY_STATE_SIZE) if velocity_state is None \
@@ -277,11 +297,11 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                 d_side += late * approach_rate(setup, e_side)
                 d_fwd += late * approach_rate(setup, e_fwd)
     new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale * late,
-                                fresh, roll_ff, d_side)
+                                fresh, roll_ff, d_side, capped(0))
     new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale * late,
-                                 fresh, pitch_ff, d_fwd)
+                                 fresh, pitch_ff, d_fwd, capped(1))
     new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, flown(3), late,
-                                    fresh=fresh)
+                                    fresh=fresh, capped=capped(3))
     for k, step in enumerate((roll, pitch, yaw, throttle)):
         commands[k] = step.output
         diagnostics[4 * k:4 * k + 4] = [step.level, step.p, step.i, step.d]
@@ -317,8 +337,9 @@ class ScheduledPid(LeafSystem):
 
     - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
     - ``applied_command`` (4, %): the command flown over the last period, and
-      ``overridden`` (4): 1 on the axes where it was not the PID's (from the mode selector):
-      there the integral holds and the output tracks what was flown.
+      ``overridden`` (4): 1 on the axes where it was not the PID's, 2 where it was capped
+      (from the mode selector): there the integral holds (under a cap it may unwind) and the
+      output tracks what was flown.
     - ``uav_state`` (12): the autopilot's own velocity, for the landing aim point's lead
       (unconnected: no lead).
     - ``setpoint_offset`` (4): moves the setpoints of ``[side (m), fwd (m), yaw (rad),

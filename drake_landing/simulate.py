@@ -28,13 +28,14 @@ from .flight_modes import MODE_NAMES, forward_setpoint_m
 from .gimbal_frame import X_WG_from_state
 from .keypoint_camera import X_GC
 from .landing_monitor import relative_to_pad
-from .platform_trajectory import X_WP_from_state
+from .platform_trajectory import X_WQ_from_state
 
 LOG_COLUMNS = (
     "t",
     "uav_x", "uav_y", "uav_z", "uav_roll", "uav_pitch", "uav_yaw",
     "uav_vx", "uav_vy", "uav_vz",
     "platform_x", "platform_y", "platform_z", "platform_yaw", "platform_vx", "platform_vy",
+    "platform_vz", "platform_roll", "platform_pitch",
     "rel_forward", "rel_side", "rel_up",
     "est_valid", "est_fwd", "est_side", "est_vert", "est_yaw", "est_filter_active",
     "true_fwd", "true_side", "true_vert", "true_yaw",
@@ -58,7 +59,7 @@ class RunOptions:
 def true_cue_pose(scenario: Scenario, uav_state, platform_state) -> np.ndarray:
     """Ground truth of what the estimator measures: [fwd, side, vert, yaw]."""
     X_WC = X_WG_from_state(uav_state, scenario.camera) @ X_GC
-    X_WQ = X_WP_from_state(platform_state) @ cue_model.X_PQ(scenario.cue)
+    X_WQ = X_WQ_from_state(platform_state, scenario.cue)
     return cue_model.relative_pose(X_WC, X_WQ)
 
 
@@ -138,7 +139,7 @@ def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[l
         rel = relative_to_pad(x[:3], p)
         truth = true_cue_pose(scenario, x, p)
         mode = modes[k]
-        rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], *rel,
+        rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[8], p[9], *rel,
                      e[I["valid"]], e[I["fwd"]], e[I["side"]], e[I["vert"]], e[I["yaw"]],
                      e[I["filter_active"]], *truth, mode, *u, 0.0, ""])
     return rows
@@ -265,6 +266,9 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         "landing_error_forward_m": None if touchdown is None else touchdown.forward_m,
         "landing_error_side_m": None if touchdown is None else touchdown.side_m,
         "touchdown_relative_vz_mps": None if touchdown is None else touchdown.relative_vz_mps,
+        "touchdown_deck_roll_deg": None if touchdown is None else touchdown.deck_roll_deg,
+        "touchdown_deck_pitch_deg": None if touchdown is None else touchdown.deck_pitch_deg,
+        "safe_touchdown": bool(touchdown is not None and touchdown.safe),
         "time_to_threshold_s": finite_or_none(threshold_t - tracking_start),
         "tracking_start_s": finite_or_none(tracking_start),
         "touchdown_time_s": sim_time if terminated else None,

@@ -19,7 +19,7 @@ from .config import Scenario, load_scenario
 from .cue_pose_estimator import measure_frame
 from .diagram import build_landing_diagram
 from .keypoint_camera import X_GC
-from .platform_trajectory import X_WP_from_state
+from .platform_trajectory import X_WQ_from_state
 
 
 class CueRenderer:
@@ -34,8 +34,7 @@ class CueRenderer:
         self.scenario = scenario
         self.landing = build_landing_diagram(scenario)
         self.context = self.landing.diagram.CreateDefaultContext()
-        platform = X_WP_from_state(self.landing.platform.path.state(0.0))
-        self.X_WQ = platform @ cue_model.X_PQ(scenario.cue)
+        self.X_WQ = X_WQ_from_state(self.landing.platform.path.state(0.0), scenario.cue)
         self.setup = self.landing.estimator.setup
         self._image_port = self.landing.diagram.GetOutputPort("color_image")
 

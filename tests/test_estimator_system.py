@@ -90,7 +90,7 @@ def test_keypoint_camera_matches_the_rendered_geometry():
     x = np.zeros(12)
     x[:3] = [-3.0, 0.4, 1.1]
     x[5] = math.radians(5)
-    platform = np.array([0, 0, scenario.platform.deck_height_m, 0, 0, 0, 0, 0])
+    platform = np.array([0, 0, scenario.platform.deck_height_m, 0, 0, 0, 0, 0, 0, 0, 0, 0])
     camera.X_WG_input_port().FixValue(context, X_WG_from_state(x, scenario.camera))
     camera.platform_state_input_port().FixValue(context, platform)
     uv = camera.keypoints_output_port().Eval(context)
@@ -113,7 +113,7 @@ def test_keypoint_noise_is_seeded_per_frame():
     x[:3] = [-3.0, 0.0, 1.15]
     camera.X_WG_input_port().FixValue(context, X_WG_from_state(x, scenario.camera))
     camera.platform_state_input_port().FixValue(
-        context, np.array([0, 0, 0.9, 0, 0, 0, 0, 0]))
+        context, np.array([0, 0, 0.9, 0, 0, 0, 0, 0, 0, 0, 0, 0]))
     context.SetTime(0.3)
     a = camera.keypoints_output_port().Eval(context).copy()
     context.SetTime(0.3)

@@ -45,5 +45,6 @@ def test_non_editable_install_in_a_temporary_venv(tmp_path):
     info = json.loads(proc.stdout.strip().splitlines()[-1])
     assert info["package"].startswith(str(site_dir)), info
     assert info["models"].startswith(str(site_dir)), info
-    assert "straight_0.5mps.yaml" in info["scenarios"] and len(info["scenarios"]) == 8
+    shipped = sorted(p.name for p in (REPO / "scenarios").glob("*.yaml"))
+    assert "straight_0.5mps.yaml" in info["scenarios"] and info["scenarios"] == shipped
     assert info["width"] == 1280

@@ -1,0 +1,208 @@
+"""Ship-deck motion in a seaway (pure; no Drake): a sum of sinusoids from a sea-state
+spectrum through simple ship responses, seeded.
+
+The sea: a long-crested Bretschneider (ITTC two-parameter) spectrum with the significant
+wave height and modal period of the NATO sea-state table (full scale, below), Froude-scaled
+by ``platform.froude_scale`` = lambda: lengths x lambda, times x sqrt(lambda), angles kept.
+At the default lambda = 1/4 the 0.91 m pad is a 3.7 m landing spot (a small ship's spot for
+a Camcopter-class VTOL UAV), the default 10 m x 2 m hull a 40 m x 8 m patrol vessel, and the
+issue's 5 m/s ship speed 10 m/s (19 kn), a usual speed for recovering aircraft. Sea state 4
+(Hs 1.88 m, Tp 8.8 s) becomes Hs 0.47 m, Tp 4.4 s.
+
+The ship: each wave component excites heave, pitch and roll at the encounter frequency
+omega_e = omega + k U cos(chi) (chi: where the waves come from, off the bow), through
+second-order responses with the hull's natural periods and damping, the wave averaged over
+the hull (heave: sinc of the wave number times the length and beam; pitch and roll: the
+moment-weighted mean slope). Surge, sway and yaw of the hull are not modelled; the pad's
+own surge and sway come from pitch and roll about the centre of motion (the pad stands
+``pad_aft_m`` behind it and ``deck_height_m`` above the still water line).
+
+Angles follow Drake's RollPitchYaw about the platform's forward-left-up axes: roll > 0 lifts
+the left (port) side, pitch > 0 lowers the bow.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+GRAVITY_MPS2 = 9.81
+
+# NATO sea-state table (STANAG 4194, open ocean): significant wave height (m) and most
+# probable modal period (s), full scale. The table gives no period for sea states 0-1:
+# 4 s is a young wind sea (SS0 is calm water).
+SEA_STATES = {0: (0.0, 4.0), 1: (0.05, 4.0), 2: (0.3, 7.5), 3: (0.88, 7.5),
+              4: (1.88, 8.8), 5: (3.25, 9.7), 6: (5.0, 12.4)}
+WAVE_COMPONENTS = 80
+# The spectrum is sampled over [LOW, HIGH] x the modal frequency: 99.7 % of its energy.
+LOW_FRACTION, HIGH_FRACTION = 0.5, 4.0
+
+
+def significant_wave(sea_state: int, froude_scale: float) -> tuple[float, float]:
+    """(Hs (m), Tp (s)) of a sea state at the model scale."""
+    hs, tp = SEA_STATES[sea_state]
+    return hs * froude_scale, tp * math.sqrt(froude_scale)
+
+
+def bretschneider(omega: np.ndarray, hs_m: float, tp_s: float) -> np.ndarray:
+    """Wave spectral density S(omega) (m^2 s / rad): the two-parameter Bretschneider form,
+    whose zeroth moment is Hs^2 / 16."""
+    wp = 2 * math.pi / tp_s
+    omega = np.asarray(omega, float)
+    return 5.0 / 16.0 * hs_m**2 * wp**4 / omega**5 * np.exp(-1.25 * (wp / omega) ** 4)
+
+
+@dataclass(frozen=True)
+class ShipParams:
+    """The hull and its seaway, at the model scale."""
+    sea_state: int
+    froude_scale: float
+    speed_mps: float
+    wave_from_deg: float  # 0: head seas, 90: beam seas from the left (port), 180: following
+    length_m: float
+    beam_m: float
+    pad_aft_m: float  # the pad centre behind the centre of motion
+    deck_height_m: float  # the pad surface above the still water line
+    heave_period_s: float
+    pitch_period_s: float
+    roll_period_s: float
+    heave_pitch_damping_ratio: float
+    roll_damping_ratio: float
+
+    @classmethod
+    def from_platform(cls, p) -> ShipParams:
+        """From a PlatformConfig of kind ship."""
+        return cls(sea_state=p.sea_state, froude_scale=p.froude_scale, speed_mps=p.speed_mps,
+                   wave_from_deg=p.wave_from_deg, length_m=p.ship_length_m,
+                   beam_m=p.ship_beam_m, pad_aft_m=p.pad_aft_m, deck_height_m=p.deck_height_m,
+                   heave_period_s=p.heave_period_s, pitch_period_s=p.pitch_period_s,
+                   roll_period_s=p.roll_period_s,
+                   heave_pitch_damping_ratio=p.heave_pitch_damping_ratio,
+                   roll_damping_ratio=p.roll_damping_ratio)
+
+
+def _resonance(omega_e: np.ndarray, period_s: float, zeta: float) -> np.ndarray:
+    """A unit-gain second-order response 1 / (1 - r^2 + 2 i zeta r), r = omega_e / omega_n
+    (omega_e may be negative: the conjugate)."""
+    r = omega_e * period_s / (2 * math.pi)
+    return 1.0 / (1.0 - r**2 + 2j * zeta * r)
+
+
+def _sinc(x: np.ndarray) -> np.ndarray:
+    return np.sinc(x / math.pi)  # numpy's sinc is sin(pi x) / (pi x)
+
+
+def _mean_slope(x: np.ndarray) -> np.ndarray:
+    """3 (sin x - x cos x) / x^3: the moment-weighted mean of a wave's slope over a hull of
+    half-length x / k (1 for long waves, falling for waves shorter than the hull)."""
+    x = np.abs(np.asarray(x, float))
+    out = np.ones_like(x)
+    big = x > 1e-3
+    xb = x[big]
+    out[big] = 3 * (np.sin(xb) - xb * np.cos(xb)) / xb**3
+    small = ~big
+    out[small] = 1 - x[small] ** 2 / 10
+    return out
+
+
+class DeckMotion:
+    """Heave, pitch and roll of the hull's centre of motion as sums of sinusoids, and the
+    pad's displacement and velocity from them. Reproducible from (params, seed)."""
+
+    def __init__(self, params: ShipParams, seed: int):
+        self.params = params
+        hs, tp = significant_wave(params.sea_state, params.froude_scale)
+        self.hs_m, self.tp_s = hs, tp
+        rng = np.random.default_rng([seed, 0x5EA])
+        wp = 2 * math.pi / tp
+        edges = np.linspace(LOW_FRACTION * wp, HIGH_FRACTION * wp, WAVE_COMPONENTS + 1)
+        d_omega = np.diff(edges)
+        # A random frequency in each band: no common period, so the record never repeats.
+        omega = edges[:-1] + rng.uniform(0.0, 1.0, WAVE_COMPONENTS) * d_omega
+        amplitude = np.sqrt(2 * bretschneider(omega, hs, tp) * d_omega) if hs > 0 else \
+            np.zeros(WAVE_COMPONENTS)
+        phase = rng.uniform(0.0, 2 * math.pi, WAVE_COMPONENTS)
+        k = omega**2 / GRAVITY_MPS2
+        chi = math.radians(params.wave_from_deg)
+        # Travel direction relative to the bow is chi + 180 deg.
+        c, s = -math.cos(chi), -math.sin(chi)
+        self.omega_e = omega - k * params.speed_mps * c
+        half_l, half_b = params.length_m / 2, params.beam_m / 2
+        heave = amplitude * _sinc(k * half_l * c) * _sinc(k * half_b * s)
+        # The hull follows the wave slope: eta = a cos(omega_e t - k (x c + y s) + phase),
+        # so d eta / dx = a k c sin(...) and the bow rises (pitch < 0) on a rising slope.
+        pitch = 1j * amplitude * k * c * _mean_slope(k * half_l * c)
+        roll = -1j * amplitude * k * s * _mean_slope(k * half_b * s)
+        zh = params.heave_pitch_damping_ratio
+        self._coefficients = np.array([
+            heave * _resonance(self.omega_e, params.heave_period_s, zh),
+            pitch * _resonance(self.omega_e, params.pitch_period_s, zh),
+            roll * _resonance(self.omega_e, params.roll_period_s, params.roll_damping_ratio),
+        ]) * np.exp(1j * phase)
+        self.wave_amplitude_m = amplitude
+        self.wave_omega = omega
+
+    def hull(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """([heave (m), pitch, roll (rad)], their rates) of the centre of motion at t."""
+        e = np.exp(1j * self.omega_e * t)
+        values = self._coefficients @ e
+        rates = self._coefficients @ (1j * self.omega_e * e)
+        return values.real, rates.real
+
+    def hull_history(self, times) -> np.ndarray:
+        """(3, n) heave, pitch, roll at the given times (vectorised, for statistics)."""
+        e = np.exp(1j * np.outer(self.omega_e, np.asarray(times, float)))
+        return (self._coefficients @ e).real
+
+    def significant_amplitudes(self) -> dict:
+        """Significant single amplitudes (2 sigma) of heave (m), pitch and roll (deg) of the
+        hull, and of the pad's vertical displacement (m) and velocity (m/s)."""
+        power = 0.5 * np.abs(self._coefficients) ** 2  # variance of each component
+        sigma = np.sqrt(power.sum(axis=1))
+        # The pad's vertical motion: heave - pad_aft * sin(-pitch) ~ heave + pad_aft * pitch
+        # (the pad is behind the centre: a bow-down pitch lifts it).
+        pad = self._coefficients[0] + self.params.pad_aft_m * self._coefficients[1]
+        pad_sigma = math.sqrt(float(np.sum(0.5 * np.abs(pad) ** 2)))
+        pad_rate_sigma = math.sqrt(float(np.sum(0.5 * np.abs(pad * self.omega_e) ** 2)))
+        return {"heave_m": 2 * sigma[0], "pitch_deg": math.degrees(2 * sigma[1]),
+                "roll_deg": math.degrees(2 * sigma[2]), "pad_heave_m": 2 * pad_sigma,
+                "pad_vz_mps": 2 * pad_rate_sigma}
+
+
+def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll), Drake's RollPitchYaw, as a 3 x 3 array."""
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def angular_velocity(roll: float, pitch: float, yaw: float, roll_rate: float,
+                     pitch_rate: float, yaw_rate: float) -> np.ndarray:
+    """The world angular velocity of the RollPitchYaw frame from the angles' rates."""
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    # w = yaw_rate z + pitch_rate Rz y + roll_rate Rz Ry x
+    return np.array([-sy * pitch_rate + cy * cp * roll_rate,
+                     cy * pitch_rate + sy * cp * roll_rate,
+                     yaw_rate - sp * roll_rate])
+
+
+def pad_offset(motion: DeckMotion, t: float, yaw: float) -> tuple[np.ndarray, np.ndarray,
+                                                                   np.ndarray]:
+    """The pad centre's displacement from its still-water position (world, m), its velocity
+    relative to the still-water position's (m/s), and [roll, pitch, roll_rate, pitch_rate]
+    of the deck, for a ship on heading yaw (constant)."""
+    (heave, pitch, roll), (heave_rate, pitch_rate, roll_rate) = motion.hull(t)
+    p = motion.params
+    r_body = np.array([-p.pad_aft_m, 0.0, p.deck_height_m])  # pad from the centre of motion
+    R = rotation_rpy(roll, pitch, yaw)
+    r_world = R @ r_body
+    r_still = rotation_rpy(0.0, 0.0, yaw) @ r_body
+    w = angular_velocity(roll, pitch, yaw, roll_rate, pitch_rate, 0.0)
+    displacement = r_world - r_still + np.array([0.0, 0.0, heave])
+    velocity = np.cross(w, r_world) + np.array([0.0, 0.0, heave_rate])
+    return displacement, velocity, np.array([roll, pitch, roll_rate, pitch_rate])

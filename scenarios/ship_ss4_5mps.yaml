@@ -1,0 +1,42 @@
+# Beyond the paper: a small ship under way at 5 m/s in sea state 4 (1/4 Froude scale: a
+# 40 m patrol vessel at 10 m/s in Hs 1.88 m, Tp 8.8 s seas from 30 deg off the port bow),
+# the UAV approaching from astern in flight, the cue gyro-stabilised on the hangar face.
+duration_s: 40.0
+platform:
+  kind: ship
+  speed_mps: 5.0
+  sea_state: 4
+  wave_from_deg: 30.0
+  vehicle_length_m: 2.0  # the flight deck, from the stern
+cue:
+  forward_offset_m: 1.5  # on the hangar face, 6 m ahead of the spot at full scale
+  height_m: 0.6
+  stabilized: true
+camera:
+  height: 960  # 4:3 (the sensor's full height): a 54 deg vertical view for a heaving cue
+initial:
+  forward_m: -4.0
+  side_m: 1.0
+  altitude_m: 1.75
+controller:
+  hover_height_m: 0.6  # above the pad's mean height: clear of its heave
+  deck_filter_s: 2.0  # hold station independent of the deck's surge and sway
+  heave_filter_s: 4.0  # and of its heave
+  approach_height_m: 0.4  # over the stern, not into it
+  takeoff_altitude_m: 1.75
+  landing_throttle_pct: -25.0  # 1 m/s: a controlled descent, not a drop
+  landing_dwell_s: 0.5  # hold station inside the box,
+  landing_predicted_fraction: 0.3  # well inside it,
+  landing_predicted_max_fraction: 0.5
+  landing_quiet_heave_m: 0.05  # then land in a lull of the deck's motion
+  landing_quiet_rate_mps: 0.15
+  lost_climb_altitude_m: 3.0
+  # The gain schedule's near levels over the whole final approach (1.4 m from the cue).
+  pitch_switch_m: [6.0, 2.0]
+  roll_switch_m: 2.0
+landing:
+  threshold_m: 0.15
+monte_carlo:
+  initial_forward_m: [-5.0, -3.0]
+  initial_side_m: [-1.5, 1.5]
+  initial_yaw_deg: [-10.0, 10.0]
