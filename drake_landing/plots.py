@@ -124,13 +124,53 @@ def mode_timeline_figure(logs: dict[str, dict]):
     return fig
 
 
+def deck_motion_figure(t, heave_m, roll_rad, pitch_rad, vz_mps, touchdown_t_s=None,
+                       limits_deg=None, title: str = "Deck motion at the pad"):
+    """Time histories of the pad's heave (about its mean), its vertical speed and the deck's
+    roll and pitch (a ship's), with the touchdown instant and the attitude limits marked."""
+    fig = _figure((8, 6))
+    axes = fig.subplots(3, 1, sharex=True)
+    t = np.asarray(t)
+    axes[0].plot(t, np.asarray(heave_m) - np.mean(heave_m), "b-", label="heave (m)")
+    axes[0].set_ylabel("heave (m)")
+    axes[1].plot(t, vz_mps, "g-")
+    axes[1].set_ylabel("vertical speed (m/s)")
+    axes[2].plot(t, np.degrees(roll_rad), "r-", label="roll")
+    axes[2].plot(t, np.degrees(pitch_rad), "k-", label="pitch")
+    axes[2].set_ylabel("attitude (deg)")
+    axes[2].set_xlabel("time (s)")
+    if limits_deg is not None:
+        roll_limit, pitch_limit = limits_deg
+        for sign in (1, -1):
+            axes[2].axhline(sign * roll_limit, color="r", ls=":", lw=0.8)
+            axes[2].axhline(sign * pitch_limit, color="k", ls=":", lw=0.8)
+    axes[2].legend(fontsize=8, loc="upper right")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        if touchdown_t_s is not None:
+            ax.axvline(touchdown_t_s, color="m", ls="--", lw=1)
+    axes[0].set_title(title)
+    fig.tight_layout()
+    return fig
+
+
 def write_figures(log_path: Path, out_dir: Path, scenario: Scenario) -> list[Path]:
-    """trajectory_top.png, trajectory_side.png and relative_distances.png in out_dir."""
+    """trajectory_top.png, trajectory_side.png and relative_distances.png in out_dir, and
+    deck_motion.png for a ship."""
     log = read_log(log_path)
     written = []
-    for name, fig in (("trajectory_top.png", trajectory_top_figure(log)),
-                      ("trajectory_side.png", trajectory_side_figure(log)),
-                      ("relative_distances.png", relative_distances_figure(log, scenario))):
+    figures = [("trajectory_top.png", trajectory_top_figure(log)),
+               ("trajectory_side.png", trajectory_side_figure(log)),
+               ("relative_distances.png", relative_distances_figure(log, scenario))]
+    if scenario.platform.kind == "ship":
+        figures.append(("deck_motion.png", deck_motion_figure(
+            log["t"], log["platform_z"], log["platform_roll"], log["platform_pitch"],
+            log["platform_vz"], touchdown_t_s=log["t"][-1],
+            limits_deg=(scenario.landing.max_deck_roll_deg,
+                        scenario.landing.max_deck_pitch_deg),
+            title=f"Deck motion at the pad: sea state {scenario.platform.sea_state}, "
+                  f"{scenario.platform.speed_mps:g} m/s (touchdown dashed)")))
+    for name, fig in figures:
         written.append(out_dir / name)
         fig.savefig(written[-1], dpi=100)
     return written

@@ -1,0 +1,174 @@
+"""The ship-landing study's parts (no sweeps here: ``analysis/ship_landing.py`` runs them):
+the cell grid, a cell's summary from its runs, the markdown table, and why a deck-fixed cue
+is worse: the level-camera estimate of a board that rolls and pitches with the deck."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from . import camera as camera_lib
+from . import cue_model, vision
+from .config import Scenario
+from .cue_pose_estimator import EstimatorSetup
+from .flight_modes import forward_setpoint_m, vertical_setpoint_m
+from .keypoint_camera import X_GC, project_keypoints
+from .platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL
+from .platform_trajectory import X_WQ_from_state
+from .sea_state import DeckMotion, ShipParams
+
+SEA_STATES = (3, 4, 5)
+SPEEDS_MPS = (2.5, 5.0, 7.5)
+
+
+def cell_overrides(sea_state: int, speed_mps: float, stabilized: bool) -> list[str]:
+    """The scenario overrides of one cell (on the shipped ship scenario)."""
+    return [f"platform.sea_state: {sea_state}", f"platform.speed_mps: {speed_mps}",
+            f"cue.stabilized: {'true' if stabilized else 'false'}", "camera.kind: keypoints"]
+
+
+def _percentile(values, q):
+    values = [v for v in values if v is not None]
+    return float(np.percentile(values, q)) if values else None
+
+
+def cell_summary(rows: list[dict]) -> dict:
+    """A cell's numbers from its runs.csv rows (``monte_carlo.read_runs``): runs, landed
+    (within the threshold), safe (landed, closing speed and deck attitude within limits),
+    touched down at all, landing error and touchdown closing speed percentiles, the largest
+    deck roll and pitch at touchdown, and the share of frames with a valid estimate."""
+    touched = [r for r in rows if r["touchdown_surface"] is not None]
+    landed = [r for r in rows if r["landed"]]
+    safe = [r for r in rows if r.get("safe_touchdown")]
+    closing = [-r["touchdown_relative_vz_mps"] for r in touched
+               if r["touchdown_relative_vz_mps"] is not None]
+    frames = sum((r["sim_time_s"] or 0.0) / 0.1 for r in rows)
+    valid = sum(r["valid_estimates"] or 0 for r in rows)
+    return {
+        "runs": len(rows), "landed": len(landed), "safe": len(safe), "touched_down": len(touched),
+        "safe_rate": len(safe) / len(rows) if rows else None,
+        "landing_error_p50_m": _percentile([r["landing_error_m"] for r in touched], 50),
+        "landing_error_p95_m": _percentile([r["landing_error_m"] for r in touched], 95),
+        "closing_speed_p50_mps": _percentile(closing, 50),
+        "closing_speed_max_mps": max(closing) if closing else None,
+        "deck_roll_max_deg": max((abs(r["touchdown_deck_roll_deg"]) for r in touched
+                                  if r["touchdown_deck_roll_deg"] is not None), default=None),
+        "deck_pitch_max_deg": max((abs(r["touchdown_deck_pitch_deg"]) for r in touched
+                                   if r["touchdown_deck_pitch_deg"] is not None), default=None),
+        "valid_frame_share": valid / frames if frames else None,
+        "failed_runs": sum(bool(r["error"]) for r in rows),
+    }
+
+
+def _cm(v):
+    return "-" if v is None else f"{100 * v:.1f}"
+
+
+def _num(v, fmt="{:.2f}"):
+    return "-" if v is None else fmt.format(v)
+
+
+def markdown(cells: list[dict]) -> str:
+    """The study's table: per sea state and speed, each cue mounting's safe landings, landing
+    error and touchdown closing speed."""
+    lines = ["Per cell: safe / runs (landed within the threshold, closing speed and deck "
+             "attitude within the limits); landing error p50 / p95 (cm, every touchdown); "
+             "touchdown closing speed p50 / max (m/s); share of frames with a valid estimate.",
+             "", "| sea state | speed | cue | safe | landed | error p50 / p95 (cm) | "
+             "closing p50 / max (m/s) | max deck roll / pitch (deg) | valid frames |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for c in cells:
+        s = c["summary"]
+        lines.append(
+            f"| {c['sea_state']} | {c['speed_mps']:g} m/s | "
+            f"{'stabilised' if c['stabilized'] else 'deck-fixed'} | {s['safe']} / {s['runs']} "
+            f"({_num(100 * s['safe_rate'] if s['safe_rate'] is not None else None, '{:.0f}')} %)"
+            f" | {s['landed']} | {_cm(s['landing_error_p50_m'])} / "
+            f"{_cm(s['landing_error_p95_m'])} | {_num(s['closing_speed_p50_mps'])} / "
+            f"{_num(s['closing_speed_max_mps'])} | {_num(s['deck_roll_max_deg'], '{:.1f}')} / "
+            f"{_num(s['deck_pitch_max_deg'], '{:.1f}')} | "
+            f"{_num(100 * s['valid_frame_share'] if s['valid_frame_share'] is not None else None, '{:.0f}')} % |")  # noqa: E501
+    return "\n".join(lines) + "\n"
+
+
+def sea_state_table(scenario: Scenario, sea_states=SEA_STATES, speeds=SPEEDS_MPS,
+                    seed: int = 0) -> list[dict]:
+    """The deck motion each cell flies in (the model's significant single amplitudes, 2
+    sigma): wave height and period at the model scale, hull heave, roll, pitch, the pad's
+    heave and vertical speed."""
+    out = []
+    for ss in sea_states:
+        for speed in speeds:
+            p = copy.deepcopy(scenario.platform)
+            p.sea_state, p.speed_mps = ss, speed
+            motion = DeckMotion(ShipParams.from_platform(p), seed)
+            out.append({"sea_state": ss, "speed_mps": speed, "hs_m": motion.hs_m,
+                        "tp_s": motion.tp_s, **motion.significant_amplitudes()})
+    return out
+
+
+def hover_uav_state(scenario: Scenario, platform_state: np.ndarray) -> np.ndarray:
+    """The UAV at its hover point: level, on the ship's heading, the camera at the forward
+    and vertical setpoints from the cue's mean (level) place."""
+    cue_level = copy.deepcopy(scenario.cue)
+    cue_level.stabilized = True
+    X_WQ = X_WQ_from_state(platform_state, cue_level)
+    fwd, vert = forward_setpoint_m(scenario), vertical_setpoint_m(scenario)
+    yaw = platform_state[3]
+    c, s = math.cos(yaw), math.sin(yaw)
+    p_cue = X_WQ.translation()
+    cam = p_cue - np.array([c * fwd, s * fwd, -vert])
+    x = np.zeros(12)
+    x[0] = cam[0] - scenario.camera.offset_forward_m * c
+    x[1] = cam[1] - scenario.camera.offset_forward_m * s
+    x[2] = cam[2] - scenario.camera.offset_up_m
+    x[5] = yaw
+    return x
+
+
+def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float = 0.3,
+                              frames: int = 20, seed: int = 0) -> list[dict]:
+    """Why the deck-fixed cue is worse, frame by frame: the UAV at its hover point, the deck
+    at rest at (roll, pitch) deg, the cue's corners projected (with noise_px of pixel noise,
+    `frames` draws) and solved by the estimator's level-camera PnP, for the stabilised and
+    the deck-fixed board. Errors are against the level truth the controllers need (the
+    camera relative to the board's centre in the ship's level heading frame). Returns per
+    (mounting, roll, pitch): the share of frames accepted and the mean absolute fwd, side,
+    vert (m) and yaw (deg) errors of the accepted ones."""
+    from .gimbal_frame import X_WG_from_state
+    K = camera_lib.opencv_camera_matrix(scenario.camera)
+    setup = EstimatorSetup.from_scenario(scenario, K)
+    rng = np.random.default_rng(seed)
+    out = []
+    for stabilized in (True, False):
+        cue = copy.deepcopy(scenario.cue)
+        cue.stabilized = stabilized
+        corners_Q = cue_model.inner_corners_Q(cue)
+        for roll_deg, pitch_deg in attitudes_deg:
+            state = np.zeros(PLATFORM_STATE_SIZE)
+            state[2] = scenario.platform.deck_height_m
+            state[ROLL], state[PITCH] = math.radians(roll_deg), math.radians(pitch_deg)
+            x = hover_uav_state(scenario, state)
+            X_WC = X_WG_from_state(x, scenario.camera) @ X_GC
+            level = copy.deepcopy(cue)
+            level.stabilized = True
+            truth = cue_model.relative_pose(X_WC, X_WQ_from_state(state, level))
+            X_WQ = X_WQ_from_state(state, cue)
+            errors, accepted = [], 0
+            for _ in range(frames):
+                uv = project_keypoints(K, X_WC, X_WQ, corners_Q, scenario.camera.width,
+                                       scenario.camera.height, 1e3, noise_px, rng)
+                pose = vision.estimate_pose(K, setup.corners_Q, uv, setup.pose)
+                if pose is None:
+                    continue
+                accepted += 1
+                errors.append(np.abs(pose.as_array() - truth))
+            mean = np.mean(errors, axis=0) if errors else np.full(4, np.nan)
+            out.append({"stabilized": stabilized, "roll_deg": roll_deg, "pitch_deg": pitch_deg,
+                        "accepted_share": accepted / frames,
+                        "fwd_error_m": float(mean[0]), "side_error_m": float(mean[1]),
+                        "vert_error_m": float(mean[2]),
+                        "yaw_error_deg": float(math.degrees(mean[3]))})
+    return out

@@ -1,0 +1,334 @@
+"""The ship deck: the sea-state model, the deck's 6-DoF kinematics, the stabilised cue, the
+touchdown on a moving tilted deck, the deck-motion filter and a landing in sea state 4."""
+
+import copy
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from pydrake.math import RollPitchYaw
+
+from drake_landing import flight_modes as fm
+from drake_landing import paths, pid
+from drake_landing.config import ConfigError, load_scenario
+from drake_landing.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.deck_motion_filter import (
+    STATE_SIZE_FILTER,
+    DeckFilterParams,
+    DeckMotionFilter,
+    filter_step,
+)
+from drake_landing.diagram import build_landing_diagram
+from drake_landing.landing_monitor import (
+    TouchdownGeometry,
+    deck_velocity_at,
+    evaluate,
+    relative_to_pad,
+)
+from drake_landing.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, PlatformPath
+from drake_landing.platform_trajectory import X_WP_from_state, X_WQ_from_state
+from drake_landing.sea_state import (
+    SEA_STATES,
+    DeckMotion,
+    ShipParams,
+    bretschneider,
+    pad_offset,
+    significant_wave,
+)
+from drake_landing.ship_study import deck_attitude_sensitivity
+from drake_landing.simulate import RunOptions, run
+
+SHIP = paths.scenario_path("ship_ss4_5mps")
+
+
+def ship(overrides=()):
+    return load_scenario(SHIP, ["camera.kind: keypoints", *overrides])
+
+
+def motion(overrides=(), seed=0):
+    return DeckMotion(ShipParams.from_platform(ship(overrides).platform), seed)
+
+
+def test_spectrum_components_carry_the_significant_wave_height():
+    # Hs = 4 sqrt(m0): the Bretschneider form integrates to Hs^2 / 16, and the 80 sampled
+    # components carry all but the spectrum's far tails.
+    hs, tp = significant_wave(4, 0.25)
+    assert (hs, tp) == pytest.approx((1.88 * 0.25, 8.8 * 0.5))
+    omega = np.linspace(0.05, 40, 400000)
+    m0 = np.trapezoid(bretschneider(omega, hs, tp), omega)
+    assert 4 * math.sqrt(m0) == pytest.approx(hs, rel=1e-3)
+    m = motion()
+    assert 4 * math.sqrt(np.sum(m.wave_amplitude_m**2) / 2) == pytest.approx(hs, rel=0.02)
+    # The peak of the spectrum at the modal period.
+    w = np.linspace(0.5, 4, 20000)
+    assert 2 * math.pi / w[np.argmax(bretschneider(w, hs, tp))] == pytest.approx(tp, rel=1e-3)
+
+
+def test_encounter_frequency_and_froude_scaling():
+    head = motion(["platform.wave_from_deg: 0"])
+    k = head.wave_omega**2 / 9.81
+    np.testing.assert_allclose(head.omega_e, head.wave_omega + k * 5.0)
+    # Angles are kept under Froude scaling, lengths scale by lambda: the same ship and sea
+    # at full scale (lambda 1: lengths x 4, periods x 2, speed x 2) pitch alike.
+    model = ShipParams.from_platform(ship().platform)
+    full = dataclasses.replace(
+        model, froude_scale=1.0, speed_mps=2 * model.speed_mps, length_m=4 * model.length_m,
+        beam_m=4 * model.beam_m, pad_aft_m=4 * model.pad_aft_m,
+        deck_height_m=4 * model.deck_height_m, heave_period_s=2 * model.heave_period_s,
+        pitch_period_s=2 * model.pitch_period_s, roll_period_s=2 * model.roll_period_s)
+    a_full = DeckMotion(full, 0).significant_amplitudes()
+    a_model = motion().significant_amplitudes()
+    assert a_full["pitch_deg"] == pytest.approx(a_model["pitch_deg"], rel=1e-6)
+    assert a_full["roll_deg"] == pytest.approx(a_model["roll_deg"], rel=1e-6)
+    assert a_full["pad_heave_m"] == pytest.approx(4 * a_model["pad_heave_m"], rel=1e-6)
+
+
+def test_sea_state_4_deck_motion_as_documented():
+    # The README's numbers for the shipped ship at 5 m/s (significant single amplitudes).
+    a = motion().significant_amplitudes()
+    assert a["pad_heave_m"] == pytest.approx(0.27, abs=0.01)
+    assert a["pad_vz_mps"] == pytest.approx(0.75, abs=0.02)
+    assert a["roll_deg"] == pytest.approx(2.8, abs=0.1)
+    assert a["pitch_deg"] == pytest.approx(2.8, abs=0.1)
+    # Rougher seas move the deck more; calm water not at all.
+    amplitudes = [motion([f"platform.sea_state: {s}"]).significant_amplitudes()["pad_heave_m"]
+                  for s in sorted(SEA_STATES)]
+    assert amplitudes[0] == 0 and all(np.diff(amplitudes) > 0)
+
+
+def test_deck_rates_and_pad_velocity_are_the_derivatives():
+    m = motion()
+    h = 1e-5
+    for t in (0.3, 5.7, 12.1):
+        values, rates = m.hull(t)
+        numeric = (m.hull(t + h)[0] - m.hull(t - h)[0]) / (2 * h)
+        np.testing.assert_allclose(rates, numeric, atol=1e-6)
+        d0, v, att = pad_offset(m, t, 0.4)
+        dp, dm = pad_offset(m, t + h, 0.4)[0], pad_offset(m, t - h, 0.4)[0]
+        np.testing.assert_allclose(v, (dp - dm) / (2 * h), atol=1e-6)
+    # The seed draws the phases: the same seed repeats, another differs.
+    assert motion(seed=3).hull(4.0)[0] == pytest.approx(motion(seed=3).hull(4.0)[0])
+    assert not np.allclose(motion(seed=3).hull(4.0)[0], motion(seed=4).hull(4.0)[0])
+
+
+def test_ship_path_under_way_with_deck_motion():
+    s = ship()
+    path = PlatformPath(s.platform, s.duration_s, s.seed)
+    state = path.state(0.0)
+    assert len(state) == PLATFORM_STATE_SIZE
+    assert state[4] == pytest.approx(5.0, abs=0.5)  # at speed from the start, plus surge
+    t = np.arange(0.0, 30.0, 0.05)
+    states = np.array([path.state(ti) for ti in t])
+    # The pad's mean height is the deck height; its velocity is its position's derivative.
+    assert np.mean(states[:, 2]) == pytest.approx(s.platform.deck_height_m, abs=0.05)
+    np.testing.assert_allclose(np.gradient(states[:, 2], t)[5:-5], states[5:-5, 6], atol=0.02)
+    assert np.max(np.abs(states[:, ROLL])) > math.radians(1.0)
+    # Ground vehicles keep the old layout's first 8 entries, and no deck attitude.
+    ground = PlatformPath(load_scenario(None).platform, 10.0).state(3.0)
+    assert len(ground) == PLATFORM_STATE_SIZE and np.all(ground[8:] == 0)
+
+
+def test_stabilised_cue_stays_level_where_the_deck_carries_it():
+    s = ship()
+    state = np.zeros(PLATFORM_STATE_SIZE)
+    state[:4] = [10.0, 2.0, 0.9, 0.3]
+    state[ROLL], state[PITCH] = math.radians(4.0), math.radians(-2.0)
+    fixed_cue = copy.deepcopy(s.cue)
+    fixed_cue.stabilized = False
+    X_fixed = X_WQ_from_state(state, fixed_cue)
+    X_stab = X_WQ_from_state(state, s.cue)
+    np.testing.assert_allclose(X_stab.translation(), X_fixed.translation(), atol=1e-12)
+    # The board frame Q is right-down-forward: level means its down axis is the world's.
+    np.testing.assert_allclose(X_stab.rotation().matrix()[:, 1], [0, 0, -1], atol=1e-12)
+    assert abs(X_fixed.rotation().matrix()[2, 1] + 1) > 1e-4  # tilted with the deck
+    np.testing.assert_allclose(X_WP_from_state(state).translation(), state[:3])
+
+
+def test_scene_poses_the_cue_frame_level_on_a_rolling_deck():
+    s = load_scenario(SHIP, ["camera.kind: keypoints"])
+    landing = build_landing_diagram(s)
+    context = landing.diagram.CreateDefaultContext()
+    context.SetTime(7.3)
+    p = landing.platform.path.state(7.3)
+    assert abs(p[ROLL]) > math.radians(0.5)
+    sg_context = landing.scene_graph.GetMyContextFromRoot(context)
+    query = landing.scene_graph.get_query_output_port().Eval(sg_context)
+    geometry = landing.diagram.GetSubsystemByName("platform_geometry")
+    X_WQ = query.GetPoseInWorld(geometry.cue_frame_id)
+    assert X_WQ.IsNearlyEqualTo(X_WQ_from_state(p, s.cue), 1e-9)
+    X_WP = query.GetPoseInWorld(geometry.frame_id)
+    assert X_WP.IsNearlyEqualTo(X_WP_from_state(p), 1e-9)
+
+
+def test_touchdown_on_a_tilted_moving_deck():
+    s = ship()
+    g = TouchdownGeometry.from_scenario(s)
+    p = np.zeros(PLATFORM_STATE_SIZE)
+    p[:3] = [0.0, 0.0, 1.0]
+    p[ROLL] = math.radians(4.0)
+    p[6] = 0.3  # the pad rising
+    p[10] = 0.2  # roll rate: the left side rising
+    # 0.2 m left of the pad centre, just above the rolled deck along its normal.
+    n = RollPitchYaw(p[ROLL], 0, 0).ToRotationMatrix().matrix()
+    point = p[:3] + n @ np.array([0.0, 0.2, g.half_height_m + 0.01])
+    uav = np.zeros(12)
+    uav[:3] = point
+    uav[8] = -1.0
+    assert g.clearance_m(uav, p) == pytest.approx(0.01, abs=1e-9)
+    rel = relative_to_pad(uav[:3], p)
+    np.testing.assert_allclose(rel[:2], [0.0, 0.2], atol=1e-9)
+    # The deck's point under the UAV: the pad's 0.3 m/s plus the roll's 0.2 rad/s x 0.2 m.
+    vz = deck_velocity_at(uav[:3], p)[2]
+    assert vz == pytest.approx(0.3 + 0.2 * (n @ [0, 0.2, g.half_height_m + 0.01])[1], abs=1e-9)
+    uav[:3] = p[:3] + n @ np.array([0.05, -0.05, g.half_height_m])
+    touchdown = evaluate(g, uav, p)
+    assert touchdown.kind == "pad" and touchdown.landed
+    assert touchdown.deck_roll_deg == pytest.approx(4.0)
+    # Closing at the sink rate plus the deck's rise there: 1.3 m/s, within the 1.8 limit;
+    # 4 deg of roll is within 5: a safe touchdown.
+    closing = 1.0 + deck_velocity_at(uav[:3], p)[2]
+    assert -touchdown.relative_vz_mps == pytest.approx(closing)
+    assert touchdown.safe
+
+
+def test_safe_touchdown_limits():
+    s = ship()
+    g = TouchdownGeometry.from_scenario(s)
+    uav = np.zeros(12)
+    p = np.zeros(PLATFORM_STATE_SIZE)
+    p[2] = 1.0
+    uav[:3] = [0.02, 0.01, 1.0 + g.half_height_m]
+    uav[8] = -1.0
+    assert evaluate(g, uav, p).safe
+    for index, value in ((PITCH, math.radians(3.5)), (ROLL, math.radians(5.5))):
+        tilted = p.copy()
+        tilted[index] = value
+        assert evaluate(g, uav, tilted).landed and not evaluate(g, uav, tilted).safe
+    fast = uav.copy()
+    fast[8] = -1.9  # closing faster than 1.8 m/s
+    assert evaluate(g, fast, p).landed and not evaluate(g, fast, p).safe
+    rising = p.copy()
+    rising[6] = 1.0  # the deck rises into a UAV sinking at 1 m/s: 2 m/s closing
+    assert evaluate(g, uav, rising).relative_vz_mps == pytest.approx(-2.0)
+    assert not evaluate(g, uav, rising).safe
+
+
+def test_deck_motion_filter_keeps_the_course_and_drops_the_surge():
+    s = ship()
+    params = DeckFilterParams.from_scenario(s)
+    state = np.zeros(STATE_SIZE_FILTER)
+    raw, seen = [], []
+    T = params.period_s
+    for k in range(400):
+        t = k * T
+        # The UAV flies the ship's course at 5 m/s; the cue surges 8 cm at 2.7 s and heaves
+        # 20 cm at 2.7 s about a point 1.4 m ahead.
+        surge = 0.08 * math.sin(2 * math.pi * t / 2.7)
+        heave = 0.2 * math.sin(2 * math.pi * t / 2.7 + 1.0)
+        uav = np.zeros(12)
+        uav[0], uav[2], uav[6] = 5.0 * t, 1.5, 5.0
+        pose = np.zeros(CUE_POSE_SIZE)
+        pose[I["valid"]], pose[I["fwd"]], pose[I["vert"]] = 1.0, 1.42 + surge, 0.0 - heave
+        state, out = filter_step(params, state, pose, uav)
+        raw.append(pose[I["fwd"]])
+        seen.append(out[I["fwd"]])
+        if k > 100:
+            assert abs(out[I["vert"]]) < 0.2 * 0.25  # the heave is gone from vert
+    late = slice(150, None)
+    # The ship's steady 5 m/s passes without lag (the mean is kept), the surge is cut.
+    assert np.mean(seen[late]) == pytest.approx(1.42, abs=0.01)
+    assert np.std(seen[late]) < 0.5 * np.std(raw[late])
+
+
+def test_deck_motion_filter_system_and_heave_output():
+    s = ship()
+    system = DeckMotionFilter(DeckFilterParams.from_scenario(s))
+    context = system.CreateDefaultContext()
+    pose = np.zeros(CUE_POSE_SIZE)
+    pose[I["valid"]], pose[I["fwd"]], pose[I["side"]], pose[I["vert"]] = 1.0, 1.4, 0.1, -0.05
+    uav = np.zeros(12)
+    uav[2] = 1.5
+    system.cue_pose_in_input_port().FixValue(context, pose)
+    system.uav_state_input_port().FixValue(context, uav)
+    # Before any update the first estimate passes as it is.
+    np.testing.assert_allclose(system.cue_pose_output_port().Eval(context), pose, atol=1e-12)
+    # The first estimate starts the track: at its mean, still.
+    np.testing.assert_allclose(system.deck_heave_output_port().Eval(context), [0, 0])
+    # One periodic update stores the track; a cue then 10 cm higher reads as heave, and the
+    # throttle's vert sees only the low-passed part of the rise.
+    assert system.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == 0.1
+    update = system.EvalUniquePeriodicDiscreteUpdate(context)
+    context.SetDiscreteState(update.value())
+    higher = pose.copy()
+    higher[I["vert"]] = pose[I["vert"]] - 0.1
+    system.cue_pose_in_input_port().FixValue(context, higher)
+    heave = system.deck_heave_output_port().Eval(context)
+    assert heave[0] == pytest.approx(0.1 * math.exp(-0.1 / s.controller.heave_filter_s),
+                                     rel=1e-9)
+    assert heave[1] > 0  # rising
+    vert = system.cue_pose_output_port().Eval(context)[I["vert"]]
+    assert vert == pytest.approx(pose[I["vert"]] - 0.1 * (1 - math.exp(-0.1 / 4.0)), rel=1e-9)
+
+
+def test_descent_profile_and_quiet_deck():
+    # Thrust cut (-100 %): free fall, the paper's drop; a 1 m/s descent takes longer.
+    t, s2 = fm.descent_profile(0.1175, -4.0, 4.0)
+    assert t == pytest.approx(math.sqrt(2 * 0.1175 / 9.81), abs=2e-3)
+    assert s2 == pytest.approx(t**2 / 2, rel=0.02)
+    t_slow, _ = fm.descent_profile(0.5675, -1.0, 4.0)
+    assert t_slow == pytest.approx(0.5675 / 1.0 + 0.25, abs=0.05)
+    params = fm.ModeParams.from_scenario(ship())
+    assert fm.deck_quiet(params, (0.02, -0.1))
+    assert not fm.deck_quiet(params, (0.08, 0.0))
+    assert not fm.deck_quiet(params, (0.0, 0.3))
+    assert not fm.deck_quiet(params, None)
+    assert fm.deck_quiet(fm.ModeParams.from_scenario(load_scenario(None)), None)
+
+
+def test_integral_unwinds_under_a_cap_but_holds_when_replaced():
+    schedule = pid.AxisSchedule(levels=(pid.Gains(20, 6, 50),), switch_at=())
+    state = pid.initial_axis_state()
+    state, _ = pid.pid_step(schedule, state, -0.2, 0.1)  # steady: integrating allowed
+    state[0] = 8.0  # a wound-up integral (%)
+    state[3] = 40.0  # the law's last output (%)
+    capped, _ = pid.pid_step(schedule, state.copy(), -0.2, 0.1, applied=18.0, capped=True)
+    replaced, _ = pid.pid_step(schedule, state.copy(), -0.2, 0.1, applied=18.0)
+    assert capped[0] == pytest.approx(8.0 - 6 * 0.2 * 0.1)
+    assert replaced[0] == pytest.approx(8.0)
+
+
+def test_ship_validation():
+    with pytest.raises(ConfigError, match="initial.altitude_m"):
+        load_scenario(SHIP, ["initial.altitude_m: 0"])
+    with pytest.raises(ConfigError, match="platform.sea_state"):
+        load_scenario(SHIP, ["platform.sea_state: 7"])
+    with pytest.raises(ConfigError, match="platform.vehicle_length_m"):
+        load_scenario(SHIP, ["platform.vehicle_length_m: 3.0"])
+    with pytest.raises(ConfigError, match="controller.landing_quiet_heave_m"):
+        load_scenario(None, ["controller.landing_quiet_heave_m: 0.05"])
+    with pytest.raises(ConfigError, match="landing.max_deck_pitch_deg"):
+        load_scenario(SHIP, ["landing.max_deck_pitch_deg: 0"])
+
+
+def test_deck_fixed_cue_is_lost_when_the_deck_rolls():
+    # One frame at the hover point: the level-camera PnP fits the stabilised board at any
+    # attitude, the deck-fixed one only while it rolls less than 2 degrees.
+    s = ship()
+    result = {(r["stabilized"], r["roll_deg"], r["pitch_deg"]): r for r in
+              deck_attitude_sensitivity(s, [(0, 0), (1, 0), (3, 0), (0, 3)], frames=5)}
+    assert all(result[(True, *a)]["accepted_share"] == 1.0 for a in [(0, 0), (3, 0), (0, 3)])
+    assert result[(False, 0, 0)]["accepted_share"] == 1.0
+    assert result[(False, 3, 0)]["accepted_share"] == 0.0
+    assert result[(False, 0, 3)]["vert_error_m"] < 0.01  # pitch hardly matters
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_landing_on_a_ship_in_sea_state_4(seed, tmp_path):
+    s = ship([f"seed: {seed}"])
+    result = run(s, RunOptions(output_dir=tmp_path, figures=True, quiet=True))
+    assert result["safe_touchdown"], result
+    assert result["landing_error_m"] < s.landing.threshold_m * math.sqrt(2)
+    assert -result["touchdown_relative_vz_mps"] <= s.landing.max_touchdown_vz_mps
+    assert abs(result["touchdown_deck_pitch_deg"]) <= s.landing.max_deck_pitch_deg
+    assert (tmp_path / "deck_motion.png").is_file()
