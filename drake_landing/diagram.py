@@ -23,7 +23,10 @@ state) replaces the renderer and RgbdSensor. With ``control: script`` the scenar
 open-loop ``commands`` (a zero-order hold of the listed steps) replace the PID and the mode
 selector. With ``camera.render_window`` a WindowedCamera renders the estimator's frames (a
 window around the cue while it is tracked, fed back from the estimator's ``cue_box``); the
-RgbdSensor stays for the exported whole ``color_image``.
+RgbdSensor stays for the exported whole ``color_image``. With ``controller.deck_filter_s``
+or ``heave_filter_s`` (a ship) a DeckMotionFilter sits between the estimator and the PID and
+mode selector (its ``deck_heave`` to the selector); the exported ``cue_pose`` stays the
+estimator's.
 """
 
 from __future__ import annotations

@@ -28,7 +28,13 @@ Modes (the paper's, plus the take-off that precedes them):
   ``landing_predicted_fraction`` of the threshold (relaxed to
   ``landing_predicted_max_fraction`` over ``landing_predicted_relax_s`` after it is first
   reached); the time the threshold was
-  first reached is recorded as the paper's "time to achieve the landing threshold".
+  first reached is recorded as the paper's "time to achieve the landing threshold". The
+  fall is the descent at ``landing_throttle_pct`` (a drop at -100 %, a controlled descent
+  onto a ship). For a ship, also (beyond the paper): the predicted touchdown must have
+  stayed inside for ``landing_dwell_s`` (holding station), and with
+  ``landing_quiet_heave_m`` the deck must be in a lull (the cue near its mean height and
+  slow, from a DeckMotionFilter's ``deck_heave``). Blind in the last centimetres, the
+  landing keeps pace with the platform's last known velocity.
 
 The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
 TRACKING). Each axis of the override is ``PID`` (the PID's command), ``SET`` (the override
@@ -102,9 +108,9 @@ class ModeParams:
     landing_quiet_heave_m: float
     landing_quiet_rate_mps: float
     fall_time_s: float  # the descent from the hover height at the landing throttle
-    # The double time integral of the thrust's deficit fraction over that descent (s^2): the
-    # fall-back is the drag's deceleration times this (t^2 / 2 with the thrust cut; ~0 in a
-    # controlled descent, where the tilt keeps its horizontal part).
+    # The fall-back per unit of drag deceleration over that descent (s^2): t^2 / 2 with the
+    # thrust cut; less in a controlled descent, where the thrust falls short only at first
+    # and the pitch loop restores the speed (descent_profile).
     fall_back_s2: float
     drag_linear: float  # N/(m/s), the UAV's drag model (for the fall-back)
     drag_quadratic: float
@@ -117,10 +123,14 @@ class ModeParams:
         """The selector's parameters from a scenario."""
         k = s.controller
         c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
+        # The near pitch level's derivative restores lost speed: kd % per m/s of tilt, so
+        # g kd / 100 x max tilt of deceleration per m/s.
+        correction = GRAVITY_MPS2 * k.pitch_levels[-1].kd / 100.0 * math.radians(
+            s.autopilot.max_tilt_deg)
         descent = descent_profile(
             max(k.hover_height_m - s.uav.body_size_m[2] / 2, 0.0),
             k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
-            s.autopilot.vertical_speed_gain_per_s)
+            s.autopilot.vertical_speed_gain_per_s, correction)
         return cls(fwd_setpoint_m=forward_setpoint_m(s), threshold_m=s.landing.threshold_m,
                    takeoff_altitude_m=k.takeoff_altitude_m,
                    takeoff_gain_pct_per_m=k.takeoff_gain_pct_per_m,
@@ -153,21 +163,23 @@ class ModeParams:
 
 
 def descent_profile(height_m: float, vz_command_mps: float, gain_per_s: float,
-                    dt: float = 1e-3) -> tuple[float, float]:
-    """(time to descend height_m, the double integral of the thrust's deficit fraction) for
-    the autopilot's vertical loop from hover: vertical acceleration gain (vz_cmd - vz), no
-    lower than -g (the thrust cannot pull down). With the landing throttle at -100 % the
-    thrust is cut at once: sqrt(2 h / g) and t^2 / 2."""
-    t = z = vz = inner = outer = 0.0
+                    correction_per_s: float = 0.0, dt: float = 1e-3) -> tuple[float, float]:
+    """(time to descend height_m, the fall-back per unit of drag deceleration (s^2)) for the
+    autopilot's vertical loop from hover: vertical acceleration gain (vz_cmd - vz), no lower
+    than -g (the thrust cannot pull down). While the thrust is below the weight its
+    horizontal part falls short by that deficit and the UAV falls back; with the thrust
+    left (1 - deficit), the pitch loop restores the lost speed at correction_per_s. With
+    the landing throttle at -100 % the thrust is cut at once: sqrt(2 h / g) and t^2 / 2."""
+    t = z = vz = lost = back = 0.0
     while z < height_m and t < 60.0:
         accel = max(gain_per_s * (vz_command_mps - vz), -GRAVITY_MPS2)
         deficit = -accel / GRAVITY_MPS2 if accel < 0 else 0.0
         vz += accel * dt
         z -= vz * dt
-        inner += deficit * dt
-        outer += inner * dt
+        lost += (deficit - (1.0 - deficit) * correction_per_s * lost) * dt
+        back += lost * dt
         t += dt
-    return t, outer
+    return t, back
 
 
 def forward_setpoint_m(s: Scenario) -> float:
