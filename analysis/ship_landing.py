@@ -11,7 +11,8 @@ Writes ``DIR/ship_landing.json`` (per cell: runs, landed, safe, landing error an
 closing-speed percentiles, the deck attitude at touchdown, the share of valid frames; the
 deck motion of each cell; the single-frame deck-attitude sensitivity), ``DIR/ship_landing.md``
 (the tables), ``DIR/safe_rate.png``, ``DIR/closing_speed.png``, ``DIR/deck_motion.png``
-(60 s of sea state 4 at 5 m/s) and ``DIR/deck_attitude_sensitivity.png``, and each cell's
+(60 s of sea state 4 at 5 m/s) and ``DIR/deck_attitude_sensitivity.png`` (and why the lull
+helps, on the sea model alone: ``lull_benefit``), and each cell's
 runs under ``DIR/ss<S>_<speed>mps_<stabilised|deck_fixed>/``.
 """
 
@@ -19,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -34,6 +34,7 @@ from drake_landing.ship_study import (
     cell_overrides,
     cell_summary,
     deck_attitude_sensitivity,
+    lull_benefit,
     markdown,
     sea_state_table,
 )
@@ -86,10 +87,10 @@ def closing_speed_figure(rows_by_cell, limit_mps):
     return fig
 
 
-def sensitivity_figure(sensitivity):
+def sensitivity_figure(sensitivity, max_reprojection_px):
     from matplotlib.figure import Figure
-    fig = Figure(figsize=(10, 4))
-    ax_valid, ax_err = fig.subplots(1, 2)
+    fig = Figure(figsize=(12, 4))
+    ax_valid, ax_rms, ax_err = fig.subplots(1, 3)
     for stabilized, style in ((True, "-o"), (False, "--x")):
         for axis, colour in (("roll", "r"), ("pitch", "k")):
             other = "pitch_deg" if axis == "roll" else "roll_deg"
@@ -99,16 +100,19 @@ def sensitivity_figure(sensitivity):
             label = f"{axis}, {'stabilised' if stabilized else 'deck-fixed'}"
             ax_valid.plot(x, [100 * p[1]["accepted_share"] for p in pts], style, color=colour,
                           label=label)
-            ax_err.plot(x, [100 * p[1]["side_error_m"] for p in pts], style, color=colour,
+            ax_rms.plot(x, [p[1]["fit_rms_px"] for p in pts], style, color=colour, label=label)
+            ax_err.plot(x, [p[1]["fit_yaw_error_deg"] for p in pts], style, color=colour,
                         label=label)
-    ax_valid.set_xlabel("deck attitude (deg)")
+    ax_rms.axhline(max_reprojection_px, color="m", ls=":", label="acceptance limit")
     ax_valid.set_ylabel("frames accepted (%)")
-    ax_err.set_xlabel("deck attitude (deg)")
-    ax_err.set_ylabel("mean |side error| of accepted frames (cm)")
-    for ax in (ax_valid, ax_err):
+    ax_rms.set_ylabel("level fit RMS reprojection error (px)")
+    ax_rms.set_yscale("log")
+    ax_err.set_ylabel("level fit |yaw error| (deg), checks off")
+    for ax in (ax_valid, ax_rms, ax_err):
+        ax.set_xlabel("deck attitude (deg)")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("One frame at the hover point: the level-camera estimate of the cue")
+    fig.suptitle("One frame at the hover point: the level-camera (4-DoF) estimate of the cue")
     fig.tight_layout()
     return fig
 
@@ -158,6 +162,7 @@ def main(argv=None) -> int:
 
     grid = [(r, 0.0) for r in ROLL_GRID_DEG] + [(0.0, p) for p in ROLL_GRID_DEG if p != 0]
     report["deck_attitude_sensitivity"] = deck_attitude_sensitivity(base, grid, seed=args.seed)
+    report["lull_benefit"] = lull = lull_benefit(base)
     (args.output / "ship_landing.json").write_text(json.dumps(report, indent=2) + "\n")
 
     md = [f"# Ship landing: {args.runs} landings per cell (`{SCENARIO}`, keypoint camera)", "",
@@ -172,15 +177,24 @@ def main(argv=None) -> int:
         md.append(f"| {m['sea_state']} | {m['speed_mps']:g} m/s | {m['hs_m']:.2f} | "
                   f"{m['tp_s']:.1f} | {m['pad_heave_m']:.2f} | {m['pad_vz_mps']:.2f} | "
                   f"{m['roll_deg']:.1f} | {m['pitch_deg']:.1f} |")
-    md += ["", "One frame at the hover point, 0.3 px corner noise: frames accepted by the "
-           "level-camera PnP, mean |side| / |vert| error of the accepted ones (cm):", "",
-           "| mounting | roll (deg) | pitch (deg) | accepted | side (cm) | vert (cm) |",
-           "|---|---|---|---|---|---|"]
+    md += ["", f"Why the lull (sea state {base.platform.sea_state}, "
+           f"{base.platform.speed_mps:g} m/s, the sea model alone, 40 records of 120 s): a "
+           f"descent started at any instant is unsafe {100 * lull['all']['unsafe_share']:.1f} % "
+           f"of the time (closing {100 * lull['all']['closing_share']:.1f} %, pitch "
+           f"{100 * lull['all']['pitch_share']:.1f} %, roll "
+           f"{100 * lull['all']['roll_share']:.2f} %); started in a lull "
+           f"({100 * lull['lull']['starts'] / lull['all']['starts']:.0f} % of the instants), "
+           f"{100 * lull['lull']['unsafe_share']:.1f} %."]
+    md += ["", "One frame at the hover point, 0.3 px corner noise, 20 draws: frames accepted by "
+           "the level-camera PnP; with its checks off, the level fit's RMS reprojection error "
+           "and mean |side| (cm), |vert| (cm) and |yaw| (deg) errors:", "",
+           "| mounting | roll (deg) | pitch (deg) | accepted | fit RMS (px) | side (cm) | "
+           "vert (cm) | yaw (deg) |", "|---|---|---|---|---|---|---|---|"]
     for s in report["deck_attitude_sensitivity"]:
-        side = "-" if math.isnan(s["side_error_m"]) else f"{100 * s['side_error_m']:.1f}"
-        vert = "-" if math.isnan(s["vert_error_m"]) else f"{100 * s['vert_error_m']:.2f}"
         md.append(f"| {'stabilised' if s['stabilized'] else 'deck-fixed'} | {s['roll_deg']:g} | "
-                  f"{s['pitch_deg']:g} | {100 * s['accepted_share']:.0f} % | {side} | {vert} |")
+                  f"{s['pitch_deg']:g} | {100 * s['accepted_share']:.0f} % | "
+                  f"{s['fit_rms_px']:.2f} | {100 * s['fit_side_error_m']:.1f} | "
+                  f"{100 * s['fit_vert_error_m']:.2f} | {s['fit_yaw_error_deg']:.2f} |")
     (args.output / "ship_landing.md").write_text("\n".join(md) + "\n")
 
     from drake_landing.plots import deck_motion_figure
@@ -199,7 +213,8 @@ def main(argv=None) -> int:
                        title=f"Deck motion at the pad: sea state {base.platform.sea_state}, "
                              f"{base.platform.speed_mps:g} m/s (model scale)").savefig(
         args.output / "deck_motion.png", dpi=100)
-    sensitivity_figure(report["deck_attitude_sensitivity"]).savefig(
+    sensitivity_figure(report["deck_attitude_sensitivity"],
+                       base.estimator.max_reprojection_error_px).savefig(
         args.output / "deck_attitude_sensitivity.png", dpi=100)
     print(args.output / "ship_landing.md")
     return 0

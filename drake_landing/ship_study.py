@@ -5,6 +5,7 @@ is worse: the level-camera estimate of a board that rolls and pitches with the d
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 
 import numpy as np
@@ -136,11 +137,15 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
     the deck-fixed board. Errors are against the level truth the controllers need (the
     camera relative to the board's centre in the ship's level heading frame). Returns per
     (mounting, roll, pitch): the share of frames accepted and the mean absolute fwd, side,
-    vert (m) and yaw (deg) errors of the accepted ones."""
+    vert (m) and yaw (deg) errors of the accepted ones; and with the acceptance checks off,
+    the level fit's RMS reprojection error (px) and its mean absolute errors (``fit_*``):
+    how far a rolled or pitched board is from what the 4-DoF model can explain."""
     from .gimbal_frame import X_WG_from_state
     K = camera_lib.opencv_camera_matrix(scenario.camera)
     setup = EstimatorSetup.from_scenario(scenario, K)
     rng = np.random.default_rng(seed)
+    unchecked = dataclasses.replace(setup.pose, max_reprojection_error_px=1e9,
+                                    max_abs_yaw_rad=math.pi)
     out = []
     for stabilized in (True, False):
         cue = copy.deepcopy(scenario.cue)
@@ -156,19 +161,81 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
             level.stabilized = True
             truth = cue_model.relative_pose(X_WC, X_WQ_from_state(state, level))
             X_WQ = X_WQ_from_state(state, cue)
-            errors, accepted = [], 0
+            errors, fit_errors, fit_rms, accepted = [], [], [], 0
             for _ in range(frames):
                 uv = project_keypoints(K, X_WC, X_WQ, corners_Q, scenario.camera.width,
                                        scenario.camera.height, 1e3, noise_px, rng)
+                fit = vision.estimate_pose(K, setup.corners_Q, uv, unchecked)
+                if fit is not None:
+                    fit_rms.append(fit.reprojection_error_px)
+                    fit_errors.append(np.abs(fit.as_array() - truth))
                 pose = vision.estimate_pose(K, setup.corners_Q, uv, setup.pose)
                 if pose is None:
                     continue
                 accepted += 1
                 errors.append(np.abs(pose.as_array() - truth))
             mean = np.mean(errors, axis=0) if errors else np.full(4, np.nan)
+            fit_mean = np.mean(fit_errors, axis=0) if fit_errors else np.full(4, np.nan)
             out.append({"stabilized": stabilized, "roll_deg": roll_deg, "pitch_deg": pitch_deg,
                         "accepted_share": accepted / frames,
                         "fwd_error_m": float(mean[0]), "side_error_m": float(mean[1]),
                         "vert_error_m": float(mean[2]),
-                        "yaw_error_deg": float(math.degrees(mean[3]))})
+                        "yaw_error_deg": float(math.degrees(mean[3])),
+                        "fit_rms_px": float(np.mean(fit_rms)) if fit_rms else math.nan,
+                        "fit_side_error_m": float(fit_mean[1]),
+                        "fit_vert_error_m": float(fit_mean[2]),
+                        "fit_yaw_error_deg": float(math.degrees(fit_mean[3]))})
     return out
+
+
+def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
+                 dt: float = 0.01) -> dict:
+    """Why land in a lull, on the sea model alone: a descent (the autopilot's first-order
+    vertical loop at the landing throttle, from the hover height above the pad's mean)
+    started at every 0.1 s of `seeds` seeded records, judged by the safe-touchdown limits;
+    all starts against those in a lull of the cue's heave (the mode selector's test, on the
+    exact heave and a 0.2 s smoothed rate). Returns the unsafe shares and what made them."""
+    p, k, lim = scenario.platform, scenario.controller, scenario.landing
+    v_cmd = k.landing_throttle_pct * 0.01 * scenario.autopilot.max_vertical_speed_mps
+    gain = scenario.autopilot.vertical_speed_gain_per_s
+    start_height = k.hover_height_m - scenario.uav.body_size_m[2] / 2
+    cue_aft = p.pad_aft_m - scenario.cue.forward_offset_m
+    counts = {"all": [0, 0, 0, 0, 0], "lull": [0, 0, 0, 0, 0]}  # n, unsafe, vz, pitch, roll
+    t = np.arange(0.0, duration_s, dt)
+    a_mean = 1.0 - math.exp(-dt / max(k.heave_filter_s, dt))
+    a_rate = 1.0 - math.exp(-dt / 0.2)
+    for seed in range(seeds):
+        m = DeckMotion(ShipParams.from_platform(p), seed)
+        heave, pitch, roll = m.hull_history(t)
+        pad_z = heave + p.pad_aft_m * np.sin(pitch)
+        cue_z = heave + cue_aft * np.sin(pitch)
+        pad_vz = np.gradient(pad_z, t)
+        mean = np.zeros_like(cue_z)
+        rate = np.zeros_like(cue_z)
+        raw_rate = np.gradient(cue_z, t)
+        for i in range(1, len(t)):
+            mean[i] = mean[i - 1] + a_mean * (cue_z[i] - mean[i - 1])
+            rate[i] = rate[i - 1] + a_rate * (raw_rate[i] - rate[i - 1])
+        for i0 in range(int(20.0 / dt), len(t) - int(5.0 / dt), int(0.1 / dt)):
+            z, vz, i = start_height, 0.0, i0
+            while z > pad_z[i] and i < len(t) - 1:
+                vz += max(gain * (v_cmd - vz), -9.81) * dt
+                z += vz * dt
+                i += 1
+            fails = (pad_vz[i] - vz > lim.max_touchdown_vz_mps,
+                     abs(math.degrees(pitch[i])) > lim.max_deck_pitch_deg,
+                     abs(math.degrees(roll[i])) > lim.max_deck_roll_deg)
+            quiet = (abs(cue_z[i0] - mean[i0]) <= k.landing_quiet_heave_m
+                     and abs(rate[i0]) <= k.landing_quiet_rate_mps)
+            for name, on in (("all", True), ("lull", quiet)):
+                if on:
+                    c = counts[name]
+                    c[0] += 1
+                    c[1] += any(fails)
+                    for j, f in enumerate(fails):
+                        c[2 + j] += f
+    return {name: {"starts": c[0], "unsafe_share": c[1] / c[0] if c[0] else None,
+                   "closing_share": c[2] / c[0] if c[0] else None,
+                   "pitch_share": c[3] / c[0] if c[0] else None,
+                   "roll_share": c[4] / c[0] if c[0] else None}
+            for name, c in counts.items()}

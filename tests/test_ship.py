@@ -332,3 +332,11 @@ def test_landing_on_a_ship_in_sea_state_4(seed, tmp_path):
     assert -result["touchdown_relative_vz_mps"] <= s.landing.max_touchdown_vz_mps
     assert abs(result["touchdown_deck_pitch_deg"]) <= s.landing.max_deck_pitch_deg
     assert (tmp_path / "deck_motion.png").is_file()
+
+
+def test_landing_in_a_lull_is_safer_on_the_sea_model():
+    from drake_landing.ship_study import lull_benefit
+    result = lull_benefit(ship(), seeds=6, duration_s=80.0)
+    assert result["lull"]["starts"] > 0.05 * result["all"]["starts"]
+    assert result["lull"]["unsafe_share"] < 0.5 * result["all"]["unsafe_share"]
+    assert result["lull"]["closing_share"] <= result["all"]["closing_share"]
