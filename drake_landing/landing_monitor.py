@@ -84,9 +84,13 @@ class TouchdownGeometry:
     def from_scenario(cls, s: Scenario) -> TouchdownGeometry:
         """The touchdown surfaces of a scenario's platform and cue."""
         p = s.platform
+        deck_range, deck_half_width = deck_x_range_m(p), p.vehicle_width_m / 2
+        if p.kind == "ship":
+            # The whole hull's top is deck (the flight deck is its aft part), not the sea.
+            deck_range = (p.pad_aft_m - p.ship_length_m / 2, p.pad_aft_m + p.ship_length_m / 2)
+            deck_half_width = p.ship_beam_m / 2
         return cls(half_height_m=s.uav.body_size_m[2] / 2, pad_half_m=p.pad_size_m / 2,
-                   deck_x_range_m=deck_x_range_m(p),
-                   deck_half_width_m=p.vehicle_width_m / 2,
+                   deck_x_range_m=deck_range, deck_half_width_m=deck_half_width,
                    has_deck=p.show_vehicle and p.deck_height_m > 0,
                    deck_height_m=p.deck_height_m, cue_plane_m=s.cue.forward_offset_m,
                    cue_half_m=3 * s.cue.square_m, cue_centre_up_m=s.cue.height_m,
