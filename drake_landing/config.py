@@ -31,6 +31,8 @@ from pydrake.systems.analysis import SimulatorConfig
 GRAVITY_MPS2 = 9.81
 
 PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary", "ship")
+# The cue plug-ins (drake_landing.cues.CUES).
+CUE_KINDS = ("checkerboard",)
 CONTROL_KINDS = ("closed_loop", "script")
 CAMERA_KINDS = ("rendered", "keypoints")
 
@@ -187,6 +189,7 @@ class CueConfig:
     panel is 6 squares wide), its plane forward_offset_m ahead of the pad centre and its
     centre height_m above the pad surface, facing the approaching UAV."""
 
+    kind: str = "checkerboard"  # the plug-in (drake_landing.cues)
     square_m: float = 0.12
     forward_offset_m: float = 1.0
     height_m: float = 0.25
@@ -816,6 +819,8 @@ def validate(s: Scenario) -> None:
         _validate_ship(s)
 
     c = s.cue
+    _require(c.kind in CUE_KINDS, "cue.kind",
+             f"must be one of {', '.join(CUE_KINDS)} (got {c.kind!r})")
     _positive(c.square_m, "cue.square_m")
     _require(c.forward_offset_m > p.pad_size_m / 2, "cue.forward_offset_m",
              f"must put the cue beyond the pad's front edge (> {p.pad_size_m / 2:.4f} m, "

@@ -11,8 +11,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
-from . import cue_model, pose_filter, vision
+from . import pose_filter, vision
 from .config import Scenario
+from .cues import Cue, make_cue
 from .uav_dynamics import STATE_SIZE
 
 CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
@@ -31,20 +32,21 @@ class EstimatorSetup:
     K: np.ndarray
     width: int
     height: int
-    corners_Q: np.ndarray
+    corners_Q: np.ndarray  # the cue's model points (cue.points_Q)
     detector: vision.DetectorParams
     pose: vision.PoseParams
     filter: pose_filter.FilterParams
     period_s: float
     yaw_prior_sigma_rad: float  # 0: no prior
+    cue: Cue | None = None  # the plug-in that detects the points (None: the checkerboard)
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> EstimatorSetup:
         """The estimator's parameters from a scenario and the camera matrix K."""
         e, cam = scenario.estimator, scenario.camera
+        cue = make_cue(scenario.cue)
         return cls(
-            K=K, width=cam.width, height=cam.height,
-            corners_Q=cue_model.inner_corners_Q(scenario.cue),
+            K=K, width=cam.width, height=cam.height, corners_Q=cue.points_Q, cue=cue,
             detector=vision.DetectorParams(
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
@@ -65,15 +67,20 @@ def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.
     """One frame's raw measurement: (pose or None, the ordered corners used or None).
     yaw_prior: (yaw, sigma) rad from the filter while tracking, or None."""
     if grey is not None:
-        detection = vision.detect_corners(grey, prior_box, setup.detector)
+        detect = setup.cue.detect if setup.cue is not None else vision.detect_corners
+        detection = detect(grey, prior_box, setup.detector)
         if detection is None:
             return None, None
-        corners, p_Q = detection.corners, setup.corners_Q
+        points = detection.corners
     else:
-        seen = np.all(np.isfinite(keypoints), axis=1)
-        if seen.sum() < 4:
-            return None, None
-        corners, p_Q = keypoints[seen], setup.corners_Q[seen]
+        points = keypoints
+    # A plug-in may see part of its points (NaN rows), as the synthetic camera does.
+    seen = np.all(np.isfinite(points), axis=1)
+    min_points = setup.cue.min_points if setup.cue is not None else 4
+    if seen.sum() < min_points:
+        return None, None
+    corners, p_Q = (points, setup.corners_Q) if seen.all() else (points[seen],
+                                                                  setup.corners_Q[seen])
     pose = vision.estimate_pose(setup.K, p_Q, corners, setup.pose, yaw_prior)
     return pose, (corners if pose is not None else None)
 
@@ -100,8 +107,9 @@ class CuePoseEstimator(LeafSystem):
         - frame_age
 
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
-    - ``keypoints``: (9, 2) array of pixel positions, NaN rows for unseen corners, in the
-      order of :func:`drake_landing.cue_model.inner_corners_Q` (the synthetic camera).
+    - ``keypoints``: (N, 2) array of pixel positions, NaN rows for unseen points, in the
+      order of the cue plug-in's ``points_Q`` (the synthetic camera; 9 corners for the
+      checkerboard).
     - ``uav_state`` (12): only its heading (index 5, the autopilot's own attitude estimate,
       no GPS) is read: the yaw prior is carried over the UAV's turn since the last frame, so
       the prior follows the cue when the UAV yaws instead of holding the solve back (and,
@@ -134,7 +142,7 @@ class CuePoseEstimator(LeafSystem):
                 "color_image", AbstractValue.Make(ImageRgba8U()))
         else:
             self._input = self.DeclareAbstractInputPort(
-                "keypoints", AbstractValue.Make(np.full((vision.N_CORNERS, 2), np.nan)))
+                "keypoints", AbstractValue.Make(np.full((len(setup.corners_Q), 2), np.nan)))
         self._pose_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
         self._raw_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
         self._filter_state = self.DeclareDiscreteState(

@@ -9,10 +9,10 @@ from pydrake.systems.framework import LeafSystem
 
 from . import cue_model, faults
 from .config import CameraConfig, CueConfig
+from .cues import make_cue
 from .gimbal_frame import R_GC
 from .platform_path import PLATFORM_STATE_SIZE
 from .platform_trajectory import X_WQ_from_state
-from .vision import N_CORNERS
 
 X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
 
@@ -68,17 +68,18 @@ class KeypointCamera(LeafSystem):
     def __init__(self, K: np.ndarray, camera: CameraConfig, cue: CueConfig, period_s: float,
                  seed: int, occlusion_fraction: float = 0.0):
         super().__init__()
-        self._occlusion_half_width = 0.5 * occlusion_fraction * cue_model.SQUARES * cue.square_m
+        plugin = make_cue(cue)
+        self._occlusion_half_width = 0.5 * occlusion_fraction * plugin.pattern_width_m
         self._K = np.asarray(K, float)
         self._camera = camera
-        self._corners_Q = cue_model.inner_corners_Q(cue)
+        self._corners_Q = plugin.points_Q
         self._cue = cue
         self._period = period_s
         self._seed = seed
         self._X_WG = self.DeclareAbstractInputPort("X_WG", AbstractValue.Make(RigidTransform()))
         self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
         self._output = self.DeclareAbstractOutputPort(
-            "keypoints", lambda: AbstractValue.Make(np.full((N_CORNERS, 2), np.nan)),
+            "keypoints", lambda: AbstractValue.Make(np.full((len(self._corners_Q), 2), np.nan)),
             self._calc)
 
     def X_WG_input_port(self):

@@ -14,6 +14,7 @@ from pydrake.systems.framework import (
 )
 
 from .config import Scenario, deck_x_range_m
+from .cues import make_cue
 from .platform_path import (
     PITCH,
     PITCH_RATE,
@@ -93,7 +94,7 @@ class TouchdownGeometry:
                    deck_x_range_m=deck_range, deck_half_width_m=deck_half_width,
                    has_deck=p.show_vehicle and p.deck_height_m > 0,
                    deck_height_m=p.deck_height_m, cue_plane_m=s.cue.forward_offset_m,
-                   cue_half_m=3 * s.cue.square_m, cue_centre_up_m=s.cue.height_m,
+                   cue_half_m=make_cue(s.cue).panel_size_m / 2, cue_centre_up_m=s.cue.height_m,
                    uav_half_length_m=s.uav.body_size_m[0] / 2,
                    threshold_m=s.landing.threshold_m, cue_stabilized=s.cue.stabilized,
                    max_touchdown_vz_mps=s.landing.max_touchdown_vz_mps,

@@ -8,12 +8,12 @@ from pydrake.math import RigidTransform
 
 from . import cue_model
 from .config import CueConfig, FaultsConfig, PlatformConfig, deck_x_range_m
+from .cues import make_cue
 from .geometry_util import FramePoseSource, add_visual
 from .paths import MODELS_PACKAGE, resolve_model_url
 from .platform_path import PLATFORM_STATE_SIZE
 from .platform_trajectory import X_WP_from_state, X_WQ_from_state
 
-CUE_URL = f"package://{MODELS_PACKAGE}/cue_board.obj"
 DISTRACTOR_URL = f"package://{MODELS_PACKAGE}/distractor_board.obj"
 # Light surfaces next to the board keep the contrast the chessboard detector needs.
 DECK_RGBA = Rgba(0.78, 0.78, 0.76, 1.0)
@@ -64,7 +64,7 @@ class PlatformGeometry(FramePoseSource):
         X_PQ = RigidTransform()  # on the cue's own frame
         panel = cue_model.panel_size_m(cue)
         if faults.occlusion_fraction > 0:
-            width = faults.occlusion_fraction * cue_model.SQUARES * cue.square_m
+            width = faults.occlusion_fraction * make_cue(cue).pattern_width_m
             thickness = 0.02
             add_visual(sg, src, frame, "occluding_bar", Box(width, panel, thickness),
                        X_PQ @ RigidTransform([0, 0, -cue_model.OCCLUSION_OFFSET_M
@@ -103,18 +103,11 @@ class PlatformGeometry(FramePoseSource):
                                                   PAD_THICKNESS_M),
                        RigidTransform([0, 0, -PAD_THICKNESS_M / 2]), PAD_RGBA, label=LABEL_PAD)
 
-        panel = cue_model.panel_size_m(cue)
-        X_PQ = RigidTransform()  # the board and its backing on the cue frame
-        cue_frame = self._cue_frame_id
-        add_visual(sg, src, cue_frame, "cue_board",
-                   Mesh(resolve_model_url(CUE_URL), np.array([panel, panel, 1.0])),
-                   X_PQ, None, label=LABEL_CUE)
-        # A backing panel 3 cm behind the board (nearer, the depth buffer cannot separate
-        # it from the board at 30 m and it shows through the texture).
-        backing = 0.01
-        add_visual(sg, src, cue_frame, "cue_backing", Box(panel, panel, backing),
-                   X_PQ @ RigidTransform([0, 0, 0.03 + backing / 2]), POST_RGBA,
-                   label=LABEL_CUE)
+        plugin = make_cue(cue)
+        panel = plugin.panel_size_m
+        for v in plugin.visuals():  # the board (and its backing) on the cue frame
+            add_visual(sg, src, self._cue_frame_id, v.name, v.shape, v.X_QG, v.rgba,
+                       label=LABEL_CUE)
         post_bottom = -height
         post_top = cue.height_m - panel / 2
         if post_top - post_bottom > 0.01:

@@ -14,6 +14,7 @@ from . import camera as camera_lib
 from . import cue_model, vision
 from .config import Scenario
 from .cue_pose_estimator import EstimatorSetup
+from .cues import make_cue
 from .flight_modes import forward_setpoint_m, vertical_setpoint_m
 from .keypoint_camera import X_GC, project_keypoints
 from .platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL
@@ -150,7 +151,7 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
     for stabilized in (True, False):
         cue = copy.deepcopy(scenario.cue)
         cue.stabilized = stabilized
-        corners_Q = cue_model.inner_corners_Q(cue)
+        corners_Q = make_cue(cue).points_Q
         for roll_deg, pitch_deg in attitudes_deg:
             state = np.zeros(PLATFORM_STATE_SIZE)
             state[2] = scenario.platform.deck_height_m

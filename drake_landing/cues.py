@@ -1,0 +1,135 @@
+"""The cue plug-in interface (issue [J]): any visual cue of known geometry.
+
+The paper: the cue "does not have to be of any special shape or size as long as its
+dimensions are known". A :class:`Cue` says what the rest of the package needs of one:
+
+- ``points_Q``: its model points (N, 3) in the cue frame Q (origin at the pattern's centre,
+  x right, y down as the approaching UAV sees it, z into the board), in a fixed order;
+- ``detect(grey, prior_box, params)``: those points found in a grey frame, as (N, 2) pixel
+  positions in the same order with NaN rows for points not seen (a partial view), or None;
+- ``visuals()``: how to draw it, as shapes on the frame Q (SceneGraph registers them);
+- its sizes: ``panel_size_m`` (the whole board) and ``pattern_width_m`` (the part that
+  carries the points), for the touchdown monitor's strike check and the fault layer.
+
+The estimator solves the pose from whatever points a detection (or the synthetic camera)
+gives, at least ``min_points``; the filter, the modes and the controllers only see the pose.
+``make_cue(config)`` picks the implementation from ``cue.kind``.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydrake.geometry import Box, Mesh, Rgba
+from pydrake.math import RigidTransform
+
+from . import cue_model, vision
+from .config import CueConfig
+from .paths import MODELS_PACKAGE, resolve_model_url
+
+BACKING_RGBA = Rgba(0.35, 0.35, 0.35, 1.0)
+# The backing panel 3 cm behind the board (nearer, the depth buffer cannot separate it from
+# the board at 30 m and it shows through the texture).
+BACKING_GAP_M, BACKING_THICKNESS_M = 0.03, 0.01
+
+
+@dataclass(frozen=True)
+class Visual:
+    """One shape of a cue on its frame Q: rgba None keeps a mesh's own (textured)
+    material."""
+    name: str
+    shape: Any
+    X_QG: RigidTransform
+    rgba: Rgba | None = None
+
+
+class Cue(abc.ABC):
+    """A visual cue of known geometry (see the module docstring)."""
+
+    kind: str = ""
+    min_points: int = 4
+
+    def __init__(self, config: CueConfig):
+        self.config = config
+
+    @property
+    @abc.abstractmethod
+    def points_Q(self) -> np.ndarray:
+        """(N, 3) model points in Q, in the fixed order of detections."""
+
+    @property
+    @abc.abstractmethod
+    def panel_size_m(self) -> float:
+        """Side of the (square) board, m."""
+
+    @property
+    @abc.abstractmethod
+    def pattern_width_m(self) -> float:
+        """Width of the patterned part that carries the points, m."""
+
+    @abc.abstractmethod
+    def detect(self, grey: np.ndarray, prior_box=None,
+               params: vision.DetectorParams | None = None) -> vision.Detection | None:
+        """The points in a grey frame: (N, 2) px in points_Q's order, NaN rows for unseen
+        ones; None when the cue is not found. prior_box = (u_min, v_min, u_max, v_max) of
+        the last detection, for a search around it first; params: the detector's crop and
+        scale settings (None: the defaults)."""
+
+    @abc.abstractmethod
+    def visuals(self) -> list[Visual]:
+        """The shapes that draw the board on its frame Q."""
+
+    @property
+    def n_points(self) -> int:
+        return len(self.points_Q)
+
+
+class CheckerboardCue(Cue):
+    """The paper's cue: 4 x 4 squares of cue.square_m with a one-square white margin, its
+    9 inner corners found by OpenCV's chessboard detector with sub-pixel refinement, tracked
+    in a crop, in a fixed order, other checkerboards rejected by the margin check."""
+
+    kind = "checkerboard"
+
+    def __init__(self, config: CueConfig):
+        super().__init__(config)
+        self._points_Q = cue_model.inner_corners_Q(config)
+
+    @property
+    def points_Q(self) -> np.ndarray:
+        return self._points_Q
+
+    @property
+    def panel_size_m(self) -> float:
+        return cue_model.panel_size_m(self.config)
+
+    @property
+    def pattern_width_m(self) -> float:
+        return cue_model.SQUARES * self.config.square_m
+
+    def detect(self, grey, prior_box=None, params=None):
+        return vision.detect_corners(grey, prior_box, params or vision.DetectorParams())
+
+    def visuals(self) -> list[Visual]:
+        panel = self.panel_size_m
+        url = f"package://{MODELS_PACKAGE}/cue_board.obj"
+        return [Visual("cue_board", Mesh(resolve_model_url(url), np.array([panel, panel, 1.0])),
+                       RigidTransform()),
+                Visual("cue_backing", Box(panel, panel, BACKING_THICKNESS_M),
+                       RigidTransform([0, 0, BACKING_GAP_M + BACKING_THICKNESS_M / 2]),
+                       BACKING_RGBA)]
+
+
+CUES: dict[str, type[Cue]] = {CheckerboardCue.kind: CheckerboardCue}
+
+
+def make_cue(config: CueConfig) -> Cue:
+    """The cue plug-in for a scenario's cue section (``cue.kind``)."""
+    try:
+        return CUES[config.kind](config)
+    except KeyError:
+        raise ValueError(f"unknown cue.kind {config.kind!r} (known: "
+                         f"{', '.join(CUES)})") from None

@@ -1,0 +1,105 @@
+"""The cue plug-in interface: every registered cue honours the contract, and a cue that is
+not the checkerboard flies the estimator through it."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from pydrake.math import RollPitchYaw
+
+from drake_landing import config as config_lib
+from drake_landing import vision
+from drake_landing.config import ConfigError, CueConfig, load_scenario
+from drake_landing.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.cues import CUES, CheckerboardCue, Cue, Visual, make_cue
+from drake_landing.vision_study import CueRenderer
+
+
+def test_registry_matches_the_config_kinds():
+    assert set(CUES) == set(config_lib.CUE_KINDS)
+    assert isinstance(make_cue(CueConfig()), CheckerboardCue)
+    with pytest.raises(ConfigError, match="cue.kind"):
+        load_scenario(None, ["cue.kind: no_such_cue"])
+    with pytest.raises(ValueError, match="no_such_cue"):
+        make_cue(CueConfig(kind="no_such_cue"))
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    return CueRenderer()
+
+
+@pytest.mark.parametrize("kind", sorted(CUES))
+def test_every_cue_honours_the_contract(kind, renderer):
+    cue = make_cue(CueConfig(kind=kind))
+    p = cue.points_Q
+    assert p.ndim == 2 and p.shape[1] == 3 and len(p) >= cue.min_points >= 4
+    np.testing.assert_allclose(p[:, 2], 0.0)  # on the board's plane
+    np.testing.assert_allclose(p.mean(axis=0)[:2], 0.0, atol=1e-12)  # Q at the centre
+    assert cue.panel_size_m >= cue.pattern_width_m > 0
+    assert all(isinstance(v, Visual) for v in cue.visuals()) and cue.visuals()
+    # Found where it is in a rendered frame, in the fixed order, nothing in an empty one.
+    grey, truth = renderer.render(3.0, 0.2, -0.1, math.radians(8))
+    detection = cue.detect(grey)
+    assert detection is not None and detection.corners.shape == (len(p), 2)
+    expected = renderer.projected_corners(truth)
+    np.testing.assert_allclose(detection.corners, expected, atol=1.0)
+    assert cue.detect(np.full_like(grey, 200)) is None
+
+
+class FiveDotCue(Cue):
+    """A plug-in written outside the package: five dots (a square's corners and its
+    centre), detected here from a table of where they are (a stand-in for any detector)."""
+
+    kind = "five_dots"
+
+    def __init__(self, config, found_px):
+        super().__init__(config)
+        self.found_px = found_px
+
+    @property
+    def points_Q(self):
+        return np.array([[-0.2, -0.2, 0], [0.2, -0.2, 0], [0.2, 0.2, 0], [-0.2, 0.2, 0],
+                         [0.0, 0.0, 0.0]])
+
+    @property
+    def panel_size_m(self):
+        return 0.5
+
+    @property
+    def pattern_width_m(self):
+        return 0.4
+
+    def detect(self, grey, prior_box=None, params=None):
+        return vision.Detection(corners=self.found_px, method="table")
+
+    def visuals(self):
+        return []
+
+
+def test_the_estimator_solves_any_plug_in_from_the_points_it_sees():
+    scenario = load_scenario(None, ["camera.kind: rendered"])
+    K = vision.camera_matrix(1280, 720, 933.0, 933.0, 639.5, 359.5)
+    setup = EstimatorSetup.from_scenario(scenario, K)
+    truth = (2.5, 0.1, -0.05, math.radians(5))
+    fwd, side, vert, yaw = truth
+    R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
+    t_C = -R_CQ @ np.array([-side, -vert, -fwd])
+    dots = FiveDotCue(scenario.cue, None)
+    uv = vision.project(K, R_CQ, t_C, dots.points_Q)
+    dots.found_px = uv
+    plugged = dataclasses.replace(setup, cue=dots, corners_Q=dots.points_Q)
+    pose, corners = measure_frame(plugged, np.zeros((720, 1280), np.uint8), None, None)
+    assert pose is not None
+    np.testing.assert_allclose(pose.as_array(), truth, atol=1e-6)
+    # A partial view (a NaN row, an occluded dot): solved from the four it sees.
+    hidden = uv.copy()
+    hidden[1] = np.nan
+    dots.found_px = hidden
+    pose, corners = measure_frame(plugged, np.zeros((720, 1280), np.uint8), None, None)
+    np.testing.assert_allclose(pose.as_array(), truth, atol=1e-6)
+    assert len(corners) == 4
+    # Two hidden: three points are below min_points, no pose.
+    hidden[2] = np.nan
+    assert measure_frame(plugged, np.zeros((720, 1280), np.uint8), None, None) == (None, None)
