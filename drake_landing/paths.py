@@ -34,7 +34,8 @@ def models_dir() -> Path:
 
 MODEL_FILES = ("package.xml", "cue_board.obj", "cue_board.mtl", "cue_checkerboard_4x4.png",
                "distractor_board.obj", "distractor_board.mtl",
-               "distractor_checkerboard_5x5.png")
+               "distractor_checkerboard_5x5.png", "cue_aruco_board.obj", "cue_aruco_board.mtl",
+               "cue_aruco_2x2.png")
 
 
 def missing_model_files() -> list[str]:

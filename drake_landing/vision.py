@@ -418,10 +418,14 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     ok, rvec, tvec, inliers = cv2.solvePnPRansac(
         obj, img, K, None, flags=cv2.SOLVEPNP_IPPE,
         reprojectionError=params.ransac_reprojection_px, iterationsCount=100, confidence=0.999)
-    if not ok or inliers is None or len(inliers) < 4:
-        # RANSAC's minimal samples degenerate on a small, far board; every corner at once
-        # still fits (the reprojection check below stays the judge).
+    if not ok or inliers is None or len(inliers) < 4 or not (
+            np.all(np.isfinite(rvec)) and np.all(np.isfinite(tvec))):
+        # RANSAC's minimal samples degenerate on a small, far board (and IPPE's can come
+        # back NaN with ok set, a board seen exactly head-on); every corner at once still
+        # fits (the reprojection check below stays the judge).
         ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, flags=cv2.SOLVEPNP_IPPE)
+        if not ok or not (np.all(np.isfinite(rvec)) and np.all(np.isfinite(tvec))):
+            ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, flags=cv2.SOLVEPNP_ITERATIVE)
         if not ok:
             return None
     # Refine on every corner: a grid from the detector is all right or all wrong, and the

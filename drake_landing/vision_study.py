@@ -114,11 +114,20 @@ def measure(renderer: CueRenderer, pose, prior_box):
     t0 = time.perf_counter()
     estimate, corners = measure_frame(renderer.setup, grey, None, prior_box)
     elapsed_ms = (time.perf_counter() - t0) * 1e3
-    wrong = False
-    if corners is not None:
-        wrong = bool(np.max(np.linalg.norm(
-            corners - renderer.projected_corners(truth), axis=1)) > WRONG_GRID_PX)
-    return estimate, truth, elapsed_ms, wrong
+    return estimate, truth, elapsed_ms, wrong_points(renderer, corners, truth)
+
+
+def wrong_points(renderer: CueRenderer, corners, truth) -> bool:
+    """Whether accepted points are more than WRONG_GRID_PX from where the cue's points really
+    are: point by point in order for a whole set; for a partial one (a plug-in that sees
+    part of its points) each against the nearest true point."""
+    if corners is None:
+        return False
+    expected = renderer.projected_corners(truth)
+    if len(corners) == len(expected):
+        return bool(np.max(np.linalg.norm(corners - expected, axis=1)) > WRONG_GRID_PX)
+    gaps = np.linalg.norm(corners[:, None, :] - expected[None, :, :], axis=2).min(axis=1)
+    return bool(gaps.max() > WRONG_GRID_PX)
 
 
 def validate(renderer: CueRenderer, n_poses: int, seed: int) -> dict:
@@ -260,10 +269,7 @@ def max_range(renderer: CueRenderer) -> tuple[float, list[dict]]:
     for d in distances():
         grey, truth = renderer.render(d, 0.1, 0.0, 0.0)
         estimate, corners = measure_frame(renderer.setup, grey, None, prior)
-        ok = estimate is not None
-        if ok:
-            ok = np.max(np.linalg.norm(corners - renderer.projected_corners(truth),
-                                       axis=1)) <= WRONG_GRID_PX
+        ok = estimate is not None and not wrong_points(renderer, corners, truth)
         trace.append({"distance_m": d, "ok": bool(ok),
                       "fwd_err_m": None if estimate is None else float(estimate.fwd - truth[0])})
         if not ok:
@@ -336,3 +342,30 @@ def fault_sweep(frames: int = 2000, seed: int = 0, side_range_m: float = 6.0) ->
     total = {k: sum(s[k] for s in stats.values()) for k in ("frames", "accepted", "false")}
     return {"per_kind": stats, "total": total, "false_examples": worst[:20],
             "wall_time_s": time.perf_counter() - start}
+
+
+def occlude_quarter(renderer: CueRenderer, grey: np.ndarray, truth) -> np.ndarray:
+    """The frame with the top-left quarter of the cue's pattern (as the UAV sees it) painted
+    over in the backing's grey: a quarter of the board occluded."""
+    w = renderer.setup.cue.pattern_width_m if renderer.setup.cue is not None else \
+        4 * renderer.scenario.cue.square_m
+    margin = 0.5 * (renderer.setup.cue.panel_size_m - w) if renderer.setup.cue is not None \
+        else renderer.scenario.cue.square_m
+    quarter = np.array([[-w / 2 - margin, -w / 2 - margin, 0.0], [0.0, -w / 2 - margin, 0.0],
+                        [0.0, 0.0, 0.0], [-w / 2 - margin, 0.0, 0.0]])
+    fwd, side, vert, yaw = truth
+    R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
+    t_C = -R_CQ @ np.array([-side, -vert, -fwd])
+    uv = vision.project(renderer.setup.K, R_CQ, t_C, quarter)
+    out = grey.copy()
+    cv2.fillConvexPoly(out, np.round(uv).astype(np.int32), 90)
+    return out
+
+
+def occlusion_trial(renderer: CueRenderer, pose) -> tuple:
+    """One rendered frame with a quarter of the pattern occluded, through the estimator:
+    (estimate or None, truth, points used)."""
+    grey, truth = renderer.render(*pose)
+    estimate, corners = measure_frame(renderer.setup, occlude_quarter(renderer, grey, truth),
+                                      None, None)
+    return estimate, truth, corners

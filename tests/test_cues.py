@@ -25,13 +25,9 @@ def test_registry_matches_the_config_kinds():
         make_cue(CueConfig(kind="no_such_cue"))
 
 
-@pytest.fixture(scope="module")
-def renderer():
-    return CueRenderer()
-
-
 @pytest.mark.parametrize("kind", sorted(CUES))
-def test_every_cue_honours_the_contract(kind, renderer):
+def test_every_cue_honours_the_contract(kind):
+    renderer = CueRenderer(overrides=[f"cue.kind: {kind}"])
     cue = make_cue(CueConfig(kind=kind))
     p = cue.points_Q
     assert p.ndim == 2 and p.shape[1] == 3 and len(p) >= cue.min_points >= 4
@@ -103,3 +99,29 @@ def test_the_estimator_solves_any_plug_in_from_the_points_it_sees():
     # Two hidden: three points are below min_points, no pose.
     hidden[2] = np.nan
     assert measure_frame(plugged, np.zeros((720, 1280), np.uint8), None, None) == (None, None)
+
+
+def test_aruco_points_are_the_boards_and_the_texture_is_shipped():
+    import cv2
+
+    from drake_landing import paths
+    from drake_landing.cues import ArucoBoardCue, aruco_texture_image
+    cue = ArucoBoardCue(CueConfig(kind="aruco_board"))
+    board = np.array(cue._board.getObjPoints(), float).reshape(-1, 3)
+    np.testing.assert_allclose(cue.points_Q + [0.24, 0.24, 0], board, atol=1e-6)
+    on_disk = cv2.imread(str(paths.models_dir() / "cue_aruco_2x2.png"), cv2.IMREAD_GRAYSCALE)
+    np.testing.assert_array_equal(on_disk, aruco_texture_image())
+
+
+def test_aruco_board_keeps_a_pose_with_a_quarter_occluded_the_checkerboard_does_not():
+    from drake_landing.vision_study import occlusion_trial
+    pose = (3.0, 0.15, -0.1, math.radians(6))
+    aruco = CueRenderer(overrides=["cue.kind: aruco_board"])
+    estimate, truth, corners = occlusion_trial(aruco, pose)
+    assert estimate is not None and len(corners) == 12  # three markers of four
+    # Forward and vertical within 3 cm; the side couples with the yaw in one frame without
+    # the tracker's yaw prior (median 1.3 cm at 3 m with all four markers, 4.5 cm here).
+    np.testing.assert_allclose(estimate.as_array()[[0, 2]], truth[[0, 2]], atol=0.03)
+    assert abs(estimate.side - truth[1]) < 0.06
+    checkerboard = CueRenderer()
+    assert occlusion_trial(checkerboard, pose)[0] is None

@@ -1,0 +1,109 @@
+"""Every cue plug-in through the same rendered accuracy, range and occlusion study, one
+table, so a user can choose (issue [J]).
+
+    python analysis/cue_comparison.py --output DIR [--poses 180] [--seed 0]
+                                      [--set 'camera.supersample: 2' ...]
+
+For each registered cue kind (``drake_landing.cues.CUES``): the [B] validation
+(``vision_study.validate``: random known poses at 1-25 m, tracked estimates without the
+filter, median absolute errors per distance bin), the head-on detection range
+(``vision_study.max_range``), and the share of poses within 10 m that still give a pose with
+the top-left quarter of the pattern painted over (``vision_study.occlusion_trial``), with
+that pose's median forward error. Writes ``DIR/cue_comparison.json`` and
+``DIR/cue_comparison.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from drake_landing.config import ConfigError
+from drake_landing.cues import CUES
+from drake_landing.vision_study import (
+    CueRenderer,
+    max_range,
+    occlusion_trial,
+    sample_poses,
+    validate,
+)
+
+
+def occlusion(renderer: CueRenderer, n: int, seed: int) -> dict:
+    poses = [p for p in sample_poses(renderer, n, np.random.default_rng(seed + 1))
+             if p[0] <= 10.5]
+    errors, valid = [], 0
+    for pose in poses:
+        estimate, truth, _ = occlusion_trial(renderer, pose)
+        if estimate is not None:
+            valid += 1
+            errors.append(abs(estimate.fwd - truth[0]))
+    return {"poses": len(poses), "valid_share": valid / len(poses) if poses else None,
+            "fwd_err_median_m": float(np.median(errors)) if errors else None}
+
+
+def markdown(results: dict) -> str:
+    kinds = list(results)
+    lines = ["Median absolute error of a tracked single-frame estimate (no filter) per "
+             "distance; detection rate; head-on range; a quarter of the pattern occluded.", "",
+             "| distance | " + " | ".join(kinds) + " |", "|---|" + "---|" * len(kinds)]
+    bins = [b["distance_m"] for b in results[kinds[0]]["validation"]["bins"]]
+    for i, d in enumerate(bins):
+        cells = []
+        for k in kinds:
+            b = results[k]["validation"]["bins"][i]
+            if b["fwd_err_median_m"] is None:
+                cells.append(f"detected {100 * b['detection_rate']:.0f} %")
+                continue
+            cells.append(f"fwd {100 * b['fwd_err_median_m']:.1f} / side "
+                         f"{100 * b['side_err_median_m']:.1f} / vert "
+                         f"{100 * b['vert_err_median_m']:.2f} cm, yaw "
+                         f"{b['yaw_err_median_deg']:.2f} deg; {100 * b['detection_rate']:.0f} %")
+        lines.append(f"| {d:g} m | " + " | ".join(cells) + " |")
+    lines.append("| head-on range | " + " | ".join(
+        f"{results[k]['range_m']:g} m" for k in kinds) + " |")
+    occl = []
+    for k in kinds:
+        o = results[k]["occlusion"]
+        err = "-" if o["fwd_err_median_m"] is None else f"{100 * o['fwd_err_median_m']:.1f} cm"
+        occl.append(f"{100 * o['valid_share']:.0f} % of {o['poses']} poses (fwd {err})")
+    lines.append("| quarter occluded, <= 10 m | " + " | ".join(occl) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", type=Path, required=True, metavar="DIR")
+    parser.add_argument("--poses", type=int, default=180)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--set", dest="overrides", action="append", default=[])
+    args = parser.parse_args(argv)
+    results = {}
+    for kind in CUES:
+        try:
+            renderer = CueRenderer(overrides=[*args.overrides, f"cue.kind: {kind}"])
+        except ConfigError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        validation = validate(renderer, args.poses, args.seed)
+        range_m, _ = max_range(renderer)
+        results[kind] = {"validation": validation, "range_m": range_m,
+                         "occlusion": occlusion(renderer, args.poses, args.seed)}
+        b5 = next(b for b in validation["bins"] if math.isclose(b["distance_m"], 5.0))
+        print(f"{kind:14s} range {range_m:g} m; at 5 m fwd {b5['fwd_err_median_m']:.3f} m; "
+              f"quarter occluded valid {results[kind]['occlusion']['valid_share']:.2f}",
+              flush=True)
+    args.output.mkdir(parents=True, exist_ok=True)
+    (args.output / "cue_comparison.json").write_text(json.dumps(results, indent=2) + "\n")
+    (args.output / "cue_comparison.md").write_text(markdown(results))
+    print(args.output / "cue_comparison.md")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
