@@ -42,9 +42,12 @@ def occlusion(renderer: CueRenderer, n: int, seed: int) -> dict:
         estimate, truth, _ = occlusion_trial(renderer, pose)
         if estimate is not None:
             valid += 1
-            errors.append(abs(estimate.fwd - truth[0]))
+            errors.append(np.abs(estimate.as_array() - truth))
+    errors = np.array(errors).reshape(-1, 4)
     return {"poses": len(poses), "valid_share": valid / len(poses) if poses else None,
-            "fwd_err_median_m": float(np.median(errors)) if errors else None}
+            "fwd_err_median_m": float(np.median(errors[:, 0])) if valid else None,
+            "side_err_median_m": float(np.median(errors[:, 1])) if valid else None,
+            "fwd_err_max_m": float(np.max(errors[:, 0])) if valid else None}
 
 
 def markdown(results: dict) -> str:
@@ -70,8 +73,10 @@ def markdown(results: dict) -> str:
     occl = []
     for k in kinds:
         o = results[k]["occlusion"]
-        err = "-" if o["fwd_err_median_m"] is None else f"{100 * o['fwd_err_median_m']:.1f} cm"
-        occl.append(f"{100 * o['valid_share']:.0f} % of {o['poses']} poses (fwd {err})")
+        err = "-" if o["fwd_err_median_m"] is None else (
+            f"fwd {100 * o['fwd_err_median_m']:.1f} cm, max {100 * o['fwd_err_max_m']:.0f}; "
+            f"side {100 * o['side_err_median_m']:.1f} cm")
+        occl.append(f"{100 * o['valid_share']:.0f} % of {o['poses']} poses ({err})")
     lines.append("| quarter occluded, <= 10 m | " + " | ".join(occl) + " |")
     return "\n".join(lines) + "\n"
 

@@ -32,7 +32,7 @@ GRAVITY_MPS2 = 9.81
 
 PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary", "ship")
 # The cue plug-ins (drake_landing.cues.CUES).
-CUE_KINDS = ("checkerboard", "aruco_board")
+CUE_KINDS = ("checkerboard", "aruco_board", "green_bar")
 CONTROL_KINDS = ("closed_loop", "script")
 CAMERA_KINDS = ("rendered", "keypoints")
 

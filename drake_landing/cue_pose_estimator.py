@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
@@ -13,7 +12,7 @@ from pydrake.systems.sensors import ImageRgba8U
 
 from . import pose_filter, vision
 from .config import Scenario
-from .cues import Cue, make_cue
+from .cues import Cue, frame_for, make_cue
 from .uav_dynamics import STATE_SIZE
 
 CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
@@ -227,8 +226,8 @@ class CuePoseEstimator(LeafSystem):
                 return
         if self._source == "image":
             rgba = np.asarray(value.data)
-            grey = cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY)
-            pose, corners = measure_frame(setup, grey, None, prior_box, yaw_prior)
+            frame = frame_for(setup.cue, rgba)  # grey, or colour for a colour cue
+            pose, corners = measure_frame(setup, frame, None, prior_box, yaw_prior)
         else:
             pose, corners = measure_frame(setup, None, np.asarray(value, float), None,
                                           yaw_prior)

@@ -17,6 +17,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from . import cue_model, pose_filter, vision
 from .config import Scenario, load_scenario
 from .cue_pose_estimator import measure_frame
+from .cues import frame_for
 from .diagram import build_landing_diagram
 from .keypoint_camera import X_GC
 from .platform_trajectory import X_WQ_from_state
@@ -58,11 +59,12 @@ class CueRenderer:
         return cue_model.relative_pose(X_WC, self.X_WQ)
 
     def render(self, fwd: float, side: float, vert: float, yaw: float):
-        """(grey image, ground truth [fwd, side, vert, yaw]) for that relative pose."""
+        """(image, ground truth [fwd, side, vert, yaw]) for that relative pose: grey, or RGB
+        for a colour cue (the cue plug-in's ``image``)."""
         x = self.uav_state_for(fwd, side, vert, yaw)
         self.landing.plant.GetMyMutableContextFromRoot(self.context).SetContinuousState(x)
         rgba = np.asarray(self._image_port.Eval(self.context).data)
-        return cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY), self.truth()
+        return frame_for(self.setup.cue, rgba), self.truth()
 
     def board_in_view(self, fwd: float, side: float, vert: float, yaw: float,
                       margin_px: float = 10.0) -> bool:
@@ -358,7 +360,7 @@ def occlude_quarter(renderer: CueRenderer, grey: np.ndarray, truth) -> np.ndarra
     t_C = -R_CQ @ np.array([-side, -vert, -fwd])
     uv = vision.project(renderer.setup.K, R_CQ, t_C, quarter)
     out = grey.copy()
-    cv2.fillConvexPoly(out, np.round(uv).astype(np.int32), 90)
+    cv2.fillConvexPoly(out, np.round(uv).astype(np.int32), (90,) * (3 if out.ndim == 3 else 1))
     return out
 
 

@@ -125,3 +125,21 @@ def test_aruco_board_keeps_a_pose_with_a_quarter_occluded_the_checkerboard_does_
     assert abs(estimate.side - truth[1]) < 0.06
     checkerboard = CueRenderer()
     assert occlusion_trial(checkerboard, pose)[0] is None
+
+
+def test_green_bar_needs_colour():
+    cue = make_cue(CueConfig(kind="green_bar"))
+    assert cue.image == "rgb" and len(cue.points_Q) == 4
+    renderer = CueRenderer(overrides=["cue.kind: green_bar"])
+    rgb, _ = renderer.render(4.0, 0.0, 0.0, 0.0)
+    assert rgb.ndim == 3 and cue.detect(rgb) is not None
+    assert cue.detect(rgb[:, :, 0].copy()) is None  # a grey frame: no colour to filter
+
+
+@pytest.mark.parametrize("kind", ["green_bar", "aruco_board"])
+def test_rendered_landing_at_2mps_with_each_cue(kind, tmp_path):
+    from drake_landing import paths
+    from drake_landing.simulate import RunOptions, run
+    scenario = load_scenario(paths.scenario_path("straight_2mps"), [f"cue.kind: {kind}"])
+    result = run(scenario, RunOptions(output_dir=tmp_path, figures=False, quiet=True))
+    assert result["landed"] and result["landing_error_m"] < 0.15, result
