@@ -11,6 +11,7 @@ from pydrake.systems.sensors import ImageRgba8U
 
 from . import faults
 from .config import FaultsConfig
+from .cues import make_cue
 from .platform_path import PLATFORM_STATE_SIZE
 from .platform_trajectory import X_WQ_from_state
 from .uav_dynamics import STATE_SIZE
@@ -75,12 +76,13 @@ class CameraFaults(LeafSystem):
             raise ValueError(f"kind must be 'image' or 'keypoints', got {kind!r}")
         self._kind, self._config, self._seed, self._period = kind, config, seed, period_s
         self._K = K
-        self._cue = cue  # CueConfig, for the motion blur
+        self._cue = cue  # CueConfig, for the motion blur and the keypoints' count
+        self._n_points = make_cue(cue).n_points if cue is not None else N_CORNERS
         self._keep = int(round((config.latency_s + config.latency_random_s) / period_s)) + 1
         if kind == "image":
             model = AbstractValue.Make(ImageRgba8U(width, height))
         else:
-            model = AbstractValue.Make(np.full((N_CORNERS, 2), np.nan))
+            model = AbstractValue.Make(np.full((self._n_points, 2), np.nan))
         self._input = self.DeclareAbstractInputPort("frame_in", model)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
@@ -157,7 +159,7 @@ class CameraFaults(LeafSystem):
                 raise RuntimeError(f"CameraFaults: frame {j} is not in the buffer at {tick}")
             value, blur = stored
         if self._kind == "keypoints":
-            output.set_value(np.full((N_CORNERS, 2), np.nan) if value is None
+            output.set_value(np.full((self._n_points, 2), np.nan) if value is None
                              else np.array(value, float))
             return
         pixels = output.get_mutable_value().mutable_data

@@ -203,7 +203,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         keypoints_port = keypoint_camera.keypoints_output_port()
         if faults_lib.frame_faults_active(scenario.faults):
             camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
-                "keypoints", scenario.faults, scenario.seed, scenario.outer_loop_period_s))
+                "keypoints", scenario.faults, scenario.seed, scenario.outer_loop_period_s,
+                cue=scenario.cue))
             builder.Connect(keypoints_port, camera_faults.frame_in_input_port())
             keypoints_port = camera_faults.frame_out_output_port()
         estimator = builder.AddNamedSystem("cue_pose_estimator",

@@ -143,3 +143,13 @@ def test_rendered_landing_at_2mps_with_each_cue(kind, tmp_path):
     scenario = load_scenario(paths.scenario_path("straight_2mps"), [f"cue.kind: {kind}"])
     result = run(scenario, RunOptions(output_dir=tmp_path, figures=False, quiet=True))
     assert result["landed"] and result["landing_error_m"] < 0.15, result
+
+
+def test_keypoint_faults_carry_any_cues_points(tmp_path):
+    # The fault layer's frame buffer holds the cue's own number of points (16 for ArUco).
+    from drake_landing import paths
+    from drake_landing.simulate import RunOptions, run
+    scenario = load_scenario(paths.scenario_path("straight_2mps"), [
+        "cue.kind: aruco_board", "camera.kind: keypoints", "faults.drop_probability: 0.1"])
+    result = run(scenario, RunOptions(output_dir=tmp_path, figures=False, quiet=True))
+    assert result["landed"], result
