@@ -190,6 +190,8 @@ class CueConfig:
     centre height_m above the pad surface, facing the approaching UAV."""
 
     kind: str = "checkerboard"  # the plug-in (drake_landing.cues)
+    rows: int = 4  # checkerboard: squares down ...
+    cols: int = 4  # ... and across
     square_m: float = 0.12
     forward_offset_m: float = 1.0
     height_m: float = 0.25
@@ -643,17 +645,18 @@ def camera_vertical_fov_rad(camera: CameraConfig) -> float:
 
 
 def closest_setpoint_view_margin(scenario: Scenario) -> tuple[float, float]:
-    """Margins (as fractions of the half image, > 0 means inside) of the 4 x 4 squares of the
-    cue seen from the closest setpoint: the UAV centre over the pad centre at the hover
-    height, level, facing the cue. Returns (horizontal, vertical)."""
+    """Margins (as fractions of the half image, > 0 means inside) of the squares of the
+    cue (the checkerboard's rows x cols) seen from the closest setpoint: the UAV centre over
+    the pad centre at the hover height, level, facing the cue. Returns (horizontal,
+    vertical)."""
     cam, cue = scenario.camera, scenario.cue
     distance = cue.forward_offset_m - cam.offset_forward_m
-    half_squares = 2 * cue.square_m
+    half_width, half_height = cue.cols / 2 * cue.square_m, cue.rows / 2 * cue.square_m
     tan_h = math.tan(math.radians(cam.hfov_deg) / 2)
     tan_v = math.tan(camera_vertical_fov_rad(cam) / 2)
     camera_height = scenario.controller.hover_height_m + cam.offset_up_m
-    vertical_extent = abs(cue.height_m - camera_height) + half_squares
-    return (1 - half_squares / distance / tan_h, 1 - vertical_extent / distance / tan_v)
+    vertical_extent = abs(cue.height_m - camera_height) + half_height
+    return (1 - half_width / distance / tan_h, 1 - vertical_extent / distance / tan_v)
 
 
 # The vehicle's deck ends this far ahead of the pad's front edge.
@@ -821,11 +824,17 @@ def validate(s: Scenario) -> None:
     c = s.cue
     _require(c.kind in CUE_KINDS, "cue.kind",
              f"must be one of {', '.join(CUE_KINDS)} (got {c.kind!r})")
+    for name in ("rows", "cols"):
+        v = getattr(c, name)
+        _require(isinstance(v, int) and 3 <= v <= 10, f"cue.{name}",
+                 f"must be an integer 3-10 squares (got {v})")
+        _require(v == 4 or c.kind == "checkerboard", f"cue.{name}",
+                 f"sizes only the checkerboard (cue.kind is {c.kind!r}; got {v})")
     _positive(c.square_m, "cue.square_m")
     _require(c.forward_offset_m > p.pad_size_m / 2, "cue.forward_offset_m",
              f"must put the cue beyond the pad's front edge (> {p.pad_size_m / 2:.4f} m, "
              f"got {c.forward_offset_m})")
-    _require(c.height_m - 3 * c.square_m > -p.deck_height_m, "cue.height_m",
+    _require(c.height_m - (c.rows / 2 + 1) * c.square_m > -p.deck_height_m, "cue.height_m",
              f"puts the cue panel below the ground (got {c.height_m})")
 
     cam = s.camera
@@ -1011,6 +1020,6 @@ def validate(s: Scenario) -> None:
     h_margin, v_margin = closest_setpoint_view_margin(s)
     if h_margin <= 0 or v_margin <= 0:
         raise ConfigError(
-            "cue.square_m", f"a {4 * c.square_m:.3f} m board does not fit in the camera view "
+            "cue.square_m", f"a {c.cols * c.square_m:.3f} m board does not fit in the camera view "
             f"at the closest setpoint ({c.forward_offset_m - cam.offset_forward_m:.3f} m from "
             f"the camera, camera.hfov_deg {cam.hfov_deg}, {cam.width}x{cam.height})")

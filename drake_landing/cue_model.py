@@ -25,8 +25,9 @@ R_PQ = R_FLU_RDF
 
 
 def panel_size_m(cue: CueConfig) -> float:
-    """Side of the cue's square panel (m): the 4 x 4 squares plus a one-square margin."""
-    return PANEL_SQUARES * cue.square_m
+    """Side of the cue's square panel (m): the squares (4 x 4, or the checkerboard's rows x
+    cols: the larger) plus a one-square margin."""
+    return (max(cue.rows, cue.cols) + 2 * MARGIN_SQUARES) * cue.square_m
 
 
 def X_PQ(cue: CueConfig) -> RigidTransform:
@@ -36,9 +37,10 @@ def X_PQ(cue: CueConfig) -> RigidTransform:
 
 def inner_corners_Q(cue: CueConfig) -> np.ndarray:
     """(9, 3) inner corners in Q, row by row from the top-left as the UAV sees the board."""
-    n = SQUARES - 1
-    offsets = (np.arange(n) - (n - 1) / 2) * cue.square_m
-    return np.array([[x, y, 0.0] for y in offsets for x in offsets])
+    nx, ny = cue.cols - 1, cue.rows - 1
+    xs = (np.arange(nx) - (nx - 1) / 2) * cue.square_m
+    ys = (np.arange(ny) - (ny - 1) / 2) * cue.square_m
+    return np.array([[x, y, 0.0] for y in ys for x in xs])
 
 
 def texture_image(squares: int = SQUARES) -> np.ndarray:

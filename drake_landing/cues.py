@@ -32,6 +32,8 @@ from .config import CueConfig
 from .paths import MODELS_PACKAGE, resolve_model_url
 
 BACKING_RGBA = Rgba(0.35, 0.35, 0.35, 1.0)
+PANEL_RGBA = Rgba(0.93, 0.93, 0.93, 1.0)
+SQUARE_RGBA = Rgba(0.02, 0.02, 0.02, 1.0)
 # The backing panel 3 cm behind the board (nearer, the depth buffer cannot separate it from
 # the board at 30 m and it shows through the texture).
 BACKING_GAP_M, BACKING_THICKNESS_M = 0.03, 0.01
@@ -92,9 +94,11 @@ class Cue(abc.ABC):
 
 
 class CheckerboardCue(Cue):
-    """The paper's cue: 4 x 4 squares of cue.square_m with a one-square white margin, its
-    9 inner corners found by OpenCV's chessboard detector with sub-pixel refinement, tracked
-    in a crop, in a fixed order, other checkerboards rejected by the margin check."""
+    """The paper's cue: cue.rows x cue.cols squares (4 x 4) of cue.square_m with a
+    one-square white margin, its (rows - 1) x (cols - 1) inner corners found by OpenCV's
+    chessboard detector with sub-pixel refinement, tracked in a crop, in a fixed order,
+    other checkerboards rejected by the margin check. The 4 x 4 board is the textured model
+    in models/; other sizes are drawn square by square."""
 
     kind = "checkerboard"
 
@@ -112,19 +116,39 @@ class CheckerboardCue(Cue):
 
     @property
     def pattern_width_m(self) -> float:
-        return cue_model.SQUARES * self.config.square_m
+        return self.config.cols * self.config.square_m
+
+    @property
+    def pattern(self) -> tuple[int, int]:
+        """(cols, rows) of inner corners, OpenCV's pattern size."""
+        return self.config.cols - 1, self.config.rows - 1
 
     def detect(self, grey, prior_box=None, params=None):
-        return vision.detect_corners(grey, prior_box, params or vision.DetectorParams())
+        return vision.detect_corners(grey, prior_box, params or vision.DetectorParams(),
+                                     self.pattern)
 
     def visuals(self) -> list[Visual]:
         panel = self.panel_size_m
-        url = f"package://{MODELS_PACKAGE}/cue_board.obj"
-        return [Visual("cue_board", Mesh(resolve_model_url(url), np.array([panel, panel, 1.0])),
-                       RigidTransform()),
-                Visual("cue_backing", Box(panel, panel, BACKING_THICKNESS_M),
-                       RigidTransform([0, 0, BACKING_GAP_M + BACKING_THICKNESS_M / 2]),
-                       BACKING_RGBA)]
+        backing = Visual("cue_backing", Box(panel, panel, BACKING_THICKNESS_M),
+                         RigidTransform([0, 0, BACKING_GAP_M + BACKING_THICKNESS_M / 2]),
+                         BACKING_RGBA)
+        if (self.config.rows, self.config.cols) == (cue_model.SQUARES, cue_model.SQUARES):
+            url = f"package://{MODELS_PACKAGE}/cue_board.obj"
+            return [Visual("cue_board", Mesh(resolve_model_url(url),
+                                             np.array([panel, panel, 1.0])),
+                           RigidTransform()), backing]
+        # Any other size: a white panel and each black square a thin box just in front.
+        s, rows, cols = self.config.square_m, self.config.rows, self.config.cols
+        thickness = 0.002
+        out = [Visual("cue_board", Box(panel, panel, thickness),
+                      RigidTransform([0, 0, thickness / 2]), PANEL_RGBA)]
+        for r in range(rows):
+            for c in range(cols):
+                if (r + c) % 2 == 0:  # the top-left square black, as on the 4 x 4 board
+                    x, y = (c - cols / 2 + 0.5) * s, (r - rows / 2 + 0.5) * s
+                    out.append(Visual(f"cue_square_{r}_{c}", Box(s, s, thickness),
+                                      RigidTransform([x, y, -thickness / 2]), SQUARE_RGBA))
+        return [*out, backing]
 
 
 # The ArUco board: 2 x 2 markers of the 4 x 4 bit dictionary (ids 0-3), a separation of a
@@ -225,7 +249,6 @@ class ArucoBoardCue(Cue):
 # The paper's first cue, a scaled horizon reference bar: a green bar 4 squares long and one
 # high on a white panel the checkerboard's size.
 GREEN_BAR_RGBA = Rgba(0.10, 0.62, 0.22, 1.0)
-PANEL_RGBA = Rgba(0.93, 0.93, 0.93, 1.0)
 # HSV band of the bar (OpenCV's H in 0-180): green hues, saturated, not dark.
 GREEN_HSV_LOW, GREEN_HSV_HIGH = (40, 90, 50), (85, 255, 255)
 MIN_BAR_PX = 60  # blobs smaller than this (px of area) are not the bar

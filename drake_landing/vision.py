@@ -82,19 +82,22 @@ class Detection:
     method: str  # "crop", "full", "crop_sb", "full_sb"
 
 
-def order_corners(corners: np.ndarray) -> np.ndarray:
-    """Rows from the top of the image, each row from the left: index 3 r + c matches
-    cue_model.inner_corners_Q. Valid for a level camera (rows stay near horizontal)."""
+def order_corners(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np.ndarray:
+    """Rows from the top of the image, each row from the left: index cols r + c matches
+    cue_model.inner_corners_Q (pattern = (cols, rows) of inner corners). Valid for a level
+    camera (rows stay near horizontal)."""
+    cols, rows = pattern
     pts = np.asarray(corners, float).reshape(-1, 2)
     by_row = pts[np.argsort(pts[:, 1], kind="stable")]
-    rows = [row[np.argsort(row[:, 0], kind="stable")] for row in by_row.reshape(3, 3, 2)]
-    return np.concatenate(rows)
+    ordered = [row[np.argsort(row[:, 0], kind="stable")]
+               for row in by_row.reshape(rows, cols, 2)]
+    return np.concatenate(ordered)
 
 
-def _looks_like_grid(corners: np.ndarray) -> bool:
-    """Cheap shape check before PnP: 3 rows of 3, rows separated vertically, columns
+def _looks_like_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> bool:
+    """Cheap shape check before PnP: rows of corners, rows separated vertically, columns
     horizontally, and spacings of one scale (a wrong grid has none of these)."""
-    g = corners.reshape(3, 3, 2)
+    g = corners.reshape(pattern[1], pattern[0], 2)
     dx = np.diff(g[:, :, 0], axis=1)
     dy = np.diff(g[:, :, 1], axis=0)
     if dx.min() <= 0 or dy.min() <= 0:
@@ -110,8 +113,8 @@ def _refine(grey: np.ndarray, corners: np.ndarray, square_px: float) -> np.ndarr
     return pts.reshape(-1, 2).astype(float)
 
 
-def _square_px(corners: np.ndarray) -> float:
-    g = order_corners(corners).reshape(3, 3, 2)
+def _square_px(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> float:
+    g = order_corners(corners, pattern).reshape(pattern[1], pattern[0], 2)
     return float(np.median(np.concatenate([
         np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
         np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])))
@@ -132,19 +135,19 @@ class DetectorParams:
 
 
 def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
-            use_sb: bool) -> tuple[np.ndarray | None, str]:
+            use_sb: bool, pattern: tuple[int, int] = PATTERN) -> tuple[np.ndarray | None, str]:
     sub = grey[y0:y1, x0:x1]
     if sub.size == 0:
         return None, ""
     if scale != 1.0:
         interp = cv2.INTER_CUBIC if scale > 1 else cv2.INTER_AREA
         sub = cv2.resize(sub, None, fx=scale, fy=scale, interpolation=interp)
-    found, pts = cv2.findChessboardCorners(sub, PATTERN, flags=_CB_FLAGS)
+    found, pts = cv2.findChessboardCorners(sub, pattern, flags=_CB_FLAGS)
     how = "cb"
     if not found and use_sb:
-        found, pts = cv2.findChessboardCornersSB(sub, PATTERN, flags=cv2.CALIB_CB_NORMALIZE_IMAGE)
+        found, pts = cv2.findChessboardCornersSB(sub, pattern, flags=cv2.CALIB_CB_NORMALIZE_IMAGE)
         how = "sb"
-    if not found or pts is None or len(pts) != N_CORNERS:
+    if not found or pts is None or len(pts) != pattern[0] * pattern[1]:
         return None, ""
     pts = pts.reshape(-1, 2).astype(float)
     # Map back to full-frame pixel coordinates (pixel centres at integers in both).
@@ -153,14 +156,17 @@ def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
 
 
 def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float] | None = None,
-                   params: DetectorParams = DetectorParams()) -> Detection | None:
-    """Finds and orders the 9 inner corners. prior_box = (u_min, v_min, u_max, v_max) of the
-    previous detection's corners: search a crop around it first."""
+                   params: DetectorParams = DetectorParams(),
+                   pattern: tuple[int, int] = PATTERN) -> Detection | None:
+    """Finds and orders the inner corners (pattern = (cols, rows) of them: the cue's 3 x 3
+    by default). prior_box = (u_min, v_min, u_max, v_max) of the previous detection's
+    corners: search a crop around it first."""
     h, w = grey.shape
     attempts = []
     if prior_box is not None:
         u0, v0, u1, v1 = prior_box
-        square = max(u1 - u0, v1 - v0) / 2.0  # The inner corners span two squares.
+        # The inner corners span (cols - 1) x (rows - 1) squares.
+        square = max((u1 - u0) / (pattern[0] - 1), (v1 - v0) / (pattern[1] - 1))
         margin = params.crop_margin_squares * square + 4
         x0, y0 = int(max(0, math.floor(u0 - margin))), int(max(0, math.floor(v0 - margin)))
         x1, y1 = int(min(w, math.ceil(u1 + margin))), int(min(h, math.ceil(v1 + margin)))
@@ -176,16 +182,16 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
     full_scale = min(1.0, math.sqrt(params.max_search_pixels / (w * h)))
     attempts.append(("full", (0, 0, w, h), full_scale, False))
     for name, (x0, y0, x1, y1), scale, use_sb in attempts:
-        pts, how = _search(grey, x0, y0, x1, y1, scale, use_sb)
+        pts, how = _search(grey, x0, y0, x1, y1, scale, use_sb, pattern)
         if pts is None:
             continue
-        ordered = order_corners(pts)
-        if not _looks_like_grid(ordered):
+        ordered = order_corners(pts, pattern)
+        if not _looks_like_grid(ordered, pattern):
             continue
-        refined = order_corners(_refine(grey, ordered, _square_px(ordered)))
-        if not _looks_like_grid(refined):
+        refined = order_corners(_refine(grey, ordered, _square_px(ordered, pattern)), pattern)
+        if not _looks_like_grid(refined, pattern):
             continue
-        if not has_cue_margin(grey, refined):
+        if not has_cue_margin(grey, refined, pattern):
             continue  # 3 x 3 corners of some other checkerboard: not the cue
         return Detection(corners=refined, method=name if how == "cb" else name + "_sb")
     return None
@@ -202,13 +208,34 @@ _WHITE_SAMPLES = np.array([(x + 1.0, y) for x, y in _BLACK_SAMPLES if x + 1.0 < 
 _GRID = np.array([(x, y) for y in (-1.0, 0.0, 1.0) for x in (-1.0, 0.0, 1.0)])
 
 
-def has_cue_margin(grey: np.ndarray, corners: np.ndarray) -> bool:
+def board_samples(pattern: tuple[int, int]) -> tuple[np.ndarray, ...]:
+    """(inner-corner grid, black-square centres, white-square centres, margin points) of a
+    board with pattern = (cols, rows) inner corners, in squares from the grid's centre (the
+    top-left square black). The cue's 3 x 3 keeps the sample sets it was tuned with."""
+    if tuple(pattern) == PATTERN:
+        return _GRID, _BLACK_SAMPLES, _WHITE_SAMPLES, _MARGIN_SAMPLES
+    cols, rows = pattern[0] + 1, pattern[1] + 1  # squares
+    grid = np.array([(x - (pattern[0] - 1) / 2, y - (pattern[1] - 1) / 2)
+                     for y in range(pattern[1]) for x in range(pattern[0])], float)
+    centres = [((c - cols / 2 + 0.5), (r - rows / 2 + 0.5), (r + c) % 2 == 0)
+               for r in range(rows) for c in range(cols)]
+    black = np.array([(x, y) for x, y, b in centres if b])
+    white = np.array([(x, y) for x, y, b in centres if not b])
+    xs, ys = np.arange(-cols / 2, cols / 2 + 0.5), np.arange(-rows / 2, rows / 2 + 0.5)
+    margin = np.array([(x, y) for y in (-rows / 2 - 0.5, rows / 2 + 0.5) for x in xs]
+                      + [(x, y) for x in (-cols / 2 - 0.5, cols / 2 + 0.5) for y in ys])
+    return grid, black, white, margin
+
+
+def has_cue_margin(grey: np.ndarray, corners: np.ndarray,
+                   pattern: tuple[int, int] = PATTERN) -> bool:
     """Whether the 3 x 3 corners are the cue's: the squares around them alternate as the
     4 x 4 board does and a white margin surrounds it, sampled through the homography of the
     corners. A 3 x 3 patch of a larger checkerboard (the fault layer's distractor) has
     squares where the cue has its margin. Samples outside the image are not judged; fewer
     than 8 margin samples in view (the board at the image edge) pass."""
-    H, _ = cv2.findHomography(_GRID.astype(np.float32), corners.astype(np.float32))
+    grid, black_samples, white_samples, margin_samples = board_samples(pattern)
+    H, _ = cv2.findHomography(grid.astype(np.float32), corners.astype(np.float32))
     if H is None:
         return False
     h, w = grey.shape
@@ -225,8 +252,8 @@ def has_cue_margin(grey: np.ndarray, corners: np.ndarray) -> bool:
                 out.append(math.nan)
         return np.array(out)
 
-    black, white = values(_BLACK_SAMPLES), values(_WHITE_SAMPLES)
-    margin = values(_MARGIN_SAMPLES)
+    black, white = values(black_samples), values(white_samples)
+    margin = values(margin_samples)
     black, white = black[np.isfinite(black)], white[np.isfinite(white)]
     seen = margin[np.isfinite(margin)]
     if len(black) < 4 or len(white) < 4:

@@ -69,8 +69,9 @@ class CueRenderer:
     def board_in_view(self, fwd: float, side: float, vert: float, yaw: float,
                       margin_px: float = 10.0) -> bool:
         """Whether the 4 x 4 squares (not just the inner corners) project inside the image."""
-        s = 2 * self.scenario.cue.square_m
-        outline = np.array([[-s, -s, 0], [s, -s, 0], [s, s, 0], [-s, s, 0]])
+        cue = self.scenario.cue
+        sx, sy = cue.cols / 2 * cue.square_m, cue.rows / 2 * cue.square_m
+        outline = np.array([[-sx, -sy, 0], [sx, -sy, 0], [sx, sy, 0], [-sx, sy, 0]])
         R_QC = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix()
         p_QC = np.array([-side, -vert, -fwd])
         p_C = (outline - p_QC) @ R_QC  # R_CQ (p_Q - p_QC), row form

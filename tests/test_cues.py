@@ -25,10 +25,15 @@ def test_registry_matches_the_config_kinds():
         make_cue(CueConfig(kind="no_such_cue"))
 
 
-@pytest.mark.parametrize("kind", sorted(CUES))
-def test_every_cue_honours_the_contract(kind):
-    renderer = CueRenderer(overrides=[f"cue.kind: {kind}"])
-    cue = make_cue(CueConfig(kind=kind))
+SIZED_CHECKERBOARD = ["cue.rows: 5", "cue.cols: 6", "cue.square_m: 0.08"]
+
+
+@pytest.mark.parametrize("kind,extra", [(k, []) for k in sorted(CUES)]
+                         + [("checkerboard", SIZED_CHECKERBOARD)])
+def test_every_cue_honours_the_contract(kind, extra):
+    renderer = CueRenderer(overrides=[f"cue.kind: {kind}", *extra])
+    cue = renderer.setup.cue
+    assert cue.kind == kind
     p = cue.points_Q
     assert p.ndim == 2 and p.shape[1] == 3 and len(p) >= cue.min_points >= 4
     np.testing.assert_allclose(p[:, 2], 0.0)  # on the board's plane
@@ -153,3 +158,16 @@ def test_keypoint_faults_carry_any_cues_points(tmp_path):
         "cue.kind: aruco_board", "camera.kind: keypoints", "faults.drop_probability: 0.1"])
     result = run(scenario, RunOptions(output_dir=tmp_path, figures=False, quiet=True))
     assert result["landed"], result
+
+
+def test_checkerboard_sizes():
+    cue = make_cue(load_scenario(None, SIZED_CHECKERBOARD).cue)
+    assert len(cue.points_Q) == 5 * 4 and cue.pattern == (5, 4)
+    assert cue.pattern_width_m == pytest.approx(0.48)
+    assert cue.panel_size_m == pytest.approx(8 * 0.08)
+    # Drawn square by square: 15 black squares of 30, a white panel and the backing.
+    assert len(cue.visuals()) == 15 + 2
+    with pytest.raises(ConfigError, match="cue.rows"):
+        load_scenario(None, ["cue.rows: 2"])
+    with pytest.raises(ConfigError, match="cue.cols"):
+        load_scenario(None, ["cue.kind: aruco_board", "cue.cols: 5"])

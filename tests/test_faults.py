@@ -222,7 +222,7 @@ def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):
         grey, truth = renderer.render(fwd, offset, 0.0, 0.0)
         half = 0.12 * setup.K[0, 0] / fwd  # a square, px: the crop on the distractor
         box = (639.5 - half, 359.5 - half, 639.5 + half, 359.5 + half)
-        monkeypatch.setattr(vision, "has_cue_margin", lambda g, c: True)
+        monkeypatch.setattr(vision, "has_cue_margin", lambda g, c, pattern=None: True)
         fooled = vision.detect_corners(grey, box, setup.detector)
         monkeypatch.setattr(vision, "has_cue_margin", check)
         assert fooled is not None and abs(fooled.corners[:, 0].mean() - 639.5) < 2 * half
