@@ -5,7 +5,8 @@ dimensions are known". A :class:`Cue` says what the rest of the package needs of
 
 - ``points_Q``: its model points (N, 3) in the cue frame Q (origin at the pattern's centre,
   x right, y down as the approaching UAV sees it, z into the board), in a fixed order;
-- ``detect(grey, prior_box, params)``: those points found in a grey frame, as (N, 2) pixel
+- ``detect(frame, prior_box, params)``: those points found in a frame (grey; RGB for a
+  colour cue, ``image = "rgb"``), as (N, 2) pixel
   positions in the same order with NaN rows for points not seen (a partial view), or None;
 - ``visuals()``: how to draw it, as shapes on the frame Q (SceneGraph registers them);
 - its sizes: ``panel_size_m`` (the whole board) and ``pattern_width_m`` (the part that
@@ -77,9 +78,10 @@ class Cue(abc.ABC):
     image: str = "grey"
 
     @abc.abstractmethod
-    def detect(self, grey: np.ndarray, prior_box=None,
+    def detect(self, frame: np.ndarray, prior_box=None,
                params: vision.DetectorParams | None = None) -> vision.Detection | None:
-        """The points in a grey frame: (N, 2) px in points_Q's order, NaN rows for unseen
+        """The points in a frame (grey, or RGB for a cue whose ``image`` is "rgb"): (N, 2)
+        px in points_Q's order, NaN rows for unseen
         ones; None when the cue is not found. prior_box = (u_min, v_min, u_max, v_max) of
         the last detection, for a search around it first; params: the detector's crop and
         scale settings (None: the defaults)."""
@@ -294,10 +296,10 @@ class GreenBarCue(Cue):
     def pattern_width_m(self) -> float:
         return cue_model.SQUARES * self.config.square_m
 
-    def detect(self, grey, prior_box=None, params=None):
-        if grey.ndim != 3:
+    def detect(self, frame, prior_box=None, params=None):
+        if frame.ndim != 3:
             return None  # the HSV filter needs colour
-        hsv = cv2.cvtColor(grey, cv2.COLOR_RGB2HSV)
+        hsv = cv2.cvtColor(frame, cv2.COLOR_RGB2HSV)
         mask = cv2.inRange(hsv, GREEN_HSV_LOW, GREEN_HSV_HIGH)
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
@@ -319,7 +321,7 @@ class GreenBarCue(Cue):
                 near = d < 0.25 * side
                 if near.any():
                     corners[i] = candidates[near][np.argmin(d[near])]
-        g = cv2.cvtColor(grey, cv2.COLOR_RGB2GRAY)
+        g = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY)
         half = int(np.clip(round(0.15 * side), 2, 8))
         pts = corners.reshape(-1, 1, 2).astype(np.float32)
         cv2.cornerSubPix(g, pts, (half, half), (-1, -1),
