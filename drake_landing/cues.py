@@ -50,6 +50,12 @@ class Visual:
     rgba: Rgba | None = None
 
 
+def backing_visual(panel_m: float) -> Visual:
+    """The grey backing panel behind a board (BACKING_GAP_M behind its face)."""
+    return Visual("cue_backing", Box(panel_m, panel_m, BACKING_THICKNESS_M),
+                  RigidTransform([0, 0, BACKING_GAP_M + BACKING_THICKNESS_M / 2]), BACKING_RGBA)
+
+
 class Cue(abc.ABC):
     """A visual cue of known geometry (see the module docstring)."""
 
@@ -59,20 +65,24 @@ class Cue(abc.ABC):
     def __init__(self, config: CueConfig):
         self.config = config
 
+    # Subclasses set the model points in their constructor.
+    _points_Q: np.ndarray
+
     @property
-    @abc.abstractmethod
     def points_Q(self) -> np.ndarray:
         """(N, 3) model points in Q, in the fixed order of detections."""
+        return self._points_Q
 
     @property
-    @abc.abstractmethod
     def panel_size_m(self) -> float:
-        """Side of the (square) board, m."""
+        """Side of the (square) board, m: the pattern's squares and a one-square margin."""
+        return cue_model.panel_size_m(self.config)
 
     @property
-    @abc.abstractmethod
     def pattern_width_m(self) -> float:
-        """Width of the patterned part that carries the points, m."""
+        """Width of the patterned part that carries the points, m (4 squares, the paper's
+        board, unless the cue says otherwise)."""
+        return cue_model.SQUARES * self.config.square_m
 
     # What detect() takes: "grey" (H, W) uint8, or "rgb" (H, W, 3) uint8 for a colour cue.
     image: str = "grey"
@@ -109,14 +119,6 @@ class CheckerboardCue(Cue):
         self._points_Q = cue_model.inner_corners_Q(config)
 
     @property
-    def points_Q(self) -> np.ndarray:
-        return self._points_Q
-
-    @property
-    def panel_size_m(self) -> float:
-        return cue_model.panel_size_m(self.config)
-
-    @property
     def pattern_width_m(self) -> float:
         return self.config.cols * self.config.square_m
 
@@ -131,9 +133,7 @@ class CheckerboardCue(Cue):
 
     def visuals(self) -> list[Visual]:
         panel = self.panel_size_m
-        backing = Visual("cue_backing", Box(panel, panel, BACKING_THICKNESS_M),
-                         RigidTransform([0, 0, BACKING_GAP_M + BACKING_THICKNESS_M / 2]),
-                         BACKING_RGBA)
+        backing = backing_visual(panel)
         if (self.config.rows, self.config.cols) == (cue_model.SQUARES, cue_model.SQUARES):
             url = f"package://{MODELS_PACKAGE}/cue_board.obj"
             return [Visual("cue_board", Mesh(resolve_model_url(url),
@@ -213,18 +213,6 @@ class ArucoBoardCue(Cue):
         self._detector = cv2.aruco.ArucoDetector(
             cv2.aruco.getPredefinedDictionary(ARUCO_DICTIONARY), parameters)
 
-    @property
-    def points_Q(self) -> np.ndarray:
-        return self._points_Q
-
-    @property
-    def panel_size_m(self) -> float:
-        return cue_model.panel_size_m(self.config)
-
-    @property
-    def pattern_width_m(self) -> float:
-        return cue_model.SQUARES * self.config.square_m
-
     def detect(self, grey, prior_box=None, params=None):
         corners, ids, _ = self._detector.detectMarkers(grey)
         if ids is None:
@@ -243,9 +231,7 @@ class ArucoBoardCue(Cue):
         url = f"package://{MODELS_PACKAGE}/cue_aruco_board.obj"
         return [Visual("cue_board", Mesh(resolve_model_url(url), np.array([panel, panel, 1.0])),
                        RigidTransform()),
-                Visual("cue_backing", Box(panel, panel, BACKING_THICKNESS_M),
-                       RigidTransform([0, 0, BACKING_GAP_M + BACKING_THICKNESS_M / 2]),
-                       BACKING_RGBA)]
+                backing_visual(panel)]
 
 
 # The paper's first cue, a scaled horizon reference bar: a green bar 4 squares long and one
@@ -283,18 +269,6 @@ class GreenBarCue(Cue):
         super().__init__(config)
         w, h = self.pattern_width_m / 2, self.config.square_m / 2
         self._points_Q = np.array([[-w, -h, 0.0], [w, -h, 0.0], [w, h, 0.0], [-w, h, 0.0]])
-
-    @property
-    def points_Q(self) -> np.ndarray:
-        return self._points_Q
-
-    @property
-    def panel_size_m(self) -> float:
-        return cue_model.panel_size_m(self.config)
-
-    @property
-    def pattern_width_m(self) -> float:
-        return cue_model.SQUARES * self.config.square_m
 
     def detect(self, frame, prior_box=None, params=None):
         if frame.ndim != 3:
