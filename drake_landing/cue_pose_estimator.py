@@ -31,21 +31,24 @@ class EstimatorSetup:
     K: np.ndarray
     width: int
     height: int
-    corners_Q: np.ndarray  # the cue's model points (cue.points_Q)
+    cue: Cue  # the plug-in: its model points and its detector
     detector: vision.DetectorParams
     pose: vision.PoseParams
     filter: pose_filter.FilterParams
     period_s: float
     yaw_prior_sigma_rad: float  # 0: no prior
-    cue: Cue | None = None  # the plug-in that detects the points (None: the checkerboard)
+
+    @property
+    def corners_Q(self) -> np.ndarray:
+        """The cue's model points (N, 3), in its detections' order."""
+        return self.cue.points_Q
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> EstimatorSetup:
         """The estimator's parameters from a scenario and the camera matrix K."""
         e, cam = scenario.estimator, scenario.camera
-        cue = make_cue(scenario.cue)
         return cls(
-            K=K, width=cam.width, height=cam.height, corners_Q=cue.points_Q, cue=cue,
+            K=K, width=cam.width, height=cam.height, cue=make_cue(scenario.cue),
             detector=vision.DetectorParams(
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
@@ -66,8 +69,7 @@ def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.
     """One frame's raw measurement: (pose or None, the ordered corners used or None).
     yaw_prior: (yaw, sigma) rad from the filter while tracking, or None."""
     if grey is not None:
-        detect = setup.cue.detect if setup.cue is not None else vision.detect_corners
-        detection = detect(grey, prior_box, setup.detector)
+        detection = setup.cue.detect(grey, prior_box, setup.detector)
         if detection is None:
             return None, None
         points = detection.corners
@@ -75,8 +77,7 @@ def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.
         points = keypoints
     # A plug-in may see part of its points (NaN rows), as the synthetic camera does.
     seen = np.all(np.isfinite(points), axis=1)
-    min_points = setup.cue.min_points if setup.cue is not None else 4
-    if seen.sum() < min_points:
+    if seen.sum() < setup.cue.min_points:
         return None, None
     corners, p_Q = (points, setup.corners_Q) if seen.all() else (points[seen],
                                                                   setup.corners_Q[seen])

@@ -312,9 +312,9 @@ class GreenBarCue(Cue):
                        RigidTransform([0, 0, BACKING_THICKNESS_M / 2]), PANEL_RGBA)]
 
 
-def frame_for(cue: Cue | None, rgba: np.ndarray) -> np.ndarray:
+def frame_for(cue: Cue, rgba: np.ndarray) -> np.ndarray:
     """A camera frame (RGBA) in what the cue's detector takes: grey, or RGB (cue.image)."""
-    if cue is not None and cue.image == "rgb":
+    if cue.image == "rgb":
         return cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)
     return cv2.cvtColor(rgba, cv2.COLOR_RGBA2GRAY)
 

@@ -350,10 +350,9 @@ def fault_sweep(frames: int = 2000, seed: int = 0, side_range_m: float = 6.0) ->
 def occlude_quarter(renderer: CueRenderer, grey: np.ndarray, truth) -> np.ndarray:
     """The frame with the top-left quarter of the cue's pattern (as the UAV sees it) painted
     over in the backing's grey: a quarter of the board occluded."""
-    w = renderer.setup.cue.pattern_width_m if renderer.setup.cue is not None else \
-        4 * renderer.scenario.cue.square_m
-    margin = 0.5 * (renderer.setup.cue.panel_size_m - w) if renderer.setup.cue is not None \
-        else renderer.scenario.cue.square_m
+    cue = renderer.setup.cue
+    w = cue.pattern_width_m
+    margin = 0.5 * (cue.panel_size_m - w)
     quarter = np.array([[-w / 2 - margin, -w / 2 - margin, 0.0], [0.0, -w / 2 - margin, 0.0],
                         [0.0, 0.0, 0.0], [-w / 2 - margin, 0.0, 0.0]])
     fwd, side, vert, yaw = truth

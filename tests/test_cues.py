@@ -90,7 +90,7 @@ def test_the_estimator_solves_any_plug_in_from_the_points_it_sees():
     dots = FiveDotCue(scenario.cue, None)
     uv = vision.project(K, R_CQ, t_C, dots.points_Q)
     dots.found_px = uv
-    plugged = dataclasses.replace(setup, cue=dots, corners_Q=dots.points_Q)
+    plugged = dataclasses.replace(setup, cue=dots)
     pose, corners = measure_frame(plugged, np.zeros((720, 1280), np.uint8), None, None)
     assert pose is not None
     np.testing.assert_allclose(pose.as_array(), truth, atol=1e-6)
