@@ -18,8 +18,10 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
+from .calibration import CameraCalibration, read_calibration
 from .config import CameraConfig, camera_vertical_fov_rad
 from .gimbal_frame import R_GC
+from .lens_distortion import LensCanvas, lens_canvas
 from .vision import camera_matrix_from_info
 
 RENDERER_NAME = "vtk"
@@ -45,15 +47,70 @@ def add_renderer(scene_graph) -> None:
         scene_graph.AddRenderer(RENDERER_NAME, MakeRenderEngineVtk(render_engine_params()))
 
 
+def camera_calibration(camera: CameraConfig) -> CameraCalibration | None:
+    """The calibration file's contents (camera.calibration), or None without one."""
+    if not camera.calibration:
+        return None
+    return read_calibration(camera.calibration)
+
+
+def camera_lens(camera: CameraConfig) -> LensCanvas:
+    """The estimator's image (K, distortion) and the pinhole canvas the renderer draws for
+    it (the image itself unless a calibration has distortion)."""
+    calib = camera_calibration(camera)
+    if calib is None:
+        return lens_canvas(opencv_camera_matrix(camera), None, camera.width, camera.height)
+    return lens_canvas(calib.camera_matrix, calib.distortion_coefficients, camera.width,
+                       camera.height)
+
+
+def simulated_calibration(camera: CameraConfig) -> CameraCalibration:
+    """The calibration of the simulated camera itself (its K and distortion; exact, no
+    views): what python -m drake_landing.estimate needs for the simulator's footage."""
+    calib = camera_calibration(camera)
+    if calib is not None:
+        return calib
+    return CameraCalibration(image_width=camera.width, image_height=camera.height,
+                             camera_matrix=opencv_camera_matrix(camera),
+                             distortion_coefficients=np.zeros(5), avg_reprojection_error=0.0)
+
+
+def camera_distortion(camera: CameraConfig) -> np.ndarray:
+    """OpenCV distortion coefficients of the camera (zeros: an ideal pinhole)."""
+    calib = camera_calibration(camera)
+    return np.zeros(5) if calib is None else calib.distortion_coefficients.copy()
+
+
 def camera_info(camera: CameraConfig, factor: int = 1) -> CameraInfo:
-    """Intrinsics of the rendered image, factor times the configured resolution."""
-    return CameraInfo(width=camera.width * factor, height=camera.height * factor,
-                      fov_y=camera_vertical_fov_rad(camera))
+    """Intrinsics of the rendered image, factor times the configured resolution (with a
+    calibration: its focal lengths and principal point, on the lens's pinhole canvas)."""
+    if not camera.calibration:
+        return CameraInfo(width=camera.width * factor, height=camera.height * factor,
+                          fov_y=camera_vertical_fov_rad(camera))
+    lens = camera_lens(camera)
+    K = lens.canvas_K
+    # The inverse of opencv_camera_matrix's averaging and Drake's half-pixel convention.
+    return CameraInfo(lens.canvas_width * factor, lens.canvas_height * factor,
+                      K[0, 0] * factor, K[1, 1] * factor,
+                      K[0, 2] * factor + (factor - 1) / 2 + 0.5,
+                      K[1, 2] * factor + (factor - 1) / 2 + 0.5)
+
+
+def render_size(camera: CameraConfig) -> tuple[int, int]:
+    """(width, height) of the rendered image after averaging (the lens's canvas)."""
+    lens = camera_lens(camera) if camera.calibration else None
+    if lens is None:
+        return camera.width, camera.height
+    return lens.canvas_width, lens.canvas_height
 
 
 def opencv_camera_matrix(camera: CameraConfig) -> np.ndarray:
-    """K of the image the estimator sees (after any supersampling), OpenCV convention.
+    """K of the image the estimator sees (after any supersampling), OpenCV convention:
+    the calibration's with camera.calibration, else from the field of view.
     Area-averaging factor k maps a render pixel coordinate U to (U - (k - 1) / 2) / k."""
+    calib = camera_calibration(camera)
+    if calib is not None:
+        return np.asarray(calib.camera_matrix, float).copy()
     k = camera.supersample
     K = camera_matrix_from_info(camera_info(camera, k))
     K[0, 0] /= k
@@ -81,5 +138,8 @@ def make_rgbd_sensor(camera: CameraConfig, gimbal_frame_id) -> RgbdSensor:
 
 
 def focal_length_px(camera: CameraConfig) -> float:
-    """Focal length in pixels from the width and the horizontal field of view."""
+    """Focal length in pixels from the width and the horizontal field of view (the
+    calibration's fx with one)."""
+    if camera.calibration:
+        return float(opencv_camera_matrix(camera)[0, 0])
     return camera.width / 2 / math.tan(math.radians(camera.hfov_deg) / 2)

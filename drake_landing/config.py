@@ -227,6 +227,12 @@ class CameraConfig:
     # which the cue is not seen (from the rendered detection range study).
     keypoint_noise_px: float = 0.3
     keypoint_max_range_m: float = 25.0
+    # A real camera's calibration (python -m drake_landing.calibrate; OpenCV FileStorage
+    # YAML; relative to the scenario file's folder, or to the working folder in --set):
+    # its fx, fy, cx, cy replace camera.hfov_deg (unused then), width x height must match
+    # the file's; its distortion is applied to the rendered image and to the keypoints, and
+    # removed from the detected points by the estimator. Empty: an ideal pinhole.
+    calibration: str = ""
 
 
 @dataclass
@@ -254,6 +260,10 @@ class EstimatorConfig:
     target_square_px: float = 18.0
     max_upscale: float = 4.0
     long_range_fallback: bool = True
+    # The camera is on the gimbal, level: the 4-DoF solve (yaw and position, the paper's
+    # modified rotation). false: the full 6-DoF PnP solution (roll and pitch estimated and
+    # reported; for footage from a camera that is not level).
+    level_camera: bool = True
 
 
 @dataclass
@@ -591,6 +601,10 @@ def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
             raise ConfigError("", f"scenario file is empty: {path} (an empty scenario is "
                                   "not the defaults by accident: write {} for those)")
         scenario = _load_onto(scenario, _expand_dotted(_parse_yaml(text, str(path))))
+        calibration = scenario.camera.calibration
+        if calibration and not Path(calibration).is_absolute():
+            # A file the scenario names lives beside it.
+            scenario.camera.calibration = str(path.parent / calibration)
     for text in overrides:
         scenario = _load_onto(scenario, _expand_dotted(_parse_yaml(text, f"--set '{text}'")))
     if validate_result:
@@ -644,6 +658,36 @@ def camera_vertical_fov_rad(camera: CameraConfig) -> float:
     return 2 * math.atan(half_h * camera.height / camera.width)
 
 
+def _validate_calibration(cam: CameraConfig) -> None:
+    from .calibration import CalibrationError, read_calibration  # cv2, only when used
+    from .lens_distortion import lens_canvas
+
+    try:
+        calib = read_calibration(cam.calibration)
+    except CalibrationError as e:
+        raise ConfigError("camera.calibration", str(e)) from None
+    _require((calib.image_width, calib.image_height) == (cam.width, cam.height),
+             "camera.width", f"camera.width x camera.height ({cam.width}x{cam.height}) must be "
+             f"the calibration's image size ({calib.image_width}x{calib.image_height})")
+    _require(calib.camera_matrix[0, 1] == 0, "camera.calibration",
+             "a skewed camera_matrix (K[0][1] != 0) cannot be rendered")
+    try:
+        lens_canvas(calib.camera_matrix, calib.distortion_coefficients, cam.width, cam.height)
+    except ValueError as e:
+        raise ConfigError("camera.calibration", str(e)) from None
+
+
+def camera_half_tangents(camera: CameraConfig) -> tuple[float, float]:
+    """tan of the half fields of view (horizontal, vertical): from camera.hfov_deg, or the
+    calibration's focal lengths (about the image centre)."""
+    if camera.calibration:
+        from .calibration import read_calibration
+        K = read_calibration(camera.calibration).camera_matrix
+        return camera.width / 2 / K[0, 0], camera.height / 2 / K[1, 1]
+    return (math.tan(math.radians(camera.hfov_deg) / 2),
+            math.tan(camera_vertical_fov_rad(camera) / 2))
+
+
 def closest_setpoint_view_margin(scenario: Scenario) -> tuple[float, float]:
     """Margins (as fractions of the half image, > 0 means inside) of the squares of the
     cue (the checkerboard's rows x cols) seen from the closest setpoint: the UAV centre over
@@ -652,8 +696,7 @@ def closest_setpoint_view_margin(scenario: Scenario) -> tuple[float, float]:
     cam, cue = scenario.camera, scenario.cue
     distance = cue.forward_offset_m - cam.offset_forward_m
     half_width, half_height = cue.cols / 2 * cue.square_m, cue.rows / 2 * cue.square_m
-    tan_h = math.tan(math.radians(cam.hfov_deg) / 2)
-    tan_v = math.tan(camera_vertical_fov_rad(cam) / 2)
+    tan_h, tan_v = camera_half_tangents(cam)
     camera_height = scenario.controller.hover_height_m + cam.offset_up_m
     vertical_extent = abs(cue.height_m - camera_height) + half_height
     return (1 - half_width / distance / tan_h, 1 - vertical_extent / distance / tan_v)
@@ -857,6 +900,8 @@ def validate(s: Scenario) -> None:
     _require(cam.keypoint_noise_px >= 0, "camera.keypoint_noise_px",
              f"must be >= 0 (got {cam.keypoint_noise_px})")
     _positive(cam.keypoint_max_range_m, "camera.keypoint_max_range_m")
+    if cam.calibration:
+        _validate_calibration(cam)
     _require(cam.offset_forward_m < c.forward_offset_m - cam.near_m, "camera.offset_forward_m",
              f"puts the camera at or past the cue at the closest setpoint (got "
              f"{cam.offset_forward_m})")

@@ -11,12 +11,13 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
 from . import pose_filter, vision
+from .calibration import read_calibration
 from .config import Scenario
 from .cues import Cue, frame_for, make_cue
 from .uav_dynamics import STATE_SIZE
 
 CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
-                   "px_offset_y", "corner_count", "reprojection_error_px")
+                   "px_offset_y", "corner_count", "reprojection_error_px", "roll", "pitch")
 CUE_POSE_SIZE = len(CUE_POSE_FIELDS)
 I = {name: i for i, name in enumerate(CUE_POSE_FIELDS)}  # Index of each field.
 _TRACK_SIZE = 6  # [has_box, u_min, v_min, u_max, v_max, frames since the last valid one]
@@ -37,6 +38,9 @@ class EstimatorSetup:
     filter: pose_filter.FilterParams
     period_s: float
     yaw_prior_sigma_rad: float  # 0: no prior
+    # The camera's OpenCV distortion coefficients: detected points are undistorted before
+    # the pose solve (None or zeros: an ideal pinhole).
+    distortion: np.ndarray | None = None
 
     @property
     def corners_Q(self) -> np.ndarray:
@@ -44,45 +48,65 @@ class EstimatorSetup:
         return self.cue.points_Q
 
     @classmethod
-    def from_scenario(cls, scenario: Scenario, K: np.ndarray) -> EstimatorSetup:
-        """The estimator's parameters from a scenario and the camera matrix K."""
+    def from_scenario(cls, scenario: Scenario, K: np.ndarray,
+                      distortion: np.ndarray | None = None) -> EstimatorSetup:
+        """The estimator's parameters from a scenario and the camera matrix K (and
+        distortion; None: the scenario camera's calibration's, if it has one)."""
         e, cam = scenario.estimator, scenario.camera
+        if distortion is None and cam.calibration:
+            distortion = read_calibration(cam.calibration).distortion_coefficients
         return cls(
             K=K, width=cam.width, height=cam.height, cue=make_cue(scenario.cue),
             detector=vision.DetectorParams(
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
-                use_sb_fallback=e.long_range_fallback),
+                use_sb_fallback=e.long_range_fallback, level_camera=e.level_camera),
             pose=vision.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px,
-                                   corner_noise_px=e.corner_noise_px),
+                                   corner_noise_px=e.corner_noise_px,
+                                   level_camera=e.level_camera),
             filter=pose_filter.FilterParams(
                 window=e.filter_window,
                 bands=(e.band_fwd_m, e.band_side_m, e.band_vert_m, math.radians(e.band_yaw_deg)),
                 trend=e.filter_trend, trend_degree=e.filter_trend_degree,
                 max_rejections=e.max_filter_rejections),
             period_s=scenario.outer_loop_period_s,
-            yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg))
+            yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg),
+            distortion=None if distortion is None else np.asarray(distortion, float).ravel())
 
 
 def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.ndarray | None,
                   prior_box, yaw_prior=None) -> tuple[vision.CuePose | None, np.ndarray | None]:
     """One frame's raw measurement: (pose or None, the ordered corners used or None).
     yaw_prior: (yaw, sigma) rad from the filter while tracking, or None."""
+    pose, corners, _ = measure_frame_points(setup, grey, keypoints, prior_box, yaw_prior)
+    return pose, corners
+
+
+def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
+                         keypoints: np.ndarray | None, prior_box, yaw_prior=None
+                         ) -> tuple[vision.CuePose | None, np.ndarray | None, np.ndarray | None]:
+    """measure_frame, and all the cue's points as found (N, 2) px in the image, NaN rows for
+    unseen ones (None when the cue was not found or its pose rejected)."""
     if grey is not None:
         detection = setup.cue.detect(grey, prior_box, setup.detector)
         if detection is None:
-            return None, None
+            return None, None, None
         points = detection.corners
     else:
         points = keypoints
     # A plug-in may see part of its points (NaN rows), as the synthetic camera does.
     seen = np.all(np.isfinite(points), axis=1)
     if seen.sum() < setup.cue.min_points:
-        return None, None
+        return None, None, None
     corners, p_Q = (points, setup.corners_Q) if seen.all() else (points[seen],
                                                                   setup.corners_Q[seen])
-    pose = vision.estimate_pose(setup.K, p_Q, corners, setup.pose, yaw_prior)
-    return pose, (corners if pose is not None else None)
+    # A real lens: solve on where a pinhole camera would see the points (the corners
+    # returned stay in the image, for the tracking crop).
+    ideal = vision.undistort_points(corners, setup.K, setup.distortion)
+    pose = vision.estimate_pose(setup.K, p_Q, ideal, setup.pose, yaw_prior)
+    if pose is None:
+        return None, None, None
+    return pose, corners, np.asarray(points, float)
 
 
 class CuePoseEstimator(LeafSystem):
@@ -105,6 +129,7 @@ class CuePoseEstimator(LeafSystem):
         - raw_cue_pose
         - cue_box
         - frame_age
+        - cue_points
 
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
     - ``keypoints``: (N, 2) array of pixel positions, NaN rows for unseen points, in the
@@ -118,17 +143,22 @@ class CuePoseEstimator(LeafSystem):
     - ``frame_info`` (2): ``[frame delivered, index of the frame captured]`` from
       CameraFaults; the filter fits each sample at its capture time and outputs the trend
       at the current frame. Unconnected: every frame is captured now.
-    - ``cue_pose`` (10): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
+    - ``cue_pose`` (12): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
       px_offset_x, px_offset_y (fractions of width/height from the image centre), corner_count,
-      reprojection_error_px]``, filtered. An invalid frame keeps the last valid estimate with
+      reprojection_error_px, roll, pitch (rad)]``, filtered (roll and pitch, 0 from the
+      level-camera solve, are the frame's own: the filter holds fwd, side, vert and yaw).
+      An invalid frame keeps the last valid estimate with
       valid = 0; after FILTER_STALE_FRAMES invalid frames the filter restarts on the next
       detection.
-    - ``raw_cue_pose`` (10): the same, unfiltered (filter_active is 0).
+    - ``raw_cue_pose`` (12): the same, unfiltered (filter_active is 0).
     - ``cue_box`` (6): ``[has_box, u_min, v_min, u_max, v_max, frames missed]``: the last
       frame's corner box (px; has_box 0 when that frame missed the cue) and how many frames
       in a row missed it (the WindowedCamera renders around the box).
     - ``frame_age`` (1, s): how old the frame behind the last valid estimate was when it
       arrived (0 unless CameraFaults delays frames): the PID softens its gains with it.
+    - ``cue_points`` (2N): the last frame's points in the image, ``[u0, v0, u1, v1, ...]``
+      px in the plug-in's order, NaN for unseen ones and all NaN when the frame gave no
+      pose (for annotating frames and videos).
     """
 
     def __init__(self, setup: EstimatorSetup, source: str = "image"):
@@ -157,6 +187,8 @@ class CuePoseEstimator(LeafSystem):
         self._cue_box = self.DeclareStateOutputPort("cue_box", self._track_state)
         self._age_state = self.DeclareDiscreteState(1)
         self._frame_age = self.DeclareStateOutputPort("frame_age", self._age_state)
+        self._points_state = self.DeclareDiscreteState(np.full(2 * len(setup.corners_Q), np.nan))
+        self._cue_points = self.DeclareStateOutputPort("cue_points", self._points_state)
 
     @property
     def setup(self) -> EstimatorSetup:
@@ -189,6 +221,9 @@ class CuePoseEstimator(LeafSystem):
 
     def frame_age_output_port(self):
         return self._frame_age
+
+    def cue_points_output_port(self):
+        return self._cue_points
 
     def _update(self, context, discrete_state):
         setup = self._setup
@@ -228,10 +263,13 @@ class CuePoseEstimator(LeafSystem):
         if self._source == "image":
             rgba = np.asarray(value.data)
             frame = frame_for(setup.cue, rgba)  # grey, or colour for a colour cue
-            pose, corners = measure_frame(setup, frame, None, prior_box, yaw_prior)
+            pose, corners, points = measure_frame_points(setup, frame, None, prior_box,
+                                                         yaw_prior)
         else:
-            pose, corners = measure_frame(setup, None, np.asarray(value, float), None,
-                                          yaw_prior)
+            pose, corners, points = measure_frame_points(setup, None, np.asarray(value, float),
+                                                         None, yaw_prior)
+        discrete_state.get_mutable_vector(self._points_state).SetFromVector(
+            np.full(2 * len(setup.corners_Q), np.nan) if points is None else points.ravel())
 
         if pose is None:
             pose_vec[I["valid"]] = 0.0
@@ -261,7 +299,7 @@ class CuePoseEstimator(LeafSystem):
         if not np.all(np.isfinite(out.value)):  # cannot happen with a finite sample: guard
             new_filter, out = pose_filter.initial_state(setup.filter.window), \
                 pose_filter.FilterOutput(raw.copy(), False, np.zeros(4, bool))
-        common = [*offset, pose.n_corners, pose.reprojection_error_px]
+        common = [*offset, pose.n_corners, pose.reprojection_error_px, pose.roll, pose.pitch]
         discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
             np.r_[1.0, raw, 0.0, common])
         discrete_state.get_mutable_vector(self._pose_state).SetFromVector(

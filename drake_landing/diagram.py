@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import SceneGraph
@@ -50,10 +51,12 @@ from .cue_pose_estimator import CuePoseEstimator, EstimatorSetup
 from .deck_motion_filter import DeckFilterParams, DeckMotionFilter
 from .flight_mode_selector import FlightModeSelector
 from .flight_modes import ModeParams
+from .frame_recorder import FrameRecorder
 from .gimbal_frame import GimbalFrame
 from .image_downsampler import ImageDownsampler
 from .keypoint_camera import KeypointCamera
 from .landing_monitor import LandingMonitor, TouchdownGeometry
+from .lens_distortion import LensDistortion
 from .platform_geometry import PlatformGeometry
 from .platform_path import PlatformPath
 from .platform_trajectory import PlatformTrajectory
@@ -90,6 +93,7 @@ class LandingDiagram:
     visualizer: object | None = None  # MeshcatVisualizer, when built with meshcat.
     windowed_camera: WindowedCamera | None = None  # with camera.render_window
     camera_faults: CameraFaults | None = None  # with frame faults on
+    frame_recorder: FrameRecorder | None = None  # with record_video
     wind: Wind | None = None  # with wind
     deck_filter: DeckMotionFilter | None = None  # with controller.deck/heave_filter_s
 
@@ -111,11 +115,14 @@ def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
 
 
 def build_landing_diagram(scenario: Scenario, *, meshcat=None,
-                          controller: System | None = None) -> LandingDiagram:
+                          controller: System | None = None,
+                          record_video: str | Path | None = None) -> LandingDiagram:
     """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer.
+    record_video: an .avi file to write the estimator's frames to (a FrameRecorder, the
+    rendered camera only; close it after the run: ``LandingDiagram.frame_recorder``).
 
     controller: a system to fly instead of the scenario's ScheduledPid (closed loop only).
-    It needs an input port ``cue_pose`` (10, the estimator's output) and an output port
+    It needs an input port ``cue_pose`` (12, the estimator's output) and an output port
     ``pid_command`` (4, % roll, pitch, yaw, throttle), like ScheduledPid; any of
     ``applied_command`` (4), ``overridden`` (4), ``uav_state`` (12) and ``setpoint_offset``
     (4) it declares is connected as for ScheduledPid. The flight mode selector still
@@ -158,29 +165,40 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     K = camera_lib.opencv_camera_matrix(cam)
     setup = EstimatorSetup.from_scenario(scenario, K)
     sensor, keypoint_camera, windowed, camera_faults = None, None, None, None
+    recorder = None
+    if record_video is not None and cam.kind != "rendered":
+        raise ValueError("recording a video needs camera.kind rendered (got "
+                         f"{cam.kind!r})")
     if cam.kind == "rendered":
         camera_lib.add_renderer(scene_graph)
         sensor = builder.AddNamedSystem("camera", camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
         builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
-        image_port = sensor.color_image_output_port()
-        if cam.supersample > 1:
-            downsampler = builder.AddNamedSystem(
-                "image_downsampler", ImageDownsampler(cam.supersample, cam.width, cam.height))
-            builder.Connect(image_port, downsampler.image_in_input_port())
-            image_port = downsampler.image_out_output_port()
+        lens = camera_lib.camera_lens(cam)
+        canvas_w, canvas_h = lens.canvas_width, lens.canvas_height
+
+        def to_estimator_image(image_port, prefix):
+            # Supersampled render -> averaged; a pinhole canvas -> the calibrated lens's image.
+            if cam.supersample > 1:
+                downsampler = builder.AddNamedSystem(
+                    prefix + "image_downsampler",
+                    ImageDownsampler(cam.supersample, canvas_w, canvas_h))
+                builder.Connect(image_port, downsampler.image_in_input_port())
+                image_port = downsampler.image_out_output_port()
+            if lens.distorted:
+                distortion = builder.AddNamedSystem(prefix + "lens_distortion",
+                                                    LensDistortion(lens))
+                builder.Connect(image_port, distortion.canvas_input_port())
+                image_port = distortion.color_image_output_port()
+            return image_port
+
+        image_port = to_estimator_image(sensor.color_image_output_port(), "")
         builder.ExportOutput(image_port, "color_image")  # the whole frame
         if cam.render_window:
             windowed = builder.AddNamedSystem(
                 "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
             builder.Connect(scene_graph.get_query_output_port(),
                             windowed.query_object_input_port())
-            image_port = windowed.color_image_output_port()
-            if cam.supersample > 1:
-                downsampler = builder.AddNamedSystem(
-                    "windowed_image_downsampler",
-                    ImageDownsampler(cam.supersample, cam.width, cam.height))
-                builder.Connect(image_port, downsampler.image_in_input_port())
-                image_port = downsampler.image_out_output_port()
+            image_port = to_estimator_image(windowed.color_image_output_port(), "windowed_")
             builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
         if faults_lib.frame_faults_active(scenario.faults):
             camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
@@ -191,12 +209,16 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         estimator = builder.AddNamedSystem("cue_pose_estimator",
                                            CuePoseEstimator(setup, source="image"))
         builder.Connect(image_port, estimator.color_image_input_port())
+        if record_video is not None:
+            recorder = builder.AddNamedSystem(
+                "frame_recorder", FrameRecorder(record_video, scenario.outer_loop_period_s))
+            builder.Connect(image_port, recorder.color_image_input_port())
         if windowed is not None:
             builder.Connect(estimator.cue_box_output_port(), windowed.cue_box_input_port())
     else:
         keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
             K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed,
-            scenario.faults.occlusion_fraction))
+            scenario.faults.occlusion_fraction, setup.distortion))
         builder.Connect(gimbal.X_WG_output_port(), keypoint_camera.X_WG_input_port())
         builder.Connect(platform.platform_state_output_port(),
                         keypoint_camera.platform_state_input_port())
@@ -312,7 +334,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           pid=pid, selector=selector, monitor=monitor, uav_log=uav_log,
                           platform_log=platform_log, command_log=command_log,
                           estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
-                          windowed_camera=windowed, camera_faults=camera_faults, wind=wind,
+                          windowed_camera=windowed, camera_faults=camera_faults,
+                          frame_recorder=recorder, wind=wind,
                           deck_filter=deck_filter)
 
 

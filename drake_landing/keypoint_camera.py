@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from . import cue_model, faults
+from . import cue_model, faults, vision
 from .config import CameraConfig, CueConfig
 from .cues import make_cue
 from .gimbal_frame import R_GC
@@ -20,11 +20,13 @@ X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
 def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
                       corners_Q: np.ndarray, width: int, height: int, max_range_m: float,
                       noise_px: float, rng: np.random.Generator | None,
-                      occlusion_half_width_m: float = 0.0) -> np.ndarray:
+                      occlusion_half_width_m: float = 0.0,
+                      distortion: np.ndarray | None = None) -> np.ndarray:
     """(9, 2) pixel positions of the cue corners; NaN rows for corners out of the image or
     behind the fault layer's occluding bar (half width occlusion_half_width_m, see
     faults.occluded), and all NaN if the cue is beyond max_range_m, behind the camera or seen
-    from its back."""
+    from its back. distortion: OpenCV coefficients of a calibrated lens, applied to the
+    projections (the noise is the detector's, in the distorted image)."""
     out = np.full((len(corners_Q), 2), np.nan)
     X_CQ = X_WC.inverse() @ X_WQ
     p_QC = X_CQ.inverse().translation()
@@ -34,6 +36,8 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
     in_front = p_C[:, 2] > 1e-3
     uv = p_C[:, :2] / np.where(in_front, p_C[:, 2], 1.0)[:, None]
     uv = uv * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+    if distortion is not None and np.any(distortion) and in_front.any():
+        uv[in_front] = vision.distort_points(uv[in_front], K, distortion)
     if rng is not None and noise_px > 0:
         uv = uv + rng.normal(0.0, noise_px, uv.shape)
     inside = in_front & (uv[:, 0] >= 0) & (uv[:, 0] <= width - 1) & (uv[:, 1] >= 0) & (
@@ -66,8 +70,10 @@ class KeypointCamera(LeafSystem):
     """
 
     def __init__(self, K: np.ndarray, camera: CameraConfig, cue: CueConfig, period_s: float,
-                 seed: int, occlusion_fraction: float = 0.0):
+                 seed: int, occlusion_fraction: float = 0.0,
+                 distortion: np.ndarray | None = None):
         super().__init__()
+        self._distortion = None if distortion is None else np.asarray(distortion, float)
         plugin = make_cue(cue)
         self._occlusion_half_width = 0.5 * occlusion_fraction * plugin.pattern_width_m
         self._K = np.asarray(K, float)
@@ -100,4 +106,4 @@ class KeypointCamera(LeafSystem):
         output.set_value(project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
                                            cam.height, cam.keypoint_max_range_m,
                                            cam.keypoint_noise_px, rng,
-                                           self._occlusion_half_width))
+                                           self._occlusion_half_width, self._distortion))

@@ -20,7 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
+from . import camera as camera_lib
 from . import cue_model, paths
+from .calibration import write_calibration
 from .config import ConfigError, Scenario, load_scenario, scenario_to_dict
 from .cue_pose_estimator import I
 from .diagram import LandingDiagram, build_landing_diagram, make_simulator
@@ -54,6 +56,9 @@ class RunOptions:
     snapshot_times_s: list[float] = field(default_factory=list)
     quiet: bool = False
     figures: bool = True
+    # Write the frames the estimator reads to DIR/camera.avi (lossless FFV1, one per
+    # outer-loop tick): footage for python -m drake_landing.estimate.
+    video: bool = False
 
 
 def true_cue_pose(scenario: Scenario, uav_state, platform_state) -> np.ndarray:
@@ -182,6 +187,9 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     if options.snapshot_times_s and scenario.camera.kind != "rendered":
         raise ConfigError("camera.kind", "snapshots need the rendered camera (got "
                           f"{scenario.camera.kind!r})")
+    if options.video and scenario.camera.kind != "rendered":
+        raise ConfigError("camera.kind", "--video needs the rendered camera (got "
+                          f"{scenario.camera.kind!r})")
     out = Path(options.output_dir)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -189,7 +197,8 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     if options.meshcat or options.html:
         from pydrake.geometry import StartMeshcat
         meshcat = StartMeshcat()
-    landing = build_landing_diagram(scenario, meshcat=meshcat, controller=controller)
+    landing = build_landing_diagram(scenario, meshcat=meshcat, controller=controller,
+                                    record_video=out / "camera.avi" if options.video else None)
     simulator = make_simulator(landing, scenario)
     if options.meshcat:
         simulator.set_target_realtime_rate(1.0)
@@ -216,6 +225,14 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         terminated = status.reason() == status.ReturnReason.kReachedTerminationCondition
     wall_time = time.perf_counter() - wall_start
     sim_time = context.get_time()
+    video = {}
+    if landing.frame_recorder is not None:
+        landing.frame_recorder.close()
+        # The footage's own (exact) calibration beside it.
+        write_calibration(out / "camera_calibration.yaml",
+                          camera_lib.simulated_calibration(scenario.camera))
+        video = {"video": "camera.avi", "video_frames": landing.frame_recorder.frames_written,
+                 "video_calibration": "camera_calibration.yaml"}
 
     # Histories at the outer-loop rate, then the final (touchdown) state as the last row.
     logs = [landing.uav_log, landing.platform_log, landing.estimate_log, landing.command_log]
@@ -286,6 +303,7 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         "final_relative_to_pad_m": {"forward": float(rel[0]), "side": float(rel[1]),
                                     "up": float(rel[2])},
         "snapshots": snapshots,
+        **video,
         "scenario": scenario_to_dict(scenario),
     }
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
@@ -402,6 +420,10 @@ def make_parser() -> argparse.ArgumentParser:
                         type=_nonnegative_float, metavar="T",
                         help="save the camera image at T seconds as DIR/camera_<T>s.png "
                         "(repeatable; rendered camera), e.g. --snapshot 5")
+    parser.add_argument("--video", action="store_true",
+                        help="write the estimator's frames to DIR/camera.avi (lossless, one "
+                        "per 0.1 s tick; rendered camera): footage for "
+                        "python -m drake_landing.estimate")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--quiet", action="store_true", help="print only the output folder")
     return parser
@@ -424,7 +446,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         result = run(scenario, RunOptions(output_dir=output_dir, meshcat=args.meshcat,
                                           html=args.html, snapshot_times_s=args.snapshots,
-                                          quiet=args.quiet, figures=not args.no_figures))
+                                          quiet=args.quiet, figures=not args.no_figures,
+                                          video=args.video))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

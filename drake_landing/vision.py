@@ -94,6 +94,33 @@ def order_corners(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np
     return np.concatenate(ordered)
 
 
+def order_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np.ndarray:
+    """The detector's row-major grid (pattern = (cols, rows)) turned so that it reads as
+    order_corners does, rows from the top and each from the left, for a camera rolled by
+    less than 45 degrees: of the grid's symmetries (a half turn; for a square grid also the
+    quarter turns and transposes that keep its shape), the one whose row direction points
+    most to the image's right and column direction most down."""
+    cols, rows = pattern
+    g = np.asarray(corners, float).reshape(rows, cols, 2)
+    candidates = [g, g[::-1, ::-1]]
+    if cols == rows:
+        t = g.transpose(1, 0, 2)
+        candidates += [t, t[::-1, ::-1], g[::-1, :], g[:, ::-1], t[::-1, :], t[:, ::-1]]
+    else:
+        candidates += [g[::-1, :], g[:, ::-1]]
+
+    def score(c):
+        along = c[:, -1] - c[:, 0]  # across each row
+        down = c[-1, :] - c[0, :]  # down each column
+        along = along / np.linalg.norm(along, axis=1, keepdims=True)
+        down = down / np.linalg.norm(down, axis=1, keepdims=True)
+        a, d = along.mean(axis=0), down.mean(axis=0)
+        handed = a[0] * d[1] - a[1] * d[0] > 0  # not mirrored
+        return along[:, 0].mean() + down[:, 1].mean() + (10.0 if handed else 0.0)
+
+    return max(candidates, key=score).reshape(-1, 2)
+
+
 def _looks_like_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> bool:
     """Cheap shape check before PnP: rows of corners, rows separated vertically, columns
     horizontally, and spacings of one scale (a wrong grid has none of these)."""
@@ -114,7 +141,7 @@ def _refine(grey: np.ndarray, corners: np.ndarray, square_px: float) -> np.ndarr
 
 
 def _square_px(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> float:
-    g = order_corners(corners, pattern).reshape(pattern[1], pattern[0], 2)
+    g = np.asarray(corners, float).reshape(pattern[1], pattern[0], 2)  # ordered corners
     return float(np.median(np.concatenate([
         np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
         np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])))
@@ -132,6 +159,10 @@ class DetectorParams:
     # Largest image handed to a detector, in pixels (bounds the time per frame).
     max_search_pixels: int = 1280 * 720
     use_sb_fallback: bool = True
+    # The gimbal keeps the camera level, so rows of corners stay near horizontal and image
+    # position orders them (order_corners). False (a camera that rolls): the detector's own
+    # grid is kept and only turned to read from the top left (order_grid, |roll| < 45 deg).
+    level_camera: bool = True
 
 
 def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
@@ -185,10 +216,13 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
         pts, how = _search(grey, x0, y0, x1, y1, scale, use_sb, pattern)
         if pts is None:
             continue
-        ordered = order_corners(pts, pattern)
+        order = order_corners if params.level_camera else order_grid
+        ordered = order(pts, pattern)
         if not _looks_like_grid(ordered, pattern):
             continue
-        refined = order_corners(_refine(grey, ordered, _square_px(ordered, pattern)), pattern)
+        refined = _refine(grey, ordered, _square_px(ordered, pattern))
+        if params.level_camera:
+            refined = order_corners(refined, pattern)
         if not _looks_like_grid(refined, pattern):
             continue
         if not has_cue_margin(grey, refined, pattern):
@@ -285,6 +319,11 @@ class CuePose:
     yaw: float  # camera heading relative to the cue normal, rad, positive to the right.
     reprojection_error_px: float  # RMS over the corners used.
     n_corners: int
+    # The camera's roll (about its forward axis, right side down > 0) and pitch (about its
+    # right axis, nose up > 0) relative to the cue, rad: R_QC = Ry(yaw) Rx(pitch) Rz(roll).
+    # 0 by construction from the level-camera solve; measured by the 6-DoF one.
+    roll: float = 0.0
+    pitch: float = 0.0
 
     def as_array(self) -> np.ndarray:
         """[fwd, side, vert, yaw]."""
@@ -420,6 +459,22 @@ def yaw_of(R_QC: np.ndarray) -> float:
     return math.atan2(R_QC[0, 2], R_QC[2, 2])
 
 
+def yaw_pitch_roll_of(R_QC: np.ndarray) -> tuple[float, float, float]:
+    """(yaw, pitch, roll) rad with R_QC = Ry(yaw) Rx(pitch) Rz(roll): heading about the
+    cue's down axis, then nose up about the camera's right axis, then right side down about
+    its forward axis (the aerospace order in right-down-forward frames)."""
+    pitch = math.asin(float(np.clip(-R_QC[1, 2], -1.0, 1.0)))
+    return yaw_of(R_QC), pitch, math.atan2(R_QC[1, 0], R_QC[1, 1])
+
+
+def rotation_from_yaw_pitch_roll(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """R_QC = Ry(yaw) Rx(pitch) Rz(roll) (see yaw_pitch_roll_of)."""
+    cp, sp, cr, sr = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+    R_x = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
+    R_z = np.array([[cr, -sr, 0.0], [sr, cr, 0.0], [0.0, 0.0, 1.0]])
+    return rot_y(yaw) @ R_x @ R_z
+
+
 @dataclass(frozen=True)
 class PoseParams:
     """PnP acceptance limits, the level-camera switch and the yaw prior's noise scale."""
@@ -463,9 +518,13 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
         return None
     R_CQ, _ = cv2.Rodrigues(rvec)
     yaw6 = yaw_of(R_CQ.T)
+    roll = pitch = 0.0
     if not params.level_camera:
+        # A camera that is not level (no gimbal): the full 6-DoF solution, its roll and
+        # pitch reported. The planar two-fold ambiguity is left to the solver's choice.
         R_fit, t_fit = R_CQ, tvec.ravel()
-        yaw, p_QC = yaw6, -R_CQ.T @ t_fit
+        yaw, pitch, roll = yaw_pitch_roll_of(R_CQ.T)
+        p_QC = -R_CQ.T @ t_fit
     else:
         # The modified rotation: the planar two-fold ambiguity gives a second yaw of the
         # opposite sign, so seed both, plus head-on.
@@ -481,12 +540,40 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     if errors.max() > 2 * params.max_reprojection_error_px:
         return None
     pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))
-    if not np.all(np.isfinite(pose.as_array())) or not math.isfinite(rms):
+    pose.roll, pose.pitch = roll, pitch
+    if not np.all(np.isfinite(pose.as_array())) or not math.isfinite(rms + roll + pitch):
         return None  # never a NaN or Inf pose, whatever the corners were
     if not (pose.fwd > 0 and abs(pose.yaw) < params.max_abs_yaw_rad
             and pose.reprojection_error_px <= params.max_reprojection_error_px):
         return None
     return pose
+
+
+def undistort_points(uv: np.ndarray, K: np.ndarray, distortion: np.ndarray | None
+                     ) -> np.ndarray:
+    """Pixel positions (N, 2) in a distorted image -> where the ideal pinhole camera of the
+    same K sees them (OpenCV's distortion model, solved iteratively to 1e-9 px in normalized
+    units, 40 iterations at most: the default 5 leave 0.1 px at a wide lens's corners).
+    distortion None or all zero: uv unchanged."""
+    if distortion is None or not np.any(distortion):
+        return uv
+    pts = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
+    criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 40, 1e-12)
+    out = cv2.undistortPoints(pts, K, np.asarray(distortion, np.float64), P=K,
+                              criteria=criteria)
+    return out.reshape(-1, 2)
+
+
+def distort_points(uv_ideal: np.ndarray, K: np.ndarray, distortion: np.ndarray | None
+                   ) -> np.ndarray:
+    """The inverse of undistort_points: ideal pinhole pixels (N, 2) -> distorted pixels."""
+    if distortion is None or not np.any(distortion):
+        return uv_ideal
+    xn = (np.asarray(uv_ideal, float) - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
+    rays = np.c_[xn, np.ones(len(xn))].reshape(-1, 1, 3)
+    uv, _ = cv2.projectPoints(rays, np.zeros(3), np.zeros(3), K,
+                              np.asarray(distortion, np.float64))
+    return uv.reshape(-1, 2)
 
 
 def cue_pixel_offset(corners: np.ndarray, width: int, height: int) -> tuple[float, float]:

@@ -76,6 +76,8 @@ class WindowedCamera(LeafSystem):
         self._camera = camera
         self._factor = camera.supersample
         self._info = camera_lib.camera_info(camera, self._factor)
+        self._lens = camera_lib.camera_lens(camera)
+        self._width, self._height = self._lens.canvas_width, self._lens.canvas_height
         self._parent = parent_frame_id
         self._X_PC = RigidTransform(R_GC, [0, 0, 0])
         self._query = self.DeclareAbstractInputPort(
@@ -101,7 +103,15 @@ class WindowedCamera(LeafSystem):
     def window(self, context) -> tuple[int, int, int, int]:
         """The window this context renders (render pixels)."""
         box = self._box.Eval(context) if self._box.HasValue(context) else np.zeros(CUE_BOX_SIZE)
-        return render_window(box, self._camera.width, self._camera.height,
+        if self._lens.distorted and box[0] > 0.5 and np.all(np.isfinite(box[1:5])):
+            # The box is in the distorted image: the canvas rays of its outline.
+            u0, v0, u1, v1 = box[1:5]
+            us, vs = np.linspace(u0, u1, 5), np.linspace(v0, v1, 5)
+            outline = np.concatenate([np.c_[us, np.full(5, v0)], np.c_[us, np.full(5, v1)],
+                                      np.c_[np.full(5, u0), vs], np.c_[np.full(5, u1), vs]])
+            canvas = self._lens.ideal_canvas_points(outline)
+            box = np.r_[1.0, canvas.min(axis=0), canvas.max(axis=0), box[5]]
+        return render_window(box, self._width, self._height,
                              self._info.center_x(), self._info.center_y(),
                              self._camera.render_window_margin_squares, self._factor)
 

@@ -1,0 +1,338 @@
+"""Camera calibration from chessboard views, and the calibration file (issue [K]).
+
+Pure functions (no Drake): :func:`calibrate` runs OpenCV's chessboard calibration on a set
+of views (intrinsics and distortion, Zhang's method as ``cv2.calibrateCamera`` implements
+it), rejecting views that would spoil it: no board or a partial one (the detector needs every
+inner corner), a blurred one (``cv2.estimateChessboardSharpness``: the black-to-white edge
+wider than ``max_edge_width_px``), an image of another size, and after a first solve the
+views whose own reprojection error is far above the others' (a board that moved during the
+exposure, a wrong detection), solved again without them.
+
+The file is an OpenCV ``FileStorage`` YAML with the keys OpenCV's calibration sample writes
+and reads (``image_width``, ``image_height``, ``camera_matrix``, ``distortion_coefficients``,
+``avg_reprojection_error``, ``per_view_reprojection_errors``, ``board_width``,
+``board_height``, ``square_size``, ``nr_of_frames``, ``calibration_time``), plus the views
+used and rejected: :func:`read_calibration` and :func:`write_calibration`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".webp")
+# OpenCV's distortion models: (k1, k2, p1, p2[, k3[, k4, k5, k6[, s1..s4[, tx, ty]]]]).
+DISTORTION_LENGTHS = (4, 5, 8, 12, 14)
+MIN_VIEWS = 4
+_SB_FLAGS = cv2.CALIB_CB_NORMALIZE_IMAGE | cv2.CALIB_CB_EXHAUSTIVE | cv2.CALIB_CB_ACCURACY
+
+
+class CalibrationError(ValueError):
+    """A calibration that cannot be made or read: the message is one line for the user."""
+
+
+@dataclass
+class CameraCalibration:
+    """Intrinsics of one camera at one resolution (OpenCV's pinhole + distortion model)."""
+    image_width: int
+    image_height: int
+    camera_matrix: np.ndarray  # K (3, 3), px
+    distortion_coefficients: np.ndarray  # (N,), OpenCV's order
+    avg_reprojection_error: float = math.nan  # RMS over all corners of the views used, px
+    per_view_reprojection_errors: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    views: list[str] = field(default_factory=list)  # the views used, in order
+    rejected_views: list[str] = field(default_factory=list)
+    rejection_reasons: list[str] = field(default_factory=list)
+    board: tuple[int, int] = (0, 0)  # (cols, rows) of inner corners
+    square_size_m: float = math.nan
+    # Standard deviations of fx, fy, cx, cy (px) from the solve (OpenCV's estimate).
+    intrinsics_std: np.ndarray = field(default_factory=lambda: np.full(4, np.nan))
+
+    @property
+    def fx(self) -> float:
+        return float(self.camera_matrix[0, 0])
+
+    @property
+    def fy(self) -> float:
+        return float(self.camera_matrix[1, 1])
+
+    @property
+    def cx(self) -> float:
+        return float(self.camera_matrix[0, 2])
+
+    @property
+    def cy(self) -> float:
+        return float(self.camera_matrix[1, 2])
+
+    @property
+    def distorted(self) -> bool:
+        return bool(np.any(self.distortion_coefficients != 0))
+
+
+@dataclass
+class ViewResult:
+    """What happened to one view: its corners (cols * rows, 2) if used, or why not."""
+    name: str
+    corners: np.ndarray | None = None
+    edge_width_px: float = math.nan
+    reprojection_error_px: float = math.nan
+    rejected: str = ""  # empty: used
+
+
+def parse_board(text: str) -> tuple[int, int]:
+    """'COLSxROWS' of inner corners, as OpenCV's calibration sample counts them."""
+    parts = str(text).lower().replace(" ", "").split("x")
+    try:
+        cols, rows = (int(p) for p in parts)
+    except ValueError:
+        raise CalibrationError(f"--board must be COLSxROWS of inner corners, e.g. 9x6 "
+                               f"(got {text!r})") from None
+    if cols < 2 or rows < 2:
+        raise CalibrationError(f"--board needs at least 2x2 inner corners (got {text!r})")
+    return cols, rows
+
+
+def board_points(board: tuple[int, int], square_m: float) -> np.ndarray:
+    """The inner corners (cols * rows, 3) on the board plane z = 0, row-major from the first
+    corner the detector reports, m."""
+    cols, rows = board
+    grid = np.mgrid[0:cols, 0:rows].T.reshape(-1, 2) * square_m
+    return np.c_[grid, np.zeros(len(grid))].astype(np.float32)
+
+
+def image_files(folder: str | Path) -> list[Path]:
+    """The images in a folder, sorted by name; a clear error for a missing or empty one."""
+    folder = Path(folder)
+    if not folder.exists():
+        raise CalibrationError(f"image folder not found: {folder}")
+    if not folder.is_dir():
+        raise CalibrationError(f"not a folder of images: {folder}")
+    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+    if not files:
+        raise CalibrationError(f"no images ({', '.join(IMAGE_SUFFIXES)}) in {folder}")
+    return files
+
+
+def find_board(grey: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
+    """All the inner corners of a calibration board (cols * rows, 2) px, or None if the
+    board is not in view or only partly (the sector-based detector, sub-pixel accurate)."""
+    found, corners = cv2.findChessboardCornersSB(grey, board, flags=_SB_FLAGS)
+    if not found or corners is None or len(corners) != board[0] * board[1]:
+        return None
+    return corners.reshape(-1, 2).astype(np.float64)
+
+
+def edge_width_px(grey: np.ndarray, board: tuple[int, int], corners: np.ndarray) -> float:
+    """The board's mean black-to-white transition width (10 % to 90 %), px: about 1-2 px
+    for a sharp image, wider with defocus or motion blur."""
+    pts = corners.reshape(-1, 1, 2).astype(np.float32)
+    result, _ = cv2.estimateChessboardSharpness(grey, board, pts)
+    return float(result[0])
+
+
+def detect_views(images: list[tuple[str, np.ndarray | None]], board: tuple[int, int],
+                 max_edge_width_px: float, progress=None) -> tuple[list[ViewResult],
+                                                                  tuple[int, int]]:
+    """Finds the board in each (name, image) (None: unreadable) and judges its sharpness;
+    returns the per-view results and the image size (that of the first readable view)."""
+    results, size = [], None
+    for name, image in images:
+        if progress is not None:
+            progress.update(1)
+        view = ViewResult(name)
+        results.append(view)
+        if image is None:
+            view.rejected = "unreadable image"
+            continue
+        grey = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        h, w = grey.shape
+        if size is None:
+            size = (w, h)
+        if (w, h) != size:
+            view.rejected = f"size {w}x{h} differs from the first view's {size[0]}x{size[1]}"
+            continue
+        corners = find_board(grey, board)
+        if corners is None:
+            view.rejected = "no complete board (absent, partly out of view or too blurred)"
+            continue
+        view.edge_width_px = edge_width_px(grey, board, corners)
+        if not view.edge_width_px <= max_edge_width_px:
+            view.rejected = (f"blurred: edge width {view.edge_width_px:.2f} px > "
+                             f"{max_edge_width_px:g}")
+            continue
+        view.corners = corners
+    return results, size
+
+
+def _solve(views: list[ViewResult], object_points, size, flags):
+    obj = [object_points] * len(views)
+    img = [v.corners.reshape(-1, 1, 2).astype(np.float32) for v in views]
+    rms, K, D, _, _, std_intrinsics, _, per_view = cv2.calibrateCameraExtended(
+        obj, img, size, None, None, flags=flags)
+    return float(rms), K, D.ravel(), std_intrinsics.ravel(), per_view.ravel()
+
+
+def calibrate(images: list[tuple[str, np.ndarray | None]], board: tuple[int, int],
+              square_m: float, *, max_edge_width_px: float = 3.0,
+              outlier_factor: float = 3.0, min_outlier_px: float = 0.5,
+              flags: int = 0, progress=None) -> tuple[CameraCalibration, list[ViewResult]]:
+    """Calibrates from (name, BGR or grey image) views of a board of (cols, rows) inner
+    corners of square_m squares. A view whose own RMS reprojection error exceeds both
+    outlier_factor times the median view's and min_outlier_px is dropped and the camera
+    solved again (repeated while that finds one). Raises CalibrationError when fewer than
+    MIN_VIEWS views are usable."""
+    if not square_m > 0:
+        raise CalibrationError(f"--square-mm must be > 0 (got {square_m * 1000:g})")
+    results, size = detect_views(images, board, max_edge_width_px, progress)
+    used = [v for v in results if not v.rejected]
+    if not used:
+        raise CalibrationError(f"no {board[0]}x{board[1]} board found in any of the "
+                               f"{len(results)} images (check --board: inner corners, "
+                               "COLSxROWS)")
+    if len(used) < MIN_VIEWS:
+        raise CalibrationError(f"only {len(used)} usable views of the {board[0]}x{board[1]} "
+                               f"board out of {len(results)}: at least {MIN_VIEWS} are needed")
+    object_points = board_points(board, square_m)
+    while True:
+        rms, K, D, std, per_view = _solve(used, object_points, size, flags)
+        limit = max(outlier_factor * float(np.median(per_view)), min_outlier_px)
+        worst = int(np.argmax(per_view))
+        if per_view[worst] <= limit or len(used) <= MIN_VIEWS:
+            break
+        used[worst].rejected = (f"reprojection error {per_view[worst]:.2f} px > {limit:.2f} "
+                                "(an outlier among the views)")
+        used[worst].reprojection_error_px = float(per_view[worst])
+        used = [v for v in used if not v.rejected]
+    for view, error in zip(used, per_view):
+        view.reprojection_error_px = float(error)
+    rejected = [v for v in results if v.rejected]
+    calib = CameraCalibration(
+        image_width=size[0], image_height=size[1], camera_matrix=K,
+        distortion_coefficients=D, avg_reprojection_error=rms,
+        per_view_reprojection_errors=np.asarray(per_view, float),
+        views=[v.name for v in used], rejected_views=[v.name for v in rejected],
+        rejection_reasons=[v.rejected for v in rejected], board=tuple(board),
+        square_size_m=square_m, intrinsics_std=std[:4].copy())
+    return calib, results
+
+
+# --------------------------------------------------------------------------------------------
+# The file.
+
+
+def _write_strings(fs, name: str, values: list[str]) -> None:
+    fs.startWriteStruct(name, cv2.FileNode_SEQ)
+    for v in values:
+        fs.write("", v)
+    fs.endWriteStruct()
+
+
+def write_calibration(path: str | Path, calib: CameraCalibration) -> None:
+    """Writes the calibration as OpenCV FileStorage YAML (see the module docstring)."""
+    path = Path(path)
+    if path.suffix.lower() not in (".yaml", ".yml", ".xml", ".json"):
+        raise CalibrationError(f"--output must end in .yaml, .yml, .xml or .json (OpenCV "
+                               f"FileStorage), got {path.name!r}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    if not fs.isOpened():
+        raise CalibrationError(f"cannot write {path}")
+    fs.write("calibration_time", time.strftime("%a %b %d %H:%M:%S %Y"))
+    fs.write("nr_of_frames", len(calib.views))
+    fs.write("image_width", int(calib.image_width))
+    fs.write("image_height", int(calib.image_height))
+    fs.write("board_width", int(calib.board[0]))
+    fs.write("board_height", int(calib.board[1]))
+    fs.write("square_size", float(calib.square_size_m))
+    fs.write("camera_matrix", np.asarray(calib.camera_matrix, np.float64))
+    fs.write("distortion_coefficients",
+             np.asarray(calib.distortion_coefficients, np.float64).reshape(-1, 1))
+    fs.write("avg_reprojection_error", float(calib.avg_reprojection_error))
+    fs.write("per_view_reprojection_errors",
+             np.asarray(calib.per_view_reprojection_errors, np.float64).reshape(-1, 1))
+    fs.write("intrinsics_std_fx_fy_cx_cy",
+             np.asarray(calib.intrinsics_std, np.float64).reshape(-1, 1))
+    _write_strings(fs, "views", calib.views)
+    _write_strings(fs, "rejected_views", calib.rejected_views)
+    _write_strings(fs, "rejection_reasons", calib.rejection_reasons)
+    fs.release()
+
+
+def _strings(node) -> list[str]:
+    if node.empty() or not node.isSeq():
+        return []
+    return [node.at(i).string() for i in range(node.size())]
+
+
+def read_calibration(path: str | Path) -> CameraCalibration:
+    """Reads a calibration file (this package's or OpenCV's sample's); CalibrationError,
+    one line, for a missing file, one OpenCV cannot parse, a missing key or a bad value."""
+    path = Path(path)
+    if not path.is_file():
+        raise CalibrationError(f"calibration file not found: {path}")
+    try:
+        fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ)
+    except Exception:  # cv2.error, or SystemError from the binding on a parse error
+        fs = None
+    if fs is None or not fs.isOpened():
+        raise CalibrationError(f"not an OpenCV FileStorage file: {path}")
+    try:
+        def node(key):
+            n = fs.getNode(key)
+            if n.empty():
+                raise CalibrationError(f"{path}: no '{key}' (an OpenCV calibration file has "
+                                       "image_width, image_height, camera_matrix, "
+                                       "distortion_coefficients)")
+            return n
+
+        width, height = int(node("image_width").real()), int(node("image_height").real())
+        K = node("camera_matrix").mat()
+        D = node("distortion_coefficients").mat()
+        avg = fs.getNode("avg_reprojection_error")
+        per_view = fs.getNode("per_view_reprojection_errors")
+        calib = CameraCalibration(
+            image_width=width, image_height=height,
+            camera_matrix=None if K is None else np.asarray(K, float),
+            distortion_coefficients=None if D is None else np.asarray(D, float).ravel(),
+            avg_reprojection_error=float(avg.real()) if not avg.empty() else math.nan,
+            per_view_reprojection_errors=(np.asarray(per_view.mat(), float).ravel()
+                                          if not per_view.empty() and per_view.isMap()
+                                          else np.zeros(0)),
+            views=_strings(fs.getNode("views")),
+            rejected_views=_strings(fs.getNode("rejected_views")),
+            rejection_reasons=_strings(fs.getNode("rejection_reasons")))
+        bw, bh, sq = (fs.getNode(k) for k in ("board_width", "board_height", "square_size"))
+        if not (bw.empty() or bh.empty()):
+            calib.board = (int(bw.real()), int(bh.real()))
+        if not sq.empty():
+            calib.square_size_m = float(sq.real())
+    finally:
+        fs.release()
+    check_calibration(calib, str(path))
+    return calib
+
+
+def check_calibration(calib: CameraCalibration, where: str = "calibration") -> None:
+    """CalibrationError for values no camera has."""
+    if calib.image_width < 1 or calib.image_height < 1:
+        raise CalibrationError(f"{where}: image_width and image_height must be >= 1 (got "
+                               f"{calib.image_width}x{calib.image_height})")
+    K = calib.camera_matrix
+    if K is None or K.shape != (3, 3) or not np.all(np.isfinite(K)):
+        raise CalibrationError(f"{where}: camera_matrix must be a finite 3x3 matrix")
+    if not (K[0, 0] > 0 and K[1, 1] > 0 and K[2, 2] == 1 and K[1, 0] == 0 and K[2, 0] == 0
+            and K[2, 1] == 0):
+        raise CalibrationError(f"{where}: camera_matrix must be [[fx, s, cx], [0, fy, cy], "
+                               "[0, 0, 1]] with fx, fy > 0")
+    if not (0 <= K[0, 2] <= calib.image_width and 0 <= K[1, 2] <= calib.image_height):
+        raise CalibrationError(f"{where}: the principal point ({K[0, 2]:g}, {K[1, 2]:g}) is "
+                               f"outside the {calib.image_width}x{calib.image_height} image")
+    D = calib.distortion_coefficients
+    if D is None or len(D) not in DISTORTION_LENGTHS or not np.all(np.isfinite(D)):
+        raise CalibrationError(f"{where}: distortion_coefficients must be {DISTORTION_LENGTHS}"
+                               " finite numbers (OpenCV's models)")

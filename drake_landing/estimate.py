@@ -1,0 +1,347 @@
+"""The cue pose estimator on recorded footage: a video file or a folder of images.
+
+    python -m drake_landing.estimate flight.mp4 --calibration cam.yaml --output out/
+    python -m drake_landing.estimate frames/ --calibration cam.yaml --board 9x6 \\
+        --square-mm 25 --no-level-camera --output out/
+
+Runs the simulator's own :class:`~drake_landing.cue_pose_estimator.CuePoseEstimator` (the
+same detector, undistortion with the calibration, pose solver and filter), frame by frame,
+its periodic update driven at the footage's frame rate. Writes
+
+- ``DIR/poses.csv``: ``frame, file, t, valid, fwd, side, vert, yaw, reprojection_error_px,
+  roll, pitch, points`` per frame: distances in m from the camera to the centre of the
+  cue's point grid (the inner corners) in the cue frame, angles in rad (roll and pitch
+  only with ``--no-level-camera``), empty fields where the frame gave no pose;
+- ``DIR/annotated.mp4`` (a video) or ``DIR/annotated/`` (images): the detected points, the
+  cue frame's axes and the numbers drawn on each frame.
+
+The board defaults to the scenario's cue (the paper's 4 x 4 squares of 120 mm: ``--board
+3x3 --square-mm 120``); ``--board`` counts inner corners, as ``drake_landing.calibrate``
+does. Exit status 2 with one line on bad input (a missing or unreadable file, a calibration
+for another resolution, no cue in any frame).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import math
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+from pydrake.systems.sensors import ImageRgba8U
+
+from .calibration import (
+    IMAGE_SUFFIXES,
+    CalibrationError,
+    CameraCalibration,
+    image_files,
+    parse_board,
+    read_calibration,
+)
+from .config import ConfigError, Scenario, load_scenario
+from .cue_pose_estimator import CuePoseEstimator, EstimatorSetup, I
+
+POSE_COLUMNS = ("frame", "file", "t", "valid", "fwd", "side", "vert", "yaw",
+                "reprojection_error_px", "roll", "pitch", "points")
+VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg", ".wmv")
+
+
+class EstimateError(ValueError):
+    """Bad input to the offline estimator: a one-line message for the user."""
+
+
+@dataclass
+class Footage:
+    """Frames (name, BGR image or None if it cannot be decoded), their rate and count."""
+    frames: Iterator[tuple[str, np.ndarray | None]]
+    fps: float
+    count: int  # for the progress bar (a video's header may be approximate)
+    is_video: bool
+
+
+def open_footage(path: str | Path, fps: float | None = None) -> Footage:
+    """A video file (its own frame rate unless fps is given) or a folder of images sorted by
+    name (fps required to give them times: default 10, the simulator's outer loop)."""
+    path = Path(path)
+    if not path.exists():
+        raise EstimateError(f"input not found: {path}")
+    if path.is_dir():
+        try:
+            files = image_files(path)
+        except CalibrationError as e:
+            raise EstimateError(str(e)) from None
+
+        def images():
+            for f in files:
+                yield f.name, cv2.imread(str(f), cv2.IMREAD_COLOR)
+
+        return Footage(images(), fps or 10.0, len(files), False)
+    if path.suffix.lower() in IMAGE_SUFFIXES:
+        raise EstimateError(f"{path} is one image: give the folder of images, or a video")
+    capture = cv2.VideoCapture(str(path))
+    ok, first = capture.read() if capture.isOpened() else (False, None)
+    if not ok or first is None:
+        capture.release()
+        raise EstimateError(f"cannot read a frame of video {path} (not a video, or a codec "
+                            "OpenCV's build lacks)")
+    rate = fps or capture.get(cv2.CAP_PROP_FPS)
+    if not rate or not math.isfinite(rate) or rate <= 0:
+        capture.release()
+        raise EstimateError(f"video {path} does not say its frame rate: give --fps")
+    count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+
+    def video():
+        frame = first
+        try:
+            while frame is not None:
+                yield "", frame
+                ok, frame = capture.read()
+                if not ok:
+                    frame = None
+        finally:
+            capture.release()
+
+    return Footage(video(), float(rate), count, True)
+
+
+def estimator_setup(scenario: Scenario, calib: CameraCalibration, fps: float) -> EstimatorSetup:
+    """The scenario's estimator (cue, detector, solver, filter) at the calibration's
+    intrinsics, its update period one frame."""
+    setup = EstimatorSetup.from_scenario(scenario, calib.camera_matrix.copy(),
+                                         calib.distortion_coefficients.copy())
+    return dataclasses.replace(setup, width=calib.image_width, height=calib.image_height,
+                               period_s=1.0 / fps)
+
+
+class OfflineEstimator:
+    """Drives a CuePoseEstimator one frame at a time, outside a simulator: the frame is
+    fixed on its image input at t = k / fps and its periodic update applied."""
+
+    def __init__(self, setup: EstimatorSetup):
+        self.setup = setup
+        self.system = CuePoseEstimator(setup, source="image")
+        self.context = self.system.CreateDefaultContext()
+        self._image = ImageRgba8U(setup.width, setup.height)
+        self._k = 0
+
+    def step(self, bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(filtered cue_pose, raw_cue_pose, cue_points) after this frame."""
+        h, w = bgr.shape[:2]
+        if (w, h) != (self.setup.width, self.setup.height):
+            raise EstimateError(f"frame {self._k} is {w}x{h} but the calibration is for "
+                                f"{self.setup.width}x{self.setup.height} (calibrate at the "
+                                "footage's resolution)")
+        self._image.mutable_data[:] = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGBA)
+        self.context.SetTime(self._k * self.setup.period_s)
+        self.system.color_image_input_port().FixValue(self.context, self._image)
+        update = self.system.EvalUniquePeriodicDiscreteUpdate(self.context)
+        self.context.get_mutable_discrete_state().SetFrom(update)
+        self._k += 1
+        return (self.system.cue_pose_output_port().Eval(self.context).copy(),
+                self.system.raw_cue_pose_output_port().Eval(self.context).copy(),
+                self.system.cue_points_output_port().Eval(self.context).copy())
+
+
+def pose_row(k: int, name: str, t: float, pose: np.ndarray, level_camera: bool,
+             fresh: bool) -> list:
+    """One poses.csv row (POSE_COLUMNS); empty pose fields unless this frame gave a pose."""
+    valid = fresh and pose[I["valid"]] > 0.5
+    row = [k, name, f"{t:.4f}", int(valid)]
+    if not valid:
+        return row + [""] * (len(POSE_COLUMNS) - len(row))
+    row += [f"{pose[I[c]]:.5f}" for c in ("fwd", "side", "vert", "yaw")]
+    row.append(f"{pose[I['reprojection_error_px']]:.4f}")
+    row += ["", ""] if level_camera else [f"{pose[I['roll']]:.5f}", f"{pose[I['pitch']]:.5f}"]
+    row.append(int(pose[I["corner_count"]]))
+    return row
+
+
+def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, setup: EstimatorSetup,
+             t: float, level_camera: bool) -> np.ndarray:
+    """The frame with the detected points, the cue frame's axes (x red right, y green down,
+    z blue into the board) and the numbers."""
+    from . import vision
+
+    out = bgr.copy()
+    scale = max(1, round(out.shape[1] / 1280))
+    pts = points.reshape(-1, 2)
+    for i, (u, v) in enumerate(pts):
+        if np.isfinite(u) and np.isfinite(v):
+            colour = (0, 200, 255) if i else (255, 0, 255)  # the first point in magenta
+            cv2.circle(out, (round(u), round(v)), 4 * scale, colour, scale, cv2.LINE_AA)
+    valid = pose[I["valid"]] > 0.5 and np.all(np.isfinite(pts))
+    if valid:
+        R_QC = vision.rotation_from_yaw_pitch_roll(pose[I["yaw"]], pose[I["pitch"]],
+                                                   pose[I["roll"]])
+        p_QC = -np.array([pose[I["side"]], pose[I["vert"]], pose[I["fwd"]]])
+        R_CQ = R_QC.T
+        rvec, _ = cv2.Rodrigues(R_CQ)
+        tvec = -R_CQ @ p_QC
+        length = 0.5 * setup.cue.pattern_width_m
+        cv2.drawFrameAxes(out, setup.K, np.zeros(5) if setup.distortion is None
+                          else setup.distortion, rvec, tvec, length, 2 * scale)
+        text = (f"t {t:.2f} s  fwd {pose[I['fwd']]:.3f}  side {pose[I['side']]:.3f}  vert "
+                f"{pose[I['vert']]:.3f} m  yaw {math.degrees(pose[I['yaw']]):.1f} deg")
+        if not level_camera:
+            text += (f"  roll {math.degrees(pose[I['roll']]):.1f}  pitch "
+                     f"{math.degrees(pose[I['pitch']]):.1f} deg")
+        text += f"  {pose[I['reprojection_error_px']]:.2f} px"
+        colour = (40, 220, 40)
+    else:
+        text, colour = f"t {t:.2f} s  no cue", (40, 40, 230)
+    font, size = cv2.FONT_HERSHEY_SIMPLEX, 0.6 * scale
+    (w, h), base = cv2.getTextSize(text, font, size, scale)
+    cv2.rectangle(out, (4, 4), (16 + w, 16 + h + base), (0, 0, 0), cv2.FILLED)
+    cv2.putText(out, text, (10, 10 + h), font, size, colour, scale, cv2.LINE_AA)
+    return out
+
+
+def run(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenario,
+        filtered: bool = True, fps: float | None = None, annotate_frames: bool = True,
+        quiet: bool = False) -> dict:
+    """Estimates the cue's pose in every frame; writes poses.csv and the annotated frames.
+    Returns {frames, valid, fps, poses_csv, annotated}."""
+    try:
+        calib = read_calibration(calibration)
+    except CalibrationError as e:
+        raise EstimateError(str(e)) from None
+    footage = open_footage(input_path, fps)
+    level = scenario.estimator.level_camera
+    offline = OfflineEstimator(estimator_setup(scenario, calib, footage.fps))
+    output_dir.mkdir(parents=True, exist_ok=True)
+    writer, annotated_dir = None, None
+    if annotate_frames and not footage.is_video:
+        annotated_dir = output_dir / "annotated"
+        annotated_dir.mkdir(exist_ok=True)
+    try:
+        from tqdm import tqdm
+        progress = tqdm(total=footage.count or None, desc="frames", unit="frame",
+                        disable=quiet, file=sys.stderr, leave=False)
+    except ImportError:  # tqdm is a dependency; a bar is not worth failing for
+        progress = None
+    n = n_valid = 0
+    csv_path = output_dir / "poses.csv"
+    try:
+        with csv_path.open("w", newline="") as f:
+            rows = csv.writer(f)
+            rows.writerow(POSE_COLUMNS)
+            for k, (name, bgr) in enumerate(footage.frames):
+                t = k / footage.fps
+                if bgr is None:  # an image that cannot be decoded: no measurement
+                    rows.writerow(pose_row(k, name, t, np.zeros(len(I)), level, False))
+                    n += 1
+                    continue
+                pose, raw, points = offline.step(bgr)
+                shown = pose if filtered else raw
+                rows.writerow(pose_row(k, name, t, shown, level, True))
+                n += 1
+                n_valid += int(shown[I["valid"]] > 0.5)
+                if annotate_frames:
+                    image = annotate(bgr, shown, points, offline.setup, t, level)
+                    if footage.is_video:
+                        if writer is None:
+                            writer = cv2.VideoWriter(
+                                str(output_dir / "annotated.mp4"),
+                                cv2.VideoWriter_fourcc(*"mp4v"), footage.fps,
+                                (image.shape[1], image.shape[0]))
+                        writer.write(image)
+                    else:
+                        cv2.imwrite(str(annotated_dir / (Path(name).stem + ".png")), image)
+                if progress is not None:
+                    progress.update(1)
+    finally:
+        if writer is not None:
+            writer.release()
+        if progress is not None:
+            progress.close()
+    if n_valid == 0:
+        cue = scenario.cue
+        raise EstimateError(f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "
+                            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames "
+                            f"(poses.csv written, every frame invalid; check --board and "
+                            "--square-mm)")
+    annotated = None
+    if annotate_frames:
+        annotated = str(output_dir / ("annotated.mp4" if footage.is_video else "annotated"))
+    return {"frames": n, "valid": n_valid, "fps": footage.fps, "poses_csv": str(csv_path),
+            "annotated": annotated}
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m drake_landing.estimate",
+        description="Estimate the cue's pose in a video or a folder of images.")
+    parser.add_argument("input", type=Path, metavar="INPUT",
+                        help="a video file, or a folder of images (sorted by name)")
+    parser.add_argument("--calibration", type=Path, required=True, metavar="FILE",
+                        help="the camera's calibration (python -m drake_landing.calibrate)")
+    parser.add_argument("--output", type=Path, required=True, metavar="DIR",
+                        help="output folder (poses.csv, the annotated frames)")
+    parser.add_argument("--board", metavar="COLSxROWS",
+                        help="a checkerboard cue of this many inner corners (default: the "
+                             "scenario's cue, the paper's 3x3 of 120 mm squares)")
+    parser.add_argument("--square-mm", type=float, metavar="S",
+                        help="its square size, mm (with --board)")
+    parser.add_argument("--no-filter", action="store_true",
+                        help="each frame's own estimate (no moving-average filter)")
+    parser.add_argument("--level-camera", action=argparse.BooleanOptionalAction, default=None,
+                        help="assume a level (gimballed) camera: the 4-DoF solve (default, "
+                             "the scenario's estimator.level_camera); --no-level-camera: "
+                             "the full 6-DoF solution, roll and pitch reported")
+    parser.add_argument("--fps", type=float, metavar="HZ",
+                        help="frame rate (a folder of images: default 10; a video: its own)")
+    parser.add_argument("--scenario", metavar="FILE",
+                        help="scenario YAML for the cue and estimator settings")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY: VALUE", help="override a scenario setting (repeatable)")
+    parser.add_argument("--no-annotated", action="store_true",
+                        help="write poses.csv only")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+def scenario_for(args) -> Scenario:
+    """The scenario (cue and estimator settings) the options describe."""
+    overrides = list(args.overrides)
+    if args.board is not None:
+        if args.square_mm is None:
+            raise EstimateError("--board needs --square-mm")
+        try:
+            cols, rows = parse_board(args.board)
+        except CalibrationError as e:
+            raise EstimateError(str(e)) from None
+        if not args.square_mm > 0:
+            raise EstimateError(f"--square-mm must be > 0 (got {args.square_mm:g})")
+        overrides += [f"cue.kind: checkerboard\ncue.cols: {cols + 1}\ncue.rows: {rows + 1}\n"
+                      f"cue.square_m: {args.square_mm / 1000.0!r}"]
+    elif args.square_mm is not None:
+        raise EstimateError("--square-mm needs --board")
+    if args.level_camera is not None:
+        overrides.append(f"estimator.level_camera: {str(args.level_camera).lower()}")
+    if args.fps is not None and not args.fps > 0:
+        raise EstimateError(f"--fps must be > 0 (got {args.fps:g})")
+    return load_scenario(args.scenario, overrides)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    try:
+        scenario = scenario_for(args)
+        result = run(args.input, args.calibration, args.output, scenario,
+                     filtered=not args.no_filter, fps=args.fps,
+                     annotate_frames=not args.no_annotated, quiet=args.quiet)
+    except (EstimateError, ConfigError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"{result['valid']} of {result['frames']} frames with a pose: {result['poses_csv']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,512 @@
+"""Issue [K]: calibration, undistortion and the estimator on recorded footage.
+
+Ground truth comes from Drake's renderer: board views at known intrinsics (and a known
+OpenCV distortion, applied to the render), and flown approaches recorded by the simulator
+(``--video``) with the true relative pose in log.csv.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import cv2
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+
+from drake_landing import calibrate as calibrate_cli
+from drake_landing import estimate as estimate_cli
+from drake_landing import simulate, vision
+from drake_landing.board_views import BoardViewRenderer, calibration_poses
+from drake_landing.calibration import (
+    CalibrationError,
+    CameraCalibration,
+    read_calibration,
+    write_calibration,
+)
+from drake_landing.config import ConfigError, load_scenario
+from drake_landing.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.keypoint_camera import project_keypoints
+
+# A camera with an off-centre principal point and non-square pixels, so that a solve that
+# ignored either would show.
+K_SQUARE = np.array([[1000.0, 0.0, 641.3], [0.0, 1003.0, 477.8], [0.0, 0.0, 1.0]])
+# The simulated camera's size with a barrel lens (111 px at the image's corners).
+K_WIDE = np.array([[930.0, 0.0, 641.5], [0.0, 932.0, 358.5], [0.0, 0.0, 1.0]])
+D_WIDE = np.array([-0.2, 0.05, 0.0, 0.0, 0.0])
+BOARD, SQUARE_M = (9, 6), 0.03
+
+
+def render_views(folder, K, width, height, distortion, n, seed):
+    renderer = BoardViewRenderer(BOARD, SQUARE_M, K, width, height, distortion=distortion)
+    folder.mkdir(parents=True, exist_ok=True)
+    for i, X in enumerate(calibration_poses(renderer, n, np.random.default_rng(seed),
+                                            (0.4, 0.75))):
+        cv2.imwrite(str(folder / f"view_{i:02d}.png"),
+                    cv2.cvtColor(renderer.render(X), cv2.COLOR_RGB2BGR))
+    return renderer
+
+
+def ray_error_px(K, D, calib, width, height):
+    """The largest angle between the true and the calibrated camera's ray of a pixel over
+    the central 80 % of the image, in pixels of focal length."""
+    u, v = np.meshgrid(np.linspace(0.1, 0.9, 33) * width, np.linspace(0.1, 0.9, 25) * height)
+    pts = np.c_[u.ravel(), v.ravel()].reshape(-1, 1, 2)
+    criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 40, 1e-12)
+    truth = cv2.undistortPoints(pts, K, D, criteria=criteria).reshape(-1, 2)
+    model = cv2.undistortPoints(pts, calib.camera_matrix, calib.distortion_coefficients,
+                                criteria=criteria).reshape(-1, 2)
+    return float(np.linalg.norm((model - truth) * [K[0, 0], K[1, 1]], axis=1).max())
+
+
+def run_cli(module, args, capsys):
+    code = module.main([str(a) for a in args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+# --------------------------------------------------------------------------------------------
+# Calibration.
+
+
+@pytest.fixture(scope="module")
+def square_views(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("square") / "views"
+    render_views(folder, K_SQUARE, 1280, 960, None, 14, seed=1)
+    sharp = cv2.imread(str(folder / "view_00.png"))
+    cv2.imwrite(str(folder / "z_blurred.png"), cv2.GaussianBlur(sharp, (0, 0), 3.0))
+    partial = sharp.copy()
+    corners = cv2.findChessboardCornersSB(cv2.cvtColor(sharp, cv2.COLOR_BGR2GRAY), BOARD)[1]
+    cut = int(np.median(corners.reshape(-1, 2)[:, 0]))  # half the board out of the picture
+    partial[:, cut:] = partial[0, -1]
+    cv2.imwrite(str(folder / "z_partial.png"), partial)
+    cv2.imwrite(str(folder / "z_no_board.png"),
+                np.random.default_rng(0).integers(0, 255, sharp.shape, np.uint8))
+    return folder
+
+
+def test_calibrate_recovers_rendered_intrinsics(square_views, tmp_path, capsys):
+    out = tmp_path / "camera.yaml"
+    code, stdout, _ = run_cli(calibrate_cli, [square_views, "--board", "9x6", "--square-mm",
+                                              "30", "--output", out], capsys)
+    assert code == 0, stdout
+    calib = read_calibration(out)
+    truth = (K_SQUARE[0, 0], K_SQUARE[1, 1], K_SQUARE[0, 2], K_SQUARE[1, 2])
+    for got, want in zip((calib.fx, calib.fy, calib.cx, calib.cy), truth):
+        assert abs(got / want - 1) < 0.005, (got, want)  # measured: within 0.11 %
+    # Each pixel's ray (what a camera model is for) within 2.5 px (0.15 deg) of the truth
+    # over the central 80 % of the image (measured 1.9 px: about 1 px of principal point,
+    # typical of 14 views; the fitted k2/k3 of this pinhole lens cancel there).
+    assert ray_error_px(K_SQUARE, np.zeros(5), calib, 1280, 960) < 2.5
+    assert calib.avg_reprojection_error < 0.3
+    assert (calib.image_width, calib.image_height) == (1280, 960)
+    # The bad views are named with their reasons; the good ones each have an error.
+    reasons = dict(zip(calib.rejected_views, calib.rejection_reasons))
+    assert set(reasons) == {"z_blurred.png", "z_partial.png", "z_no_board.png"}
+    assert reasons["z_blurred.png"].startswith("blurred")
+    assert "no complete board" in reasons["z_partial.png"]
+    assert len(calib.views) == 14 and len(calib.per_view_reprojection_errors) == 14
+    assert "z_blurred.png: rejected: blurred" in stdout
+    # OpenCV's sample keys, readable by OpenCV itself.
+    fs = cv2.FileStorage(str(out), cv2.FILE_STORAGE_READ)
+    for key in ("image_width", "image_height", "camera_matrix", "distortion_coefficients",
+                "avg_reprojection_error"):
+        assert not fs.getNode(key).empty(), key
+    np.testing.assert_allclose(fs.getNode("camera_matrix").mat(), calib.camera_matrix)
+    fs.release()
+
+
+@pytest.fixture(scope="module")
+def wide_lens(tmp_path_factory):
+    """(true calibration file, recovered calibration, folder) of the barrel lens."""
+    root = tmp_path_factory.mktemp("wide")
+    true_file = root / "true.yaml"
+    write_calibration(true_file, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.0))
+    render_views(root / "views", K_WIDE, 1280, 720, D_WIDE, 16, seed=2)
+    assert calibrate_cli.main([str(root / "views"), "--board", "9x6", "--square-mm", "30",
+                               "--output", str(root / "recovered.yaml"), "--quiet"]) == 0
+    return true_file, read_calibration(root / "recovered.yaml"), root
+
+
+def test_calibrate_recovers_a_distortion_model(wide_lens):
+    _, calib, _ = wide_lens
+    for got, want in zip((calib.fx, calib.fy, calib.cx, calib.cy),
+                         (K_WIDE[0, 0], K_WIDE[1, 1], K_WIDE[0, 2], K_WIDE[1, 2])):
+        assert abs(got / want - 1) < 0.005, (got, want)
+    # The model is judged by what it does: where it puts each pixel's ray, against the
+    # true lens (coefficients trade off against each other).
+    u, v = np.meshgrid(np.linspace(0, 1279, 65), np.linspace(0, 719, 37))
+    pts = np.c_[u.ravel(), v.ravel()]
+    truth = vision.undistort_points(pts, K_WIDE, D_WIDE)
+    recovered = vision.undistort_points(pts, calib.camera_matrix,
+                                        calib.distortion_coefficients)
+    error = np.linalg.norm(recovered - truth, axis=1)
+    displacement = np.linalg.norm(truth - pts, axis=1)
+    central = (np.abs(pts[:, 0] - 640) < 512) & (np.abs(pts[:, 1] - 360) < 288)
+    assert displacement.max() > 100  # a real barrel lens at the corners
+    assert error[central].max() < 0.5  # measured 0.23 px of up to 50 px
+    assert (error / np.maximum(displacement, 1.0)).max() < 0.03  # measured 1.4 %
+    assert ray_error_px(K_WIDE, D_WIDE, calib, 1280, 720) < 1.5  # measured 1.0 px
+
+
+# --------------------------------------------------------------------------------------------
+# Footage of flown approaches.
+
+
+def fly(out, overrides):
+    code = simulate.main(["--scenario", "straight_2mps", "--video", "--no-figures", "--quiet",
+                          "--output", str(out), *sum((["--set", o] for o in overrides), [])])
+    assert code == 0
+    return json.loads((out / "result.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def pinhole_flight(tmp_path_factory):
+    out = tmp_path_factory.mktemp("flight")
+    result = fly(out, ["camera.render_window: false", "duration_s: 12"])
+    return out, result
+
+
+def errors_against_truth(poses, log, shift=0, prefix=""):
+    """|estimate - truth| (fwd, side, vert, yaw) of each valid frame k against log row k
+    (the truth when frame k was taken); shift 1 reads the in-loop estimate of frame k,
+    logged one tick later."""
+    rows = []
+    for k, p in enumerate(poses):
+        if k + shift >= len(log):
+            break
+        source = log[k + shift] if prefix else p
+        if (source[prefix + "valid"] if prefix else p["valid"]) not in ("1", "1.0"):
+            continue
+        rows.append([abs(float(source[prefix + c]) - float(log[k]["true_" + c]))
+                     for c in ("fwd", "side", "vert", "yaw")])
+    return np.array(rows)
+
+
+def test_simulator_records_its_footage(pinhole_flight):
+    out, result = pinhole_flight
+    capture = cv2.VideoCapture(str(out / "camera.avi"))
+    n = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
+    assert capture.get(cv2.CAP_PROP_FPS) == pytest.approx(10.0)
+    ok, frame = capture.read()
+    assert ok and frame.shape == (720, 1280, 3)
+    assert n == result["video_frames"] == len(read_rows(out / "log.csv")) - 1
+    calib = read_calibration(out / result["video_calibration"])
+    assert calib.fx == pytest.approx(1280 / 2 / math.tan(math.radians(69 / 2)), rel=1e-9)
+
+
+def test_estimate_on_a_flown_video_matches_the_in_loop_estimator(pinhole_flight, tmp_path,
+                                                                  capsys):
+    flight, _ = pinhole_flight
+    code, stdout, _ = run_cli(estimate_cli, [
+        flight / "camera.avi", "--calibration", flight / "camera_calibration.yaml",
+        "--output", tmp_path, "--quiet"], capsys)
+    assert code == 0, stdout
+    with open(tmp_path / "poses.csv", newline="") as f:
+        assert next(csv.reader(f))[:9] == ["frame", "file", "t", "valid", "fwd", "side",
+                                          "vert", "yaw", "reprojection_error_px"]
+    poses, log = read_rows(tmp_path / "poses.csv"), read_rows(flight / "log.csv")
+    assert len(poses) == len(log) - 1 and all(p["file"] == "" for p in poses)
+    offline = errors_against_truth(poses, log)
+    in_loop = errors_against_truth(poses, log, shift=1, prefix="est_")
+    assert len(offline) >= len(in_loop) - 1 and len(offline) > 40
+    # The same estimator: the same accuracy (the in-loop one also carries its yaw prior over
+    # the UAV's turns, which the footage does not record). Measured medians: offline 1.2 /
+    # 2.7 / 0.1 cm / 0.4 deg, in loop 1.0 / 2.6 / 0.1 cm / 0.4 deg.
+    for column, tolerance in zip(range(4), (0.005, 0.005, 0.002, math.radians(0.2))):
+        assert np.median(offline[:, column]) <= 1.25 * np.median(in_loop[:, column]) \
+            + tolerance, column
+        assert np.percentile(offline[:, column], 90) <= 1.25 * np.percentile(
+            in_loop[:, column], 90) + 2 * tolerance, column
+    assert np.median(offline[:, 0]) < 0.03 and np.median(offline[:, 1]) < 0.05
+    annotated = cv2.VideoCapture(str(tmp_path / "annotated.mp4"))
+    assert int(annotated.get(cv2.CAP_PROP_FRAME_COUNT)) == len(poses)
+
+
+def test_estimate_on_a_folder_of_images_is_the_video_frame_by_frame(pinhole_flight, tmp_path,
+                                                                    capsys):
+    flight, _ = pinhole_flight
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    capture = cv2.VideoCapture(str(flight / "camera.avi"))
+    for k in range(45):
+        ok, frame = capture.read()
+        assert ok
+        cv2.imwrite(str(frames / f"img_{k:04d}.png"), frame)
+    args = ["--calibration", flight / "camera_calibration.yaml", "--quiet"]
+    assert run_cli(estimate_cli, [frames, *args, "--output", tmp_path / "folder"], capsys)[0] == 0
+    assert run_cli(estimate_cli, [flight / "camera.avi", *args, "--no-annotated",
+                                  "--output", tmp_path / "video"], capsys)[0] == 0
+    folder = read_rows(tmp_path / "folder" / "poses.csv")
+    video = read_rows(tmp_path / "video" / "poses.csv")[:45]
+    assert [p["file"] for p in folder] == [f"img_{k:04d}.png" for k in range(45)]
+    for a, b in zip(folder, video):  # lossless frames, the same estimator at 10 fps
+        assert {k: v for k, v in a.items() if k != "file"} == \
+            {k: v for k, v in b.items() if k != "file"}
+    assert sorted(p.name for p in (tmp_path / "folder" / "annotated").iterdir()) == \
+        [f"img_{k:04d}.png" for k in range(45)]
+    assert not (tmp_path / "video" / "annotated.mp4").exists()
+
+
+def test_no_filter_gives_each_frames_own_estimate(pinhole_flight, tmp_path, capsys):
+    flight, _ = pinhole_flight
+    args = [flight / "camera.avi", "--calibration", flight / "camera_calibration.yaml",
+            "--quiet", "--no-annotated"]
+    run_cli(estimate_cli, [*args, "--output", tmp_path / "f"], capsys)
+    run_cli(estimate_cli, [*args, "--no-filter", "--output", tmp_path / "r"], capsys)
+    filtered = read_rows(tmp_path / "f" / "poses.csv")
+    raw = read_rows(tmp_path / "r" / "poses.csv")
+    first = next(k for k, p in enumerate(raw) if p["valid"] == "1")
+    assert raw[first]["fwd"] == filtered[first]["fwd"]  # one sample: the filter passes it
+    differ = [k for k, (a, b) in enumerate(zip(filtered, raw)) if a["valid"] == b["valid"] == "1"
+              and a["fwd"] != b["fwd"]]
+    assert len(differ) > 20
+
+
+def test_distorted_footage_with_its_recovered_lens_model(wide_lens, tmp_path, capsys):
+    """The simulated camera with the barrel lens (camera.calibration: the image distorted,
+    the render window on), then the estimator on its footage with the model the calibration
+    recovered from board views: as accurate as with the true lens; ignoring the distortion
+    is measurably worse."""
+    true_file, recovered, root = wide_lens
+    fly(tmp_path / "flight", [f"camera.calibration: {true_file}", "duration_s: 8"])
+    flight = tmp_path / "flight"
+    ignored = CameraCalibration(1280, 720, recovered.camera_matrix, np.zeros(5), 0.0)
+    write_calibration(root / "ignored.yaml", ignored)
+    medians = {}
+    for name, path in (("true", true_file), ("recovered", root / "recovered.yaml"),
+                       ("ignored", root / "ignored.yaml")):
+        out = tmp_path / name
+        assert run_cli(estimate_cli, [flight / "camera.avi", "--calibration", path,
+                                      "--no-filter", "--no-annotated", "--quiet",
+                                      "--output", out], capsys)[0] == 0
+        errors = errors_against_truth(read_rows(out / "poses.csv"),
+                                      read_rows(flight / "log.csv"))
+        assert len(errors) > 30
+        medians[name] = np.median(errors, axis=0)
+    np.testing.assert_array_less(medians["recovered"],
+                                 1.3 * medians["true"] + [0.005, 0.005, 0.002, 0.004])
+    assert medians["recovered"][0] < 0.02 and medians["recovered"][1] < 0.05
+    assert medians["ignored"][1] > 3 * medians["recovered"][1]  # side: 35 vs 2.6 cm measured
+
+
+# --------------------------------------------------------------------------------------------
+# A camera that is not level: the 6-DoF switch.
+
+
+TILTED = [  # (yaw, pitch, roll) deg
+    (11.5, -14.3, 0.0), (-17.2, 8.6, 20.1), (5.7, -17.2, -28.6), (0.0, 11.5, 40.0)]
+
+
+def tilted_view(renderer, yaw_deg, pitch_deg, roll_deg, distance_m=3.0):
+    R_QC = vision.rotation_from_yaw_pitch_roll(*np.radians([yaw_deg, pitch_deg, roll_deg]))
+    p_QC = -R_QC @ np.array([0.1, -0.05, distance_m])
+    image = renderer.render(RigidTransform(RotationMatrix(R_QC), p_QC))
+    return image, (-p_QC[2], -p_QC[0], -p_QC[1])
+
+
+def test_six_dof_solution_reports_roll_and_pitch(tmp_path, capsys):
+    K = np.array([[930.0, 0.0, 640.0], [0.0, 930.0, 360.0], [0.0, 0.0, 1.0]])
+    renderer = BoardViewRenderer((3, 3), 0.12, K, 1280, 720)  # the paper's cue
+    folder = tmp_path / "tilted"
+    folder.mkdir()
+    truths = []
+    for i, angles in enumerate(TILTED):
+        image, position = tilted_view(renderer, *angles)
+        cv2.imwrite(str(folder / f"t{i}.png"), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+        truths.append((position, np.radians(angles)))
+    calib = tmp_path / "cam.yaml"
+    write_calibration(calib, CameraCalibration(1280, 720, K, np.zeros(5), 0.0))
+    code, stdout, _ = run_cli(estimate_cli, [folder, "--calibration", calib, "--no-filter",
+                                             "--no-level-camera", "--board", "3x3",
+                                             "--square-mm", "120", "--quiet", "--output",
+                                             tmp_path / "out"], capsys)
+    assert code == 0, stdout
+    rows = read_rows(tmp_path / "out" / "poses.csv")
+    for row, (position, (yaw, pitch, roll)) in zip(rows, truths):
+        assert row["valid"] == "1", row
+        np.testing.assert_allclose([float(row[c]) for c in ("fwd", "side", "vert")], position,
+                                   atol=0.03)
+        np.testing.assert_allclose([float(row["yaw"]), float(row["pitch"]), float(row["roll"])],
+                                   [yaw, pitch, roll], atol=math.radians(0.5))
+    # The level-camera solve on the same views: rejected, or (pitch alone, which a yaw
+    # about a tilted axis can half mimic) far off: the switch is needed for such footage.
+    setup = EstimatorSetup.from_scenario(load_scenario(None), K, np.zeros(5))
+    image, position = tilted_view(renderer, *TILTED[0])
+    pose, _ = measure_frame(setup, cv2.cvtColor(image, cv2.COLOR_RGB2GRAY), None, None)
+    assert pose is None or np.abs([pose.fwd, pose.side, pose.vert] - np.array(position)).max() \
+        > 0.2
+    for angles in TILTED[1:]:
+        image, _ = tilted_view(renderer, *angles)
+        assert measure_frame(setup, cv2.cvtColor(image, cv2.COLOR_RGB2GRAY), None,
+                             None)[0] is None
+
+
+def test_yaw_pitch_roll_round_trip():
+    rng = np.random.default_rng(3)
+    for yaw, pitch, roll in rng.uniform(-1.2, 1.2, (50, 3)):
+        R = vision.rotation_from_yaw_pitch_roll(yaw, pitch, roll)
+        np.testing.assert_allclose(vision.yaw_pitch_roll_of(R), (yaw, pitch, roll), atol=1e-12)
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    assert vision.yaw_pitch_roll_of(vision.rot_y(0.3)) == pytest.approx((0.3, 0.0, 0.0))
+
+
+def test_order_grid_reads_a_rolled_grid_from_the_top_left():
+    # A 4 x 3 grid rolled by 30 deg, in each order a detector may report it.
+    cols, rows = 4, 3
+    base = np.array([(c, r) for r in range(rows) for c in range(cols)], float) * 20
+    roll = math.radians(30)
+    R = np.array([[math.cos(roll), -math.sin(roll)], [math.sin(roll), math.cos(roll)]])
+    uv = base @ R.T + [300, 200]
+    np.testing.assert_allclose(vision.order_grid(uv, (cols, rows)), uv)
+    np.testing.assert_allclose(vision.order_grid(uv[::-1], (cols, rows)), uv)
+    # The sort by image rows that the level camera uses gets this one wrong.
+    assert not np.allclose(vision.order_corners(uv, (cols, rows)), uv)
+
+
+# --------------------------------------------------------------------------------------------
+# The simulated camera with a real calibration.
+
+
+def test_camera_calibration_config_key(tmp_path):
+    good = tmp_path / "cam.yaml"
+    write_calibration(good, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.1))
+    scenario = load_scenario(None, [f"camera.calibration: {good}"])
+    from drake_landing import camera as camera_lib
+    np.testing.assert_array_equal(camera_lib.opencv_camera_matrix(scenario.camera), K_WIDE)
+    lens = camera_lib.camera_lens(scenario.camera)
+    assert lens.distorted and lens.canvas_width > 1280 and lens.canvas_height > 720
+    # A scenario file names its calibration relative to itself.
+    (tmp_path / "s.yaml").write_text("camera:\n  calibration: cam.yaml\n")
+    assert load_scenario(tmp_path / "s.yaml").camera.calibration == str(good)
+    with pytest.raises(ConfigError, match=r"^camera\.calibration: calibration file not found"):
+        load_scenario(None, [f"camera.calibration: {tmp_path / 'missing.yaml'}"])
+    with pytest.raises(ConfigError, match=r"^camera\.width: .*640x480.*1280x720"):
+        load_scenario(None, [f"camera.calibration: {good}", "camera.width: 640",
+                             "camera.height: 480"])
+    (tmp_path / "bad.yaml").write_text("%YAML:1.0\n---\nimage_width: 1280\n")
+    with pytest.raises(ConfigError, match=r"^camera\.calibration: .*no 'image_height'"):
+        load_scenario(None, [f"camera.calibration: {tmp_path / 'bad.yaml'}"])
+    fisheye = tmp_path / "fisheye.yaml"
+    write_calibration(fisheye, CameraCalibration(1280, 720, K_WIDE,
+                                                 np.array([-0.6, 0.0, 0, 0, 0.0]), 0.1))
+    with pytest.raises(ConfigError, match=r"^camera\.calibration: .*(canvas|invert)"):
+        load_scenario(None, [f"camera.calibration: {fisheye}"])
+
+
+def test_keypoint_camera_distorts_and_the_estimator_undistorts(tmp_path):
+    """The synthetic camera projects through the lens; the estimator removes it: the pose
+    comes back exact (no noise); solved as a pinhole, it is centimetres off."""
+    scenario = load_scenario(None, ["camera.kind: keypoints"])
+    setup = EstimatorSetup.from_scenario(scenario, K_WIDE, D_WIDE)
+    R_QC = vision.rot_y(0.1)
+    p_QC = np.array([-2.2, -0.8, -4.0])  # the cue well off the image centre
+    X_WC = RigidTransform(RotationMatrix(R_QC), p_QC)  # the world frame is the cue's
+    uv = project_keypoints(K_WIDE, X_WC, RigidTransform(), setup.corners_Q, 1280, 720, 50.0,
+                           0.0, None, distortion=D_WIDE)
+    assert np.all(np.isfinite(uv))
+    pinhole = project_keypoints(K_WIDE, X_WC, RigidTransform(), setup.corners_Q, 1280, 720,
+                                50.0, 0.0, None)
+    assert np.abs(uv - pinhole).max() > 5  # the lens moves them
+    pose, _ = measure_frame(setup, None, uv, None)
+    np.testing.assert_allclose(pose.as_array(), [4.0, 2.2, 0.8, 0.1], atol=1e-6)
+    ignored = EstimatorSetup.from_scenario(scenario, K_WIDE, np.zeros(5))
+    wrong, _ = measure_frame(ignored, None, uv, None)
+    assert wrong is None or np.abs(wrong.as_array()[:3] - [4.0, 2.2, 0.8]).max() > 0.05
+
+
+def test_calibration_file_round_trip_and_opencv_sample_files(tmp_path):
+    calib = CameraCalibration(640, 480, K_SQUARE * [[0.5], [0.5], [1]], np.arange(5) * 0.01,
+                              0.2, np.array([0.1, 0.3]), ["a.png", "b.png"], ["c.png"],
+                              ["blurred: edge width 5.00 px > 3"], (9, 6), 0.025)
+    write_calibration(tmp_path / "c.yaml", calib)
+    back = read_calibration(tmp_path / "c.yaml")
+    np.testing.assert_allclose(back.camera_matrix, calib.camera_matrix)
+    np.testing.assert_allclose(back.distortion_coefficients, calib.distortion_coefficients)
+    np.testing.assert_allclose(back.per_view_reprojection_errors, [0.1, 0.3])
+    assert (back.views, back.rejected_views, back.board) == (["a.png", "b.png"], ["c.png"],
+                                                             (9, 6))
+    # A file as OpenCV's calibration sample writes it (1.0 header, 1 x 5 distortion).
+    (tmp_path / "sample.yml").write_text(
+        "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+        "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., "
+        "1. ]\ndistortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+        "   data: [ -0.1, 0.01, 0., 0., 0. ]\navg_reprojection_error: 0.25\n")
+    sample = read_calibration(tmp_path / "sample.yml")
+    assert sample.fx == 500 and sample.distortion_coefficients.shape == (5,)
+    with pytest.raises(CalibrationError, match="not found"):
+        read_calibration(tmp_path / "none.yaml")
+    (tmp_path / "junk.yaml").write_text("this: [is not, {an opencv file")
+    with pytest.raises(CalibrationError):
+        read_calibration(tmp_path / "junk.yaml")
+
+
+# --------------------------------------------------------------------------------------------
+# Bad input: one line, exit status 2.
+
+
+@pytest.fixture
+def calib_file(tmp_path):
+    path = tmp_path / "cam.yaml"
+    write_calibration(path, CameraCalibration(1280, 720, K_WIDE, np.zeros(5), 0.1))
+    return path
+
+
+def expect_error(module, args, capsys, pattern):
+    code, _, err = run_cli(module, [*args, "--quiet"], capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    assert pattern in lines[0], lines[0]
+
+
+def test_calibrate_bad_input(tmp_path, capsys):
+    out = ["--output", tmp_path / "c.yaml"]
+    expect_error(calibrate_cli, [tmp_path / "nope", "--board", "9x6", "--square-mm", "25",
+                                 *out], capsys, "image folder not found")
+    (tmp_path / "empty").mkdir()
+    expect_error(calibrate_cli, [tmp_path / "empty", "--board", "9x6", "--square-mm", "25",
+                                 *out], capsys, "no images")
+    noise = tmp_path / "noise"
+    noise.mkdir()
+    for i in range(3):
+        cv2.imwrite(str(noise / f"{i}.png"), np.random.default_rng(i).integers(
+            0, 255, (240, 320, 3), np.uint8))
+    (noise / "broken.png").write_bytes(b"not a png")
+    expect_error(calibrate_cli, [noise, "--board", "9x6", "--square-mm", "25", *out], capsys,
+                 "no 9x6 board found in any of the 4 images")
+    expect_error(calibrate_cli, [noise, "--board", "nine", "--square-mm", "25", *out], capsys,
+                 "--board must be COLSxROWS")
+    expect_error(calibrate_cli, [noise, "--board", "9x6", "--square-mm", "0", *out], capsys,
+                 "--square-mm must be > 0")
+    assert not (tmp_path / "c.yaml").exists()
+
+
+def test_estimate_bad_input(tmp_path, calib_file, capsys):
+    args = ["--calibration", calib_file, "--output", tmp_path / "out", "--quiet"]
+    expect_error(estimate_cli, [tmp_path / "missing.mp4", *args], capsys, "input not found")
+    (tmp_path / "text.mp4").write_text("not a video")
+    expect_error(estimate_cli, [tmp_path / "text.mp4", *args], capsys, "cannot read a frame")
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for i in range(3):
+        cv2.imwrite(str(frames / f"{i}.png"), np.full((720, 1280, 3), 128, np.uint8))
+    expect_error(estimate_cli, [frames, *args], capsys,
+                 "no cue (checkerboard, 4x4 squares of 120 mm) found in any of the 3 frames")
+    expect_error(estimate_cli, [frames, "--calibration", tmp_path / "none.yaml", "--output",
+                                tmp_path / "o"], capsys, "calibration file not found")
+    small = tmp_path / "small"
+    small.mkdir()
+    cv2.imwrite(str(small / "0.png"), np.zeros((480, 640, 3), np.uint8))
+    expect_error(estimate_cli, [small, *args], capsys, "frame 0 is 640x480 but the "
+                 "calibration is for 1280x720")
+    expect_error(estimate_cli, [frames, *args, "--board", "9x6"], capsys,
+                 "--board needs --square-mm")
+    expect_error(estimate_cli, [frames / "0.png", *args], capsys, "is one image")
