@@ -20,10 +20,25 @@ import cv2
 from .calibration import CalibrationError, calibrate, image_files, parse_board, write_calibration
 
 
+EXAMPLES = """\
+examples:
+  python -m drake_landing.calibrate photos/ --board 9x6 --square-mm 25 --output cam.yaml
+      OpenCV's 9 x 6 inner-corner pattern printed with 25 mm squares; prints each view's
+      fate and writes cam.yaml (OpenCV FileStorage)
+  python -m drake_landing.calibrate photos/ --board 9x6 --square-mm 25 --output cam.yaml \
+      --fix-k3 --max-edge-width-px 4 --quiet
+      a narrow lens (k3 = 0), a softer blur limit, only the summary line
+
+exit status 2 with one line on stderr for bad input (no images, no board in any of them,
+fewer than 4 usable views).
+"""
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m drake_landing.calibrate",
-        description="Calibrate a camera (intrinsics and distortion) from chessboard photos.")
+        description="Calibrate a camera (intrinsics and distortion) from chessboard photos.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("images_dir", type=Path, metavar="IMAGES_DIR",
                         help="folder of images of the board (sorted by name)")
     parser.add_argument("--board", required=True, metavar="COLSxROWS",

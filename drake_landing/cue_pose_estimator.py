@@ -17,7 +17,7 @@ from .cues import Cue, frame_for, make_cue
 from .uav_dynamics import STATE_SIZE
 
 CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
-                   "px_offset_y", "corner_count", "reprojection_error_px", "roll", "pitch")
+                   "px_offset_y", "corner_count", "reprojection_error_px")
 CUE_POSE_SIZE = len(CUE_POSE_FIELDS)
 I = {name: i for i, name in enumerate(CUE_POSE_FIELDS)}  # Index of each field.
 _TRACK_SIZE = 6  # [has_box, u_min, v_min, u_max, v_max, frames since the last valid one]
@@ -130,6 +130,7 @@ class CuePoseEstimator(LeafSystem):
         - cue_box
         - frame_age
         - cue_points
+        - cue_attitude
 
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
     - ``keypoints``: (N, 2) array of pixel positions, NaN rows for unseen points, in the
@@ -143,14 +144,12 @@ class CuePoseEstimator(LeafSystem):
     - ``frame_info`` (2): ``[frame delivered, index of the frame captured]`` from
       CameraFaults; the filter fits each sample at its capture time and outputs the trend
       at the current frame. Unconnected: every frame is captured now.
-    - ``cue_pose`` (12): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
+    - ``cue_pose`` (10): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
       px_offset_x, px_offset_y (fractions of width/height from the image centre), corner_count,
-      reprojection_error_px, roll, pitch (rad)]``, filtered (roll and pitch, 0 from the
-      level-camera solve, are the frame's own: the filter holds fwd, side, vert and yaw).
-      An invalid frame keeps the last valid estimate with
+      reprojection_error_px]``, filtered. An invalid frame keeps the last valid estimate with
       valid = 0; after FILTER_STALE_FRAMES invalid frames the filter restarts on the next
       detection.
-    - ``raw_cue_pose`` (12): the same, unfiltered (filter_active is 0).
+    - ``raw_cue_pose`` (10): the same, unfiltered (filter_active is 0).
     - ``cue_box`` (6): ``[has_box, u_min, v_min, u_max, v_max, frames missed]``: the last
       frame's corner box (px; has_box 0 when that frame missed the cue) and how many frames
       in a row missed it (the WindowedCamera renders around the box).
@@ -159,6 +158,9 @@ class CuePoseEstimator(LeafSystem):
     - ``cue_points`` (2N): the last frame's points in the image, ``[u0, v0, u1, v1, ...]``
       px in the plug-in's order, NaN for unseen ones and all NaN when the frame gave no
       pose (for annotating frames and videos).
+    - ``cue_attitude`` (2, rad): ``[roll, pitch]`` of the camera relative to the cue from the
+      last valid frame (``vision.CuePose``): 0 from the level-camera solve, measured with
+      ``estimator.level_camera: false`` (the 6-DoF solve; not filtered).
     """
 
     def __init__(self, setup: EstimatorSetup, source: str = "image"):
@@ -189,6 +191,8 @@ class CuePoseEstimator(LeafSystem):
         self._frame_age = self.DeclareStateOutputPort("frame_age", self._age_state)
         self._points_state = self.DeclareDiscreteState(np.full(2 * len(setup.corners_Q), np.nan))
         self._cue_points = self.DeclareStateOutputPort("cue_points", self._points_state)
+        self._attitude_state = self.DeclareDiscreteState(2)
+        self._cue_attitude = self.DeclareStateOutputPort("cue_attitude", self._attitude_state)
 
     @property
     def setup(self) -> EstimatorSetup:
@@ -224,6 +228,9 @@ class CuePoseEstimator(LeafSystem):
 
     def cue_points_output_port(self):
         return self._cue_points
+
+    def cue_attitude_output_port(self):
+        return self._cue_attitude
 
     def _update(self, context, discrete_state):
         setup = self._setup
@@ -299,7 +306,9 @@ class CuePoseEstimator(LeafSystem):
         if not np.all(np.isfinite(out.value)):  # cannot happen with a finite sample: guard
             new_filter, out = pose_filter.initial_state(setup.filter.window), \
                 pose_filter.FilterOutput(raw.copy(), False, np.zeros(4, bool))
-        common = [*offset, pose.n_corners, pose.reprojection_error_px, pose.roll, pose.pitch]
+        common = [*offset, pose.n_corners, pose.reprojection_error_px]
+        discrete_state.get_mutable_vector(self._attitude_state).SetFromVector(
+            [pose.roll, pose.pitch])
         discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
             np.r_[1.0, raw, 0.0, common])
         discrete_state.get_mutable_vector(self._pose_state).SetFromVector(

@@ -123,9 +123,9 @@ class DeckMotionFilter(LeafSystem):
         - cue_pose
         - deck_heave
 
-    - ``cue_pose_in`` (12): from :class:`CuePoseEstimator`.
+    - ``cue_pose_in`` (10): from :class:`CuePoseEstimator`.
     - ``uav_state`` (12): the UAV's own state (odometry).
-    - ``cue_pose`` (12): the same fields, fwd, side and vert filtered while valid.
+    - ``cue_pose`` (10): the same fields, fwd, side and vert filtered while valid.
     - ``deck_heave`` (2): ``[height above its mean (m), rate (m/s)]`` of the cue, from the
       last valid estimate (NaN before one): the mode selector lands in a lull of the deck's
       motion with it (``controller.landing_quiet_heave_m``).

@@ -122,7 +122,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     rendered camera only; close it after the run: ``LandingDiagram.frame_recorder``).
 
     controller: a system to fly instead of the scenario's ScheduledPid (closed loop only).
-    It needs an input port ``cue_pose`` (12, the estimator's output) and an output port
+    It needs an input port ``cue_pose`` (10, the estimator's output) and an output port
     ``pid_command`` (4, % roll, pitch, yaw, throttle), like ScheduledPid; any of
     ``applied_command`` (4), ``overridden`` (4), ``uav_state`` (12) and ``setpoint_offset``
     (4) it declares is connected as for ScheduledPid. The flight mode selector still

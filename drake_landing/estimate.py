@@ -130,8 +130,8 @@ class OfflineEstimator:
         self._image = ImageRgba8U(setup.width, setup.height)
         self._k = 0
 
-    def step(self, bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(filtered cue_pose, raw_cue_pose, cue_points) after this frame."""
+    def step(self, bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(filtered cue_pose, raw_cue_pose, cue_points, cue_attitude) after this frame."""
         h, w = bgr.shape[:2]
         if (w, h) != (self.setup.width, self.setup.height):
             raise EstimateError(f"frame {self._k} is {w}x{h} but the calibration is for "
@@ -145,11 +145,12 @@ class OfflineEstimator:
         self._k += 1
         return (self.system.cue_pose_output_port().Eval(self.context).copy(),
                 self.system.raw_cue_pose_output_port().Eval(self.context).copy(),
-                self.system.cue_points_output_port().Eval(self.context).copy())
+                self.system.cue_points_output_port().Eval(self.context).copy(),
+                self.system.cue_attitude_output_port().Eval(self.context).copy())
 
 
-def pose_row(k: int, name: str, t: float, pose: np.ndarray, level_camera: bool,
-             fresh: bool) -> list:
+def pose_row(k: int, name: str, t: float, pose: np.ndarray, attitude: np.ndarray,
+             level_camera: bool, fresh: bool) -> list:
     """One poses.csv row (POSE_COLUMNS); empty pose fields unless this frame gave a pose."""
     valid = fresh and pose[I["valid"]] > 0.5
     row = [k, name, f"{t:.4f}", int(valid)]
@@ -157,13 +158,13 @@ def pose_row(k: int, name: str, t: float, pose: np.ndarray, level_camera: bool,
         return row + [""] * (len(POSE_COLUMNS) - len(row))
     row += [f"{pose[I[c]]:.5f}" for c in ("fwd", "side", "vert", "yaw")]
     row.append(f"{pose[I['reprojection_error_px']]:.4f}")
-    row += ["", ""] if level_camera else [f"{pose[I['roll']]:.5f}", f"{pose[I['pitch']]:.5f}"]
+    row += ["", ""] if level_camera else [f"{attitude[0]:.5f}", f"{attitude[1]:.5f}"]
     row.append(int(pose[I["corner_count"]]))
     return row
 
 
-def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, setup: EstimatorSetup,
-             t: float, level_camera: bool) -> np.ndarray:
+def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np.ndarray,
+             setup: EstimatorSetup, t: float, level_camera: bool) -> np.ndarray:
     """The frame with the detected points, the cue frame's axes (x red right, y green down,
     z blue into the board) and the numbers."""
     from . import vision
@@ -177,8 +178,8 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, setup: Estim
             cv2.circle(out, (round(u), round(v)), 4 * scale, colour, scale, cv2.LINE_AA)
     valid = pose[I["valid"]] > 0.5 and np.all(np.isfinite(pts))
     if valid:
-        R_QC = vision.rotation_from_yaw_pitch_roll(pose[I["yaw"]], pose[I["pitch"]],
-                                                   pose[I["roll"]])
+        roll, pitch = attitude
+        R_QC = vision.rotation_from_yaw_pitch_roll(pose[I["yaw"]], pitch, roll)
         p_QC = -np.array([pose[I["side"]], pose[I["vert"]], pose[I["fwd"]]])
         R_CQ = R_QC.T
         rvec, _ = cv2.Rodrigues(R_CQ)
@@ -189,8 +190,7 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, setup: Estim
         text = (f"t {t:.2f} s  fwd {pose[I['fwd']]:.3f}  side {pose[I['side']]:.3f}  vert "
                 f"{pose[I['vert']]:.3f} m  yaw {math.degrees(pose[I['yaw']]):.1f} deg")
         if not level_camera:
-            text += (f"  roll {math.degrees(pose[I['roll']]):.1f}  pitch "
-                     f"{math.degrees(pose[I['pitch']]):.1f} deg")
+            text += f"  roll {math.degrees(roll):.1f}  pitch {math.degrees(pitch):.1f} deg"
         text += f"  {pose[I['reprojection_error_px']]:.2f} px"
         colour = (40, 220, 40)
     else:
@@ -234,16 +234,17 @@ def run(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenari
             for k, (name, bgr) in enumerate(footage.frames):
                 t = k / footage.fps
                 if bgr is None:  # an image that cannot be decoded: no measurement
-                    rows.writerow(pose_row(k, name, t, np.zeros(len(I)), level, False))
+                    rows.writerow(pose_row(k, name, t, np.zeros(len(I)), np.zeros(2), level,
+                                           False))
                     n += 1
                     continue
-                pose, raw, points = offline.step(bgr)
+                pose, raw, points, attitude = offline.step(bgr)
                 shown = pose if filtered else raw
-                rows.writerow(pose_row(k, name, t, shown, level, True))
+                rows.writerow(pose_row(k, name, t, shown, attitude, level, True))
                 n += 1
                 n_valid += int(shown[I["valid"]] > 0.5)
                 if annotate_frames:
-                    image = annotate(bgr, shown, points, offline.setup, t, level)
+                    image = annotate(bgr, shown, points, attitude, offline.setup, t, level)
                     if footage.is_video:
                         if writer is None:
                             writer = cv2.VideoWriter(
@@ -273,10 +274,31 @@ def run(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenari
             "annotated": annotated}
 
 
+EXAMPLES = """\
+examples:
+  python -m drake_landing.estimate flight.mp4 --calibration cam.yaml --output out/
+      the paper's cue (4 x 4 squares of 120 mm) in a video: out/poses.csv, out/annotated.mp4
+  python -m drake_landing.estimate frames/ --calibration cam.yaml --board 9x6 \
+      --square-mm 25 --no-level-camera --fps 30 --output out/
+      a folder of images of a 9 x 6 board, from a camera that is not level (6-DoF: roll
+      and pitch reported), 30 frames a second
+  python -m drake_landing.estimate flight.mp4 --calibration cam.yaml --no-filter \
+      --no-annotated --quiet --output out/
+      each frame's own estimate, poses.csv only, no progress bar
+  python -m drake_landing.estimate flight.mp4 --calibration cam.yaml --level-camera \
+      --scenario my_scenario.yaml --set 'estimator.filter_window: 40' --output out/
+      the cue and estimator settings of a scenario (here the paper's 40-sample filter)
+
+exit status 2 with one line on stderr for bad input (missing or unreadable input, a
+calibration for another resolution, no cue in any frame).
+"""
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m drake_landing.estimate",
-        description="Estimate the cue's pose in a video or a folder of images.")
+        description="Estimate the cue's pose in a video or a folder of images.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("input", type=Path, metavar="INPUT",
                         help="a video file, or a folder of images (sorted by name)")
     parser.add_argument("--calibration", type=Path, required=True, metavar="FILE",

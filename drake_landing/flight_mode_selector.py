@@ -30,7 +30,7 @@ class FlightModeSelector(LeafSystem):
         - mode
         - timing
 
-    - ``cue_pose`` (12): from :class:`CuePoseEstimator`.
+    - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
     - ``pid_command`` (4, %): from :class:`ScheduledPid`.
     - ``uav_state`` (12): the autopilot's own state estimate (altitude for take-off,
       velocity for braking); the relative pose comes only from the cue.

@@ -335,7 +335,7 @@ class ScheduledPid(LeafSystem):
         - platform_velocity
         - disturbance_tilt
 
-    - ``cue_pose`` (12): from :class:`CuePoseEstimator`.
+    - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
     - ``applied_command`` (4, %): the command flown over the last period, and
       ``overridden`` (4): 1 on the axes where it was not the PID's, 2 where it was capped
       (from the mode selector): there the integral holds (under a cap it may unwind) and the

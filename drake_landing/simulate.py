@@ -393,6 +393,10 @@ examples:
       watch it in a browser (Meshcat prints its URL; simulates at real time)
   python -m drake_landing.simulate --html --no-figures --quiet
       a self-contained DIR/replay.html, no PNGs, print only the output folder
+  python -m drake_landing.simulate --scenario straight_2mps --video --output /tmp/flight
+      also record the estimator's frames, /tmp/flight/camera.avi, and their calibration:
+      python -m drake_landing.estimate /tmp/flight/camera.avi \
+          --calibration /tmp/flight/camera_calibration.yaml --output /tmp/offline
 
 writes DIR/result.json, DIR/log.csv and the figures; exit status 2 with one line on
 stderr for a bad scenario or option.

@@ -19,7 +19,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from drake_landing import calibrate as calibrate_cli
 from drake_landing import estimate as estimate_cli
 from drake_landing import simulate, vision
-from drake_landing.board_views import BoardViewRenderer, calibration_poses
+from drake_landing.board_views import BoardViewRenderer
 from drake_landing.calibration import (
     CalibrationError,
     CameraCalibration,
@@ -28,6 +28,15 @@ from drake_landing.calibration import (
 )
 from drake_landing.config import ConfigError, load_scenario
 from drake_landing.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.footage_study import (
+    BOARD,
+    distortion_field_error,
+    errors_against_truth,
+    intrinsics_error,
+    ray_error_px,
+    read_rows,
+    render_views,
+)
 from drake_landing.keypoint_camera import project_keypoints
 
 # A camera with an off-centre principal point and non-square pixels, so that a solve that
@@ -36,40 +45,12 @@ K_SQUARE = np.array([[1000.0, 0.0, 641.3], [0.0, 1003.0, 477.8], [0.0, 0.0, 1.0]
 # The simulated camera's size with a barrel lens (111 px at the image's corners).
 K_WIDE = np.array([[930.0, 0.0, 641.5], [0.0, 932.0, 358.5], [0.0, 0.0, 1.0]])
 D_WIDE = np.array([-0.2, 0.05, 0.0, 0.0, 0.0])
-BOARD, SQUARE_M = (9, 6), 0.03
-
-
-def render_views(folder, K, width, height, distortion, n, seed):
-    renderer = BoardViewRenderer(BOARD, SQUARE_M, K, width, height, distortion=distortion)
-    folder.mkdir(parents=True, exist_ok=True)
-    for i, X in enumerate(calibration_poses(renderer, n, np.random.default_rng(seed),
-                                            (0.4, 0.75))):
-        cv2.imwrite(str(folder / f"view_{i:02d}.png"),
-                    cv2.cvtColor(renderer.render(X), cv2.COLOR_RGB2BGR))
-    return renderer
-
-
-def ray_error_px(K, D, calib, width, height):
-    """The largest angle between the true and the calibrated camera's ray of a pixel over
-    the central 80 % of the image, in pixels of focal length."""
-    u, v = np.meshgrid(np.linspace(0.1, 0.9, 33) * width, np.linspace(0.1, 0.9, 25) * height)
-    pts = np.c_[u.ravel(), v.ravel()].reshape(-1, 1, 2)
-    criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 40, 1e-12)
-    truth = cv2.undistortPoints(pts, K, D, criteria=criteria).reshape(-1, 2)
-    model = cv2.undistortPoints(pts, calib.camera_matrix, calib.distortion_coefficients,
-                                criteria=criteria).reshape(-1, 2)
-    return float(np.linalg.norm((model - truth) * [K[0, 0], K[1, 1]], axis=1).max())
 
 
 def run_cli(module, args, capsys):
     code = module.main([str(a) for a in args])
     out = capsys.readouterr()
     return code, out.out, out.err
-
-
-def read_rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 # --------------------------------------------------------------------------------------------
@@ -98,9 +79,8 @@ def test_calibrate_recovers_rendered_intrinsics(square_views, tmp_path, capsys):
                                               "30", "--output", out], capsys)
     assert code == 0, stdout
     calib = read_calibration(out)
-    truth = (K_SQUARE[0, 0], K_SQUARE[1, 1], K_SQUARE[0, 2], K_SQUARE[1, 2])
-    for got, want in zip((calib.fx, calib.fy, calib.cx, calib.cy), truth):
-        assert abs(got / want - 1) < 0.005, (got, want)  # measured: within 0.11 %
+    errors = intrinsics_error(K_SQUARE, calib)
+    assert max(abs(e) for e in errors.values()) < 0.005, errors  # measured: within 0.11 %
     # Each pixel's ray (what a camera model is for) within 2.5 px (0.15 deg) of the truth
     # over the central 80 % of the image (measured 1.9 px: about 1 px of principal point,
     # typical of 14 views; the fitted k2/k3 of this pinhole lens cancel there).
@@ -137,22 +117,14 @@ def wide_lens(tmp_path_factory):
 
 def test_calibrate_recovers_a_distortion_model(wide_lens):
     _, calib, _ = wide_lens
-    for got, want in zip((calib.fx, calib.fy, calib.cx, calib.cy),
-                         (K_WIDE[0, 0], K_WIDE[1, 1], K_WIDE[0, 2], K_WIDE[1, 2])):
-        assert abs(got / want - 1) < 0.005, (got, want)
-    # The model is judged by what it does: where it puts each pixel's ray, against the
-    # true lens (coefficients trade off against each other).
-    u, v = np.meshgrid(np.linspace(0, 1279, 65), np.linspace(0, 719, 37))
-    pts = np.c_[u.ravel(), v.ravel()]
-    truth = vision.undistort_points(pts, K_WIDE, D_WIDE)
-    recovered = vision.undistort_points(pts, calib.camera_matrix,
-                                        calib.distortion_coefficients)
-    error = np.linalg.norm(recovered - truth, axis=1)
-    displacement = np.linalg.norm(truth - pts, axis=1)
-    central = (np.abs(pts[:, 0] - 640) < 512) & (np.abs(pts[:, 1] - 360) < 288)
-    assert displacement.max() > 100  # a real barrel lens at the corners
-    assert error[central].max() < 0.5  # measured 0.23 px of up to 50 px
-    assert (error / np.maximum(displacement, 1.0)).max() < 0.03  # measured 1.4 %
+    errors = intrinsics_error(K_WIDE, calib)
+    assert max(abs(e) for e in errors.values()) < 0.005, errors  # measured: within 0.1 %
+    # The model is judged by what it does: where it moves each pixel, against the true lens
+    # (its coefficients trade off against each other).
+    field = distortion_field_error(K_WIDE, D_WIDE, calib, 1280, 720)
+    assert field["true_max_px"] > 100  # a real barrel lens at the corners
+    assert field["central_max_px"] < 0.5  # measured 0.23 px of up to 50 px
+    assert field["max_fraction"] < 0.03  # measured 1.4 % (the corners: no view reaches)
     assert ray_error_px(K_WIDE, D_WIDE, calib, 1280, 720) < 1.5  # measured 1.0 px
 
 
@@ -172,22 +144,6 @@ def pinhole_flight(tmp_path_factory):
     out = tmp_path_factory.mktemp("flight")
     result = fly(out, ["camera.render_window: false", "duration_s: 12"])
     return out, result
-
-
-def errors_against_truth(poses, log, shift=0, prefix=""):
-    """|estimate - truth| (fwd, side, vert, yaw) of each valid frame k against log row k
-    (the truth when frame k was taken); shift 1 reads the in-loop estimate of frame k,
-    logged one tick later."""
-    rows = []
-    for k, p in enumerate(poses):
-        if k + shift >= len(log):
-            break
-        source = log[k + shift] if prefix else p
-        if (source[prefix + "valid"] if prefix else p["valid"]) not in ("1", "1.0"):
-            continue
-        rows.append([abs(float(source[prefix + c]) - float(log[k]["true_" + c]))
-                     for c in ("fwd", "side", "vert", "yaw")])
-    return np.array(rows)
 
 
 def test_simulator_records_its_footage(pinhole_flight):
@@ -215,7 +171,7 @@ def test_estimate_on_a_flown_video_matches_the_in_loop_estimator(pinhole_flight,
     poses, log = read_rows(tmp_path / "poses.csv"), read_rows(flight / "log.csv")
     assert len(poses) == len(log) - 1 and all(p["file"] == "" for p in poses)
     offline = errors_against_truth(poses, log)
-    in_loop = errors_against_truth(poses, log, shift=1, prefix="est_")
+    in_loop = errors_against_truth(poses, log, in_loop=True)
     assert len(offline) >= len(in_loop) - 1 and len(offline) > 40
     # The same estimator: the same accuracy (the in-loop one also carries its yaw prior over
     # the UAV's turns, which the footage does not record). Measured medians: offline 1.2 /

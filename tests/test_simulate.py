@@ -137,7 +137,7 @@ def test_a_replacement_controller_needs_the_two_ports():
         build_landing_diagram(scenario, controller=ImageDownsampler(1, 4, 4))
 
 
-@pytest.mark.parametrize("module", ["simulate", "monte_carlo"])
+@pytest.mark.parametrize("module", ["simulate", "monte_carlo", "calibrate", "estimate"])
 def test_help_has_an_example_for_every_option(module):
     """--help documents every option, and its examples section uses each one."""
     import importlib

@@ -1,0 +1,226 @@
+"""The real-footage tools measured against rendered ground truth (issue [K]).
+
+    python analysis/real_footage.py --output DIR [--views 16] [--seeds 3]
+
+1. Calibration: board views rendered through two known lenses (a pinhole 1280 x 960 camera
+   with an off-centre principal point and non-square pixels; the simulator's 1280 x 720
+   camera with a barrel lens, 111 px of distortion at the corners) calibrated by
+   ``python -m drake_landing.calibrate``; the intrinsics' errors, each pixel's ray against
+   the truth, the distortion field against the lens's.
+2. Footage: straight 2 m/s approaches flown with the rendered camera and recorded
+   (``simulate --video``), pinhole and through the barrel lens (``camera.calibration``),
+   then ``python -m drake_landing.estimate`` on the videos: the offline estimate against the
+   log's truth beside the in-loop estimator's, and on the distorted footage with the true
+   lens, the recovered one and the distortion ignored; each flight's landing.
+3. A camera that is not level: tilted views of the paper's cue, the 6-DoF solve's position,
+   roll and pitch errors, and what the level-camera solve makes of the same views.
+
+Writes ``DIR/real_footage.json`` and ``DIR/real_footage.md`` (the tables in the README).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+from drake_landing import calibrate as calibrate_cli
+from drake_landing import estimate as estimate_cli
+from drake_landing import simulate, vision
+from drake_landing.board_views import BoardViewRenderer
+from drake_landing.calibration import CameraCalibration, read_calibration, write_calibration
+from drake_landing.config import load_scenario
+from drake_landing.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.footage_study import (
+    distortion_field_error,
+    errors_against_truth,
+    intrinsics_error,
+    ray_error_px,
+    read_rows,
+    render_views,
+)
+
+LENSES = {
+    "pinhole_1280x960": (np.array([[1000.0, 0, 641.3], [0, 1003.0, 477.8], [0, 0, 1]]),
+                         np.zeros(5), 1280, 960),
+    "barrel_1280x720": (np.array([[930.0, 0, 641.5], [0, 932.0, 358.5], [0, 0, 1]]),
+                        np.array([-0.2, 0.05, 0.0, 0.0, 0.0]), 1280, 720),
+}
+TILTED_DEG = [(0.0, 0.0, 0.0), (11.5, -14.3, 0.0), (-17.2, 8.6, 20.1), (5.7, -17.2, -28.6),
+              (0.0, 11.5, 40.0), (20.0, -25.0, 15.0)]
+
+
+def calibration_study(out: Path, views: int) -> dict:
+    result = {}
+    for name, (K, D, w, h) in LENSES.items():
+        folder = out / "views" / name
+        render_views(folder, K, w, h, D, views, seed=2)
+        calib_file = out / f"{name}.yaml"
+        start = time.perf_counter()
+        if calibrate_cli.main([str(folder), "--board", "9x6", "--square-mm", "30",
+                               "--output", str(calib_file), "--quiet"]) != 0:
+            raise RuntimeError(f"calibration of {name} failed")
+        calib = read_calibration(calib_file)
+        result[name] = {
+            "views": len(calib.views), "rms_px": calib.avg_reprojection_error,
+            "seconds": time.perf_counter() - start,
+            "intrinsics_relative_error": intrinsics_error(K, calib),
+            "intrinsics_std_px": [float(s) for s in calib.intrinsics_std],
+            "ray_error_central_px": ray_error_px(K, D, calib, w, h),
+            "distortion_field": distortion_field_error(K, D, calib, w, h)}
+    return result
+
+
+def fly(out: Path, seed: int, overrides: list[str]) -> dict:
+    args = ["--scenario", "straight_2mps", "--video", "--no-figures", "--quiet", "--output",
+            str(out), "--set", f"seed: {seed}"]
+    for o in overrides:
+        args += ["--set", o]
+    if simulate.main(args) != 0:
+        raise RuntimeError(f"flight {out} failed")
+    return json.loads((out / "result.json").read_text())
+
+
+def estimate(video: Path, calib: Path, out: Path) -> list[dict]:
+    if estimate_cli.main([str(video), "--calibration", str(calib), "--output", str(out),
+                          "--no-annotated", "--quiet"]) != 0:
+        raise RuntimeError(f"estimate on {video} failed")
+    return read_rows(out / "poses.csv")
+
+
+def stats(errors: np.ndarray) -> dict:
+    scale = np.array([100, 100, 100, 180 / math.pi])  # cm, cm, cm, deg
+    return {"frames": len(errors),
+            "median": (np.median(errors, axis=0) * scale).round(2).tolist(),
+            "p90": (np.percentile(errors, 90, axis=0) * scale).round(2).tolist()}
+
+
+def footage_study(out: Path, seeds: int, barrel_file: Path, recovered_file: Path) -> dict:
+    K, _, w, h = LENSES["barrel_1280x720"]
+    ignored_file = out / "barrel_ignored.yaml"
+    recovered = read_calibration(recovered_file)
+    write_calibration(ignored_file, CameraCalibration(w, h, recovered.camera_matrix,
+                                                      np.zeros(5), 0.0))
+    flights = {"pinhole": [], "barrel": []}
+    errors = {k: [] for k in ("pinhole_in_loop", "pinhole_offline", "barrel_in_loop",
+                              "barrel_true_lens", "barrel_recovered_lens",
+                              "barrel_distortion_ignored")}
+    for seed in range(seeds):
+        run = out / f"flight_pinhole_{seed}"
+        result = fly(run, seed, ["duration_s: 15"])
+        flights["pinhole"].append({"seed": seed, "landed": result["landed"],
+                                   "error_cm": 100 * (result["landing_error_m"] or math.nan)})
+        log = read_rows(run / "log.csv")
+        poses = estimate(run / "camera.avi", run / "camera_calibration.yaml", run / "estimate")
+        errors["pinhole_offline"].append(errors_against_truth(poses, log))
+        errors["pinhole_in_loop"].append(errors_against_truth(poses, log, in_loop=True))
+
+        run = out / f"flight_barrel_{seed}"
+        result = fly(run, seed, ["duration_s: 15", f"camera.calibration: {barrel_file}"])
+        flights["barrel"].append({"seed": seed, "landed": result["landed"],
+                                  "error_cm": 100 * (result["landing_error_m"] or math.nan)})
+        log = read_rows(run / "log.csv")
+        for key, calib in (("barrel_true_lens", barrel_file),
+                           ("barrel_recovered_lens", recovered_file),
+                           ("barrel_distortion_ignored", ignored_file)):
+            poses = estimate(run / "camera.avi", calib, run / key)
+            errors[key].append(errors_against_truth(poses, log))
+        errors["barrel_in_loop"].append(errors_against_truth(poses, log, in_loop=True))
+    return {"flights": flights,
+            "errors": {k: stats(np.concatenate(v)) for k, v in errors.items()}}
+
+
+def tilted_study() -> dict:
+    K = np.array([[930.0, 0, 640.0], [0, 930.0, 360.0], [0, 0, 1]])
+    renderer = BoardViewRenderer((3, 3), 0.12, K, 1280, 720)
+    rows = []
+    for level in (False, True):
+        s = load_scenario(None, [f"estimator.level_camera: {str(level).lower()}"])
+        setup = EstimatorSetup.from_scenario(s, K, np.zeros(5))
+        for yaw, pitch, roll in TILTED_DEG:
+            R_QC = vision.rotation_from_yaw_pitch_roll(*np.radians([yaw, pitch, roll]))
+            p_QC = -R_QC @ np.array([0.1, -0.05, 3.0])
+            image = renderer.render(RigidTransform(RotationMatrix(R_QC), p_QC))
+            pose, _ = measure_frame(setup, cv2.cvtColor(image, cv2.COLOR_RGB2GRAY), None,
+                                    None)
+            row = {"solve": "level (4-DoF)" if level else "6-DoF", "yaw_deg": yaw,
+                   "pitch_deg": pitch, "roll_deg": roll, "valid": pose is not None}
+            if pose is not None:
+                truth = np.array([-p_QC[2], -p_QC[0], -p_QC[1]])
+                row["position_error_cm"] = float(100 * np.abs(
+                    [pose.fwd, pose.side, pose.vert] - truth).max())
+                row["angle_error_deg"] = float(np.degrees(np.abs(np.array(
+                    [pose.yaw, pose.pitch, pose.roll]) - np.radians([yaw, pitch, roll]))).max())
+                row["reprojection_error_px"] = pose.reprojection_error_px
+            rows.append(row)
+    return {"views": rows}
+
+
+def markdown(result: dict) -> str:
+    lines = ["Calibration (16 rendered views of a 9 x 6 board of 30 mm):", "",
+             "| lens | views | RMS px | fx, fy, cx, cy error % | ray error px (central 80 %) "
+             "| distortion field: central max px, all max px (% of the lens's) |",
+             "|---|---|---|---|---|---|"]
+    for name, c in result["calibration"].items():
+        e = c["intrinsics_relative_error"]
+        f = c["distortion_field"]
+        lines.append(f"| {name} | {c['views']} | {c['rms_px']:.3f} | "
+                     + ", ".join(f"{100 * e[k]:+.3f}" for k in ("fx", "fy", "cx", "cy"))
+                     + f" | {c['ray_error_central_px']:.2f} | {f['central_max_px']:.2f}, "
+                       f"{f['max_px']:.2f} ({100 * f['max_fraction']:.1f} % of "
+                       f"{f['true_max_px']:.0f}) |")
+    lines += ["", "Footage of 2 m/s approaches (median / p90 |error| per frame: fwd, side, vert "
+              "cm, yaw deg):", "", "| estimate | frames | median | p90 |", "|---|---|---|---|"]
+    for name, s in result["footage"]["errors"].items():
+        lines.append(f"| {name} | {s['frames']} | {s['median']} | {s['p90']} |")
+    lines += ["", "Landings of those flights: " + "; ".join(
+        f"{kind}: " + ", ".join(f"{'yes' if f['landed'] else 'no'} {f['error_cm']:.1f} cm"
+                                for f in flights)
+        for kind, flights in result["footage"]["flights"].items()), "",
+        "A camera that is not level (the paper's cue at 3 m):", "",
+        "| solve | yaw, pitch, roll deg | pose | position error cm | angle error deg | px |",
+        "|---|---|---|---|---|---|"]
+    for r in result["tilted"]["views"]:
+        if r["valid"]:
+            lines.append(f"| {r['solve']} | {r['yaw_deg']}, {r['pitch_deg']}, {r['roll_deg']} | "
+                         f"yes | {r['position_error_cm']:.1f} | {r['angle_error_deg']:.2f} | "
+                         f"{r['reprojection_error_px']:.2f} |")
+        else:
+            lines.append(f"| {r['solve']} | {r['yaw_deg']}, {r['pitch_deg']}, {r['roll_deg']} | "
+                         "rejected | | | |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", type=Path, required=True, metavar="DIR")
+    parser.add_argument("--views", type=int, default=16, help="calibration views per lens")
+    parser.add_argument("--seeds", type=int, default=3, help="flights per camera")
+    args = parser.parse_args(argv)
+    out = args.output
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    K, D, w, h = LENSES["barrel_1280x720"]
+    write_calibration(out / "barrel_true.yaml", CameraCalibration(w, h, K, D, 0.0))
+    result = {"calibration": calibration_study(out, args.views)}
+    result["footage"] = footage_study(out, args.seeds, out / "barrel_true.yaml",
+                                      out / "barrel_1280x720.yaml")
+    result["tilted"] = tilted_study()
+    result["seconds"] = time.perf_counter() - start
+    (out / "real_footage.json").write_text(json.dumps(result, indent=2))
+    text = markdown(result)
+    (out / "real_footage.md").write_text(text)
+    print(text)
+    print(f"{result['seconds'] / 60:.1f} min: {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
