@@ -19,7 +19,6 @@ import cv2
 
 from .calibration import CalibrationError, calibrate, image_files, parse_board, write_calibration
 
-
 EXAMPLES = """\
 examples:
   python -m drake_landing.calibrate photos/ --board 9x6 --square-mm 25 --output cam.yaml
