@@ -79,8 +79,14 @@ def calibration_study(out: Path, views: int) -> dict:
 
 
 def fly(out: Path, seed: int, overrides: list[str]) -> dict:
+    """A straight 2 m/s approach from a start drawn from the seed (the rendered camera is
+    deterministic: the start is what differs between flights)."""
+    rng = np.random.default_rng(seed)
+    start = (f"initial.forward_m: {rng.uniform(-4.0, -2.5):.3f}\n"
+             f"initial.side_m: {rng.uniform(-1.5, 1.5):.3f}\n"
+             f"initial.yaw_deg: {rng.uniform(-15, 15):.1f}")
     args = ["--scenario", "straight_2mps", "--video", "--no-figures", "--quiet", "--output",
-            str(out), "--set", f"seed: {seed}"]
+            str(out), "--set", f"seed: {seed}", "--set", start]
     for o in overrides:
         args += ["--set", o]
     if simulate.main(args) != 0:
@@ -174,8 +180,9 @@ def markdown(result: dict) -> str:
         lines.append(f"| {name} | {c['views']} | {c['rms_px']:.3f} | "
                      + ", ".join(f"{100 * e[k]:+.3f}" for k in ("fx", "fy", "cx", "cy"))
                      + f" | {c['ray_error_central_px']:.2f} | {f['central_max_px']:.2f}, "
-                       f"{f['max_px']:.2f} ({100 * f['max_fraction']:.1f} % of "
-                       f"{f['true_max_px']:.0f}) |")
+                       f"{f['max_px']:.2f}"
+                     + (f" ({100 * f['max_fraction']:.1f} % of {f['true_max_px']:.0f}) |"
+                        if f["true_max_px"] >= 1 else " (the lens has none) |"))
     lines += ["", "Footage of 2 m/s approaches (median / p90 |error| per frame: fwd, side, vert "
               "cm, yaw deg):", "", "| estimate | frames | median | p90 |", "|---|---|---|---|"]
     for name, s in result["footage"]["errors"].items():

@@ -306,6 +306,9 @@ def read_calibration(path: str | Path) -> CameraCalibration:
             views=_strings(fs.getNode("views")),
             rejected_views=_strings(fs.getNode("rejected_views")),
             rejection_reasons=_strings(fs.getNode("rejection_reasons")))
+        std = fs.getNode("intrinsics_std_fx_fy_cx_cy")
+        if not std.empty() and std.mat() is not None:
+            calib.intrinsics_std = np.asarray(std.mat(), float).ravel()[:4]
         bw, bh, sq = (fs.getNode(k) for k in ("board_width", "board_height", "square_size"))
         if not (bw.empty() or bh.empty()):
             calib.board = (int(bw.real()), int(bh.real()))

@@ -67,7 +67,8 @@ class WindowedCamera(LeafSystem):
     - ``cue_box`` (6): the estimator's ``cue_box`` (``[has_box, u_min, v_min, u_max, v_max,
       frames missed]``, estimator pixels); unconnected: always the full frame.
     - ``color_image``: ImageRgba8U at supersample times the configured resolution, like the
-      RgbdSensor's.
+      RgbdSensor's (with a distorting ``camera.calibration``: of the lens's pinhole canvas,
+      and the cue box is first mapped to the canvas through the lens model).
     - ``render_window`` (4): ``[x0, y0, x1, y1]`` of the pixels rendered, in that image.
     """
 

@@ -466,3 +466,38 @@ def test_estimate_bad_input(tmp_path, calib_file, capsys):
     expect_error(estimate_cli, [frames, *args, "--board", "9x6"], capsys,
                  "--board needs --square-mm")
     expect_error(estimate_cli, [frames / "0.png", *args], capsys, "is one image")
+
+
+def test_render_window_through_a_distorting_lens_equals_the_full_frame(tmp_path):
+    """With a barrel lens the render window is the cue box's rays on the pinhole canvas:
+    the windowed, distorted frame gives the full frame's pose within 1 mm."""
+    from drake_landing import camera as camera_lib
+    from drake_landing.vision_study import CueRenderer
+
+    path = tmp_path / "lens.yaml"
+    write_calibration(path, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.0))
+    renderer = CueRenderer(overrides=[f"camera.calibration: {path}",
+                                      "camera.render_window: true"])
+    setup = renderer.setup
+    diagram = renderer.landing.diagram
+    camera = renderer.landing.windowed_camera
+    lens = camera_lib.camera_lens(renderer.scenario.camera)
+    assert lens.distorted
+    canvas_pixels = lens.canvas_width * lens.canvas_height
+    for pose in [(2.0, 0.8, -0.3, 0.1), (4.0, -1.6, 0.2, -0.2), (8.0, 2.5, -0.5, 0.15)]:
+        grey_full, truth = renderer.render(*pose)
+        detection = vision.detect_corners(grey_full, None, setup.detector)
+        box = vision.corner_box(detection.corners)
+        camera.cue_box_input_port().FixValue(camera.GetMyContextFromRoot(renderer.context),
+                                             np.r_[1.0, box, 0.0])
+        grey_window = cv2.cvtColor(np.asarray(diagram.GetOutputPort("estimator_image").Eval(
+            renderer.context).data), cv2.COLOR_RGBA2GRAY)
+        x0, y0, x1, y1 = camera.render_window_output_port().Eval(
+            camera.GetMyContextFromRoot(renderer.context))
+        assert (x1 - x0) * (y1 - y0) < 0.8 * canvas_pixels  # a window, not the frame
+        prior = (truth[3], setup.yaw_prior_sigma_rad)
+        full, _ = measure_frame(setup, grey_full, None, box, prior)
+        windowed, _ = measure_frame(setup, grey_window, None, box, prior)
+        assert full is not None and windowed is not None, pose
+        np.testing.assert_allclose(windowed.as_array()[:3], full.as_array()[:3], atol=1e-3)
+        assert abs(full.fwd - truth[0]) < 0.02 * truth[0]
