@@ -1,6 +1,6 @@
 """The real-footage tools measured against rendered ground truth (issue [K]).
 
-    python analysis/real_footage.py --output DIR [--views 16] [--seeds 3]
+    python analysis/real_footage.py --output DIR [--views 16] [--seeds 4]
 
 1. Calibration: board views rendered through two known lenses (a pinhole 1280 x 960 camera
    with an off-centre principal point and non-square pixels; the simulator's 1280 x 720
@@ -9,11 +9,13 @@
    the truth, the distortion field against the lens's.
 2. Footage: straight 2 m/s approaches flown with the rendered camera and recorded
    (``simulate --video``), pinhole and through the barrel lens (``camera.calibration``),
-   then ``python -m drake_landing.estimate`` on the videos: the offline estimate against the
-   log's truth beside the in-loop estimator's, and on the distorted footage with the true
-   lens, the recovered one and the distortion ignored; each flight's landing.
+   from starts drawn from each seed, then ``python -m drake_landing.estimate`` on the
+   videos: the offline estimate against the log's truth beside the in-loop estimator's,
+   and on the distorted footage with the true lens, the recovered one and the distortion
+   ignored; each flight's landing.
 3. A camera that is not level: tilted views of the paper's cue, the 6-DoF solve's position,
-   roll and pitch errors, and what the level-camera solve makes of the same views.
+   roll and pitch errors, and what the level-camera solve makes of the same views; and the
+   6-DoF solve flown in the loop (the gimbal's level camera, keypoints, 5 seeds).
 
 Writes ``DIR/real_footage.json`` and ``DIR/real_footage.md`` (the tables in the README).
 """
@@ -23,7 +25,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -62,19 +66,21 @@ def calibration_study(out: Path, views: int) -> dict:
     for name, (K, D, w, h) in LENSES.items():
         folder = out / "views" / name
         render_views(folder, K, w, h, D, views, seed=2)
-        calib_file = out / f"{name}.yaml"
-        start = time.perf_counter()
-        if calibrate_cli.main([str(folder), "--board", "9x6", "--square-mm", "30",
-                               "--output", str(calib_file), "--quiet"]) != 0:
-            raise RuntimeError(f"calibration of {name} failed")
-        calib = read_calibration(calib_file)
-        result[name] = {
-            "views": len(calib.views), "rms_px": calib.avg_reprojection_error,
-            "seconds": time.perf_counter() - start,
-            "intrinsics_relative_error": intrinsics_error(K, calib),
-            "intrinsics_std_px": [float(s) for s in calib.intrinsics_std],
-            "ray_error_central_px": ray_error_px(K, D, calib, w, h),
-            "distortion_field": distortion_field_error(K, D, calib, w, h)}
+        for suffix, extra in (("", []), ("_fix_k3", ["--fix-k3"])):
+            calib_file = out / f"{name}{suffix}.yaml"
+            start = time.perf_counter()
+            if calibrate_cli.main([str(folder), "--board", "9x6", "--square-mm", "30",
+                                   "--output", str(calib_file), "--quiet", *extra]) != 0:
+                raise RuntimeError(f"calibration of {name} failed")
+            calib = read_calibration(calib_file)
+            result[name + suffix] = {
+                "views": len(calib.views), "rms_px": calib.avg_reprojection_error,
+                "seconds": time.perf_counter() - start,
+                "intrinsics_relative_error": intrinsics_error(K, calib),
+                "intrinsics_std_px": [float(s) for s in calib.intrinsics_std],
+                "ray_error_central_px": ray_error_px(K, D, calib, w, h),
+                "ray_error_px": ray_error_px(K, D, calib, w, h, fraction=1.0),
+                "distortion_field": distortion_field_error(K, D, calib, w, h)}
     return result
 
 
@@ -166,20 +172,33 @@ def tilted_study() -> dict:
                     [pose.yaw, pose.pitch, pose.roll]) - np.radians([yaw, pitch, roll]))).max())
                 row["reprojection_error_px"] = pose.reprojection_error_px
             rows.append(row)
-    return {"views": rows}
+    flights = []
+    for seed in range(1, 6):
+        out = Path(tempfile.mkdtemp())
+        code = simulate.main(["--scenario", "straight_2mps", "--set", "camera.kind: keypoints",
+                              "--set", "estimator.level_camera: false", "--set",
+                              f"seed: {seed}", "--no-figures", "--quiet", "--output",
+                              str(out)])
+        result = json.loads((out / "result.json").read_text()) if code == 0 else {}
+        shutil.rmtree(out)
+        flights.append({"seed": seed, "landed": bool(result.get("landed")),
+                        "surface": result.get("touchdown_surface"),
+                        "error_cm": 100 * (result.get("landing_error_m") or math.nan)})
+    return {"views": rows, "six_dof_in_loop": flights}
 
 
 def markdown(result: dict) -> str:
     lines = ["Calibration (16 rendered views of a 9 x 6 board of 30 mm):", "",
-             "| lens | views | RMS px | fx, fy, cx, cy error % | ray error px (central 80 %) "
-             "| distortion field: central max px, all max px (% of the lens's) |",
+             "| lens | views | RMS px | fx, fy, cx, cy error % | ray error px: central 80 %, "
+             "all | distortion field: central max px, all max px (% of the lens's) |",
              "|---|---|---|---|---|---|"]
     for name, c in result["calibration"].items():
         e = c["intrinsics_relative_error"]
         f = c["distortion_field"]
         lines.append(f"| {name} | {c['views']} | {c['rms_px']:.3f} | "
                      + ", ".join(f"{100 * e[k]:+.3f}" for k in ("fx", "fy", "cx", "cy"))
-                     + f" | {c['ray_error_central_px']:.2f} | {f['central_max_px']:.2f}, "
+                     + f" | {c['ray_error_central_px']:.2f}, {c['ray_error_px']:.2f} | "
+                       f"{f['central_max_px']:.2f}, "
                        f"{f['max_px']:.2f}"
                      + (f" ({100 * f['max_fraction']:.1f} % of {f['true_max_px']:.0f}) |"
                         if f["true_max_px"] >= 1 else " (the lens has none) |"))
@@ -202,6 +221,9 @@ def markdown(result: dict) -> str:
         else:
             lines.append(f"| {r['solve']} | {r['yaw_deg']}, {r['pitch_deg']}, {r['roll_deg']} | "
                          "rejected | | | |")
+    lines += ["", "The 6-DoF solve in the loop (keypoints, straight 2 m/s): " + ", ".join(
+        f"seed {f['seed']} {'landed' if f['landed'] else 'not landed'} ({f['surface']}, "
+        f"{f['error_cm']:.1f} cm)" for f in result["tilted"]["six_dof_in_loop"])]
     return "\n".join(lines) + "\n"
 
 
@@ -209,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, required=True, metavar="DIR")
     parser.add_argument("--views", type=int, default=16, help="calibration views per lens")
-    parser.add_argument("--seeds", type=int, default=3, help="flights per camera")
+    parser.add_argument("--seeds", type=int, default=4, help="flights per camera")
     args = parser.parse_args(argv)
     out = args.output
     out.mkdir(parents=True, exist_ok=True)
