@@ -26,7 +26,9 @@ window around the cue while it is tracked, fed back from the estimator's ``cue_b
 RgbdSensor stays for the exported whole ``color_image``. With ``controller.deck_filter_s``
 or ``heave_filter_s`` (a ship) a DeckMotionFilter sits between the estimator and the PID and
 mode selector (its ``deck_heave`` to the selector); the exported ``cue_pose`` stays the
-estimator's.
+estimator's. With a distorting ``camera.calibration`` the renderers draw the lens's pinhole
+canvas and a LensDistortion (after any ImageDownsampler) gives the lens's image; with
+``record_video`` a FrameRecorder writes the estimator's frames.
 """
 
 from __future__ import annotations
