@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             progress = None
         images = ((f.name, cv2.imread(str(f), cv2.IMREAD_COLOR)) for f in files)
         try:
-            calib, views = calibrate(list(images), board, args.square_mm / 1000.0,
+            calib, views = calibrate(images, board, args.square_mm / 1000.0,
                                      max_edge_width_px=args.max_edge_width_px,
                                      flags=cv2.CALIB_FIX_K3 if args.fix_k3 else 0,
                                      progress=progress)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -135,11 +136,12 @@ def edge_width_px(grey: np.ndarray, board: tuple[int, int], corners: np.ndarray)
     return float(result[0])
 
 
-def detect_views(images: list[tuple[str, np.ndarray | None]], board: tuple[int, int],
+def detect_views(images: Iterable[tuple[str, np.ndarray | None]], board: tuple[int, int],
                  max_edge_width_px: float, progress=None) -> tuple[list[ViewResult],
                                                                   tuple[int, int]]:
     """Finds the board in each (name, image) (None: unreadable) and judges its sharpness;
-    returns the per-view results and the image size (that of the first readable view)."""
+    returns the per-view results and the image size (that of the first readable view).
+    images is read once (a generator keeps one image in memory at a time)."""
     results, size = [], None
     for name, image in images:
         if progress is not None:
@@ -177,7 +179,7 @@ def _solve(views: list[ViewResult], object_points, size, flags):
     return float(rms), K, D.ravel(), std_intrinsics.ravel(), per_view.ravel()
 
 
-def calibrate(images: list[tuple[str, np.ndarray | None]], board: tuple[int, int],
+def calibrate(images: Iterable[tuple[str, np.ndarray | None]], board: tuple[int, int],
               square_m: float, *, max_edge_width_px: float = 3.0,
               outlier_factor: float = 3.0, min_outlier_px: float = 0.5,
               flags: int = 0, progress=None) -> tuple[CameraCalibration, list[ViewResult]]:

@@ -75,12 +75,6 @@ def simulated_calibration(camera: CameraConfig) -> CameraCalibration:
                              distortion_coefficients=np.zeros(5), avg_reprojection_error=0.0)
 
 
-def camera_distortion(camera: CameraConfig) -> np.ndarray:
-    """OpenCV distortion coefficients of the camera (zeros: an ideal pinhole)."""
-    calib = camera_calibration(camera)
-    return np.zeros(5) if calib is None else calib.distortion_coefficients.copy()
-
-
 def camera_info(camera: CameraConfig, factor: int = 1) -> CameraInfo:
     """Intrinsics of the rendered image, factor times the configured resolution (with a
     calibration: its focal lengths and principal point, on the lens's pinhole canvas)."""
@@ -94,14 +88,6 @@ def camera_info(camera: CameraConfig, factor: int = 1) -> CameraInfo:
                       K[0, 0] * factor, K[1, 1] * factor,
                       K[0, 2] * factor + (factor - 1) / 2 + 0.5,
                       K[1, 2] * factor + (factor - 1) / 2 + 0.5)
-
-
-def render_size(camera: CameraConfig) -> tuple[int, int]:
-    """(width, height) of the rendered image after averaging (the lens's canvas)."""
-    lens = camera_lens(camera) if camera.calibration else None
-    if lens is None:
-        return camera.width, camera.height
-    return lens.canvas_width, lens.canvas_height
 
 
 def opencv_camera_matrix(camera: CameraConfig) -> np.ndarray:

@@ -185,8 +185,14 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
         rvec, _ = cv2.Rodrigues(R_CQ)
         tvec = -R_CQ @ p_QC
         length = 0.5 * setup.cue.pattern_width_m
-        cv2.drawFrameAxes(out, setup.K, np.zeros(5) if setup.distortion is None
-                          else setup.distortion, rvec, tvec, length, 2 * scale)
+        axes_Q = np.array([[0, 0, 0], [length, 0, 0], [0, length, 0], [0, 0, length]], float)
+        if np.all((axes_Q @ R_CQ.T + tvec)[:, 2] > 0.01):  # all in front of the camera
+            uv, _ = cv2.projectPoints(axes_Q.reshape(-1, 1, 3), rvec, tvec, setup.K,
+                                      np.zeros(5) if setup.distortion is None
+                                      else setup.distortion)
+            origin, *ends = (tuple(int(round(c)) for c in p) for p in uv.reshape(-1, 2))
+            for end, colour in zip(ends, ((0, 0, 255), (0, 255, 0), (255, 0, 0))):  # BGR
+                cv2.line(out, origin, end, colour, 2 * scale, cv2.LINE_AA)
         text = (f"t {t:.2f} s  fwd {pose[I['fwd']]:.3f}  side {pose[I['side']]:.3f}  vert "
                 f"{pose[I['vert']]:.3f} m  yaw {math.degrees(pose[I['yaw']]):.1f} deg")
         if not level_camera:
@@ -319,7 +325,8 @@ def make_parser() -> argparse.ArgumentParser:
     parser.add_argument("--fps", type=float, metavar="HZ",
                         help="frame rate (a folder of images: default 10; a video: its own)")
     parser.add_argument("--scenario", metavar="FILE",
-                        help="scenario YAML for the cue and estimator settings")
+                        help="scenario YAML (or a shipped scenario's name) for the cue and "
+                             "estimator settings (default: the defaults)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY: VALUE", help="override a scenario setting (repeatable)")
     parser.add_argument("--no-annotated", action="store_true",
@@ -348,7 +355,9 @@ def scenario_for(args) -> Scenario:
         overrides.append(f"estimator.level_camera: {str(args.level_camera).lower()}")
     if args.fps is not None and not args.fps > 0:
         raise EstimateError(f"--fps must be > 0 (got {args.fps:g})")
-    return load_scenario(args.scenario, overrides)
+    from .simulate import resolve_scenario_file  # a path, or a shipped scenario's name
+    return load_scenario(None if args.scenario is None else resolve_scenario_file(args.scenario),
+                         overrides)
 
 
 def main(argv: list[str] | None = None) -> int:
