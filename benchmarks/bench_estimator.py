@@ -6,13 +6,18 @@ Three ways over the same frames, in one process: the naive baseline (full-frame
 findChessboardCorners, cornerSubPix, solvePnPRansac + solvePnP, as a first prototype would
 do), the estimator's full-frame search (no track), and its crop path (seeded with the box of
 the corners seen from 5 % further away, as while tracking). Also frames with no cue in view
-(the camera turned away), where a full-frame search costs the most. Prints median, 95th
-percentile and maximum ms per frame, and each median as a ratio of the baseline's.
+(the camera turned away), where a full-frame search costs the most; the crop path with a
+lens's distortion removed from the points (issue [K]); and the offline estimator
+(``python -m drake_landing.estimate``'s ``OfflineEstimator``: colour conversion and the
+CuePoseEstimator's update, tracking) over a rendered straight approach, 12 m to 2 m. Prints
+median, 95th percentile and maximum ms per frame, and each median as a ratio of the
+baseline's.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -24,6 +29,7 @@ import numpy as np
 
 from drake_landing import vision
 from drake_landing.cue_pose_estimator import measure_frame
+from drake_landing.estimate import OfflineEstimator
 from drake_landing.vision_study import CueRenderer, sample_poses
 
 
@@ -73,6 +79,18 @@ def main(argv=None) -> int:
         frames.append((grey, prior))
     empty = [renderer.render(5.0, 0.0, 0.0, math.radians(a))[0] for a in (120, 150, 180, -150)]
 
+    lens = dataclasses.replace(setup, distortion=np.array([-0.2, 0.05, 0.0, 0.0, 0.0]))
+    approach = []
+    for fwd in np.linspace(12.0, 2.0, 60):
+        rgba_grey, _ = renderer.render(fwd, 0.3, -0.1, 0.05)
+        approach.append(cv2.cvtColor(rgba_grey, cv2.COLOR_GRAY2BGR))
+    offline = OfflineEstimator(setup)
+    offline_ms = []
+    for bgr in approach:  # a sequence: one pass, each frame's update after the last
+        t0 = time.perf_counter()
+        offline.step(bgr)
+        offline_ms.append((time.perf_counter() - t0) * 1e3)
+
     results = {
         "baseline_naive_full_frame": summary([time_ms(lambda g=g: naive(setup, g))
                                               for g, _ in frames]),
@@ -82,6 +100,9 @@ def main(argv=None) -> int:
                                   for g, p in frames]),
         "no_cue_full_frame": summary([time_ms(lambda g=g: measure_frame(setup, g, None, None))
                                       for g in empty]),
+        "crop_tracking_undistorted": summary([time_ms(lambda g=g, p=p: measure_frame(
+            lens, g, None, p)) for g, p in frames]),
+        "offline_estimator_approach": summary(offline_ms),
     }
     base = results["baseline_naive_full_frame"]["median_ms"]
     cam = renderer.scenario.camera
