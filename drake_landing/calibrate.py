@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 import cv2
+from tqdm import tqdm
 
 from .calibration import CalibrationError, calibrate, image_files, parse_board, write_calibration
 
@@ -60,12 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         board = parse_board(args.board)
         files = image_files(args.images_dir)
-        try:
-            from tqdm import tqdm
-            progress = tqdm(total=len(files), desc="views", unit="image", disable=args.quiet,
-                            file=sys.stderr, leave=False)
-        except ImportError:  # tqdm is a dependency; a bar is not worth failing for
-            progress = None
+        progress = tqdm(total=len(files), desc="views", unit="image", disable=args.quiet,
+                        file=sys.stderr, leave=False)
         images = ((f.name, cv2.imread(str(f), cv2.IMREAD_COLOR)) for f in files)
         try:
             calib, views = calibrate(images, board, args.square_mm / 1000.0,
@@ -73,8 +70,7 @@ def main(argv: list[str] | None = None) -> int:
                                      flags=cv2.CALIB_FIX_K3 if args.fix_k3 else 0,
                                      progress=progress)
         finally:
-            if progress is not None:
-                progress.close()
+            progress.close()
         write_calibration(args.output, calib)
     except CalibrationError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -35,7 +35,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 from pydrake.systems.sensors import ImageRgba8U
+from tqdm import tqdm
 
+from . import vision
 from .calibration import (
     IMAGE_SUFFIXES,
     CalibrationError,
@@ -167,8 +169,6 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
              setup: EstimatorSetup, t: float, level_camera: bool) -> np.ndarray:
     """The frame with the detected points, the cue frame's axes (x red right, y green down,
     z blue into the board) and the numbers."""
-    from . import vision
-
     out = bgr.copy()
     scale = max(1, round(out.shape[1] / 1280))
     pts = points.reshape(-1, 2)
@@ -225,12 +225,8 @@ def run(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenari
     if annotate_frames and not footage.is_video:
         annotated_dir = output_dir / "annotated"
         annotated_dir.mkdir(exist_ok=True)
-    try:
-        from tqdm import tqdm
-        progress = tqdm(total=footage.count or None, desc="frames", unit="frame",
-                        disable=quiet, file=sys.stderr, leave=False)
-    except ImportError:  # tqdm is a dependency; a bar is not worth failing for
-        progress = None
+    progress = tqdm(total=footage.count or None, desc="frames", unit="frame", disable=quiet,
+                    file=sys.stderr, leave=False)
     n = n_valid = 0
     csv_path = output_dir / "poses.csv"
     try:
@@ -239,15 +235,15 @@ def run(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenari
             rows.writerow(POSE_COLUMNS)
             for k, (name, bgr) in enumerate(footage.frames):
                 t = k / footage.fps
+                progress.update(1)
+                n += 1
                 if bgr is None:  # an image that cannot be decoded: no measurement
                     rows.writerow(pose_row(k, name, t, np.zeros(len(I)), np.zeros(2), level,
                                            False))
-                    n += 1
                     continue
                 pose, raw, points, attitude = offline.step(bgr)
                 shown = pose if filtered else raw
                 rows.writerow(pose_row(k, name, t, shown, attitude, level, True))
-                n += 1
                 n_valid += int(shown[I["valid"]] > 0.5)
                 if annotate_frames:
                     image = annotate(bgr, shown, points, attitude, offline.setup, t, level)
@@ -260,13 +256,10 @@ def run(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenari
                         writer.write(image)
                     else:
                         cv2.imwrite(str(annotated_dir / (Path(name).stem + ".png")), image)
-                if progress is not None:
-                    progress.update(1)
     finally:
         if writer is not None:
             writer.release()
-        if progress is not None:
-            progress.close()
+        progress.close()
     if n_valid == 0:
         cue = scenario.cue
         raise EstimateError(f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "

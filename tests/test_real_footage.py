@@ -196,11 +196,15 @@ def test_estimate_on_a_folder_of_images_is_the_video_frame_by_frame(pinhole_flig
         ok, frame = capture.read()
         assert ok
         cv2.imwrite(str(frames / f"img_{k:04d}.png"), frame)
+    (frames / "zz_broken.png").write_bytes(b"not a png")  # sorted last: an undecodable image
     args = ["--calibration", flight / "camera_calibration.yaml", "--quiet"]
     assert run_cli(estimate_cli, [frames, *args, "--output", tmp_path / "folder"], capsys)[0] == 0
     assert run_cli(estimate_cli, [flight / "camera.avi", *args, "--no-annotated",
                                   "--output", tmp_path / "video"], capsys)[0] == 0
     folder = read_rows(tmp_path / "folder" / "poses.csv")
+    broken = folder.pop()  # a row of its own, no pose, and no annotated image
+    assert (broken["frame"], broken["file"], broken["valid"], broken["fwd"]) == \
+        ("45", "zz_broken.png", "0", "")
     video = read_rows(tmp_path / "video" / "poses.csv")[:45]
     assert [p["file"] for p in folder] == [f"img_{k:04d}.png" for k in range(45)]
     for a, b in zip(folder, video):  # lossless frames, the same estimator at 10 fps
