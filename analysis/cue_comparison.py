@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_landing.config import ConfigError
-from drake_landing.cues import CUES
-from drake_landing.vision_study import (
+from drake_landing.common.settings import ConfigError
+from drake_landing.cues.registry import CUES
+from drake_landing.studies.vision import (
     CueRenderer,
     max_range,
     occlusion_trial,

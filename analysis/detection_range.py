@@ -19,7 +19,7 @@ import json
 import sys
 from pathlib import Path
 
-from drake_landing.vision_study import CueRenderer, max_range
+from drake_landing.studies.vision import CueRenderer, max_range
 
 RESOLUTIONS = {540: (960, 540), 720: (1280, 720), 1080: (1920, 1080), 2160: (3840, 2160)}
 SQUARES_MM = (80, 120)

@@ -19,10 +19,11 @@ import math
 import sys
 from pathlib import Path
 
-from drake_landing import loop_analysis as la
-from drake_landing import loop_plots
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.simulate import resolve_scenario_file
+from drake_landing.common.settings import ConfigError
+from drake_landing.loop import analysis as la
+from drake_landing.loop import plots as loop_plots
+from drake_landing.loop import steps as loop_steps
+from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
 
 MIN_GAIN_MARGIN_DB = 6.0
 MIN_PHASE_MARGIN_DEG = 45.0
@@ -42,9 +43,9 @@ def meets_targets(entry: dict) -> bool:
 def validate(scenario, level: int, speed: float, step_m: float, output: Path) -> dict:
     """The linear closed loop's step against the full diagram's, same level and speed."""
     model = la.loop_model(scenario, "pitch", level, speed)
-    t_nl, y_nl = la.nonlinear_forward_step(scenario, level, speed, step_m=step_m)
-    t_lin, y_lin = la.linear_step(model, float(t_nl[-1]))
-    lin, nl = la.step_metrics(t_lin, y_lin), la.step_metrics(t_nl, y_nl)
+    t_nl, y_nl = loop_steps.nonlinear_forward_step(scenario, level, speed, step_m=step_m)
+    t_lin, y_lin = loop_steps.linear_step(model, float(t_nl[-1]))
+    lin, nl = loop_steps.step_metrics(t_lin, y_lin), loop_steps.step_metrics(t_nl, y_nl)
 
     def relative(a, b):
         return abs(a - b) / abs(b) if b else (0.0 if a == b else math.inf)
@@ -128,7 +129,7 @@ def main(argv=None) -> int:
     # a large-signal region, not held to the targets.
     ramp_models = []
     if scenario.controller.approach_speed_mps > 0:
-        ramp_scenario = la.approach_ramp_scenario(scenario)
+        ramp_scenario = loop_steps.approach_ramp_scenario(scenario)
         ramp_models = [m for m in la.analyse(ramp_scenario) if m.axis in ("pitch", "roll")]
     ramp = [la.margins(m) for m in ramp_models]
     validation = []

@@ -24,11 +24,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from drake_landing import landing_study, paths
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.monte_carlo import SweepOptions, read_runs, run_config, run_monte_carlo
-from drake_landing.plots import read_log
-from drake_landing.simulate import RunOptions, run
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.figures import read_log
+from drake_landing.sim.run import RunOptions, run
+from drake_landing.studies import landing as landing_study
+from drake_landing.sweeps.monte_carlo import SweepOptions, read_runs, run_config, run_monte_carlo
 
 SPEEDS, THRESHOLDS = landing_study.SPEEDS_MPS, landing_study.THRESHOLDS_M
 COLOURS = landing_study.SPEED_COLOURS

@@ -20,9 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_landing import paths
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.simulate import RunOptions, run
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.run import RunOptions, run
 
 SPEEDS = ("0.5", "2", "4", "6", "8.5")
 THRESHOLDS_M = (0.05, 0.15, 0.25)

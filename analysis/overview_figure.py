@@ -15,9 +15,12 @@ from pathlib import Path
 
 import cv2
 
-from drake_landing import paths, plots, vision
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.simulate import RunOptions, run
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.cues import corner_detection
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim import figures as plots
+from drake_landing.sim.run import RunOptions, run
 
 
 def main(argv=None) -> int:
@@ -39,7 +42,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     rgb = cv2.cvtColor(cv2.imread(str(out / result["snapshots"][0])), cv2.COLOR_BGR2RGB)
-    detection = vision.detect_corners(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY))
+    detection = corner_detection.detect_corners(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY))
     fig = plots.overview_figure(rgb, None if detection is None else detection.corners,
                                 plots.read_log(out / "log.csv"), args.time)
     fig.savefig(args.output / "overview.png", dpi=90)

@@ -35,14 +35,19 @@ import cv2
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from drake_landing import calibrate as calibrate_cli
-from drake_landing import estimate as estimate_cli
-from drake_landing import simulate, vision
-from drake_landing.board_views import BoardViewRenderer
-from drake_landing.calibration import CameraCalibration, read_calibration, write_calibration
-from drake_landing.config import load_scenario
-from drake_landing.cue_pose_estimator import EstimatorSetup, measure_frame
-from drake_landing.footage_study import (
+from drake_landing.cli import calibrate as calibrate_cli
+from drake_landing.cli import estimate as estimate_cli
+from drake_landing.cli import simulate
+from drake_landing.perception import pose as pnp
+from drake_landing.perception.calibration import (
+    CameraCalibration,
+    read_calibration,
+    write_calibration,
+)
+from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.studies.board_views import BoardViewRenderer
+from drake_landing.studies.footage import (
     distortion_field_error,
     errors_against_truth,
     intrinsics_error,
@@ -157,7 +162,7 @@ def tilted_study() -> dict:
         s = load_scenario(None, [f"estimator.level_camera: {str(level).lower()}"])
         setup = EstimatorSetup.from_scenario(s, K, np.zeros(5))
         for yaw, pitch, roll in TILTED_DEG:
-            R_QC = vision.rotation_from_yaw_pitch_roll(*np.radians([yaw, pitch, roll]))
+            R_QC = pnp.rotation_from_yaw_pitch_roll(*np.radians([yaw, pitch, roll]))
             p_QC = -R_QC @ np.array([0.1, -0.05, 3.0])
             image = renderer.render(RigidTransform(RotationMatrix(R_QC), p_QC))
             pose, _ = measure_frame(setup, cv2.cvtColor(image, cv2.COLOR_RGB2GRAY), None,

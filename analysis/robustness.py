@@ -31,9 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_landing import paths
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.monte_carlo import SweepOptions, read_runs, run_monte_carlo
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sweeps.monte_carlo import SweepOptions, read_runs, run_monte_carlo
 
 BASE = ["duration_s: 60", "monte_carlo.speeds_mps: [2.0]", "monte_carlo.thresholds_m: [0.15]"]
 BLACKOUT = ["faults.blackout_start_s: 4.0"]
@@ -151,7 +152,7 @@ def main(argv=None) -> int:
     report = {"rows": results}
     md = markdown(results) if results else ""
     if args.vision_frames > 0 and (not args.only or "vision" in args.only):
-        from drake_landing.vision_study import fault_sweep
+        from drake_landing.studies.vision import fault_sweep
         sweep = fault_sweep(args.vision_frames, args.seed)
         report["vision_fault_sweep"] = sweep
         md += ("\nSingle rendered frames (720p, the distractor in every frame): kind, frames, "

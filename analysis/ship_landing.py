@@ -25,10 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_landing import paths
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.monte_carlo import SweepOptions, read_runs, run_monte_carlo
-from drake_landing.ship_study import (
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.studies.ship import (
     SEA_STATES,
     SPEEDS_MPS,
     cell_overrides,
@@ -38,6 +38,7 @@ from drake_landing.ship_study import (
     markdown,
     sea_state_table,
 )
+from drake_landing.sweeps.monte_carlo import SweepOptions, read_runs, run_monte_carlo
 
 SCENARIO = "ship_ss4_5mps"
 ROLL_GRID_DEG = (-6, -4, -3, -2, -1.5, -1, -0.5, 0, 0.5, 1, 1.5, 2, 3, 4, 6)
@@ -197,8 +198,8 @@ def main(argv=None) -> int:
                   f"{100 * s['fit_vert_error_m']:.2f} | {s['fit_yaw_error_deg']:.2f} |")
     (args.output / "ship_landing.md").write_text("\n".join(md) + "\n")
 
-    from drake_landing.plots import deck_motion_figure
-    from drake_landing.sea_state import DeckMotion, ShipParams, pad_offset
+    from drake_landing.sim.figures import deck_motion_figure
+    from drake_landing.world.sea_state import DeckMotion, ShipParams, pad_offset
     safe_rate_figure(cells).savefig(args.output / "safe_rate.png", dpi=100)
     closing_speed_figure({n: r for n, r in rows_by_cell.items() if "stabilised" in n},
                          base.landing.max_touchdown_vz_mps).savefig(

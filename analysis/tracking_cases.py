@@ -15,9 +15,10 @@ import json
 import sys
 from pathlib import Path
 
-from drake_landing import paths
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.simulate import RunOptions, run
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.run import RunOptions, run
 
 # The paper's Cases 1-4: time to the threshold (s) and final forward / side deviation (cm).
 CASES = {

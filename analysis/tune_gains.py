@@ -15,9 +15,10 @@ import itertools
 
 import numpy as np
 
-from drake_landing import loop_analysis as la
-from drake_landing.config import ConfigError, PidGains, load_scenario
-from drake_landing.simulate import resolve_scenario_file
+from drake_landing.common.settings import ConfigError
+from drake_landing.control.settings import PidGains
+from drake_landing.loop import analysis as la
+from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
 
 
 def main(argv=None) -> int:

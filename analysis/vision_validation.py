@@ -22,7 +22,7 @@ import json
 import sys
 from pathlib import Path
 
-from drake_landing.vision_study import (
+from drake_landing.studies.vision import (
     CueRenderer,
     approach,
     approach_figure,
@@ -39,7 +39,7 @@ def main(argv=None) -> int:
     parser.add_argument("--set", dest="overrides", action="append", default=[])
     parser.add_argument("--no-approach", action="store_true")
     args = parser.parse_args(argv)
-    from drake_landing.config import ConfigError
+    from drake_landing.common.settings import ConfigError
     try:
         renderer = CueRenderer(overrides=args.overrides)
     except ConfigError as e:

@@ -10,7 +10,7 @@ camera (``keypoints``). For each it prints
 the real-time factor (simulated s per wall s) and the wall ms per 0.1 s step split into
 
 - ``render``: producing the frame (the RgbdSensor's VTK render, or the keypoint projection),
-- ``detection``: ``vision.detect_corners``; ``pose``: ``vision.estimate_pose``;
+- ``detection``: ``corner_detection.detect_corners``; ``pose``: ``pnp.estimate_pose``;
   ``filter``: ``pose_filter.filter_step``;
 - ``control``: the ScheduledPid and FlightModeSelector updates;
 - ``python_overhead``: the rest of the estimator's update (colour conversion, state);
@@ -39,12 +39,15 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from drake_landing import paths, pose_filter, vision
-from drake_landing.config import load_scenario
-from drake_landing.cue_pose_estimator import CuePoseEstimator
-from drake_landing.flight_mode_selector import FlightModeSelector
-from drake_landing.scheduled_pid import ScheduledPid
-from drake_landing.simulate import RunOptions, run
+from drake_landing.common import paths
+from drake_landing.control.flight_mode_selector import FlightModeSelector
+from drake_landing.control.scheduled_pid import ScheduledPid
+from drake_landing.cues import corner_detection
+from drake_landing.perception import pose as pnp
+from drake_landing.perception import pose_filter
+from drake_landing.perception.cue_pose_estimator import CuePoseEstimator
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.run import RunOptions, run
 
 STAGES = ("render", "detection", "pose", "filter", "control", "python_overhead", "dynamics")
 CONFIGS = {
@@ -76,12 +79,12 @@ class StageClock:
 def instrument(clock: StageClock):
     """Wraps the estimator's stages and the controllers' updates with timers (before the
     diagram is built: the systems bind their update methods then). Returns an undo."""
-    originals = [(vision, "detect_corners"), (vision, "estimate_pose"),
+    originals = [(corner_detection, "detect_corners"), (pnp, "estimate_pose"),
                  (pose_filter, "filter_step"), (CuePoseEstimator, "_update"),
                  (ScheduledPid, "_update"), (FlightModeSelector, "_update")]
     saved = [(owner, name, getattr(owner, name)) for owner, name in originals]
-    vision.detect_corners = clock.timed("detection", vision.detect_corners)
-    vision.estimate_pose = clock.timed("pose", vision.estimate_pose)
+    corner_detection.detect_corners = clock.timed("detection", corner_detection.detect_corners)
+    pnp.estimate_pose = clock.timed("pose", pnp.estimate_pose)
     pose_filter.filter_step = clock.timed("filter", pose_filter.filter_step)
     estimator_update = CuePoseEstimator._update
 
@@ -158,7 +161,7 @@ def bench_landing(name: str, profile_dir: Path | None = None) -> dict:
 def bench_baseline(frames: int = 20) -> dict:
     """The naive per-frame pipeline on 720p frames of the cue 2-10 m ahead: render, full-frame
     findChessboardCorners + cornerSubPix, solvePnPRansac + solvePnP."""
-    from drake_landing.vision_study import CueRenderer
+    from drake_landing.studies.vision import CueRenderer
     reset_peak_rss()
     renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720"])
     K, obj = renderer.setup.K, renderer.setup.corners_Q.reshape(-1, 1, 3)

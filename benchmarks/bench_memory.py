@@ -27,10 +27,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from drake_landing import landing_study, paths
-from drake_landing.config import load_scenario
-from drake_landing.monte_carlo import run_config
-from drake_landing.simulate import RunOptions, run
+from drake_landing.common import paths
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.run import RunOptions, run
+from drake_landing.studies import landing as landing_study
+from drake_landing.sweeps.monte_carlo import run_config
 
 
 def rss_mb() -> float:
@@ -83,7 +84,7 @@ def main(argv=None) -> int:
 
 
 def sweep(scenario, args) -> int:
-    from drake_landing.monte_carlo import SweepOptions, read_runs, run_monte_carlo
+    from drake_landing.sweeps.monte_carlo import SweepOptions, read_runs, run_monte_carlo
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         summary = run_monte_carlo(scenario, SweepOptions(

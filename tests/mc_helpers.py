@@ -1,6 +1,6 @@
 """Runners for the Monte-Carlo tests (top-level, so worker processes can unpickle them)."""
 
-from drake_landing.monte_carlo import simulate_one
+from drake_landing.sweeps.monte_carlo import simulate_one
 
 
 def corrupt_second(index, config):

@@ -6,9 +6,11 @@ import sys
 
 import pytest
 
-from drake_landing import paths
-from drake_landing.config import ConfigError, Scenario, load_scenario, scenario_to_dict
-from drake_landing.simulate import main
+from drake_landing.cli.simulate import main
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.scenario.loading import load_scenario, scenario_to_dict
+from drake_landing.scenario.schema import Scenario
 
 SHIPPED = {"straight_0.5mps": ("straight", 0.5), "straight_2mps": ("straight", 2.0),
            "straight_4mps": ("straight", 4.0), "straight_6mps": ("straight", 6.0),
@@ -112,7 +114,7 @@ def test_cli_exits_2_with_one_line(override, field_name, capsys, tmp_path):
 
 def test_stationary_platform_must_not_have_a_speed():
     with pytest.raises(ConfigError, match=r"^platform\.speed_mps: must be 0"):
-        load_scenario(None, ["platform.kind: stationary"])
+        load_scenario(None, ["platform.kind: stationary", "platform.speed_mps: 0.5"])
 
 
 def test_bad_yaml_and_missing_file(tmp_path):
@@ -153,7 +155,7 @@ def test_bad_input_files_exit_2_with_one_line(tmp_path, capsys, monkeypatch):
     models = tmp_path / "models"
     models.mkdir()
     (models / "package.xml").write_text("<package/>")
-    from drake_landing import paths
+    from drake_landing.common import paths
     monkeypatch.setattr(paths, "models_dir", lambda: models)
     status = main(["--output", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip().splitlines()

@@ -7,7 +7,9 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from drake_landing.config import ConfigError, Scenario, load_scenario
+from drake_landing.common.settings import ConfigError
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.scenario.schema import Scenario
 
 
 def _field_names(schema, prefix=""):

@@ -8,16 +8,20 @@ import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw
 
-from drake_landing import config as config_lib
-from drake_landing import vision
-from drake_landing.config import ConfigError, CueConfig, load_scenario
-from drake_landing.cue_pose_estimator import EstimatorSetup, measure_frame
-from drake_landing.cues import CUES, CheckerboardCue, Cue, Visual, make_cue
-from drake_landing.vision_study import CueRenderer
+from drake_landing.common.settings import ConfigError
+from drake_landing.cues import corner_detection, settings
+from drake_landing.cues.base import Cue, Visual
+from drake_landing.cues.checkerboard import CheckerboardCue
+from drake_landing.cues.registry import CUES, make_cue
+from drake_landing.cues.settings import CueConfig
+from drake_landing.perception import camera_model
+from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.studies.vision import CueRenderer
 
 
 def test_registry_matches_the_config_kinds():
-    assert set(CUES) == set(config_lib.CUE_KINDS)
+    assert set(CUES) == set(settings.CUE_KINDS)
     assert isinstance(make_cue(CueConfig()), CheckerboardCue)
     with pytest.raises(ConfigError, match="cue.kind"):
         load_scenario(None, ["cue.kind: no_such_cue"])
@@ -73,7 +77,7 @@ class FiveDotCue(Cue):
         return 0.4
 
     def detect(self, grey, prior_box=None, params=None):
-        return vision.Detection(corners=self.found_px, method="table")
+        return corner_detection.Detection(corners=self.found_px, method="table")
 
     def visuals(self):
         return []
@@ -81,14 +85,14 @@ class FiveDotCue(Cue):
 
 def test_the_estimator_solves_any_plug_in_from_the_points_it_sees():
     scenario = load_scenario(None, ["camera.kind: rendered"])
-    K = vision.camera_matrix(1280, 720, 933.0, 933.0, 639.5, 359.5)
+    K = camera_model.camera_matrix(1280, 720, 933.0, 933.0, 639.5, 359.5)
     setup = EstimatorSetup.from_scenario(scenario, K)
     truth = (2.5, 0.1, -0.05, math.radians(5))
     fwd, side, vert, yaw = truth
     R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
     t_C = -R_CQ @ np.array([-side, -vert, -fwd])
     dots = FiveDotCue(scenario.cue, None)
-    uv = vision.project(K, R_CQ, t_C, dots.points_Q)
+    uv = camera_model.project(K, R_CQ, t_C, dots.points_Q)
     dots.found_px = uv
     plugged = dataclasses.replace(setup, cue=dots)
     pose, corners = measure_frame(plugged, np.zeros((720, 1280), np.uint8), None, None)
@@ -109,8 +113,8 @@ def test_the_estimator_solves_any_plug_in_from_the_points_it_sees():
 def test_aruco_points_are_the_boards_and_the_texture_is_shipped():
     import cv2
 
-    from drake_landing import paths
-    from drake_landing.cues import ArucoBoardCue, aruco_texture_image
+    from drake_landing.common import paths
+    from drake_landing.cues.aruco_board import ArucoBoardCue, aruco_texture_image
     cue = ArucoBoardCue(CueConfig(kind="aruco_board"))
     board = np.array(cue._board.getObjPoints(), float).reshape(-1, 3)
     np.testing.assert_allclose(cue.points_Q + [0.24, 0.24, 0], board, atol=1e-6)
@@ -119,7 +123,7 @@ def test_aruco_points_are_the_boards_and_the_texture_is_shipped():
 
 
 def test_aruco_board_keeps_a_pose_with_a_quarter_occluded_the_checkerboard_does_not():
-    from drake_landing.vision_study import occlusion_trial
+    from drake_landing.studies.vision import occlusion_trial
     pose = (3.0, 0.15, -0.1, math.radians(6))
     aruco = CueRenderer(overrides=["cue.kind: aruco_board"])
     estimate, truth, corners = occlusion_trial(aruco, pose)
@@ -143,8 +147,8 @@ def test_green_bar_needs_colour():
 
 @pytest.mark.parametrize("kind", ["green_bar", "aruco_board"])
 def test_rendered_landing_at_2mps_with_each_cue(kind, tmp_path):
-    from drake_landing import paths
-    from drake_landing.simulate import RunOptions, run
+    from drake_landing.common import paths
+    from drake_landing.sim.run import RunOptions, run
     scenario = load_scenario(paths.scenario_path("straight_2mps"), [f"cue.kind: {kind}"])
     result = run(scenario, RunOptions(output_dir=tmp_path, figures=False, quiet=True))
     assert result["landed"] and result["landing_error_m"] < 0.15, result
@@ -152,8 +156,8 @@ def test_rendered_landing_at_2mps_with_each_cue(kind, tmp_path):
 
 def test_keypoint_faults_carry_any_cues_points(tmp_path):
     # The fault layer's frame buffer holds the cue's own number of points (16 for ArUco).
-    from drake_landing import paths
-    from drake_landing.simulate import RunOptions, run
+    from drake_landing.common import paths
+    from drake_landing.sim.run import RunOptions, run
     scenario = load_scenario(paths.scenario_path("straight_2mps"), [
         "cue.kind: aruco_board", "camera.kind: keypoints", "faults.drop_probability: 0.1"])
     result = run(scenario, RunOptions(output_dir=tmp_path, figures=False, quiet=True))

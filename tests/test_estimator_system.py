@@ -10,13 +10,21 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageRgba8U
 from test_vision import synthetic_board_image
 
-from drake_landing import cue_model, paths, vision
-from drake_landing.camera import opencv_camera_matrix
-from drake_landing.config import load_scenario
-from drake_landing.cue_pose_estimator import CUE_POSE_SIZE, CuePoseEstimator, EstimatorSetup, I
-from drake_landing.diagram import build_landing_diagram
-from drake_landing.gimbal_frame import X_WG_from_state
-from drake_landing.keypoint_camera import X_GC, KeypointCamera
+from drake_landing.common import paths
+from drake_landing.cues import model as cue_model
+from drake_landing.perception import camera_model
+from drake_landing.perception import pose as pnp
+from drake_landing.perception.camera import opencv_camera_matrix
+from drake_landing.perception.cue_pose_estimator import (
+    CUE_POSE_SIZE,
+    CuePoseEstimator,
+    EstimatorSetup,
+    I,
+)
+from drake_landing.perception.gimbal_frame import X_WG_from_state
+from drake_landing.perception.keypoint_camera import X_GC, KeypointCamera
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.diagram import build_landing_diagram
 
 
 def setup_for(overrides=()):
@@ -94,7 +102,7 @@ def test_keypoint_camera_matches_the_rendered_geometry():
     camera.X_WG_input_port().FixValue(context, X_WG_from_state(x, scenario.camera))
     camera.platform_state_input_port().FixValue(context, platform)
     uv = camera.keypoints_output_port().Eval(context)
-    pose = vision.estimate_pose(setup.K, setup.corners_Q, uv)
+    pose = pnp.estimate_pose(setup.K, setup.corners_Q, uv)
     X_WQ = RigidTransform(RollPitchYaw(0, 0, 0), platform[:3]) @ cue_model.X_PQ(scenario.cue)
     truth = cue_model.relative_pose(X_WG_from_state(x, scenario.camera) @ X_GC, X_WQ)
     np.testing.assert_allclose(pose.as_array(), truth, atol=1e-6)
@@ -187,10 +195,10 @@ def test_yaw_prior_holds_the_branch_while_the_filter_fills():
     truth = np.array([4.5, 1.17, -0.05, 0.15])  # fwd, side, vert (m), yaw (rad)
     R_CQ = RollPitchYaw(0.0, truth[3], 0.0).ToRotationMatrix().matrix().T
     t_C = -R_CQ @ np.array([-truth[1], -truth[2], -truth[0]])
-    clean = vision.project(setup.K, R_CQ, t_C, setup.corners_Q)
+    clean = camera_model.project(setup.K, R_CQ, t_C, setup.corners_Q)
     rng = np.random.default_rng(18)
     frames = [clean + rng.normal(0, 0.3, clean.shape) for _ in range(40)]
-    alone = [vision.estimate_pose(setup.K, setup.corners_Q, uv, setup.pose) for uv in frames]
+    alone = [pnp.estimate_pose(setup.K, setup.corners_Q, uv, setup.pose) for uv in frames]
     flips_alone = [k for k, p in enumerate(alone) if abs(p.yaw - truth[3]) > 0.1]
     # The ambiguity is real at this pose, and hits the window that fills (frames 0-9), where
     # the filter is not active yet; the first frame is right (acquisition happens below eye
@@ -214,7 +222,7 @@ def test_yaw_prior_is_carried_over_the_uavs_own_turn():
     UAV turns 6 deg left between them, so the relative yaw drops by 6 deg. With the heading
     connected the prior follows the turn and the second estimate is right; the sign is the
     scene's (the UAV state giving relative yaw y + d has heading h - d)."""
-    from drake_landing.vision_study import CueRenderer
+    from drake_landing.studies.vision import CueRenderer
     renderer = CueRenderer(overrides=["camera.width: 64", "camera.height: 36"])
     yaw0, turn = 0.10, math.radians(6)
     x0 = renderer.uav_state_for(12.0, 0.5, -0.1, yaw0)
@@ -226,7 +234,7 @@ def test_yaw_prior_is_carried_over_the_uavs_own_turn():
     def keypoints(yaw, noise_px):
         R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
         t_C = -R_CQ @ np.array([-0.5, 0.1, -12.0])
-        uv = vision.project(setup.K, R_CQ, t_C, setup.corners_Q)
+        uv = camera_model.project(setup.K, R_CQ, t_C, setup.corners_Q)
         return uv + np.random.default_rng(3).normal(0, noise_px, uv.shape)
 
     def second_yaw(connect_heading):

@@ -9,14 +9,20 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from drake_landing import cue_model, faults, vision
-from drake_landing import flight_modes as fm
-from drake_landing.camera_faults import CameraFaults
-from drake_landing.config import CueConfig, FaultsConfig, WindConfig, load_scenario
-from drake_landing.cue_pose_estimator import CUE_POSE_SIZE, I
-from drake_landing.flight_mode_selector import FlightModeSelector
-from drake_landing.simulate import main
-from drake_landing.wind import gust_start_times, wind_speed_mps
+from drake_landing.cli.simulate import main
+from drake_landing.control import flight_modes as fm
+from drake_landing.control.flight_mode_selector import FlightModeSelector
+from drake_landing.cues import corner_detection
+from drake_landing.cues import model as cue_model
+from drake_landing.cues.settings import CueConfig
+from drake_landing.perception import camera_model, faults
+from drake_landing.perception import pose as pnp
+from drake_landing.perception.camera_faults import CameraFaults
+from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.perception.settings import FaultsConfig
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.world.settings import WindConfig
+from drake_landing.world.wind import gust_start_times, wind_speed_mps
 
 PERIOD = 0.1
 
@@ -177,10 +183,10 @@ def test_no_nan_reaches_the_commands(bad):
         command = selector.command_output_port().Eval(context)
         assert np.all(np.isfinite(command))
     # And the pure estimator rejects non-finite corners outright.
-    K = vision.camera_matrix(1280, 720, 931.0, 931.0, 639.5, 359.5)
+    K = camera_model.camera_matrix(1280, 720, 931.0, 931.0, 639.5, 359.5)
     corners = np.full((9, 2), 600.0)
     corners[4, 0] = bad
-    assert vision.estimate_pose(K, cue_model.inner_corners_Q(CueConfig()), corners) is None
+    assert pnp.estimate_pose(K, cue_model.inner_corners_Q(CueConfig()), corners) is None
 
 
 def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path):
@@ -194,7 +200,7 @@ def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path):
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["landed"] and result["landing_error_m"] <= 0.15 * math.sqrt(2)
     # The first FILTER_STALE_FRAMES ticks without frames are bridged by the filter's trend.
-    from drake_landing.cue_pose_estimator import FILTER_STALE_FRAMES
+    from drake_landing.perception.cue_pose_estimator import FILTER_STALE_FRAMES
     bridged = FILTER_STALE_FRAMES * PERIOD
     assert result["cue_lost_events"] >= 1 and result["max_cue_lost_s"] >= 2.0 - bridged
     assert result["climb_events"] >= 1
@@ -211,20 +217,20 @@ def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):
     3 x 3 inner corners on it (plain or SB detector); the margin check rejects them: at
     1.6 m, the cue out of view, the estimator reports no pose; from 3-6 m the cue, beside
     it, is the one found."""
-    from drake_landing.cue_pose_estimator import measure_frame
-    from drake_landing.vision_study import CueRenderer
+    from drake_landing.perception.cue_pose_estimator import measure_frame
+    from drake_landing.studies.vision import CueRenderer
     renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
                                       "faults.distractor: true", "camera.render_window: false"])
     setup = renderer.setup
     offset = -cue_model.DISTRACTOR_OFFSET_Q[0]  # the camera in front of the distractor
-    check = vision.has_cue_margin
+    check = corner_detection.has_cue_margin
     for fwd in (1.6, 3.0, 6.0):
         grey, truth = renderer.render(fwd, offset, 0.0, 0.0)
         half = 0.12 * setup.K[0, 0] / fwd  # a square, px: the crop on the distractor
         box = (639.5 - half, 359.5 - half, 639.5 + half, 359.5 + half)
-        monkeypatch.setattr(vision, "has_cue_margin", lambda g, c, pattern=None: True)
-        fooled = vision.detect_corners(grey, box, setup.detector)
-        monkeypatch.setattr(vision, "has_cue_margin", check)
+        monkeypatch.setattr(corner_detection, "has_cue_margin", lambda g, c, pattern=None: True)
+        fooled = corner_detection.detect_corners(grey, box, setup.detector)
+        monkeypatch.setattr(corner_detection, "has_cue_margin", check)
         assert fooled is not None and abs(fooled.corners[:, 0].mean() - 639.5) < 2 * half
         pose, _ = measure_frame(setup, grey, None, box, (truth[3], setup.yaw_prior_sigma_rad))
         if fwd < 2:
@@ -236,7 +242,7 @@ def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):
 def test_loss_columns_cover_the_whole_run_to_the_last_row():
     """Two losses: one reacquired (0.3 s), one lasting to the final row (0.45 s, touchdown
     between ticks); take-off misses and the committed landing's are not counted."""
-    from drake_landing.simulate import LOG_COLUMNS, add_loss_columns
+    from drake_landing.sim.log import LOG_COLUMNS, add_loss_columns
     ticks = [(0.0, 0, "takeoff"), (0.1, 1, "tracking"), (0.2, 0, "tracking"),
              (0.3, 0, "tracking"), (0.4, 1, "tracking"), (0.5, 1, "tracking"),
              (0.6, 0, "scanning"), (0.7, 0, "scanning"), (0.95, 0, "scanning")]

@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from drake_landing import flight_modes as fm
-from drake_landing.config import load_scenario
-from drake_landing.cue_pose_estimator import CUE_POSE_SIZE, I
-from drake_landing.flight_mode_selector import FlightModeSelector
+from drake_landing.control import flight_modes as fm
+from drake_landing.control.flight_mode_selector import FlightModeSelector
+from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.scenario.loading import load_scenario
 
 SCENARIO = load_scenario(None)
 PARAMS = fm.ModeParams.from_scenario(SCENARIO)

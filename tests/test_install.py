@@ -10,11 +10,10 @@ REPO = Path(__file__).resolve().parents[1]
 
 CHECK = r"""
 import json, sys
-import drake_landing, drake_landing.paths as paths
-from drake_landing.config import load_scenario
-from drake_landing.diagram import build_landing_diagram
-scenario = load_scenario(paths.scenario_path(paths.DEFAULT_SCENARIO))
-landing = build_landing_diagram(scenario)  # Resolves package://drake_landing_models/...
+import drake_landing
+from drake_landing.common import paths
+scenario = drake_landing.load_scenario(paths.scenario_path(paths.DEFAULT_SCENARIO))
+landing = drake_landing.build_landing_diagram(scenario)  # package://drake_landing_models/...
 context = landing.diagram.CreateDefaultContext()
 image = landing.diagram.GetOutputPort("color_image").Eval(context)
 print(json.dumps({"package": drake_landing.__file__, "models": str(paths.models_dir()),

@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from drake_landing.config import load_scenario
-from drake_landing.diagram import build_landing_diagram, make_simulator
-from drake_landing.landing_monitor import CONTACT_TOLERANCE_M
-from drake_landing.simulate import main
+from drake_landing.cli.simulate import main
+from drake_landing.monitor.landing_monitor import CONTACT_TOLERANCE_M
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.diagram import build_landing_diagram, make_simulator
 
 
 def test_monitor_stops_at_touchdown_on_the_moving_pad():

@@ -8,10 +8,12 @@ import control
 import numpy as np
 import pytest
 
-from drake_landing import loop_analysis as la
-from drake_landing import pose_filter
-from drake_landing.config import GRAVITY_MPS2, Scenario
-from drake_landing.uav_dynamics import drag_coefficients
+from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.loop import analysis as la
+from drake_landing.loop import steps as loop_steps
+from drake_landing.perception import pose_filter
+from drake_landing.scenario.schema import Scenario
+from drake_landing.vehicle.dynamics import drag_coefficients
 
 
 def test_hover_pitch_to_forward_is_a_double_integrator_times_g():
@@ -126,9 +128,9 @@ def test_linear_step_matches_the_full_diagram():
     on: overshoot and 90 % rise time of the linear closed loop within 15 % of the diagram's."""
     s = Scenario()
     model = la.loop_model(s, "pitch", 3, 0.0)
-    t_nl, y_nl = la.nonlinear_forward_step(s, 3, 0.0, step_m=0.2)
-    t_lin, y_lin = la.linear_step(model, float(t_nl[-1]))
-    lin, nl = la.step_metrics(t_lin, y_lin), la.step_metrics(t_nl, y_nl)
+    t_nl, y_nl = loop_steps.nonlinear_forward_step(s, 3, 0.0, step_m=0.2)
+    t_lin, y_lin = loop_steps.linear_step(model, float(t_nl[-1]))
+    lin, nl = loop_steps.step_metrics(t_lin, y_lin), loop_steps.step_metrics(t_nl, y_nl)
     assert nl.overshoot == pytest.approx(lin.overshoot, rel=0.15)
     assert nl.rise_time_s == pytest.approx(lin.rise_time_s, rel=0.15)
     assert nl.settled == pytest.approx(1.0, abs=0.1)

@@ -6,12 +6,12 @@ import json
 import mc_helpers
 import pytest
 
-from drake_landing.config import load_scenario
-from drake_landing.monte_carlo import (
+from drake_landing.cli.monte_carlo import main
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sweeps.monte_carlo import (
     RUN_COLUMNS,
     SweepOptions,
     draw_run,
-    main,
     read_runs,
     run_monte_carlo,
     summarize,
@@ -61,7 +61,7 @@ def test_process_pool_and_dask_give_the_same_results(tmp_path):
 def test_a_recorded_run_replays_exactly(tmp_path):
     run_monte_carlo(scenario(), SweepOptions(tmp_path, runs=2, seed=5, workers=1, quiet=True))
     row = read_runs(tmp_path / "runs.csv")[0]
-    from drake_landing.simulate import main as simulate
+    from drake_landing.cli.simulate import main as simulate
     assert simulate(["--scenario", str(tmp_path / "configs" / f"run_{row['run']:05d}.yaml"),
                      "--output", str(tmp_path / "replay"), "--quiet", "--no-figures"]) == 0
     replay = json.loads((tmp_path / "replay" / "result.json").read_text())

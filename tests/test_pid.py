@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_landing import pid
+from drake_landing.control import pid
 
 DT = 0.1
 ONE = pid.AxisSchedule(levels=(pid.Gains(kp=10.0, ki=2.0, kd=4.0),), switch_at=())
@@ -120,8 +120,8 @@ def test_closing_speed_reference_only_far_out():
     approach_gain_per_s beyond it, capped at approach_speed_mps, with the error's sign."""
     import dataclasses
 
-    from drake_landing.config import load_scenario
-    from drake_landing.scheduled_pid import PidSetup, approach_rate
+    from drake_landing.control.scheduled_pid import PidSetup, approach_rate
+    from drake_landing.scenario.loading import load_scenario
 
     setup = PidSetup.from_scenario(load_scenario(None))
     assert (setup.approach_speed_mps, setup.approach_gain_per_s,

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from drake_landing.config import PlatformConfig
-from drake_landing.platform_path import PlatformPath
-from drake_landing.platform_trajectory import PlatformTrajectory
+from drake_landing.world.platform_path import PlatformPath
+from drake_landing.world.platform_trajectory import PlatformTrajectory
+from drake_landing.world.settings import PlatformConfig
 
 
 def sample(config, t_end=40.0, dt=0.01):
@@ -96,7 +96,7 @@ def test_system_outputs_the_path():
 
 
 def test_speed_step_brakes_and_surges_continuously():
-    from drake_landing.platform_path import SpeedProfile
+    from drake_landing.world.platform_path import SpeedProfile
     brake = SpeedProfile(4.0, 1.0, step_time_s=6.0, step_speed_mps=0.0, step_accel_mps2=3.0)
     assert brake.speed_at(5.0) == 4.0 and brake.speed_at(7.0) == pytest.approx(1.0)
     assert brake.speed_at(8.0) == 0.0 and brake.accel_at(6.5) == -3.0

@@ -4,8 +4,8 @@ a ramp without lag, and jumps of the estimate kept out."""
 import numpy as np
 import pytest
 
-from drake_landing import scheduled_pid as sp
-from drake_landing.config import Scenario
+from drake_landing.control import scheduled_pid as sp
+from drake_landing.scenario.schema import Scenario
 
 SETUP = sp.PidSetup.from_scenario(Scenario())
 T = SETUP.period_s

@@ -3,7 +3,8 @@
 import re
 from pathlib import Path
 
-from drake_landing.config import Scenario, load_scenario, scenario_to_dict
+from drake_landing.scenario.loading import load_scenario, scenario_to_dict
+from drake_landing.scenario.schema import Scenario
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

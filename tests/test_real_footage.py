@@ -16,19 +16,23 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 
-from drake_landing import calibrate as calibrate_cli
-from drake_landing import estimate as estimate_cli
-from drake_landing import simulate, vision
-from drake_landing.board_views import BoardViewRenderer
-from drake_landing.calibration import (
+from drake_landing.cli import calibrate as calibrate_cli
+from drake_landing.cli import estimate as estimate_cli
+from drake_landing.cli import simulate
+from drake_landing.common.settings import ConfigError
+from drake_landing.cues import corner_detection
+from drake_landing.perception import pose as pnp
+from drake_landing.perception.calibration import (
     CalibrationError,
     CameraCalibration,
     read_calibration,
     write_calibration,
 )
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.cue_pose_estimator import EstimatorSetup, measure_frame
-from drake_landing.footage_study import (
+from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.perception.keypoint_camera import project_keypoints
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.studies.board_views import BoardViewRenderer
+from drake_landing.studies.footage import (
     BOARD,
     distortion_field_error,
     errors_against_truth,
@@ -37,7 +41,6 @@ from drake_landing.footage_study import (
     read_rows,
     render_views,
 )
-from drake_landing.keypoint_camera import project_keypoints
 
 # A camera with an off-centre principal point and non-square pixels, so that a solve that
 # ignored either would show.
@@ -266,7 +269,7 @@ TILTED = [  # (yaw, pitch, roll) deg
 
 
 def tilted_view(renderer, yaw_deg, pitch_deg, roll_deg, distance_m=3.0):
-    R_QC = vision.rotation_from_yaw_pitch_roll(*np.radians([yaw_deg, pitch_deg, roll_deg]))
+    R_QC = pnp.rotation_from_yaw_pitch_roll(*np.radians([yaw_deg, pitch_deg, roll_deg]))
     p_QC = -R_QC @ np.array([0.1, -0.05, distance_m])
     image = renderer.render(RigidTransform(RotationMatrix(R_QC), p_QC))
     return image, (-p_QC[2], -p_QC[0], -p_QC[1])
@@ -312,10 +315,10 @@ def test_six_dof_solution_reports_roll_and_pitch(tmp_path, capsys):
 def test_yaw_pitch_roll_round_trip():
     rng = np.random.default_rng(3)
     for yaw, pitch, roll in rng.uniform(-1.2, 1.2, (50, 3)):
-        R = vision.rotation_from_yaw_pitch_roll(yaw, pitch, roll)
-        np.testing.assert_allclose(vision.yaw_pitch_roll_of(R), (yaw, pitch, roll), atol=1e-12)
+        R = pnp.rotation_from_yaw_pitch_roll(yaw, pitch, roll)
+        np.testing.assert_allclose(pnp.yaw_pitch_roll_of(R), (yaw, pitch, roll), atol=1e-12)
         np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
-    assert vision.yaw_pitch_roll_of(vision.rot_y(0.3)) == pytest.approx((0.3, 0.0, 0.0))
+    assert pnp.yaw_pitch_roll_of(pnp.rot_y(0.3)) == pytest.approx((0.3, 0.0, 0.0))
 
 
 def test_order_grid_reads_a_rolled_grid_from_the_top_left():
@@ -325,10 +328,10 @@ def test_order_grid_reads_a_rolled_grid_from_the_top_left():
     roll = math.radians(30)
     R = np.array([[math.cos(roll), -math.sin(roll)], [math.sin(roll), math.cos(roll)]])
     uv = base @ R.T + [300, 200]
-    np.testing.assert_allclose(vision.order_grid(uv, (cols, rows)), uv)
-    np.testing.assert_allclose(vision.order_grid(uv[::-1], (cols, rows)), uv)
+    np.testing.assert_allclose(corner_detection.order_grid(uv, (cols, rows)), uv)
+    np.testing.assert_allclose(corner_detection.order_grid(uv[::-1], (cols, rows)), uv)
     # The sort by image rows that the level camera uses gets this one wrong.
-    assert not np.allclose(vision.order_corners(uv, (cols, rows)), uv)
+    assert not np.allclose(corner_detection.order_corners(uv, (cols, rows)), uv)
 
 
 # --------------------------------------------------------------------------------------------
@@ -339,7 +342,7 @@ def test_camera_calibration_config_key(tmp_path):
     good = tmp_path / "cam.yaml"
     write_calibration(good, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.1))
     scenario = load_scenario(None, [f"camera.calibration: {good}"])
-    from drake_landing import camera as camera_lib
+    from drake_landing.perception import camera as camera_lib
     np.testing.assert_array_equal(camera_lib.opencv_camera_matrix(scenario.camera), K_WIDE)
     lens = camera_lib.camera_lens(scenario.camera)
     assert lens.distorted and lens.canvas_width > 1280 and lens.canvas_height > 720
@@ -366,7 +369,7 @@ def test_keypoint_camera_distorts_and_the_estimator_undistorts(tmp_path):
     comes back exact (no noise); solved as a pinhole, it is centimetres off."""
     scenario = load_scenario(None, ["camera.kind: keypoints"])
     setup = EstimatorSetup.from_scenario(scenario, K_WIDE, D_WIDE)
-    R_QC = vision.rot_y(0.1)
+    R_QC = pnp.rot_y(0.1)
     p_QC = np.array([-2.2, -0.8, -4.0])  # the cue well off the image centre
     X_WC = RigidTransform(RotationMatrix(R_QC), p_QC)  # the world frame is the cue's
     uv = project_keypoints(K_WIDE, X_WC, RigidTransform(), setup.corners_Q, 1280, 720, 50.0,
@@ -475,8 +478,8 @@ def test_estimate_bad_input(tmp_path, calib_file, capsys):
 def test_render_window_through_a_distorting_lens_equals_the_full_frame(tmp_path):
     """With a barrel lens the render window is the cue box's rays on the pinhole canvas:
     the windowed, distorted frame gives the full frame's pose within 1 mm."""
-    from drake_landing import camera as camera_lib
-    from drake_landing.vision_study import CueRenderer
+    from drake_landing.perception import camera as camera_lib
+    from drake_landing.studies.vision import CueRenderer
 
     path = tmp_path / "lens.yaml"
     write_calibration(path, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.0))
@@ -490,8 +493,8 @@ def test_render_window_through_a_distorting_lens_equals_the_full_frame(tmp_path)
     canvas_pixels = lens.canvas_width * lens.canvas_height
     for pose in [(2.0, 0.8, -0.3, 0.1), (4.0, -1.6, 0.2, -0.2), (8.0, 2.5, -0.5, 0.15)]:
         grey_full, truth = renderer.render(*pose)
-        detection = vision.detect_corners(grey_full, None, setup.detector)
-        box = vision.corner_box(detection.corners)
+        detection = corner_detection.detect_corners(grey_full, None, setup.detector)
+        box = corner_detection.corner_box(detection.corners)
         camera.cue_box_input_port().FixValue(camera.GetMyContextFromRoot(renderer.context),
                                              np.r_[1.0, box, 0.0])
         grey_window = cv2.cvtColor(np.asarray(diagram.GetOutputPort("estimator_image").Eval(

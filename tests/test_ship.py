@@ -9,26 +9,30 @@ import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw
 
-from drake_landing import flight_modes as fm
-from drake_landing import paths, pid
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.cue_pose_estimator import CUE_POSE_SIZE, I
-from drake_landing.deck_motion_filter import (
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.control import flight_modes as fm
+from drake_landing.control import pid
+from drake_landing.control.deck_motion_filter import (
     STATE_SIZE_FILTER,
     DeckFilterParams,
     DeckMotionFilter,
     filter_step,
 )
-from drake_landing.diagram import build_landing_diagram
-from drake_landing.landing_monitor import (
+from drake_landing.monitor.landing_monitor import (
     TouchdownGeometry,
     deck_velocity_at,
     evaluate,
     relative_to_pad,
 )
-from drake_landing.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, PlatformPath
-from drake_landing.platform_trajectory import X_WP_from_state, X_WQ_from_state
-from drake_landing.sea_state import (
+from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.diagram import build_landing_diagram
+from drake_landing.sim.run import RunOptions, run
+from drake_landing.studies.ship import deck_attitude_sensitivity
+from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, PlatformPath
+from drake_landing.world.platform_trajectory import X_WP_from_state, X_WQ_from_state
+from drake_landing.world.sea_state import (
     SEA_STATES,
     DeckMotion,
     ShipParams,
@@ -36,8 +40,6 @@ from drake_landing.sea_state import (
     pad_offset,
     significant_wave,
 )
-from drake_landing.ship_study import deck_attitude_sensitivity
-from drake_landing.simulate import RunOptions, run
 
 SHIP = paths.scenario_path("ship_ss4_5mps")
 
@@ -335,7 +337,7 @@ def test_landing_on_a_ship_in_sea_state_4(seed, tmp_path):
 
 
 def test_landing_in_a_lull_is_safer_on_the_sea_model():
-    from drake_landing.ship_study import lull_benefit
+    from drake_landing.studies.ship import lull_benefit
     result = lull_benefit(ship(), seeds=6, duration_s=80.0)
     assert result["lull"]["starts"] > 0.05 * result["all"]["starts"]
     assert result["lull"]["unsafe_share"] < 0.5 * result["all"]["unsafe_share"]

@@ -8,12 +8,15 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
-from drake_landing import paths, plots
-from drake_landing.config import load_scenario
-from drake_landing.diagram import build_landing_diagram
-from drake_landing.image_downsampler import ImageDownsampler
-from drake_landing.platform_path import PlatformPath
-from drake_landing.simulate import LOG_COLUMNS, RunOptions, main, run
+from drake_landing.cli.simulate import main
+from drake_landing.common import paths
+from drake_landing.perception.image_downsampler import ImageDownsampler
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim import figures as plots
+from drake_landing.sim.diagram import build_landing_diagram
+from drake_landing.sim.log import LOG_COLUMNS
+from drake_landing.sim.run import RunOptions, run
+from drake_landing.world.platform_path import PlatformPath
 
 
 @pytest.fixture(scope="module")
@@ -141,7 +144,7 @@ def test_a_replacement_controller_needs_the_two_ports():
 def test_help_has_an_example_for_every_option(module):
     """--help documents every option, and its examples section uses each one."""
     import importlib
-    cli = importlib.import_module(f"drake_landing.{module}")
+    cli = importlib.import_module(f"drake_landing.cli.{module}")
     parser = cli.make_parser()
     examples = parser.epilog.split("examples:", 1)[1]
     for action in parser._actions:

@@ -15,10 +15,11 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_landing.autopilot import Autopilot, CommandRangeError
-from drake_landing.config import GRAVITY_MPS2, Scenario
-from drake_landing.uav_dynamics import InnerLoop, RigidBodyModel, x_layout
-from drake_landing.uav_plant import UavPlant
+from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.scenario.schema import Scenario
+from drake_landing.vehicle.autopilot import Autopilot, CommandRangeError
+from drake_landing.vehicle.dynamics import InnerLoop, RigidBodyModel, x_layout
+from drake_landing.vehicle.plant import UavPlant
 
 
 def inner_loop(scenario=None):

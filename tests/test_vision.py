@@ -7,18 +7,21 @@ import cv2
 import numpy as np
 import pytest
 
-from drake_landing import cue_model, pose_filter, vision
-from drake_landing.config import CueConfig
+from drake_landing.cues import corner_detection
+from drake_landing.cues import model as cue_model
+from drake_landing.cues.settings import CueConfig
+from drake_landing.perception import camera_model, pose_filter
+from drake_landing.perception import pose as pnp
 
 CUE = CueConfig()
 P_Q = cue_model.inner_corners_Q(CUE)
-K = vision.camera_matrix(1280, 720, 931.0, 931.0, 639.5, 359.5)
+K = camera_model.camera_matrix(1280, 720, 931.0, 931.0, 639.5, 359.5)
 
 
 def view(fwd, side, vert, yaw):
     """R_CQ, t_C of a level camera whose cue origin is at (side, vert, fwd) in the cue
     frame, heading yaw (rad, positive right) relative to the cue normal."""
-    R_QC = vision.rot_y(yaw)
+    R_QC = pnp.rot_y(yaw)
     p_QC = -np.array([side, vert, fwd])
     R_CQ = R_QC.T
     return R_CQ, -R_CQ @ p_QC
@@ -29,8 +32,8 @@ def view(fwd, side, vert, yaw):
                                    (2.0, 0.1, 0.05, math.radians(-30))])
 def test_pose_from_exact_projections(truth):
     R, t = view(*truth)
-    uv = vision.project(K, R, t, P_Q)
-    pose = vision.estimate_pose(K, P_Q, uv)
+    uv = camera_model.project(K, R, t, P_Q)
+    pose = pnp.estimate_pose(K, P_Q, uv)
     assert pose is not None
     np.testing.assert_allclose(pose.as_array(), truth, atol=1e-6)
     assert pose.reprojection_error_px < 1e-6 and pose.n_corners == 9
@@ -43,12 +46,12 @@ def test_level_solve_keeps_the_yaw_with_noise(fwd):
     rng = np.random.default_rng(0)
     truth = (fwd, 0.3, 0.1, math.radians(20))
     R, t = view(*truth)
-    clean = vision.project(K, R, t, P_Q)
+    clean = camera_model.project(K, R, t, P_Q)
     level_err, full_err = [], []
     for _ in range(200):
         uv = clean + rng.normal(0, 0.1, clean.shape)
-        level = vision.estimate_pose(K, P_Q, uv)
-        full = vision.estimate_pose(K, P_Q, uv, vision.PoseParams(level_camera=False))
+        level = pnp.estimate_pose(K, P_Q, uv)
+        full = pnp.estimate_pose(K, P_Q, uv, pnp.PoseParams(level_camera=False))
         assert level is not None and full is not None
         level_err.append(level.yaw - truth[3])
         full_err.append(full.yaw - truth[3])
@@ -58,28 +61,29 @@ def test_level_solve_keeps_the_yaw_with_noise(fwd):
 
 def test_order_is_fixed_under_180_degree_relabelling():
     R, t = view(3.0, 0.2, 0.1, 0.2)
-    uv = vision.project(K, R, t, P_Q)
-    np.testing.assert_array_equal(vision.order_corners(uv[::-1]), uv)  # OpenCV's flipped order.
+    uv = camera_model.project(K, R, t, P_Q)
+    # OpenCV's flipped order:
+    np.testing.assert_array_equal(corner_detection.order_corners(uv[::-1]), uv)
     rng = np.random.default_rng(1)
-    np.testing.assert_array_equal(vision.order_corners(uv[rng.permutation(9)]), uv)
+    np.testing.assert_array_equal(corner_detection.order_corners(uv[rng.permutation(9)]), uv)
 
 
 def test_shuffled_grid_is_rejected():
     R, t = view(3.0, 0.2, 0.1, 0.2)
-    uv = vision.project(K, R, t, P_Q)
+    uv = camera_model.project(K, R, t, P_Q)
     wrong = uv.copy()
     wrong[[0, 4]] = wrong[[4, 0]]  # Two corners swapped: not a board.
-    assert vision.estimate_pose(K, P_Q, wrong) is None
+    assert pnp.estimate_pose(K, P_Q, wrong) is None
     wrong = uv.copy()
     wrong[:, 1] *= 1.3  # A grid of the wrong shape.
-    assert vision.estimate_pose(K, P_Q, wrong) is None
+    assert pnp.estimate_pose(K, P_Q, wrong) is None
 
 
 def test_pose_behind_or_outside_limits_is_rejected():
     R, t = view(3.0, 0.0, 0.0, math.radians(85))
-    uv = vision.project(K, R, t, P_Q)
-    assert vision.estimate_pose(K, P_Q, uv) is None  # |yaw| beyond the 80 deg bound.
-    assert vision.estimate_pose(K, P_Q, np.full((9, 2), np.nan)) is None
+    uv = camera_model.project(K, R, t, P_Q)
+    assert pnp.estimate_pose(K, P_Q, uv) is None  # |yaw| beyond the 80 deg bound.
+    assert pnp.estimate_pose(K, P_Q, np.full((9, 2), np.nan)) is None
 
 
 def synthetic_board_image(fwd, side, vert, yaw, width=1280, height=720, supersample=4):
@@ -96,7 +100,7 @@ def synthetic_board_image(fwd, side, vert, yaw, width=1280, height=720, supersam
     Ks[:2] *= supersample
     Ks[0, 2] = (K[0, 2] + 0.5) * supersample - 0.5
     Ks[1, 2] = (K[1, 2] + 0.5) * supersample - 0.5
-    uv = vision.project(Ks, R, t, corners_Q)
+    uv = camera_model.project(Ks, R, t, corners_Q)
     H = cv2.getPerspectiveTransform(corners_tex.astype(np.float32), uv.astype(np.float32))
     big = cv2.warpPerspective(tex, H, (width * supersample, height * supersample),
                               flags=cv2.INTER_LINEAR, borderValue=110)
@@ -107,9 +111,9 @@ def synthetic_board_image(fwd, side, vert, yaw, width=1280, height=720, supersam
                                    (4.0, -0.6, 0.2, math.radians(-20))])
 def test_detect_and_estimate_on_a_synthetic_image(truth):
     grey = synthetic_board_image(*truth)
-    detection = vision.detect_corners(grey)
+    detection = corner_detection.detect_corners(grey)
     assert detection is not None and detection.method == "full"
-    pose = vision.estimate_pose(K, P_Q, detection.corners)
+    pose = pnp.estimate_pose(K, P_Q, detection.corners)
     assert pose is not None
     err = pose.as_array() - truth
     assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01
@@ -120,19 +124,19 @@ def test_crop_search_tracks_a_far_board_that_the_full_frame_misses():
     truth = (24.0, 0.2, 0.0, 0.0)
     grey = synthetic_board_image(*truth)
     R, t = view(*truth)
-    box = vision.corner_box(vision.project(K, R, t, P_Q))
-    tracked = vision.detect_corners(grey, prior_box=box)
+    box = corner_detection.corner_box(camera_model.project(K, R, t, P_Q))
+    tracked = corner_detection.detect_corners(grey, prior_box=box)
     assert tracked is not None and tracked.method.startswith("crop")
-    pose = vision.estimate_pose(K, P_Q, tracked.corners)
+    pose = pnp.estimate_pose(K, P_Q, tracked.corners)
     assert pose is not None and abs(pose.fwd - 24.0) < 0.24  # 1 % of range.
 
 
 def test_blank_image_gives_nothing():
-    assert vision.detect_corners(np.full((720, 1280), 120, np.uint8)) is None
+    assert corner_detection.detect_corners(np.full((720, 1280), 120, np.uint8)) is None
 
 
 def test_camera_matrix_half_pixel_shift():
-    K2 = vision.camera_matrix(1280, 720, 900.0, 900.0, 639.5, 359.5)
+    K2 = camera_model.camera_matrix(1280, 720, 900.0, 900.0, 639.5, 359.5)
     assert (K2[0, 2], K2[1, 2]) == (639.0, 359.0)
 
 
@@ -197,17 +201,17 @@ def test_level_jacobian_matches_finite_differences(prior):
     """The analytic Jacobian of the level-camera residuals equals central differences (and
     its residuals are the reference _residuals), so LM takes the same steps."""
     rng = np.random.default_rng(1)
-    uv = vision.project(K, *view(4.0, 0.3, -0.2, 0.2), P_Q) + rng.normal(0, 0.5, (9, 2))
+    uv = camera_model.project(K, *view(4.0, 0.3, -0.2, 0.2), P_Q) + rng.normal(0, 0.5, (9, 2))
     for x in ([0.2, -0.3, 0.2, 4.0], [-0.6, 1.0, 0.5, 9.0], [0.0, 0.0, 0.0, 1.0]):
         x = np.array(x)
-        r, J = vision._residuals_and_jacobian(x, K, P_Q, uv, prior)
-        np.testing.assert_allclose(r, vision._residuals(x, K, P_Q, uv, prior), atol=1e-9)
+        r, J = pnp._residuals_and_jacobian(x, K, P_Q, uv, prior)
+        np.testing.assert_allclose(r, pnp._residuals(x, K, P_Q, uv, prior), atol=1e-9)
         J_fd = np.empty_like(J)
         for j in range(4):
             dx = np.zeros(4)
             dx[j] = 1e-6
-            J_fd[:, j] = (vision._residuals(x + dx, K, P_Q, uv, prior)
-                          - vision._residuals(x - dx, K, P_Q, uv, prior)) / 2e-6
+            J_fd[:, j] = (pnp._residuals(x + dx, K, P_Q, uv, prior)
+                          - pnp._residuals(x - dx, K, P_Q, uv, prior)) / 2e-6
         np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-4)
 
 

@@ -6,12 +6,14 @@ import cv2
 import numpy as np
 import pytest
 
-from drake_landing import paths, vision
-from drake_landing.config import ConfigError, load_scenario
-from drake_landing.cue_pose_estimator import measure_frame
-from drake_landing.diagram import build_landing_diagram, make_simulator
-from drake_landing.vision_study import CueRenderer
-from drake_landing.window_camera import WindowedCamera, render_window
+from drake_landing.common import paths
+from drake_landing.common.settings import ConfigError
+from drake_landing.cues import corner_detection
+from drake_landing.perception.cue_pose_estimator import measure_frame
+from drake_landing.perception.window_camera import WindowedCamera, render_window
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.diagram import build_landing_diagram, make_simulator
+from drake_landing.studies.vision import CueRenderer
 
 
 def test_window_holds_the_grown_box_and_the_principal_point():
@@ -59,9 +61,9 @@ def test_window_pixels_and_estimates_equal_the_full_frame(renderer, pose):
     flies with; without it the side at 10 m, ill-conditioned, moved up to 5 mm)."""
     setup = renderer.setup
     grey_full, truth = renderer.render(*pose)
-    detection = vision.detect_corners(grey_full, None, setup.detector)
+    detection = corner_detection.detect_corners(grey_full, None, setup.detector)
     assert detection is not None
-    box = vision.corner_box(detection.corners)
+    box = corner_detection.corner_box(detection.corners)
     camera = renderer.landing.windowed_camera
     context = camera.GetMyContextFromRoot(renderer.context)
     camera.cue_box_input_port().FixValue(context, np.r_[1.0, box, 0.0])

@@ -5,9 +5,9 @@ import csv
 import mc_helpers
 import pytest
 
-from drake_landing.config import load_scenario
-from drake_landing.monte_carlo import RUN_COLUMNS, SweepOptions, read_runs, run_monte_carlo
-from drake_landing.worker_pool import RecyclingPool, WorkerDied
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sweeps.monte_carlo import RUN_COLUMNS, SweepOptions, read_runs, run_monte_carlo
+from drake_landing.sweeps.worker_pool import RecyclingPool, WorkerDied
 
 
 def test_results_match_and_workers_are_replaced_after_their_quota():

@@ -1,0 +1,99 @@
+"""Camera calibration from a folder of chessboard photos.
+
+    python -m drake_landing.calibrate IMAGES_DIR --board 9x6 --square-mm 25 --output cam.yaml
+
+``--board`` counts inner corners (COLSxROWS), as OpenCV's calibration sample does. Prints
+each view's fate (used with its reprojection error, or why it was rejected: no complete
+board, blurred, another size, an outlier) and writes the OpenCV FileStorage YAML that
+``python -m drake_landing.estimate --calibration`` and the ``camera.calibration`` scenario key
+read (see :mod:`drake_landing.calibration`). Exit status 2 with one line on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import cv2
+from tqdm import tqdm
+
+from drake_landing.perception.calibration import (
+    CalibrationError,
+    calibrate,
+    image_files,
+    parse_board,
+    write_calibration,
+)
+
+EXAMPLES = """\
+examples:
+  python -m drake_landing.calibrate photos/ --board 9x6 --square-mm 25 --output cam.yaml
+      OpenCV's 9 x 6 inner-corner pattern printed with 25 mm squares; prints each view's
+      fate and writes cam.yaml (OpenCV FileStorage)
+  python -m drake_landing.calibrate photos/ --board 9x6 --square-mm 25 --output cam.yaml \
+      --fix-k3 --max-edge-width-px 4 --quiet
+      a narrow lens (k3 = 0), a softer blur limit, only the summary line
+
+exit status 2 with one line on stderr for bad input (no images, no board in any of them,
+fewer than 4 usable views).
+"""
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m drake_landing.calibrate",
+        description="Calibrate a camera (intrinsics and distortion) from chessboard photos.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("images_dir", type=Path, metavar="IMAGES_DIR",
+                        help="folder of images of the board (sorted by name)")
+    parser.add_argument("--board", required=True, metavar="COLSxROWS",
+                        help="inner corners across and down, e.g. 9x6 (OpenCV's count)")
+    parser.add_argument("--square-mm", type=float, required=True, metavar="S",
+                        help="side of a square, mm")
+    parser.add_argument("--output", type=Path, required=True, metavar="FILE",
+                        help="calibration file to write (.yaml)")
+    parser.add_argument("--max-edge-width-px", type=float, default=3.0, metavar="PX",
+                        help="reject views whose black-to-white edges are wider (blur); "
+                             "default 3 (OpenCV's guidance for estimateChessboardSharpness)")
+    parser.add_argument("--fix-k3", action="store_true",
+                        help="fit k1, k2, p1, p2 only (k3 = 0): for few views or a narrow lens")
+    parser.add_argument("--quiet", action="store_true", help="print only the summary line")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    try:
+        board = parse_board(args.board)
+        files = image_files(args.images_dir)
+        progress = tqdm(total=len(files), desc="views", unit="image", disable=args.quiet,
+                        file=sys.stderr, leave=False)
+        images = ((f.name, cv2.imread(str(f), cv2.IMREAD_COLOR)) for f in files)
+        try:
+            calib, views = calibrate(images, board, args.square_mm / 1000.0,
+                                     max_edge_width_px=args.max_edge_width_px,
+                                     flags=cv2.CALIB_FIX_K3 if args.fix_k3 else 0,
+                                     progress=progress)
+        finally:
+            progress.close()
+        write_calibration(args.output, calib)
+    except CalibrationError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        for v in views:
+            state = (f"used, {v.reprojection_error_px:.3f} px" if not v.rejected
+                     else f"rejected: {v.rejected}")
+            print(f"  {v.name}: {state}")
+        std = calib.intrinsics_std
+        print(f"fx {calib.fx:.2f} (+-{std[0]:.2f})  fy {calib.fy:.2f} (+-{std[1]:.2f})  "
+              f"cx {calib.cx:.2f} (+-{std[2]:.2f})  cy {calib.cy:.2f} (+-{std[3]:.2f}) px")
+        print("distortion " + " ".join(f"{d:.5f}" for d in calib.distortion_coefficients))
+    print(f"{len(calib.views)} of {len(views)} views used, RMS reprojection error "
+          f"{calib.avg_reprojection_error:.3f} px: {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

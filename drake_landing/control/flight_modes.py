@@ -1,0 +1,504 @@
+"""The flight mode logic, pure (no Drake): which commands the PID flies and which are
+replaced, decided once per 0.1 s tick.
+
+Modes (the paper's, plus the take-off that precedes them):
+
+- ``TAKEOFF``: climb on the UAV's own altitude sensing to the take-off altitude;
+- ``SCANNING``: no valid cue for longer than the loss timeout: stop relative to the
+  platform (brake, on the autopilot's own velocity estimate, to the platform velocity the
+  PID's tracker last reported, 0 without one) for ``scan_hold_s`` if the cue vanished in
+  mid-view, then (or at once, if it slid off the image edge) stop over the ground and yaw at
+  a constant rate until one valid detection;
+  the turn is towards the side of the image where the cue was last seen; if it was last seen
+  closer than ``scan_backoff_m``, back away (``scan_backoff_pitch_pct`` relative to holding
+  station); if it was lost in the final
+  approach (last seen within ``lost_climb_range_m`` of the landing point), climb to
+  ``lost_climb_altitude_m`` while scanning instead of holding the altitude;
+- ``TRACKING``: the gain-scheduled PIDs fly all four axes;
+- safety, which supersedes tracking, axis by axis:
+  ``DIRECTIONAL`` (filter not yet active, or beyond the range where side and yaw are
+  reliable: roll +-10 % from the cue's pixel offset when it is more than 15 % off centre,
+  yaw 0), ``COLLISION`` (forward error past the pad centre by more than
+  ``collision_margin_m``: pitch at most 10 % below what keeps pace with the platform, -10 %
+  at rest),
+  ``LANDING`` (inside the landing threshold in both horizontal axes with the filter active:
+  throttle -100 % until touchdown; latched). Beyond the paper, the trigger also waits until
+  the touchdown point predicted from the error's rate, one frame of latency and the fall
+  (with the fall-back that drag causes while the thrust is cut) lies inside
+  ``landing_predicted_fraction`` of the threshold (relaxed to
+  ``landing_predicted_max_fraction`` over ``landing_predicted_relax_s`` after it is first
+  reached); the time the threshold was
+  first reached is recorded as the paper's "time to achieve the landing threshold". The
+  fall is the descent at ``landing_throttle_pct`` (a drop at -100 %, a controlled descent
+  onto a ship). For a ship, also (beyond the paper): the predicted touchdown must have
+  stayed inside for ``landing_dwell_s`` (holding station), and with
+  ``landing_quiet_heave_m`` the deck must be in a lull (the cue near its mean height and
+  slow, from a DeckMotionFilter's ``deck_heave``). Blind in the last centimetres, the
+  landing keeps pace with the platform's last known velocity.
+
+The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
+TRACKING). Each axis of the override is ``PID`` (the PID's command), ``SET`` (the override
+value) or ``AT_MOST`` (min of the PID's command and the value).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.perception.cue_pose_estimator import I
+from drake_landing.scenario.schema import Scenario
+from drake_landing.vehicle.dynamics import drag_coefficients
+
+TAKEOFF, SCANNING, TRACKING, DIRECTIONAL, COLLISION, LANDING = range(6)
+MODE_NAMES = ("takeoff", "scanning", "tracking", "directional", "collision", "landing")
+PID, SET, AT_MOST = 0.0, 1.0, 2.0
+# Lost with the cue's centre within this fraction of the width from the image centre: it
+# vanished in view (hold station); beyond it, it slid off the edge (stop and turn).
+SCAN_HOLD_MAX_OFFSET = 0.3
+ROLL, PITCH, YAW, THROTTLE = range(4)
+
+# Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
+#                  last_valid_fwd, previous fwd error, previous side error,
+#                  last pixel offset x, override (4), how (4),
+#                  platform velocity in the world at the last valid frame (vx, vy),
+#                  since when the predicted touchdown has been inside the box (NaN: not)]
+STATE_SIZE = 20
+(_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD, _PREV_EF,
+ _PREV_ES, _LAST_PX) = range(9)
+_OVERRIDE = slice(9, 13)
+_HOW = slice(13, 17)
+_PLATFORM_VW = slice(17, 19)
+_INSIDE_SINCE = 19
+
+
+@dataclass(frozen=True)
+class ModeParams:
+    """The mode selector's parameters (from the scenario's controller, landing and UAV sections)."""
+    fwd_setpoint_m: float
+    threshold_m: float
+    takeoff_altitude_m: float
+    takeoff_gain_pct_per_m: float
+    takeoff_tolerance_m: float
+    scan_yaw_pct: float
+    scan_brake_gain_pct_per_mps: float
+    scan_stopped_speed_mps: float
+    cue_lost_timeout_s: float
+    directional_roll_pct: float
+    directional_offset_fraction: float
+    directional_range_m: float
+    collision_pitch_pct: float
+    collision_margin_m: float
+    landing_throttle_pct: float
+    scan_backoff_m: float
+    scan_backoff_pitch_pct: float
+    lost_climb_range_m: float
+    lost_climb_altitude_m: float
+    scan_hold_s: float
+    period_s: float
+    # Predictive landing: the touchdown point predicted from the error, its rate and the
+    # fall-back while the thrust is cut must be inside this fraction of the threshold
+    # (0: off, the paper's trigger on the error alone).
+    landing_predicted_fraction: float
+    landing_predicted_relax_s: float
+    landing_predicted_max_fraction: float
+    landing_dwell_s: float
+    landing_quiet_heave_m: float
+    landing_quiet_rate_mps: float
+    fall_time_s: float  # the descent from the hover height at the landing throttle
+    # The fall-back per unit of drag deceleration over that descent (s^2): t^2 / 2 with the
+    # thrust cut; less in a controlled descent, where the thrust falls short only at first
+    # and the pitch loop restores the speed (descent_profile).
+    fall_back_s2: float
+    drag_linear: float  # N/(m/s), the UAV's drag model (for the fall-back)
+    drag_quadratic: float
+    mass_kg: float
+    max_tilt_rad: float
+    drag_feedforward_fraction: float
+
+    @classmethod
+    def from_scenario(cls, s: Scenario) -> ModeParams:
+        """The selector's parameters from a scenario."""
+        k = s.controller
+        c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
+        # The near pitch level's derivative restores lost speed: kd % per m/s of tilt, so
+        # g kd / 100 x max tilt of deceleration per m/s.
+        correction = GRAVITY_MPS2 * k.pitch_levels[-1].kd / 100.0 * math.radians(
+            s.autopilot.max_tilt_deg)
+        descent = descent_profile(
+            max(k.hover_height_m - s.uav.body_size_m[2] / 2, 0.0),
+            k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
+            s.autopilot.vertical_speed_gain_per_s, correction)
+        return cls(fwd_setpoint_m=forward_setpoint_m(s), threshold_m=s.landing.threshold_m,
+                   takeoff_altitude_m=k.takeoff_altitude_m,
+                   takeoff_gain_pct_per_m=k.takeoff_gain_pct_per_m,
+                   takeoff_tolerance_m=k.takeoff_tolerance_m, scan_yaw_pct=k.scan_yaw_pct,
+                   scan_brake_gain_pct_per_mps=k.scan_brake_gain_pct_per_mps,
+                   scan_stopped_speed_mps=k.scan_stopped_speed_mps,
+                   cue_lost_timeout_s=k.cue_lost_timeout_s,
+                   directional_roll_pct=k.directional_roll_pct,
+                   directional_offset_fraction=k.directional_offset_fraction,
+                   directional_range_m=k.directional_range_m,
+                   collision_pitch_pct=k.collision_pitch_pct,
+                   collision_margin_m=k.collision_margin_m,
+                   landing_throttle_pct=k.landing_throttle_pct,
+                   scan_backoff_m=k.scan_backoff_m,
+                   scan_backoff_pitch_pct=k.scan_backoff_pitch_pct,
+                   lost_climb_range_m=k.lost_climb_range_m,
+                   lost_climb_altitude_m=k.lost_climb_altitude_m,
+                   scan_hold_s=k.scan_hold_s,
+                   period_s=s.outer_loop_period_s,
+                   landing_predicted_fraction=k.landing_predicted_fraction,
+                   landing_predicted_relax_s=k.landing_predicted_relax_s,
+                   landing_predicted_max_fraction=k.landing_predicted_max_fraction,
+                   landing_dwell_s=k.landing_dwell_s,
+                   landing_quiet_heave_m=k.landing_quiet_heave_m,
+                   landing_quiet_rate_mps=k.landing_quiet_rate_mps,
+                   fall_time_s=descent[0], fall_back_s2=descent[1],
+                   drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
+                   max_tilt_rad=math.radians(s.autopilot.max_tilt_deg),
+                   drag_feedforward_fraction=k.drag_feedforward_fraction)
+
+
+def descent_profile(height_m: float, vz_command_mps: float, gain_per_s: float,
+                    correction_per_s: float = 0.0, dt: float = 1e-3) -> tuple[float, float]:
+    """(time to descend height_m, the fall-back per unit of drag deceleration (s^2)) for the
+    autopilot's vertical loop from hover: vertical acceleration gain (vz_cmd - vz), no lower
+    than -g (the thrust cannot pull down). While the thrust is below the weight its
+    horizontal part falls short by that deficit and the UAV falls back; with the thrust
+    left (1 - deficit), the pitch loop restores the lost speed at correction_per_s. With
+    the landing throttle at -100 % the thrust is cut at once: sqrt(2 h / g) and t^2 / 2."""
+    t = z = vz = lost = back = 0.0
+    while z < height_m and t < 60.0:
+        accel = max(gain_per_s * (vz_command_mps - vz), -GRAVITY_MPS2)
+        deficit = -accel / GRAVITY_MPS2 if accel < 0 else 0.0
+        vz += accel * dt
+        z -= vz * dt
+        lost += (deficit - (1.0 - deficit) * correction_per_s * lost) * dt
+        back += lost * dt
+        t += dt
+    return t, back
+
+
+def forward_setpoint_m(s: Scenario) -> float:
+    """Camera-to-cue forward distance with the UAV centre over the pad centre."""
+    return s.cue.forward_offset_m - s.camera.offset_forward_m
+
+
+def vertical_setpoint_m(s: Scenario) -> float:
+    """The estimator's vert (cue origin below the camera) with the UAV centre at the hover
+    height above the pad: negative, the cue is above."""
+    return -(s.cue.height_m - s.controller.hover_height_m - s.camera.offset_up_m)
+
+
+def initial_state() -> np.ndarray:
+    """The selector's state before the first tick: take-off, nothing seen yet."""
+    state = np.zeros(STATE_SIZE)
+    state[_MODE] = TAKEOFF
+    state[_LAST_VALID] = -math.inf
+    state[_TRACK_START] = math.nan
+    state[_THRESHOLD_T] = math.nan
+    state[_LAST_FWD] = math.inf
+    state[_PREV_EF] = state[_PREV_ES] = math.nan
+    state[_PLATFORM_VW] = 0.0
+    state[_INSIDE_SINCE] = math.nan
+    return state
+
+
+def mode_of(state: np.ndarray) -> int:
+    """The current mode code (an index of MODE_NAMES)."""
+    return int(state[_MODE])
+
+
+def tracking_start_time(state: np.ndarray) -> float:
+    """When tracking began (s), NaN until it has."""
+    return float(state[_TRACK_START])
+
+
+def threshold_time(state: np.ndarray) -> float:
+    """When the landing box was first reached (s), NaN until it has."""
+    return float(state[_THRESHOLD_T])
+
+
+def _brake(params: ModeParams, uav_state: np.ndarray,
+           target_vw=(0.0, 0.0)) -> tuple[float, float]:
+    """Roll, pitch (%) that bring the UAV's horizontal velocity to target_vw (world, m/s;
+    the platform's last known velocity: hold station relative to it), with the tilt that
+    holds that speed against the drag."""
+    yaw = uav_state[5]
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx, vy = uav_state[6] - target_vw[0], uav_state[7] - target_vw[1]
+    forward = c * vx + s * vy
+    left = -s * vx + c * vy
+    hold_roll, hold_pitch = hold_tilt_pct(params, c * target_vw[0] + s * target_vw[1],
+                                          -s * target_vw[0] + c * target_vw[1])
+    k = params.scan_brake_gain_pct_per_mps
+    pitch = float(np.clip(hold_pitch - k * forward, -100, 100))
+    roll = float(np.clip(hold_roll + k * left, -100, 100))  # Drifting left: roll right.
+    return roll, pitch
+
+
+def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
+         uav_state: np.ndarray, platform_velocity_mps=None,
+         disturbance_tilt_pct=(0.0, 0.0), deck_heave=None) -> np.ndarray:
+    """The selector's update at time t, from the estimate of the previous frame.
+    platform_velocity_mps: (forward, left) in the UAV's heading frame from a tracker (the
+    PID's); with it the predicted touchdown's side rate is the UAV's own lateral velocity
+    minus the platform's, else (None or NaN) the difference of the last two estimates.
+    disturbance_tilt_pct: (roll, pitch) % cancelling an observed disturbance (wind), added
+    where the selector keeps station without the cue (take-off, scanning).
+    deck_heave: the cue's [height above its mean (m), rate (m/s)] (a DeckMotionFilter's):
+    with landing_quiet_heave_m the landing also waits until both are small (a lull)."""
+    s = state.copy()
+    override = np.zeros(4)
+    how = np.full(4, PID)
+    valid = cue_pose[I["valid"]] > 0.5 and bool(np.all(np.isfinite(cue_pose[1:5])))
+    if valid:
+        s[_LAST_VALID] = t
+        s[_LAST_FWD] = cue_pose[I["fwd"]]
+        s[_LAST_PX] = cue_pose[I["px_offset_x"]]
+        if platform_velocity_mps is not None and cue_pose[I["filter_active"]] > 0.5 and all(
+                math.isfinite(v) for v in platform_velocity_mps):
+            c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+            f, left = platform_velocity_mps
+            v_world = (c * f - sn * left, sn * f + c * left)
+            # Only its speed along the platform's heading (the cue's normal: the UAV's
+            # heading plus the relative yaw) is kept, never negative: the tracker's lateral
+            # part swings with the UAV's own manoeuvres, and holding a wrong one in a loss
+            # flew a UAV 200 m sideways.
+            heading = uav_state[5] + cue_pose[I["yaw"]]
+            u = (math.cos(heading), math.sin(heading))
+            speed = max(0.0, v_world[0] * u[0] + v_world[1] * u[1])
+            s[_PLATFORM_VW] = (speed * u[0], speed * u[1])
+    else:
+        s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
+        s[_INSIDE_SINCE] = math.nan  # and no dwell
+    mode = int(s[_MODE])
+
+    if mode == TAKEOFF:
+        z, vz = uav_state[2], uav_state[8]
+        error = params.takeoff_altitude_m - z
+        if abs(error) <= params.takeoff_tolerance_m and abs(vz) < 0.2:
+            mode = TRACKING if valid else SCANNING
+        else:
+            override[:] = 0.0
+            # Hold position over the ground while climbing (only the wind's tilt: at rest).
+            override[ROLL] = float(np.clip(disturbance_tilt_pct[0], -100, 100))
+            override[PITCH] = float(np.clip(disturbance_tilt_pct[1], -100, 100))
+            override[THROTTLE] = float(np.clip(params.takeoff_gain_pct_per_m * error, -100, 100))
+            how[:] = SET
+            s[_MODE], s[_OVERRIDE], s[_HOW] = TAKEOFF, override, how
+            return s
+
+    lost = (t - s[_LAST_VALID]) > params.cue_lost_timeout_s + 1e-9
+    if s[_LATCHED] > 0:
+        mode = LANDING
+        override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
+        if not valid:
+            # Blind for the last centimetres (the cue above the view): keep pace with the
+            # platform's last known velocity, as level as that allows (with the thrust cut
+            # the attitude hardly matters; in a controlled descent onto a ship, levelling
+            # would brake the UAV off the pad), plus the wind's tilt.
+            c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+            vx, vy = s[_PLATFORM_VW]
+            roll, pitch = hold_tilt_pct(params, c * vx + sn * vy, -sn * vx + c * vy)
+            override[ROLL] = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
+            override[PITCH] = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
+            override[YAW] = 0.0
+            how[:3] = SET
+    elif lost:
+        mode = SCANNING
+        held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
+        # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
+        # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid
+        # out while manoeuvring), or after the hold: the paper's stop over the ground and
+        # turn towards where it went.
+        hold_s = params.scan_hold_s if abs(s[_LAST_PX]) < SCAN_HOLD_MAX_OFFSET else 0.0
+        target = s[_PLATFORM_VW] if held < hold_s else (0.0, 0.0)
+        roll, pitch = _brake(params, uav_state, target)
+        roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
+        pitch = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
+        speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
+        # Turn towards the side of the image where the cue was last seen (positive yaw is to
+        # the right), or the configured way if it was near the centre.
+        scan = params.scan_yaw_pct
+        if abs(s[_LAST_PX]) > 0.05:
+            scan = math.copysign(abs(params.scan_yaw_pct), s[_LAST_PX])
+        yaw = scan if speed < params.scan_stopped_speed_mps and held >= hold_s else 0.0
+        if s[_LAST_FWD] < params.scan_backoff_m:
+            # Lost from close by (the cue overfills the view or slid off its edge): back
+            # away from it, relative to the platform, until it is in view again.
+            pitch = float(np.clip(pitch + params.scan_backoff_pitch_pct, -100, 100))
+        throttle = 0.0  # hold the altitude
+        if s[_LAST_FWD] - params.fwd_setpoint_m < params.lost_climb_range_m:
+            # Lost in the final approach: climb clear of the vehicle and the board instead
+            # of staying low and blind beside them (on the UAV's own altitude sensing).
+            throttle = float(np.clip(params.takeoff_gain_pct_per_m
+                                     * (params.lost_climb_altitude_m - uav_state[2]),
+                                     -100, 100))
+        override[:] = [roll, pitch, yaw, throttle]
+        how[:] = SET
+    elif not valid:
+        # A brief dropout: keep flying the PID, which holds its last command.
+        mode = mode if mode != SCANNING else TRACKING
+    else:
+        if math.isnan(s[_TRACK_START]):
+            s[_TRACK_START] = t
+        mode = TRACKING
+        fwd_error = cue_pose[I["fwd"]] - params.fwd_setpoint_m
+        side_error = cue_pose[I["side"]]
+        filter_active = cue_pose[I["filter_active"]] > 0.5
+        if not filter_active or cue_pose[I["fwd"]] > params.directional_range_m:
+            mode = DIRECTIONAL
+            offset = cue_pose[I["px_offset_x"]]
+            roll = 0.0
+            if abs(offset) > params.directional_offset_fraction:
+                roll = math.copysign(params.directional_roll_pct, offset)
+            # (plus the wind's tilt: a fixed roll alone drifts off in a crosswind)
+            roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
+            override[ROLL], override[YAW] = roll, 0.0
+            how[ROLL] = how[YAW] = SET
+        if fwd_error < -params.collision_margin_m:
+            mode = COLLISION
+            # Pitch back relative to the pitch that keeps pace with the platform (at rest,
+            # the paper's -10 %): an absolute -10 % at speed is a violent brake.
+            hold = 0.0
+            if not math.isnan(s[_PREV_EF]):
+                fwd_rate = (fwd_error - s[_PREV_EF]) / params.period_s
+                side_rate = (side_error - s[_PREV_ES]) / params.period_s
+                hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
+                                                                side_rate))[1]
+            # A command, so within [-100, 100] % like every other.
+            override[PITCH] = float(np.clip(hold + params.collision_pitch_pct, -100, 100))
+            how[PITCH] = AT_MOST
+        inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
+        if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
+            s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
+        predicted_inside = filter_active and inside and _touchdown_predicted_inside(
+            params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
+            t - s[_THRESHOLD_T], platform_velocity_mps)
+        if not predicted_inside:
+            s[_INSIDE_SINCE] = math.nan
+        elif math.isnan(s[_INSIDE_SINCE]):
+            s[_INSIDE_SINCE] = t
+        if predicted_inside and t - s[_INSIDE_SINCE] >= params.landing_dwell_s - 1e-9 \
+                and deck_quiet(params, deck_heave):
+            mode = LANDING
+            s[_LATCHED] = 1.0
+            override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
+        s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
+    s[_MODE], s[_OVERRIDE], s[_HOW] = mode, override, how
+    return s
+
+
+def deck_quiet(params: ModeParams, deck_heave) -> bool:
+    """Whether the deck is in a lull where the cue stands: its height within
+    landing_quiet_heave_m of its mean and moving slower than landing_quiet_rate_mps (always,
+    with landing_quiet_heave_m 0). Unknown (None, NaN) is not quiet."""
+    if params.landing_quiet_heave_m <= 0:
+        return True
+    if deck_heave is None or not np.all(np.isfinite(deck_heave)):
+        return False
+    return (abs(deck_heave[0]) <= params.landing_quiet_heave_m
+            and abs(deck_heave[1]) <= params.landing_quiet_rate_mps)
+
+
+def body_velocity(uav_state) -> tuple[float, float]:
+    """The UAV's own horizontal velocity along its heading: (forward, left), m/s."""
+    yaw = uav_state[5]
+    vx, vy = uav_state[6], uav_state[7]
+    return (math.cos(yaw) * vx + math.sin(yaw) * vy, -math.sin(yaw) * vx + math.cos(yaw) * vy)
+
+
+def platform_velocity(uav_state, fwd_rate: float, side_rate: float) -> tuple[float, float]:
+    """The platform's velocity in the UAV's heading frame (forward, left), from the UAV's own
+    velocity and the rates of the cue's forward and side distances (side is to the right)."""
+    forward, left = body_velocity(uav_state)
+    return forward + fwd_rate, left - side_rate
+
+
+def hold_tilt_pct(params: ModeParams, forward_mps: float, left_mps: float) -> tuple[float, float]:
+    """(roll, pitch) % whose tilt balances the drag at this velocity (times the configured
+    fraction): what flying alongside a platform at that velocity takes."""
+    if params.drag_feedforward_fraction == 0:
+        return 0.0, 0.0
+    speed = math.hypot(forward_mps, left_mps)
+    per_speed = (params.drag_linear + params.drag_quadratic * speed) / (params.mass_kg
+                                                                        * GRAVITY_MPS2)
+    k = params.drag_feedforward_fraction * 100.0 / params.max_tilt_rad
+    # Forward motion needs nose down (+pitch); leftward motion needs roll left (-roll). Past
+    # the top speed no command holds the pace: the hold saturates at the full command.
+    roll = float(np.clip(-k * math.atan(per_speed * left_mps), -100.0, 100.0))
+    pitch = float(np.clip(k * math.atan(per_speed * forward_mps), -100.0, 100.0))
+    return roll, pitch
+
+
+def fall_back_m(params: ModeParams, uav_state) -> float:
+    """How far the UAV drops back relative to the platform while it falls onto the pad with
+    the thrust cut: only drag acts, (drag / m) t_fall^2 / 2 at its own airspeed."""
+    speed = math.hypot(uav_state[6], uav_state[7])
+    drag_accel = (params.drag_linear * speed + params.drag_quadratic * speed**2) / params.mass_kg
+    return drag_accel * params.fall_back_s2
+
+
+def predicted_fraction(params: ModeParams, since_threshold_s: float) -> float:
+    """The fraction of the box the predicted touchdown must be inside: landing_predicted_
+    fraction when the box is first reached, growing linearly to landing_predicted_max_
+    fraction over landing_predicted_relax_s (0: never), so noise at speed cannot hold the
+    landing off, while the predicted point's own error still has room inside the box."""
+    f = params.landing_predicted_fraction
+    if params.landing_predicted_relax_s <= 0 or not since_threshold_s > 0:
+        return f
+    ramp = min(1.0, since_threshold_s / params.landing_predicted_relax_s)
+    return f + (params.landing_predicted_max_fraction - f) * ramp
+
+
+def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_fwd,
+                                prev_side, uav_state, since_threshold_s: float = 0.0,
+                                platform_velocity_mps=None) -> bool:
+    """Whether the touchdown point, predicted one frame of latency plus the fall ahead, is
+    inside predicted_fraction() of the threshold. While the thrust is cut only drag acts,
+    so the UAV falls back relative to the platform by (drag / m) t^2 / 2. The forward rate is
+    the difference of the last two estimates; the side rate is the UAV's own (fast, now) minus
+    the platform's lateral velocity from a tracker when it has one: the difference of two
+    estimates is noisy (5 mm of estimate noise is 0.05 m/s of rate, 1-3 cm of predicted
+    point), and sideways the platform hardly accelerates. Forward it does (0 to 8.5 m/s at
+    1 m/s^2), and the tracker overshoots by up to 0.4 m/s for a second after the
+    acceleration ends: touchdowns then landed 5-13 cm ahead of the prediction."""
+    if params.landing_predicted_fraction <= 0:
+        return True
+    if math.isnan(prev_fwd):
+        return False  # Need a rate first.
+    lead = params.period_s + params.fall_time_s
+    fwd_rate = (fwd_error - prev_fwd) / params.period_s
+    side_rate = (side_error - prev_side) / params.period_s
+    if platform_velocity_mps is not None and np.all(np.isfinite(platform_velocity_mps)):
+        side_rate = body_velocity(uav_state)[1] - float(platform_velocity_mps[1])
+    fall_back = fall_back_m(params, uav_state)
+    predicted_fwd = fwd_error + fwd_rate * lead + fall_back
+    predicted_side = side_error + side_rate * lead
+    limit = predicted_fraction(params, since_threshold_s) * params.threshold_m
+    return abs(predicted_fwd) <= limit and abs(predicted_side) <= limit
+
+
+def overridden_axes(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
+    """For each axis on which the selector flies something else than the PID's command: 1
+    where it replaces it, 2 where it caps it (AT_MOST, the PID's command above the cap);
+    0 elsewhere."""
+    override, how = state[_OVERRIDE], state[_HOW]
+    capped = (how == AT_MOST) & (pid_command > override)
+    return np.where(how == SET, 1.0, np.where(capped, 2.0, 0.0))
+
+
+def combine(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
+    """The command flown: the PID's, with the selector's overrides applied. A non-finite
+    PID command (a controller plugged in may send one) is flown as 0 %: level, no yaw, hold
+    the altitude; the autopilot never sees a NaN."""
+    override, how = state[_OVERRIDE], state[_HOW]
+    out = np.asarray(pid_command, float).copy()
+    out = np.where(np.isfinite(out), out, 0.0)
+    out = np.where(how == SET, override, out)
+    return np.where(how == AT_MOST, np.minimum(out, override), out)

@@ -1,0 +1,60 @@
+"""The paper's cue: a checkerboard of any size, found by OpenCV's chessboard detector."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import Box, Mesh
+from pydrake.math import RigidTransform
+
+from drake_landing.common.paths import MODELS_PACKAGE, resolve_model_url
+from drake_landing.cues import corner_detection, model
+from drake_landing.cues.base import PANEL_RGBA, SQUARE_RGBA, Cue, Visual, backing_visual
+from drake_landing.cues.settings import CueConfig
+
+
+class CheckerboardCue(Cue):
+    """The paper's cue: cue.rows x cue.cols squares (4 x 4) of cue.square_m with a
+    one-square white margin, its (rows - 1) x (cols - 1) inner corners found by OpenCV's
+    chessboard detector with sub-pixel refinement, tracked in a crop, in a fixed order,
+    other checkerboards rejected by the margin check. The 4 x 4 board is the textured model
+    in models/; other sizes are drawn square by square."""
+
+    kind = "checkerboard"
+
+    def __init__(self, config: CueConfig):
+        super().__init__(config)
+        self._points_Q = model.inner_corners_Q(config)
+
+    @property
+    def pattern_width_m(self) -> float:
+        return self.config.cols * self.config.square_m
+
+    @property
+    def pattern(self) -> tuple[int, int]:
+        """(cols, rows) of inner corners, OpenCV's pattern size."""
+        return self.config.cols - 1, self.config.rows - 1
+
+    def detect(self, grey, prior_box=None, params=None):
+        return corner_detection.detect_corners(
+            grey, prior_box, params or corner_detection.DetectorParams(), self.pattern)
+
+    def visuals(self) -> list[Visual]:
+        panel = self.panel_size_m
+        backing = backing_visual(panel)
+        if (self.config.rows, self.config.cols) == (model.SQUARES, model.SQUARES):
+            url = f"package://{MODELS_PACKAGE}/cue_board.obj"
+            return [Visual("cue_board", Mesh(resolve_model_url(url),
+                                             np.array([panel, panel, 1.0])),
+                           RigidTransform()), backing]
+        # Any other size: a white panel and each black square a thin box just in front.
+        s, rows, cols = self.config.square_m, self.config.rows, self.config.cols
+        thickness = 0.002
+        out = [Visual("cue_board", Box(panel, panel, thickness),
+                      RigidTransform([0, 0, thickness / 2]), PANEL_RGBA)]
+        for r in range(rows):
+            for c in range(cols):
+                if (r + c) % 2 == 0:  # the top-left square black, as on the 4 x 4 board
+                    x, y = (c - cols / 2 + 0.5) * s, (r - rows / 2 + 0.5) * s
+                    out.append(Visual(f"cue_square_{r}_{c}", Box(s, s, thickness),
+                                      RigidTransform([x, y, -thickness / 2]), SQUARE_RGBA))
+        return [*out, backing]

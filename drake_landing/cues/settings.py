@@ -1,0 +1,39 @@
+"""The cue's settings (the scenario's ``cue``)."""
+
+# No "from __future__ import annotations": Drake's YAML loader reads the field types.
+from dataclasses import dataclass
+
+from drake_landing.common.settings import require, require_positive
+
+# The registered plug-ins (drake_landing.cues.registry.CUES).
+CUE_KINDS = ("checkerboard", "aruco_board", "green_bar")
+
+
+@dataclass
+class CueConfig:
+    """The vertical board: by default the paper's checkerboard of 4 x 4 squares with a white
+    margin of one square (so the panel is 6 squares wide), its plane forward_offset_m ahead
+    of the pad centre and its centre height_m above the pad surface, facing the approaching
+    UAV."""
+
+    kind: str = "checkerboard"  # the plug-in: checkerboard | aruco_board | green_bar
+    rows: int = 4  # checkerboard: squares down (3-10)
+    cols: int = 4  # checkerboard: squares across (3-10)
+    square_m: float = 0.12  # side of one square (the other cues are sized by it)
+    forward_offset_m: float = 1.0  # the board's plane ahead of the pad centre
+    height_m: float = 0.25  # the board's centre above the pad surface
+    # On a gyro-stabilised mount (the horizon reference bar): the board's centre moves with
+    # the deck, the board stays vertical and level. false: fixed to the deck, it rolls and
+    # pitches with it (the same on a vehicle that does neither).
+    stabilized: bool = True
+
+    def validate(self, name: str = "cue") -> None:
+        require(self.kind in CUE_KINDS, f"{name}.kind",
+                f"must be one of {', '.join(CUE_KINDS)} (got {self.kind!r})")
+        for key in ("rows", "cols"):
+            v = getattr(self, key)
+            require(isinstance(v, int) and 3 <= v <= 10, f"{name}.{key}",
+                    f"must be an integer 3-10 squares (got {v})")
+            require(v == 4 or self.kind == "checkerboard", f"{name}.{key}",
+                    f"sizes only the checkerboard (cue.kind is {self.kind!r}; got {v})")
+        require_positive(self.square_m, f"{name}.square_m")

@@ -1,0 +1,436 @@
+"""Frequency-domain analysis of the landing loop, per axis, gain-schedule level and operating
+point (compute only; :mod:`drake_landing.loop.plots` draws; the linear model against the full
+diagram is :mod:`drake_landing.loop.steps`).
+
+Per axis the loop is, at the 0.1 s outer-loop period T::
+
+    setpoint_offset r ─► e = s_r r + h_pos F(z) z^-1 pos + h_vel vel
+    u = (C(z) + G_r D(z)) e + G_v vel        (the ScheduledPid, one level frozen)
+    [pos, vel] = P(z) u                      (the UAV, zero-order hold of u)
+
+- P(z): the Drake ``UavPlant`` + ``Autopilot`` diagram linearized with
+  ``pydrake.systems.primitives.Linearize`` about hover or steady forward flight at the
+  platform's speed (the trim that holds it: pitch against drag), the axis's command to its
+  position and velocity, discretized with a zero-order hold at T;
+- z^-1: one sample of vision latency (the PID at t_k flies the estimate of the frame at
+  t_(k-1)); F(z): the estimator's moving-window filter, an N-tap FIR (its least-squares
+  trend evaluated at the newest sample; the plain mean with ``filter_trend: false``);
+- C(z) = kp + ki T z / (z - 1) + kd (z - 1) / (T z): the level's PID as ``pid_step``
+  computes it; D(z) = (z - 1) / (T z) the error rate; G_v, G_r the linearized drag
+  feedforward (own velocity plus the error's rate) and h_vel the landing aim point's lead,
+  all obtained by differentiating the package's own functions (``errors``,
+  ``drag_feedforward``) and the cue geometry (``relative_pose``), not retyped here.
+
+The loop transfer is broken at the plant input: L = -(dU_out / dU_in), so that the usual
+negative-feedback margins apply. Not modelled (they are off, or constant, about the
+operating point): saturation, outlier rejection, level switching and its transfer offset,
+the integration gate, the yaw prior of the level solve, the yaw level-1 slow-down of pitch
+and roll (taken as 1), and cross-coupling between axes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Linearize
+
+from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.control.flight_modes import platform_velocity
+from drake_landing.control.scheduled_pid import PidSetup, alpha_beta_gains, drag_feedforward, errors
+from drake_landing.control.settings import PidGains
+from drake_landing.perception import pose_filter
+from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.scenario.schema import Scenario
+from drake_landing.vehicle.autopilot import Autopilot
+from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, drag_coefficients
+from drake_landing.vehicle.plant import UavPlant
+from drake_landing.world.platform_path import PlatformPath
+
+OPERATING_SPEEDS_MPS = (0.0, 2.0, 6.0, 8.5)
+AXES = ("pitch", "roll", "yaw", "throttle")
+
+
+@dataclass(frozen=True)
+class AxisSpec:
+    """Indices that define one axis's loop: its command, the state it moves, its error."""
+    command: int  # index in [roll, pitch, yaw, throttle]
+    position: int  # index in the UAV state of what the loop moves
+    velocity: int  # its rate's index in the state
+    error: int  # index in scheduled_pid.errors ([side, fwd, yaw, vert])
+    quantity: str  # the estimator's field it regulates
+
+
+AXIS_SPECS = {
+    "pitch": AxisSpec(command=1, position=0, velocity=6, error=1, quantity="fwd"),
+    "roll": AxisSpec(command=0, position=1, velocity=7, error=0, quantity="side"),
+    "yaw": AxisSpec(command=2, position=5, velocity=11, error=2, quantity="yaw"),
+    "throttle": AxisSpec(command=3, position=2, velocity=8, error=3, quantity="vert"),
+}
+
+
+def axis_levels(scenario: Scenario, axis: str) -> list[PidGains]:
+    """The axis's gain levels, far to near."""
+    k = scenario.controller
+    return {"pitch": k.pitch_levels, "roll": k.roll_levels, "yaw": k.yaw_levels,
+            "throttle": [k.throttle]}[axis]
+
+
+# ----------------------------------------------------------------------------- the plant
+
+def trim(scenario: Scenario, speed_mps: float) -> tuple[np.ndarray, np.ndarray]:
+    """(state, command %) of steady level flight at speed_mps along +x over the pad centre at
+    the hover height: the pitch whose thrust balances the drag."""
+    c1, c2 = drag_coefficients(scenario.uav, scenario.autopilot.max_tilt_deg)
+    m = scenario.uav.mass_kg
+    pitch = math.atan((c1 + c2 * speed_mps) * speed_mps / (m * GRAVITY_MPS2))
+    max_tilt = math.radians(scenario.autopilot.max_tilt_deg)
+    if pitch > max_tilt:
+        raise ValueError(f"speed_mps: {speed_mps} m/s is beyond the UAV's top speed "
+                         f"({scenario.uav.max_speed_mps} m/s)")
+    x = np.zeros(STATE_SIZE)
+    x[2] = (scenario.platform.deck_height_m + scenario.controller.hover_height_m)
+    x[4], x[6] = pitch, speed_mps
+    u = np.array([0.0, 100.0 * pitch / max_tilt, 0.0, 0.0])
+    return x, u
+
+
+def uav_diagram(scenario: Scenario):
+    """UavPlant + Autopilot: command (%) in, state out."""
+    loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("uav_plant", UavPlant(loop.model))
+    autopilot = builder.AddNamedSystem("autopilot", Autopilot(loop))
+    builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
+    builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
+    builder.ExportInput(autopilot.command_input_port(), "command")
+    builder.ExportOutput(plant.state_output_port(), "uav_state")
+    return builder.Build()
+
+
+def linearize_uav(scenario: Scenario, speed_mps: float) -> control.StateSpace:
+    """The continuous plant + autopilot linearized with Drake's Linearize about the trim at
+    speed_mps (only the position drifts there: it is checked to be a trim of every other
+    state). 4 inputs (command %), 12 outputs (the state)."""
+    diagram = uav_diagram(scenario)
+    context = diagram.CreateDefaultContext()
+    x0, u0 = trim(scenario, speed_mps)
+    context.SetContinuousState(x0)
+    diagram.get_input_port(0).FixValue(context, u0)
+    xdot = diagram.EvalTimeDerivatives(context).CopyToVector()
+    drift = np.abs(xdot[3:]).max()  # every state but the position is steady
+    if drift > 1e-6:
+        raise RuntimeError(f"trim at {speed_mps} m/s is not steady: |d/dt| = {drift:.2e}")
+    # Only the position drifts (checked above), and nothing depends on it: the expansion is
+    # time-invariant, so Drake's own equilibrium check (on every state) is off.
+    linear = Linearize(diagram, context, equilibrium_check_tolerance=math.inf)
+    return control.ss(linear.A(), linear.B(), linear.C(), linear.D())
+
+
+def _structural_states(A: np.ndarray, b: np.ndarray, C: np.ndarray) -> list[int]:
+    """States that the input reaches and that reach an output, by the sparsity of (A, b,
+    C): the other modes (the free yaw and height in the pitch loop, say) are not in this
+    loop, and left in they would put poles on the unit circle that it cannot move."""
+    n = len(A)
+    nz = np.abs(A) > 1e-12
+    reached = set(np.nonzero(np.abs(b) > 1e-12)[0])
+    frontier = list(reached)
+    while frontier:
+        j = frontier.pop()
+        for i in np.nonzero(nz[:, j])[0]:
+            if i not in reached:
+                reached.add(i)
+                frontier.append(i)
+    observed = set(np.nonzero(np.any(np.abs(C) > 1e-12, axis=0))[0])
+    frontier = list(observed)
+    while frontier:
+        i = frontier.pop()
+        for j in np.nonzero(nz[i, :])[0]:
+            if j not in observed:
+                observed.add(j)
+                frontier.append(j)
+    return sorted(set(range(n)) & reached & observed)
+
+
+def plant_channel(plant_ct: control.StateSpace, axis: str, period_s: float
+                  ) -> control.StateSpace:
+    """Discrete (zero-order hold) state space from the axis's command (%) to its
+    [position, velocity], reduced to the states of this channel."""
+    spec = AXIS_SPECS[axis]
+    A, B, C = plant_ct.A, plant_ct.B[:, [spec.command]], plant_ct.C[[spec.position,
+                                                                    spec.velocity], :]
+    keep = _structural_states(A, B[:, 0], C)
+    sub = control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], np.zeros((2, 1)))
+    return control.c2d(sub, period_s, method="zoh")
+
+
+# ----------------------------------------------------------------------- the controller
+
+def filter_fir(scenario: Scenario) -> np.ndarray:
+    """The filter's taps, oldest sample first: its output is taps @ window."""
+    e = scenario.estimator
+    return pose_filter.fir_taps(e.filter_window, e.filter_trend, e.filter_trend_degree)
+
+
+def filter_tf(scenario: Scenario) -> control.TransferFunction:
+    """The pose filter's FIR as a discrete transfer function (python-control)."""
+    taps = filter_fir(scenario)
+    n = len(taps)
+    # Newest sample first in z^-k powers: taps[n - 1] z^0 + taps[n - 2] z^-1 + ...
+    return control.tf(taps[::-1].tolist(), [1.0] + [0.0] * (n - 1), scenario.outer_loop_period_s)
+
+
+@dataclass(frozen=True)
+class Sensitivities:
+    """Small-signal gains of the real code at the operating point (see the module doc)."""
+
+    h_pos: float  # d error / d position, through the cue geometry
+    h_vel: float  # d error / d own velocity (the landing aim point's lead)
+    s_r: float  # d error / d setpoint offset
+    q_pos: float  # d (estimator quantity) / d position
+    g_ff: float  # d feedforward % / d platform velocity (pitch: forward, roll: left)
+    kappa_v: float  # d platform-velocity measurement / d own velocity
+    kappa_r: float  # d platform-velocity measurement / d error rate
+
+
+def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
+    """The noise-free cue pose (filter active) seen from UAV state x, the platform at rest
+    at its start (the world origin, heading +x)."""
+    from drake_landing.sim.log import true_cue_pose
+    platform = dataclasses.replace(scenario.platform, kind="straight", heading_deg=0.0)
+    truth = true_cue_pose(scenario, x, PlatformPath(platform, 1.0).state(0.0))
+    pose = np.zeros(CUE_POSE_SIZE)
+    pose[I["valid"]] = pose[I["filter_active"]] = 1.0
+    for name, value in zip(("fwd", "side", "vert", "yaw"), truth):
+        pose[I[name]] = value
+    return pose
+
+
+def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
+                  step: float = 1e-4) -> Sensitivities:
+    """How the PID's error, feedforward and tracker inputs respond to the axis's position and
+    velocity at this operating point (finite differences of the package's own functions)."""
+    spec = AXIS_SPECS[axis]
+    setup = PidSetup.from_scenario(scenario)
+    x0, _ = trim(scenario, speed_mps)
+
+    def central(f):
+        return (f(step) - f(-step)) / (2 * step)
+
+    def with_state(index, d):
+        x = x0.copy()
+        x[index] += d
+        return x
+
+    field = I[spec.quantity]
+    q_pos = central(lambda d: _cue_pose(scenario, with_state(spec.position, d))[field])
+    h_pos = central(lambda d: errors(setup, _cue_pose(scenario, with_state(spec.position, d)),
+                                     x0)[spec.error])
+    pose0 = _cue_pose(scenario, x0)
+    h_vel = central(lambda d: errors(setup, pose0, with_state(spec.velocity, d))[spec.error])
+
+    def offset(d):
+        o = np.zeros(4)
+        o[spec.error] = d
+        return o
+    s_r = central(lambda d: errors(setup, pose0, x0, offset(d))[spec.error])
+    g_ff = kappa_v = kappa_r = 0.0
+    if axis in ("pitch", "roll"):
+        out = 1 if axis == "pitch" else 0  # drag_feedforward returns (roll, pitch)
+        component = 0 if axis == "pitch" else 1  # platform velocity is (forward, left)
+        v0 = np.array(platform_velocity(x0, 0.0, 0.0))
+
+        def along(d):
+            v = v0.copy()
+            v[component] += d
+            return v
+        g_ff = central(lambda d: drag_feedforward(setup, along(d))[out])
+        kappa_v = central(lambda d: platform_velocity(with_state(spec.velocity, d), 0.0,
+                                                      0.0)[component])
+        rates = (lambda d: (d, 0.0)) if axis == "pitch" else (lambda d: (0.0, d))
+        kappa_r = central(lambda d: platform_velocity(x0, *rates(d))[component])
+    return Sensitivities(h_pos=h_pos, h_vel=h_vel, s_r=s_r, q_pos=q_pos, g_ff=g_ff,
+                         kappa_v=kappa_v, kappa_r=kappa_r)
+
+
+# ------------------------------------------------------------------------------ the loop
+
+@dataclass
+class LoopModel:
+    """One axis's linear loop, state space at the outer-loop period. The states are the
+    plant channel's then the controller's (filter, latency, PID)."""
+
+    axis: str
+    level: int  # 1 = the farthest
+    speed_mps: float
+    gains: PidGains
+    loop: control.StateSpace  # L(z), broken at the plant input
+    reference: control.StateSpace  # setpoint offset -> the estimator's quantity
+    sensitivities: Sensitivities
+    period_s: float
+
+    @property
+    def closed_loop_poles(self) -> np.ndarray:
+        """The closed loop's poles (z-plane)."""
+        return self.reference.poles()
+
+    def loop_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """L(e^(j w T)), evaluated directly (no polynomial arithmetic)."""
+        return _evaluate(self.loop, omega_rad_s)
+
+    def reference_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """The reference-to-output frequency response on a grid of rad/s."""
+        return _evaluate(self.reference, omega_rad_s)
+
+    def frequency_grid(self, points: int = 4000) -> np.ndarray:
+        """A frequency grid (rad/s) up to the Nyquist frequency."""
+        return np.logspace(-2, math.log10(math.pi / self.period_s), points)
+
+
+def _evaluate(sys: control.StateSpace, omega: np.ndarray, chunk: int = 2000) -> np.ndarray:
+    z = np.exp(1j * np.asarray(omega, float) * sys.dt)
+    eye = np.eye(sys.nstates)
+    out = np.empty(len(z), complex)
+    for k in range(0, len(z), chunk):
+        zk = z[k:k + chunk, None, None]
+        x = np.linalg.solve(zk * eye - sys.A, np.broadcast_to(sys.B, (len(zk),) + sys.B.shape))
+        out[k:k + chunk] = (sys.C @ x)[:, 0, 0] + sys.D[0, 0]
+    return out
+
+
+def controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities, axis: str
+                  ) -> control.StateSpace:
+    """The ScheduledPid of one axis (one level, small signal) as a discrete state space with
+    inputs [position, own velocity, setpoint offset] and output the command (%). States:
+    the position samples the filter sees (one frame late), the previous error, the
+    integral, and the platform-velocity estimate. Built by applying the linear step below
+    to unit vectors, so that it reads like pid_update."""
+    T = scenario.outer_loop_period_s
+    taps = filter_fir(scenario)[::-1]  # newest first
+    n = len(taps)
+    tau = scenario.controller.velocity_filter_s
+    alpha, beta = (1.0, 0.0) if tau == 0 else alpha_beta_gains(T, tau)
+    complementary = axis in ("pitch", "roll")
+    lead = scenario.controller.latency_lead_s
+    sigma = sens.kappa_r  # pitch: d = v_p - own; roll: d = own - v_p
+
+    def step(x, w):
+        buffer, e_prev, integral, v_hat, a_hat, m_prev = x[:n], *x[n:n + 5]
+        pos, vel, r = w
+        measured = sens.h_pos * taps @ buffer + sens.h_vel * vel
+        e = measured + sens.s_r * r
+        rate = (e - e_prev) / T  # the PID's own difference (the paper's derivative)
+        measured_rate = (measured - m_prev) / T  # what the platform-velocity tracker sees
+        if complementary:
+            predicted = v_hat + a_hat * T
+            residual = sens.kappa_v * vel + sens.kappa_r * measured_rate - predicted
+            v_hat, a_hat = predicted + alpha * residual, a_hat + beta / T * residual
+            d = sigma * (v_hat - sens.kappa_v * vel) if tau > 0 else rate
+            # The error predicted over the frame's latency with that rate.
+            e_pid = e + lead * d if tau > 0 else e
+            integral = integral + gains.ki * T * e_pid
+            u = gains.kp * e_pid + integral + gains.kd * d + sens.g_ff * v_hat
+        else:
+            integral = integral + gains.ki * T * e
+            u = gains.kp * e + integral + gains.kd * rate
+        return np.r_[pos, buffer[:-1], e, integral, v_hat, a_hat, measured], u
+
+    size = n + 5
+    A, B = np.zeros((size, size)), np.zeros((size, 3))
+    C, D = np.zeros((1, size)), np.zeros((1, 3))
+    for i in range(size):
+        A[:, i], C[0, i] = step(np.eye(size)[i], np.zeros(3))
+    for j in range(3):
+        B[:, j], D[0, j] = step(np.zeros(size), np.eye(3)[j])
+    # Drop states that do nothing here (the integral with ki = 0, the velocity estimate on
+    # yaw and throttle): left in, they would be closed-loop poles at z = 1 or 0.
+    keep = _structural_states(A, np.abs(B).sum(axis=1), C)
+    return control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, T)
+
+
+def loop_model(scenario: Scenario, axis: str, level: int, speed_mps: float,
+               plant_ct: control.StateSpace | None = None) -> LoopModel:
+    """The linear loop of one axis with level `level` (1-based) of its schedule frozen."""
+    levels = axis_levels(scenario, axis)
+    if not 1 <= level <= len(levels):
+        raise ValueError(f"level: {axis} has levels 1..{len(levels)} (got {level})")
+    T = scenario.outer_loop_period_s
+    if plant_ct is None:
+        plant_ct = linearize_uav(scenario, speed_mps)
+    plant = plant_channel(plant_ct, axis, T)
+    sens = sensitivities(scenario, axis, speed_mps)
+    gains = levels[level - 1]
+    K = controller_ss(scenario, gains, sens, axis)
+    Ap, Bp, Cp = plant.A, plant.B, plant.C
+    Ak, Bk, Ck, Dk = K.A, K.B, K.C, K.D
+    Bky, Bkr, Dky, Dkr = Bk[:, :2], Bk[:, 2:], Dk[:, :2], Dk[:, 2:]
+    n_p, n_k = plant.nstates, K.nstates
+    # Broken at the plant input: u_in -> plant -> controller -> -u_out.
+    A_L = np.block([[Ap, np.zeros((n_p, n_k))], [Bky @ Cp, Ak]])
+    B_L = np.vstack([Bp, np.zeros((n_k, 1))])
+    C_L = -np.hstack([Dky @ Cp, Ck])
+    loop = control.ss(A_L, B_L, C_L, np.zeros((1, 1)), T)
+    A_cl = np.block([[Ap + Bp @ Dky @ Cp, Bp @ Ck], [Bky @ Cp, Ak]])
+    B_cl = np.vstack([Bp @ Dkr, Bkr])
+    C_cl = np.hstack([sens.q_pos * Cp[[0], :], np.zeros((1, n_k))])
+    reference = control.ss(A_cl, B_cl, C_cl, np.zeros((1, 1)), T)
+    return LoopModel(axis=axis, level=level, speed_mps=speed_mps, gains=gains, loop=loop,
+                     reference=reference, sensitivities=sens, period_s=T)
+
+
+def loop_margins(loop: control.StateSpace, points: int = 20000) -> dict:
+    """Gain margin (dB), phase margin (deg), their crossovers (rad/s) and the delay margin
+    (s) of a discrete SISO loop transfer (negative feedback), from its exact frequency
+    response on a dense grid up to the Nyquist frequency (python-control's
+    stability_margins on it). A margin with no crossover is None."""
+    omega = np.logspace(-2, math.log10(math.pi / loop.dt), points)
+    frd = control.frd(_evaluate(loop, omega), omega, dt=loop.dt)
+    gm, pm, _, w_pc, w_gc, _ = control.stability_margins(frd)
+
+    def finite(v):
+        return None if v is None or not np.isfinite(v) else float(v)
+
+    gm, pm, w_gc, w_pc = finite(gm), finite(pm), finite(w_gc), finite(w_pc)
+    return {"gain_margin_db": 20 * math.log10(gm) if gm and gm > 0 else None,
+            "phase_margin_deg": pm, "gain_crossover_rad_s": w_gc,
+            "phase_crossover_rad_s": w_pc,
+            "delay_margin_s": math.radians(pm) / w_gc if pm is not None and w_gc else None}
+
+
+def margins(model: LoopModel, points: int = 20000) -> dict:
+    """One entry of margins.json: the loop's margins, the closed loop's bandwidth and
+    largest pole magnitude (< 1: stable), and the gains."""
+    m = loop_margins(model.loop, points)
+    return {"axis": model.axis, "level": model.level, "speed_mps": model.speed_mps,
+            "kp": model.gains.kp, "ki": model.gains.ki, "kd": model.gains.kd,
+            "gain_margin_db": m["gain_margin_db"], "phase_margin_deg": m["phase_margin_deg"],
+            "gain_crossover_rad_s": m["gain_crossover_rad_s"],
+            "phase_crossover_rad_s": m["phase_crossover_rad_s"],
+            "bandwidth_rad_s": _bandwidth(model),
+            "max_pole_magnitude": float(np.abs(model.closed_loop_poles).max()),
+            "delay_margin_s": m["delay_margin_s"]}
+
+
+def _bandwidth(model: LoopModel) -> float | None:
+    """First frequency where the closed loop falls 3 dB below its DC gain (None: not below
+    the Nyquist frequency)."""
+    omega = model.frequency_grid()
+    mag = np.abs(model.reference_response(omega))
+    dc = abs(model.reference_response(np.array([1e-6]))[0])
+    below = np.nonzero(mag < dc / math.sqrt(2))[0]
+    return None if len(below) == 0 else float(omega[below[0]])
+
+
+def analyse(scenario: Scenario, speeds_mps=OPERATING_SPEEDS_MPS) -> list[LoopModel]:
+    """Every level of every axis at every operating speed."""
+    models = []
+    for speed in speeds_mps:
+        plant_ct = linearize_uav(scenario, speed)
+        for axis in AXES:
+            for level in range(1, len(axis_levels(scenario, axis)) + 1):
+                models.append(loop_model(scenario, axis, level, speed, plant_ct))
+    return models

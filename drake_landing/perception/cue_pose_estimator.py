@@ -1,0 +1,321 @@
+"""The cue pose estimator as a Drake system, on the outer loop's 0.1 s tick."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+from pydrake.systems.sensors import ImageRgba8U
+
+from drake_landing.cues import corner_detection
+from drake_landing.cues.base import Cue, frame_for
+from drake_landing.cues.registry import make_cue
+from drake_landing.perception import camera_model, pose_filter
+from drake_landing.perception import pose as pnp
+from drake_landing.perception.calibration import read_calibration
+from drake_landing.scenario.schema import Scenario
+from drake_landing.vehicle.dynamics import STATE_SIZE
+
+CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
+                   "px_offset_y", "corner_count", "reprojection_error_px")
+CUE_POSE_SIZE = len(CUE_POSE_FIELDS)
+I = {name: i for i, name in enumerate(CUE_POSE_FIELDS)}  # Index of each field.
+_TRACK_SIZE = 6  # [has_box, u_min, v_min, u_max, v_max, frames since the last valid one]
+# After this many frames without the cue the filter's window is stale: restart it.
+FILTER_STALE_FRAMES = 3
+
+
+@dataclass(frozen=True)
+class EstimatorSetup:
+    """Everything the estimator needs, derived from a scenario."""
+
+    K: np.ndarray
+    width: int
+    height: int
+    cue: Cue  # the plug-in: its model points and its detector
+    detector: corner_detection.DetectorParams
+    pose: pnp.PoseParams
+    filter: pose_filter.FilterParams
+    period_s: float
+    yaw_prior_sigma_rad: float  # 0: no prior
+    # The camera's OpenCV distortion coefficients: detected points are undistorted before
+    # the pose solve (None or zeros: an ideal pinhole).
+    distortion: np.ndarray | None = None
+
+    @property
+    def corners_Q(self) -> np.ndarray:
+        """The cue's model points (N, 3), in its detections' order."""
+        return self.cue.points_Q
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario, K: np.ndarray,
+                      distortion: np.ndarray | None = None) -> EstimatorSetup:
+        """The estimator's parameters from a scenario and the camera matrix K (and
+        distortion; None: the scenario camera's calibration's, if it has one)."""
+        e, cam = scenario.estimator, scenario.camera
+        if distortion is None and cam.calibration:
+            distortion = read_calibration(cam.calibration).distortion_coefficients
+        return cls(
+            K=K, width=cam.width, height=cam.height, cue=make_cue(scenario.cue),
+            detector=corner_detection.DetectorParams(
+                target_square_px=e.target_square_px, max_upscale=e.max_upscale,
+                crop_margin_squares=e.crop_margin_squares,
+                use_sb_fallback=e.long_range_fallback, level_camera=e.level_camera),
+            pose=pnp.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px,
+                                   corner_noise_px=e.corner_noise_px,
+                                   level_camera=e.level_camera),
+            filter=pose_filter.FilterParams(
+                window=e.filter_window,
+                bands=(e.band_fwd_m, e.band_side_m, e.band_vert_m, math.radians(e.band_yaw_deg)),
+                trend=e.filter_trend, trend_degree=e.filter_trend_degree,
+                max_rejections=e.max_filter_rejections),
+            period_s=scenario.outer_loop_period_s,
+            yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg),
+            distortion=None if distortion is None else np.asarray(distortion, float).ravel())
+
+
+def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.ndarray | None,
+                  prior_box, yaw_prior=None) -> tuple[pnp.CuePose | None, np.ndarray | None]:
+    """One frame's raw measurement: (pose or None, the ordered corners used or None).
+    yaw_prior: (yaw, sigma) rad from the filter while tracking, or None."""
+    pose, corners, _ = measure_frame_points(setup, grey, keypoints, prior_box, yaw_prior)
+    return pose, corners
+
+
+def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
+                         keypoints: np.ndarray | None, prior_box, yaw_prior=None
+                         ) -> tuple[pnp.CuePose | None, np.ndarray | None, np.ndarray | None]:
+    """measure_frame, and all the cue's points as found (N, 2) px in the image, NaN rows for
+    unseen ones (None when the cue was not found or its pose rejected)."""
+    if grey is not None:
+        detection = setup.cue.detect(grey, prior_box, setup.detector)
+        if detection is None:
+            return None, None, None
+        points = detection.corners
+    else:
+        points = keypoints
+    # A plug-in may see part of its points (NaN rows), as the synthetic camera does.
+    seen = np.all(np.isfinite(points), axis=1)
+    if seen.sum() < setup.cue.min_points:
+        return None, None, None
+    corners, p_Q = (points, setup.corners_Q) if seen.all() else (points[seen],
+                                                                  setup.corners_Q[seen])
+    # A real lens: solve on where a pinhole camera would see the points (the corners
+    # returned stay in the image, for the tracking crop).
+    ideal = camera_model.undistort_points(corners, setup.K, setup.distortion)
+    pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.pose, yaw_prior)
+    if pose is None:
+        return None, None, None
+    return pose, corners, np.asarray(points, float)
+
+
+class CuePoseEstimator(LeafSystem):
+    """Detects the cue, solves its pose and filters it, every ``period_s``.
+
+    The update at each tick reads the camera at that instant and stores the estimate in
+    discrete state; the ``cue_pose`` output is that state, so a controller updating on the
+    same tick acts on the previous frame's estimate (one sample of vision latency, the
+    paper's 0.1 s cycle).
+
+    .. pydrake_system::
+
+        name: CuePoseEstimator
+        input_ports:
+        - color_image (source="image") or keypoints (source="keypoints")
+        - uav_state (optional)
+        - frame_info (optional)
+        output_ports:
+        - cue_pose
+        - raw_cue_pose
+        - cue_box
+        - frame_age
+        - cue_points
+        - cue_attitude
+
+    - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
+    - ``keypoints``: (N, 2) array of pixel positions, NaN rows for unseen points, in the
+      order of the cue plug-in's ``points_Q`` (the synthetic camera; 9 corners for the
+      checkerboard).
+    - ``uav_state`` (12): only its heading (index 5, the autopilot's own attitude estimate,
+      no GPS) is read: the yaw prior is carried over the UAV's turn since the last frame, so
+      the prior follows the cue when the UAV yaws instead of holding the solve back (and,
+      at eye level, onto the mirror branch, which moves the other way). Unconnected: the
+      prior is the last yaw as it was.
+    - ``frame_info`` (2): ``[frame delivered, index of the frame captured]`` from
+      CameraFaults; the filter fits each sample at its capture time and outputs the trend
+      at the current frame. Unconnected: every frame is captured now.
+    - ``cue_pose`` (10): ``[valid, fwd, side, vert (m), yaw (rad), filter_active,
+      px_offset_x, px_offset_y (fractions of width/height from the image centre), corner_count,
+      reprojection_error_px]``, filtered. An invalid frame keeps the last valid estimate with
+      valid = 0; after FILTER_STALE_FRAMES invalid frames the filter restarts on the next
+      detection.
+    - ``raw_cue_pose`` (10): the same, unfiltered (filter_active is 0).
+    - ``cue_box`` (6): ``[has_box, u_min, v_min, u_max, v_max, frames missed]``: the last
+      frame's corner box (px; has_box 0 when that frame missed the cue) and how many frames
+      in a row missed it (the WindowedCamera renders around the box).
+    - ``frame_age`` (1, s): how old the frame behind the last valid estimate was when it
+      arrived (0 unless CameraFaults delays frames): the PID softens its gains with it.
+    - ``cue_points`` (2N): the last frame's points in the image, ``[u0, v0, u1, v1, ...]``
+      px in the plug-in's order, NaN for unseen ones and all NaN when the frame gave no
+      pose (for annotating frames and videos).
+    - ``cue_attitude`` (2, rad): ``[roll, pitch]`` of the camera relative to the cue from the
+      last valid frame (``pnp.CuePose``): 0 from the level-camera solve, measured with
+      ``estimator.level_camera: false`` (the 6-DoF solve; not filtered).
+    """
+
+    def __init__(self, setup: EstimatorSetup, source: str = "image"):
+        super().__init__()
+        if source not in ("image", "keypoints"):
+            raise ValueError(f"source must be 'image' or 'keypoints', got {source!r}")
+        self._setup = setup
+        self._source = source
+        if source == "image":
+            self._input = self.DeclareAbstractInputPort(
+                "color_image", AbstractValue.Make(ImageRgba8U()))
+        else:
+            self._input = self.DeclareAbstractInputPort(
+                "keypoints", AbstractValue.Make(np.full((len(setup.corners_Q), 2), np.nan)))
+        self._pose_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
+        self._raw_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
+        self._filter_state = self.DeclareDiscreteState(
+            pose_filter.initial_state(setup.filter.window))
+        self._track_state = self.DeclareDiscreteState(_TRACK_SIZE)
+        self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
+        self._frame_info = self.DeclareVectorInputPort("frame_info", 2)
+        self._heading_state = self.DeclareDiscreteState(np.full(1, np.nan))  # at last update
+        self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
+        self._cue_pose = self.DeclareStateOutputPort("cue_pose", self._pose_state)
+        self._raw_pose = self.DeclareStateOutputPort("raw_cue_pose", self._raw_state)
+        self._cue_box = self.DeclareStateOutputPort("cue_box", self._track_state)
+        self._age_state = self.DeclareDiscreteState(1)
+        self._frame_age = self.DeclareStateOutputPort("frame_age", self._age_state)
+        self._points_state = self.DeclareDiscreteState(np.full(2 * len(setup.corners_Q), np.nan))
+        self._cue_points = self.DeclareStateOutputPort("cue_points", self._points_state)
+        self._attitude_state = self.DeclareDiscreteState(2)
+        self._cue_attitude = self.DeclareStateOutputPort("cue_attitude", self._attitude_state)
+
+    @property
+    def setup(self) -> EstimatorSetup:
+        return self._setup
+
+    def color_image_input_port(self):
+        if self._source != "image":
+            raise RuntimeError("this estimator reads keypoints, not images")
+        return self._input
+
+    def keypoints_input_port(self):
+        if self._source != "keypoints":
+            raise RuntimeError("this estimator reads images, not keypoints")
+        return self._input
+
+    def uav_state_input_port(self):
+        return self._uav
+
+    def frame_info_input_port(self):
+        return self._frame_info
+
+    def cue_pose_output_port(self):
+        return self._cue_pose
+
+    def raw_cue_pose_output_port(self):
+        return self._raw_pose
+
+    def cue_box_output_port(self):
+        return self._cue_box
+
+    def frame_age_output_port(self):
+        return self._frame_age
+
+    def cue_points_output_port(self):
+        return self._cue_points
+
+    def cue_attitude_output_port(self):
+        return self._cue_attitude
+
+    def _update(self, context, discrete_state):
+        setup = self._setup
+        pose_vec = context.get_discrete_state(self._pose_state).get_value().copy()
+        raw_vec = context.get_discrete_state(self._raw_state).get_value().copy()
+        filt = context.get_discrete_state(self._filter_state).get_value()
+        track = context.get_discrete_state(self._track_state).get_value()
+        prior_box = tuple(track[1:5]) if track[0] > 0 else None
+
+        value = self._input.Eval(context)
+        # While the cue is in sight, the last estimate's yaw (filtered once the window is
+        # full) is the prior: near eye level the planar ambiguity's mirror branch wins a few
+        # frames in ten without it, and one such frame while the window fills used to lock
+        # the filter onto the mirror (side and yaw flipped).
+        tick = round(context.get_time() / setup.period_s)
+        heading = self._uav.Eval(context)[5] if self._uav.HasValue(context) else math.nan
+        previous_heading = context.get_discrete_state(self._heading_state).get_value()[0]
+        discrete_state.get_mutable_vector(self._heading_state).SetFromVector([heading])
+        yaw_prior = None
+        if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["valid"]] > 0.5:
+            turned = heading - previous_heading  # NaN without a heading: no carry-over
+            turned = math.remainder(turned, math.tau) if math.isfinite(turned) else 0.0
+            # The relative yaw is about the cue's down axis: a left turn (+) decreases it.
+            yaw_prior = (pose_vec[I["yaw"]] - turned, setup.yaw_prior_sigma_rad)
+        missed = track[5]
+        if self._frame_info.HasValue(context) and self._frame_info.Eval(context)[0] < 0.5 \
+                and pose_vec[I["valid"]] > 0.5 and missed < FILTER_STALE_FRAMES:
+            # No new frame this tick (dropped, late): not a miss of the cue. The filter's trend
+            # carries the estimate to now, for at most FILTER_STALE_FRAMES ticks.
+            predicted = pose_filter.predict(filt, setup.filter, float(tick))
+            if predicted is not None and np.all(np.isfinite(predicted)):
+                pose_vec[1:5] = predicted
+                discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
+                discrete_state.get_mutable_vector(self._track_state).SetFromVector(
+                    np.r_[track[:5], missed + 1])
+                return
+        if self._source == "image":
+            rgba = np.asarray(value.data)
+            frame = frame_for(setup.cue, rgba)  # grey, or colour for a colour cue
+            pose, corners, points = measure_frame_points(setup, frame, None, prior_box,
+                                                         yaw_prior)
+        else:
+            pose, corners, points = measure_frame_points(setup, None, np.asarray(value, float),
+                                                         None, yaw_prior)
+        discrete_state.get_mutable_vector(self._points_state).SetFromVector(
+            np.full(2 * len(setup.corners_Q), np.nan) if points is None else points.ravel())
+
+        if pose is None:
+            pose_vec[I["valid"]] = 0.0
+            raw_vec[I["valid"]] = 0.0
+            discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
+            discrete_state.get_mutable_vector(self._raw_state).SetFromVector(raw_vec)
+            discrete_state.get_mutable_vector(self._track_state).SetFromVector(
+                np.r_[np.zeros(_TRACK_SIZE - 1), missed + 1])
+            return
+        if missed >= FILTER_STALE_FRAMES:
+            # Re-acquired after a loss: the window holds where the cue was, not where it is.
+            filt = pose_filter.initial_state(setup.filter.window)
+
+        offset = camera_model.cue_pixel_offset(corners, setup.width, setup.height)
+        raw = pose.as_array()
+        # The filter fits against when each frame was captured and answers for now: a late
+        # frame's estimate is carried forward by the trend (latency compensation).
+        captured = tick
+        if self._frame_info.HasValue(context):
+            info = self._frame_info.Eval(context)
+            if info[0] > 0.5:
+                captured = int(info[1])
+        new_filter, out = pose_filter.filter_step(filt, raw, setup.filter, float(captured),
+                                                  float(tick))
+        discrete_state.get_mutable_vector(self._age_state).SetFromVector(
+            [(tick - captured) * setup.period_s])
+        if not np.all(np.isfinite(out.value)):  # cannot happen with a finite sample: guard
+            new_filter, out = pose_filter.initial_state(setup.filter.window), \
+                pose_filter.FilterOutput(raw.copy(), False, np.zeros(4, bool))
+        common = [*offset, pose.n_corners, pose.reprojection_error_px]
+        discrete_state.get_mutable_vector(self._attitude_state).SetFromVector(
+            [pose.roll, pose.pitch])
+        discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
+            np.r_[1.0, raw, 0.0, common])
+        discrete_state.get_mutable_vector(self._pose_state).SetFromVector(
+            np.r_[1.0, out.value, float(out.active), common])
+        discrete_state.get_mutable_vector(self._filter_state).SetFromVector(new_filter)
+        discrete_state.get_mutable_vector(self._track_state).SetFromVector(
+            np.r_[1.0, corner_detection.corner_box(corners), 0.0])

@@ -1,0 +1,256 @@
+"""The cue pose estimator on recorded footage: a video file or a folder of images.
+
+Runs the simulator's own :class:`~drake_landing.perception.cue_pose_estimator.CuePoseEstimator`
+(the same detector, undistortion with the calibration, pose solver and filter), frame by
+frame, its periodic update driven at the footage's frame rate (:class:`OfflineEstimator`),
+and writes ``poses.csv`` and the annotated frames (:func:`estimate_footage`; the command is
+``python -m drake_landing.estimate``).
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+from pydrake.systems.sensors import ImageRgba8U
+from tqdm import tqdm
+
+from drake_landing.perception import pose as pnp
+from drake_landing.perception.calibration import (
+    IMAGE_SUFFIXES,
+    CalibrationError,
+    CameraCalibration,
+    image_files,
+    read_calibration,
+)
+from drake_landing.perception.cue_pose_estimator import CuePoseEstimator, EstimatorSetup, I
+from drake_landing.scenario.schema import Scenario
+
+POSE_COLUMNS = ("frame", "file", "t", "valid", "fwd", "side", "vert", "yaw",
+                "reprojection_error_px", "roll", "pitch", "points")
+VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg", ".wmv")
+
+
+class EstimateError(ValueError):
+    """Bad input to the offline estimator: a one-line message for the user."""
+
+
+@dataclass
+class Footage:
+    """Frames (name, BGR image or None if it cannot be decoded), their rate and count."""
+    frames: Iterator[tuple[str, np.ndarray | None]]
+    fps: float
+    count: int  # for the progress bar (a video's header may be approximate)
+    is_video: bool
+
+
+def open_footage(path: str | Path, fps: float | None = None) -> Footage:
+    """A video file (its own frame rate unless fps is given) or a folder of images sorted by
+    name (fps required to give them times: default 10, the simulator's outer loop)."""
+    path = Path(path)
+    if not path.exists():
+        raise EstimateError(f"input not found: {path}")
+    if path.is_dir():
+        try:
+            files = image_files(path)
+        except CalibrationError as e:
+            raise EstimateError(str(e)) from None
+
+        def images():
+            for f in files:
+                yield f.name, cv2.imread(str(f), cv2.IMREAD_COLOR)
+
+        return Footage(images(), fps or 10.0, len(files), False)
+    if path.suffix.lower() in IMAGE_SUFFIXES:
+        raise EstimateError(f"{path} is one image: give the folder of images, or a video")
+    capture = cv2.VideoCapture(str(path))
+    ok, first = capture.read() if capture.isOpened() else (False, None)
+    if not ok or first is None:
+        capture.release()
+        raise EstimateError(f"cannot read a frame of video {path} (not a video, or a codec "
+                            "OpenCV's build lacks)")
+    rate = fps or capture.get(cv2.CAP_PROP_FPS)
+    if not rate or not math.isfinite(rate) or rate <= 0:
+        capture.release()
+        raise EstimateError(f"video {path} does not say its frame rate: give --fps")
+    count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+
+    def video():
+        frame = first
+        try:
+            while frame is not None:
+                yield "", frame
+                ok, frame = capture.read()
+                if not ok:
+                    frame = None
+        finally:
+            capture.release()
+
+    return Footage(video(), float(rate), count, True)
+
+
+def estimator_setup(scenario: Scenario, calib: CameraCalibration, fps: float) -> EstimatorSetup:
+    """The scenario's estimator (cue, detector, solver, filter) at the calibration's
+    intrinsics, its update period one frame."""
+    setup = EstimatorSetup.from_scenario(scenario, calib.camera_matrix.copy(),
+                                         calib.distortion_coefficients.copy())
+    return dataclasses.replace(setup, width=calib.image_width, height=calib.image_height,
+                               period_s=1.0 / fps)
+
+
+class OfflineEstimator:
+    """Drives a CuePoseEstimator one frame at a time, outside a simulator: the frame is
+    fixed on its image input at t = k / fps and its periodic update applied."""
+
+    def __init__(self, setup: EstimatorSetup):
+        self.setup = setup
+        self.system = CuePoseEstimator(setup, source="image")
+        self.context = self.system.CreateDefaultContext()
+        self._image = ImageRgba8U(setup.width, setup.height)
+        self._k = 0
+
+    def step(self, bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(filtered cue_pose, raw_cue_pose, cue_points, cue_attitude) after this frame."""
+        h, w = bgr.shape[:2]
+        if (w, h) != (self.setup.width, self.setup.height):
+            raise EstimateError(f"frame {self._k} is {w}x{h} but the calibration is for "
+                                f"{self.setup.width}x{self.setup.height} (calibrate at the "
+                                "footage's resolution)")
+        self._image.mutable_data[:] = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGBA)
+        self.context.SetTime(self._k * self.setup.period_s)
+        self.system.color_image_input_port().FixValue(self.context, self._image)
+        update = self.system.EvalUniquePeriodicDiscreteUpdate(self.context)
+        self.context.get_mutable_discrete_state().SetFrom(update)
+        self._k += 1
+        return (self.system.cue_pose_output_port().Eval(self.context).copy(),
+                self.system.raw_cue_pose_output_port().Eval(self.context).copy(),
+                self.system.cue_points_output_port().Eval(self.context).copy(),
+                self.system.cue_attitude_output_port().Eval(self.context).copy())
+
+
+def pose_row(k: int, name: str, t: float, pose: np.ndarray, attitude: np.ndarray,
+             level_camera: bool, fresh: bool) -> list:
+    """One poses.csv row (POSE_COLUMNS); empty pose fields unless this frame gave a pose."""
+    valid = fresh and pose[I["valid"]] > 0.5
+    row = [k, name, f"{t:.4f}", int(valid)]
+    if not valid:
+        return row + [""] * (len(POSE_COLUMNS) - len(row))
+    row += [f"{pose[I[c]]:.5f}" for c in ("fwd", "side", "vert", "yaw")]
+    row.append(f"{pose[I['reprojection_error_px']]:.4f}")
+    row += ["", ""] if level_camera else [f"{attitude[0]:.5f}", f"{attitude[1]:.5f}"]
+    row.append(int(pose[I["corner_count"]]))
+    return row
+
+
+def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np.ndarray,
+             setup: EstimatorSetup, t: float, level_camera: bool) -> np.ndarray:
+    """The frame with the detected points, the cue frame's axes (x red right, y green down,
+    z blue into the board) and the numbers."""
+    out = bgr.copy()
+    scale = max(1, round(out.shape[1] / 1280))
+    pts = points.reshape(-1, 2)
+    for i, (u, v) in enumerate(pts):
+        if np.isfinite(u) and np.isfinite(v):
+            colour = (0, 200, 255) if i else (255, 0, 255)  # the first point in magenta
+            cv2.circle(out, (round(u), round(v)), 4 * scale, colour, scale, cv2.LINE_AA)
+    valid = pose[I["valid"]] > 0.5 and np.all(np.isfinite(pts))
+    if valid:
+        roll, pitch = attitude
+        R_QC = pnp.rotation_from_yaw_pitch_roll(pose[I["yaw"]], pitch, roll)
+        p_QC = -np.array([pose[I["side"]], pose[I["vert"]], pose[I["fwd"]]])
+        R_CQ = R_QC.T
+        rvec, _ = cv2.Rodrigues(R_CQ)
+        tvec = -R_CQ @ p_QC
+        length = 0.5 * setup.cue.pattern_width_m
+        axes_Q = np.array([[0, 0, 0], [length, 0, 0], [0, length, 0], [0, 0, length]], float)
+        if np.all((axes_Q @ R_CQ.T + tvec)[:, 2] > 0.01):  # all in front of the camera
+            uv, _ = cv2.projectPoints(axes_Q.reshape(-1, 1, 3), rvec, tvec, setup.K,
+                                      np.zeros(5) if setup.distortion is None
+                                      else setup.distortion)
+            origin, *ends = (tuple(int(round(c)) for c in p) for p in uv.reshape(-1, 2))
+            for end, colour in zip(ends, ((0, 0, 255), (0, 255, 0), (255, 0, 0))):  # BGR
+                cv2.line(out, origin, end, colour, 2 * scale, cv2.LINE_AA)
+        text = (f"t {t:.2f} s  fwd {pose[I['fwd']]:.3f}  side {pose[I['side']]:.3f}  vert "
+                f"{pose[I['vert']]:.3f} m  yaw {math.degrees(pose[I['yaw']]):.1f} deg")
+        if not level_camera:
+            text += f"  roll {math.degrees(roll):.1f}  pitch {math.degrees(pitch):.1f} deg"
+        text += f"  {pose[I['reprojection_error_px']]:.2f} px"
+        colour = (40, 220, 40)
+    else:
+        text, colour = f"t {t:.2f} s  no cue", (40, 40, 230)
+    font, size = cv2.FONT_HERSHEY_SIMPLEX, 0.6 * scale
+    (w, h), base = cv2.getTextSize(text, font, size, scale)
+    cv2.rectangle(out, (4, 4), (16 + w, 16 + h + base), (0, 0, 0), cv2.FILLED)
+    cv2.putText(out, text, (10, 10 + h), font, size, colour, scale, cv2.LINE_AA)
+    return out
+
+
+def estimate_footage(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenario,
+        filtered: bool = True, fps: float | None = None, annotate_frames: bool = True,
+        quiet: bool = False) -> dict:
+    """Estimates the cue's pose in every frame; writes poses.csv and the annotated frames.
+    Returns {frames, valid, fps, poses_csv, annotated}."""
+    try:
+        calib = read_calibration(calibration)
+    except CalibrationError as e:
+        raise EstimateError(str(e)) from None
+    footage = open_footage(input_path, fps)
+    level = scenario.estimator.level_camera
+    offline = OfflineEstimator(estimator_setup(scenario, calib, footage.fps))
+    output_dir.mkdir(parents=True, exist_ok=True)
+    writer, annotated_dir = None, None
+    if annotate_frames and not footage.is_video:
+        annotated_dir = output_dir / "annotated"
+        annotated_dir.mkdir(exist_ok=True)
+    progress = tqdm(total=footage.count or None, desc="frames", unit="frame", disable=quiet,
+                    file=sys.stderr, leave=False)
+    n = n_valid = 0
+    csv_path = output_dir / "poses.csv"
+    try:
+        with csv_path.open("w", newline="") as f:
+            rows = csv.writer(f)
+            rows.writerow(POSE_COLUMNS)
+            for k, (name, bgr) in enumerate(footage.frames):
+                t = k / footage.fps
+                progress.update(1)
+                n += 1
+                if bgr is None:  # an image that cannot be decoded: no measurement
+                    rows.writerow(pose_row(k, name, t, np.zeros(len(I)), np.zeros(2), level,
+                                           False))
+                    continue
+                pose, raw, points, attitude = offline.step(bgr)
+                shown = pose if filtered else raw
+                rows.writerow(pose_row(k, name, t, shown, attitude, level, True))
+                n_valid += int(shown[I["valid"]] > 0.5)
+                if annotate_frames:
+                    image = annotate(bgr, shown, points, attitude, offline.setup, t, level)
+                    if footage.is_video:
+                        if writer is None:
+                            writer = cv2.VideoWriter(
+                                str(output_dir / "annotated.mp4"),
+                                cv2.VideoWriter_fourcc(*"mp4v"), footage.fps,
+                                (image.shape[1], image.shape[0]))
+                        writer.write(image)
+                    else:
+                        cv2.imwrite(str(annotated_dir / (Path(name).stem + ".png")), image)
+    finally:
+        if writer is not None:
+            writer.release()
+        progress.close()
+    if n_valid == 0:
+        cue = scenario.cue
+        raise EstimateError(f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "
+                            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames "
+                            f"(poses.csv written, every frame invalid; check --board and "
+                            "--square-mm)")
+    annotated = None
+    if annotate_frames:
+        annotated = str(output_dir / ("annotated.mp4" if footage.is_video else "annotated"))
+    return {"frames": n, "valid": n_valid, "fps": footage.fps, "poses_csv": str(csv_path),
+            "annotated": annotated}

@@ -1,0 +1,111 @@
+"""The synthetic keypoint camera: the cue's corners projected with pixel noise."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+from drake_landing.cues import model as cue_model
+from drake_landing.cues.registry import make_cue
+from drake_landing.cues.settings import CueConfig
+from drake_landing.perception import camera_model, faults
+from drake_landing.perception.gimbal_frame import R_GC
+from drake_landing.perception.settings import CameraConfig
+from drake_landing.world.platform_path import PLATFORM_STATE_SIZE
+from drake_landing.world.platform_trajectory import X_WQ_from_state
+
+X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
+
+
+def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
+                      corners_Q: np.ndarray, width: int, height: int, max_range_m: float,
+                      noise_px: float, rng: np.random.Generator | None,
+                      occlusion_half_width_m: float = 0.0,
+                      distortion: np.ndarray | None = None) -> np.ndarray:
+    """(9, 2) pixel positions of the cue corners; NaN rows for corners out of the image or
+    behind the fault layer's occluding bar (half width occlusion_half_width_m, see
+    faults.occluded), and all NaN if the cue is beyond max_range_m, behind the camera or seen
+    from its back. distortion: OpenCV coefficients of a calibrated lens, applied to the
+    projections (the noise is the detector's, in the distorted image)."""
+    out = np.full((len(corners_Q), 2), np.nan)
+    X_CQ = X_WC.inverse() @ X_WQ
+    p_QC = X_CQ.inverse().translation()
+    if p_QC[2] >= 0 or np.linalg.norm(X_CQ.translation()) > max_range_m:
+        return out  # Behind the board, or too far.
+    p_C = X_CQ.multiply(corners_Q.T).T
+    in_front = p_C[:, 2] > 1e-3
+    uv = p_C[:, :2] / np.where(in_front, p_C[:, 2], 1.0)[:, None]
+    uv = uv * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+    if distortion is not None and np.any(distortion) and in_front.any():
+        uv[in_front] = camera_model.distort_points(uv[in_front], K, distortion)
+    if rng is not None and noise_px > 0:
+        uv = uv + rng.normal(0.0, noise_px, uv.shape)
+    inside = in_front & (uv[:, 0] >= 0) & (uv[:, 0] <= width - 1) & (uv[:, 1] >= 0) & (
+        uv[:, 1] <= height - 1)
+    if occlusion_half_width_m > 0:
+        inside &= ~faults.occluded(p_QC, corners_Q, occlusion_half_width_m,
+                                   cue_model.OCCLUSION_OFFSET_M)
+    out[inside] = uv[inside]
+    return out
+
+
+class KeypointCamera(LeafSystem):
+    """Projects the 9 inner corners of the cue through the same intrinsics and gimbal pose
+    as the rendered camera, adds Gaussian pixel noise, and drops corners outside the image or
+    beyond the configured range. Noise is drawn from (seed, frame index), so a run is
+    reproducible and the output is a pure function of time and inputs.
+
+    .. pydrake_system::
+
+        name: KeypointCamera
+        input_ports:
+        - X_WG
+        - platform_state
+        output_ports:
+        - keypoints
+
+    - ``X_WG`` (RigidTransform): the gimbal frame (from :class:`GimbalFrame`).
+    - ``platform_state`` (12): from :class:`PlatformTrajectory`.
+    - ``keypoints``: (9, 2) array, NaN rows for unseen corners.
+    """
+
+    def __init__(self, K: np.ndarray, camera: CameraConfig, cue: CueConfig, period_s: float,
+                 seed: int, occlusion_fraction: float = 0.0,
+                 distortion: np.ndarray | None = None):
+        super().__init__()
+        self._distortion = None if distortion is None else np.asarray(distortion, float)
+        plugin = make_cue(cue)
+        self._occlusion_half_width = 0.5 * occlusion_fraction * plugin.pattern_width_m
+        self._K = np.asarray(K, float)
+        self._camera = camera
+        self._corners_Q = plugin.points_Q
+        self._cue = cue
+        self._period = period_s
+        self._seed = seed
+        self._X_WG = self.DeclareAbstractInputPort("X_WG", AbstractValue.Make(RigidTransform()))
+        self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
+        self._output = self.DeclareAbstractOutputPort(
+            "keypoints", lambda: AbstractValue.Make(np.full((len(self._corners_Q), 2), np.nan)),
+            self._calc)
+
+    def X_WG_input_port(self):
+        return self._X_WG
+
+    def platform_state_input_port(self):
+        return self._platform
+
+    def keypoints_output_port(self):
+        return self._output
+
+    def _calc(self, context, output):
+        frame = int(round(context.get_time() / self._period))
+        rng = np.random.default_rng([self._seed, frame])
+        X_WC = self._X_WG.Eval(context) @ X_GC
+        X_WQ = X_WQ_from_state(self._platform.Eval(context), self._cue)
+        cam = self._camera
+        output.set_value(project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
+                                           cam.height, cam.keypoint_max_range_m,
+                                           cam.keypoint_noise_px, rng,
+                                           self._occlusion_half_width, self._distortion))

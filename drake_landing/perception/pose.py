@@ -1,0 +1,272 @@
+"""The cue's pose from its points in an image: PnP and the level-camera solve. Pure
+functions, no Drake systems.
+
+:func:`estimate_pose`: ``solvePnPRansac`` (first estimate, inliers), iterative
+Levenberg-Marquardt ``solvePnP``, then the paper's modified rotation: only the yaw is kept,
+and the level-camera 4-DoF problem (yaw, x, y, z) is solved by least squares, which removes
+the two-fold planar ambiguity that flips the yaw of a 6-DoF solution. The result is accepted
+only if its reprojection error is below a bound.
+
+Conventions: the camera C and the cue Q are right-down-forward (see
+:mod:`drake_landing.cues.model`). The pose is reported as the paper's distances from the
+camera to the cue origin in the cue frame: ``fwd`` (Z, along the cue's normal, > 0), ``side``
+(X, the cue origin to the right of the camera), ``vert`` (Y, the cue origin below the
+camera), and ``yaw`` (rad), the camera's heading relative to the cue's normal, positive when
+the camera is turned to the right (clockwise from above).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from drake_landing.perception.camera_model import project
+
+
+def rot_y(angle: float) -> np.ndarray:
+    """Rotation about the y axis (the cue's and camera's down axis) by an angle (rad)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+
+@dataclass
+class CuePose:
+    """One estimate: the camera relative to the cue (m, rad), its fit and corner count."""
+    fwd: float  # Z: camera to cue origin along the cue normal, m.
+    side: float  # X: cue origin to the right of the camera, m.
+    vert: float  # Y: cue origin below the camera, m.
+    yaw: float  # camera heading relative to the cue normal, rad, positive to the right.
+    reprojection_error_px: float  # RMS over the corners used.
+    n_corners: int
+    # The camera's roll (about its forward axis, right side down > 0) and pitch (about its
+    # right axis, nose up > 0) relative to the cue, rad: R_QC = Ry(yaw) Rx(pitch) Rz(roll).
+    # 0 by construction from the level-camera solve; measured by the 6-DoF one.
+    roll: float = 0.0
+    pitch: float = 0.0
+
+    def as_array(self) -> np.ndarray:
+        """[fwd, side, vert, yaw]."""
+        return np.array([self.fwd, self.side, self.vert, self.yaw])
+
+
+def pose_from_level_camera(yaw: float, p_QC: np.ndarray, rms: float, n: int) -> CuePose:
+    """The CuePose of a level-camera fit: yaw and the camera's position in the cue frame."""
+    return CuePose(fwd=-p_QC[2], side=-p_QC[0], vert=-p_QC[1], yaw=yaw,
+                   reprojection_error_px=rms, n_corners=n)
+
+
+def _level_translation(yaw: float, xn: np.ndarray, p_Q: np.ndarray) -> np.ndarray:
+    """Linear least squares for t_C with R_CQ = Ry(yaw)^T fixed; xn = normalized image
+    coordinates. Algebraic error: x_n (R p + t)_z = (R p + t)_x, likewise y."""
+    rp = p_Q @ rot_y(yaw)  # rows: (R_CQ p)^T with R_CQ = Ry(yaw)^T
+    n = len(p_Q)
+    A = np.zeros((2 * n, 3))
+    b = np.zeros(2 * n)
+    A[:n, 0], A[:n, 2] = 1.0, -xn[:, 0]
+    A[n:, 1], A[n:, 2] = 1.0, -xn[:, 1]
+    b[:n] = xn[:, 0] * rp[:, 2] - rp[:, 0]
+    b[n:] = xn[:, 1] * rp[:, 2] - rp[:, 1]
+    return np.linalg.lstsq(A, b, rcond=None)[0]
+
+
+def _residuals(params: np.ndarray, K, p_Q, uv, prior=None) -> np.ndarray:
+    yaw, t = params[0], params[1:]
+    r = (project(K, rot_y(yaw).T, t, p_Q) - uv).ravel()
+    if prior is None:
+        return r
+    yaw_prior, weight = prior
+    return np.append(r, weight * (yaw - yaw_prior))  # (np.r_ costs 10 x more here)
+
+
+def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
+                    yaw_seeds: list[float],
+                    prior: tuple[float, float] | None = None) -> tuple[float, np.ndarray, float]:
+    """4-DoF (yaw about the camera's vertical axis + translation) reprojection-error
+    minimization. Returns (yaw, t_C, rms px over the corners). Each seed gets a linear
+    translation and is refined by Levenberg-Marquardt; the lowest refined cost wins.
+    prior = (yaw, weight px/rad)
+    adds a Gaussian prior on the yaw (a tracker's prediction), MAP instead of ML."""
+    xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
+    best = None
+    # Multi-start: each seed is refined, and the lowest refined cost wins. Near eye level
+    # the two-fold planar ambiguity leaves two minima of similar initial cost; choosing on
+    # the unrefined cost picked the wrong one in a few frames out of a hundred.
+    # A few iterations from each seed tell the basins apart; only the winner is refined to
+    # convergence (the cost of a frame stays close to one solve).
+    tried = []
+    for yaw in yaw_seeds:
+        if any(abs(yaw - other) < 0.03 for other in tried):  # the same basin
+            continue
+        tried.append(yaw)
+        t = _level_translation(yaw, xn, p_Q)
+        if t[2] <= 0:
+            continue
+        x, cost = _refine_level(np.r_[yaw, t], K, p_Q, uv, prior, iterations=3)
+        if best is None or cost < best[0]:
+            best = (cost, x)
+    if best is None:
+        raise ValueError("no level-camera pose puts the cue in front of the camera")
+    x, _ = _refine_level(best[1], K, p_Q, uv, prior)
+    fit = _residuals(x, K, p_Q, uv)
+    rms = math.sqrt(float(fit @ fit) / len(p_Q))
+    return float(x[0]), x[1:], rms
+
+
+def _residuals_and_jacobian(x: np.ndarray, K, p_Q, uv, prior=None
+                            ) -> tuple[np.ndarray, np.ndarray]:
+    """The residuals of :func:`_residuals` and their analytic Jacobian (rows as r, columns
+    yaw, tx, ty, tz): p_C = Ry(yaw)^T p_Q + t, u = fx X / Z + cx, v = fy Y / Z + cy."""
+    c, s = math.cos(x[0]), math.sin(x[0])
+    px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
+    # Ry(yaw)^T p and its derivative in yaw.
+    X = c * px - s * pz + x[1]
+    Y = py + x[2]
+    Z = s * px + c * pz + x[3]
+    dX = -s * px - c * pz
+    dZ = c * px - s * pz
+    fx, fy = K[0, 0], K[1, 1]
+    iz = 1.0 / Z
+    n = len(p_Q)
+    m = 2 * n + (prior is not None)
+    r = np.empty(m)
+    J = np.zeros((m, 4))
+    r[0:2 * n:2] = fx * X * iz + K[0, 2] - uv[:, 0]
+    r[1:2 * n:2] = fy * Y * iz + K[1, 2] - uv[:, 1]
+    J[0:2 * n:2, 0] = fx * (dX * iz - X * dZ * iz * iz)
+    J[0:2 * n:2, 1] = fx * iz
+    J[0:2 * n:2, 3] = -fx * X * iz * iz
+    J[1:2 * n:2, 0] = -fy * Y * dZ * iz * iz
+    J[1:2 * n:2, 2] = fy * iz
+    J[1:2 * n:2, 3] = -fy * Y * iz * iz
+    if prior is not None:
+        yaw_prior, weight = prior
+        r[-1] = weight * (x[0] - yaw_prior)
+        J[-1, 0] = weight
+    return r, J
+
+
+def _refine_level(x: np.ndarray, K, p_Q, uv, prior, iterations: int = 30
+                  ) -> tuple[np.ndarray, float]:
+    """Levenberg-Marquardt on the level-camera residuals from x; (x, final cost). The
+    Jacobian is analytic (finite differences cost four more residual evaluations a step)."""
+    lam = 1e-3
+    r, J = _residuals_and_jacobian(x, K, p_Q, uv, prior)
+    cost = r @ r
+    for _ in range(iterations):
+        JTJ, JTr = J.T @ J, J.T @ r
+        while True:
+            delta = np.linalg.solve(JTJ + lam * np.diag(np.diag(JTJ) + 1e-12), -JTr)
+            x_new = x + delta
+            r_new, J_new = _residuals_and_jacobian(x_new, K, p_Q, uv, prior)
+            cost_new = r_new @ r_new
+            if cost_new < cost:
+                x, r, J, lam = x_new, r_new, J_new, max(lam / 10, 1e-9)
+                improved = cost - cost_new
+                cost = cost_new
+                break
+            lam *= 10
+            if lam > 1e8:
+                improved = 0.0
+                break
+        if improved < 1e-12 * max(cost, 1e-12) or np.abs(delta).max() < 1e-10:
+            break
+    return x, float(cost)
+
+
+def yaw_of(R_QC: np.ndarray) -> float:
+    """Heading of C relative to Q about the shared down axis (R_QC = Ry(yaw) if level)."""
+    return math.atan2(R_QC[0, 2], R_QC[2, 2])
+
+
+def yaw_pitch_roll_of(R_QC: np.ndarray) -> tuple[float, float, float]:
+    """(yaw, pitch, roll) rad with R_QC = Ry(yaw) Rx(pitch) Rz(roll): heading about the
+    cue's down axis, then nose up about the camera's right axis, then right side down about
+    its forward axis (the aerospace order in right-down-forward frames)."""
+    pitch = math.asin(float(np.clip(-R_QC[1, 2], -1.0, 1.0)))
+    return yaw_of(R_QC), pitch, math.atan2(R_QC[1, 0], R_QC[1, 1])
+
+
+def rotation_from_yaw_pitch_roll(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """R_QC = Ry(yaw) Rx(pitch) Rz(roll) (see yaw_pitch_roll_of)."""
+    cp, sp, cr, sr = math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+    R_x = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
+    R_z = np.array([[cr, -sr, 0.0], [sr, cr, 0.0], [0.0, 0.0, 1.0]])
+    return rot_y(yaw) @ R_x @ R_z
+
+
+@dataclass(frozen=True)
+class PoseParams:
+    """PnP acceptance limits, the level-camera switch and the yaw prior's noise scale."""
+    max_reprojection_error_px: float = 2.0
+    ransac_reprojection_px: float = 3.0
+    max_abs_yaw_rad: float = math.radians(80.0)
+    level_camera: bool = True
+    # Weight of a yaw prior (from the filter, while tracking): corner noise (px) over the
+    # prior's standard deviation (rad). At range the corners barely constrain the yaw and
+    # the side distance with it; the prior keeps both from wandering.
+    corner_noise_px: float = 0.3
+
+
+def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
+                  params: PoseParams = PoseParams(),
+                  yaw_prior: tuple[float, float] | None = None) -> CuePose | None:
+    """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
+    yaw_prior = (yaw, standard deviation) in rad, from a tracker: MAP level-camera solve."""
+    if len(uv) < 4 or np.any(~np.isfinite(uv)):
+        return None
+    obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
+    img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
+    ok, rvec, tvec, inliers = cv2.solvePnPRansac(
+        obj, img, K, None, flags=cv2.SOLVEPNP_IPPE,
+        reprojectionError=params.ransac_reprojection_px, iterationsCount=100, confidence=0.999)
+    if not ok or inliers is None or len(inliers) < 4 or not (
+            np.all(np.isfinite(rvec)) and np.all(np.isfinite(tvec))):
+        # RANSAC's minimal samples degenerate on a small, far board (and IPPE's can come
+        # back NaN with ok set, a board seen exactly head-on); every corner at once still
+        # fits (the reprojection check below stays the judge).
+        ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, flags=cv2.SOLVEPNP_IPPE)
+        if not ok or not (np.all(np.isfinite(rvec)) and np.all(np.isfinite(tvec))):
+            ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, flags=cv2.SOLVEPNP_ITERATIVE)
+        if not ok:
+            return None
+    # Refine on every corner: a grid from the detector is all right or all wrong, and the
+    # reprojection check below is what rejects a wrong one.
+    ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, rvec, tvec, useExtrinsicGuess=True,
+                                  flags=cv2.SOLVEPNP_ITERATIVE)
+    if not ok:
+        return None
+    R_CQ, _ = cv2.Rodrigues(rvec)
+    yaw6 = yaw_of(R_CQ.T)
+    roll = pitch = 0.0
+    if not params.level_camera:
+        # A camera that is not level (no gimbal): the full 6-DoF solution, its roll and
+        # pitch reported. The planar two-fold ambiguity is left to the solver's choice.
+        R_fit, t_fit = R_CQ, tvec.ravel()
+        yaw, pitch, roll = yaw_pitch_roll_of(R_CQ.T)
+        p_QC = -R_CQ.T @ t_fit
+    else:
+        # The modified rotation: the planar two-fold ambiguity gives a second yaw of the
+        # opposite sign, so seed both, plus head-on.
+        prior = None
+        if yaw_prior is not None:
+            prior = (yaw_prior[0], params.corner_noise_px / yaw_prior[1])
+        seeds = [yaw6, -yaw6, 0.0] + ([yaw_prior[0]] if yaw_prior is not None else [])
+        yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, seeds, prior)
+        R_fit = rot_y(yaw).T
+        p_QC = -rot_y(yaw) @ t_fit
+    errors = np.linalg.norm(project(K, R_fit, t_fit, p_Q) - uv, axis=1)
+    rms = float(np.sqrt(np.mean(errors**2)))
+    if errors.max() > 2 * params.max_reprojection_error_px:
+        return None
+    pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))
+    pose.roll, pose.pitch = roll, pitch
+    if not np.all(np.isfinite(pose.as_array())) or not math.isfinite(rms + roll + pitch):
+        return None  # never a NaN or Inf pose, whatever the corners were
+    if not (pose.fwd > 0 and abs(pose.yaw) < params.max_abs_yaw_rad
+            and pose.reprojection_error_px <= params.max_reprojection_error_px):
+        return None
+    return pose

@@ -1,0 +1,110 @@
+"""Loading a scenario: a YAML file plus override snippets, checked against the schema, the
+platform kind's defaults applied to what the scenario does not set, then validated.
+
+Loaded the way Drake's ``examples/hardware_sim`` loads its ``Scenario``: ``yaml_load_typed``
+from a file, then YAML override text merged on top. Before anything reaches it the raw YAML
+is checked against the schema (:func:`drake_landing.common.settings.check_raw`), so that a
+wrong key or a wrong type is a one-line :class:`ConfigError` naming the dotted field.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from drake_landing.common import paths
+from drake_landing.common.settings import (
+    ConfigError,
+    check_raw,
+    expand_dotted,
+    leaf_keys,
+    parse_yaml,
+    to_dict,
+)
+from drake_landing.scenario.schema import Scenario
+from drake_landing.scenario.validation import validate
+from drake_landing.world.settings import KIND_DEFAULTS
+
+
+def _load_onto(base: Scenario, data: dict) -> Scenario:
+    check_raw(data, Scenario)
+    if not data:
+        return base
+    text = yaml.safe_dump(data)
+    try:
+        return yaml_load_typed(schema=Scenario, data=text, defaults=base)
+    except Exception as e:  # Anything the structural check let through.
+        first_line = (str(e).strip().splitlines() or [type(e).__name__])[0]
+        raise ConfigError("", f"could not load scenario: {first_line}") from e
+
+
+def apply_kind_defaults(scenario: Scenario, given: set[str] = frozenset()) -> Scenario:
+    """Sets the platform kind's own defaults (world.settings.KIND_DEFAULTS) on every field
+    not in `given` (the dotted keys the scenario set): switching platform.kind alone gives
+    a scenario that loads and flies."""
+    for key, value in KIND_DEFAULTS.get(scenario.platform.kind, {}).items():
+        if key in given:
+            continue
+        section, name = key.split(".")
+        setattr(getattr(scenario, section), name, value)
+    return scenario
+
+
+def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
+                  *, validate_result: bool = True) -> Scenario:
+    """Loads a scenario from a YAML file (None: the defaults) plus override snippets, each
+    YAML text with dotted keys, e.g. ``'platform.speed_mps: 8.5'``; later ones win. Fields
+    the file and the overrides do not set take the platform kind's default where it has
+    one (``platform.kind: ship`` alone: a flight deck that fits the hull, an airborne
+    start); then every value is validated (a one-line :class:`ConfigError` naming the
+    field)."""
+    scenario = Scenario()
+    given: set[str] = set()
+    if filename is not None:
+        path = Path(filename)
+        if not path.is_file():
+            raise ConfigError("", f"scenario file not found: {path}")
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as e:
+            raise ConfigError("", f"cannot read scenario file {path}: "
+                                  f"{getattr(e, 'strerror', None) or e}") from None
+        if not text.strip():
+            raise ConfigError("", f"scenario file is empty: {path} (an empty scenario is "
+                                  "not the defaults by accident: write {} for those)")
+        data = expand_dotted(parse_yaml(text, str(path)))
+        scenario = _load_onto(scenario, data)
+        given |= leaf_keys(data)
+        calibration = scenario.camera.calibration
+        if calibration and not Path(calibration).is_absolute():
+            # A file the scenario names lives beside it.
+            scenario.camera.calibration = str(path.parent / calibration)
+    for text in overrides:
+        data = expand_dotted(parse_yaml(text, f"--set '{text}'"))
+        scenario = _load_onto(scenario, data)
+        given |= leaf_keys(data)
+    scenario = apply_kind_defaults(scenario, given)
+    if validate_result:
+        validate(scenario)
+    return scenario
+
+
+def scenario_to_dict(scenario: Scenario) -> dict:
+    """Plain-data form of the scenario (for result.json), round-trippable through YAML."""
+    return to_dict(scenario)
+
+
+def resolve_scenario_file(name: str | None) -> Path:
+    """A scenario argument as a file: a path, or a shipped scenario's name (None: the
+    default, the paper's Case 1)."""
+    if name is None:
+        return paths.scenario_path(paths.DEFAULT_SCENARIO)
+    path = Path(name)
+    if path.is_file():
+        return path
+    try:
+        return paths.scenario_path(name)
+    except FileNotFoundError:
+        raise ConfigError("", f"scenario file not found: {name}") from None

@@ -1,0 +1,380 @@
+"""Assembles the landing scene into one Drake Diagram.
+
+::
+
+    PlatformTrajectory ─platform_state─► PlatformGeometry ─► SceneGraph ◄─ UavGeometry ◄─┐
+                                                                │  ▲                     │
+                                               query_object     │  └── GimbalFrame ◄─────┤
+                                                                ▼                        │
+                                     RgbdSensor (on the gimbal), or WindowedCamera      │
+                                                           │ color_image (exported)      │
+                                                      CuePoseEstimator (0.1 s)           │
+                                                           │ cue_pose (exported)         │
+                                       ┌───────────────────┴──────────┐                  │
+                                 ScheduledPid (0.1 s) ─pid_command─► FlightModeSelector ◄┤
+                                       ▲ applied_command                │ (0.1 s)        │
+                                       └────────────── command ─────────┤ mode           │
+                                                                        ▼                │
+                                               Autopilot ──rotor_thrusts──► UavPlant ─state
+                                                              LandingMonitor ◄─┘ (witness)
+
+With ``camera.kind: keypoints`` a KeypointCamera (fed by the gimbal pose and the platform
+state) replaces the renderer and RgbdSensor. With ``control: script`` the scenario's
+open-loop ``commands`` (a zero-order hold of the listed steps) replace the PID and the mode
+selector. With ``camera.render_window`` a WindowedCamera renders the estimator's frames (a
+window around the cue while it is tracked, fed back from the estimator's ``cue_box``); the
+RgbdSensor stays for the exported whole ``color_image``. With ``controller.deck_filter_s``
+or ``heave_filter_s`` (a ship) a DeckMotionFilter sits between the estimator and the PID and
+mode selector (its ``deck_heave`` to the selector); the exported ``cue_pose`` stays the
+estimator's. With a distorting ``camera.calibration`` the renderers draw the lens's pinhole
+canvas and a LensDistortion (after any ImageDownsampler) gives the lens's image; with
+``record_video`` a FrameRecorder writes the estimator's frames.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import SceneGraph
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
+from pydrake.systems.sensors import RgbdSensor
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_landing.control.deck_motion_filter import DeckFilterParams, DeckMotionFilter
+from drake_landing.control.flight_mode_selector import FlightModeSelector
+from drake_landing.control.flight_modes import ModeParams
+from drake_landing.control.scheduled_pid import PidSetup, ScheduledPid
+from drake_landing.monitor.landing_monitor import LandingMonitor, TouchdownGeometry
+from drake_landing.perception import camera as camera_lib
+from drake_landing.perception import faults as faults_lib
+from drake_landing.perception.camera_faults import CameraFaults
+from drake_landing.perception.cue_pose_estimator import CuePoseEstimator, EstimatorSetup
+from drake_landing.perception.frame_recorder import FrameRecorder
+from drake_landing.perception.gimbal_frame import GimbalFrame
+from drake_landing.perception.image_downsampler import ImageDownsampler
+from drake_landing.perception.keypoint_camera import KeypointCamera
+from drake_landing.perception.lens_distortion import LensDistortion
+from drake_landing.perception.window_camera import WindowedCamera
+from drake_landing.scenario.schema import Scenario
+from drake_landing.vehicle.autopilot import Autopilot
+from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop
+from drake_landing.vehicle.geometry import UavGeometry
+from drake_landing.vehicle.plant import UavPlant
+from drake_landing.world.ground import add_ground
+from drake_landing.world.platform_geometry import PlatformGeometry
+from drake_landing.world.platform_path import PlatformPath
+from drake_landing.world.platform_trajectory import PlatformTrajectory
+from drake_landing.world.wind import Wind
+
+
+@dataclasses.dataclass
+class LandingDiagram:
+    """The built diagram and handles to its parts."""
+
+    diagram: Diagram
+    scene_graph: SceneGraph
+    plant: UavPlant
+    autopilot: Autopilot
+    platform: PlatformTrajectory
+    gimbal: GimbalFrame
+    camera: RgbdSensor | None  # None with camera.kind keypoints.
+    keypoint_camera: KeypointCamera | None
+    estimator: CuePoseEstimator
+    pid: System | None  # ScheduledPid, or the controller passed in; None with script.
+    selector: FlightModeSelector | None
+    monitor: LandingMonitor
+    uav_log: VectorLogSink
+    platform_log: VectorLogSink
+    command_log: VectorLogSink
+    estimate_log: VectorLogSink
+    mode_log: VectorLogSink | None
+    visualizer: object | None = None  # MeshcatVisualizer, when built with meshcat.
+    windowed_camera: WindowedCamera | None = None  # with camera.render_window
+    camera_faults: CameraFaults | None = None  # with frame faults on
+    frame_recorder: FrameRecorder | None = None  # with record_video
+    wind: Wind | None = None  # with wind
+    deck_filter: DeckMotionFilter | None = None  # with controller.deck/heave_filter_s
+
+
+def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
+    """Zero-order hold of the scenario's command steps (zero before the first step)."""
+    steps = scenario.commands
+    breaks, samples = [], []
+    if not steps or steps[0].t_s > 0:
+        breaks.append(0.0)
+        samples.append([0.0] * 4)
+    for s in steps:
+        breaks.append(s.t_s)
+        samples.append([s.roll_pct, s.pitch_pct, s.yaw_pct, s.throttle_pct])
+    end = max(scenario.duration_s, breaks[-1]) + 1.0
+    breaks.append(end)
+    samples.append(samples[-1])
+    return PiecewisePolynomial.ZeroOrderHold(breaks, np.array(samples).T)
+
+
+def build_landing_diagram(scenario: Scenario, *, meshcat=None,
+                          controller: System | None = None,
+                          record_video: str | Path | None = None) -> LandingDiagram:
+    """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer.
+    record_video: an .avi file to write the estimator's frames to (a FrameRecorder, the
+    rendered camera only; close it after the run: ``LandingDiagram.frame_recorder``).
+
+    controller: a system to fly instead of the scenario's ScheduledPid (closed loop only).
+    It needs an input port ``cue_pose`` (10, the estimator's output) and an output port
+    ``pid_command`` (4, % roll, pitch, yaw, throttle), like ScheduledPid; any of
+    ``applied_command`` (4), ``overridden`` (4), ``uav_state`` (12) and ``setpoint_offset``
+    (4) it declares is connected as for ScheduledPid. The flight mode selector still
+    supervises it (take-off, scanning, safety, landing)."""
+    if controller is not None and scenario.control != "closed_loop":
+        raise ValueError("a controller replaces the PID of control: closed_loop (this "
+                         f"scenario flies control: {scenario.control})")
+    builder = DiagramBuilder()
+    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
+    add_ground(scene_graph, sea=scenario.platform.kind == "ship")
+
+    platform = builder.AddNamedSystem(
+        "platform_trajectory", PlatformTrajectory(scenario.platform, scenario.duration_s,
+                                                  scenario.seed))
+    platform_geometry = builder.AddNamedSystem(
+        "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue,
+                                              scenario.faults))
+    builder.Connect(platform.platform_state_output_port(),
+                    platform_geometry.platform_state_input_port())
+    builder.Connect(platform_geometry.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(platform_geometry.source_id))
+
+    inner_loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
+    plant = builder.AddNamedSystem("uav_plant", UavPlant(inner_loop.model))
+    autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))
+    builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
+    builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
+
+    uav_geometry = builder.AddNamedSystem("uav_geometry", UavGeometry(scene_graph, scenario.uav))
+    builder.Connect(plant.state_output_port(), uav_geometry.uav_state_input_port())
+    builder.Connect(uav_geometry.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(uav_geometry.source_id))
+
+    gimbal = builder.AddNamedSystem("gimbal", GimbalFrame(scene_graph, scenario.camera))
+    builder.Connect(plant.state_output_port(), gimbal.uav_state_input_port())
+    builder.Connect(gimbal.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(gimbal.source_id))
+
+    cam = scenario.camera
+    K = camera_lib.opencv_camera_matrix(cam)
+    setup = EstimatorSetup.from_scenario(scenario, K)
+    sensor, keypoint_camera, windowed, camera_faults = None, None, None, None
+    recorder = None
+    if record_video is not None and cam.kind != "rendered":
+        raise ValueError("recording a video needs camera.kind rendered (got "
+                         f"{cam.kind!r})")
+    if cam.kind == "rendered":
+        camera_lib.add_renderer(scene_graph)
+        sensor = builder.AddNamedSystem("camera", camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
+        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+        lens = camera_lib.camera_lens(cam)
+        canvas_w, canvas_h = lens.canvas_width, lens.canvas_height
+
+        def to_estimator_image(image_port, prefix):
+            # Supersampled render -> averaged; a pinhole canvas -> the calibrated lens's image.
+            if cam.supersample > 1:
+                downsampler = builder.AddNamedSystem(
+                    prefix + "image_downsampler",
+                    ImageDownsampler(cam.supersample, canvas_w, canvas_h))
+                builder.Connect(image_port, downsampler.image_in_input_port())
+                image_port = downsampler.image_out_output_port()
+            if lens.distorted:
+                distortion = builder.AddNamedSystem(prefix + "lens_distortion",
+                                                    LensDistortion(lens))
+                builder.Connect(image_port, distortion.canvas_input_port())
+                image_port = distortion.color_image_output_port()
+            return image_port
+
+        image_port = to_estimator_image(sensor.color_image_output_port(), "")
+        builder.ExportOutput(image_port, "color_image")  # the whole frame
+        if cam.render_window:
+            windowed = builder.AddNamedSystem(
+                "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
+            builder.Connect(scene_graph.get_query_output_port(),
+                            windowed.query_object_input_port())
+            image_port = to_estimator_image(windowed.color_image_output_port(), "windowed_")
+            builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
+        if faults_lib.frame_faults_active(scenario.faults):
+            camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+                "image", scenario.faults, scenario.seed, scenario.outer_loop_period_s, K,
+                scenario.cue, cam.width, cam.height))
+            builder.Connect(image_port, camera_faults.frame_in_input_port())
+            image_port = camera_faults.frame_out_output_port()
+        estimator = builder.AddNamedSystem("cue_pose_estimator",
+                                           CuePoseEstimator(setup, source="image"))
+        builder.Connect(image_port, estimator.color_image_input_port())
+        if record_video is not None:
+            recorder = builder.AddNamedSystem(
+                "frame_recorder", FrameRecorder(record_video, scenario.outer_loop_period_s))
+            builder.Connect(image_port, recorder.color_image_input_port())
+        if windowed is not None:
+            builder.Connect(estimator.cue_box_output_port(), windowed.cue_box_input_port())
+    else:
+        keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
+            K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed,
+            scenario.faults.occlusion_fraction, setup.distortion))
+        builder.Connect(gimbal.X_WG_output_port(), keypoint_camera.X_WG_input_port())
+        builder.Connect(platform.platform_state_output_port(),
+                        keypoint_camera.platform_state_input_port())
+        keypoints_port = keypoint_camera.keypoints_output_port()
+        if faults_lib.frame_faults_active(scenario.faults):
+            camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+                "keypoints", scenario.faults, scenario.seed, scenario.outer_loop_period_s,
+                cue=scenario.cue))
+            builder.Connect(keypoints_port, camera_faults.frame_in_input_port())
+            keypoints_port = camera_faults.frame_out_output_port()
+        estimator = builder.AddNamedSystem("cue_pose_estimator",
+                                           CuePoseEstimator(setup, source="keypoints"))
+        builder.Connect(keypoints_port, estimator.keypoints_input_port())
+    if camera_faults is not None:
+        builder.Connect(camera_faults.frame_delivered_output_port(),
+                        estimator.frame_info_input_port())
+        builder.Connect(plant.state_output_port(), camera_faults.uav_state_input_port())
+        builder.Connect(platform.platform_state_output_port(),
+                        camera_faults.platform_state_input_port())
+    wind = None
+    if scenario.wind.speed_mps > 0 or scenario.wind.gust_amplitude_mps > 0:
+        wind = builder.AddNamedSystem("wind", Wind(scenario.wind, scenario.duration_s,
+                                                   scenario.seed))
+        builder.Connect(wind.wind_velocity_output_port(), plant.wind_velocity_input_port())
+    builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
+    builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
+
+    pid, selector, mode_log, deck_filter = None, None, None, None
+    period = scenario.outer_loop_period_s
+    control_pose_port = estimator.cue_pose_output_port()
+    if scenario.control == "closed_loop" and (scenario.controller.deck_filter_s > 0
+                                              or scenario.controller.heave_filter_s > 0):
+        deck_filter = builder.AddNamedSystem(
+            "deck_motion_filter", DeckMotionFilter(DeckFilterParams.from_scenario(scenario)))
+        builder.Connect(estimator.cue_pose_output_port(), deck_filter.cue_pose_in_input_port())
+        builder.Connect(plant.state_output_port(), deck_filter.uav_state_input_port())
+        control_pose_port = deck_filter.cue_pose_output_port()
+    if scenario.control == "closed_loop":
+        if controller is None:
+            pid = builder.AddNamedSystem("scheduled_pid",
+                                         ScheduledPid(PidSetup.from_scenario(scenario)))
+        else:
+            for name, kind in (("cue_pose", "input"), ("pid_command", "output")):
+                has = controller.HasInputPort if kind == "input" else controller.HasOutputPort
+                if not has(name):
+                    raise ValueError(f"the controller {controller.get_name()!r} has no "
+                                     f"{kind} port named {name!r}")
+            pid = builder.AddSystem(controller)
+        selector = builder.AddNamedSystem(
+            "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
+        builder.Connect(control_pose_port, pid.GetInputPort("cue_pose"))
+        builder.Connect(control_pose_port, selector.cue_pose_input_port())
+        builder.Connect(pid.GetOutputPort("pid_command"), selector.pid_command_input_port())
+        sources = {"applied_command": selector.command_output_port(),
+                   "overridden": selector.overridden_output_port(),
+                   "uav_state": plant.state_output_port()}
+        for name, source in sources.items():
+            if pid.HasInputPort(name):
+                builder.Connect(source, pid.GetInputPort(name))
+        if pid.HasOutputPort("platform_velocity"):
+            builder.Connect(pid.GetOutputPort("platform_velocity"),
+                            selector.platform_velocity_input_port())
+        if pid.HasInputPort("frame_age"):
+            builder.Connect(estimator.frame_age_output_port(), pid.GetInputPort("frame_age"))
+        if pid.HasOutputPort("disturbance_tilt"):
+            builder.Connect(pid.GetOutputPort("disturbance_tilt"),
+                            selector.disturbance_tilt_input_port())
+        builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
+        if deck_filter is not None:
+            builder.Connect(deck_filter.deck_heave_output_port(),
+                            selector.deck_heave_input_port())
+        command_port = selector.command_output_port()
+        mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
+        mode_log.set_name("mode_log")
+        builder.ExportOutput(selector.mode_output_port(), "mode")
+        # Unconnected in a landing (zero offset); loop_analysis steps it.
+        if pid.HasInputPort("setpoint_offset"):
+            builder.ExportInput(pid.GetInputPort("setpoint_offset"), "setpoint_offset")
+    else:
+        commands = builder.AddNamedSystem("commands",
+                                          TrajectorySource(command_schedule(scenario)))
+        command_port = commands.get_output_port()
+    builder.Connect(command_port, autopilot.command_input_port())
+
+    monitor = builder.AddNamedSystem(
+        "landing_monitor", LandingMonitor(TouchdownGeometry.from_scenario(scenario)))
+    builder.Connect(plant.state_output_port(), monitor.uav_state_input_port())
+    builder.Connect(platform.platform_state_output_port(), monitor.platform_state_input_port())
+
+    uav_log = LogVectorOutput(plant.state_output_port(), builder, period)
+    uav_log.set_name("uav_log")
+    platform_log = LogVectorOutput(platform.platform_state_output_port(), builder, period)
+    platform_log.set_name("platform_log")
+    command_log = LogVectorOutput(command_port, builder, period)
+    command_log.set_name("command_log")
+    estimate_log = LogVectorOutput(estimator.cue_pose_output_port(), builder, period)
+    estimate_log.set_name("estimate_log")
+
+    builder.ExportOutput(plant.state_output_port(), "uav_state")
+    builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
+
+    visualizer = None
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
+
+    diagram = builder.Build()
+    diagram.set_name("drake_landing")
+    return LandingDiagram(diagram=diagram, scene_graph=scene_graph, plant=plant,
+                          autopilot=autopilot, platform=platform, gimbal=gimbal,
+                          camera=sensor, keypoint_camera=keypoint_camera, estimator=estimator,
+                          pid=pid, selector=selector, monitor=monitor, uav_log=uav_log,
+                          platform_log=platform_log, command_log=command_log,
+                          estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
+                          windowed_camera=windowed, camera_faults=camera_faults,
+                          frame_recorder=recorder, wind=wind,
+                          deck_filter=deck_filter)
+
+
+def initial_uav_state(scenario: Scenario) -> np.ndarray:
+    """On the ground at (initial.forward_m, initial.side_m) from the pad centre in the
+    platform frame at t = 0, yawed initial.yaw_deg from the platform's heading."""
+    p0 = PlatformPath(scenario.platform, scenario.duration_s, scenario.seed).state(0.0)
+    heading = p0[3]
+    fwd, side = scenario.initial.forward_m, scenario.initial.side_m
+    x = np.zeros(STATE_SIZE)
+    x[0] = p0[0] + math.cos(heading) * fwd - math.sin(heading) * side
+    x[1] = p0[1] + math.sin(heading) * fwd + math.cos(heading) * side
+    x[2] = scenario.uav.body_size_m[2] / 2  # Resting on the ground (z = 0).
+    x[5] = heading + math.radians(scenario.initial.yaw_deg)
+    if scenario.initial.altitude_m > 0:
+        # Airborne, flying with the platform's mean velocity (its course and speed, not the
+        # deck's oscillation).
+        x[2] = scenario.initial.altitude_m
+        speed = scenario.platform.speed_mps if scenario.platform.kind == "ship" else 0.0
+        x[6], x[7] = speed * math.cos(heading), speed * math.sin(heading)
+    return x
+
+
+def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scenario) -> None:
+    """Puts the UAV at the scenario's initial state in the root context."""
+    plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
+    plant_context.SetContinuousState(initial_uav_state(scenario))
+
+
+
+def make_simulator(landing: LandingDiagram, scenario: Scenario):
+    """A Simulator configured from scenario.simulator, with the initial conditions set. The
+    context's accuracy is set too: the LandingMonitor's witness functions need it."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+    simulator = Simulator(landing.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    context.SetAccuracy(scenario.simulator.accuracy)
+    set_initial_conditions(landing, context, scenario)
+    return simulator

@@ -1,0 +1,243 @@
+"""The ship-landing study's parts (no sweeps here: ``analysis/ship_landing.py`` runs them):
+the cell grid, a cell's summary from its runs, the markdown table, and why a deck-fixed cue
+is worse: the level-camera estimate of a board that rolls and pitches with the deck."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+
+import numpy as np
+
+from drake_landing.control.flight_modes import forward_setpoint_m, vertical_setpoint_m
+from drake_landing.cues import model as cue_model
+from drake_landing.cues.registry import make_cue
+from drake_landing.perception import camera as camera_lib
+from drake_landing.perception import pose as pnp
+from drake_landing.perception.cue_pose_estimator import EstimatorSetup
+from drake_landing.perception.keypoint_camera import X_GC, project_keypoints
+from drake_landing.scenario.schema import Scenario
+from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL
+from drake_landing.world.platform_trajectory import X_WQ_from_state
+from drake_landing.world.sea_state import DeckMotion, ShipParams
+
+SEA_STATES = (3, 4, 5)
+SPEEDS_MPS = (2.5, 5.0, 7.5)
+
+
+def cell_overrides(sea_state: int, speed_mps: float, stabilized: bool) -> list[str]:
+    """The scenario overrides of one cell (on the shipped ship scenario)."""
+    return [f"platform.sea_state: {sea_state}", f"platform.speed_mps: {speed_mps}",
+            f"cue.stabilized: {'true' if stabilized else 'false'}", "camera.kind: keypoints"]
+
+
+def _percentile(values, q):
+    values = [v for v in values if v is not None]
+    return float(np.percentile(values, q)) if values else None
+
+
+def cell_summary(rows: list[dict]) -> dict:
+    """A cell's numbers from its runs.csv rows (``monte_carlo.read_runs``): runs, landed
+    (within the threshold), safe (landed, closing speed and deck attitude within limits),
+    touched down at all, landing error and touchdown closing speed percentiles, the largest
+    deck roll and pitch at touchdown, and the share of frames with a valid estimate."""
+    touched = [r for r in rows if r["touchdown_surface"] is not None]
+    landed = [r for r in rows if r["landed"]]
+    safe = [r for r in rows if r.get("safe_touchdown")]
+    closing = [-r["touchdown_relative_vz_mps"] for r in touched
+               if r["touchdown_relative_vz_mps"] is not None]
+    frames = sum((r["sim_time_s"] or 0.0) / 0.1 for r in rows)
+    valid = sum(r["valid_estimates"] or 0 for r in rows)
+    return {
+        "runs": len(rows), "landed": len(landed), "safe": len(safe), "touched_down": len(touched),
+        "safe_rate": len(safe) / len(rows) if rows else None,
+        "landing_error_p50_m": _percentile([r["landing_error_m"] for r in touched], 50),
+        "landing_error_p95_m": _percentile([r["landing_error_m"] for r in touched], 95),
+        "closing_speed_p50_mps": _percentile(closing, 50),
+        "closing_speed_max_mps": max(closing) if closing else None,
+        "deck_roll_max_deg": max((abs(r["touchdown_deck_roll_deg"]) for r in touched
+                                  if r["touchdown_deck_roll_deg"] is not None), default=None),
+        "deck_pitch_max_deg": max((abs(r["touchdown_deck_pitch_deg"]) for r in touched
+                                   if r["touchdown_deck_pitch_deg"] is not None), default=None),
+        "valid_frame_share": valid / frames if frames else None,
+        "failed_runs": sum(bool(r["error"]) for r in rows),
+    }
+
+
+def _cm(v):
+    return "-" if v is None else f"{100 * v:.1f}"
+
+
+def _num(v, fmt="{:.2f}"):
+    return "-" if v is None else fmt.format(v)
+
+
+def markdown(cells: list[dict]) -> str:
+    """The study's table: per sea state and speed, each cue mounting's safe landings, landing
+    error and touchdown closing speed."""
+    lines = ["Per cell: safe / runs (landed within the threshold, closing speed and deck "
+             "attitude within the limits); landing error p50 / p95 (cm, every touchdown); "
+             "touchdown closing speed p50 / max (m/s); share of frames with a valid estimate.",
+             "", "| sea state | speed | cue | safe | landed | error p50 / p95 (cm) | "
+             "closing p50 / max (m/s) | max deck roll / pitch (deg) | valid frames |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for c in cells:
+        s = c["summary"]
+        lines.append(
+            f"| {c['sea_state']} | {c['speed_mps']:g} m/s | "
+            f"{'stabilised' if c['stabilized'] else 'deck-fixed'} | {s['safe']} / {s['runs']} "
+            f"({_num(100 * s['safe_rate'] if s['safe_rate'] is not None else None, '{:.0f}')} %)"
+            f" | {s['landed']} | {_cm(s['landing_error_p50_m'])} / "
+            f"{_cm(s['landing_error_p95_m'])} | {_num(s['closing_speed_p50_mps'])} / "
+            f"{_num(s['closing_speed_max_mps'])} | {_num(s['deck_roll_max_deg'], '{:.1f}')} / "
+            f"{_num(s['deck_pitch_max_deg'], '{:.1f}')} | "
+            f"{_num(100 * s['valid_frame_share'] if s['valid_frame_share'] is not None else None, '{:.0f}')} % |")  # noqa: E501
+    return "\n".join(lines) + "\n"
+
+
+def sea_state_table(scenario: Scenario, sea_states=SEA_STATES, speeds=SPEEDS_MPS,
+                    seed: int = 0) -> list[dict]:
+    """The deck motion each cell flies in (the model's significant single amplitudes, 2
+    sigma): wave height and period at the model scale, hull heave, roll, pitch, the pad's
+    heave and vertical speed."""
+    out = []
+    for ss in sea_states:
+        for speed in speeds:
+            p = copy.deepcopy(scenario.platform)
+            p.sea_state, p.speed_mps = ss, speed
+            motion = DeckMotion(ShipParams.from_platform(p), seed)
+            out.append({"sea_state": ss, "speed_mps": speed, "hs_m": motion.hs_m,
+                        "tp_s": motion.tp_s, **motion.significant_amplitudes()})
+    return out
+
+
+def hover_uav_state(scenario: Scenario, platform_state: np.ndarray) -> np.ndarray:
+    """The UAV at its hover point: level, on the ship's heading, the camera at the forward
+    and vertical setpoints from the cue's mean (level) place."""
+    cue_level = copy.deepcopy(scenario.cue)
+    cue_level.stabilized = True
+    X_WQ = X_WQ_from_state(platform_state, cue_level)
+    fwd, vert = forward_setpoint_m(scenario), vertical_setpoint_m(scenario)
+    yaw = platform_state[3]
+    c, s = math.cos(yaw), math.sin(yaw)
+    p_cue = X_WQ.translation()
+    cam = p_cue - np.array([c * fwd, s * fwd, -vert])
+    x = np.zeros(12)
+    x[0] = cam[0] - scenario.camera.offset_forward_m * c
+    x[1] = cam[1] - scenario.camera.offset_forward_m * s
+    x[2] = cam[2] - scenario.camera.offset_up_m
+    x[5] = yaw
+    return x
+
+
+def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float = 0.3,
+                              frames: int = 20, seed: int = 0) -> list[dict]:
+    """Why the deck-fixed cue is worse, frame by frame: the UAV at its hover point, the deck
+    at rest at (roll, pitch) deg, the cue's corners projected (with noise_px of pixel noise,
+    `frames` draws) and solved by the estimator's level-camera PnP, for the stabilised and
+    the deck-fixed board. Errors are against the level truth the controllers need (the
+    camera relative to the board's centre in the ship's level heading frame). Returns per
+    (mounting, roll, pitch): the share of frames accepted and the mean absolute fwd, side,
+    vert (m) and yaw (deg) errors of the accepted ones; and with the acceptance checks off,
+    the level fit's RMS reprojection error (px) and its mean absolute errors (``fit_*``):
+    how far a rolled or pitched board is from what the 4-DoF model can explain."""
+    from drake_landing.perception.gimbal_frame import X_WG_from_state
+    K = camera_lib.opencv_camera_matrix(scenario.camera)
+    setup = EstimatorSetup.from_scenario(scenario, K)
+    rng = np.random.default_rng(seed)
+    unchecked = dataclasses.replace(setup.pose, max_reprojection_error_px=1e9,
+                                    max_abs_yaw_rad=math.pi)
+    out = []
+    for stabilized in (True, False):
+        cue = copy.deepcopy(scenario.cue)
+        cue.stabilized = stabilized
+        corners_Q = make_cue(cue).points_Q
+        for roll_deg, pitch_deg in attitudes_deg:
+            state = np.zeros(PLATFORM_STATE_SIZE)
+            state[2] = scenario.platform.deck_height_m
+            state[ROLL], state[PITCH] = math.radians(roll_deg), math.radians(pitch_deg)
+            x = hover_uav_state(scenario, state)
+            X_WC = X_WG_from_state(x, scenario.camera) @ X_GC
+            level = copy.deepcopy(cue)
+            level.stabilized = True
+            truth = cue_model.relative_pose(X_WC, X_WQ_from_state(state, level))
+            X_WQ = X_WQ_from_state(state, cue)
+            errors, fit_errors, fit_rms, accepted = [], [], [], 0
+            for _ in range(frames):
+                uv = project_keypoints(K, X_WC, X_WQ, corners_Q, scenario.camera.width,
+                                       scenario.camera.height, 1e3, noise_px, rng)
+                fit = pnp.estimate_pose(K, setup.corners_Q, uv, unchecked)
+                if fit is not None:
+                    fit_rms.append(fit.reprojection_error_px)
+                    fit_errors.append(np.abs(fit.as_array() - truth))
+                pose = pnp.estimate_pose(K, setup.corners_Q, uv, setup.pose)
+                if pose is None:
+                    continue
+                accepted += 1
+                errors.append(np.abs(pose.as_array() - truth))
+            mean = np.mean(errors, axis=0) if errors else np.full(4, np.nan)
+            fit_mean = np.mean(fit_errors, axis=0) if fit_errors else np.full(4, np.nan)
+            out.append({"stabilized": stabilized, "roll_deg": roll_deg, "pitch_deg": pitch_deg,
+                        "accepted_share": accepted / frames,
+                        "fwd_error_m": float(mean[0]), "side_error_m": float(mean[1]),
+                        "vert_error_m": float(mean[2]),
+                        "yaw_error_deg": float(math.degrees(mean[3])),
+                        "fit_rms_px": float(np.mean(fit_rms)) if fit_rms else math.nan,
+                        "fit_side_error_m": float(fit_mean[1]),
+                        "fit_vert_error_m": float(fit_mean[2]),
+                        "fit_yaw_error_deg": float(math.degrees(fit_mean[3]))})
+    return out
+
+
+def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
+                 dt: float = 0.01) -> dict:
+    """Why land in a lull, on the sea model alone: a descent (the autopilot's first-order
+    vertical loop at the landing throttle, from the hover height above the pad's mean)
+    started at every 0.1 s of `seeds` seeded records, judged by the safe-touchdown limits;
+    all starts against those in a lull of the cue's heave (the mode selector's test, on the
+    exact heave and a 0.2 s smoothed rate). Returns the unsafe shares and what made them."""
+    p, k, lim = scenario.platform, scenario.controller, scenario.landing
+    v_cmd = k.landing_throttle_pct * 0.01 * scenario.autopilot.max_vertical_speed_mps
+    gain = scenario.autopilot.vertical_speed_gain_per_s
+    start_height = k.hover_height_m - scenario.uav.body_size_m[2] / 2
+    cue_aft = p.pad_aft_m - scenario.cue.forward_offset_m
+    counts = {"all": [0, 0, 0, 0, 0], "lull": [0, 0, 0, 0, 0]}  # n, unsafe, vz, pitch, roll
+    t = np.arange(0.0, duration_s, dt)
+    a_mean = 1.0 - math.exp(-dt / max(k.heave_filter_s, dt))
+    a_rate = 1.0 - math.exp(-dt / 0.2)
+    for seed in range(seeds):
+        m = DeckMotion(ShipParams.from_platform(p), seed)
+        heave, pitch, roll = m.hull_history(t)
+        pad_z = heave + p.pad_aft_m * np.sin(pitch)
+        cue_z = heave + cue_aft * np.sin(pitch)
+        pad_vz = np.gradient(pad_z, t)
+        mean = np.zeros_like(cue_z)
+        rate = np.zeros_like(cue_z)
+        raw_rate = np.gradient(cue_z, t)
+        for i in range(1, len(t)):
+            mean[i] = mean[i - 1] + a_mean * (cue_z[i] - mean[i - 1])
+            rate[i] = rate[i - 1] + a_rate * (raw_rate[i] - rate[i - 1])
+        for i0 in range(int(20.0 / dt), len(t) - int(5.0 / dt), int(0.1 / dt)):
+            z, vz, i = start_height, 0.0, i0
+            while z > pad_z[i] and i < len(t) - 1:
+                vz += max(gain * (v_cmd - vz), -9.81) * dt
+                z += vz * dt
+                i += 1
+            fails = (pad_vz[i] - vz > lim.max_touchdown_vz_mps,
+                     abs(math.degrees(pitch[i])) > lim.max_deck_pitch_deg,
+                     abs(math.degrees(roll[i])) > lim.max_deck_roll_deg)
+            quiet = (abs(cue_z[i0] - mean[i0]) <= k.landing_quiet_heave_m
+                     and abs(rate[i0]) <= k.landing_quiet_rate_mps)
+            for name, on in (("all", True), ("lull", quiet)):
+                if on:
+                    c = counts[name]
+                    c[0] += 1
+                    c[1] += any(fails)
+                    for j, f in enumerate(fails):
+                        c[2 + j] += f
+    return {name: {"starts": c[0], "unsafe_share": c[1] / c[0] if c[0] else None,
+                   "closing_share": c[2] / c[0] if c[0] else None,
+                   "pitch_share": c[3] / c[0] if c[0] else None,
+                   "roll_share": c[4] / c[0] if c[0] else None}
+            for name, c in counts.items()}

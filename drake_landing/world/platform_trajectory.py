@@ -1,0 +1,72 @@
+"""The moving vehicle's trajectory as a Drake source system."""
+
+from __future__ import annotations
+
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_landing.cues import model as cue_model
+from drake_landing.cues.settings import CueConfig
+from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, YAW, PlatformPath
+from drake_landing.world.settings import PlatformConfig
+
+
+class PlatformTrajectory(LeafSystem):
+    """Pose and velocity of the pad centre (on the pad surface) as functions of time.
+
+    .. pydrake_system::
+
+        name: PlatformTrajectory
+        output_ports:
+        - platform_state
+        - X_WP
+
+    - ``platform_state`` (12): ``[x, y, z (m), yaw (rad), vx, vy, vz (m/s), yaw_rate
+      (rad/s), roll, pitch (rad), roll_rate, pitch_rate (rad/s)]`` in the world frame (the
+      deck's roll and pitch zero but on a ship).
+    - ``X_WP`` (RigidTransform): the platform frame P (x forward, z up) in the world.
+    """
+
+    def __init__(self, config: PlatformConfig, duration_s: float, seed: int = 0):
+        super().__init__()
+        self._path = PlatformPath(config, duration_s, seed)
+        self._state = self.DeclareVectorOutputPort(
+            "platform_state", BasicVector(PLATFORM_STATE_SIZE), self._calc_state,
+            prerequisites_of_calc={self.time_ticket()})
+        self._pose = self.DeclareAbstractOutputPort(
+            "X_WP", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose,
+            prerequisites_of_calc={self.time_ticket()})
+
+    @property
+    def path(self) -> PlatformPath:
+        return self._path
+
+    def platform_state_output_port(self):
+        return self._state
+
+    def X_WP_output_port(self):
+        return self._pose
+
+    def _calc_state(self, context, output):
+        output.SetFromVector(self._path.state(context.get_time()))
+
+    def _calc_pose(self, context, output):
+        output.set_value(X_WP_from_state(self._path.state(context.get_time())))
+
+
+def X_WP_from_state(platform_state) -> RigidTransform:
+    """The pad centre's pose in the world from a platform state vector (the deck's roll and
+    pitch included)."""
+    return RigidTransform(RollPitchYaw(platform_state[ROLL], platform_state[PITCH],
+                                       platform_state[YAW]), platform_state[:3])
+
+
+def X_WQ_from_state(platform_state, cue: CueConfig) -> RigidTransform:
+    """The cue frame Q in the world: fixed to the deck, or on its stabilised mount (centred
+    where the deck carries it, vertical and level: only the platform's yaw)."""
+    X_WQ = X_WP_from_state(platform_state) @ cue_model.X_PQ(cue)
+    if not cue.stabilized:
+        return X_WQ
+    return RigidTransform(RollPitchYaw(0.0, 0.0, platform_state[YAW]).ToRotationMatrix()
+                          @ cue_model.R_PQ, X_WQ.translation())
