@@ -18,7 +18,7 @@ from drake_landing.cues.settings import CueConfig
 from drake_landing.perception import camera_model, faults
 from drake_landing.perception import pose as pnp
 from drake_landing.perception.camera_faults import CameraFaults
-from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.perception.settings import FaultsConfig
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.world.settings import WindConfig

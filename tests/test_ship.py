@@ -25,7 +25,7 @@ from drake_landing.monitor.landing_monitor import (
     evaluate,
     relative_to_pad,
 )
-from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram
 from drake_landing.sim.run import RunOptions, run

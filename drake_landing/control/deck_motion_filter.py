@@ -5,14 +5,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_landing.control.scheduled_pid import alpha_beta_gains
-from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
-from drake_landing.scenario.schema import Scenario
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
 
 # State: [initialized, cue x, y (world, m), its velocity vx, vy (m/s), the cue height's
 # mean (m), the last raw height (m), its rate, smoothed (m/s)].

@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_landing.control import flight_modes
-from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 

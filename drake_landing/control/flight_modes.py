@@ -39,19 +39,25 @@ Modes (the paper's, plus the take-off that precedes them):
 The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
 TRACKING). Each axis of the override is ``PID`` (the PID's command), ``SET`` (the override
 value) or ``AT_MOST`` (min of the PID's command and the value).
+
+Size: the modes, their transitions and the landing decision they share stay in one module,
+so that the selector reads as one state machine.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from drake_landing.common.constants import GRAVITY_MPS2
-from drake_landing.perception.cue_pose_estimator import I
-from drake_landing.scenario.schema import Scenario
+from drake_landing.perception.cue_pose import I
 from drake_landing.vehicle.dynamics import drag_coefficients
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
 
 TAKEOFF, SCANNING, TRACKING, DIRECTIONAL, COLLISION, LANDING = range(6)
 MODE_NAMES = ("takeoff", "scanning", "tracking", "directional", "collision", "landing")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
@@ -19,9 +20,11 @@ from drake_landing.control.flight_modes import (
     platform_velocity,
     vertical_setpoint_m,
 )
-from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
-from drake_landing.scenario.schema import Scenario
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
 
 AXES = ("roll", "pitch", "yaw", "throttle")
 # Per-axis diagnostics: [level, p, i, d] x 4.

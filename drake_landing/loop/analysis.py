@@ -44,7 +44,7 @@ from drake_landing.control.flight_modes import platform_velocity
 from drake_landing.control.scheduled_pid import PidSetup, alpha_beta_gains, drag_feedforward, errors
 from drake_landing.control.settings import PidGains
 from drake_landing.perception import pose_filter
-from drake_landing.perception.cue_pose_estimator import CUE_POSE_SIZE, I
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.scenario.schema import Scenario
 from drake_landing.vehicle.autopilot import Autopilot
 from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, drag_coefficients

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.systems.framework import (
@@ -14,7 +15,6 @@ from pydrake.systems.framework import (
 )
 
 from drake_landing.cues.registry import make_cue
-from drake_landing.scenario.schema import Scenario
 from drake_landing.vehicle.dynamics import STATE_SIZE
 from drake_landing.world.platform_path import (
     PITCH,
@@ -27,6 +27,9 @@ from drake_landing.world.platform_path import (
 )
 from drake_landing.world.sea_state import angular_velocity, rotation_rpy
 from drake_landing.world.settings import deck_x_range_m
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
 
 # The witness fires this far below first contact, so a UAV resting on the ground at the start
 # (exactly at contact) is "above" until it really sinks.

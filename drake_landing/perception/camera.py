@@ -21,7 +21,7 @@ from pydrake.systems.sensors import CameraInfo, RgbdSensor
 from drake_landing.perception.calibration import CameraCalibration, read_calibration
 from drake_landing.perception.camera_model import camera_matrix_from_info
 from drake_landing.perception.gimbal_frame import R_GC
-from drake_landing.perception.lens_distortion import LensCanvas, lens_canvas
+from drake_landing.perception.lens import LensCanvas, lens_canvas
 from drake_landing.perception.settings import CameraConfig, camera_vertical_fov_rad
 
 RENDERER_NAME = "vtk"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -16,13 +17,12 @@ from drake_landing.cues.registry import make_cue
 from drake_landing.perception import camera_model, pose_filter
 from drake_landing.perception import pose as pnp
 from drake_landing.perception.calibration import read_calibration
-from drake_landing.scenario.schema import Scenario
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
-CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
-                   "px_offset_y", "corner_count", "reprojection_error_px")
-CUE_POSE_SIZE = len(CUE_POSE_FIELDS)
-I = {name: i for i, name in enumerate(CUE_POSE_FIELDS)}  # Index of each field.
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
+
 _TRACK_SIZE = 6  # [has_box, u_min, v_min, u_max, v_max, frames since the last valid one]
 # After this many frames without the cue the filter's window is stale: restart it.
 FILTER_STALE_FRAMES = 3

@@ -15,6 +15,7 @@ import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
@@ -29,8 +30,11 @@ from drake_landing.perception.calibration import (
     image_files,
     read_calibration,
 )
-from drake_landing.perception.cue_pose_estimator import CuePoseEstimator, EstimatorSetup, I
-from drake_landing.scenario.schema import Scenario
+from drake_landing.perception.cue_pose import I
+from drake_landing.perception.cue_pose_estimator import CuePoseEstimator, EstimatorSetup
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
 
 POSE_COLUMNS = ("frame", "file", "t", "valid", "fwd", "side", "vert", "yaw",
                 "reprojection_error_px", "roll", "pitch", "points")

@@ -70,7 +70,7 @@ class CameraConfig:
 
     def _validate_calibration(self, name: str) -> None:
         from drake_landing.perception.calibration import CalibrationError, read_calibration
-        from drake_landing.perception.lens_distortion import lens_canvas  # cv2, when used
+        from drake_landing.perception.lens import lens_canvas  # cv2, when used
 
         try:
             calib = read_calibration(self.calibration)

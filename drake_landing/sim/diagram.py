@@ -141,7 +141,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                                                   scenario.seed))
     platform_geometry = builder.AddNamedSystem(
         "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue,
-                                              scenario.faults))
+                                              scenario.faults.occlusion_fraction,
+                                              scenario.faults.distractor))
     builder.Connect(platform.platform_state_output_port(),
                     platform_geometry.platform_state_input_port())
     builder.Connect(platform_geometry.geometry_pose_output_port(),

@@ -12,7 +12,7 @@ import numpy as np
 
 from drake_landing.cues import model as cue_model
 from drake_landing.monitor.landing_monitor import relative_to_pad
-from drake_landing.perception.cue_pose_estimator import I
+from drake_landing.perception.cue_pose import I
 from drake_landing.perception.gimbal_frame import X_WG_from_state
 from drake_landing.perception.keypoint_camera import X_GC
 from drake_landing.world.platform_trajectory import X_WQ_from_state

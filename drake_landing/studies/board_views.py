@@ -32,7 +32,7 @@ from pydrake.systems.sensors import CameraInfo
 
 from drake_landing.common.geometry_util import add_visual
 from drake_landing.cues.base import PANEL_RGBA, SQUARE_RGBA
-from drake_landing.perception.lens_distortion import DistortionRemap, lens_canvas
+from drake_landing.perception.lens import DistortionRemap, lens_canvas
 
 # The black squares are this thin (m) in front of the white panel: thin enough that their
 # sides, seen obliquely, stay well under a tenth of a pixel at calibration distances.

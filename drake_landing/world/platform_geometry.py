@@ -11,7 +11,6 @@ from drake_landing.common.paths import MODELS_PACKAGE, resolve_model_url
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
 from drake_landing.cues.settings import CueConfig
-from drake_landing.perception.settings import FaultsConfig
 from drake_landing.world.platform_path import PLATFORM_STATE_SIZE
 from drake_landing.world.platform_trajectory import X_WP_from_state, X_WQ_from_state
 from drake_landing.world.settings import PlatformConfig, deck_x_range_m
@@ -50,29 +49,30 @@ class PlatformGeometry(FramePoseSource):
     """
 
     def __init__(self, scene_graph, platform: PlatformConfig, cue: CueConfig,
-                 faults: FaultsConfig | None = None):
+                 occlusion_fraction: float = 0.0, distractor: bool = False):
         super().__init__(scene_graph, "platform", "platform", "platform_state",
                          PLATFORM_STATE_SIZE)
         self._cue = cue
         self._cue_frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame("cue"))
         self._register(scene_graph, platform, cue)
-        if faults is not None:
-            self._register_faults(scene_graph, cue, faults)
+        self._register_faults(scene_graph, cue, occlusion_fraction, distractor)
 
-    def _register_faults(self, sg, cue: CueConfig, faults: FaultsConfig) -> None:
-        """The fault layer's scene: a vertical bar in front of the cue covering
-        occlusion_fraction of its squares' width, and a 5 x 5 distractor board beside it."""
+    def _register_faults(self, sg, cue: CueConfig, occlusion_fraction: float,
+                         distractor: bool) -> None:
+        """The fault layer's scene (faults.occlusion_fraction, faults.distractor): a vertical
+        bar in front of the cue covering occlusion_fraction of its pattern's width, and a
+        5 x 5 distractor board beside it."""
         src, frame = self._source_id, self._cue_frame_id
         X_PQ = RigidTransform()  # on the cue's own frame
         panel = cue_model.panel_size_m(cue)
-        if faults.occlusion_fraction > 0:
-            width = faults.occlusion_fraction * make_cue(cue).pattern_width_m
+        if occlusion_fraction > 0:
+            width = occlusion_fraction * make_cue(cue).pattern_width_m
             thickness = 0.02
             add_visual(sg, src, frame, "occluding_bar", Box(width, panel, thickness),
                        X_PQ @ RigidTransform([0, 0, -cue_model.OCCLUSION_OFFSET_M
                                               - thickness / 2]), POST_RGBA,
                        label=LABEL_PLATFORM)
-        if faults.distractor:
+        if distractor:
             side = (cue_model.DISTRACTOR_SQUARES + 2 * cue_model.MARGIN_SQUARES) * cue.square_m
             X_PD = X_PQ @ RigidTransform(list(cue_model.DISTRACTOR_OFFSET_Q))
             add_visual(sg, src, frame, "distractor_board",

@@ -1,0 +1,77 @@
+"""The package's shape: one subpackage per block, dependencies one way (import-linter's
+contracts in pyproject.toml), each block saying what it is and what it may import, and no
+module over 500 lines without a reason at its top."""
+
+import ast
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGE = REPO / "drake_landing"
+MAX_LINES = 500
+
+
+def _layers() -> list[list[str]]:
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["importlinter"]
+    contract = next(c for c in config["contracts"] if c["type"] == "layers")
+    return [[name.strip() for name in layer.replace(":", "|").split("|")]
+            for layer in contract["layers"]]
+
+
+def _lint(root: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-c", "import sys; from importlinter.cli import lint_imports; "
+         "sys.exit(lint_imports(no_cache=True, no_logo=True))"],
+        cwd=root, capture_output=True, text=True, timeout=300,
+        env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin"})
+
+
+def test_the_import_contracts_hold():
+    proc = _lint(REPO)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "2 kept, 0 broken" in proc.stdout
+
+
+@pytest.mark.parametrize("importer,imported", [
+    ("common/frames.py", "drake_landing.sim.diagram"),         # a helper importing upwards
+    ("perception/pose.py", "drake_landing.perception.cue_pose_estimator"),  # a pure core
+])
+def test_an_import_against_the_direction_breaks_them(tmp_path, importer, imported):
+    shutil.copytree(PACKAGE, tmp_path / "drake_landing",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(REPO / "pyproject.toml", tmp_path)
+    module = tmp_path / "drake_landing" / importer
+    module.write_text(module.read_text() + f"\nimport {imported}  # noqa\n")
+    proc = _lint(tmp_path)
+    assert proc.returncode != 0 and "BROKEN" in proc.stdout, proc.stdout
+
+
+def test_every_block_is_a_layer_and_says_what_it_may_import():
+    layers = _layers()
+    blocks = [p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file()]
+    rank = {name: i for i, layer in enumerate(layers) for name in layer}
+    for block in blocks:
+        assert block in rank, f"{block} is not in the layers contract"
+        doc = ast.get_docstring(ast.parse((PACKAGE / block / "__init__.py").read_text()))
+        assert doc and len(doc.splitlines()[0]) > 20, f"{block}: no docstring saying what it is"
+        may = [line for line in doc.split("\n\n") if line.startswith("May import:")]
+        assert may, f"{block}: its docstring does not say what it may import"
+        named = [w.strip(",.") for w in may[0].split() if w.count(".") >= 1
+                 and w.startswith("drake_landing.") and len(w.strip(",.").split(".")) == 2]
+        for other in named:
+            assert rank[other.split(".")[1]] > rank[block], (
+                f"{block} says it may import {other}, a layer above or beside it")
+
+
+def test_no_module_over_500_lines_without_a_reason():
+    for path in PACKAGE.rglob("*.py"):
+        lines = path.read_text().count("\n")
+        if lines > MAX_LINES:
+            doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+            assert "Size:" in doc, (f"{path.relative_to(REPO)} has {lines} lines and no "
+                                    "'Size:' reason in its docstring")
