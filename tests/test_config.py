@@ -162,3 +162,49 @@ def test_bad_input_files_exit_2_with_one_line(tmp_path, capsys, monkeypatch):
     assert status == 2 and len(err) == 1 and "missing model files" in err[0]
     assert "cue_checkerboard_4x4.png" in err[0]
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("kind", ("straight", "s_pattern", "circle", "stationary", "ship"))
+def test_every_platform_kind_switched_alone_loads_and_lands(kind, tmp_path):
+    """The defaults, or the default scenario file, with only platform.kind changed: the
+    kind's own defaults fill what the other kinds' values would trip (a ship's flight deck
+    and airborne start, a stationary platform's speed), and the UAV lands."""
+    from drake_landing.sim.run import run_landing
+    for k, base in enumerate((None, paths.scenario_path(paths.DEFAULT_SCENARIO))):
+        s = load_scenario(base, [f"platform.kind: {kind}", "camera.kind: keypoints"])
+        assert s.platform.kind == kind
+        result = run_landing(s, tmp_path / str(k), figures=False, quiet=True)
+        assert result["landed"], (kind, base, result["termination"])
+
+
+def test_kind_defaults_yield_to_values_given_with_or_after_the_kind():
+    ship = load_scenario(None, ["platform.kind: ship"])
+    assert (ship.platform.vehicle_length_m, ship.initial.altitude_m) == (2.0, 1.75)
+    given = load_scenario(None, ["platform.kind: ship\nplatform.vehicle_length_m: 1.5"])
+    assert given.platform.vehicle_length_m == 1.5
+    later = load_scenario(None, ["platform.kind: ship", "initial.altitude_m: 2.0"])
+    assert later.initial.altitude_m == 2.0
+    # Set before the kind changed (by the file): the new kind's default replaces it ...
+    stationary = load_scenario(paths.scenario_path("ship_ss4_5mps"),
+                               ["platform.kind: stationary"])
+    assert stationary.platform.speed_mps == 0.0
+    # ... but a field the new kind has no default of keeps the file's value.
+    assert stationary.platform.vehicle_length_m == 2.0
+    # The resolved scenario reloads to itself (runs are reproducible from result.json).
+    dumped = scenario_to_dict(stationary)
+    import yaml
+    assert scenario_to_dict(load_scenario(None, [yaml.safe_dump(dumped)])) == dumped
+
+
+@pytest.mark.parametrize("override,suggestion", [
+    ("platform.speed: 1.0", "did you mean platform.speed_mps?"),
+    ("camera.filter_window: 5", "did you mean estimator.filter_window?"),
+    ("platfrom.kind: ship", "did you mean platform?"),
+    ("controller.pitch_levels: [{kp: 1, kd: 1, kii: 0}]", "did you mean "
+                                                           "controller.pitch_levels[0].ki?"),
+])
+def test_an_unknown_key_suggests_the_nearest_known_one(override, suggestion):
+    with pytest.raises(ConfigError) as info:
+        load_scenario(None, [override])
+    message = str(info.value)
+    assert "unknown key" in message and suggestion in message and "\n" not in message

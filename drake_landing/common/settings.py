@@ -92,16 +92,16 @@ def _type_name(value) -> str:
 
 
 def suggest_key(key: str, path: str, fields, root_schema=None) -> str:
-    """' (did you mean X?)' for an unknown key: the nearest key at the same level, else a
-    key of that name elsewhere in the root schema; '' when nothing is near."""
-    near = difflib.get_close_matches(str(key), list(fields), n=1, cutoff=0.6)
-    parent = path.rsplit(".", 1)[0] if "." in path else ""
-    if near:
-        return f" (did you mean {parent + '.' if parent else ''}{near[0]}?)"
+    """' (did you mean X?)' for an unknown key: a key of that very name in another section
+    of the root schema, else the nearest key at the same level; '' when nothing is near."""
     if root_schema is not None:
         elsewhere = [k for k in dotted_keys(root_schema) if k.rsplit(".", 1)[-1] == str(key)]
         if elsewhere:
             return f" (did you mean {elsewhere[0]}?)"
+    near = difflib.get_close_matches(str(key), list(fields), n=1, cutoff=0.5)
+    parent = path.rsplit(".", 1)[0] if "." in path else ""
+    if near:
+        return f" (did you mean {parent + '.' if parent else ''}{near[0]}?)"
     return ""
 
 

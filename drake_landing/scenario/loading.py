@@ -42,8 +42,7 @@ def _load_onto(base: Scenario, data: dict) -> Scenario:
 
 def apply_kind_defaults(scenario: Scenario, given: set[str] = frozenset()) -> Scenario:
     """Sets the platform kind's own defaults (world.settings.KIND_DEFAULTS) on every field
-    not in `given` (the dotted keys the scenario set): switching platform.kind alone gives
-    a scenario that loads and flies."""
+    not in `given`: switching platform.kind alone gives a scenario that loads and flies."""
     for key, value in KIND_DEFAULTS.get(scenario.platform.kind, {}).items():
         if key in given:
             continue
@@ -55,13 +54,17 @@ def apply_kind_defaults(scenario: Scenario, given: set[str] = frozenset()) -> Sc
 def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
                   *, validate_result: bool = True) -> Scenario:
     """Loads a scenario from a YAML file (None: the defaults) plus override snippets, each
-    YAML text with dotted keys, e.g. ``'platform.speed_mps: 8.5'``; later ones win. Fields
-    the file and the overrides do not set take the platform kind's default where it has
-    one (``platform.kind: ship`` alone: a flight deck that fits the hull, an airborne
-    start); then every value is validated (a one-line :class:`ConfigError` naming the
-    field)."""
+    YAML text with dotted keys, e.g. ``'platform.speed_mps: 8.5'``; later ones win.
+
+    The platform kind's own defaults (``world.settings.KIND_DEFAULTS``: a stationary
+    platform's zero speed, a ship's flight deck and airborne start) apply to the fields
+    not set since the kind was last changed: in the layer (the file, or an override) that
+    changed ``platform.kind`` or after it. So ``--set 'platform.kind: ship'`` on any
+    scenario gives a ship that flies, while a value given with or after the kind is kept
+    (and validated). Then every value is validated (a one-line :class:`ConfigError`
+    naming the field)."""
     scenario = Scenario()
-    given: set[str] = set()
+    layers: list[tuple[str, str]] = []  # (YAML text, where it came from)
     if filename is not None:
         path = Path(filename)
         if not path.is_file():
@@ -74,17 +77,21 @@ def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
         if not text.strip():
             raise ConfigError("", f"scenario file is empty: {path} (an empty scenario is "
                                   "not the defaults by accident: write {} for those)")
-        data = expand_dotted(parse_yaml(text, str(path)))
+        layers.append((text, str(path)))
+    layers += [(text, f"--set '{text}'") for text in overrides]
+    given: set[str] = set()  # the fields set since the platform kind last changed
+    for k, (text, where) in enumerate(layers):
+        data = expand_dotted(parse_yaml(text, where))
+        kind_before = scenario.platform.kind
         scenario = _load_onto(scenario, data)
+        if scenario.platform.kind != kind_before:
+            given = set()
         given |= leaf_keys(data)
-        calibration = scenario.camera.calibration
-        if calibration and not Path(calibration).is_absolute():
-            # A file the scenario names lives beside it.
-            scenario.camera.calibration = str(path.parent / calibration)
-    for text in overrides:
-        data = expand_dotted(parse_yaml(text, f"--set '{text}'"))
-        scenario = _load_onto(scenario, data)
-        given |= leaf_keys(data)
+        if k == 0 and filename is not None:
+            calibration = scenario.camera.calibration
+            if calibration and not Path(calibration).is_absolute():
+                # A file the scenario names lives beside it.
+                scenario.camera.calibration = str(Path(filename).parent / calibration)
     scenario = apply_kind_defaults(scenario, given)
     if validate_result:
         validate(scenario)
