@@ -1,14 +1,14 @@
 """Every cue plug-in through the same rendered accuracy, range and occlusion study, one
-table, so a user can choose (issue [J]).
+table, so a user can choose.
 
     python analysis/cue_comparison.py --output DIR [--poses 180] [--seed 0]
                                       [--set 'camera.supersample: 2' ...]
 
-For each registered cue kind (``drake_landing.cues.CUES``): the [B] validation
-(``vision_study.validate``: random known poses at 1-25 m, tracked estimates without the
+For each registered cue kind (``drake_landing.cues.CUES``): the vision validation
+(``studies.vision.validate``: random known poses at 1-25 m, tracked estimates without the
 filter, median absolute errors per distance bin), the head-on detection range
-(``vision_study.max_range``), and the share of poses within 10 m that still give a pose with
-the top-left quarter of the pattern painted over (``vision_study.occlusion_trial``), with
+(``studies.vision.max_range``), and the share of poses within 10 m that still give a pose with
+the top-left quarter of the pattern painted over (``studies.vision.occlusion_trial``), with
 that pose's median forward error. Writes ``DIR/cue_comparison.json`` and
 ``DIR/cue_comparison.md``.
 """

@@ -6,7 +6,7 @@ point, validated against the full nonlinear diagram.
 
 Writes DIR/margins.json ({"loops": [...], "validation": [...]}), DIR/margins.md, and per axis
 DIR/bode_<axis>.png and DIR/nyquist_<axis>.png (all levels and speeds overlaid), and
-DIR/step_level<k>_<speed>mps.png for the validation. See drake_landing.loop_analysis for
+DIR/step_level<k>_<speed>mps.png for the validation. See drake_landing.loop.analysis for
 the model (Drake Linearize of the plant + autopilot, zero-order hold, one frame of latency,
 the estimator's FIR filter, the ScheduledPid of each level).
 """

@@ -6,8 +6,7 @@ thresholds, time to reach the threshold and landing error.
 
 One landing per (speed, threshold, seed) from the shipped straight_*.yaml scenarios (the
 seed changes the keypoint noise); writes DIR/landing_table.json and DIR/landing_table.md
-beside the paper's Table 2. Monte-Carlo studies with randomized initial conditions are issue
-[D]'s.
+beside the paper's Table 2. The randomized study is analysis/landing_accuracy.py.
 """
 
 from __future__ import annotations

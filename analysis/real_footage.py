@@ -1,4 +1,4 @@
-"""The real-footage tools measured against rendered ground truth (issue [K]).
+"""The real-footage tools measured against rendered ground truth.
 
     python analysis/real_footage.py --output DIR [--views 16] [--seeds 4]
 

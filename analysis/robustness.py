@@ -17,7 +17,7 @@ the flight modes do not use it).
 
 Then ``--vision-frames`` (2000) single rendered frames through the estimator, each with one
 image fault, the cue out of view, or the cue occluded, and the distractor board always in
-the scene (``drake_landing.vision_study.fault_sweep``): the false poses the estimator itself
+the scene (``drake_landing.studies.vision.fault_sweep``): the false poses the estimator itself
 accepts, frame by frame (``vision_fault_sweep`` in robustness.json). ``--only vision`` runs
 just that.
 """

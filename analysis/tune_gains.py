@@ -1,6 +1,6 @@
 """Search PID gains of one axis level for the widest loop that keeps the margins targets
 (gain margin >= 6 dB, phase margin >= 45 deg by default) at every operating speed, with the
-latency and the filter in the loop (drake_landing.loop_analysis).
+latency and the filter in the loop (drake_landing.loop.analysis).
 
     python analysis/tune_gains.py --axis pitch --level 2 [--set KEY: VALUE ...]
 

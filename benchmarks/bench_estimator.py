@@ -7,7 +7,7 @@ findChessboardCorners, cornerSubPix, solvePnPRansac + solvePnP, as a first proto
 do), the estimator's full-frame search (no track), and its crop path (seeded with the box of
 the corners seen from 5 % further away, as while tracking). Also frames with no cue in view
 (the camera turned away), where a full-frame search costs the most; the crop path with a
-lens's distortion removed from the points (issue [K]); and the offline estimator
+lens's distortion removed from the points; and the offline estimator
 (``python -m drake_landing.estimate``'s ``OfflineEstimator``: colour conversion and the
 CuePoseEstimator's update, tracking) over a rendered straight approach, 12 m to 2 m. Prints
 median, 95th percentile and maximum ms per frame, and each median as a ratio of the

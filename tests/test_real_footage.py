@@ -1,4 +1,4 @@
-"""Issue [K]: calibration, undistortion and the estimator on recorded footage.
+"""Calibration, undistortion and the estimator on recorded footage.
 
 Ground truth comes from Drake's renderer: board views at known intrinsics (and a known
 OpenCV distortion, applied to the render), and flown approaches recorded by the simulator

@@ -79,7 +79,7 @@ def test_window_pixels_and_estimates_equal_the_full_frame(renderer, pose):
     assert full is not None and windowed is not None
     np.testing.assert_allclose(windowed.as_array()[:3], full.as_array()[:3], atol=1e-3)
     assert windowed.yaw == pytest.approx(full.yaw, abs=math.radians(0.05))
-    # And both are the cue's pose (the 720p accuracy of [B]).
+    # And both are the cue's pose (the 720p accuracy of the vision validation).
     assert abs(full.fwd - truth[0]) < 0.02 * truth[0]
 
 

@@ -6,7 +6,7 @@
 each view's fate (used with its reprojection error, or why it was rejected: no complete
 board, blurred, another size, an outlier) and writes the OpenCV FileStorage YAML that
 ``python -m drake_landing.estimate --calibration`` and the ``camera.calibration`` scenario key
-read (see :mod:`drake_landing.calibration`). Exit status 2 with one line on bad input.
+read (see :mod:`drake_landing.perception.calibration`). Exit status 2 with one line on bad input.
 """
 
 from __future__ import annotations

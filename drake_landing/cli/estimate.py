@@ -4,7 +4,7 @@
     python -m drake_landing.estimate frames/ --calibration cam.yaml --board 9x6 \\
         --square-mm 25 --no-level-camera --output out/
 
-Runs the simulator's own :class:`~drake_landing.cue_pose_estimator.CuePoseEstimator` (the
+Runs the simulator's own :class:`~drake_landing.perception.cue_pose_estimator.CuePoseEstimator` (the
 same detector, undistortion with the calibration, pose solver and filter), frame by frame,
 its periodic update driven at the footage's frame rate. Writes
 

@@ -12,7 +12,7 @@ from drake_landing.vehicle.dynamics import STATE_SIZE
 
 class FlightModeSelector(LeafSystem):
     """Chooses, every period_s, between take-off, scanning, tracking and the safety modes
-    (see :mod:`drake_landing.flight_modes`), and applies its overrides to the PID's command.
+    (see :mod:`drake_landing.control.flight_modes`), and applies its overrides to the PID's command.
 
     .. pydrake_system::
 

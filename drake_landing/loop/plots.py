@@ -1,4 +1,4 @@
-"""Bode and Nyquist figures of drake_landing.loop_analysis models (plotting only: the
+"""Bode and Nyquist figures of drake_landing.loop.analysis models (plotting only: the
 frequency responses come from the models)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Camera calibration from chessboard views, and the calibration file (issue [K]).
+"""Camera calibration from chessboard views, and the calibration file.
 
 Pure functions (no Drake): :func:`calibrate` runs OpenCV's chessboard calibration on a set
 of views (intrinsics and distortion, Zhang's method as ``cv2.calibrateCamera`` implements

@@ -46,7 +46,7 @@ class CameraFaults(LeafSystem):
     """Applies ``faults`` to the frames on their way to the estimator, on the outer-loop
     tick: frame drops and blackouts (no frame that tick), constant and random latency
     (whole frames; a late frame never overtakes a newer one), and for images the camera's
-    degradations (:func:`drake_landing.faults.degrade_image`: motion blur from the UAV's
+    degradations (:func:`drake_landing.perception.faults.degrade_image`: motion blur from the UAV's
     velocity relative to the cue, exposure, Gaussian and salt-and-pepper noise, JPEG). A tick
     without a frame delivers a black image, or all-NaN keypoints, which the estimator reports
     as invalid. Seeded from (seed, frame): reproducible.

@@ -18,6 +18,19 @@ from drake_landing.perception.settings import CameraConfig, EstimatorConfig, Fau
 from drake_landing.vehicle.settings import AutopilotParams, UavParams
 from drake_landing.world.settings import PlatformConfig, WindConfig
 
+# The meaning of each field of Drake's SimulatorConfig, the scenario's `simulator` section
+# (a pydrake struct: it carries no comments of its own).
+SIMULATOR_FIELDS = {
+    "integration_scheme": "Drake's integrator: runge_kutta3, implicit_euler, ...",
+    "max_step_size": "the integrator's largest (with error control off: every) step",
+    "accuracy": "error control's target accuracy; also how finely a touchdown witness is "
+                "located",
+    "use_error_control": "false: fixed steps of max_step_size",
+    "start_time": "the simulation's start time",
+    "target_realtime_rate": "0: as fast as possible (--meshcat sets 1)",
+    "publish_every_time_step": "Drake's deprecated force-publish switch (leave false)",
+}
+
 
 @dataclass
 class InitialConfig:
@@ -55,13 +68,13 @@ class Scenario:
     duration_s: float = 30.0  # the run ends at this time if it has not touched down
     outer_loop_period_s: float = 0.1  # camera, estimator, flight modes and PID tick
     uav: UavParams = field(default_factory=UavParams)  # the vehicle
-    autopilot: AutopilotParams = field(default_factory=AutopilotParams)  # its inner loop
+    autopilot: AutopilotParams = field(default_factory=AutopilotParams)  # the UAV's inner loop
     platform: PlatformConfig = field(default_factory=PlatformConfig)  # the moving platform
     cue: CueConfig = field(default_factory=CueConfig)  # the visual cue
     camera: CameraConfig = field(default_factory=CameraConfig)  # the gimballed camera
-    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)  # the cue pose
-    controller: ControllerConfig = field(default_factory=ControllerConfig)  # outer loop
-    landing: LandingConfig = field(default_factory=LandingConfig)  # the box, safe limits
+    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)  # the cue's pose
+    controller: ControllerConfig = field(default_factory=ControllerConfig)  # PIDs and modes
+    landing: LandingConfig = field(default_factory=LandingConfig)  # the landing box
     initial: InitialConfig = field(default_factory=InitialConfig)  # the UAV's start
     monte_carlo: MonteCarloConfig = field(default_factory=MonteCarloConfig)  # sweep draws
     faults: FaultsConfig = field(default_factory=FaultsConfig)  # camera faults

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -297,7 +298,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
         mode_log.set_name("mode_log")
         builder.ExportOutput(selector.mode_output_port(), "mode")
-        # Unconnected in a landing (zero offset); loop_analysis steps it.
+        # Unconnected in a landing (zero offset); drake_landing.loop steps it.
         if pid.HasInputPort("setpoint_offset"):
             builder.ExportInput(pid.GetInputPort("setpoint_offset"), "setpoint_offset")
     else:
@@ -379,3 +380,27 @@ def make_simulator(landing: LandingDiagram, scenario: Scenario):
     context.SetAccuracy(scenario.simulator.accuracy)
     set_initial_conditions(landing, context, scenario)
     return simulator
+
+
+def graphviz_dot(landing: LandingDiagram, max_depth: int = 1) -> str:
+    """The built diagram's Graphviz DOT (Drake's ``GetGraphvizString``) with its system ids
+    renumbered in order of appearance: the ids count every system the process has made, so
+    the same diagram gets the same text in any process (docs/diagram.dot)."""
+    text = landing.diagram.GetGraphvizString(max_depth=max_depth)
+    ids: dict[str, str] = {}
+
+    def renumber(match: re.Match) -> str:
+        return match.group(1) + ids.setdefault(match.group(2), str(len(ids)))
+
+    text = re.sub(r"(\b(?:digraph _|cluster|clusters|s))(\d+)", renumber, text)
+    # Drake lists the connections in an order that varies between processes: sort them.
+    lines, out, edges = text.splitlines(), [], []
+    for line in lines + [""]:
+        if " -> " in line:
+            edges.append(line)
+            continue
+        out += sorted(edges, key=lambda e: [int(n) if n.isdigit() else n
+                                            for n in re.split(r"(\d+)", e)])
+        edges = []
+        out.append(line)
+    return "\n".join(out[:-1]) + "\n"

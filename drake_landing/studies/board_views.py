@@ -1,10 +1,10 @@
 """Rendered views of a checkerboard from any camera pose, through any calibrated lens.
 
-Ground truth for the calibration and real-footage tools (issue [K]): a SceneGraph holding
+Ground truth for the calibration and real-footage tools: a SceneGraph holding
 only a flat checkerboard (OpenCV's pattern: cols x rows inner corners, a one-square white
 margin, the top-left square black, as the cue), rendered by Drake's VTK engine from camera
 poses that need not be level, at known intrinsics, optionally supersampled and then distorted
-by OpenCV's lens model (:mod:`drake_landing.lens_distortion`).
+by OpenCV's lens model (:mod:`drake_landing.perception.lens_distortion`).
 
 Frames: the board frame B has its origin at the centre of the inner-corner grid, x right,
 y down, z into the board (the cue frame Q's convention); the camera C is right-down-forward.

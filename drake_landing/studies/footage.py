@@ -1,4 +1,4 @@
-"""Measurements of the real-footage tools against rendered ground truth (issue [K]).
+"""Measurements of the real-footage tools against rendered ground truth.
 
 Shared by ``tests/test_real_footage.py`` and ``analysis/real_footage.py``: calibration views
 of a board rendered through a known lens, how well a calibration recovers that lens (each

@@ -28,7 +28,7 @@ from drake_landing.world.platform_trajectory import X_WQ_from_state
 
 class CueRenderer:
     """Renders grey frames of the cue seen from relative poses (fwd, side, vert, yaw) in the
-    estimator's convention (drake_landing.vision)."""
+    estimator's convention (drake_landing.perception.pose)."""
 
     def __init__(self, scenario: Scenario | None = None, overrides: list[str] = ()):
         base = ["platform.kind: stationary", "platform.speed_mps: 0", "camera.kind: rendered",

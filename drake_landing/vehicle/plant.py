@@ -35,7 +35,7 @@ def UavPlant_(T):
         - ``wind_velocity`` (3, m/s, world frame): the air's velocity, which the drag acts
           relative to; optional, still air if unconnected.
         - ``state`` (12): ``[p_WB (m), rpy (rad), v_WB (m/s), w_WB_B (rad/s)]``, see
-          :mod:`drake_landing.uav_dynamics`.
+          :mod:`drake_landing.vehicle.dynamics`.
         """
 
         def _construct(self, model: RigidBodyModel, converter=None):

@@ -9,7 +9,7 @@ t = 0, constant acceleration up to the cruise speed, then constant speed. The fo
   A 2 pi / wavelength);
 - ``stationary``: no motion;
 - ``ship``: straight, under way at the cruise speed from t = 0, the deck heaving, pitching
-  and rolling (drake_landing.sea_state).
+  and rolling (drake_landing.world.sea_state).
 
 The pad centre moves in the horizontal plane at the deck height (a ship's deck about it);
 ``platform_state`` returns ``[x, y, z, yaw, vx, vy, vz, yaw_rate, roll, pitch, roll_rate,

@@ -6,7 +6,7 @@ wave height and modal period of the NATO sea-state table (full scale, below), Fr
 by ``platform.froude_scale`` = lambda: lengths x lambda, times x sqrt(lambda), angles kept.
 At the default lambda = 1/4 the 0.91 m pad is a 3.7 m landing spot (a small ship's spot for
 a Camcopter-class VTOL UAV), the default 10 m x 2 m hull a 40 m x 8 m patrol vessel, and the
-issue's 5 m/s ship speed 10 m/s (19 kn), a usual speed for recovering aircraft. Sea state 4
+5 m/s ship speed 10 m/s (19 kn), a usual speed for recovering aircraft. Sea state 4
 (Hs 1.88 m, Tp 8.8 s) becomes Hs 0.47 m, Tp 4.4 s.
 
 The ship: each wave component excites heave, pitch and roll at the encounter frequency
