@@ -1,5 +1,6 @@
 """A non-editable install finds models/ and scenarios/ as package data, away from the tree."""
 
+import shutil
 import site
 import subprocess
 import sys
@@ -33,7 +34,11 @@ def test_non_editable_install_in_a_temporary_venv(tmp_path):
     # drake_landing itself from the source tree as a regular (non-editable) wheel.
     ours = [sysconfig.get_paths()["purelib"], *site.getsitepackages()]
     (site_dir / "_outer_deps.pth").write_text("\n".join(dict.fromkeys(ours)) + "\n")
-    subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps", str(REPO)],
+    # From a copy: building a wheel in place leaves build/ in the checkout.
+    source = tmp_path / "source"
+    shutil.copytree(REPO, source, ignore=shutil.ignore_patterns(
+        ".git", "build", "runs", "*.egg-info", "__pycache__", ".*_cache"))
+    subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps", str(source)],
                    check=True, timeout=600)
     run_dir = tmp_path / "elsewhere"
     run_dir.mkdir()

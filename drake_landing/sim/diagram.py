@@ -61,6 +61,7 @@ from drake_landing.perception.keypoint_camera import KeypointCamera
 from drake_landing.perception.lens_distortion import LensDistortion
 from drake_landing.perception.window_camera import WindowedCamera
 from drake_landing.scenario.schema import Scenario
+from drake_landing.sim.replay import ChaseCamera
 from drake_landing.vehicle.autopilot import Autopilot
 from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop
 from drake_landing.vehicle.geometry import UavGeometry
@@ -329,6 +330,11 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
+        chase = builder.AddNamedSystem(
+            "chase_camera", ChaseCamera(meshcat, scenario.cue, scenario.outer_loop_period_s))
+        builder.Connect(plant.state_output_port(), chase.uav_state_input_port())
+        builder.Connect(platform.platform_state_output_port(),
+                        chase.platform_state_input_port())
 
     diagram = builder.Build()
     diagram.set_name("drake_landing")

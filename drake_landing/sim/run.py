@@ -34,6 +34,7 @@ from drake_landing.sim.log import (
     mode_segments,
     write_log,
 )
+from drake_landing.sim.replay import add_chase_view, initial_camera
 
 
 @dataclass
@@ -144,7 +145,9 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     if landing.visualizer is not None and options.html:
         landing.visualizer.StopRecording()
         landing.visualizer.PublishRecording()
-        (out / "replay.html").write_text(meshcat.StaticHtml())
+        # The replay opens on the start of the landing; its script follows the approach.
+        meshcat.SetCameraPose(*initial_camera(uav[:, 0], platform[:, 0], scenario.cue))
+        (out / "replay.html").write_text(add_chase_view(meshcat.StaticHtml()))
 
     touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context)) \
         if terminated else None

@@ -9,7 +9,8 @@ from drake_landing.common.geometry_util import FramePoseSource, add_visual
 from drake_landing.vehicle.dynamics import STATE_SIZE, x_layout
 from drake_landing.vehicle.settings import UavParams
 
-BODY_RGBA = Rgba(0.15, 0.15, 0.15, 1.0)
+# Magenta: the small body stands out in Meshcat views (it is not in camera images).
+BODY_RGBA = Rgba(0.85, 0.05, 0.55, 1.0)
 ROTOR_RGBA = Rgba(0.6, 0.6, 0.65, 0.6)
 
 

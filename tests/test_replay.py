@@ -1,0 +1,117 @@
+"""The Meshcat replay opens on the landing and follows it: replay.html screenshotted in a
+real browser (headless Chromium) finds the UAV and the cue at the start and at the end."""
+
+import shutil
+import subprocess
+
+import cv2
+import numpy as np
+import pytest
+
+from drake_landing.common import paths
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.replay import ChaseCamera, followed_point, initial_camera
+from drake_landing.sim.run import run_landing
+
+CHROMIUM = next((shutil.which(name) for name in ("chromium", "chromium-browser",
+                                                 "google-chrome") if shutil.which(name)), None)
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="headless Chromium is not installed (Debian: apt-get install "
+    "chromium), so the replay is not checked in a browser")
+
+
+def screenshot(html, at_ms: int, tmp_path) -> np.ndarray:
+    """The page after at_ms of (virtual) time, 1280 x 720, as BGR."""
+    png = tmp_path / f"shot_{at_ms}.png"
+    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                    "--no-first-run", "--disable-background-networking",
+                    "--disable-component-update", "--disable-sync",
+                    f"--user-data-dir={tmp_path / f'profile_{at_ms}'}", "--window-size=1280,720",
+                    f"--virtual-time-budget={at_ms}", f"--screenshot={png}", html.as_uri()],
+                   check=True, capture_output=True, timeout=180)
+    return cv2.imread(str(png))
+
+
+def find_uav(image: np.ndarray):
+    """The UAV's magenta body (vehicle.geometry.BODY_RGBA): its centre (px), or None."""
+    mask = cv2.inRange(cv2.cvtColor(image, cv2.COLOR_BGR2HSV), (145, 120, 60), (175, 255, 255))
+    ys, xs = np.nonzero(mask)
+    return (xs.mean(), ys.mean()) if len(xs) >= 8 else None
+
+
+def find_cue(image: np.ndarray):
+    """The checkerboard's inner corners (OpenCV's detector): their centre (px), or None."""
+    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    ok, corners = cv2.findChessboardCorners(
+        grey, (3, 3), cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE)
+    return corners.reshape(-1, 2).mean(axis=0) if ok else None
+
+
+@needs_chromium
+@pytest.mark.parametrize("name", ["straight_0.5mps", "straight_8.5mps"])
+def test_the_replay_opens_on_the_landing_and_follows_it(name, tmp_path):
+    scenario = load_scenario(paths.scenario_path(name), ["camera.kind: keypoints"])
+    result = run_landing(scenario, tmp_path / "run", html=True, figures=False, quiet=True)
+    assert result["landed"]
+    html = tmp_path / "run" / "replay.html"
+    end_ms = int(1000 * result["sim_time_s"]) + 5000  # the animation then holds its end
+    for at_ms in (500, end_ms):
+        image = screenshot(html, at_ms, tmp_path)
+        uav, cue = find_uav(image), find_cue(image)
+        assert uav is not None and cue is not None, (name, at_ms, uav, cue)
+        if at_ms == end_ms:  # landed: the UAV on the pad, just before the cue
+            assert np.hypot(uav[0] - cue[0], uav[1] - cue[1]) < 200, (uav, cue)
+    if name == "straight_8.5mps":
+        # Without the chase, a fast landing leaves the first frame's view: the check above
+        # is not true of any page.
+        text = html.read_text()
+        start = text.index("<script type=\"text/javascript\">\n// drake_landing")
+        still = tmp_path / "still.html"
+        still.write_text(text[:start] + text[text.index("</script>", start) + 9:])
+        image = screenshot(still, end_ms, tmp_path)
+        assert find_uav(image) is None and find_cue(image) is None
+
+
+class _Recorder:
+    """Stands in for Meshcat in the live chase: records the camera poses it is sent."""
+
+    def __init__(self):
+        self.poses = []
+
+    def GetTrackedCameraPose(self):
+        return None  # no browser with ?tracked_camera=on
+
+    def SetCameraPose(self, camera, target):
+        self.poses.append((np.array(camera), np.array(target)))
+
+
+def test_the_live_view_follows_the_midpoint_of_the_uav_and_the_cue():
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    scenario = load_scenario(None, ["camera.kind: keypoints"])
+    recorder = _Recorder()
+    builder = DiagramBuilder()
+    chase = builder.AddSystem(ChaseCamera(recorder, scenario.cue, 0.1))
+    uav = np.zeros(12)
+    uav[:3] = [-3.0, 1.5, 1.0]
+    platform = [np.zeros(12), np.zeros(12)]
+    platform[1][0] = 2.0  # the platform 2 m further on
+    uav_source = builder.AddSystem(ConstantVectorSource(uav))
+    platform_source = builder.AddSystem(ConstantVectorSource(platform[0]))
+    builder.Connect(uav_source.get_output_port(), chase.uav_state_input_port())
+    builder.Connect(platform_source.get_output_port(), chase.platform_state_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(0.05)
+    camera0, target0 = recorder.poses[0]
+    np.testing.assert_allclose((camera0, target0),
+                               initial_camera(uav, platform[0], scenario.cue))
+    source_context = platform_source.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    platform_source.get_mutable_source_value(source_context).set_value(platform[1])
+    simulator.AdvanceTo(0.15)
+    camera1, target1 = recorder.poses[-1]
+    np.testing.assert_allclose(target1, followed_point(uav, platform[1], scenario.cue))
+    np.testing.assert_allclose(camera1 - camera0, target1 - target0)  # moved with it
+    np.testing.assert_allclose(target1 - target0, [1.0, 0.0, 0.0], atol=1e-12)
