@@ -25,6 +25,9 @@ The loop in the frequency domain
     :func:`analyse_loop` (every axis, level and speed), :func:`loop_model`,
     :func:`loop_margins`, :func:`linear_step`, :func:`nonlinear_forward_step`,
     :func:`frozen_level`, :func:`step_metrics`.
+The controller's gains
+    :class:`PidGains` (one level), :class:`PidSetup` (the whole schedule of a scenario),
+    :func:`select_level` (the schedule's level for an error, with hysteresis).
 The estimator step by step
     :class:`CueRenderer` (the cue rendered from chosen relative poses),
     :class:`EstimatorSetup`, :func:`detect_corners`, :func:`order_corners`,
@@ -32,7 +35,8 @@ The estimator step by step
 Figures and studies
     :mod:`figures` (a run's figures from its log, camera frames with the corners),
     :mod:`loop_figures` (Bode, Nyquist, steps), :mod:`landing_study` (the paper's Table 2
-    and landing-points figure from a sweep).
+    and landing-points figure from a sweep), :mod:`vision_study` (the estimator against
+    rendered ground truth: validation, approach, range).
 
 Everything else is importable from its block (see docs/architecture.md); names are loaded
 on first use, so ``import drake_landing`` stays cheap.
@@ -71,6 +75,9 @@ _API = {
     "nonlinear_forward_step": ("loop.steps", "nonlinear_forward_step"),
     "frozen_level": ("loop.steps", "frozen_level"),
     "step_metrics": ("loop.steps", "step_metrics"),
+    "PidGains": ("control.settings", "PidGains"),
+    "PidSetup": ("control.scheduled_pid", "PidSetup"),
+    "select_level": ("control.pid", "select_level"),
     "CueRenderer": ("studies.vision", "CueRenderer"),
     "EstimatorSetup": ("perception.cue_pose_estimator", "EstimatorSetup"),
     "detect_corners": ("cues.corner_detection", "detect_corners"),
@@ -80,6 +87,7 @@ _API = {
     "figures": ("sim.figures", None),
     "loop_figures": ("loop.plots", None),
     "landing_study": ("studies.landing", None),
+    "vision_study": ("studies.vision", None),
 }
 
 __all__ = sorted(_API)

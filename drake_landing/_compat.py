@@ -85,6 +85,10 @@ def home(former: str, name: str) -> tuple[str, str]:
     for module in FORMER_MODULES[former]:
         mod = importlib.import_module(f"drake_landing.{module}")
         if hasattr(mod, target):
+            # A function or class: where it is defined, not where it is imported.
+            defined = getattr(getattr(mod, target), "__module__", None) or ""
+            if defined.startswith("drake_landing.") and defined in sys.modules:
+                return defined, target
             return f"drake_landing.{module}", target
     raise AttributeError(f"module 'drake_landing.{former}' has no attribute {name!r}")
 
