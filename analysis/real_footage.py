@@ -17,7 +17,7 @@
    roll and pitch errors, and what the level-camera solve makes of the same views; and the
    6-DoF solve flown in the loop (the gimbal's level camera, keypoints, 5 seeds).
 
-Writes ``DIR/real_footage.json`` and ``DIR/real_footage.md`` (the tables in the README).
+Writes ``DIR/real_footage.json`` and ``DIR/real_footage.md`` (the tables of docs/real_footage.md).
 """
 
 from __future__ import annotations

@@ -42,7 +42,8 @@ examples:
   python -m drake_landing.simulate --scenario straight_8.5mps --output /tmp/case2
       a shipped scenario by name (scenarios/*.yaml), written to /tmp/case2
   python -m drake_landing.simulate --scenario my_scenario.yaml
-      your own YAML file: only the fields that differ from the defaults (see README)
+      your own YAML file: only the fields that differ from the defaults
+      (every key: docs/scenario_reference.md)
   python -m drake_landing.simulate --set 'camera.kind: keypoints' --set 'platform.speed_mps: 4'
       override any field by its dotted name; later --set wins
   python -m drake_landing.simulate --snapshot 2 --snapshot 8.5

@@ -1,0 +1,52 @@
+"""The docs made from the code are current (the scenario reference, the diagram's DOT), every
+study has its page with its command, links resolve, and no page speaks of how the work was
+organised."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from drake_landing.scenario.reference import render_reference, undocumented_keys
+
+REPO = Path(__file__).resolve().parents[1]
+DOCS = REPO / "docs"
+PAGES = sorted(DOCS.glob("*.md"))
+
+
+def test_the_scenario_reference_is_current():
+    assert (DOCS / "scenario_reference.md").read_text() == render_reference(), (
+        "docs/scenario_reference.md is stale: run python docs/generate.py")
+
+
+def test_every_scenario_key_has_a_meaning():
+    assert undocumented_keys() == []
+
+
+def test_the_diagram_dot_is_the_built_diagram():
+    """In a fresh process: the DOT of the default scenario's diagram, as generated."""
+    proc = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, 'docs'); "
+                           "import generate; sys.stdout.write(generate.diagram_dot())"],
+                          cwd=REPO, capture_output=True, text=True, timeout=300, check=True)
+    assert proc.stdout == (DOCS / "diagram.dot").read_text(), (
+        "docs/diagram.dot is stale: run python docs/generate.py")
+
+
+def test_every_study_has_a_page_with_its_command():
+    text = "\n".join(p.read_text() for p in PAGES)
+    for script in sorted((REPO / "analysis").glob("*.py")) + sorted(
+            (REPO / "benchmarks").glob("*.py")):
+        assert f"{script.parent.name}/{script.name}" in text, f"no page runs {script.name}"
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.stem)
+def test_a_page_links_to_what_exists_and_keeps_history_out(page):
+    text = page.read_text()
+    for target in re.findall(r"\]\(([^)#]+)\)", text):
+        if not target.startswith("http"):
+            assert (page.parent / target).exists(), (page.name, target)
+    for pattern in (r"\[[A-Z]\]", r"\bsession", r"\bissue\b", r"\bre-?measured\b",
+                    r"\bre-run\b"):
+        assert not re.search(pattern, text, re.I), (page.name, pattern)
