@@ -231,3 +231,38 @@ def test_filter_fits_capture_times_and_predicts_across_missing_frames():
     state, out = pose_filter.filter_step(state, np.array([10.0 - 1.8, 0.1, 0, 0]), params,
                                          9.0, 11.0)
     assert out.value[0] == pytest.approx(10.0 - 0.2 * 11)
+
+
+def test_the_keypoint_cameras_viewing_angle_is_the_rendered_detectors():
+    """camera.keypoint_max_view_angle_deg is where the rendered detector stops finding the
+    board: every view inside it is found, none 5 deg beyond it; the keypoint camera then
+    sees nothing."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    from drake_landing.cues.corner_detection import corner_box
+    from drake_landing.perception.cue_pose_estimator import measure_frame
+    from drake_landing.perception.keypoint_camera import project_keypoints
+    from drake_landing.studies.vision import CueRenderer
+
+    renderer = CueRenderer()
+    limit = renderer.scenario.camera.keypoint_max_view_angle_deg
+    for distance_m in (1.5, 3.0):
+        for angle_deg, expected in ((limit - 5.0, True), (limit, True), (limit + 5.0, False)):
+            for sign in (1, -1):
+                a = math.radians(angle_deg)
+                pose = (distance_m * math.cos(a), sign * distance_m * math.sin(a), 0.0, sign * a)
+                grey, truth = renderer.render(*pose)
+                box = corner_box(renderer.projected_corners(truth))
+                found = measure_frame(renderer.setup, grey, None, box)[0] is not None
+                assert found == expected, (distance_m, angle_deg, sign)
+    # The keypoint camera: the same geometry, the cue at the origin facing -x of the world.
+    setup = renderer.setup
+    R_WQ = RollPitchYaw(-math.pi / 2, 0.0, -math.pi / 2).ToRotationMatrix()
+    X_WQ = RigidTransform(R_WQ, [0.0, 0.0, 0.0])  # Q: x right (-y_W), y down, z along +x_W
+    for angle_deg, seen in ((limit - 1.0, True), (limit + 1.0, False)):
+        a = math.radians(angle_deg)
+        p_WC = [-3.0 * math.cos(a), 3.0 * math.sin(a), 0.0]
+        R_WC = RollPitchYaw(-math.pi / 2, 0.0, -math.pi / 2 - a).ToRotationMatrix()
+        uv = project_keypoints(setup.K, RigidTransform(R_WC, p_WC), X_WQ, setup.corners_Q,
+                               1280, 720, 25.0, 0.0, None, max_view_angle_deg=limit)
+        assert np.isfinite(uv).all() == seen, angle_deg

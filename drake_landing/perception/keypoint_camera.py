@@ -23,17 +23,22 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
                       corners_Q: np.ndarray, width: int, height: int, max_range_m: float,
                       noise_px: float, rng: np.random.Generator | None,
                       occlusion_half_width_m: float = 0.0,
-                      distortion: np.ndarray | None = None) -> np.ndarray:
+                      distortion: np.ndarray | None = None,
+                      max_view_angle_deg: float = 90.0) -> np.ndarray:
     """(9, 2) pixel positions of the cue corners; NaN rows for corners out of the image or
     behind the fault layer's occluding bar (half width occlusion_half_width_m, see
-    faults.occluded), and all NaN if the cue is beyond max_range_m, behind the camera or seen
-    from its back. distortion: OpenCV coefficients of a calibrated lens, applied to the
+    faults.occluded), and all NaN if the cue is beyond max_range_m, behind the camera, seen
+    from its back or more than max_view_angle_deg off its normal (the rendered detector's
+    limit). distortion: OpenCV coefficients of a calibrated lens, applied to the
     projections (the noise is the detector's, in the distorted image)."""
     out = np.full((len(corners_Q), 2), np.nan)
     X_CQ = X_WC.inverse() @ X_WQ
     p_QC = X_CQ.inverse().translation()
-    if p_QC[2] >= 0 or np.linalg.norm(X_CQ.translation()) > max_range_m:
+    distance = np.linalg.norm(p_QC)
+    if p_QC[2] >= 0 or distance > max_range_m:
         return out  # Behind the board, or too far.
+    if -p_QC[2] < distance * np.cos(np.radians(max_view_angle_deg)):
+        return out  # Seen too obliquely for the detector.
     p_C = X_CQ.multiply(corners_Q.T).T
     in_front = p_C[:, 2] > 1e-3
     uv = p_C[:, :2] / np.where(in_front, p_C[:, 2], 1.0)[:, None]
@@ -53,8 +58,9 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
 
 class KeypointCamera(LeafSystem):
     """Projects the 9 inner corners of the cue through the same intrinsics and gimbal pose
-    as the rendered camera, adds Gaussian pixel noise, and drops corners outside the image or
-    beyond the configured range. Noise is drawn from (seed, frame index), so a run is
+    as the rendered camera, adds Gaussian pixel noise, and drops corners outside the image,
+    and the whole cue beyond the configured range or viewing angle (where the rendered
+    detector stops finding it). Noise is drawn from (seed, frame index), so a run is
     reproducible and the output is a pure function of time and inputs.
 
     .. pydrake_system::
@@ -108,4 +114,5 @@ class KeypointCamera(LeafSystem):
         output.set_value(project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
                                            cam.height, cam.keypoint_max_range_m,
                                            cam.keypoint_noise_px, rng,
-                                           self._occlusion_half_width, self._distortion))
+                                           self._occlusion_half_width, self._distortion,
+                                           cam.keypoint_max_view_angle_deg))

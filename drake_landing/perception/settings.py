@@ -44,6 +44,10 @@ class CameraConfig:
     # Keypoint camera: the range beyond which the cue is not seen (from the rendered
     # detection range study).
     keypoint_max_range_m: float = 25.0
+    # Keypoint camera: the angle off the cue's normal beyond which it is not seen: where the
+    # rendered detector stops finding the checkerboard (every view to 65 deg at 1.5-5 m,
+    # none from 70 deg; tests/test_vision.py measures it).
+    keypoint_max_view_angle_deg: float = 65.0
     # A real camera's calibration (python -m drake_landing.calibrate; OpenCV FileStorage
     # YAML; relative to the scenario file's folder, or to the working folder in --set):
     # its fx, fy, cx, cy replace camera.hfov_deg (unused then), width x height must match
@@ -65,6 +69,8 @@ class CameraConfig:
                 f"must be 1, 2, 3 or 4 (got {self.supersample})")
         require_nonnegative(self.keypoint_noise_px, f"{name}.keypoint_noise_px")
         require_positive(self.keypoint_max_range_m, f"{name}.keypoint_max_range_m")
+        require(0 < self.keypoint_max_view_angle_deg <= 90, f"{name}.keypoint_max_view_angle_deg",
+                f"must be in (0, 90] deg (got {self.keypoint_max_view_angle_deg})")
         if self.calibration:
             self._validate_calibration(name)
 

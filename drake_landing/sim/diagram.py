@@ -244,9 +244,17 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(platform.platform_state_output_port(),
                         camera_faults.platform_state_input_port())
     wind = None
-    if scenario.wind.speed_mps > 0 or scenario.wind.gust_amplitude_mps > 0:
-        wind = builder.AddNamedSystem("wind", Wind(scenario.wind, scenario.duration_s,
-                                                   scenario.seed))
+    w = scenario.wind
+    turbulent = w.turbulence == "dryden" and w.turbulence_intensity_mps > 0
+    if w.speed_mps > 0 or w.gust_amplitude_mps > 0 or turbulent:
+        # The turbulence is swept past at the mean airspeed of flying with the platform.
+        v_air = (scenario.platform.speed_mps * np.array(
+            [math.cos(math.radians(scenario.platform.heading_deg)),
+             math.sin(math.radians(scenario.platform.heading_deg))]) - w.speed_mps * np.array(
+            [math.cos(math.radians(w.direction_deg)), math.sin(math.radians(w.direction_deg))]))
+        wind = builder.AddNamedSystem("wind", Wind(
+            w, scenario.duration_s, scenario.seed, airspeed_mps=float(np.hypot(*v_air)),
+            airspeed_heading_rad=math.atan2(v_air[1], v_air[0])))
         builder.Connect(wind.wind_velocity_output_port(), plant.wind_velocity_input_port())
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading

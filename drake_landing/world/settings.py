@@ -23,6 +23,7 @@ from drake_landing.common.settings import (
 )
 
 PLATFORM_KINDS = ("straight", "s_pattern", "circle", "stationary", "ship")
+TURBULENCE_KINDS = ("none", "dryden")
 
 # Defaults that differ by kind, applied to the fields a scenario does not set: a stationary
 # platform does not move; a ship's flight deck is the stern's 2 m (the default 3 m vehicle
@@ -144,15 +145,24 @@ def deck_x_range_m(platform: PlatformConfig) -> tuple[float, float]:
 class WindConfig:
     """Wind as an air velocity that the drag acts on: steady, plus 1-cosine gusts of
     gust_length_s along the same direction at seeded random times (gust_interval_s apart on
-    average)."""
+    average), plus, with turbulence dryden, seeded Dryden turbulence (MIL-F-8785C,
+    low-altitude form: drake_landing.world.turbulence) swept past at the mean airspeed of
+    flying with the platform."""
 
     speed_mps: float = 0.0  # steady wind speed
     direction_deg: float = 0.0  # where it blows towards, anticlockwise from the world x axis
     gust_amplitude_mps: float = 0.0  # peak of each 1-cosine gust, along the same direction
     gust_length_s: float = 2.0  # duration of each gust
     gust_interval_s: float = 5.0  # mean time between gusts (Poisson, seeded)
+    turbulence: str = "none"  # none | dryden
+    # With turbulence dryden: its horizontal intensity sigma_u = sigma_v (the vertical one
+    # follows from the low-altitude model, about half of it).
+    turbulence_intensity_mps: float = 1.0
 
     def validate(self, name: str = "wind") -> None:
+        require(self.turbulence in TURBULENCE_KINDS, f"{name}.turbulence",
+                f"must be one of {', '.join(TURBULENCE_KINDS)} (got {self.turbulence!r})")
+        require_nonnegative(self.turbulence_intensity_mps, f"{name}.turbulence_intensity_mps")
         require_nonnegative(self.speed_mps, f"{name}.speed_mps")
         require_nonnegative(self.gust_amplitude_mps, f"{name}.gust_amplitude_mps")
         require_positive(self.gust_length_s, f"{name}.gust_length_s")

@@ -1,4 +1,5 @@
-"""Wind: a steady air velocity plus seeded 1-cosine gusts, as the UavPlant's wind input."""
+"""Wind: a steady air velocity plus seeded 1-cosine gusts and Dryden turbulence, as the
+UavPlant's wind input."""
 
 from __future__ import annotations
 
@@ -8,6 +9,14 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_landing.world.settings import WindConfig
+from drake_landing.world.turbulence import dryden_series
+
+# The turbulence is sampled on this grid and interpolated (its shortest time constant, L_w /
+# V at 10 ft and 10 m/s, is 0.3 s).
+TURBULENCE_STEP_S = 0.01
+# The altitude the turbulence is evaluated at: the low-altitude model's floor (a landing
+# UAV flies lower; drake_landing.world.turbulence).
+TURBULENCE_ALTITUDE_M = 3.05
 
 
 def gust_start_times(config: WindConfig, duration_s: float, seed: int) -> np.ndarray:
@@ -40,7 +49,10 @@ def wind_speed_mps(config: WindConfig, starts: np.ndarray, t: float) -> float:
 
 class Wind(LeafSystem):
     """The air's velocity in the world frame: ``wind.speed_mps`` towards
-    ``wind.direction_deg`` plus seeded 1-cosine gusts along the same direction.
+    ``wind.direction_deg`` plus seeded 1-cosine gusts along the same direction, plus (with
+    ``wind.turbulence: dryden``) seeded Dryden turbulence: u along the mean airspeed
+    (airspeed_heading_rad), v across it, w up, its time scales those of the field swept past
+    at airspeed_mps.
 
     .. pydrake_system::
 
@@ -48,15 +60,24 @@ class Wind(LeafSystem):
         output_ports:
         - wind_velocity
 
-    - ``wind_velocity`` (3, m/s, world): horizontal, a function of time only.
+    - ``wind_velocity`` (3, m/s, world): a function of time only.
     """
 
-    def __init__(self, config: WindConfig, duration_s: float, seed: int):
+    def __init__(self, config: WindConfig, duration_s: float, seed: int,
+                 airspeed_mps: float = 0.0, airspeed_heading_rad: float = 0.0):
         super().__init__()
         self._config = config
         self._starts = gust_start_times(config, duration_s, seed)
         heading = math.radians(config.direction_deg)
         self._direction = np.array([math.cos(heading), math.sin(heading), 0.0])
+        self._turbulence = None
+        if config.turbulence == "dryden" and config.turbulence_intensity_mps > 0:
+            n = int(math.ceil(duration_s / TURBULENCE_STEP_S)) + 2
+            uvw = dryden_series(config.turbulence_intensity_mps, airspeed_mps,
+                                TURBULENCE_ALTITUDE_M, TURBULENCE_STEP_S, n, seed)
+            c, s = math.cos(airspeed_heading_rad), math.sin(airspeed_heading_rad)
+            R_W_air = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            self._turbulence = uvw @ R_W_air.T  # world frame
         self._output = self.DeclareVectorOutputPort("wind_velocity", 3, self._calc,
                                                     prerequisites_of_calc={self.time_ticket()})
 
@@ -68,6 +89,15 @@ class Wind(LeafSystem):
     def wind_velocity_output_port(self):
         return self._output
 
+    def turbulence_at(self, t: float) -> np.ndarray:
+        """The turbulence's velocity (world, m/s) at time t (zero without turbulence)."""
+        if self._turbulence is None:
+            return np.zeros(3)
+        x = min(max(t / TURBULENCE_STEP_S, 0.0), len(self._turbulence) - 1.000001)
+        k = int(x)
+        return self._turbulence[k] + (x - k) * (self._turbulence[k + 1] - self._turbulence[k])
+
     def _calc(self, context, output):
-        speed = wind_speed_mps(self._config, self._starts, context.get_time())
-        output.SetFromVector(speed * self._direction)
+        t = context.get_time()
+        speed = wind_speed_mps(self._config, self._starts, t)
+        output.SetFromVector(speed * self._direction + self.turbulence_at(t))
