@@ -120,8 +120,11 @@ def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
 
 def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           controller: System | None = None,
-                          record_video: str | Path | None = None) -> LandingDiagram:
-    """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer.
+                          record_video: str | Path | None = None,
+                          follow_camera: bool = True) -> LandingDiagram:
+    """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer,
+    and with follow_camera a ChaseCamera that keeps the live view on the landing (a
+    recording only for a replay needs none: its page follows the landing itself).
     record_video: an .avi file to write the estimator's frames to (a FrameRecorder, the
     rendered camera only; close it after the run: ``LandingDiagram.frame_recorder``).
 
@@ -338,11 +341,13 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
-        chase = builder.AddNamedSystem(
-            "chase_camera", ChaseCamera(meshcat, scenario.cue, scenario.outer_loop_period_s))
-        builder.Connect(plant.state_output_port(), chase.uav_state_input_port())
-        builder.Connect(platform.platform_state_output_port(),
-                        chase.platform_state_input_port())
+        if follow_camera:
+            chase = builder.AddNamedSystem(
+                "chase_camera",
+                ChaseCamera(meshcat, scenario.cue, scenario.outer_loop_period_s))
+            builder.Connect(plant.state_output_port(), chase.uav_state_input_port())
+            builder.Connect(platform.platform_state_output_port(),
+                            chase.platform_state_input_port())
 
     diagram = builder.Build()
     diagram.set_name("drake_landing")

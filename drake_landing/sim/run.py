@@ -81,7 +81,8 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         from pydrake.geometry import StartMeshcat
         meshcat = StartMeshcat()
     landing = build_landing_diagram(scenario, meshcat=meshcat, controller=controller,
-                                    record_video=out / "camera.avi" if options.video else None)
+                                    record_video=out / "camera.avi" if options.video else None,
+                                    follow_camera=options.meshcat)
     simulator = make_simulator(landing, scenario)
     if options.meshcat:
         simulator.set_target_realtime_rate(1.0)
