@@ -13,6 +13,6 @@
   ``deck_heave``.
 - ``settings``: ``controller``, the open-loop ``commands`` and ``control``.
 
-May import: drake_landing.perception, drake_landing.world, drake_landing.cues,
+May import: drake_landing.estimation, drake_landing.perception, drake_landing.world, drake_landing.cues,
 drake_landing.vehicle, drake_landing.common.
 """

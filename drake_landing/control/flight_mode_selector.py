@@ -24,6 +24,7 @@ class FlightModeSelector(LeafSystem):
         - platform_velocity (optional)
         - disturbance_tilt (optional)
         - deck_heave (optional)
+        - cue_prediction (optional)
         output_ports:
         - command
         - overridden
@@ -43,6 +44,9 @@ class FlightModeSelector(LeafSystem):
     - ``deck_heave`` (2): the cue's ``[height above its mean (m), rate (m/s)]`` from
       :class:`DeckMotionFilter`: with ``controller.landing_quiet_heave_m`` the landing waits
       for a lull (unconnected: no lull needed).
+    - ``cue_prediction`` (6): ``[trusted, fwd, side, yaw, platform velocity forward, left]``
+      from the :class:`RelativeStateEstimator`: while the cue is lost and the prediction
+      trusted, scanning flies to where it can be seen (unconnected: stop and turn).
     - ``command`` (4, %): to the autopilot (direct feedthrough of ``pid_command``).
     - ``overridden`` (4): 1 on each axis where ``command`` replaces the PID's, 2 where it
       caps it (the collision mode's pitch), 0 where it is the PID's.
@@ -60,6 +64,7 @@ class FlightModeSelector(LeafSystem):
         self._platform_velocity = self.DeclareVectorInputPort("platform_velocity", 2)
         self._disturbance_tilt = self.DeclareVectorInputPort("disturbance_tilt", 2)
         self._deck_heave = self.DeclareVectorInputPort("deck_heave", 2)
+        self._prediction = self.DeclareVectorInputPort("cue_prediction", 6)
         self._state = self.DeclareDiscreteState(flight_modes.initial_state())
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(
@@ -95,6 +100,9 @@ class FlightModeSelector(LeafSystem):
     def deck_heave_input_port(self):
         return self._deck_heave
 
+    def cue_prediction_input_port(self):
+        return self._prediction
+
     def command_output_port(self):
         return self._command
 
@@ -117,9 +125,11 @@ class FlightModeSelector(LeafSystem):
             if self._disturbance_tilt.HasValue(context) else (0.0, 0.0)
         heave = self._deck_heave.Eval(context) if self._deck_heave.HasValue(context) \
             else None
+        prediction = self._prediction.Eval(context) if self._prediction.HasValue(context) \
+            else None
         new = flight_modes.step(self._params, self._selector_state(context), context.get_time(),
                                 self._cue_pose.Eval(context), self._uav.Eval(context),
-                                velocity, tilt, heave)
+                                velocity, tilt, heave, prediction)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)
 
     def _calc_command(self, context, output):

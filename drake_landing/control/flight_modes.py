@@ -124,6 +124,10 @@ class ModeParams:
     mass_kg: float
     max_tilt_rad: float
     drag_feedforward_fraction: float
+    reacquire_standoff_m: float = 3.0
+    reacquire_gain_per_s: float = 0.8
+    reacquire_speed_mps: float = 2.0
+    max_yaw_rate_rad_s: float = 1.0
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> ModeParams:
@@ -166,7 +170,11 @@ class ModeParams:
                    fall_time_s=descent[0], fall_back_s2=descent[1],
                    drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
                    max_tilt_rad=math.radians(s.autopilot.max_tilt_deg),
-                   drag_feedforward_fraction=k.drag_feedforward_fraction)
+                   drag_feedforward_fraction=k.drag_feedforward_fraction,
+                   reacquire_standoff_m=k.reacquire_standoff_m,
+                   reacquire_gain_per_s=k.reacquire_gain_per_s,
+                   reacquire_speed_mps=k.reacquire_speed_mps,
+                   max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s))
 
 
 def descent_profile(height_m: float, vz_command_mps: float, gain_per_s: float,
@@ -247,9 +255,39 @@ def _brake(params: ModeParams, uav_state: np.ndarray,
     return roll, pitch
 
 
+def reacquire_command(params: ModeParams, prediction, uav_state,
+                      disturbance_tilt_pct=(0.0, 0.0)) -> np.ndarray:
+    """[roll, pitch, yaw, throttle] % that fly towards where the predicted cue can be seen:
+    reacquire_standoff_m behind it on its normal (where the view angle is zero), at the
+    platform's predicted velocity plus a correction towards that point, turned towards the
+    cue, holding the altitude. prediction: [trusted, fwd, side, yaw, platform velocity
+    forward, left] (the relative-state filter's ``cue_prediction``)."""
+    fwd, side, yaw = float(prediction[1]), float(prediction[2]), float(prediction[3])
+    heading_u = uav_state[5]
+    normal = heading_u + yaw  # the cue normal's heading in the world
+    ahead = np.array([math.cos(normal), math.sin(normal)])
+    right = np.array([math.sin(normal), -math.cos(normal)])
+    to_cue = fwd * ahead + side * right  # camera to cue, world
+    correction = params.reacquire_gain_per_s * (to_cue - params.reacquire_standoff_m * ahead)
+    norm = float(np.hypot(*correction))
+    if norm > params.reacquire_speed_mps:
+        correction *= params.reacquire_speed_mps / norm
+    c, s = math.cos(heading_u), math.sin(heading_u)
+    f, left = float(prediction[4]), float(prediction[5])
+    target = np.array([c * f - s * left, s * f + c * left]) + correction
+    roll, pitch = _brake(params, uav_state, target)
+    roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
+    pitch = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
+    # The cue's bearing from the camera's heading (left > 0): turn to it in about a second
+    # (a positive command turns right).
+    bearing = math.remainder(math.atan2(to_cue[1], to_cue[0]) - heading_u, math.tau)
+    yaw_pct = float(np.clip(-100.0 * bearing / params.max_yaw_rate_rad_s, -100, 100))
+    return np.array([roll, pitch, yaw_pct, 0.0])
+
+
 def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
          uav_state: np.ndarray, platform_velocity_mps=None,
-         disturbance_tilt_pct=(0.0, 0.0), deck_heave=None) -> np.ndarray:
+         disturbance_tilt_pct=(0.0, 0.0), deck_heave=None, prediction=None) -> np.ndarray:
     """The selector's update at time t, from the estimate of the previous frame.
     platform_velocity_mps: (forward, left) in the UAV's heading frame from a tracker (the
     PID's); with it the predicted touchdown's side rate is the UAV's own lateral velocity
@@ -257,7 +295,10 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     disturbance_tilt_pct: (roll, pitch) % cancelling an observed disturbance (wind), added
     where the selector keeps station without the cue (take-off, scanning).
     deck_heave: the cue's [height above its mean (m), rate (m/s)] (a DeckMotionFilter's):
-    with landing_quiet_heave_m the landing also waits until both are small (a lull)."""
+    with landing_quiet_heave_m the landing also waits until both are small (a lull).
+    prediction: the relative-state filter's [trusted, fwd, side, yaw, platform velocity
+    forward, left]: while lost and trusted, scanning flies to where the cue can be seen
+    (:func:`reacquire_command`) instead of stopping to turn."""
     s = state.copy()
     override = np.zeros(4)
     how = np.full(4, PID)
@@ -315,6 +356,11 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             override[PITCH] = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
             override[YAW] = 0.0
             how[:3] = SET
+    elif lost and prediction is not None and prediction[0] > 0.5 and bool(
+            np.all(np.isfinite(prediction))):
+        mode = SCANNING
+        override[:] = reacquire_command(params, prediction, uav_state, disturbance_tilt_pct)
+        how[:] = SET
     elif lost:
         mode = SCANNING
         held = t - s[_LAST_VALID] - params.cue_lost_timeout_s

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -51,6 +52,7 @@ class PidSetup:
     disturbance_filter_s: float = 0.0  # the disturbance observer's time constant (0: off)
     latency_scale_s: float = 0.0  # gains / (1 + frame age / this) (0: off)
     approach_height_m: float = 0.0  # higher while far behind the hover point (0: off)
+    max_yaw_rate_rad_s: float = 1.0  # the yaw rate at 100 % (for the turn's feed-forward)
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:
@@ -64,6 +66,7 @@ class PidSetup:
                 integral_limit=k.integral_limit_pct, bleed_s=k.bumpless_bleed_s,
                 integration_rate=k.integration_rate)
 
+        kalman = s.estimator.filter == "kalman"
         return cls(roll=schedule(k.roll_levels, [k.roll_switch_m]),
                    pitch=schedule(k.pitch_levels, k.pitch_switch_m),
                    yaw=schedule(k.yaw_levels, [math.radians(k.yaw_switch_deg)]),
@@ -71,11 +74,14 @@ class PidSetup:
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
                    yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
                    modes=ModeParams.from_scenario(s), velocity_filter_s=k.velocity_filter_s,
-                   latency_lead_s=k.latency_lead_s, approach_speed_mps=k.approach_speed_mps,
+                   # The Kalman filter's estimate is already predicted to now.
+                   latency_lead_s=0.0 if kalman else k.latency_lead_s,
+                   approach_speed_mps=k.approach_speed_mps,
                    approach_gain_per_s=k.approach_gain_per_s,
                    approach_start_m=k.approach_start_m,
                    disturbance_filter_s=k.disturbance_filter_s,
-                   latency_scale_s=k.latency_scale_s, approach_height_m=k.approach_height_m)
+                   latency_scale_s=k.latency_scale_s, approach_height_m=k.approach_height_m,
+                   max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s))
 
 
 def approach_rate(setup: PidSetup, error: float) -> float:
@@ -127,6 +133,29 @@ def drag_feedforward(setup: PidSetup, platform_velocity_mps) -> tuple[float, flo
     (forward, left) in the UAV's heading frame, so the PIDs only correct the relative
     position and a catching-up UAV gets no extra push."""
     return hold_tilt_pct(setup.modes, *platform_velocity_mps)
+
+
+def motion_feedforward(setup: PidSetup, platform_motion) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) % that follow a turning, accelerating platform: the tilt of its
+    acceleration (along its path and the curvature's v w across it, in the UAV's heading
+    frame) and its turn rate, so the loops only correct what is left."""
+    a_fwd, a_left = float(platform_motion[3]), float(platform_motion[4])
+    k = 100.0 / setup.modes.max_tilt_rad
+    # Nose down (+pitch) accelerates forward; accelerating left takes roll left (-).
+    pitch = k * math.atan(a_fwd / GRAVITY_MPS2)
+    roll = -k * math.atan(a_left / GRAVITY_MPS2)
+    # A left turn (+ rate) is a negative yaw command (positive turns right).
+    yaw = -100.0 * float(platform_motion[2]) / setup.max_yaw_rate_rad_s
+    return (float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100)),
+            float(np.clip(yaw, -100, 100)))
+
+
+def disturbance_state_from(accel_heading_frame, uav_state) -> np.ndarray:
+    """The observer's state layout from a disturbance [forward, left] (m/s^2) in the UAV's
+    heading frame (the relative-state filter's ``disturbance_accel``)."""
+    c, s = math.cos(uav_state[5]), math.sin(uav_state[5])
+    f, left = float(accel_heading_frame[0]), float(accel_heading_frame[1])
+    return np.r_[1.0, c * f - s * left, s * f + c * left, np.zeros(4)]
 
 
 HISTORY_FRAMES = 24  # > the 2 s of latency the faults allow, in 0.1 s ticks
@@ -233,13 +262,19 @@ def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
                uav_state=None, setpoint_offset=None, velocity_state=None,
-               disturbance_state=None, frame_age_s: float = 0.0, uav_state_at_capture=None
+               disturbance_state=None, frame_age_s: float = 0.0, uav_state_at_capture=None,
+               platform_motion=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
     state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
     which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
-    there is no feedforward and every derivative is the vision error's difference."""
+    there is no feedforward and every derivative is the vision error's difference.
+    platform_motion (5, the relative-state filter's): replaces the velocity tracker, and
+    adds the feed-forward of the platform's turn and acceleration."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
+    motion = None
+    if platform_motion is not None and np.all(np.isfinite(platform_motion)):
+        motion = np.asarray(platform_motion, float)
 
     def flown(k):
         return None if overridden is None or overridden[k] < 0.5 else float(applied[k])
@@ -251,8 +286,11 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     new = states.copy()
     commands = np.zeros(4)
     diagnostics = np.zeros(DIAGNOSTICS_SIZE)
+    roll_turn = pitch_turn = yaw_turn = 0.0
+    if motion is not None:
+        roll_turn, pitch_turn, yaw_turn = motion_feedforward(setup, motion)
     new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh,
-                               capped=capped(2))
+                               feedforward=yaw_turn, capped=capped(2))
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
     rates = np.zeros(4)
     velocity = np.zeros(PLATFORM_VELOCITY_STATE_SIZE) if velocity_state is None \
@@ -278,14 +316,20 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
         # instant: with late frames, its velocity when the frame was captured (else, while it
         # accelerates, the platform looks as fast as the UAV is becoming).
         at_capture = uav_state if uav_state_at_capture is None else uav_state_at_capture
-        velocity = platform_velocity_update(setup, velocity, at_capture, rates[1], rates[0],
-                                            fresh, (e_measured[0], e_measured[1]),
-                                            trusted=cue_pose[I["filter_active"]] > 0.5)
+        if motion is not None:
+            velocity = np.r_[1.0, motion[0], motion[1], e_measured[0], e_measured[1],
+                             0.0, 0.0, 0.0]
+        else:
+            velocity = platform_velocity_update(setup, velocity, at_capture, rates[1],
+                                                rates[0], fresh,
+                                                (e_measured[0], e_measured[1]),
+                                                trusted=cue_pose[I["filter_active"]] > 0.5)
         roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
+        roll_ff, pitch_ff = roll_ff + roll_turn, pitch_ff + pitch_turn
         if disturbance_state is not None:
             roll_d, pitch_d = disturbance_feedforward(setup, disturbance_state, uav_state)
             roll_ff, pitch_ff = roll_ff + roll_d, pitch_ff + pitch_d
-        if setup.velocity_filter_s > 0:
+        if setup.velocity_filter_s > 0 or motion is not None:
             # The relative velocity: the platform's (slow, filtered) minus the UAV's own
             # (fast, undelayed); and the error predicted over the frame's latency with it.
             forward, left = body_velocity(uav_state)
@@ -333,6 +377,8 @@ class ScheduledPid(LeafSystem):
         - uav_state (optional)
         - setpoint_offset (optional)
         - frame_age (optional)
+        - platform_motion (optional)
+        - disturbance_accel (optional)
         output_ports:
         - pid_command
         - diagnostics
@@ -351,6 +397,10 @@ class ScheduledPid(LeafSystem):
       modes (landing box, collision) keep the pad's own setpoints.
     - ``frame_age`` (1, s): the estimator's; pitch, roll and throttle gains are divided by
       ``1 + age / controller.latency_scale_s`` (unconnected: 0).
+    - ``platform_motion`` (5) and ``disturbance_accel`` (2): from the
+      :class:`RelativeStateEstimator` (``estimator.filter: kalman``); connected, they
+      replace the velocity tracker and the disturbance observer, and the platform's turn
+      rate and acceleration are fed forward to yaw, roll and pitch.
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
     - ``platform_velocity`` (2, m/s): the tracker's platform velocity ``[forward, left]`` in
@@ -371,6 +421,8 @@ class ScheduledPid(LeafSystem):
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._offset = self.DeclareVectorInputPort("setpoint_offset", 4)
         self._frame_age = self.DeclareVectorInputPort("frame_age", 1)
+        self._motion = self.DeclareVectorInputPort("platform_motion", 5)
+        self._disturbance_in = self.DeclareVectorInputPort("disturbance_accel", 2)
         self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
         self._command = self.DeclareDiscreteState(4)
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
@@ -389,8 +441,8 @@ class ScheduledPid(LeafSystem):
             prerequisites_of_calc={self.xd_ticket()})
         self._disturbance_tilt_port = self.DeclareVectorOutputPort(
             "disturbance_tilt", 2, self._calc_disturbance_tilt,
-            prerequisites_of_calc={self.xd_ticket(),
-                                   self._uav.ticket()})
+            prerequisites_of_calc={self.xd_ticket(), self._uav.ticket(),
+                                   self._disturbance_in.ticket()})
 
     @property
     def setup(self) -> PidSetup:
@@ -411,6 +463,12 @@ class ScheduledPid(LeafSystem):
     def setpoint_offset_input_port(self):
         return self._offset
 
+    def platform_motion_input_port(self):
+        return self._motion
+
+    def disturbance_accel_input_port(self):
+        return self._disturbance_in
+
     def pid_command_output_port(self):
         return self._pid_command
 
@@ -426,7 +484,11 @@ class ScheduledPid(LeafSystem):
         overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
             else None
         disturbance = context.get_discrete_state(self._disturbance).get_value()
-        if self._setup.disturbance_filter_s > 0 and self._uav.HasValue(context):
+        external = self._disturbance_in.HasValue(context) and self._uav.HasValue(context)
+        if external:
+            disturbance = disturbance_state_from(self._disturbance_in.Eval(context),
+                                                 self._uav.Eval(context))
+        elif self._setup.disturbance_filter_s > 0 and self._uav.HasValue(context):
             # Observed every tick, with or without the cue: it needs only the UAV's own state.
             disturbance = disturbance_update(self._setup, disturbance, self._uav.Eval(context))
             discrete_state.get_mutable_vector(self._disturbance).SetFromVector(disturbance)
@@ -456,10 +518,11 @@ class ScheduledPid(LeafSystem):
             if age > 0 and history[j] == captured:
                 at_capture = np.array(uav_state, float)
                 at_capture[5:8] = history[HISTORY_FRAMES + 3 * j:HISTORY_FRAMES + 3 * j + 3]
+        motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
         new, commands, diagnostics, velocity = pid_update(
             self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
-            velocity, disturbance if self._setup.disturbance_filter_s > 0 else None, age,
-            at_capture)
+            velocity, disturbance if self._setup.disturbance_filter_s > 0 or external
+            else None, age, at_capture, motion)
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
@@ -478,11 +541,19 @@ class ScheduledPid(LeafSystem):
         if not self._uav.HasValue(context):
             output.SetFromVector([0.0, 0.0])
             return
+        if self._disturbance_in.HasValue(context):
+            state = disturbance_state_from(self._disturbance_in.Eval(context),
+                                           self._uav.Eval(context))
+            output.SetFromVector(disturbance_feedforward(
+                dataclasses.replace(self._setup, disturbance_filter_s=1.0), state,
+                self._uav.Eval(context)))
+            return
         output.SetFromVector(disturbance_feedforward(self._setup, state,
                                                      self._uav.Eval(context)))
 
     def _calc_platform_velocity(self, context, output):
         velocity = context.get_discrete_state(self._velocity).get_value()
-        known = self._setup.velocity_filter_s > 0 and velocity[0] > 0.5 \
+        known = (self._setup.velocity_filter_s > 0 or self._motion.HasValue(context)) \
+            and velocity[0] > 0.5 \
             and self._uav.HasValue(context)
         output.SetFromVector(velocity[1:3] if known else np.full(2, np.nan))

@@ -116,6 +116,12 @@ class ControllerConfig:
     # is still where it was: a blackout ends with it in view), then turn to scan.
     scan_hold_s: float = 3.0
     scan_backoff_m: float = 1.5  # lost from closer than this: back away while turning
+    # Re-acquisition on the relative-state filter's prediction (estimator.filter kalman):
+    # fly to this far behind the predicted cue on its normal, turned towards it, with the
+    # correction towards it limited to reacquire_speed_mps over the platform's velocity.
+    reacquire_standoff_m: float = 3.0
+    reacquire_gain_per_s: float = 0.8  # ... the correction per m of position error
+    reacquire_speed_mps: float = 2.0  # ... at most this much faster than the platform
     scan_backoff_pitch_pct: float = -15.0  # ... with this pitch
     # Lost in the final approach (last seen within this distance of the landing point):
     # climb to lost_climb_altitude_m above the ground (over the cue board) while scanning,
@@ -194,6 +200,8 @@ class ControllerConfig:
                 f"must be in [0, 0.5) (got {self.level_hysteresis})")
         require_positive(self.scan_backoff_m, f"{name}.scan_backoff_m")
         require_nonnegative(self.scan_hold_s, f"{name}.scan_hold_s")
+        for key in ("reacquire_standoff_m", "reacquire_gain_per_s", "reacquire_speed_mps"):
+            require_positive(getattr(self, key), f"{name}.{key}")
         require_nonnegative(self.lost_climb_range_m, f"{name}.lost_climb_range_m")
         require_positive(self.lost_climb_altitude_m, f"{name}.lost_climb_altitude_m")
         for key in ("scan_yaw_pct", "directional_roll_pct", "collision_pitch_pct",

@@ -134,6 +134,7 @@ class CuePoseEstimator(LeafSystem):
         - frame_age
         - cue_points
         - cue_attitude
+        - raw_capture_time
 
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
     - ``keypoints``: (N, 2) array of pixel positions, NaN rows for unseen points, in the
@@ -164,6 +165,8 @@ class CuePoseEstimator(LeafSystem):
     - ``cue_attitude`` (2, rad): ``[roll, pitch]`` of the camera relative to the cue from the
       last valid frame (``pnp.CuePose``): 0 from the level-camera solve, measured with
       ``estimator.level_camera: false`` (the 6-DoF solve; not filtered).
+    - ``raw_capture_time`` (1, s): when the frame behind ``raw_cue_pose`` was captured
+      (NaN before the first pose): the relative-state estimator fuses it at that instant.
     """
 
     def __init__(self, setup: EstimatorSetup, source: str = "image"):
@@ -196,6 +199,9 @@ class CuePoseEstimator(LeafSystem):
         self._cue_points = self.DeclareStateOutputPort("cue_points", self._points_state)
         self._attitude_state = self.DeclareDiscreteState(2)
         self._cue_attitude = self.DeclareStateOutputPort("cue_attitude", self._attitude_state)
+        self._capture_state = self.DeclareDiscreteState(np.full(1, np.nan))
+        self._raw_capture_time = self.DeclareStateOutputPort("raw_capture_time",
+                                                             self._capture_state)
 
     @property
     def setup(self) -> EstimatorSetup:
@@ -234,6 +240,9 @@ class CuePoseEstimator(LeafSystem):
 
     def cue_attitude_output_port(self):
         return self._cue_attitude
+
+    def raw_capture_time_output_port(self):
+        return self._raw_capture_time
 
     def _update(self, context, discrete_state):
         setup = self._setup
@@ -314,6 +323,8 @@ class CuePoseEstimator(LeafSystem):
             [pose.roll, pose.pitch])
         discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
             np.r_[1.0, raw, 0.0, common])
+        discrete_state.get_mutable_vector(self._capture_state).SetFromVector(
+            [captured * setup.period_s])
         discrete_state.get_mutable_vector(self._pose_state).SetFromVector(
             np.r_[1.0, out.value, float(out.active), common])
         discrete_state.get_mutable_vector(self._filter_state).SetFromVector(new_filter)

@@ -14,6 +14,7 @@ from drake_landing.common.settings import (
 )
 
 CAMERA_KINDS = ("rendered", "keypoints")
+FILTER_KINDS = ("moving_average", "kalman")
 
 
 @dataclass
@@ -117,6 +118,10 @@ class EstimatorConfig:
     """Cue pose estimator settings (drake_landing.perception: the detector, the pose solve
     and the filter)."""
 
+    # moving_average: the paper's chain (the window below, then the controller's own
+    # velocity tracker and disturbance observer); kalman: the relative-state Kalman filter
+    # on the UAV's odometry (drake_landing.estimation, the `kalman` section).
+    filter: str = "moving_average"
     filter_window: int = 10  # the paper's moving average, in frames (40 in its flights)
     band_fwd_m: float = 1.0  # outlier band around the window's prediction: forward
     band_side_m: float = 0.5  # outlier band: side
@@ -142,6 +147,8 @@ class EstimatorConfig:
     level_camera: bool = True
 
     def validate(self, name: str = "estimator") -> None:
+        require(self.filter in FILTER_KINDS, f"{name}.filter",
+                f"must be one of {', '.join(FILTER_KINDS)} (got {self.filter!r})")
         require(self.filter_window >= 1, f"{name}.filter_window",
                 f"must be >= 1 (got {self.filter_window})")
         for key in ("band_fwd_m", "band_side_m", "band_vert_m", "band_yaw_deg",

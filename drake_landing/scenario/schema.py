@@ -13,9 +13,10 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from drake_landing.control.settings import CommandStep, ControllerConfig
 from drake_landing.cues.settings import CueConfig
+from drake_landing.estimation.settings import KalmanConfig
 from drake_landing.monitor.settings import LandingConfig
 from drake_landing.perception.settings import CameraConfig, EstimatorConfig, FaultsConfig
-from drake_landing.vehicle.settings import AutopilotParams, UavParams
+from drake_landing.vehicle.settings import AutopilotParams, OdometryConfig, UavParams
 from drake_landing.world.settings import PlatformConfig, WindConfig
 
 # The meaning of each field of Drake's SimulatorConfig, the scenario's `simulator` section
@@ -73,6 +74,8 @@ class Scenario:
     cue: CueConfig = field(default_factory=CueConfig)  # the visual cue
     camera: CameraConfig = field(default_factory=CameraConfig)  # the gimballed camera
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)  # the cue's pose
+    kalman: KalmanConfig = field(default_factory=KalmanConfig)  # the relative-state filter
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)  # the UAV's own sensing
     controller: ControllerConfig = field(default_factory=ControllerConfig)  # PIDs and modes
     landing: LandingConfig = field(default_factory=LandingConfig)  # the landing box
     initial: InitialConfig = field(default_factory=InitialConfig)  # the UAV's start

@@ -107,6 +107,13 @@ def validate(s: Scenario) -> None:
     s.camera.validate("camera")
     _validate_camera_and_cue(s)
     s.estimator.validate("estimator")
+    s.kalman.validate("kalman")
+    s.odometry.validate("odometry")
+    require(s.kalman.history_s >= s.faults.latency_s + s.faults.latency_random_s
+            + s.outer_loop_period_s or s.estimator.filter != "kalman", "kalman.history_s",
+            f"must cover the frames' latency plus a tick (>= "
+            f"{s.faults.latency_s + s.faults.latency_random_s + s.outer_loop_period_s:g} s, "
+            f"got {s.kalman.history_s})")
     s.controller.validate("controller")
     k = s.controller
     require(0 <= k.collision_margin_m < s.cue.forward_offset_m, "controller.collision_margin_m",

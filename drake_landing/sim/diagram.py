@@ -49,6 +49,10 @@ from drake_landing.control.deck_motion_filter import DeckFilterParams, DeckMotio
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.control.flight_modes import ModeParams
 from drake_landing.control.scheduled_pid import PidSetup, ScheduledPid
+from drake_landing.estimation.relative_state_estimator import (
+    RelativeStateEstimator,
+    RelativeStateSetup,
+)
 from drake_landing.monitor.landing_monitor import LandingMonitor, TouchdownGeometry
 from drake_landing.perception import camera as camera_lib
 from drake_landing.perception import faults as faults_lib
@@ -65,6 +69,7 @@ from drake_landing.sim.replay import ChaseCamera
 from drake_landing.vehicle.autopilot import Autopilot
 from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop
 from drake_landing.vehicle.geometry import UavGeometry
+from drake_landing.vehicle.odometry import UavOdometry
 from drake_landing.vehicle.plant import UavPlant
 from drake_landing.world.ground import add_ground
 from drake_landing.world.platform_geometry import PlatformGeometry
@@ -100,6 +105,12 @@ class LandingDiagram:
     frame_recorder: FrameRecorder | None = None  # with record_video
     wind: Wind | None = None  # with wind
     deck_filter: DeckMotionFilter | None = None  # with controller.deck/heave_filter_s
+    relative_state: RelativeStateEstimator | None = None  # with estimator.filter kalman
+    odometry: UavOdometry | None = None  # with estimator.filter kalman
+    kf_log: VectorLogSink | None = None  # the relative-state filter's log
+    raw_estimate_log: VectorLogSink | None = None  # the estimator's unfiltered poses
+    odometry_log: VectorLogSink | None = None  # what the relative-state filter read
+    capture_log: VectorLogSink | None = None  # ... and when its frames were captured
 
 
 def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
@@ -263,13 +274,34 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
     pid, selector, mode_log, deck_filter = None, None, None, None
+    relative_state = odometry = kf_log = odometry_log = capture_log = None
     period = scenario.outer_loop_period_s
     control_pose_port = estimator.cue_pose_output_port()
+    if scenario.control == "closed_loop" and scenario.estimator.filter == "kalman":
+        odometry = builder.AddNamedSystem("odometry", UavOdometry(
+            scenario.odometry, scenario.seed, period))
+        builder.Connect(plant.state_output_port(), odometry.uav_state_input_port())
+        relative_state = builder.AddNamedSystem(
+            "relative_state_estimator",
+            RelativeStateEstimator(RelativeStateSetup.from_scenario(scenario)))
+        builder.Connect(estimator.raw_cue_pose_output_port(),
+                        relative_state.measurement_input_port())
+        builder.Connect(estimator.raw_capture_time_output_port(),
+                        relative_state.measurement_time_input_port())
+        builder.Connect(odometry.odometry_output_port(), relative_state.odometry_input_port())
+        control_pose_port = relative_state.cue_pose_output_port()
+        kf_log = LogVectorOutput(relative_state.kf_log_output_port(), builder, period)
+        kf_log.set_name("kf_log")
+        odometry_log = LogVectorOutput(odometry.odometry_output_port(), builder, period)
+        odometry_log.set_name("odometry_log")
+        capture_log = LogVectorOutput(estimator.raw_capture_time_output_port(), builder,
+                                      period)
+        capture_log.set_name("capture_log")
     if scenario.control == "closed_loop" and (scenario.controller.deck_filter_s > 0
                                               or scenario.controller.heave_filter_s > 0):
         deck_filter = builder.AddNamedSystem(
             "deck_motion_filter", DeckMotionFilter(DeckFilterParams.from_scenario(scenario)))
-        builder.Connect(estimator.cue_pose_output_port(), deck_filter.cue_pose_in_input_port())
+        builder.Connect(control_pose_port, deck_filter.cue_pose_in_input_port())
         builder.Connect(plant.state_output_port(), deck_filter.uav_state_input_port())
         control_pose_port = deck_filter.cue_pose_output_port()
     if scenario.control == "closed_loop":
@@ -297,7 +329,16 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         if pid.HasOutputPort("platform_velocity"):
             builder.Connect(pid.GetOutputPort("platform_velocity"),
                             selector.platform_velocity_input_port())
-        if pid.HasInputPort("frame_age"):
+        if relative_state is not None:
+            # The filter's estimate is predicted to now: no frame age to soften gains for.
+            for name, port in (("platform_motion", relative_state.platform_motion_output_port()),
+                               ("disturbance_accel",
+                                relative_state.disturbance_accel_output_port())):
+                if pid.HasInputPort(name):
+                    builder.Connect(port, pid.GetInputPort(name))
+            builder.Connect(relative_state.cue_prediction_output_port(),
+                            selector.cue_prediction_input_port())
+        elif pid.HasInputPort("frame_age"):
             builder.Connect(estimator.frame_age_output_port(), pid.GetInputPort("frame_age"))
         if pid.HasOutputPort("disturbance_tilt"):
             builder.Connect(pid.GetOutputPort("disturbance_tilt"),
@@ -330,8 +371,12 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     platform_log.set_name("platform_log")
     command_log = LogVectorOutput(command_port, builder, period)
     command_log.set_name("command_log")
-    estimate_log = LogVectorOutput(estimator.cue_pose_output_port(), builder, period)
+    # What the controllers fly on (the relative-state filter's estimate, with kalman).
+    estimate_log = LogVectorOutput(control_pose_port if relative_state is not None
+                                   else estimator.cue_pose_output_port(), builder, period)
     estimate_log.set_name("estimate_log")
+    raw_estimate_log = LogVectorOutput(estimator.raw_cue_pose_output_port(), builder, period)
+    raw_estimate_log.set_name("raw_estimate_log")
 
     builder.ExportOutput(plant.state_output_port(), "uav_state")
     builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
@@ -359,7 +404,10 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
                           windowed_camera=windowed, camera_faults=camera_faults,
                           frame_recorder=recorder, wind=wind,
-                          deck_filter=deck_filter)
+                          deck_filter=deck_filter, relative_state=relative_state,
+                          odometry=odometry, kf_log=kf_log,
+                          raw_estimate_log=raw_estimate_log, odometry_log=odometry_log,
+                          capture_log=capture_log)
 
 
 def initial_uav_state(scenario: Scenario) -> np.ndarray:

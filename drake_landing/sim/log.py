@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from drake_landing.cues import model as cue_model
+from drake_landing.estimation.relative_state import STATE_FIELDS
+from drake_landing.estimation.relative_state_estimator import KF_LOG_SIZE
 from drake_landing.monitor.landing_monitor import relative_to_pad
 from drake_landing.perception.cue_pose import I
 from drake_landing.perception.gimbal_frame import X_WG_from_state
@@ -29,6 +31,11 @@ LOG_COLUMNS = (
     "mode",
     "cmd_roll", "cmd_pitch", "cmd_yaw", "cmd_throttle",
     "cue_lost_s", "event",
+    # The relative-state filter (estimator.filter kalman; empty otherwise): its state, their
+    # standard deviations, the frame's normalized innovation squared and what became of it
+    # (1 fused, 2 fused on its mirrored branch, -1 refused, 0 no new frame).
+    *(f"kf_{name}" for name in STATE_FIELDS), *(f"kf_sigma_{name}" for name in STATE_FIELDS),
+    "kf_nis", "kf_frame",
 )
 
 
@@ -101,15 +108,22 @@ def add_loss_columns(rows) -> dict:
         *([r[col[c]] for r in rows] for c in ("t", "est_valid", "mode", "cmd_throttle")))
     for r, lost, event in zip(rows, lost_s, events):
         r[col["cue_lost_s"]], r[col["event"]] = lost, event
+    # A loss that ended with the cue found again (the last may run to the end).
+    ended = durations[:events.count("cue_reacquired")]
     return {"cue_lost_events": events.count("cue_lost"),
             "max_cue_lost_s": max(durations, default=0.0),
-            "climb_events": events.count("climb")}
+            "climb_events": events.count("climb"),
+            "reacquisitions": events.count("cue_reacquired"),
+            "max_reacquire_s": max(ended, default=0.0)}
 
 
-def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[list]:
+def log_rows(scenario, times, uav, platform, estimate, modes, command, kf=None
+             ) -> list[list]:
     """The rows of log.csv (LOG_COLUMNS) from the logged histories; cue_lost_s and event
-    are left for :func:`add_loss_columns`, which needs the whole run."""
+    are left for :func:`add_loss_columns`, which needs the whole run. kf: the
+    relative-state filter's log (None: its columns empty)."""
     rows = []
+    empty = [""] * KF_LOG_SIZE
     for k, t in enumerate(times):
         x, p, e, u = uav[:, k], platform[:, k], estimate[:, k], command[:, k]
         rel = relative_to_pad(x[:3], p)
@@ -117,7 +131,8 @@ def log_rows(scenario, times, uav, platform, estimate, modes, command) -> list[l
         mode = modes[k]
         rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[8], p[9], *rel,
                      e[I["valid"]], e[I["fwd"]], e[I["side"]], e[I["vert"]], e[I["yaw"]],
-                     e[I["filter_active"]], *truth, mode, *u, 0.0, ""])
+                     e[I["filter_active"]], *truth, mode, *u, 0.0, "",
+                     *(empty if kf is None else kf[:, k])])
     return rows
 
 

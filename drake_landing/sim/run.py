@@ -124,7 +124,8 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     times = landing.uav_log.FindLog(context).sample_times()
     n = len(times)
     modes = _mode_names(landing, context, n)
-    rows = log_rows(scenario, times, uav, platform, estimate, modes, command)
+    kf = None if landing.kf_log is None else landing.kf_log.FindLog(context).data()
+    rows = log_rows(scenario, times, uav, platform, estimate, modes, command, kf)
 
     def port_value(system, port):
         return port.Eval(system.GetMyContextFromRoot(context))
@@ -132,6 +133,12 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     x_final = port_value(landing.plant, landing.plant.state_output_port())
     p_final = port_value(landing.platform, landing.platform.platform_state_output_port())
     e_final = port_value(landing.estimator, landing.estimator.cue_pose_output_port())
+    kf_final = None
+    if landing.relative_state is not None:
+        e_final = port_value(landing.relative_state,
+                             landing.relative_state.cue_pose_output_port())
+        kf_final = port_value(landing.relative_state,
+                              landing.relative_state.kf_log_output_port())[:, None]
     u_final = port_value(landing.autopilot, landing.autopilot.command_input_port())
     mode_final = modes[-1] if modes else "script"
     if landing.selector is not None:
@@ -139,7 +146,7 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
                                                landing.selector.mode_output_port())[0])]
     if n == 0 or sim_time > times[-1] + 1e-9:
         rows += log_rows(scenario, [sim_time], x_final[:, None], p_final[:, None],
-                         e_final[:, None], [mode_final], u_final[:, None])
+                         e_final[:, None], [mode_final], u_final[:, None], kf_final)
     loss = add_loss_columns(rows)
     write_log(out / "log.csv", rows)
 

@@ -1,11 +1,17 @@
-"""The UAV's and its autopilot's settings (the scenario's ``uav`` and ``autopilot``)."""
+"""The UAV's, its autopilot's and its odometry's settings (the scenario's ``uav``,
+``autopilot`` and ``odometry``)."""
 
 # No "from __future__ import annotations": Drake's YAML loader reads the field types.
 import math
 from dataclasses import dataclass, field
 
 from drake_landing.common.constants import GRAVITY_MPS2
-from drake_landing.common.settings import require, require_in, require_positive
+from drake_landing.common.settings import (
+    require,
+    require_in,
+    require_nonnegative,
+    require_positive,
+)
 
 
 @dataclass
@@ -83,3 +89,25 @@ class AutopilotParams:
         require(4 * uav.max_rotor_thrust_n > 1.2 * needed, "uav.max_rotor_thrust_n",
                 f"4 rotors x {uav.max_rotor_thrust_n} N cannot hold level flight at max tilt "
                 f"with a 20% margin (needs > {1.2 * needed / 4:.3f} N per rotor)")
+
+
+@dataclass
+class OdometryConfig:
+    """What the UAV's own autopilot reports without GPS (a Parrot Anafi's: attitude from its
+    IMU and magnetometer, velocity from optical flow and the IMU), as the relative-state
+    estimator reads it: the true state plus modelled errors, drawn per 0.1 s tick from the
+    scenario's seed. The velocity is measured in the body's heading frame and reported in
+    the odometry frame, which turns with the heading's drift."""
+
+    velocity_noise_mps: float = 0.05  # white noise on each horizontal velocity component
+    vertical_velocity_noise_mps: float = 0.05  # white noise on the climb rate
+    velocity_scale_error: float = 0.02  # std of a per-run scale error of the flow velocity
+    attitude_noise_deg: float = 0.3  # white noise on roll and pitch
+    yaw_noise_deg: float = 0.5  # white noise on the heading
+    yaw_drift_deg_per_sqrt_s: float = 0.1  # random walk of the heading's bias
+
+    def validate(self, name: str = "odometry") -> None:
+        for key in ("velocity_noise_mps", "vertical_velocity_noise_mps", "attitude_noise_deg",
+                    "yaw_noise_deg", "yaw_drift_deg_per_sqrt_s"):
+            require_nonnegative(getattr(self, key), f"{name}.{key}")
+        require_in(self.velocity_scale_error, 0.0, 0.5, f"{name}.velocity_scale_error")

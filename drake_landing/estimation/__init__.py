@@ -1,0 +1,13 @@
+"""Estimation: the platform relative to the UAV (``estimator.filter: kalman``).
+
+- ``RelativeStateEstimator`` (``relative_state_estimator``): inputs ``measurement`` (the
+  cue pose estimator's ``raw_cue_pose``), ``measurement_time`` (its ``raw_capture_time``),
+  ``odometry`` (the UAV's own, ``drake_landing.vehicle.odometry``); outputs ``cue_pose``
+  (predicted to now), ``platform_motion``, ``disturbance_accel``, ``cue_prediction``,
+  ``kf_log``. Its filter (``relative_state``: an extended Kalman filter with delayed
+  fusion, gating and the mirrored branch) is pure.
+- ``settings``: ``kalman``.
+
+May import: drake_landing.perception, drake_landing.world, drake_landing.cues,
+drake_landing.vehicle, drake_landing.common.
+"""

@@ -1,0 +1,461 @@
+"""The relative-state extended Kalman filter, pure numpy (no Drake): the platform's cue
+relative to the UAV, propagated on the UAV's own odometry and corrected by camera frames at
+the instant each was captured.
+
+Why an EKF: the platform's motion (constant turn rate) and the camera's measurement (the
+cue's distances in its own, turning frame) are smooth nonlinear functions, mildly so over
+one 0.1 s step, and the filter must be linearized with the loop anyway (at steady state it
+is a linear filter); an unscented filter would cost 25 sigma points a step for no gain at
+this curvature, a linear one cannot hold a heading.
+
+State ``x`` (STATE_FIELDS), in the odometry frame O (the UAV's own: its heading's drift
+turns it, which the relative quantities do not feel):
+
+- ``rel_x, rel_y, rel_z`` (m): the cue's origin relative to the UAV's centre;
+- ``speed`` (m/s) along the platform's heading, ``accel`` (m/s^2, a Singer process),
+  ``heading`` (rad, the cue normal's), ``turn_rate`` (rad/s): the platform's
+  constant-turn-rate model;
+- ``platform_vz`` (m/s): the cue's vertical velocity (a ship's heave; a Gauss-Markov
+  process);
+- ``uav_vx, uav_vy`` (m/s): the UAV's velocity, driven by the acceleration its attitude
+  and drag give (:func:`model_acceleration`) plus ``dist_x, dist_y`` (m/s^2, a random walk:
+  the wind's push), and measured by the odometry every tick: this is what the PID's
+  disturbance observer did, in the same filter.
+
+A camera frame measures ``[fwd, side, vert, yaw]`` (:mod:`drake_landing.perception.cue_pose`)
+from the camera at the UAV's position and heading at its capture. Its noise is modelled in
+range, bearing and board yaw and mapped to those four (:func:`measurement_noise`), so the
+filter knows that a yaw error moves the side distance with it.
+
+Delayed fusion (ArduPilot's ``AC_PrecLand`` with ``PLND_LAG``, here exact): the filter keeps
+``history`` rows of its posterior, the odometry and the frames fused at each of the last
+ticks (:data:`ROW_SIZE`); a frame captured k ticks ago is fused at its row and the filter
+is re-propagated through the stored odometry to now (:func:`step`).
+
+Gating: of a frame and its mirror (the planar ambiguity's other branch: the same line of
+sight, the board's angle to it reversed, :func:`mirrored`), the one nearer the prediction
+is fused if its normalized innovation squared is within ``gate_nis``; else the frame is
+refused. After ``reset_after`` refusals in a row the
+filter restarts on the frame's branch whose heading is nearer the prediction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_landing.common.constants import GRAVITY_MPS2
+
+STATE_FIELDS = ("rel_x", "rel_y", "rel_z", "speed", "accel", "heading", "turn_rate",
+                "platform_vz", "uav_vx", "uav_vy", "dist_x", "dist_y")
+N = len(STATE_FIELDS)
+X = {name: i for i, name in enumerate(STATE_FIELDS)}
+RX, RY, RZ, SPEED, ACCEL, HEADING, TURN, PVZ, UVX, UVY, DX, DY = range(N)
+RELATIVE = slice(0, 8)  # the platform's part (unknown until the first frame)
+
+# Odometry as the filter reads it: [roll, pitch, yaw (rad), vx, vy, vz (m/s, frame O),
+# altitude (m)].
+ODOMETRY_SIZE = 7
+
+# A history row: [tick, x (N), P (N x N), input (amx, amy, uav vz), odometry (vx, vy, yaw),
+# frame fused here (0/1), its measurement (4)].
+_TICK = 0
+_X = slice(1, 1 + N)
+_P = slice(1 + N, 1 + N + N * N)
+_U = slice(1 + N + N * N, 4 + N + N * N)
+_ODO = slice(4 + N + N * N, 7 + N + N * N)
+_HAS_Z = 7 + N + N * N
+_Z = slice(8 + N + N * N, 12 + N + N * N)
+ROW_SIZE = 12 + N + N * N
+# The filter's bookkeeping after the rows: [relative part initialized, frames refused in a
+# row, frames fused since the start, tick of the last fused frame's arrival, capture tick
+# of the newest frame fused, tick of the newest row].
+META_SIZE = 6
+_INIT, _REFUSED, _FUSED, _LAST_ARRIVAL, _LAST_CAPTURE, _NEWEST = range(META_SIZE)
+
+
+@dataclass(frozen=True)
+class KfParams:
+    """The filter's model (see :class:`drake_landing.estimation.settings.KalmanConfig`)."""
+    period_s: float
+    camera_forward_m: float
+    camera_up_m: float
+    drag_linear: float  # N/(m/s), the UAV's drag model
+    drag_quadratic: float
+    mass_kg: float
+    cue_ahead_m: float = 0.0  # the cue's origin ahead of the platform's turning point
+    accel_sigma_mps2: float = 1.5
+    accel_time_s: float = 2.0
+    turn_accel_sigma_rad_s2: float = 0.15
+    heading_sigma_rad_per_sqrt_s: float = 0.03
+    vertical_sigma_mps: float = 0.1
+    vertical_time_s: float = 1.0
+    uav_accel_sigma_mps2: float = 0.5
+    disturbance_sigma_mps2_per_sqrt_s: float = 0.3
+    odometry_velocity_sigma_mps: float = 0.05
+    range_noise_m: float = 0.005
+    range_noise_per_m2: float = 0.0012
+    bearing_noise_rad: float = 0.002
+    vert_noise_m: float = 0.01
+    vert_noise_per_m2: float = 0.0005
+    yaw_noise_rad: float = math.radians(0.5)
+    yaw_noise_rad_per_m: float = math.radians(0.6)
+    odometry_yaw_sigma_rad: float = math.radians(0.5)  # the heading the frame is read at
+    gate_nis: float = 18.5
+    reset_after: int = 5
+    history: int = 25  # rows (ticks) of history
+
+    def state_size(self) -> int:
+        """The length of the flat filter state (rows and bookkeeping)."""
+        return self.history * ROW_SIZE + META_SIZE
+
+
+def wrap(angle: float) -> float:
+    """An angle in [-pi, pi)."""
+    return (angle + math.pi) % math.tau - math.pi
+
+
+def model_acceleration(params: KfParams, odometry) -> np.ndarray:
+    """The UAV's horizontal acceleration (frame O, m/s^2) that its attitude and still-air drag
+    give: the autopilot holds the vertical force at m g, so the thrust's horizontal part is
+    g (R_02, R_12) / R_22."""
+    roll, pitch, yaw = odometry[0], odometry[1], odometry[2]
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    tilt = np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr]) * GRAVITY_MPS2 / (cp * cr)
+    v = np.array([odometry[3], odometry[4]])
+    speed = math.sqrt(float(v @ v) + odometry[5] ** 2)
+    return tilt - (params.drag_linear + params.drag_quadratic * speed) * v / params.mass_kg
+
+
+def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.ndarray,
+                                                                          np.ndarray]:
+    """One period's prediction. u: [amx, amy (the UAV's model acceleration, frame O),
+    vz (the UAV's climb rate from its odometry)] held over the period."""
+    T = params.period_s
+    c, s = math.cos(x[HEADING]), math.sin(x[HEADING])
+    v, a, w = x[SPEED], x[ACCEL], x[TURN]
+    L = params.cue_ahead_m
+    ax_u, ay_u = u[0] + x[DX], u[1] + x[DY]
+    # The cue stands L ahead of the point the platform turns about: its velocity is v along
+    # the heading plus w L across it, its acceleration (a - w^2 L) along and v w across.
+    along, across = a - w * w * L, v * w
+    vpx, vpy = v * c - w * L * s, v * s + w * L * c
+    apx, apy = along * c - across * s, along * s + across * c
+    decay = math.exp(-T / params.accel_time_s)
+    vz_decay = math.exp(-T / params.vertical_time_s)
+    new = x.copy()
+    h2 = 0.5 * T * T
+    new[RX] += T * (vpx - x[UVX]) + h2 * (apx - ax_u)
+    new[RY] += T * (vpy - x[UVY]) + h2 * (apy - ay_u)
+    new[RZ] += T * (x[PVZ] - u[2])
+    new[SPEED] += T * a
+    new[ACCEL] *= decay
+    new[HEADING] = wrap(x[HEADING] + T * w)
+    new[PVZ] *= vz_decay
+    new[UVX] += T * ax_u
+    new[UVY] += T * ay_u
+    F = np.eye(N)
+    F[RX, SPEED] = T * c - h2 * w * s
+    F[RX, ACCEL] = h2 * c
+    F[RX, HEADING] = -T * vpy - h2 * apy
+    F[RX, TURN] = -T * L * s + h2 * (-2.0 * w * L * c - v * s)
+    F[RX, UVX] = -T
+    F[RX, DX] = -h2
+    F[RY, SPEED] = T * s + h2 * w * c
+    F[RY, ACCEL] = h2 * s
+    F[RY, HEADING] = T * vpx + h2 * apx
+    F[RY, TURN] = T * L * c + h2 * (-2.0 * w * L * s + v * c)
+    F[RY, UVY] = -T
+    F[RY, DY] = -h2
+    F[RZ, PVZ] = T
+    F[SPEED, ACCEL] = T
+    F[ACCEL, ACCEL] = decay
+    F[HEADING, TURN] = T
+    F[PVZ, PVZ] = vz_decay
+    F[UVX, DX] = T
+    F[UVY, DY] = T
+    q = np.zeros(N)
+    q[ACCEL] = params.accel_sigma_mps2 ** 2 * (1.0 - decay * decay)
+    q[TURN] = params.turn_accel_sigma_rad_s2 ** 2 * T
+    q[HEADING] = params.heading_sigma_rad_per_sqrt_s ** 2 * T
+    q[PVZ] = params.vertical_sigma_mps ** 2 * (1.0 - vz_decay * vz_decay)
+    q[UVX] = q[UVY] = (params.uav_accel_sigma_mps2 * T) ** 2
+    q[DX] = q[DY] = params.disturbance_sigma_mps2_per_sqrt_s ** 2 * T
+    # The UAV's unexplained acceleration moves the relative position too.
+    q[RX] = q[RY] = (0.5 * params.uav_accel_sigma_mps2 * T * T) ** 2
+    Q = np.diag(q)
+    Q[RX, UVX] = Q[UVX, RX] = Q[RY, UVY] = Q[UVY, RY] = -0.5 * params.uav_accel_sigma_mps2 \
+        ** 2 * T ** 3
+    return new, F @ P @ F.T + Q
+
+
+def measure(params: KfParams, x: np.ndarray, uav_yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    """(the predicted [fwd, side, vert, yaw] of a frame taken at uav_yaw, its Jacobian H)."""
+    cu, su = math.cos(uav_yaw), math.sin(uav_yaw)
+    dx = x[RX] - params.camera_forward_m * cu
+    dy = x[RY] - params.camera_forward_m * su
+    c, s = math.cos(x[HEADING]), math.sin(x[HEADING])
+    z = np.array([dx * c + dy * s, dx * s - dy * c, params.camera_up_m - x[RZ],
+                  wrap(x[HEADING] - uav_yaw)])
+    H = np.zeros((4, N))
+    H[0, RX], H[0, RY], H[0, HEADING] = c, s, -dx * s + dy * c
+    H[1, RX], H[1, RY], H[1, HEADING] = s, -c, dx * c + dy * s
+    H[2, RZ] = -1.0
+    H[3, HEADING] = 1.0
+    return z, H
+
+
+def measurement_noise(params: KfParams, z) -> np.ndarray:
+    """R (4 x 4) of a measured [fwd, side, vert, yaw]: independent errors in range r,
+    bearing, vertical and the board's yaw, through fwd = r cos(phi), side = r sin(phi), with
+    phi the board normal's angle to the line of sight (phi = board yaw - bearing)."""
+    fwd, side = float(z[0]), float(z[1])
+    r = math.hypot(fwd, side)
+    phi = math.atan2(side, fwd)
+    s_r = params.range_noise_m + params.range_noise_per_m2 * r * r
+    s_b = params.bearing_noise_rad
+    s_v = params.vert_noise_m + params.vert_noise_per_m2 * r * r
+    s_y = params.yaw_noise_rad + params.yaw_noise_rad_per_m * r
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    # d[fwd, side, vert, yaw] / d[range, bearing, vertical, board yaw]
+    J = np.array([[cphi, r * sphi, 0.0, -r * sphi],
+                  [sphi, -r * cphi, 0.0, r * cphi],
+                  [0.0, 0.0, 1.0, 0.0],
+                  [0.0, 0.0, 0.0, 1.0]])
+    R = J @ np.diag([s_r * s_r, s_b * s_b, s_v * s_v, s_y * s_y]) @ J.T
+    # The frame is placed at the odometry's heading, which has its own noise.
+    R[3, 3] += params.odometry_yaw_sigma_rad ** 2
+    return R
+
+
+def mirrored(z) -> np.ndarray:
+    """The planar ambiguity's other branch of a measured [fwd, side, vert, yaw]: the same
+    line of sight with the board's angle to it reversed (phi -> -phi): side changes sign,
+    the yaw turns by -2 phi, fwd and vert stay."""
+    fwd, side = float(z[0]), float(z[1])
+    phi = math.atan2(side, fwd)
+    return np.array([fwd, -side, z[2], wrap(z[3] - 2.0 * phi)])
+
+
+def innovation(params: KfParams, x, P, z, uav_yaw):
+    """(innovation, S, H, nis) of a measurement against the prediction."""
+    zp, H = measure(params, x, uav_yaw)
+    nu = np.asarray(z, float) - zp
+    nu[3] = wrap(nu[3])
+    S = H @ P @ H.T + measurement_noise(params, z)
+    nis = float(nu @ np.linalg.solve(S, nu))
+    return nu, S, H, nis
+
+
+def kalman_update(x, P, nu, S, H) -> tuple[np.ndarray, np.ndarray]:
+    """The Kalman update in Joseph form (keeps P symmetric and positive)."""
+    K = np.linalg.solve(S, H @ P).T
+    new = x + K @ nu
+    new[HEADING] = wrap(new[HEADING])
+    IKH = np.eye(N) - K @ H
+    R = S - H @ P @ H.T
+    return new, IKH @ P @ IKH.T + K @ R @ K.T
+
+
+def odometry_update(params: KfParams, x, P, odometry) -> tuple[np.ndarray, np.ndarray]:
+    """Fuses the odometry's horizontal velocity (frame O)."""
+    H = np.zeros((2, N))
+    H[0, UVX] = H[1, UVY] = 1.0
+    nu = np.array([odometry[0] - x[UVX], odometry[1] - x[UVY]])
+    S = H @ P @ H.T + np.eye(2) * params.odometry_velocity_sigma_mps ** 2
+    return kalman_update(x, P, nu, S, H)
+
+
+def initial_covariance() -> np.ndarray:
+    """P before the platform is seen: its part unknown (large), the UAV's velocity known
+    from the first odometry, the wind unknown."""
+    sigma = np.array([10, 10, 10, 3.0, 1.0, math.pi, 0.3, 0.3, 0.1, 0.1, 1.0, 1.0])
+    return np.diag(sigma ** 2)
+
+
+# The spread of the platform's motion at the first frame: speed, acceleration, turn rate and
+# vertical velocity are not measured by one frame.
+_FIRST_FRAME_SIGMA = {SPEED: 3.0, ACCEL: 1.0, TURN: 0.3, PVZ: 0.3}
+
+
+def from_measurement(params: KfParams, x, P, z, uav_yaw) -> tuple[np.ndarray, np.ndarray]:
+    """x, P with the platform's position and heading set from one frame (its motion keeps
+    its value with the first-frame spread): the start, and the restart after a refusal run."""
+    fwd, side, vert, yaw = (float(v) for v in z)
+    heading = wrap(uav_yaw + yaw)
+    c, s = math.cos(heading), math.sin(heading)
+    new = np.asarray(x, float).copy()
+    new[RX] = params.camera_forward_m * math.cos(uav_yaw) + fwd * c + side * s
+    new[RY] = params.camera_forward_m * math.sin(uav_yaw) + fwd * s - side * c
+    new[RZ] = params.camera_up_m - vert
+    new[HEADING] = heading
+    R = measurement_noise(params, z)
+    # The four measured states' covariance: the measurement's, through the inverse of measure().
+    _, H = measure(params, new, uav_yaw)
+    Hm = H[:, [RX, RY, RZ, HEADING]]
+    Hinv = np.linalg.inv(Hm)
+    newP = np.asarray(P, float).copy()
+    newP[RELATIVE, :] = 0.0
+    newP[:, RELATIVE] = 0.0
+    idx = [RX, RY, RZ, HEADING]
+    newP[np.ix_(idx, idx)] = Hinv @ R @ Hinv.T
+    for i, sigma in _FIRST_FRAME_SIGMA.items():
+        newP[i, i] = sigma * sigma
+    return new, newP
+
+
+def empty_state(params: KfParams) -> np.ndarray:
+    """The flat filter state before the first tick."""
+    state = np.zeros(params.state_size())
+    rows = state[:params.history * ROW_SIZE].reshape(params.history, ROW_SIZE)
+    rows[:, _TICK] = -1.0
+    meta = state[params.history * ROW_SIZE:]
+    meta[_LAST_ARRIVAL] = meta[_LAST_CAPTURE] = meta[_NEWEST] = -1e9
+    return state
+
+
+@dataclass
+class StepResult:
+    """One tick's outcome."""
+    state: np.ndarray  # the new flat filter state
+    x: np.ndarray  # the posterior now
+    P: np.ndarray
+    initialized: bool  # the platform has been seen
+    fused: bool  # this tick's frame was fused (either branch)
+    mirrored: bool  # ... on its mirrored branch
+    refused: bool  # this tick's frame was refused by the gate
+    nis: float  # the fused or refused frame's normalized innovation squared (NaN: none)
+    fused_count: int
+    since_fused_s: float  # since the last fused frame arrived (inf: never)
+
+
+def _rows(params: KfParams, state: np.ndarray) -> np.ndarray:
+    return state[:params.history * ROW_SIZE].reshape(params.history, ROW_SIZE)
+
+
+def _input(params: KfParams, odometry) -> np.ndarray:
+    return np.r_[model_acceleration(params, odometry), odometry[5]]
+
+
+def step(params: KfParams, state: np.ndarray, tick: int, odometry,
+         frame=None, capture_tick: int | None = None) -> StepResult:
+    """The filter at tick ``tick``: fuses ``frame`` ([fwd, side, vert, yaw], captured at
+    ``capture_tick`` < = tick, or None) at its row, re-propagates to now and fuses this
+    tick's odometry. A frame older than the history, or with no odometry row at its
+    capture, is refused."""
+    state = np.asarray(state, float).copy()
+    rows = _rows(params, state)
+    meta = state[params.history * ROW_SIZE:]
+    H = params.history
+    odometry = np.asarray(odometry, float)
+    odo_row = np.array([odometry[3], odometry[4], odometry[2]])
+    newest = int(meta[_NEWEST])
+    fused = refused = was_mirrored = False
+    nis = math.nan
+    if newest < 0 or rows[newest % H, _TICK] != newest or tick - newest != 1:
+        # The first tick (or a gap in the ticks): start the UAV's part from the odometry.
+        x = np.zeros(N)
+        x[UVX], x[UVY] = odometry[3], odometry[4]
+        P = initial_covariance()
+        meta[_INIT] = 0.0
+        rows[:, _TICK] = -1.0
+        start = None
+    else:
+        start = newest
+    if frame is not None and capture_tick is not None and start is not None:
+        c = int(capture_tick)
+        row_c = rows[c % H]
+        if c <= newest and row_c[_TICK] == c and c > newest - H:
+            x_c = row_c[_X].copy()
+            P_c = row_c[_P].reshape(N, N).copy()
+            yaw_c = row_c[_ODO][2]
+            z = np.asarray(frame, float)
+            if meta[_INIT] < 0.5:
+                x_c, P_c = from_measurement(params, x_c, P_c, z, yaw_c)
+                meta[_INIT], fused = 1.0, True
+                used = z
+            else:
+                # Both branches of the planar ambiguity against the prediction: the nearer
+                # one, if it is inside the gate (nearly head-on the two are one).
+                nu, S, Hm, nis = innovation(params, x_c, P_c, z, yaw_c)
+                zm = mirrored(z)
+                nu_m, S_m, H_m, nis_m = innovation(params, x_c, P_c, zm, yaw_c)
+                if nis_m < nis:
+                    z_best, nu, S, Hm, nis = zm, nu_m, S_m, H_m, nis_m
+                    was_mirrored = abs(math.atan2(z[1], z[0])) > math.radians(1.0)
+                else:
+                    z_best = z
+                used = z_best if nis <= params.gate_nis else None
+                if used is None:
+                    was_mirrored = False
+                if used is not None:
+                    x_c, P_c = kalman_update(x_c, P_c, nu, S, Hm)
+                    fused = True
+                else:
+                    refused = True
+                    meta[_REFUSED] += 1
+                    if meta[_REFUSED] >= params.reset_after:
+                        # The prediction has lost the platform: restart on the branch whose
+                        # heading is nearer the predicted one (the heading drifts slowest).
+                        zm = mirrored(z)
+                        pick = min((z, zm), key=lambda m: abs(wrap(yaw_c + m[3]
+                                                                   - x_c[HEADING])))
+                        x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
+                        used, fused, refused = pick, True, False
+                        was_mirrored = pick is zm
+            if fused:
+                meta[_REFUSED] = 0.0
+                meta[_FUSED] += 1
+                meta[_LAST_ARRIVAL] = tick
+                meta[_LAST_CAPTURE] = max(meta[_LAST_CAPTURE], c)
+                row_c[_X], row_c[_P] = x_c, P_c.ravel()
+                row_c[_HAS_Z], row_c[_Z] = 1.0, used
+                # Re-propagate through the stored odometry to the newest row, re-fusing any
+                # frame captured after this one that arrived earlier.
+                for k in range(c + 1, newest + 1):
+                    prev, row = rows[(k - 1) % H], rows[k % H]
+                    x_k, P_k = propagate(params, prev[_X], prev[_P].reshape(N, N), prev[_U])
+                    x_k, P_k = odometry_update(params, x_k, P_k, row[_ODO])
+                    if row[_HAS_Z] > 0.5:
+                        nu, S, Hm, _ = innovation(params, x_k, P_k, row[_Z], row[_ODO][2])
+                        x_k, P_k = kalman_update(x_k, P_k, nu, S, Hm)
+                    row[_X], row[_P] = x_k, P_k.ravel()
+        else:
+            refused = True
+    if start is not None:
+        prev = rows[start % H]
+        x, P = propagate(params, prev[_X], prev[_P].reshape(N, N), prev[_U])
+        x, P = odometry_update(params, x, P, odo_row)
+    row = rows[tick % H]
+    row[_TICK] = tick
+    row[_X], row[_P] = x, P.ravel()
+    row[_U], row[_ODO] = _input(params, odometry), odo_row
+    row[_HAS_Z] = 0.0
+    meta[_NEWEST] = tick
+    since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 else math.inf
+    return StepResult(state=state, x=x, P=P, initialized=meta[_INIT] > 0.5, fused=fused,
+                      mirrored=was_mirrored, refused=refused, nis=nis,
+                      fused_count=int(meta[_FUSED]), since_fused_s=since)
+
+
+def latest(params: KfParams, state: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(x, P) of the newest row, or None before the first tick."""
+    meta = state[params.history * ROW_SIZE:]
+    newest = int(meta[_NEWEST])
+    if newest < 0:
+        return None
+    row = _rows(params, state)[newest % params.history]
+    return row[_X].copy(), row[_P].reshape(N, N).copy()
+
+
+def platform_motion(x: np.ndarray, uav_yaw: float) -> np.ndarray:
+    """[velocity forward, left (m/s), turn rate (rad/s), acceleration forward, left (m/s^2)]
+    of the platform's turning point (the pad: where the UAV lands) in the UAV's heading
+    frame."""
+    c, s = math.cos(x[HEADING] - uav_yaw), math.sin(x[HEADING] - uav_yaw)
+    v, a, w = x[SPEED], x[ACCEL], x[TURN]
+    return np.array([v * c, v * s, w, a * c - v * w * s, a * s + v * w * c])
+

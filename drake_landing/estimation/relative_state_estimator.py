@@ -1,0 +1,230 @@
+"""The relative-state estimator as a Drake system on the 0.1 s tick (``estimator.filter:
+kalman``): the EKF of :mod:`drake_landing.estimation.relative_state` between the cue pose
+estimator and the controllers."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from drake_landing.estimation import relative_state as rs
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
+from drake_landing.vehicle.dynamics import drag_coefficients
+from drake_landing.vehicle.odometry import ODOMETRY_SIZE
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
+
+# The log port: [x (N), its standard deviations (N), the frame's NIS (NaN: none), what
+# became of it (FRAME_*)].
+KF_LOG_SIZE = 2 * rs.N + 2
+FRAME_NONE, FRAME_FUSED, FRAME_MIRRORED, FRAME_REFUSED = 0.0, 1.0, 2.0, -1.0
+# After the filter state: [capture time of the last frame passed to the filter (s), the
+# last frame's px_offset_x, px_offset_y, corner_count, reprojection_error_px].
+_EXTRA = 5
+
+
+@dataclass(frozen=True)
+class RelativeStateSetup:
+    """The filter's model and the system's thresholds, from a scenario."""
+    kf: rs.KfParams
+    min_updates: int
+    active_speed_sigma_mps: float
+    coast_s: float
+    reacquire_sigma_m: float
+    reacquire_s: float
+
+    @classmethod
+    def from_scenario(cls, s: Scenario) -> RelativeStateSetup:
+        """From the scenario's ``kalman``, ``odometry``, ``camera`` and ``uav`` sections."""
+        k = s.kalman
+        c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
+        T = s.outer_loop_period_s
+        kf = rs.KfParams(
+            period_s=T, camera_forward_m=s.camera.offset_forward_m,
+            camera_up_m=s.camera.offset_up_m, drag_linear=c1, drag_quadratic=c2,
+            mass_kg=s.uav.mass_kg, cue_ahead_m=s.cue.forward_offset_m,
+            accel_sigma_mps2=k.accel_sigma_mps2,
+            accel_time_s=k.accel_time_s, turn_accel_sigma_rad_s2=k.turn_accel_sigma_rad_s2,
+            heading_sigma_rad_per_sqrt_s=k.heading_sigma_rad_per_sqrt_s,
+            vertical_sigma_mps=k.vertical_sigma_mps, vertical_time_s=k.vertical_time_s,
+            uav_accel_sigma_mps2=k.uav_accel_sigma_mps2,
+            disturbance_sigma_mps2_per_sqrt_s=k.disturbance_sigma_mps2_per_sqrt_s,
+            odometry_velocity_sigma_mps=max(s.odometry.velocity_noise_mps, 0.01),
+            odometry_yaw_sigma_rad=max(math.radians(s.odometry.yaw_noise_deg), 1e-3),
+            range_noise_m=k.range_noise_m, range_noise_per_m2=k.range_noise_per_m2,
+            bearing_noise_rad=k.bearing_noise_rad, vert_noise_m=k.vert_noise_m,
+            vert_noise_per_m2=k.vert_noise_per_m2,
+            yaw_noise_rad=math.radians(k.yaw_noise_deg),
+            yaw_noise_rad_per_m=math.radians(k.yaw_noise_deg_per_m), gate_nis=k.gate_nis,
+            reset_after=k.reset_after, history=max(2, math.ceil(k.history_s / T) + 1))
+        return cls(kf=kf, min_updates=k.min_updates,
+                   active_speed_sigma_mps=k.active_speed_sigma_mps, coast_s=k.coast_s,
+                   reacquire_sigma_m=k.reacquire_sigma_m, reacquire_s=k.reacquire_s)
+
+
+def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
+            ) -> dict[str, np.ndarray]:
+    """The system's output vectors from one filter step (pure)."""
+    x, P = result.x, result.P
+    yaw = float(odometry[2])
+    cue = np.zeros(CUE_POSE_SIZE)
+    if result.initialized:
+        z, _ = rs.measure(setup.kf, x, yaw)
+        fresh = result.since_fused_s <= setup.coast_s + 1e-9
+        active = fresh and result.fused_count >= setup.min_updates and math.sqrt(
+            P[rs.SPEED, rs.SPEED]) <= setup.active_speed_sigma_mps
+        cue[I["valid"]] = float(fresh)
+        cue[1:5] = z
+        cue[I["filter_active"]] = float(active)
+        cue[I["px_offset_x"]:] = extra[1:5]
+        sigma_xy = math.sqrt(max(P[rs.RX, rs.RX] + P[rs.RY, rs.RY], 0.0))
+        trusted = sigma_xy <= setup.reacquire_sigma_m and result.since_fused_s <= \
+            setup.reacquire_s
+        motion = rs.platform_motion(x, yaw)
+        prediction = np.r_[float(trusted), z[0], z[1], z[3], motion[:2]]
+    else:
+        cue[I["valid"]] = 0.0
+        prediction = np.r_[0.0, np.full(5, math.nan)]
+        motion = np.full(5, math.nan)
+    c, s = math.cos(yaw), math.sin(yaw)
+    disturbance = np.array([c * x[rs.DX] + s * x[rs.DY], -s * x[rs.DX] + c * x[rs.DY]])
+    how = FRAME_NONE
+    if result.fused:
+        how = FRAME_MIRRORED if result.mirrored else FRAME_FUSED
+    elif result.refused:
+        how = FRAME_REFUSED
+    log = np.r_[x, np.sqrt(np.maximum(np.diag(P), 0.0)), result.nis, how]
+    return {"cue_pose": cue, "platform_motion": motion, "disturbance_accel": disturbance,
+            "cue_prediction": prediction, "kf_log": log}
+
+
+class RelativeStateEstimator(LeafSystem):
+    """One estimator of the platform relative to the UAV: the extended Kalman filter of
+    :mod:`drake_landing.estimation.relative_state`, propagated every ``period_s`` on the
+    UAV's odometry and corrected by each new cue pose at the instant its frame was captured
+    (late frames through the odometry history), gated against the prediction (a mirrored
+    pose is taken on its right branch, a false one refused).
+
+    The outputs are this tick's filter step from the stored state and the current inputs (as
+    the controllers read them on the same tick), so the controllers fly the estimate
+    predicted to now.
+
+    .. pydrake_system::
+
+        name: RelativeStateEstimator
+        input_ports:
+        - measurement
+        - measurement_time
+        - odometry
+        output_ports:
+        - cue_pose
+        - platform_motion
+        - disturbance_accel
+        - cue_prediction
+        - kf_log
+
+    - ``measurement`` (10): the estimator's ``raw_cue_pose`` (unfiltered).
+    - ``measurement_time`` (1, s): its ``raw_capture_time``.
+    - ``odometry`` (7): from :class:`drake_landing.vehicle.odometry.UavOdometry`.
+    - ``cue_pose`` (10): the ``cue_pose`` layout, ``fwd, side, vert, yaw`` predicted to now;
+      ``valid`` while a frame was fused within ``kalman.coast_s``; ``filter_active`` once
+      ``kalman.min_updates`` frames are fused and the platform's speed is known to
+      ``kalman.active_speed_sigma_mps``; the pixel fields are the last frame's.
+    - ``platform_motion`` (5): ``[velocity forward, left (m/s), turn rate (rad/s),
+      acceleration forward, left (m/s^2)]`` of the platform in the UAV's heading frame (NaN
+      before it is seen).
+    - ``disturbance_accel`` (2, m/s^2): the push on the UAV that its attitude does not
+      explain (wind), ``[forward, left]`` in its heading frame.
+    - ``cue_prediction`` (6): ``[trusted, fwd, side, yaw, platform velocity forward, left]``:
+      the predicted cue while lost,
+      trusted while its position is known to ``kalman.reacquire_sigma_m`` and for at most
+      ``kalman.reacquire_s`` (the mode selector flies to it).
+    - ``kf_log`` (26): the state, its standard deviations, the frame's normalized innovation
+      squared and what became of it (1 fused, 2 fused mirrored, -1 refused, 0 no frame):
+      ``log.csv``'s ``kf_*`` columns.
+    """
+
+    def __init__(self, setup: RelativeStateSetup):
+        super().__init__()
+        self._setup = setup
+        self._measurement = self.DeclareVectorInputPort("measurement", CUE_POSE_SIZE)
+        self._time = self.DeclareVectorInputPort("measurement_time", 1)
+        self._odometry = self.DeclareVectorInputPort("odometry", ODOMETRY_SIZE)
+        initial = np.r_[rs.empty_state(setup.kf), -math.inf, np.zeros(_EXTRA - 1)]
+        self._state = self.DeclareDiscreteState(initial)
+        self.DeclarePeriodicDiscreteUpdateEvent(setup.kf.period_s, 0.0, self._update)
+        tickets = {self.xd_ticket(), self._measurement.ticket(), self._time.ticket(),
+                   self._odometry.ticket()}
+        # One filter step a tick, shared by every output and the update.
+        self._step_cache = self.DeclareCacheEntry(
+            "relative-state filter step", ValueProducer(
+                allocate=lambda: AbstractValue.Make(None),
+                calc=lambda context, value: value.set_value(self._compute(context))),
+            prerequisites_of_calc=tickets)
+        self._ports = {}
+        for name, size in (("cue_pose", CUE_POSE_SIZE), ("platform_motion", 5),
+                           ("disturbance_accel", 2), ("cue_prediction", 6),
+                           ("kf_log", KF_LOG_SIZE)):
+            self._ports[name] = self.DeclareVectorOutputPort(
+                name, size, lambda context, output, name=name: output.SetFromVector(
+                    self._step_cache.Eval(context)[3][name]),
+                prerequisites_of_calc={self._step_cache.ticket()})
+
+    @property
+    def setup(self) -> RelativeStateSetup:
+        return self._setup
+
+    def measurement_input_port(self):
+        return self._measurement
+
+    def measurement_time_input_port(self):
+        return self._time
+
+    def odometry_input_port(self):
+        return self._odometry
+
+    def cue_pose_output_port(self):
+        return self._ports["cue_pose"]
+
+    def platform_motion_output_port(self):
+        return self._ports["platform_motion"]
+
+    def disturbance_accel_output_port(self):
+        return self._ports["disturbance_accel"]
+
+    def cue_prediction_output_port(self):
+        return self._ports["cue_prediction"]
+
+    def kf_log_output_port(self):
+        return self._ports["kf_log"]
+
+    def _compute(self, context):
+        """(filter result, extra state, odometry, outputs) of this tick."""
+        setup = self._setup
+        stored = context.get_discrete_state(self._state).get_value()
+        n = setup.kf.state_size()
+        filter_state, extra = stored[:n], stored[n:].copy()
+        tick = round(context.get_time() / setup.kf.period_s)
+        odometry = self._odometry.Eval(context)
+        measurement = self._measurement.Eval(context)
+        captured_s = float(self._time.Eval(context)[0])
+        frame = capture_tick = None
+        if measurement[I["valid"]] > 0.5 and math.isfinite(captured_s) \
+                and captured_s != extra[0]:
+            frame = measurement[1:5]
+            capture_tick = round(captured_s / setup.kf.period_s)
+            extra[0] = captured_s
+            extra[1:5] = measurement[I["px_offset_x"]:]
+        result = rs.step(setup.kf, filter_state, tick, odometry, frame, capture_tick)
+        return result, extra, odometry, outputs(setup, result, odometry, extra)
+
+    def _update(self, context, discrete_state):
+        result, extra, _, _ = self._step_cache.Eval(context)
+        discrete_state.get_mutable_vector(self._state).SetFromVector(np.r_[result.state,
+                                                                           extra])

@@ -1,0 +1,62 @@
+"""The relative-state Kalman filter's settings (the scenario's ``kalman``; used with
+``estimator.filter: kalman``)."""
+
+# No "from __future__ import annotations": Drake's YAML loader reads the field types.
+from dataclasses import dataclass
+
+from drake_landing.common.settings import require, require_nonnegative, require_positive
+
+
+@dataclass
+class KalmanConfig:
+    """Process and measurement noise, gating, coasting and re-acquisition of the
+    relative-state estimator (drake_landing.estimation)."""
+
+    # The platform's motion model: constant turn rate, speed with a Singer acceleration.
+    accel_sigma_mps2: float = 1.5  # steady-state spread of the platform's acceleration
+    accel_time_s: float = 2.0  # ... and how long an acceleration lasts (its correlation time)
+    turn_accel_sigma_rad_s2: float = 0.15  # white noise driving the turn rate (per sqrt s)
+    heading_sigma_rad_per_sqrt_s: float = 0.03  # heading noise beyond the turn (deck yaw)
+    vertical_sigma_mps: float = 0.1  # spread of the cue's vertical velocity (heave)
+    vertical_time_s: float = 1.0  # ... and its correlation time
+    uav_accel_sigma_mps2: float = 0.5  # the UAV's acceleration the attitude does not explain
+    disturbance_sigma_mps2_per_sqrt_s: float = 0.3  # random walk of the wind's acceleration
+    # The camera's measurement, in range, bearing and the cue's yaw (the pose's error is
+    # mostly along the line of sight and in the board's turn; side and yaw are correlated).
+    range_noise_m: float = 0.005  # at zero range ...
+    range_noise_per_m2: float = 0.0012  # ... growing with the square of the range
+    bearing_noise_rad: float = 0.002  # the cue's direction from the camera
+    vert_noise_m: float = 0.01  # at zero range ...
+    vert_noise_per_m2: float = 0.0005  # ... growing with the square of the range
+    yaw_noise_deg: float = 0.5  # at zero range ...
+    yaw_noise_deg_per_m: float = 0.6  # ... growing with the range
+    # Of a frame and its mirrored branch, the one nearer the prediction is fused if its
+    # normalized innovation squared (4 degrees of freedom) is within this (18.5: the
+    # chi-square 0.999 quantile); else the frame is refused.
+    gate_nis: float = 18.5
+    reset_after: int = 5  # frames rejected in a row, then the filter restarts on the frame
+    min_updates: int = 5  # frames fused before the estimate is active
+    active_speed_sigma_mps: float = 0.5  # ... and the platform speed known to within this
+    coast_s: float = 0.3  # the estimate stays valid this long after the last fused frame
+    # Re-acquisition: while lost, the prediction is flown towards while its position is
+    # known to within this (m) and for at most reacquire_s.
+    reacquire_sigma_m: float = 2.0
+    reacquire_s: float = 10.0
+    history_s: float = 2.5  # odometry kept for late frames (>= the faults' latency)
+
+    def validate(self, name: str = "kalman") -> None:
+        for key in ("accel_sigma_mps2", "turn_accel_sigma_rad_s2",
+                    "heading_sigma_rad_per_sqrt_s", "vertical_sigma_mps",
+                    "uav_accel_sigma_mps2", "disturbance_sigma_mps2_per_sqrt_s",
+                    "coast_s", "reacquire_s"):
+            require_nonnegative(getattr(self, key), f"{name}.{key}")
+        for key in ("accel_time_s", "vertical_time_s", "range_noise_m", "bearing_noise_rad",
+                    "vert_noise_m", "yaw_noise_deg", "gate_nis", "active_speed_sigma_mps",
+                    "reacquire_sigma_m", "history_s"):
+            require_positive(getattr(self, key), f"{name}.{key}")
+        for key in ("range_noise_per_m2", "vert_noise_per_m2", "yaw_noise_deg_per_m"):
+            require_nonnegative(getattr(self, key), f"{name}.{key}")
+        require(self.reset_after >= 1, f"{name}.reset_after",
+                f"must be >= 1 (got {self.reset_after})")
+        require(self.min_updates >= 1, f"{name}.min_updates",
+                f"must be >= 1 (got {self.min_updates})")
