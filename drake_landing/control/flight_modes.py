@@ -278,11 +278,16 @@ def reacquire_command(params: ModeParams, prediction, uav_state,
     roll, pitch = _brake(params, uav_state, target)
     roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
     pitch = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
-    # The cue's bearing from the camera's heading (left > 0): turn to it in about a second
-    # (a positive command turns right).
-    bearing = math.remainder(math.atan2(to_cue[1], to_cue[0]) - heading_u, math.tau)
-    yaw_pct = float(np.clip(-100.0 * bearing / params.max_yaw_rate_rad_s, -100, 100))
-    return np.array([roll, pitch, yaw_pct, 0.0])
+    return np.array([roll, pitch, keep_in_view_yaw_pct(params, fwd, side, yaw), 0.0])
+
+
+def keep_in_view_yaw_pct(params: ModeParams, fwd: float, side: float, yaw: float) -> float:
+    """The yaw command (%) that turns the camera to the cue in about a second, from the
+    cue's [fwd, side] and the relative yaw: its bearing from the camera's heading is
+    yaw - phi (left > 0), phi = atan2(side, fwd) the line of sight's angle to the cue's
+    normal (side is to the right); a positive command turns right."""
+    bearing = math.remainder(yaw - math.atan2(side, fwd), math.tau)
+    return float(np.clip(-100.0 * bearing / params.max_yaw_rate_rad_s, -100, 100))
 
 
 def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
@@ -411,7 +416,11 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
                 roll = math.copysign(params.directional_roll_pct, offset)
             # (plus the wind's tilt: a fixed roll alone drifts off in a crosswind)
             roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
-            override[ROLL], override[YAW] = roll, 0.0
+            # Yaw 0 (the paper's); with the relative-state filter, turned to keep the cue
+            # in the middle of the view, which a turning platform otherwise leaves.
+            yaw = 0.0 if prediction is None else keep_in_view_yaw_pct(
+                params, cue_pose[I["fwd"]], cue_pose[I["side"]], cue_pose[I["yaw"]])
+            override[ROLL], override[YAW] = roll, yaw
             how[ROLL] = how[YAW] = SET
         if fwd_error < -params.collision_margin_m:
             mode = COLLISION

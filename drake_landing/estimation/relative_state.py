@@ -86,9 +86,10 @@ class KfParams:
     drag_quadratic: float
     mass_kg: float
     cue_ahead_m: float = 0.0  # the cue's origin ahead of the platform's turning point
-    accel_sigma_mps2: float = 1.5
-    accel_time_s: float = 2.0
-    turn_accel_sigma_rad_s2: float = 0.15
+    accel_sigma_mps2: float = 2.0
+    accel_time_s: float = 1.0
+    turn_rate_sigma_rad_s: float = 0.3
+    turn_time_s: float = 5.0
     heading_sigma_rad_per_sqrt_s: float = 0.03
     vertical_sigma_mps: float = 0.1
     vertical_time_s: float = 1.0
@@ -145,6 +146,7 @@ def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.nda
     vpx, vpy = v * c - w * L * s, v * s + w * L * c
     apx, apy = along * c - across * s, along * s + across * c
     decay = math.exp(-T / params.accel_time_s)
+    turn_decay = math.exp(-T / params.turn_time_s)
     vz_decay = math.exp(-T / params.vertical_time_s)
     new = x.copy()
     h2 = 0.5 * T * T
@@ -154,6 +156,7 @@ def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.nda
     new[SPEED] += T * a
     new[ACCEL] *= decay
     new[HEADING] = wrap(x[HEADING] + T * w)
+    new[TURN] *= turn_decay
     new[PVZ] *= vz_decay
     new[UVX] += T * ax_u
     new[UVY] += T * ay_u
@@ -174,12 +177,13 @@ def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.nda
     F[SPEED, ACCEL] = T
     F[ACCEL, ACCEL] = decay
     F[HEADING, TURN] = T
+    F[TURN, TURN] = turn_decay
     F[PVZ, PVZ] = vz_decay
     F[UVX, DX] = T
     F[UVY, DY] = T
     q = np.zeros(N)
     q[ACCEL] = params.accel_sigma_mps2 ** 2 * (1.0 - decay * decay)
-    q[TURN] = params.turn_accel_sigma_rad_s2 ** 2 * T
+    q[TURN] = params.turn_rate_sigma_rad_s ** 2 * (1.0 - turn_decay * turn_decay)
     q[HEADING] = params.heading_sigma_rad_per_sqrt_s ** 2 * T
     q[PVZ] = params.vertical_sigma_mps ** 2 * (1.0 - vz_decay * vz_decay)
     q[UVX] = q[UVY] = (params.uav_accel_sigma_mps2 * T) ** 2

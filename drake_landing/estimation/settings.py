@@ -12,10 +12,14 @@ class KalmanConfig:
     """Process and measurement noise, gating, coasting and re-acquisition of the
     relative-state estimator (drake_landing.estimation)."""
 
-    # The platform's motion model: constant turn rate, speed with a Singer acceleration.
-    accel_sigma_mps2: float = 1.5  # steady-state spread of the platform's acceleration
-    accel_time_s: float = 2.0  # ... and how long an acceleration lasts (its correlation time)
-    turn_accel_sigma_rad_s2: float = 0.15  # white noise driving the turn rate (per sqrt s)
+    # The platform's motion model: constant turn rate, speed with a Singer acceleration
+    # (a road vehicle's or ship's manoeuvres: up to about 3 m/s^2, lasting about a second).
+    accel_sigma_mps2: float = 2.0  # steady-state spread of the platform's acceleration
+    accel_time_s: float = 1.0  # ... and how long an acceleration lasts (its correlation time)
+    # The turn rate: a Singer process too (a turn ends), so a prediction over a loss of the
+    # cue does not keep turning for ever.
+    turn_rate_sigma_rad_s: float = 0.3  # steady-state spread of the platform's turn rate
+    turn_time_s: float = 5.0  # ... and how long a turn lasts
     heading_sigma_rad_per_sqrt_s: float = 0.03  # heading noise beyond the turn (deck yaw)
     vertical_sigma_mps: float = 0.1  # spread of the cue's vertical velocity (heave)
     vertical_time_s: float = 1.0  # ... and its correlation time
@@ -45,12 +49,12 @@ class KalmanConfig:
     history_s: float = 2.5  # odometry kept for late frames (>= the faults' latency)
 
     def validate(self, name: str = "kalman") -> None:
-        for key in ("accel_sigma_mps2", "turn_accel_sigma_rad_s2",
+        for key in ("accel_sigma_mps2", "turn_rate_sigma_rad_s",
                     "heading_sigma_rad_per_sqrt_s", "vertical_sigma_mps",
                     "uav_accel_sigma_mps2", "disturbance_sigma_mps2_per_sqrt_s",
                     "coast_s", "reacquire_s"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")
-        for key in ("accel_time_s", "vertical_time_s", "range_noise_m", "bearing_noise_rad",
+        for key in ("accel_time_s", "turn_time_s", "vertical_time_s", "range_noise_m", "bearing_noise_rad",
                     "vert_noise_m", "yaw_noise_deg", "gate_nis", "active_speed_sigma_mps",
                     "reacquire_sigma_m", "history_s"):
             require_positive(getattr(self, key), f"{name}.{key}")
