@@ -32,10 +32,10 @@ Delayed fusion (ArduPilot's ``AC_PrecLand`` with ``PLND_LAG``, here exact): the 
 ticks (:data:`ROW_SIZE`); a frame captured k ticks ago is fused at its row and the filter
 is re-propagated through the stored odometry to now (:func:`step`).
 
-Gating: of a frame and its mirror (the planar ambiguity's other branch: the same line of
-sight, the board's angle to it reversed, :func:`mirrored`), the one nearer the prediction
-is fused if its normalized innovation squared is within ``gate_nis``; else the frame is
-refused. After ``reset_after`` refusals in a row the
+Gating: a frame is fused if its normalized innovation squared is within ``gate_nis``; its
+mirror (the planar ambiguity's other branch: the same line of sight, the board's angle to
+it reversed, :func:`mirrored`) is fused instead if it is inside the gate when the frame is
+not, or nearer the prediction by ``mirror_margin_nis``; else the frame is refused. After ``reset_after`` refusals in a row the
 filter restarts on the frame's branch whose heading is nearer the prediction.
 """
 
@@ -105,6 +105,7 @@ class KfParams:
     yaw_noise_rad_per_m: float = math.radians(0.6)
     odometry_yaw_sigma_rad: float = math.radians(0.5)  # the heading the frame is read at
     gate_nis: float = 18.5
+    mirror_margin_nis: float = 9.0
     reset_after: int = 5
     history: int = 25  # rows (ticks) of history
 
@@ -334,6 +335,7 @@ class StepResult:
     nis: float  # the fused or refused frame's normalized innovation squared (NaN: none)
     fused_count: int
     since_fused_s: float  # since the last fused frame arrived (inf: never)
+    repeated: bool = False  # this tick was already in: nothing new
 
 
 def _rows(params: KfParams, state: np.ndarray) -> np.ndarray:
@@ -359,6 +361,15 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
     newest = int(meta[_NEWEST])
     fused = refused = was_mirrored = False
     nis = math.nan
+    if newest == tick and rows[tick % H, _TICK] == tick:
+        # This tick is already in (an output read again after the tick's own update): as is.
+        row = rows[tick % H]
+        since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 \
+            else math.inf
+        return StepResult(state=state, x=row[_X].copy(), P=row[_P].reshape(N, N).copy(),
+                          initialized=meta[_INIT] > 0.5, fused=False, mirrored=False,
+                          refused=False, nis=math.nan, fused_count=int(meta[_FUSED]),
+                          since_fused_s=since, repeated=True)
     if newest < 0 or rows[newest % H, _TICK] != newest or tick - newest != 1:
         # The first tick (or a gap in the ticks): start the UAV's part from the odometry.
         x = np.zeros(N)
@@ -382,12 +393,15 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
                 meta[_INIT], fused = 1.0, True
                 used = z
             else:
-                # Both branches of the planar ambiguity against the prediction: the nearer
-                # one, if it is inside the gate (nearly head-on the two are one).
+                # Both branches of the planar ambiguity against the prediction: the solved
+                # one unless it is outside the gate or the mirror is much nearer (nearly
+                # head-on the two differ by noise, and a choice by noise walks the
+                # heading off onto the mirror).
                 nu, S, Hm, nis = innovation(params, x_c, P_c, z, yaw_c)
                 zm = mirrored(z)
                 nu_m, S_m, H_m, nis_m = innovation(params, x_c, P_c, zm, yaw_c)
-                if nis_m < nis:
+                if nis_m + params.mirror_margin_nis < nis or (
+                        nis > params.gate_nis >= nis_m):
                     z_best, nu, S, Hm, nis = zm, nu_m, S_m, H_m, nis_m
                     was_mirrored = abs(math.atan2(z[1], z[0])) > math.radians(1.0)
                 else:

@@ -34,13 +34,15 @@ class KalmanConfig:
     vert_noise_per_m2: float = 0.0005  # ... growing with the square of the range
     yaw_noise_deg: float = 0.5  # at zero range ...
     yaw_noise_deg_per_m: float = 0.6  # ... growing with the range
-    # Of a frame and its mirrored branch, the one nearer the prediction is fused if its
-    # normalized innovation squared (4 degrees of freedom) is within this (18.5: the
-    # chi-square 0.999 quantile); else the frame is refused.
+    # A frame is fused if its normalized innovation squared (4 degrees of freedom) is within
+    # this (18.5: the chi-square 0.999 quantile); its mirrored branch instead if that is
+    # inside when the frame is not, or nearer by mirror_margin_nis; else it is refused.
     gate_nis: float = 18.5
+    mirror_margin_nis: float = 9.0  # (a likelihood ratio of e^4.5, about 90)
     reset_after: int = 5  # frames rejected in a row, then the filter restarts on the frame
     min_updates: int = 5  # frames fused before the estimate is active
-    active_speed_sigma_mps: float = 0.5  # ... and the platform speed known to within this
+    # ... and the platform's speed known to within this (a third of its first-frame spread)
+    active_speed_sigma_mps: float = 1.0
     coast_s: float = 0.3  # the estimate stays valid this long after the last fused frame
     # Re-acquisition: while lost, the prediction is flown towards while its position is
     # known to within this (m) and for at most reacquire_s.
@@ -52,11 +54,11 @@ class KalmanConfig:
         for key in ("accel_sigma_mps2", "turn_rate_sigma_rad_s",
                     "heading_sigma_rad_per_sqrt_s", "vertical_sigma_mps",
                     "uav_accel_sigma_mps2", "disturbance_sigma_mps2_per_sqrt_s",
-                    "coast_s", "reacquire_s"):
+                    "coast_s", "reacquire_s", "mirror_margin_nis"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")
-        for key in ("accel_time_s", "turn_time_s", "vertical_time_s", "range_noise_m", "bearing_noise_rad",
-                    "vert_noise_m", "yaw_noise_deg", "gate_nis", "active_speed_sigma_mps",
-                    "reacquire_sigma_m", "history_s"):
+        for key in ("accel_time_s", "turn_time_s", "vertical_time_s", "range_noise_m",
+                    "bearing_noise_rad", "vert_noise_m", "yaw_noise_deg", "gate_nis",
+                    "active_speed_sigma_mps", "reacquire_sigma_m", "history_s"):
             require_positive(getattr(self, key), f"{name}.{key}")
         for key in ("range_noise_per_m2", "vert_noise_per_m2", "yaw_noise_deg_per_m"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")

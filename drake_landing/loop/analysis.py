@@ -41,8 +41,10 @@ from pydrake.systems.primitives import Linearize
 
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control.flight_modes import platform_velocity
-from drake_landing.control.scheduled_pid import PidSetup, alpha_beta_gains, drag_feedforward, errors
+from drake_landing.control.scheduled_pid import PidSetup, drag_feedforward, errors
 from drake_landing.control.settings import PidGains
+from drake_landing.estimation import relative_state as rs
+from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
 from drake_landing.perception import pose_filter
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.scenario.schema import Scenario
@@ -63,14 +65,22 @@ class AxisSpec:
     velocity: int  # its rate's index in the state
     error: int  # index in scheduled_pid.errors ([side, fwd, yaw, vert])
     quantity: str  # the estimator's field it regulates
+    attitude: int | None  # the tilt that accelerates it (the Kalman filter's model input)
 
 
 AXIS_SPECS = {
-    "pitch": AxisSpec(command=1, position=0, velocity=6, error=1, quantity="fwd"),
-    "roll": AxisSpec(command=0, position=1, velocity=7, error=0, quantity="side"),
-    "yaw": AxisSpec(command=2, position=5, velocity=11, error=2, quantity="yaw"),
-    "throttle": AxisSpec(command=3, position=2, velocity=8, error=3, quantity="vert"),
+    "pitch": AxisSpec(command=1, position=0, velocity=6, error=1, quantity="fwd", attitude=4),
+    "roll": AxisSpec(command=0, position=1, velocity=7, error=0, quantity="side", attitude=3),
+    "yaw": AxisSpec(command=2, position=5, velocity=11, error=2, quantity="yaw",
+                    attitude=None),
+    "throttle": AxisSpec(command=3, position=2, velocity=8, error=3, quantity="vert",
+                         attitude=None),
 }
+
+
+def kalman(scenario: Scenario) -> bool:
+    """Whether the scenario flies on the relative-state Kalman filter."""
+    return scenario.estimator.filter == "kalman"
 
 
 def axis_levels(scenario: Scenario, axis: str) -> list[PidGains]:
@@ -156,15 +166,18 @@ def _structural_states(A: np.ndarray, b: np.ndarray, C: np.ndarray) -> list[int]
     return sorted(set(range(n)) & reached & observed)
 
 
-def plant_channel(plant_ct: control.StateSpace, axis: str, period_s: float
-                  ) -> control.StateSpace:
+def plant_channel(plant_ct: control.StateSpace, axis: str, period_s: float,
+                  attitude: bool = False) -> control.StateSpace:
     """Discrete (zero-order hold) state space from the axis's command (%) to its
-    [position, velocity], reduced to the states of this channel."""
+    [position, velocity] (and its tilt, with attitude and a tilting axis), reduced to the
+    states of this channel."""
     spec = AXIS_SPECS[axis]
-    A, B, C = plant_ct.A, plant_ct.B[:, [spec.command]], plant_ct.C[[spec.position,
-                                                                    spec.velocity], :]
+    rows = [spec.position, spec.velocity]
+    if attitude and spec.attitude is not None:
+        rows.append(spec.attitude)
+    A, B, C = plant_ct.A, plant_ct.B[:, [spec.command]], plant_ct.C[rows, :]
     keep = _structural_states(A, B[:, 0], C)
-    sub = control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], np.zeros((2, 1)))
+    sub = control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], np.zeros((len(rows), 1)))
     return control.c2d(sub, period_s, method="zoh")
 
 
@@ -304,50 +317,201 @@ def _evaluate(sys: control.StateSpace, omega: np.ndarray, chunk: int = 2000) -> 
 
 def controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities, axis: str
                   ) -> control.StateSpace:
-    """The ScheduledPid of one axis (one level, small signal) as a discrete state space with
-    inputs [position, own velocity, setpoint offset] and output the command (%). States:
-    the position samples the filter sees (one frame late), the previous error, the
-    integral, and the platform-velocity estimate. Built by applying the linear step below
-    to unit vectors, so that it reads like pid_update."""
+    """The paper's chain (``estimator.filter: moving_average``) and the ScheduledPid of one
+    axis (one level, small signal) as a discrete state space with inputs [position, own
+    velocity, setpoint offset] and output the command (%). States: the position samples the
+    filter sees (one frame late), the previous error and measured error, the integral. The
+    derivative is the error's difference; pitch and roll add the drag feedforward of the
+    platform velocity that the measured error's rate and the UAV's own velocity give. Built
+    by applying the linear step below to unit vectors, so that it reads like pid_update."""
     T = scenario.outer_loop_period_s
     taps = filter_fir(scenario)[::-1]  # newest first
     n = len(taps)
-    tau = scenario.controller.velocity_filter_s
-    alpha, beta = (1.0, 0.0) if tau == 0 else alpha_beta_gains(T, tau)
     complementary = axis in ("pitch", "roll")
-    lead = scenario.controller.latency_lead_s
-    sigma = sens.kappa_r  # pitch: d = v_p - own; roll: d = own - v_p
 
     def step(x, w):
-        buffer, e_prev, integral, v_hat, a_hat, m_prev = x[:n], *x[n:n + 5]
+        buffer, e_prev, integral, m_prev = x[:n], *x[n:n + 3]
         pos, vel, r = w
         measured = sens.h_pos * taps @ buffer + sens.h_vel * vel
         e = measured + sens.s_r * r
         rate = (e - e_prev) / T  # the PID's own difference (the paper's derivative)
-        measured_rate = (measured - m_prev) / T  # what the platform-velocity tracker sees
+        integral = integral + gains.ki * T * e
+        u = gains.kp * e + integral + gains.kd * rate
         if complementary:
-            predicted = v_hat + a_hat * T
-            residual = sens.kappa_v * vel + sens.kappa_r * measured_rate - predicted
-            v_hat, a_hat = predicted + alpha * residual, a_hat + beta / T * residual
-            d = sigma * (v_hat - sens.kappa_v * vel) if tau > 0 else rate
-            # The error predicted over the frame's latency with that rate.
-            e_pid = e + lead * d if tau > 0 else e
-            integral = integral + gains.ki * T * e_pid
-            u = gains.kp * e_pid + integral + gains.kd * d + sens.g_ff * v_hat
-        else:
-            integral = integral + gains.ki * T * e
-            u = gains.kp * e + integral + gains.kd * rate
-        return np.r_[pos, buffer[:-1], e, integral, v_hat, a_hat, measured], u
+            measured_rate = (measured - m_prev) / T
+            u += sens.g_ff * (sens.kappa_v * vel + sens.kappa_r * measured_rate)
+        return np.r_[pos, buffer[:-1], e, integral, measured], u
 
-    size = n + 5
+    size = n + 3
     A, B = np.zeros((size, size)), np.zeros((size, 3))
     C, D = np.zeros((1, size)), np.zeros((1, 3))
     for i in range(size):
         A[:, i], C[0, i] = step(np.eye(size)[i], np.zeros(3))
     for j in range(3):
         B[:, j], D[0, j] = step(np.zeros(size), np.eye(3)[j])
-    # Drop states that do nothing here (the integral with ki = 0, the velocity estimate on
-    # yaw and throttle): left in, they would be closed-loop poles at z = 1 or 0.
+    # Drop states that do nothing here (the integral with ki = 0): left in, they would be
+    # closed-loop poles at z = 1 or 0.
+    keep = _structural_states(A, np.abs(B).sum(axis=1), C)
+    return control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, T)
+
+
+# ------------------------------------------------------------- the relative-state filter
+
+@dataclass(frozen=True)
+class KalmanLinear:
+    """The relative-state filter linearized at an operating point with its gains at steady
+    state (a linear filter there): per tick, the frame captured a tick ago is fused
+    (x+ = x + K_v (dz - H dx - H_u dyaw)), the state is propagated (F, G on the odometry's
+    model input) and the odometry's velocity fused (K_o); outputs are the pose now (H, H_u)
+    and the platform's motion (M, M_u) in the UAV's heading frame."""
+    K_v: np.ndarray
+    H: np.ndarray
+    H_u: np.ndarray  # d pose / d the odometry's heading
+    F: np.ndarray
+    G: np.ndarray  # d state / d [odometry roll, pitch, yaw, vx, vy, vz] through the input
+    K_o: np.ndarray
+    M: np.ndarray
+    M_u: np.ndarray
+    odometry: np.ndarray  # the operating point's odometry
+    x: np.ndarray  # the operating point's state
+
+
+def _jacobian(f, x0: np.ndarray, step: float = 1e-6) -> np.ndarray:
+    x0 = np.asarray(x0, float)
+    f0 = np.asarray(f(x0), float)
+    J = np.zeros((len(f0), len(x0)))
+    for i in range(len(x0)):
+        d = np.zeros(len(x0))
+        d[i] = step
+        J[:, i] = (np.asarray(f(x0 + d)) - np.asarray(f(x0 - d))) / (2 * step)
+    return J
+
+
+def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
+                  ) -> KalmanLinear:
+    """The filter of :mod:`drake_landing.estimation.relative_state` at steady flight over
+    the pad at speed_mps (the platform straight ahead at the same speed): its covariance
+    iterated to steady state with the package's own steps, then every map differentiated."""
+    setup = RelativeStateSetup.from_scenario(scenario)
+    p = setup.kf
+    x_uav, _ = trim(scenario, speed_mps)
+    odometry = np.array([x_uav[3], x_uav[4], x_uav[5], x_uav[6], x_uav[7], x_uav[8],
+                         x_uav[2]])
+    z0 = _cue_pose(scenario, x_uav)[[I["fwd"], I["side"], I["vert"], I["yaw"]]]
+    x0 = np.zeros(rs.N)
+    x0, _ = rs.from_measurement(p, x0, rs.initial_covariance(), z0, odometry[2])
+    x0[rs.SPEED], x0[rs.UVX], x0[rs.UVY] = speed_mps, odometry[3], odometry[4]
+    u0 = rs._input(p, odometry)
+    # The wind that balances the model's acceleration error at the trim: none, by the trim.
+    x0[rs.DX], x0[rs.DY] = -u0[0], -u0[1]
+    P = rs.initial_covariance()
+    R = rs.measurement_noise(p, z0)
+    for _ in range(iterations):
+        _, H = rs.measure(p, x0, odometry[2])
+        S = H @ P @ H.T + R
+        K_v = np.linalg.solve(S, H @ P).T
+        P = (np.eye(rs.N) - K_v @ H) @ P
+        _, P = rs.propagate(p, x0, P, u0)
+        Ho = np.zeros((2, rs.N))
+        Ho[0, rs.UVX] = Ho[1, rs.UVY] = 1.0
+        So = Ho @ P @ Ho.T + np.eye(2) * p.odometry_velocity_sigma_mps ** 2
+        K_o = np.linalg.solve(So, Ho @ P).T
+        P = (np.eye(rs.N) - K_o @ Ho) @ P
+    _, H = rs.measure(p, x0, odometry[2])
+    K_v = np.linalg.solve(H @ P @ H.T + R, H @ P).T
+    F = _jacobian(lambda x: rs.propagate(p, x, np.eye(rs.N), u0)[0], x0)
+    G_u = _jacobian(lambda u: rs.propagate(p, x0, np.eye(rs.N), u)[0], u0)
+    du_do = _jacobian(lambda o: rs._input(p, np.r_[o, odometry[6]]), odometry[:6])
+    H_u = _jacobian(lambda y: rs.measure(p, x0, float(y[0]))[0], np.array([odometry[2]]))
+    M = _jacobian(lambda x: rs.platform_motion(x, odometry[2]), x0)
+    M_u = _jacobian(lambda y: rs.platform_motion(x0, float(y[0])), np.array([odometry[2]]))
+    return KalmanLinear(K_v=K_v, H=H, H_u=H_u, F=F, G=G_u @ du_do, K_o=K_o, M=M, M_u=M_u,
+                        odometry=odometry, x=x0)
+
+
+def kalman_controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities,
+                         axis: str, speed_mps: float) -> control.StateSpace:
+    """The relative-state filter and the ScheduledPid of one axis (one level, small signal)
+    as a discrete state space with inputs [position, own velocity, (tilt,) setpoint offset]
+    and output the command (%): the pose the PID flies is the filter's, predicted to now,
+    from the frame of a tick ago; pitch and roll take their derivative from its relative
+    velocity and add the feedforwards of the platform's velocity, turn and acceleration
+    (pid_update). Built, like controller_ss, by applying the linear step to unit vectors."""
+    T = scenario.outer_loop_period_s
+    spec = AXIS_SPECS[axis]
+    kl = kalman_linear(scenario, speed_mps)
+    setup = PidSetup.from_scenario(scenario)
+    x_uav, _ = trim(scenario, speed_mps)
+    step = 1e-4
+    tilting = spec.attitude is not None
+
+    def pose_of(index, d):
+        x = x_uav.copy()
+        x[index] += d
+        return _cue_pose(scenario, x)[[I["fwd"], I["side"], I["vert"], I["yaw"]]]
+
+    # How a frame's [fwd, side, vert, yaw] and the odometry move with the axis's state.
+    dz_dpos = (pose_of(spec.position, step) - pose_of(spec.position, -step)) / (2 * step)
+    o_index = {0: None, 1: None, 5: 2, 2: None}[spec.position]  # odometry heading: yaw axis
+    v_index = {6: 3, 7: 4, 11: None, 8: 5}[spec.velocity]  # odometry velocity component
+    a_index = {4: 1, 3: 0}.get(spec.attitude)
+
+    def odometry_delta(pos, vel, att):
+        d = np.zeros(6)
+        if o_index is not None:
+            d[o_index] = pos
+        if v_index is not None:
+            d[v_index] = vel
+        if a_index is not None:
+            d[a_index] = att
+        return d
+
+    de_dq = sens.h_pos / sens.q_pos
+    k_tilt = 100.0 / setup.modes.max_tilt_rad / GRAVITY_MPS2  # %/(m/s^2) at level
+    n = rs.N
+    Ho = np.zeros((2, n))
+    Ho[0, rs.UVX] = Ho[1, rs.UVY] = 1.0
+
+    def lin_step(xs, w):
+        dx = xs[:n]
+        pos_prev, vel_prev, att_prev, e_prev, integral = xs[n:n + 5]
+        if tilting:
+            pos, vel, att, r = w
+        else:
+            (pos, vel, r), att = w, 0.0
+        # The frame of a tick ago, fused at its row.
+        o_prev = odometry_delta(pos_prev, vel_prev, att_prev)
+        nu = dz_dpos * pos_prev - kl.H @ dx - kl.H_u[:, 0] * o_prev[2]
+        dx = dx + kl.K_v @ nu
+        # Propagated on that tick's odometry, then this tick's velocity fused.
+        dx = kl.F @ dx + kl.G @ o_prev
+        o_now = odometry_delta(pos, vel, att)
+        dx = dx + kl.K_o @ (o_now[3:5] - Ho @ dx)
+        pose = kl.H @ dx + kl.H_u[:, 0] * o_now[2]
+        motion = kl.M @ dx + kl.M_u[:, 0] * o_now[2]
+        q = pose[("fwd", "side", "vert", "yaw").index(spec.quantity)]
+        e = de_dq * q + sens.h_vel * vel + sens.s_r * r
+        if axis == "pitch":
+            d = motion[0] - vel
+            ff = sens.g_ff * motion[0] + k_tilt * motion[3]
+        elif axis == "roll":
+            d = vel - motion[1]
+            ff = sens.g_ff * motion[1] - k_tilt * motion[4]
+        else:
+            d = (e - e_prev) / T
+            ff = -100.0 * motion[2] / setup.max_yaw_rate_rad_s if axis == "yaw" else 0.0
+        integral = integral + gains.ki * T * e
+        u = gains.kp * e + integral + gains.kd * d + ff
+        return np.r_[dx, pos, vel, att, e, integral], u
+
+    size = n + 5
+    n_in = 4 if tilting else 3
+    A, B = np.zeros((size, size)), np.zeros((size, n_in))
+    C, D = np.zeros((1, size)), np.zeros((1, n_in))
+    for i in range(size):
+        A[:, i], C[0, i] = lin_step(np.eye(size)[i], np.zeros(n_in))
+    for j in range(n_in):
+        B[:, j], D[0, j] = lin_step(np.zeros(size), np.eye(n_in)[j])
     keep = _structural_states(A, np.abs(B).sum(axis=1), C)
     return control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, T)
 
@@ -361,13 +525,17 @@ def loop_model(scenario: Scenario, axis: str, level: int, speed_mps: float,
     T = scenario.outer_loop_period_s
     if plant_ct is None:
         plant_ct = linearize_uav(scenario, speed_mps)
-    plant = plant_channel(plant_ct, axis, T)
+    plant = plant_channel(plant_ct, axis, T, attitude=kalman(scenario))
     sens = sensitivities(scenario, axis, speed_mps)
     gains = levels[level - 1]
-    K = controller_ss(scenario, gains, sens, axis)
+    if kalman(scenario):
+        K = kalman_controller_ss(scenario, gains, sens, axis, speed_mps)
+    else:
+        K = controller_ss(scenario, gains, sens, axis)
     Ap, Bp, Cp = plant.A, plant.B, plant.C
     Ak, Bk, Ck, Dk = K.A, K.B, K.C, K.D
-    Bky, Bkr, Dky, Dkr = Bk[:, :2], Bk[:, 2:], Dk[:, :2], Dk[:, 2:]
+    ny = Cp.shape[0]
+    Bky, Bkr, Dky, Dkr = Bk[:, :ny], Bk[:, ny:], Dk[:, :ny], Dk[:, ny:]
     n_p, n_k = plant.nstates, K.nstates
     # Broken at the plant input: u_in -> plant -> controller -> -u_out.
     A_L = np.block([[Ap, np.zeros((n_p, n_k))], [Bky @ Cp, Ak]])

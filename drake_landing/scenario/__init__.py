@@ -6,6 +6,7 @@ command script and integrator), ``loading`` (:func:`load_scenario`: a YAML file 
 validation), ``validation`` (the checks that relate blocks) and ``reference`` (the scenario
 reference, docs/scenario_reference.md, generated from the dataclasses).
 
-May import: drake_landing.control, drake_landing.monitor, drake_landing.estimation, drake_landing.perception,
-drake_landing.world, drake_landing.cues, drake_landing.vehicle, drake_landing.common.
+May import: drake_landing.control, drake_landing.monitor, drake_landing.estimation,
+drake_landing.perception, drake_landing.world, drake_landing.cues, drake_landing.vehicle,
+drake_landing.common.
 """
