@@ -29,11 +29,13 @@ TURBULENCE_KINDS = ("none", "dryden")
 # platform does not move; a ship's flight deck is the stern's 2 m (the default 3 m vehicle
 # is longer than the hull behind the pad), the UAV starts airborne astern (there is no
 # ground behind a ship to take off from), and the relative-state estimator expects the
-# cue to heave (sea state 4 at model scale: 0.3 m at a 4-5 s encounter period, 0.4 m/s).
+# cue to heave (sea state 4 at model scale: 0.3 m at a 4-5 s encounter period, 0.4 m/s)
+# on a ship that holds its course (the deck's yaw is not a turn).
 KIND_DEFAULTS: dict[str, dict[str, object]] = {
     "stationary": {"platform.speed_mps": 0.0},
     "ship": {"platform.vehicle_length_m": 2.0, "initial.altitude_m": 1.75,
-             "kalman.vertical_sigma_mps": 0.4, "kalman.vertical_time_s": 0.7},
+             "kalman.vertical_sigma_mps": 0.4, "kalman.vertical_time_s": 0.7,
+             "kalman.turn_rate_sigma_rad_s": 0.05},
 }
 
 # The vehicle's deck ends this far ahead of the pad's front edge.
