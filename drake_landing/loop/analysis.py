@@ -26,6 +26,13 @@ negative-feedback margins apply. Not modelled (they are off, or constant, about 
 operating point): saturation, outlier rejection, level switching and its transfer offset,
 the integration gate, the yaw prior of the level solve, the yaw level-1 slow-down of pitch
 and roll (taken as 1), and cross-coupling between axes.
+
+With ``estimator.filter: kalman`` (the default) F(z) z^-1 and the feedforwards are the
+relative-state filter instead (:func:`kalman_linear`, :func:`kalman_controller_ss`): its
+gains at steady state make it a linear filter, linearized here with the PID it feeds.
+
+Size: both chains' controllers and the plant, sensitivities and loop they share stay in one
+module, so that the two models read side by side.
 """
 
 from __future__ import annotations

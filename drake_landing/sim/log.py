@@ -31,7 +31,7 @@ LOG_COLUMNS = (
     "mode",
     "cmd_roll", "cmd_pitch", "cmd_yaw", "cmd_throttle",
     "cue_lost_s", "event",
-    # The relative-state filter (estimator.filter kalman; empty otherwise): its state, their
+    # The relative-state filter (estimator.filter kalman; NaN otherwise): its state, their
     # standard deviations, the frame's normalized innovation squared and what became of it
     # (1 fused, 2 fused on its mirrored branch, -1 refused, 0 no new frame).
     *(f"kf_{name}" for name in STATE_FIELDS), *(f"kf_sigma_{name}" for name in STATE_FIELDS),
@@ -121,9 +121,9 @@ def log_rows(scenario, times, uav, platform, estimate, modes, command, kf=None
              ) -> list[list]:
     """The rows of log.csv (LOG_COLUMNS) from the logged histories; cue_lost_s and event
     are left for :func:`add_loss_columns`, which needs the whole run. kf: the
-    relative-state filter's log (None: its columns empty)."""
+    relative-state filter's log (None: its columns NaN)."""
     rows = []
-    empty = [""] * KF_LOG_SIZE
+    empty = [math.nan] * KF_LOG_SIZE
     for k, t in enumerate(times):
         x, p, e, u = uav[:, k], platform[:, k], estimate[:, k], command[:, k]
         rel = relative_to_pad(x[:3], p)
