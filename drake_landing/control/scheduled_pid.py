@@ -164,7 +164,7 @@ PLATFORM_VELOCITY_STATE_SIZE = 6
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
                uav_state=None, setpoint_offset=None, frame_age_s: float = 0.0,
-               platform_motion=None, velocity_state=None
+               platform_motion=None, velocity_state=None, disturbance_accel=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(new per-axis states (4, 7), commands (4), diagnostics (16), the new platform-velocity
     state (PLATFORM_VELOCITY_STATE_SIZE)) for one valid estimate. applied/overridden: what the
@@ -177,7 +177,8 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     the setpoint, and the platform's velocity, turn and acceleration are fed forward. None
     (the paper's chain): every derivative is the vision error's difference, and the drag
     feedforward uses the platform velocity that difference and the UAV's own velocity
-    give. Without uav_state there is no feedforward."""
+    give. disturbance_accel (2, the filter's): its tilt is added (the wind's push).
+    Without uav_state there is no feedforward."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
     motion = None
     if platform_motion is not None and np.all(np.isfinite(platform_motion)):
@@ -223,6 +224,9 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
             velocity[:3] = [1.0, *v_platform]
             roll_ff, pitch_ff = drag_feedforward(setup, v_platform)
         roll_ff, pitch_ff = roll_ff + roll_turn, pitch_ff + pitch_turn
+        if disturbance_accel is not None:
+            roll_d, pitch_d = disturbance_feedforward(setup, disturbance_accel)
+            roll_ff, pitch_ff = roll_ff + roll_d, pitch_ff + pitch_d
         if motion is not None:
             # The relative velocity: the platform's (filtered) minus the UAV's own
             # (undelayed), and the closing speed asked far from the setpoint.
@@ -291,7 +295,8 @@ class ScheduledPid(LeafSystem):
       estimator's): the relative velocity for the pitch and roll derivatives, and the
       feedforward of the platform's velocity (drag), turn (yaw) and acceleration (tilt).
     - ``disturbance_accel`` (2, m/s^2): the wind's push ``[forward, left]`` (the
-      relative-state estimator's), for ``disturbance_tilt``.
+      relative-state estimator's): its tilt is fed forward to roll and pitch, and is
+      ``disturbance_tilt``.
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
     - ``platform_velocity`` (2, m/s): the platform velocity ``[forward, left]`` in the UAV's
@@ -386,7 +391,8 @@ class ScheduledPid(LeafSystem):
             self._optional(self._overridden, context), fresh,
             self._optional(self._uav, context), self._optional(self._offset, context),
             0.0 if age is None else float(age[0]), self._optional(self._motion, context),
-            context.get_discrete_state(self._velocity).get_value())
+            context.get_discrete_state(self._velocity).get_value(),
+            self._optional(self._disturbance, context))
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])

@@ -1,0 +1,167 @@
+"""The relative-state Kalman filter (pure core): the planar ambiguity's mirror, the
+measurement noise's geometry, a turning platform tracked, frames fused at their capture time,
+false and mirrored poses gated; and the odometry's noise model."""
+
+import math
+
+import numpy as np
+import pytest
+
+from drake_landing.estimation import relative_state as rs
+from drake_landing.vehicle import odometry as odo
+from drake_landing.vehicle.settings import OdometryConfig
+
+P = rs.KfParams(period_s=0.1, camera_forward_m=0.08, camera_up_m=0.0, drag_linear=0.01,
+                drag_quadratic=0.005, mass_kg=0.32, cue_ahead_m=1.0)
+RADIUS, SPEED = 8.0, 2.0
+TURN = SPEED / RADIUS
+
+
+WEAVE_M = {"amplitude": 0.5}
+
+
+def truth(t):
+    """A platform on an 8 m circle at 2 m/s (its turning point), the cue 1 m ahead of it,
+    the UAV 3 m behind the cue weaving sideways (0.5 m, 1 rad/s): (pad heading, cue, UAV)."""
+    th = TURN * t
+    pad = np.array([RADIUS * math.sin(th), RADIUS * (1 - math.cos(th)), 0.0])
+    heading = np.array([math.cos(th), math.sin(th), 0.0])
+    cue = pad + 1.0 * heading + [0, 0, 1.0]
+    uav = cue - 3.0 * heading - [0, 0, 0.2] + [0, WEAVE_M["amplitude"] * math.sin(t), 0]
+    return th, cue, uav
+
+
+def odometry_at(t):
+    th, _, uav = truth(t)
+    v = (truth(t + 1e-4)[2] - truth(t - 1e-4)[2]) / 2e-4
+    a = (truth(t + 1e-3)[2] - 2 * uav + truth(t - 1e-3)[2]) / 1e-6
+    yaw = th + 0.1
+    drag = (P.drag_linear + P.drag_quadratic * math.hypot(*v[:2])) * v[:2] / P.mass_kg
+    at = a[:2] + drag
+    c, s = math.cos(yaw), math.sin(yaw)
+    forward, left = c * at[0] + s * at[1], -s * at[0] + c * at[1]
+    return np.array([-math.atan(left / 9.81), math.atan(forward / 9.81), yaw, v[0], v[1],
+                     v[2], uav[2]])
+
+
+def frame_at(t, rng):
+    """The cue pose a camera at the UAV sees at t, with noise drawn from the model's R."""
+    th, cue, uav = truth(t)
+    x = np.zeros(rs.N)
+    x[:3], x[rs.HEADING] = cue - uav, th
+    z, _ = rs.measure(P, x, th + 0.1)
+    return z + np.linalg.cholesky(rs.measurement_noise(P, z)) @ rng.normal(size=4)
+
+
+def run(latency_ticks=1, ticks=300, seed=1, transform=None, stamp_on_arrival=False):
+    """The filter over the circle; frames latency_ticks old (stamp_on_arrival: fused as if
+    captured the tick before they arrive, no latency compensation)."""
+    rng = np.random.default_rng(seed)
+    state, out = rs.empty_state(P), []
+    for k in range(ticks):
+        frame = capture = None
+        if k >= latency_ticks:
+            capture = k - latency_ticks
+            frame = frame_at(capture * 0.1, rng)
+            if transform is not None:
+                frame = transform(k, frame)
+            if stamp_on_arrival:
+                capture = k - 1
+        r = rs.step(P, state, k, odometry_at(k * 0.1), frame, capture)
+        state = r.state
+        out.append(r)
+    return out
+
+
+def test_the_mirror_keeps_the_line_of_sight_and_is_an_involution():
+    z = np.array([5.0, 2.0, -0.1, 0.3])
+    m = rs.mirrored(z)
+    assert m[0] == z[0] and m[1] == -z[1] and m[2] == z[2]
+    np.testing.assert_allclose(rs.mirrored(m), z, atol=1e-12)
+
+    def line_of_sight(pose):  # the cue's bearing from the camera's heading: yaw - phi
+        return pose[3] - math.atan2(pose[1], pose[0])
+    assert line_of_sight(m) == pytest.approx(line_of_sight(z))
+    assert math.hypot(m[0], m[1]) == pytest.approx(math.hypot(z[0], z[1]))
+
+
+def test_a_yaw_error_moves_the_side_distance_with_it():
+    """Head-on at 5 m the board's yaw error dominates: side and yaw are correlated nearly
+    one to one, side's spread r times yaw's."""
+    R = rs.measurement_noise(P, [5.0, 0.0, 0.0, 0.0])
+    corr = R[1, 3] / math.sqrt(R[1, 1] * R[3, 3])
+    assert corr > 0.95
+    assert math.sqrt(R[1, 1]) == pytest.approx(5.0 * (P.yaw_noise_rad + 5 * P.yaw_noise_rad_per_m),
+                                               rel=0.05)
+
+
+def test_tracks_a_turning_platform():
+    out = run()
+    late = out[50:]
+    assert all(r.fused for r in late)
+    speed_errors = [r.x[rs.SPEED] - SPEED for r in late]
+    assert np.sqrt(np.mean(np.square(speed_errors))) < 0.25  # 0.15 m/s measured
+    assert np.mean([r.x[rs.TURN] for r in late]) == pytest.approx(TURN, abs=0.03)
+    errors = [np.linalg.norm(r.x[:3] - (truth(k * 0.1)[1] - truth(k * 0.1)[2]))
+              for k, r in enumerate(out) if k >= 50]
+    assert np.sqrt(np.mean(np.square(errors))) < 0.05
+
+
+def test_a_late_frame_corrects_the_present(monkeypatch):
+    """The UAV weaving 2 m at 1 rad/s (up to 2 m/s across the line of sight), frames 0.4 s
+    old fused at their capture against the odometry history: the estimate now stays within
+    about 12 cm (4 cm with frames a tick old); fused as if fresh it is where the cue was,
+    44 cm rms."""
+    monkeypatch.setitem(WEAVE_M, "amplitude", 2.0)
+    def rms(out):
+        errors = [np.linalg.norm(r.x[:2] - (truth(k * 0.1)[1] - truth(k * 0.1)[2])[:2])
+                  for k, r in enumerate(out) if k >= 50]
+        return float(np.sqrt(np.mean(np.square(errors))))
+    prompt, late = rms(run(latency_ticks=1)), rms(run(latency_ticks=4))
+    naive = rms(run(latency_ticks=4, stamp_on_arrival=True))
+    assert prompt < 0.06 and late < 0.16
+    assert naive > 3.0 * late
+
+
+def test_false_poses_are_refused_and_mirrored_ones_fused_on_their_branch():
+    """One frame in ten 2 m off, one in ten on the planar ambiguity's other branch: the
+    false ones are refused, the mirrored ones seen well off the line of sight fused on
+    their true branch (nearly head-on the two branches are one), and the estimate's
+    lateral error stays under 15 cm (9 cm measured)."""
+    angle = {}
+
+    def corrupt(k, frame):
+        if k % 10 == 0:
+            return frame + [2.0, 0.0, 0.0, 0.0]
+        if k % 10 == 5:
+            angle[k] = abs(math.atan2(frame[1], frame[0]))
+            return rs.mirrored(frame)
+        return frame
+    out = run(transform=corrupt)
+    late = list(enumerate(out))[50:]
+    assert all(r.refused for k, r in late if k % 10 == 0)
+    apart = [r.mirrored for k, r in late if k % 10 == 5 and angle[k] > math.radians(6)]
+    assert len(apart) >= 5 and all(apart)
+    errors = [abs(r.x[rs.RY] - (truth(k * 0.1)[1] - truth(k * 0.1)[2])[1]) for k, r in late]
+    assert max(errors) < 0.15
+
+
+def test_repeated_tick_returns_the_stored_estimate():
+    state = rs.empty_state(P)
+    r1 = rs.step(P, state, 0, odometry_at(0.0))
+    r2 = rs.step(P, r1.state, 0, odometry_at(0.0))
+    assert r2.repeated and np.array_equal(r2.x, r1.x)
+
+
+def test_odometry_noise_is_the_seeds_and_turns_with_the_heading_bias():
+    config = OdometryConfig()
+    a = odo.tick_noise(config, 3, 10, 0.1)
+    assert np.array_equal(a, odo.tick_noise(config, 3, 10, 0.1))
+    assert not np.array_equal(a, odo.tick_noise(config, 4, 10, 0.1))
+    state = np.zeros(12)
+    state[5], state[6] = 0.0, 2.0  # heading +x at 2 m/s
+    reading = odo.measure(state, np.zeros(6), math.radians(10.0), 0.0)
+    # The velocity measured along the body, reported in a frame turned by the bias.
+    assert reading[2] == pytest.approx(math.radians(10.0))
+    assert reading[3:5] == pytest.approx([2.0 * math.cos(math.radians(10)),
+                                          2.0 * math.sin(math.radians(10))])
