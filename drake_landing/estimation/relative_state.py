@@ -35,8 +35,9 @@ is re-propagated through the stored odometry to now (:func:`step`).
 Gating: a frame is fused if its normalized innovation squared is within ``gate_nis``; its
 mirror (the planar ambiguity's other branch: the same line of sight, the board's angle to
 it reversed, :func:`mirrored`) is fused instead if it is inside the gate when the frame is
-not, or nearer the prediction by ``mirror_margin_nis``; else the frame is refused. After ``reset_after`` refusals in a row the
-filter restarts on the frame's branch whose heading is nearer the prediction.
+not, or nearer the prediction by ``mirror_margin_nis``; else the frame is refused. After
+``reset_after`` refusals in a row the filter restarts on the frame's branch whose heading
+is nearer the prediction.
 """
 
 from __future__ import annotations

@@ -47,7 +47,7 @@ class KalmanConfig:
     # Re-acquisition: while lost, the prediction is flown towards while its position is
     # known to within this (m) and for at most reacquire_s.
     reacquire_sigma_m: float = 2.0
-    reacquire_s: float = 10.0
+    reacquire_s: float = 10.0  # ... (s since the last fused frame)
     history_s: float = 2.5  # odometry kept for late frames (>= the faults' latency)
 
     def validate(self, name: str = "kalman") -> None:
