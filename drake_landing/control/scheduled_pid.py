@@ -25,6 +25,7 @@ from drake_landing.control.flight_modes import (
     platform_velocity,
     vertical_setpoint_m,
 )
+from drake_landing.estimation.relative_state import MOTION_SIZE
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
@@ -273,7 +274,8 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
     which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
     there is no feedforward and every derivative is the vision error's difference.
-    platform_motion (5, the relative-state filter's): replaces the velocity tracker, and
+    platform_motion (7, the relative-state filter's): replaces the velocity tracker (the
+    derivative is its relative velocity), and
     adds the feed-forward of the platform's turn and acceleration."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
     motion = None
@@ -338,6 +340,9 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
             # (fast, undelayed); and the error predicted over the frame's latency with it.
             forward, left = body_velocity(uav_state)
             d_fwd, d_side = velocity[1] - forward, left - velocity[2]
+            if motion is not None:
+                # The filter's own relative velocity (its two velocities' errors cancel).
+                d_fwd, d_side = motion[5], -motion[6]
             if not fresh:
                 e_side += setup.latency_lead_s * d_side
                 e_fwd += setup.latency_lead_s * d_fwd
@@ -401,7 +406,7 @@ class ScheduledPid(LeafSystem):
       modes (landing box, collision) keep the pad's own setpoints.
     - ``frame_age`` (1, s): the estimator's; pitch, roll and throttle gains are divided by
       ``1 + age / controller.latency_scale_s`` (unconnected: 0).
-    - ``platform_motion`` (5) and ``disturbance_accel`` (2): from the
+    - ``platform_motion`` (7) and ``disturbance_accel`` (2): from the
       :class:`RelativeStateEstimator` (``estimator.filter: kalman``); connected, they
       replace the velocity tracker and the disturbance observer, and the platform's turn
       rate and acceleration are fed forward to yaw, roll and pitch.
@@ -425,7 +430,7 @@ class ScheduledPid(LeafSystem):
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._offset = self.DeclareVectorInputPort("setpoint_offset", 4)
         self._frame_age = self.DeclareVectorInputPort("frame_age", 1)
-        self._motion = self.DeclareVectorInputPort("platform_motion", 5)
+        self._motion = self.DeclareVectorInputPort("platform_motion", MOTION_SIZE)
         self._disturbance_in = self.DeclareVectorInputPort("disturbance_accel", 2)
         self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
         self._command = self.DeclareDiscreteState(4)

@@ -470,11 +470,20 @@ def latest(params: KfParams, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return row[_X].copy(), row[_P].reshape(N, N).copy()
 
 
+MOTION_SIZE = 7
+
+
 def platform_motion(x: np.ndarray, uav_yaw: float) -> np.ndarray:
-    """[velocity forward, left (m/s), turn rate (rad/s), acceleration forward, left (m/s^2)]
-    of the platform's turning point (the pad: where the UAV lands) in the UAV's heading
-    frame."""
+    """[velocity forward, left (m/s), turn rate (rad/s), acceleration forward, left (m/s^2),
+    velocity relative to the UAV forward, left (m/s)] of the platform's turning point (the
+    pad: where the UAV lands) in the UAV's heading frame. The relative velocity is the
+    filter's own difference: its errors in the platform's and the UAV's velocity are
+    correlated (the position track observes the difference), so it is better known than
+    the platform's velocity less any other estimate of the UAV's."""
     c, s = math.cos(x[HEADING] - uav_yaw), math.sin(x[HEADING] - uav_yaw)
     v, a, w = x[SPEED], x[ACCEL], x[TURN]
-    return np.array([v * c, v * s, w, a * c - v * w * s, a * s + v * w * c])
+    cu, su = math.cos(uav_yaw), math.sin(uav_yaw)
+    u_fwd, u_left = cu * x[UVX] + su * x[UVY], -su * x[UVX] + cu * x[UVY]
+    return np.array([v * c, v * s, w, a * c - v * w * s, a * s + v * w * c,
+                     v * c - u_fwd, v * s - u_left])
 

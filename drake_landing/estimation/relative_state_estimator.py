@@ -93,7 +93,7 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
     else:
         cue[I["valid"]] = 0.0
         prediction = np.r_[0.0, np.full(5, math.nan)]
-        motion = np.full(5, math.nan)
+        motion = np.full(rs.MOTION_SIZE, math.nan)
     c, s = math.cos(yaw), math.sin(yaw)
     disturbance = np.array([c * x[rs.DX] + s * x[rs.DY], -s * x[rs.DX] + c * x[rs.DY]])
     how = FRAME_NONE
@@ -138,9 +138,9 @@ class RelativeStateEstimator(LeafSystem):
       ``valid`` while a frame was fused within ``kalman.coast_s``; ``filter_active`` once
       ``kalman.min_updates`` frames are fused and the platform's speed is known to
       ``kalman.active_speed_sigma_mps``; the pixel fields are the last frame's.
-    - ``platform_motion`` (5): ``[velocity forward, left (m/s), turn rate (rad/s),
-      acceleration forward, left (m/s^2)]`` of the platform in the UAV's heading frame (NaN
-      before it is seen).
+    - ``platform_motion`` (7): ``[velocity forward, left (m/s), turn rate (rad/s),
+      acceleration forward, left (m/s^2), velocity relative to the UAV forward, left
+      (m/s)]`` of the platform in the UAV's heading frame (NaN before it is seen).
     - ``disturbance_accel`` (2, m/s^2): the push on the UAV that its attitude does not
       explain (wind), ``[forward, left]`` in its heading frame.
     - ``cue_prediction`` (6): ``[trusted, fwd, side, yaw, platform velocity forward, left]``:
@@ -170,7 +170,7 @@ class RelativeStateEstimator(LeafSystem):
                 calc=lambda context, value: value.set_value(self._compute(context))),
             prerequisites_of_calc=tickets)
         self._ports = {}
-        for name, size in (("cue_pose", CUE_POSE_SIZE), ("platform_motion", 5),
+        for name, size in (("cue_pose", CUE_POSE_SIZE), ("platform_motion", rs.MOTION_SIZE),
                            ("disturbance_accel", 2), ("cue_prediction", 6),
                            ("kf_log", KF_LOG_SIZE)):
             self._ports[name] = self.DeclareVectorOutputPort(

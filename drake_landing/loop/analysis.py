@@ -515,11 +515,11 @@ def kalman_controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivitie
         q = pose[("fwd", "side", "vert", "yaw").index(spec.quantity)]
         e = de_dq * q + sens.h_vel * vel + sens.s_r * r
         if axis == "pitch":
-            d = motion[0] - vel
+            d = motion[5]
             # drag, the platform's acceleration, and the tilt against the wind's push
             ff = sens.g_ff * motion[0] + k_tilt * (motion[3] - dx[rs.DX])
         elif axis == "roll":
-            d = vel - motion[1]
+            d = -motion[6]
             ff = sens.g_ff * motion[1] - k_tilt * (motion[4] - dx[rs.DY])
         else:
             d = (e - e_prev) / T
