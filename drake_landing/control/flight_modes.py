@@ -124,6 +124,9 @@ class ModeParams:
     mass_kg: float
     max_tilt_rad: float
     drag_feedforward_fraction: float
+    # How old the estimate is when the selector acts on it: a frame with the paper's chain;
+    # 0 with the relative-state estimator, whose pose is predicted to now.
+    estimate_age_s: float = 0.1
     reacquire_standoff_m: float = 3.0
     reacquire_gain_per_s: float = 0.8
     reacquire_speed_mps: float = 2.0
@@ -171,6 +174,8 @@ class ModeParams:
                    drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
                    max_tilt_rad=math.radians(s.autopilot.max_tilt_deg),
                    drag_feedforward_fraction=k.drag_feedforward_fraction,
+                   estimate_age_s=0.0 if s.estimator.filter == "kalman"
+                   else s.outer_loop_period_s,
                    reacquire_standoff_m=k.reacquire_standoff_m,
                    reacquire_gain_per_s=k.reacquire_gain_per_s,
                    reacquire_speed_mps=k.reacquire_speed_mps,
@@ -520,7 +525,8 @@ def predicted_fraction(params: ModeParams, since_threshold_s: float) -> float:
 def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_fwd,
                                 prev_side, uav_state, since_threshold_s: float = 0.0,
                                 platform_velocity_mps=None) -> bool:
-    """Whether the touchdown point, predicted one frame of latency plus the fall ahead, is
+    """Whether the touchdown point, predicted the estimate's age (one frame of latency in
+    the paper's chain, none with the relative-state estimator) plus the fall ahead, is
     inside predicted_fraction() of the threshold. While the thrust is cut only drag acts,
     so the UAV falls back relative to the platform by (drag / m) t^2 / 2. The forward rate is
     the difference of the last two estimates; the side rate is the UAV's own (fast, now) minus
@@ -533,7 +539,7 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
         return True
     if math.isnan(prev_fwd):
         return False  # Need a rate first.
-    lead = params.period_s + params.fall_time_s
+    lead = params.estimate_age_s + params.fall_time_s
     fwd_rate = (fwd_error - prev_fwd) / params.period_s
     side_rate = (side_error - prev_side) / params.period_s
     if platform_velocity_mps is not None and np.all(np.isfinite(platform_velocity_mps)):
