@@ -42,8 +42,9 @@ class FlightModeSelector(LeafSystem):
       side rate is the UAV's own lateral velocity minus it; unconnected or NaN: the
       difference of the last two estimates.
     - ``deck_heave`` (2): the cue's ``[height above its mean (m), rate (m/s)]`` from
-      :class:`DeckMotionFilter`: with ``controller.landing_quiet_heave_m`` the landing waits
-      for a lull (unconnected: no lull needed).
+      :class:`RelativeStateEstimator` on a moving deck: with
+      ``controller.landing_quiet_heave_m`` the landing waits for a lull (unconnected: no
+      lull needed).
     - ``cue_prediction`` (6): ``[trusted, fwd, side, yaw, platform velocity forward, left]``
       from the :class:`RelativeStateEstimator`: while the cue is lost and the prediction
       trusted, scanning flies to where it can be seen (unconnected: stop and turn).
