@@ -175,9 +175,9 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     acceleration forward, left, relative velocity forward, left]``): pitch and roll take
     their derivative from its relative velocity (the platform's minus the UAV's) with the
     closing-speed reference far from the setpoint, and the platform's velocity, turn and
-    acceleration are fed forward. None (the paper's chain): every derivative is the vision error's difference, and the drag
-    feedforward uses the platform velocity that difference and the UAV's own velocity
-    give. disturbance_accel (2, the filter's): its tilt is added (the wind's push).
+    acceleration are fed forward. None (the paper's chain): every derivative is the vision
+    error's difference, and the drag feedforward uses the platform velocity that difference
+    and the UAV's own velocity give. disturbance_accel (2, the filter's): its tilt is added (the wind's push).
     Without uav_state there is no feedforward."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
     motion = None
@@ -293,7 +293,8 @@ class ScheduledPid(LeafSystem):
     - ``platform_motion`` (7): ``[velocity forward, left (m/s), turn rate (rad/s),
       acceleration forward, left (m/s^2), relative velocity forward, left (m/s)]`` of the
       platform (the relative-state estimator's): the relative velocity for the pitch and
-      roll derivatives, and the feedforward of the platform's velocity (drag), turn (yaw) and acceleration (tilt).
+      roll derivatives, and the feedforward of the platform's velocity (drag), turn (yaw)
+      and acceleration (tilt).
     - ``disturbance_accel`` (2, m/s^2): the wind's push ``[forward, left]`` (the
       relative-state estimator's): its tilt is fed forward to roll and pitch, and is
       ``disturbance_tilt``.
