@@ -177,8 +177,8 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     closing-speed reference far from the setpoint, and the platform's velocity, turn and
     acceleration are fed forward. None (the paper's chain): every derivative is the vision
     error's difference, and the drag feedforward uses the platform velocity that difference
-    and the UAV's own velocity give. disturbance_accel (2, the filter's): its tilt is added (the wind's push).
-    Without uav_state there is no feedforward."""
+    and the UAV's own velocity give. disturbance_accel (2, the filter's): its tilt is added
+    (the wind's push). Without uav_state there is no feedforward."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
     motion = None
     if platform_motion is not None and np.all(np.isfinite(platform_motion)):
