@@ -232,7 +232,7 @@ def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
 
 def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
                   step: float = 1e-4) -> Sensitivities:
-    """How the PID's error, feedforward and tracker inputs respond to the axis's position and
+    """How the PID's error and feedforward inputs respond to the axis's position and
     velocity at this operating point (finite differences of the package's own functions)."""
     spec = AXIS_SPECS[axis]
     setup = PidSetup.from_scenario(scenario)
