@@ -189,35 +189,26 @@ def test_no_nan_reaches_the_commands(bad):
     assert pnp.estimate_pose(K, cue_model.inner_corners_Q(CueConfig()), corners) is None
 
 
-@pytest.mark.parametrize("chain", ["kalman", "moving_average"])
-def test_a_two_second_blackout_while_tracking_ends_in_a_landing(chain, tmp_path):
-    """The cue vanishes for 2 s right over the pad, then lands within the threshold; the
-    loss is counted in result.json and logged with its time in log.csv. The relative-state
-    estimator coasts on its prediction for kalman.coast_s and counts the re-acquisition;
-    the paper's chain bridges 0.3 s with the filter's trend, holds station, climbs (lost in
-    the final approach) and scans."""
+def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path):
+    """The cue vanishes for 2 s right over the pad: the first 0.3 s bridged by the filter's
+    trend, then hold station relative to the platform, climb (lost in the final approach),
+    scan, reacquire, land within the threshold; the loss is counted in result.json and
+    logged with its time in log.csv."""
     assert main(["--scenario", "straight_2mps", "--set", "camera.kind: keypoints",
                  "--set", "faults.blackout_start_s: 6", "--set", "faults.blackout_duration_s: 2",
-                 "--set", f"estimator.filter: {chain}",
                  "--output", str(tmp_path), "--quiet", "--no-figures"]) == 0
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["landed"] and result["landing_error_m"] <= 0.15 * math.sqrt(2)
-    import csv
-    rows = list(csv.DictReader((tmp_path / "log.csv").open()))
-    during = [float(r["uav_z"]) for r in rows if 6.0 < float(r["t"]) < 11.0]
-    if chain == "kalman":
-        # Valid for kalman.coast_s on the prediction, then lost until the frames return.
-        coast = 0.3
-        assert result["reacquisitions"] >= 1
-        assert result["max_reacquire_s"] == pytest.approx(2.0 - coast, abs=0.15)
-        return
     # The first FILTER_STALE_FRAMES ticks without frames are bridged by the filter's trend.
     from drake_landing.perception.cue_pose_estimator import FILTER_STALE_FRAMES
     bridged = FILTER_STALE_FRAMES * PERIOD
     assert result["cue_lost_events"] >= 1 and result["max_cue_lost_s"] >= 2.0 - bridged
     assert result["climb_events"] >= 1
+    import csv
+    rows = list(csv.DictReader((tmp_path / "log.csv").open()))
     lost = [float(r["t"]) for r in rows if r["event"] == "cue_lost"]
     assert lost and 6.0 <= lost[0] <= 6.0 + bridged + PERIOD + 1e-9
+    during = [float(r["uav_z"]) for r in rows if 6.0 < float(r["t"]) < 11.0]
     assert max(during) == pytest.approx(2.5, abs=0.1)  # climbed clear, not blind and low
 
 

@@ -103,14 +103,12 @@ def test_default_gains_meet_the_margin_targets_at_hover_and_top_speed():
 
 
 def test_paper_derivative_matches_the_old_structure():
-    """The paper's chain (estimator.filter moving_average) is the paper's derivative of the
-    vision error: its loop is the PID times filter times latency times plant, built
-    independently here from tf blocks."""
+    """velocity_filter_s = 0 is the paper's derivative of the vision error: its loop is the
+    PID times filter times latency times plant, built independently here from tf blocks."""
     import dataclasses
     s = Scenario()
-    s = dataclasses.replace(
-        s, estimator=dataclasses.replace(s.estimator, filter="moving_average"),
-        controller=dataclasses.replace(s.controller, drag_feedforward_fraction=0.0))
+    s = dataclasses.replace(s, controller=dataclasses.replace(
+        s.controller, velocity_filter_s=0.0, drag_feedforward_fraction=0.0))
     model = la.loop_model(s, "pitch", 2, 0.0)
     T = s.outer_loop_period_s
     plant = la.plant_channel(la.linearize_uav(s, 0.0), "pitch", T)
@@ -125,24 +123,10 @@ def test_paper_derivative_matches_the_old_structure():
     assert model.loop_response(omega) == pytest.approx(expected, rel=1e-6)
 
 
-@pytest.mark.parametrize("chain", ["moving_average", "kalman"])
-def test_linear_step_matches_the_full_diagram(chain):
+def test_linear_step_matches_the_full_diagram():
     """A 0.2 m forward-setpoint step at hover, level 3 frozen, keypoint camera, flight modes
-    on: overshoot and 90 % rise time of the linear closed loop within 15 % of the diagram's.
-    The paper's chain with its noise; the relative-state filter's linearization (its gains
-    at steady state) without the camera's and odometry's noise, which at this step size
-    moves the diagram's overshoot by as much as the model predicts (0.34 of the step)."""
-    import dataclasses
-
-    from drake_landing.vehicle.settings import OdometryConfig
+    on: overshoot and 90 % rise time of the linear closed loop within 15 % of the diagram's."""
     s = Scenario()
-    s = dataclasses.replace(s, estimator=dataclasses.replace(s.estimator, filter=chain))
-    if chain == "kalman":
-        s = dataclasses.replace(
-            s, camera=dataclasses.replace(s.camera, keypoint_noise_px=0.0),
-            odometry=OdometryConfig(velocity_noise_mps=0.0, vertical_velocity_noise_mps=0.0,
-                                    velocity_scale_error=0.0, attitude_noise_deg=0.0,
-                                    yaw_noise_deg=0.0, yaw_drift_deg_per_sqrt_s=0.0))
     model = la.loop_model(s, "pitch", 3, 0.0)
     t_nl, y_nl = loop_steps.nonlinear_forward_step(s, 3, 0.0, step_m=0.2)
     t_lin, y_lin = loop_steps.linear_step(model, float(t_nl[-1]))
@@ -150,3 +134,36 @@ def test_linear_step_matches_the_full_diagram(chain):
     assert nl.overshoot == pytest.approx(lin.overshoot, rel=0.15)
     assert nl.rise_time_s == pytest.approx(lin.rise_time_s, rel=0.15)
     assert nl.settled == pytest.approx(1.0, abs=0.1)
+
+
+def test_the_relative_state_filter_linearized_matches_the_full_diagram():
+    """With estimator.filter kalman the loop model holds the filter at its steady-state gains
+    (kalman_linear): a 0.2 m forward-setpoint step at hover, level 3 frozen, keypoint
+    camera, flight modes on, without the camera's and odometry's noise (the step checks the
+    linearization; at this step size the noise moves the diagram's overshoot by as much as
+    the model predicts): overshoot and 90 % rise time within 15 % of the diagram's; every
+    level of every axis keeps the margin targets at hover and top speed."""
+    import dataclasses
+    from drake_landing.vehicle.settings import OdometryConfig
+    s = Scenario()
+    s = dataclasses.replace(
+        s, estimator=dataclasses.replace(s.estimator, filter="kalman"),
+        camera=dataclasses.replace(s.camera, keypoint_noise_px=0.0),
+        odometry=OdometryConfig(velocity_noise_mps=0.0, vertical_velocity_noise_mps=0.0,
+                                velocity_scale_error=0.0, attitude_noise_deg=0.0,
+                                yaw_noise_deg=0.0, yaw_drift_deg_per_sqrt_s=0.0))
+    model = la.loop_model(s, "pitch", 3, 0.0)
+    t_nl, y_nl = loop_steps.nonlinear_forward_step(s, 3, 0.0, step_m=0.2)
+    t_lin, y_lin = loop_steps.linear_step(model, float(t_nl[-1]))
+    lin, nl = loop_steps.step_metrics(t_lin, y_lin), loop_steps.step_metrics(t_nl, y_nl)
+    assert nl.overshoot == pytest.approx(lin.overshoot, rel=0.15)
+    assert nl.rise_time_s == pytest.approx(lin.rise_time_s, rel=0.15)
+    for speed in (0.0, 8.5):
+        plant = la.linearize_uav(s, speed)
+        for axis in la.AXES:
+            for level in range(1, len(la.axis_levels(s, axis)) + 1):
+                m = la.margins(la.loop_model(s, axis, level, speed, plant), points=4000)
+                where = f"{axis} level {level} at {speed} m/s"
+                assert m["max_pole_magnitude"] < 1.0, where
+                assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 6.0, where
+                assert m["phase_margin_deg"] >= 45.0, where

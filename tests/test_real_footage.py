@@ -239,11 +239,7 @@ def test_distorted_footage_with_its_recovered_lens_model(wide_lens, tmp_path, ca
     recovered from board views: as accurate as with the true lens; ignoring the distortion
     is measurably worse."""
     true_file, recovered, root = wide_lens
-    # The footage of the paper chain's approach, whose side offsets the figures below were
-    # measured on (the relative-state estimator's flies straighter, and ignoring the lens
-    # then costs less).
-    fly(tmp_path / "flight", [f"camera.calibration: {true_file}", "duration_s: 8",
-                              "estimator.filter: moving_average"])
+    fly(tmp_path / "flight", [f"camera.calibration: {true_file}", "duration_s: 8"])
     flight = tmp_path / "flight"
     ignored = CameraCalibration(1280, 720, recovered.camera_matrix, np.zeros(5), 0.0)
     write_calibration(root / "ignored.yaml", ignored)

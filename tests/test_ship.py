@@ -1,6 +1,5 @@
 """The ship deck: the sea-state model, the deck's 6-DoF kinematics, the stabilised cue, the
-touchdown on a moving tilted deck, the relative-state estimator's deck smoothing and a
-landing in sea state 4."""
+touchdown on a moving tilted deck, the deck-motion filter and a landing in sea state 4."""
 
 import copy
 import dataclasses
@@ -14,8 +13,12 @@ from drake_landing.common import paths
 from drake_landing.common.settings import ConfigError
 from drake_landing.control import flight_modes as fm
 from drake_landing.control import pid
-from drake_landing.estimation import deck_smoothing
-from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
+from drake_landing.control.deck_motion_filter import (
+    STATE_SIZE_FILTER,
+    DeckFilterParams,
+    DeckMotionFilter,
+    filter_step,
+)
 from drake_landing.monitor.landing_monitor import (
     TouchdownGeometry,
     deck_velocity_at,
@@ -213,10 +216,10 @@ def test_safe_touchdown_limits():
     assert not evaluate(g, uav, rising).safe
 
 
-def test_deck_smoothing_keeps_the_course_and_drops_the_surge():
+def test_deck_motion_filter_keeps_the_course_and_drops_the_surge():
     s = ship()
-    params = RelativeStateSetup.from_scenario(s).deck
-    state = np.zeros(deck_smoothing.STATE_SIZE)
+    params = DeckFilterParams.from_scenario(s)
+    state = np.zeros(STATE_SIZE_FILTER)
     raw, seen = [], []
     T = params.period_s
     for k in range(400):
@@ -225,10 +228,11 @@ def test_deck_smoothing_keeps_the_course_and_drops_the_surge():
         # 20 cm at 2.7 s about a point 1.4 m ahead.
         surge = 0.08 * math.sin(2 * math.pi * t / 2.7)
         heave = 0.2 * math.sin(2 * math.pi * t / 2.7 + 1.0)
+        uav = np.zeros(12)
+        uav[0], uav[2], uav[6] = 5.0 * t, 1.5, 5.0
         pose = np.zeros(CUE_POSE_SIZE)
         pose[I["valid"]], pose[I["fwd"]], pose[I["vert"]] = 1.0, 1.42 + surge, 0.0 - heave
-        state, out = deck_smoothing.smooth(params, state, pose, (5.0 * t, 0.0), 1.5, 0.0,
-                                           (5.0, 0.0))
+        state, out = filter_step(params, state, pose, uav)
         raw.append(pose[I["fwd"]])
         seen.append(out[I["fwd"]])
         if k > 100:
@@ -239,32 +243,34 @@ def test_deck_smoothing_keeps_the_course_and_drops_the_surge():
     assert np.std(seen[late]) < 0.5 * np.std(raw[late])
 
 
-def test_deck_smoothing_heave_output():
+def test_deck_motion_filter_system_and_heave_output():
     s = ship()
-    params = RelativeStateSetup.from_scenario(s).deck
+    system = DeckMotionFilter(DeckFilterParams.from_scenario(s))
+    context = system.CreateDefaultContext()
     pose = np.zeros(CUE_POSE_SIZE)
     pose[I["valid"]], pose[I["fwd"]], pose[I["side"]], pose[I["vert"]] = 1.0, 1.4, 0.1, -0.05
-    # The first estimate passes as it is and starts the track: at its mean, still.
-    state, out = deck_smoothing.smooth(params, np.zeros(deck_smoothing.STATE_SIZE), pose,
-                                       (0.0, 0.0), 1.5, 0.0)
-    np.testing.assert_allclose(out, pose, atol=1e-12)
-    np.testing.assert_allclose(deck_smoothing.deck_heave(state), [0, 0])
-    # A cue then 10 cm higher reads as heave, and the throttle's vert sees only the
-    # low-passed part of the rise.
+    uav = np.zeros(12)
+    uav[2] = 1.5
+    system.cue_pose_in_input_port().FixValue(context, pose)
+    system.uav_state_input_port().FixValue(context, uav)
+    # Before any update the first estimate passes as it is.
+    np.testing.assert_allclose(system.cue_pose_output_port().Eval(context), pose, atol=1e-12)
+    # The first estimate starts the track: at its mean, still.
+    np.testing.assert_allclose(system.deck_heave_output_port().Eval(context), [0, 0])
+    # One periodic update stores the track; a cue then 10 cm higher reads as heave, and the
+    # throttle's vert sees only the low-passed part of the rise.
+    assert system.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == 0.1
+    update = system.EvalUniquePeriodicDiscreteUpdate(context)
+    context.SetDiscreteState(update.value())
     higher = pose.copy()
     higher[I["vert"]] = pose[I["vert"]] - 0.1
-    state, out = deck_smoothing.smooth(params, state, higher, (0.0, 0.0), 1.5, 0.0)
-    heave = deck_smoothing.deck_heave(state)
+    system.cue_pose_in_input_port().FixValue(context, higher)
+    heave = system.deck_heave_output_port().Eval(context)
     assert heave[0] == pytest.approx(0.1 * math.exp(-0.1 / s.controller.heave_filter_s),
                                      rel=1e-9)
     assert heave[1] > 0  # rising
-    assert out[I["vert"]] == pytest.approx(pose[I["vert"]] - 0.1 * (1 - math.exp(-0.1 / 4.0)),
-                                           rel=1e-9)
-    # In the diagram, the estimator's deck_heave reaches the mode selector.
-    landing = build_landing_diagram(s)
-    assert landing.relative_state.setup.deck.active
-    assert landing.selector.deck_heave_input_port().HasValue(
-        landing.selector.GetMyContextFromRoot(landing.diagram.CreateDefaultContext()))
+    vert = system.cue_pose_output_port().Eval(context)[I["vert"]]
+    assert vert == pytest.approx(pose[I["vert"]] - 0.1 * (1 - math.exp(-0.1 / 4.0)), rel=1e-9)
 
 
 def test_descent_profile_and_quiet_deck():

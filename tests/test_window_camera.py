@@ -95,10 +95,8 @@ def test_windowed_landing_renders_a_fraction_of_the_pixels(monkeypatch):
         calc(self, context, output)
 
     monkeypatch.setattr(WindowedCamera, "_calc_image", counted)
-    # The paper chain's approach, on which the window's share below was measured.
     scenario = load_scenario(paths.scenario_path("straight_2mps"),
-                             ["camera.render_window: true", "seed: 0",
-                              "estimator.filter: moving_average"])
+                             ["camera.render_window: true", "seed: 0"])
     landing = build_landing_diagram(scenario)
     simulator = make_simulator(landing, scenario)
     simulator.AdvanceTo(scenario.duration_s)

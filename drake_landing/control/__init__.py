@@ -1,14 +1,16 @@
 """Control: the flight modes and the gain-scheduled PID outer loop.
 
 - ``ScheduledPid`` (``scheduled_pid``): input ``cue_pose`` (and ``applied_command``,
-  ``overridden``, ``uav_state``, ``setpoint_offset``, ``frame_age``, ``platform_motion``,
-  ``disturbance_accel``); outputs ``pid_command`` (4, %), ``diagnostics``,
-  ``platform_velocity``, ``disturbance_tilt``.
+  ``overridden``, ``uav_state``, ``setpoint_offset``, ``frame_age``); outputs
+  ``pid_command`` (4, %), ``diagnostics``, ``platform_velocity``, ``disturbance_tilt``.
   Its law (``pid_update``) and the PID step (``pid``) are pure functions.
 - ``FlightModeSelector`` (``flight_mode_selector``): take-off, scanning, tracking and the
   safety modes (directional approach, collision prevention, landing); inputs ``cue_pose``,
   ``pid_command``, ``uav_state``; outputs ``command`` (to the autopilot), ``overridden``,
   ``mode``, ``timing``. Its logic is pure (``flight_modes``).
+- ``DeckMotionFilter`` (``deck_motion_filter``): on a moving deck, between the estimator
+  and the controllers: outputs ``cue_pose`` (held on the cue's mean place) and
+  ``deck_heave``.
 - ``settings``: ``controller``, the open-loop ``commands`` and ``control``.
 
 May import: drake_landing.estimation, drake_landing.perception, drake_landing.world,

@@ -38,13 +38,12 @@ class FlightModeSelector(LeafSystem):
     - ``disturbance_tilt`` (2, %): roll and pitch that cancel the observed disturbance
       (ScheduledPid's), added to the take-off's and scanning's station keeping.
     - ``platform_velocity`` (2, m/s): the platform's velocity ``[forward, left]`` in the UAV's
-      heading frame (:class:`ScheduledPid`'s, from the relative-state estimator): the
-      predicted touchdown point's side rate is the UAV's own lateral velocity minus it;
-      unconnected or NaN: the difference of the last two estimates.
+      heading frame (from :class:`ScheduledPid`'s tracker): the predicted touchdown point's
+      side rate is the UAV's own lateral velocity minus it; unconnected or NaN: the
+      difference of the last two estimates.
     - ``deck_heave`` (2): the cue's ``[height above its mean (m), rate (m/s)]`` from
-      :class:`RelativeStateEstimator` on a moving deck: with
-      ``controller.landing_quiet_heave_m`` the landing waits for a lull (unconnected: no
-      lull needed).
+      :class:`DeckMotionFilter`: with ``controller.landing_quiet_heave_m`` the landing waits
+      for a lull (unconnected: no lull needed).
     - ``cue_prediction`` (6): ``[trusted, fwd, side, yaw, platform velocity forward, left]``
       from the :class:`RelativeStateEstimator`: while the cue is lost and the prediction
       trusted, scanning flies to where it can be seen (unconnected: stop and turn).

@@ -6,7 +6,7 @@ Modes (the paper's, plus the take-off that precedes them):
 - ``TAKEOFF``: climb on the UAV's own altitude sensing to the take-off altitude;
 - ``SCANNING``: no valid cue for longer than the loss timeout: stop relative to the
   platform (brake, on the autopilot's own velocity estimate, to the platform velocity the
-  PID last reported, 0 without one) for ``scan_hold_s`` if the cue vanished in
+  PID's tracker last reported, 0 without one) for ``scan_hold_s`` if the cue vanished in
   mid-view, then (or at once, if it slid off the image edge) stop over the ground and yaw at
   a constant rate until one valid detection;
   the turn is towards the side of the image where the cue was last seen; if it was last seen
@@ -33,7 +33,7 @@ Modes (the paper's, plus the take-off that precedes them):
   onto a ship). For a ship, also (beyond the paper): the predicted touchdown must have
   stayed inside for ``landing_dwell_s`` (holding station), and with
   ``landing_quiet_heave_m`` the deck must be in a lull (the cue near its mean height and
-  slow, from the relative-state estimator's ``deck_heave``). Blind in the last centimetres, the
+  slow, from a DeckMotionFilter's ``deck_heave``). Blind in the last centimetres, the
   landing keeps pace with the platform's last known velocity.
 
 The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
@@ -299,13 +299,12 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
          uav_state: np.ndarray, platform_velocity_mps=None,
          disturbance_tilt_pct=(0.0, 0.0), deck_heave=None, prediction=None) -> np.ndarray:
     """The selector's update at time t, from the estimate of the previous frame.
-    platform_velocity_mps: (forward, left) in the UAV's heading frame from the
-    relative-state estimator (the PID's); with it the predicted touchdown's side rate is the
-    UAV's own lateral velocity minus the platform's, else (None or NaN) the difference of
-    the last two estimates.
+    platform_velocity_mps: (forward, left) in the UAV's heading frame from a tracker (the
+    PID's); with it the predicted touchdown's side rate is the UAV's own lateral velocity
+    minus the platform's, else (None or NaN) the difference of the last two estimates.
     disturbance_tilt_pct: (roll, pitch) % cancelling an observed disturbance (wind), added
     where the selector keeps station without the cue (take-off, scanning).
-    deck_heave: the cue's [height above its mean (m), rate (m/s)] (the estimator's):
+    deck_heave: the cue's [height above its mean (m), rate (m/s)] (a DeckMotionFilter's):
     with landing_quiet_heave_m the landing also waits until both are small (a lull).
     prediction: the relative-state filter's [trusted, fwd, side, yaw, platform velocity
     forward, left]: while lost and trusted, scanning flies to where the cue can be seen
@@ -324,7 +323,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             f, left = platform_velocity_mps
             v_world = (c * f - sn * left, sn * f + c * left)
             # Only its speed along the platform's heading (the cue's normal: the UAV's
-            # heading plus the relative yaw) is kept, never negative: the estimate's lateral
+            # heading plus the relative yaw) is kept, never negative: the tracker's lateral
             # part swings with the UAV's own manoeuvres, and holding a wrong one in a loss
             # flew a UAV 200 m sideways.
             heading = uav_state[5] + cue_pose[I["yaw"]]
@@ -531,10 +530,10 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
     inside predicted_fraction() of the threshold. While the thrust is cut only drag acts,
     so the UAV falls back relative to the platform by (drag / m) t^2 / 2. The forward rate is
     the difference of the last two estimates; the side rate is the UAV's own (fast, now) minus
-    the platform's lateral velocity from the estimator when it has one: the difference of two
+    the platform's lateral velocity from a tracker when it has one: the difference of two
     estimates is noisy (5 mm of estimate noise is 0.05 m/s of rate, 1-3 cm of predicted
     point), and sideways the platform hardly accelerates. Forward it does (0 to 8.5 m/s at
-    1 m/s^2), and a velocity estimate overshoots by up to 0.4 m/s for a second after the
+    1 m/s^2), and the tracker overshoots by up to 0.4 m/s for a second after the
     acceleration ends: touchdowns then landed 5-13 cm ahead of the prediction."""
     if params.landing_predicted_fraction <= 0:
         return True

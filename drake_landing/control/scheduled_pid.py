@@ -1,7 +1,12 @@
-"""The gain-scheduled PID outer loop as a Drake system on the 0.1 s tick."""
+"""The gain-scheduled PID outer loop as a Drake system on the 0.1 s tick.
+
+Size: the law and the estimates of the platform's motion it is fed (its own velocity tracker
+and disturbance observer, or the relative-state estimator's platform motion and wind) stay
+in one module, so that pid_update reads with both."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -13,6 +18,7 @@ from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control import pid
 from drake_landing.control.flight_modes import (
     ModeParams,
+    body_velocity,
     fall_back_m,
     forward_setpoint_m,
     hold_tilt_pct,
@@ -33,7 +39,7 @@ DIAGNOSTICS_SIZE = 16
 
 @dataclass(frozen=True)
 class PidSetup:
-    """The ScheduledPid's parameters: one schedule per axis, setpoints and feedforwards."""
+    """The ScheduledPid's parameters: one schedule per axis, setpoints and the tracker's."""
     roll: pid.AxisSchedule
     pitch: pid.AxisSchedule
     yaw: pid.AxisSchedule
@@ -42,10 +48,13 @@ class PidSetup:
     vert_setpoint_m: float
     yaw_level1_scale: float
     period_s: float
-    modes: ModeParams  # for the fall-back of the landing aim point, the tilt feedforwards
+    modes: ModeParams  # for the fall-back of the landing aim point
+    velocity_filter_s: float = 0.0  # the platform-velocity estimate's time constant
+    latency_lead_s: float = 0.0  # pitch/roll errors predicted this far ahead
     approach_speed_mps: float = 0.0  # closing-speed reference far from the setpoint (0: off)
     approach_gain_per_s: float = 1.0
     approach_start_m: float = 0.3
+    disturbance_filter_s: float = 0.0  # the disturbance observer's time constant (0: off)
     latency_scale_s: float = 0.0  # gains / (1 + frame age / this) (0: off)
     approach_height_m: float = 0.0  # higher while far behind the hover point (0: off)
     max_yaw_rate_rad_s: float = 1.0  # the yaw rate at 100 % (for the turn's feed-forward)
@@ -62,15 +71,20 @@ class PidSetup:
                 integral_limit=k.integral_limit_pct, bleed_s=k.bumpless_bleed_s,
                 integration_rate=k.integration_rate)
 
+        kalman = s.estimator.filter == "kalman"
         return cls(roll=schedule(k.roll_levels, [k.roll_switch_m]),
                    pitch=schedule(k.pitch_levels, k.pitch_switch_m),
                    yaw=schedule(k.yaw_levels, [math.radians(k.yaw_switch_deg)]),
                    throttle=schedule([k.throttle], []),
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
                    yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
-                   modes=ModeParams.from_scenario(s), approach_speed_mps=k.approach_speed_mps,
+                   modes=ModeParams.from_scenario(s), velocity_filter_s=k.velocity_filter_s,
+                   # The Kalman filter's estimate is already predicted to now.
+                   latency_lead_s=0.0 if kalman else k.latency_lead_s,
+                   approach_speed_mps=k.approach_speed_mps,
                    approach_gain_per_s=k.approach_gain_per_s,
                    approach_start_m=k.approach_start_m,
+                   disturbance_filter_s=k.disturbance_filter_s,
                    latency_scale_s=k.latency_scale_s, approach_height_m=k.approach_height_m,
                    max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s))
 
@@ -141,13 +155,57 @@ def motion_feedforward(setup: PidSetup, platform_motion) -> tuple[float, float, 
             float(np.clip(yaw, -100, 100)))
 
 
-def disturbance_feedforward(setup: PidSetup, disturbance_accel, uav_state=None
+def disturbance_state_from(accel_heading_frame, uav_state) -> np.ndarray:
+    """The observer's state layout from a disturbance [forward, left] (m/s^2) in the UAV's
+    heading frame (the relative-state filter's ``disturbance_accel``)."""
+    c, s = math.cos(uav_state[5]), math.sin(uav_state[5])
+    f, left = float(accel_heading_frame[0]), float(accel_heading_frame[1])
+    return np.r_[1.0, c * f - s * left, s * f + c * left, np.zeros(4)]
+
+
+HISTORY_FRAMES = 24  # > the 2 s of latency the faults allow, in 0.1 s ticks
+# Disturbance observer state: [initialized, disturbance x, y (world, m/s^2), the UAV's
+# velocity x, y and the still-air model's acceleration x, y at the last update].
+DISTURBANCE_STATE_SIZE = 7
+
+
+def model_acceleration(setup: PidSetup, uav_state) -> np.ndarray:
+    """The horizontal acceleration (world, m/s^2) the UAV's attitude and still-air drag
+    give: the autopilot holds the vertical force at m g, so the thrust's horizontal part is
+    g (R_02, R_12) / R_22."""
+    m = setup.modes
+    roll, pitch, yaw = uav_state[3], uav_state[4], uav_state[5]
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    tilt = np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr]) * GRAVITY_MPS2 / (cp * cr)
+    v = np.array([uav_state[6], uav_state[7]])
+    speed = math.sqrt(float(v @ v) + uav_state[8] ** 2)
+    return tilt - (m.drag_linear + m.drag_quadratic * speed) * v / m.mass_kg
+
+
+def disturbance_update(setup: PidSetup, state: np.ndarray, uav_state) -> np.ndarray:
+    """One observer step: the acceleration seen over the last period (the difference of the
+    UAV's own velocities) less the model's (the average of its two ends), low-passed."""
+    new = np.asarray(state, float).copy()
+    a_model = model_acceleration(setup, uav_state)
+    v = np.array([uav_state[6], uav_state[7]])
+    if new[0] > 0.5:
+        seen = (v - new[3:5]) / setup.period_s - 0.5 * (a_model + new[5:7])
+        alpha = 1.0 - math.exp(-setup.period_s / setup.disturbance_filter_s)
+        new[1:3] += alpha * (seen - new[1:3])
+    new[0], new[3:5], new[5:7] = 1.0, v, a_model
+    return new
+
+
+def disturbance_feedforward(setup: PidSetup, state: np.ndarray, uav_state
                             ) -> tuple[float, float]:
-    """(roll, pitch) % whose tilt cancels a disturbance acceleration [forward, left]
-    (m/s^2, the UAV's heading frame: the relative-state filter's ``disturbance_accel``)."""
-    forward, left = float(disturbance_accel[0]), float(disturbance_accel[1])
-    if not (math.isfinite(forward) and math.isfinite(left)):
+    """(roll, pitch) % whose tilt cancels the observed disturbance acceleration."""
+    if setup.disturbance_filter_s <= 0 or state[0] < 0.5:
         return 0.0, 0.0
+    yaw = uav_state[5]
+    c, s = math.cos(yaw), math.sin(yaw)
+    forward = c * state[1] + s * state[2]
+    left = -s * state[1] + c * state[2]
     k = 100.0 / setup.modes.max_tilt_rad
     # Nose down (+pitch) accelerates forward; roll right (+) accelerates to the right.
     pitch = k * math.atan(-forward / GRAVITY_MPS2)
@@ -155,30 +213,70 @@ def disturbance_feedforward(setup: PidSetup, disturbance_accel, uav_state=None
     return float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100))
 
 
-# The platform velocity the PID last used: [known, forward, left (m/s, the UAV's heading
-# frame)] (for the mode selector), and [1, the side and forward errors] as measured at the
-# last update (no setpoint offset: their rates are the platform's motion).
-PLATFORM_VELOCITY_STATE_SIZE = 6
+# Platform-velocity estimate state: [initialized, velocity forward, left (m/s), the side and
+# forward errors as seen at the last update (m), acceleration forward, left (m/s^2),
+# consecutive gated-out updates].
+PLATFORM_VELOCITY_STATE_SIZE = 8
+# Updates whose measured velocity is further than this from the prediction are skipped (a
+# flipped or re-acquired estimate jumps by metres in one frame); this many in a row restart it.
+VELOCITY_GATE_MPS = 2.0
+VELOCITY_GATE_RESTART = 5
+
+
+def alpha_beta_gains(period_s: float, time_constant_s: float) -> tuple[float, float]:
+    """The critically damped alpha-beta tracker (discounted least squares) with memory
+    time_constant_s: a constant-acceleration model, so a platform that speeds up is tracked
+    without lag, unlike a first-order low-pass."""
+    lam = math.exp(-period_s / time_constant_s)
+    return 1.0 - lam * lam, (1.0 - lam) ** 2
+
+
+def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_rate: float,
+                             side_rate: float, fresh: bool, errors_seen,
+                             trusted: bool = True) -> np.ndarray:
+    """The platform's velocity in the UAV's heading frame: its autopilot's own velocity (no
+    GPS) plus the rates of the cue's forward and side errors, smoothed by an alpha-beta
+    tracker of time constant velocity_filter_s (restarted after a gap in the estimates).
+    errors_seen: this update's (side, forward) errors, kept for the next rates. Untrusted
+    estimates (the pose filter restarting) only propagate it, and a measurement more than
+    VELOCITY_GATE_MPS from the prediction is skipped, so an estimate that jumps cannot
+    poison the derivative for the tracker's memory."""
+    measured = np.array(platform_velocity(uav_state, fwd_rate, side_rate))
+    if state[0] < 0.5 or setup.velocity_filter_s == 0:
+        return np.r_[1.0, measured, errors_seen, 0.0, 0.0, 0.0]
+    T = setup.period_s
+    alpha, beta = alpha_beta_gains(T, setup.velocity_filter_s)
+    velocity, accel = state[1:3], state[5:7]
+    predicted = velocity + accel * T
+    if fresh:
+        # The first estimate after a gap has no rate: coast, and keep its errors for the
+        # next. (Restarting from the UAV's own velocity here made a single dropped frame
+        # read as "the platform is as fast as I am" and drove an approach into the cue.)
+        return np.r_[1.0, predicted, errors_seen, accel, state[7]]
+    residual = measured - predicted
+    if not trusted:
+        return np.r_[1.0, predicted, errors_seen, accel, state[7]]
+    if np.abs(residual).max() > VELOCITY_GATE_MPS:
+        if state[7] + 1 >= VELOCITY_GATE_RESTART:
+            return np.r_[1.0, measured, errors_seen, 0.0, 0.0, 0.0]
+        return np.r_[1.0, predicted, errors_seen, accel, state[7] + 1]
+    return np.r_[1.0, predicted + alpha * residual, errors_seen,
+                 accel + beta / T * residual, 0.0]
 
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
-               uav_state=None, setpoint_offset=None, frame_age_s: float = 0.0,
-               platform_motion=None, velocity_state=None, disturbance_accel=None
+               uav_state=None, setpoint_offset=None, velocity_state=None,
+               disturbance_state=None, frame_age_s: float = 0.0, uav_state_at_capture=None,
+               platform_motion=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(new per-axis states (4, 7), commands (4), diagnostics (16), the new platform-velocity
-    state (PLATFORM_VELOCITY_STATE_SIZE)) for one valid estimate. applied/overridden: what the
-    selector flew, and on which axes it replaced the PID. setpoint_offset: see
-    :func:`errors`.
-
-    platform_motion (7, the relative-state filter's ``[velocity forward, left, turn rate,
-    acceleration forward, left, relative velocity forward, left]``): pitch and roll take
-    their derivative from its relative velocity (the platform's minus the UAV's) with the
-    closing-speed reference far from the setpoint, and the platform's velocity, turn and
-    acceleration are fed forward. None (the paper's chain): every derivative is the vision
-    error's difference, and the drag feedforward uses the platform velocity that difference
-    and the UAV's own velocity give. disturbance_accel (2, the filter's): its tilt is added
-    (the wind's push). Without uav_state there is no feedforward."""
+    """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
+    state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
+    which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
+    there is no feedforward and every derivative is the vision error's difference.
+    platform_motion (7, the relative-state filter's): replaces the velocity tracker (the
+    derivative is its relative velocity), and
+    adds the feed-forward of the platform's turn and acceleration."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
     motion = None
     if platform_motion is not None and np.all(np.isfinite(platform_motion)):
@@ -200,41 +298,61 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh,
                                feedforward=yaw_turn, capped=capped(2))
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
+    rates = np.zeros(4)
+    velocity = np.zeros(PLATFORM_VELOCITY_STATE_SIZE) if velocity_state is None \
+        else np.asarray(velocity_state, float)
+    # The measured errors (no setpoint offset: a moved setpoint is not platform motion).
+    e_measured = e if setpoint_offset is None else errors(setup, cue_pose, uav_state)
+    if not fresh:
+        initialized = states[:, pid.INITIALIZED] > 0
+        # Rates of the errors as measured (the PID's previous pitch and roll errors may carry
+        # the latency lead and the offset; the velocity state keeps the measured ones).
+        previous = states[:, pid.PREVIOUS_ERROR].copy()
+        if velocity[0] > 0.5:
+            previous[0], previous[1] = velocity[3], velocity[4]
+        rates = np.where(initialized, (e_measured - previous) / dt, 0.0)
     e_side, e_fwd = e[0], e[1]
     late = 1.0
     if setup.latency_scale_s > 0 and frame_age_s > 0:
         late = 1.0 / (1.0 + frame_age_s / setup.latency_scale_s)
     roll_ff = pitch_ff = 0.0
     d_side = d_fwd = None
-    previous = np.zeros(PLATFORM_VELOCITY_STATE_SIZE) if velocity_state is None \
-        else np.asarray(velocity_state, float)
-    # The measured errors (no setpoint offset: a moved setpoint is not platform motion).
-    e_measured = e if setpoint_offset is None else errors(setup, cue_pose, uav_state)
-    velocity = np.r_[0.0, 0.0, 0.0, 1.0, e_measured[0], e_measured[1]]
     if uav_state is not None:
-        v_platform = None
+        # The platform velocity pairs the vision rate with the UAV's own velocity of the same
+        # instant: with late frames, its velocity when the frame was captured (else, while it
+        # accelerates, the platform looks as fast as the UAV is becoming).
+        at_capture = uav_state if uav_state_at_capture is None else uav_state_at_capture
         if motion is not None:
-            v_platform = motion[:2]
-        elif not fresh and previous[3] > 0.5:
-            # The measured errors' rates and the UAV's own velocity.
-            side_rate = (e_measured[0] - previous[4]) / dt
-            fwd_rate = (e_measured[1] - previous[5]) / dt
-            v_platform = np.array(platform_velocity(uav_state, fwd_rate, side_rate))
-        if v_platform is not None:
-            velocity[:3] = [1.0, *v_platform]
-            roll_ff, pitch_ff = drag_feedforward(setup, v_platform)
+            velocity = np.r_[1.0, motion[0], motion[1], e_measured[0], e_measured[1],
+                             0.0, 0.0, 0.0]
+        else:
+            velocity = platform_velocity_update(setup, velocity, at_capture, rates[1],
+                                                rates[0], fresh,
+                                                (e_measured[0], e_measured[1]),
+                                                trusted=cue_pose[I["filter_active"]] > 0.5)
+        roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
         roll_ff, pitch_ff = roll_ff + roll_turn, pitch_ff + pitch_turn
-        if disturbance_accel is not None:
-            roll_d, pitch_d = disturbance_feedforward(setup, disturbance_accel)
+        if disturbance_state is not None:
+            roll_d, pitch_d = disturbance_feedforward(setup, disturbance_state, uav_state)
             roll_ff, pitch_ff = roll_ff + roll_d, pitch_ff + pitch_d
-        if motion is not None:
-            # The relative velocity: the platform's (filtered) minus the UAV's own
-            # (undelayed), and the closing speed asked far from the setpoint.
-            # The filter's own relative velocity (its two velocities' errors cancel).
-            d_fwd, d_side = motion[5], -motion[6]
+        if setup.velocity_filter_s > 0 or motion is not None:
+            # The relative velocity: the platform's (slow, filtered) minus the UAV's own
+            # (fast, undelayed); and the error predicted over the frame's latency with it.
+            forward, left = body_velocity(uav_state)
+            d_fwd, d_side = velocity[1] - forward, left - velocity[2]
+            if motion is not None:
+                # The filter's own relative velocity (its two velocities' errors cancel).
+                d_fwd, d_side = motion[5], -motion[6]
+            if not fresh:
+                e_side += setup.latency_lead_s * d_side
+                e_fwd += setup.latency_lead_s * d_fwd
             if cue_pose[I["filter_active"]] > 0.5:
-                d_side += approach_rate(setup, e_side)
-                d_fwd += approach_rate(setup, e_fwd)
+                # Only on a settled estimate: while the pose filter restarts the tracker
+                # coasts, and a closing speed asked on top of a stale velocity drove one
+                # approach at 3 m/s into the cue.
+                # (slower with late frames, like the gains)
+                d_side += late * approach_rate(setup, e_side)
+                d_fwd += late * approach_rate(setup, e_fwd)
     new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale * late,
                                 fresh, roll_ff, d_side, capped(0))
     new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale * late,
@@ -251,12 +369,12 @@ class ScheduledPid(LeafSystem):
     """Gain-scheduled PIDs on the cue pose, every period_s: pitch from the forward error
     (3 levels), roll from the side error (2), yaw from the relative yaw (2; level 1 also
     scales pitch and roll down), throttle from the vertical error (1). Integrators, previous
-    errors and levels live in discrete state. Bumpless level switching and anti-windup, and
+    errors, levels and the platform-velocity estimate (drag feedforward; pitch and roll
+    derivatives, see ``controller.velocity_filter_s``) live in discrete state. Bumpless
+    level switching and anti-windup, and
     the integrators track ``applied_command`` (what the mode selector actually flew) so
     control resumes without a jump after an override. With an invalid estimate the commands
-    are held. The platform's motion and the wind come from the relative-state estimator
-    (``estimator.filter: kalman``); without it (the paper's chain) the derivatives are the
-    vision errors' differences.
+    are held.
 
     .. pydrake_system::
 
@@ -276,36 +394,31 @@ class ScheduledPid(LeafSystem):
         - platform_velocity
         - disturbance_tilt
 
-    - ``cue_pose`` (10): from :class:`RelativeStateEstimator` (or the
-      :class:`CuePoseEstimator` in the paper's chain).
+    - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
     - ``applied_command`` (4, %): the command flown over the last period, and
       ``overridden`` (4): 1 on the axes where it was not the PID's, 2 where it was capped
       (from the mode selector): there the integral holds (under a cap it may unwind) and the
       output tracks what was flown.
     - ``uav_state`` (12): the autopilot's own velocity, for the landing aim point's lead
-      and the drag feedforward (unconnected: neither).
+      (unconnected: no lead).
     - ``setpoint_offset`` (4): moves the setpoints of ``[side (m), fwd (m), yaw (rad),
       vert (m)]`` (unconnected: zero); the frequency-domain validation steps it. The flight
       modes (landing box, collision) keep the pad's own setpoints.
     - ``frame_age`` (1, s): the estimator's; pitch, roll and throttle gains are divided by
-      ``1 + age / controller.latency_scale_s`` (unconnected: 0; the relative-state
-      estimator's pose is predicted to now and leaves it unconnected).
-    - ``platform_motion`` (7): ``[velocity forward, left (m/s), turn rate (rad/s),
-      acceleration forward, left (m/s^2), relative velocity forward, left (m/s)]`` of the
-      platform (the relative-state estimator's): the relative velocity for the pitch and
-      roll derivatives, and the feedforward of the platform's velocity (drag), turn (yaw)
-      and acceleration (tilt).
-    - ``disturbance_accel`` (2, m/s^2): the wind's push ``[forward, left]`` (the
-      relative-state estimator's): its tilt is fed forward to roll and pitch, and is
-      ``disturbance_tilt``.
+      ``1 + age / controller.latency_scale_s`` (unconnected: 0).
+    - ``platform_motion`` (7) and ``disturbance_accel`` (2): from the
+      :class:`RelativeStateEstimator` (``estimator.filter: kalman``); connected, they
+      replace the velocity tracker and the disturbance observer, and the platform's turn
+      rate and acceleration are fed forward to yaw, roll and pitch.
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
-    - ``platform_velocity`` (2, m/s): the platform velocity ``[forward, left]`` in the UAV's
-      heading frame from ``platform_motion`` at the last update (NaN without it): the mode
-      selector predicts the touchdown's side drift with it.
-    - ``disturbance_tilt`` (2, %): ``[roll, pitch]`` that cancel ``disturbance_accel``
-      (zeros unconnected): the mode selector's take-off and station keeping add it, so wind
-      does not blow the UAV off while it cannot see the cue.
+    - ``platform_velocity`` (2, m/s): the tracker's platform velocity ``[forward, left]`` in
+      the UAV's heading frame (NaN until it has one, or with ``velocity_filter_s`` 0): the
+      mode selector predicts the touchdown's side drift with it.
+    - ``disturbance_tilt`` (2, %): ``[roll, pitch]`` that cancel the disturbance observer's
+      estimate (``controller.disturbance_filter_s``; zeros when off): the mode selector's
+      take-off and station keeping add it, so wind does not blow the UAV off while it
+      cannot see the cue.
     """
 
     def __init__(self, setup: PidSetup):
@@ -318,12 +431,17 @@ class ScheduledPid(LeafSystem):
         self._offset = self.DeclareVectorInputPort("setpoint_offset", 4)
         self._frame_age = self.DeclareVectorInputPort("frame_age", 1)
         self._motion = self.DeclareVectorInputPort("platform_motion", MOTION_SIZE)
-        self._disturbance = self.DeclareVectorInputPort("disturbance_accel", 2)
+        self._disturbance_in = self.DeclareVectorInputPort("disturbance_accel", 2)
         self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
         self._command = self.DeclareDiscreteState(4)
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
         self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
         self._velocity = self.DeclareDiscreteState(PLATFORM_VELOCITY_STATE_SIZE)
+        self._disturbance = self.DeclareDiscreteState(DISTURBANCE_STATE_SIZE)
+        # The UAV's own [yaw, vx, vy] at each of the last HISTORY_FRAMES ticks (by tick
+        # modulo, with the tick), to pair a late frame with the velocity of its instant.
+        self._history = self.DeclareDiscreteState(np.r_[np.full(HISTORY_FRAMES, -1.0),
+                                                        np.zeros(3 * HISTORY_FRAMES)])
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
         self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
@@ -332,7 +450,8 @@ class ScheduledPid(LeafSystem):
             prerequisites_of_calc={self.xd_ticket()})
         self._disturbance_tilt_port = self.DeclareVectorOutputPort(
             "disturbance_tilt", 2, self._calc_disturbance_tilt,
-            prerequisites_of_calc={self._disturbance.ticket()})
+            prerequisites_of_calc={self.xd_ticket(), self._uav.ticket(),
+                                   self._disturbance_in.ticket()})
 
     @property
     def setup(self) -> PidSetup:
@@ -353,14 +472,11 @@ class ScheduledPid(LeafSystem):
     def setpoint_offset_input_port(self):
         return self._offset
 
-    def frame_age_input_port(self):
-        return self._frame_age
-
     def platform_motion_input_port(self):
         return self._motion
 
     def disturbance_accel_input_port(self):
-        return self._disturbance
+        return self._disturbance_in
 
     def pid_command_output_port(self):
         return self._pid_command
@@ -371,29 +487,51 @@ class ScheduledPid(LeafSystem):
     def platform_velocity_output_port(self):
         return self._platform_velocity_port
 
-    def disturbance_tilt_output_port(self):
-        return self._disturbance_tilt_port
-
-    def _optional(self, port, context):
-        return port.Eval(context) if port.HasValue(context) else None
-
     def _update(self, context, discrete_state):
         cue_pose = self._cue_pose.Eval(context)
+        applied = self._applied.Eval(context) if self._applied.HasValue(context) else None
+        overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
+            else None
+        disturbance = context.get_discrete_state(self._disturbance).get_value()
+        external = self._disturbance_in.HasValue(context) and self._uav.HasValue(context)
+        if external:
+            disturbance = disturbance_state_from(self._disturbance_in.Eval(context),
+                                                 self._uav.Eval(context))
+        elif self._setup.disturbance_filter_s > 0 and self._uav.HasValue(context):
+            # Observed every tick, with or without the cue: it needs only the UAV's own state.
+            disturbance = disturbance_update(self._setup, disturbance, self._uav.Eval(context))
+            discrete_state.get_mutable_vector(self._disturbance).SetFromVector(disturbance)
         if cue_pose[I["valid"]] < 0.5 or not np.all(np.isfinite(cue_pose[1:5])):
-            # No estimate (or a non-finite one, which the estimators never send): hold.
+            # No estimate (or a non-finite one, which the estimator never sends): hold.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
             return
         states = context.get_discrete_state(self._axes).get_value().reshape(
             4, pid.AXIS_STATE_SIZE)
         fresh = context.get_discrete_state(self._stale).get_value()[0] > 0.5
-        age = self._optional(self._frame_age, context)
+        uav_state = self._uav.Eval(context) if self._uav.HasValue(context) else None
+        offset = self._offset.Eval(context) if self._offset.HasValue(context) else None
+        velocity = context.get_discrete_state(self._velocity).get_value()
+        age = float(self._frame_age.Eval(context)[0]) if self._frame_age.HasValue(context) \
+            else 0.0
+        at_capture = None
+        if uav_state is not None:
+            tick = round(context.get_time() / self._setup.period_s)
+            history = context.get_discrete_state(self._history).get_value().copy()
+            row = tick % HISTORY_FRAMES
+            history[row] = tick
+            history[HISTORY_FRAMES + 3 * row:HISTORY_FRAMES + 3 * row + 3] = \
+                [uav_state[5], uav_state[6], uav_state[7]]
+            discrete_state.get_mutable_vector(self._history).SetFromVector(history)
+            captured = tick - round(age / self._setup.period_s)
+            j = captured % HISTORY_FRAMES
+            if age > 0 and history[j] == captured:
+                at_capture = np.array(uav_state, float)
+                at_capture[5:8] = history[HISTORY_FRAMES + 3 * j:HISTORY_FRAMES + 3 * j + 3]
+        motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
         new, commands, diagnostics, velocity = pid_update(
-            self._setup, states, cue_pose, self._optional(self._applied, context),
-            self._optional(self._overridden, context), fresh,
-            self._optional(self._uav, context), self._optional(self._offset, context),
-            0.0 if age is None else float(age[0]), self._optional(self._motion, context),
-            context.get_discrete_state(self._velocity).get_value(),
-            self._optional(self._disturbance, context))
+            self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
+            velocity, disturbance if self._setup.disturbance_filter_s > 0 or external
+            else None, age, at_capture, motion)
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
@@ -404,12 +542,27 @@ class ScheduledPid(LeafSystem):
         discrete_state.get_mutable_vector(self._stale).SetFromVector([0.0])
         discrete_state.get_mutable_vector(self._velocity).SetFromVector(velocity)
 
+    def disturbance_tilt_output_port(self):
+        return self._disturbance_tilt_port
+
     def _calc_disturbance_tilt(self, context, output):
-        accel = self._optional(self._disturbance, context)
-        output.SetFromVector([0.0, 0.0] if accel is None
-                             else disturbance_feedforward(self._setup, accel))
+        state = context.get_discrete_state(self._disturbance).get_value()
+        if not self._uav.HasValue(context):
+            output.SetFromVector([0.0, 0.0])
+            return
+        if self._disturbance_in.HasValue(context):
+            state = disturbance_state_from(self._disturbance_in.Eval(context),
+                                           self._uav.Eval(context))
+            output.SetFromVector(disturbance_feedforward(
+                dataclasses.replace(self._setup, disturbance_filter_s=1.0), state,
+                self._uav.Eval(context)))
+            return
+        output.SetFromVector(disturbance_feedforward(self._setup, state,
+                                                     self._uav.Eval(context)))
 
     def _calc_platform_velocity(self, context, output):
         velocity = context.get_discrete_state(self._velocity).get_value()
-        output.SetFromVector(velocity[1:3] if velocity[0] > 0.5 and self._motion.HasValue(
-            context) else np.full(2, np.nan))
+        known = (self._setup.velocity_filter_s > 0 or self._motion.HasValue(context)) \
+            and velocity[0] > 0.5 \
+            and self._uav.HasValue(context)
+        output.SetFromVector(velocity[1:3] if known else np.full(2, np.nan))

@@ -59,24 +59,36 @@ class ControllerConfig:
     # estimate) against drag, times this fraction, so that flying alongside a moving platform
     # needs no integral windup. 0: the paper's pure PID.
     drag_feedforward_fraction: float = 0.9
+    # Beyond the paper: the platform's velocity (own velocity + the vision error's rate) is
+    # smoothed by an alpha-beta tracker with this memory (s), and pitch and roll take their
+    # derivative from it minus the UAV's own velocity: a complementary filter whose fast
+    # part is the autopilot's undelayed velocity, not the latency-laden differentiated
+    # vision error (the gain margin it buys is in analysis/frequency_response.py). 0: the
+    # paper's derivative of the vision error.
+    velocity_filter_s: float = 1.0
+    # Beyond the paper: a disturbance observer. The horizontal acceleration the UAV's own
+    # velocity shows, less what its attitude and still-air drag explain (wind, a gust, any
+    # unmodelled force), low-passed with this time constant (s), is cancelled by tilting
+    # against it. 0: off (the drag feedforward then assumes still air).
+    disturbance_filter_s: float = 1.0
     # Beyond the paper, for a moving deck: hold station relative to the cue's mean place
-    # instead of following its oscillation (the pilot's rule): the relative-state
-    # estimator's world track of the cue is smoothed by an alpha-beta tracker of this
-    # memory (s; a ship's steady course passes without lag) before the controllers see it.
-    # deck_filter_s and heave_filter_s both 0: no smoothing.
+    # instead of following its oscillation (the pilot's rule; the DeckMotionFilter): the
+    # horizontal tracker's time constant. deck_filter_s and heave_filter_s both 0: the
+    # filter is not in the diagram.
     deck_filter_s: float = 0.0
     heave_filter_s: float = 0.0  # ... and the time constant of the height's low-pass
     # Beyond the paper, for a ship: fly the approach this much higher than the hover height
     # while more than 1.5 m behind the hover point, blending down to it by 0.5 m behind:
     # over a pitching stern, not into it. 0: off.
     approach_height_m: float = 0.0
-    # Beyond the paper, with estimator.filter moving_average: with frames arriving late (the
-    # estimator's frame_age a), pitch, roll and throttle act with their gains times
-    # 1 / (1 + a / latency_scale_s): the crossover comes down with the delay, keeping the
-    # phase margin. 0: off. (The relative-state estimator predicts its pose to now.)
+    # Beyond the paper: with frames arriving late (the estimator's frame_age a), pitch, roll
+    # and throttle act with their gains times 1 / (1 + a / latency_scale_s): the crossover
+    # comes down with the delay, keeping the phase margin. 0: off.
     latency_scale_s: float = 0.2
-    # Beyond the paper, with the relative-state estimator (estimator.filter kalman): a
-    # closing-speed reference for pitch and roll far from the setpoint,
+    # With velocity_filter_s > 0, pitch and roll act on the vision error predicted this far
+    # ahead with that relative velocity: the frame's latency (0: the error as seen).
+    latency_lead_s: float = 0.1
+    # Beyond the paper: a closing-speed reference for pitch and roll far from the setpoint,
     # min(approach_speed_mps, approach_gain_per_s * (|error| - approach_start_m)), added to
     # the derivative's target (2-DOF: inside approach_start_m the loop is the analysed one,
     # margins unchanged). It buys the time to threshold the kd/kp ratio the margins need
@@ -140,7 +152,7 @@ class ControllerConfig:
     # touchdown has stayed inside the box this long, holding station: a UAV still settling
     # drifts off during a long descent. 0: off (the paper's immediate drop).
     landing_dwell_s: float = 0.0
-    # Beyond the paper: a landing-period indicator from vision. With the deck smoothing
+    # Beyond the paper: a landing-period indicator from vision. With the deck motion filter
     # (deck_filter_s or heave_filter_s > 0), land only in a lull of the deck's motion: the
     # cue within landing_quiet_heave_m of its mean height and moving slower than
     # landing_quiet_rate_mps. 0: off.
@@ -174,10 +186,11 @@ class ControllerConfig:
                     "scan_stopped_speed_mps", "cue_lost_timeout_s",
                     "directional_offset_fraction", "directional_range_m"):
             require_positive(getattr(self, key), f"{name}.{key}")
-        for key in ("latency_scale_s", "deck_filter_s", "heave_filter_s",
-                    "approach_height_m"):
+        for key in ("latency_scale_s", "disturbance_filter_s", "deck_filter_s",
+                    "heave_filter_s", "approach_height_m"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")
-        for key, unit in (("approach_speed_mps", "m/s"), ("approach_start_m", "m")):
+        for key, unit in (("velocity_filter_s", "s"), ("latency_lead_s", "s"),
+                          ("approach_speed_mps", "m/s"), ("approach_start_m", "m")):
             v = getattr(self, key)
             require(math.isfinite(v) and v >= 0, f"{name}.{key}",
                     f"must be >= 0 {unit} (got {v})")
@@ -211,7 +224,7 @@ class ControllerConfig:
         require_positive(self.landing_quiet_rate_mps, f"{name}.landing_quiet_rate_mps")
         require(self.landing_quiet_heave_m == 0 or self.deck_filter_s > 0
                 or self.heave_filter_s > 0, f"{name}.landing_quiet_heave_m",
-                "needs the deck smoothing (controller.deck_filter_s or heave_filter_s "
+                "needs the deck motion filter (controller.deck_filter_s or heave_filter_s "
                 "> 0), which measures the heave")
         require_in(self.landing_predicted_fraction, 0, 1, f"{name}.landing_predicted_fraction")
 

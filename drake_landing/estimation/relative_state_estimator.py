@@ -12,7 +12,6 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from drake_landing.estimation import deck_smoothing
 from drake_landing.estimation import relative_state as rs
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import drag_coefficients
@@ -26,11 +25,8 @@ if TYPE_CHECKING:
 KF_LOG_SIZE = 2 * rs.N + 2
 FRAME_NONE, FRAME_FUSED, FRAME_MIRRORED, FRAME_REFUSED = 0.0, 1.0, 2.0, -1.0
 # After the filter state: [capture time of the last frame passed to the filter (s), the
-# last frame's px_offset_x, px_offset_y, corner_count, reprojection_error_px, the UAV's
-# place in the odometry frame x, y (dead-reckoned, m), the deck smoothing's state].
-_CAPTURE, _PIXELS, _UAV_XY = 0, slice(1, 5), slice(5, 7)
-_DECK = slice(7, 7 + deck_smoothing.STATE_SIZE)
-_EXTRA = 7 + deck_smoothing.STATE_SIZE
+# last frame's px_offset_x, px_offset_y, corner_count, reprojection_error_px].
+_EXTRA = 5
 
 
 @dataclass(frozen=True)
@@ -42,7 +38,6 @@ class RelativeStateSetup:
     coast_s: float
     reacquire_sigma_m: float
     reacquire_s: float
-    deck: deck_smoothing.DeckSmoothing
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> RelativeStateSetup:
@@ -72,17 +67,12 @@ class RelativeStateSetup:
             reset_after=k.reset_after, history=max(2, math.ceil(k.history_s / T) + 1))
         return cls(kf=kf, min_updates=k.min_updates,
                    active_speed_sigma_mps=k.active_speed_sigma_mps, coast_s=k.coast_s,
-                   reacquire_sigma_m=k.reacquire_sigma_m, reacquire_s=k.reacquire_s,
-                   deck=deck_smoothing.DeckSmoothing(
-                       horizontal_s=s.controller.deck_filter_s,
-                       vertical_s=s.controller.heave_filter_s, period_s=T,
-                       camera_forward_m=s.camera.offset_forward_m))
+                   reacquire_sigma_m=k.reacquire_sigma_m, reacquire_s=k.reacquire_s)
 
 
 def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
             ) -> dict[str, np.ndarray]:
-    """The system's output vectors from one filter step (pure); extra's deck smoothing
-    state is advanced in place."""
+    """The system's output vectors from one filter step (pure)."""
     x, P = result.x, result.P
     yaw = float(odometry[2])
     cue = np.zeros(CUE_POSE_SIZE)
@@ -94,7 +84,7 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         cue[I["valid"]] = float(fresh)
         cue[1:5] = z
         cue[I["filter_active"]] = float(active)
-        cue[I["px_offset_x"]:] = extra[_PIXELS]
+        cue[I["px_offset_x"]:] = extra[1:5]
         sigma_xy = math.sqrt(max(P[rs.RX, rs.RX] + P[rs.RY, rs.RY], 0.0))
         trusted = sigma_xy <= setup.reacquire_sigma_m and result.since_fused_s <= \
             setup.reacquire_s
@@ -112,29 +102,8 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
     elif result.refused:
         how = FRAME_REFUSED
     log = np.r_[x, np.sqrt(np.maximum(np.diag(P), 0.0)), result.nis, how]
-    heave = np.full(2, np.nan)
-    if setup.deck.active and (result.repeated or cue[I["filter_active"]] < 0.5):
-        # Smoothed once the filter knows the platform's motion (the track starts at its
-        # velocity): until then the filter's own estimate.
-        heave = deck_smoothing.deck_heave(extra[_DECK])
-    elif setup.deck.active:
-        c_p, s_p = math.cos(x[rs.HEADING]), math.sin(x[rs.HEADING])
-        deck_state, cue = deck_smoothing.smooth(
-            setup.deck, extra[_DECK], cue, extra[_UAV_XY], odometry[6], yaw,
-            (x[rs.SPEED] * c_p, x[rs.SPEED] * s_p))
-        extra[_DECK] = deck_state
-        heave = deck_smoothing.deck_heave(deck_state)
-        if setup.deck.horizontal_s > 0:
-            # The controllers follow the deck's mean course, not its surge and sway: the
-            # smoothed track's velocity, and no acceleration to feed forward.
-            cu, su = math.cos(yaw), math.sin(yaw)
-            vx, vy = deck_state[3], deck_state[4]
-            u_fwd, u_left = cu * x[rs.UVX] + su * x[rs.UVY], -su * x[rs.UVX] + cu * x[rs.UVY]
-            v_fwd, v_left = cu * vx + su * vy, -su * vx + cu * vy
-            motion = np.array([v_fwd, v_left, motion[2], 0.0, 0.0, v_fwd - u_fwd,
-                               v_left - u_left])
     return {"cue_pose": cue, "platform_motion": motion, "disturbance_accel": disturbance,
-            "cue_prediction": prediction, "kf_log": log, "deck_heave": heave}
+            "cue_prediction": prediction, "kf_log": log}
 
 
 class RelativeStateEstimator(LeafSystem):
@@ -161,7 +130,6 @@ class RelativeStateEstimator(LeafSystem):
         - disturbance_accel
         - cue_prediction
         - kf_log
-        - deck_heave
 
     - ``measurement`` (10): the estimator's ``raw_cue_pose`` (unfiltered).
     - ``measurement_time`` (1, s): its ``raw_capture_time``.
@@ -182,10 +150,6 @@ class RelativeStateEstimator(LeafSystem):
     - ``kf_log`` (26): the state, its standard deviations, the frame's normalized innovation
       squared and what became of it (1 fused, 2 fused mirrored, -1 refused, 0 no frame):
       ``log.csv``'s ``kf_*`` columns.
-    - ``deck_heave`` (2): with ``controller.deck_filter_s`` or ``heave_filter_s`` (a moving
-      deck), ``cue_pose`` holds the cue's smoothed place (station keeping independent of
-      the deck's oscillation) and this is the cue's ``[height above its mean (m), rate
-      (m/s)]`` (the mode selector lands in a lull with it); NaN otherwise.
     """
 
     def __init__(self, setup: RelativeStateSetup):
@@ -208,7 +172,7 @@ class RelativeStateEstimator(LeafSystem):
         self._ports = {}
         for name, size in (("cue_pose", CUE_POSE_SIZE), ("platform_motion", rs.MOTION_SIZE),
                            ("disturbance_accel", 2), ("cue_prediction", 6),
-                           ("kf_log", KF_LOG_SIZE), ("deck_heave", 2)):
+                           ("kf_log", KF_LOG_SIZE)):
             self._ports[name] = self.DeclareVectorOutputPort(
                 name, size, lambda context, output, name=name: output.SetFromVector(
                     self._step_cache.Eval(context)[3][name]),
@@ -242,9 +206,6 @@ class RelativeStateEstimator(LeafSystem):
     def kf_log_output_port(self):
         return self._ports["kf_log"]
 
-    def deck_heave_output_port(self):
-        return self._ports["deck_heave"]
-
     def _compute(self, context):
         """(filter result, extra state, odometry, outputs) of this tick."""
         setup = self._setup
@@ -257,16 +218,13 @@ class RelativeStateEstimator(LeafSystem):
         captured_s = float(self._time.Eval(context)[0])
         frame = capture_tick = None
         if measurement[I["valid"]] > 0.5 and math.isfinite(captured_s) \
-                and captured_s != extra[_CAPTURE]:
+                and captured_s != extra[0]:
             frame = measurement[1:5]
             capture_tick = round(captured_s / setup.kf.period_s)
-            extra[_CAPTURE] = captured_s
-            extra[_PIXELS] = measurement[I["px_offset_x"]:]
+            extra[0] = captured_s
+            extra[1:5] = measurement[I["px_offset_x"]:]
         result = rs.step(setup.kf, filter_state, tick, odometry, frame, capture_tick)
-        out = outputs(setup, result, odometry, extra)
-        if not result.repeated:
-            extra[_UAV_XY] += setup.kf.period_s * np.asarray(odometry[3:5])  # dead reckoning
-        return result, extra, odometry, out
+        return result, extra, odometry, outputs(setup, result, odometry, extra)
 
     def _update(self, context, discrete_state):
         result, extra, _, _ = self._step_cache.Eval(context)

@@ -48,7 +48,12 @@ from pydrake.systems.primitives import Linearize
 
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control.flight_modes import platform_velocity
-from drake_landing.control.scheduled_pid import PidSetup, drag_feedforward, errors
+from drake_landing.control.scheduled_pid import (
+    PidSetup,
+    alpha_beta_gains,
+    drag_feedforward,
+    errors,
+)
 from drake_landing.control.settings import PidGains
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
@@ -232,7 +237,7 @@ def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
 
 def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
                   step: float = 1e-4) -> Sensitivities:
-    """How the PID's error and feedforward inputs respond to the axis's position and
+    """How the PID's error, feedforward and tracker inputs respond to the axis's position and
     velocity at this operating point (finite differences of the package's own functions)."""
     spec = AXIS_SPECS[axis]
     setup = PidSetup.from_scenario(scenario)
@@ -324,40 +329,50 @@ def _evaluate(sys: control.StateSpace, omega: np.ndarray, chunk: int = 2000) -> 
 
 def controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities, axis: str
                   ) -> control.StateSpace:
-    """The paper's chain (``estimator.filter: moving_average``) and the ScheduledPid of one
-    axis (one level, small signal) as a discrete state space with inputs [position, own
-    velocity, setpoint offset] and output the command (%). States: the position samples the
-    filter sees (one frame late), the previous error and measured error, the integral. The
-    derivative is the error's difference; pitch and roll add the drag feedforward of the
-    platform velocity that the measured error's rate and the UAV's own velocity give. Built
-    by applying the linear step below to unit vectors, so that it reads like pid_update."""
+    """The ScheduledPid of one axis (one level, small signal) as a discrete state space with
+    inputs [position, own velocity, setpoint offset] and output the command (%). States:
+    the position samples the filter sees (one frame late), the previous error, the
+    integral, and the platform-velocity estimate. Built by applying the linear step below
+    to unit vectors, so that it reads like pid_update."""
     T = scenario.outer_loop_period_s
     taps = filter_fir(scenario)[::-1]  # newest first
     n = len(taps)
+    tau = scenario.controller.velocity_filter_s
+    alpha, beta = (1.0, 0.0) if tau == 0 else alpha_beta_gains(T, tau)
     complementary = axis in ("pitch", "roll")
+    lead = scenario.controller.latency_lead_s
+    sigma = sens.kappa_r  # pitch: d = v_p - own; roll: d = own - v_p
 
     def step(x, w):
-        buffer, e_prev, integral, m_prev = x[:n], *x[n:n + 3]
+        buffer, e_prev, integral, v_hat, a_hat, m_prev = x[:n], *x[n:n + 5]
         pos, vel, r = w
         measured = sens.h_pos * taps @ buffer + sens.h_vel * vel
         e = measured + sens.s_r * r
         rate = (e - e_prev) / T  # the PID's own difference (the paper's derivative)
-        integral = integral + gains.ki * T * e
-        u = gains.kp * e + integral + gains.kd * rate
+        measured_rate = (measured - m_prev) / T  # what the platform-velocity tracker sees
         if complementary:
-            measured_rate = (measured - m_prev) / T
-            u += sens.g_ff * (sens.kappa_v * vel + sens.kappa_r * measured_rate)
-        return np.r_[pos, buffer[:-1], e, integral, measured], u
+            predicted = v_hat + a_hat * T
+            residual = sens.kappa_v * vel + sens.kappa_r * measured_rate - predicted
+            v_hat, a_hat = predicted + alpha * residual, a_hat + beta / T * residual
+            d = sigma * (v_hat - sens.kappa_v * vel) if tau > 0 else rate
+            # The error predicted over the frame's latency with that rate.
+            e_pid = e + lead * d if tau > 0 else e
+            integral = integral + gains.ki * T * e_pid
+            u = gains.kp * e_pid + integral + gains.kd * d + sens.g_ff * v_hat
+        else:
+            integral = integral + gains.ki * T * e
+            u = gains.kp * e + integral + gains.kd * rate
+        return np.r_[pos, buffer[:-1], e, integral, v_hat, a_hat, measured], u
 
-    size = n + 3
+    size = n + 5
     A, B = np.zeros((size, size)), np.zeros((size, 3))
     C, D = np.zeros((1, size)), np.zeros((1, 3))
     for i in range(size):
         A[:, i], C[0, i] = step(np.eye(size)[i], np.zeros(3))
     for j in range(3):
         B[:, j], D[0, j] = step(np.zeros(size), np.eye(3)[j])
-    # Drop states that do nothing here (the integral with ki = 0): left in, they would be
-    # closed-loop poles at z = 1 or 0.
+    # Drop states that do nothing here (the integral with ki = 0, the velocity estimate on
+    # yaw and throttle): left in, they would be closed-loop poles at z = 1 or 0.
     keep = _structural_states(A, np.abs(B).sum(axis=1), C)
     return control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, T)
 

@@ -9,7 +9,6 @@ wrong key or a wrong type is a one-line :class:`ConfigError` naming the dotted f
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
 import yaml
@@ -28,31 +27,8 @@ from drake_landing.scenario.schema import Scenario
 from drake_landing.scenario.validation import validate
 from drake_landing.world.settings import KIND_DEFAULTS
 
-# Keys that once existed: read, warned about and ignored, so old scenario files still load.
-RETIRED_KEYS = {
-    ("controller", "velocity_filter_s"): "the platform's velocity is the relative-state "
-    "estimator's (estimator.filter: kalman)",
-    ("controller", "disturbance_filter_s"): "the wind's push is the relative-state "
-    "estimator's (estimator.filter: kalman)",
-    ("controller", "latency_lead_s"): "the relative-state estimator predicts its pose to "
-    "now (estimator.filter: kalman)",
-}
-
-
-def _drop_retired(data: dict) -> dict:
-    for (section, key), reason in RETIRED_KEYS.items():
-        block = data.get(section)
-        if isinstance(block, dict) and key in block:
-            block = dict(block)
-            block.pop(key)
-            data = {**data, section: block}
-            warnings.warn(f"{section}.{key} is retired and ignored: {reason}", FutureWarning,
-                          stacklevel=4)
-    return data
-
 
 def _load_onto(base: Scenario, data: dict) -> Scenario:
-    data = _drop_retired(data)
     check_raw(data, Scenario)
     if not data:
         return base

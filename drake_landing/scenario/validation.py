@@ -108,9 +108,6 @@ def validate(s: Scenario) -> None:
     _validate_camera_and_cue(s)
     s.estimator.validate("estimator")
     s.kalman.validate("kalman")
-    require(s.controller.landing_quiet_heave_m == 0 or s.estimator.filter == "kalman",
-            "controller.landing_quiet_heave_m", "needs estimator.filter kalman (its deck "
-            "smoothing measures the heave)")
     s.odometry.validate("odometry")
     require(s.kalman.history_s >= s.faults.latency_s + s.faults.latency_random_s
             + s.outer_loop_period_s or s.estimator.filter != "kalman", "kalman.history_s",

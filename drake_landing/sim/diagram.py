@@ -23,14 +23,12 @@ state) replaces the renderer and RgbdSensor. With ``control: script`` the scenar
 open-loop ``commands`` (a zero-order hold of the listed steps) replace the PID and the mode
 selector. With ``camera.render_window`` a WindowedCamera renders the estimator's frames (a
 window around the cue while it is tracked, fed back from the estimator's ``cue_box``); the
-RgbdSensor stays for the exported whole ``color_image``. With ``estimator.filter: kalman``
-(the default) the UavOdometry and the RelativeStateEstimator sit between the cue pose
-estimator and the controllers (its ``platform_motion`` and ``disturbance_accel`` to the PID,
-``cue_prediction`` and, on a moving deck, ``deck_heave`` to the mode selector); the exported
-``cue_pose`` stays the cue pose estimator's. With a distorting ``camera.calibration`` the
-renderers draw the lens's pinhole canvas and a LensDistortion (after any ImageDownsampler)
-gives the lens's image; with ``record_video`` a FrameRecorder writes the estimator's
-frames.
+RgbdSensor stays for the exported whole ``color_image``. With ``controller.deck_filter_s``
+or ``heave_filter_s`` (a ship) a DeckMotionFilter sits between the estimator and the PID and
+mode selector (its ``deck_heave`` to the selector); the exported ``cue_pose`` stays the
+estimator's. With a distorting ``camera.calibration`` the renderers draw the lens's pinhole
+canvas and a LensDistortion (after any ImageDownsampler) gives the lens's image; with
+``record_video`` a FrameRecorder writes the estimator's frames.
 """
 
 from __future__ import annotations
@@ -47,6 +45,7 @@ from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, Vector
 from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_landing.control.deck_motion_filter import DeckFilterParams, DeckMotionFilter
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.control.flight_modes import ModeParams
 from drake_landing.control.scheduled_pid import PidSetup, ScheduledPid
@@ -105,6 +104,7 @@ class LandingDiagram:
     camera_faults: CameraFaults | None = None  # with frame faults on
     frame_recorder: FrameRecorder | None = None  # with record_video
     wind: Wind | None = None  # with wind
+    deck_filter: DeckMotionFilter | None = None  # with controller.deck/heave_filter_s
     relative_state: RelativeStateEstimator | None = None  # with estimator.filter kalman
     odometry: UavOdometry | None = None  # with estimator.filter kalman
     kf_log: VectorLogSink | None = None  # the relative-state filter's log
@@ -273,7 +273,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
-    pid, selector, mode_log = None, None, None
+    pid, selector, mode_log, deck_filter = None, None, None, None
     relative_state = odometry = kf_log = odometry_log = capture_log = None
     period = scenario.outer_loop_period_s
     control_pose_port = estimator.cue_pose_output_port()
@@ -297,6 +297,13 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         capture_log = LogVectorOutput(estimator.raw_capture_time_output_port(), builder,
                                       period)
         capture_log.set_name("capture_log")
+    if scenario.control == "closed_loop" and (scenario.controller.deck_filter_s > 0
+                                              or scenario.controller.heave_filter_s > 0):
+        deck_filter = builder.AddNamedSystem(
+            "deck_motion_filter", DeckMotionFilter(DeckFilterParams.from_scenario(scenario)))
+        builder.Connect(control_pose_port, deck_filter.cue_pose_in_input_port())
+        builder.Connect(plant.state_output_port(), deck_filter.uav_state_input_port())
+        control_pose_port = deck_filter.cue_pose_output_port()
     if scenario.control == "closed_loop":
         if controller is None:
             pid = builder.AddNamedSystem("scheduled_pid",
@@ -337,8 +344,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             builder.Connect(pid.GetOutputPort("disturbance_tilt"),
                             selector.disturbance_tilt_input_port())
         builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
-        if relative_state is not None and relative_state.setup.deck.active:
-            builder.Connect(relative_state.deck_heave_output_port(),
+        if deck_filter is not None:
+            builder.Connect(deck_filter.deck_heave_output_port(),
                             selector.deck_heave_input_port())
         command_port = selector.command_output_port()
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
@@ -397,7 +404,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
                           windowed_camera=windowed, camera_faults=camera_faults,
                           frame_recorder=recorder, wind=wind,
-                          relative_state=relative_state,
+                          deck_filter=deck_filter, relative_state=relative_state,
                           odometry=odometry, kf_log=kf_log,
                           raw_estimate_log=raw_estimate_log, odometry_log=odometry_log,
                           capture_log=capture_log)
