@@ -144,6 +144,7 @@ def test_the_relative_state_filter_linearized_matches_the_full_diagram():
     the model predicts): overshoot and 90 % rise time within 15 % of the diagram's; every
     level of every axis keeps the margin targets at hover and top speed."""
     import dataclasses
+
     from drake_landing.vehicle.settings import OdometryConfig
     s = Scenario()
     s = dataclasses.replace(
