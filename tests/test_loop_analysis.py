@@ -89,8 +89,8 @@ def test_sensitivities_follow_the_conventions():
     assert la.sensitivities(s, "throttle", 0.0).h_pos == pytest.approx(-1.0)
 
 
-def test_default_gains_meet_the_margin_targets_at_hover_and_top_speed():
-    s = Scenario()
+def assert_margin_targets(s):
+    """Every level of every axis at hover and top speed: >= 6 dB, >= 45 deg, stable."""
     for speed in (0.0, 8.5):
         plant = la.linearize_uav(s, speed)
         for axis in la.AXES:
@@ -100,6 +100,10 @@ def test_default_gains_meet_the_margin_targets_at_hover_and_top_speed():
                 assert m["max_pole_magnitude"] < 1.0, where
                 assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 6.0, where
                 assert m["phase_margin_deg"] >= 45.0, where
+
+
+def test_default_gains_meet_the_margin_targets_at_hover_and_top_speed():
+    assert_margin_targets(Scenario())
 
 
 def test_paper_derivative_matches_the_old_structure():
@@ -159,12 +163,4 @@ def test_the_relative_state_filter_linearized_matches_the_full_diagram():
     lin, nl = loop_steps.step_metrics(t_lin, y_lin), loop_steps.step_metrics(t_nl, y_nl)
     assert nl.overshoot == pytest.approx(lin.overshoot, rel=0.15)
     assert nl.rise_time_s == pytest.approx(lin.rise_time_s, rel=0.15)
-    for speed in (0.0, 8.5):
-        plant = la.linearize_uav(s, speed)
-        for axis in la.AXES:
-            for level in range(1, len(la.axis_levels(s, axis)) + 1):
-                m = la.margins(la.loop_model(s, axis, level, speed, plant), points=4000)
-                where = f"{axis} level {level} at {speed} m/s"
-                assert m["max_pole_magnitude"] < 1.0, where
-                assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 6.0, where
-                assert m["phase_margin_deg"] >= 45.0, where
+    assert_margin_targets(s)

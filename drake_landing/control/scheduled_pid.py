@@ -27,7 +27,7 @@ from drake_landing.control.flight_modes import (
 )
 from drake_landing.estimation.relative_state import MOTION_SIZE
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
-from drake_landing.vehicle.dynamics import STATE_SIZE
+from drake_landing.vehicle.dynamics import STATE_SIZE, horizontal_acceleration
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
@@ -171,16 +171,10 @@ DISTURBANCE_STATE_SIZE = 7
 
 def model_acceleration(setup: PidSetup, uav_state) -> np.ndarray:
     """The horizontal acceleration (world, m/s^2) the UAV's attitude and still-air drag
-    give: the autopilot holds the vertical force at m g, so the thrust's horizontal part is
-    g (R_02, R_12) / R_22."""
+    give (:func:`drake_landing.vehicle.dynamics.horizontal_acceleration`)."""
     m = setup.modes
-    roll, pitch, yaw = uav_state[3], uav_state[4], uav_state[5]
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    tilt = np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr]) * GRAVITY_MPS2 / (cp * cr)
-    v = np.array([uav_state[6], uav_state[7]])
-    speed = math.sqrt(float(v @ v) + uav_state[8] ** 2)
-    return tilt - (m.drag_linear + m.drag_quadratic * speed) * v / m.mass_kg
+    return horizontal_acceleration(uav_state[3], uav_state[4], uav_state[5], uav_state[6:9],
+                                   m.drag_linear, m.drag_quadratic, m.mass_kg)
 
 
 def disturbance_update(setup: PidSetup, state: np.ndarray, uav_state) -> np.ndarray:

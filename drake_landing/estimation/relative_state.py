@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.vehicle.dynamics import horizontal_acceleration
 
 STATE_FIELDS = ("rel_x", "rel_y", "rel_z", "speed", "accel", "heading", "turn_rate",
                 "platform_vz", "uav_vx", "uav_vy", "dist_x", "dist_y")
@@ -121,16 +121,10 @@ def wrap(angle: float) -> float:
 
 
 def model_acceleration(params: KfParams, odometry) -> np.ndarray:
-    """The UAV's horizontal acceleration (frame O, m/s^2) that its attitude and still-air drag
-    give: the autopilot holds the vertical force at m g, so the thrust's horizontal part is
-    g (R_02, R_12) / R_22."""
-    roll, pitch, yaw = odometry[0], odometry[1], odometry[2]
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    tilt = np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr]) * GRAVITY_MPS2 / (cp * cr)
-    v = np.array([odometry[3], odometry[4]])
-    speed = math.sqrt(float(v @ v) + odometry[5] ** 2)
-    return tilt - (params.drag_linear + params.drag_quadratic * speed) * v / params.mass_kg
+    """The UAV's horizontal acceleration (frame O, m/s^2) that its odometry's attitude and
+    still-air drag give (:func:`drake_landing.vehicle.dynamics.horizontal_acceleration`)."""
+    return horizontal_acceleration(odometry[0], odometry[1], odometry[2], odometry[3:6],
+                                   params.drag_linear, params.drag_quadratic, params.mass_kg)
 
 
 def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.ndarray,

@@ -209,3 +209,17 @@ class InnerLoop:
                 f, saturated = 0.0 * f + self.max_rotor_thrust_n, saturated + 1
             out.append(f)
         return out, saturated
+
+
+def horizontal_acceleration(roll: float, pitch: float, yaw: float, velocity,
+                            drag_linear: float, drag_quadratic: float, mass_kg: float
+                            ) -> np.ndarray:
+    """The horizontal acceleration (m/s^2, the frame of yaw and velocity) that an attitude
+    and still-air drag give: the autopilot holds the vertical force at m g, so the thrust's
+    horizontal part is g (R_02, R_12) / R_22. velocity: (vx, vy, vz) m/s."""
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    tilt = np.array([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr]) * GRAVITY_MPS2 / (cp * cr)
+    v = np.array([velocity[0], velocity[1]])
+    speed = math.sqrt(float(v @ v) + velocity[2] ** 2)
+    return tilt - (drag_linear + drag_quadratic * speed) * v / mass_kg
