@@ -127,10 +127,9 @@ def test_paper_derivative_matches_the_old_structure():
     assert model.loop_response(omega) == pytest.approx(expected, rel=1e-6)
 
 
-def test_linear_step_matches_the_full_diagram():
+def assert_step_matches(s):
     """A 0.2 m forward-setpoint step at hover, level 3 frozen, keypoint camera, flight modes
     on: overshoot and 90 % rise time of the linear closed loop within 15 % of the diagram's."""
-    s = Scenario()
     model = la.loop_model(s, "pitch", 3, 0.0)
     t_nl, y_nl = loop_steps.nonlinear_forward_step(s, 3, 0.0, step_m=0.2)
     t_lin, y_lin = loop_steps.linear_step(model, float(t_nl[-1]))
@@ -138,6 +137,10 @@ def test_linear_step_matches_the_full_diagram():
     assert nl.overshoot == pytest.approx(lin.overshoot, rel=0.15)
     assert nl.rise_time_s == pytest.approx(lin.rise_time_s, rel=0.15)
     assert nl.settled == pytest.approx(1.0, abs=0.1)
+
+
+def test_linear_step_matches_the_full_diagram():
+    assert_step_matches(Scenario())
 
 
 def test_the_relative_state_filter_linearized_matches_the_full_diagram():
@@ -157,10 +160,5 @@ def test_the_relative_state_filter_linearized_matches_the_full_diagram():
         odometry=OdometryConfig(velocity_noise_mps=0.0, vertical_velocity_noise_mps=0.0,
                                 velocity_scale_error=0.0, attitude_noise_deg=0.0,
                                 yaw_noise_deg=0.0, yaw_drift_deg_per_sqrt_s=0.0))
-    model = la.loop_model(s, "pitch", 3, 0.0)
-    t_nl, y_nl = loop_steps.nonlinear_forward_step(s, 3, 0.0, step_m=0.2)
-    t_lin, y_lin = loop_steps.linear_step(model, float(t_nl[-1]))
-    lin, nl = loop_steps.step_metrics(t_lin, y_lin), loop_steps.step_metrics(t_nl, y_nl)
-    assert nl.overshoot == pytest.approx(lin.overshoot, rel=0.15)
-    assert nl.rise_time_s == pytest.approx(lin.rise_time_s, rel=0.15)
+    assert_step_matches(s)
     assert_margin_targets(s)
