@@ -13,12 +13,16 @@ Modes (the paper's, plus the take-off that precedes them):
   closer than ``scan_backoff_m``, back away (``scan_backoff_pitch_pct`` relative to holding
   station); if it was lost in the final
   approach (last seen within ``lost_climb_range_m`` of the landing point), climb to
-  ``lost_climb_altitude_m`` while scanning instead of holding the altitude;
+  ``lost_climb_altitude_m`` while scanning instead of holding the altitude. With the
+  relative-state estimator's trusted prediction (``estimator.filter: kalman``) it instead
+  flies to ``reacquire_standoff_m`` behind the predicted cue on its normal, turned towards
+  it (:func:`reacquire_command`);
 - ``TRACKING``: the gain-scheduled PIDs fly all four axes;
 - safety, which supersedes tracking, axis by axis:
   ``DIRECTIONAL`` (filter not yet active, or beyond the range where side and yaw are
   reliable: roll +-10 % from the cue's pixel offset when it is more than 15 % off centre,
-  yaw 0), ``COLLISION`` (forward error past the pad centre by more than
+  yaw 0, or with the relative-state estimator turned to keep the cue in view),
+  ``COLLISION`` (forward error past the pad centre by more than
   ``collision_margin_m``: pitch at most 10 % below what keeps pace with the platform, -10 %
   at rest),
   ``LANDING`` (inside the landing threshold in both horizontal axes with the filter active:
