@@ -32,6 +32,10 @@ The estimator step by step
     :class:`CueRenderer` (the cue rendered from chosen relative poses),
     :class:`EstimatorSetup`, :func:`detect_corners`, :func:`order_corners`,
     :func:`estimate_pose`, :func:`yaw_of`.
+The relative-state estimator (``estimator.filter: kalman``)
+    :mod:`relative_state` (the extended Kalman filter, pure: ``step``, ``measure``,
+    ``mirrored``, ``measurement_noise``, ``platform_motion``), :class:`RelativeStateSetup`
+    (its parameters from a scenario).
 Figures and studies
     :mod:`figures` (a run's figures from its log, camera frames with the corners),
     :mod:`loop_figures` (Bode, Nyquist, steps), :mod:`landing_study` (the paper's Table 2
@@ -84,6 +88,8 @@ _API = {
     "order_corners": ("cues.corner_detection", "order_corners"),
     "estimate_pose": ("perception.pose", "estimate_pose"),
     "yaw_of": ("perception.pose", "yaw_of"),
+    "relative_state": ("estimation.relative_state", None),
+    "RelativeStateSetup": ("estimation.relative_state_estimator", "RelativeStateSetup"),
     "figures": ("sim.figures", None),
     "loop_figures": ("loop.plots", None),
     "landing_study": ("studies.landing", None),
