@@ -56,9 +56,8 @@ X = {name: i for i, name in enumerate(STATE_FIELDS)}
 RX, RY, RZ, SPEED, ACCEL, HEADING, TURN, PVZ, UVX, UVY, DX, DY = range(N)
 RELATIVE = slice(0, 8)  # the platform's part (unknown until the first frame)
 
-# Odometry as the filter reads it: [roll, pitch, yaw (rad), vx, vy, vz (m/s, frame O),
-# altitude (m)].
-ODOMETRY_SIZE = 7
+# Odometry as the filter reads it (drake_landing.vehicle.odometry): [roll, pitch, yaw (rad),
+# vx, vy, vz (m/s, frame O), altitude (m)].
 
 # A history row: [tick, x (N), P (N x N), input (amx, amy, uav vz), odometry (vx, vy, yaw),
 # frame fused here (0/1), its measurement (4)].
@@ -452,16 +451,6 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
     return StepResult(state=state, x=x, P=P, initialized=meta[_INIT] > 0.5, fused=fused,
                       mirrored=was_mirrored, refused=refused, nis=nis,
                       fused_count=int(meta[_FUSED]), since_fused_s=since)
-
-
-def latest(params: KfParams, state: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """(x, P) of the newest row, or None before the first tick."""
-    meta = state[params.history * ROW_SIZE:]
-    newest = int(meta[_NEWEST])
-    if newest < 0:
-        return None
-    row = _rows(params, state)[newest % params.history]
-    return row[_X].copy(), row[_P].reshape(N, N).copy()
 
 
 MOTION_SIZE = 7
