@@ -6,7 +6,6 @@ in one module, so that pid_update reads with both."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -155,12 +154,15 @@ def motion_feedforward(setup: PidSetup, platform_motion) -> tuple[float, float, 
             float(np.clip(yaw, -100, 100)))
 
 
-def disturbance_state_from(accel_heading_frame, uav_state) -> np.ndarray:
-    """The observer's state layout from a disturbance [forward, left] (m/s^2) in the UAV's
-    heading frame (the relative-state filter's ``disturbance_accel``)."""
-    c, s = math.cos(uav_state[5]), math.sin(uav_state[5])
-    f, left = float(accel_heading_frame[0]), float(accel_heading_frame[1])
-    return np.r_[1.0, c * f - s * left, s * f + c * left, np.zeros(4)]
+def tilt_against(setup: PidSetup, forward_mps2: float, left_mps2: float
+                 ) -> tuple[float, float]:
+    """(roll, pitch) % whose tilt cancels a disturbance acceleration [forward, left] (m/s^2,
+    the UAV's heading frame)."""
+    k = 100.0 / setup.modes.max_tilt_rad
+    # Nose down (+pitch) accelerates forward; roll right (+) accelerates to the right.
+    pitch = k * math.atan(-forward_mps2 / GRAVITY_MPS2)
+    roll = k * math.atan(left_mps2 / GRAVITY_MPS2)
+    return float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100))
 
 
 HISTORY_FRAMES = 24  # > the 2 s of latency the faults allow, in 0.1 s ticks
@@ -193,18 +195,11 @@ def disturbance_update(setup: PidSetup, state: np.ndarray, uav_state) -> np.ndar
 
 def disturbance_feedforward(setup: PidSetup, state: np.ndarray, uav_state
                             ) -> tuple[float, float]:
-    """(roll, pitch) % whose tilt cancels the observed disturbance acceleration."""
+    """(roll, pitch) % whose tilt cancels the observer's disturbance acceleration."""
     if setup.disturbance_filter_s <= 0 or state[0] < 0.5:
         return 0.0, 0.0
-    yaw = uav_state[5]
-    c, s = math.cos(yaw), math.sin(yaw)
-    forward = c * state[1] + s * state[2]
-    left = -s * state[1] + c * state[2]
-    k = 100.0 / setup.modes.max_tilt_rad
-    # Nose down (+pitch) accelerates forward; roll right (+) accelerates to the right.
-    pitch = k * math.atan(-forward / GRAVITY_MPS2)
-    roll = k * math.atan(left / GRAVITY_MPS2)
-    return float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100))
+    c, s = math.cos(uav_state[5]), math.sin(uav_state[5])
+    return tilt_against(setup, c * state[1] + s * state[2], -s * state[1] + c * state[2])
 
 
 # Platform-velocity estimate state: [initialized, velocity forward, left (m/s), the side and
@@ -261,13 +256,15 @@ def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
                uav_state=None, setpoint_offset=None, velocity_state=None,
-               disturbance_state=None, frame_age_s: float = 0.0, uav_state_at_capture=None,
+               disturbance_tilt_pct=None, frame_age_s: float = 0.0, uav_state_at_capture=None,
                platform_motion=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
     state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
     which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
     there is no feedforward and every derivative is the vision error's difference.
+    disturbance_tilt_pct: (roll, pitch) % against the wind's push (the observer's or the
+    relative-state filter's), added to the feedforward.
     platform_motion (7, the relative-state filter's): replaces the velocity tracker (the
     derivative is its relative velocity), and
     adds the feed-forward of the platform's turn and acceleration."""
@@ -326,9 +323,9 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                                                 trusted=cue_pose[I["filter_active"]] > 0.5)
         roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
         roll_ff, pitch_ff = roll_ff + roll_turn, pitch_ff + pitch_turn
-        if disturbance_state is not None:
-            roll_d, pitch_d = disturbance_feedforward(setup, disturbance_state, uav_state)
-            roll_ff, pitch_ff = roll_ff + roll_d, pitch_ff + pitch_d
+        if disturbance_tilt_pct is not None:
+            roll_ff += disturbance_tilt_pct[0]
+            pitch_ff += disturbance_tilt_pct[1]
         if setup.velocity_filter_s > 0 or motion is not None:
             # The relative velocity: the platform's (slow, filtered) minus the UAV's own
             # (fast, undelayed); and the error predicted over the frame's latency with it.
@@ -487,14 +484,12 @@ class ScheduledPid(LeafSystem):
         overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
             else None
         disturbance = context.get_discrete_state(self._disturbance).get_value()
-        external = self._disturbance_in.HasValue(context) and self._uav.HasValue(context)
-        if external:
-            disturbance = disturbance_state_from(self._disturbance_in.Eval(context),
-                                                 self._uav.Eval(context))
-        elif self._setup.disturbance_filter_s > 0 and self._uav.HasValue(context):
+        if not self._disturbance_in.HasValue(context) and self._setup.disturbance_filter_s > 0 \
+                and self._uav.HasValue(context):
             # Observed every tick, with or without the cue: it needs only the UAV's own state.
             disturbance = disturbance_update(self._setup, disturbance, self._uav.Eval(context))
             discrete_state.get_mutable_vector(self._disturbance).SetFromVector(disturbance)
+        tilt = self._disturbance_tilt(context, disturbance)
         if cue_pose[I["valid"]] < 0.5 or not np.all(np.isfinite(cue_pose[1:5])):
             # No estimate (or a non-finite one, which the estimator never sends): hold.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
@@ -508,7 +503,9 @@ class ScheduledPid(LeafSystem):
         age = float(self._frame_age.Eval(context)[0]) if self._frame_age.HasValue(context) \
             else 0.0
         at_capture = None
-        if uav_state is not None:
+        motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
+        if uav_state is not None and motion is None:
+            # (the velocity tracker's pairing of a late frame with its instant's velocity)
             tick = round(context.get_time() / self._setup.period_s)
             history = context.get_discrete_state(self._history).get_value().copy()
             row = tick % HISTORY_FRAMES
@@ -521,11 +518,9 @@ class ScheduledPid(LeafSystem):
             if age > 0 and history[j] == captured:
                 at_capture = np.array(uav_state, float)
                 at_capture[5:8] = history[HISTORY_FRAMES + 3 * j:HISTORY_FRAMES + 3 * j + 3]
-        motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
         new, commands, diagnostics, velocity = pid_update(
             self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
-            velocity, disturbance if self._setup.disturbance_filter_s > 0 or external
-            else None, age, at_capture, motion)
+            velocity, tilt, age, at_capture, motion)
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
@@ -539,20 +534,21 @@ class ScheduledPid(LeafSystem):
     def disturbance_tilt_output_port(self):
         return self._disturbance_tilt_port
 
-    def _calc_disturbance_tilt(self, context, output):
-        state = context.get_discrete_state(self._disturbance).get_value()
+    def _disturbance_tilt(self, context, observer_state) -> tuple[float, float] | None:
+        """(roll, pitch) % against the wind: the relative-state filter's push if connected,
+        else the observer's; None without the UAV's state or either."""
         if not self._uav.HasValue(context):
-            output.SetFromVector([0.0, 0.0])
-            return
+            return None
         if self._disturbance_in.HasValue(context):
-            state = disturbance_state_from(self._disturbance_in.Eval(context),
-                                           self._uav.Eval(context))
-            output.SetFromVector(disturbance_feedforward(
-                dataclasses.replace(self._setup, disturbance_filter_s=1.0), state,
-                self._uav.Eval(context)))
-            return
-        output.SetFromVector(disturbance_feedforward(self._setup, state,
-                                                     self._uav.Eval(context)))
+            return tilt_against(self._setup, *self._disturbance_in.Eval(context))
+        if self._setup.disturbance_filter_s <= 0:
+            return None
+        return disturbance_feedforward(self._setup, observer_state, self._uav.Eval(context))
+
+    def _calc_disturbance_tilt(self, context, output):
+        tilt = self._disturbance_tilt(
+            context, context.get_discrete_state(self._disturbance).get_value())
+        output.SetFromVector([0.0, 0.0] if tilt is None else tilt)
 
     def _calc_platform_velocity(self, context, output):
         velocity = context.get_discrete_state(self._velocity).get_value()
