@@ -264,3 +264,32 @@ def test_predicted_side_drift_uses_the_platform_velocity_when_given():
     assert run(None) == "landing"
     assert run(np.zeros(2)) == "tracking"
     assert run(np.full(2, np.nan)) == "landing"  # unknown: back to the estimates
+
+
+def test_keep_in_view_turns_towards_the_cue():
+    """The cue 5 m ahead and 2 m to the right of the camera's heading (relative yaw 0): turn
+    right (a positive command) at about the bearing per second; head-on: no turn."""
+    right = fm.keep_in_view_yaw_pct(PARAMS, 5.0, 2.0, 0.0)
+    assert right == pytest.approx(100 * math.atan2(2.0, 5.0) / PARAMS.max_yaw_rate_rad_s)
+    assert fm.keep_in_view_yaw_pct(PARAMS, 5.0, -2.0, 0.0) == pytest.approx(-right)
+    # Camera turned right of the cue's normal by the line of sight's angle: looking at it.
+    assert fm.keep_in_view_yaw_pct(PARAMS, 5.0, 2.0, math.atan2(2.0, 5.0)) == \
+        pytest.approx(0.0, abs=1e-9)
+
+
+def test_lost_with_a_trusted_prediction_flies_to_the_cue_instead_of_turning():
+    """Lost for longer than the timeout: with the relative-state filter's prediction (the
+    cue 8 m ahead, 3 m to the right, the platform at rest) the UAV pitches forward and rolls
+    right towards the stand-off point and turns right to face the cue; without it, the
+    paper's scan brakes (the UAV at rest: level) and turns on the spot."""
+    state = fm.initial_state()
+    state[0] = fm.TRACKING
+    state[1] = 0.0  # last valid at t = 0
+    prediction = np.array([1.0, 8.0, 3.0, 0.0, 0.0, 0.0])
+    lost = pose(valid=False)
+    s = fm.step(PARAMS, state, 1.0, lost, uav(), prediction=prediction)
+    roll, pitch, yaw, throttle = s[9:13]
+    assert fm.mode_of(s) == fm.SCANNING
+    assert pitch > 10 and roll > 5 and yaw > 10 and throttle == 0.0
+    untrusted = fm.step(PARAMS, state, 1.0, lost, uav(), prediction=np.r_[0.0, prediction[1:]])
+    assert abs(untrusted[9]) < 1e-9 and abs(untrusted[10]) < 1e-9  # brakes at rest

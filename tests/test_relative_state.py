@@ -165,3 +165,37 @@ def test_odometry_noise_is_the_seeds_and_turns_with_the_heading_bias():
     assert reading[2] == pytest.approx(math.radians(10.0))
     assert reading[3:5] == pytest.approx([2.0 * math.cos(math.radians(10)),
                                           2.0 * math.sin(math.radians(10))])
+
+
+def test_odometry_system_draws_its_noise_each_tick_and_its_bias_walks():
+    """The system's output is measure() of its input with the tick's noise; after 100 ticks
+    the heading bias has walked about its random walk's spread, and the same seed gives
+    the same readings."""
+    config = OdometryConfig()
+
+    def readings(seed):
+        system = odo.UavOdometry(config, seed, 0.1)
+        context = system.CreateDefaultContext()
+        state = np.zeros(12)
+        state[5], state[6] = 0.3, 2.0
+        system.uav_state_input_port().FixValue(context, state)
+        out, biases = [], []
+        for _ in range(100):
+            update = system.EvalUniquePeriodicDiscreteUpdate(context)
+            context.SetDiscreteState(update.value())
+            context.SetTime(context.get_time() + 0.1)
+            noise = context.get_discrete_state(0).get_value()
+            reading = system.odometry_output_port().Eval(context)
+            np.testing.assert_allclose(reading, odo.measure(state, noise[1:], noise[0],
+                                                            odo.scale_error(config, seed)))
+            out.append(reading)
+            biases.append(noise[0])
+        return np.array(out), np.array(biases)
+
+    a, bias = readings(5)
+    np.testing.assert_array_equal(a, readings(5)[0])
+    walk = math.radians(config.yaw_drift_deg_per_sqrt_s) * math.sqrt(10.0)
+    assert 0.0 < abs(bias[-1]) < 4 * walk
+    # The velocity reading's spread about the true 2 m/s is the flow noise (and scale).
+    speeds = np.hypot(a[:, 3], a[:, 4])
+    assert np.std(speeds) == pytest.approx(config.velocity_noise_mps, rel=0.35)
