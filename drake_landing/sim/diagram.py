@@ -108,9 +108,6 @@ class LandingDiagram:
     relative_state: RelativeStateEstimator | None = None  # with estimator.filter kalman
     odometry: UavOdometry | None = None  # with estimator.filter kalman
     kf_log: VectorLogSink | None = None  # the relative-state filter's log
-    raw_estimate_log: VectorLogSink | None = None  # the estimator's unfiltered poses
-    odometry_log: VectorLogSink | None = None  # what the relative-state filter read
-    capture_log: VectorLogSink | None = None  # ... and when its frames were captured
 
 
 def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
@@ -274,7 +271,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
     pid, selector, mode_log, deck_filter = None, None, None, None
-    relative_state = odometry = kf_log = odometry_log = capture_log = None
+    relative_state = odometry = kf_log = None
     period = scenario.outer_loop_period_s
     control_pose_port = estimator.cue_pose_output_port()
     if scenario.control == "closed_loop" and scenario.estimator.filter == "kalman":
@@ -292,11 +289,6 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         control_pose_port = relative_state.cue_pose_output_port()
         kf_log = LogVectorOutput(relative_state.kf_log_output_port(), builder, period)
         kf_log.set_name("kf_log")
-        odometry_log = LogVectorOutput(odometry.odometry_output_port(), builder, period)
-        odometry_log.set_name("odometry_log")
-        capture_log = LogVectorOutput(estimator.raw_capture_time_output_port(), builder,
-                                      period)
-        capture_log.set_name("capture_log")
     if scenario.control == "closed_loop" and (scenario.controller.deck_filter_s > 0
                                               or scenario.controller.heave_filter_s > 0):
         deck_filter = builder.AddNamedSystem(
@@ -371,12 +363,11 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     platform_log.set_name("platform_log")
     command_log = LogVectorOutput(command_port, builder, period)
     command_log.set_name("command_log")
-    # What the controllers fly on (the relative-state filter's estimate, with kalman).
-    estimate_log = LogVectorOutput(control_pose_port if relative_state is not None
-                                   else estimator.cue_pose_output_port(), builder, period)
+    # The estimation chain's pose: the relative-state filter's with kalman.
+    estimate_port = estimator.cue_pose_output_port() if relative_state is None \
+        else relative_state.cue_pose_output_port()
+    estimate_log = LogVectorOutput(estimate_port, builder, period)
     estimate_log.set_name("estimate_log")
-    raw_estimate_log = LogVectorOutput(estimator.raw_cue_pose_output_port(), builder, period)
-    raw_estimate_log.set_name("raw_estimate_log")
 
     builder.ExportOutput(plant.state_output_port(), "uav_state")
     builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
@@ -405,9 +396,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           windowed_camera=windowed, camera_faults=camera_faults,
                           frame_recorder=recorder, wind=wind,
                           deck_filter=deck_filter, relative_state=relative_state,
-                          odometry=odometry, kf_log=kf_log,
-                          raw_estimate_log=raw_estimate_log, odometry_log=odometry_log,
-                          capture_log=capture_log)
+                          odometry=odometry, kf_log=kf_log)
+
 
 
 def initial_uav_state(scenario: Scenario) -> np.ndarray:
