@@ -199,3 +199,29 @@ def test_odometry_system_draws_its_noise_each_tick_and_its_bias_walks():
     # The velocity reading's spread about the true 2 m/s is the flow noise (and scale).
     speeds = np.hypot(a[:, 3], a[:, 4])
     assert np.std(speeds) == pytest.approx(config.velocity_noise_mps, rel=0.35)
+
+
+def test_a_late_first_frame_is_predicted_on_the_uavs_own_pace():
+    # The UAV keeps pace with the platform (2 m/s); the first frame arrives 0.4 s late. On a
+    # platform assumed at rest the cue would be predicted 0.8 m nearer than it is (a false
+    # pose); started at the UAV's own speed along the cue's normal, it is where it is.
+    # (Along the normal: across it one frame's yaw noise, 2.3 deg at 3 m, dominates.)
+    first = next(r for r in run(latency_ticks=4, ticks=6) if r.initialized)
+    th, cue, uav = truth(0.4)
+    assert first.x[rs.SPEED] == pytest.approx(SPEED, abs=0.1)
+    along = np.array([math.cos(th), math.sin(th), 0.0])
+    assert abs((first.x[:3] - (cue - uav)) @ along) < 0.05
+
+
+def test_the_first_frame_starts_on_the_branch_heading_the_uavs_way():
+    # The first frame has no prediction to resolve the planar ambiguity with; solved on its
+    # mirrored branch (the cue 10 deg off its normal: the board turned 21 deg the wrong
+    # way), the filter still starts with the platform heading nearly the UAV's way.
+    state = rs.empty_state(P)
+    odometry = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    state = rs.step(P, state, 0, odometry).state
+    true_z = np.array([5.57, -1.02, 0.1, math.radians(1.3)])
+    r = rs.step(P, state, 1, odometry, rs.mirrored(true_z), 0)
+    assert r.initialized and r.fused
+    assert math.degrees(r.x[rs.HEADING]) == pytest.approx(1.3, abs=1e-6)
+    assert r.x[rs.RY] > 0.9  # the cue to the left (side -1.02 m), as seen

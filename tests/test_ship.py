@@ -17,6 +17,7 @@ from drake_landing.control.deck_motion_filter import (
     STATE_SIZE_FILTER,
     DeckFilterParams,
     DeckMotionFilter,
+    deck_platform_motion,
     filter_step,
 )
 from drake_landing.monitor.landing_monitor import (
@@ -273,6 +274,21 @@ def test_deck_motion_filter_system_and_heave_output():
     assert vert == pytest.approx(pose[I["vert"]] - 0.1 * (1 - math.exp(-0.1 / 4.0)), rel=1e-9)
 
 
+def test_deck_platform_motion_is_the_course_seen_from_the_uav():
+    # The track at 5 m/s east drifting 0.2 m/s north, the UAV heading north-east at 4 m/s
+    # east: its heading frame sees the deck ahead-right, the filter's turn rate kept.
+    state = np.zeros(STATE_SIZE_FILTER)
+    state[0], state[3], state[4] = 1.0, 5.0, 0.2
+    uav = np.zeros(12)
+    uav[5], uav[6] = math.pi / 4, 4.0
+    c = math.sqrt(0.5)
+    forward, left = c * 5.2, c * (0.2 - 5.0)
+    motion = deck_platform_motion(state, uav, 0.1)
+    np.testing.assert_allclose(motion, [forward, left, 0.1, -0.1 * left, 0.1 * forward,
+                                        forward - 4 * c, left + 4 * c], atol=1e-12)
+    assert np.isnan(deck_platform_motion(np.zeros(STATE_SIZE_FILTER), uav)).all()
+
+
 def test_descent_profile_and_quiet_deck():
     # Thrust cut (-100 %): free fall, the paper's drop; a 1 m/s descent takes longer.
     t, s2 = fm.descent_profile(0.1175, -4.0, 4.0)
@@ -325,9 +341,10 @@ def test_deck_fixed_cue_is_lost_when_the_deck_rolls():
     assert result[(False, 0, 3)]["vert_error_m"] < 0.01  # pitch hardly matters
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_landing_on_a_ship_in_sea_state_4(seed, tmp_path):
-    s = ship([f"seed: {seed}"])
+@pytest.mark.parametrize("seed,chain", [(0, "moving_average"), (1, "moving_average"),
+                                        (0, "kalman")])
+def test_landing_on_a_ship_in_sea_state_4(seed, chain, tmp_path):
+    s = ship([f"seed: {seed}", f"estimator.filter: {chain}"])
     result = run(s, RunOptions(output_dir=tmp_path, figures=True, quiet=True))
     assert result["safe_touchdown"], result
     assert result["landing_error_m"] < s.landing.threshold_m * math.sqrt(2)

@@ -10,7 +10,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.control.flight_modes import body_velocity
 from drake_landing.control.scheduled_pid import alpha_beta_gains
+from drake_landing.estimation.relative_state import MOTION_SIZE, TURN_RATE_INDEX
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
@@ -59,6 +61,24 @@ def deck_heave(state: np.ndarray) -> np.ndarray:
     if state[0] < 0.5:
         return np.full(2, np.nan)
     return np.array([state[6] - state[5], state[7]])
+
+
+def deck_platform_motion(state: np.ndarray, uav_state: np.ndarray,
+                         turn_rate_rad_s: float = 0.0) -> np.ndarray:
+    """The filtered deck's motion in the relative-state filter's ``platform_motion`` layout
+    (:func:`drake_landing.estimation.relative_state.platform_motion`): its tracked velocity in
+    the UAV's heading frame, the turn rate given (the filter's), the acceleration of that turn
+    only (the surge and sway at the encounter frequency are what this filter drops) and the
+    velocity relative to the UAV's own. NaN before the first estimate."""
+    if state[0] < 0.5:
+        return np.full(MOTION_SIZE, np.nan)
+    c, s = math.cos(uav_state[5]), math.sin(uav_state[5])
+    forward = c * state[3] + s * state[4]
+    left = -s * state[3] + c * state[4]
+    uav_forward, uav_left = body_velocity(uav_state)
+    w = turn_rate_rad_s
+    return np.array([forward, left, w, -w * left, w * forward, forward - uav_forward,
+                     left - uav_left])
 
 
 def filter_step(params: DeckFilterParams, state: np.ndarray, cue_pose: np.ndarray,
@@ -122,9 +142,11 @@ class DeckMotionFilter(LeafSystem):
         input_ports:
         - cue_pose_in
         - uav_state
+        - platform_motion_in (optional)
         output_ports:
         - cue_pose
         - deck_heave
+        - platform_motion
 
     - ``cue_pose_in`` (10): from :class:`CuePoseEstimator`.
     - ``uav_state`` (12): the UAV's own state (odometry).
@@ -132,6 +154,10 @@ class DeckMotionFilter(LeafSystem):
     - ``deck_heave`` (2): ``[height above its mean (m), rate (m/s)]`` of the cue, from the
       last valid estimate (NaN before one): the mode selector lands in a lull of the deck's
       motion with it (``controller.landing_quiet_heave_m``).
+    - ``platform_motion_in`` (7, optional): the relative-state filter's; its turn rate is
+      kept, its velocity and acceleration (which follow the deck's surge and sway) are not.
+    - ``platform_motion`` (7): the filtered deck's (:func:`deck_platform_motion`), for the
+      controllers in place of the relative-state filter's.
     """
 
     def __init__(self, params: DeckFilterParams):
@@ -139,6 +165,7 @@ class DeckMotionFilter(LeafSystem):
         self._params = params
         self._input = self.DeclareVectorInputPort("cue_pose_in", CUE_POSE_SIZE)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
+        self._motion_in = self.DeclareVectorInputPort("platform_motion_in", MOTION_SIZE)
         self._state = self.DeclareDiscreteState(STATE_SIZE_FILTER)
         self.DeclarePeriodicDiscreteUpdateEvent(params.period_s, 0.0, self._update)
         # The output is this tick's filter step from the stored state, so the controllers
@@ -151,6 +178,17 @@ class DeckMotionFilter(LeafSystem):
             "deck_heave", 2, self._calc_heave,
             prerequisites_of_calc={self.xd_ticket(), self._input.ticket(),
                                    self._uav.ticket()})
+
+        self._motion = self.DeclareVectorOutputPort(
+            "platform_motion", MOTION_SIZE, self._calc_motion,
+            prerequisites_of_calc={self.xd_ticket(), self._input.ticket(),
+                                   self._uav.ticket(), self._motion_in.ticket()})
+
+    def platform_motion_in_input_port(self):
+        return self._motion_in
+
+    def platform_motion_output_port(self):
+        return self._motion
 
     def deck_heave_output_port(self):
         return self._heave
@@ -176,3 +214,11 @@ class DeckMotionFilter(LeafSystem):
 
     def _calc_heave(self, context, output):
         output.SetFromVector(deck_heave(self._step(context)[0]))
+
+    def _calc_motion(self, context, output):
+        turn = 0.0
+        if self._motion_in.HasValue(context):
+            turn = float(self._motion_in.Eval(context)[TURN_RATE_INDEX])
+        output.SetFromVector(deck_platform_motion(self._step(context)[0],
+                                                  self._uav.Eval(context),
+                                                  turn if math.isfinite(turn) else 0.0))

@@ -383,7 +383,17 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
             yaw_c = row_c[_ODO][2]
             z = np.asarray(frame, float)
             if meta[_INIT] < 0.5:
+                # No prediction yet to resolve the planar ambiguity with: the branch that
+                # has the platform heading nearer the UAV's (it starts behind it, facing
+                # its way); both branches see the cue at the same angle off its normal.
+                z = min((z, mirrored(z)), key=lambda m: abs(wrap(m[3])))
                 x_c, P_c = from_measurement(params, x_c, P_c, z, yaw_c)
+                # The platform's speed unknown: start it at the UAV's own along the cue's
+                # normal (a UAV keeping pace is the usual start; one at rest gives 0, the
+                # prior's mean anyway), so a late first frame is not predicted to now on a
+                # platform assumed at rest while the UAV flies at its speed.
+                heading = x_c[HEADING]
+                x_c[SPEED] = math.cos(heading) * x_c[UVX] + math.sin(heading) * x_c[UVY]
                 meta[_INIT], fused = 1.0, True
                 used = z
             else:
@@ -454,6 +464,7 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
 
 
 MOTION_SIZE = 7
+TURN_RATE_INDEX = 2  # in platform_motion's layout
 
 
 def platform_motion(x: np.ndarray, uav_yaw: float) -> np.ndarray:

@@ -323,7 +323,13 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                             selector.platform_velocity_input_port())
         if relative_state is not None:
             # The filter's estimate is predicted to now: no frame age to soften gains for.
-            for name, port in (("platform_motion", relative_state.platform_motion_output_port()),
+            motion_port = relative_state.platform_motion_output_port()
+            if deck_filter is not None:
+                # On a deck, the filtered deck's motion: the controllers hold station on the
+                # ship's course, not on its surge and sway.
+                builder.Connect(motion_port, deck_filter.platform_motion_in_input_port())
+                motion_port = deck_filter.platform_motion_output_port()
+            for name, port in (("platform_motion", motion_port),
                                ("disturbance_accel",
                                 relative_state.disturbance_accel_output_port())):
                 if pid.HasInputPort(name):
