@@ -32,6 +32,15 @@ def screenshot(html, at_ms: int, tmp_path) -> np.ndarray:
     return cv2.imread(str(png))
 
 
+# Meshcat's animation shown at its last frame, paused.
+_SEEK_TO_END = """<script type="text/javascript">
+window.addEventListener("load", () => setTimeout(() => {
+  viewer.animator.seek(1e9); viewer.animator.pause(); viewer.set_dirty();
+}, 0));
+</script>
+"""
+
+
 def find_uav(image: np.ndarray):
     """The UAV's magenta body (vehicle.geometry.BODY_RGBA): its centre (px), or None."""
     mask = cv2.inRange(cv2.cvtColor(image, cv2.COLOR_BGR2HSV), (145, 120, 60), (175, 255, 255))
@@ -63,12 +72,15 @@ def test_the_replay_opens_on_the_landing_and_follows_it(name, tmp_path):
             assert np.hypot(uav[0] - cue[0], uav[1] - cue[1]) < 200, (uav, cue)
     if name == "straight_8.5mps":
         # Without the chase, a fast landing leaves the first frame's view: the check above
-        # is not true of any page.
+        # is not true of any page. (That page seeks to the recording's end on load: playing
+        # it there in a software renderer took minutes, past the screenshot's timeout.)
         text = html.read_text()
         start = text.index("<script type=\"text/javascript\">\n// drake_landing")
+        text = text[:start] + text[text.index("</script>", start) + 9:]
+        end = text.rindex("</body>")
         still = tmp_path / "still.html"
-        still.write_text(text[:start] + text[text.index("</script>", start) + 9:])
-        image = screenshot(still, end_ms, tmp_path)
+        still.write_text(text[:end] + _SEEK_TO_END + text[end:])
+        image = screenshot(still, 1000, tmp_path)
         assert find_uav(image) is None and find_cue(image) is None
 
 
