@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -76,6 +77,18 @@ def square_views(tmp_path_factory):
     return folder
 
 
+def test_calibrate_rejects_blur_only_with_an_explicit_limit(square_views, tmp_path, capsys):
+    out = tmp_path / "camera.yaml"
+    code, stdout, _ = run_cli(calibrate_cli, [square_views, "--board", "9x6", "--square-mm",
+                                              "30", "--output", out, "--max-edge-width-px",
+                                              "3"], capsys)
+    assert code == 0, stdout
+    reasons = dict(zip(*(lambda c: (c.rejected_views, c.rejection_reasons))(
+        read_calibration(out))))
+    assert reasons["z_blurred.png"].startswith("blurred: edge width")
+    assert "z_blurred.png: rejected: blurred" in stdout
+
+
 def test_calibrate_recovers_rendered_intrinsics(square_views, tmp_path, capsys):
     out = tmp_path / "camera.yaml"
     code, stdout, _ = run_cli(calibrate_cli, [square_views, "--board", "9x6", "--square-mm",
@@ -92,11 +105,12 @@ def test_calibrate_recovers_rendered_intrinsics(square_views, tmp_path, capsys):
     assert (calib.image_width, calib.image_height) == (1280, 960)
     # The bad views are named with their reasons; the good ones each have an error.
     reasons = dict(zip(calib.rejected_views, calib.rejection_reasons))
-    assert set(reasons) == {"z_blurred.png", "z_partial.png", "z_no_board.png"}
-    assert reasons["z_blurred.png"].startswith("blurred")
+    # A blurred view is no reason by itself: its corners fit the others' solve (a real
+    # lens's edges are wider than a renderer's), so it is used.
+    assert set(reasons) == {"z_partial.png", "z_no_board.png"}
     assert "no complete board" in reasons["z_partial.png"]
-    assert len(calib.views) == 14 and len(calib.per_view_reprojection_errors) == 14
-    assert "z_blurred.png: rejected: blurred" in stdout
+    assert "z_blurred.png" in calib.views
+    assert len(calib.views) == 15 and len(calib.per_view_reprojection_errors) == 15
     # OpenCV's sample keys, readable by OpenCV itself.
     fs = cv2.FileStorage(str(out), cv2.FILE_STORAGE_READ)
     for key in ("image_width", "image_height", "camera_matrix", "distortion_coefficients",
@@ -104,6 +118,51 @@ def test_calibrate_recovers_rendered_intrinsics(square_views, tmp_path, capsys):
         assert not fs.getNode(key).empty(), key
     np.testing.assert_allclose(fs.getNode("camera_matrix").mat(), calib.camera_matrix)
     fs.release()
+
+
+SAMPLE_PHOTOS = Path(__file__).parent / "data" / "opencv_left"  # see its README, LICENSE
+
+
+def plain_opencv_calibration(files):
+    """OpenCV's tutorial calibration of the photographs: findChessboardCorners, cornerSubPix
+    (11 x 11), calibrateCamera; (rms, K, std of fx, fy, cx, cy)."""
+    obj = np.zeros((54, 3), np.float32)
+    obj[:, :2] = np.mgrid[0:9, 0:6].T.reshape(-1, 2) * 0.025
+    points = []
+    for f in files:
+        grey = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE)
+        found, corners = cv2.findChessboardCorners(grey, (9, 6))
+        assert found, f.name
+        points.append(cv2.cornerSubPix(grey, corners, (11, 11), (-1, -1), (
+            cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 0.001)))
+    rms, K, _, _, _, std, _, _ = cv2.calibrateCameraExtended(
+        [obj] * len(points), points, (640, 480), None, None)
+    return rms, K, std.ravel()[:4]
+
+
+def test_calibrate_on_real_photographs_uses_every_view(tmp_path, capsys):
+    # OpenCV's own 12 sample photographs (a real lens, some views soft): every view is used
+    # (a fixed blur limit tuned on renders rejected 4) and the fit is at least as tight as
+    # OpenCV's tutorial calibration of the same photographs.
+    files = sorted(SAMPLE_PHOTOS.glob("left*.jpg"))
+    assert len(files) == 12
+    out = tmp_path / "camera.yaml"
+    code, stdout, _ = run_cli(calibrate_cli, [SAMPLE_PHOTOS, "--board", "9x6", "--square-mm",
+                                              "25", "--output", out], capsys)
+    assert code == 0, stdout
+    calib = read_calibration(out)
+    assert len(calib.views) == 12 and not calib.rejected_views, calib.rejection_reasons
+    rms, K, std = plain_opencv_calibration(files)
+    assert calib.avg_reprojection_error <= rms  # measured 0.258 against 0.422 px
+    ours = [calib.fx, calib.camera_matrix[1, 1], calib.camera_matrix[0, 2],
+            calib.camera_matrix[1, 2]]
+    plain = [K[0, 0], K[1, 1], K[0, 2], K[1, 2]]
+    # The same lens: focal lengths within 1 % (measured 0.8 %: 532.1 against 536.4 px, more
+    # than OpenCV's reported 1.0 px deviation; its 23 px sub-pixel window spans squares of
+    # these views), the principal point within 3 px (measured 0.3 and 2.2).
+    assert abs(ours[0] / plain[0] - 1) < 0.01 and abs(ours[1] / plain[1] - 1) < 0.01
+    assert abs(ours[2] - plain[2]) < 3 and abs(ours[3] - plain[3]) < 3
+    assert np.all(std > 0)
 
 
 @pytest.fixture(scope="module")

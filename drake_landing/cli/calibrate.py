@@ -12,6 +12,7 @@ read (see :mod:`drake_landing.perception.calibration`). Exit status 2 with one l
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -33,7 +34,7 @@ examples:
       fate and writes cam.yaml (OpenCV FileStorage)
   python -m drake_landing.calibrate photos/ --board 9x6 --square-mm 25 --output cam.yaml \
       --fix-k3 --max-edge-width-px 4 --quiet
-      a narrow lens (k3 = 0), a softer blur limit, only the summary line
+      a narrow lens (k3 = 0), a blur limit, only the summary line
 
 exit status 2 with one line on stderr for bad input (no images, no board in any of them,
 fewer than 4 usable views).
@@ -53,9 +54,10 @@ def make_parser() -> argparse.ArgumentParser:
                         help="side of a square, mm")
     parser.add_argument("--output", type=Path, required=True, metavar="FILE",
                         help="calibration file to write (.yaml)")
-    parser.add_argument("--max-edge-width-px", type=float, default=3.0, metavar="PX",
-                        help="reject views whose black-to-white edges are wider (blur); "
-                             "default 3 (OpenCV's guidance for estimateChessboardSharpness)")
+    parser.add_argument("--max-edge-width-px", type=float, default=math.inf, metavar="PX",
+                        help="also reject views whose black-to-white edges are wider (blur; "
+                             "cv2.estimateChessboardSharpness); default: no limit, a blurred "
+                             "view is dropped only as an outlier of the fit")
     parser.add_argument("--fix-k3", action="store_true",
                         help="fit k1, k2, p1, p2 only (k3 = 0): for few views or a narrow lens")
     parser.add_argument("--quiet", action="store_true", help="print only the summary line")

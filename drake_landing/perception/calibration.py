@@ -3,10 +3,12 @@
 Pure functions (no Drake): :func:`calibrate` runs OpenCV's chessboard calibration on a set
 of views (intrinsics and distortion, Zhang's method as ``cv2.calibrateCamera`` implements
 it), rejecting views that would spoil it: no board or a partial one (the detector needs every
-inner corner), a blurred one (``cv2.estimateChessboardSharpness``: the black-to-white edge
-wider than ``max_edge_width_px``), an image of another size, and after a first solve the
-views whose own reprojection error is far above the others' (a board that moved during the
-exposure, a wrong detection), solved again without them.
+inner corner), an image of another size, and after a first solve the views whose own
+reprojection error is far above the others' (a board that moved during the exposure, a
+blurred one, a wrong detection), solved again without them. Each view's sharpness is
+measured (``cv2.estimateChessboardSharpness``: the black-to-white edge width) and only
+rejects it with an explicit ``max_edge_width_px`` (no fixed limit: a real lens's edges
+are wider than a renderer's).
 
 The file is an OpenCV ``FileStorage`` YAML with the keys OpenCV's calibration sample writes
 and reads (``image_width``, ``image_height``, ``camera_matrix``, ``distortion_coefficients``,
@@ -180,7 +182,7 @@ def _solve(views: list[ViewResult], object_points, size, flags):
 
 
 def calibrate(images: Iterable[tuple[str, np.ndarray | None]], board: tuple[int, int],
-              square_m: float, *, max_edge_width_px: float = 3.0,
+              square_m: float, *, max_edge_width_px: float = math.inf,
               outlier_factor: float = 3.0, min_outlier_px: float = 0.5,
               flags: int = 0, progress=None) -> tuple[CameraCalibration, list[ViewResult]]:
     """Calibrates from (name, BGR or grey image) views of a board of (cols, rows) inner
