@@ -293,3 +293,21 @@ def test_lost_with_a_trusted_prediction_flies_to_the_cue_instead_of_turning():
     assert pitch > 10 and roll > 5 and yaw > 10 and throttle == 0.0
     untrusted = fm.step(PARAMS, state, 1.0, lost, uav(), prediction=np.r_[0.0, prediction[1:]])
     assert abs(untrusted[9]) < 1e-9 and abs(untrusted[10]) < 1e-9  # brakes at rest
+
+
+def test_the_predicted_side_must_be_inside_by_its_velocitys_spread():
+    """A touchdown predicted 1 cm inside the limit latches on a certain rate, not on one
+    whose extrapolation over the lead is uncertain by more than that."""
+    uav_state = uav()
+    lead = PARAMS.estimate_age_s + PARAMS.fall_time_s
+    limit = fm.predicted_fraction(PARAMS, 0.0) * PARAMS.threshold_m
+    side = limit - 0.01
+    fwd = -fm.fall_back_m(PARAMS, uav_state)  # the fall-back brings it to the centre
+    args = (PARAMS, fwd, side, fwd, side, uav_state, 0.0, np.zeros(2))
+    assert fm._touchdown_predicted_inside(*args)
+    assert fm._touchdown_predicted_inside(*args, (0.0, 0.5 * 0.01 / lead))
+    assert not fm._touchdown_predicted_inside(*args, (0.0, 2.0 * 0.01 / lead))
+    assert fm._touchdown_predicted_inside(*args, (math.nan, math.nan))  # unknown: as without
+    # Forward: the point predicted at the centre has the whole limit for its spread.
+    assert fm._touchdown_predicted_inside(*args, (0.9 * limit / lead, 0.0))
+    assert not fm._touchdown_predicted_inside(*args, (1.1 * limit / lead, 0.0))

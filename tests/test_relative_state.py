@@ -225,3 +225,14 @@ def test_the_first_frame_starts_on_the_branch_heading_the_uavs_way():
     assert r.initialized and r.fused
     assert math.degrees(r.x[rs.HEADING]) == pytest.approx(1.3, abs=1e-6)
     assert r.x[rs.RY] > 0.9  # the cue to the left (side -1.02 m), as seen
+
+
+def test_the_rate_uncertainty_is_the_covariance_through_the_geometry():
+    x = np.zeros(rs.N)
+    x[rs.RX], x[rs.SPEED], x[rs.HEADING] = 3.0, 8.0, 0.2
+    P_ = np.diag(np.full(rs.N, 1e-4))
+    sigma_fwd, sigma_left = rs.rate_uncertainty(P, x, P_, 0.2)
+    # Heading along the UAV's: the cross velocity's spread is v times the heading's (the
+    # filter's and the odometry's); the forward one the speed's and the UAV's velocity's.
+    assert sigma_left == pytest.approx(8.0 * math.hypot(0.01, P.odometry_yaw_sigma_rad))
+    assert sigma_fwd == pytest.approx(math.sqrt(2e-4))

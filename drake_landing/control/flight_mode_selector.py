@@ -44,7 +44,8 @@ class FlightModeSelector(LeafSystem):
     - ``deck_heave`` (2): the cue's ``[height above its mean (m), rate (m/s)]`` from
       :class:`DeckMotionFilter`: with ``controller.landing_quiet_heave_m`` the landing waits
       for a lull (unconnected: no lull needed).
-    - ``cue_prediction`` (6): ``[trusted, fwd, side, yaw, platform velocity forward, left]``
+    - ``cue_prediction`` (8): ``[trusted, fwd, side, yaw, platform velocity forward, left,
+      sigma of the relative forward velocity, of the platform velocity's left part (m/s)]``
       from the :class:`RelativeStateEstimator`: while the cue is lost and the prediction
       trusted, scanning flies to where it can be seen (unconnected: stop and turn).
     - ``command`` (4, %): to the autopilot (direct feedthrough of ``pid_command``).
@@ -64,7 +65,7 @@ class FlightModeSelector(LeafSystem):
         self._platform_velocity = self.DeclareVectorInputPort("platform_velocity", 2)
         self._disturbance_tilt = self.DeclareVectorInputPort("disturbance_tilt", 2)
         self._deck_heave = self.DeclareVectorInputPort("deck_heave", 2)
-        self._prediction = self.DeclareVectorInputPort("cue_prediction", 6)
+        self._prediction = self.DeclareVectorInputPort("cue_prediction", 8)
         self._state = self.DeclareDiscreteState(flight_modes.initial_state())
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(

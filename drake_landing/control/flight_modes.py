@@ -311,8 +311,9 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     deck_heave: the cue's [height above its mean (m), rate (m/s)] (a DeckMotionFilter's):
     with landing_quiet_heave_m the landing also waits until both are small (a lull).
     prediction: the relative-state filter's [trusted, fwd, side, yaw, platform velocity
-    forward, left]: while lost and trusted, scanning flies to where the cue can be seen
-    (:func:`reacquire_command`) instead of stopping to turn."""
+    forward, left, sigmas of the relative forward and platform left velocity]: while lost and
+    trusted, scanning flies to where the cue can be seen (:func:`reacquire_command`)
+    instead of stopping to turn; its sigmas widen the landing predictor's margins."""
     s = state.copy()
     override = np.zeros(4)
     how = np.full(4, PID)
@@ -449,7 +450,10 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
         predicted_inside = filter_active and inside and _touchdown_predicted_inside(
             params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
-            t - s[_THRESHOLD_T], platform_velocity_mps)
+            t - s[_THRESHOLD_T], platform_velocity_mps,
+            # (On a deck the rates are the DeckMotionFilter's course, not the filter's.)
+            prediction[6:8] if prediction is not None and len(prediction) > 7
+            and deck_heave is None else None)
         if not predicted_inside:
             s[_INSIDE_SINCE] = math.nan
         elif math.isnan(s[_INSIDE_SINCE]):
@@ -528,7 +532,8 @@ def predicted_fraction(params: ModeParams, since_threshold_s: float) -> float:
 
 def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_fwd,
                                 prev_side, uav_state, since_threshold_s: float = 0.0,
-                                platform_velocity_mps=None) -> bool:
+                                platform_velocity_mps=None,
+                                rate_sigma_mps=None) -> bool:
     """Whether the touchdown point, predicted the estimate's age (one frame of latency in
     the paper's chain, none with the relative-state estimator) plus the fall ahead, is
     inside predicted_fraction() of the threshold. While the thrust is cut only drag acts,
@@ -538,7 +543,11 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
     estimates is noisy (5 mm of estimate noise is 0.05 m/s of rate, 1-3 cm of predicted
     point), and sideways the platform hardly accelerates. Forward it does (0 to 8.5 m/s at
     1 m/s^2), and the tracker overshoots by up to 0.4 m/s for a second after the
-    acceleration ends: touchdowns then landed 5-13 cm ahead of the prediction."""
+    acceleration ends: touchdowns then landed 5-13 cm ahead of the prediction.
+    rate_sigma_mps (the relative-state filter's spread of the forward and side rates,
+    m/s): the predicted point must be inside by its extrapolation's spread, lead x sigma,
+    so that one tick of velocity noise cannot latch a landing at the box's edge (at
+    8.5 m/s the filter's cross velocity is uncertain by about 0.1 m/s)."""
     if params.landing_predicted_fraction <= 0:
         return True
     if math.isnan(prev_fwd):
@@ -552,7 +561,11 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
     predicted_fwd = fwd_error + fwd_rate * lead + fall_back
     predicted_side = side_error + side_rate * lead
     limit = predicted_fraction(params, since_threshold_s) * params.threshold_m
-    return abs(predicted_fwd) <= limit and abs(predicted_side) <= limit
+    margin_fwd = margin_side = 0.0
+    if rate_sigma_mps is not None and np.all(np.isfinite(rate_sigma_mps)):
+        margin_fwd, margin_side = (lead * float(v) for v in rate_sigma_mps)
+    return abs(predicted_fwd) + margin_fwd <= limit and abs(predicted_side) + margin_side \
+        <= limit
 
 
 def overridden_axes(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:

@@ -467,6 +467,23 @@ MOTION_SIZE = 7
 TURN_RATE_INDEX = 2  # in platform_motion's layout
 
 
+def rate_uncertainty(params: KfParams, x: np.ndarray, P: np.ndarray, uav_yaw: float
+                     ) -> tuple[float, float]:
+    """(sigma of the cue's forward velocity relative to the UAV, of the platform's velocity
+    across the UAV's heading), m/s, with the odometry heading's noise they are resolved at:
+    the spread of the rates the landing predictor extrapolates the touchdown with."""
+    d, v = x[HEADING] - uav_yaw, x[SPEED]
+    forward = np.zeros(N)  # of v cos(heading - yaw) less the UAV's own forward velocity
+    forward[[SPEED, HEADING, UVX, UVY]] = (math.cos(d), -v * math.sin(d), -math.cos(uav_yaw),
+                                           -math.sin(uav_yaw))
+    left = np.zeros(N)  # of v sin(heading - yaw), the platform's velocity to the UAV's left
+    left[[SPEED, HEADING]] = math.sin(d), v * math.cos(d)
+    yaw_var = params.odometry_yaw_sigma_rad ** 2
+    var_f = float(forward @ P @ forward) + (v * math.sin(d)) ** 2 * yaw_var
+    var_l = float(left @ P @ left) + (v * math.cos(d)) ** 2 * yaw_var
+    return math.sqrt(max(var_f, 0.0)), math.sqrt(max(var_l, 0.0))
+
+
 def platform_motion(x: np.ndarray, uav_yaw: float) -> np.ndarray:
     """[velocity forward, left (m/s), turn rate (rad/s), acceleration forward, left (m/s^2),
     velocity relative to the UAV forward, left (m/s)] of the platform's turning point (the

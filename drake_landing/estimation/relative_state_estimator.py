@@ -70,6 +70,9 @@ class RelativeStateSetup:
                    reacquire_sigma_m=k.reacquire_sigma_m, reacquire_s=k.reacquire_s)
 
 
+PREDICTION_SIZE = 8
+
+
 def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
             ) -> dict[str, np.ndarray]:
     """The system's output vectors from one filter step (pure)."""
@@ -89,10 +92,11 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         trusted = sigma_xy <= setup.reacquire_sigma_m and result.since_fused_s <= \
             setup.reacquire_s
         motion = rs.platform_motion(x, yaw)
-        prediction = np.r_[float(trusted), z[0], z[1], z[3], motion[:2]]
+        prediction = np.r_[float(trusted), z[0], z[1], z[3], motion[:2],
+                           rs.rate_uncertainty(setup.kf, x, P, yaw)]
     else:
         cue[I["valid"]] = 0.0
-        prediction = np.r_[0.0, np.full(5, math.nan)]
+        prediction = np.r_[0.0, np.full(PREDICTION_SIZE - 1, math.nan)]
         motion = np.full(rs.MOTION_SIZE, math.nan)
     c, s = math.cos(yaw), math.sin(yaw)
     disturbance = np.array([c * x[rs.DX] + s * x[rs.DY], -s * x[rs.DX] + c * x[rs.DY]])
@@ -143,8 +147,9 @@ class RelativeStateEstimator(LeafSystem):
       (m/s)]`` of the platform in the UAV's heading frame (NaN before it is seen).
     - ``disturbance_accel`` (2, m/s^2): the push on the UAV that its attitude does not
       explain (wind), ``[forward, left]`` in its heading frame.
-    - ``cue_prediction`` (6): ``[trusted, fwd, side, yaw, platform velocity forward, left]``:
-      the predicted cue while lost,
+    - ``cue_prediction`` (8): ``[trusted, fwd, side, yaw, platform velocity forward, left,
+      sigma of the relative forward velocity, of the platform velocity's left part (m/s)]``:
+      the predicted cue while lost (and the spread the landing predictor allows for),
       trusted while its position is known to ``kalman.reacquire_sigma_m`` and for at most
       ``kalman.reacquire_s`` (the mode selector flies to it).
     - ``kf_log`` (26): the state, its standard deviations, the frame's normalized innovation
@@ -171,7 +176,7 @@ class RelativeStateEstimator(LeafSystem):
             prerequisites_of_calc=tickets)
         self._ports = {}
         for name, size in (("cue_pose", CUE_POSE_SIZE), ("platform_motion", rs.MOTION_SIZE),
-                           ("disturbance_accel", 2), ("cue_prediction", 6),
+                           ("disturbance_accel", 2), ("cue_prediction", PREDICTION_SIZE),
                            ("kf_log", KF_LOG_SIZE)):
             self._ports[name] = self.DeclareVectorOutputPort(
                 name, size, lambda context, output, name=name: output.SetFromVector(
