@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_landing.control import flight_modes
+from drake_landing.estimation.relative_state_estimator import PREDICTION_SIZE
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
@@ -65,7 +66,7 @@ class FlightModeSelector(LeafSystem):
         self._platform_velocity = self.DeclareVectorInputPort("platform_velocity", 2)
         self._disturbance_tilt = self.DeclareVectorInputPort("disturbance_tilt", 2)
         self._deck_heave = self.DeclareVectorInputPort("deck_heave", 2)
-        self._prediction = self.DeclareVectorInputPort("cue_prediction", 8)
+        self._prediction = self.DeclareVectorInputPort("cue_prediction", PREDICTION_SIZE)
         self._state = self.DeclareDiscreteState(flight_modes.initial_state())
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(
