@@ -189,27 +189,42 @@ def test_no_nan_reaches_the_commands(bad):
     assert pnp.estimate_pose(K, cue_model.inner_corners_Q(CueConfig()), corners) is None
 
 
-def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path):
-    """The cue vanishes for 2 s right over the pad: the first 0.3 s bridged by the filter's
-    trend, then hold station relative to the platform, climb (lost in the final approach),
-    scan, reacquire, land within the threshold; the loss is counted in result.json and
-    logged with its time in log.csv."""
+@pytest.mark.parametrize("chain", ["kalman", "moving_average"])
+def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path, chain):
+    """The cue vanishes for 2 s right over the pad: bridged for a moment (the moving
+    average's trend, the relative-state filter's coasting), then the loss is declared; the
+    UAV stays clear of the cue while blind, climbs (lost in the final approach), reacquires
+    and lands within the threshold; the loss is counted in result.json and logged with its
+    time in log.csv."""
     assert main(["--scenario", "straight_2mps", "--set", "camera.kind: keypoints",
                  "--set", "faults.blackout_start_s: 6", "--set", "faults.blackout_duration_s: 2",
+                 "--set", f"estimator.filter: {chain}",
                  "--output", str(tmp_path), "--quiet", "--no-figures"]) == 0
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["landed"] and result["landing_error_m"] <= 0.15 * math.sqrt(2)
-    # The first FILTER_STALE_FRAMES ticks without frames are bridged by the filter's trend.
     from drake_landing.perception.cue_pose_estimator import FILTER_STALE_FRAMES
-    bridged = FILTER_STALE_FRAMES * PERIOD
+    from drake_landing.scenario.schema import Scenario
+    # Frames stop at 6 s; the last (0.1 s old when fused) is bridged this long.
+    bridged = Scenario().kalman.coast_s + PERIOD if chain == "kalman" \
+        else FILTER_STALE_FRAMES * PERIOD
     assert result["cue_lost_events"] >= 1 and result["max_cue_lost_s"] >= 2.0 - bridged
     assert result["climb_events"] >= 1
     import csv
     rows = list(csv.DictReader((tmp_path / "log.csv").open()))
     lost = [float(r["t"]) for r in rows if r["event"] == "cue_lost"]
     assert lost and 6.0 <= lost[0] <= 6.0 + bridged + PERIOD + 1e-9
+    blind = [r for r in rows if 6.0 < float(r["t"]) < 8.0]
+    # Clear of the cue (the hover point is 1.1 m from it; measured at closest 1.04 m with
+    # the filter, 0.75 m on the paper's chain, which holds no platform velocity).
+    assert min(float(r["true_fwd"]) for r in blind) > 0.5
     during = [float(r["uav_z"]) for r in rows if 6.0 < float(r["t"]) < 11.0]
-    assert max(during) == pytest.approx(2.5, abs=0.1)  # climbed clear, not blind and low
+    if chain == "moving_average":
+        # Lost and scanning from 6.3 s: climbed clear, not blind and low.
+        assert max(during) == pytest.approx(2.5, abs=0.1)
+    else:
+        # Re-acquisition flies to the predicted pad first and climbs only after: found again
+        # as the frames return at 8 s, on the way up.
+        assert max(during) > 1.5
 
 
 def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):

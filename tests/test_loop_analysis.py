@@ -89,7 +89,7 @@ def test_sensitivities_follow_the_conventions():
     assert la.sensitivities(s, "throttle", 0.0).h_pos == pytest.approx(-1.0)
 
 
-def assert_margin_targets(s):
+def assert_margin_targets(s, gain_db=6.0, phase_deg=45.0):
     """Every level of every axis at hover and top speed: >= 6 dB, >= 45 deg, stable."""
     for speed in (0.0, 8.5):
         plant = la.linearize_uav(s, speed)
@@ -98,19 +98,41 @@ def assert_margin_targets(s):
                 m = la.margins(la.loop_model(s, axis, level, speed, plant), points=4000)
                 where = f"{axis} level {level} at {speed} m/s"
                 assert m["max_pole_magnitude"] < 1.0, where
-                assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 6.0, where
-                assert m["phase_margin_deg"] >= 45.0, where
+                assert m["gain_margin_db"] is None or m["gain_margin_db"] >= gain_db, where
+                assert m["phase_margin_deg"] >= phase_deg, where
+
+
+def paper_chain() -> Scenario:
+    """The default scenario with the paper's chain (estimator.filter: moving_average)."""
+    import dataclasses
+    s = Scenario()
+    return dataclasses.replace(s, estimator=dataclasses.replace(s.estimator,
+                                                                 filter="moving_average"))
 
 
 def test_default_gains_meet_the_margin_targets_at_hover_and_top_speed():
+    """The default chain, the relative-state filter with the camera's and the odometry's
+    noise it is tuned for, meets the targets. The paper's chain (its derivative of the
+    filtered, frame-late vision error) is stable with less: 3.7 dB and 36 deg at worst
+    (roll level 2 at hover, measured), guarded here against getting worse."""
     assert_margin_targets(Scenario())
+    assert_margin_targets(paper_chain(), gain_db=3.5, phase_deg=35.0)
+
+
+def test_the_filter_linearization_is_a_steady_state():
+    """kalman_linear's covariance iteration converges: its gains do not depend on how many
+    steps it took (with the short-form update they drifted, and the roll loop at 8.5 m/s
+    read stable after 300 steps, unstable after 600)."""
+    short, long = la.kalman_linear(Scenario(), 8.5, 300), la.kalman_linear(Scenario(), 8.5, 1200)
+    np.testing.assert_allclose(short.K_v, long.K_v, atol=1e-9)
+    np.testing.assert_allclose(short.K_o, long.K_o, atol=1e-9)
 
 
 def test_paper_derivative_matches_the_old_structure():
     """velocity_filter_s = 0 is the paper's derivative of the vision error: its loop is the
     PID times filter times latency times plant, built independently here from tf blocks."""
     import dataclasses
-    s = Scenario()
+    s = paper_chain()
     s = dataclasses.replace(s, controller=dataclasses.replace(
         s.controller, velocity_filter_s=0.0, drag_feedforward_fraction=0.0))
     model = la.loop_model(s, "pitch", 2, 0.0)
@@ -140,7 +162,7 @@ def assert_step_matches(s):
 
 
 def test_linear_step_matches_the_full_diagram():
-    assert_step_matches(Scenario())
+    assert_step_matches(paper_chain())
 
 
 def test_the_relative_state_filter_linearized_matches_the_full_diagram():

@@ -1,82 +1,114 @@
-"""The platform-velocity tracker behind the drag feedforward and the pitch/roll derivative:
-a ramp without lag, and jumps of the estimate kept out."""
+"""What the PID takes from the estimated platform motion (the relative-state filter's
+``platform_motion`` and wind) and what the paper's chain flies without it."""
+
+import math
+import warnings
 
 import numpy as np
 import pytest
 
+from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.control import pid
 from drake_landing.control import scheduled_pid as sp
+from drake_landing.control.deck_motion_filter import alpha_beta_gains
+from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
+from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.schema import Scenario
 
 SETUP = sp.PidSetup.from_scenario(Scenario())
 T = SETUP.period_s
 
 
-def hovering():
-    return np.zeros(12)  # the UAV at rest, heading +x: platform velocity = the error rates
+def at_rest():
+    return np.zeros(12)  # the UAV at rest, heading +x
+
+
+def pose(fwd, side=0.0, active=True):
+    p = np.zeros(CUE_POSE_SIZE)
+    p[I["valid"]], p[I["fwd"]], p[I["side"]] = 1.0, fwd, side
+    p[I["vert"]] = SETUP.vert_setpoint_m
+    p[I["filter_active"]] = 1.0 if active else 0.0
+    return p
+
+
+def fly(poses, uav=None, motion=None, offsets=None):
+    """The PID over a sequence of poses: the last step's (commands, diagnostics)."""
+    states = np.zeros((4, pid.AXIS_STATE_SIZE))
+    measured = None
+    for k, p in enumerate(poses):
+        offset = None if offsets is None else offsets[k]
+        states, commands, diagnostics, measured = sp.pid_update(
+            SETUP, states, p, None, None, k == 0, at_rest() if uav is None else uav, offset,
+            measured, None, 0.0, motion)
+    return commands, diagnostics
+
+
+def derivative(diagnostics, axis):
+    return diagnostics[4 * axis + 3]  # [level, P, I, D] per axis
 
 
 def test_alpha_beta_gains_are_the_critically_damped_pair():
-    alpha, beta = sp.alpha_beta_gains(0.1, 1.0)
+    alpha, beta = alpha_beta_gains(0.1, 1.0)
     lam = np.exp(-0.1)
     assert alpha == pytest.approx(1 - lam**2) and beta == pytest.approx((1 - lam) ** 2)
 
 
-def test_tracks_an_accelerating_platform_without_lag():
-    """A platform speeding up at 1 m/s^2: a first-order low-pass of memory tau lags by
-    a tau = 1 m/s; the constant-acceleration tracker settles onto the ramp."""
-    state = np.zeros(sp.PLATFORM_VELOCITY_STATE_SIZE)
-    for k in range(100):
-        v = 1.0 * k * T
-        state = sp.platform_velocity_update(SETUP, state, hovering(), v, 0.0, False, (0, 0))
-    assert state[1] == pytest.approx(1.0 * 99 * T, abs=0.01)
-    assert state[5] == pytest.approx(1.0, abs=0.01)  # the acceleration
+def test_with_the_filters_motion_the_derivative_is_its_relative_velocity():
+    """The pitch derivative term is kd times the filter's relative velocity (here closing at
+    0.2 m/s inside the approach ramp's start), whatever the vision error did."""
+    fwd = SETUP.fwd_setpoint_m + 0.1  # inside approach_start_m: no closing-speed reference
+    motion = np.array([1.0, 0.0, 0.0, 0.0, 0.0, -0.2, 0.0])
+    _, diagnostics = fly([pose(fwd + 0.05), pose(fwd)], motion=motion)
+    level = SETUP.pitch.levels[int(diagnostics[4])]
+    assert derivative(diagnostics, 1) == pytest.approx(level.kd * -0.2)
 
 
-def test_a_jump_is_skipped_and_a_persistent_one_restarts_the_tracker():
-    state = np.zeros(sp.PLATFORM_VELOCITY_STATE_SIZE)
-    for _ in range(50):
-        state = sp.platform_velocity_update(SETUP, state, hovering(), 2.0, 0.0, False, (0, 0))
-    assert state[1] == pytest.approx(2.0, abs=1e-3)
-    # A flipped estimate: the side error jumps by 3 m in one frame, a 30 m/s "rate".
-    jumped = sp.platform_velocity_update(SETUP, state, hovering(), 2.0, 30.0, False, (0, 0))
-    assert jumped[1:3] == pytest.approx(state[1:3], abs=1e-3) and jumped[7] == 1
-    # While the pose filter restarts the tracker coasts, whatever is measured.
-    coasting = sp.platform_velocity_update(SETUP, state, hovering(), -5.0, 9.0, False, (0, 0),
-                                           trusted=False)
-    assert coasting[1:3] == pytest.approx(state[1:3], abs=1e-3)
-    # A real change that persists is taken after VELOCITY_GATE_RESTART updates.
-    for _ in range(sp.VELOCITY_GATE_RESTART):
-        state = sp.platform_velocity_update(SETUP, state, hovering(), 6.0, 0.0, False, (0, 0))
-    assert state[1] == pytest.approx(6.0) and state[7] == 0
+def test_the_paper_chain_differentiates_the_measured_error_not_the_setpoint():
+    """Without the filter: the derivative is the measured forward error's difference; a
+    setpoint step between the two frames does not kick it."""
+    fwd = SETUP.fwd_setpoint_m + 0.1
+    _, diagnostics = fly([pose(fwd + 0.02), pose(fwd)])
+    level = SETUP.pitch.levels[int(diagnostics[4])]
+    assert derivative(diagnostics, 1) == pytest.approx(level.kd * -0.02 / T)
+    _, stepped = fly([pose(fwd), pose(fwd)],
+                     offsets=[np.zeros(4), np.array([0.0, 0.05, 0.0, 0.0])])
+    assert derivative(stepped, 1) == pytest.approx(0.0, abs=1e-9)
 
 
-def test_the_first_estimate_after_a_dropped_frame_coasts():
-    """Flying behind a 2 m/s platform at 5 m/s, one frame lost: the next estimate has no
-    rate (fresh). The tracker coasts at 2 m/s; it used to restart from the UAV's own
-    5 m/s (the rate taken as 0), and the approach it fed drove into the cue."""
-    flying = hovering()
-    flying[6] = 5.0
-    state = np.zeros(sp.PLATFORM_VELOCITY_STATE_SIZE)
-    for _ in range(50):  # closing at 3 m/s: the forward error's rate is -3 m/s
-        state = sp.platform_velocity_update(SETUP, state, flying, -3.0, 0.0, False, (0, 0))
-    assert state[1] == pytest.approx(2.0, abs=1e-3)
-    after_gap = sp.platform_velocity_update(SETUP, state, flying, 0.0, 0.0, True, (0, 0))
-    assert after_gap[1] == pytest.approx(2.0, abs=1e-3)
+def test_drag_is_fed_forward_for_the_platforms_velocity_or_the_uavs_own():
+    """Flying at 3 m/s beside a platform the filter says moves at 3 m/s: the pitch that
+    holds 3 m/s against drag is fed forward; on the paper's chain the UAV's own 3 m/s
+    gives the same hold."""
+    uav = at_rest()
+    uav[6] = 3.0
+    hold = sp.drag_feedforward(SETUP, (3.0, 0.0))[1]
+    assert hold > 5.0
+    p = pose(SETUP.fwd_setpoint_m - sp.fall_back_m(SETUP.modes, uav))  # on the aim point
+    with_filter, _ = fly([p, p], uav=uav, motion=np.array([3.0, 0.0, 0, 0, 0, 0, 0]))
+    paper, _ = fly([p, p], uav=uav)
+    assert with_filter[1] == pytest.approx(hold, abs=1e-6)
+    assert paper[1] == pytest.approx(hold, abs=1e-6)
 
 
-def test_disturbance_observer_finds_the_force_that_holds_a_level_uav_at_speed():
-    """Level, flying steadily at 3 m/s along +x: still air would slow it by drag / m, so a
-    push of exactly that (a tailwind) is what holds it. The observer converges on it in a
-    few time constants and the feedforward tilts the nose up by atan(d / g)."""
-    setup = sp.PidSetup.from_scenario(Scenario())
-    x = np.zeros(12)
-    x[6] = 3.0
-    m = setup.modes
-    drag = (m.drag_linear + m.drag_quadratic * 3.0) * 3.0 / m.mass_kg
-    state = np.zeros(sp.DISTURBANCE_STATE_SIZE)
-    for _ in range(int(5 * setup.disturbance_filter_s / setup.period_s)):
-        state = sp.disturbance_update(setup, state, x)
-    assert state[1] == pytest.approx(drag, rel=0.01) and state[2] == pytest.approx(0.0)
-    roll, pitch = sp.disturbance_feedforward(setup, state, x)
-    assert roll == pytest.approx(0.0, abs=1e-9)
-    assert pitch == pytest.approx(-100 / m.max_tilt_rad * np.arctan(drag / 9.81), rel=0.01)
+def test_the_turn_rate_is_fed_forward_to_yaw():
+    """A platform turning left at 0.2 rad/s: yaw commands -100 x 0.2 / max yaw rate."""
+    p = pose(SETUP.fwd_setpoint_m)
+    commands, _ = fly([p, p], motion=np.array([2.0, 0.0, 0.2, 0.0, 0.4, 0.0, 0.0]))
+    assert commands[2] == pytest.approx(-100 * 0.2 / SETUP.max_yaw_rate_rad_s, abs=1e-6)
+
+
+def test_the_wind_is_tilted_against():
+    """A 1 m/s^2 push forward (the filter's disturbance): nose up by atan(1 / g)."""
+    roll, pitch = sp.tilt_against(SETUP, 1.0, 0.0)
+    assert roll == pytest.approx(0.0)
+    assert pitch == pytest.approx(-100 / SETUP.modes.max_tilt_rad * math.atan(1 / GRAVITY_MPS2),
+                                  rel=1e-3)
+
+
+@pytest.mark.parametrize("key", ["velocity_filter_s", "disturbance_filter_s", "latency_lead_s"])
+def test_the_removed_trackers_keys_still_load_with_a_warning(key):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        s = load_scenario(None, [f"controller.{key}: 1.0"])
+    assert any(key in str(w.message) and "ignored" in str(w.message) for w in caught)
+    assert sp.PidSetup.from_scenario(s) == sp.PidSetup.from_scenario(Scenario())

@@ -298,7 +298,11 @@ def test_distorted_footage_with_its_recovered_lens_model(wide_lens, tmp_path, ca
     recovered from board views: as accurate as with the true lens; ignoring the distortion
     is measurably worse."""
     true_file, recovered, root = wide_lens
-    fly(tmp_path / "flight", [f"camera.calibration: {true_file}", "duration_s: 8"])
+    # The paper's chain: its approach sweeps the board across the image's edge, where the
+    # lens distorts most (the relative-state filter keeps it centred, and there ignoring
+    # the distortion costs 3 mm of side, not 3 cm: measured).
+    fly(tmp_path / "flight", [f"camera.calibration: {true_file}", "duration_s: 8",
+                              "estimator.filter: moving_average"])
     flight = tmp_path / "flight"
     ignored = CameraCalibration(1280, 720, recovered.camera_matrix, np.zeros(5), 0.0)
     write_calibration(root / "ignored.yaml", ignored)

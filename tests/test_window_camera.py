@@ -106,7 +106,8 @@ def test_windowed_landing_renders_a_fraction_of_the_pixels(monkeypatch):
     frames = context.get_time() / scenario.outer_loop_period_s
     assert len(areas) == pytest.approx(frames, abs=2)  # one render a frame, no more
     # Whole frames until the cue is first found (take-off), windows from then on: 5-13 %
-    # of the frame beyond 5 m, growing to 88 % in the last metre (measured).
+    # of the frame beyond 5 m, growing to 91 % at the 1.04 m the final approach comes to
+    # (measured; the board and its margin alone fill 88 % at 1.1 m).
     first = next(i for i, a in enumerate(areas) if a < 1.0)
-    assert first > 0 and all(a < 0.9 for a in areas[first:])
+    assert first > 0 and all(a < 0.92 for a in areas[first:])
     assert np.mean(areas[first:]) < 0.5

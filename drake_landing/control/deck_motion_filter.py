@@ -11,13 +11,20 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_landing.control.flight_modes import body_velocity
-from drake_landing.control.scheduled_pid import alpha_beta_gains
 from drake_landing.estimation.relative_state import MOTION_SIZE, TURN_RATE_INDEX
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
+
+def alpha_beta_gains(period_s: float, time_constant_s: float) -> tuple[float, float]:
+    """The critically damped alpha-beta tracker (discounted least squares) with memory
+    time_constant_s: a constant-acceleration model, so the ship's steady course passes
+    without lag, unlike a first-order low-pass."""
+    lam = math.exp(-period_s / time_constant_s)
+    return 1.0 - lam * lam, (1.0 - lam) ** 2
+
 
 # State: [initialized, cue x, y (world, m), its velocity vx, vy (m/s), the cue height's
 # mean (m), the last raw height (m), its rate, smoothed (m/s)].

@@ -1,8 +1,9 @@
 """The gain-scheduled PID outer loop as a Drake system on the 0.1 s tick.
 
-Size: the law and the estimates of the platform's motion it is fed (its own velocity tracker
-and disturbance observer, or the relative-state estimator's platform motion and wind) stay
-in one module, so that pid_update reads with both."""
+It estimates nothing: the platform's motion and the wind's push come from the relative-state
+estimator (``estimator.filter: kalman``); on the paper's chain (``moving_average``) the law
+is the paper's PID on the filtered pose, with the drag of the UAV's own velocity fed
+forward."""
 
 from __future__ import annotations
 
@@ -21,12 +22,11 @@ from drake_landing.control.flight_modes import (
     fall_back_m,
     forward_setpoint_m,
     hold_tilt_pct,
-    platform_velocity,
     vertical_setpoint_m,
 )
 from drake_landing.estimation.relative_state import MOTION_SIZE
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
-from drake_landing.vehicle.dynamics import STATE_SIZE, horizontal_acceleration
+from drake_landing.vehicle.dynamics import STATE_SIZE
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
@@ -38,7 +38,7 @@ DIAGNOSTICS_SIZE = 16
 
 @dataclass(frozen=True)
 class PidSetup:
-    """The ScheduledPid's parameters: one schedule per axis, setpoints and the tracker's."""
+    """The ScheduledPid's parameters: one schedule per axis, setpoints, feedforwards."""
     roll: pid.AxisSchedule
     pitch: pid.AxisSchedule
     yaw: pid.AxisSchedule
@@ -48,12 +48,9 @@ class PidSetup:
     yaw_level1_scale: float
     period_s: float
     modes: ModeParams  # for the fall-back of the landing aim point
-    velocity_filter_s: float = 0.0  # the platform-velocity estimate's time constant
-    latency_lead_s: float = 0.0  # pitch/roll errors predicted this far ahead
     approach_speed_mps: float = 0.0  # closing-speed reference far from the setpoint (0: off)
     approach_gain_per_s: float = 1.0
     approach_start_m: float = 0.3
-    disturbance_filter_s: float = 0.0  # the disturbance observer's time constant (0: off)
     latency_scale_s: float = 0.0  # gains / (1 + frame age / this) (0: off)
     approach_height_m: float = 0.0  # higher while far behind the hover point (0: off)
     max_yaw_rate_rad_s: float = 1.0  # the yaw rate at 100 % (for the turn's feed-forward)
@@ -70,20 +67,16 @@ class PidSetup:
                 integral_limit=k.integral_limit_pct, bleed_s=k.bumpless_bleed_s,
                 integration_rate=k.integration_rate)
 
-        kalman = s.estimator.filter == "kalman"
         return cls(roll=schedule(k.roll_levels, [k.roll_switch_m]),
                    pitch=schedule(k.pitch_levels, k.pitch_switch_m),
                    yaw=schedule(k.yaw_levels, [math.radians(k.yaw_switch_deg)]),
                    throttle=schedule([k.throttle], []),
                    fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
                    yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
-                   modes=ModeParams.from_scenario(s), velocity_filter_s=k.velocity_filter_s,
-                   # The Kalman filter's estimate is already predicted to now.
-                   latency_lead_s=0.0 if kalman else k.latency_lead_s,
+                   modes=ModeParams.from_scenario(s),
                    approach_speed_mps=k.approach_speed_mps,
                    approach_gain_per_s=k.approach_gain_per_s,
                    approach_start_m=k.approach_start_m,
-                   disturbance_filter_s=k.disturbance_filter_s,
                    latency_scale_s=k.latency_scale_s, approach_height_m=k.approach_height_m,
                    max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s))
 
@@ -165,109 +158,27 @@ def tilt_against(setup: PidSetup, forward_mps2: float, left_mps2: float
     return float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100))
 
 
-HISTORY_FRAMES = 24  # > the 2 s of latency the faults allow, in 0.1 s ticks
-# Disturbance observer state: [initialized, disturbance x, y (world, m/s^2), the UAV's
-# velocity x, y and the still-air model's acceleration x, y at the last update].
-DISTURBANCE_STATE_SIZE = 7
-
-
-def model_acceleration(setup: PidSetup, uav_state) -> np.ndarray:
-    """The horizontal acceleration (world, m/s^2) the UAV's attitude and still-air drag
-    give (:func:`drake_landing.vehicle.dynamics.horizontal_acceleration`)."""
-    m = setup.modes
-    return horizontal_acceleration(uav_state[3], uav_state[4], uav_state[5], uav_state[6:9],
-                                   m.drag_linear, m.drag_quadratic, m.mass_kg)
-
-
-def disturbance_update(setup: PidSetup, state: np.ndarray, uav_state) -> np.ndarray:
-    """One observer step: the acceleration seen over the last period (the difference of the
-    UAV's own velocities) less the model's (the average of its two ends), low-passed."""
-    new = np.asarray(state, float).copy()
-    a_model = model_acceleration(setup, uav_state)
-    v = np.array([uav_state[6], uav_state[7]])
-    if new[0] > 0.5:
-        seen = (v - new[3:5]) / setup.period_s - 0.5 * (a_model + new[5:7])
-        alpha = 1.0 - math.exp(-setup.period_s / setup.disturbance_filter_s)
-        new[1:3] += alpha * (seen - new[1:3])
-    new[0], new[3:5], new[5:7] = 1.0, v, a_model
-    return new
-
-
-def disturbance_feedforward(setup: PidSetup, state: np.ndarray, uav_state
-                            ) -> tuple[float, float]:
-    """(roll, pitch) % whose tilt cancels the observer's disturbance acceleration."""
-    if setup.disturbance_filter_s <= 0 or state[0] < 0.5:
-        return 0.0, 0.0
-    c, s = math.cos(uav_state[5]), math.sin(uav_state[5])
-    return tilt_against(setup, c * state[1] + s * state[2], -s * state[1] + c * state[2])
-
-
-# Platform-velocity estimate state: [initialized, velocity forward, left (m/s), the side and
-# forward errors as seen at the last update (m), acceleration forward, left (m/s^2),
-# consecutive gated-out updates].
-PLATFORM_VELOCITY_STATE_SIZE = 8
-# Updates whose measured velocity is further than this from the prediction are skipped (a
-# flipped or re-acquired estimate jumps by metres in one frame); this many in a row restart it.
-VELOCITY_GATE_MPS = 2.0
-VELOCITY_GATE_RESTART = 5
-
-
-def alpha_beta_gains(period_s: float, time_constant_s: float) -> tuple[float, float]:
-    """The critically damped alpha-beta tracker (discounted least squares) with memory
-    time_constant_s: a constant-acceleration model, so a platform that speeds up is tracked
-    without lag, unlike a first-order low-pass."""
-    lam = math.exp(-period_s / time_constant_s)
-    return 1.0 - lam * lam, (1.0 - lam) ** 2
-
-
-def platform_velocity_update(setup: PidSetup, state: np.ndarray, uav_state, fwd_rate: float,
-                             side_rate: float, fresh: bool, errors_seen,
-                             trusted: bool = True) -> np.ndarray:
-    """The platform's velocity in the UAV's heading frame: its autopilot's own velocity (no
-    GPS) plus the rates of the cue's forward and side errors, smoothed by an alpha-beta
-    tracker of time constant velocity_filter_s (restarted after a gap in the estimates).
-    errors_seen: this update's (side, forward) errors, kept for the next rates. Untrusted
-    estimates (the pose filter restarting) only propagate it, and a measurement more than
-    VELOCITY_GATE_MPS from the prediction is skipped, so an estimate that jumps cannot
-    poison the derivative for the tracker's memory."""
-    measured = np.array(platform_velocity(uav_state, fwd_rate, side_rate))
-    if state[0] < 0.5 or setup.velocity_filter_s == 0:
-        return np.r_[1.0, measured, errors_seen, 0.0, 0.0, 0.0]
-    T = setup.period_s
-    alpha, beta = alpha_beta_gains(T, setup.velocity_filter_s)
-    velocity, accel = state[1:3], state[5:7]
-    predicted = velocity + accel * T
-    if fresh:
-        # The first estimate after a gap has no rate: coast, and keep its errors for the
-        # next. (Restarting from the UAV's own velocity here made a single dropped frame
-        # read as "the platform is as fast as I am" and drove an approach into the cue.)
-        return np.r_[1.0, predicted, errors_seen, accel, state[7]]
-    residual = measured - predicted
-    if not trusted:
-        return np.r_[1.0, predicted, errors_seen, accel, state[7]]
-    if np.abs(residual).max() > VELOCITY_GATE_MPS:
-        if state[7] + 1 >= VELOCITY_GATE_RESTART:
-            return np.r_[1.0, measured, errors_seen, 0.0, 0.0, 0.0]
-        return np.r_[1.0, predicted, errors_seen, accel, state[7] + 1]
-    return np.r_[1.0, predicted + alpha * residual, errors_seen,
-                 accel + beta / T * residual, 0.0]
+# The previous measured errors [initialized, side, forward] (the derivative acts on the
+# measurement: a moved setpoint is not platform motion).
+MEASURED_STATE_SIZE = 3
 
 
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
-               uav_state=None, setpoint_offset=None, velocity_state=None,
-               disturbance_tilt_pct=None, frame_age_s: float = 0.0, uav_state_at_capture=None,
-               platform_motion=None
+               uav_state=None, setpoint_offset=None, measured_state=None,
+               disturbance_tilt_pct=None, frame_age_s: float = 0.0, platform_motion=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(new per-axis states (4, 7), commands (4), diagnostics (16), new platform-velocity
-    state (8)) for one valid estimate. applied/overridden: what the selector flew, and on
+    """(new per-axis states (4, 7), commands (4), diagnostics (16), new measured-error
+    state (3)) for one valid estimate. applied/overridden: what the selector flew, and on
     which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
-    there is no feedforward and every derivative is the vision error's difference.
-    disturbance_tilt_pct: (roll, pitch) % against the wind's push (the observer's or the
-    relative-state filter's), added to the feedforward.
-    platform_motion (7, the relative-state filter's): replaces the velocity tracker (the
-    derivative is its relative velocity), and
-    adds the feed-forward of the platform's turn and acceleration."""
+    there is no feedforward.
+    platform_motion (7, the relative-state filter's, or the deck filter's on a deck): pitch
+    and roll take their derivative from its relative velocity and feed forward the drag of
+    the platform's velocity and the tilt of its turn and acceleration; yaw feeds forward its
+    turn rate. Without it (the paper's chain) the derivative is the measured error's
+    difference and the drag fed forward is the UAV's own velocity's.
+    disturbance_tilt_pct: (roll, pitch) % against the wind's push (the filter's), added to
+    the feedforward."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
     motion = None
     if platform_motion is not None and np.all(np.isfinite(platform_motion)):
@@ -289,19 +200,11 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh,
                                feedforward=yaw_turn, capped=capped(2))
     scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
-    rates = np.zeros(4)
-    velocity = np.zeros(PLATFORM_VELOCITY_STATE_SIZE) if velocity_state is None \
-        else np.asarray(velocity_state, float)
     # The measured errors (no setpoint offset: a moved setpoint is not platform motion).
     e_measured = e if setpoint_offset is None else errors(setup, cue_pose, uav_state)
-    if not fresh:
-        initialized = states[:, pid.INITIALIZED] > 0
-        # Rates of the errors as measured (the PID's previous pitch and roll errors may carry
-        # the latency lead and the offset; the velocity state keeps the measured ones).
-        previous = states[:, pid.PREVIOUS_ERROR].copy()
-        if velocity[0] > 0.5:
-            previous[0], previous[1] = velocity[3], velocity[4]
-        rates = np.where(initialized, (e_measured - previous) / dt, 0.0)
+    previous = np.zeros(MEASURED_STATE_SIZE) if measured_state is None \
+        else np.asarray(measured_state, float)
+    measured = np.array([1.0, e_measured[0], e_measured[1]])
     e_side, e_fwd = e[0], e[1]
     late = 1.0
     if setup.latency_scale_s > 0 and frame_age_s > 0:
@@ -309,41 +212,24 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     roll_ff = pitch_ff = 0.0
     d_side = d_fwd = None
     if uav_state is not None:
-        # The platform velocity pairs the vision rate with the UAV's own velocity of the same
-        # instant: with late frames, its velocity when the frame was captured (else, while it
-        # accelerates, the platform looks as fast as the UAV is becoming).
-        at_capture = uav_state if uav_state_at_capture is None else uav_state_at_capture
         if motion is not None:
-            velocity = np.r_[1.0, motion[0], motion[1], e_measured[0], e_measured[1],
-                             0.0, 0.0, 0.0]
+            roll_ff, pitch_ff = drag_feedforward(setup, motion[0:2])
+            # The filter's own relative velocity (its two velocities' errors cancel).
+            d_fwd, d_side = motion[5], -motion[6]
         else:
-            velocity = platform_velocity_update(setup, velocity, at_capture, rates[1],
-                                                rates[0], fresh,
-                                                (e_measured[0], e_measured[1]),
-                                                trusted=cue_pose[I["filter_active"]] > 0.5)
-        roll_ff, pitch_ff = drag_feedforward(setup, velocity[1:3])
+            roll_ff, pitch_ff = drag_feedforward(setup, body_velocity(uav_state))
+            if not fresh and previous[0] > 0.5:
+                d_side, d_fwd = (measured[1:] - previous[1:]) / dt
         roll_ff, pitch_ff = roll_ff + roll_turn, pitch_ff + pitch_turn
         if disturbance_tilt_pct is not None:
             roll_ff += disturbance_tilt_pct[0]
             pitch_ff += disturbance_tilt_pct[1]
-        if setup.velocity_filter_s > 0 or motion is not None:
-            # The relative velocity: the platform's (slow, filtered) minus the UAV's own
-            # (fast, undelayed); and the error predicted over the frame's latency with it.
-            forward, left = body_velocity(uav_state)
-            d_fwd, d_side = velocity[1] - forward, left - velocity[2]
-            if motion is not None:
-                # The filter's own relative velocity (its two velocities' errors cancel).
-                d_fwd, d_side = motion[5], -motion[6]
-            if not fresh:
-                e_side += setup.latency_lead_s * d_side
-                e_fwd += setup.latency_lead_s * d_fwd
-            if cue_pose[I["filter_active"]] > 0.5:
-                # Only on a settled estimate: while the pose filter restarts the tracker
-                # coasts, and a closing speed asked on top of a stale velocity drove one
-                # approach at 3 m/s into the cue.
-                # (slower with late frames, like the gains)
-                d_side += late * approach_rate(setup, e_side)
-                d_fwd += late * approach_rate(setup, e_fwd)
+        if d_fwd is not None and cue_pose[I["filter_active"]] > 0.5:
+            # Only on a settled estimate: a closing speed asked on top of a restarting
+            # estimate's rate drove one approach at 3 m/s into the cue.
+            # (slower with late frames, like the gains)
+            d_side += late * approach_rate(setup, e_side)
+            d_fwd += late * approach_rate(setup, e_fwd)
     new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale * late,
                                 fresh, roll_ff, d_side, capped(0))
     new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale * late,
@@ -353,16 +239,14 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     for k, step in enumerate((roll, pitch, yaw, throttle)):
         commands[k] = step.output
         diagnostics[4 * k:4 * k + 4] = [step.level, step.p, step.i, step.d]
-    return new, commands, diagnostics, velocity
+    return new, commands, diagnostics, measured
 
 
 class ScheduledPid(LeafSystem):
     """Gain-scheduled PIDs on the cue pose, every period_s: pitch from the forward error
     (3 levels), roll from the side error (2), yaw from the relative yaw (2; level 1 also
     scales pitch and roll down), throttle from the vertical error (1). Integrators, previous
-    errors, levels and the platform-velocity estimate (drag feedforward; pitch and roll
-    derivatives, see ``controller.velocity_filter_s``) live in discrete state. Bumpless
-    level switching and anti-windup, and
+    errors and levels live in discrete state. Bumpless level switching and anti-windup, and
     the integrators track ``applied_command`` (what the mode selector actually flew) so
     control resumes without a jump after an override. With an invalid estimate the commands
     are held.
@@ -385,31 +269,30 @@ class ScheduledPid(LeafSystem):
         - platform_velocity
         - disturbance_tilt
 
-    - ``cue_pose`` (10): from :class:`CuePoseEstimator`.
+    - ``cue_pose`` (10): from :class:`CuePoseEstimator` or :class:`RelativeStateEstimator`.
     - ``applied_command`` (4, %): the command flown over the last period, and
       ``overridden`` (4): 1 on the axes where it was not the PID's, 2 where it was capped
       (from the mode selector): there the integral holds (under a cap it may unwind) and the
       output tracks what was flown.
     - ``uav_state`` (12): the autopilot's own velocity, for the landing aim point's lead
-      (unconnected: no lead).
+      and the drag feedforward (unconnected: neither).
     - ``setpoint_offset`` (4): moves the setpoints of ``[side (m), fwd (m), yaw (rad),
       vert (m)]`` (unconnected: zero); the frequency-domain validation steps it. The flight
       modes (landing box, collision) keep the pad's own setpoints.
     - ``frame_age`` (1, s): the estimator's; pitch, roll and throttle gains are divided by
       ``1 + age / controller.latency_scale_s`` (unconnected: 0).
     - ``platform_motion`` (7) and ``disturbance_accel`` (2): from the
-      :class:`RelativeStateEstimator` (``estimator.filter: kalman``); connected, they
-      replace the velocity tracker and the disturbance observer, and the platform's turn
-      rate and acceleration are fed forward to yaw, roll and pitch.
+      :class:`RelativeStateEstimator` (``estimator.filter: kalman``): the platform's
+      velocity, turn and acceleration and the relative velocity, and the wind's
+      acceleration (m/s^2, the UAV's heading frame) to tilt against.
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
-    - ``platform_velocity`` (2, m/s): the tracker's platform velocity ``[forward, left]`` in
-      the UAV's heading frame (NaN until it has one, or with ``velocity_filter_s`` 0): the
-      mode selector predicts the touchdown's side drift with it.
-    - ``disturbance_tilt`` (2, %): ``[roll, pitch]`` that cancel the disturbance observer's
-      estimate (``controller.disturbance_filter_s``; zeros when off): the mode selector's
-      take-off and station keeping add it, so wind does not blow the UAV off while it
-      cannot see the cue.
+    - ``platform_velocity`` (2, m/s): ``platform_motion``'s velocity ``[forward, left]`` in
+      the UAV's heading frame (NaN without it): the mode selector predicts the touchdown's
+      side drift with it.
+    - ``disturbance_tilt`` (2, %): ``[roll, pitch]`` that cancel ``disturbance_accel``
+      (zeros without it): the mode selector's take-off and station keeping add it, so wind
+      does not blow the UAV off while it cannot see the cue.
     """
 
     def __init__(self, setup: PidSetup):
@@ -427,22 +310,16 @@ class ScheduledPid(LeafSystem):
         self._command = self.DeclareDiscreteState(4)
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
         self._stale = self.DeclareDiscreteState(1)  # 1 after an invalid estimate
-        self._velocity = self.DeclareDiscreteState(PLATFORM_VELOCITY_STATE_SIZE)
-        self._disturbance = self.DeclareDiscreteState(DISTURBANCE_STATE_SIZE)
-        # The UAV's own [yaw, vx, vy] at each of the last HISTORY_FRAMES ticks (by tick
-        # modulo, with the tick), to pair a late frame with the velocity of its instant.
-        self._history = self.DeclareDiscreteState(np.r_[np.full(HISTORY_FRAMES, -1.0),
-                                                        np.zeros(3 * HISTORY_FRAMES)])
+        self._measured = self.DeclareDiscreteState(MEASURED_STATE_SIZE)
         self.DeclarePeriodicDiscreteUpdateEvent(setup.period_s, 0.0, self._update)
         self._pid_command = self.DeclareStateOutputPort("pid_command", self._command)
         self._diagnostics_port = self.DeclareStateOutputPort("diagnostics", self._diagnostics)
         self._platform_velocity_port = self.DeclareVectorOutputPort(
             "platform_velocity", 2, self._calc_platform_velocity,
-            prerequisites_of_calc={self.xd_ticket()})
+            prerequisites_of_calc={self._motion.ticket()})
         self._disturbance_tilt_port = self.DeclareVectorOutputPort(
             "disturbance_tilt", 2, self._calc_disturbance_tilt,
-            prerequisites_of_calc={self.xd_ticket(), self._uav.ticket(),
-                                   self._disturbance_in.ticket()})
+            prerequisites_of_calc={self._uav.ticket(), self._disturbance_in.ticket()})
 
     @property
     def setup(self) -> PidSetup:
@@ -463,6 +340,9 @@ class ScheduledPid(LeafSystem):
     def setpoint_offset_input_port(self):
         return self._offset
 
+    def frame_age_input_port(self):
+        return self._frame_age
+
     def platform_motion_input_port(self):
         return self._motion
 
@@ -478,49 +358,30 @@ class ScheduledPid(LeafSystem):
     def platform_velocity_output_port(self):
         return self._platform_velocity_port
 
+    def disturbance_tilt_output_port(self):
+        return self._disturbance_tilt_port
+
     def _update(self, context, discrete_state):
         cue_pose = self._cue_pose.Eval(context)
-        applied = self._applied.Eval(context) if self._applied.HasValue(context) else None
-        overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
-            else None
-        disturbance = context.get_discrete_state(self._disturbance).get_value()
-        if not self._disturbance_in.HasValue(context) and self._setup.disturbance_filter_s > 0 \
-                and self._uav.HasValue(context):
-            # Observed every tick, with or without the cue: it needs only the UAV's own state.
-            disturbance = disturbance_update(self._setup, disturbance, self._uav.Eval(context))
-            discrete_state.get_mutable_vector(self._disturbance).SetFromVector(disturbance)
-        tilt = self._disturbance_tilt(context, disturbance)
         if cue_pose[I["valid"]] < 0.5 or not np.all(np.isfinite(cue_pose[1:5])):
             # No estimate (or a non-finite one, which the estimator never sends): hold.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
             return
+        applied = self._applied.Eval(context) if self._applied.HasValue(context) else None
+        overridden = self._overridden.Eval(context) if self._overridden.HasValue(context) \
+            else None
         states = context.get_discrete_state(self._axes).get_value().reshape(
             4, pid.AXIS_STATE_SIZE)
         fresh = context.get_discrete_state(self._stale).get_value()[0] > 0.5
         uav_state = self._uav.Eval(context) if self._uav.HasValue(context) else None
         offset = self._offset.Eval(context) if self._offset.HasValue(context) else None
-        velocity = context.get_discrete_state(self._velocity).get_value()
         age = float(self._frame_age.Eval(context)[0]) if self._frame_age.HasValue(context) \
             else 0.0
-        at_capture = None
         motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
-        if uav_state is not None and motion is None:
-            # (the velocity tracker's pairing of a late frame with its instant's velocity)
-            tick = round(context.get_time() / self._setup.period_s)
-            history = context.get_discrete_state(self._history).get_value().copy()
-            row = tick % HISTORY_FRAMES
-            history[row] = tick
-            history[HISTORY_FRAMES + 3 * row:HISTORY_FRAMES + 3 * row + 3] = \
-                [uav_state[5], uav_state[6], uav_state[7]]
-            discrete_state.get_mutable_vector(self._history).SetFromVector(history)
-            captured = tick - round(age / self._setup.period_s)
-            j = captured % HISTORY_FRAMES
-            if age > 0 and history[j] == captured:
-                at_capture = np.array(uav_state, float)
-                at_capture[5:8] = history[HISTORY_FRAMES + 3 * j:HISTORY_FRAMES + 3 * j + 3]
-        new, commands, diagnostics, velocity = pid_update(
+        new, commands, diagnostics, measured = pid_update(
             self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
-            velocity, tilt, age, at_capture, motion)
+            context.get_discrete_state(self._measured).get_value(),
+            self._disturbance_tilt(context), age, motion)
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
@@ -529,30 +390,19 @@ class ScheduledPid(LeafSystem):
         discrete_state.get_mutable_vector(self._command).SetFromVector(commands)
         discrete_state.get_mutable_vector(self._diagnostics).SetFromVector(diagnostics)
         discrete_state.get_mutable_vector(self._stale).SetFromVector([0.0])
-        discrete_state.get_mutable_vector(self._velocity).SetFromVector(velocity)
+        discrete_state.get_mutable_vector(self._measured).SetFromVector(measured)
 
-    def disturbance_tilt_output_port(self):
-        return self._disturbance_tilt_port
-
-    def _disturbance_tilt(self, context, observer_state) -> tuple[float, float] | None:
-        """(roll, pitch) % against the wind: the relative-state filter's push if connected,
-        else the observer's; None without the UAV's state or either."""
-        if not self._uav.HasValue(context):
+    def _disturbance_tilt(self, context) -> tuple[float, float] | None:
+        """(roll, pitch) % against the wind the relative-state filter sees; None without
+        it or the UAV's state."""
+        if not (self._uav.HasValue(context) and self._disturbance_in.HasValue(context)):
             return None
-        if self._disturbance_in.HasValue(context):
-            return tilt_against(self._setup, *self._disturbance_in.Eval(context))
-        if self._setup.disturbance_filter_s <= 0:
-            return None
-        return disturbance_feedforward(self._setup, observer_state, self._uav.Eval(context))
+        return tilt_against(self._setup, *self._disturbance_in.Eval(context))
 
     def _calc_disturbance_tilt(self, context, output):
-        tilt = self._disturbance_tilt(
-            context, context.get_discrete_state(self._disturbance).get_value())
+        tilt = self._disturbance_tilt(context)
         output.SetFromVector([0.0, 0.0] if tilt is None else tilt)
 
     def _calc_platform_velocity(self, context, output):
-        velocity = context.get_discrete_state(self._velocity).get_value()
-        known = (self._setup.velocity_filter_s > 0 or self._motion.HasValue(context)) \
-            and velocity[0] > 0.5 \
-            and self._uav.HasValue(context)
-        output.SetFromVector(velocity[1:3] if known else np.full(2, np.nan))
+        motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
+        output.SetFromVector(np.full(2, np.nan) if motion is None else motion[0:2])

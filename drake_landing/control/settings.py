@@ -3,6 +3,7 @@
 
 # No "from __future__ import annotations": Drake's YAML loader reads the field types.
 import math
+import warnings
 from dataclasses import dataclass, field
 
 from drake_landing.common.settings import (
@@ -15,6 +16,8 @@ from drake_landing.common.settings import (
 # closed_loop: the estimator, flight modes and PID fly the UAV; script: the open-loop
 # `commands` (for identification and tests of the plant).
 CONTROL_KINDS = ("closed_loop", "script")
+# Keys of the removed velocity tracker and disturbance observer (accepted, ignored).
+REMOVED_KEYS = ("velocity_filter_s", "disturbance_filter_s", "latency_lead_s")
 
 
 @dataclass
@@ -55,22 +58,16 @@ class ControllerConfig:
     yaw_switch_deg: float = 15.0  # relative yaw between the yaw levels
     yaw_level1_scale: float = 0.5  # pitch and roll scale while |yaw| > yaw_switch_deg
     throttle: PidGains = field(default_factory=_level(50.0, 5.0, 5.0))  # the vertical loop
-    # Beyond the paper: add the pitch/roll that holds the UAV's own velocity (its autopilot's
-    # estimate) against drag, times this fraction, so that flying alongside a moving platform
-    # needs no integral windup. 0: the paper's pure PID.
+    # Beyond the paper: add the pitch/roll that holds the platform's velocity against drag
+    # (the relative-state estimator's; on the paper's chain the UAV's own, its autopilot's
+    # estimate), times this fraction, so that flying alongside a moving platform needs no
+    # integral windup. 0: the paper's pure PID.
     drag_feedforward_fraction: float = 0.9
-    # Beyond the paper: the platform's velocity (own velocity + the vision error's rate) is
-    # smoothed by an alpha-beta tracker with this memory (s), and pitch and roll take their
-    # derivative from it minus the UAV's own velocity: a complementary filter whose fast
-    # part is the autopilot's undelayed velocity, not the latency-laden differentiated
-    # vision error (the gain margin it buys is in analysis/frequency_response.py). 0: the
-    # paper's derivative of the vision error.
-    velocity_filter_s: float = 1.0
-    # Beyond the paper: a disturbance observer. The horizontal acceleration the UAV's own
-    # velocity shows, less what its attitude and still-air drag explain (wind, a gust, any
-    # unmodelled force), low-passed with this time constant (s), is cancelled by tilting
-    # against it. 0: off (the drag feedforward then assumes still air).
-    disturbance_filter_s: float = 1.0
+    # Removed: the PID's own platform-velocity tracker and disturbance observer (the
+    # relative-state estimator, estimator.filter: kalman, estimates both). Still accepted,
+    # with a warning that they are ignored, so old scenario files load.
+    velocity_filter_s: float | None = None
+    disturbance_filter_s: float | None = None  # ... the observer's (ignored too)
     # Beyond the paper, for a moving deck: hold station relative to the cue's mean place
     # instead of following its oscillation (the pilot's rule; the DeckMotionFilter): the
     # horizontal tracker's time constant. deck_filter_s and heave_filter_s both 0: the
@@ -85,9 +82,8 @@ class ControllerConfig:
     # and throttle act with their gains times 1 / (1 + a / latency_scale_s): the crossover
     # comes down with the delay, keeping the phase margin. 0: off.
     latency_scale_s: float = 0.2
-    # With velocity_filter_s > 0, pitch and roll act on the vision error predicted this far
-    # ahead with that relative velocity: the frame's latency (0: the error as seen).
-    latency_lead_s: float = 0.1
+    # Removed with the tracker (the relative-state estimate is predicted to now): ignored.
+    latency_lead_s: float | None = None
     # Beyond the paper: a closing-speed reference for pitch and roll far from the setpoint,
     # min(approach_speed_mps, approach_gain_per_s * (|error| - approach_start_m)), added to
     # the derivative's target (2-DOF: inside approach_start_m the loop is the analysed one,
@@ -186,11 +182,15 @@ class ControllerConfig:
                     "scan_stopped_speed_mps", "cue_lost_timeout_s",
                     "directional_offset_fraction", "directional_range_m"):
             require_positive(getattr(self, key), f"{name}.{key}")
-        for key in ("latency_scale_s", "disturbance_filter_s", "deck_filter_s",
-                    "heave_filter_s", "approach_height_m"):
+        for key in REMOVED_KEYS:
+            if getattr(self, key) is not None:
+                warnings.warn(f"{name}.{key} is no longer used and is ignored: the "
+                              "relative-state estimator (estimator.filter: kalman) estimates "
+                              "the platform's motion and the wind", UserWarning, stacklevel=2)
+        for key in ("latency_scale_s", "deck_filter_s", "heave_filter_s",
+                    "approach_height_m"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")
-        for key, unit in (("velocity_filter_s", "s"), ("latency_lead_s", "s"),
-                          ("approach_speed_mps", "m/s"), ("approach_start_m", "m")):
+        for key, unit in (("approach_speed_mps", "m/s"), ("approach_start_m", "m")):
             v = getattr(self, key)
             require(math.isfinite(v) and v >= 0, f"{name}.{key}",
                     f"must be >= 0 {unit} (got {v})")

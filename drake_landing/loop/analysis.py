@@ -2,10 +2,11 @@
 point (compute only; :mod:`drake_landing.loop.plots` draws; the linear model against the full
 diagram is :mod:`drake_landing.loop.steps`).
 
-Per axis the loop is, at the 0.1 s outer-loop period T::
+Per axis the loop of the paper's chain (``estimator.filter: moving_average``) is, at the
+0.1 s outer-loop period T::
 
-    setpoint_offset r ─► e = s_r r + h_pos F(z) z^-1 pos + h_vel vel
-    u = (C(z) + G_r D(z)) e + G_v vel        (the ScheduledPid, one level frozen)
+    setpoint_offset r ─► m = h_pos F(z) z^-1 pos + h_vel vel,  e = m + s_r r
+    u = (kp + ki T z / (z - 1)) e + kd D(z) m + G_v vel   (the ScheduledPid, one level)
     [pos, vel] = P(z) u                      (the UAV, zero-order hold of u)
 
 - P(z): the Drake ``UavPlant`` + ``Autopilot`` diagram linearized with
@@ -15,10 +16,10 @@ Per axis the loop is, at the 0.1 s outer-loop period T::
 - z^-1: one sample of vision latency (the PID at t_k flies the estimate of the frame at
   t_(k-1)); F(z): the estimator's moving-window filter, an N-tap FIR (its least-squares
   trend evaluated at the newest sample; the plain mean with ``filter_trend: false``);
-- C(z) = kp + ki T z / (z - 1) + kd (z - 1) / (T z): the level's PID as ``pid_step``
-  computes it; D(z) = (z - 1) / (T z) the error rate; G_v, G_r the linearized drag
-  feedforward (own velocity plus the error's rate) and h_vel the landing aim point's lead,
-  all obtained by differentiating the package's own functions (``errors``,
+- C(z) = kp + ki T z / (z - 1), with the derivative kd (z - 1) / (T z) on the measured
+  error m (a moved setpoint enters P and I only), as ``pid_step`` computes it; G_v the
+  linearized drag feedforward of the UAV's own velocity and h_vel the landing aim point's
+  lead, all obtained by differentiating the package's own functions (``errors``,
   ``drag_feedforward``) and the cue geometry (``relative_pose``), not retyped here.
 
 The loop transfer is broken at the plant input: L = -(dU_out / dU_in), so that the usual
@@ -50,7 +51,6 @@ from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control.flight_modes import platform_velocity
 from drake_landing.control.scheduled_pid import (
     PidSetup,
-    alpha_beta_gains,
     drag_feedforward,
     errors,
 )
@@ -329,50 +329,37 @@ def _evaluate(sys: control.StateSpace, omega: np.ndarray, chunk: int = 2000) -> 
 
 def controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities, axis: str
                   ) -> control.StateSpace:
-    """The ScheduledPid of one axis (one level, small signal) as a discrete state space with
-    inputs [position, own velocity, setpoint offset] and output the command (%). States:
-    the position samples the filter sees (one frame late), the previous error, the
-    integral, and the platform-velocity estimate. Built by applying the linear step below
-    to unit vectors, so that it reads like pid_update."""
+    """The ScheduledPid of one axis on the paper's chain (one level, small signal) as a
+    discrete state space with inputs [position, own velocity, setpoint offset] and output
+    the command (%). States: the position samples the filter sees (one frame late), the
+    previous measured error and the integral. Pitch and roll feed forward the drag of the
+    UAV's own velocity. Built by applying the linear step below to unit vectors, so that it
+    reads like pid_update."""
     T = scenario.outer_loop_period_s
     taps = filter_fir(scenario)[::-1]  # newest first
     n = len(taps)
-    tau = scenario.controller.velocity_filter_s
-    alpha, beta = (1.0, 0.0) if tau == 0 else alpha_beta_gains(T, tau)
-    complementary = axis in ("pitch", "roll")
-    lead = scenario.controller.latency_lead_s
-    sigma = sens.kappa_r  # pitch: d = v_p - own; roll: d = own - v_p
+    feedforward = sens.g_ff * sens.kappa_v if axis in ("pitch", "roll") else 0.0
 
     def step(x, w):
-        buffer, e_prev, integral, v_hat, a_hat, m_prev = x[:n], *x[n:n + 5]
+        buffer, m_prev, integral = x[:n], x[n], x[n + 1]
         pos, vel, r = w
         measured = sens.h_pos * taps @ buffer + sens.h_vel * vel
         e = measured + sens.s_r * r
-        rate = (e - e_prev) / T  # the PID's own difference (the paper's derivative)
-        measured_rate = (measured - m_prev) / T  # what the platform-velocity tracker sees
-        if complementary:
-            predicted = v_hat + a_hat * T
-            residual = sens.kappa_v * vel + sens.kappa_r * measured_rate - predicted
-            v_hat, a_hat = predicted + alpha * residual, a_hat + beta / T * residual
-            d = sigma * (v_hat - sens.kappa_v * vel) if tau > 0 else rate
-            # The error predicted over the frame's latency with that rate.
-            e_pid = e + lead * d if tau > 0 else e
-            integral = integral + gains.ki * T * e_pid
-            u = gains.kp * e_pid + integral + gains.kd * d + sens.g_ff * v_hat
-        else:
-            integral = integral + gains.ki * T * e
-            u = gains.kp * e + integral + gains.kd * rate
-        return np.r_[pos, buffer[:-1], e, integral, v_hat, a_hat, measured], u
+        # The derivative on the measurement: a moved setpoint is not platform motion.
+        rate = (measured - m_prev) / T
+        integral = integral + gains.ki * T * e
+        u = gains.kp * e + integral + gains.kd * rate + feedforward * vel
+        return np.r_[pos, buffer[:-1], measured, integral], u
 
-    size = n + 5
+    size = n + 2
     A, B = np.zeros((size, size)), np.zeros((size, 3))
     C, D = np.zeros((1, size)), np.zeros((1, 3))
     for i in range(size):
         A[:, i], C[0, i] = step(np.eye(size)[i], np.zeros(3))
     for j in range(3):
         B[:, j], D[0, j] = step(np.zeros(size), np.eye(3)[j])
-    # Drop states that do nothing here (the integral with ki = 0, the velocity estimate on
-    # yaw and throttle): left in, they would be closed-loop poles at z = 1 or 0.
+    # Drop states that do nothing here (the integral with ki = 0): left in, they would be
+    # closed-loop poles at z = 1 or 0.
     keep = _structural_states(A, np.abs(B).sum(axis=1), C)
     return control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, T)
 
@@ -428,19 +415,22 @@ def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
     x0[rs.DX], x0[rs.DY] = -u0[0], -u0[1]
     P = rs.initial_covariance()
     R = rs.measurement_noise(p, z0)
-    for _ in range(iterations):
-        _, H = rs.measure(p, x0, odometry[2])
-        S = H @ P @ H.T + R
-        K_v = np.linalg.solve(S, H @ P).T
-        P = (np.eye(rs.N) - K_v @ H) @ P
-        _, P = rs.propagate(p, x0, P, u0)
-        Ho = np.zeros((2, rs.N))
-        Ho[0, rs.UVX] = Ho[1, rs.UVY] = 1.0
-        So = Ho @ P @ Ho.T + np.eye(2) * p.odometry_velocity_sigma_mps ** 2
-        K_o = np.linalg.solve(So, Ho @ P).T
-        P = (np.eye(rs.N) - K_o @ Ho) @ P
+    # The filter's own Joseph-form updates at zero innovation: the short form (I - K H) P
+    # loses symmetry over hundreds of steps and its "steady state" wandered (an unstable
+    # loop at 8.5 m/s after 600 steps, a stable one after 1200).
     _, H = rs.measure(p, x0, odometry[2])
+    for _ in range(iterations):
+        _, P = rs.kalman_update(x0, P, np.zeros(4), H @ P @ H.T + R, H)
+        _, P = rs.propagate(p, x0, P, u0)
+        _, P = rs.odometry_update(p, x0, P, x0[[rs.UVX, rs.UVY]])
     K_v = np.linalg.solve(H @ P @ H.T + R, H @ P).T
+    # The odometry's gain on the covariance it meets: after a frame and a propagation.
+    _, P = rs.kalman_update(x0, P, np.zeros(4), H @ P @ H.T + R, H)
+    _, P = rs.propagate(p, x0, P, u0)
+    Ho = np.zeros((2, rs.N))
+    Ho[0, rs.UVX] = Ho[1, rs.UVY] = 1.0
+    K_o = np.linalg.solve(Ho @ P @ Ho.T + np.eye(2) * p.odometry_velocity_sigma_mps ** 2,
+                          Ho @ P).T
     F = _jacobian(lambda x: rs.propagate(p, x, np.eye(rs.N), u0)[0], x0)
     G_u = _jacobian(lambda u: rs.propagate(p, x0, np.eye(rs.N), u)[0], u0)
     du_do = _jacobian(lambda o: rs._input(p, np.r_[o, odometry[6]]), odometry[:6])

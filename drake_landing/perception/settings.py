@@ -118,10 +118,10 @@ class EstimatorConfig:
     """Cue pose estimator settings (drake_landing.perception: the detector, the pose solve
     and the filter)."""
 
-    # moving_average: the paper's chain (the window below, then the controller's own
-    # velocity tracker and disturbance observer); kalman: the relative-state Kalman filter
-    # on the UAV's odometry (drake_landing.estimation, the `kalman` section).
-    filter: str = "moving_average"
+    # kalman: the relative-state Kalman filter on the UAV's odometry
+    # (drake_landing.estimation, the `kalman` section); moving_average: the paper's chain,
+    # the window below feeding the PID directly.
+    filter: str = "kalman"
     filter_window: int = 10  # the paper's moving average, in frames (40 in its flights)
     band_fwd_m: float = 1.0  # outlier band around the window's prediction: forward
     band_side_m: float = 0.5  # outlier band: side

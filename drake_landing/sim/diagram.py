@@ -321,23 +321,25 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         if pid.HasOutputPort("platform_velocity"):
             builder.Connect(pid.GetOutputPort("platform_velocity"),
                             selector.platform_velocity_input_port())
+        motion_port = None
         if relative_state is not None:
             # The filter's estimate is predicted to now: no frame age to soften gains for.
             motion_port = relative_state.platform_motion_output_port()
-            if deck_filter is not None:
-                # On a deck, the filtered deck's motion: the controllers hold station on the
-                # ship's course, not on its surge and sway.
-                builder.Connect(motion_port, deck_filter.platform_motion_in_input_port())
-                motion_port = deck_filter.platform_motion_output_port()
-            for name, port in (("platform_motion", motion_port),
-                               ("disturbance_accel",
-                                relative_state.disturbance_accel_output_port())):
-                if pid.HasInputPort(name):
-                    builder.Connect(port, pid.GetInputPort(name))
+            if pid.HasInputPort("disturbance_accel"):
+                builder.Connect(relative_state.disturbance_accel_output_port(),
+                                pid.GetInputPort("disturbance_accel"))
             builder.Connect(relative_state.cue_prediction_output_port(),
                             selector.cue_prediction_input_port())
         elif pid.HasInputPort("frame_age"):
             builder.Connect(estimator.frame_age_output_port(), pid.GetInputPort("frame_age"))
+        if deck_filter is not None:
+            # On a deck, the filtered deck's motion (with the filter's turn rate, if any):
+            # the controllers hold station on the ship's course, not on its surge and sway.
+            if motion_port is not None:
+                builder.Connect(motion_port, deck_filter.platform_motion_in_input_port())
+            motion_port = deck_filter.platform_motion_output_port()
+        if motion_port is not None and pid.HasInputPort("platform_motion"):
+            builder.Connect(motion_port, pid.GetInputPort("platform_motion"))
         if pid.HasOutputPort("disturbance_tilt"):
             builder.Connect(pid.GetOutputPort("disturbance_tilt"),
                             selector.disturbance_tilt_input_port())
