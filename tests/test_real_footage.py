@@ -165,6 +165,99 @@ def test_calibrate_on_real_photographs_uses_every_view(tmp_path, capsys):
     assert np.all(std > 0)
 
 
+def test_estimate_on_real_photographs_gives_every_pose(tmp_path, capsys):
+    """OpenCV's 12 photographs (boards rolled past 45 deg and turned half round, one bent,
+    narrow print margins, other checkerboards on a screen beside): the 6-DoF solve gives a
+    pose in every one, each camera-to-board-centre distance within 0.5 % of solvePnP on
+    OpenCV's own corners with the same calibration (measured within 0.01 %). The
+    level-camera solve fits none of these hand-held views, and says so per frame and in
+    its error."""
+    calibration = tmp_path / "camera.yaml"
+    assert run_cli(calibrate_cli, [SAMPLE_PHOTOS, "--board", "9x6", "--square-mm", "25",
+                                   "--output", calibration], capsys)[0] == 0
+    # (--no-filter: twelve unrelated views, not a sequence to smooth)
+    board = ["--board", "9x6", "--square-mm", "25", "--calibration", calibration, "--quiet",
+             "--no-annotated", "--no-filter"]
+    code, _, _ = run_cli(estimate_cli, [SAMPLE_PHOTOS, *board, "--no-level-camera",
+                                        "--output", tmp_path / "free"], capsys)
+    assert code == 0
+    rows = read_rows(tmp_path / "free" / "poses.csv")
+    assert len(rows) == 12 and all(r["valid"] == "1" and r["reject_reason"] == ""
+                                   for r in rows)
+    calib = read_calibration(calibration)
+    obj = np.zeros((54, 3))
+    obj[:, :2] = np.mgrid[0:9, 0:6].T.reshape(-1, 2) * 0.025
+    for r in rows:
+        grey = cv2.imread(str(SAMPLE_PHOTOS / r["file"]), cv2.IMREAD_GRAYSCALE)
+        found, corners = cv2.findChessboardCorners(grey, (9, 6))
+        corners = cv2.cornerSubPix(grey, corners, (11, 11), (-1, -1), (
+            cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 0.001))
+        ok, rvec, tvec = cv2.solvePnP(obj, corners, calib.camera_matrix,
+                                      calib.distortion_coefficients)
+        centre = cv2.Rodrigues(rvec)[0] @ obj.mean(axis=0) + tvec.ravel()
+        ours = math.dist((0, 0, 0), (float(r["fwd"]), float(r["side"]), float(r["vert"])))
+        assert ours == pytest.approx(np.linalg.norm(centre), rel=0.005), r["file"]
+    code, _, err = run_cli(estimate_cli, [SAMPLE_PHOTOS, *board, "--output",
+                                          tmp_path / "level"], capsys)
+    assert code == 2 and "--no-level-camera" in err and len(err.strip().splitlines()) == 1
+    level = read_rows(tmp_path / "level" / "poses.csv")
+    assert {r["reject_reason"] for r in level} <= {"reprojection", "no_level_pose"}
+
+
+def test_the_board_is_read_by_its_colours_at_any_roll():
+    """A 10 x 7 board (its half turn swaps the colours) drawn rolled by 0-330 deg: the
+    corners come out in the board's own order at every roll, whatever order the detector
+    gave them in; a patch of it (a 3 x 3 of its inner corners) is refused as a larger
+    board, and the whole board is not."""
+    cols, rows, square = 9, 6, 30.0
+    for roll_deg in range(0, 360, 30):
+        roll = math.radians(roll_deg)
+        R = np.array([[math.cos(roll), -math.sin(roll)], [math.sin(roll), math.cos(roll)]])
+        grid = (np.array([(c, r) for r in range(rows) for c in range(cols)], float)
+                - [(cols - 1) / 2, (rows - 1) / 2]) * square
+        uv = grid @ R.T + [320, 240]
+        # The board: squares (i, j) from the top left, black where i + j is even.
+        image = np.full((480, 640), 235, np.uint8)
+        for j in range(rows + 1):
+            for i in range(cols + 1):
+                if (i + j) % 2 == 0:
+                    corners = (np.array([(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)],
+                                        float) - [(cols + 1) / 2, (rows + 1) / 2]) * square
+                    cv2.fillConvexPoly(image, np.round(corners @ R.T + [320, 240]).astype(
+                        np.int32), 20)
+        for reported in (uv, uv[::-1]):
+            ordered = corner_detection.order_grid(reported, (cols, rows), image)
+            np.testing.assert_allclose(ordered, uv, err_msg=f"roll {roll_deg} deg")
+        assert corner_detection.board_problem(image, uv, (cols, rows)) is None
+        patch = uv.reshape(rows, cols, 2)[1:4, 1:4].reshape(-1, 2)
+        assert corner_detection.board_problem(image, patch, (3, 3)) == "larger_board"
+
+
+@pytest.mark.parametrize("pattern", [(3, 3), (4, 4), (7, 5)])
+def test_no_wrong_grid_on_real_photographs(pattern):
+    """Searched for a board they do not show (the 9 x 6 board holds every smaller pattern,
+    the screen beside it shows other checkerboards), OpenCV's photographs give no grid, on
+    either ordering: the patches found are refused (measured: 3 as larger_board, 2 as not
+    planar, 1 without contrast for the cue's 3 x 3)."""
+    for f in sorted(SAMPLE_PHOTOS.glob("left*.jpg")):
+        grey = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE)
+        for level in (True, False):
+            params = corner_detection.DetectorParams(level_camera=level)
+            assert corner_detection.detect_corners(grey, None, params, pattern) is None, f.name
+
+
+def test_a_folded_or_bent_grid_is_not_a_board():
+    cols, rows = 4, 3
+    uv = np.array([(c, r) for r in range(rows) for c in range(cols)], float) * 20 + 100
+    assert corner_detection.grid_problem(uv, (cols, rows)) is None
+    swapped = uv.copy()
+    swapped[[0, 1]] = swapped[[1, 0]]
+    assert corner_detection.grid_problem(swapped, (cols, rows)) == "grid_folded"
+    bent = uv.copy()
+    bent[5] += (0, 8)  # 0.4 of a square off the plane's homography
+    assert corner_detection.grid_problem(bent, (cols, rows)) == "grid_not_planar"
+
+
 @pytest.fixture(scope="module")
 def wide_lens(tmp_path_factory):
     """(true calibration file, recovered calibration, folder) of the barrel lens."""
@@ -525,7 +618,8 @@ def test_estimate_bad_input(tmp_path, calib_file, capsys):
     for i in range(3):
         cv2.imwrite(str(frames / f"{i}.png"), np.full((720, 1280, 3), 128, np.uint8))
     expect_error(estimate_cli, [frames, *args], capsys,
-                 "no cue (checkerboard, 4x4 squares of 120 mm) found in any of the 3 frames")
+                 "no cue (checkerboard, 4x4 squares of 120 mm) found in any of the 3 frames: "
+                 "3 refused as not_found")
     expect_error(estimate_cli, [frames, "--calibration", tmp_path / "none.yaml", "--output",
                                 tmp_path / "o"], capsys, "calibration file not found")
     small = tmp_path / "small"

@@ -96,6 +96,11 @@ class Cue(abc.ABC):
         the last detection, for a search around it first; params: the detector's crop and
         scale settings (None: the defaults)."""
 
+    def why_not_found(self, frame: np.ndarray, params: DetectorParams | None = None) -> str:
+        """Why detect() finds no cue in this frame (a short snake_case reason for
+        ``poses.csv``); plug-ins that know more override it."""
+        return "not_found"
+
     @abc.abstractmethod
     def visuals(self) -> list[Visual]:
         """The shapes that draw the board on its frame Q."""

@@ -38,6 +38,16 @@ class CheckerboardCue(Cue):
         return corner_detection.detect_corners(
             grey, prior_box, params or corner_detection.DetectorParams(), self.pattern)
 
+    def why_not_found(self, grey, params=None):
+        """The most specific reason of the whole-frame search: a grid found but refused
+        (``grid_folded``, ``grid_spacing``, ``grid_not_planar``, ``no_contrast``,
+        ``larger_board``) before ``not_found``."""
+        reasons = []
+        corner_detection.detect_corners(grey, None, params or corner_detection.DetectorParams(),
+                                        self.pattern, reasons)
+        refused = [r for r in reasons if r != "not_found"]
+        return refused[-1] if refused else "not_found"
+
     def visuals(self) -> list[Visual]:
         panel = self.panel_size_m
         backing = backing_visual(panel)

@@ -9,8 +9,9 @@
    to right): the level gimballed camera makes image position unambiguous, whereas OpenCV's
    own order can flip for the 180-degree-symmetric board (:func:`order_grid` for a camera
    that rolls).
-3. :func:`has_cue_margin`: the white margin and the squares' colours around the corners
-   found, which a patch of another checkerboard fails.
+3. :func:`grid_problem` and :func:`board_problem`: the corners are a flat grid (judged in
+   the board's frame: any roll, any perspective) and a whole board: its squares alternate,
+   and it does not continue beyond its edge as a patch of a larger checkerboard would.
 """
 
 from __future__ import annotations
@@ -46,12 +47,15 @@ def order_corners(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np
     return np.concatenate(ordered)
 
 
-def order_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np.ndarray:
+def order_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN,
+               grey: np.ndarray | None = None) -> np.ndarray:
     """The detector's row-major grid (pattern = (cols, rows)) turned so that it reads as
-    order_corners does, rows from the top and each from the left, for a camera rolled by
-    less than 45 degrees: of the grid's symmetries (a half turn; for a square grid also the
-    quarter turns and transposes that keep its shape), the one whose row direction points
-    most to the image's right and column direction most down."""
+    order_corners does, rows from the top and each from the left: of the grid's symmetries
+    (a half turn; for a square grid also the quarter turns and transposes that keep its
+    shape), the one whose row direction points most to the image's right and column
+    direction most down. With the image (grey), first those that put a black square at the
+    board's top left: a board whose half turn swaps its colours (an odd number of squares
+    along one side, OpenCV's 10 x 7) then reads the same at any roll."""
     cols, rows = pattern
     g = np.asarray(corners, float).reshape(rows, cols, 2)
     candidates = [g, g[::-1, ::-1]]
@@ -70,19 +74,38 @@ def order_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np.nd
         handed = a[0] * d[1] - a[1] * d[0] > 0  # not mirrored
         return along[:, 0].mean() + down[:, 1].mean() + (10.0 if handed else 0.0)
 
+    if grey is not None:
+        contrast = [square_contrast(grey, c.reshape(-1, 2), pattern) for c in candidates]
+        if max(contrast) > 0 > min(contrast):
+            candidates = [c for c, k in zip(candidates, contrast) if k > 0]
     return max(candidates, key=score).reshape(-1, 2)
 
 
-def _looks_like_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> bool:
-    """Cheap shape check before PnP: rows of corners, rows separated vertically, columns
-    horizontally, and spacings of one scale (a wrong grid has none of these)."""
-    g = corners.reshape(pattern[1], pattern[0], 2)
-    dx = np.diff(g[:, :, 0], axis=1)
-    dy = np.diff(g[:, :, 1], axis=0)
-    if dx.min() <= 0 or dy.min() <= 0:
-        return False
-    spacing = np.concatenate([dx.ravel(), dy.ravel()])
-    return spacing.max() < 3.0 * spacing.min()
+def grid_problem(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> str | None:
+    """Why these ordered corners (pattern = (cols, rows), row-major) are not a view of a
+    flat grid, or None: judged in the board's own frame, so any roll and perspective pass.
+    Every cell must turn the same way (no fold), its sides be of one scale (within 3x), and
+    the homography of the grid explain every corner to within a quarter of a square (the
+    barrel lens of OpenCV's sample photographs bends a 9 x 6 grid by up to 0.11 of one; a
+    wrong grid by far more)."""
+    cols, rows = pattern
+    g = np.asarray(corners, float).reshape(rows, cols, 2)
+    a, b = g[:-1, 1:] - g[:-1, :-1], g[1:, :-1] - g[:-1, :-1]
+    turn = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    if not (np.all(turn > 0) or np.all(turn < 0)):
+        return "grid_folded"
+    spacing = np.concatenate([np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
+                              np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])
+    if spacing.min() <= 0 or spacing.max() > 3.0 * spacing.min():
+        return "grid_spacing"
+    board = np.array([(x, y) for y in range(rows) for x in range(cols)], np.float32)
+    H, _ = cv2.findHomography(board, g.reshape(-1, 2).astype(np.float32), 0)
+    if H is None:
+        return "grid_not_planar"
+    fit = cv2.perspectiveTransform(board.reshape(-1, 1, 2), H).reshape(-1, 2)
+    if np.linalg.norm(fit - g.reshape(-1, 2), axis=1).max() > 0.25 * np.median(spacing):
+        return "grid_not_planar"
+    return None
 
 
 def _refine(grey: np.ndarray, corners: np.ndarray, square_px: float) -> np.ndarray:
@@ -113,7 +136,8 @@ class DetectorParams:
     use_sb_fallback: bool = True
     # The gimbal keeps the camera level, so rows of corners stay near horizontal and image
     # position orders them (order_corners). False (a camera that rolls): the detector's own
-    # grid is kept and only turned to read from the top left (order_grid, |roll| < 45 deg).
+    # grid is kept and only turned to read from the top left (order_grid: by the board's
+    # colours at any roll where they tell its ends apart, else for |roll| < 45 deg).
     level_camera: bool = True
 
 
@@ -140,10 +164,12 @@ def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
 
 def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float] | None = None,
                    params: DetectorParams = DetectorParams(),
-                   pattern: tuple[int, int] = PATTERN) -> Detection | None:
+                   pattern: tuple[int, int] = PATTERN,
+                   reasons: list | None = None) -> Detection | None:
     """Finds and orders the inner corners (pattern = (cols, rows) of them: the cue's 3 x 3
     by default). prior_box = (u_min, v_min, u_max, v_max) of the previous detection's
-    corners: search a crop around it first."""
+    corners: search a crop around it first. reasons: if given, each failed search's reason
+    is appended ("not_found", or a :func:`grid_problem` / :func:`board_problem`)."""
     h, w = grey.shape
     attempts = []
     if prior_box is not None:
@@ -167,20 +193,37 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
     for name, (x0, y0, x1, y1), scale, use_sb in attempts:
         pts, how = _search(grey, x0, y0, x1, y1, scale, use_sb, pattern)
         if pts is None:
+            _note(reasons, "not_found")
             continue
-        order = order_corners if params.level_camera else order_grid
-        ordered = order(pts, pattern)
-        if not _looks_like_grid(ordered, pattern):
+        ordered = _ordered(grey, pts, pattern, params.level_camera)
+        problem = grid_problem(ordered, pattern)
+        if problem is None:
+            refined = _refine(grey, ordered, _square_px(ordered, pattern))
+            # (refined in the detector's row-major order, then ordered again)
+            refined = _ordered(grey, refined, pattern, params.level_camera)
+            problem = grid_problem(refined, pattern) or board_problem(grey, refined, pattern)
+        if problem is not None:
+            _note(reasons, problem)  # e.g. 3 x 3 corners of a larger checkerboard
             continue
-        refined = _refine(grey, ordered, _square_px(ordered, pattern))
-        if params.level_camera:
-            refined = order_corners(refined, pattern)
-        if not _looks_like_grid(refined, pattern):
-            continue
-        if not has_cue_margin(grey, refined, pattern):
-            continue  # 3 x 3 corners of some other checkerboard: not the cue
         return Detection(corners=refined, method=name if how == "cb" else name + "_sb")
     return None
+
+
+def _note(reasons: list | None, reason: str) -> None:
+    if reasons is not None:
+        reasons.append(reason)
+
+
+def _ordered(grey: np.ndarray, pts: np.ndarray, pattern: tuple[int, int],
+             level_camera: bool) -> np.ndarray:
+    """The fixed order: by image position for a level camera (order_corners), unless that
+    does not read as a grid (a rolled view), then the detector's grid turned by the board's
+    colours and position (order_grid)."""
+    if level_camera:
+        by_position = order_corners(pts, pattern)
+        if grid_problem(by_position, pattern) is None:
+            return by_position
+    return order_grid(pts, pattern, grey)
 
 
 # Board coordinates in squares, origin at the centre of the inner corners (which are at -1,
@@ -213,43 +256,109 @@ def board_samples(pattern: tuple[int, int]) -> tuple[np.ndarray, ...]:
     return grid, black, white, margin
 
 
-def has_cue_margin(grey: np.ndarray, corners: np.ndarray,
-                   pattern: tuple[int, int] = PATTERN) -> bool:
-    """Whether the 3 x 3 corners are the cue's: the squares around them alternate as the
-    4 x 4 board does and a white margin surrounds it, sampled through the homography of the
-    corners. A 3 x 3 patch of a larger checkerboard (the fault layer's distractor) has
-    squares where the cue has its margin. Samples outside the image are not judged; fewer
-    than 8 margin samples in view (the board at the image edge) pass."""
-    grid, black_samples, white_samples, margin_samples = board_samples(pattern)
+def _sample(grey: np.ndarray, corners: np.ndarray, pattern: tuple[int, int],
+            points: np.ndarray) -> np.ndarray:
+    """Grey levels (3 x 3 median) at board points (squares from the grid's centre) through
+    the homography of the corners; NaN outside the image or without a homography."""
+    grid = board_samples(pattern)[0]
     H, _ = cv2.findHomography(grid.astype(np.float32), corners.astype(np.float32))
     if H is None:
-        return False
+        return np.full(len(points), math.nan)
     h, w = grey.shape
+    uv = cv2.perspectiveTransform(np.asarray(points, np.float32).reshape(-1, 1, 2), H)
+    out = []
+    for u, v in uv.reshape(-1, 2):
+        x, y = int(round(u)), int(round(v))
+        if 1 <= x < w - 1 and 1 <= y < h - 1:
+            out.append(float(np.median(grey[y - 1:y + 2, x - 1:x + 2])))
+        else:
+            out.append(math.nan)
+    return np.array(out)
 
-    def values(points):
-        uv = cv2.perspectiveTransform(points.reshape(-1, 1, 2).astype(np.float32), H)
-        uv = uv.reshape(-1, 2)
-        out = []
-        for u, v in uv:
-            x, y = int(round(u)), int(round(v))
-            if 1 <= x < w - 1 and 1 <= y < h - 1:
-                out.append(float(np.median(grey[y - 1:y + 2, x - 1:x + 2])))
-            else:
-                out.append(math.nan)
-        return np.array(out)
 
-    black, white = values(black_samples), values(white_samples)
-    margin = values(margin_samples)
+def _inner_squares(pattern: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(black, white) centres of the squares the inner corners enclose on every side, in
+    squares from the grid's centre (the board's top-left square black): these are whole
+    on any board, however narrow its outer squares and margin."""
+    if tuple(pattern) == PATTERN:
+        return _BLACK_SAMPLES, _WHITE_SAMPLES  # the cue's 4 x 4, whole
+    cols, rows = pattern
+    centres = [(x + 0.5 - (cols - 1) / 2, y + 0.5 - (rows - 1) / 2, (x + y) % 2 == 0)
+               for y in range(rows - 1) for x in range(cols - 1)]
+    return (np.array([(x, y) for x, y, b in centres if b]),
+            np.array([(x, y) for x, y, b in centres if not b]))
+
+
+def square_contrast(grey: np.ndarray, corners: np.ndarray,
+                    pattern: tuple[int, int] = PATTERN) -> float:
+    """Median grey of the board's white squares less that of its black ones, with the
+    corners' order putting a black square at the top left (negative: that order sees the
+    board's colours swapped; NaN: too few squares in view)."""
+    black_points, white_points = _inner_squares(pattern)
+    black = _sample(grey, corners, pattern, black_points)
+    white = _sample(grey, corners, pattern, white_points)
     black, white = black[np.isfinite(black)], white[np.isfinite(white)]
-    seen = margin[np.isfinite(margin)]
-    if len(black) < 4 or len(white) < 4:
-        return False
-    threshold = 0.5 * (np.median(black) + np.median(white))
-    if np.median(white) - np.median(black) < 20:  # no contrast to judge by
-        return False
-    if len(seen) < 8:
-        return True
-    return bool(np.all(seen > threshold))
+    if len(black) < 2 or len(white) < 2:
+        return math.nan
+    return float(np.median(white) - np.median(black))
+
+
+def _ring_sides(pattern: tuple[int, int]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per side of the board, (centres, black?) of the squares one beyond its outer ones
+    where a larger checkerboard would continue (squares from the grid's centre)."""
+    cols, rows = pattern  # inner corners; the squares' centres lie at -cols/2 .. cols/2
+    half_x, half_y = cols / 2, rows / 2
+    xs = np.arange(cols + 1) - half_x  # the board's square columns' centres
+    ys = np.arange(rows + 1) - half_y
+    sides = []
+    for y, j in ((-half_y - 1, -1), (half_y + 1, rows + 1)):
+        sides.append((np.array([(x, y) for x in xs]),
+                      np.array([(i + j) % 2 == 0 for i in range(cols + 1)])))
+    for x, i in ((-half_x - 1, -1), (half_x + 1, cols + 1)):
+        sides.append((np.array([(x, y) for y in ys]),
+                      np.array([(i + j) % 2 == 0 for j in range(rows + 1)])))
+    return sides
+
+
+def board_problem(grey: np.ndarray, corners: np.ndarray,
+                  pattern: tuple[int, int] = PATTERN) -> str | None:
+    """Why the ordered corners are not a whole board of this pattern, or None. The squares
+    they enclose must alternate black and white with contrast ("no_contrast"), each of one
+    colour across its middle ("mixed_squares"), and no side
+    may continue the checker pattern one square beyond the board ("larger_board": a patch
+    of a larger checkerboard, the fault layer's distractor). The margin itself is not
+    required: real boards are printed with narrow ones, and beyond lies anything."""
+    contrast = square_contrast(grey, corners, pattern)
+    if not contrast >= 20:  # (NaN: too few squares in view to judge)
+        return "no_contrast"
+    # Each enclosed square is one colour across its middle half: a grid that skips a line
+    # (a detector's wrong 3 x 3 on a larger board) has two colours in some of its cells.
+    black_points, white_points = _inner_squares(pattern)
+    centres = np.concatenate([black_points, white_points])
+    is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
+    middle = (np.median(_sample(grey, corners, pattern, white_points))
+              + np.median(_sample(grey, corners, pattern, black_points))) / 2
+    wrong = 0
+    for d in ((-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)):
+        values = _sample(grey, corners, pattern, centres + d)
+        seen = np.isfinite(values)
+        wrong += int(np.sum(seen & ((values < middle) != is_black)))
+    if wrong > 0.1 * 4 * len(centres):
+        return "mixed_squares"
+    for points, black in _ring_sides(pattern):
+        values = _sample(grey, corners, pattern, points)
+        seen = np.isfinite(values)
+        dark, light = values[seen & black], values[seen & ~black]
+        if len(dark) >= 2 and len(light) >= 2 \
+                and np.median(light) - np.median(dark) > 0.5 * contrast:
+            return "larger_board"
+    return None
+
+
+def has_cue_margin(grey: np.ndarray, corners: np.ndarray,
+                   pattern: tuple[int, int] = PATTERN) -> bool:
+    """Whether the corners are a whole board of the pattern (:func:`board_problem`)."""
+    return board_problem(grey, corners, pattern) is None
 
 
 def corner_box(corners: np.ndarray) -> tuple[float, float, float, float]:

@@ -112,6 +112,25 @@ def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
     return pose, corners, np.asarray(points, float)
 
 
+def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
+    """Why a frame searched whole gives no pose: the detector's reason (the plug-in's
+    ``why_not_found``) or the pose solve's (:func:`drake_landing.perception.pose.
+    estimate_pose`), e.g. ``not_found``, ``larger_board``, ``reprojection``; "" if it gives
+    one."""
+    detection = setup.cue.detect(grey, None, setup.detector)
+    if detection is None:
+        return setup.cue.why_not_found(grey, setup.detector)
+    points = detection.corners
+    seen = np.all(np.isfinite(points), axis=1)
+    if seen.sum() < setup.cue.min_points:
+        return "too_few_points"
+    ideal = camera_model.undistort_points(points[seen], setup.K, setup.distortion)
+    reasons = []
+    pose = pnp.estimate_pose(setup.K, setup.corners_Q[seen], ideal, setup.pose,
+                             reasons=reasons)
+    return "" if pose is not None else (reasons[-1] if reasons else "pnp_failed")
+
+
 class CuePoseEstimator(LeafSystem):
     """Detects the cue, solves its pose and filters it, every ``period_s``.
 

@@ -31,13 +31,36 @@ from drake_landing.perception.calibration import (
     read_calibration,
 )
 from drake_landing.perception.cue_pose import I
-from drake_landing.perception.cue_pose_estimator import CuePoseEstimator, EstimatorSetup
+from drake_landing.perception.cue_pose_estimator import (
+    CuePoseEstimator,
+    EstimatorSetup,
+    reject_reason,
+)
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
 
 POSE_COLUMNS = ("frame", "file", "t", "valid", "fwd", "side", "vert", "yaw",
-                "reprojection_error_px", "roll", "pitch", "points")
+                "reprojection_error_px", "roll", "pitch", "points", "reject_reason")
+# What to try when most frames are refused for a reason (the "no cue" error's advice).
+ADVICE = {
+    "not_found": "check --board (inner corners, cols x rows) and --square-mm",
+    "larger_board": "the grid found continues past its edge: give --board the whole "
+                    "board's inner corners",
+    "no_level_pose": "the camera is not level: try --no-level-camera",
+    "reprojection": "the corners do not fit a pose: try --no-level-camera if the camera "
+                    "is not level, else check that --calibration is this camera's",
+    "behind_camera": "check that --calibration is this camera's",
+    "pnp_failed": "check that --calibration is this camera's",
+    "yaw_limit": "the board is seen almost edge-on",
+    "no_contrast": "the board is too dark or washed out",
+    "grid_folded": "check --board", "grid_spacing": "check --board",
+    "mixed_squares": "check --board",
+    "grid_not_planar": "the lens bends the grid: calibrate it (python -m "
+                       "drake_landing.calibrate)",
+    "filter_outlier": "try --no-filter",
+    "unreadable": "the images cannot be decoded",
+}
 VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg", ".wmv")
 
 
@@ -139,17 +162,30 @@ class OfflineEstimator:
 
 
 def pose_row(k: int, name: str, t: float, pose: np.ndarray, attitude: np.ndarray,
-             level_camera: bool, fresh: bool) -> list:
-    """One poses.csv row (POSE_COLUMNS); empty pose fields unless this frame gave a pose."""
+             level_camera: bool, fresh: bool, reason: str = "") -> list:
+    """One poses.csv row (POSE_COLUMNS); empty pose fields unless this frame gave a pose,
+    and then reason (``reject_reason``) says why not."""
     valid = fresh and pose[I["valid"]] > 0.5
     row = [k, name, f"{t:.4f}", int(valid)]
     if not valid:
-        return row + [""] * (len(POSE_COLUMNS) - len(row))
+        return row + [""] * (len(POSE_COLUMNS) - len(row) - 1) + [reason]
     row += [f"{pose[I[c]]:.5f}" for c in ("fwd", "side", "vert", "yaw")]
     row.append(f"{pose[I['reprojection_error_px']]:.4f}")
     row += ["", ""] if level_camera else [f"{attitude[0]:.5f}", f"{attitude[1]:.5f}"]
     row.append(int(pose[I["corner_count"]]))
+    row.append("")
     return row
+
+
+def frame_reason(setup: EstimatorSetup, bgr: np.ndarray, raw: np.ndarray) -> str:
+    """Why a frame has no pose in poses.csv: the raw measurement's reason
+    (:func:`reject_reason`), or ``filter_outlier`` when the frame gave one the filter did
+    not pass."""
+    if raw[I["valid"]] > 0.5:
+        return "filter_outlier"
+    frame = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB) if setup.cue.image == "rgb" \
+        else cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
+    return reject_reason(setup, frame) or "filter_outlier"
 
 
 def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np.ndarray,
@@ -215,6 +251,7 @@ def estimate_footage(input_path: Path, calibration: Path, output_dir: Path, scen
     progress = tqdm(total=footage.count or None, desc="frames", unit="frame", disable=quiet,
                     file=sys.stderr, leave=False)
     n = n_valid = 0
+    reasons = []
     csv_path = output_dir / "poses.csv"
     try:
         with csv_path.open("w", newline="") as f:
@@ -226,11 +263,16 @@ def estimate_footage(input_path: Path, calibration: Path, output_dir: Path, scen
                 n += 1
                 if bgr is None:  # an image that cannot be decoded: no measurement
                     rows.writerow(pose_row(k, name, t, np.zeros(len(I)), np.zeros(2), level,
-                                           False))
+                                           False, "unreadable"))
+                    reasons.append("unreadable")
                     continue
                 pose, raw, points, attitude = offline.step(bgr)
                 shown = pose if filtered else raw
-                rows.writerow(pose_row(k, name, t, shown, attitude, level, True))
+                reason = ""
+                if shown[I["valid"]] < 0.5:
+                    reason = frame_reason(offline.setup, bgr, raw)
+                    reasons.append(reason)
+                rows.writerow(pose_row(k, name, t, shown, attitude, level, True, reason))
                 n_valid += int(shown[I["valid"]] > 0.5)
                 if annotate_frames:
                     image = annotate(bgr, shown, points, attitude, offline.setup, t, level)
@@ -249,10 +291,11 @@ def estimate_footage(input_path: Path, calibration: Path, output_dir: Path, scen
         progress.close()
     if n_valid == 0:
         cue = scenario.cue
+        common = max(set(reasons), key=reasons.count) if reasons else "not_found"
         raise EstimateError(f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "
-                            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames "
-                            f"(poses.csv written, every frame invalid; check --board and "
-                            "--square-mm)")
+                            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames: "
+                            f"{reasons.count(common)} refused as {common} (poses.csv "
+                            f"reject_reason); {ADVICE.get(common, 'check --board')}")
     annotated = None
     if annotate_frames:
         annotated = str(output_dir / ("annotated.mp4" if footage.is_video else "annotated"))

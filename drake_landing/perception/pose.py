@@ -213,11 +213,19 @@ class PoseParams:
 
 def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                   params: PoseParams = PoseParams(),
-                  yaw_prior: tuple[float, float] | None = None) -> CuePose | None:
+                  yaw_prior: tuple[float, float] | None = None,
+                  reasons: list | None = None) -> CuePose | None:
     """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
-    yaw_prior = (yaw, standard deviation) in rad, from a tracker: MAP level-camera solve."""
-    if len(uv) < 4 or np.any(~np.isfinite(uv)):
+    yaw_prior = (yaw, standard deviation) in rad, from a tracker: MAP level-camera solve.
+    reasons: if given, why a pose was rejected is appended ("too_few_points",
+    "pnp_failed", "no_level_pose", "reprojection", "behind_camera", "yaw_limit")."""
+    def reject(reason):
+        if reasons is not None:
+            reasons.append(reason)
         return None
+
+    if len(uv) < 4 or np.any(~np.isfinite(uv)):
+        return reject("too_few_points")
     obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
     img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
     ok, rvec, tvec, inliers = cv2.solvePnPRansac(
@@ -232,13 +240,13 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
         if not ok or not (np.all(np.isfinite(rvec)) and np.all(np.isfinite(tvec))):
             ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, flags=cv2.SOLVEPNP_ITERATIVE)
         if not ok:
-            return None
+            return reject("pnp_failed")
     # Refine on every corner: a grid from the detector is all right or all wrong, and the
     # reprojection check below is what rejects a wrong one.
     ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, rvec, tvec, useExtrinsicGuess=True,
                                   flags=cv2.SOLVEPNP_ITERATIVE)
     if not ok:
-        return None
+        return reject("pnp_failed")
     R_CQ, _ = cv2.Rodrigues(rvec)
     yaw6 = yaw_of(R_CQ.T)
     roll = pitch = 0.0
@@ -255,18 +263,30 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
         if yaw_prior is not None:
             prior = (yaw_prior[0], params.corner_noise_px / yaw_prior[1])
         seeds = [yaw6, -yaw6, 0.0] + ([yaw_prior[0]] if yaw_prior is not None else [])
-        yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, seeds, prior)
+        try:
+            yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, seeds, prior)
+        except ValueError:  # no level pose puts the cue in front: a rolled or tilted view
+            return reject("no_level_pose")
         R_fit = rot_y(yaw).T
         p_QC = -rot_y(yaw) @ t_fit
     errors = np.linalg.norm(project(K, R_fit, t_fit, p_Q) - uv, axis=1)
     rms = float(np.sqrt(np.mean(errors**2)))
-    if errors.max() > 2 * params.max_reprojection_error_px:
-        return None
+    # One corner far off the fit is a wrong corner, not noise: refused beyond twice the RMS
+    # limit or a quarter of a square, whichever is larger (a real board printed on paper
+    # bends: OpenCV's left02 misses its own best pose by 4.9 px at 34 px a square).
+    gaps = np.linalg.norm(uv[:, None, :] - uv[None, :, :], axis=2)
+    np.fill_diagonal(gaps, np.inf)
+    square_px = float(np.median(gaps.min(axis=1)))
+    if errors.max() > max(2 * params.max_reprojection_error_px, 0.25 * square_px):
+        return reject("reprojection")
     pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))
     pose.roll, pose.pitch = roll, pitch
     if not np.all(np.isfinite(pose.as_array())) or not math.isfinite(rms + roll + pitch):
-        return None  # never a NaN or Inf pose, whatever the corners were
-    if not (pose.fwd > 0 and abs(pose.yaw) < params.max_abs_yaw_rad
-            and pose.reprojection_error_px <= params.max_reprojection_error_px):
-        return None
+        return reject("pnp_failed")  # never a NaN or Inf pose, whatever the corners were
+    if pose.reprojection_error_px > params.max_reprojection_error_px:
+        return reject("reprojection")
+    if not pose.fwd > 0:
+        return reject("behind_camera")
+    if not abs(pose.yaw) < params.max_abs_yaw_rad:
+        return reject("yaw_limit")
     return pose
