@@ -129,12 +129,13 @@ def test_the_filter_linearization_is_a_steady_state():
 
 
 def test_paper_derivative_matches_the_old_structure():
-    """velocity_filter_s = 0 is the paper's derivative of the vision error: its loop is the
-    PID times filter times latency times plant, built independently here from tf blocks."""
+    """The paper's chain without the drag feedforward is the paper's derivative of the
+    vision error: its loop is the PID times filter times latency times plant, built
+    independently here from tf blocks."""
     import dataclasses
     s = paper_chain()
     s = dataclasses.replace(s, controller=dataclasses.replace(
-        s.controller, velocity_filter_s=0.0, drag_feedforward_fraction=0.0))
+        s.controller, drag_feedforward_fraction=0.0))
     model = la.loop_model(s, "pitch", 2, 0.0)
     T = s.outer_loop_period_s
     plant = la.plant_channel(la.linearize_uav(s, 0.0), "pitch", T)

@@ -19,8 +19,8 @@ turns it, which the relative quantities do not feel):
   process);
 - ``uav_vx, uav_vy`` (m/s): the UAV's velocity, driven by the acceleration its attitude
   and drag give (:func:`model_acceleration`) plus ``dist_x, dist_y`` (m/s^2, a random walk:
-  the wind's push), and measured by the odometry every tick: this is what the PID's
-  disturbance observer did, in the same filter.
+  the wind's push), and measured by the odometry every tick: the wind's estimate, in the
+  same filter as the platform's.
 
 A camera frame measures ``[fwd, side, vert, yaw]`` (:mod:`drake_landing.perception.cue_pose`)
 from the camera at the UAV's position and heading at its capture. Its noise is modelled in
