@@ -246,6 +246,22 @@ def test_no_wrong_grid_on_real_photographs(pattern):
             assert corner_detection.detect_corners(grey, None, params, pattern) is None, f.name
 
 
+def test_a_board_half_out_of_the_image_is_still_a_board():
+    """The cue's 4 x 4 board close up, its outer squares beyond the image's left and top
+    edges (the squares not seen are not judged: a NaN there once refused 19 frames of a
+    rendered landing as mixed_squares)."""
+    square = 160.0
+    grid = np.array([(c, r) for r in range(3) for c in range(3)], float) * square + [85, 66]
+    image = np.full((480, 640), 198, np.uint8)
+    for j in range(4):
+        for i in range(4):
+            if (i + j) % 2 == 0:
+                x0, y0 = 85 + (i - 1) * square, 66 + (j - 1) * square
+                cv2.rectangle(image, (round(x0), round(y0)),
+                              (round(x0 + square) - 1, round(y0 + square) - 1), 0, cv2.FILLED)
+    assert corner_detection.board_problem(image, grid) is None
+
+
 def test_a_folded_or_bent_grid_is_not_a_board():
     cols, rows = 4, 3
     uv = np.array([(c, r) for r in range(rows) for c in range(cols)], float) * 20 + 100

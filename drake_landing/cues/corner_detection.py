@@ -336,8 +336,9 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
     black_points, white_points = _inner_squares(pattern)
     centres = np.concatenate([black_points, white_points])
     is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
-    middle = (np.median(_sample(grey, corners, pattern, white_points))
-              + np.median(_sample(grey, corners, pattern, black_points))) / 2
+    # (squares beyond the image's edge are not judged)
+    middle = (np.nanmedian(_sample(grey, corners, pattern, white_points))
+              + np.nanmedian(_sample(grey, corners, pattern, black_points))) / 2
     wrong = 0
     for d in ((-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)):
         values = _sample(grey, corners, pattern, centres + d)
