@@ -16,7 +16,7 @@ from drake_landing.common.settings import (
 # closed_loop: the estimator, flight modes and PID fly the UAV; script: the open-loop
 # `commands` (for identification and tests of the plant).
 CONTROL_KINDS = ("closed_loop", "script")
-# Keys of the removed velocity tracker and disturbance observer (accepted, ignored).
+# Keys the controller no longer reads (accepted with a warning, ignored).
 REMOVED_KEYS = ("velocity_filter_s", "disturbance_filter_s", "latency_lead_s")
 
 
@@ -63,9 +63,9 @@ class ControllerConfig:
     # estimate), times this fraction, so that flying alongside a moving platform needs no
     # integral windup. 0: the paper's pure PID.
     drag_feedforward_fraction: float = 0.9
-    # Removed: the PID's own platform-velocity tracker and disturbance observer (the
-    # relative-state estimator, estimator.filter: kalman, estimates both). Still accepted,
-    # with a warning that they are ignored, so old scenario files load.
+    # Not used (the PID estimates neither the platform's velocity nor the wind: the
+    # relative-state estimator, estimator.filter: kalman, does); accepted with a warning
+    # that they are ignored, so that older scenario files load.
     velocity_filter_s: float | None = None
     disturbance_filter_s: float | None = None  # ... the observer's (ignored too)
     # Beyond the paper, for a moving deck: hold station relative to the cue's mean place
@@ -82,7 +82,7 @@ class ControllerConfig:
     # and throttle act with their gains times 1 / (1 + a / latency_scale_s): the crossover
     # comes down with the delay, keeping the phase margin. 0: off.
     latency_scale_s: float = 0.2
-    # Removed with the tracker (the relative-state estimate is predicted to now): ignored.
+    # Not used either (the relative-state estimate is predicted to now): ignored.
     latency_lead_s: float | None = None
     # Beyond the paper: a closing-speed reference for pitch and roll far from the setpoint,
     # min(approach_speed_mps, approach_gain_per_s * (|error| - approach_start_m)), added to
