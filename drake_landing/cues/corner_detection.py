@@ -333,6 +333,10 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
         return "no_contrast"
     # Each enclosed square is one colour across its middle half: a grid that skips a line
     # (a detector's wrong 3 x 3 on a larger board) has two colours in some of its cells.
+    # Not judged on squares under MIN_JUDGED_SQUARE_PX, where the 3 x 3 pixel samples a
+    # quarter of a square from the middle reach the blur of its edges (the cue at 25 m).
+    if _square_px(corners, pattern) < MIN_JUDGED_SQUARE_PX:
+        return _ring_problem(grey, corners, pattern, contrast)
     black_points, white_points = _inner_squares(pattern)
     centres = np.concatenate([black_points, white_points])
     is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
@@ -346,6 +350,15 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
         wrong += int(np.sum(seen & ((values < middle) != is_black)))
     if wrong > 0.1 * 4 * len(centres):
         return "mixed_squares"
+    return _ring_problem(grey, corners, pattern, contrast)
+
+
+MIN_JUDGED_SQUARE_PX = 8.0
+
+
+def _ring_problem(grey: np.ndarray, corners: np.ndarray, pattern: tuple[int, int],
+                  contrast: float) -> str | None:
+    """"larger_board" if a side of the board continues the checker pattern, else None."""
     for points, black in _ring_sides(pattern):
         values = _sample(grey, corners, pattern, points)
         seen = np.isfinite(values)
