@@ -326,8 +326,9 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
     they enclose must alternate black and white with contrast ("no_contrast"), each of one
     colour across its middle ("mixed_squares"), and no side
     may continue the checker pattern one square beyond the board ("larger_board": a patch
-    of a larger checkerboard, the fault layer's distractor). The margin itself is not
-    required: real boards are printed with narrow ones, and beyond lies anything."""
+    of a larger checkerboard, the fault layer's distractor). A margin is required only of
+    the cue's own 4 x 4 board, whose design has one ("no_margin"): other boards are printed
+    with narrow ones, and beyond lies anything."""
     contrast = square_contrast(grey, corners, pattern)
     if not contrast >= 20:  # (NaN: too few squares in view to judge)
         return "no_contrast"
@@ -336,7 +337,7 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
     # Not judged on squares under MIN_JUDGED_SQUARE_PX, where the 3 x 3 pixel samples a
     # quarter of a square from the middle reach the blur of its edges (the cue at 25 m).
     if _square_px(corners, pattern) < MIN_JUDGED_SQUARE_PX:
-        return _ring_problem(grey, corners, pattern, contrast)
+        return _whole_board_problem(grey, corners, pattern, contrast)
     black_points, white_points = _inner_squares(pattern)
     centres = np.concatenate([black_points, white_points])
     is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
@@ -350,7 +351,15 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
         wrong += int(np.sum(seen & ((values < middle) != is_black)))
     if wrong > 0.1 * 4 * len(centres):
         return "mixed_squares"
-    return _ring_problem(grey, corners, pattern, contrast)
+    return _whole_board_problem(grey, corners, pattern, contrast)
+
+
+def _whole_board_problem(grey, corners, pattern, contrast) -> str | None:
+    """The ring check, and for the cue's own board its white margin as well."""
+    ring = _ring_problem(grey, corners, pattern, contrast)
+    if ring is not None or tuple(pattern) != PATTERN:
+        return ring
+    return margin_problem(grey, corners)
 
 
 MIN_JUDGED_SQUARE_PX = 8.0
@@ -367,6 +376,20 @@ def _ring_problem(grey: np.ndarray, corners: np.ndarray, pattern: tuple[int, int
                 and np.median(light) - np.median(dark) > 0.5 * contrast:
             return "larger_board"
     return None
+
+
+def margin_problem(grey: np.ndarray, corners: np.ndarray) -> str | None:
+    """"no_margin" if the cue's own white margin (part of its design: one square wide round
+    the 4 x 4 board) is not white where it is in view, else None. Samples outside the image
+    are not judged; fewer than 8 in view pass (the board at the image's edge)."""
+    margin = _sample(grey, corners, PATTERN, _MARGIN_SAMPLES)
+    seen = margin[np.isfinite(margin)]
+    if len(seen) < 8:
+        return None
+    black = _sample(grey, corners, PATTERN, _BLACK_SAMPLES)
+    white = _sample(grey, corners, PATTERN, _WHITE_SAMPLES)
+    threshold = 0.5 * (np.nanmedian(black) + np.nanmedian(white))
+    return None if np.all(seen > threshold) else "no_margin"
 
 
 def has_cue_margin(grey: np.ndarray, corners: np.ndarray,

@@ -55,7 +55,7 @@ ADVICE = {
     "yaw_limit": "the board is seen almost edge-on",
     "no_contrast": "the board is too dark or washed out",
     "grid_folded": "check --board", "grid_spacing": "check --board",
-    "mixed_squares": "check --board",
+    "mixed_squares": "check --board", "no_margin": "the cue needs its white margin",
     "grid_not_planar": "the lens bends the grid: calibrate it (python -m "
                        "drake_landing.calibrate)",
     "filter_outlier": "try --no-filter",
