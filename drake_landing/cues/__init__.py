@@ -4,7 +4,7 @@ sizes, picked by ``cue.kind`` with :func:`make_cue`.
 
 - ``checkerboard``: the paper's checkerboard of any size; its corners are found by
   ``corner_detection`` (OpenCV's chessboard detector, crop tracking, fixed order, the
-  margin check against other boards).
+  whole-board checks against other boards and wrong grids).
 - ``aruco_board``: 2 x 2 ArUco markers; ``green_bar``: the paper's first cue.
 - ``model``: the board's geometry in the platform frame, its texture, the relative pose.
 - ``settings``: ``cue`` (:class:`CueConfig`).

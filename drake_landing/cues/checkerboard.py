@@ -16,8 +16,9 @@ class CheckerboardCue(Cue):
     """The paper's cue: cue.rows x cue.cols squares (4 x 4) of cue.square_m with a
     one-square white margin, its (rows - 1) x (cols - 1) inner corners found by OpenCV's
     chessboard detector with sub-pixel refinement, tracked in a crop, in a fixed order,
-    other checkerboards rejected by the margin check. The 4 x 4 board is the textured model
-    in models/; other sizes are drawn square by square."""
+    other checkerboards rejected by the whole-board checks (corner_detection.board_problem).
+    The 4 x 4 board is the textured model in models/; other sizes are drawn square by
+    square."""
 
     kind = "checkerboard"
 
