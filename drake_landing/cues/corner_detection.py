@@ -256,24 +256,34 @@ def board_samples(pattern: tuple[int, int]) -> tuple[np.ndarray, ...]:
     return grid, black, white, margin
 
 
-def _sample(grey: np.ndarray, corners: np.ndarray, pattern: tuple[int, int],
-            points: np.ndarray) -> np.ndarray:
-    """Grey levels (3 x 3 median) at board points (squares from the grid's centre) through
-    the homography of the corners; NaN outside the image or without a homography."""
-    grid = board_samples(pattern)[0]
-    H, _ = cv2.findHomography(grid.astype(np.float32), corners.astype(np.float32))
-    if H is None:
-        return np.full(len(points), math.nan)
-    h, w = grey.shape
-    uv = cv2.perspectiveTransform(np.asarray(points, np.float32).reshape(-1, 1, 2), H)
-    out = []
-    for u, v in uv.reshape(-1, 2):
-        x, y = int(round(u)), int(round(v))
-        if 1 <= x < w - 1 and 1 <= y < h - 1:
-            out.append(float(np.median(grey[y - 1:y + 2, x - 1:x + 2])))
-        else:
-            out.append(math.nan)
-    return np.array(out)
+class _BoardView:
+    """The image seen through the homography of one set of corners (computed once for all
+    the samples a check takes)."""
+
+    def __init__(self, grey: np.ndarray, corners: np.ndarray, pattern: tuple[int, int]):
+        grid = board_samples(pattern)[0]
+        self.H, _ = cv2.findHomography(grid.astype(np.float32),
+                                       np.asarray(corners, np.float32))
+        self.grey = grey
+
+    def sample(self, points: np.ndarray) -> np.ndarray:
+        """Grey levels (3 x 3 median) at board points (squares from the grid's centre); NaN
+        outside the image or without a homography."""
+        if self.H is None:
+            return np.full(len(points), math.nan)
+        h, w = self.grey.shape
+        uv = cv2.perspectiveTransform(np.asarray(points, np.float32).reshape(-1, 1, 2),
+                                      self.H).reshape(-1, 2)
+        out = np.full(len(uv), math.nan)
+        x, y = np.rint(uv[:, 0]), np.rint(uv[:, 1])
+        inside = (x >= 1) & (x < w - 1) & (y >= 1) & (y < h - 1)
+        if inside.any():
+            xi, yi = x[inside].astype(int), y[inside].astype(int)
+            d = np.arange(-1, 2)
+            patches = self.grey[(yi[:, None, None] + d[None, :, None]),
+                                (xi[:, None, None] + d[None, None, :])]
+            out[inside] = np.median(patches.reshape(len(xi), 9), axis=1)
+        return out
 
 
 def _inner_squares(pattern: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
@@ -289,18 +299,21 @@ def _inner_squares(pattern: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
             np.array([(x, y) for x, y, b in centres if not b]))
 
 
+def _contrast(black: np.ndarray, white: np.ndarray) -> float:
+    black, white = black[np.isfinite(black)], white[np.isfinite(white)]
+    if len(black) < 2 or len(white) < 2:
+        return math.nan
+    return float(np.median(white) - np.median(black))
+
+
 def square_contrast(grey: np.ndarray, corners: np.ndarray,
                     pattern: tuple[int, int] = PATTERN) -> float:
     """Median grey of the board's white squares less that of its black ones, with the
     corners' order putting a black square at the top left (negative: that order sees the
     board's colours swapped; NaN: too few squares in view)."""
+    view = _BoardView(grey, corners, pattern)
     black_points, white_points = _inner_squares(pattern)
-    black = _sample(grey, corners, pattern, black_points)
-    white = _sample(grey, corners, pattern, white_points)
-    black, white = black[np.isfinite(black)], white[np.isfinite(white)]
-    if len(black) < 2 or len(white) < 2:
-        return math.nan
-    return float(np.median(white) - np.median(black))
+    return _contrast(view.sample(black_points), view.sample(white_points))
 
 
 def _ring_sides(pattern: tuple[int, int]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -320,76 +333,54 @@ def _ring_sides(pattern: tuple[int, int]) -> list[tuple[np.ndarray, np.ndarray]]
     return sides
 
 
+# Squares smaller than this (px) are not judged for one colour across their middle: the
+# 3 x 3 pixel samples a quarter of a square from the middle reach the blur of its edges
+# (the cue at 25 m).
+MIN_JUDGED_SQUARE_PX = 8.0
+
+
 def board_problem(grey: np.ndarray, corners: np.ndarray,
                   pattern: tuple[int, int] = PATTERN) -> str | None:
     """Why the ordered corners are not a whole board of this pattern, or None. The squares
     they enclose must alternate black and white with contrast ("no_contrast"), each of one
-    colour across its middle ("mixed_squares"), and no side
-    may continue the checker pattern one square beyond the board ("larger_board": a patch
-    of a larger checkerboard, the fault layer's distractor). A margin is required only of
-    the cue's own 4 x 4 board, whose design has one ("no_margin"): other boards are printed
-    with narrow ones, and beyond lies anything."""
-    contrast = square_contrast(grey, corners, pattern)
+    colour across its middle ("mixed_squares"), and no side may continue the checker
+    pattern one square beyond the board ("larger_board": a patch of a larger checkerboard,
+    the fault layer's distractor). A white margin is required only of the cue's own 4 x 4
+    board, whose design has one ("no_margin"): other boards are printed with narrow ones,
+    and beyond lies anything. Samples beyond the image's edge are not judged."""
+    view = _BoardView(grey, corners, pattern)
+    black_points, white_points = _inner_squares(pattern)
+    black, white = view.sample(black_points), view.sample(white_points)
+    contrast = _contrast(black, white)
     if not contrast >= 20:  # (NaN: too few squares in view to judge)
         return "no_contrast"
-    # Each enclosed square is one colour across its middle half: a grid that skips a line
-    # (a detector's wrong 3 x 3 on a larger board) has two colours in some of its cells.
-    # Not judged on squares under MIN_JUDGED_SQUARE_PX, where the 3 x 3 pixel samples a
-    # quarter of a square from the middle reach the blur of its edges (the cue at 25 m).
-    if _square_px(corners, pattern) < MIN_JUDGED_SQUARE_PX:
-        return _whole_board_problem(grey, corners, pattern, contrast)
-    black_points, white_points = _inner_squares(pattern)
-    centres = np.concatenate([black_points, white_points])
-    is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
-    # (squares beyond the image's edge are not judged)
-    middle = (np.nanmedian(_sample(grey, corners, pattern, white_points))
-              + np.nanmedian(_sample(grey, corners, pattern, black_points))) / 2
-    wrong = 0
-    for d in ((-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)):
-        values = _sample(grey, corners, pattern, centres + d)
+    middle = 0.5 * (np.nanmedian(black) + np.nanmedian(white))
+    if _square_px(corners, pattern) >= MIN_JUDGED_SQUARE_PX:
+        # A grid that skips a line (a detector's wrong 3 x 3 on a larger board) has two
+        # colours in some of its cells.
+        centres = np.concatenate([black_points, white_points])
+        is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
+        wrong = 0
+        for d in ((-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)):
+            values = view.sample(centres + d)
+            wrong += int(np.sum(np.isfinite(values) & ((values < middle) != is_black)))
+        if wrong > 0.1 * 4 * len(centres):
+            return "mixed_squares"
+    for points, black_ring in _ring_sides(pattern):
+        values = view.sample(points)
         seen = np.isfinite(values)
-        wrong += int(np.sum(seen & ((values < middle) != is_black)))
-    if wrong > 0.1 * 4 * len(centres):
-        return "mixed_squares"
-    return _whole_board_problem(grey, corners, pattern, contrast)
-
-
-def _whole_board_problem(grey, corners, pattern, contrast) -> str | None:
-    """The ring check, and for the cue's own board its white margin as well."""
-    ring = _ring_problem(grey, corners, pattern, contrast)
-    if ring is not None or tuple(pattern) != PATTERN:
-        return ring
-    return margin_problem(grey, corners)
-
-
-MIN_JUDGED_SQUARE_PX = 8.0
-
-
-def _ring_problem(grey: np.ndarray, corners: np.ndarray, pattern: tuple[int, int],
-                  contrast: float) -> str | None:
-    """"larger_board" if a side of the board continues the checker pattern, else None."""
-    for points, black in _ring_sides(pattern):
-        values = _sample(grey, corners, pattern, points)
-        seen = np.isfinite(values)
-        dark, light = values[seen & black], values[seen & ~black]
+        dark, light = values[seen & black_ring], values[seen & ~black_ring]
         if len(dark) >= 2 and len(light) >= 2 \
                 and np.median(light) - np.median(dark) > 0.5 * contrast:
             return "larger_board"
+    if tuple(pattern) == PATTERN:
+        # The cue's white margin, where in view; fewer than 8 samples in view pass (the
+        # board at the image's edge).
+        margin = view.sample(_MARGIN_SAMPLES)
+        seen = margin[np.isfinite(margin)]
+        if len(seen) >= 8 and not np.all(seen > middle):
+            return "no_margin"
     return None
-
-
-def margin_problem(grey: np.ndarray, corners: np.ndarray) -> str | None:
-    """"no_margin" if the cue's own white margin (part of its design: one square wide round
-    the 4 x 4 board) is not white where it is in view, else None. Samples outside the image
-    are not judged; fewer than 8 in view pass (the board at the image's edge)."""
-    margin = _sample(grey, corners, PATTERN, _MARGIN_SAMPLES)
-    seen = margin[np.isfinite(margin)]
-    if len(seen) < 8:
-        return None
-    black = _sample(grey, corners, PATTERN, _BLACK_SAMPLES)
-    white = _sample(grey, corners, PATTERN, _WHITE_SAMPLES)
-    threshold = 0.5 * (np.nanmedian(black) + np.nanmedian(white))
-    return None if np.all(seen > threshold) else "no_margin"
 
 
 def has_cue_margin(grey: np.ndarray, corners: np.ndarray,
