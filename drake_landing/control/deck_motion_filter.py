@@ -18,6 +18,7 @@ from drake_landing.vehicle.dynamics import STATE_SIZE
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
 
+
 def alpha_beta_gains(period_s: float, time_constant_s: float) -> tuple[float, float]:
     """The critically damped alpha-beta tracker (discounted least squares) with memory
     time_constant_s: a constant-acceleration model, so the ship's steady course passes

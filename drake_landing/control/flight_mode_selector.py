@@ -39,7 +39,8 @@ class FlightModeSelector(LeafSystem):
     - ``disturbance_tilt`` (2, %): roll and pitch that cancel the observed disturbance
       (ScheduledPid's), added to the take-off's and scanning's station keeping.
     - ``platform_velocity`` (2, m/s): the platform's velocity ``[forward, left]`` in the UAV's
-      heading frame (from :class:`ScheduledPid`'s tracker): the predicted touchdown point's
+      heading frame (the relative-state estimator's, through :class:`ScheduledPid`): the
+      predicted touchdown point's
       side rate is the UAV's own lateral velocity minus it; unconnected or NaN: the
       difference of the last two estimates.
     - ``deck_heave`` (2): the cue's ``[height above its mean (m), rate (m/s)]`` from

@@ -5,8 +5,8 @@ Modes (the paper's, plus the take-off that precedes them):
 
 - ``TAKEOFF``: climb on the UAV's own altitude sensing to the take-off altitude;
 - ``SCANNING``: no valid cue for longer than the loss timeout: stop relative to the
-  platform (brake, on the autopilot's own velocity estimate, to the platform velocity the
-  PID's tracker last reported, 0 without one) for ``scan_hold_s`` if the cue vanished in
+  platform (brake, on the autopilot's own velocity estimate, to the platform velocity last
+  estimated, 0 without one) for ``scan_hold_s`` if the cue vanished in
   mid-view, then (or at once, if it slid off the image edge) stop over the ground and yaw at
   a constant rate until one valid detection;
   the turn is towards the side of the image where the cue was last seen; if it was last seen
@@ -303,9 +303,10 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
          uav_state: np.ndarray, platform_velocity_mps=None,
          disturbance_tilt_pct=(0.0, 0.0), deck_heave=None, prediction=None) -> np.ndarray:
     """The selector's update at time t, from the estimate of the previous frame.
-    platform_velocity_mps: (forward, left) in the UAV's heading frame from a tracker (the
-    PID's); with it the predicted touchdown's side rate is the UAV's own lateral velocity
-    minus the platform's, else (None or NaN) the difference of the last two estimates.
+    platform_velocity_mps: (forward, left) in the UAV's heading frame, the relative-state
+    estimator's (through the PID); with it the predicted touchdown's side rate is the UAV's
+    own lateral velocity minus the platform's, else (None or NaN) the difference of the
+    last two estimates.
     disturbance_tilt_pct: (roll, pitch) % cancelling an observed disturbance (wind), added
     where the selector keeps station without the cue (take-off, scanning).
     deck_heave: the cue's [height above its mean (m), rate (m/s)] (a DeckMotionFilter's):
@@ -539,11 +540,11 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
     inside predicted_fraction() of the threshold. While the thrust is cut only drag acts,
     so the UAV falls back relative to the platform by (drag / m) t^2 / 2. The forward rate is
     the difference of the last two estimates; the side rate is the UAV's own (fast, now) minus
-    the platform's lateral velocity from a tracker when it has one: the difference of two
-    estimates is noisy (5 mm of estimate noise is 0.05 m/s of rate, 1-3 cm of predicted
-    point), and sideways the platform hardly accelerates. Forward it does (0 to 8.5 m/s at
-    1 m/s^2), and the tracker overshoots by up to 0.4 m/s for a second after the
-    acceleration ends: touchdowns then landed 5-13 cm ahead of the prediction.
+    the platform's lateral velocity when it is estimated: the difference of two estimates is
+    noisy (5 mm of estimate noise is 0.05 m/s of rate, 1-3 cm of predicted point), and
+    sideways the platform hardly accelerates. Forward it does (0 to 8.5 m/s at 1 m/s^2),
+    and an estimated velocity overshoots for a second after the acceleration ends (an
+    alpha-beta tracker's by up to 0.4 m/s: touchdowns 5-13 cm ahead of the prediction).
     rate_sigma_mps (the relative-state filter's spread of the forward and side rates,
     m/s): the predicted point must be inside by its extrapolation's spread, lead x sigma,
     so that one tick of velocity noise cannot latch a landing at the box's edge (at

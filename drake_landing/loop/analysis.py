@@ -48,7 +48,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Linearize
 
 from drake_landing.common.constants import GRAVITY_MPS2
-from drake_landing.control.flight_modes import platform_velocity
+from drake_landing.control.flight_modes import body_velocity
 from drake_landing.control.scheduled_pid import (
     PidSetup,
     drag_feedforward,
@@ -217,9 +217,8 @@ class Sensitivities:
     h_vel: float  # d error / d own velocity (the landing aim point's lead)
     s_r: float  # d error / d setpoint offset
     q_pos: float  # d (estimator quantity) / d position
-    g_ff: float  # d feedforward % / d platform velocity (pitch: forward, roll: left)
-    kappa_v: float  # d platform-velocity measurement / d own velocity
-    kappa_r: float  # d platform-velocity measurement / d error rate
+    g_ff: float  # d feedforward % / d velocity held (pitch: forward, roll: left)
+    kappa_v: float  # d own velocity in the heading frame / d the state's velocity
 
 
 def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
@@ -237,7 +236,7 @@ def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
 
 def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
                   step: float = 1e-4) -> Sensitivities:
-    """How the PID's error, feedforward and tracker inputs respond to the axis's position and
+    """How the PID's error and feedforward respond to the axis's position and
     velocity at this operating point (finite differences of the package's own functions)."""
     spec = AXIS_SPECS[axis]
     setup = PidSetup.from_scenario(scenario)
@@ -263,23 +262,20 @@ def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
         o[spec.error] = d
         return o
     s_r = central(lambda d: errors(setup, pose0, x0, offset(d))[spec.error])
-    g_ff = kappa_v = kappa_r = 0.0
+    g_ff = kappa_v = 0.0
     if axis in ("pitch", "roll"):
         out = 1 if axis == "pitch" else 0  # drag_feedforward returns (roll, pitch)
-        component = 0 if axis == "pitch" else 1  # platform velocity is (forward, left)
-        v0 = np.array(platform_velocity(x0, 0.0, 0.0))
+        component = 0 if axis == "pitch" else 1  # velocities are (forward, left)
+        v0 = np.array(body_velocity(x0))
 
         def along(d):
             v = v0.copy()
             v[component] += d
             return v
         g_ff = central(lambda d: drag_feedforward(setup, along(d))[out])
-        kappa_v = central(lambda d: platform_velocity(with_state(spec.velocity, d), 0.0,
-                                                      0.0)[component])
-        rates = (lambda d: (d, 0.0)) if axis == "pitch" else (lambda d: (0.0, d))
-        kappa_r = central(lambda d: platform_velocity(x0, *rates(d))[component])
+        kappa_v = central(lambda d: body_velocity(with_state(spec.velocity, d))[component])
     return Sensitivities(h_pos=h_pos, h_vel=h_vel, s_r=s_r, q_pos=q_pos, g_ff=g_ff,
-                         kappa_v=kappa_v, kappa_r=kappa_r)
+                         kappa_v=kappa_v)
 
 
 # ------------------------------------------------------------------------------ the loop
