@@ -27,7 +27,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from drake_landing.cues import corner_detection
 from drake_landing.perception.cue_pose_estimator import measure_frame
 from drake_landing.perception.footage import OfflineEstimator
 from drake_landing.studies.vision import CueRenderer, sample_poses
@@ -74,8 +73,7 @@ def main(argv=None) -> int:
     frames = []
     for pose in sample_poses(renderer, args.frames, rng):
         grey, truth = renderer.render(*pose)
-        prior = corner_detection.corner_box(renderer.projected_corners(
-            np.array([pose[0] * 1.05, *pose[1:]])))
+        prior = renderer.tracking_box(np.array([pose[0] * 1.05, *pose[1:]]))
         frames.append((grey, prior))
     empty = [renderer.render(5.0, 0.0, 0.0, math.radians(a))[0] for a in (120, 150, 180, -150)]
 

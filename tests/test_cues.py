@@ -166,7 +166,10 @@ def test_keypoint_faults_carry_any_cues_points(tmp_path):
 
 def test_checkerboard_sizes():
     cue = make_cue(load_scenario(None, SIZED_CHECKERBOARD).cue)
-    assert len(cue.points_Q) == 5 * 4 and cue.pattern == (5, 4)
+    # 5 x 4 inner corners, then the outer ones: 7 along the top and the bottom, 4 down
+    # each side; the inner ones frame the tracking box.
+    assert len(cue.points_Q) == 5 * 4 + 2 * 7 + 2 * 4 and cue.pattern == (5, 4)
+    assert cue.n_track_points == 20
     assert cue.pattern_width_m == pytest.approx(0.48)
     assert cue.panel_size_m == pytest.approx(8 * 0.08)
     # Drawn square by square: 15 black squares of 30, a white panel and the backing.

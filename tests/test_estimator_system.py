@@ -55,7 +55,8 @@ def test_estimator_update_with_a_fixed_image():
     err = pose[I["fwd"]:I["yaw"] + 1] - truth
     assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01  # fwd and vert within 1 cm at 3 m.
     assert abs(err[1]) < 0.05 and abs(math.degrees(err[3])) < 1.0  # side, yaw: see README.
-    assert pose[I["corner_count"]] == 9 and pose[I["reprojection_error_px"]] < 0.5
+    # The 9 inner corners and the 16 outer ones.
+    assert pose[I["corner_count"]] == 25 and pose[I["reprojection_error_px"]] < 0.5
     # The pixel offset of the cue centre, as a fraction of the width: the cue is 4.8 deg to
     # the right of the camera but the camera looks 8 deg right, so it shows left of centre.
     bearing = math.atan2(truth[1], truth[0]) - truth[3]
@@ -78,7 +79,7 @@ def test_filter_activates_after_the_window_in_a_simulation():
     scenario, setup = setup_for()
     estimator = CuePoseEstimator(setup, source="keypoints")
     context = estimator.CreateDefaultContext()
-    p_C = cue_model.inner_corners_Q(scenario.cue) + [0.2, 0.1, 4.0]
+    p_C = setup.corners_Q + [0.2, 0.1, 4.0]
     uv = p_C[:, :2] / p_C[:, 2:] * [setup.K[0, 0], setup.K[1, 1]] + setup.K[:2, 2]
     estimator.keypoints_input_port().FixValue(context, uv)
     simulator = Simulator(estimator, context)
@@ -177,24 +178,42 @@ def test_rendered_estimate_at_3m(rendered):
 
 
 def test_rendered_estimate_at_15m_tracked(rendered):
+    """Tracked from 10 m out to 15 m, in the 12 views of a grid of side and height offsets
+    that keep the board whole in the frame: forward within 1 % of range at the median and
+    2.5 % at worst (the corner noise of a 7 px square: 0.145 m and 0.30 m measured; a single
+    view's error is that noise), vertical within 5 cm."""
     scenario, _ = rendered
-    approach = [uav_at(scenario, d, 0.2, 0.0, 0.0) for d in (10.0, 12.0, 13.5)]
-    pose, truth = render_and_estimate(rendered, uav_at(scenario, 15.0, 0.2, 0.0, 0.0), approach)
-    assert pose[I["valid"]] == 1
-    err = pose[I["fwd"]:I["yaw"] + 1] - truth
-    assert abs(err[0]) < 0.01 * 15.0  # 1 % of range
-    assert abs(err[2]) < 0.05
+    errors = []
+    for side in (-0.6, -0.3, 0.0, 0.2, 0.4, 0.7):
+        for vert in (-0.2, 0.0, 0.3):
+            approach = [uav_at(scenario, d, side, vert, 0.0) for d in (10.0, 12.0, 13.5)]
+            pose, truth = render_and_estimate(rendered, uav_at(scenario, 15.0, side, vert, 0.0),
+                                              approach)
+            if pose[I["valid"]] == 1:
+                errors.append(pose[I["fwd"]:I["yaw"] + 1] - truth)
+    errors = np.abs(np.array(errors))
+    assert len(errors) >= 12
+    assert np.median(errors[:, 0]) < 0.01 * 15.0 and errors[:, 0].max() < 0.025 * 15.0
+    assert errors[:, 2].max() < 0.05
 
 
 def test_yaw_prior_holds_the_branch_while_the_filter_fills():
     """At eye level with the cue, 4.5 m ahead and 1.2 m to the side, the planar ambiguity's
     mirror branch (yaw and side flipped) wins a few frames in ten when each frame is solved
     alone. The estimator carries the last estimate's yaw as a prior from the first frame in
-    sight, so no frame of the window that fills after acquisition flips."""
-    scenario, setup = setup_for()
+    sight, so no frame of the window that fills after acquisition flips. That is with the
+    9 inner corners (the paper's points); the outer corners' wider baseline alone removes the
+    mirror branch here (0 of 200 frames flip, against 19 of 200 with the inner ones)."""
     truth = np.array([4.5, 1.17, -0.05, 0.15])  # fwd, side, vert (m), yaw (rad)
     R_CQ = RollPitchYaw(0.0, truth[3], 0.0).ToRotationMatrix().matrix().T
     t_C = -R_CQ @ np.array([-truth[1], -truth[2], -truth[0]])
+    _, setup = setup_for()
+    clean = camera_model.project(setup.K, R_CQ, t_C, setup.corners_Q)
+    rng = np.random.default_rng(18)
+    every = [pnp.estimate_pose(setup.K, setup.corners_Q, clean + rng.normal(0, 0.3, clean.shape),
+                               setup.pose) for _ in range(200)]
+    assert all(abs(p.yaw - truth[3]) < 0.1 for p in every)
+    scenario, setup = setup_for(["cue.outer_corners: false"])
     clean = camera_model.project(setup.K, R_CQ, t_C, setup.corners_Q)
     rng = np.random.default_rng(18)
     frames = [clean + rng.normal(0, 0.3, clean.shape) for _ in range(40)]

@@ -191,20 +191,21 @@ def test_no_nan_reaches_the_commands(bad):
 
 @pytest.mark.parametrize("chain", ["kalman", "moving_average"])
 def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path, chain):
-    """The cue vanishes for 2 s right over the pad: bridged for a moment (the moving
+    """The cue vanishes for 2 s in the final approach, half a metre before the pad: bridged for a moment (the moving
     average's trend, the relative-state filter's coasting), then the loss is declared; the
     UAV stays clear of the cue while blind, climbs (lost in the final approach), reacquires
     and lands within the threshold; the loss is counted in result.json and logged with its
     time in log.csv."""
+    start = 5.0  # the UAV 1.6 m from the cue, 0.6 m before its hover point (lands by 5.5 s)
     assert main(["--scenario", "straight_2mps", "--set", "camera.kind: keypoints",
-                 "--set", "faults.blackout_start_s: 6", "--set", "faults.blackout_duration_s: 2",
+                 "--set", f"faults.blackout_start_s: {start}", "--set", "faults.blackout_duration_s: 2",
                  "--set", f"estimator.filter: {chain}",
                  "--output", str(tmp_path), "--quiet", "--no-figures"]) == 0
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["landed"] and result["landing_error_m"] <= 0.15 * math.sqrt(2)
     from drake_landing.perception.cue_pose_estimator import FILTER_STALE_FRAMES
     from drake_landing.scenario.schema import Scenario
-    # Frames stop at 6 s; the last (0.1 s old when fused) is bridged this long.
+    # Frames stop at the start; the last (0.1 s old when fused) is bridged this long.
     bridged = Scenario().kalman.coast_s + PERIOD if chain == "kalman" \
         else FILTER_STALE_FRAMES * PERIOD
     assert result["cue_lost_events"] >= 1 and result["max_cue_lost_s"] >= 2.0 - bridged
@@ -212,18 +213,18 @@ def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path, chain)
     import csv
     rows = list(csv.DictReader((tmp_path / "log.csv").open()))
     lost = [float(r["t"]) for r in rows if r["event"] == "cue_lost"]
-    assert lost and 6.0 <= lost[0] <= 6.0 + bridged + PERIOD + 1e-9
-    blind = [r for r in rows if 6.0 < float(r["t"]) < 8.0]
-    # Clear of the cue (the hover point is 1.1 m from it; measured at closest 1.04 m with
-    # the filter, 0.75 m on the paper's chain, which holds no platform velocity).
+    assert lost and start <= lost[0] <= start + bridged + PERIOD + 1e-9
+    blind = [r for r in rows if start < float(r["t"]) < start + 2.0]
+    # Clear of the cue (the hover point is 1.1 m from it; measured at closest 0.98 m with
+    # the filter, 0.97 m on the paper's chain).
     assert min(float(r["true_fwd"]) for r in blind) > 0.5
-    during = [float(r["uav_z"]) for r in rows if 6.0 < float(r["t"]) < 11.0]
+    during = [float(r["uav_z"]) for r in rows if start < float(r["t"]) < start + 5.0]
     if chain == "moving_average":
-        # Lost and scanning from 6.3 s: climbed clear, not blind and low.
+        # Lost and scanning from 0.3 s after the start: climbed clear, not blind and low.
         assert max(during) == pytest.approx(2.5, abs=0.1)
     else:
         # Re-acquisition flies to the predicted pad first and climbs only after: found again
-        # as the frames return at 8 s, on the way up.
+        # as the frames return, on the way up.
         assert max(during) > 1.5
 
 

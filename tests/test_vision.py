@@ -239,7 +239,6 @@ def test_the_keypoint_cameras_viewing_angle_is_the_rendered_detectors():
     sees nothing."""
     from pydrake.math import RigidTransform, RollPitchYaw
 
-    from drake_landing.cues.corner_detection import corner_box
     from drake_landing.perception.cue_pose_estimator import measure_frame
     from drake_landing.perception.keypoint_camera import project_keypoints
     from drake_landing.studies.vision import CueRenderer
@@ -252,7 +251,7 @@ def test_the_keypoint_cameras_viewing_angle_is_the_rendered_detectors():
                 a = math.radians(angle_deg)
                 pose = (distance_m * math.cos(a), sign * distance_m * math.sin(a), 0.0, sign * a)
                 grey, truth = renderer.render(*pose)
-                box = corner_box(renderer.projected_corners(truth))
+                box = renderer.tracking_box(truth)
                 found = measure_frame(renderer.setup, grey, None, box)[0] is not None
                 assert found == expected, (distance_m, angle_deg, sign)
     # The keypoint camera: the same geometry, the cue at the origin facing -x of the world.

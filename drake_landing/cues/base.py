@@ -8,6 +8,7 @@ dimensions are known". A :class:`Cue` says what the rest of the package needs of
 - ``detect(frame, prior_box, params)``: those points found in a frame (grey; RGB for a
   colour cue, ``image = "rgb"``), as (N, 2) pixel
   positions in the same order with NaN rows for points not seen (a partial view), or None;
+  ``prior_box`` is the box of the first ``n_track_points`` of the last detection;
 - ``visuals()``: how to draw it, as shapes on the frame Q (SceneGraph registers them);
 - its sizes: ``panel_size_m`` (the whole board) and ``pattern_width_m`` (the part that
   carries the points), for the touchdown monitor's strike check and the fault layer.
@@ -108,6 +109,13 @@ class Cue(abc.ABC):
     @property
     def n_points(self) -> int:
         return len(self.points_Q)
+
+    @property
+    def n_track_points(self) -> int:
+        """How many of the leading points frame the tracking box (``prior_box``, the
+        estimator's ``cue_box``) and the pixel offset: all unless the plug-in says
+        otherwise."""
+        return self.n_points
 
 
 def frame_for(cue: Cue, rgba: np.ndarray) -> np.ndarray:

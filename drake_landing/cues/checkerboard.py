@@ -7,7 +7,7 @@ from pydrake.geometry import Box, Mesh
 from pydrake.math import RigidTransform
 
 from drake_landing.common.paths import MODELS_PACKAGE, resolve_model_url
-from drake_landing.cues import corner_detection, model
+from drake_landing.cues import board_edges, corner_detection, model
 from drake_landing.cues.base import PANEL_RGBA, SQUARE_RGBA, Cue, Visual, backing_visual
 from drake_landing.cues.settings import CueConfig
 
@@ -18,13 +18,26 @@ class CheckerboardCue(Cue):
     chessboard detector with sub-pixel refinement, tracked in a crop, in a fixed order,
     other checkerboards rejected by the whole-board checks (corner_detection.board_problem).
     The 4 x 4 board is the textured model in models/; other sizes are drawn square by
-    square."""
+    square.
+
+    Its points: the inner corners, then (``cue.outer_corners``) the corners where its outer
+    squares meet the margin (:mod:`drake_landing.cues.board_edges`; NaN rows for a side
+    that cannot be measured). The inner corners frame the tracking box."""
 
     kind = "checkerboard"
 
     def __init__(self, config: CueConfig):
         super().__init__(config)
-        self._points_Q = model.inner_corners_Q(config)
+        inner = model.inner_corners_Q(config)
+        self._n_inner = len(inner)
+        if config.outer_corners:
+            outer = board_edges.outer_corners_board(self.pattern) * config.square_m
+            inner = np.vstack([inner, np.c_[outer, np.zeros(len(outer))]])
+        self._points_Q = inner
+
+    @property
+    def n_track_points(self) -> int:
+        return self._n_inner
 
     @property
     def pattern_width_m(self) -> float:
@@ -36,8 +49,12 @@ class CheckerboardCue(Cue):
         return self.config.cols - 1, self.config.rows - 1
 
     def detect(self, grey, prior_box=None, params=None):
-        return corner_detection.detect_corners(
+        found = corner_detection.detect_corners(
             grey, prior_box, params or corner_detection.DetectorParams(), self.pattern)
+        if found is None or not self.config.outer_corners:
+            return found
+        outer = board_edges.outer_corners(grey, found.corners, self.pattern)
+        return corner_detection.Detection(np.vstack([found.corners, outer]), found.method)
 
     def why_not_found(self, grey, params=None):
         """The most specific reason of the whole-frame search: a grid found but refused

@@ -30,8 +30,10 @@ _CB_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
 
 @dataclass
 class Detection:
-    """The 9 ordered inner corners (px) and which search found them."""
-    corners: np.ndarray  # (9, 2) pixel positions, in the fixed order of order_corners.
+    """The ordered points (px) and which search found them."""
+    # (N, 2) pixel positions: the inner corners in the fixed order of order_corners (then,
+    # from the checkerboard cue, its outer corners, NaN rows where not measured).
+    corners: np.ndarray
     method: str  # "crop", "full", "crop_sb", "full_sb"
 
 

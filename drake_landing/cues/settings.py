@@ -26,6 +26,11 @@ class CueConfig:
     # the deck, the board stays vertical and level. false: fixed to the deck, it rolls and
     # pitches with it (the same on a vehicle that does neither).
     stabilized: bool = True
+    # Checkerboard: also the corners where its outer squares meet the white margin, each
+    # side measured as a straight edge (drake_landing.cues.board_edges): twice the inner
+    # corners' baseline, for yaw and side at range. false: the inner corners only (the
+    # paper's).
+    outer_corners: bool = True
 
     def validate(self, name: str = "cue") -> None:
         require(self.kind in CUE_KINDS, f"{name}.kind",

@@ -112,6 +112,16 @@ def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
     return pose, corners, np.asarray(points, float)
 
 
+def tracked_points(setup: EstimatorSetup, points: np.ndarray) -> np.ndarray:
+    """The seen ones of the points that frame the tracking box (the plug-in's leading
+    ``n_track_points``: the checkerboard's inner corners), (M, 2) px; all the seen points
+    if fewer than two of those are (the synthetic camera's partial views)."""
+    points = np.asarray(points, float)
+    seen = np.all(np.isfinite(points), axis=1)
+    lead = seen[:setup.cue.n_track_points]
+    return points[:len(lead)][lead] if lead.sum() >= 2 else points[seen]
+
+
 def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
     """Why a frame searched whole gives no pose: the detector's reason (the plug-in's
     ``why_not_found``) or the pose solve's (:func:`drake_landing.perception.pose.
@@ -157,8 +167,8 @@ class CuePoseEstimator(LeafSystem):
 
     - ``color_image``: ImageRgba8U from the gimballed RgbdSensor.
     - ``keypoints``: (N, 2) array of pixel positions, NaN rows for unseen points, in the
-      order of the cue plug-in's ``points_Q`` (the synthetic camera; 9 corners for the
-      checkerboard).
+      order of the cue plug-in's ``points_Q`` (the synthetic camera; for the checkerboard
+      its 9 inner corners and 16 outer ones).
     - ``uav_state`` (12): only its heading (index 5, the autopilot's own attitude estimate,
       no GPS) is read: the yaw prior is carried over the UAV's turn since the last frame, so
       the prior follows the cue when the UAV yaws instead of holding the solve back (and,
@@ -321,7 +331,8 @@ class CuePoseEstimator(LeafSystem):
             # Re-acquired after a loss: the window holds where the cue was, not where it is.
             filt = pose_filter.initial_state(setup.filter.window)
 
-        offset = camera_model.cue_pixel_offset(corners, setup.width, setup.height)
+        track = tracked_points(setup, points)
+        offset = camera_model.cue_pixel_offset(track, setup.width, setup.height)
         raw = pose.as_array()
         # The filter fits against when each frame was captured and answers for now: a late
         # frame's estimate is carried forward by the trend (latency compensation).
@@ -348,4 +359,4 @@ class CuePoseEstimator(LeafSystem):
             np.r_[1.0, out.value, float(out.active), common])
         discrete_state.get_mutable_vector(self._filter_state).SetFromVector(new_filter)
         discrete_state.get_mutable_vector(self._track_state).SetFromVector(
-            np.r_[1.0, corner_detection.corner_box(corners), 0.0])
+            np.r_[1.0, corner_detection.corner_box(track), 0.0])

@@ -25,7 +25,7 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
                       occlusion_half_width_m: float = 0.0,
                       distortion: np.ndarray | None = None,
                       max_view_angle_deg: float = 90.0) -> np.ndarray:
-    """(9, 2) pixel positions of the cue corners; NaN rows for corners out of the image or
+    """(N, 2) pixel positions of the cue's points; NaN rows for points out of the image or
     behind the fault layer's occluding bar (half width occlusion_half_width_m, see
     faults.occluded), and all NaN if the cue is beyond max_range_m, behind the camera, seen
     from its back or more than max_view_angle_deg off its normal (the rendered detector's
@@ -57,8 +57,9 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
 
 
 class KeypointCamera(LeafSystem):
-    """Projects the 9 inner corners of the cue through the same intrinsics and gimbal pose
-    as the rendered camera, adds Gaussian pixel noise, and drops corners outside the image,
+    """Projects the cue's points (the checkerboard's inner and outer corners) through the same
+    intrinsics and gimbal pose as the rendered camera, adds Gaussian pixel noise, and drops
+    points outside the image,
     and the whole cue beyond the configured range or viewing angle (where the rendered
     detector stops finding it). Noise is drawn from (seed, frame index), so a run is
     reproducible and the output is a pure function of time and inputs.
@@ -74,7 +75,8 @@ class KeypointCamera(LeafSystem):
 
     - ``X_WG`` (RigidTransform): the gimbal frame (from :class:`GimbalFrame`).
     - ``platform_state`` (12): from :class:`PlatformTrajectory`.
-    - ``keypoints``: (9, 2) array, NaN rows for unseen corners.
+    - ``keypoints``: (N, 2) array in the plug-in's ``points_Q`` order, NaN rows for unseen
+      points.
     """
 
     def __init__(self, K: np.ndarray, camera: CameraConfig, cue: CueConfig, period_s: float,

@@ -18,7 +18,11 @@ from drake_landing.cues import corner_detection
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.base import frame_for
 from drake_landing.perception import camera_model, pose_filter
-from drake_landing.perception.cue_pose_estimator import measure_frame
+from drake_landing.perception.cue_pose_estimator import (
+    measure_frame,
+    measure_frame_points,
+    tracked_points,
+)
 from drake_landing.perception.keypoint_camera import X_GC
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.schema import Scenario
@@ -86,8 +90,14 @@ class CueRenderer:
         return bool(np.all((uv[:, 0] > margin_px) & (uv[:, 0] < w - 1 - margin_px)
                            & (uv[:, 1] > margin_px) & (uv[:, 1] < h - 1 - margin_px)))
 
+    def tracking_box(self, truth: np.ndarray) -> tuple[float, float, float, float]:
+        """The box a tracker would hold for a ground-truth pose: that of the points that
+        frame it (the checkerboard's inner corners)."""
+        return corner_detection.corner_box(
+            self.projected_corners(truth)[:self.setup.cue.n_track_points])
+
     def projected_corners(self, truth: np.ndarray) -> np.ndarray:
-        """Where the 9 inner corners really are in the image, for a ground-truth pose."""
+        """Where the cue's points really are in the image, for a ground-truth pose."""
         fwd, side, vert, yaw = truth
         R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
         t_C = -R_CQ @ np.array([-side, -vert, -fwd])
@@ -144,7 +154,7 @@ def validate(renderer: CueRenderer, n_poses: int, seed: int) -> dict:
     for pose in sample_poses(renderer, n_poses, rng):
         # The prior a tracker would hold: the corners seen from 5 % further away.
         farther = (pose[0] * 1.05, *pose[1:])
-        prior = corner_detection.corner_box(renderer.projected_corners(np.array(farther)))
+        prior = renderer.tracking_box(np.array(farther))
         cold, truth, cold_ms, cold_wrong = measure(renderer, pose, None)
         tracked, _, tracked_ms, tracked_wrong = measure(renderer, pose, prior)
         records.append(dict(pose=pose, truth=truth, cold=cold, tracked=tracked,
@@ -196,14 +206,14 @@ def approach(renderer: CueRenderer, seconds: float = 12.0) -> dict:
     prior = None
     for k in range(len(t)):
         grey, tr = renderer.render(fwd[k], side[k], vert[k], yaw[k])
-        estimate, corners = measure_frame(renderer.setup, grey, None, prior)
+        estimate, corners, points = measure_frame_points(renderer.setup, grey, None, prior)
         truth.append(tr)
         if estimate is None:
             raw.append(np.full(4, np.nan))
             filtered.append(np.full(4, np.nan))
             prior = None
             continue
-        prior = corner_detection.corner_box(corners)
+        prior = corner_detection.corner_box(tracked_points(renderer.setup, points))
         state, out = pose_filter.filter_step(state, estimate.as_array(), params)
         raw.append(estimate.as_array())
         filtered.append(out.value if out.active else np.full(4, np.nan))
@@ -274,14 +284,14 @@ def max_range(renderer: CueRenderer) -> tuple[float, list[dict]]:
     trace = []
     for d in distances():
         grey, truth = renderer.render(d, 0.1, 0.0, 0.0)
-        estimate, corners = measure_frame(renderer.setup, grey, None, prior)
+        estimate, corners, points = measure_frame_points(renderer.setup, grey, None, prior)
         ok = estimate is not None and not wrong_points(renderer, corners, truth)
         trace.append({"distance_m": d, "ok": bool(ok),
                       "fwd_err_m": None if estimate is None else float(estimate.fwd - truth[0])})
         if not ok:
             break
         last_ok = d
-        prior = corner_detection.corner_box(corners)
+        prior = corner_detection.corner_box(tracked_points(renderer.setup, points))
     return last_ok, trace
 
 
