@@ -31,7 +31,8 @@ The controller's gains
 The estimator step by step
     :class:`CueRenderer` (the cue rendered from chosen relative poses),
     :class:`EstimatorSetup`, :func:`detect_corners`, :func:`order_corners`,
-    :func:`estimate_pose`, :func:`yaw_of`.
+    :func:`outer_corners` (the checkerboard's corners on its margin), :func:`estimate_pose`,
+    :func:`yaw_of`.
 The relative-state estimator (``estimator.filter: kalman``)
     :mod:`relative_state` (the extended Kalman filter, pure: ``step``, ``measure``,
     ``mirrored``, ``measurement_noise``, ``platform_motion``), :class:`RelativeStateSetup`
@@ -86,6 +87,7 @@ _API = {
     "EstimatorSetup": ("perception.cue_pose_estimator", "EstimatorSetup"),
     "detect_corners": ("cues.corner_detection", "detect_corners"),
     "order_corners": ("cues.corner_detection", "order_corners"),
+    "outer_corners": ("cues.board_edges", "outer_corners"),
     "estimate_pose": ("perception.pose", "estimate_pose"),
     "yaw_of": ("perception.pose", "yaw_of"),
     "relative_state": ("estimation.relative_state", None),
