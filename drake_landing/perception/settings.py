@@ -14,6 +14,14 @@ from drake_landing.common.settings import (
 )
 
 CAMERA_KINDS = ("rendered", "keypoints")
+# camera.realism: the values it gives the camera's look where the scenario does not set
+# them (drake_landing.perception.sensor for the levels and where they come from).
+REALISM_PRESETS = {
+    "ideal": {"supersample": 1, "blur_sigma_px": 0.0, "full_well_e": 0.0,
+              "read_noise_e": 0.0},
+    "realistic": {"supersample": 2, "blur_sigma_px": 0.5, "full_well_e": 5000.0,
+                  "read_noise_e": 3.0},
+}
 FILTER_KINDS = ("moving_average", "kalman")
 
 
@@ -32,6 +40,16 @@ class CameraConfig:
     # Rendered camera: render at this many times the resolution and average down (area), as
     # a real sensor integrates light over each pixel; 1 = one ray per pixel (aliased edges).
     supersample: int = 1
+    # Rendered camera: ideal (what the fields below say, by default one ray per pixel and
+    # no blur or noise) or realistic (where the scenario does not set them: each pixel
+    # averaged over 2 x 2 rays, a lens blur of 0.5 px, photon and read noise of a
+    # small-pixel sensor; REALISM_PRESETS).
+    realism: str = "ideal"
+    blur_sigma_px: float = 0.0  # rendered: the lens's Gaussian point-spread function, px
+    # Rendered: the pixels' full-well capacity and read noise (photon-transfer noise,
+    # drake_landing.perception.sensor), electrons; full_well_e 0: no noise.
+    full_well_e: float = 0.0
+    read_noise_e: float = 0.0
     # Rendered camera: while the estimator tracks the cue, render only a window around its
     # last corners (and the optical axis, which Drake's CameraInfo needs inside the image),
     # the rest of the frame filled with sky; the full frame whenever the cue was not found.
@@ -68,6 +86,14 @@ class CameraConfig:
                 f"must be > camera.near_m ({self.near_m}) (got {self.far_m})")
         require(1 <= self.supersample <= 4, f"{name}.supersample",
                 f"must be 1, 2, 3 or 4 (got {self.supersample})")
+        require(self.realism in REALISM_PRESETS, f"{name}.realism",
+                f"must be one of {', '.join(REALISM_PRESETS)} (got {self.realism!r})")
+        for key in ("blur_sigma_px", "full_well_e", "read_noise_e"):
+            require_nonnegative(getattr(self, key), f"{name}.{key}")
+        require(self.blur_sigma_px <= 5, f"{name}.blur_sigma_px",
+                f"must be at most 5 px (got {self.blur_sigma_px})")
+        require(self.full_well_e == 0 or self.full_well_e >= 100, f"{name}.full_well_e",
+                f"must be 0 (no noise) or at least 100 electrons (got {self.full_well_e})")
         require_nonnegative(self.keypoint_noise_px, f"{name}.keypoint_noise_px")
         require_positive(self.keypoint_max_range_m, f"{name}.keypoint_max_range_m")
         require(0 < self.keypoint_max_view_angle_deg <= 90, f"{name}.keypoint_max_view_angle_deg",

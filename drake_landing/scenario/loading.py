@@ -23,6 +23,7 @@ from drake_landing.common.settings import (
     parse_yaml,
     to_dict,
 )
+from drake_landing.perception.settings import REALISM_PRESETS
 from drake_landing.scenario.schema import Scenario
 from drake_landing.scenario.validation import validate
 from drake_landing.world.settings import KIND_DEFAULTS
@@ -48,6 +49,18 @@ def apply_kind_defaults(scenario: Scenario, given: set[str] = frozenset()) -> Sc
             continue
         section, name = key.split(".")
         setattr(getattr(scenario, section), name, value)
+    return scenario
+
+
+def apply_realism(scenario: Scenario, given: set[str] = frozenset()) -> Scenario:
+    """Sets camera.realism's look (perception.settings.REALISM_PRESETS) on the camera
+    fields the scenario does not set itself."""
+    preset = REALISM_PRESETS.get(scenario.camera.realism)
+    if preset is None:
+        return scenario  # validation names the bad value
+    for name, value in preset.items():
+        if f"camera.{name}" not in given:
+            setattr(scenario.camera, name, value)
     return scenario
 
 
@@ -80,6 +93,7 @@ def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
         layers.append((text, str(path)))
     layers += [(text, f"--set '{text}'") for text in overrides]
     given: set[str] = set()  # the fields set since the platform kind last changed
+    every_given: set[str] = set()
     for k, (text, where) in enumerate(layers):
         data = expand_dotted(parse_yaml(text, where))
         kind_before = scenario.platform.kind
@@ -87,12 +101,14 @@ def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
         if scenario.platform.kind != kind_before:
             given = set()
         given |= leaf_keys(data)
+        every_given |= leaf_keys(data)
         if k == 0 and filename is not None:
             calibration = scenario.camera.calibration
             if calibration and not Path(calibration).is_absolute():
                 # A file the scenario names lives beside it.
                 scenario.camera.calibration = str(Path(filename).parent / calibration)
     scenario = apply_kind_defaults(scenario, given)
+    scenario = apply_realism(scenario, every_given)
     if validate_result:
         validate(scenario)
     return scenario

@@ -63,6 +63,7 @@ from drake_landing.perception.gimbal_frame import GimbalFrame
 from drake_landing.perception.image_downsampler import ImageDownsampler
 from drake_landing.perception.keypoint_camera import KeypointCamera
 from drake_landing.perception.lens_distortion import LensDistortion
+from drake_landing.perception.sensor import CameraSensor, SensorParams
 from drake_landing.perception.window_camera import WindowedCamera
 from drake_landing.scenario.schema import Scenario
 from drake_landing.sim.replay import ChaseCamera
@@ -147,7 +148,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                          f"scenario flies control: {scenario.control})")
     builder = DiagramBuilder()
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
-    add_ground(scene_graph, sea=scenario.platform.kind == "ship")
+    add_ground(scene_graph, sea=scenario.platform.kind == "ship",
+               textured=scenario.camera.realism == "realistic")
 
     platform = builder.AddNamedSystem(
         "platform_trajectory", PlatformTrajectory(scenario.platform, scenario.duration_s,
@@ -192,7 +194,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         lens = camera_lib.camera_lens(cam)
         canvas_w, canvas_h = lens.canvas_width, lens.canvas_height
 
-        def to_estimator_image(image_port, prefix):
+        sensor_params = SensorParams(cam.blur_sigma_px, cam.full_well_e, cam.read_noise_e)
+
+        def to_estimator_image(image_port, prefix, window_port=None):
             # Supersampled render -> averaged; a pinhole canvas -> the calibrated lens's image.
             if cam.supersample > 1:
                 downsampler = builder.AddNamedSystem(
@@ -205,6 +209,14 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                                                     LensDistortion(lens))
                 builder.Connect(image_port, distortion.canvas_input_port())
                 image_port = distortion.color_image_output_port()
+            if sensor_params.active:
+                exposure = builder.AddNamedSystem(prefix + "camera_sensor", CameraSensor(
+                    sensor_params, scenario.seed, scenario.outer_loop_period_s, cam.width,
+                    cam.height, cam.supersample))
+                builder.Connect(image_port, exposure.image_in_input_port())
+                if window_port is not None and not lens.distorted:
+                    builder.Connect(window_port, exposure.render_window_input_port())
+                image_port = exposure.image_out_output_port()
             return image_port
 
         image_port = to_estimator_image(sensor.color_image_output_port(), "")
@@ -214,7 +226,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                 "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
             builder.Connect(scene_graph.get_query_output_port(),
                             windowed.query_object_input_port())
-            image_port = to_estimator_image(windowed.color_image_output_port(), "windowed_")
+            image_port = to_estimator_image(windowed.color_image_output_port(), "windowed_",
+                                            windowed.render_window_output_port())
             builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
         if faults_lib.frame_faults_active(scenario.faults):
             camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(

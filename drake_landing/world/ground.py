@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from pydrake.geometry import Box, Rgba
+from pydrake.geometry import Box, Mesh, Rgba
 from pydrake.math import RigidTransform
 
 from drake_landing.common.geometry_util import add_visual
+from drake_landing.common.paths import MODELS_PACKAGE, resolve_model_url
 
 GROUND_SIZE_M = 600.0
 GROUND_RGBA = Rgba(0.55, 0.58, 0.50, 1.0)
@@ -13,10 +14,20 @@ SEA_RGBA = Rgba(0.16, 0.30, 0.42, 1.0)
 LABEL_GROUND = 1
 
 
-def add_ground(scene_graph, sea: bool = False) -> None:
+# The textured ground (camera.realism: realistic): a tileable grass-and-soil texture of the
+# plain ground's mean colour, mirrored tile by tile every 8 m (models/ground.obj).
+GROUND_MESH_URL = f"package://{MODELS_PACKAGE}/ground.obj"
+
+
+def add_ground(scene_graph, sea: bool = False, textured: bool = False) -> None:
     """An anchored slab whose top face is the plane z = 0 (sea=True: coloured as water; the
-    waves move the ship, they are not drawn)."""
+    waves move the ship, they are not drawn). textured: the land's texture instead of its
+    plain colour."""
     source_id = scene_graph.RegisterSource("world")
+    if textured and not sea:
+        add_visual(scene_graph, source_id, None, "ground", Mesh(resolve_model_url(GROUND_MESH_URL)),
+                   RigidTransform(), None, label=LABEL_GROUND)
+        return
     add_visual(scene_graph, source_id, None, "ground",
                Box(GROUND_SIZE_M, GROUND_SIZE_M, 0.2), RigidTransform([0, 0, -0.1]),
                SEA_RGBA if sea else GROUND_RGBA, label=LABEL_GROUND)
