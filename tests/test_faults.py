@@ -194,8 +194,8 @@ def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path, chain)
     """The cue vanishes for 2 s in the final approach, half a metre before the pad: bridged
     for a moment (the moving average's trend, the relative-state filter's coasting), then
     the loss is declared; the UAV stays clear of the cue while blind, climbs (lost in the
-    final approach), reacquires and lands within the threshold; the loss is counted in result.json and logged with its
-    time in log.csv."""
+    final approach), reacquires and lands within the threshold; the loss is counted in
+    result.json and logged with its time in log.csv."""
     start = 5.0  # the UAV 1.6 m from the cue, 0.6 m before its hover point (lands by 5.5 s)
     assert main(["--scenario", "straight_2mps", "--set", "camera.kind: keypoints",
                  "--set", f"faults.blackout_start_s: {start}",
