@@ -116,3 +116,32 @@ def test_the_outer_corners_cut_the_yaw_and_side_noise():
             spread[name] = (np.std(yaw), np.percentile(np.abs(side), 95))
         assert spread["all"][0] < ratio * spread["inner"][0], (fwd, spread)
         assert spread["all"][1] < ratio * spread["inner"][1], (fwd, spread)
+
+
+def test_the_keypoint_camera_sees_the_outer_corners_as_the_detector_does():
+    """The outer corners come from the inner ones' grid and whole sides: with an inner
+    corner missing, none; with one outer corner out of the image, its side's (and the board
+    corners on that side) go, the others stay."""
+    cue = make_cue(CUE)
+    inner, outer = true_points((3.0, 0.1, 0.0, 0.1))
+    points = np.vstack([inner, outer])
+    np.testing.assert_array_equal(cue.visible_points(points), points)
+    missing_inner = points.copy()
+    missing_inner[4] = np.nan
+    assert np.all(np.isnan(cue.visible_points(missing_inner)[9:]))
+    off_top = points.copy()
+    off_top[9 + 2] = np.nan  # the top side's middle corner
+    seen = cue.visible_points(off_top)
+    top = OUTER_BOARD[:, 1] == -2.0
+    assert np.all(np.isnan(seen[9:][top])) and np.all(np.isfinite(seen[9:][~top]))
+
+
+def test_points_on_one_line_give_no_pose_and_no_error():
+    """A side of the board alone (its 5 outer corners, collinear) fixes no pose: refused as
+    too few points rather than handed to OpenCV, whose solvers raise on them."""
+    inner, outer = true_points((3.0, 0.1, 0.0, 0.1))
+    reasons = []
+    assert pnp.estimate_pose(K, OUTER_Q[:5], outer[:5], reasons=reasons) is None
+    assert reasons == ["too_few_points"]
+    corner = [0, 1, 2, 10]  # three on the top side and one below: a pose
+    assert pnp.estimate_pose(K, OUTER_Q[corner], outer[corner]) is not None

@@ -110,6 +110,12 @@ class Cue(abc.ABC):
     def n_points(self) -> int:
         return len(self.points_Q)
 
+    def visible_points(self, points: np.ndarray) -> np.ndarray:
+        """Of the points a synthetic camera projects into the image (N, 2), NaN rows for the
+        others, those the detector would report: all of them unless the plug-in's detector
+        needs some to find others."""
+        return points
+
     @property
     def n_track_points(self) -> int:
         """How many of the leading points frame the tracking box (``prior_box``, the

@@ -39,6 +39,28 @@ class CheckerboardCue(Cue):
     def n_track_points(self) -> int:
         return self._n_inner
 
+    def visible_points(self, points):
+        """The outer corners are measured from the inner ones' grid: none without all of
+        those, and a side's only with its whole edge in view (the rendered detector's
+        rule)."""
+        out = np.array(points, float)
+        outer = out[self._n_inner:]
+        if outer.size == 0:
+            return out
+        if not np.all(np.isfinite(out[:self._n_inner])):
+            outer[:] = np.nan
+            return out
+        board = board_edges.outer_corners_board(self.pattern)
+        seen = np.all(np.isfinite(outer), axis=1)
+        keep = np.ones(len(board), bool)
+        for axis in (0, 1):
+            for coord in (board[:, axis].min(), board[:, axis].max()):
+                side = board[:, axis] == coord
+                if not seen[side].all():
+                    keep &= ~side  # a corner of the board needs both its sides
+        outer[~keep] = np.nan
+        return out
+
     @property
     def pattern_width_m(self) -> float:
         return self.config.cols * self.config.square_m

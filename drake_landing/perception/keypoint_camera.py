@@ -59,7 +59,8 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
 class KeypointCamera(LeafSystem):
     """Projects the cue's points (the checkerboard's inner and outer corners) through the same
     intrinsics and gimbal pose as the rendered camera, adds Gaussian pixel noise, and drops
-    points outside the image,
+    points outside the image (and those the plug-in's detector could not see without
+    others, ``Cue.visible_points``),
     and the whole cue beyond the configured range or viewing angle (where the rendered
     detector stops finding it). Noise is drawn from (seed, frame index), so a run is
     reproducible and the output is a pure function of time and inputs.
@@ -89,6 +90,7 @@ class KeypointCamera(LeafSystem):
         self._K = np.asarray(K, float)
         self._camera = camera
         self._corners_Q = plugin.points_Q
+        self._plugin = plugin
         self._cue = cue
         self._period = period_s
         self._seed = seed
@@ -113,8 +115,8 @@ class KeypointCamera(LeafSystem):
         X_WC = self._X_WG.Eval(context) @ X_GC
         X_WQ = X_WQ_from_state(self._platform.Eval(context), self._cue)
         cam = self._camera
-        output.set_value(project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
-                                           cam.height, cam.keypoint_max_range_m,
-                                           cam.keypoint_noise_px, rng,
-                                           self._occlusion_half_width, self._distortion,
-                                           cam.keypoint_max_view_angle_deg))
+        points = project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
+                                   cam.height, cam.keypoint_max_range_m,
+                                   cam.keypoint_noise_px, rng, self._occlusion_half_width,
+                                   self._distortion, cam.keypoint_max_view_angle_deg)
+        output.set_value(self._plugin.visible_points(points))

@@ -226,6 +226,18 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
 
     if len(uv) < 4 or np.any(~np.isfinite(uv)):
         return reject("too_few_points")
+    # Points on one line (a side of the board alone in view) fix no pose: OpenCV's solvers
+    # fail on them, or worse, answer.
+    spread = np.linalg.svd(p_Q - p_Q.mean(axis=0), compute_uv=False)
+    if spread[1] < 0.05 * spread[0]:
+        return reject("too_few_points")
+    try:
+        return _estimate_pose(K, p_Q, uv, params, yaw_prior, reject)
+    except cv2.error:  # a degenerate set OpenCV refuses: no pose, not a crash
+        return reject("pnp_failed")
+
+
+def _estimate_pose(K, p_Q, uv, params, yaw_prior, reject):
     obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
     img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
     ok, rvec, tvec, inliers = cv2.solvePnPRansac(
