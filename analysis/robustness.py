@@ -3,6 +3,7 @@ platform disturbances.
 
     python analysis/robustness.py --output DIR [--runs 20] [--wind-runs 100]
                                   [--rendered-runs 3] [--workers K] [--only NAME ...]
+                                  [--set 'key: value' ...]
 
 Each row is a Monte-Carlo sweep (``drake_landing.monte_carlo``: seeded initial positions and
 headings, one run per seed) of the shipped ``straight_2mps`` scenario with one fault switched
@@ -121,6 +122,8 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--vision-frames", type=int, default=2000)
     parser.add_argument("--only", nargs="*", choices=[r[0] for r in ROWS] + ["vision"])
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        help="a scenario override for every row, after the row's own")
     args = parser.parse_args(argv)
     counts = {"runs": args.runs, "wind_runs": args.wind_runs, "rendered_runs": args.rendered_runs}
     results = []
@@ -129,7 +132,8 @@ def main(argv=None) -> int:
             continue
         try:
             scenario = load_scenario(paths.scenario_path("straight_2mps"),
-                                     [*BASE, f"camera.kind: {camera}", *overrides])
+                                     [*BASE, f"camera.kind: {camera}", *overrides,
+                                      *args.overrides])
         except ConfigError as e:
             print(f"error: {name}: {e}", file=sys.stderr)
             return 2

@@ -3,6 +3,7 @@ deck-fixed cue), with the keypoint camera.
 
     python analysis/ship_landing.py --output DIR [--runs 50] [--sea-states 3 4 5]
                                     [--speeds 2.5 5 7.5] [--workers K] [--seed 0]
+                                    [--set 'key: value' ...]
 
 Each cell is a Monte-Carlo sweep (``drake_landing.monte_carlo``: seeded start positions and
 headings astern, and a seeded sea: each run's seed draws its own wave phases) of the
@@ -126,15 +127,19 @@ def main(argv=None) -> int:
     parser.add_argument("--speeds", type=float, nargs="+", default=list(SPEEDS_MPS))
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        help="a scenario override for every cell, after the cell's own")
     args = parser.parse_args(argv)
     if args.runs < 1:
         print("error: --runs must be >= 1", file=sys.stderr)
         return 2
     cells, rows_by_cell = [], {}
     try:
-        base = load_scenario(paths.scenario_path(SCENARIO), ["camera.kind: keypoints"])
+        base = load_scenario(paths.scenario_path(SCENARIO),
+                             ["camera.kind: keypoints", *args.overrides])
         scenarios = {(ss, v, stab): load_scenario(paths.scenario_path(SCENARIO),
-                                                  cell_overrides(ss, v, stab))
+                                                  [*cell_overrides(ss, v, stab),
+                                                   *args.overrides])
                      for ss in args.sea_states for v in args.speeds for stab in (True, False)}
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -46,10 +46,10 @@ class CameraConfig:
     # small-pixel sensor; REALISM_PRESETS).
     realism: str = "ideal"
     blur_sigma_px: float = 0.0  # rendered: the lens's Gaussian point-spread function, px
-    # Rendered: the pixels' full-well capacity and read noise (photon-transfer noise,
-    # drake_landing.perception.sensor), electrons; full_well_e 0: no noise.
+    # Rendered: the pixels' full-well capacity (photon-transfer noise,
+    # drake_landing.perception.sensor), electrons; 0: no noise.
     full_well_e: float = 0.0
-    read_noise_e: float = 0.0
+    read_noise_e: float = 0.0  # rendered: the pixels' read noise, electrons
     # Rendered camera: while the estimator tracks the cue, render only a window around its
     # last corners (and the optical axis, which Drake's CameraInfo needs inside the image),
     # the rest of the frame filled with sky; the full frame whenever the cue was not found.
