@@ -24,6 +24,8 @@ import math
 import cv2
 import numpy as np
 
+from drake_landing.cues.corner_detection import _square_px, board_samples
+
 # Along each black square's outer edge, the crossings are sampled over this span of its
 # length (away from its ends, where the neighbouring edge's blur mixes in), one a pixel
 # and at least _MIN_ALONG: many crossings average the sensor's noise and keep any one
@@ -56,12 +58,6 @@ def outer_corners_board(pattern: tuple[int, int]) -> np.ndarray:
     ys = np.arange(1, rows + 1) - hy
     return np.array([(x, -hy) for x in xs] + [(x, hy) for x in xs]
                     + [(-hx, y) for y in ys] + [(hx, y) for y in ys], float)
-
-
-def _grid_board(pattern: tuple[int, int]) -> np.ndarray:
-    cols, rows = pattern
-    return np.array([(x - (cols - 1) / 2, y - (rows - 1) / 2)
-                     for y in range(rows) for x in range(cols)], float)
 
 
 def _sides(pattern: tuple[int, int]):
@@ -193,13 +189,11 @@ def outer_corners(grey: np.ndarray, corners: np.ndarray,
     board_out = outer_corners_board(pattern)
     result = np.full((len(board_out), 2), math.nan)
     g = np.asarray(corners, float).reshape(rows, cols, 2)
-    grid = _grid_board(pattern)
+    grid = board_samples(pattern)[0]
     H, _ = cv2.findHomography(grid, g.reshape(-1, 2))
     if H is None:
         return result
-    gaps = np.concatenate([np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
-                           np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])
-    square_px = float(np.sort(gaps)[len(gaps) // 2])
+    square_px = _square_px(g.reshape(-1, 2), pattern)
     side_n, side_c = _side_lines(grey, H, pattern, square_px)
     if np.all(np.isnan(side_c)):
         return result

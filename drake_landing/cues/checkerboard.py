@@ -30,9 +30,14 @@ class CheckerboardCue(Cue):
         super().__init__(config)
         inner = model.inner_corners_Q(config)
         self._n_inner = len(inner)
+        # Each outer corner's sides (M, 4: top, bottom, left, right), for visible_points.
+        board = board_edges.outer_corners_board(self.pattern)
+        self._outer_sides = np.stack([board[:, 1] == board[:, 1].min(),
+                                      board[:, 1] == board[:, 1].max(),
+                                      board[:, 0] == board[:, 0].min(),
+                                      board[:, 0] == board[:, 0].max()], axis=1)
         if config.outer_corners:
-            outer = board_edges.outer_corners_board(self.pattern) * config.square_m
-            inner = np.vstack([inner, np.c_[outer, np.zeros(len(outer))]])
+            inner = np.vstack([inner, np.c_[board * config.square_m, np.zeros(len(board))]])
         self._points_Q = inner
 
     @property
@@ -50,14 +55,10 @@ class CheckerboardCue(Cue):
         if not np.all(np.isfinite(out[:self._n_inner])):
             outer[:] = np.nan
             return out
-        board = board_edges.outer_corners_board(self.pattern)
         seen = np.all(np.isfinite(outer), axis=1)
-        keep = np.ones(len(board), bool)
-        for axis in (0, 1):
-            for coord in (board[:, axis].min(), board[:, axis].max()):
-                side = board[:, axis] == coord
-                if not seen[side].all():
-                    keep &= ~side  # a corner of the board needs both its sides
+        # A side is measured only whole; a corner of the board needs both its sides.
+        whole = np.all(seen[:, None] | ~self._outer_sides, axis=0)
+        keep = ~np.any(self._outer_sides & ~whole, axis=1)
         outer[~keep] = np.nan
         return out
 
