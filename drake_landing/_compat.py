@@ -49,7 +49,6 @@ FORMER_MODULES: dict[str, tuple[str, ...]] = {
     "scheduled_pid": ("control.scheduled_pid",),
     "flight_modes": ("control.flight_modes",),
     "flight_mode_selector": ("control.flight_mode_selector",),
-    "deck_motion_filter": ("control.deck_motion_filter",),
     "landing_monitor": ("monitor.landing_monitor",),
     "config": ("scenario.loading", "scenario.schema", "scenario.validation",
                "common.settings", "common.constants", "vehicle.settings", "world.settings",

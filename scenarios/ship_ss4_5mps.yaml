@@ -28,12 +28,21 @@ controller:
   landing_dwell_s: 0.5  # hold station inside the box,
   landing_predicted_fraction: 0.3  # well inside it,
   landing_predicted_max_fraction: 0.5
-  landing_quiet_heave_m: 0.05  # then land in a lull of the deck's motion
-  landing_quiet_rate_mps: 0.15
+  # then land in a lull of the deck's motion (on the sea model these limits double the lull's
+  # share of the time over 5 cm and 0.15 m/s, with as few unsafe touchdowns)
+  landing_quiet_heave_m: 0.08
+  landing_quiet_rate_mps: 0.2
   lost_climb_altitude_m: 3.0
   # The gain schedule's near levels over the whole final approach (1.4 m from the cue).
   pitch_switch_m: [6.0, 2.0]
   roll_switch_m: 2.0
+kalman:
+  # A ship holds its course: its mean course's acceleration, turn and heading noise are
+  # small (the deck's surge, sway and heave are the filter's wave states, kalman.deck_*).
+  accel_sigma_mps2: 0.01
+  turn_rate_sigma_rad_s: 0.01
+  heading_sigma_rad_per_sqrt_s: 0.002
+  vertical_sigma_mps: 0.02  # the mean height's vertical velocity
 landing:
   threshold_m: 0.15
 monte_carlo:

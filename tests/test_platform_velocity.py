@@ -10,7 +10,6 @@ import pytest
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control import pid
 from drake_landing.control import scheduled_pid as sp
-from drake_landing.control.deck_motion_filter import alpha_beta_gains
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.schema import Scenario
@@ -45,12 +44,6 @@ def fly(poses, uav=None, motion=None, offsets=None):
 
 def derivative(diagnostics, axis):
     return diagnostics[4 * axis + 3]  # [level, P, I, D] per axis
-
-
-def test_alpha_beta_gains_are_the_critically_damped_pair():
-    alpha, beta = alpha_beta_gains(0.1, 1.0)
-    lam = np.exp(-0.1)
-    assert alpha == pytest.approx(1 - lam**2) and beta == pytest.approx((1 - lam) ** 2)
 
 
 def test_with_the_filters_motion_the_derivative_is_its_relative_velocity():

@@ -2,11 +2,13 @@
 measurement noise's geometry, a turning platform tracked, frames fused at their capture time,
 false and mirrored poses gated; and the odometry's noise model."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
+from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
 from drake_landing.vehicle import odometry as odo
 from drake_landing.vehicle.settings import OdometryConfig
@@ -53,11 +55,12 @@ def frame_at(t, rng):
     return z + np.linalg.cholesky(rs.measurement_noise(P, z)) @ rng.normal(size=4)
 
 
-def run(latency_ticks=1, ticks=300, seed=1, transform=None, stamp_on_arrival=False):
+def run(latency_ticks=1, ticks=300, seed=1, transform=None, stamp_on_arrival=False,
+        params=P):
     """The filter over the circle; frames latency_ticks old (stamp_on_arrival: fused as if
     captured the tick before they arrive, no latency compensation)."""
     rng = np.random.default_rng(seed)
-    state, out = rs.empty_state(P), []
+    state, out = rs.empty_state(params), []
     for k in range(ticks):
         frame = capture = None
         if k >= latency_ticks:
@@ -67,7 +70,7 @@ def run(latency_ticks=1, ticks=300, seed=1, transform=None, stamp_on_arrival=Fal
                 frame = transform(k, frame)
             if stamp_on_arrival:
                 capture = k - 1
-        r = rs.step(P, state, k, odometry_at(k * 0.1), frame, capture)
+        r = rs.step(params, state, k, odometry_at(k * 0.1), frame, capture)
         state = r.state
         out.append(r)
     return out
@@ -144,6 +147,29 @@ def test_false_poses_are_refused_and_mirrored_ones_fused_on_their_branch():
     assert len(apart) >= 5 and all(apart)
     errors = [abs(r.x[rs.RY] - (truth(k * 0.1)[1] - truth(k * 0.1)[2])[1]) for k, r in late]
     assert max(errors) < 0.15
+
+
+def test_a_reacquisition_is_tentative_until_frames_agree():
+    """The cue lost for 6 s (the prediction's position spread grows past 2 m: its gate
+    passes anything), then one frame 3 m off and true ones: trusted at once, the false
+    frame is the estimate; with confirmation it only starts a tentative track, the true
+    frames restart it and confirm it on the third."""
+    def regain(k, frame):
+        if 100 <= k < 160:
+            return None
+        return frame + [0.0, 3.0, 0.0, 0.0] if k == 160 else frame
+
+    def error(k, r):
+        return float(np.linalg.norm(r.x[:2] - (truth(k * 0.1)[1] - truth(k * 0.1)[2])[:2]))
+    trusting = run(transform=regain, ticks=170)
+    assert math.sqrt(trusting[159].P[rs.RX, rs.RX] + trusting[159].P[rs.RY, rs.RY]) > 2.0
+    assert trusting[160].fused and trusting[160].confirmed and error(160, trusting[160]) > 2
+    out = run(transform=regain, ticks=170, params=dataclasses.replace(P, confirm_frames=3))
+    assert [out[k].confirmed for k in range(159, 165)] == [True, False, False, False, True,
+                                                           True]
+    assert error(163, out[163]) < 0.3
+    # Before the loss nothing changes: a track followed all along stays confirmed.
+    assert all(r.confirmed for r in out[:100])
 
 
 def test_repeated_tick_returns_the_stored_estimate():
@@ -231,7 +257,7 @@ def test_the_rate_uncertainty_is_the_covariance_through_the_geometry():
     x = np.zeros(rs.N)
     x[rs.RX], x[rs.SPEED], x[rs.HEADING] = 3.0, 8.0, 0.2
     P_ = np.diag(np.full(rs.N, 1e-4))
-    sigma_fwd, sigma_left = rs.rate_uncertainty(P, x, P_, 0.2)
+    sigma_fwd, sigma_left = pm.rate_uncertainty(P, x, P_, 0.2)
     # Heading along the UAV's: the cross velocity's spread is v times the heading's (the
     # filter's and the odometry's); the forward one the speed's and the UAV's velocity's.
     assert sigma_left == pytest.approx(8.0 * math.hypot(0.01, P.odometry_yaw_sigma_rad))

@@ -1,5 +1,5 @@
 """The ship deck: the sea-state model, the deck's 6-DoF kinematics, the stabilised cue, the
-touchdown on a moving tilted deck, the deck-motion filter and a landing in sea state 4."""
+touchdown on a moving tilted deck, and a landing in sea state 4."""
 
 import copy
 import dataclasses
@@ -13,20 +13,12 @@ from drake_landing.common import paths
 from drake_landing.common.settings import ConfigError
 from drake_landing.control import flight_modes as fm
 from drake_landing.control import pid
-from drake_landing.control.deck_motion_filter import (
-    STATE_SIZE_FILTER,
-    DeckFilterParams,
-    DeckMotionFilter,
-    deck_platform_motion,
-    filter_step,
-)
 from drake_landing.monitor.landing_monitor import (
     TouchdownGeometry,
     deck_velocity_at,
     evaluate,
     relative_to_pad,
 )
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram
 from drake_landing.sim.run import RunOptions, run
@@ -217,78 +209,6 @@ def test_safe_touchdown_limits():
     assert not evaluate(g, uav, rising).safe
 
 
-def test_deck_motion_filter_keeps_the_course_and_drops_the_surge():
-    s = ship()
-    params = DeckFilterParams.from_scenario(s)
-    state = np.zeros(STATE_SIZE_FILTER)
-    raw, seen = [], []
-    T = params.period_s
-    for k in range(400):
-        t = k * T
-        # The UAV flies the ship's course at 5 m/s; the cue surges 8 cm at 2.7 s and heaves
-        # 20 cm at 2.7 s about a point 1.4 m ahead.
-        surge = 0.08 * math.sin(2 * math.pi * t / 2.7)
-        heave = 0.2 * math.sin(2 * math.pi * t / 2.7 + 1.0)
-        uav = np.zeros(12)
-        uav[0], uav[2], uav[6] = 5.0 * t, 1.5, 5.0
-        pose = np.zeros(CUE_POSE_SIZE)
-        pose[I["valid"]], pose[I["fwd"]], pose[I["vert"]] = 1.0, 1.42 + surge, 0.0 - heave
-        state, out = filter_step(params, state, pose, uav)
-        raw.append(pose[I["fwd"]])
-        seen.append(out[I["fwd"]])
-        if k > 100:
-            assert abs(out[I["vert"]]) < 0.2 * 0.25  # the heave is gone from vert
-    late = slice(150, None)
-    # The ship's steady 5 m/s passes without lag (the mean is kept), the surge is cut.
-    assert np.mean(seen[late]) == pytest.approx(1.42, abs=0.01)
-    assert np.std(seen[late]) < 0.5 * np.std(raw[late])
-
-
-def test_deck_motion_filter_system_and_heave_output():
-    s = ship()
-    system = DeckMotionFilter(DeckFilterParams.from_scenario(s))
-    context = system.CreateDefaultContext()
-    pose = np.zeros(CUE_POSE_SIZE)
-    pose[I["valid"]], pose[I["fwd"]], pose[I["side"]], pose[I["vert"]] = 1.0, 1.4, 0.1, -0.05
-    uav = np.zeros(12)
-    uav[2] = 1.5
-    system.cue_pose_in_input_port().FixValue(context, pose)
-    system.uav_state_input_port().FixValue(context, uav)
-    # Before any update the first estimate passes as it is.
-    np.testing.assert_allclose(system.cue_pose_output_port().Eval(context), pose, atol=1e-12)
-    # The first estimate starts the track: at its mean, still.
-    np.testing.assert_allclose(system.deck_heave_output_port().Eval(context), [0, 0])
-    # One periodic update stores the track; a cue then 10 cm higher reads as heave, and the
-    # throttle's vert sees only the low-passed part of the rise.
-    assert system.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == 0.1
-    update = system.EvalUniquePeriodicDiscreteUpdate(context)
-    context.SetDiscreteState(update.value())
-    higher = pose.copy()
-    higher[I["vert"]] = pose[I["vert"]] - 0.1
-    system.cue_pose_in_input_port().FixValue(context, higher)
-    heave = system.deck_heave_output_port().Eval(context)
-    assert heave[0] == pytest.approx(0.1 * math.exp(-0.1 / s.controller.heave_filter_s),
-                                     rel=1e-9)
-    assert heave[1] > 0  # rising
-    vert = system.cue_pose_output_port().Eval(context)[I["vert"]]
-    assert vert == pytest.approx(pose[I["vert"]] - 0.1 * (1 - math.exp(-0.1 / 4.0)), rel=1e-9)
-
-
-def test_deck_platform_motion_is_the_course_seen_from_the_uav():
-    # The track at 5 m/s east drifting 0.2 m/s north, the UAV heading north-east at 4 m/s
-    # east: its heading frame sees the deck ahead-right, the filter's turn rate kept.
-    state = np.zeros(STATE_SIZE_FILTER)
-    state[0], state[3], state[4] = 1.0, 5.0, 0.2
-    uav = np.zeros(12)
-    uav[5], uav[6] = math.pi / 4, 4.0
-    c = math.sqrt(0.5)
-    forward, left = c * 5.2, c * (0.2 - 5.0)
-    motion = deck_platform_motion(state, uav, 0.1)
-    np.testing.assert_allclose(motion, [forward, left, 0.1, -0.1 * left, 0.1 * forward,
-                                        forward - 4 * c, left + 4 * c], atol=1e-12)
-    assert np.isnan(deck_platform_motion(np.zeros(STATE_SIZE_FILTER), uav)).all()
-
-
 def test_descent_profile_and_quiet_deck():
     # Thrust cut (-100 %): free fall, the paper's drop; a 1 m/s descent takes longer.
     t, s2 = fm.descent_profile(0.1175, -4.0, 4.0)
@@ -297,9 +217,10 @@ def test_descent_profile_and_quiet_deck():
     t_slow, _ = fm.descent_profile(0.5675, -1.0, 4.0)
     assert t_slow == pytest.approx(0.5675 / 1.0 + 0.25, abs=0.05)
     params = fm.ModeParams.from_scenario(ship())
-    assert fm.deck_quiet(params, (0.02, -0.1))
-    assert not fm.deck_quiet(params, (0.08, 0.0))
-    assert not fm.deck_quiet(params, (0.0, 0.3))
+    h, r = params.landing_quiet_heave_m, params.landing_quiet_rate_mps
+    assert fm.deck_quiet(params, (0.5 * h, -0.5 * r))
+    assert not fm.deck_quiet(params, (h + 0.01, 0.0))
+    assert not fm.deck_quiet(params, (0.0, r + 0.05))
     assert not fm.deck_quiet(params, None)
     assert fm.deck_quiet(fm.ModeParams.from_scenario(load_scenario(None)), None)
 
@@ -341,10 +262,11 @@ def test_deck_fixed_cue_is_lost_when_the_deck_rolls():
     assert result[(False, 0, 3)]["vert_error_m"] < 0.01  # pitch hardly matters
 
 
-@pytest.mark.parametrize("seed,chain", [(0, "moving_average"), (1, "moving_average"),
-                                        (0, "kalman")])
-def test_landing_on_a_ship_in_sea_state_4(seed, chain, tmp_path):
-    s = ship([f"seed: {seed}", f"estimator.filter: {chain}"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_landing_on_a_ship_in_sea_state_4(seed, tmp_path):
+    # The relative-state filter's deck model (the paper's chain has none: it follows the
+    # deck's surge and heave).
+    s = ship([f"seed: {seed}"])
     result = run(s, RunOptions(output_dir=tmp_path, figures=True, quiet=True))
     assert result["safe_touchdown"], result
     assert result["landing_error_m"] < s.landing.threshold_m * math.sqrt(2)

@@ -8,9 +8,6 @@
   safety modes (directional approach, collision prevention, landing); inputs ``cue_pose``,
   ``pid_command``, ``uav_state``; outputs ``command`` (to the autopilot), ``overridden``,
   ``mode``, ``timing``. Its logic is pure (``flight_modes``).
-- ``DeckMotionFilter`` (``deck_motion_filter``): on a moving deck, between the estimator
-  and the controllers: outputs ``cue_pose`` (held on the cue's mean place) and
-  ``deck_heave``.
 - ``settings``: ``controller``, the open-loop ``commands`` and ``control``.
 
 May import: drake_landing.estimation, drake_landing.perception, drake_landing.world,

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_landing.control import flight_modes
+from drake_landing.estimation.platform_motion import MOTION_SIZE
 from drake_landing.estimation.relative_state_estimator import PREDICTION_SIZE
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE
 from drake_landing.vehicle.dynamics import STATE_SIZE
@@ -26,6 +27,7 @@ class FlightModeSelector(LeafSystem):
         - disturbance_tilt (optional)
         - deck_heave (optional)
         - cue_prediction (optional)
+        - platform_motion (optional)
         output_ports:
         - command
         - overridden
@@ -44,12 +46,15 @@ class FlightModeSelector(LeafSystem):
       side rate is the UAV's own lateral velocity minus it; unconnected or NaN: the
       difference of the last two estimates.
     - ``deck_heave`` (2): the cue's ``[height above its mean (m), rate (m/s)]`` from
-      :class:`DeckMotionFilter`: with ``controller.landing_quiet_heave_m`` the landing waits
-      for a lull (unconnected: no lull needed).
+      the :class:`RelativeStateEstimator`'s deck model: with
+      ``controller.landing_quiet_heave_m`` the landing waits for a lull.
     - ``cue_prediction`` (8): ``[trusted, fwd, side, yaw, platform velocity forward, left,
       sigma of the relative forward velocity, of the platform velocity's left part (m/s)]``
       from the :class:`RelativeStateEstimator`: while the cue is lost and the prediction
       trusted, scanning flies to where it can be seen (unconnected: stop and turn).
+    - ``platform_motion`` (7): the :class:`RelativeStateEstimator`'s: with it the collision
+      mode also escapes a platform braking harder than the UAV can follow (brake, climb
+      over the board; ``controller.escape_margin_m``).
     - ``command`` (4, %): to the autopilot (direct feedthrough of ``pid_command``).
     - ``overridden`` (4): 1 on each axis where ``command`` replaces the PID's, 2 where it
       caps it (the collision mode's pitch), 0 where it is the PID's.
@@ -68,6 +73,7 @@ class FlightModeSelector(LeafSystem):
         self._disturbance_tilt = self.DeclareVectorInputPort("disturbance_tilt", 2)
         self._deck_heave = self.DeclareVectorInputPort("deck_heave", 2)
         self._prediction = self.DeclareVectorInputPort("cue_prediction", PREDICTION_SIZE)
+        self._motion = self.DeclareVectorInputPort("platform_motion", MOTION_SIZE)
         self._state = self.DeclareDiscreteState(flight_modes.initial_state())
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._command = self.DeclareVectorOutputPort(
@@ -106,6 +112,9 @@ class FlightModeSelector(LeafSystem):
     def cue_prediction_input_port(self):
         return self._prediction
 
+    def platform_motion_input_port(self):
+        return self._motion
+
     def command_output_port(self):
         return self._command
 
@@ -130,9 +139,10 @@ class FlightModeSelector(LeafSystem):
             else None
         prediction = self._prediction.Eval(context) if self._prediction.HasValue(context) \
             else None
+        motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
         new = flight_modes.step(self._params, self._selector_state(context), context.get_time(),
                                 self._cue_pose.Eval(context), self._uav.Eval(context),
-                                velocity, tilt, heave, prediction)
+                                velocity, tilt, heave, prediction, motion)
         discrete_state.get_mutable_vector(self._state).SetFromVector(new)
 
     def _calc_command(self, context, output):

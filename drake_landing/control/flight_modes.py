@@ -37,7 +37,7 @@ Modes (the paper's, plus the take-off that precedes them):
   onto a ship). For a ship, also (beyond the paper): the predicted touchdown must have
   stayed inside for ``landing_dwell_s`` (holding station), and with
   ``landing_quiet_heave_m`` the deck must be in a lull (the cue near its mean height and
-  slow, from a DeckMotionFilter's ``deck_heave``). Blind in the last centimetres, the
+  slow, from the relative-state estimator's ``deck_heave``). Blind in the last centimetres, the
   landing keeps pace with the platform's last known velocity.
 
 The reported mode is the highest of those active (LANDING > COLLISION > DIRECTIONAL >
@@ -57,6 +57,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
+from drake_landing.cues.registry import make_cue
 from drake_landing.perception.cue_pose import I
 from drake_landing.vehicle.dynamics import drag_coefficients
 
@@ -70,19 +72,24 @@ PID, SET, AT_MOST = 0.0, 1.0, 2.0
 # vanished in view (hold station); beyond it, it slid off the edge (stop and turn).
 SCAN_HOLD_MAX_OFFSET = 0.3
 ROLL, PITCH, YAW, THROTTLE = range(4)
+# Escaping a braking platform, the UAV climbs until its underside is this far above the
+# board's top.
+ESCAPE_CLEARANCE_M = 0.1
 
 # Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
 #                  last_valid_fwd, previous fwd error, previous side error,
 #                  last pixel offset x, override (4), how (4),
 #                  platform velocity in the world at the last valid frame (vx, vy),
-#                  since when the predicted touchdown has been inside the box (NaN: not)]
-STATE_SIZE = 20
+#                  since when the predicted touchdown has been inside the box (NaN: not),
+#                  escaping a braking platform (0/1)]
+STATE_SIZE = 21
 (_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD, _PREV_EF,
  _PREV_ES, _LAST_PX) = range(9)
 _OVERRIDE = slice(9, 13)
 _HOW = slice(13, 17)
 _PLATFORM_VW = slice(17, 19)
 _INSIDE_SINCE = 19
+_ESCAPE = 20
 
 
 @dataclass(frozen=True)
@@ -135,6 +142,7 @@ class ModeParams:
     reacquire_gain_per_s: float = 0.8
     reacquire_speed_mps: float = 2.0
     max_yaw_rate_rad_s: float = 1.0
+    escape: EscapeParams | None = None  # with the relative-state estimator's motion
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> ModeParams:
@@ -172,7 +180,9 @@ class ModeParams:
                    landing_predicted_relax_s=k.landing_predicted_relax_s,
                    landing_predicted_max_fraction=k.landing_predicted_max_fraction,
                    landing_dwell_s=k.landing_dwell_s,
-                   landing_quiet_heave_m=k.landing_quiet_heave_m,
+                   # The lull is the relative-state filter's heave: none on the paper's chain.
+                   landing_quiet_heave_m=k.landing_quiet_heave_m
+                   if s.estimator.filter == "kalman" else 0.0,
                    landing_quiet_rate_mps=k.landing_quiet_rate_mps,
                    fall_time_s=descent[0], fall_back_s2=descent[1],
                    drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
@@ -183,7 +193,17 @@ class ModeParams:
                    reacquire_standoff_m=k.reacquire_standoff_m,
                    reacquire_gain_per_s=k.reacquire_gain_per_s,
                    reacquire_speed_mps=k.reacquire_speed_mps,
-                   max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s))
+                   max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s),
+                   escape=EscapeParams(
+                       margin_m=k.escape_margin_m,
+                       brake_mps2=GRAVITY_MPS2 * math.tan(math.radians(
+                           s.autopilot.max_tilt_deg)),
+                       reaction_s=1.0 / s.autopilot.attitude_bandwidth_rad_s
+                       + s.outer_loop_period_s,
+                       front_m=s.uav.body_size_m[0] / 2 - s.camera.offset_forward_m,
+                       clear_vert_m=make_cue(s.cue).panel_size_m / 2 + s.camera.offset_up_m
+                       + s.uav.body_size_m[2] / 2 + ESCAPE_CLEARANCE_M)
+                   if s.estimator.filter == "kalman" else None)
 
 
 def descent_profile(height_m: float, vz_command_mps: float, gain_per_s: float,
@@ -301,7 +321,8 @@ def keep_in_view_yaw_pct(params: ModeParams, fwd: float, side: float, yaw: float
 
 def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
          uav_state: np.ndarray, platform_velocity_mps=None,
-         disturbance_tilt_pct=(0.0, 0.0), deck_heave=None, prediction=None) -> np.ndarray:
+         disturbance_tilt_pct=(0.0, 0.0), deck_heave=None, prediction=None,
+         platform_motion=None) -> np.ndarray:
     """The selector's update at time t, from the estimate of the previous frame.
     platform_velocity_mps: (forward, left) in the UAV's heading frame, the relative-state
     estimator's (through the PID); with it the predicted touchdown's side rate is the UAV's
@@ -309,12 +330,16 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     last two estimates.
     disturbance_tilt_pct: (roll, pitch) % cancelling an observed disturbance (wind), added
     where the selector keeps station without the cue (take-off, scanning).
-    deck_heave: the cue's [height above its mean (m), rate (m/s)] (a DeckMotionFilter's):
+    deck_heave: the cue's [height above its mean (m), rate (m/s)] (the deck model's):
     with landing_quiet_heave_m the landing also waits until both are small (a lull).
     prediction: the relative-state filter's [trusted, fwd, side, yaw, platform velocity
     forward, left, sigmas of the relative forward and platform left velocity]: while lost and
     trusted, scanning flies to where the cue can be seen (:func:`reacquire_command`)
-    instead of stopping to turn; its sigmas widen the landing predictor's margins."""
+    instead of stopping to turn; its sigmas widen the landing predictor's margins.
+    platform_motion: the relative-state filter's (its layout): with it, COLLISION also
+    escapes a platform braking harder than the UAV can follow (:mod:`collision`): full
+    brake and climb over the board while the gap would close within
+    ``controller.escape_margin_m`` and the board still approaches."""
     s = state.copy()
     override = np.zeros(4)
     how = np.full(4, PID)
@@ -433,7 +458,13 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
                 params, cue_pose[I["fwd"]], cue_pose[I["side"]], cue_pose[I["yaw"]])
             override[ROLL], override[YAW] = roll, yaw
             how[ROLL] = how[YAW] = SET
-        if fwd_error < -params.collision_margin_m:
+        escaping = _escape(params, s, cue_pose, uav_state, platform_motion)
+        if escaping:
+            mode = COLLISION
+            override[PITCH], how[PITCH] = -100.0, SET
+            override[THROTTLE] = escape_throttle_pct(params.escape, cue_pose[I["vert"]])
+            how[THROTTLE] = SET
+        elif fwd_error < -params.collision_margin_m:
             mode = COLLISION
             # Pitch back relative to the pitch that keeps pace with the platform (at rest,
             # the paper's -10 %): an absolute -10 % at speed is a violent brake.
@@ -449,10 +480,11 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
         if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
             s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
-        predicted_inside = filter_active and inside and _touchdown_predicted_inside(
+        predicted_inside = filter_active and inside and not escaping and \
+            _touchdown_predicted_inside(
             params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
             t - s[_THRESHOLD_T], platform_velocity_mps,
-            # (On a deck the rates are the DeckMotionFilter's course, not the filter's.)
+            # (On a deck the rates are the mean course's.)
             prediction[6:8] if prediction is not None and len(prediction) > 7
             and deck_heave is None else None)
         if not predicted_inside:
@@ -467,6 +499,21 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
     s[_MODE], s[_OVERRIDE], s[_HOW] = mode, override, how
     return s
+
+
+def _escape(params: ModeParams, s: np.ndarray, cue_pose, uav_state, platform_motion) -> bool:
+    """Whether to escape a braking platform this tick (updating the latch in s): while the
+    predicted least gap is under the margin, and after it while the board still closes."""
+    if params.escape is None or platform_motion is None:
+        s[_ESCAPE] = 0.0
+        return False
+    forward = body_velocity(uav_state)[0]
+    if must_escape(params.escape, cue_pose[I["fwd"]], platform_motion, forward,
+                   float(uav_state[4])):
+        s[_ESCAPE] = 1.0
+    elif s[_ESCAPE] > 0.5 and not float(platform_motion[5]) < 0.0:
+        s[_ESCAPE] = 0.0  # no longer closing
+    return bool(s[_ESCAPE] > 0.5)
 
 
 def deck_quiet(params: ModeParams, deck_heave) -> bool:

@@ -24,7 +24,7 @@ from drake_landing.control.flight_modes import (
     hold_tilt_pct,
     vertical_setpoint_m,
 )
-from drake_landing.estimation.relative_state import MOTION_SIZE
+from drake_landing.estimation.platform_motion import MOTION_SIZE
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
@@ -172,7 +172,7 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     state (3)) for one valid estimate. applied/overridden: what the selector flew, and on
     which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
     there is no feedforward.
-    platform_motion (7, the relative-state filter's, or the deck filter's on a deck): pitch
+    platform_motion (7, the relative-state filter's, its mean course on a deck): pitch
     and roll take their derivative from its relative velocity and feed forward the drag of
     the platform's velocity and the tilt of its turn and acceleration; yaw feeds forward its
     turn rate. Without it (the paper's chain) the derivative is the measured error's

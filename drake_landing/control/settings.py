@@ -69,11 +69,11 @@ class ControllerConfig:
     velocity_filter_s: float | None = None
     disturbance_filter_s: float | None = None  # ... the observer's (ignored too)
     # Beyond the paper, for a moving deck: hold station relative to the cue's mean place
-    # instead of following its oscillation (the pilot's rule; the DeckMotionFilter): the
-    # horizontal tracker's time constant. deck_filter_s and heave_filter_s both 0: the
-    # filter is not in the diagram.
+    # instead of following its oscillation (the pilot's rule). > 0: the relative-state
+    # estimator models the cue's surge and sway (kalman.deck_*) and its mean course's
+    # acceleration has this correlation time (s); 0: no horizontal deck model.
     deck_filter_s: float = 0.0
-    heave_filter_s: float = 0.0  # ... and the time constant of the height's low-pass
+    heave_filter_s: float = 0.0  # ... the same for the heave and the mean height (s)
     # Beyond the paper, for a ship: fly the approach this much higher than the hover height
     # while more than 1.5 m behind the hover point, blending down to it by 0.5 m behind:
     # over a pitching stern, not into it. 0: off.
@@ -134,6 +134,11 @@ class ControllerConfig:
     # cue.forward_offset_m ahead): braking at the centre itself would throw a landing at
     # speed off the pad.
     collision_margin_m: float = 0.2
+    # Beyond the paper, with the relative-state estimator: escape a platform braking harder
+    # than the UAV can follow. When the UAV, braking at its tilt limit after its reaction,
+    # would come within this of the board (the platform decelerating as estimated), brake
+    # fully and climb over the board. 0: off.
+    escape_margin_m: float = 0.1
     landing_throttle_pct: float = -100.0  # the landing's throttle (-100: the paper's drop)
     # Land only when the predicted touchdown point is inside this fraction of the landing
     # threshold (0: the paper's trigger, on the current error alone).
@@ -148,8 +153,8 @@ class ControllerConfig:
     # touchdown has stayed inside the box this long, holding station: a UAV still settling
     # drifts off during a long descent. 0: off (the paper's immediate drop).
     landing_dwell_s: float = 0.0
-    # Beyond the paper: a landing-period indicator from vision. With the deck motion filter
-    # (deck_filter_s or heave_filter_s > 0), land only in a lull of the deck's motion: the
+    # Beyond the paper: a landing-period indicator from vision. With the deck's heave
+    # modelled (heave_filter_s > 0), land only in a lull of the deck's motion: the
     # cue within landing_quiet_heave_m of its mean height and moving slower than
     # landing_quiet_rate_mps. 0: off.
     landing_quiet_heave_m: float = 0.0
@@ -221,11 +226,11 @@ class ControllerConfig:
                 f"(got {self.landing_predicted_max_fraction})")
         require_nonnegative(self.landing_dwell_s, f"{name}.landing_dwell_s", "s")
         require_nonnegative(self.landing_quiet_heave_m, f"{name}.landing_quiet_heave_m")
+        require_nonnegative(self.escape_margin_m, f"{name}.escape_margin_m", "m")
         require_positive(self.landing_quiet_rate_mps, f"{name}.landing_quiet_rate_mps")
-        require(self.landing_quiet_heave_m == 0 or self.deck_filter_s > 0
-                or self.heave_filter_s > 0, f"{name}.landing_quiet_heave_m",
-                "needs the deck motion filter (controller.deck_filter_s or heave_filter_s "
-                "> 0), which measures the heave")
+        require(self.landing_quiet_heave_m == 0 or self.heave_filter_s > 0,
+                f"{name}.landing_quiet_heave_m", "needs the deck's heave modelled "
+                "(controller.heave_filter_s > 0), which measures it")
         require_in(self.landing_predicted_fraction, 0, 1, f"{name}.landing_predicted_fraction")
 
 

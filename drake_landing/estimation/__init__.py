@@ -4,8 +4,10 @@
   cue pose estimator's ``raw_cue_pose``), ``measurement_time`` (its ``raw_capture_time``),
   ``odometry`` (the UAV's own, ``drake_landing.vehicle.odometry``); outputs ``cue_pose``
   (predicted to now), ``platform_motion``, ``disturbance_accel``, ``cue_prediction``,
-  ``kf_log``. Its filter (``relative_state``: an extended Kalman filter with delayed
-  fusion, gating and the mirrored branch) is pure.
+  ``kf_log``, ``deck_heave``. Its filter (``relative_state``: an extended Kalman filter
+  with delayed fusion, gating and the mirrored branch; ``camera_noise``, the frame's noise
+  and mirror; ``deck_wave``, a moving deck's oscillation; ``platform_motion``, what the
+  controllers read from it) is pure.
 - ``settings``: ``kalman``.
 
 May import: drake_landing.perception, drake_landing.world, drake_landing.cues,

@@ -20,7 +20,11 @@ turns it, which the relative quantities do not feel):
 - ``uav_vx, uav_vy`` (m/s): the UAV's velocity, driven by the acceleration its attitude
   and drag give (:func:`model_acceleration`) plus ``dist_x, dist_y`` (m/s^2, a random walk:
   the wind's push), and measured by the odometry every tick: the wind's estimate, in the
-  same filter as the platform's.
+  same filter as the platform's;
+- ``wave_x, wave_y, wave_z`` (m), ``wave_vx, wave_vy, wave_vz`` (m/s): on a moving deck, the
+  cue's oscillation about its mean course (:mod:`drake_landing.estimation.deck_wave`), so
+  that the filter's platform states are the mean course the controllers fly; zero, and
+  not estimated, elsewhere.
 
 A camera frame measures ``[fwd, side, vert, yaw]`` (:mod:`drake_landing.perception.cue_pose`)
 from the camera at the UAV's position and heading at its capture. Its noise is modelled in
@@ -36,8 +40,13 @@ Gating: a frame is fused if its normalized innovation squared is within ``gate_n
 mirror (the planar ambiguity's other branch: the same line of sight, the board's angle to
 it reversed, :func:`mirrored`) is fused instead if it is inside the gate when the frame is
 not, or nearer the prediction by ``mirror_margin_nis``; else the frame is refused. After
-``reset_after`` refusals in a row the filter restarts on the frame's branch whose heading
-is nearer the prediction.
+``reset_after`` refusals in a row the filter restarts on the frame
+(:func:`~drake_landing.estimation.camera_noise.restart_branch`). A frame re-acquiring the
+cue after a loss that the prediction no longer bounds starts a tentative track, not flown
+until ``confirm_frames`` frames in a row agree on their own branch.
+
+Size: the history rows' layout and :func:`step`, the one function that walks them, stay in
+one module with the model they store, so that the layout is read where it is used.
 """
 
 from __future__ import annotations
@@ -47,14 +56,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_landing.estimation.camera_noise import (
+    measurement_noise,
+    mirrored,
+    restart_branch,
+    wrap,
+)
+from drake_landing.estimation.deck_wave import resonator, wave_covariance
 from drake_landing.vehicle.dynamics import horizontal_acceleration
 
 STATE_FIELDS = ("rel_x", "rel_y", "rel_z", "speed", "accel", "heading", "turn_rate",
-                "platform_vz", "uav_vx", "uav_vy", "dist_x", "dist_y")
+                "platform_vz", "uav_vx", "uav_vy", "dist_x", "dist_y",
+                "wave_x", "wave_y", "wave_z", "wave_vx", "wave_vy", "wave_vz")
 N = len(STATE_FIELDS)
 X = {name: i for i, name in enumerate(STATE_FIELDS)}
-RX, RY, RZ, SPEED, ACCEL, HEADING, TURN, PVZ, UVX, UVY, DX, DY = range(N)
+RX, RY, RZ, SPEED, ACCEL, HEADING, TURN, PVZ, UVX, UVY, DX, DY, WX, WY, WZ, WVX, WVY, WVZ = \
+    range(N)
 RELATIVE = slice(0, 8)  # the platform's part (unknown until the first frame)
+WAVE = slice(WX, WVZ + 1)
 
 # Odometry as the filter reads it (drake_landing.vehicle.odometry): [roll, pitch, yaw (rad),
 # vx, vy, vz (m/s, frame O), altitude (m)].
@@ -71,9 +90,10 @@ _Z = slice(8 + N + N * N, 12 + N + N * N)
 ROW_SIZE = 12 + N + N * N
 # The filter's bookkeeping after the rows: [relative part initialized, frames refused in a
 # row, frames fused since the start, tick of the last fused frame's arrival, capture tick
-# of the newest frame fused, tick of the newest row].
-META_SIZE = 6
-_INIT, _REFUSED, _FUSED, _LAST_ARRIVAL, _LAST_CAPTURE, _NEWEST = range(META_SIZE)
+# of the newest frame fused, tick of the newest row, frames fused on a tentative track (0:
+# confirmed)].
+META_SIZE = 7
+_INIT, _REFUSED, _FUSED, _LAST_ARRIVAL, _LAST_CAPTURE, _NEWEST, _TENTATIVE = range(META_SIZE)
 
 
 @dataclass(frozen=True)
@@ -107,16 +127,27 @@ class KfParams:
     gate_nis: float = 18.5
     mirror_margin_nis: float = 9.0
     reset_after: int = 5
+    # Re-acquired after confirm_gap_s with the position known no better than confirm_sigma_m:
+    # a tentative track until confirm_frames agree in a row (1: trusted at once).
+    confirm_frames: int = 1
+    confirm_gap_s: float = 0.3
+    confirm_sigma_m: float = 2.0
     history: int = 25  # rows (ticks) of history
+    # The deck's oscillation (deck_wave): period (s, 0: none), damping, spreads (m, 0: off).
+    wave_period_s: float = 0.0
+    wave_damping: float = 0.3
+    wave_horizontal_sigma_m: float = 0.0
+    wave_vertical_sigma_m: float = 0.0
+
+    def wave_sigma(self) -> tuple[float, float, float]:
+        """The wave's stationary spread per axis (x, y, z of frame O; 0: not modelled)."""
+        on = self.wave_period_s > 0
+        h, v = (self.wave_horizontal_sigma_m, self.wave_vertical_sigma_m) if on else (0, 0)
+        return float(h), float(h), float(v)
 
     def state_size(self) -> int:
         """The length of the flat filter state (rows and bookkeeping)."""
         return self.history * ROW_SIZE + META_SIZE
-
-
-def wrap(angle: float) -> float:
-    """An angle in [-pi, pi)."""
-    return (angle + math.pi) % math.tau - math.pi
 
 
 def model_acceleration(params: KfParams, odometry) -> np.ndarray:
@@ -188,55 +219,38 @@ def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.nda
     Q = np.diag(q)
     Q[RX, UVX] = Q[UVX, RX] = Q[RY, UVY] = Q[UVY, RY] = -0.5 * params.uav_accel_sigma_mps2 \
         ** 2 * T ** 3
+    for axis, sigma in enumerate(params.wave_sigma()):
+        i = [WX + axis, WVX + axis]
+        if sigma > 0:
+            A, Qw = resonator(params.wave_period_s, params.wave_damping, sigma, T)
+            new[i] = A @ x[i]
+            F[np.ix_(i, i)] = A
+            Q[np.ix_(i, i)] = Qw
+        else:
+            new[i] = 0.0
+            F[np.ix_(i, i)] = 0.0
     return new, F @ P @ F.T + Q
 
 
-def measure(params: KfParams, x: np.ndarray, uav_yaw: float) -> tuple[np.ndarray, np.ndarray]:
-    """(the predicted [fwd, side, vert, yaw] of a frame taken at uav_yaw, its Jacobian H)."""
+def measure(params: KfParams, x: np.ndarray, uav_yaw: float, wave: bool = True
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """(the predicted [fwd, side, vert, yaw] of a frame taken at uav_yaw, its Jacobian H):
+    of the cue where it is (wave) or on its mean course (not wave: what the controllers
+    fly on a deck)."""
     cu, su = math.cos(uav_yaw), math.sin(uav_yaw)
-    dx = x[RX] - params.camera_forward_m * cu
-    dy = x[RY] - params.camera_forward_m * su
+    w = 1.0 if wave else 0.0
+    dx = x[RX] + w * x[WX] - params.camera_forward_m * cu
+    dy = x[RY] + w * x[WY] - params.camera_forward_m * su
     c, s = math.cos(x[HEADING]), math.sin(x[HEADING])
-    z = np.array([dx * c + dy * s, dx * s - dy * c, params.camera_up_m - x[RZ],
+    z = np.array([dx * c + dy * s, dx * s - dy * c, params.camera_up_m - x[RZ] - w * x[WZ],
                   wrap(x[HEADING] - uav_yaw)])
     H = np.zeros((4, N))
     H[0, RX], H[0, RY], H[0, HEADING] = c, s, -dx * s + dy * c
     H[1, RX], H[1, RY], H[1, HEADING] = s, -c, dx * c + dy * s
     H[2, RZ] = -1.0
     H[3, HEADING] = 1.0
+    H[:3, WX], H[:3, WY], H[:3, WZ] = w * H[:3, RX], w * H[:3, RY], w * H[:3, RZ]
     return z, H
-
-
-def measurement_noise(params: KfParams, z) -> np.ndarray:
-    """R (4 x 4) of a measured [fwd, side, vert, yaw]: independent errors in range r,
-    bearing, vertical and the board's yaw, through fwd = r cos(phi), side = r sin(phi), with
-    phi the board normal's angle to the line of sight (phi = board yaw - bearing)."""
-    fwd, side = float(z[0]), float(z[1])
-    r = math.hypot(fwd, side)
-    phi = math.atan2(side, fwd)
-    s_r = params.range_noise_m + params.range_noise_per_m2 * r * r
-    s_b = params.bearing_noise_rad
-    s_v = params.vert_noise_m + params.vert_noise_per_m2 * r * r
-    s_y = params.yaw_noise_rad + params.yaw_noise_rad_per_m * r
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    # d[fwd, side, vert, yaw] / d[range, bearing, vertical, board yaw]
-    J = np.array([[cphi, r * sphi, 0.0, -r * sphi],
-                  [sphi, -r * cphi, 0.0, r * cphi],
-                  [0.0, 0.0, 1.0, 0.0],
-                  [0.0, 0.0, 0.0, 1.0]])
-    R = J @ np.diag([s_r * s_r, s_b * s_b, s_v * s_v, s_y * s_y]) @ J.T
-    # The frame is placed at the odometry's heading, which has its own noise.
-    R[3, 3] += params.odometry_yaw_sigma_rad ** 2
-    return R
-
-
-def mirrored(z) -> np.ndarray:
-    """The planar ambiguity's other branch of a measured [fwd, side, vert, yaw]: the same
-    line of sight with the board's angle to it reversed (phi -> -phi): side changes sign,
-    the yaw turns by -2 phi, fwd and vert stay."""
-    fwd, side = float(z[0]), float(z[1])
-    phi = math.atan2(side, fwd)
-    return np.array([fwd, -side, z[2], wrap(z[3] - 2.0 * phi)])
 
 
 def innovation(params: KfParams, x, P, z, uav_yaw):
@@ -268,11 +282,14 @@ def odometry_update(params: KfParams, x, P, odometry) -> tuple[np.ndarray, np.nd
     return kalman_update(x, P, nu, S, H)
 
 
-def initial_covariance() -> np.ndarray:
+def initial_covariance(params: KfParams) -> np.ndarray:
     """P before the platform is seen: its part unknown (large), the UAV's velocity known
-    from the first odometry, the wind unknown."""
+    from the first odometry, the wind unknown, the deck's wave at its stationary spread."""
     sigma = np.array([10, 10, 10, 3.0, 1.0, math.pi, 0.3, 0.3, 0.1, 0.1, 1.0, 1.0])
-    return np.diag(sigma ** 2)
+    P = np.zeros((N, N))
+    P[:DY + 1, :DY + 1] = np.diag(sigma ** 2)
+    P[WAVE, WAVE] = wave_covariance(params.wave_period_s, params.wave_sigma())
+    return P
 
 
 # The spread of the platform's motion at the first frame: speed, acceleration, turn rate and
@@ -291,18 +308,28 @@ def from_measurement(params: KfParams, x, P, z, uav_yaw) -> tuple[np.ndarray, np
     new[RY] = params.camera_forward_m * math.sin(uav_yaw) + fwd * s - side * c
     new[RZ] = params.camera_up_m - vert
     new[HEADING] = heading
+    new[WAVE] = 0.0
     R = measurement_noise(params, z)
     # The four measured states' covariance: the measurement's, through the inverse of measure().
     _, H = measure(params, new, uav_yaw)
     Hm = H[:, [RX, RY, RZ, HEADING]]
     Hinv = np.linalg.inv(Hm)
     newP = np.asarray(P, float).copy()
-    newP[RELATIVE, :] = 0.0
-    newP[:, RELATIVE] = 0.0
+    for part in (RELATIVE, WAVE):
+        newP[part, :] = 0.0
+        newP[:, part] = 0.0
     idx = [RX, RY, RZ, HEADING]
     newP[np.ix_(idx, idx)] = Hinv @ R @ Hinv.T
     for i, sigma in _FIRST_FRAME_SIGMA.items():
         newP[i, i] = sigma * sigma
+    # On a deck the frame saw the mean course plus an unknown wave (at its stationary
+    # spread): the mean is known the less, and anti-correlated with the wave.
+    W = wave_covariance(params.wave_period_s, params.wave_sigma())
+    newP[WAVE, WAVE] = W
+    for axis in range(3):
+        var = W[axis, axis]
+        newP[RX + axis, RX + axis] += var
+        newP[RX + axis, WX + axis] = newP[WX + axis, RX + axis] = -var
     return new, newP
 
 
@@ -330,6 +357,7 @@ class StepResult:
     fused_count: int
     since_fused_s: float  # since the last fused frame arrived (inf: never)
     repeated: bool = False  # this tick was already in: nothing new
+    confirmed: bool = True  # not on a tentative track (re-acquired, not yet confirmed)
 
 
 def _rows(params: KfParams, state: np.ndarray) -> np.ndarray:
@@ -363,12 +391,13 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
         return StepResult(state=state, x=row[_X].copy(), P=row[_P].reshape(N, N).copy(),
                           initialized=meta[_INIT] > 0.5, fused=False, mirrored=False,
                           refused=False, nis=math.nan, fused_count=int(meta[_FUSED]),
-                          since_fused_s=since, repeated=True)
+                          since_fused_s=since, repeated=True,
+                          confirmed=meta[_TENTATIVE] < 0.5)
     if newest < 0 or rows[newest % H, _TICK] != newest or tick - newest != 1:
         # The first tick (or a gap in the ticks): start the UAV's part from the odometry.
         x = np.zeros(N)
         x[UVX], x[UVY] = odometry[3], odometry[4]
-        P = initial_covariance()
+        P = initial_covariance(params)
         meta[_INIT] = 0.0
         rows[:, _TICK] = -1.0
         start = None
@@ -413,21 +442,38 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
                 used = z_best if nis <= params.gate_nis else None
                 if used is None:
                     was_mirrored = False
-                if used is not None:
+                tentative = meta[_TENTATIVE] > 0.5
+                lost = (tick - meta[_LAST_ARRIVAL]) * params.period_s > \
+                    params.confirm_gap_s + 1e-9 and math.sqrt(
+                        P_c[RX, RX] + P_c[RY, RY]) > params.confirm_sigma_m
+                # A tentative track agrees with a frame on the frame's own branch only.
+                contradicted = tentative and (used is None or was_mirrored)
+                if params.confirm_frames > 1 and (lost or contradicted):
+                    # Re-acquired after a loss the prediction no longer bounds (any frame
+                    # would pass its gate), or a tentative track contradicted: start a
+                    # tentative track on this frame.
+                    pick, was_mirrored = restart_branch(z, x_c[HEADING],
+                                                        P_c[HEADING, HEADING], yaw_c)
+                    x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
+                    used, fused = pick, True
+                    meta[_TENTATIVE] = 1.0
+                elif used is not None:
                     x_c, P_c = kalman_update(x_c, P_c, nu, S, Hm)
                     fused = True
+                    if tentative:
+                        meta[_TENTATIVE] += 1.0
+                        if meta[_TENTATIVE] >= params.confirm_frames:
+                            meta[_TENTATIVE] = 0.0
                 else:
                     refused = True
                     meta[_REFUSED] += 1
                     if meta[_REFUSED] >= params.reset_after:
-                        # The prediction has lost the platform: restart on the branch whose
-                        # heading is nearer the predicted one (the heading drifts slowest).
-                        zm = mirrored(z)
-                        pick = min((z, zm), key=lambda m: abs(wrap(yaw_c + m[3]
-                                                                   - x_c[HEADING])))
+                        # The prediction has lost the platform: restart on the frame.
+                        pick, was_mirrored = restart_branch(z, x_c[HEADING],
+                                                            P_c[HEADING, HEADING], yaw_c)
                         x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
                         used, fused, refused = pick, True, False
-                        was_mirrored = pick is zm
+                        meta[_TENTATIVE] = float(params.confirm_frames > 1)
             if fused:
                 meta[_REFUSED] = 0.0
                 meta[_FUSED] += 1
@@ -460,41 +506,5 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
     since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 else math.inf
     return StepResult(state=state, x=x, P=P, initialized=meta[_INIT] > 0.5, fused=fused,
                       mirrored=was_mirrored, refused=refused, nis=nis,
-                      fused_count=int(meta[_FUSED]), since_fused_s=since)
-
-
-MOTION_SIZE = 7
-TURN_RATE_INDEX = 2  # in platform_motion's layout
-
-
-def rate_uncertainty(params: KfParams, x: np.ndarray, P: np.ndarray, uav_yaw: float
-                     ) -> tuple[float, float]:
-    """(sigma of the cue's forward velocity relative to the UAV, of the platform's velocity
-    across the UAV's heading), m/s, with the odometry heading's noise they are resolved at:
-    the spread of the rates the landing predictor extrapolates the touchdown with."""
-    d, v = x[HEADING] - uav_yaw, x[SPEED]
-    forward = np.zeros(N)  # of v cos(heading - yaw) less the UAV's own forward velocity
-    forward[[SPEED, HEADING, UVX, UVY]] = (math.cos(d), -v * math.sin(d), -math.cos(uav_yaw),
-                                           -math.sin(uav_yaw))
-    left = np.zeros(N)  # of v sin(heading - yaw), the platform's velocity to the UAV's left
-    left[[SPEED, HEADING]] = math.sin(d), v * math.cos(d)
-    yaw_var = params.odometry_yaw_sigma_rad ** 2
-    var_f = float(forward @ P @ forward) + (v * math.sin(d)) ** 2 * yaw_var
-    var_l = float(left @ P @ left) + (v * math.cos(d)) ** 2 * yaw_var
-    return math.sqrt(max(var_f, 0.0)), math.sqrt(max(var_l, 0.0))
-
-
-def platform_motion(x: np.ndarray, uav_yaw: float) -> np.ndarray:
-    """[velocity forward, left (m/s), turn rate (rad/s), acceleration forward, left (m/s^2),
-    velocity relative to the UAV forward, left (m/s)] of the platform's turning point (the
-    pad: where the UAV lands) in the UAV's heading frame. The relative velocity is the
-    filter's own difference: its errors in the platform's and the UAV's velocity are
-    correlated (the position track observes the difference), so it is better known than
-    the platform's velocity less any other estimate of the UAV's."""
-    c, s = math.cos(x[HEADING] - uav_yaw), math.sin(x[HEADING] - uav_yaw)
-    v, a, w = x[SPEED], x[ACCEL], x[TURN]
-    cu, su = math.cos(uav_yaw), math.sin(uav_yaw)
-    u_fwd, u_left = cu * x[UVX] + su * x[UVY], -su * x[UVX] + cu * x[UVY]
-    return np.array([v * c, v * s, w, a * c - v * w * s, a * s + v * w * c,
-                     v * c - u_fwd, v * s - u_left])
-
+                      fused_count=int(meta[_FUSED]), since_fused_s=since,
+                      confirmed=meta[_TENTATIVE] < 0.5)

@@ -12,7 +12,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
+from drake_landing.estimation.deck_wave import encounter_period_s
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import drag_coefficients
 from drake_landing.vehicle.odometry import ODOMETRY_SIZE
@@ -45,15 +47,13 @@ class RelativeStateSetup:
         k = s.kalman
         c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
         T = s.outer_loop_period_s
+        deck = deck_model(s)
         kf = rs.KfParams(
             period_s=T, camera_forward_m=s.camera.offset_forward_m,
             camera_up_m=s.camera.offset_up_m, drag_linear=c1, drag_quadratic=c2,
             mass_kg=s.uav.mass_kg, cue_ahead_m=s.cue.forward_offset_m,
-            accel_sigma_mps2=k.accel_sigma_mps2,
-            accel_time_s=k.accel_time_s, turn_rate_sigma_rad_s=k.turn_rate_sigma_rad_s,
-            turn_time_s=k.turn_time_s,
+            turn_rate_sigma_rad_s=k.turn_rate_sigma_rad_s, turn_time_s=k.turn_time_s,
             heading_sigma_rad_per_sqrt_s=k.heading_sigma_rad_per_sqrt_s,
-            vertical_sigma_mps=k.vertical_sigma_mps, vertical_time_s=k.vertical_time_s,
             uav_accel_sigma_mps2=k.uav_accel_sigma_mps2,
             disturbance_sigma_mps2_per_sqrt_s=k.disturbance_sigma_mps2_per_sqrt_s,
             odometry_velocity_sigma_mps=max(s.odometry.velocity_noise_mps, 0.01),
@@ -64,10 +64,43 @@ class RelativeStateSetup:
             yaw_noise_rad=math.radians(k.yaw_noise_deg),
             yaw_noise_rad_per_m=math.radians(k.yaw_noise_deg_per_m), gate_nis=k.gate_nis,
             mirror_margin_nis=k.mirror_margin_nis,
-            reset_after=k.reset_after, history=max(2, math.ceil(k.history_s / T) + 1))
+            reset_after=k.reset_after, history=max(2, math.ceil(k.history_s / T) + 1),
+            confirm_frames=k.confirm_frames, confirm_gap_s=k.coast_s,
+            confirm_sigma_m=k.reacquire_sigma_m, **deck)
         return cls(kf=kf, min_updates=k.min_updates,
                    active_speed_sigma_mps=k.active_speed_sigma_mps, coast_s=k.coast_s,
                    reacquire_sigma_m=k.reacquire_sigma_m, reacquire_s=k.reacquire_s)
+
+
+def deck_model(s: Scenario) -> dict:
+    """The platform model's KfParams fields: on a moving deck (``controller.deck_filter_s``
+    or ``heave_filter_s`` > 0) the cue's oscillation has states of its own (the wave filter
+    of :mod:`drake_landing.estimation.deck_wave`, each axis on while its time constant is
+    > 0) and those time constants are the mean course's acceleration and vertical velocity
+    correlation times (their spreads the ``kalman`` section's, which a ship's scenario sets
+    small); elsewhere the ``kalman`` section's manoeuvring platform."""
+    k, c = s.kalman, s.controller
+    fields = {"accel_sigma_mps2": k.accel_sigma_mps2, "accel_time_s": k.accel_time_s,
+              "vertical_sigma_mps": k.vertical_sigma_mps,
+              "vertical_time_s": k.vertical_time_s}
+    if c.deck_filter_s <= 0 and c.heave_filter_s <= 0:
+        return fields
+    period = k.deck_period_s
+    if period <= 0:
+        p = s.platform
+        if p.kind != "ship":
+            raise ValueError("kalman.deck_period_s must be set (> 0 s) for a deck model "
+                             f"(controller.deck_filter_s) on a platform of kind {p.kind!r}")
+        period = encounter_period_s(p.sea_state, p.froude_scale, p.speed_mps,
+                                    p.wave_from_deg)
+    fields.update(wave_period_s=period, wave_damping=k.deck_damping)
+    if c.deck_filter_s > 0:
+        fields.update(accel_time_s=c.deck_filter_s,
+                      wave_horizontal_sigma_m=k.deck_horizontal_sigma_m)
+    if c.heave_filter_s > 0:
+        fields.update(vertical_time_s=c.heave_filter_s,
+                      wave_vertical_sigma_m=k.deck_heave_sigma_m)
+    return fields
 
 
 PREDICTION_SIZE = 8
@@ -79,9 +112,13 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
     x, P = result.x, result.P
     yaw = float(odometry[2])
     cue = np.zeros(CUE_POSE_SIZE)
+    heave = np.full(2, math.nan)
     if result.initialized:
-        z, _ = rs.measure(setup.kf, x, yaw)
-        fresh = result.since_fused_s <= setup.coast_s + 1e-9
+        # The mean course (on a deck; elsewhere the cue itself: no wave states).
+        z, _ = rs.measure(setup.kf, x, yaw, wave=False)
+        if setup.kf.wave_vertical_sigma_m > 0 and setup.kf.wave_period_s > 0:
+            heave = x[[rs.WZ, rs.WVZ]].copy()
+        fresh = result.since_fused_s <= setup.coast_s + 1e-9 and result.confirmed
         active = fresh and result.fused_count >= setup.min_updates and math.sqrt(
             P[rs.SPEED, rs.SPEED]) <= setup.active_speed_sigma_mps
         cue[I["valid"]] = float(fresh)
@@ -90,14 +127,14 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         cue[I["px_offset_x"]:] = extra[1:5]
         sigma_xy = math.sqrt(max(P[rs.RX, rs.RX] + P[rs.RY, rs.RY], 0.0))
         trusted = sigma_xy <= setup.reacquire_sigma_m and result.since_fused_s <= \
-            setup.reacquire_s
-        motion = rs.platform_motion(x, yaw)
+            setup.reacquire_s and result.confirmed
+        motion = pm.platform_motion(x, yaw)
         prediction = np.r_[float(trusted), z[0], z[1], z[3], motion[:2],
-                           rs.rate_uncertainty(setup.kf, x, P, yaw)]
+                           pm.rate_uncertainty(setup.kf, x, P, yaw)]
     else:
         cue[I["valid"]] = 0.0
         prediction = np.r_[0.0, np.full(PREDICTION_SIZE - 1, math.nan)]
-        motion = np.full(rs.MOTION_SIZE, math.nan)
+        motion = np.full(pm.MOTION_SIZE, math.nan)
     c, s = math.cos(yaw), math.sin(yaw)
     disturbance = np.array([c * x[rs.DX] + s * x[rs.DY], -s * x[rs.DX] + c * x[rs.DY]])
     how = FRAME_NONE
@@ -107,7 +144,7 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         how = FRAME_REFUSED
     log = np.r_[x, np.sqrt(np.maximum(np.diag(P), 0.0)), result.nis, how]
     return {"cue_pose": cue, "platform_motion": motion, "disturbance_accel": disturbance,
-            "cue_prediction": prediction, "kf_log": log}
+            "cue_prediction": prediction, "kf_log": log, "deck_heave": heave}
 
 
 class RelativeStateEstimator(LeafSystem):
@@ -134,6 +171,7 @@ class RelativeStateEstimator(LeafSystem):
         - disturbance_accel
         - cue_prediction
         - kf_log
+        - deck_heave
 
     - ``measurement`` (10): the estimator's ``raw_cue_pose`` (unfiltered).
     - ``measurement_time`` (1, s): its ``raw_capture_time``.
@@ -152,9 +190,16 @@ class RelativeStateEstimator(LeafSystem):
       the predicted cue while lost (and the spread the landing predictor allows for),
       trusted while its position is known to ``kalman.reacquire_sigma_m`` and for at most
       ``kalman.reacquire_s`` (the mode selector flies to it).
-    - ``kf_log`` (26): the state, its standard deviations, the frame's normalized innovation
+    - ``kf_log`` (38): the state, its standard deviations, the frame's normalized innovation
       squared and what became of it (1 fused, 2 fused mirrored, -1 refused, 0 no frame):
       ``log.csv``'s ``kf_*`` columns.
+    - ``deck_heave`` (2): on a deck with its heave modelled (``controller.heave_filter_s``),
+      the cue's ``[height above its mean (m), rate (m/s)]``, the filter's wave (NaN
+      elsewhere or before the first frame): the mode selector lands in a lull with it.
+
+    On a moving deck (``controller.deck_filter_s``, ``heave_filter_s``) ``cue_pose``,
+    ``platform_motion`` and ``cue_prediction`` are the cue's mean course: the controllers
+    hold station on it, not on the deck's surge, sway and heave.
     """
 
     def __init__(self, setup: RelativeStateSetup):
@@ -175,9 +220,9 @@ class RelativeStateEstimator(LeafSystem):
                 calc=lambda context, value: value.set_value(self._compute(context))),
             prerequisites_of_calc=tickets)
         self._ports = {}
-        for name, size in (("cue_pose", CUE_POSE_SIZE), ("platform_motion", rs.MOTION_SIZE),
+        for name, size in (("cue_pose", CUE_POSE_SIZE), ("platform_motion", pm.MOTION_SIZE),
                            ("disturbance_accel", 2), ("cue_prediction", PREDICTION_SIZE),
-                           ("kf_log", KF_LOG_SIZE)):
+                           ("kf_log", KF_LOG_SIZE), ("deck_heave", 2)):
             self._ports[name] = self.DeclareVectorOutputPort(
                 name, size, lambda context, output, name=name: output.SetFromVector(
                     self._step_cache.Eval(context)[3][name]),
@@ -210,6 +255,9 @@ class RelativeStateEstimator(LeafSystem):
 
     def kf_log_output_port(self):
         return self._ports["kf_log"]
+
+    def deck_heave_output_port(self):
+        return self._ports["deck_heave"]
 
     def _compute(self, context):
         """(filter result, extra state, odometry, outputs) of this tick."""

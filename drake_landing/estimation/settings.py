@@ -40,6 +40,10 @@ class KalmanConfig:
     gate_nis: float = 18.5
     mirror_margin_nis: float = 9.0  # (a likelihood ratio of e^4.5, about 90)
     reset_after: int = 5  # frames rejected in a row, then the filter restarts on the frame
+    # Re-acquiring after a loss longer than coast_s, with the prediction's position known no
+    # better than reacquire_sigma_m (its gate passes anything): the track is tentative, not
+    # flown, until this many frames in a row agree (a refused one restarts it). 1: off.
+    confirm_frames: int = 3
     min_updates: int = 5  # frames fused before the estimate is active
     # ... and the platform's speed known to within this (a third of its first-frame spread)
     active_speed_sigma_mps: float = 1.0
@@ -49,12 +53,24 @@ class KalmanConfig:
     reacquire_sigma_m: float = 2.0
     reacquire_s: float = 10.0  # ... (s since the last fused frame)
     history_s: float = 2.5  # odometry kept for late frames (>= the faults' latency)
+    # A moving deck (controller.deck_filter_s or heave_filter_s > 0): the cue's oscillation
+    # about its mean course has states of its own, a wave filter as dynamic positioning
+    # uses (a second-order resonator per axis at the deck's encounter period), and the
+    # controllers fly the mean course (whose acceleration and vertical velocity then have
+    # the correlation times deck_filter_s and heave_filter_s; a ship's scenario sets the
+    # small noise of its steady course above). 0: the encounter period of the sea state's
+    # modal wave at the ship's speed and heading (platform.kind: ship).
+    deck_period_s: float = 0.0
+    deck_damping: float = 0.3  # the resonator's damping ratio (a broad band about it)
+    deck_horizontal_sigma_m: float = 0.04  # spread of the cue's surge and sway
+    deck_heave_sigma_m: float = 0.12  # spread of the cue's heave
 
     def validate(self, name: str = "kalman") -> None:
         for key in ("accel_sigma_mps2", "turn_rate_sigma_rad_s",
                     "heading_sigma_rad_per_sqrt_s", "vertical_sigma_mps",
                     "uav_accel_sigma_mps2", "disturbance_sigma_mps2_per_sqrt_s",
-                    "coast_s", "reacquire_s", "mirror_margin_nis"):
+                    "coast_s", "reacquire_s", "mirror_margin_nis", "deck_period_s",
+                    "deck_horizontal_sigma_m", "deck_heave_sigma_m"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")
         for key in ("accel_time_s", "turn_time_s", "vertical_time_s", "range_noise_m",
                     "bearing_noise_rad", "vert_noise_m", "yaw_noise_deg", "gate_nis",
@@ -62,7 +78,11 @@ class KalmanConfig:
             require_positive(getattr(self, key), f"{name}.{key}")
         for key in ("range_noise_per_m2", "vert_noise_per_m2", "yaw_noise_deg_per_m"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")
+        require(0 < self.deck_damping < 1, f"{name}.deck_damping",
+                f"must be in (0, 1) (got {self.deck_damping})")
         require(self.reset_after >= 1, f"{name}.reset_after",
                 f"must be >= 1 (got {self.reset_after})")
+        require(self.confirm_frames >= 1, f"{name}.confirm_frames",
+                f"must be >= 1 (got {self.confirm_frames})")
         require(self.min_updates >= 1, f"{name}.min_updates",
                 f"must be >= 1 (got {self.min_updates})")

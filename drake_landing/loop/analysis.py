@@ -55,6 +55,7 @@ from drake_landing.control.scheduled_pid import (
     errors,
 )
 from drake_landing.control.settings import PidGains
+from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
 from drake_landing.perception import pose_filter
@@ -404,12 +405,12 @@ def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
                          x_uav[2]])
     z0 = _cue_pose(scenario, x_uav)[[I["fwd"], I["side"], I["vert"], I["yaw"]]]
     x0 = np.zeros(rs.N)
-    x0, _ = rs.from_measurement(p, x0, rs.initial_covariance(), z0, odometry[2])
+    x0, _ = rs.from_measurement(p, x0, rs.initial_covariance(p), z0, odometry[2])
     x0[rs.SPEED], x0[rs.UVX], x0[rs.UVY] = speed_mps, odometry[3], odometry[4]
     u0 = rs._input(p, odometry)
     # The wind that balances the model's acceleration error at the trim: none, by the trim.
     x0[rs.DX], x0[rs.DY] = -u0[0], -u0[1]
-    P = rs.initial_covariance()
+    P = rs.initial_covariance(p)
     R = rs.measurement_noise(p, z0)
     # The filter's own Joseph-form updates at zero innovation: the short form (I - K H) P
     # loses symmetry over hundreds of steps and its "steady state" wandered (an unstable
@@ -431,8 +432,8 @@ def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
     G_u = _jacobian(lambda u: rs.propagate(p, x0, np.eye(rs.N), u)[0], u0)
     du_do = _jacobian(lambda o: rs._input(p, np.r_[o, odometry[6]]), odometry[:6])
     H_u = _jacobian(lambda y: rs.measure(p, x0, float(y[0]))[0], np.array([odometry[2]]))
-    M = _jacobian(lambda x: rs.platform_motion(x, odometry[2]), x0)
-    M_u = _jacobian(lambda y: rs.platform_motion(x0, float(y[0])), np.array([odometry[2]]))
+    M = _jacobian(lambda x: pm.platform_motion(x, odometry[2]), x0)
+    M_u = _jacobian(lambda y: pm.platform_motion(x0, float(y[0])), np.array([odometry[2]]))
     return KalmanLinear(K_v=K_v, H=H, H_u=H_u, F=F, G=G_u @ du_do, K_o=K_o, M=M, M_u=M_u,
                         odometry=odometry, x=x0)
 

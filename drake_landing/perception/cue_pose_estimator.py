@@ -107,6 +107,12 @@ def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
     # returned stay in the image, for the tracking crop).
     ideal = camera_model.undistort_points(corners, setup.K, setup.distortion)
     pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.pose, yaw_prior)
+    n = setup.cue.n_track_points
+    if pose is None and len(p_Q) > n and seen[:n].all():
+        # The outer points, farther from the centre, are the first to leave the level
+        # camera's model (a board rolled with a deck, a bent print): the inner ones alone
+        # may still fit it.
+        pose = pnp.estimate_pose(setup.K, p_Q[:n], ideal[:n], setup.pose, yaw_prior)
     if pose is None:
         return None, None, None
     return pose, corners, np.asarray(points, float)

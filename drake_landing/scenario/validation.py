@@ -4,6 +4,8 @@ start and the vehicle, the sweep's draws)."""
 
 from __future__ import annotations
 
+import warnings
+
 from drake_landing.common.settings import (
     ConfigError,
     require,
@@ -116,6 +118,11 @@ def validate(s: Scenario) -> None:
             f"got {s.kalman.history_s})")
     s.controller.validate("controller")
     k = s.controller
+    if (k.deck_filter_s > 0 or k.heave_filter_s > 0) and s.estimator.filter != "kalman":
+        warnings.warn("controller.deck_filter_s, heave_filter_s and landing_quiet_heave_m act "
+                      "through the relative-state estimator's deck model (estimator.filter: "
+                      "kalman) and are ignored on the paper's chain (estimator.filter: "
+                      f"{s.estimator.filter})", UserWarning, stacklevel=2)
     require(0 <= k.collision_margin_m < s.cue.forward_offset_m, "controller.collision_margin_m",
             f"must be in [0, cue.forward_offset_m) (got {k.collision_margin_m})")
     require(s.control in CONTROL_KINDS, "control",

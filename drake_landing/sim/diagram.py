@@ -24,9 +24,9 @@ open-loop ``commands`` (a zero-order hold of the listed steps) replace the PID a
 selector. With ``camera.render_window`` a WindowedCamera renders the estimator's frames (a
 window around the cue while it is tracked, fed back from the estimator's ``cue_box``); the
 RgbdSensor stays for the exported whole ``color_image``. With ``controller.deck_filter_s``
-or ``heave_filter_s`` (a ship) a DeckMotionFilter sits between the estimator and the PID and
-mode selector (its ``deck_heave`` to the selector); the exported ``cue_pose`` stays the
-estimator's. With a distorting ``camera.calibration`` the renderers draw the lens's pinhole
+or ``heave_filter_s`` (a ship) the relative-state estimator models the deck's oscillation
+and gives the controllers the cue's mean course (its ``deck_heave`` to the selector). With
+a distorting ``camera.calibration`` the renderers draw the lens's pinhole
 canvas and a LensDistortion (after any ImageDownsampler) gives the lens's image; with
 ``record_video`` a FrameRecorder writes the estimator's frames.
 """
@@ -45,7 +45,6 @@ from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, Vector
 from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_landing.control.deck_motion_filter import DeckFilterParams, DeckMotionFilter
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.control.flight_modes import ModeParams
 from drake_landing.control.scheduled_pid import PidSetup, ScheduledPid
@@ -105,7 +104,6 @@ class LandingDiagram:
     camera_faults: CameraFaults | None = None  # with frame faults on
     frame_recorder: FrameRecorder | None = None  # with record_video
     wind: Wind | None = None  # with wind
-    deck_filter: DeckMotionFilter | None = None  # with controller.deck/heave_filter_s
     relative_state: RelativeStateEstimator | None = None  # with estimator.filter kalman
     odometry: UavOdometry | None = None  # with estimator.filter kalman
     kf_log: VectorLogSink | None = None  # the relative-state filter's log
@@ -283,7 +281,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
-    pid, selector, mode_log, deck_filter = None, None, None, None
+    pid, selector, mode_log = None, None, None
     relative_state = odometry = kf_log = None
     period = scenario.outer_loop_period_s
     control_pose_port = estimator.cue_pose_output_port()
@@ -302,13 +300,6 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         control_pose_port = relative_state.cue_pose_output_port()
         kf_log = LogVectorOutput(relative_state.kf_log_output_port(), builder, period)
         kf_log.set_name("kf_log")
-    if scenario.control == "closed_loop" and (scenario.controller.deck_filter_s > 0
-                                              or scenario.controller.heave_filter_s > 0):
-        deck_filter = builder.AddNamedSystem(
-            "deck_motion_filter", DeckMotionFilter(DeckFilterParams.from_scenario(scenario)))
-        builder.Connect(control_pose_port, deck_filter.cue_pose_in_input_port())
-        builder.Connect(plant.state_output_port(), deck_filter.uav_state_input_port())
-        control_pose_port = deck_filter.cue_pose_output_port()
     if scenario.control == "closed_loop":
         if controller is None:
             pid = builder.AddNamedSystem("scheduled_pid",
@@ -343,22 +334,18 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                                 pid.GetInputPort("disturbance_accel"))
             builder.Connect(relative_state.cue_prediction_output_port(),
                             selector.cue_prediction_input_port())
+            builder.Connect(relative_state.platform_motion_output_port(),
+                            selector.platform_motion_input_port())
         elif pid.HasInputPort("frame_age"):
             builder.Connect(estimator.frame_age_output_port(), pid.GetInputPort("frame_age"))
-        if deck_filter is not None:
-            # On a deck, the filtered deck's motion (with the filter's turn rate, if any):
-            # the controllers hold station on the ship's course, not on its surge and sway.
-            if motion_port is not None:
-                builder.Connect(motion_port, deck_filter.platform_motion_in_input_port())
-            motion_port = deck_filter.platform_motion_output_port()
         if motion_port is not None and pid.HasInputPort("platform_motion"):
             builder.Connect(motion_port, pid.GetInputPort("platform_motion"))
         if pid.HasOutputPort("disturbance_tilt"):
             builder.Connect(pid.GetOutputPort("disturbance_tilt"),
                             selector.disturbance_tilt_input_port())
         builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
-        if deck_filter is not None:
-            builder.Connect(deck_filter.deck_heave_output_port(),
+        if relative_state is not None and scenario.controller.heave_filter_s > 0:
+            builder.Connect(relative_state.deck_heave_output_port(),
                             selector.deck_heave_input_port())
         command_port = selector.command_output_port()
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
@@ -416,7 +403,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
                           windowed_camera=windowed, camera_faults=camera_faults,
                           frame_recorder=recorder, wind=wind,
-                          deck_filter=deck_filter, relative_state=relative_state,
+                          relative_state=relative_state,
                           odometry=odometry, kf_log=kf_log)
 
 

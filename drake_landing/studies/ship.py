@@ -15,7 +15,7 @@ from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
 from drake_landing.perception import camera as camera_lib
 from drake_landing.perception import pose as pnp
-from drake_landing.perception.cue_pose_estimator import EstimatorSetup
+from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame_points
 from drake_landing.perception.keypoint_camera import X_GC, project_keypoints
 from drake_landing.scenario.schema import Scenario
 from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL
@@ -135,7 +135,7 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
                               frames: int = 20, seed: int = 0) -> list[dict]:
     """Why the deck-fixed cue is worse, frame by frame: the UAV at its hover point, the deck
     at rest at (roll, pitch) deg, the cue's corners projected (with noise_px of pixel noise,
-    `frames` draws) and solved by the estimator's level-camera PnP, for the stabilised and
+    `frames` draws) and solved as the estimator does (its level-camera PnP), for the stabilised and
     the deck-fixed board. Errors are against the level truth the controllers need (the
     camera relative to the board's centre in the ship's level heading frame). Returns per
     (mounting, roll, pitch): the share of frames accepted and the mean absolute fwd, side,
@@ -171,7 +171,8 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
                 if fit is not None:
                     fit_rms.append(fit.reprojection_error_px)
                     fit_errors.append(np.abs(fit.as_array() - truth))
-                pose = pnp.estimate_pose(K, setup.corners_Q, uv, setup.pose)
+                # As the estimator solves it (the inner corners alone if all do not fit).
+                pose = measure_frame_points(setup, None, uv, None)[0]
                 if pose is None:
                     continue
                 accepted += 1
@@ -196,7 +197,8 @@ def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
     vertical loop at the landing throttle, from the hover height above the pad's mean)
     started at every 0.1 s of `seeds` seeded records, judged by the safe-touchdown limits;
     all starts against those in a lull of the cue's heave (the mode selector's test, on the
-    exact heave and a 0.2 s smoothed rate). Returns the unsafe shares and what made them."""
+    exact heave about its heave_filter_s mean and its exact rate: what the deck model
+    estimates). Returns the unsafe shares and what made them."""
     p, k, lim = scenario.platform, scenario.controller, scenario.landing
     v_cmd = k.landing_throttle_pct * 0.01 * scenario.autopilot.max_vertical_speed_mps
     gain = scenario.autopilot.vertical_speed_gain_per_s
@@ -205,7 +207,6 @@ def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
     counts = {"all": [0, 0, 0, 0, 0], "lull": [0, 0, 0, 0, 0]}  # n, unsafe, vz, pitch, roll
     t = np.arange(0.0, duration_s, dt)
     a_mean = 1.0 - math.exp(-dt / max(k.heave_filter_s, dt))
-    a_rate = 1.0 - math.exp(-dt / 0.2)
     for seed in range(seeds):
         m = DeckMotion(ShipParams.from_platform(p), seed)
         heave, pitch, roll = m.hull_history(t)
@@ -213,11 +214,9 @@ def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
         cue_z = heave + cue_aft * np.sin(pitch)
         pad_vz = np.gradient(pad_z, t)
         mean = np.zeros_like(cue_z)
-        rate = np.zeros_like(cue_z)
-        raw_rate = np.gradient(cue_z, t)
+        rate = np.gradient(cue_z, t)
         for i in range(1, len(t)):
             mean[i] = mean[i - 1] + a_mean * (cue_z[i] - mean[i - 1])
-            rate[i] = rate[i - 1] + a_rate * (raw_rate[i] - rate[i - 1])
         for i0 in range(int(20.0 / dt), len(t) - int(5.0 / dt), int(0.1 / dt)):
             z, vz, i = start_height, 0.0, i0
             while z > pad_z[i] and i < len(t) - 1:

@@ -1,0 +1,59 @@
+"""The deck's oscillation as the relative-state filter models it (pure numpy): the wave
+filter of dynamic positioning (Fossen, *Handbook of Marine Craft Hydrodynamics and Motion
+Control*, 2011, ch. 10): each axis of the cue's displacement about its mean course a
+second-order resonator driven by white noise at the deck's encounter period, so that the
+filter splits each frame into the mean course (which the controllers fly) and the surge,
+sway and heave (which they do not follow, and which time the landing in a lull).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from drake_landing.world.sea_state import GRAVITY_MPS2, significant_wave
+
+
+@lru_cache(maxsize=32)
+def resonator(period_s: float, damping: float, sigma: float, step_s: float
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """(A, Q) of the discrete resonator [displacement (m), rate (m/s)] over step_s:
+    x'' + 2 zeta w x' + w^2 x = noise, w = 2 pi / period_s, its stationary displacement
+    spread sigma (m). A is the exact transition; Q = P - A P A^T with P the stationary
+    covariance diag(sigma^2, (w sigma)^2), exact for the stationary process."""
+    w = 2.0 * math.pi / period_s
+    wd = w * math.sqrt(1.0 - damping * damping)
+    e = math.exp(-damping * w * step_s)
+    c, s = math.cos(wd * step_s), math.sin(wd * step_s)
+    k = damping * w / wd
+    A = e * np.array([[c + k * s, s / wd], [-w * w / wd * s, c - k * s]])
+    P = np.diag([sigma * sigma, (w * sigma) ** 2])
+    Q = P - A @ P @ A.T
+    A.setflags(write=False)
+    Q.setflags(write=False)
+    return A, Q
+
+
+def encounter_period_s(sea_state: int, froude_scale: float, speed_mps: float,
+                       wave_from_deg: float) -> float:
+    """The period at which a ship under way meets the sea state's modal wave
+    (:mod:`drake_landing.world.sea_state`'s omega_e = omega + k U cos(chi)): what an
+    operator knows from the sea state, the ship's speed and its heading to the waves."""
+    _, tp = significant_wave(sea_state, froude_scale)
+    w = 2.0 * math.pi / tp
+    we = w + w * w / GRAVITY_MPS2 * speed_mps * math.cos(math.radians(wave_from_deg))
+    if abs(we) < 0.1 * w:
+        # Following seas at the waves' own speed: the deck barely oscillates; the modal
+        # period keeps the resonator finite.
+        we = w
+    return 2.0 * math.pi / abs(we)
+
+
+def wave_covariance(period_s: float, sigma) -> np.ndarray:
+    """The stationary covariance of three resonators (displacements, then rates) with
+    spreads sigma (m; 0 or period_s 0: not modelled)."""
+    sigma = np.asarray(sigma, float)
+    w = 2.0 * math.pi / period_s if period_s > 0 else 0.0
+    return np.diag(np.r_[sigma, w * sigma] ** 2)
