@@ -39,7 +39,8 @@ def naive(setup, grey):
         return None
     corners = cv2.cornerSubPix(grey, corners, (5, 5), (-1, -1),
                                (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 1e-3))
-    obj = setup.corners_Q.reshape(-1, 1, 3)
+    # The plain detector's 9 inner corners (the cue's leading points).
+    obj = setup.corners_Q[:setup.cue.n_track_points].reshape(-1, 1, 3)
     ok, rvec, tvec, _ = cv2.solvePnPRansac(obj, corners, setup.K, None)
     if not ok:
         return None

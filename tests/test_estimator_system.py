@@ -272,3 +272,13 @@ def test_yaw_prior_is_carried_over_the_uavs_own_turn():
     without = abs(second_yaw(False) - (yaw0 - turn))
     assert with_heading < math.radians(1.5)
     assert without > 1.5 * with_heading  # the stale prior holds the solve back
+
+
+def test_a_lost_cue_is_searched_at_full_scale_every_few_frames():
+    s = load_scenario(None, ["estimator.full_search_every: 4"])
+    setup = EstimatorSetup.from_scenario(s, opencv_camera_matrix(s.camera))
+    full = [setup.lost_search(missed).detector.full_search for missed in range(9)]
+    assert full == [True, False, False, False, True, False, False, False, True]
+    assert setup.lost_search(3).detector.coarse_scale == 0.5  # the coarse one every frame
+    every = load_scenario(None, ["estimator.full_search_every: 1"])
+    assert EstimatorSetup.from_scenario(every, setup.K).lost_search(3).detector.full_search

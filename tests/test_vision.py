@@ -112,12 +112,28 @@ def synthetic_board_image(fwd, side, vert, yaw, width=1280, height=720, supersam
 def test_detect_and_estimate_on_a_synthetic_image(truth):
     grey = synthetic_board_image(*truth)
     detection = corner_detection.detect_corners(grey)
-    assert detection is not None and detection.method == "full"
+    assert detection is not None and detection.method == "coarse"
     pose = pnp.estimate_pose(K, P_Q, detection.corners)
     assert pose is not None
     err = pose.as_array() - truth
     assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01
     assert abs(math.degrees(err[3])) < 1.5
+
+
+def test_the_whole_frame_is_searched_coarse_to_fine():
+    """Without a crop the frame is searched at half scale first: a near board is found
+    there with the full-scale search's corners (both refined on the full image), a far one
+    only at full scale, which a lost cue's tracker runs every few frames."""
+    full_only = corner_detection.DetectorParams(coarse_scale=0.0)
+    coarse_only = corner_detection.DetectorParams(full_search=False)
+    near = synthetic_board_image(8.0, 0.2, 0.0, 0.0)
+    coarse, full = (corner_detection.detect_corners(near, params=p)
+                    for p in (corner_detection.DetectorParams(), full_only))
+    assert coarse.method == "coarse" and full.method == "full"
+    np.testing.assert_allclose(coarse.corners, full.corners, atol=0.01)
+    far = synthetic_board_image(20.0, 0.2, 0.0, 0.0)
+    assert corner_detection.detect_corners(far).method == "full"
+    assert corner_detection.detect_corners(far, params=coarse_only) is None
 
 
 def test_crop_search_tracks_a_far_board_that_the_full_frame_misses():

@@ -136,6 +136,14 @@ class DetectorParams:
     # Largest image handed to a detector, in pixels (bounds the time per frame).
     max_search_pixels: int = 1280 * 720
     use_sb_fallback: bool = True
+    # Without a crop, the whole frame is first searched at this scale (area-averaged: a
+    # quarter of the pixels, the sensor's noise halved), then at full scale only if that
+    # fails: a noisy, textured frame costs the plain detector up to seconds at full scale
+    # and a tenth of that here. 0: off.
+    coarse_scale: float = 0.5
+    # False: no full-scale whole-frame search after a failed coarse one (a lost cue's
+    # tracker searches at full scale only every few frames).
+    full_search: bool = True
     # The gimbal keeps the camera level, so rows of corners stay near horizontal and image
     # position orders them (order_corners). False (a camera that rolls): the detector's own
     # grid is kept and only turned to read from the top left (order_grid: by the board's
@@ -191,7 +199,11 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
         if retry > scale * 1.2:
             attempts.append(("crop", (x0, y0, x1, y1), retry, False))
     full_scale = min(1.0, math.sqrt(params.max_search_pixels / (w * h)))
-    attempts.append(("full", (0, 0, w, h), full_scale, False))
+    coarse = full_scale * params.coarse_scale
+    if 0 < coarse < full_scale:
+        attempts.append(("coarse", (0, 0, w, h), coarse, False))
+    if params.full_search or not 0 < coarse < full_scale:
+        attempts.append(("full", (0, 0, w, h), full_scale, False))
     for name, (x0, y0, x1, y1), scale, use_sb in attempts:
         pts, how = _search(grey, x0, y0, x1, y1, scale, use_sb, pattern)
         if pts is None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -44,6 +45,15 @@ class EstimatorSetup:
     # The camera's OpenCV distortion coefficients: detected points are undistorted before
     # the pose solve (None or zeros: an ideal pinhole).
     distortion: np.ndarray | None = None
+    full_search_every: int = 1  # while lost, the full-scale whole-frame search's period
+
+    def lost_search(self, frames_missed: float) -> EstimatorSetup:
+        """The setup for a frame searched whole after frames_missed misses: the coarse
+        search only, but every full_search_every-th frame (the first included)."""
+        if self.full_search_every <= 1 or int(frames_missed) % self.full_search_every == 0:
+            return self
+        return dataclasses.replace(self, detector=dataclasses.replace(self.detector,
+                                                                     full_search=False))
 
     @property
     def corners_Q(self) -> np.ndarray:
@@ -63,7 +73,8 @@ class EstimatorSetup:
             detector=corner_detection.DetectorParams(
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
-                use_sb_fallback=e.long_range_fallback, level_camera=e.level_camera),
+                use_sb_fallback=e.long_range_fallback, level_camera=e.level_camera,
+                coarse_scale=e.coarse_search_scale),
             pose=pnp.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px,
                                    corner_noise_px=e.corner_noise_px,
                                    level_camera=e.level_camera),
@@ -72,7 +83,7 @@ class EstimatorSetup:
                 bands=(e.band_fwd_m, e.band_side_m, e.band_vert_m, math.radians(e.band_yaw_deg)),
                 trend=e.filter_trend, trend_degree=e.filter_trend_degree,
                 max_rejections=e.max_filter_rejections),
-            period_s=scenario.outer_loop_period_s,
+            period_s=scenario.outer_loop_period_s, full_search_every=e.full_search_every,
             yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg),
             distortion=None if distortion is None else np.asarray(distortion, float).ravel())
 
@@ -317,8 +328,9 @@ class CuePoseEstimator(LeafSystem):
         if self._source == "image":
             rgba = np.asarray(value.data)
             frame = frame_for(setup.cue, rgba)  # grey, or colour for a colour cue
-            pose, corners, points = measure_frame_points(setup, frame, None, prior_box,
-                                                         yaw_prior)
+            pose, corners, points = measure_frame_points(
+                setup if prior_box is not None else setup.lost_search(missed), frame, None,
+                prior_box, yaw_prior)
         else:
             pose, corners, points = measure_frame_points(setup, None, np.asarray(value, float),
                                                          None, yaw_prior)

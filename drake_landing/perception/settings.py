@@ -167,6 +167,13 @@ class EstimatorConfig:
     target_square_px: float = 18.0  # crops are rescaled so a square spans about this
     max_upscale: float = 4.0  # ... upscaled by at most this
     long_range_fallback: bool = True  # findChessboardCornersSB on the crop when plain fails
+    # Searching the whole frame (no crop: the cue lost or not yet seen), first at this
+    # scale, then at full scale only if that fails (coarse to fine; 0: full scale only).
+    coarse_search_scale: float = 0.5
+    # ... and while it stays lost, at full scale only every this many frames (the coarse
+    # search on each): a far board is found within that many frames, a near one at once.
+    # 1: both on every frame.
+    full_search_every: int = 5
     # The camera is on the gimbal, level: the 4-DoF solve (yaw and position, the paper's
     # modified rotation). false: the full 6-DoF PnP solution (roll and pitch estimated and
     # reported; for footage from a camera that is not level).
@@ -180,6 +187,10 @@ class EstimatorConfig:
         for key in ("band_fwd_m", "band_side_m", "band_vert_m", "band_yaw_deg",
                     "max_reprojection_error_px", "crop_margin_squares", "target_square_px"):
             require_positive(getattr(self, key), f"{name}.{key}")
+        require(self.full_search_every >= 1, f"{name}.full_search_every",
+                f"must be >= 1 (got {self.full_search_every})")
+        require(0 <= self.coarse_search_scale < 1, f"{name}.coarse_search_scale",
+                f"must be in [0, 1) (got {self.coarse_search_scale})")
         require(self.filter_trend_degree in (1, 2), f"{name}.filter_trend_degree",
                 f"must be 1 or 2 (got {self.filter_trend_degree})")
         require(self.filter_trend_degree + 2 <= self.filter_window or not self.filter_trend,
