@@ -6,8 +6,10 @@
   Its law (``pid_update``) and the PID step (``pid``) are pure functions.
 - ``FlightModeSelector`` (``flight_mode_selector``): take-off, scanning, tracking and the
   safety modes (directional approach, collision prevention, landing); inputs ``cue_pose``,
-  ``pid_command``, ``uav_state``; outputs ``command`` (to the autopilot), ``overridden``,
-  ``mode``, ``timing``. Its logic is pure (``flight_modes``).
+  ``pid_command``, ``uav_state`` (and the relative-state estimator's ``cue_prediction``,
+  ``platform_motion``, ``deck_heave``); outputs ``command`` (to the autopilot),
+  ``overridden``, ``mode``, ``timing``. Its logic is pure (``flight_modes``; escaping a
+  braking platform by its stopping distance, ``collision``).
 - ``settings``: ``controller``, the open-loop ``commands`` and ``control``.
 
 May import: drake_landing.estimation, drake_landing.perception, drake_landing.world,

@@ -24,7 +24,8 @@ Modes (the paper's, plus the take-off that precedes them):
   yaw 0, or with the relative-state estimator turned to keep the cue in view),
   ``COLLISION`` (forward error past the pad centre by more than
   ``collision_margin_m``: pitch at most 10 % below what keeps pace with the platform, -10 %
-  at rest),
+  at rest; and, with the relative-state estimator, the board closing faster than the UAV
+  can brake: full pitch back and a climb over it, :mod:`collision`),
   ``LANDING`` (inside the landing threshold in both horizontal axes with the filter active:
   throttle -100 % until touchdown; latched). Beyond the paper, the trigger also waits until
   the touchdown point predicted from the error's rate, one frame of latency and the fall

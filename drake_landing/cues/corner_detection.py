@@ -166,6 +166,16 @@ def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
         how = "sb"
     if not found or pts is None or len(pts) != pattern[0] * pattern[1]:
         return None, ""
+    if how == "cb":
+        # The plain detector's corners are its quads' (a few px off in a blurred, noisy
+        # frame): refined at the search scale first, so that the full image's refinement
+        # starts within its window of the corner and not on one of its edges.
+        flat = pts.reshape(-1, 2).astype(float)
+        gaps = np.linalg.norm(flat[:, None, :] - flat[None, :, :], axis=2)
+        np.fill_diagonal(gaps, np.inf)
+        half = int(np.clip(round(0.35 * float(np.median(gaps.min(axis=1)))), 2, 11))
+        pts = pts.reshape(-1, 1, 2).astype(np.float32)
+        cv2.cornerSubPix(sub, pts, (half, half), (-1, -1), _SUBPIX_CRITERIA)
     pts = pts.reshape(-1, 2).astype(float)
     # Map back to full-frame pixel coordinates (pixel centres at integers in both).
     pts = (pts + 0.5) / scale - 0.5 + [x0, y0]
