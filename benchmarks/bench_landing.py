@@ -6,7 +6,8 @@ The reference landing is the shipped straight_8.5mps scenario (15 cm threshold, 
 flown with (a) the rendered camera at 1280x720 (``rendered_720p``, the default render
 window: only the pixels around the tracked cue; ``rendered_720p_full_frame`` renders every
 frame whole), (b) the rendered camera at 640x360 (``rendered_360p``) and (c) the keypoint
-camera (``keypoints``). For each it prints
+camera (``keypoints``), and (d) the 720p rendered camera with ``camera.realism: realistic``
+(``rendered_720p_realistic``). For each it prints
 the real-time factor (simulated s per wall s) and the wall ms per 0.1 s step split into
 
 - ``render``: producing the frame (the RgbdSensor's VTK render, or the keypoint projection),
@@ -22,7 +23,10 @@ the naive per-frame pipeline a first prototype would run (a 720p frame rendered,
 ``findChessboardCorners``, ``cornerSubPix``, ``solvePnPRansac`` + ``solvePnP``), so ratios to it
 compare across machines. ``--json FILE`` writes ``{"rendered_720p": {...}, "rendered_360p":
 {...}, "keypoints": {...}, "baseline": {...}}``, each with ``realtime_factor``,
-``ms_per_step`` (per stage) and ``peak_rss_mb``. ``--profile DIR`` also writes a pyinstrument
+``ms_per_step`` (per stage) and ``peak_rss_mb``, and ``whole_process_default``: the default
+command, ``python -m drake_landing.simulate``, timed as a process from start to exit
+(``sim_s``, ``wall_s``, ``realtime_factor``: what a user waits for, imports and figures
+included). ``--profile DIR`` also writes a pyinstrument
 profile per configuration (``pip install pyinstrument``).
 """
 
@@ -31,6 +35,7 @@ from __future__ import annotations
 import argparse
 import functools
 import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -55,6 +60,8 @@ CONFIGS = {
     "rendered_720p_full_frame": ["camera.kind: rendered", "camera.width: 1280",
                                  "camera.height: 720", "camera.render_window: false"],
     "rendered_360p": ["camera.kind: rendered", "camera.width: 640", "camera.height: 360"],
+    "rendered_720p_realistic": ["camera.kind: rendered", "camera.width: 1280",
+                                "camera.height: 720", "camera.realism: realistic"],
     "keypoints": ["camera.kind: keypoints"],
 }
 
@@ -164,7 +171,9 @@ def bench_baseline(frames: int = 20) -> dict:
     from drake_landing.studies.vision import CueRenderer
     reset_peak_rss()
     renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720"])
-    K, obj = renderer.setup.K, renderer.setup.corners_Q.reshape(-1, 1, 3)
+    # The plain detector's 9 inner corners (the cue's leading points).
+    K = renderer.setup.K
+    obj = renderer.setup.corners_Q[:renderer.setup.cue.n_track_points].reshape(-1, 1, 3)
     seconds = dict.fromkeys(("render", "detection", "pose"), 0.0)
     renderer.render(5.0, 0.2, 0.0, 0.0)  # warm-up (the first render builds the pipeline)
     for k in range(frames):
@@ -192,6 +201,17 @@ def bench_baseline(frames: int = 20) -> dict:
             "peak_rss_mb": peak_rss_mb(), "frames": frames}
 
 
+def bench_whole_process() -> dict:
+    """The default command as a user runs it, timed from the process's start to its exit."""
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "drake_landing.simulate", "--output", out,
+                        "--quiet"], check=True, stdout=subprocess.DEVNULL)
+        wall = time.perf_counter() - start
+        sim = float(json.loads((Path(out) / "result.json").read_text())["sim_time_s"])
+    return {"sim_s": sim, "wall_s": wall, "realtime_factor": sim / wall}
+
+
 def report(name: str, r: dict, baseline: dict | None) -> str:
     parts = ", ".join(f"{k} {v:.2f}" for k, v in r["ms_per_step"].items())
     ratio = ""
@@ -214,6 +234,11 @@ def main(argv=None) -> int:
     for name in args.only:
         results[name] = bench_landing(name, args.profile)
         print(report(name, results[name], results["baseline"]), flush=True)
+    results["whole_process_default"] = bench_whole_process()
+    w = results["whole_process_default"]
+    print(f"{'whole process':14s} the default command: {w['sim_s']:.1f} s simulated in "
+          f"{w['wall_s']:.1f} s of wall time (real-time factor {w['realtime_factor']:.2f})",
+          flush=True)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
     return 0
