@@ -117,6 +117,15 @@ def _refine(grey: np.ndarray, corners: np.ndarray, square_px: float) -> np.ndarr
     return pts.reshape(-1, 2).astype(float)
 
 
+def point_spacing_px(points: np.ndarray) -> float:
+    """The median distance from each point to its nearest neighbour (px): a grid's square
+    size, whatever order its points are in."""
+    points = np.asarray(points, float).reshape(-1, 2)
+    gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    np.fill_diagonal(gaps, np.inf)
+    return float(np.median(gaps.min(axis=1)))
+
+
 def _square_px(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> float:
     g = np.asarray(corners, float).reshape(pattern[1], pattern[0], 2)  # ordered corners
     return float(np.median(np.concatenate([
@@ -170,10 +179,7 @@ def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
         # The plain detector's corners are its quads' (a few px off in a blurred, noisy
         # frame): refined at the search scale first, so that the full image's refinement
         # starts within its window of the corner and not on one of its edges.
-        flat = pts.reshape(-1, 2).astype(float)
-        gaps = np.linalg.norm(flat[:, None, :] - flat[None, :, :], axis=2)
-        np.fill_diagonal(gaps, np.inf)
-        half = int(np.clip(round(0.35 * float(np.median(gaps.min(axis=1)))), 2, 11))
+        half = int(np.clip(round(0.35 * point_spacing_px(pts)), 2, 11))
         pts = pts.reshape(-1, 1, 2).astype(np.float32)
         cv2.cornerSubPix(sub, pts, (half, half), (-1, -1), _SUBPIX_CRITERIA)
     pts = pts.reshape(-1, 2).astype(float)

@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from drake_landing.world.sea_state import GRAVITY_MPS2, significant_wave
+from drake_landing.world.sea_state import encounter_frequency, significant_wave
 
 
 @lru_cache(maxsize=32)
@@ -39,11 +39,11 @@ def resonator(period_s: float, damping: float, sigma: float, step_s: float
 def encounter_period_s(sea_state: int, froude_scale: float, speed_mps: float,
                        wave_from_deg: float) -> float:
     """The period at which a ship under way meets the sea state's modal wave
-    (:mod:`drake_landing.world.sea_state`'s omega_e = omega + k U cos(chi)): what an
-    operator knows from the sea state, the ship's speed and its heading to the waves."""
+    (:func:`drake_landing.world.sea_state.encounter_frequency`): what an operator knows
+    from the sea state, the ship's speed and its heading to the waves."""
     _, tp = significant_wave(sea_state, froude_scale)
     w = 2.0 * math.pi / tp
-    we = w + w * w / GRAVITY_MPS2 * speed_mps * math.cos(math.radians(wave_from_deg))
+    we = float(encounter_frequency(w, speed_mps, wave_from_deg))
     if abs(we) < 0.1 * w:
         # Following seas at the waves' own speed: the deck barely oscillates; the modal
         # period keeps the resonator finite.

@@ -116,7 +116,7 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
     if result.initialized:
         # The mean course (on a deck; elsewhere the cue itself: no wave states).
         z, _ = rs.measure(setup.kf, x, yaw, wave=False)
-        if setup.kf.wave_vertical_sigma_m > 0 and setup.kf.wave_period_s > 0:
+        if setup.kf.wave_sigma()[2] > 0:
             heave = x[[rs.WZ, rs.WVZ]].copy()
         fresh = result.since_fused_s <= setup.coast_s + 1e-9 and result.confirmed
         active = fresh and result.fused_count >= setup.min_updates and math.sqrt(

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from drake_landing.cues.corner_detection import point_spacing_px
 from drake_landing.perception.camera_model import project
 
 
@@ -286,9 +287,7 @@ def _estimate_pose(K, p_Q, uv, params, yaw_prior, reject):
     # One corner far off the fit is a wrong corner, not noise: refused beyond twice the RMS
     # limit or a quarter of a square, whichever is larger (a real board printed on paper
     # bends: OpenCV's left02 misses its own best pose by 4.9 px at 34 px a square).
-    gaps = np.linalg.norm(uv[:, None, :] - uv[None, :, :], axis=2)
-    np.fill_diagonal(gaps, np.inf)
-    square_px = float(np.median(gaps.min(axis=1)))
+    square_px = point_spacing_px(uv)
     if errors.max() > max(2 * params.max_reprojection_error_px, 0.25 * square_px):
         return reject("reprojection")
     pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))

@@ -344,7 +344,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             builder.Connect(pid.GetOutputPort("disturbance_tilt"),
                             selector.disturbance_tilt_input_port())
         builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
-        if relative_state is not None and scenario.controller.heave_filter_s > 0:
+        if relative_state is not None and relative_state.setup.kf.wave_sigma()[2] > 0:
             builder.Connect(relative_state.deck_heave_output_port(),
                             selector.deck_heave_input_port())
         command_port = selector.command_output_port()

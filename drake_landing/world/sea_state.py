@@ -46,6 +46,14 @@ def significant_wave(sea_state: int, froude_scale: float) -> tuple[float, float]
     return hs * froude_scale, tp * math.sqrt(froude_scale)
 
 
+def encounter_frequency(omega, speed_mps: float, wave_from_deg: float):
+    """omega_e = omega + k U cos(chi) (rad/s), k = omega^2 / g the deep-water wave number:
+    the frequency at which a ship at speed_mps meets waves of frequency omega coming from
+    wave_from_deg off its bow."""
+    k = np.asarray(omega, float) ** 2 / GRAVITY_MPS2
+    return omega + k * speed_mps * math.cos(math.radians(wave_from_deg))
+
+
 def bretschneider(omega: np.ndarray, hs_m: float, tp_s: float) -> np.ndarray:
     """Wave spectral density S(omega) (m^2 s / rad): the two-parameter Bretschneider form,
     whose zeroth moment is Hs^2 / 16."""
@@ -128,7 +136,7 @@ class DeckMotion:
         chi = math.radians(params.wave_from_deg)
         # Travel direction relative to the bow is chi + 180 deg.
         c, s = -math.cos(chi), -math.sin(chi)
-        self.omega_e = omega - k * params.speed_mps * c
+        self.omega_e = encounter_frequency(omega, params.speed_mps, params.wave_from_deg)
         half_l, half_b = params.length_m / 2, params.beam_m / 2
         heave = amplitude * _sinc(k * half_l * c) * _sinc(k * half_b * s)
         # The hull follows the wave slope: eta = a cos(omega_e t - k (x c + y s) + phase),
