@@ -199,11 +199,11 @@ def test_rendered_estimate_at_15m_tracked(rendered):
 
 def test_yaw_prior_holds_the_branch_while_the_filter_fills():
     """At eye level with the cue, 4.5 m ahead and 1.2 m to the side, the planar ambiguity's
-    mirror branch (yaw and side flipped) wins a few frames in ten when each frame is solved
-    alone. The estimator carries the last estimate's yaw as a prior from the first frame in
+    mirror branch (yaw and side flipped) wins some frames when each frame is solved alone.
+    The estimator carries the last estimate's yaw as a prior from the first frame in
     sight, so no frame of the window that fills after acquisition flips. That is with the
     9 inner corners (the paper's points); the outer corners' wider baseline alone removes the
-    mirror branch here (0 of 200 frames flip, against 19 of 200 with the inner ones)."""
+    mirror branch here (0 of 200 frames flip, against 10 of 200 with the inner ones)."""
     truth = np.array([4.5, 1.17, -0.05, 0.15])  # fwd, side, vert (m), yaw (rad)
     R_CQ = RollPitchYaw(0.0, truth[3], 0.0).ToRotationMatrix().matrix().T
     t_C = -R_CQ @ np.array([-truth[1], -truth[2], -truth[0]])
@@ -216,14 +216,18 @@ def test_yaw_prior_holds_the_branch_while_the_filter_fills():
     scenario, setup = setup_for(["cue.outer_corners: false"])
     clean = camera_model.project(setup.K, R_CQ, t_C, setup.corners_Q)
     rng = np.random.default_rng(18)
-    frames = [clean + rng.normal(0, 0.3, clean.shape) for _ in range(40)]
-    alone = [pnp.estimate_pose(setup.K, setup.corners_Q, uv, setup.pose) for uv in frames]
-    flips_alone = [k for k, p in enumerate(alone) if abs(p.yaw - truth[3]) > 0.1]
-    # The ambiguity is real at this pose, and hits the window that fills (frames 0-9), where
-    # the filter is not active yet; the first frame is right (acquisition happens below eye
-    # level, where the solve is unambiguous, see the take-off).
-    assert abs(alone[0].yaw - truth[3]) < 0.05
-    assert any(k < setup.filter.window for k in flips_alone) and len(flips_alone) >= 4
+    noisy = [clean + rng.normal(0, 0.3, clean.shape) for _ in range(200)]
+    alone = [pnp.estimate_pose(setup.K, setup.corners_Q, uv, setup.pose) for uv in noisy]
+    flips = [k for k, p in enumerate(alone) if abs(p.yaw - truth[3]) > 0.1]
+    right = [k for k, p in enumerate(alone) if abs(p.yaw - truth[3]) < 0.05]
+    # The ambiguity is real at this pose (measured: 10 of 200 frames flip alone). A track
+    # that starts right (acquisition happens below eye level, where the solve is
+    # unambiguous, see the take-off) and meets four of those frames while the filter's
+    # window fills (frames 1-8), where the filter is not active yet:
+    assert len(flips) >= 4
+    order = [right[0]] + [k for pair in zip(flips[:4], right[1:5]) for k in pair] + right[5:36]
+    assert any(k in flips for k in order[:setup.filter.window])
+    frames = [noisy[k] for k in order]
     first = 0
     estimator = CuePoseEstimator(setup, source="keypoints")
     context = estimator.CreateDefaultContext()

@@ -229,15 +229,18 @@ def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path, chain)
         assert max(during) > 1.5
 
 
-def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):
+@pytest.mark.parametrize("realism", ["ideal", "realistic"])
+def test_the_distractor_board_never_passes_for_the_cue(monkeypatch, realism):
     """With the search crop on the 5 x 5 distractor (a tracker that strayed), OpenCV finds
-    3 x 3 inner corners on it (plain or SB detector); the whole-board check rejects them as
-    a patch of a larger board: at 1.6 m, the cue out of view, the estimator reports no pose;
+    3 x 3 inner corners on it (plain or SB detector; with the ideal camera at every
+    distance, with the realistic one at some); the whole-board check rejects them as a
+    patch of a larger board: at 1.6 m, the cue out of view, the estimator reports no pose;
     from 3-6 m the cue, beside it, is the one found."""
     from drake_landing.perception.cue_pose_estimator import measure_frame
     from drake_landing.studies.vision import CueRenderer
     renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
-                                      "faults.distractor: true", "camera.render_window: false"])
+                                      "faults.distractor: true", "camera.render_window: false",
+                                      f"camera.realism: {realism}"])
     setup = renderer.setup
     offset = -cue_model.DISTRACTOR_OFFSET_Q[0]  # the camera in front of the distractor
     check = corner_detection.board_problem
@@ -248,8 +251,12 @@ def test_the_distractor_board_never_passes_for_the_cue(monkeypatch):
         monkeypatch.setattr(corner_detection, "board_problem", lambda g, c, pattern=None: None)
         fooled = corner_detection.detect_corners(grey, box, setup.detector)
         monkeypatch.setattr(corner_detection, "board_problem", check)
-        assert fooled is not None and abs(fooled.corners[:, 0].mean() - 639.5) < 2 * half
-        if fwd < 2:  # the distractor alone in the crop: its patch, refused as such
+        # (the realistic camera's detector is not always fooled: it may find nothing, or
+        # the cue itself in the whole frame beside the crop)
+        on_distractor = fooled is not None and abs(
+            fooled.corners[:, 0].mean() - 639.5) < 2 * half
+        assert on_distractor or realism == "realistic"
+        if on_distractor and fwd < 2:  # the distractor alone in the crop: refused as such
             assert check(grey, fooled.corners) == "larger_board"
         pose, _ = measure_frame(setup, grey, None, box, (truth[3], setup.yaw_prior_sigma_rad))
         if fwd < 2:

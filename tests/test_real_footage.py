@@ -304,6 +304,9 @@ def test_calibrate_recovers_a_distortion_model(wide_lens):
 
 
 def fly(out, overrides):
+    # The realistic camera's lens blur and sensor noise, one ray a pixel: whole frames
+    # supersampled cost four times the renders and say nothing more about the footage.
+    overrides = ["camera.supersample: 1", *overrides]
     code = simulate.main(["--scenario", "straight_2mps", "--video", "--no-figures", "--quiet",
                           "--output", str(out), *sum((["--set", o] for o in overrides), [])])
     assert code == 0
@@ -650,14 +653,15 @@ def test_estimate_bad_input(tmp_path, calib_file, capsys):
 
 def test_render_window_through_a_distorting_lens_equals_the_full_frame(tmp_path):
     """With a barrel lens the render window is the cue box's rays on the pinhole canvas:
-    the windowed, distorted frame gives the full frame's pose within 1 mm."""
+    the windowed, distorted frame gives the full frame's pose within 1 mm (pixel for
+    pixel: no sensor noise, whose draw differs between a window and a frame)."""
     from drake_landing.perception import camera as camera_lib
     from drake_landing.studies.vision import CueRenderer
 
     path = tmp_path / "lens.yaml"
     write_calibration(path, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.0))
     renderer = CueRenderer(overrides=[f"camera.calibration: {path}",
-                                      "camera.render_window: true"])
+                                      "camera.render_window: true", "camera.realism: ideal"])
     setup = renderer.setup
     diagram = renderer.landing.diagram
     camera = renderer.landing.windowed_camera

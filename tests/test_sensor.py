@@ -7,6 +7,7 @@ import pytest
 
 from drake_landing.common.settings import ConfigError
 from drake_landing.perception.sensor import CameraSensor, SensorParams, expose, noise_sigma_dn
+from drake_landing.perception.settings import CameraConfig
 from drake_landing.scenario.loading import load_scenario
 
 SMALL_PIXELS = SensorParams(blur_sigma_px=0.0, full_well_e=5000.0, read_noise_e=3.0)
@@ -64,12 +65,18 @@ def test_the_sensor_system_is_seeded_by_frame_and_exposes_only_the_window():
 
 
 def test_realism_sets_the_look_where_the_scenario_does_not():
-    ideal = load_scenario(None, []).camera
-    assert (ideal.realism, ideal.supersample, ideal.blur_sigma_px, ideal.full_well_e) == \
-        ("ideal", 1, 0.0, 0.0)
+    default = load_scenario(None, []).camera  # realistic by default
+    assert (default.realism, default.supersample, default.blur_sigma_px, default.full_well_e,
+            default.read_noise_e) == ("realistic", 2, 0.5, 5000.0, 3.0)
+    assert CameraConfig() == default  # the dataclass's defaults are the preset's
+    ideal = load_scenario(None, ["camera.realism: ideal"]).camera
+    assert (ideal.supersample, ideal.blur_sigma_px, ideal.full_well_e, ideal.read_noise_e) == \
+        (1, 0.0, 0.0, 0.0)
     real = load_scenario(None, ["camera.realism: realistic"]).camera
     assert (real.supersample, real.blur_sigma_px, real.full_well_e, real.read_noise_e) == \
         (2, 0.5, 5000.0, 3.0)
+    kept = load_scenario(None, ["camera.supersample: 2", "camera.realism: ideal"]).camera
+    assert kept.supersample == 2 and kept.full_well_e == 0.0
     mixed = load_scenario(None, ["camera.supersample: 3", "camera.realism: realistic"]).camera
     assert mixed.supersample == 3 and mixed.full_well_e == 5000.0
     with pytest.raises(ConfigError, match="camera.realism"):

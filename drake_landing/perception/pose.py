@@ -1,11 +1,14 @@
 """The cue's pose from its points in an image: PnP and the level-camera solve. Pure
 functions, no Drake systems.
 
-:func:`estimate_pose`: ``solvePnPRansac`` (first estimate, inliers), iterative
-Levenberg-Marquardt ``solvePnP``, then the paper's modified rotation: only the yaw is kept,
-and the level-camera 4-DoF problem (yaw, x, y, z) is solved by least squares, which removes
-the two-fold planar ambiguity that flips the yaw of a 6-DoF solution. The result is accepted
-only if its reprojection error is below a bound.
+:func:`estimate_pose`: the paper's modified rotation, with the camera level only the yaw is
+free, and the level-camera 4-DoF problem (yaw, x, y, z) is solved by least squares, which
+removes the two-fold planar ambiguity that flips the yaw of a 6-DoF solution: a closed-form
+first yaw (:func:`level_first_guess`, linear in cos and sin of the yaw), its mirror, head-on
+and the tracker's prior as seeds, a few Levenberg-Marquardt steps for all of them at once,
+the best refined to convergence. A camera that is not level gets OpenCV's
+``solvePnPRansac`` and iterative ``solvePnP`` (6-DoF). The result is accepted only if its
+reprojection error is below a bound.
 
 Conventions: the camera C and the cue Q are right-down-forward (see
 :mod:`drake_landing.cues.model`). The pose is reported as the paper's distances from the
@@ -60,18 +63,44 @@ def pose_from_level_camera(yaw: float, p_QC: np.ndarray, rms: float, n: int) -> 
                    reprojection_error_px=rms, n_corners=n)
 
 
-def _level_translation(yaw: float, xn: np.ndarray, p_Q: np.ndarray) -> np.ndarray:
-    """Linear least squares for t_C with R_CQ = Ry(yaw)^T fixed; xn = normalized image
-    coordinates. Algebraic error: x_n (R p + t)_z = (R p + t)_x, likewise y."""
-    rp = p_Q @ rot_y(yaw)  # rows: (R_CQ p)^T with R_CQ = Ry(yaw)^T
+def _level_translations(yaws: np.ndarray, xn: np.ndarray, p_Q: np.ndarray) -> np.ndarray:
+    """Linear least squares for t_C with R_CQ = Ry(yaw)^T fixed, for each of the yaws
+    (S,): (S, 3). xn = normalized image coordinates. Algebraic error:
+    x_n (R p + t)_z = (R p + t)_x, likewise y; the matrix does not depend on the yaw."""
     n = len(p_Q)
     A = np.zeros((2 * n, 3))
-    b = np.zeros(2 * n)
     A[:n, 0], A[:n, 2] = 1.0, -xn[:, 0]
     A[n:, 1], A[n:, 2] = 1.0, -xn[:, 1]
-    b[:n] = xn[:, 0] * rp[:, 2] - rp[:, 0]
-    b[n:] = xn[:, 1] * rp[:, 2] - rp[:, 1]
-    return np.linalg.lstsq(A, b, rcond=None)[0]
+    c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
+    px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
+    # Rows of R_CQ p with R_CQ = Ry(yaw)^T: (c px - s pz, py, s px + c pz).
+    rx, rz = c * px - s * pz, s * px + c * pz
+    b = np.concatenate([xn[:, 0] * rz - rx, xn[:, 1] * rz - py], axis=1)
+    return b @ np.linalg.pinv(A).T
+
+
+def level_first_guess(xn: np.ndarray, p_Q: np.ndarray) -> float | None:
+    """A closed-form yaw for the level camera: with c = cos(yaw), s = sin(yaw) taken as
+    independent unknowns, the projection equations x_n Z = X and y_n Z = Y of
+    p_C = Ry(yaw)^T p_Q + t are linear in (c, s, t): one least-squares solve over every
+    point, no iteration. xn: normalized image coordinates (N, 2). None when the points do
+    not fix it (fewer than 3, or degenerate)."""
+    n = len(p_Q)
+    if n < 3:
+        return None
+    px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
+    x, y = xn[:, 0], xn[:, 1]
+    A = np.zeros((2 * n, 5))  # unknowns: c, s, tx, ty, tz
+    b = np.zeros(2 * n)
+    # x_n (s px + c pz + tz) = c px - s pz + tx
+    A[:n, 0], A[:n, 1], A[:n, 2], A[:n, 4] = x * pz - px, x * px + pz, -1.0, x
+    # y_n (s px + c pz + tz) = py + ty
+    A[n:, 0], A[n:, 1], A[n:, 3], A[n:, 4] = y * pz, y * px, -1.0, y
+    b[n:] = py
+    sol, _, rank, _ = np.linalg.lstsq(A, b, rcond=None)
+    if rank < 5 or not np.all(np.isfinite(sol)) or np.hypot(sol[0], sol[1]) < 1e-9:
+        return None
+    return math.atan2(sol[1], sol[0])
 
 
 def _residuals(params: np.ndarray, K, p_Q, uv, prior=None) -> np.ndarray:
@@ -92,26 +121,22 @@ def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     prior = (yaw, weight px/rad)
     adds a Gaussian prior on the yaw (a tracker's prediction), MAP instead of ML."""
     xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
-    best = None
-    # Multi-start: each seed is refined, and the lowest refined cost wins. Near eye level
-    # the two-fold planar ambiguity leaves two minima of similar initial cost; choosing on
-    # the unrefined cost picked the wrong one in a few frames out of a hundred.
-    # A few iterations from each seed tell the basins apart; only the winner is refined to
-    # convergence (the cost of a frame stays close to one solve).
-    tried = []
+    # Multi-start: near eye level the two-fold planar ambiguity leaves two minima of similar
+    # initial cost; choosing on the unrefined cost picked the wrong one in a few frames out
+    # of a hundred. A few iterations from every seed at once (one batch of array
+    # operations) tell the basins apart; only the winner is refined to convergence.
+    tried: list[float] = []
     for yaw in yaw_seeds:
-        if any(abs(yaw - other) < 0.03 for other in tried):  # the same basin
-            continue
-        tried.append(yaw)
-        t = _level_translation(yaw, xn, p_Q)
-        if t[2] <= 0:
-            continue
-        x, cost = _refine_level(np.r_[yaw, t], K, p_Q, uv, prior, iterations=3)
-        if best is None or cost < best[0]:
-            best = (cost, x)
-    if best is None:
+        if not any(abs(yaw - other) < 0.03 for other in tried):  # else the same basin
+            tried.append(float(yaw))
+    yaws = np.array(tried)
+    t = _level_translations(yaws, xn, p_Q)
+    ahead = t[:, 2] > 0
+    if not np.any(ahead):
         raise ValueError("no level-camera pose puts the cue in front of the camera")
-    x, _ = _refine_level(best[1], K, p_Q, uv, prior)
+    X, costs = _refine_level(np.c_[yaws, t][ahead], K, p_Q, uv, prior, iterations=3)
+    x, _ = _refine_level(X[np.argmin(costs)][None], K, p_Q, uv, prior)
+    x = x[0]
     fit = _residuals(x, K, p_Q, uv)
     rms = math.sqrt(float(fit @ fit) / len(p_Q))
     return float(x[0]), x[1:], rms
@@ -121,61 +146,75 @@ def _residuals_and_jacobian(x: np.ndarray, K, p_Q, uv, prior=None
                             ) -> tuple[np.ndarray, np.ndarray]:
     """The residuals of :func:`_residuals` and their analytic Jacobian (rows as r, columns
     yaw, tx, ty, tz): p_C = Ry(yaw)^T p_Q + t, u = fx X / Z + cx, v = fy Y / Z + cy."""
-    c, s = math.cos(x[0]), math.sin(x[0])
+    r, J = _batch_residuals_and_jacobians(np.asarray(x, float)[None], K, p_Q, uv, prior)
+    return r[0], J[0]
+
+
+def _batch_residuals_and_jacobians(X: np.ndarray, K, p_Q, uv, prior=None
+                                   ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_residuals_and_jacobian` for S parameter vectors X (S, 4) at once: (S, m)
+    and (S, m, 4)."""
+    c, s = np.cos(X[:, :1]), np.sin(X[:, :1])
     px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
     # Ry(yaw)^T p and its derivative in yaw.
-    X = c * px - s * pz + x[1]
-    Y = py + x[2]
-    Z = s * px + c * pz + x[3]
+    Xc = c * px - s * pz + X[:, 1:2]
+    Yc = py + X[:, 2:3]
+    Zc = s * px + c * pz + X[:, 3:4]
     dX = -s * px - c * pz
     dZ = c * px - s * pz
     fx, fy = K[0, 0], K[1, 1]
-    iz = 1.0 / Z
+    iz = 1.0 / Zc
+    u_over, v_over = Xc * iz, Yc * iz
     n = len(p_Q)
+    S = len(X)
     m = 2 * n + (prior is not None)
-    r = np.empty(m)
-    J = np.zeros((m, 4))
-    r[0:2 * n:2] = fx * X * iz + K[0, 2] - uv[:, 0]
-    r[1:2 * n:2] = fy * Y * iz + K[1, 2] - uv[:, 1]
-    J[0:2 * n:2, 0] = fx * (dX * iz - X * dZ * iz * iz)
-    J[0:2 * n:2, 1] = fx * iz
-    J[0:2 * n:2, 3] = -fx * X * iz * iz
-    J[1:2 * n:2, 0] = -fy * Y * dZ * iz * iz
-    J[1:2 * n:2, 2] = fy * iz
-    J[1:2 * n:2, 3] = -fy * Y * iz * iz
+    r = np.empty((S, m))
+    J = np.zeros((S, m, 4))
+    r[:, 0:2 * n:2] = fx * u_over + (K[0, 2] - uv[:, 0])
+    r[:, 1:2 * n:2] = fy * v_over + (K[1, 2] - uv[:, 1])
+    J[:, 0:2 * n:2, 0] = fx * (dX - u_over * dZ) * iz
+    J[:, 0:2 * n:2, 1] = fx * iz
+    J[:, 0:2 * n:2, 3] = -fx * u_over * iz
+    J[:, 1:2 * n:2, 0] = -fy * v_over * dZ * iz
+    J[:, 1:2 * n:2, 2] = fy * iz
+    J[:, 1:2 * n:2, 3] = -fy * v_over * iz
     if prior is not None:
         yaw_prior, weight = prior
-        r[-1] = weight * (x[0] - yaw_prior)
-        J[-1, 0] = weight
+        r[:, -1] = weight * (X[:, 0] - yaw_prior)
+        J[:, -1, 0] = weight
     return r, J
 
 
-def _refine_level(x: np.ndarray, K, p_Q, uv, prior, iterations: int = 30
-                  ) -> tuple[np.ndarray, float]:
-    """Levenberg-Marquardt on the level-camera residuals from x; (x, final cost). The
-    Jacobian is analytic (finite differences cost four more residual evaluations a step)."""
-    lam = 1e-3
-    r, J = _residuals_and_jacobian(x, K, p_Q, uv, prior)
-    cost = r @ r
+def _refine_level(X: np.ndarray, K, p_Q, uv, prior, iterations: int = 30
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Levenberg-Marquardt on the level-camera residuals from each row of X (S, 4), all at
+    once: (X, final costs (S,)). An iteration is one evaluation: a step that does not lower
+    a row's cost raises its damping instead. The Jacobian is analytic (finite differences
+    cost four more residual evaluations a step)."""
+    X = np.array(X, float)
+    lam = np.full(len(X), 1e-3)
+    r, J = _batch_residuals_and_jacobians(X, K, p_Q, uv, prior)
+    cost = np.einsum("sm,sm->s", r, r)
+    active = np.ones(len(X), bool)
+    eye = np.eye(4)
     for _ in range(iterations):
-        JTJ, JTr = J.T @ J, J.T @ r
-        while True:
-            delta = np.linalg.solve(JTJ + lam * np.diag(np.diag(JTJ) + 1e-12), -JTr)
-            x_new = x + delta
-            r_new, J_new = _residuals_and_jacobian(x_new, K, p_Q, uv, prior)
-            cost_new = r_new @ r_new
-            if cost_new < cost:
-                x, r, J, lam = x_new, r_new, J_new, max(lam / 10, 1e-9)
-                improved = cost - cost_new
-                cost = cost_new
-                break
-            lam *= 10
-            if lam > 1e8:
-                improved = 0.0
-                break
-        if improved < 1e-12 * max(cost, 1e-12) or np.abs(delta).max() < 1e-10:
+        JTJ = np.einsum("smi,smj->sij", J, J)
+        JTr = np.einsum("smi,sm->si", J, r)
+        damped = JTJ + lam[:, None, None] * (JTJ * eye + 1e-12 * eye)
+        delta = np.linalg.solve(damped, -JTr[:, :, None])[:, :, 0]
+        X_new = X + delta
+        r_new, J_new = _batch_residuals_and_jacobians(X_new, K, p_Q, uv, prior)
+        cost_new = np.einsum("sm,sm->s", r_new, r_new)
+        better = active & (cost_new < cost)
+        tiny = np.abs(delta).max(axis=1) < 1e-10
+        converged = better & ((cost - cost_new) < 1e-12 * np.maximum(cost, 1e-12))
+        X[better], r[better], J[better] = X_new[better], r_new[better], J_new[better]
+        cost[better] = cost_new[better]
+        lam = np.where(better, np.maximum(lam / 10, 1e-9), lam * 10)
+        active &= ~(converged | tiny | (lam > 1e8))
+        if not np.any(active):
             break
-    return x, float(cost)
+    return X, cost
 
 
 def yaw_of(R_QC: np.ndarray) -> float:
@@ -239,6 +278,33 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
 
 
 def _estimate_pose(K, p_Q, uv, params, yaw_prior, reject):
+    if params.level_camera:
+        xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
+        yaw0 = level_first_guess(xn, p_Q)
+        if yaw0 is None:
+            return reject("pnp_failed")
+        return _accept(K, p_Q, uv, params, *_level_fit(K, p_Q, uv, params, yaw_prior, yaw0),
+                       reject)
+    return _estimate_pose_6dof(K, p_Q, uv, params, reject)
+
+
+def _level_fit(K, p_Q, uv, params, yaw_prior, yaw0):
+    """The level camera's modified rotation: the planar two-fold ambiguity gives a second
+    yaw of the opposite sign, so seed both, plus head-on (and the tracker's prior)."""
+    prior = None
+    if yaw_prior is not None:
+        prior = (yaw_prior[0], params.corner_noise_px / yaw_prior[1])
+    seeds = [yaw0, -yaw0, 0.0] + ([yaw_prior[0]] if yaw_prior is not None else [])
+    try:
+        yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, seeds, prior)
+    except ValueError:  # no level pose puts the cue in front: a rolled or tilted view
+        return None, None, None, 0.0, 0.0
+    return yaw, rot_y(yaw).T, -rot_y(yaw) @ t_fit, 0.0, 0.0
+
+
+def _estimate_pose_6dof(K, p_Q, uv, params, reject):
+    """A camera that is not level (no gimbal): OpenCV's PnP, its roll and pitch reported.
+    The planar two-fold ambiguity is left to the solver's choice."""
     obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
     img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
     ok, rvec, tvec, inliers = cv2.solvePnPRansac(
@@ -261,27 +327,16 @@ def _estimate_pose(K, p_Q, uv, params, yaw_prior, reject):
     if not ok:
         return reject("pnp_failed")
     R_CQ, _ = cv2.Rodrigues(rvec)
-    yaw6 = yaw_of(R_CQ.T)
-    roll = pitch = 0.0
-    if not params.level_camera:
-        # A camera that is not level (no gimbal): the full 6-DoF solution, its roll and
-        # pitch reported. The planar two-fold ambiguity is left to the solver's choice.
-        R_fit, t_fit = R_CQ, tvec.ravel()
-        yaw, pitch, roll = yaw_pitch_roll_of(R_CQ.T)
-        p_QC = -R_CQ.T @ t_fit
-    else:
-        # The modified rotation: the planar two-fold ambiguity gives a second yaw of the
-        # opposite sign, so seed both, plus head-on.
-        prior = None
-        if yaw_prior is not None:
-            prior = (yaw_prior[0], params.corner_noise_px / yaw_prior[1])
-        seeds = [yaw6, -yaw6, 0.0] + ([yaw_prior[0]] if yaw_prior is not None else [])
-        try:
-            yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, seeds, prior)
-        except ValueError:  # no level pose puts the cue in front: a rolled or tilted view
-            return reject("no_level_pose")
-        R_fit = rot_y(yaw).T
-        p_QC = -rot_y(yaw) @ t_fit
+    yaw, pitch, roll = yaw_pitch_roll_of(R_CQ.T)
+    return _accept(K, p_Q, uv, params, yaw, R_CQ, -R_CQ.T @ tvec.ravel(), roll, pitch, reject)
+
+
+def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject):
+    """The pose of a fit (R_CQ = R_fit, the camera at p_QC in the cue frame), or None with
+    the reason it is refused."""
+    if R_fit is None:
+        return reject("no_level_pose")
+    t_fit = -R_fit @ p_QC
     errors = np.linalg.norm(project(K, R_fit, t_fit, p_Q) - uv, axis=1)
     rms = float(np.sqrt(np.mean(errors**2)))
     # One corner far off the fit is a wrong corner, not noise: refused beyond twice the RMS

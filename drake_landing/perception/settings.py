@@ -39,17 +39,18 @@ class CameraConfig:
     far_m: float = 120.0  # renderer's far clipping plane
     # Rendered camera: render at this many times the resolution and average down (area), as
     # a real sensor integrates light over each pixel; 1 = one ray per pixel (aliased edges).
-    supersample: int = 1
-    # Rendered camera: ideal (what the fields below say, by default one ray per pixel and
-    # no blur or noise) or realistic (where the scenario does not set them: each pixel
-    # averaged over 2 x 2 rays, a lens blur of 0.5 px, photon and read noise of a
-    # small-pixel sensor; REALISM_PRESETS).
-    realism: str = "ideal"
-    blur_sigma_px: float = 0.0  # rendered: the lens's Gaussian point-spread function, px
+    supersample: int = 2
+    # Rendered camera: realistic (each pixel averaged over 2 x 2 rays, a lens blur of 0.5 px,
+    # photon and read noise of a small-pixel sensor, a textured ground) or ideal (one ray
+    # per pixel, no blur or noise, a plain ground: the look before realism was the default);
+    # the preset fills the four fields below where the scenario does not set them
+    # (REALISM_PRESETS).
+    realism: str = "realistic"
+    blur_sigma_px: float = 0.5  # rendered: the lens's Gaussian point-spread function, px
     # Rendered: the pixels' full-well capacity (photon-transfer noise,
     # drake_landing.perception.sensor), electrons; 0: no noise.
-    full_well_e: float = 0.0
-    read_noise_e: float = 0.0  # rendered: the pixels' read noise, electrons
+    full_well_e: float = 5000.0
+    read_noise_e: float = 3.0  # rendered: the pixels' read noise, electrons
     # Rendered camera: while the estimator tracks the cue, render only a window around its
     # last corners (and the optical axis, which Drake's CameraInfo needs inside the image),
     # the rest of the frame filled with sky; the full frame whenever the cue was not found.
@@ -59,6 +60,10 @@ class CameraConfig:
     # The render window reaches this many squares beyond the last corners on each side
     # (at least the estimator's crop margin).
     render_window_margin_squares: float = 4.0
+    # Rendered camera, supersampled, render window: false renders the whole frame at one ray
+    # an estimator pixel while the cue is lost (the detector's search needs no more; the
+    # first pose after a loss has the unsupersampled camera's accuracy), true supersampled.
+    supersample_while_lost: bool = False
     keypoint_noise_px: float = 0.3  # keypoint camera: Gaussian noise on each projected point
     # Keypoint camera: the range beyond which the cue is not seen (from the rendered
     # detection range study).
