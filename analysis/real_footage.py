@@ -119,7 +119,8 @@ def stats(errors: np.ndarray) -> dict:
             "p90": (np.percentile(errors, 90, axis=0) * scale).round(2).tolist()}
 
 
-def footage_study(out: Path, seeds: int, barrel_file: Path, recovered_file: Path) -> dict:
+def footage_study(out: Path, seeds: int, barrel_file: Path, recovered_file: Path,
+                  overrides: list[str] = ()) -> dict:
     K, _, w, h = LENSES["barrel_1280x720"]
     ignored_file = out / "barrel_ignored.yaml"
     recovered = read_calibration(recovered_file)
@@ -131,7 +132,7 @@ def footage_study(out: Path, seeds: int, barrel_file: Path, recovered_file: Path
                               "barrel_distortion_ignored")}
     for seed in range(seeds):
         run = out / f"flight_pinhole_{seed}"
-        result = fly(run, seed, ["duration_s: 15"])
+        result = fly(run, seed, ["duration_s: 15", *overrides])
         flights["pinhole"].append({"seed": seed, "landed": result["landed"],
                                    "error_cm": 100 * (result["landing_error_m"] or math.nan)})
         log = read_rows(run / "log.csv")
@@ -140,7 +141,8 @@ def footage_study(out: Path, seeds: int, barrel_file: Path, recovered_file: Path
         errors["pinhole_in_loop"].append(errors_against_truth(poses, log, in_loop=True))
 
         run = out / f"flight_barrel_{seed}"
-        result = fly(run, seed, ["duration_s: 15", f"camera.calibration: {barrel_file}"])
+        result = fly(run, seed, ["duration_s: 15", f"camera.calibration: {barrel_file}",
+                                 *overrides])
         flights["barrel"].append({"seed": seed, "landed": result["landed"],
                                   "error_cm": 100 * (result["landing_error_m"] or math.nan)})
         log = read_rows(run / "log.csv")
@@ -237,6 +239,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--output", type=Path, required=True, metavar="DIR")
     parser.add_argument("--views", type=int, default=16, help="calibration views per lens")
     parser.add_argument("--seeds", type=int, default=4, help="flights per camera")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        help="a scenario override for the flights (YAML, repeatable)")
     args = parser.parse_args(argv)
     out = args.output
     out.mkdir(parents=True, exist_ok=True)
@@ -245,7 +249,7 @@ def main(argv: list[str] | None = None) -> int:
     write_calibration(out / "barrel_true.yaml", CameraCalibration(w, h, K, D, 0.0))
     result = {"calibration": calibration_study(out, args.views)}
     result["footage"] = footage_study(out, args.seeds, out / "barrel_true.yaml",
-                                      out / "barrel_1280x720.yaml")
+                                      out / "barrel_1280x720.yaml", args.overrides)
     result["tilted"] = tilted_study()
     result["seconds"] = time.perf_counter() - start
     (out / "real_footage.json").write_text(json.dumps(result, indent=2))

@@ -3,11 +3,12 @@
     python benchmarks/bench_landing.py [--json FILE] [--profile DIR] [--only NAME ...]
 
 The reference landing is the shipped straight_8.5mps scenario (15 cm threshold, seed 0),
-flown with (a) the rendered camera at 1280x720 (``rendered_720p``, the default render
-window: only the pixels around the tracked cue; ``rendered_720p_full_frame`` renders every
-frame whole), (b) the rendered camera at 640x360 (``rendered_360p``) and (c) the keypoint
-camera (``keypoints``), and (d) the 720p rendered camera with ``camera.realism: realistic``
-(``rendered_720p_realistic``). For each it prints
+flown with (a) the default rendered camera at 1280x720 (``rendered_720p``: the realistic
+look, the default render window, only the pixels around the tracked cue;
+``rendered_720p_full_frame`` renders every frame whole; ``rendered_720p_realistic`` sets the
+look explicitly, ``rendered_720p_ideal`` one ray a pixel and no noise), (b) the rendered
+camera at 640x360 (``rendered_360p``) and (c) the keypoint camera (``keypoints``). For each
+it prints
 the real-time factor (simulated s per wall s) and the wall ms per 0.1 s step split into
 
 - ``render``: producing the frame (the RgbdSensor's VTK render, or the keypoint projection),
@@ -56,7 +57,10 @@ from drake_landing.sim.run import RunOptions, run
 
 STAGES = ("render", "detection", "pose", "filter", "control", "python_overhead", "dynamics")
 CONFIGS = {
+    # The default camera (camera.realism: realistic).
     "rendered_720p": ["camera.kind: rendered", "camera.width: 1280", "camera.height: 720"],
+    "rendered_720p_ideal": ["camera.kind: rendered", "camera.width: 1280",
+                            "camera.height: 720", "camera.realism: ideal"],
     "rendered_720p_full_frame": ["camera.kind: rendered", "camera.width: 1280",
                                  "camera.height: 720", "camera.render_window: false"],
     "rendered_360p": ["camera.kind: rendered", "camera.width: 640", "camera.height: 360"],
@@ -170,7 +174,9 @@ def bench_baseline(frames: int = 20) -> dict:
     findChessboardCorners + cornerSubPix, solvePnPRansac + solvePnP."""
     from drake_landing.studies.vision import CueRenderer
     reset_peak_rss()
-    renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720"])
+    # One ray a pixel, no sensor noise: the prototype's look, whatever the default camera.
+    renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
+                                      "camera.realism: ideal"])
     # The plain detector's 9 inner corners (the cue's leading points).
     K = renderer.setup.K
     obj = renderer.setup.corners_Q[:renderer.setup.cue.n_track_points].reshape(-1, 1, 3)
