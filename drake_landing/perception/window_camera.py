@@ -52,7 +52,7 @@ def density_divisor(cue_box, factor: int, *, supersample_while_lost: bool = Fals
     of the supersampled image) while the cue is tracked (a finite cue_box); the supersample
     factor (one ray an estimator pixel, as without supersampling) while it is lost, unless
     supersample_while_lost. Tracked windows keep every ray: VTK samples a point a ray, and a
-    quarter of them moved the pose at 1-2 m by 2-4 mm (tests/test_window_camera.py)."""
+    quarter of them moved the pose at 1-2 m by 2-4 mm (docs/vision_accuracy.md)."""
     box = np.asarray(cue_box, float)
     if supersample_while_lost or (box[0] > 0.5 and np.all(np.isfinite(box[1:5]))):
         return 1
@@ -87,7 +87,6 @@ class WindowedCamera(LeafSystem):
     - ``render_window`` (4): ``[x0, y0, x1, y1]`` of the pixels rendered, in that image.
     - ``render_divisor`` (1): how many of those pixels a side one ray covered (1: every
       pixel rendered; 2: a quarter of the rays, interpolated up: a lost cue's frame).
-
     """
 
     def __init__(self, camera: CameraConfig, parent_frame_id):
@@ -175,9 +174,7 @@ class WindowedCamera(LeafSystem):
         if d > 1:
             data = cv2.resize(data, (x1 - x0, y1 - y0), interpolation=cv2.INTER_LINEAR)
         pixels = output.get_mutable_value().mutable_data
-        if info is self._info:
-            pixels[:] = data
-        elif (x0, y0, x1, y1) == (0, 0, self._info.width(), self._info.height()):
+        if (x0, y0, x1, y1) == (0, 0, self._info.width(), self._info.height()):
             pixels[:] = data
         else:
             # Filled as 32-bit words: broadcasting 4 bytes over the frame cost 6 ms.
