@@ -18,14 +18,17 @@ from pydrake.systems.framework import LeafSystem
 
 
 def add_visual(scene_graph, source_id, frame_id, name: str, shape, X_FG: RigidTransform,
-               rgba=None, *, perception: bool = True, label: int = 0):
-    """Registers one geometry on frame_id (None: anchored to the world) with the
-    illustration role (Meshcat) and, unless perception=False, the perception role (cameras).
-    rgba=None keeps the shape's own material (an OBJ's MTL texture)."""
+               rgba=None, *, perception: bool = True, label: int = 0,
+               illustration: bool = True):
+    """Registers one geometry on frame_id (None: anchored to the world) with, unless
+    illustration=False, the illustration role (Meshcat) and, unless perception=False, the
+    perception role (cameras). rgba=None keeps the shape's own material (an OBJ's MTL
+    texture)."""
     instance = GeometryInstance(X_FG, shape, name)
-    illustration_rgba = rgba if rgba is not None else Rgba(1, 1, 1, 1)
-    instance.set_illustration_properties(MakePhongIllustrationProperties(
-        illustration_rgba.rgba))
+    if illustration:
+        illustration_rgba = rgba if rgba is not None else Rgba(1, 1, 1, 1)
+        instance.set_illustration_properties(MakePhongIllustrationProperties(
+            illustration_rgba.rgba))
     if perception:
         props = PerceptionProperties()
         if rgba is not None:

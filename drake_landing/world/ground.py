@@ -21,13 +21,17 @@ GROUND_MESH_URL = f"package://{MODELS_PACKAGE}/ground.obj"
 
 def add_ground(scene_graph, sea: bool = False, textured: bool = False) -> None:
     """An anchored slab whose top face is the plane z = 0 (sea=True: coloured as water; the
-    waves move the ship, they are not drawn). textured: the land's texture instead of its
-    plain colour."""
+    waves move the ship, they are not drawn). textured: the cameras see the land's texture
+    instead of its plain colour; Meshcat keeps the plain slab (the textured mesh would add
+    11k triangles to every replay, and its texture under Meshcat's grid reads as a
+    checkerboard)."""
     source_id = scene_graph.RegisterSource("world")
-    if textured and not sea:
-        add_visual(scene_graph, source_id, None, "ground", Mesh(resolve_model_url(GROUND_MESH_URL)),
-                   RigidTransform(), None, label=LABEL_GROUND)
-        return
+    textured = textured and not sea
+    if textured:
+        add_visual(scene_graph, source_id, None, "ground_textured",
+                   Mesh(resolve_model_url(GROUND_MESH_URL)), RigidTransform(), None,
+                   label=LABEL_GROUND, illustration=False)
     add_visual(scene_graph, source_id, None, "ground",
                Box(GROUND_SIZE_M, GROUND_SIZE_M, 0.2), RigidTransform([0, 0, -0.1]),
-               SEA_RGBA if sea else GROUND_RGBA, label=LABEL_GROUND)
+               SEA_RGBA if sea else GROUND_RGBA, label=LABEL_GROUND,
+               perception=not textured)
