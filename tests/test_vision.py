@@ -212,6 +212,42 @@ def test_trend_prediction_follows_a_closing_uav():
     np.testing.assert_allclose(trend[-1].value[0], samples[-1][0], atol=1e-9)
 
 
+@pytest.mark.parametrize("truth", [(1.0, 0.0, 0.0, 0.0), (5.0, -0.5, 0.3, -0.4),
+                                   (12.0, 1.0, 0.5, 0.2), (2.0, 0.1, 0.05, math.radians(-45))])
+def test_the_closed_form_yaw_is_exact_on_exact_points(truth):
+    """The level camera's first guess (linear in cos and sin of the yaw and in t) is the
+    yaw itself on exact projections, no iteration; with 0.3 px of noise its error is of
+    the order of the refined yaw's own (at 5 m on the 9 inner corners, measured medians
+    3.3 and 2.3 deg: the yaw is weakly observable there, the refinement's seeds cover
+    it)."""
+    R, t = view(*truth)
+    uv = camera_model.project(K, R, t, P_Q)
+    xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
+    assert pnp.level_first_guess(xn, P_Q) == pytest.approx(truth[3], abs=1e-9)
+    if truth[0] == 5.0:
+        rng = np.random.default_rng(2)
+        guess, refined = [], []
+        for _ in range(100):
+            noisy = uv + rng.normal(0, 0.3, uv.shape)
+            noisy_xn = (noisy - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
+            guess.append(abs(pnp.level_first_guess(noisy_xn, P_Q) - truth[3]))
+            refined.append(abs(pnp.estimate_pose(K, P_Q, noisy).yaw - truth[3]))
+        assert np.median(guess) < 2 * np.median(refined)
+    assert pnp.level_first_guess(xn[:2], P_Q[:2]) is None  # two points fix no yaw
+
+
+def test_the_batched_refinement_is_each_rows_own():
+    """Levenberg-Marquardt on several starts at once gives each row what it gives alone."""
+    rng = np.random.default_rng(3)
+    uv = camera_model.project(K, *view(6.0, 0.4, -0.2, 0.15), P_Q) + rng.normal(0, 0.3, (9, 2))
+    starts = np.array([[0.15, -0.4, 0.2, 6.0], [-0.15, -0.3, 0.1, 6.2], [0.0, -0.5, 0.2, 5.8]])
+    X, costs = pnp._refine_level(starts, K, P_Q, uv, None)
+    for k in range(len(starts)):
+        x, cost = pnp._refine_level(starts[k:k + 1], K, P_Q, uv, None)
+        np.testing.assert_allclose(X[k], x[0], atol=1e-12)
+        assert costs[k] == pytest.approx(cost[0], rel=1e-12)
+
+
 @pytest.mark.parametrize("prior", [None, (0.1, 30.0)])
 def test_level_jacobian_matches_finite_differences(prior):
     """The analytic Jacobian of the level-camera residuals equals central differences (and
