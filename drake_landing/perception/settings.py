@@ -42,9 +42,8 @@ class CameraConfig:
     supersample: int = 2
     # Rendered camera: realistic (each pixel averaged over 2 x 2 rays, a lens blur of 0.5 px,
     # photon and read noise of a small-pixel sensor, a textured ground) or ideal (one ray
-    # per pixel, no blur or noise, a plain ground: the look before realism was the default);
-    # the preset fills the four fields below where the scenario does not set them
-    # (REALISM_PRESETS).
+    # per pixel, no blur or noise, a plain ground); the preset fills the four fields below
+    # where the scenario does not set them (REALISM_PRESETS).
     realism: str = "realistic"
     blur_sigma_px: float = 0.5  # rendered: the lens's Gaussian point-spread function, px
     # Rendered: the pixels' full-well capacity (photon-transfer noise,
