@@ -9,6 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues.corner_detection import N_CORNERS
 from drake_landing.cues.registry import make_cue
 from drake_landing.perception import faults
@@ -42,7 +43,7 @@ class FrameBuffer:
         return FrameBuffer(kept + ((frame, value, blur),))
 
 
-class CameraFaults(LeafSystem):
+class CameraFaults(SeededSystem, LeafSystem):
     """Applies ``faults`` to the frames on their way to the estimator, on the outer-loop
     tick: frame drops and blackouts (no frame that tick), constant and random latency
     (whole frames; a late frame never overtakes a newer one), and for images the camera's
@@ -74,7 +75,8 @@ class CameraFaults(LeafSystem):
         super().__init__()
         if kind not in ("image", "keypoints"):
             raise ValueError(f"kind must be 'image' or 'keypoints', got {kind!r}")
-        self._kind, self._config, self._seed, self._period = kind, config, seed, period_s
+        self._kind, self._config, self._period = kind, config, period_s
+        self._declare_seed(seed)
         self._K = K
         self._cue = cue  # CueConfig, for the motion blur and the keypoints' count
         self._n_points = make_cue(cue).n_points if cue is not None else N_CORNERS
@@ -139,7 +141,7 @@ class CameraFaults(LeafSystem):
         state.get_mutable_abstract_state(self._buffer).set_value(updated)
 
     def _delivered_index(self, context) -> int | None:
-        return faults.delivered_frame(self._config, self._seed, self._tick(context),
+        return faults.delivered_frame(self._config, self.seed(context), self._tick(context),
                                       self._period)
 
     def _calc_delivered(self, context, output):
@@ -167,6 +169,7 @@ class CameraFaults(LeafSystem):
             pixels[:] = 0
             pixels[:, :, 3] = 255
         elif faults.image_faults_active(self._config):
-            pixels[:] = faults.degrade_image(value, self._config, self._seed, j, blur)
+            pixels[:] = faults.degrade_image(value, self._config, self.seed(context), j,
+                                             blur)
         else:
             pixels[:] = value

@@ -7,6 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
 from drake_landing.cues.settings import CueConfig
@@ -56,7 +57,7 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
     return out
 
 
-class KeypointCamera(LeafSystem):
+class KeypointCamera(SeededSystem, LeafSystem):
     """Projects the cue's points (the checkerboard's inner and outer corners) through the same
     intrinsics and gimbal pose as the rendered camera, adds Gaussian pixel noise, and drops
     points outside the image (and those the plug-in's detector could not see without
@@ -93,7 +94,7 @@ class KeypointCamera(LeafSystem):
         self._plugin = plugin
         self._cue = cue
         self._period = period_s
-        self._seed = seed
+        self._declare_seed(seed)
         self._X_WG = self.DeclareAbstractInputPort("X_WG", AbstractValue.Make(RigidTransform()))
         self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
         self._output = self.DeclareAbstractOutputPort(
@@ -111,7 +112,7 @@ class KeypointCamera(LeafSystem):
 
     def _calc(self, context, output):
         frame = int(round(context.get_time() / self._period))
-        rng = np.random.default_rng([self._seed, frame])
+        rng = np.random.default_rng([self.seed(context), frame])
         X_WC = self._X_WG.Eval(context) @ X_GC
         X_WQ = X_WQ_from_state(self._platform.Eval(context), self._cue)
         cam = self._camera

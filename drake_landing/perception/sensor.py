@@ -22,6 +22,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from drake_landing.common.seeded import SeededSystem
+
 _TAG_SENSOR = 0x5E
 
 
@@ -60,7 +62,7 @@ def expose(rgb: np.ndarray, params: SensorParams, rng: np.random.Generator) -> n
     return out
 
 
-class CameraSensor(LeafSystem):
+class CameraSensor(SeededSystem, LeafSystem):
     """Applies :func:`expose` to the colour image, with noise drawn from (seed, frame index),
     so a run is reproducible and a frame's noise does not depend on how often it is read.
     Behind a render window only the window (grown by the blur's reach) is exposed: the sky
@@ -84,7 +86,8 @@ class CameraSensor(LeafSystem):
     def __init__(self, params: SensorParams, seed: int, period_s: float, width: int,
                  height: int, window_factor: int = 1):
         super().__init__()
-        self._params, self._seed, self._period = params, int(seed), float(period_s)
+        self._params, self._period = params, float(period_s)
+        self._declare_seed(seed)
         self._factor = int(window_factor)
         self._input = self.DeclareAbstractInputPort("image_in",
                                                     AbstractValue.Make(ImageRgba8U()))
@@ -111,7 +114,7 @@ class CameraSensor(LeafSystem):
             x0, y0 = max(0, int(win[0]) - reach), max(0, int(win[1]) - reach)
             x1, y1 = min(w, int(math.ceil(win[2])) + reach), min(h, int(math.ceil(win[3])) + reach)
         frame = int(round(context.get_time() / self._period))
-        rng = np.random.default_rng([self._seed, frame, _TAG_SENSOR])
+        rng = np.random.default_rng([self.seed(context), frame, _TAG_SENSOR])
         image = output.get_mutable_value()
         if image.width() != w or image.height() != h:
             image.resize(w, h)

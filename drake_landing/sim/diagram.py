@@ -45,6 +45,7 @@ from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, Vector
 from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_landing.common.seeded import SeededSystem
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.control.flight_modes import ModeParams
 from drake_landing.control.scheduled_pid import PidSetup, ScheduledPid
@@ -433,6 +434,30 @@ def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scen
     plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
     plant_context.SetContinuousState(initial_uav_state(scenario))
 
+
+
+def set_run_seed(landing: LandingDiagram, root_context, seed: int) -> None:
+    """Gives every seeded system of the diagram (its paths, noise, faults, turbulence) the
+    run of `seed` in root_context: the same draws as a diagram built with that seed."""
+    for system in landing.diagram.GetSystems():
+        if isinstance(system, SeededSystem):
+            system.set_seed(system.GetMyMutableContextFromRoot(root_context), seed)
+
+
+def reset_simulator(landing: LandingDiagram, simulator, scenario: Scenario) -> None:
+    """Rewinds a built diagram's simulator to the start of the scenario's run: the default
+    context (state, parameters) at t = 0, empty logs, the scenario's seed and initial
+    state. The scenario must be the one the diagram was built from but for ``seed`` and
+    ``initial`` (what its context holds); call ``simulator.Initialize()`` next."""
+    context = simulator.get_mutable_context()
+    context.SetTime(0.0)
+    landing.diagram.SetDefaultContext(context)
+    for log in (landing.uav_log, landing.platform_log, landing.command_log,
+                landing.estimate_log, landing.mode_log, landing.kf_log):
+        if log is not None:
+            log.FindMutableLog(context).Clear()
+    set_run_seed(landing, context, scenario.seed)
+    set_initial_conditions(landing, context, scenario)
 
 
 def make_simulator(landing: LandingDiagram, scenario: Scenario):

@@ -9,6 +9,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.common.seeded import SeededSystem
 from drake_landing.vehicle.dynamics import STATE_SIZE
 from drake_landing.vehicle.settings import OdometryConfig
 
@@ -53,7 +54,7 @@ def measure(uav_state, noise, yaw_bias: float, scale: float) -> np.ndarray:
                      uav_state[8] + noise[5], uav_state[2]])
 
 
-class UavOdometry(LeafSystem):
+class UavOdometry(SeededSystem, LeafSystem):
     """The autopilot's own attitude and velocity, with the errors of ``odometry``: white
     noise drawn every ``period_s`` (held between ticks), a random-walk heading bias and a
     per-run velocity scale error, from the scenario's seed.
@@ -73,15 +74,16 @@ class UavOdometry(LeafSystem):
 
     def __init__(self, config: OdometryConfig, seed: int, period_s: float):
         super().__init__()
-        self._config, self._seed, self._period = config, seed, period_s
-        self._scale = scale_error(config, seed)
+        self._config, self._period = config, period_s
+        self._declare_seed(seed, lambda s: scale_error(config, s))
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         # [yaw bias (rad), this tick's noise (6)]
         self._noise = self.DeclareDiscreteState(7)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self._odometry = self.DeclareVectorOutputPort(
             "odometry", ODOMETRY_SIZE, self._calc,
-            prerequisites_of_calc={self.xd_ticket(), self._uav.ticket()})
+            prerequisites_of_calc={self.xd_ticket(), self._uav.ticket(),
+                                   self.seed_ticket()})
 
     def uav_state_input_port(self):
         return self._uav
@@ -92,11 +94,11 @@ class UavOdometry(LeafSystem):
     def _update(self, context, discrete_state):
         tick = round(context.get_time() / self._period)
         state = context.get_discrete_state(self._noise).get_value()
-        noise = tick_noise(self._config, self._seed, tick, self._period)
+        noise = tick_noise(self._config, self.seed(context), tick, self._period)
         discrete_state.get_mutable_vector(self._noise).SetFromVector(
             np.r_[state[0] + noise[6], noise[:6]])
 
     def _calc(self, context, output):
         state = context.get_discrete_state(self._noise).get_value()
         output.SetFromVector(measure(self._uav.Eval(context), state[1:], state[0],
-                                     self._scale))
+                                     self.drawn(context)))

@@ -6,13 +6,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
 from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, YAW, PlatformPath
 from drake_landing.world.settings import PlatformConfig
 
 
-class PlatformTrajectory(LeafSystem):
+class PlatformTrajectory(SeededSystem, LeafSystem):
     """Pose and velocity of the pad centre (on the pad surface) as functions of time.
 
     .. pydrake_system::
@@ -26,21 +27,30 @@ class PlatformTrajectory(LeafSystem):
       (rad/s), roll, pitch (rad), roll_rate, pitch_rate (rad/s)]`` in the world frame (the
       deck's roll and pitch zero but on a ship).
     - ``X_WP`` (RigidTransform): the platform frame P (x forward, z up) in the world.
+
+    The path (a ship's seas, a random course) is drawn from the seed, a context parameter
+    (:class:`SeededSystem`).
     """
 
     def __init__(self, config: PlatformConfig, duration_s: float, seed: int = 0):
         super().__init__()
-        self._path = PlatformPath(config, duration_s, seed)
+        self._declare_seed(seed, lambda s: PlatformPath(config, duration_s, s))
+        prerequisites = {self.time_ticket(), self.seed_ticket()}
         self._state = self.DeclareVectorOutputPort(
             "platform_state", BasicVector(PLATFORM_STATE_SIZE), self._calc_state,
-            prerequisites_of_calc={self.time_ticket()})
+            prerequisites_of_calc=prerequisites)
         self._pose = self.DeclareAbstractOutputPort(
             "X_WP", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose,
-            prerequisites_of_calc={self.time_ticket()})
+            prerequisites_of_calc=prerequisites)
 
     @property
     def path(self) -> PlatformPath:
-        return self._path
+        """The path of the constructor's seed (a context's own: ``path_in(context)``)."""
+        return self.default_drawn()
+
+    def path_in(self, context) -> PlatformPath:
+        """The path of the seed in this system's context."""
+        return self.drawn(context)
 
     def platform_state_output_port(self):
         return self._state
@@ -49,10 +59,10 @@ class PlatformTrajectory(LeafSystem):
         return self._pose
 
     def _calc_state(self, context, output):
-        output.SetFromVector(self._path.state(context.get_time()))
+        output.SetFromVector(self.drawn(context).state(context.get_time()))
 
     def _calc_pose(self, context, output):
-        output.set_value(X_WP_from_state(self._path.state(context.get_time())))
+        output.set_value(X_WP_from_state(self.drawn(context).state(context.get_time())))
 
 
 def X_WP_from_state(platform_state) -> RigidTransform:

@@ -4,10 +4,12 @@ UavPlant's wind input."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.common.seeded import SeededSystem
 from drake_landing.world.settings import WindConfig
 from drake_landing.world.turbulence import dryden_series
 
@@ -47,7 +49,22 @@ def wind_speed_mps(config: WindConfig, starts: np.ndarray, t: float) -> float:
     return v
 
 
-class Wind(LeafSystem):
+@dataclass(frozen=True)
+class WindDraw:
+    """A run's gusts and turbulence, drawn from its seed."""
+    gust_starts_s: np.ndarray
+    turbulence: np.ndarray | None  # (n, 3) world m/s, TURBULENCE_STEP_S apart; None: calm
+
+    def turbulence_at(self, t: float) -> np.ndarray:
+        """The turbulence's velocity (world, m/s) at time t (zero without turbulence)."""
+        if self.turbulence is None:
+            return np.zeros(3)
+        x = min(max(t / TURBULENCE_STEP_S, 0.0), len(self.turbulence) - 1.000001)
+        k = int(x)
+        return self.turbulence[k] + (x - k) * (self.turbulence[k + 1] - self.turbulence[k])
+
+
+class Wind(SeededSystem, LeafSystem):
     """The air's velocity in the world frame: ``wind.speed_mps`` towards
     ``wind.direction_deg`` plus seeded 1-cosine gusts along the same direction, plus (with
     ``wind.turbulence: dryden``) seeded Dryden turbulence: u along the mean airspeed
@@ -67,37 +84,41 @@ class Wind(LeafSystem):
                  airspeed_mps: float = 0.0, airspeed_heading_rad: float = 0.0):
         super().__init__()
         self._config = config
-        self._starts = gust_start_times(config, duration_s, seed)
         heading = math.radians(config.direction_deg)
         self._direction = np.array([math.cos(heading), math.sin(heading), 0.0])
-        self._turbulence = None
-        if config.turbulence == "dryden" and config.turbulence_intensity_mps > 0:
-            n = int(math.ceil(duration_s / TURBULENCE_STEP_S)) + 2
-            uvw = dryden_series(config.turbulence_intensity_mps, airspeed_mps,
-                                TURBULENCE_ALTITUDE_M, TURBULENCE_STEP_S, n, seed)
-            c, s = math.cos(airspeed_heading_rad), math.sin(airspeed_heading_rad)
-            R_W_air = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            self._turbulence = uvw @ R_W_air.T  # world frame
-        self._output = self.DeclareVectorOutputPort("wind_velocity", 3, self._calc,
-                                                    prerequisites_of_calc={self.time_ticket()})
+        c, s = math.cos(airspeed_heading_rad), math.sin(airspeed_heading_rad)
+        R_W_air = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+        def draw(seed: int) -> WindDraw:
+            turbulence = None
+            if config.turbulence == "dryden" and config.turbulence_intensity_mps > 0:
+                n = int(math.ceil(duration_s / TURBULENCE_STEP_S)) + 2
+                uvw = dryden_series(config.turbulence_intensity_mps, airspeed_mps,
+                                    TURBULENCE_ALTITUDE_M, TURBULENCE_STEP_S, n, seed)
+                turbulence = uvw @ R_W_air.T  # world frame
+            return WindDraw(gust_start_times(config, duration_s, seed), turbulence)
+
+        self._declare_seed(seed, draw)
+        self._output = self.DeclareVectorOutputPort(
+            "wind_velocity", 3, self._calc,
+            prerequisites_of_calc={self.time_ticket(), self.seed_ticket()})
 
     @property
     def gust_starts_s(self) -> np.ndarray:
-        """When the gusts of this run begin (s)."""
-        return self._starts
+        """When the gusts of the constructor's seed's run begin (s)."""
+        return self.default_drawn().gust_starts_s
 
     def wind_velocity_output_port(self):
         return self._output
 
-    def turbulence_at(self, t: float) -> np.ndarray:
-        """The turbulence's velocity (world, m/s) at time t (zero without turbulence)."""
-        if self._turbulence is None:
-            return np.zeros(3)
-        x = min(max(t / TURBULENCE_STEP_S, 0.0), len(self._turbulence) - 1.000001)
-        k = int(x)
-        return self._turbulence[k] + (x - k) * (self._turbulence[k + 1] - self._turbulence[k])
+    def turbulence_at(self, t: float, context=None) -> np.ndarray:
+        """The turbulence's velocity (world, m/s) at time t (zero without turbulence), of the
+        seed in this system's context (None: the constructor's seed)."""
+        drawn = self.default_drawn() if context is None else self.drawn(context)
+        return drawn.turbulence_at(t)
 
     def _calc(self, context, output):
         t = context.get_time()
-        speed = wind_speed_mps(self._config, self._starts, t)
-        output.SetFromVector(speed * self._direction + self.turbulence_at(t))
+        drawn = self.drawn(context)
+        speed = wind_speed_mps(self._config, drawn.gust_starts_s, t)
+        output.SetFromVector(speed * self._direction + drawn.turbulence_at(t))
