@@ -41,11 +41,15 @@ from pathlib import Path
 import numpy as np
 from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
-from pydrake.systems.primitives import LogVectorOutput, TrajectorySource, VectorLogSink
+from pydrake.systems.primitives import (
+    LogVectorOutput,
+    PassThrough,
+    TrajectorySource,
+    VectorLogSink,
+)
 from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_landing.common.seeded import SeededSystem
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.control.flight_modes import ModeParams
 from drake_landing.control.scheduled_pid import PidSetup, ScheduledPid
@@ -67,14 +71,20 @@ from drake_landing.perception.sensor import CameraSensor, SensorParams
 from drake_landing.perception.window_camera import WindowedCamera
 from drake_landing.scenario.schema import Scenario
 from drake_landing.sim.replay import ChaseCamera
+from drake_landing.sim.simulator import (  # noqa: F401  (re-exported: users import them from here)
+    initial_uav_state,
+    make_simulator,
+    reset_simulator,
+    set_initial_conditions,
+    set_run_seed,
+)
 from drake_landing.vehicle.autopilot import Autopilot
-from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop
+from drake_landing.vehicle.dynamics import InnerLoop
 from drake_landing.vehicle.geometry import UavGeometry
 from drake_landing.vehicle.odometry import UavOdometry
 from drake_landing.vehicle.plant import UavPlant
 from drake_landing.world.ground import add_ground
 from drake_landing.world.platform_geometry import PlatformGeometry
-from drake_landing.world.platform_path import PlatformPath
 from drake_landing.world.platform_trajectory import PlatformTrajectory
 from drake_landing.world.wind import Wind
 
@@ -129,7 +139,8 @@ def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
 def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           controller: System | None = None,
                           record_video: str | Path | None = None,
-                          follow_camera: bool = True) -> LandingDiagram:
+                          follow_camera: bool = True,
+                          action_replaces: str | None = None) -> LandingDiagram:
     """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer,
     and with follow_camera a ChaseCamera that keeps the live view on the landing (a
     recording only for a replay needs none: its page follows the landing itself).
@@ -141,10 +152,20 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     ``pid_command`` (4, % roll, pitch, yaw, throttle), like ScheduledPid; any of
     ``applied_command`` (4), ``overridden`` (4), ``uav_state`` (12) and ``setpoint_offset``
     (4) it declares is connected as for ScheduledPid. The flight mode selector still
-    supervises it (take-off, scanning, safety, landing)."""
-    if controller is not None and scenario.control != "closed_loop":
-        raise ValueError("a controller replaces the PID of control: closed_loop (this "
-                         f"scenario flies control: {scenario.control})")
+    supervises it (take-off, scanning, safety, landing).
+
+    action_replaces: ``"pid_command"`` or ``"command"`` (closed loop only) makes the
+    diagram's input port ``action`` (4, %) the PID's command into the flight mode selector
+    (which still supervises it), or the autopilot's command (the selector and PID still run
+    beside it); the signal it replaces is the output port ``expert_command`` (4, %), and the
+    UAV's odometry is the output port ``odometry`` (a learning environment's diagram)."""
+    for name, replacer in (("a controller", controller), ("an action", action_replaces)):
+        if replacer is not None and scenario.control != "closed_loop":
+            raise ValueError(f"{name} replaces the PID of control: closed_loop (this "
+                             f"scenario flies control: {scenario.control})")
+    if action_replaces not in (None, "pid_command", "command"):
+        raise ValueError("action_replaces must be 'pid_command' or 'command' (got "
+                         f"{action_replaces!r})")
     builder = DiagramBuilder()
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     add_ground(scene_graph, sea=scenario.platform.kind == "ship",
@@ -286,10 +307,14 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     relative_state = odometry = kf_log = None
     period = scenario.outer_loop_period_s
     control_pose_port = estimator.cue_pose_output_port()
-    if scenario.control == "closed_loop" and scenario.estimator.filter == "kalman":
+    if scenario.control == "closed_loop" and (scenario.estimator.filter == "kalman"
+                                              or action_replaces is not None):
         odometry = builder.AddNamedSystem("odometry", UavOdometry(
             scenario.odometry, scenario.seed, period))
         builder.Connect(plant.state_output_port(), odometry.uav_state_input_port())
+    if action_replaces is not None:
+        builder.ExportOutput(odometry.odometry_output_port(), "odometry")
+    if scenario.control == "closed_loop" and scenario.estimator.filter == "kalman":
         relative_state = builder.AddNamedSystem(
             "relative_state_estimator",
             RelativeStateEstimator(RelativeStateSetup.from_scenario(scenario)))
@@ -316,7 +341,15 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
         builder.Connect(control_pose_port, pid.GetInputPort("cue_pose"))
         builder.Connect(control_pose_port, selector.cue_pose_input_port())
-        builder.Connect(pid.GetOutputPort("pid_command"), selector.pid_command_input_port())
+        action = None
+        if action_replaces is not None:
+            action = builder.AddNamedSystem("action", PassThrough(4))
+            builder.ExportInput(action.get_input_port(), "action")
+        if action_replaces == "pid_command":
+            builder.Connect(action.get_output_port(), selector.pid_command_input_port())
+            builder.ExportOutput(pid.GetOutputPort("pid_command"), "expert_command")
+        else:
+            builder.Connect(pid.GetOutputPort("pid_command"), selector.pid_command_input_port())
         sources = {"applied_command": selector.command_output_port(),
                    "overridden": selector.overridden_output_port(),
                    "uav_state": plant.state_output_port()}
@@ -349,6 +382,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
             builder.Connect(relative_state.deck_heave_output_port(),
                             selector.deck_heave_input_port())
         command_port = selector.command_output_port()
+        if action_replaces == "command":
+            builder.ExportOutput(command_port, "expert_command")
+            command_port = action.get_output_port()
         mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
         mode_log.set_name("mode_log")
         builder.ExportOutput(selector.mode_output_port(), "mode")
@@ -407,69 +443,6 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           relative_state=relative_state,
                           odometry=odometry, kf_log=kf_log)
 
-
-
-def initial_uav_state(scenario: Scenario) -> np.ndarray:
-    """On the ground at (initial.forward_m, initial.side_m) from the pad centre in the
-    platform frame at t = 0, yawed initial.yaw_deg from the platform's heading."""
-    p0 = PlatformPath(scenario.platform, scenario.duration_s, scenario.seed).state(0.0)
-    heading = p0[3]
-    fwd, side = scenario.initial.forward_m, scenario.initial.side_m
-    x = np.zeros(STATE_SIZE)
-    x[0] = p0[0] + math.cos(heading) * fwd - math.sin(heading) * side
-    x[1] = p0[1] + math.sin(heading) * fwd + math.cos(heading) * side
-    x[2] = scenario.uav.body_size_m[2] / 2  # Resting on the ground (z = 0).
-    x[5] = heading + math.radians(scenario.initial.yaw_deg)
-    if scenario.initial.altitude_m > 0:
-        # Airborne, flying with the platform's mean velocity (its course and speed, not the
-        # deck's oscillation).
-        x[2] = scenario.initial.altitude_m
-        speed = scenario.platform.speed_mps if scenario.platform.kind == "ship" else 0.0
-        x[6], x[7] = speed * math.cos(heading), speed * math.sin(heading)
-    return x
-
-
-def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scenario) -> None:
-    """Puts the UAV at the scenario's initial state in the root context."""
-    plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
-    plant_context.SetContinuousState(initial_uav_state(scenario))
-
-
-
-def set_run_seed(landing: LandingDiagram, root_context, seed: int) -> None:
-    """Gives every seeded system of the diagram (its paths, noise, faults, turbulence) the
-    run of `seed` in root_context: the same draws as a diagram built with that seed."""
-    for system in landing.diagram.GetSystems():
-        if isinstance(system, SeededSystem):
-            system.set_seed(system.GetMyMutableContextFromRoot(root_context), seed)
-
-
-def reset_simulator(landing: LandingDiagram, simulator, scenario: Scenario) -> None:
-    """Rewinds a built diagram's simulator to the start of the scenario's run: the default
-    context (state, parameters) at t = 0, empty logs, the scenario's seed and initial
-    state. The scenario must be the one the diagram was built from but for ``seed`` and
-    ``initial`` (what its context holds); call ``simulator.Initialize()`` next."""
-    context = simulator.get_mutable_context()
-    context.SetTime(0.0)
-    landing.diagram.SetDefaultContext(context)
-    for log in (landing.uav_log, landing.platform_log, landing.command_log,
-                landing.estimate_log, landing.mode_log, landing.kf_log):
-        if log is not None:
-            log.FindMutableLog(context).Clear()
-    set_run_seed(landing, context, scenario.seed)
-    set_initial_conditions(landing, context, scenario)
-
-
-def make_simulator(landing: LandingDiagram, scenario: Scenario):
-    """A Simulator configured from scenario.simulator, with the initial conditions set. The
-    context's accuracy is set too: the LandingMonitor's witness functions need it."""
-    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-    simulator = Simulator(landing.diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
-    context = simulator.get_mutable_context()
-    context.SetAccuracy(scenario.simulator.accuracy)
-    set_initial_conditions(landing, context, scenario)
-    return simulator
 
 
 def graphviz_dot(landing: LandingDiagram, max_depth: int = 1) -> str:

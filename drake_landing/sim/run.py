@@ -64,6 +64,86 @@ def _mode_names(landing: LandingDiagram, context, n: int) -> list[str]:
     return [MODE_NAMES[int(c)] for c in codes[:n]]
 
 
+def collect_result(landing: LandingDiagram, context, scenario: Scenario, terminated: bool,
+                   wall_time_s: float) -> tuple[dict, list]:
+    """result.json's content (but for the files a run writes: ``snapshots``, ``video``) and
+    log.csv's rows, from the root context at the end of a run; terminated: whether it ended
+    at touchdown (the simulator's termination condition)."""
+    sim_time = context.get_time()
+    wall_time = wall_time_s
+    # Histories at the outer-loop rate, then the final (touchdown) state as the last row.
+    logs = [landing.uav_log, landing.platform_log, landing.estimate_log, landing.command_log]
+    uav, platform, estimate, command = (log.FindLog(context).data() for log in logs)
+    times = landing.uav_log.FindLog(context).sample_times()
+    n = len(times)
+    modes = _mode_names(landing, context, n)
+    kf = None if landing.kf_log is None else landing.kf_log.FindLog(context).data()
+    rows = log_rows(scenario, times, uav, platform, estimate, modes, command, kf)
+
+    def port_value(system, port):
+        return port.Eval(system.GetMyContextFromRoot(context))
+
+    x_final = port_value(landing.plant, landing.plant.state_output_port())
+    p_final = port_value(landing.platform, landing.platform.platform_state_output_port())
+    e_final = port_value(landing.estimator, landing.estimator.cue_pose_output_port())
+    kf_final = None
+    if landing.relative_state is not None:
+        e_final = port_value(landing.relative_state,
+                             landing.relative_state.cue_pose_output_port())
+        kf_final = port_value(landing.relative_state,
+                              landing.relative_state.kf_log_output_port())[:, None]
+    u_final = port_value(landing.autopilot, landing.autopilot.command_input_port())
+    mode_final = modes[-1] if modes else "script"
+    if landing.selector is not None:
+        mode_final = MODE_NAMES[int(port_value(landing.selector,
+                                               landing.selector.mode_output_port())[0])]
+    if n == 0 or sim_time > times[-1] + 1e-9:
+        rows += log_rows(scenario, [sim_time], x_final[:, None], p_final[:, None],
+                         e_final[:, None], [mode_final], u_final[:, None], kf_final)
+    loss = add_loss_columns(rows)
+    touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context)) \
+        if terminated else None
+    timing = [math.nan, math.nan]
+    if landing.selector is not None:
+        timing = port_value(landing.selector, landing.selector.timing_output_port())
+    tracking_start, threshold_t = float(timing[0]), float(timing[1])
+    rel = relative_to_pad(x_final[:3], p_final)
+
+    def finite_or_none(v):
+        return None if v is None or not math.isfinite(v) else float(v)
+
+    result = {
+        "landed": bool(touchdown is not None and touchdown.landed),
+        "termination": "touchdown" if terminated else "timeout",
+        "touchdown_surface": None if touchdown is None else touchdown.kind,
+        "landing_error_m": None if touchdown is None else touchdown.error_m,
+        "landing_error_forward_m": None if touchdown is None else touchdown.forward_m,
+        "landing_error_side_m": None if touchdown is None else touchdown.side_m,
+        "touchdown_relative_vz_mps": None if touchdown is None else touchdown.relative_vz_mps,
+        "touchdown_deck_roll_deg": None if touchdown is None else touchdown.deck_roll_deg,
+        "touchdown_deck_pitch_deg": None if touchdown is None else touchdown.deck_pitch_deg,
+        "safe_touchdown": bool(touchdown is not None and touchdown.safe),
+        "time_to_threshold_s": finite_or_none(threshold_t - tracking_start),
+        "tracking_start_s": finite_or_none(tracking_start),
+        "touchdown_time_s": sim_time if terminated else None,
+        "final_approach_sign_changes": final_approach_sign_changes(
+            rows, forward_setpoint_m(scenario)),
+        **loss,
+        **dict(zip(("valid_estimates", "false_poses"), false_pose_count(
+            rows, scenario.controller.directional_range_m))),
+        "sim_time_s": sim_time,
+        "wall_time_s": wall_time,
+        "realtime_factor": sim_time / wall_time if wall_time > 0 else math.inf,
+        "modes": mode_segments([r[0] for r in rows], [r[LOG_COLUMNS.index("mode")]
+                                                      for r in rows]),
+        "final_uav_position_m": [float(v) for v in x_final[:3]],
+        "final_relative_to_pad_m": {"forward": float(rel[0]), "side": float(rel[1]),
+                                    "up": float(rel[2])},
+        "scenario": scenario_to_dict(scenario),
+    }
+    return result, rows
+
+
 def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     """Builds and simulates the scenario; writes the outputs; returns the result summary.
     controller: a system to fly instead of the ScheduledPid (see build_landing_diagram)."""
@@ -108,7 +188,6 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         status = simulator.AdvanceTo(scenario.duration_s)
         terminated = status.reason() == status.ReturnReason.kReachedTerminationCondition
     wall_time = time.perf_counter() - wall_start
-    sim_time = context.get_time()
     video = {}
     if landing.frame_recorder is not None:
         landing.frame_recorder.close()
@@ -118,87 +197,18 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         video = {"video": "camera.avi", "video_frames": landing.frame_recorder.frames_written,
                  "video_calibration": "camera_calibration.yaml"}
 
-    # Histories at the outer-loop rate, then the final (touchdown) state as the last row.
-    logs = [landing.uav_log, landing.platform_log, landing.estimate_log, landing.command_log]
-    uav, platform, estimate, command = (log.FindLog(context).data() for log in logs)
-    times = landing.uav_log.FindLog(context).sample_times()
-    n = len(times)
-    modes = _mode_names(landing, context, n)
-    kf = None if landing.kf_log is None else landing.kf_log.FindLog(context).data()
-    rows = log_rows(scenario, times, uav, platform, estimate, modes, command, kf)
-
-    def port_value(system, port):
-        return port.Eval(system.GetMyContextFromRoot(context))
-
-    x_final = port_value(landing.plant, landing.plant.state_output_port())
-    p_final = port_value(landing.platform, landing.platform.platform_state_output_port())
-    e_final = port_value(landing.estimator, landing.estimator.cue_pose_output_port())
-    kf_final = None
-    if landing.relative_state is not None:
-        e_final = port_value(landing.relative_state,
-                             landing.relative_state.cue_pose_output_port())
-        kf_final = port_value(landing.relative_state,
-                              landing.relative_state.kf_log_output_port())[:, None]
-    u_final = port_value(landing.autopilot, landing.autopilot.command_input_port())
-    mode_final = modes[-1] if modes else "script"
-    if landing.selector is not None:
-        mode_final = MODE_NAMES[int(port_value(landing.selector,
-                                               landing.selector.mode_output_port())[0])]
-    if n == 0 or sim_time > times[-1] + 1e-9:
-        rows += log_rows(scenario, [sim_time], x_final[:, None], p_final[:, None],
-                         e_final[:, None], [mode_final], u_final[:, None], kf_final)
-    loss = add_loss_columns(rows)
+    result, rows = collect_result(landing, context, scenario, terminated, wall_time)
     write_log(out / "log.csv", rows)
-
     if landing.visualizer is not None and options.html:
         landing.visualizer.StopRecording()
         landing.visualizer.PublishRecording()
         # The replay opens on the start of the landing; its script follows the approach.
+        uav, platform = (log.FindLog(context).data() for log in (landing.uav_log,
+                                                                   landing.platform_log))
         meshcat.SetCameraPose(*initial_camera(uav[:, 0], platform[:, 0], scenario.cue))
         (out / "replay.html").write_text(add_chase_view(meshcat.StaticHtml()))
-
-    touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context)) \
-        if terminated else None
-    timing = [math.nan, math.nan]
-    if landing.selector is not None:
-        timing = port_value(landing.selector, landing.selector.timing_output_port())
-    tracking_start, threshold_t = float(timing[0]), float(timing[1])
-    rel = relative_to_pad(x_final[:3], p_final)
-
-    def finite_or_none(v):
-        return None if v is None or not math.isfinite(v) else float(v)
-
-    result = {
-        "landed": bool(touchdown is not None and touchdown.landed),
-        "termination": "touchdown" if terminated else "timeout",
-        "touchdown_surface": None if touchdown is None else touchdown.kind,
-        "landing_error_m": None if touchdown is None else touchdown.error_m,
-        "landing_error_forward_m": None if touchdown is None else touchdown.forward_m,
-        "landing_error_side_m": None if touchdown is None else touchdown.side_m,
-        "touchdown_relative_vz_mps": None if touchdown is None else touchdown.relative_vz_mps,
-        "touchdown_deck_roll_deg": None if touchdown is None else touchdown.deck_roll_deg,
-        "touchdown_deck_pitch_deg": None if touchdown is None else touchdown.deck_pitch_deg,
-        "safe_touchdown": bool(touchdown is not None and touchdown.safe),
-        "time_to_threshold_s": finite_or_none(threshold_t - tracking_start),
-        "tracking_start_s": finite_or_none(tracking_start),
-        "touchdown_time_s": sim_time if terminated else None,
-        "final_approach_sign_changes": final_approach_sign_changes(
-            rows, forward_setpoint_m(scenario)),
-        **loss,
-        **dict(zip(("valid_estimates", "false_poses"), false_pose_count(
-            rows, scenario.controller.directional_range_m))),
-        "sim_time_s": sim_time,
-        "wall_time_s": wall_time,
-        "realtime_factor": sim_time / wall_time if wall_time > 0 else math.inf,
-        "modes": mode_segments([r[0] for r in rows], [r[LOG_COLUMNS.index("mode")]
-                                                      for r in rows]),
-        "final_uav_position_m": [float(v) for v in x_final[:3]],
-        "final_relative_to_pad_m": {"forward": float(rel[0]), "side": float(rel[1]),
-                                    "up": float(rel[2])},
-        "snapshots": snapshots,
-        **video,
-        "scenario": scenario_to_dict(scenario),
-    }
+    scenario_dict = result.pop("scenario")
+    result.update(snapshots=snapshots, **video, scenario=scenario_dict)
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
     if options.figures:
         from drake_landing.sim.figures import write_figures
