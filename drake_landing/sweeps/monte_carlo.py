@@ -74,8 +74,8 @@ def draw_run(scenario: Scenario, seed: int, index: int) -> dict:
     return draw
 
 
-def run_config(scenario: Scenario, seed: int, index: int) -> dict:
-    """The plain-data scenario of one run (what a worker receives and what is recorded)."""
+def run_scenario(scenario: Scenario, seed: int, index: int) -> Scenario:
+    """The scenario of run `index` of a sweep seeded `seed`: the scenario with its draw."""
     resolved = copy.deepcopy(scenario)
     for key, value in draw_run(scenario, seed, index).items():
         *parents, name = key.split(".")
@@ -84,7 +84,12 @@ def run_config(scenario: Scenario, seed: int, index: int) -> dict:
             node = getattr(node, part)
         setattr(node, name, value)
     validate(resolved)  # A draw must be a valid scenario as much as a file is.
-    return scenario_to_dict(resolved)
+    return resolved
+
+
+def run_config(scenario: Scenario, seed: int, index: int) -> dict:
+    """The plain-data scenario of one run (what a worker receives and what is recorded)."""
+    return scenario_to_dict(run_scenario(scenario, seed, index))
 
 
 def resident_mb() -> float | None:
