@@ -14,7 +14,8 @@ Scenarios
     :func:`scenario_to_dict`, :class:`Scenario`, :class:`ConfigError`.
 The diagram
     :func:`build_landing_diagram` (a :class:`LandingDiagram`: the diagram and its
-    systems), :func:`make_simulator`.
+    systems), :func:`make_simulator`, :func:`reset_simulator` (the same diagram rewound to
+    another seed's run), :func:`set_run_seed`.
 One landing
     :func:`run_landing` (or :func:`run` with :class:`RunOptions`), :func:`summary_line`,
     :func:`read_log` (a run's log.csv as arrays).
@@ -43,6 +44,11 @@ Figures and studies
     and landing-points figure from a sweep), :mod:`vision_study` (the estimator against
     rendered ground truth: validation, approach, range).
 
+A learning environment (``pip install -e ".[rl]"``)
+    :class:`LandingEnv` (a Gymnasium environment, ``drake_landing/Landing-v0`` once
+    ``drake_landing.gym`` is imported), :class:`RewardConfig`, :mod:`gym_observations`
+    (the estimate observation's fields, units and bounds).
+
 Everything else is importable from its block (see docs/architecture.md); names are loaded
 on first use, so ``import drake_landing`` stays cheap.
 """
@@ -61,7 +67,9 @@ _API = {
     "Scenario": ("scenario.schema", "Scenario"),
     "ConfigError": ("common.settings", "ConfigError"),
     "build_landing_diagram": ("sim.diagram", "build_landing_diagram"),
-    "make_simulator": ("sim.diagram", "make_simulator"),
+    "make_simulator": ("sim.simulator", "make_simulator"),
+    "reset_simulator": ("sim.simulator", "reset_simulator"),
+    "set_run_seed": ("sim.simulator", "set_run_seed"),
     "LandingDiagram": ("sim.diagram", "LandingDiagram"),
     "run_landing": ("sim.run", "run_landing"),
     "run": ("sim.run", "run"),
@@ -96,6 +104,9 @@ _API = {
     "loop_figures": ("loop.plots", None),
     "landing_study": ("studies.landing", None),
     "vision_study": ("studies.vision", None),
+    "LandingEnv": ("gym.env", "LandingEnv"),
+    "RewardConfig": ("gym.settings", "RewardConfig"),
+    "gym_observations": ("gym.observations", None),
 }
 
 __all__ = sorted(_API)

@@ -11,8 +11,8 @@ NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 ALL = sorted(NOTEBOOKS.glob("*.ipynb"))
 
 
-def test_the_five_notebooks_are_there():
-    assert [p.stem[:2] for p in ALL] == ["01", "02", "03", "04", "05"]
+def test_the_six_notebooks_are_there():
+    assert [p.stem[:2] for p in ALL] == ["01", "02", "03", "04", "05", "06"]
 
 
 @pytest.mark.parametrize("path", ALL, ids=[p.stem for p in ALL])

@@ -1,0 +1,133 @@
+"""The Gymnasium environment's throughput and memory, against the plain simulator.
+
+    python benchmarks/bench_gym.py [--episodes 500] [--rendered-steps 100] [--json FILE]
+
+Keypoint camera, the shipped straight_0.5mps scenario (the paper's Case 1) with the
+Monte-Carlo draws of ``reset(seed=0)`` and the sweep's next runs: ``--episodes`` episodes
+flown by the PID as a policy (``info["expert_command"]``) in one process, reusing one diagram.
+It prints the environment's steps per second (policy and reward included), the same runs'
+steps per second flown by ``simulate``'s code path in the same process (a diagram built per
+run: the baseline), the ratio, a random policy's steps per second, and the resident set
+size after each fiftieth episode with the growth per episode fitted over the second half.
+The rendered camera (640x360, the realistic look; ``obs: estimate`` and ``obs: image``) is
+timed over ``--rendered-steps`` steps. ``--json FILE`` writes the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from drake_landing.common import paths
+from drake_landing.gym import LandingEnv
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.run import RunOptions, run
+from drake_landing.sweeps.monte_carlo import run_scenario
+
+SCENARIO = "straight_0.5mps"
+KEYPOINTS = ["camera.kind: keypoints"]
+
+
+def rss_mb() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def expert_episodes(env: LandingEnv, episodes: int, every: int = 50) -> dict:
+    steps, rss, wall = 0, [], 0.0
+    for episode in range(episodes):
+        start = time.perf_counter()
+        _, info = env.reset(seed=0) if episode == 0 else env.reset()
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(info["expert_command"])
+            done = terminated or truncated
+            steps += 1
+        wall += time.perf_counter() - start
+        if (episode + 1) % every == 0:
+            rss.append((episode + 1, rss_mb()))
+    half = [r for r in rss if r[0] > episodes / 2]
+    growth = float(np.polyfit(*zip(*half), 1)[0]) if len(half) >= 2 else float("nan")
+    return {"episodes": episodes, "steps": steps, "steps_per_s": steps / wall,
+            "rss_mb": rss, "rss_growth_mb_per_episode": growth}
+
+
+def simulate_baseline(runs: int) -> dict:
+    """The same draws flown by simulate's run(), one diagram built per run."""
+    base = load_scenario(paths.scenario_path(SCENARIO), KEYPOINTS)
+    steps, wall = 0, 0.0
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(runs):
+            scenario = run_scenario(base, 0, i)
+            start = time.perf_counter()
+            result = run(scenario, RunOptions(output_dir=Path(tmp), figures=False, quiet=True))
+            wall += time.perf_counter() - start
+            steps += int(np.ceil(result["sim_time_s"] / scenario.outer_loop_period_s - 1e-9))
+    return {"runs": runs, "steps": steps, "steps_per_s": steps / wall}
+
+
+def random_steps(env: LandingEnv, steps: int) -> float:
+    env.action_space.seed(0)
+    env.reset(seed=1)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def rendered_steps(obs: str, steps: int) -> float:
+    env = LandingEnv(SCENARIO, ["camera.width: 640", "camera.height: 360"], obs=obs)
+    _, info = env.reset(seed=0)
+    start, n = time.perf_counter(), 0
+    while n < steps:
+        _, _, terminated, truncated, info = env.step(info["expert_command"])
+        n += 1
+        if terminated or truncated:
+            _, info = env.reset()
+    return n / (time.perf_counter() - start)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=500)
+    parser.add_argument("--baseline-runs", type=int, default=20)
+    parser.add_argument("--rendered-steps", type=int, default=100)
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    env = LandingEnv(SCENARIO, KEYPOINTS)
+    baseline = simulate_baseline(args.baseline_runs)
+    expert = expert_episodes(env, args.episodes)
+    out = {"keypoints_expert": expert, "simulate_baseline": baseline,
+           "env_over_simulate": expert["steps_per_s"] / baseline["steps_per_s"],
+           "keypoints_random_steps_per_s": random_steps(env, 2000),
+           "diagrams_built": len(env._built)}
+    if args.rendered_steps:
+        out["rendered_360p_estimate_steps_per_s"] = rendered_steps("estimate",
+                                                                   args.rendered_steps)
+        out["rendered_360p_image_steps_per_s"] = rendered_steps("image", args.rendered_steps)
+    print(f"keypoints, the PID as a policy: {expert['steps_per_s']:.0f} steps/s over "
+          f"{expert['episodes']} episodes ({expert['steps']} steps); simulate's path "
+          f"{baseline['steps_per_s']:.0f} steps/s ({out['env_over_simulate']:.2f}x)")
+    print(f"keypoints, a random policy: {out['keypoints_random_steps_per_s']:.0f} steps/s")
+    print("RSS (MB) by episode: " + ", ".join(f"{e}: {m:.0f}" for e, m in expert["rss_mb"])
+          + f"; growth {expert['rss_growth_mb_per_episode']:+.3f} MB/episode over the "
+          "second half")
+    for key in ("rendered_360p_estimate_steps_per_s", "rendered_360p_image_steps_per_s"):
+        if key in out:
+            print(f"{key}: {out[key]:.1f}")
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
