@@ -1,12 +1,15 @@
-"""Resident memory over many landings in one process: does building a diagram per run leak?
+"""Resident memory over many landings in one process: does it grow with the runs?
 
-    python benchmarks/bench_memory.py [--runs 200] [--camera keypoints|rendered] [--json FILE]
+    python benchmarks/bench_memory.py [--runs 200] [--camera keypoints|rendered] [--rebuild]
+                                      [--json FILE]
     python benchmarks/bench_memory.py --sweep [--runs 200] [--runs-per-worker 50]
 
-Flies the Monte-Carlo study's runs one after another in this process (each builds its own
-diagram, as a worker does) and prints the resident set size after every tenth, the peak, and
-the growth per run fitted over the second half (the first runs warm caches: VTK, OpenCV,
-imports). pydrake keeps every diagram of Python systems alive, so this grows.
+Flies the Monte-Carlo study's runs one after another in this process as a sweep's worker
+does (``simulate_one``: one diagram a cell of the study, rewound for each run) and prints
+the resident set size after every tenth, the peak, and the growth per run fitted over the
+second half (the first runs warm caches: VTK, OpenCV, imports, the cells' diagrams).
+``--rebuild`` builds a diagram per run instead (``simulate``'s way): pydrake keeps every
+diagram of Python systems alive, so that grows.
 
 ``--sweep`` runs the same landings as a Monte-Carlo sweep on the local recycling pool (2
 workers, each replaced after ``--runs-per-worker`` runs) and reports each worker's resident
@@ -31,7 +34,7 @@ from drake_landing.common import paths
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.run import RunOptions, run
 from drake_landing.studies import landing as landing_study
-from drake_landing.sweeps.monte_carlo import run_config
+from drake_landing.sweeps.monte_carlo import run_config, simulate_one
 
 
 def rss_mb() -> float:
@@ -50,6 +53,8 @@ def main(argv=None) -> int:
                         help="run a sweep on the recycling pool instead of in this process")
     parser.add_argument("--runs-per-worker", type=int, default=50)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--rebuild", action="store_true",
+                        help="build a diagram per run (simulate's way) instead of a worker's")
     args = parser.parse_args(argv)
     scenario = load_scenario(paths.scenario_path("straight_0.5mps"), [
         f"camera.kind: {args.camera}", "duration_s: 80",
@@ -61,9 +66,14 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     for i in range(args.runs):
         config = run_config(scenario, 0, i)
-        with tempfile.TemporaryDirectory() as tmp:
-            result = run(load_scenario(None, [yaml.safe_dump(config)]),
-                         RunOptions(output_dir=Path(tmp), figures=False, quiet=True))
+        if args.rebuild:
+            with tempfile.TemporaryDirectory() as tmp:
+                result = run(load_scenario(None, [yaml.safe_dump(config)]),
+                             RunOptions(output_dir=Path(tmp), figures=False, quiet=True))
+        else:
+            result = simulate_one(i, config)
+            if result["error"]:
+                raise RuntimeError(f"run {i}: {result['error']}")
         landed += result["landed"]
         gc.collect()
         samples.append(rss_mb())
@@ -73,7 +83,8 @@ def main(argv=None) -> int:
     half = len(samples) // 2
     slope = float(np.polyfit(np.arange(half, len(samples)), samples[half:], 1)[0]) \
         if len(samples) - half >= 2 else float("nan")
-    summary = {"runs": args.runs, "camera": args.camera, "landed": landed,
+    summary = {"runs": args.runs, "camera": args.camera, "rebuild": args.rebuild,
+               "landed": landed,
                "rss_first_mb": samples[0], "rss_last_mb": samples[-1],
                "rss_max_mb": max(samples), "growth_mb_per_run_second_half": slope,
                "wall_time_s": time.perf_counter() - start}

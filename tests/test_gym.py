@@ -60,11 +60,15 @@ def _fly_expert(env, **reset):
             return info, total, steps
 
 
-@pytest.mark.parametrize("overrides", [KEYPOINTS, SMALL_RENDER])
-def test_the_pid_as_a_policy_lands_case_1_as_simulate_does(tmp_path, overrides):
+@pytest.mark.parametrize("overrides,supervised", [
+    (KEYPOINTS, True), (SMALL_RENDER, True),
+    (KEYPOINTS, False),  # the expert is then the selector's command, flown unsupervised
+])
+def test_the_pid_as_a_policy_lands_case_1_as_simulate_does(tmp_path, overrides, supervised):
     scenario = load_scenario(paths.scenario_path("straight_0.5mps"), overrides)
     expected = run_landing(scenario, tmp_path, figures=False, quiet=True)
-    env = LandingEnv("straight_0.5mps", overrides, action_units="percent")
+    env = LandingEnv("straight_0.5mps", overrides, action_units="percent",
+                     supervised=supervised)
     info, total, steps = _fly_expert(env, options={"draw": False})
     assert info["landed"] and expected["landed"]
     assert info["touchdown_surface"] == "pad"

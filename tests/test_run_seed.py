@@ -79,3 +79,22 @@ def test_a_seed_changes_the_platforms_path_in_its_context_only():
     np.testing.assert_array_equal(before, platform.path.state(7.0))  # the default's own
     with pytest.raises(ValueError, match="seed must be >= 0"):
         platform.set_seed(context, -1)
+
+
+def test_a_sweep_worker_flies_each_cell_on_one_diagram_as_a_fresh_one_would(tmp_path):
+    import yaml
+
+    from drake_landing.sim.run import RunOptions, run
+    from drake_landing.sweeps import monte_carlo
+    scenario = load_scenario(paths.scenario_path("straight_0.5mps"),
+                             ["camera.kind: keypoints", "monte_carlo.speeds_mps: [0.5, 2.0]"])
+    monte_carlo.built_diagrams().clear()
+    for i in range(4):
+        config = monte_carlo.run_config(scenario, 3, i)
+        row = monte_carlo.simulate_one(i, config)
+        fresh = run(load_scenario(None, [yaml.safe_dump(config)]),
+                    RunOptions(output_dir=tmp_path / str(i), figures=False, quiet=True))
+        assert row["error"] == "" and row["landed"] == fresh["landed"]
+        assert row["landing_error_m"] == fresh["landing_error_m"]
+        assert row["sim_time_s"] == fresh["sim_time_s"]
+    assert len(monte_carlo.built_diagrams()) == 2  # one a speed

@@ -6,7 +6,10 @@ platform speed and landing threshold cycling through ``monte_carlo``'s sweep lis
 from (seed, run index). Each run's resolved scenario is written to ``DIR/configs/`` so any
 single run replays exactly with ``python -m drake_landing.simulate --scenario`` on it.
 
-Runs execute on a local process pool by default (``--workers``, default all cores; each
+A worker builds one diagram per cell (the scenario but for its seed and initial pose) and
+rewinds it for each run (:func:`fly`): the same landing as a fresh diagram's, without the
+2 MB that pydrake keeps of every diagram built. Runs execute on a local process pool by
+default (``--workers``, default all cores; each
 worker is replaced after ``--runs-per-worker`` runs, and a worker that dies is replaced and
 its run retried once: :mod:`drake_landing.sweeps.worker_pool`), or on an existing dask.distributed
 cluster (``--scheduler tcp://HOST:PORT``, one retry too). Workers get plain configs and return
@@ -25,7 +28,7 @@ import json
 import math
 import os
 import sys
-import tempfile
+import threading
 import time
 import traceback
 from collections.abc import Iterator
@@ -103,9 +106,53 @@ def resident_mb() -> float | None:
     return None
 
 
+# The diagrams this thread has built, by their scenario but for its seed and initial pose
+# (what a reset sets): pydrake keeps every built diagram of Python systems, so a worker
+# reuses one per cell instead of growing by one per run. Per thread: a Dask worker runs
+# several landings at once, and a simulator is not to be shared between threads.
+_BUILT = threading.local()
+_MAX_DIAGRAMS = 64
+
+
+def built_diagrams() -> dict[str, tuple]:
+    """This thread's diagrams: key -> (LandingDiagram, Simulator)."""
+    if not hasattr(_BUILT, "diagrams"):
+        _BUILT.diagrams = {}
+    return _BUILT.diagrams
+
+
+def _diagram_key(config: dict) -> str:
+    return json.dumps({k: v for k, v in config.items() if k not in ("seed", "initial")},
+                      sort_keys=True)
+
+
+def fly(scenario: Scenario, config: dict | None = None) -> dict:
+    """One landing on this thread's diagram for the scenario (built on first use, then
+    rewound: the same landing to the last bit as a fresh one); result.json's content but
+    for the files of a run (``snapshots``, ``video``)."""
+    from drake_landing.sim.diagram import build_landing_diagram, make_simulator
+    from drake_landing.sim.run import collect_result
+    from drake_landing.sim.simulator import reset_simulator
+    key = _diagram_key(scenario_to_dict(scenario) if config is None else config)
+    diagrams = built_diagrams()
+    if key not in diagrams:
+        if len(diagrams) >= _MAX_DIAGRAMS:
+            diagrams.clear()
+        landing = build_landing_diagram(scenario)
+        diagrams[key] = (landing, make_simulator(landing, scenario))
+    landing, simulator = diagrams[key]
+    reset_simulator(landing, simulator, scenario)
+    start = time.perf_counter()
+    simulator.Initialize()
+    status = simulator.AdvanceTo(scenario.duration_s)
+    terminated = status.reason() == status.ReturnReason.kReachedTerminationCondition
+    result, _ = collect_result(landing, simulator.get_context(), scenario, terminated,
+                               time.perf_counter() - start)
+    return result
+
+
 def simulate_one(index: int, config: dict) -> dict:
     """Runs one landing in this process; returns a runs.csv row (never raises)."""
-    from drake_landing.sim.run import RunOptions, run
     start = time.perf_counter()
     row = {"run": index, "seed": config["seed"], "landed": False, "error": "",
            "speed_mps": config["platform"]["speed_mps"],
@@ -115,8 +162,7 @@ def simulate_one(index: int, config: dict) -> dict:
            "initial_yaw_deg": config["initial"]["yaw_deg"]}
     try:
         scenario = load_scenario(None, [yaml.safe_dump(config)])
-        with tempfile.TemporaryDirectory(prefix="drake_landing_run_") as tmp:
-            result = run(scenario, RunOptions(output_dir=Path(tmp), figures=False, quiet=True))
+        result = fly(scenario, config)
         modes = {}
         for segment in result["modes"]:
             modes[segment["mode"]] = modes.get(segment["mode"], 0) + 1
