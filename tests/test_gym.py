@@ -174,6 +174,10 @@ def test_bad_steps_are_refused_not_clamped():
             env.step(np.array(action))
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"runs": 2})
+    with pytest.raises(ValueError, match="run index >= 0"):
+        env.reset(options={"run": -1})
+    with pytest.raises(ValueError, match="must be true or false"):
+        env.reset(options={"draw": "no"})
 
 
 def test_render_returns_the_camera_frame():

@@ -116,7 +116,10 @@ class LandingEnv(gymnasium.Env):
         super().reset(seed=seed)
         options = dict(options or {})
         run = options.pop("run", None)
-        as_written = options.pop("draw", True) is False
+        draw_run = options.pop("draw", True)
+        if not isinstance(draw_run, bool):
+            raise ValueError(f"options['draw'] must be true or false (got {draw_run!r})")
+        as_written = not draw_run
         if options:
             raise ValueError(f"unknown reset options {sorted(options)} (known: run, draw)")
         if seed is not None:
