@@ -41,7 +41,7 @@ def rss_mb() -> float:
 
 
 def expert_episodes(env: LandingEnv, episodes: int, every: int = 50) -> dict:
-    steps, rss, wall = 0, [], 0.0
+    steps, rss, wall, per_episode = 0, [], 0.0, []
     for episode in range(episodes):
         start = time.perf_counter()
         _, info = env.reset(seed=0) if episode == 0 else env.reset()
@@ -50,13 +50,14 @@ def expert_episodes(env: LandingEnv, episodes: int, every: int = 50) -> dict:
             _, _, terminated, truncated, info = env.step(info["expert_command"])
             done = terminated or truncated
             steps += 1
-        wall += time.perf_counter() - start
+        per_episode.append((steps, time.perf_counter() - start))
+        wall += per_episode[-1][1]
         if (episode + 1) % every == 0:
             rss.append((episode + 1, rss_mb()))
     half = [r for r in rss if r[0] > episodes / 2]
     growth = float(np.polyfit(*zip(*half), 1)[0]) if len(half) >= 2 else float("nan")
     return {"episodes": episodes, "steps": steps, "steps_per_s": steps / wall,
-            "rss_mb": rss, "rss_growth_mb_per_episode": growth}
+            "rss_mb": rss, "rss_growth_mb_per_episode": growth, "per_episode": per_episode}
 
 
 def simulate_baseline(runs: int) -> dict:
@@ -106,8 +107,12 @@ def main(argv=None) -> int:
     env = LandingEnv(SCENARIO, KEYPOINTS)
     baseline = simulate_baseline(args.baseline_runs)
     expert = expert_episodes(env, args.episodes)
+    # The same runs both ways: the baseline's are the environment's first episodes.
+    first = expert.pop("per_episode")[:args.baseline_runs]
+    same_runs = first[-1][0] / sum(t for _, t in first)
     out = {"keypoints_expert": expert, "simulate_baseline": baseline,
-           "env_over_simulate": expert["steps_per_s"] / baseline["steps_per_s"],
+           "env_same_runs_steps_per_s": same_runs,
+           "env_over_simulate": same_runs / baseline["steps_per_s"],
            "keypoints_random_steps_per_s": random_steps(env, 2000),
            "diagrams_built": len(env._built)}
     if args.rendered_steps:
@@ -115,8 +120,9 @@ def main(argv=None) -> int:
                                                                    args.rendered_steps)
         out["rendered_360p_image_steps_per_s"] = rendered_steps("image", args.rendered_steps)
     print(f"keypoints, the PID as a policy: {expert['steps_per_s']:.0f} steps/s over "
-          f"{expert['episodes']} episodes ({expert['steps']} steps); simulate's path "
-          f"{baseline['steps_per_s']:.0f} steps/s ({out['env_over_simulate']:.2f}x)")
+          f"{expert['episodes']} episodes ({expert['steps']} steps); on the first "
+          f"{baseline['runs']} {same_runs:.0f} steps/s, simulate's path on the same runs "
+          f"{baseline['steps_per_s']:.0f} ({out['env_over_simulate']:.2f}x)")
     print(f"keypoints, a random policy: {out['keypoints_random_steps_per_s']:.0f} steps/s")
     print("RSS (MB) by episode: " + ", ".join(f"{e}: {m:.0f}" for e, m in expert["rss_mb"])
           + f"; growth {expert['rss_growth_mb_per_episode']:+.3f} MB/episode over the "
