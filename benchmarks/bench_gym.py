@@ -1,14 +1,16 @@
 """The Gymnasium environment's throughput and memory, against the plain simulator.
 
-    python benchmarks/bench_gym.py [--episodes 500] [--rendered-steps 100] [--json FILE]
+    python benchmarks/bench_gym.py [--episodes 500] [--baseline-runs 20] [--rendered-steps 100]
+                                   [--json FILE]
 
 Keypoint camera, the shipped straight_0.5mps scenario (the paper's Case 1) with the
 Monte-Carlo draws of ``reset(seed=0)`` and the sweep's next runs: ``--episodes`` episodes
 flown by the PID as a policy (``info["expert_command"]``) in one process, reusing one diagram.
-It prints the environment's steps per second (policy and reward included), the same runs'
-steps per second flown by ``simulate``'s code path in the same process (a diagram built per
-run: the baseline), the ratio, a random policy's steps per second, and the resident set
-size after each fiftieth episode with the growth per episode fitted over the second half.
+It prints the environment's steps per second (policy and reward included), that of its
+first ``--baseline-runs`` episodes and of the same runs flown by ``simulate``'s code path
+in the same process (a diagram built per run: the baseline), their ratio, a random
+policy's steps per second, and the resident set size after each fiftieth episode with the
+growth per episode fitted over the second half.
 The rendered camera (640x360, the realistic look; ``obs: estimate`` and ``obs: image``) is
 timed over ``--rendered-steps`` steps. ``--json FILE`` writes the figures.
 """
