@@ -28,7 +28,9 @@ or ``heave_filter_s`` (a ship) the relative-state estimator models the deck's os
 and gives the controllers the cue's mean course (its ``deck_heave`` to the selector). With
 a distorting ``camera.calibration`` the renderers draw the lens's pinhole
 canvas and a LensDistortion (after any ImageDownsampler) gives the lens's image; with
-``record_video`` a FrameRecorder writes the estimator's frames.
+``record_video`` a FrameRecorder writes the estimator's frames. With ``action_replaces`` (a
+learning environment's diagram) the input port ``action`` takes the place of the PID's or
+the selector's command, which becomes the output ``expert_command``.
 """
 
 from __future__ import annotations
@@ -442,7 +444,6 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           frame_recorder=recorder, wind=wind,
                           relative_state=relative_state,
                           odometry=odometry, kf_log=kf_log)
-
 
 
 def graphviz_dot(landing: LandingDiagram, max_depth: int = 1) -> str:
