@@ -102,8 +102,9 @@ def test_reset_is_deterministic_and_walks_the_sweeps_runs():
         obs, info = env.reset(**reset)
         out = [obs]
         for _ in range(25):
-            out.append(env.step(info["expert_command"])[0])
-            info = env.step(env.action_space.sample() * 0)[-1]
+            obs, _, terminated, truncated, info = env.step(info["expert_command"])
+            assert not (terminated or truncated)
+            out.append(obs)
         return np.array(out), info
 
     a, info_a = first_steps(seed=42)

@@ -16,10 +16,15 @@ from drake_landing.gym import observations
 from drake_landing.gym.rewards import StepOutcome, step_reward
 from drake_landing.gym.settings import EnvConfig, RewardConfig
 from drake_landing.monitor.landing_monitor import relative_to_pad
-from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
+from drake_landing.scenario.loading import (
+    load_scenario,
+    resolve_scenario_file,
+    scenario_to_dict,
+)
 from drake_landing.scenario.schema import Scenario
-from drake_landing.sim.diagram import build_landing_diagram, make_simulator, reset_simulator
+from drake_landing.sim.diagram import build_landing_diagram
 from drake_landing.sim.run import collect_result
+from drake_landing.sim.simulator import diagram_key, make_simulator, reset_simulator
 from drake_landing.sweeps.monte_carlo import run_scenario
 
 _SEED_LIMIT = 2**31 - 1
@@ -48,9 +53,9 @@ class LandingEnv(gymnasium.Env):
     ``reset()`` after it the sweep's next run (``options={"run": i}``: run i): an episode
     and the sweep's run of that index are the same landing; ``options={"draw": False}``
     flies the scenario as written (its own seed and initial pose), as ``simulate`` does.
-    One diagram is built per
-    (platform speed, landing threshold) cell of the sweep and reused: an episode rewinds
-    its simulator (:func:`drake_landing.sim.diagram.reset_simulator`).
+    One diagram is built per cell of the sweep (its platform speed and landing threshold:
+    what a draw changes besides seed and initial pose) and reused: an episode rewinds its
+    simulator (:func:`drake_landing.sim.simulator.reset_simulator`).
 
     ``terminated`` at touchdown, ``truncated`` at the scenario's ``duration_s``; at either,
     ``info`` holds result.json's fields. The reward is
@@ -104,7 +109,7 @@ class LandingEnv(gymnasium.Env):
         else:
             shape = observations.image_shape(s.camera.width, s.camera.height, image_downscale)
             self.observation_space = gymnasium.spaces.Box(0, 255, shape, np.uint8)
-        self._built: dict[tuple, tuple] = {}  # (speed, threshold) -> (landing, simulator)
+        self._built: dict[str, tuple] = {}  # diagram_key -> (landing, simulator)
         self.landing = self.simulator = self.run_scenario = None
         self.sweep_seed: int | None = None
         self.run_index = -1
@@ -137,7 +142,7 @@ class LandingEnv(gymnasium.Env):
         draw = self.scenario if as_written else run_scenario(self.scenario, self.sweep_seed,
                                                               self.run_index)
         self.run_scenario, self._as_written = draw, as_written
-        key = (draw.platform.speed_mps, draw.landing.threshold_m)
+        key = diagram_key(scenario_to_dict(draw))  # one per cell of the sweep
         if key not in self._built:
             landing = build_landing_diagram(
                 draw, action_replaces="pid_command" if self.config.supervised else "command")

@@ -70,7 +70,6 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
     log.csv's rows, from the root context at the end of a run; terminated: whether it ended
     at touchdown (the simulator's termination condition)."""
     sim_time = context.get_time()
-    wall_time = wall_time_s
     # Histories at the outer-loop rate, then the final (touchdown) state as the last row.
     logs = [landing.uav_log, landing.platform_log, landing.estimate_log, landing.command_log]
     uav, platform, estimate, command = (log.FindLog(context).data() for log in logs)
@@ -132,8 +131,8 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
         **dict(zip(("valid_estimates", "false_poses"), false_pose_count(
             rows, scenario.controller.directional_range_m))),
         "sim_time_s": sim_time,
-        "wall_time_s": wall_time,
-        "realtime_factor": sim_time / wall_time if wall_time > 0 else math.inf,
+        "wall_time_s": wall_time_s,
+        "realtime_factor": sim_time / wall_time_s if wall_time_s > 0 else math.inf,
         "modes": mode_segments([r[0] for r in rows], [r[LOG_COLUMNS.index("mode")]
                                                       for r in rows]),
         "final_uav_position_m": [float(v) for v in x_final[:3]],

@@ -3,6 +3,7 @@ another run (a learning environment's episodes, a sweep's runs) without a rebuil
 
 from __future__ import annotations
 
+import json
 import math
 from typing import TYPE_CHECKING
 
@@ -17,10 +18,13 @@ if TYPE_CHECKING:
     from drake_landing.sim.diagram import LandingDiagram
 
 
-def initial_uav_state(scenario: Scenario) -> np.ndarray:
+def initial_uav_state(scenario: Scenario, path: PlatformPath | None = None) -> np.ndarray:
     """On the ground at (initial.forward_m, initial.side_m) from the pad centre in the
-    platform frame at t = 0, yawed initial.yaw_deg from the platform's heading."""
-    p0 = PlatformPath(scenario.platform, scenario.duration_s, scenario.seed).state(0.0)
+    platform frame at t = 0, yawed initial.yaw_deg from the platform's heading. path: the
+    run's platform path, if already drawn (else drawn from the scenario)."""
+    if path is None:
+        path = PlatformPath(scenario.platform, scenario.duration_s, scenario.seed)
+    p0 = path.state(0.0)
     heading = p0[3]
     fwd, side = scenario.initial.forward_m, scenario.initial.side_m
     x = np.zeros(STATE_SIZE)
@@ -38,10 +42,19 @@ def initial_uav_state(scenario: Scenario) -> np.ndarray:
 
 
 def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scenario) -> None:
-    """Puts the UAV at the scenario's initial state in the root context."""
+    """Puts the UAV at the scenario's initial state in the root context, beside the
+    platform path of the context's seed (drawn once, by the PlatformTrajectory)."""
+    platform = landing.platform
+    path = platform.path_in(platform.GetMyContextFromRoot(root_context))
     plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
-    plant_context.SetContinuousState(initial_uav_state(scenario))
+    plant_context.SetContinuousState(initial_uav_state(scenario, path))
 
+
+def diagram_key(config: dict) -> str:
+    """What a built diagram depends on: a scenario's plain data but for its seed and initial
+    pose, which a reset sets (:func:`reset_simulator`)."""
+    return json.dumps({k: v for k, v in config.items() if k not in ("seed", "initial")},
+                      sort_keys=True)
 
 
 def set_run_seed(landing: LandingDiagram, root_context, seed: int) -> None:

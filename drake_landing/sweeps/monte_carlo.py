@@ -121,19 +121,14 @@ def built_diagrams() -> dict[str, tuple]:
     return _BUILT.diagrams
 
 
-def _diagram_key(config: dict) -> str:
-    return json.dumps({k: v for k, v in config.items() if k not in ("seed", "initial")},
-                      sort_keys=True)
-
-
 def fly(scenario: Scenario, config: dict | None = None) -> dict:
     """One landing on this thread's diagram for the scenario (built on first use, then
     rewound: the same landing to the last bit as a fresh one); result.json's content but
     for the files of a run (``snapshots``, ``video``)."""
     from drake_landing.sim.diagram import build_landing_diagram, make_simulator
     from drake_landing.sim.run import collect_result
-    from drake_landing.sim.simulator import reset_simulator
-    key = _diagram_key(scenario_to_dict(scenario) if config is None else config)
+    from drake_landing.sim.simulator import diagram_key, reset_simulator
+    key = diagram_key(scenario_to_dict(scenario) if config is None else config)
     diagrams = built_diagrams()
     if key not in diagrams:
         if len(diagrams) >= _MAX_DIAGRAMS:
