@@ -150,7 +150,7 @@ def render_and_estimate(rendered, x, prior_steps=()):
     estimator = landing.estimator
     est_context = estimator.GetMyMutableContextFromRoot(context)
     for xs in [*prior_steps, x]:
-        landing.plant.GetMyMutableContextFromRoot(context).SetContinuousState(xs)
+        landing.set_uav_state(context, xs)
         est_context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(est_context))
     pose = estimator.raw_cue_pose_output_port().Eval(est_context)
     X_WQ = RigidTransform(RollPitchYaw(0, 0, 0), [0, 0, scenario.platform.deck_height_m]) @ \

@@ -22,7 +22,7 @@ def test_monitor_stops_at_touchdown_on_the_moving_pad():
     # forward and 3 cm left of the centre.
     x = np.zeros(12)
     x[:3] = [0.04, 0.03, scenario.platform.deck_height_m + 0.3]
-    landing.plant.GetMyMutableContextFromRoot(context).SetContinuousState(x)
+    landing.set_uav_state(context, x)
     status = simulator.AdvanceTo(scenario.duration_s)
     assert status.reason() == status.ReturnReason.kReachedTerminationCondition
     touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context))
@@ -32,7 +32,7 @@ def test_monitor_stops_at_touchdown_on_the_moving_pad():
     assert touchdown.forward_m == pytest.approx(0.04 - 0.5 * 1.0 * t**2, abs=0.01)
     assert touchdown.side_m == pytest.approx(0.03, abs=1e-6)
     # The witness located the contact: underside at the pad surface within a millimetre.
-    z = landing.plant.GetMyContextFromRoot(context).get_continuous_state_vector()[2]
+    z = landing.uav_state(context)[2]
     underside = z - scenario.uav.body_size_m[2] / 2
     assert underside - scenario.platform.deck_height_m == pytest.approx(-CONTACT_TOLERANCE_M,
                                                                          abs=1e-3)

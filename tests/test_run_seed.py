@@ -55,13 +55,18 @@ def test_a_reset_diagram_flies_another_seeds_run_exactly(name, overrides):
     assert not np.array_equal(run_first[1][:, :10], run_other[1][:, :10])
 
 
-def test_the_seeded_systems_are_the_ones_that_draw():
-    scenario = load_scenario(paths.scenario_path("ship_ss4_5mps"), KEYPOINT_STORM)
+@pytest.mark.parametrize("inner_loop,uav", [("compiled", ["UavFlight"]),
+                                             ("continuous", ["Wind"])])
+def test_the_seeded_systems_are_the_ones_that_draw(inner_loop, uav):
+    """The compiled flight draws the wind itself (and the platform's path for its
+    touchdown); the reference's Wind system draws it there."""
+    scenario = load_scenario(paths.scenario_path("ship_ss4_5mps"),
+                             KEYPOINT_STORM + [f"inner_loop: {inner_loop}"])
     landing = build_landing_diagram(scenario)
     seeded = sorted(type(s).__name__ for s in landing.diagram.GetSystems()
                     if isinstance(s, SeededSystem))
-    assert seeded == ["CameraFaults", "KeypointCamera", "PlatformTrajectory", "UavOdometry",
-                      "Wind"]
+    assert seeded == sorted(["CameraFaults", "KeypointCamera", "PlatformTrajectory",
+                             "UavOdometry", *uav])
 
 
 def test_a_seed_changes_the_platforms_path_in_its_context_only():

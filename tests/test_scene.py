@@ -21,7 +21,7 @@ def stationary():
 
 
 def set_uav(landing, context, x):
-    landing.plant.GetMyMutableContextFromRoot(context).SetContinuousState(x)
+    landing.set_uav_state(context, x)
 
 
 def test_gimbal_stays_level_while_the_uav_tilts(stationary):

@@ -58,6 +58,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.common.numeric import clip
 from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
 from drake_landing.cues.registry import make_cue
 from drake_landing.perception.cue_pose import I
@@ -280,8 +281,8 @@ def _brake(params: ModeParams, uav_state: np.ndarray,
     hold_roll, hold_pitch = hold_tilt_pct(params, c * target_vw[0] + s * target_vw[1],
                                           -s * target_vw[0] + c * target_vw[1])
     k = params.scan_brake_gain_pct_per_mps
-    pitch = float(np.clip(hold_pitch - k * forward, -100, 100))
-    roll = float(np.clip(hold_roll + k * left, -100, 100))  # Drifting left: roll right.
+    pitch = clip(hold_pitch - k * forward, -100, 100)
+    roll = clip(hold_roll + k * left, -100, 100)  # Drifting left: roll right.
     return roll, pitch
 
 
@@ -306,8 +307,8 @@ def reacquire_command(params: ModeParams, prediction, uav_state,
     f, left = float(prediction[4]), float(prediction[5])
     target = np.array([c * f - s * left, s * f + c * left]) + correction
     roll, pitch = _brake(params, uav_state, target)
-    roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
-    pitch = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
+    roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
+    pitch = clip(pitch + disturbance_tilt_pct[1], -100, 100)
     return np.array([roll, pitch, keep_in_view_yaw_pct(params, fwd, side, yaw), 0.0])
 
 
@@ -317,7 +318,7 @@ def keep_in_view_yaw_pct(params: ModeParams, fwd: float, side: float, yaw: float
     yaw - phi (left > 0), phi = atan2(side, fwd) the line of sight's angle to the cue's
     normal (side is to the right); a positive command turns right."""
     bearing = math.remainder(yaw - math.atan2(side, fwd), math.tau)
-    return float(np.clip(-100.0 * bearing / params.max_yaw_rate_rad_s, -100, 100))
+    return clip(-100.0 * bearing / params.max_yaw_rate_rad_s, -100, 100)
 
 
 def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
@@ -375,9 +376,9 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         else:
             override[:] = 0.0
             # Hold position over the ground while climbing (only the wind's tilt: at rest).
-            override[ROLL] = float(np.clip(disturbance_tilt_pct[0], -100, 100))
-            override[PITCH] = float(np.clip(disturbance_tilt_pct[1], -100, 100))
-            override[THROTTLE] = float(np.clip(params.takeoff_gain_pct_per_m * error, -100, 100))
+            override[ROLL] = clip(disturbance_tilt_pct[0], -100, 100)
+            override[PITCH] = clip(disturbance_tilt_pct[1], -100, 100)
+            override[THROTTLE] = clip(params.takeoff_gain_pct_per_m * error, -100, 100)
             how[:] = SET
             s[_MODE], s[_OVERRIDE], s[_HOW] = TAKEOFF, override, how
             return s
@@ -394,8 +395,8 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
             vx, vy = s[_PLATFORM_VW]
             roll, pitch = hold_tilt_pct(params, c * vx + sn * vy, -sn * vx + c * vy)
-            override[ROLL] = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
-            override[PITCH] = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
+            override[ROLL] = clip(roll + disturbance_tilt_pct[0], -100, 100)
+            override[PITCH] = clip(pitch + disturbance_tilt_pct[1], -100, 100)
             override[YAW] = 0.0
             how[:3] = SET
     elif lost and prediction is not None and prediction[0] > 0.5 and bool(
@@ -413,8 +414,8 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         hold_s = params.scan_hold_s if abs(s[_LAST_PX]) < SCAN_HOLD_MAX_OFFSET else 0.0
         target = s[_PLATFORM_VW] if held < hold_s else (0.0, 0.0)
         roll, pitch = _brake(params, uav_state, target)
-        roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
-        pitch = float(np.clip(pitch + disturbance_tilt_pct[1], -100, 100))
+        roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
+        pitch = clip(pitch + disturbance_tilt_pct[1], -100, 100)
         speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
         # Turn towards the side of the image where the cue was last seen (positive yaw is to
         # the right), or the configured way if it was near the centre.
@@ -425,14 +426,14 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         if s[_LAST_FWD] < params.scan_backoff_m:
             # Lost from close by (the cue overfills the view or slid off its edge): back
             # away from it, relative to the platform, until it is in view again.
-            pitch = float(np.clip(pitch + params.scan_backoff_pitch_pct, -100, 100))
+            pitch = clip(pitch + params.scan_backoff_pitch_pct, -100, 100)
         throttle = 0.0  # hold the altitude
         if s[_LAST_FWD] - params.fwd_setpoint_m < params.lost_climb_range_m:
             # Lost in the final approach: climb clear of the vehicle and the board instead
             # of staying low and blind beside them (on the UAV's own altitude sensing).
-            throttle = float(np.clip(params.takeoff_gain_pct_per_m
+            throttle = clip(params.takeoff_gain_pct_per_m
                                      * (params.lost_climb_altitude_m - uav_state[2]),
-                                     -100, 100))
+                                     -100, 100)
         override[:] = [roll, pitch, yaw, throttle]
         how[:] = SET
     elif not valid:
@@ -452,7 +453,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             if abs(offset) > params.directional_offset_fraction:
                 roll = math.copysign(params.directional_roll_pct, offset)
             # (plus the wind's tilt: a fixed roll alone drifts off in a crosswind)
-            roll = float(np.clip(roll + disturbance_tilt_pct[0], -100, 100))
+            roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
             # Yaw 0 (the paper's); with the relative-state filter, turned to keep the cue
             # in the middle of the view, which a turning platform otherwise leaves.
             yaw = 0.0 if prediction is None else keep_in_view_yaw_pct(
@@ -476,7 +477,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
                 hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
                                                                 side_rate))[1]
             # A command, so within [-100, 100] % like every other.
-            override[PITCH] = float(np.clip(hold + params.collision_pitch_pct, -100, 100))
+            override[PITCH] = clip(hold + params.collision_pitch_pct, -100, 100)
             how[PITCH] = AT_MOST
         inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
         if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
@@ -554,8 +555,8 @@ def hold_tilt_pct(params: ModeParams, forward_mps: float, left_mps: float) -> tu
     k = params.drag_feedforward_fraction * 100.0 / params.max_tilt_rad
     # Forward motion needs nose down (+pitch); leftward motion needs roll left (-roll). Past
     # the top speed no command holds the pace: the hold saturates at the full command.
-    roll = float(np.clip(-k * math.atan(per_speed * left_mps), -100.0, 100.0))
-    pitch = float(np.clip(k * math.atan(per_speed * forward_mps), -100.0, 100.0))
+    roll = clip(-k * math.atan(per_speed * left_mps), -100.0, 100.0)
+    pitch = clip(k * math.atan(per_speed * forward_mps), -100.0, 100.0)
     return roll, pitch
 
 

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_landing.common.numeric import clip
+
 AXIS_STATE_SIZE = 7
 _I, _E, _LEVEL, _U, _INIT, _SCALE, _B = range(AXIS_STATE_SIZE)
 PREVIOUS_ERROR, INITIALIZED = _E, _INIT
@@ -133,7 +135,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
             saturating = abs(u_candidate) >= 100.0 and np.sign(u_candidate) == np.sign(error)
             if not saturating:
                 integral = candidate
-        integral = float(np.clip(integral, -schedule.integral_limit, schedule.integral_limit))
+        integral = clip(integral, -schedule.integral_limit, schedule.integral_limit)
         rescaled = abs(scale - s[_SCALE]) > 1e-12
         if overridden:
             # The law takes over as it stands when the override ends (tracking the flown
@@ -143,7 +145,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
             # Bumpless: this step's output equals the previous one.
             offset = (u_prev - feedforward) / scale - (g.kp * error + integral + g.kd * d)
     raw = (g.kp * error + integral + g.kd * d + offset) * scale + feedforward
-    out = float(np.clip(raw, -100.0, 100.0))
+    out = clip(raw, -100.0, 100.0)
     s[_I], s[_E], s[_LEVEL], s[_U], s[_INIT], s[_SCALE], s[_B] = (
         integral, error, level, out, 1.0, scale, offset)
     return s, PidStep(output=out, level=level, p=g.kp * error * scale, i=integral * scale,

@@ -15,6 +15,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.common.numeric import clip
 from drake_landing.control import pid
 from drake_landing.control.flight_modes import (
     ModeParams,
@@ -143,8 +144,8 @@ def motion_feedforward(setup: PidSetup, platform_motion) -> tuple[float, float, 
     roll = -k * math.atan(a_left / GRAVITY_MPS2)
     # A left turn (+ rate) is a negative yaw command (positive turns right).
     yaw = -100.0 * float(platform_motion[2]) / setup.max_yaw_rate_rad_s
-    return (float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100)),
-            float(np.clip(yaw, -100, 100)))
+    return (clip(roll, -100, 100), clip(pitch, -100, 100),
+            clip(yaw, -100, 100))
 
 
 def tilt_against(setup: PidSetup, forward_mps2: float, left_mps2: float
@@ -155,7 +156,7 @@ def tilt_against(setup: PidSetup, forward_mps2: float, left_mps2: float
     # Nose down (+pitch) accelerates forward; roll right (+) accelerates to the right.
     pitch = k * math.atan(-forward_mps2 / GRAVITY_MPS2)
     roll = k * math.atan(left_mps2 / GRAVITY_MPS2)
-    return float(np.clip(roll, -100, 100)), float(np.clip(pitch, -100, 100))
+    return clip(roll, -100, 100), clip(pitch, -100, 100)
 
 
 # The previous measured errors [initialized, side, forward] (the derivative acts on the

@@ -51,11 +51,13 @@ one module with the model they store, so that the layout is read where it is use
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from drake_landing.common import compiled
 from drake_landing.estimation.camera_noise import (
     measurement_noise,
     mirrored,
@@ -157,10 +159,49 @@ def model_acceleration(params: KfParams, odometry) -> np.ndarray:
                                    params.drag_linear, params.drag_quadratic, params.mass_kg)
 
 
+_kernel = compiled.load("drake_landing.estimation.relative_state_kernel")
+
+
+@functools.lru_cache(maxsize=64)
+def kernel_params(params: KfParams) -> np.ndarray:
+    """The compiled kernel's ``params`` of a filter model (its wave resonators over a
+    period included)."""
+    waves = [resonator(params.wave_period_s, params.wave_damping, sigma, params.period_s)
+             if sigma > 0 else None for sigma in params.wave_sigma()]
+    p = params
+    packed = _kernel.pack_params(
+        p.period_s, p.camera_forward_m, p.camera_up_m, p.cue_ahead_m, p.accel_sigma_mps2,
+        p.accel_time_s, p.turn_rate_sigma_rad_s, p.turn_time_s,
+        p.heading_sigma_rad_per_sqrt_s, p.vertical_sigma_mps, p.vertical_time_s,
+        p.uav_accel_sigma_mps2, p.disturbance_sigma_mps2_per_sqrt_s,
+        p.odometry_velocity_sigma_mps, p.range_noise_m, p.range_noise_per_m2,
+        p.bearing_noise_rad, p.vert_noise_m, p.vert_noise_per_m2, p.yaw_noise_rad,
+        p.yaw_noise_rad_per_m, p.odometry_yaw_sigma_rad, waves)
+    return packed
+
+
+def _work() -> np.ndarray:
+    return np.empty((3 * N + 8, N))
+
+
+def _vector(v) -> np.ndarray:
+    return np.ascontiguousarray(v, dtype=float)
+
+
 def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.ndarray,
                                                                           np.ndarray]:
     """One period's prediction. u: [amx, amy (the UAV's model acceleration, frame O),
-    vz (the UAV's climb rate from its odometry)] held over the period."""
+    vz (the UAV's climb rate from its odometry)] held over the period. The compiled
+    kernel's (:func:`propagate_numpy` is its reference)."""
+    x_out, P_out = np.empty(N), np.empty((N, N))
+    _kernel.propagate(kernel_params(params), _vector(x), _vector(P), _vector(u), x_out,
+                      P_out, _work())
+    return x_out, P_out
+
+
+def propagate_numpy(params: KfParams, x: np.ndarray, P: np.ndarray, u
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`propagate` in numpy: the compiled kernel's reference."""
     T = params.period_s
     c, s = math.cos(x[HEADING]), math.sin(x[HEADING])
     v, a, w = x[SPEED], x[ACCEL], x[TURN]
@@ -254,7 +295,16 @@ def measure(params: KfParams, x: np.ndarray, uav_yaw: float, wave: bool = True
 
 
 def innovation(params: KfParams, x, P, z, uav_yaw):
-    """(innovation, S, H, nis) of a measurement against the prediction."""
+    """(innovation, S, H, nis) of a measurement against the prediction (the compiled
+    kernel's; :func:`innovation_numpy` is its reference)."""
+    nu, S, H = np.empty(4), np.empty((4, 4)), np.empty((4, N))
+    nis = _kernel.innovation(kernel_params(params), _vector(x), _vector(P), _vector(z),
+                             float(uav_yaw), nu, S, H, _work())
+    return nu, S, H, float(nis)
+
+
+def innovation_numpy(params: KfParams, x, P, z, uav_yaw):
+    """:func:`innovation` in numpy: the compiled kernel's reference."""
     zp, H = measure(params, x, uav_yaw)
     nu = np.asarray(z, float) - zp
     nu[3] = wrap(nu[3])
@@ -264,7 +314,18 @@ def innovation(params: KfParams, x, P, z, uav_yaw):
 
 
 def kalman_update(x, P, nu, S, H) -> tuple[np.ndarray, np.ndarray]:
-    """The Kalman update in Joseph form (keeps P symmetric and positive)."""
+    """The Kalman update in Joseph form (keeps P symmetric and positive); the compiled
+    kernel's (:func:`kalman_update_numpy` is its reference)."""
+    H = _vector(H)
+    x_out, P_out = np.empty(N), np.empty((N, N))
+    if not _kernel.kalman_update(_vector(x), _vector(P), _vector(nu), _vector(S), H,
+                                 H.shape[0], x_out, P_out, _work()):
+        raise np.linalg.LinAlgError("Singular matrix")
+    return x_out, P_out
+
+
+def kalman_update_numpy(x, P, nu, S, H) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`kalman_update` in numpy: the compiled kernel's reference."""
     K = np.linalg.solve(S, H @ P).T
     new = x + K @ nu
     new[HEADING] = wrap(new[HEADING])
@@ -365,7 +426,7 @@ def _rows(params: KfParams, state: np.ndarray) -> np.ndarray:
 
 
 def _input(params: KfParams, odometry) -> np.ndarray:
-    return np.r_[model_acceleration(params, odometry), odometry[5]]
+    return np.append(model_acceleration(params, odometry), odometry[5])
 
 
 def step(params: KfParams, state: np.ndarray, tick: int, odometry,

@@ -129,11 +129,12 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         trusted = sigma_xy <= setup.reacquire_sigma_m and result.since_fused_s <= \
             setup.reacquire_s and result.confirmed
         motion = pm.platform_motion(x, yaw)
-        prediction = np.r_[float(trusted), z[0], z[1], z[3], motion[:2],
-                           pm.rate_uncertainty(setup.kf, x, P, yaw)]
+        prediction = np.array([float(trusted), z[0], z[1], z[3], motion[0], motion[1],
+                               *pm.rate_uncertainty(setup.kf, x, P, yaw)])
     else:
         cue[I["valid"]] = 0.0
-        prediction = np.r_[0.0, np.full(PREDICTION_SIZE - 1, math.nan)]
+        prediction = np.full(PREDICTION_SIZE, math.nan)
+        prediction[0] = 0.0
         motion = np.full(pm.MOTION_SIZE, math.nan)
     c, s = math.cos(yaw), math.sin(yaw)
     disturbance = np.array([c * x[rs.DX] + s * x[rs.DY], -s * x[rs.DX] + c * x[rs.DY]])
@@ -142,7 +143,7 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         how = FRAME_MIRRORED if result.mirrored else FRAME_FUSED
     elif result.refused:
         how = FRAME_REFUSED
-    log = np.r_[x, np.sqrt(np.maximum(np.diag(P), 0.0)), result.nis, how]
+    log = np.concatenate([x, np.sqrt(np.maximum(np.diag(P), 0.0)), [result.nis, how]])
     return {"cue_pose": cue, "platform_motion": motion, "disturbance_accel": disturbance,
             "cue_prediction": prediction, "kf_log": log, "deck_heave": heave}
 
@@ -281,5 +282,5 @@ class RelativeStateEstimator(LeafSystem):
 
     def _update(self, context, discrete_state):
         result, extra, _, _ = self._step_cache.Eval(context)
-        discrete_state.get_mutable_vector(self._state).SetFromVector(np.r_[result.state,
-                                                                           extra])
+        discrete_state.get_mutable_vector(self._state).SetFromVector(
+            np.concatenate([result.state, extra]))

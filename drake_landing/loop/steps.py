@@ -98,7 +98,7 @@ def nonlinear_forward_step(scenario: Scenario, level: int, speed_mps: float,
     # In flight at the trim, standoff_m behind the pad, instead of on the ground.
     x0, _ = trim(s, speed_mps)
     x0[0] -= standoff_m
-    landing.plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0)
+    landing.set_uav_state(context, x0)
     port = landing.diagram.GetInputPort("setpoint_offset")
     port.FixValue(context, [0.0, standoff_m, 0.0, 0.0])
     simulator.Initialize()

@@ -177,7 +177,8 @@ class LandingMonitor(LeafSystem):
     """Ends the simulation when the UAV's underside reaches the surface below it (the pad or
     deck, moving with the platform, or the ground), or its nose reaches the cue board, using
     witness functions so the instant is located accurately between steps. Judge the
-    touchdown with :func:`evaluate` on the final context.
+    touchdown with :func:`evaluate` on the final context. With ``witnesses=False`` it only
+    judges: the compiled flight (:mod:`drake_landing.flight`) finds the touchdown itself.
 
     .. pydrake_system::
 
@@ -187,9 +188,10 @@ class LandingMonitor(LeafSystem):
         - platform_state
     """
 
-    def __init__(self, geometry: TouchdownGeometry):
+    def __init__(self, geometry: TouchdownGeometry, witnesses: bool = True):
         super().__init__()
         self._geometry = geometry
+        self._witnesses_on = witnesses
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
         self._touchdown = self.MakeWitnessFunction(
@@ -212,7 +214,7 @@ class LandingMonitor(LeafSystem):
 
     def DoGetWitnessFunctions(self, context):
         """The witness functions that locate the first contact in time."""
-        return [self._touchdown, self._strike]
+        return [self._touchdown, self._strike] if self._witnesses_on else []
 
     def _clearance(self, context):
         return self._geometry.clearance_m(self._uav.Eval(context), self._platform.Eval(context)) \

@@ -158,6 +158,27 @@ def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
     return "" if pose is not None else (reasons[-1] if reasons else "pnp_failed")
 
 
+def _pose_vector(valid: float, pose, active: float, common) -> np.ndarray:
+    """A cue_pose vector: [valid, fwd, side, vert, yaw, filter_active, the rest]."""
+    out = np.empty(CUE_POSE_SIZE)
+    out[0], out[1:5], out[5], out[6:] = valid, pose, active, common
+    return out
+
+
+def _track_vector(box) -> np.ndarray:
+    """The tracking state of a frame that found the cue in box (u0, v0, u1, v1)."""
+    out = np.zeros(_TRACK_SIZE)
+    out[0], out[1:5] = 1.0, box
+    return out
+
+
+def _lost_track(missed: float) -> np.ndarray:
+    """The tracking state of a frame that missed the cue (missed in a row)."""
+    out = np.zeros(_TRACK_SIZE)
+    out[-1] = missed
+    return out
+
+
 class CuePoseEstimator(LeafSystem):
     """Detects the cue, solves its pose and filters it, every ``period_s``.
 
@@ -323,7 +344,7 @@ class CuePoseEstimator(LeafSystem):
                 pose_vec[1:5] = predicted
                 discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
                 discrete_state.get_mutable_vector(self._track_state).SetFromVector(
-                    np.r_[track[:5], missed + 1])
+                    np.append(track[:5], missed + 1))
                 return
         if self._source == "image":
             rgba = np.asarray(value.data)
@@ -343,7 +364,7 @@ class CuePoseEstimator(LeafSystem):
             discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
             discrete_state.get_mutable_vector(self._raw_state).SetFromVector(raw_vec)
             discrete_state.get_mutable_vector(self._track_state).SetFromVector(
-                np.r_[np.zeros(_TRACK_SIZE - 1), missed + 1])
+                _lost_track(missed + 1))
             return
         if missed >= FILTER_STALE_FRAMES:
             # Re-acquired after a loss: the window holds where the cue was, not where it is.
@@ -370,11 +391,11 @@ class CuePoseEstimator(LeafSystem):
         discrete_state.get_mutable_vector(self._attitude_state).SetFromVector(
             [pose.roll, pose.pitch])
         discrete_state.get_mutable_vector(self._raw_state).SetFromVector(
-            np.r_[1.0, raw, 0.0, common])
+            _pose_vector(1.0, raw, 0.0, common))
         discrete_state.get_mutable_vector(self._capture_state).SetFromVector(
             [captured * setup.period_s])
         discrete_state.get_mutable_vector(self._pose_state).SetFromVector(
-            np.r_[1.0, out.value, float(out.active), common])
+            _pose_vector(1.0, out.value, float(out.active), common))
         discrete_state.get_mutable_vector(self._filter_state).SetFromVector(new_filter)
         discrete_state.get_mutable_vector(self._track_state).SetFromVector(
-            np.r_[1.0, corner_detection.corner_box(track), 0.0])
+            _track_vector(corner_detection.corner_box(track)))

@@ -13,9 +13,11 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from drake_landing.common.rng import StreamRng
 from drake_landing.perception.settings import FaultsConfig
 
 _TAG_DROP, _TAG_DELAY, _TAG_NOISE, _TAG_SALT = 0xD0, 0xDE, 0x40, 0x5A
+_RNG = StreamRng()  # default_rng's draws, seeded fast (each drawn from at once)
 SHUTTER_S = 0.02  # exposure time behind the motion blur (a 50 Hz shutter)
 
 
@@ -34,12 +36,12 @@ def frame_fate(config: FaultsConfig, seed: int, frame: int, period_s: float) -> 
     blackout = config.blackout_duration_s > 0 and config.blackout_start_s - 1e-9 <= t < end - 1e-9
     dropped = False
     if config.drop_probability > 0:
-        dropped = np.random.default_rng([seed, frame, _TAG_DROP]).random() < \
+        dropped = _RNG.seeded([seed, frame, _TAG_DROP]).random() < \
             config.drop_probability
     delay = int(round(config.latency_s / period_s))
     if config.latency_random_s > 0:
         extra = int(round(config.latency_random_s / period_s))
-        delay += int(np.random.default_rng([seed, frame, _TAG_DELAY]).integers(0, extra + 1))
+        delay += int(_RNG.seeded([seed, frame, _TAG_DELAY]).integers(0, extra + 1))
     return FrameFate(lost=blackout or dropped, delay_frames=delay)
 
 
@@ -108,12 +110,12 @@ def degrade_image(rgba: np.ndarray, config: FaultsConfig, seed: int, frame: int,
     if config.exposure != 1.0 or config.pixel_noise_std > 0:
         work = rgb.astype(np.float32) * np.float32(config.exposure)
         if config.pixel_noise_std > 0:
-            rng = np.random.default_rng([seed, frame, _TAG_NOISE])
+            rng = _RNG.seeded([seed, frame, _TAG_NOISE])
             work += rng.standard_normal(work.shape, dtype=np.float32) * np.float32(
                 config.pixel_noise_std)
         rgb = np.clip(work + 0.5, 0, 255).astype(np.uint8)
     if config.salt_pepper_fraction > 0:
-        rng = np.random.default_rng([seed, frame, _TAG_SALT])
+        rng = _RNG.seeded([seed, frame, _TAG_SALT])
         h, w = rgb.shape[:2]
         n = int(round(config.salt_pepper_fraction * h * w))
         idx = rng.choice(h * w, size=n, replace=False)

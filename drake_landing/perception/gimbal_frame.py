@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform, RotationMatrix
 
 from drake_landing.common.frames import R_FLU_RDF
 from drake_landing.common.geometry_util import FramePoseSource
@@ -18,10 +20,20 @@ R_GC = R_FLU_RDF
 def X_WG_from_state(x, camera: CameraConfig) -> RigidTransform:
     """Gimbal frame G: at the camera mount point on the body (offset forward/up in B),
     rotated by the UAV's yaw only."""
-    R_WB = RollPitchYaw(x[3], x[4], x[5]).ToRotationMatrix()
-    p_WG = np.asarray(x[:3]) + R_WB.multiply(
-        np.array([camera.offset_forward_m, 0.0, camera.offset_up_m]))
-    return RigidTransform(RollPitchYaw(0.0, 0.0, x[5]), p_WG)
+    c, s = math.cos(x[5]), math.sin(x[5])
+    R_WG = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return RigidTransform(RotationMatrix(R_WG), p_WG_from_state(x, camera))
+
+
+def p_WG_from_state(x, camera: CameraConfig) -> np.ndarray:
+    """The gimbal frame's origin (world): the camera's mount point on the body."""
+    cr, sr, cp, sp = math.cos(x[3]), math.sin(x[3]), math.cos(x[4]), math.sin(x[4])
+    cy, sy = math.cos(x[5]), math.sin(x[5])
+    f, u = camera.offset_forward_m, camera.offset_up_m
+    # R_WB [f, 0, u] with R_WB = Rz(yaw) Ry(pitch) Rx(roll)
+    return np.array([x[0] + cy * cp * f + (cy * sp * cr + sy * sr) * u,
+                     x[1] + sy * cp * f + (sy * sp * cr - cy * sr) * u,
+                     x[2] - sp * f + cp * cr * u])
 
 
 class GimbalFrame(FramePoseSource):

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.common.rng import StreamRng
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
@@ -15,9 +18,10 @@ from drake_landing.perception import camera_model, faults
 from drake_landing.perception.gimbal_frame import R_GC
 from drake_landing.perception.settings import CameraConfig
 from drake_landing.world.platform_path import PLATFORM_STATE_SIZE
-from drake_landing.world.platform_trajectory import X_WQ_from_state
+from drake_landing.world.platform_trajectory import R_p_WQ_from_state
 
 X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
+_R_GC = R_GC.matrix()
 
 
 def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
@@ -32,15 +36,30 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
     from its back or more than max_view_angle_deg off its normal (the rendered detector's
     limit). distortion: OpenCV coefficients of a calibrated lens, applied to the
     projections (the noise is the detector's, in the distorted image)."""
+    return project_keypoints_at(K, X_WC.rotation().matrix(), X_WC.translation(),
+                                X_WQ.rotation().matrix(), X_WQ.translation(), corners_Q,
+                                width, height, max_range_m, noise_px, rng,
+                                occlusion_half_width_m, distortion, max_view_angle_deg)
+
+
+def project_keypoints_at(K: np.ndarray, R_WC: np.ndarray, p_WC: np.ndarray,
+                         R_WQ: np.ndarray, p_WQ: np.ndarray, corners_Q: np.ndarray,
+                         width: int, height: int, max_range_m: float, noise_px: float,
+                         rng: np.random.Generator | None, occlusion_half_width_m: float = 0.0,
+                         distortion: np.ndarray | None = None,
+                         max_view_angle_deg: float = 90.0) -> np.ndarray:
+    """:func:`project_keypoints` with the camera's and the cue's poses as rotation matrices
+    and positions (world): the per-frame path, without Drake's transform objects."""
     out = np.full((len(corners_Q), 2), np.nan)
-    X_CQ = X_WC.inverse() @ X_WQ
-    p_QC = X_CQ.inverse().translation()
-    distance = np.linalg.norm(p_QC)
+    R_CQ = R_WC.T @ R_WQ
+    d_W = np.asarray(p_WQ, float) - np.asarray(p_WC, float)
+    p_QC = -(R_WQ.T @ d_W)
+    distance = math.sqrt(float(p_QC @ p_QC))
     if p_QC[2] >= 0 or distance > max_range_m:
         return out  # Behind the board, or too far.
-    if -p_QC[2] < distance * np.cos(np.radians(max_view_angle_deg)):
+    if -p_QC[2] < distance * math.cos(math.radians(max_view_angle_deg)):
         return out  # Seen too obliquely for the detector.
-    p_C = X_CQ.multiply(corners_Q.T).T
+    p_C = corners_Q @ R_CQ.T + R_WC.T @ d_W
     in_front = p_C[:, 2] > 1e-3
     uv = p_C[:, :2] / np.where(in_front, p_C[:, 2], 1.0)[:, None]
     uv = uv * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
@@ -95,6 +114,7 @@ class KeypointCamera(SeededSystem, LeafSystem):
         self._cue = cue
         self._period = period_s
         self._declare_seed(seed)
+        self._rng = StreamRng()  # the frame's noise: default_rng([seed, frame])'s
         self._X_WG = self.DeclareAbstractInputPort("X_WG", AbstractValue.Make(RigidTransform()))
         self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
         self._output = self.DeclareAbstractOutputPort(
@@ -112,12 +132,13 @@ class KeypointCamera(SeededSystem, LeafSystem):
 
     def _calc(self, context, output):
         frame = int(round(context.get_time() / self._period))
-        rng = np.random.default_rng([self.seed(context), frame])
-        X_WC = self._X_WG.Eval(context) @ X_GC
-        X_WQ = X_WQ_from_state(self._platform.Eval(context), self._cue)
+        rng = self._rng.seeded([self.seed(context), frame])
+        X_WG = self._X_WG.Eval(context)
+        R_WQ, p_WQ = R_p_WQ_from_state(self._platform.Eval(context), self._cue)
         cam = self._camera
-        points = project_keypoints(self._K, X_WC, X_WQ, self._corners_Q, cam.width,
-                                   cam.height, cam.keypoint_max_range_m,
-                                   cam.keypoint_noise_px, rng, self._occlusion_half_width,
-                                   self._distortion, cam.keypoint_max_view_angle_deg)
+        points = project_keypoints_at(
+            self._K, X_WG.rotation().matrix() @ _R_GC, X_WG.translation(), R_WQ, p_WQ,
+            self._corners_Q, cam.width, cam.height, cam.keypoint_max_range_m,
+            cam.keypoint_noise_px, rng, self._occlusion_half_width, self._distortion,
+            cam.keypoint_max_view_angle_deg)
         output.set_value(self._plugin.visible_points(points))

@@ -26,8 +26,14 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from drake_landing.common import compiled
 from drake_landing.cues.corner_detection import point_spacing_px
 from drake_landing.perception.camera_model import project
+
+_kernel = compiled.load("drake_landing.perception.pose_kernel")
+# The compiled level solve's refusals, as estimate_pose names them.
+_LEVEL_REFUSALS = {_kernel.COLLINEAR: "too_few_points", _kernel.NO_FIRST_GUESS: "pnp_failed",
+                   _kernel.NOT_AHEAD: "no_level_pose"}
 
 
 def rot_y(angle: float) -> np.ndarray:
@@ -254,11 +260,13 @@ class PoseParams:
 def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                   params: PoseParams = PoseParams(),
                   yaw_prior: tuple[float, float] | None = None,
-                  reasons: list | None = None) -> CuePose | None:
+                  reasons: list | None = None, reference: bool = False) -> CuePose | None:
     """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
     yaw_prior = (yaw, standard deviation) in rad, from a tracker: MAP level-camera solve.
     reasons: if given, why a pose was rejected is appended ("too_few_points",
-    "pnp_failed", "no_level_pose", "reprojection", "behind_camera", "yaw_limit")."""
+    "pnp_failed", "no_level_pose", "reprojection", "behind_camera", "yaw_limit").
+    The level-camera solve is the compiled kernel (:mod:`.pose_kernel`); reference=True
+    runs this module's numpy functions instead (the kernel's reference)."""
     def reject(reason):
         if reasons is not None:
             reasons.append(reason)
@@ -266,6 +274,8 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
 
     if len(uv) < 4 or np.any(~np.isfinite(uv)):
         return reject("too_few_points")
+    if params.level_camera and not reference:
+        return _level_pose(K, p_Q, uv, params, yaw_prior, reject)
     # Points on one line (a side of the board alone in view) fix no pose: OpenCV's solvers
     # fail on them, or worse, answer.
     spread = np.linalg.svd(p_Q - p_Q.mean(axis=0), compute_uv=False)
@@ -275,6 +285,28 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
         return _estimate_pose(K, p_Q, uv, params, yaw_prior, reject)
     except cv2.error:  # a degenerate set OpenCV refuses: no pose, not a crash
         return reject("pnp_failed")
+
+
+def _level_pose(K, p_Q, uv, params, yaw_prior, reject):
+    """The level camera's pose by the compiled kernel, accepted as :func:`_accept` does."""
+    out = np.empty(7)
+    prior_yaw = prior_weight = 0.0
+    if yaw_prior is not None:
+        prior_yaw, prior_weight = yaw_prior[0], params.corner_noise_px / yaw_prior[1]
+    status = _kernel.solve_level(
+        np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]]), np.ascontiguousarray(p_Q, float),
+        np.ascontiguousarray(uv, float), yaw_prior is not None, prior_yaw, prior_weight, out)
+    if status != _kernel.OK:
+        return reject(_LEVEL_REFUSALS[status])
+    yaw, rms, largest, square_px = out[0], out[4], out[5], out[6]
+    if largest > max(2 * params.max_reprojection_error_px, 0.25 * square_px):
+        return reject("reprojection")
+    c, s = math.cos(yaw), math.sin(yaw)
+    tx, ty, tz = out[1:4]
+    # p_QC = -Ry(yaw) t
+    pose = CuePose(fwd=-s * tx + c * tz, side=c * tx + s * tz, vert=ty, yaw=yaw,
+                   reprojection_error_px=rms, n_corners=len(uv))
+    return _judge(pose, params, reject)
 
 
 def _estimate_pose(K, p_Q, uv, params, yaw_prior, reject):
@@ -347,7 +379,15 @@ def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject):
         return reject("reprojection")
     pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))
     pose.roll, pose.pitch = roll, pitch
-    if not np.all(np.isfinite(pose.as_array())) or not math.isfinite(rms + roll + pitch):
+    return _judge(pose, params, reject)
+
+
+def _judge(pose: CuePose, params: PoseParams, reject) -> CuePose | None:
+    """The pose, or None with the reason it is refused: not finite, its RMS reprojection
+    error, behind the camera, beyond the yaw limit."""
+    if not (math.isfinite(pose.fwd) and math.isfinite(pose.side) and math.isfinite(pose.vert)
+            and math.isfinite(pose.yaw) and math.isfinite(
+                pose.reprojection_error_px + pose.roll + pose.pitch)):
         return reject("pnp_failed")  # never a NaN or Inf pose, whatever the corners were
     if pose.reprojection_error_px > params.max_reprojection_error_px:
         return reject("reprojection")

@@ -28,6 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_landing.common import compiled
+
+_kernel = compiled.load("drake_landing.perception.filter_kernel")
 N_QUANTITIES = 4
 
 
@@ -69,6 +72,13 @@ def _prediction(samples: np.ndarray, trend: bool, degree: int = 1, times=None,
         k = np.asarray(times, float) - times[-1] + (len(samples) - 1)
     at = k[-1] if t_eval is None else k[-1] + (t_eval - (times[-1] if times is not None
                                                          else k[-1]))
+    # np.polyfit's least-squares polynomial, by its normal equations about the window's
+    # mean time (well conditioned for a few frames), compiled.
+    out = np.empty(samples.shape[1])
+    if degree <= 3 and _kernel.trend(np.ascontiguousarray(k, float),
+                                     np.ascontiguousarray(samples, float), degree,
+                                     float(at), out):
+        return out
     coefficients = np.polyfit(k, samples, degree)
     return np.array([np.polyval(coefficients[:, j], at) for j in range(samples.shape[1])])
 
@@ -85,7 +95,26 @@ def filter_step(state: np.ndarray, sample: np.ndarray, params: FilterParams,
                 t: float | None = None, t_eval: float | None = None
                 ) -> tuple[np.ndarray, FilterOutput]:
     """Feeds one valid sample captured at frame t (None: one frame after the previous
-    sample); returns the new state and the filtered value at frame t_eval (None: t)."""
+    sample); returns the new state and the filtered value at frame t_eval (None: t). The
+    compiled kernel's (:func:`filter_step_numpy` is its reference)."""
+    n = params.window
+    state = np.ascontiguousarray(state, float)
+    if t is None:
+        t = state[1 + (N_QUANTITIES + 1) * n] + 1.0 if state[0] else 0.0
+    if t_eval is None:
+        t_eval = t
+    new_state, result = np.empty(state_size(n)), np.empty(2 * N_QUANTITIES + 1)
+    _kernel.filter_step(state, np.ascontiguousarray(sample, float), n,
+                        np.asarray(params.bands, float), params.trend, params.trend_degree,
+                        params.max_rejections, float(t), float(t_eval), new_state, result)
+    return new_state, FilterOutput(result[:N_QUANTITIES], bool(result[N_QUANTITIES]),
+                                   result[N_QUANTITIES + 1:] > 0.5)
+
+
+def filter_step_numpy(state: np.ndarray, sample: np.ndarray, params: FilterParams,
+                      t: float | None = None, t_eval: float | None = None
+                      ) -> tuple[np.ndarray, FilterOutput]:
+    """:func:`filter_step` in numpy: the compiled kernel's reference."""
     n = params.window
     count, rejections, window, times = _unpack(state, n)
     if t is None:

@@ -22,6 +22,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from drake_landing.common.rng import StreamRng
 from drake_landing.common.seeded import SeededSystem
 
 _TAG_SENSOR = 0x5E
@@ -88,6 +89,7 @@ class CameraSensor(SeededSystem, LeafSystem):
         super().__init__()
         self._params, self._period = params, float(period_s)
         self._declare_seed(seed)
+        self._rng = StreamRng()  # default_rng([seed, frame, tag])'s draws
         self._factor = int(window_factor)
         self._input = self.DeclareAbstractInputPort("image_in",
                                                     AbstractValue.Make(ImageRgba8U()))
@@ -114,7 +116,7 @@ class CameraSensor(SeededSystem, LeafSystem):
             x0, y0 = max(0, int(win[0]) - reach), max(0, int(win[1]) - reach)
             x1, y1 = min(w, int(math.ceil(win[2])) + reach), min(h, int(math.ceil(win[3])) + reach)
         frame = int(round(context.get_time() / self._period))
-        rng = np.random.default_rng([self.seed(context), frame, _TAG_SENSOR])
+        rng = self._rng.seeded([self.seed(context), frame, _TAG_SENSOR])
         image = output.get_mutable_value()
         if image.width() != w or image.height() != h:
             image.resize(w, h)

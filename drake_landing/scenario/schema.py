@@ -95,3 +95,8 @@ class Scenario:
     simulator: SimulatorConfig = field(default_factory=lambda: SimulatorConfig(
         integration_scheme="runge_kutta3", accuracy=1e-5, max_step_size=0.02,
         use_error_control=False))
+    # The UAV's autopilot, rigid body, wind and touchdown: compiled (one compiled call a
+    # tick, drake_landing.flight), continuous (the Python UavPlant, Autopilot, Wind and
+    # LandingMonitor under Drake's integrator: the reference, within 1 mm), or auto:
+    # compiled unless the simulator section asks for error control or another scheme.
+    inner_loop: str = "auto"

@@ -15,6 +15,7 @@ from drake_landing.common.settings import (
     require_positive,
 )
 from drake_landing.control.settings import CONTROL_KINDS, validate_commands
+from drake_landing.flight.settings import resolve_inner_loop
 from drake_landing.perception.settings import camera_half_tangents
 from drake_landing.scenario.schema import Scenario
 from drake_landing.world.settings import deck_x_range_m
@@ -138,6 +139,7 @@ def validate(s: Scenario) -> None:
     validate_commands(s.commands, "commands")
     require_positive(s.simulator.max_step_size, "simulator.max_step_size")
     require_positive(s.simulator.accuracy, "simulator.accuracy")
+    resolve_inner_loop(s.inner_loop, s.simulator)
     s.faults.validate(s.outer_loop_period_s, "faults")
     if s.camera.kind == "keypoints":
         for key, on in s.faults.image_faults().items():

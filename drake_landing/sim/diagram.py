@@ -36,8 +36,6 @@ the selector's command, which becomes the output ``expert_command``.
 from __future__ import annotations
 
 import dataclasses
-import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +57,8 @@ from drake_landing.estimation.relative_state_estimator import (
     RelativeStateEstimator,
     RelativeStateSetup,
 )
+from drake_landing.flight.settings import resolve_inner_loop
+from drake_landing.flight.uav_flight import FlightSetup, UavFlight
 from drake_landing.monitor.landing_monitor import LandingMonitor, TouchdownGeometry
 from drake_landing.perception import camera as camera_lib
 from drake_landing.perception import faults as faults_lib
@@ -72,6 +72,7 @@ from drake_landing.perception.lens_distortion import LensDistortion
 from drake_landing.perception.sensor import CameraSensor, SensorParams
 from drake_landing.perception.window_camera import WindowedCamera
 from drake_landing.scenario.schema import Scenario
+from drake_landing.sim.graphviz import graphviz_dot  # noqa: F401  (users import it here)
 from drake_landing.sim.replay import ChaseCamera
 from drake_landing.sim.simulator import (  # noqa: F401  (re-exported: users import them from here)
     initial_uav_state,
@@ -88,7 +89,39 @@ from drake_landing.vehicle.plant import UavPlant
 from drake_landing.world.ground import add_ground
 from drake_landing.world.platform_geometry import PlatformGeometry
 from drake_landing.world.platform_trajectory import PlatformTrajectory
-from drake_landing.world.wind import Wind
+from drake_landing.world.wind import Wind, mean_airspeed, wind_active
+
+
+@dataclasses.dataclass
+class UavBlocks:
+    """The UAV's systems in a diagram: the compiled flight, or the reference's plant,
+    autopilot and wind."""
+    plant: UavPlant | UavFlight
+    autopilot: Autopilot | UavFlight
+    flight: UavFlight | None = None
+    wind: Wind | None = None
+
+
+def _add_uav(builder: DiagramBuilder, scenario: Scenario) -> UavBlocks:
+    """The UAV's inner loop and rigid body (and the wind they fly in): one UavFlight
+    (inner_loop compiled), or UavPlant, Autopilot and Wind under Drake's integrator."""
+    if resolve_inner_loop(scenario.inner_loop, scenario.simulator) == "compiled":
+        flight = builder.AddNamedSystem("uav_flight", UavFlight(
+            FlightSetup.from_scenario(scenario), scenario.seed))
+        return UavBlocks(plant=flight, autopilot=flight, flight=flight)
+    inner_loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
+    plant = builder.AddNamedSystem("uav_plant", UavPlant(inner_loop.model))
+    autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))
+    builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
+    builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
+    wind = None
+    if wind_active(scenario.wind):
+        airspeed, heading = mean_airspeed(scenario.platform, scenario.wind)
+        wind = builder.AddNamedSystem("wind", Wind(
+            scenario.wind, scenario.duration_s, scenario.seed, airspeed_mps=airspeed,
+            airspeed_heading_rad=heading))
+        builder.Connect(wind.wind_velocity_output_port(), plant.wind_velocity_input_port())
+    return UavBlocks(plant=plant, autopilot=autopilot, wind=wind)
 
 
 @dataclasses.dataclass
@@ -97,8 +130,10 @@ class LandingDiagram:
 
     diagram: Diagram
     scene_graph: SceneGraph
-    plant: UavPlant
-    autopilot: Autopilot
+    # The system whose ``state`` output is the UAV's and the one whose ``command`` input
+    # flies it: UavPlant and Autopilot, or both the UavFlight (inner_loop compiled).
+    plant: UavPlant | UavFlight
+    autopilot: Autopilot | UavFlight
     platform: PlatformTrajectory
     gimbal: GimbalFrame
     camera: RgbdSensor | None  # None with camera.kind keypoints.
@@ -120,6 +155,20 @@ class LandingDiagram:
     relative_state: RelativeStateEstimator | None = None  # with estimator.filter kalman
     odometry: UavOdometry | None = None  # with estimator.filter kalman
     kf_log: VectorLogSink | None = None  # the relative-state filter's log
+    flight: UavFlight | None = None  # with inner_loop compiled
+
+    def set_uav_state(self, root_context, x) -> None:
+        """Puts the UAV at state x (12, UavPlant's layout) in the root context (at a tick
+        time with the compiled flight, which holds it until the tick's step)."""
+        if self.flight is not None:
+            self.flight.set_state(self.flight.GetMyMutableContextFromRoot(root_context), x)
+        else:
+            self.plant.GetMyMutableContextFromRoot(root_context).SetContinuousState(x)
+
+    def uav_state(self, root_context) -> np.ndarray:
+        """The UAV's state (12) in the root context."""
+        return self.plant.state_output_port().Eval(
+            self.plant.GetMyContextFromRoot(root_context))
 
 
 def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
@@ -185,11 +234,8 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder.Connect(platform_geometry.geometry_pose_output_port(),
                     scene_graph.get_source_pose_port(platform_geometry.source_id))
 
-    inner_loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
-    plant = builder.AddNamedSystem("uav_plant", UavPlant(inner_loop.model))
-    autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))
-    builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
-    builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
+    uav = _add_uav(builder, scenario)
+    plant, autopilot = uav.plant, uav.autopilot
 
     uav_geometry = builder.AddNamedSystem("uav_geometry", UavGeometry(scene_graph, scenario.uav))
     builder.Connect(plant.state_output_port(), uav_geometry.uav_state_input_port())
@@ -289,19 +335,6 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(plant.state_output_port(), camera_faults.uav_state_input_port())
         builder.Connect(platform.platform_state_output_port(),
                         camera_faults.platform_state_input_port())
-    wind = None
-    w = scenario.wind
-    turbulent = w.turbulence == "dryden" and w.turbulence_intensity_mps > 0
-    if w.speed_mps > 0 or w.gust_amplitude_mps > 0 or turbulent:
-        # The turbulence is swept past at the mean airspeed of flying with the platform.
-        v_air = (scenario.platform.speed_mps * np.array(
-            [math.cos(math.radians(scenario.platform.heading_deg)),
-             math.sin(math.radians(scenario.platform.heading_deg))]) - w.speed_mps * np.array(
-            [math.cos(math.radians(w.direction_deg)), math.sin(math.radians(w.direction_deg))]))
-        wind = builder.AddNamedSystem("wind", Wind(
-            w, scenario.duration_s, scenario.seed, airspeed_mps=float(np.hypot(*v_air)),
-            airspeed_heading_rad=math.atan2(v_air[1], v_air[0])))
-        builder.Connect(wind.wind_velocity_output_port(), plant.wind_velocity_input_port())
     builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
     builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
 
@@ -399,8 +432,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         command_port = commands.get_output_port()
     builder.Connect(command_port, autopilot.command_input_port())
 
-    monitor = builder.AddNamedSystem(
-        "landing_monitor", LandingMonitor(TouchdownGeometry.from_scenario(scenario)))
+    # With the compiled flight the touchdown is found in its kernel: the monitor judges it.
+    monitor = builder.AddNamedSystem("landing_monitor", LandingMonitor(
+        TouchdownGeometry.from_scenario(scenario), witnesses=uav.flight is None))
     builder.Connect(plant.state_output_port(), monitor.uav_state_input_port())
     builder.Connect(platform.platform_state_output_port(), monitor.platform_state_input_port())
 
@@ -441,30 +475,6 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           platform_log=platform_log, command_log=command_log,
                           estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
                           windowed_camera=windowed, camera_faults=camera_faults,
-                          frame_recorder=recorder, wind=wind,
+                          frame_recorder=recorder, wind=uav.wind, flight=uav.flight,
                           relative_state=relative_state,
                           odometry=odometry, kf_log=kf_log)
-
-
-def graphviz_dot(landing: LandingDiagram, max_depth: int = 1) -> str:
-    """The built diagram's Graphviz DOT (Drake's ``GetGraphvizString``) with its system ids
-    renumbered in order of appearance: the ids count every system the process has made, so
-    the same diagram gets the same text in any process (docs/diagram.dot)."""
-    text = landing.diagram.GetGraphvizString(max_depth=max_depth)
-    ids: dict[str, str] = {}
-
-    def renumber(match: re.Match) -> str:
-        return match.group(1) + ids.setdefault(match.group(2), str(len(ids)))
-
-    text = re.sub(r"(\b(?:digraph _|cluster|clusters|s))(\d+)", renumber, text)
-    # Drake lists the connections in an order that varies between processes: sort them.
-    lines, out, edges = text.splitlines(), [], []
-    for line in lines + [""]:
-        if " -> " in line:
-            edges.append(line)
-            continue
-        out += sorted(edges, key=lambda e: [int(n) if n.isdigit() else n
-                                            for n in re.split(r"(\d+)", e)])
-        edges = []
-        out.append(line)
-    return "\n".join(out[:-1]) + "\n"

@@ -46,8 +46,7 @@ def set_initial_conditions(landing: LandingDiagram, root_context, scenario: Scen
     platform path of the context's seed (drawn once, by the PlatformTrajectory)."""
     platform = landing.platform
     path = platform.path_in(platform.GetMyContextFromRoot(root_context))
-    plant_context = landing.plant.GetMyMutableContextFromRoot(root_context)
-    plant_context.SetContinuousState(initial_uav_state(scenario, path))
+    landing.set_uav_state(root_context, initial_uav_state(scenario, path))
 
 
 def diagram_key(config: dict) -> str:

@@ -69,7 +69,7 @@ class CueRenderer:
         """(image, ground truth [fwd, side, vert, yaw]) for that relative pose: grey, or RGB
         for a colour cue (the cue plug-in's ``image``)."""
         x = self.uav_state_for(fwd, side, vert, yaw)
-        self.landing.plant.GetMyMutableContextFromRoot(self.context).SetContinuousState(x)
+        self.landing.set_uav_state(self.context, x)
         rgba = np.asarray(self._image_port.Eval(self.context).data)
         return frame_for(self.setup.cue, rgba), self.truth()
 
@@ -334,7 +334,7 @@ def fault_sweep(frames: int = 2000, seed: int = 0, side_range_m: float = 6.0) ->
         if kind == "absent":
             yaw = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.9, 1.5))
         x = renderer.uav_state_for(fwd, side, vert, yaw)
-        renderer.landing.plant.GetMyMutableContextFromRoot(renderer.context).SetContinuousState(x)
+        renderer.landing.set_uav_state(renderer.context, x)
         rgba = np.asarray(renderer._image_port.Eval(renderer.context).data)
         truth = renderer.truth()
         if kind in configs:

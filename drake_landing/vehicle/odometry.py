@@ -9,6 +9,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.common.rng import StreamRng
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.vehicle.dynamics import STATE_SIZE
 from drake_landing.vehicle.settings import OdometryConfig
@@ -18,18 +19,19 @@ ODOMETRY_FIELDS = ("roll", "pitch", "yaw", "vx", "vy", "vz", "altitude")
 ODOMETRY_SIZE = len(ODOMETRY_FIELDS)
 # The noise stream of the odometry is drawn apart from every other of the seed's.
 _STREAM = 0x0D0
+_RNG = StreamRng()  # default_rng's draws, seeded fast
 
 
 def scale_error(config: OdometryConfig, seed: int) -> float:
     """The run's flow-velocity scale error (a fraction)."""
-    return float(np.random.default_rng([_STREAM, seed, 0]).normal(0.0, 1.0)
+    return float(_RNG.seeded([_STREAM, seed, 0]).normal(0.0, 1.0)
                  * config.velocity_scale_error)
 
 
 def tick_noise(config: OdometryConfig, seed: int, tick: int, period_s: float) -> np.ndarray:
     """[roll, pitch, yaw (rad), body forward, left, up (m/s), yaw-bias step (rad)] drawn for
     one tick."""
-    n = np.random.default_rng([_STREAM, seed, 1, tick]).normal(size=7)
+    n = _RNG.seeded([_STREAM, seed, 1, tick]).normal(size=7)
     a, y = math.radians(config.attitude_noise_deg), math.radians(config.yaw_noise_deg)
     v, vz = config.velocity_noise_mps, config.vertical_velocity_noise_mps
     walk = math.radians(config.yaw_drift_deg_per_sqrt_s) * math.sqrt(period_s)
@@ -96,7 +98,7 @@ class UavOdometry(SeededSystem, LeafSystem):
         state = context.get_discrete_state(self._noise).get_value()
         noise = tick_noise(self._config, self.seed(context), tick, self._period)
         discrete_state.get_mutable_vector(self._noise).SetFromVector(
-            np.r_[state[0] + noise[6], noise[:6]])
+            np.append(state[0] + noise[6], noise[:6]))
 
     def _calc(self, context, output):
         state = context.get_discrete_state(self._noise).get_value()

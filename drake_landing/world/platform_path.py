@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from drake_landing.world.sea_state import DeckMotion, ShipParams, pad_offset
+from drake_landing.world.sea_state import DeckMotion, ShipParams, pad_offset, pad_offsets
 from drake_landing.world.settings import PlatformConfig
 
 PLATFORM_STATE_SIZE = 12
@@ -87,6 +87,22 @@ class SpeedProfile:
         """Speed (m/s) at time t."""
         t0, _, v0, a = self._segment(max(t, 0.0))
         return v0 + a * (max(t, 0.0) - t0)
+
+    def distances(self, times: np.ndarray) -> np.ndarray:
+        """:meth:`distance` at each of the times (vectorised)."""
+        t = np.asarray(times, float)
+        seg = np.array(self._segments)
+        i = np.clip(np.searchsorted(seg[:, 0], t, side="right") - 1, 0, len(seg) - 1)
+        dt = t - seg[i, 0]
+        return np.where(t < 0, seg[0, 2] * t,
+                        seg[i, 1] + seg[i, 2] * dt + 0.5 * seg[i, 3] * dt * dt)
+
+    def speeds(self, times: np.ndarray) -> np.ndarray:
+        """:meth:`speed_at` at each of the times (vectorised)."""
+        t = np.maximum(np.asarray(times, float), 0.0)
+        seg = np.array(self._segments)
+        i = np.clip(np.searchsorted(seg[:, 0], t, side="right") - 1, 0, len(seg) - 1)
+        return seg[i, 2] + seg[i, 3] * (t - seg[i, 0])
 
     def accel_at(self, t: float) -> float:
         """Acceleration (m/s^2) at time t."""
@@ -178,7 +194,53 @@ class PlatformPath:
             return x, y
         return s * math.cos(self.heading), s * math.sin(self.heading)
 
+    def _path_at_s(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                  np.ndarray]:
+        """(x, y, heading, curvature) at each path length (vectorised)."""
+        if self.kind == "circle":
+            phi = s / self.radius
+            along, left = self.radius * np.sin(phi), self.radius * (1 - np.cos(phi))
+            ch, sh = math.cos(self.heading), math.sin(self.heading)
+            return (ch * along - sh * left, sh * along + ch * left, self.heading + phi,
+                    np.full_like(s, 1.0 / self.radius))
+        if self.kind == "s_pattern":
+            if np.any(s > self._knots[-1]):
+                raise ValueError(f"platform path evaluated past its end (s = {s.max():.1f} m)")
+            h = self._S_STEP_M
+            i = np.minimum((s / h).astype(int), len(self._knots) - 2)
+            u = (s - self._knots[i]) / h
+            h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+            h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
+            p0, p1 = self._xy[i], self._xy[i + 1]
+            t0 = self.heading + self.s_amplitude * np.sin(self.s_wavenumber * self._knots[i])
+            t1 = self.heading + self.s_amplitude * np.sin(self.s_wavenumber
+                                                          * (self._knots[i] + h))
+            x = h00 * p0[:, 0] + h10 * h * np.cos(t0) + h01 * p1[:, 0] + h11 * h * np.cos(t1)
+            y = h00 * p0[:, 1] + h10 * h * np.sin(t0) + h01 * p1[:, 1] + h11 * h * np.sin(t1)
+            psi = self.heading + self.s_amplitude * np.sin(self.s_wavenumber * s)
+            kappa = self.s_amplitude * self.s_wavenumber * np.cos(self.s_wavenumber * s)
+            return x, y, psi, kappa
+        return (s * math.cos(self.heading), s * math.sin(self.heading),
+                np.full_like(s, self.heading), np.zeros_like(s))
+
     # -- as a function of time ------------------------------------------------------------
+
+    def states(self, times) -> np.ndarray:
+        """(n, PLATFORM_STATE_SIZE): :meth:`state` at each of the times, vectorised (a
+        compiled kernel's table of the path)."""
+        t = np.asarray(times, float)
+        s = self.profile.distances(t)
+        v = self.profile.speeds(t)
+        x, y, psi, kappa = self._path_at_s(s)
+        out = np.zeros((len(t), PLATFORM_STATE_SIZE))
+        out[:, X], out[:, Y], out[:, Z], out[:, YAW] = x, y, self.z, psi
+        out[:, VX], out[:, VY], out[:, YAW_RATE] = v * np.cos(psi), v * np.sin(psi), v * kappa
+        if self.deck_motion is not None:
+            displacement, velocity, attitude = pad_offsets(self.deck_motion, t, psi)
+            out[:, X:Z + 1] += displacement
+            out[:, VX:VZ + 1] += velocity
+            out[:, ROLL:] = attitude
+        return out
 
     def state(self, t: float) -> np.ndarray:
         """platform_state (PLATFORM_STATE_SIZE) of the pad centre (on its surface) at t."""

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
 from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, YAW, PlatformPath
+from drake_landing.world.sea_state import rotation_rpy
 from drake_landing.world.settings import PlatformConfig
 
 
@@ -75,8 +77,18 @@ def X_WP_from_state(platform_state) -> RigidTransform:
 def X_WQ_from_state(platform_state, cue: CueConfig) -> RigidTransform:
     """The cue frame Q in the world: fixed to the deck, or on its stabilised mount (centred
     where the deck carries it, vertical and level: only the platform's yaw)."""
-    X_WQ = X_WP_from_state(platform_state) @ cue_model.X_PQ(cue)
-    if not cue.stabilized:
-        return X_WQ
-    return RigidTransform(RollPitchYaw(0.0, 0.0, platform_state[YAW]).ToRotationMatrix()
-                          @ cue_model.R_PQ, X_WQ.translation())
+    R_WQ, p_WQ = R_p_WQ_from_state(platform_state, cue)
+    return RigidTransform(RotationMatrix(R_WQ), p_WQ)
+
+
+_R_PQ = cue_model.R_PQ.matrix()
+
+
+def R_p_WQ_from_state(platform_state, cue: CueConfig) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`X_WQ_from_state` as (R_WQ (3, 3), p_WQ (3)) arrays (the per-frame path)."""
+    R_WP = rotation_rpy(platform_state[ROLL], platform_state[PITCH], platform_state[YAW])
+    p_WQ = np.asarray(platform_state[:3], float) + R_WP @ [cue.forward_offset_m, 0.0,
+                                                           cue.height_m]
+    if cue.stabilized:
+        R_WP = rotation_rpy(0.0, 0.0, platform_state[YAW])
+    return R_WP @ _R_PQ, p_WQ

@@ -214,3 +214,34 @@ def pad_offset(motion: DeckMotion, t: float, yaw: float) -> tuple[np.ndarray, np
     displacement = r_world - r_still + np.array([0.0, 0.0, heave])
     velocity = np.cross(w, r_world) + np.array([0.0, 0.0, heave_rate])
     return displacement, velocity, np.array([roll, pitch, roll_rate, pitch_rate])
+
+
+def pad_offsets(motion: DeckMotion, times: np.ndarray, yaw: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`pad_offset` at each of the times (vectorised): (n, 3) displacements, (n, 3)
+    velocities, (n, 4) [roll, pitch, roll_rate, pitch_rate]; yaw (n,) the ship's
+    heading at each."""
+    t = np.asarray(times, float)
+    e = np.exp(1j * np.outer(motion.omega_e, t))
+    values = (motion._coefficients @ e).real
+    rates = (motion._coefficients @ (1j * motion.omega_e[:, None] * e)).real
+    heave, pitch, roll = values
+    heave_rate, pitch_rate, roll_rate = rates
+    p = motion.params
+    r_body = np.array([-p.pad_aft_m, 0.0, p.deck_height_m])
+    cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    # R r_body with R = Rz(yaw) Ry(pitch) Rx(roll) (rotation_rpy), r_body's y being 0.
+    bx, bz = r_body[0], r_body[2]
+    r_world = np.stack([cy * cp * bx + (cy * sp * cr + sy * sr) * bz,
+                        sy * cp * bx + (sy * sp * cr - cy * sr) * bz,
+                        -sp * bx + cp * cr * bz], axis=1)
+    r_still = np.stack([cy * bx, sy * bx, np.full_like(cy, bz)], axis=1)
+    w = np.stack([-sy * pitch_rate + cy * cp * roll_rate,
+                  cy * pitch_rate + sy * cp * roll_rate,
+                  -sp * roll_rate], axis=1)
+    displacement = r_world - r_still
+    displacement[:, 2] += heave
+    velocity = np.cross(w, r_world)
+    velocity[:, 2] += heave_rate
+    return displacement, velocity, np.stack([roll, pitch, roll_rate, pitch_rate], axis=1)

@@ -10,7 +10,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_landing.common.seeded import SeededSystem
-from drake_landing.world.settings import WindConfig
+from drake_landing.world.settings import PlatformConfig, WindConfig
 from drake_landing.world.turbulence import dryden_series
 
 # The turbulence is sampled on this grid and interpolated (its shortest time constant, L_w /
@@ -64,6 +64,37 @@ class WindDraw:
         return self.turbulence[k] + (x - k) * (self.turbulence[k + 1] - self.turbulence[k])
 
 
+def wind_active(config: WindConfig) -> bool:
+    """Whether the air moves at all: a steady wind, gusts or turbulence."""
+    turbulent = config.turbulence == "dryden" and config.turbulence_intensity_mps > 0
+    return config.speed_mps > 0 or config.gust_amplitude_mps > 0 or turbulent
+
+
+def mean_airspeed(platform: PlatformConfig, config: WindConfig) -> tuple[float, float]:
+    """(speed (m/s), heading (rad)) of the mean airspeed of flying with the platform in this
+    wind: the turbulence is swept past at it."""
+    heading = math.radians(platform.heading_deg)
+    direction = math.radians(config.direction_deg)
+    v_air = (platform.speed_mps * np.array([math.cos(heading), math.sin(heading)])
+             - config.speed_mps * np.array([math.cos(direction), math.sin(direction)]))
+    return float(np.hypot(*v_air)), math.atan2(v_air[1], v_air[0])
+
+
+def draw_wind(config: WindConfig, duration_s: float, seed: int, airspeed_mps: float = 0.0,
+              airspeed_heading_rad: float = 0.0) -> WindDraw:
+    """A run's gusts and turbulence from its seed (the turbulence's u along the mean
+    airspeed's heading)."""
+    turbulence = None
+    if config.turbulence == "dryden" and config.turbulence_intensity_mps > 0:
+        c, s = math.cos(airspeed_heading_rad), math.sin(airspeed_heading_rad)
+        R_W_air = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        n = int(math.ceil(duration_s / TURBULENCE_STEP_S)) + 2
+        uvw = dryden_series(config.turbulence_intensity_mps, airspeed_mps,
+                            TURBULENCE_ALTITUDE_M, TURBULENCE_STEP_S, n, seed)
+        turbulence = uvw @ R_W_air.T  # world frame
+    return WindDraw(gust_start_times(config, duration_s, seed), turbulence)
+
+
 class Wind(SeededSystem, LeafSystem):
     """The air's velocity in the world frame: ``wind.speed_mps`` towards
     ``wind.direction_deg`` plus seeded 1-cosine gusts along the same direction, plus (with
@@ -86,17 +117,9 @@ class Wind(SeededSystem, LeafSystem):
         self._config = config
         heading = math.radians(config.direction_deg)
         self._direction = np.array([math.cos(heading), math.sin(heading), 0.0])
-        c, s = math.cos(airspeed_heading_rad), math.sin(airspeed_heading_rad)
-        R_W_air = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
         def draw(seed: int) -> WindDraw:
-            turbulence = None
-            if config.turbulence == "dryden" and config.turbulence_intensity_mps > 0:
-                n = int(math.ceil(duration_s / TURBULENCE_STEP_S)) + 2
-                uvw = dryden_series(config.turbulence_intensity_mps, airspeed_mps,
-                                    TURBULENCE_ALTITUDE_M, TURBULENCE_STEP_S, n, seed)
-                turbulence = uvw @ R_W_air.T  # world frame
-            return WindDraw(gust_start_times(config, duration_s, seed), turbulence)
+            return draw_wind(config, duration_s, seed, airspeed_mps, airspeed_heading_rad)
 
         self._declare_seed(seed, draw)
         self._output = self.DeclareVectorOutputPort(

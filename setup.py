@@ -1,0 +1,21 @@
+"""Builds the compiled kernels (drake_landing.common.compiled.KERNELS): Cython compiles
+each pure-Python-mode source to an extension module beside it. Everything else is in
+pyproject.toml."""
+
+from Cython.Build import cythonize
+from setuptools import Extension, setup
+
+# drake_landing.common.compiled.KERNELS (not imported here: the build environment has only
+# setuptools and Cython).
+KERNELS = [
+    "drake_landing/flight/kernel.py",
+    "drake_landing/perception/pose_kernel.py",
+    "drake_landing/perception/filter_kernel.py",
+    "drake_landing/estimation/relative_state_kernel.py",
+    "drake_landing/common/rng_kernel.py",
+]
+
+# optional: without a C compiler the install still succeeds and the sources run as Python.
+extensions = [Extension(path[:-3].replace("/", "."), [path], optional=True)
+              for path in KERNELS]
+setup(ext_modules=cythonize(extensions, language_level=3, quiet=True))
