@@ -112,7 +112,8 @@ def synthetic_board_image(fwd, side, vert, yaw, width=1280, height=720, supersam
 def test_detect_and_estimate_on_a_synthetic_image(truth):
     grey = synthetic_board_image(*truth)
     detection = corner_detection.detect_corners(grey)
-    assert detection is not None and detection.method == "coarse"
+    # Found in a crop around the board-presence test's corners, not by a whole-frame search.
+    assert detection is not None and detection.method == "presence"
     pose = pnp.estimate_pose(K, P_Q, detection.corners)
     assert pose is not None
     err = pose.as_array() - truth
@@ -120,20 +121,66 @@ def test_detect_and_estimate_on_a_synthetic_image(truth):
     assert abs(math.degrees(err[3])) < 1.5
 
 
-def test_the_whole_frame_is_searched_coarse_to_fine():
-    """Without a crop the frame is searched at half scale first: a near board is found
-    there with the full-scale search's corners (both refined on the full image), a far one
-    only at full scale, which a lost cue's tracker runs every few frames."""
-    full_only = corner_detection.DetectorParams(coarse_scale=0.0)
-    coarse_only = corner_detection.DetectorParams(full_search=False)
+def test_without_the_presence_test_the_whole_frame_is_searched_coarse_to_fine():
+    """With the presence test off the frame is searched at half scale first: a near board
+    is found there with the full-scale search's corners (both refined on the full image), a
+    far one only at full scale, which a lost cue's tracker runs every few frames."""
+    whole = corner_detection.DetectorParams(presence_test=False)
+    full_only = corner_detection.DetectorParams(coarse_scale=0.0, presence_test=False)
+    coarse_only = corner_detection.DetectorParams(full_search=False, presence_test=False)
     near = synthetic_board_image(8.0, 0.2, 0.0, 0.0)
     coarse, full = (corner_detection.detect_corners(near, params=p)
-                    for p in (corner_detection.DetectorParams(), full_only))
+                    for p in (whole, full_only))
     assert coarse.method == "coarse" and full.method == "full"
     np.testing.assert_allclose(coarse.corners, full.corners, atol=0.01)
     far = synthetic_board_image(20.0, 0.2, 0.0, 0.0)
-    assert corner_detection.detect_corners(far).method == "full"
+    assert corner_detection.detect_corners(far, params=whole).method == "full"
     assert corner_detection.detect_corners(far, params=coarse_only) is None
+
+
+def test_the_presence_test_finds_the_board_where_the_whole_frame_search_does():
+    """Near and far, the crop around the presence test's corners gives the whole-frame
+    search's corners; a lost cue's frames but every few look from half scale (as its
+    coarse search did), where a 20 m board has too few pixels."""
+    whole = corner_detection.DetectorParams(presence_test=False)
+    for fwd in (2.0, 8.0, 20.0, 28.0):
+        grey = synthetic_board_image(fwd, 0.2, 0.0, 0.0)
+        found = corner_detection.detect_corners(grey)
+        assert found is not None and found.method == "presence", fwd
+        searched = corner_detection.detect_corners(grey, params=whole)
+        np.testing.assert_allclose(found.corners, searched.corners, atol=0.02)
+    far = synthetic_board_image(20.0, 0.2, 0.0, 0.0)
+    half_scale = corner_detection.DetectorParams(full_search=False)
+    assert corner_detection.board_candidates(far, half_scale) == []
+    assert corner_detection.detect_corners(synthetic_board_image(4.0, 0.2, 0.0, 0.0),
+                                           params=half_scale).method == "presence"
+
+
+def test_the_presence_test_sees_no_board_in_a_frame_without_one():
+    rng = np.random.default_rng(0)
+    blank = np.full((720, 1280), 120, np.uint8)
+    noise = np.clip(120 + rng.normal(0, 3, (720, 1280)), 0, 255).astype(np.uint8)
+    # Dark and bright rectangles: their edges and L-shaped corners are no checkerboard
+    # corners.
+    shapes = noise.copy()
+    shapes[100:300, 900:1280] = 20
+    shapes[400:500, 100:400] = 240
+    for frame in (blank, noise, shapes):
+        assert corner_detection.board_candidates(frame) == []
+        assert corner_detection.detect_corners(frame) is None
+
+
+def test_the_compiled_corner_response_is_the_numpy_one():
+    rng = np.random.default_rng(1)
+    frames = [synthetic_board_image(3.0, 0.2, 0.0, 0.1), synthetic_board_image(15.0, -0.5,
+                                                                               0.2, 0.0),
+              (rng.random((240, 320)) * 255).astype(np.uint8)]
+    for frame in frames:
+        fast, fast_r = corner_detection.saddle_corners(frame, 30.0)
+        numpy, numpy_r = corner_detection.saddle_corners_numpy(frame, 30.0)
+        order_f, order_n = np.lexsort(fast.T), np.lexsort(numpy.T)
+        np.testing.assert_array_equal(fast[order_f], numpy[order_n])
+        np.testing.assert_allclose(fast_r[order_f], numpy_r[order_n], rtol=1e-6)
 
 
 def test_crop_search_tracks_a_far_board_that_the_full_frame_misses():

@@ -14,8 +14,6 @@ from pathlib import Path
 
 from drake_landing.common import paths
 from drake_landing.common.settings import ConfigError
-from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
-from drake_landing.sweeps.monte_carlo import SweepOptions, run_monte_carlo
 
 EXAMPLES = """\
 examples:
@@ -71,6 +69,9 @@ def make_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Runs the CLI; exit status 0, or 2 with one line on stderr for bad input."""
     args = make_parser().parse_args(argv)
+    # Drake and the diagram's blocks only once the command line is known (--help is fast).
+    from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
+    from drake_landing.sweeps.monte_carlo import SweepOptions, run_monte_carlo
     try:
         if args.runs < 1:
             raise ConfigError("--runs", f"must be >= 1 (got {args.runs})")

@@ -16,8 +16,6 @@ from pathlib import Path
 
 from drake_landing.common import paths
 from drake_landing.common.settings import ConfigError
-from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
-from drake_landing.sim.run import RunOptions, run, summary_line
 
 
 def _default_output_dir(scenario_file: Path) -> Path:
@@ -95,6 +93,9 @@ def make_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Runs the CLI; exit status 0, or 2 with one line on stderr for bad input."""
     args = make_parser().parse_args(argv)
+    # Drake and the diagram's blocks only once the command line is known (--help is fast).
+    from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
+    from drake_landing.sim.run import RunOptions, run, summary_line
     try:
         scenario_file = resolve_scenario_file(args.scenario)
         scenario = load_scenario(scenario_file, args.overrides)

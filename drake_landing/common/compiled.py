@@ -26,6 +26,7 @@ KERNELS = (
     "drake_landing.perception.filter_kernel",
     "drake_landing.estimation.relative_state_kernel",
     "drake_landing.common.rng_kernel",
+    "drake_landing.cues.saddle_kernel",
 )
 
 

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from pydrake.multibody.parsing import PackageMap
+if TYPE_CHECKING:
+    from pydrake.multibody.parsing import PackageMap
 
 MODELS_PACKAGE = "drake_landing_models"  # The name in models/package.xml.
 DEFAULT_SCENARIO = "straight_0.5mps.yaml"
@@ -63,6 +65,7 @@ def scenario_path(name: str) -> Path:
 
 @functools.cache
 def _package_map() -> PackageMap:
+    from pydrake.multibody.parsing import PackageMap  # Drake's, on first use (start-up)
     package_map = PackageMap()
     package_map.AddPackageXml(str(models_dir() / "package.xml"))
     return package_map

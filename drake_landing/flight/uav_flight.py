@@ -18,8 +18,7 @@ from pydrake.systems.framework import (
 from drake_landing.common import compiled
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.monitor.landing_monitor import CONTACT_TOLERANCE_M, TouchdownGeometry
-from drake_landing.vehicle.autopilot import check_command
-from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop
+from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, check_command
 from drake_landing.world.platform_path import PlatformPath
 from drake_landing.world.settings import PlatformConfig, WindConfig
 from drake_landing.world.wind import (

@@ -57,9 +57,17 @@ def expose(rgb: np.ndarray, params: SensorParams, rng: np.random.Generator) -> n
     if params.full_well_e > 0:
         mu = out.astype(np.float32)
         g = np.float32(255.0 / params.full_well_e)
-        sigma = np.sqrt(mu * g + np.float32((params.read_noise_e * g) ** 2))
-        mu += sigma * rng.standard_normal(mu.shape, dtype=np.float32)
-        out = np.clip(mu + 0.5, 0, 255).astype(np.uint8)
+        # sigma = sqrt(mu g + (read g)^2); mu + sigma n + 0.5, clipped: in place (the
+        # temporaries of the plain expression cost as much as the normals).
+        noise = rng.standard_normal(mu.shape, dtype=np.float32)
+        sigma = np.multiply(mu, g)
+        sigma += np.float32((params.read_noise_e * g) ** 2)
+        np.sqrt(sigma, out=sigma)
+        noise *= sigma
+        mu += noise
+        mu += np.float32(0.5)
+        np.clip(mu, 0, 255, out=mu)
+        out = mu.astype(np.uint8)
     return out
 
 

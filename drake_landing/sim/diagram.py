@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.geometry import SceneGraph
@@ -81,15 +82,17 @@ from drake_landing.sim.simulator import (  # noqa: F401  (re-exported: users imp
     set_initial_conditions,
     set_run_seed,
 )
-from drake_landing.vehicle.autopilot import Autopilot
 from drake_landing.vehicle.dynamics import InnerLoop
 from drake_landing.vehicle.geometry import UavGeometry
 from drake_landing.vehicle.odometry import UavOdometry
-from drake_landing.vehicle.plant import UavPlant
 from drake_landing.world.ground import add_ground
 from drake_landing.world.platform_geometry import PlatformGeometry
 from drake_landing.world.platform_trajectory import PlatformTrajectory
 from drake_landing.world.wind import Wind, mean_airspeed, wind_active
+
+if TYPE_CHECKING:
+    from drake_landing.vehicle.autopilot import Autopilot
+    from drake_landing.vehicle.plant import UavPlant
 
 
 @dataclasses.dataclass
@@ -109,6 +112,9 @@ def _add_uav(builder: DiagramBuilder, scenario: Scenario) -> UavBlocks:
         flight = builder.AddNamedSystem("uav_flight", UavFlight(
             FlightSetup.from_scenario(scenario), scenario.seed))
         return UavBlocks(plant=flight, autopilot=flight, flight=flight)
+    # The templated (scalar-convertible) reference systems cost 0.15 s to define: on use.
+    from drake_landing.vehicle.autopilot import Autopilot
+    from drake_landing.vehicle.plant import UavPlant
     inner_loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
     plant = builder.AddNamedSystem("uav_plant", UavPlant(inner_loop.model))
     autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))

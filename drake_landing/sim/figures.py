@@ -92,12 +92,15 @@ def relative_distances_figure(log: dict, scenario: Scenario):
         ax.set_ylabel(name, color="b")
         ax.grid(True, alpha=0.3)
         twin = ax.twinx()
+        twin.xaxis.set_visible(False)  # ax's x-axis, drawn once (its ticks cost the most)
         twin.plot(t, log[cmd], "r-", lw=1)
         twin.set_ylabel(cmd_name, color="r")
         twin.set_ylim(-105, 105)
     axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time (s)")
-    fig.tight_layout()
+    # tight_layout's margins for this figure, set directly: computing them drew every
+    # axis once more (a third of the run's figures' time).
+    fig.subplots_adjust(left=0.11, right=0.895, bottom=0.053, top=0.985, hspace=0.086)
     return fig
 
 

@@ -10,20 +10,13 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_landing.vehicle.dynamics import COMMAND_NAMES, STATE_SIZE, InnerLoop
-
-
-class CommandRangeError(RuntimeError):
-    """A command outside -100..100 % (or NaN) reached the autopilot."""
-
-
-def check_command(cmd_pct) -> None:
-    """Rejects commands outside [-100, 100] % or not finite: upstream must saturate."""
-    for name, value in zip(COMMAND_NAMES, cmd_pct):
-        v = value.value() if hasattr(value, "value") else float(value)
-        if not (-100.0 <= v <= 100.0):  # Also false for NaN.
-            raise CommandRangeError(
-                f"Autopilot: {name} command {v!r} % is outside [-100, 100]")
+# CommandRangeError and check_command lived here: still importable from this module.
+from drake_landing.vehicle.dynamics import (  # noqa: F401
+    STATE_SIZE,
+    CommandRangeError,
+    InnerLoop,
+    check_command,
+)
 
 
 @TemplateSystem.define("Autopilot_", T_list=[float, AutoDiffXd])

@@ -138,6 +138,19 @@ def state_derivatives(model: RigidBodyModel, x, thrusts, m=np,
 COMMAND_NAMES = ("roll", "pitch", "yaw", "throttle")
 
 
+class CommandRangeError(RuntimeError):
+    """A command outside -100..100 % (or NaN) reached the autopilot."""
+
+
+def check_command(cmd_pct) -> None:
+    """Rejects commands outside [-100, 100] % or not finite: upstream must saturate."""
+    for name, value in zip(COMMAND_NAMES, cmd_pct):
+        v = value.value() if hasattr(value, "value") else float(value)
+        if not (-100.0 <= v <= 100.0):  # Also false for NaN.
+            raise CommandRangeError(
+                f"Autopilot: {name} command {v!r} % is outside [-100, 100]")
+
+
 @dataclass(frozen=True)
 class InnerLoop:
     """Parrot-style inner loop: tilt, yaw-rate and vertical-speed setpoints from % commands,

@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.linalg
 
 FT_PER_M = 3.28084
 MIN_ALTITUDE_FT = 10.0  # the specification's floor of the low-altitude model
@@ -60,6 +59,7 @@ def sample_axis(length_m: float, airspeed_mps: float, sigma: float, second_order
                 step_s: float, n: int, rng: np.random.Generator) -> np.ndarray:
     """n samples, step_s apart, of one axis: stationary from the first (the filter's state
     drawn from its stationary covariance), standard deviation sigma."""
+    import scipy.linalg  # on first use: SciPy costs a run without turbulence 0.2 s to import
     A, B, C = shaping_filter(length_m, airspeed_mps, second_order)
     k = A.shape[0]
     # Van Loan: the exact discretization of dx = A x dt + B dW (unit white noise).
