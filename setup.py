@@ -2,6 +2,8 @@
 each pure-Python-mode source to an extension module beside it. Everything else is in
 pyproject.toml."""
 
+import os
+
 from Cython.Build import cythonize
 from setuptools import Extension, setup
 
@@ -19,4 +21,7 @@ KERNELS = [
 # optional: without a C compiler the install still succeeds and the sources run as Python.
 extensions = [Extension(path[:-3].replace("/", "."), [path], optional=True)
               for path in KERNELS]
-setup(ext_modules=cythonize(extensions, language_level=3, quiet=True))
+# Compiled in parallel, one a core (CI's install is most of its compile time).
+setup(ext_modules=cythonize(extensions, language_level=3, quiet=True,
+                            nthreads=os.cpu_count() or 1),
+      options={"build_ext": {"parallel": os.cpu_count() or 1}})

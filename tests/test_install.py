@@ -1,4 +1,5 @@
-"""A non-editable install finds models/ and scenarios/ as package data, away from the tree."""
+"""A non-editable install finds models/ and scenarios/ as package data, away from the tree,
+and its compiled kernels."""
 
 import shutil
 import site
@@ -6,6 +7,8 @@ import subprocess
 import sys
 import sysconfig
 from pathlib import Path
+
+import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -17,12 +20,15 @@ scenario = drake_landing.load_scenario(paths.scenario_path(paths.DEFAULT_SCENARI
 landing = drake_landing.build_landing_diagram(scenario)  # package://drake_landing_models/...
 context = landing.diagram.CreateDefaultContext()
 image = landing.diagram.GetOutputPort("color_image").Eval(context)
+from drake_landing.common import compiled
 print(json.dumps({"package": drake_landing.__file__, "models": str(paths.models_dir()),
                   "scenarios": sorted(p.name for p in paths.scenarios_dir().glob("*.yaml")),
-                  "width": image.width()}))
+                  "width": image.width(),
+                  "kernels": {k: compiled.load(k).__file__ for k in compiled.KERNELS}}))
 """
 
 
+@pytest.mark.slow
 def test_non_editable_install_in_a_temporary_venv(tmp_path):
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
@@ -34,10 +40,11 @@ def test_non_editable_install_in_a_temporary_venv(tmp_path):
     # drake_landing itself from the source tree as a regular (non-editable) wheel.
     ours = [sysconfig.get_paths()["purelib"], *site.getsitepackages()]
     (site_dir / "_outer_deps.pth").write_text("\n".join(dict.fromkeys(ours)) + "\n")
-    # From a copy: building a wheel in place leaves build/ in the checkout.
+    # From a copy: building a wheel in place leaves build/ in the checkout. Without the
+    # checkout's built kernels: the wheel compiles its own.
     source = tmp_path / "source"
     shutil.copytree(REPO, source, ignore=shutil.ignore_patterns(
-        ".git", "build", "runs", "*.egg-info", "__pycache__", ".*_cache"))
+        ".git", "build", "runs", "*.egg-info", "__pycache__", ".*_cache", "*.so", "*.c"))
     subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps", str(source)],
                    check=True, timeout=600)
     run_dir = tmp_path / "elsewhere"
@@ -52,3 +59,5 @@ def test_non_editable_install_in_a_temporary_venv(tmp_path):
     shipped = sorted(p.name for p in (REPO / "scenarios").glob("*.yaml"))
     assert "straight_0.5mps.yaml" in info["scenarios"] and info["scenarios"] == shipped
     assert info["width"] == 1280
+    for name, path in info["kernels"].items():
+        assert path.startswith(str(site_dir)) and path.endswith(".so"), (name, path)

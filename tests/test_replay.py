@@ -3,6 +3,7 @@ real browser (headless Chromium) finds the UAV and the cue at the start and at t
 
 import shutil
 import subprocess
+import time
 
 import cv2
 import numpy as np
@@ -21,14 +22,31 @@ needs_chromium = pytest.mark.skipif(
 
 
 def screenshot(html, at_ms: int, tmp_path) -> np.ndarray:
-    """The page after at_ms of (virtual) time, 1280 x 720, as BGR."""
-    png = tmp_path / f"shot_{at_ms}.png"
-    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                    "--no-first-run", "--disable-background-networking",
-                    "--disable-component-update", "--disable-sync",
-                    f"--user-data-dir={tmp_path / f'profile_{at_ms}'}", "--window-size=1280,720",
-                    f"--virtual-time-budget={at_ms}", f"--screenshot={png}", html.as_uri()],
-                   check=True, capture_output=True, timeout=180)
+    """The page after at_ms of (virtual) time, 1280 x 720, as BGR. Chromium is stopped once
+    it reports the file written: it then often lingers 15-30 s before exiting on its own."""
+    png = tmp_path / f"shot_{html.stem}_{at_ms}.png"
+    log_path = tmp_path / f"chromium_{html.stem}_{at_ms}.log"
+    with log_path.open("w") as log:
+        proc = subprocess.Popen(
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+             "--no-first-run", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={tmp_path / f'profile_{html.stem}_{at_ms}'}",
+             "--window-size=1280,720", f"--virtual-time-budget={at_ms}",
+             f"--screenshot={png}", html.as_uri()],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log)
+        deadline = time.monotonic() + 180
+        while proc.poll() is None and time.monotonic() < deadline:
+            if "bytes written to file" in log_path.read_text(errors="replace"):
+                break
+            time.sleep(0.1)
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    assert png.is_file(), log_path.read_text(errors="replace")[-2000:]
     return cv2.imread(str(png))
 
 
@@ -56,6 +74,15 @@ def find_cue(image: np.ndarray):
     return corners.reshape(-1, 2).mean(axis=0) if ok else None
 
 
+def seeked_to_the_end(text: str) -> str:
+    """The page with the animation sought to its end (and paused) once loaded: its last
+    frame at once, where playing to it in a software renderer took minutes of virtual
+    time. The chase moves the view by the landing's displacement since the frame before,
+    so it ends where playing it through would."""
+    end = text.rindex("</body>")
+    return text[:end] + _SEEK_TO_END + text[end:]
+
+
 @needs_chromium
 @pytest.mark.parametrize("name", ["straight_0.5mps", "straight_8.5mps"])
 def test_the_replay_opens_on_the_landing_and_follows_it(name, tmp_path):
@@ -63,23 +90,22 @@ def test_the_replay_opens_on_the_landing_and_follows_it(name, tmp_path):
     result = run_landing(scenario, tmp_path / "run", html=True, figures=False, quiet=True)
     assert result["landed"]
     html = tmp_path / "run" / "replay.html"
-    end_ms = int(1000 * result["sim_time_s"]) + 5000  # the animation then holds its end
-    for at_ms in (500, end_ms):
-        image = screenshot(html, at_ms, tmp_path)
+    at_end = tmp_path / "at_end.html"
+    at_end.write_text(seeked_to_the_end(html.read_text()))
+    for page, at_ms in ((html, 500), (at_end, 1000)):
+        image = screenshot(page, at_ms, tmp_path)
         uav, cue = find_uav(image), find_cue(image)
-        assert uav is not None and cue is not None, (name, at_ms, uav, cue)
-        if at_ms == end_ms:  # landed: the UAV on the pad, just before the cue
+        assert uav is not None and cue is not None, (name, page.name, uav, cue)
+        if page == at_end:  # landed: the UAV on the pad, just before the cue
             assert np.hypot(uav[0] - cue[0], uav[1] - cue[1]) < 200, (uav, cue)
     if name == "straight_8.5mps":
         # Without the chase, a fast landing leaves the first frame's view: the check above
-        # is not true of any page. (That page seeks to the recording's end on load: playing
-        # it there in a software renderer took minutes, past the screenshot's timeout.)
+        # is not true of any page.
         text = html.read_text()
         start = text.index("<script type=\"text/javascript\">\n// drake_landing")
         text = text[:start] + text[text.index("</script>", start) + 9:]
-        end = text.rindex("</body>")
         still = tmp_path / "still.html"
-        still.write_text(text[:end] + _SEEK_TO_END + text[end:])
+        still.write_text(seeked_to_the_end(text))
         image = screenshot(still, 1000, tmp_path)
         assert find_uav(image) is None and find_cue(image) is None
 

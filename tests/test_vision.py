@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
-from drake_landing.cues import corner_detection
+from drake_landing.cues import board_presence, corner_detection
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
 from drake_landing.perception import camera_model, pose_filter
@@ -151,7 +151,7 @@ def test_the_presence_test_finds_the_board_where_the_whole_frame_search_does():
         np.testing.assert_allclose(found.corners, searched.corners, atol=0.02)
     far = synthetic_board_image(20.0, 0.2, 0.0, 0.0)
     half_scale = corner_detection.DetectorParams(full_search=False)
-    assert corner_detection.board_candidates(far, half_scale) == []
+    assert board_presence.board_candidates(far, full_scale=False) == []
     assert corner_detection.detect_corners(synthetic_board_image(4.0, 0.2, 0.0, 0.0),
                                            params=half_scale).method == "presence"
 
@@ -166,7 +166,7 @@ def test_the_presence_test_sees_no_board_in_a_frame_without_one():
     shapes[100:300, 900:1280] = 20
     shapes[400:500, 100:400] = 240
     for frame in (blank, noise, shapes):
-        assert corner_detection.board_candidates(frame) == []
+        assert board_presence.board_candidates(frame) == []
         assert corner_detection.detect_corners(frame) is None
 
 
@@ -176,8 +176,8 @@ def test_the_compiled_corner_response_is_the_numpy_one():
                                                                                0.2, 0.0),
               (rng.random((240, 320)) * 255).astype(np.uint8)]
     for frame in frames:
-        fast, fast_r = corner_detection.saddle_corners(frame, 30.0)
-        numpy, numpy_r = corner_detection.saddle_corners_numpy(frame, 30.0)
+        fast, fast_r = board_presence.saddle_corners(frame, 30.0)
+        numpy, numpy_r = board_presence.saddle_corners_numpy(frame, 30.0)
         order_f, order_n = np.lexsort(fast.T), np.lexsort(numpy.T)
         np.testing.assert_array_equal(fast[order_f], numpy[order_n])
         np.testing.assert_allclose(fast_r[order_f], numpy_r[order_n], rtol=1e-6)

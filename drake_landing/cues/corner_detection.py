@@ -22,11 +22,13 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from drake_landing.common import compiled
+from drake_landing.cues import board_presence
 
-_saddle_kernel = compiled.load("drake_landing.cues.saddle_kernel")
 PATTERN = (3, 3)
 N_CORNERS = 9
+# The presence test's crops fall back to findChessboardCornersSB, and retry at a larger
+# scale, below this square (px): a far board's, at a few px a square.
+SB_MAX_SQUARE_PX = 10.0
 _SUBPIX_CRITERIA = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 40, 1e-3)
 _CB_FLAGS = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
 
@@ -156,7 +158,7 @@ class DetectorParams:
     # False: no full-scale whole-frame search after a failed coarse one, and the presence
     # test from half scale (a lost cue's tracker looks at full scale every few frames).
     full_search: bool = True
-    # Without a crop, a board-presence test (board_candidates: the image's checkerboard
+    # Without a crop, a board-presence test (board_presence: the image's checkerboard
     # corners, grouped) instead of searching the whole frame: only around a group of
     # corners is the board searched for. False: the coarse and full whole-frame searches.
     presence_test: bool = True
@@ -196,117 +198,6 @@ def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
     return pts, how
 
 
-# The board-presence test's corner: of the four SADDLE_HALF_PX-square quadrants around a
-# point, the opposite ones agree and the pairs differ (black meets white across it); an
-# edge, an L-shaped corner or a T-junction of a square with the margin gives nothing.
-SADDLE_HALF_PX = 2
-PRESENCE_MIN_SIDE_PX = 48  # the pyramid's smallest level
-PRESENCE_MAX_PEAKS = 400  # the strongest corners a level keeps (a textured frame's noise)
-
-
-def saddle_corners(grey: np.ndarray, min_contrast: float) -> tuple[np.ndarray, np.ndarray]:
-    """(points (M, 2) px, responses (M,)): the local maxima of the checkerboard-corner
-    response (about the black-white contrast across the corner, grey levels) above
-    min_contrast, at one scale; the compiled kernel's for a uint8 frame
-    (:func:`saddle_corners_numpy` is its reference)."""
-    if grey.dtype != np.uint8:
-        return saddle_corners_numpy(grey, min_contrast)
-    xs, ys, strength = _saddle_kernel.saddle_peaks(np.ascontiguousarray(grey),
-                                                   float(min_contrast), 65536)
-    if len(xs) > PRESENCE_MAX_PEAKS:
-        keep = np.argsort(strength, kind="stable")[-PRESENCE_MAX_PEAKS:]
-        xs, ys, strength = xs[keep], ys[keep], strength[keep]
-    s = SADDLE_HALF_PX
-    return np.c_[xs + s - 0.5, ys + s - 0.5], strength
-
-
-def saddle_corners_numpy(grey: np.ndarray, min_contrast: float
-                         ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`saddle_corners` in numpy (any dtype): the compiled kernel's reference."""
-    s = SADDLE_HALF_PX
-    g = grey.astype(np.float32)
-    m = cv2.boxFilter(g, -1, (s, s), anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)
-    h, w = g.shape
-    # Blocks wholly inside the frame (the last row and column of m reach past it).
-    tl, tr = m[:h - s - 1, :w - s - 1], m[:h - s - 1, s:w - 1]
-    bl, br = m[s:h - 1, :w - s - 1], m[s:h - 1, s:w - 1]
-    response = 0.5 * (np.abs((tl + br) - (tr + bl)) - np.abs(tl - br) - np.abs(tr - bl))
-    peaks = (response > min_contrast) & (response >= cv2.dilate(response, np.ones((5, 5))))
-    ys, xs = np.nonzero(peaks)
-    strength = response[ys, xs]
-    if len(xs) > PRESENCE_MAX_PEAKS:
-        keep = np.argsort(strength, kind="stable")[-PRESENCE_MAX_PEAKS:]
-        xs, ys, strength = xs[keep], ys[keep], strength[keep]
-    # The point between the four quadrants (pixel centres at integers).
-    return np.c_[xs + s - 0.5, ys + s - 0.5], strength
-
-
-def _distinct(points: np.ndarray, strength: np.ndarray, radius: float) -> np.ndarray:
-    """The points, strongest first, without those within radius of a stronger one (the
-    response's equal neighbours of one corner)."""
-    kept: list[np.ndarray] = []
-    for i in np.argsort(-strength, kind="stable"):
-        if all(abs(points[i, 0] - k[0]) > radius or abs(points[i, 1] - k[1]) > radius
-               for k in kept):
-            kept.append(points[i])
-    return np.array(kept).reshape(-1, 2)
-
-
-def _groups(points: np.ndarray, min_size: int) -> list[np.ndarray]:
-    """Groups of points (single linkage at 1.8 times each point's nearest-neighbour
-    distance: a grid's rows, columns and diagonals join, a stray corner stays alone), the
-    largest first, of at least min_size points."""
-    n = len(points)
-    if n < min_size:
-        return []
-    d = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
-    np.fill_diagonal(d, np.inf)
-    nearest = d.min(axis=1)
-    linked = d < 1.8 * np.maximum(nearest[:, None], nearest[None, :])
-    label = np.arange(n)
-    for _ in range(n):  # label propagation to the smallest index in each component
-        new = np.minimum(label, np.where(linked, label[None, :], n).min(axis=1))
-        if np.array_equal(new, label):
-            break
-        label = new
-    groups = [points[label == k] for k in np.unique(label)]
-    return sorted((g for g in groups if len(g) >= min_size), key=len, reverse=True)
-
-
-def board_candidates(grey: np.ndarray, params: DetectorParams = DetectorParams(),
-                     pattern: tuple[int, int] = PATTERN, max_boxes: int = 3
-                     ) -> list[tuple[float, float, float, float]]:
-    """The board-presence test: boxes (u_min, v_min, u_max, v_max, px) around groups of
-    checkerboard corners (:func:`saddle_corners` at each level of an area pyramid, for
-    boards of a few to hundreds of px a square) at least 60 % as many as the pattern's
-    inner corners. A few ms on a 720p frame where the whole-frame search fails in seconds
-    on the realistic camera's noise: the board is then searched for in a crop around each
-    box only. Empty: no board."""
-    need = max(4, math.ceil(0.6 * pattern[0] * pattern[1]))
-    boxes: list[tuple[float, float, float, float]] = []
-    image, scale = grey, 1
-    if not params.full_search:
-        # A lost cue's frames but every full_search_every-th: from half scale (boards of
-        # 6 px a square and more; the full scale's far ones on the next full frame).
-        image, scale = cv2.resize(grey, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA), 2
-    while min(image.shape[:2]) >= PRESENCE_MIN_SIDE_PX and len(boxes) < max_boxes:
-        points, strength = saddle_corners(image, params.presence_min_contrast)
-        for group in _groups(_distinct(points, strength, 2.0), need):
-            full = (group + 0.5) * scale - 0.5  # in the frame's pixels
-            box = (*full.min(axis=0), *full.max(axis=0))
-            if not any(_overlap(box, other) for other in boxes):
-                boxes.append(tuple(float(v) for v in box))
-        if boxes:
-            break  # the finest level that shows the board
-        image = cv2.resize(image, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
-        scale *= 2
-    return boxes[:max_boxes]
-
-
-def _overlap(a, b) -> bool:
-    return a[0] <= b[2] and b[0] <= a[2] and a[1] <= b[3] and b[1] <= a[3]
-
-
 def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float] | None = None,
                    params: DetectorParams = DetectorParams(),
                    pattern: tuple[int, int] = PATTERN,
@@ -314,7 +205,8 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
     """Finds and orders the inner corners (pattern = (cols, rows) of them: the cue's 3 x 3
     by default). prior_box = (u_min, v_min, u_max, v_max) of the previous detection's
     corners: search a crop around it first. Then the whole frame: crops around the
-    board-presence test's corners (:func:`board_candidates`; method "presence"), or with
+    board-presence test's corners (:func:`.board_presence.board_candidates`; method
+    "presence"), or with
     ``params.presence_test`` off a coarse then a full-scale search of the frame. reasons:
     if given, each failed search's reason is appended ("not_found", or a
     :func:`grid_problem` / :func:`board_problem`)."""
@@ -338,13 +230,16 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
     return None
 
 
-def _crop_attempts(name: str, box, shape, params: DetectorParams, pattern, use_sb: bool):
-    """A crop around a corner box, rescaled so that a square spans about
-    target_square_px, and one retry at a larger scale."""
+def _crop_attempts(name: str, box, shape, params: DetectorParams, pattern, use_sb: bool,
+                   retry: bool = True):
+    """A crop around a corner box (u_min, v_min, u_max, v_max[, square px]), rescaled so
+    that a square spans about target_square_px, and (retry) one retry at a larger scale."""
     h, w = shape
-    u0, v0, u1, v1 = box
-    # The inner corners span (cols - 1) x (rows - 1) squares.
-    square = max((u1 - u0) / (pattern[0] - 1), (v1 - v0) / (pattern[1] - 1))
+    u0, v0, u1, v1 = box[:4]
+    # The inner corners span (cols - 1) x (rows - 1) squares (a level camera's grid);
+    # measured, where the presence test's corners give it (any roll).
+    square = box[4] if len(box) > 4 else max((u1 - u0) / (pattern[0] - 1),
+                                             (v1 - v0) / (pattern[1] - 1))
     margin = params.crop_margin_squares * square + 4
     x0, y0 = int(max(0, math.floor(u0 - margin))), int(max(0, math.floor(v0 - margin)))
     x1, y1 = int(min(w, math.ceil(u1 + margin))), int(min(h, math.ceil(v1 + margin)))
@@ -354,9 +249,9 @@ def _crop_attempts(name: str, box, shape, params: DetectorParams, pattern, use_s
     yield name, (x0, y0, x1, y1), scale, use_sb
     # The detectors fail on some frames at one scale and not at another (aliasing at a
     # few px per square): one retry at a larger scale.
-    retry = min(scale * 1.5, params.max_upscale * 1.5)
-    if retry > scale * 1.2:
-        yield name, (x0, y0, x1, y1), retry, False
+    larger = min(scale * 1.5, params.max_upscale * 1.5)
+    if retry and larger > scale * 1.2:
+        yield name, (x0, y0, x1, y1), larger, False
 
 
 def _attempts(grey, prior_box, params: DetectorParams, pattern, reasons):
@@ -368,12 +263,16 @@ def _attempts(grey, prior_box, params: DetectorParams, pattern, reasons):
         yield from _crop_attempts("crop", prior_box, (h, w), params, pattern,
                                   params.use_sb_fallback)
     if params.presence_test:
-        boxes = board_candidates(grey, params, pattern)
+        boxes = board_presence.board_candidates(grey, pattern, params.presence_min_contrast,
+                                                full_scale=params.full_search)
         if not boxes:
             _note(reasons, "not_found")
         for box in boxes:
+            # The SB detector and the retry only for a far board (their slow searches of a
+            # near one's crop find what the plain one does).
+            far = box[4] < SB_MAX_SQUARE_PX
             yield from _crop_attempts("presence", box, (h, w), params, pattern,
-                                      params.use_sb_fallback)
+                                      params.use_sb_fallback and far, retry=far)
         return
     full_scale = min(1.0, math.sqrt(params.max_search_pixels / (w * h)))
     coarse = full_scale * params.coarse_scale
