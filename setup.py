@@ -16,6 +16,7 @@ KERNELS = [
     "drake_landing/estimation/relative_state_kernel.py",
     "drake_landing/common/rng_kernel.py",
     "drake_landing/cues/saddle_kernel.py",
+    "drake_landing/perception/keypoint_kernel.py",
 ]
 
 # optional: without a C compiler the install still succeeds and the sources run as Python.

@@ -27,6 +27,7 @@ KERNELS = (
     "drake_landing.estimation.relative_state_kernel",
     "drake_landing.common.rng_kernel",
     "drake_landing.cues.saddle_kernel",
+    "drake_landing.perception.keypoint_kernel",
 )
 
 

@@ -14,6 +14,7 @@ meant to be.
 # No "from __future__ import annotations": the schema walk reads the field types.
 import dataclasses
 import difflib
+import functools
 import math
 import types
 import typing
@@ -61,7 +62,19 @@ def require_in(value, low, high, name: str, unit: str = "") -> None:
 
 
 def schema_fields(schema) -> dict[str, typing.Any]:
-    """Field name -> type of a dataclass or a pydrake struct."""
+    """Field name -> type of a dataclass or a pydrake struct (a read-only view: the types
+    are resolved once a class, a reset of the learning environment walks them all)."""
+    if isinstance(schema, type):
+        return _schema_fields_of(schema)
+    return _schema_fields(schema)
+
+
+@functools.cache
+def _schema_fields_of(schema: type) -> types.MappingProxyType:
+    return types.MappingProxyType(_schema_fields(schema))
+
+
+def _schema_fields(schema) -> dict[str, typing.Any]:
     if dataclasses.is_dataclass(schema):
         hints = typing.get_type_hints(schema)
         return {f.name: hints[f.name] for f in dataclasses.fields(schema)}

@@ -50,8 +50,8 @@ class CheckerboardCue(Cue):
         rule)."""
         out = np.array(points, float)
         outer = out[self._n_inner:]
-        if outer.size == 0:
-            return out
+        if outer.size == 0 or np.isfinite(out).all():
+            return out  # none outer, or every point in view
         if not np.all(np.isfinite(out[:self._n_inner])):
             outer[:] = np.nan
             return out

@@ -434,19 +434,14 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
     """The filter at tick ``tick``: fuses ``frame`` ([fwd, side, vert, yaw], captured at
     ``capture_tick`` < = tick, or None) at its row, re-propagates to now and fuses this
     tick's odometry. A frame older than the history, or with no odometry row at its
-    capture, is refused."""
-    state = np.asarray(state, float).copy()
-    rows = _rows(params, state)
-    meta = state[params.history * ROW_SIZE:]
+    capture, is refused. (A tick already in returns the state given, not a copy.)"""
+    state = np.asarray(state, float)
     H = params.history
-    odometry = np.asarray(odometry, float)
-    odo_row = np.array([odometry[3], odometry[4], odometry[2]])
+    meta = state[H * ROW_SIZE:]
     newest = int(meta[_NEWEST])
-    fused = refused = was_mirrored = False
-    nis = math.nan
-    if newest == tick and rows[tick % H, _TICK] == tick:
+    if newest == tick and state[(tick % H) * ROW_SIZE + _TICK] == tick:
         # This tick is already in (an output read again after the tick's own update): as is.
-        row = rows[tick % H]
+        row = state[(tick % H) * ROW_SIZE:(tick % H + 1) * ROW_SIZE]
         since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 \
             else math.inf
         return StepResult(state=state, x=row[_X].copy(), P=row[_P].reshape(N, N).copy(),
@@ -454,6 +449,13 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
                           refused=False, nis=math.nan, fused_count=int(meta[_FUSED]),
                           since_fused_s=since, repeated=True,
                           confirmed=meta[_TENTATIVE] < 0.5)
+    state = state.copy()
+    rows = _rows(params, state)
+    meta = state[H * ROW_SIZE:]
+    odometry = np.asarray(odometry, float)
+    odo_row = np.array([odometry[3], odometry[4], odometry[2]])
+    fused = refused = was_mirrored = False
+    nis = math.nan
     if newest < 0 or rows[newest % H, _TICK] != newest or tick - newest != 1:
         # The first tick (or a gap in the ticks): start the UAV's part from the odometry.
         x = np.zeros(N)

@@ -9,6 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.common import compiled
 from drake_landing.common.rng import StreamRng
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues import model as cue_model
@@ -22,6 +23,7 @@ from drake_landing.world.platform_trajectory import R_p_WQ_from_state
 
 X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
 _R_GC = R_GC.matrix()
+_kernel = compiled.load("drake_landing.perception.keypoint_kernel")
 
 
 def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
@@ -109,7 +111,12 @@ class KeypointCamera(SeededSystem, LeafSystem):
         self._occlusion_half_width = 0.5 * occlusion_fraction * plugin.pattern_width_m
         self._K = np.asarray(K, float)
         self._camera = camera
-        self._corners_Q = plugin.points_Q
+        self._corners_Q = np.ascontiguousarray(plugin.points_Q, float)
+        self._f = np.array([self._K[0, 0], self._K[1, 1], self._K[0, 2], self._K[1, 2]])
+        self._cos_view = math.cos(math.radians(camera.keypoint_max_view_angle_deg))
+        # The compiled projection: a pinhole lens, no occluding bar (else project_keypoints_at).
+        self._compiled = self._occlusion_half_width <= 0 and (
+            self._distortion is None or not np.any(self._distortion))
         self._plugin = plugin
         self._cue = cue
         self._period = period_s
@@ -134,11 +141,22 @@ class KeypointCamera(SeededSystem, LeafSystem):
         frame = int(round(context.get_time() / self._period))
         rng = self._rng.seeded([self.seed(context), frame])
         X_WG = self._X_WG.Eval(context)
-        R_WQ, p_WQ = R_p_WQ_from_state(self._platform.Eval(context), self._cue)
+        platform = self._platform.Eval(context)
         cam = self._camera
-        points = project_keypoints_at(
-            self._K, X_WG.rotation().matrix() @ _R_GC, X_WG.translation(), R_WQ, p_WQ,
-            self._corners_Q, cam.width, cam.height, cam.keypoint_max_range_m,
-            cam.keypoint_noise_px, rng, self._occlusion_half_width, self._distortion,
-            cam.keypoint_max_view_angle_deg)
+        R_WC = X_WG.rotation().matrix() @ _R_GC
+        if self._compiled:
+            points = np.empty((len(self._corners_Q), 2))
+            noise = rng.normal(0.0, cam.keypoint_noise_px, points.shape) \
+                if cam.keypoint_noise_px > 0 else np.zeros(points.shape)
+            _kernel.project(self._f, R_WC, np.ascontiguousarray(X_WG.translation()),
+                            np.ascontiguousarray(platform, float), self._cue.forward_offset_m,
+                            self._cue.height_m, self._cue.stabilized, self._corners_Q,
+                            cam.width, cam.height, cam.keypoint_max_range_m, self._cos_view,
+                            noise, points)
+        else:
+            R_WQ, p_WQ = R_p_WQ_from_state(platform, self._cue)
+            points = project_keypoints_at(
+                self._K, R_WC, X_WG.translation(), R_WQ, p_WQ, self._corners_Q, cam.width,
+                cam.height, cam.keypoint_max_range_m, cam.keypoint_noise_px, rng,
+                self._occlusion_half_width, self._distortion, cam.keypoint_max_view_angle_deg)
         output.set_value(self._plugin.visible_points(points))

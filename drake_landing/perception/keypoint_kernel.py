@@ -1,0 +1,123 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
+# cython: initializedcheck=False
+"""The synthetic keypoint camera's projection in one compiled call: the cue's points seen
+through the gimballed pinhole camera, with the frame's pixel noise, the ones outside the
+image and the whole cue beyond its range or viewing angle dropped
+(:func:`drake_landing.perception.keypoint_camera.project_keypoints_at`, its reference, for
+a lens without distortion and no occluding bar).
+
+A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`).
+"""
+
+import cython
+from cython.cimports.libc import math
+
+NAN = cython.declare(cython.double, float("nan"))
+
+
+def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.double][:, ::1],
+            p_WC: cython.const[cython.double][::1],
+            platform: cython.const[cython.double][::1], cue_ahead_m: cython.double,
+            cue_up_m: cython.double, stabilized: cython.bint,
+            corners_Q: cython.const[cython.double][:, ::1], width: cython.double,
+            height: cython.double, max_range_m: cython.double, cos_max_view: cython.double,
+            noise: cython.const[cython.double][:, ::1], out: cython.double[:, ::1]
+            ) -> cython.bint:
+    """The points' pixels (N, 2) into out (NaN rows for unseen ones): f = [fx, fy, cx, cy];
+    the cue frame Q from the platform state (world: its pose on the deck, cue_ahead_m ahead
+    of and cue_up_m above the pad centre; stabilized: level, the platform's yaw only);
+    noise (N, 2) px added to every projection. False when the whole cue is unseen (behind
+    the camera or the board, beyond max_range_m, more than the viewing angle off its
+    normal)."""
+    n: cython.Py_ssize_t = corners_Q.shape[0]
+    i: cython.Py_ssize_t
+    j: cython.Py_ssize_t
+    k: cython.Py_ssize_t
+    for i in range(n):
+        out[i, 0] = NAN
+        out[i, 1] = NAN
+    # R_WP = Rz(yaw) Ry(pitch) Rx(roll) of the platform state [.., yaw 3, .., roll 8,
+    # pitch 9], and R_WQ = R_WP' R_PQ with R_PQ the RDF-in-FLU axes (x_Q = -y_P, y_Q = -z_P,
+    # z_Q = x_P).
+    roll: cython.double = platform[8]
+    pitch: cython.double = platform[9]
+    yaw: cython.double = platform[3]
+    cr: cython.double = math.cos(roll)
+    sr: cython.double = math.sin(roll)
+    cp: cython.double = math.cos(pitch)
+    sp: cython.double = math.sin(pitch)
+    cy: cython.double = math.cos(yaw)
+    sy: cython.double = math.sin(yaw)
+    R = cython.declare(cython.double[9])
+    R[0] = cy * cp
+    R[1] = cy * sp * sr - sy * cr
+    R[2] = cy * sp * cr + sy * sr
+    R[3] = sy * cp
+    R[4] = sy * sp * sr + cy * cr
+    R[5] = sy * sp * cr - cy * sr
+    R[6] = -sp
+    R[7] = cp * sr
+    R[8] = cp * cr
+    p_WQ = cython.declare(cython.double[3])
+    for j in range(3):
+        p_WQ[j] = platform[j] + (R[3 * j] * cue_ahead_m + R[3 * j + 2] * cue_up_m)
+    if stabilized:
+        R[0] = cy
+        R[1] = -sy
+        R[2] = 0.0
+        R[3] = sy
+        R[4] = cy
+        R[5] = 0.0
+        R[6] = 0.0
+        R[7] = 0.0
+        R[8] = 1.0
+    # R_WQ columns: x_Q = -y_P, y_Q = -z_P, z_Q = x_P.
+    RQ = cython.declare(cython.double[9])
+    for j in range(3):
+        RQ[3 * j] = -R[3 * j + 1]
+        RQ[3 * j + 1] = -R[3 * j + 2]
+        RQ[3 * j + 2] = R[3 * j]
+    d = cython.declare(cython.double[3])
+    for j in range(3):
+        d[j] = p_WQ[j] - p_WC[j]
+    # The camera in the cue frame: p_QC = -R_WQ^T d.
+    p_QC = cython.declare(cython.double[3])
+    for j in range(3):
+        p_QC[j] = -(RQ[j] * d[0] + RQ[3 + j] * d[1] + RQ[6 + j] * d[2])
+    distance: cython.double = math.sqrt(p_QC[0] * p_QC[0] + p_QC[1] * p_QC[1]
+                                        + p_QC[2] * p_QC[2])
+    if p_QC[2] >= 0 or distance > max_range_m:
+        return False
+    if -p_QC[2] < distance * cos_max_view:
+        return False
+    # R_CQ = R_WC^T R_WQ, t = R_WC^T d.
+    RCQ = cython.declare(cython.double[9])
+    t = cython.declare(cython.double[3])
+    for j in range(3):
+        t[j] = R_WC[0, j] * d[0] + R_WC[1, j] * d[1] + R_WC[2, j] * d[2]
+        for k in range(3):
+            RCQ[3 * j + k] = (R_WC[0, j] * RQ[k] + R_WC[1, j] * RQ[3 + k]
+                              + R_WC[2, j] * RQ[6 + k])
+    x: cython.double
+    y: cython.double
+    z: cython.double
+    u: cython.double
+    v: cython.double
+    qx: cython.double
+    qy: cython.double
+    qz: cython.double
+    for i in range(n):
+        qx = corners_Q[i, 0]
+        qy = corners_Q[i, 1]
+        qz = corners_Q[i, 2]
+        x = (RCQ[0] * qx + RCQ[1] * qy + RCQ[2] * qz) + t[0]
+        y = (RCQ[3] * qx + RCQ[4] * qy + RCQ[5] * qz) + t[1]
+        z = (RCQ[6] * qx + RCQ[7] * qy + RCQ[8] * qz) + t[2]
+        if not z > 1e-3:
+            continue
+        u = (x / z) * f[0] + f[2] + noise[i, 0]
+        v = (y / z) * f[1] + f[3] + noise[i, 1]
+        if u >= 0 and u <= width - 1 and v >= 0 and v <= height - 1:
+            out[i, 0] = u
+            out[i, 1] = v
+    return True
