@@ -1,7 +1,7 @@
 """The Gymnasium environment's throughput and memory, against the plain simulator.
 
     python benchmarks/bench_gym.py [--episodes 500] [--baseline-runs 20] [--rendered-steps 100]
-                                   [--json FILE]
+                                   [--vector-steps 400] [--json FILE]
 
 Keypoint camera, the shipped straight_0.5mps scenario (the paper's Case 1) with the
 Monte-Carlo draws of ``reset(seed=0)`` and the sweep's next runs: ``--episodes`` episodes
@@ -12,7 +12,12 @@ in the same process (a diagram built per run: the baseline), their ratio, a rand
 policy's steps per second, and the resident set size after each fiftieth episode with the
 growth per episode fitted over the second half.
 The rendered camera (640x360, the realistic look; ``obs: estimate`` and ``obs: image``) is
-timed over ``--rendered-steps`` steps. ``--json FILE`` writes the figures.
+timed over ``--rendered-steps`` steps. The vector environments (keypoints, the PID as a
+policy, ``--vector-steps`` steps each after 20 to warm up): ``make_vec`` with one
+environment in one worker process (the baseline: the same exchange per step), then 2, 4 and
+8 environments on 2 workers, and Gymnasium's ``AsyncVectorEnv`` with one process an
+environment; each as environment steps per second and its ratio to the baseline.
+``--json FILE`` writes the figures.
 """
 
 from __future__ import annotations
@@ -99,11 +104,42 @@ def rendered_steps(obs: str, steps: int) -> float:
     return n / (time.perf_counter() - start)
 
 
+def vector_steps_per_s(envs, steps: int) -> float:
+    """Environment steps a second of a vector environment flown by the PID."""
+    _, info = envs.reset(seed=0)
+    action = np.asarray(info["expert_command"])
+    for k in range(20 + steps):
+        if k == 20:
+            start = time.perf_counter()
+        _, _, _, _, info = envs.step(action)
+        action = np.asarray(info["expert_command"])
+    rate = envs.num_envs * steps / (time.perf_counter() - start)
+    envs.close()
+    return rate
+
+
+def vector_scaling(steps: int) -> dict:
+    import gymnasium
+
+    from drake_landing.gym import make_vec
+    kwargs = {"scenario": SCENARIO, "overrides": KEYPOINTS}
+    one = vector_steps_per_s(make_vec(1, workers=1, **kwargs), steps)
+    out = {"one_env_one_worker_steps_per_s": one}
+    for n in (2, 4, 8):
+        rate = vector_steps_per_s(make_vec(n, workers=2, **kwargs), steps)
+        out[f"make_vec_{n}_envs_2_workers"] = {"steps_per_s": rate, "x_one": rate / one}
+    rate = vector_steps_per_s(gymnasium.vector.AsyncVectorEnv(
+        [lambda: LandingEnv(**kwargs)] * 2), steps)
+    out["async_vector_env_2"] = {"steps_per_s": rate, "x_one": rate / one}
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=500)
     parser.add_argument("--baseline-runs", type=int, default=20)
     parser.add_argument("--rendered-steps", type=int, default=100)
+    parser.add_argument("--vector-steps", type=int, default=400)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     env = LandingEnv(SCENARIO, KEYPOINTS)
@@ -132,6 +168,12 @@ def main(argv=None) -> int:
     for key in ("rendered_360p_estimate_steps_per_s", "rendered_360p_image_steps_per_s"):
         if key in out:
             print(f"{key}: {out[key]:.1f}")
+    if args.vector_steps:
+        out["vector"] = vector_scaling(args.vector_steps)
+        v = out["vector"]
+        print(f"vector: one env in one worker {v['one_env_one_worker_steps_per_s']:.0f} steps/s; "
+              + "; ".join(f"{k} {r['steps_per_s']:.0f} ({r['x_one']:.2f}x)"
+                          for k, r in v.items() if isinstance(r, dict)))
     if args.json:
         args.json.write_text(json.dumps(out, indent=2) + "\n")
     return 0

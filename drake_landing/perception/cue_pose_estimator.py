@@ -74,7 +74,7 @@ class EstimatorSetup:
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
                 use_sb_fallback=e.long_range_fallback, level_camera=e.level_camera,
-                coarse_scale=e.coarse_search_scale),
+                coarse_scale=e.coarse_search_scale, presence_test=e.presence_test),
             pose=pnp.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px,
                                    corner_noise_px=e.corner_noise_px,
                                    level_camera=e.level_camera),

@@ -178,6 +178,10 @@ class EstimatorConfig:
     # search on each): a far board is found within that many frames, a near one at once.
     # 1: both on every frame.
     full_search_every: int = 5
+    # A frame searched whole is first tested for the board's presence (its checkerboard
+    # corners, grouped: cues.board_presence), and searched only around a group of them;
+    # false: the whole-frame searches above on every lost frame.
+    presence_test: bool = True
     # The camera is on the gimbal, level: the 4-DoF solve (yaw and position, the paper's
     # modified rotation). false: the full 6-DoF PnP solution (roll and pitch estimated and
     # reported; for footage from a camera that is not level).
