@@ -12,6 +12,12 @@ lens's distortion removed from the points; and the offline estimator
 CuePoseEstimator's update, tracking) over a rendered straight approach, 12 m to 2 m. Prints
 median, 95th percentile and maximum ms per frame, and each median as a ratio of the
 baseline's.
+
+Then the numeric cores, compiled against their NumPy references in the same process
+(microseconds a call, median): the level-camera pose solve on the frames' tracked corners
+(with the yaw prior; the largest difference between the two poses, mm and mrad), the
+moving-window filter's step, and the relative-state filter's predict (``propagate``) and
+update (``kalman_update``).
 """
 
 from __future__ import annotations
@@ -27,8 +33,14 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from drake_landing.common import paths
+from drake_landing.estimation import relative_state as rs
+from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
+from drake_landing.perception import pose as pnp
+from drake_landing.perception import pose_filter
 from drake_landing.perception.cue_pose_estimator import measure_frame
 from drake_landing.perception.footage import OfflineEstimator
+from drake_landing.scenario.loading import load_scenario
 from drake_landing.studies.vision import CueRenderer, sample_poses
 
 
@@ -60,6 +72,70 @@ def summary(ms):
     ms = np.asarray(ms)
     return {"median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)),
             "max_ms": float(ms.max()), "n": int(len(ms))}
+
+
+def per_call_us(fn, calls: int = 200) -> float:
+    """Median microseconds a call over a few batches of calls."""
+    batches = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        batches.append((time.perf_counter() - t0) / calls * 1e6)
+    return float(np.median(batches))
+
+
+def numeric_cores(setup, frames) -> dict:
+    """The compiled kernels against their NumPy references, on this run's frames."""
+    views = []  # the cue's points as the estimator solves on them (all 25 where seen)
+    for grey, prior in frames:
+        detection = setup.cue.detect(grey, prior, setup.detector)
+        if detection is not None and np.isfinite(detection.corners).all():
+            views.append(detection.corners)
+    p_Q = setup.corners_Q
+    out, worst_mm, worst_mrad = {}, 0.0, 0.0
+    fast_us, numpy_us = [], []
+    prior = (0.05, math.radians(3.0))  # a tracker's yaw prior
+    for uv in views:
+        fast = pnp.estimate_pose(setup.K, p_Q, uv, setup.pose, prior)
+        ref = pnp.estimate_pose(setup.K, p_Q, uv, setup.pose, prior, reference=True)
+        if fast is not None and ref is not None:
+            d = np.abs(fast.as_array() - ref.as_array())
+            worst_mm, worst_mrad = max(worst_mm, 1e3 * d[:3].max()), max(worst_mrad,
+                                                                         1e3 * d[3])
+        fast_us.append(per_call_us(lambda uv=uv: pnp.estimate_pose(
+            setup.K, p_Q, uv, setup.pose, prior), 20))
+        numpy_us.append(per_call_us(lambda uv=uv: pnp.estimate_pose(
+            setup.K, p_Q, uv, setup.pose, prior, reference=True), 5))
+    out["level_solve"] = {"compiled_us": float(np.median(fast_us)),
+                          "numpy_us": float(np.median(numpy_us)), "views": len(views),
+                          "max_difference_mm": worst_mm, "max_difference_mrad": worst_mrad}
+    params = setup.filter
+    state = pose_filter.initial_state(params.window)
+    for k in range(params.window):
+        state, _ = pose_filter.filter_step(state, np.array([5 - 0.1 * k, 0.2, -0.3, 0.05]),
+                                           params, float(k), float(k))
+    sample, t = np.array([3.9, 0.21, -0.3, 0.05]), float(params.window)
+    out["window_filter_step"] = {
+        "compiled_us": per_call_us(lambda: pose_filter.filter_step(state, sample, params, t,
+                                                                   t)),
+        "numpy_us": per_call_us(lambda: pose_filter.filter_step_numpy(state, sample, params,
+                                                                      t, t))}
+    kf = RelativeStateSetup.from_scenario(
+        load_scenario(paths.scenario_path(paths.DEFAULT_SCENARIO))).kf
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=rs.N) * 0.5
+    A = rng.normal(size=(rs.N, rs.N)) * 0.1
+    P, u = A @ A.T + np.eye(rs.N) * 0.01, rng.normal(size=3)
+    z = np.array([6.0, 0.3, -0.2, 0.05])
+    nu, S, H = rs.innovation(kf, x, P, z, 0.1)[:3]
+    out["relative_state_predict"] = {
+        "compiled_us": per_call_us(lambda: rs.propagate(kf, x, P, u)),
+        "numpy_us": per_call_us(lambda: rs.propagate_numpy(kf, x, P, u))}
+    out["relative_state_update"] = {
+        "compiled_us": per_call_us(lambda: rs.kalman_update(x, P, nu, S, H)),
+        "numpy_us": per_call_us(lambda: rs.kalman_update_numpy(x, P, nu, S, H))}
+    return out
 
 
 def main(argv=None) -> int:
@@ -112,6 +188,15 @@ def main(argv=None) -> int:
         results[name]["ratio_to_baseline"] = r["median_ms"] / base
         print(f"{name:28s} {r['median_ms']:8.2f} {r['p95_ms']:8.2f} {r['max_ms']:8.2f}  "
               f"{r['median_ms'] / base:.2f}")
+    cores = numeric_cores(setup, frames)
+    print(f"{'numeric core':28s} {'compiled':>9s} {'numpy':>9s}  (us a call, median)")
+    for name, r in cores.items():
+        print(f"{name:28s} {r['compiled_us']:9.1f} {r['numpy_us']:9.1f}  "
+              f"{r['numpy_us'] / r['compiled_us']:.1f}x")
+    level = cores["level_solve"]
+    print(f"level solve on {level['views']} tracked views: compiled and numpy poses within "
+          f"{level['max_difference_mm']:.4f} mm, {level['max_difference_mrad']:.4f} mrad")
+    results["numeric_cores"] = cores
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
     return 0
