@@ -20,8 +20,10 @@ KERNELS = [
 ]
 
 # optional: without a C compiler the install still succeeds and the sources run as Python.
-extensions = [Extension(path[:-3].replace("/", "."), [path], optional=True)
-              for path in KERNELS]
+# Without debug information (gcc, clang): a third off each kernel's compile.
+flags = [] if os.name == "nt" else ["-g0"]
+extensions = [Extension(path[:-3].replace("/", "."), [path], optional=True,
+                        extra_compile_args=flags) for path in KERNELS]
 # Compiled in parallel, one a core (CI's install is most of its compile time).
 setup(ext_modules=cythonize(extensions, language_level=3, quiet=True,
                             nthreads=os.cpu_count() or 1),

@@ -27,8 +27,11 @@ compare across machines. ``--json FILE`` writes ``{"rendered_720p": {...}, "rend
 ``ms_per_step`` (per stage) and ``peak_rss_mb``, and ``whole_process_default``: the default
 command, ``python -m drake_landing.simulate``, timed as a process from start to exit
 (``sim_s``, ``wall_s``, ``realtime_factor``: what a user waits for, imports and figures
-included). ``--profile DIR`` also writes a pyinstrument
-profile per configuration (``pip install pyinstrument``).
+included), and ``gym_steps_per_s``: the Gymnasium environment (keypoints, the PID as its
+policy, 20 episodes of the paper's Case 1; ``benchmarks/bench_gym.py`` has the rest).
+``--pytest`` adds ``pytest_s``: the README's test command's wall seconds (about 5 min).
+``--profile DIR`` also writes a pyinstrument profile per configuration
+(``pip install pyinstrument``).
 """
 
 from __future__ import annotations
@@ -55,6 +58,7 @@ from drake_landing.perception.cue_pose_estimator import CuePoseEstimator
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.run import RunOptions, run
 
+REPO = Path(__file__).resolve().parents[1]
 STAGES = ("render", "detection", "pose", "filter", "control", "python_overhead", "dynamics")
 CONFIGS = {
     # The default camera (camera.realism: realistic).
@@ -218,6 +222,30 @@ def bench_whole_process() -> dict:
     return {"sim_s": sim, "wall_s": wall, "realtime_factor": sim / wall}
 
 
+def bench_gym(episodes: int = 20) -> float:
+    """Environment steps a second, the PID flying (bench_gym.py's ``keypoints_expert``)."""
+    from drake_landing.gym import LandingEnv
+    env = LandingEnv("straight_0.5mps", ["camera.kind: keypoints"])
+    _, info = env.reset(seed=0)
+    env.step(info["expert_command"])  # the first step builds the diagram
+    steps, start = 0, time.perf_counter()
+    for episode in range(episodes):
+        _, info = env.reset(seed=0) if episode == 0 else env.reset()
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(info["expert_command"])
+            done, steps = terminated or truncated, steps + 1
+    return steps / (time.perf_counter() - start)
+
+
+def bench_pytest() -> float:
+    """The README's test command (``python -m pytest``) in this checkout, wall seconds."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"],
+                   cwd=REPO, check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
 def report(name: str, r: dict, baseline: dict | None) -> str:
     parts = ", ".join(f"{k} {v:.2f}" for k, v in r["ms_per_step"].items())
     ratio = ""
@@ -234,6 +262,8 @@ def main(argv=None) -> int:
     parser.add_argument("--profile", type=Path, metavar="DIR",
                         help="write a pyinstrument profile per configuration here")
     parser.add_argument("--only", nargs="*", choices=list(CONFIGS), default=list(CONFIGS))
+    parser.add_argument("--pytest", action="store_true",
+                        help="also time the README's test command (pytest_s)")
     args = parser.parse_args(argv)
     results = {"baseline": bench_baseline()}
     print(report("baseline", results["baseline"], None), flush=True)
@@ -245,6 +275,12 @@ def main(argv=None) -> int:
     print(f"{'whole process':14s} the default command: {w['sim_s']:.1f} s simulated in "
           f"{w['wall_s']:.1f} s of wall time (real-time factor {w['realtime_factor']:.2f})",
           flush=True)
+    results["gym_steps_per_s"] = bench_gym()
+    print(f"{'gym':14s} {results['gym_steps_per_s']:.0f} environment steps/s (keypoints, "
+          "the PID as its policy)", flush=True)
+    if args.pytest:
+        results["pytest_s"] = bench_pytest()
+        print(f"{'pytest':14s} python -m pytest: {results['pytest_s']:.0f} s", flush=True)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
     return 0

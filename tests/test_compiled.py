@@ -55,6 +55,7 @@ def test_the_compiled_flight_lands_where_the_reference_does(tmp_path, name):
                          _land(tmp_path, name, "continuous"))
 
 
+@pytest.mark.slow
 def test_the_compiled_flight_flies_wind_gusts_and_turbulence_as_the_reference(tmp_path):
     weather = ["wind.speed_mps: 3.0", "wind.gust_amplitude_mps: 2.0",
                "wind.turbulence: dryden", "wind.turbulence_intensity_mps: 1.0", "seed: 4"]
@@ -62,6 +63,7 @@ def test_the_compiled_flight_flies_wind_gusts_and_turbulence_as_the_reference(tm
                          _land(tmp_path, "circle_1mps", "continuous", weather))
 
 
+@pytest.mark.slow
 def test_the_uav_state_between_ticks_is_the_references():
     """Between two ticks the flight re-integrates from the step before (as Drake's
     integrator ends a step at an AdvanceTo boundary): the state at any time equals the
@@ -116,6 +118,7 @@ def _views(rng, n_views=300):
         yield K, P[keep], uv[keep], prior
 
 
+@pytest.mark.slow
 def test_the_compiled_level_solve_gives_the_numpy_poses():
     """Within 0.1 mm (and rad x 1e-4): the fits agree to their convergence tolerance (at
     30 m and 3 px of noise the cost is flat to 1e-12 across 20 um)."""
@@ -146,6 +149,7 @@ def test_the_compiled_first_yaw_is_the_closed_form_one():
             pnp.level_first_guess(xn, P), abs=1e-10)
 
 
+@pytest.mark.slow
 def test_the_compiled_window_filter_is_the_numpy_one():
     rng = np.random.default_rng(2)
     for _ in range(200):

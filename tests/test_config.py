@@ -127,6 +127,7 @@ def test_bad_yaml_and_missing_file(tmp_path):
     assert main(["--scenario", str(tmp_path / "missing.yaml")]) == 2
 
 
+@pytest.mark.slow
 def test_cli_subprocess_prints_no_traceback(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "drake_landing.simulate", "--set", "camera.hfov_deg: 200",

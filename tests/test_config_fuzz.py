@@ -3,6 +3,7 @@
 import dataclasses
 import typing
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -42,6 +43,7 @@ def _one_line_or_loaded(text: str) -> None:
         assert isinstance(scenario, Scenario)
 
 
+@pytest.mark.slow
 @settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(documents)
 def test_any_mapping_loads_or_names_the_problem(document):

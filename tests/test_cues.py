@@ -34,6 +34,7 @@ SIZED_CHECKERBOARD = ["cue.rows: 5", "cue.cols: 6", "cue.square_m: 0.08"]
 
 @pytest.mark.parametrize("kind,extra", [(k, []) for k in sorted(CUES)]
                          + [("checkerboard", SIZED_CHECKERBOARD)])
+@pytest.mark.slow
 def test_every_cue_honours_the_contract(kind, extra):
     renderer = CueRenderer(overrides=[f"cue.kind: {kind}", *extra])
     cue = renderer.setup.cue
@@ -122,6 +123,7 @@ def test_aruco_points_are_the_boards_and_the_texture_is_shipped():
     np.testing.assert_array_equal(on_disk, aruco_texture_image())
 
 
+@pytest.mark.slow
 def test_aruco_board_keeps_a_pose_with_a_quarter_occluded_the_checkerboard_does_not():
     from drake_landing.studies.vision import occlusion_trial
     pose = (3.0, 0.15, -0.1, math.radians(6))
@@ -146,6 +148,7 @@ def test_green_bar_needs_colour():
 
 
 @pytest.mark.parametrize("kind", ["green_bar", "aruco_board"])
+@pytest.mark.slow
 def test_rendered_landing_at_2mps_with_each_cue(kind, tmp_path):
     from drake_landing.common import paths
     from drake_landing.sim.run import RunOptions, run

@@ -25,6 +25,7 @@ def test_every_scenario_key_has_a_meaning():
     assert undocumented_keys() == []
 
 
+@pytest.mark.slow
 def test_the_diagram_dot_is_the_built_diagram():
     """In a fresh process: the DOT of the default scenario's diagram, as generated."""
     proc = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, 'docs'); "

@@ -42,6 +42,7 @@ def test_a_cells_row_counts_landings_strikes_and_false_poses():
     assert row["landing_error_p95_m"] == pytest.approx(0.05 + 0.95 * (0.4 - 0.05))
 
 
+@pytest.mark.slow
 def test_the_script_writes_the_envelope(tmp_path):
     proc = subprocess.run([sys.executable, str(REPO / "analysis" / "flight_envelope.py"),
                            "--output", str(tmp_path), "--runs-per-cell", "1", "--only",

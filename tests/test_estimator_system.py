@@ -177,6 +177,7 @@ def test_rendered_estimate_at_3m(rendered):
     assert abs(err[1]) < 0.05 and abs(math.degrees(err[3])) < 1.0
 
 
+@pytest.mark.slow
 def test_rendered_estimate_at_15m_tracked(rendered):
     """Tracked from 10 m out to 15 m, in the 12 views of a grid of side and height offsets
     that keep the board whole in the frame: forward within 1 % of range at the median and

@@ -230,6 +230,7 @@ def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path, chain)
 
 
 @pytest.mark.parametrize("realism", ["ideal", "realistic"])
+@pytest.mark.slow
 def test_the_distractor_board_never_passes_for_the_cue(monkeypatch, realism):
     """With the search crop on the 5 x 5 distractor (a tracker that strayed), OpenCV finds
     3 x 3 inner corners on it (plain or SB detector; with the ideal camera at every

@@ -37,6 +37,7 @@ def _checker_warnings(**kwargs) -> list[str]:
     ("estimate", KEYPOINTS),
     ("image", ["camera.width: 320", "camera.height: 180"]),  # the realistic rendered camera
 ])
+@pytest.mark.slow
 def test_gymnasiums_checker_passes_without_a_warning(obs, overrides):
     assert _checker_warnings(scenario="straight_0.5mps", overrides=overrides, obs=obs) == []
 
@@ -64,6 +65,7 @@ def _fly_expert(env, **reset):
     (KEYPOINTS, True), (SMALL_RENDER, True),
     (KEYPOINTS, False),  # the expert is then the selector's command, flown unsupervised
 ])
+@pytest.mark.slow
 def test_the_pid_as_a_policy_lands_case_1_as_simulate_does(tmp_path, overrides, supervised):
     scenario = load_scenario(paths.scenario_path("straight_0.5mps"), overrides)
     expected = run_landing(scenario, tmp_path, figures=False, quiet=True)

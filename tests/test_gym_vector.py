@@ -25,6 +25,7 @@ def _single_episode(seed: int) -> tuple[list, list]:
             return observations, rewards
 
 
+@pytest.mark.slow
 def test_each_environment_flies_the_landing_env_of_its_seed_then_resets():
     """Three environments on two workers: environment i of reset(seed=5) is LandingEnv's
     reset(seed=5 + i), step for step; the step after its episode ends starts its next."""
@@ -56,6 +57,7 @@ def test_each_environment_flies_the_landing_env_of_its_seed_then_resets():
         envs.close()
 
 
+@pytest.mark.slow
 def test_gymnasium_makes_it_from_the_registry():
     envs = gymnasium.make_vec("drake_landing/Landing-v0", num_envs=2,
                               vectorization_mode="vector_entry_point", **KWARGS)
@@ -68,6 +70,7 @@ def test_gymnasium_makes_it_from_the_registry():
         envs.close()
 
 
+@pytest.mark.slow
 def test_bad_input_is_one_clear_error():
     with pytest.raises(ValueError, match="num_envs must be an integer >= 1"):
         LandingVectorEnv(0, **KWARGS)

@@ -60,6 +60,7 @@ def test_closed_loop_landing_with_the_keypoint_camera(name, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["straight_8.5mps", "circle_1mps"])
+@pytest.mark.slow
 def test_fixed_step_default_lands_where_error_control_does(name, tmp_path):
     """The default fixed 20 ms RK3 steps give the landing of an error-controlled RK3 at
     accuracy 1e-5 (max step 10 ms) to a tenth of a millimetre, touching down at the same

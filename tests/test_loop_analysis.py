@@ -48,6 +48,7 @@ def test_forward_flight_trim_holds_the_speed():
         la.trim(s, 2 * s.uav.max_speed_mps)
 
 
+@pytest.mark.slow
 def test_margins_of_a_delayed_discrete_integrator():
     """L(z) = k T / (z (z - 1)): an integrating process with one sample of delay. Its phase
     is -(3 w T / 2 + pi / 2), so GM = 1 / (k T) at w = pi / (3 T), and
@@ -110,6 +111,7 @@ def paper_chain() -> Scenario:
                                                                  filter="moving_average"))
 
 
+@pytest.mark.slow
 def test_default_gains_meet_the_margin_targets_at_hover_and_top_speed():
     """The default chain, the relative-state filter with the camera's and the odometry's
     noise it is tuned for, meets the targets. The paper's chain (its derivative of the
@@ -166,6 +168,7 @@ def test_linear_step_matches_the_full_diagram():
     assert_step_matches(paper_chain())
 
 
+@pytest.mark.slow
 def test_the_relative_state_filter_linearized_matches_the_full_diagram():
     """With estimator.filter kalman the loop model holds the filter at its steady-state gains
     (kalman_linear): a 0.2 m forward-setpoint step at hover, level 3 frozen, keypoint

@@ -41,6 +41,7 @@ def test_draws_are_seeded_per_run_and_cycle_the_cells():
     assert mc.initial_side_m[0] <= d["initial.side_m"] <= mc.initial_side_m[1]
 
 
+@pytest.mark.slow
 def test_process_pool_and_dask_give_the_same_results(tmp_path):
     distributed = pytest.importorskip("distributed")
     pool = run_monte_carlo(scenario(), SweepOptions(tmp_path / "pool", runs=3, seed=11,
@@ -68,6 +69,7 @@ def test_a_recorded_run_replays_exactly(tmp_path):
     assert replay["landing_error_m"] == pytest.approx(row["landing_error_m"], rel=1e-5)
 
 
+@pytest.mark.slow
 def test_resume_after_a_kill_runs_only_what_is_missing(tmp_path):
     run_monte_carlo(scenario(), SweepOptions(tmp_path, runs=3, seed=2, workers=2, quiet=True))
     full = {r["run"]: r for r in read_runs(tmp_path / "runs.csv")}

@@ -23,6 +23,7 @@ def test_outputs_are_stripped(path):
 
 
 @pytest.mark.parametrize("path", ALL, ids=[p.stem for p in ALL])
+@pytest.mark.slow
 def test_notebook_runs_in_a_fresh_kernel(path, monkeypatch):
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")

@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
+from run_cache import built_once
 
 from drake_landing.cli import calibrate as calibrate_cli
 from drake_landing.cli import estimate as estimate_cli
@@ -63,7 +64,11 @@ def run_cli(module, args, capsys):
 
 @pytest.fixture(scope="module")
 def square_views(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("square") / "views"
+    return built_once(tmp_path_factory, "square_views", _render_square_views) / "views"
+
+
+def _render_square_views(root):
+    folder = root / "views"
     render_views(folder, K_SQUARE, 1280, 960, None, 14, seed=1)
     sharp = cv2.imread(str(folder / "view_00.png"))
     cv2.imwrite(str(folder / "z_blurred.png"), cv2.GaussianBlur(sharp, (0, 0), 3.0))
@@ -74,9 +79,9 @@ def square_views(tmp_path_factory):
     cv2.imwrite(str(folder / "z_partial.png"), partial)
     cv2.imwrite(str(folder / "z_no_board.png"),
                 np.random.default_rng(0).integers(0, 255, sharp.shape, np.uint8))
-    return folder
 
 
+@pytest.mark.slow
 def test_calibrate_rejects_blur_only_with_an_explicit_limit(square_views, tmp_path, capsys):
     out = tmp_path / "camera.yaml"
     code, stdout, _ = run_cli(calibrate_cli, [square_views, "--board", "9x6", "--square-mm",
@@ -89,6 +94,7 @@ def test_calibrate_rejects_blur_only_with_an_explicit_limit(square_views, tmp_pa
     assert "z_blurred.png: rejected: blurred" in stdout
 
 
+@pytest.mark.slow
 def test_calibrate_recovers_rendered_intrinsics(square_views, tmp_path, capsys):
     out = tmp_path / "camera.yaml"
     code, stdout, _ = run_cli(calibrate_cli, [square_views, "--board", "9x6", "--square-mm",
@@ -140,6 +146,7 @@ def plain_opencv_calibration(files):
     return rms, K, std.ravel()[:4]
 
 
+@pytest.mark.slow
 def test_calibrate_on_real_photographs_uses_every_view(tmp_path, capsys):
     # OpenCV's own 12 sample photographs (a real lens, some views soft): every view is used
     # (a fixed blur limit tuned on renders rejected 4) and the fit is at least as tight as
@@ -165,6 +172,7 @@ def test_calibrate_on_real_photographs_uses_every_view(tmp_path, capsys):
     assert np.all(std > 0)
 
 
+@pytest.mark.slow
 def test_estimate_on_real_photographs_gives_every_pose(tmp_path, capsys):
     """OpenCV's 12 photographs (boards rolled past 45 deg and turned half round, one bent,
     narrow print margins, other checkerboards on a screen beside): the 6-DoF solve gives a
@@ -234,6 +242,7 @@ def test_the_board_is_read_by_its_colours_at_any_roll():
 
 
 @pytest.mark.parametrize("pattern", [(3, 3), (4, 4), (7, 5)])
+@pytest.mark.slow
 def test_no_wrong_grid_on_real_photographs(pattern):
     """Searched for a board they do not show (the 9 x 6 board holds every smaller pattern,
     the screen beside it shows other checkerboards), OpenCV's photographs give no grid, on
@@ -277,15 +286,18 @@ def test_a_folded_or_bent_grid_is_not_a_board():
 @pytest.fixture(scope="module")
 def wide_lens(tmp_path_factory):
     """(true calibration file, recovered calibration, folder) of the barrel lens."""
-    root = tmp_path_factory.mktemp("wide")
-    true_file = root / "true.yaml"
-    write_calibration(true_file, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.0))
+    root = built_once(tmp_path_factory, "wide_lens", _calibrate_wide_lens)
+    return root / "true.yaml", read_calibration(root / "recovered.yaml"), root
+
+
+def _calibrate_wide_lens(root):
+    write_calibration(root / "true.yaml", CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.0))
     render_views(root / "views", K_WIDE, 1280, 720, D_WIDE, 16, seed=2)
     assert calibrate_cli.main([str(root / "views"), "--board", "9x6", "--square-mm", "30",
                                "--output", str(root / "recovered.yaml"), "--quiet"]) == 0
-    return true_file, read_calibration(root / "recovered.yaml"), root
 
 
+@pytest.mark.slow
 def test_calibrate_recovers_a_distortion_model(wide_lens):
     _, calib, _ = wide_lens
     errors = intrinsics_error(K_WIDE, calib)
@@ -315,11 +327,12 @@ def fly(out, overrides):
 
 @pytest.fixture(scope="module")
 def pinhole_flight(tmp_path_factory):
-    out = tmp_path_factory.mktemp("flight")
-    result = fly(out, ["camera.render_window: false", "duration_s: 12"])
-    return out, result
+    out = built_once(tmp_path_factory, "pinhole_flight", lambda folder: fly(
+        folder, ["camera.render_window: false", "duration_s: 12"]))
+    return out, json.loads((out / "result.json").read_text())
 
 
+@pytest.mark.slow
 def test_simulator_records_its_footage(pinhole_flight):
     out, result = pinhole_flight
     capture = cv2.VideoCapture(str(out / "camera.avi"))
@@ -332,6 +345,7 @@ def test_simulator_records_its_footage(pinhole_flight):
     assert calib.fx == pytest.approx(1280 / 2 / math.tan(math.radians(69 / 2)), rel=1e-9)
 
 
+@pytest.mark.slow
 def test_estimate_on_a_flown_video_matches_the_in_loop_estimator(pinhole_flight, tmp_path,
                                                                   capsys):
     flight, _ = pinhole_flight
@@ -360,6 +374,7 @@ def test_estimate_on_a_flown_video_matches_the_in_loop_estimator(pinhole_flight,
     assert int(annotated.get(cv2.CAP_PROP_FRAME_COUNT)) == len(poses)
 
 
+@pytest.mark.slow
 def test_estimate_on_a_folder_of_images_is_the_video_frame_by_frame(pinhole_flight, tmp_path,
                                                                     capsys):
     flight, _ = pinhole_flight
@@ -389,6 +404,7 @@ def test_estimate_on_a_folder_of_images_is_the_video_frame_by_frame(pinhole_flig
     assert not (tmp_path / "video" / "annotated.mp4").exists()
 
 
+@pytest.mark.slow
 def test_no_filter_gives_each_frames_own_estimate(pinhole_flight, tmp_path, capsys):
     flight, _ = pinhole_flight
     args = [flight / "camera.avi", "--calibration", flight / "camera_calibration.yaml",
@@ -404,6 +420,7 @@ def test_no_filter_gives_each_frames_own_estimate(pinhole_flight, tmp_path, caps
     assert len(differ) > 20
 
 
+@pytest.mark.slow
 def test_distorted_footage_with_its_recovered_lens_model(wide_lens, tmp_path, capsys):
     """The simulated camera with the barrel lens (camera.calibration: the image distorted,
     the render window on), then the estimator on its footage with the model the calibration
@@ -417,10 +434,10 @@ def test_distorted_footage_with_its_recovered_lens_model(wide_lens, tmp_path, ca
                               "estimator.filter: moving_average"])
     flight = tmp_path / "flight"
     ignored = CameraCalibration(1280, 720, recovered.camera_matrix, np.zeros(5), 0.0)
-    write_calibration(root / "ignored.yaml", ignored)
+    write_calibration(tmp_path / "ignored.yaml", ignored)
     medians = {}
     for name, path in (("true", true_file), ("recovered", root / "recovered.yaml"),
-                       ("ignored", root / "ignored.yaml")):
+                       ("ignored", tmp_path / "ignored.yaml")):
         out = tmp_path / name
         assert run_cli(estimate_cli, [flight / "camera.avi", "--calibration", path,
                                       "--no-filter", "--no-annotated", "--quiet",
@@ -450,6 +467,7 @@ def tilted_view(renderer, yaw_deg, pitch_deg, roll_deg, distance_m=3.0):
     return image, (-p_QC[2], -p_QC[0], -p_QC[1])
 
 
+@pytest.mark.slow
 def test_six_dof_solution_reports_roll_and_pitch(tmp_path, capsys):
     K = np.array([[930.0, 0.0, 640.0], [0.0, 930.0, 360.0], [0.0, 0.0, 1.0]])
     renderer = BoardViewRenderer((3, 3), 0.12, K, 1280, 720)  # the paper's cue

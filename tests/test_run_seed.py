@@ -38,6 +38,7 @@ def _assert_same_run(a, b):
                          "duration_s: 1.5", "faults.drop_probability: 0.3",
                          "faults.pixel_noise_std: 3"]),
 ])
+@pytest.mark.slow
 def test_a_reset_diagram_flies_another_seeds_run_exactly(name, overrides):
     first = load_scenario(paths.scenario_path(name), overrides + ["seed: 3"])
     other = load_scenario(paths.scenario_path(name),
@@ -86,6 +87,7 @@ def test_a_seed_changes_the_platforms_path_in_its_context_only():
         platform.set_seed(context, -1)
 
 
+@pytest.mark.slow
 def test_a_sweep_worker_flies_each_cell_on_one_diagram_as_a_fresh_one_would(tmp_path):
     import yaml
 

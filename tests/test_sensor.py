@@ -85,6 +85,7 @@ def test_realism_sets_the_look_where_the_scenario_does_not():
         load_scenario(None, ["camera.full_well_e: 10"])
 
 
+@pytest.mark.slow
 def test_the_realistic_camera_is_as_accurate_as_the_ideal_one_at_3_m():
     """Averaged pixels, the lens's blur and the photon noise together: the pose at 3 m is
     within 1 cm forward and 3 cm sideways of the truth, frame after frame of fresh noise."""

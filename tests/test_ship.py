@@ -263,6 +263,7 @@ def test_deck_fixed_cue_is_lost_when_the_deck_rolls():
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.slow
 def test_landing_on_a_ship_in_sea_state_4(seed, tmp_path):
     # The relative-state filter's deck model (the paper's chain has none: it follows the
     # deck's surge and heave).

@@ -34,6 +34,7 @@ def test_the_low_altitude_scale_lengths_and_intensity_ratio():
 
 
 @pytest.mark.parametrize("second_order", [False, True])
+@pytest.mark.slow
 def test_a_sampled_axis_has_the_dryden_intensity_correlation_and_spectrum(second_order):
     L, V, sigma = 23.0, 5.0, 1.5
     x = sample_axis(L, V, sigma, second_order, STEP_S, N, np.random.default_rng(3))
@@ -50,6 +51,7 @@ def test_a_sampled_axis_has_the_dryden_intensity_correlation_and_spectrum(second
         assert ratio == pytest.approx(1.0, abs=0.12), (low, high)
 
 
+@pytest.mark.slow
 def test_the_series_is_seeded_and_the_vertical_is_weaker():
     a = dryden_series(1.0, 4.0, 1.0, STEP_S, 3000, seed=7)
     assert np.array_equal(a, dryden_series(1.0, 4.0, 1.0, STEP_S, 3000, seed=7))

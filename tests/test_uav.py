@@ -181,6 +181,7 @@ def test_linearize_plant_and_autopilot_at_hover():
     assert np.sum(np.abs(eig) < 1e-9) == 4 and np.all(eig.real < 1e-9)
 
 
+@pytest.mark.slow
 def test_matches_drake_quadrotor_plant():
     """Same mass, inertia and arm; Drake's "+" rotors mapped onto our "x" layout through the
     wrench they produce; drag off. The same thrust sequence gives the same trajectory."""

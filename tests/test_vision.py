@@ -156,6 +156,22 @@ def test_the_presence_test_finds_the_board_where_the_whole_frame_search_does():
                                            params=half_scale).method == "presence"
 
 
+def test_the_presence_test_finds_an_under_exposed_board():
+    """A frame at a fifth of its exposure (the board's black and white some 40 grey levels
+    apart): the corner threshold follows the frame's range, and the board is found where
+    the whole-frame search finds it (at a fixed 30 grey levels the 3 m board was not; nor
+    were 14 of 40 rendered frames at 0.3 of their exposure, the fault layer's
+    under_exposed)."""
+    whole = corner_detection.DetectorParams(presence_test=False)
+    for fwd in (3.0, 8.0):
+        dim = np.round(synthetic_board_image(fwd, 0.2, 0.0, 0.0) * 0.2).astype(np.uint8)
+        assert board_presence.contrast_threshold(dim, 30.0) < 30.0
+        found = corner_detection.detect_corners(dim)
+        assert found is not None and found.method == "presence", fwd
+        searched = corner_detection.detect_corners(dim, params=whole)
+        np.testing.assert_allclose(found.corners, searched.corners, atol=0.02)
+
+
 def test_the_presence_test_sees_no_board_in_a_frame_without_one():
     rng = np.random.default_rng(0)
     blank = np.full((720, 1280), 120, np.uint8)
@@ -332,6 +348,7 @@ def test_filter_fits_capture_times_and_predicts_across_missing_frames():
     assert out.value[0] == pytest.approx(10.0 - 0.2 * 11)
 
 
+@pytest.mark.slow
 def test_the_keypoint_cameras_viewing_angle_is_the_rendered_detectors():
     """camera.keypoint_max_view_angle_deg is where the rendered detector stops finding the
     board: every view inside it is found, none 5 deg beyond it; the keypoint camera then

@@ -100,6 +100,7 @@ def test_a_lost_cue_is_rendered_at_one_ray_a_pixel():
     assert density_divisor(lost, 1) == 1  # unsupersampled: one ray a pixel already
 
 
+@pytest.mark.slow
 def test_the_lost_frame_finds_the_board_where_every_ray_does():
     """The lost frame's coarse render (interpolated up) and every ray's give the board's
     corners within a pixel (measured 0.6 px at 12 m: a ray a pixel snaps edges to the
@@ -122,6 +123,7 @@ def test_the_lost_frame_finds_the_board_where_every_ray_does():
         assert np.abs(a.corners - b.corners).max() < 1.0
 
 
+@pytest.mark.slow
 def test_windowed_landing_renders_a_fraction_of_the_pixels(monkeypatch):
     """A rendered landing with the render window lands within its threshold, rendering the
     whole frame only until the cue is first found, and under half of it on average then

@@ -28,6 +28,10 @@ _saddle_kernel = compiled.load("drake_landing.cues.saddle_kernel")
 SADDLE_HALF_PX = 2
 PRESENCE_MIN_SIDE_PX = 48  # the pyramid's smallest level
 PRESENCE_MAX_PEAKS = 400  # the strongest corners a level keeps (a textured frame's noise)
+# A dim frame's board has less contrast: below a range of min_contrast / this fraction (the
+# frame's 1st to 99th percentile of grey) the threshold is this fraction of the range.
+PRESENCE_RANGE_FRACTION = 0.25
+PRESENCE_MIN_CONTRAST_FLOOR = 8.0  # grey levels: the sensor's noise stays below it
 
 
 def saddle_corners(grey: np.ndarray, min_contrast: float) -> tuple[np.ndarray, np.ndarray]:
@@ -108,8 +112,10 @@ def board_candidates(grey: np.ndarray, pattern: tuple[int, int] = (3, 3),
     pyramid, for boards of a few to hundreds of px a square; full_scale False: from half
     scale). A few ms on a 720p frame where the whole-frame search fails in seconds on the
     realistic camera's noise: the board is then searched for in a crop around each box
-    only. Empty: no board."""
+    only. min_contrast is lowered in a dim frame (:func:`contrast_threshold`). Empty: no
+    board."""
     need = max(4, math.ceil(0.6 * pattern[0] * pattern[1]))
+    min_contrast = contrast_threshold(grey, min_contrast)
     boxes: list[tuple[float, float, float, float, float]] = []
     image, scale = grey, 1
     if not full_scale:
@@ -128,6 +134,15 @@ def board_candidates(grey: np.ndarray, pattern: tuple[int, int] = (3, 3),
         image = cv2.resize(image, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
         scale *= 2
     return boxes[:max_boxes]
+
+
+def contrast_threshold(grey: np.ndarray, min_contrast: float) -> float:
+    """The corner response's threshold for this frame: min_contrast, or less in a dim or
+    flat frame (an under-exposed board's black and white are a few tens of grey levels
+    apart), never below PRESENCE_MIN_CONTRAST_FLOOR."""
+    lo, hi = np.percentile(grey[::4, ::4], (1, 99))
+    return float(max(PRESENCE_MIN_CONTRAST_FLOOR,
+                     min(min_contrast, PRESENCE_RANGE_FRACTION * (hi - lo))))
 
 
 def _spacing(points: np.ndarray) -> float:
