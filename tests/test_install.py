@@ -1,6 +1,7 @@
 """A non-editable install finds models/ and scenarios/ as package data, away from the tree,
 and its compiled kernels."""
 
+import os
 import shutil
 import site
 import subprocess
@@ -45,8 +46,11 @@ def test_non_editable_install_in_a_temporary_venv(tmp_path):
     source = tmp_path / "source"
     shutil.copytree(REPO, source, ignore=shutil.ignore_patterns(
         ".git", "build", "runs", "*.egg-info", "__pycache__", ".*_cache", "*.so", "*.c"))
+    # Unoptimised kernels (CFLAGS comes after Python's -O3): this checks the packaging, and
+    # gcc -O0 takes half the time.
+    env = {**os.environ, "CFLAGS": f"{os.environ.get('CFLAGS', '')} -O0".strip()}
     subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps", str(source)],
-                   check=True, timeout=600)
+                   check=True, timeout=600, env=env)
     run_dir = tmp_path / "elsewhere"
     run_dir.mkdir()
     proc = subprocess.run([python, "-c", CHECK], cwd=run_dir, capture_output=True, text=True,

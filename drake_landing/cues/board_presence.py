@@ -28,9 +28,9 @@ _saddle_kernel = compiled.load("drake_landing.cues.saddle_kernel")
 SADDLE_HALF_PX = 2
 PRESENCE_MIN_SIDE_PX = 48  # the pyramid's smallest level
 PRESENCE_MAX_PEAKS = 400  # the strongest corners a level keeps (a textured frame's noise)
-# A dim frame's board has less contrast: below a range of min_contrast / this fraction (the
-# frame's 1st to 99th percentile of grey) the threshold is this fraction of the range.
-PRESENCE_RANGE_FRACTION = 0.25
+# An under-exposed frame's board has less contrast: below a brightness of min_contrast /
+# this fraction (the frame's 99th percentile of grey) the threshold is this fraction of it.
+PRESENCE_BRIGHTNESS_FRACTION = 0.2
 PRESENCE_MIN_CONTRAST_FLOOR = 8.0  # grey levels: the sensor's noise stays below it
 
 
@@ -137,12 +137,13 @@ def board_candidates(grey: np.ndarray, pattern: tuple[int, int] = (3, 3),
 
 
 def contrast_threshold(grey: np.ndarray, min_contrast: float) -> float:
-    """The corner response's threshold for this frame: min_contrast, or less in a dim or
-    flat frame (an under-exposed board's black and white are a few tens of grey levels
-    apart), never below PRESENCE_MIN_CONTRAST_FLOOR."""
-    lo, hi = np.percentile(grey[::4, ::4], (1, 99))
-    return float(max(PRESENCE_MIN_CONTRAST_FLOOR,
-                     min(min_contrast, PRESENCE_RANGE_FRACTION * (hi - lo))))
+    """The corner response's threshold for this frame: min_contrast, or less in an
+    under-exposed frame (its board's black and white a few tens of grey levels apart),
+    never below PRESENCE_MIN_CONTRAST_FLOOR. A frame as bright as the rendered ones (the
+    sky, a white panel: 99th percentile above 150) keeps min_contrast."""
+    bright = float(np.percentile(grey[::4, ::4], 99))
+    return max(PRESENCE_MIN_CONTRAST_FLOOR,
+               min(min_contrast, PRESENCE_BRIGHTNESS_FRACTION * bright))
 
 
 def _spacing(points: np.ndarray) -> float:
