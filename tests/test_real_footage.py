@@ -505,6 +505,40 @@ def test_six_dof_solution_reports_roll_and_pitch(tmp_path, capsys):
                              None)[0] is None
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("board", [(13, 12), (30, 25)])
+def test_estimate_reads_a_board_of_any_size(board, tmp_path, capsys):
+    """A lab's calibration target as the cue (13 x 12 inner corners, as `calibrate` takes
+    it, and 30 x 25): the estimator's pose of the rendered views within 5 mm. A flown
+    landing still refuses a board wider than the view at its closest setpoint."""
+    K = np.array([[930.0, 0.0, 640.0], [0.0, 930.0, 360.0], [0.0, 0.0, 1.0]])
+    renderer = BoardViewRenderer(board, 0.03, K, 1280, 720)
+    folder = tmp_path / "views"
+    folder.mkdir()
+    truths = []
+    for i, yaw_deg in enumerate((0.0, 8.0)):
+        image, position = tilted_view(renderer, yaw_deg, 0.0, 0.0, distance_m=1.5)
+        cv2.imwrite(str(folder / f"v{i}.png"), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+        truths.append(position)
+    calib = tmp_path / "cam.yaml"
+    write_calibration(calib, CameraCalibration(1280, 720, K, np.zeros(5), 0.0))
+    size = f"{board[0]}x{board[1]}"
+    code, stdout, _ = run_cli(estimate_cli, [folder, "--calibration", calib, "--board", size,
+                                             "--square-mm", "30", "--no-filter", "--quiet",
+                                             "--output", tmp_path / "out"], capsys)
+    assert code == 0, stdout
+    for row, position in zip(read_rows(tmp_path / "out" / "poses.csv"), truths):
+        assert row["valid"] == "1", row
+        np.testing.assert_allclose([float(row[c]) for c in ("fwd", "side", "vert")],
+                                   position, atol=0.005)
+    squares = [f"cue.cols: {board[0] + 1}", f"cue.rows: {board[1] + 1}", "cue.square_m: 0.03"]
+    if board == (30, 25):  # 0.93 m wide, 0.92 m from the camera at the closest setpoint
+        with pytest.raises(ConfigError, match="does not fit in the camera view"):
+            load_scenario(None, squares)
+    else:
+        load_scenario(None, squares)
+
+
 def test_yaw_pitch_roll_round_trip():
     rng = np.random.default_rng(3)
     for yaw, pitch, roll in rng.uniform(-1.2, 1.2, (50, 3)):

@@ -108,8 +108,9 @@ def scenario_for(args) -> Scenario:
         overrides.append(f"estimator.level_camera: {str(args.level_camera).lower()}")
     if args.fps is not None and not args.fps > 0:
         raise EstimateError(f"--fps must be > 0 (got {args.fps:g})")
+    # Footage of any board at any distance: not the checks of a flown landing.
     return load_scenario(None if args.scenario is None else resolve_scenario_file(args.scenario),
-                         overrides)
+                         overrides, flight=False)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -34,24 +34,25 @@ PRESENCE_BRIGHTNESS_FRACTION = 0.2
 PRESENCE_MIN_CONTRAST_FLOOR = 8.0  # grey levels: the sensor's noise stays below it
 
 
-def saddle_corners(grey: np.ndarray, min_contrast: float) -> tuple[np.ndarray, np.ndarray]:
+def saddle_corners(grey: np.ndarray, min_contrast: float, max_peaks: int = PRESENCE_MAX_PEAKS
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """(points (M, 2) px, responses (M,)): the local maxima of the checkerboard-corner
     response (about the black-white contrast across the corner, grey levels) above
-    min_contrast, at one scale; the compiled kernel's for a uint8 frame
-    (:func:`saddle_corners_numpy` is its reference)."""
+    min_contrast, at one scale, the max_peaks strongest; the compiled kernel's for a uint8
+    frame (:func:`saddle_corners_numpy` is its reference)."""
     if grey.dtype != np.uint8:
-        return saddle_corners_numpy(grey, min_contrast)
+        return saddle_corners_numpy(grey, min_contrast, max_peaks)
     xs, ys, strength = _saddle_kernel.saddle_peaks(np.ascontiguousarray(grey),
                                                    float(min_contrast), 65536)
-    if len(xs) > PRESENCE_MAX_PEAKS:
-        keep = np.argsort(strength, kind="stable")[-PRESENCE_MAX_PEAKS:]
+    if len(xs) > max_peaks:
+        keep = np.argsort(strength, kind="stable")[-max_peaks:]
         xs, ys, strength = xs[keep], ys[keep], strength[keep]
     s = SADDLE_HALF_PX
     return np.c_[xs + s - 0.5, ys + s - 0.5], strength
 
 
-def saddle_corners_numpy(grey: np.ndarray, min_contrast: float
-                         ) -> tuple[np.ndarray, np.ndarray]:
+def saddle_corners_numpy(grey: np.ndarray, min_contrast: float,
+                         max_peaks: int = PRESENCE_MAX_PEAKS) -> tuple[np.ndarray, np.ndarray]:
     """:func:`saddle_corners` in numpy (any dtype): the compiled kernel's reference."""
     s = SADDLE_HALF_PX
     g = grey.astype(np.float32)
@@ -64,8 +65,8 @@ def saddle_corners_numpy(grey: np.ndarray, min_contrast: float
     peaks = (response > min_contrast) & (response >= cv2.dilate(response, np.ones((5, 5))))
     ys, xs = np.nonzero(peaks)
     strength = response[ys, xs]
-    if len(xs) > PRESENCE_MAX_PEAKS:
-        keep = np.argsort(strength, kind="stable")[-PRESENCE_MAX_PEAKS:]
+    if len(xs) > max_peaks:
+        keep = np.argsort(strength, kind="stable")[-max_peaks:]
         xs, ys, strength = xs[keep], ys[keep], strength[keep]
     # The point between the four quadrants (pixel centres at integers).
     return np.c_[xs + s - 0.5, ys + s - 0.5], strength
@@ -115,6 +116,8 @@ def board_candidates(grey: np.ndarray, pattern: tuple[int, int] = (3, 3),
     only. min_contrast is lowered in a dim frame (:func:`contrast_threshold`). Empty: no
     board."""
     need = max(4, math.ceil(0.6 * pattern[0] * pattern[1]))
+    # A large board's corners all kept, beside a textured frame's strongest few hundred.
+    max_peaks = max(PRESENCE_MAX_PEAKS, 2 * pattern[0] * pattern[1])
     min_contrast = contrast_threshold(grey, min_contrast)
     boxes: list[tuple[float, float, float, float, float]] = []
     image, scale = grey, 1
@@ -123,7 +126,7 @@ def board_candidates(grey: np.ndarray, pattern: tuple[int, int] = (3, 3),
         # 6 px a square and more; the full scale's far ones on the next full frame).
         image, scale = cv2.resize(grey, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA), 2
     while min(image.shape[:2]) >= PRESENCE_MIN_SIDE_PX and len(boxes) < max_boxes:
-        points, strength = saddle_corners(image, min_contrast)
+        points, strength = saddle_corners(image, min_contrast, max_peaks)
         for group in _groups(_distinct(points, strength, 2.0), need):
             full = (group + 0.5) * scale - 0.5  # in the frame's pixels
             box = (*full.min(axis=0), *full.max(axis=0), _spacing(full))

@@ -17,8 +17,8 @@ class CueConfig:
     UAV."""
 
     kind: str = "checkerboard"  # the plug-in: checkerboard | aruco_board | green_bar
-    rows: int = 4  # checkerboard: squares down (3-10)
-    cols: int = 4  # checkerboard: squares across (3-10)
+    rows: int = 4  # checkerboard: squares down (3 or more)
+    cols: int = 4  # checkerboard: squares across (3 or more)
     square_m: float = 0.12  # side of one square (the other cues are sized by it)
     forward_offset_m: float = 1.0  # the board's plane ahead of the pad centre
     height_m: float = 0.25  # the board's centre above the pad surface
@@ -37,8 +37,8 @@ class CueConfig:
                 f"must be one of {', '.join(CUE_KINDS)} (got {self.kind!r})")
         for key in ("rows", "cols"):
             v = getattr(self, key)
-            require(isinstance(v, int) and 3 <= v <= 10, f"{name}.{key}",
-                    f"must be an integer 3-10 squares (got {v})")
+            require(isinstance(v, int) and v >= 3, f"{name}.{key}",
+                    f"must be an integer of at least 3 squares (got {v})")
             require(v == 4 or self.kind == "checkerboard", f"{name}.{key}",
                     f"sizes only the checkerboard (cue.kind is {self.kind!r}; got {v})")
         require_positive(self.square_m, f"{name}.square_m")

@@ -65,7 +65,7 @@ def apply_realism(scenario: Scenario, given: set[str] = frozenset()) -> Scenario
 
 
 def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
-                  *, validate_result: bool = True) -> Scenario:
+                  *, validate_result: bool = True, flight: bool = True) -> Scenario:
     """Loads a scenario from a YAML file (None: the defaults) plus override snippets, each
     YAML text with dotted keys, e.g. ``'platform.speed_mps: 8.5'``; later ones win.
 
@@ -75,7 +75,8 @@ def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
     changed ``platform.kind`` or after it. So ``--set 'platform.kind: ship'`` on any
     scenario gives a ship that flies, while a value given with or after the kind is kept
     (and validated). Then every value is validated (a one-line :class:`ConfigError`
-    naming the field)."""
+    naming the field); flight False leaves out what only a flown landing needs (the
+    offline estimator's scenario: :func:`~drake_landing.scenario.validation.validate`)."""
     scenario = Scenario()
     layers: list[tuple[str, str]] = []  # (YAML text, where it came from)
     if filename is not None:
@@ -110,7 +111,7 @@ def load_scenario(filename: str | Path | None = None, overrides: list[str] = (),
     scenario = apply_kind_defaults(scenario, given)
     scenario = apply_realism(scenario, every_given)
     if validate_result:
-        validate(scenario)
+        validate(scenario, flight=flight)
     return scenario
 
 

@@ -96,8 +96,10 @@ def _validate_start_and_draws(s: Scenario) -> None:
                 f"must be in (0, {p.pad_size_m / 2:.4f}) m (got {v})")
 
 
-def validate(s: Scenario) -> None:
-    """Rejects impossible values with a ConfigError naming the field."""
+def validate(s: Scenario, flight: bool = True) -> None:
+    """Rejects impossible values with a ConfigError naming the field. flight False skips
+    what only a flown landing needs (the whole board in view at the closest setpoint): the
+    offline estimator reads footage of any board at any distance."""
     require_finite(s)
     require_nonnegative(s.seed, "seed")
     require_positive(s.duration_s, "duration_s")
@@ -146,6 +148,8 @@ def validate(s: Scenario) -> None:
             require(not on, f"faults.{key}", "degrades images: needs camera.kind rendered "
                     "(the keypoint camera's noise is camera.keypoint_noise_px)")
     s.wind.validate("wind")
+    if not flight:
+        return
     h_margin, v_margin = closest_setpoint_view_margin(s)
     c, cam = s.cue, s.camera
     if h_margin <= 0 or v_margin <= 0:
