@@ -1,8 +1,10 @@
-"""The cue pose estimator on recorded footage: a video file or a folder of images.
+"""The cue pose estimator on recorded footage or live video, its poses sent to an autopilot.
 
     python -m drake_landing.estimate flight.mp4 --calibration cam.yaml --output out/
     python -m drake_landing.estimate frames/ --calibration cam.yaml --board 9x6 \\
         --square-mm 25 --no-level-camera --output out/
+    python -m drake_landing.estimate rtsp://192.168.42.1/live --calibration cam.yaml \\
+        --mavlink udpout:127.0.0.1:14550 --output out/
 
 Runs the simulator's own :class:`~drake_landing.perception.cue_pose_estimator.CuePoseEstimator` (the
 same detector, undistortion with the calibration, pose solver and filter), frame by frame,
@@ -12,8 +14,18 @@ its periodic update driven at the footage's frame rate. Writes
   roll, pitch, points`` per frame: distances in m from the camera to the centre of the
   cue's point grid (the inner corners) in the cue frame, angles in rad (roll and pitch
   only with ``--no-level-camera``), empty fields where the frame gave no pose;
+  then ``capture_time_us`` (the frame's capture, Unix time; a recording's: its time in it)
+  and, with ``--mavlink`` or ``--pad-offset``, ``target_x, target_y, target_z,
+  target_distance`` (m: the pad's centre from the vehicle in ``--mavlink-frame``) and
+  ``mavlink_sent``;
 - ``DIR/annotated.mp4`` (a video) or ``DIR/annotated/`` (images): the detected points, the
-  cue frame's axes and the numbers drawn on each frame.
+  cue frame's axes and the numbers drawn on each frame;
+- ``DIR/summary.json``: frames, poses, frames dropped, the capture-to-send latency, the
+  link's counts.
+
+Live sources (a camera index or ``/dev/video0``, an ``rtsp://`` or ``http://`` stream, or a
+file with ``--live``) are read as they come: the newest frame wins, the stale ones are
+dropped and counted; Ctrl-C or the stream's end stops with poses.csv complete.
 
 The board defaults to the scenario's cue (the paper's 4 x 4 squares of 120 mm: ``--board
 3x3 --square-mm 120``); ``--board`` counts inner corners, as ``drake_landing.calibrate``
@@ -24,11 +36,14 @@ for another resolution, no cue in any frame).
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
 from pathlib import Path
 
 from drake_landing.common.settings import ConfigError
-from drake_landing.perception.calibration import CalibrationError, parse_board
+from drake_landing.mavlink.target import FRAMES, Mounting
+from drake_landing.perception.calibration import CalibrationError, parse_board, read_calibration
 from drake_landing.perception.footage import EstimateError, estimate_footage
 from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
 from drake_landing.scenario.schema import Scenario
@@ -48,8 +63,19 @@ examples:
       --scenario my_scenario.yaml --set 'estimator.filter_window: 40' --output out/
       the cue and estimator settings of a scenario (here the paper's 40-sample filter)
 
-exit status 2 with one line on stderr for bad input (missing or unreadable input, a
-calibration for another resolution, no cue in any frame).
+  python -m drake_landing.estimate /dev/video0 --calibration cam.yaml \
+      --mavlink /dev/ttyUSB0,921600 --pad-offset=-1.0,0,0.25 --output out/
+      a live camera, each frame's pad position sent to the autopilot as LANDING_TARGET
+      (MAVLink 2, MAV_FRAME_BODY_FRD) on a serial port
+  python -m drake_landing.estimate flight.mp4 --live --calibration cam.yaml \
+      --mavlink udpout:127.0.0.1:14550 --mavlink-frame local_ned --output out/
+      a recording played as a live camera at its frame rate; positions in the local NED
+      frame from the vehicle's ATTITUDE and LOCAL_POSITION_NED (what PX4 reads)
+
+exit status 2 with one line on stderr for bad input (missing or unreadable input, a camera
+or stream that does not open, a bad --mavlink link, a calibration for another resolution,
+no cue in any frame of a recording). A link that fails while running does not stop the
+estimate: its errors are counted in the summary.
 """
 
 
@@ -58,8 +84,9 @@ def make_parser() -> argparse.ArgumentParser:
         prog="python -m drake_landing.estimate",
         description="Estimate the cue's pose in a video or a folder of images.",
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("input", type=Path, metavar="INPUT",
-                        help="a video file, or a folder of images (sorted by name)")
+    parser.add_argument("input", metavar="INPUT",
+                        help="a video file, a folder of images (sorted by name), a camera "
+                             "(an index, /dev/video0) or a stream URL (rtsp://, http://)")
     parser.add_argument("--calibration", type=Path, required=True, metavar="FILE",
                         help="the camera's calibration (python -m drake_landing.calibrate)")
     parser.add_argument("--output", type=Path, required=True, metavar="DIR",
@@ -85,7 +112,40 @@ def make_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-annotated", action="store_true",
                         help="write poses.csv only")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    live = parser.add_argument_group("live video and MAVLink")
+    live.add_argument("--live", action="store_true",
+                      help="process frames as they come, the newest first (implied for "
+                           "cameras and streams; a file is played at its frame rate)")
+    live.add_argument("--mavlink", metavar="URL",
+                      help="send a LANDING_TARGET per frame (and a 1 Hz HEARTBEAT): "
+                           "udpout:HOST:PORT, udpin:HOST:PORT, tcp:HOST:PORT or "
+                           "DEVICE,BAUD (needs the [mavlink] extra)")
+    live.add_argument("--mavlink-frame", choices=FRAMES, default="body_frd",
+                      help="the target's frame: body_frd (ArduPilot; default), local_frd "
+                           "(heading-aligned, level), local_ned (PX4: the vehicle's "
+                           "ATTITUDE and LOCAL_POSITION_NED from the link)")
+    live.add_argument("--pad-offset", metavar="FWD,SIDE,DOWN", type=_triple,
+                      help="the pad's centre from the cue's centre, m, in the cue's frame "
+                           "(forward, right, down; default: the scenario's platform, "
+                           "-1.0,0,0.25)")
+    live.add_argument("--camera-pitch-deg", type=float, metavar="DEG",
+                      help="a camera fixed on the body at this pitch (+ up, -90 straight "
+                           "down; implies --no-level-camera); default: the calibration "
+                           "file's mount_pitch_deg, else a level-stabilised camera")
+    live.add_argument("--camera-offset", metavar="FWD,RIGHT,DOWN", type=_triple,
+                      help="the camera from the vehicle's origin, m, body FRD (default: the "
+                           "calibration file's mount_offset_m, else 0,0,0)")
     return parser
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"three numbers separated by commas (got {text!r})")
+    return values
 
 
 def scenario_for(args) -> Scenario:
@@ -113,15 +173,95 @@ def scenario_for(args) -> Scenario:
                          overrides, flight=False)
 
 
+def _calibration(args):
+    try:
+        return read_calibration(args.calibration)
+    except CalibrationError as e:
+        raise EstimateError(str(e)) from None
+
+
+def fixed_pitch_deg(args) -> float | None:
+    """The pitch of a camera fixed on the body (the option, else the calibration file's
+    mount_pitch_deg), None for a level-stabilised one."""
+    if args.camera_pitch_deg is not None:
+        return args.camera_pitch_deg
+    return _calibration(args).mount_pitch_deg
+
+
+def mounting_for(args, scenario: Scenario) -> Mounting:
+    """The camera's mounting and the pad's offset: the options, else the calibration
+    file's mount_*, else a level camera at the origin and the scenario's platform."""
+    pitch = fixed_pitch_deg(args)
+    offset = args.camera_offset or _calibration(args).mount_offset_m
+    pad = args.pad_offset or (-scenario.cue.forward_offset_m, 0.0, scenario.cue.height_m)
+    try:
+        return Mounting(level=pitch is None, pitch_deg=pitch or 0.0, p_BC_m=tuple(offset),
+                        pad_offset_m=tuple(pad))
+    except ValueError as e:
+        raise EstimateError(str(e)) from None
+
+
+def make_sink(args, scenario: Scenario):
+    """The LANDING_TARGET sink the options ask for (None: poses.csv's own columns only)."""
+    if args.mavlink is None and args.pad_offset is None:
+        return None
+    from drake_landing.mavlink.sink import LandingTargetSink  # noqa: PLC0415
+    link = None
+    if args.mavlink is not None:
+        try:
+            from drake_landing.mavlink.link import LinkError, MavlinkLink, check_url  # noqa: PLC0415
+        except ImportError:
+            raise EstimateError("--mavlink needs pymavlink: pip install "
+                                "'drake_landing[mavlink]'") from None
+        try:
+            check_url(args.mavlink)
+            link = MavlinkLink(args.mavlink)
+        except LinkError as e:
+            raise EstimateError(str(e)) from None
+    return LandingTargetSink(mounting_for(args, scenario), args.mavlink_frame, link)
+
+
+def print_summary(result: dict) -> None:
+    print(f"{result['valid']} of {result['frames']} frames with a pose: {result['poses_csv']}")
+    if result["live"]:
+        lat = result.get("latency_ms", {})
+        first = result.get("first_pose_s")
+        print(f"live: {result['frames']} frames processed at {result['processed_fps']:.1f} "
+              f"frames/s, {result['dropped']} dropped; capture to send p50 "
+              f"{lat.get('p50', math.nan):.1f} ms, p95 {lat.get('p95', math.nan):.1f} ms; "
+              "first pose " + ("none" if first is None else f"{first:.2f} s")
+              + (" (interrupted)" if result["interrupted"] else ""))
+    link = result.get("mavlink")
+    if link:
+        print(f"mavlink {link['url']}: {link['landing_targets']} LANDING_TARGET, "
+              f"{link['heartbeats']} HEARTBEAT sent, {link['errors']} failed, "
+              f"{link['received']} received")
+
+
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
+    sink = None
     try:
+        if fixed_pitch_deg(args) is not None:  # a camera fixed on the body is not level
+            if args.level_camera:
+                raise EstimateError("a camera fixed at a pitch (--camera-pitch-deg, the "
+                                    "calibration's mount_pitch_deg) is not level: drop "
+                                    "--level-camera")
+            args.level_camera = False
         scenario = scenario_for(args)
+        sink = make_sink(args, scenario)
         result = estimate_footage(args.input, args.calibration, args.output, scenario,
                                   filtered=not args.no_filter, fps=args.fps,
-                                  annotate_frames=not args.no_annotated, quiet=args.quiet)
+                                  annotate_frames=not args.no_annotated, quiet=args.quiet,
+                                  live=args.live, sink=sink)
     except (EstimateError, ConfigError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    print(f"{result['valid']} of {result['frames']} frames with a pose: {result['poses_csv']}")
+    finally:
+        if sink is not None and sink.link is not None:
+            sink.link.close()
+    if sink is not None and sink.link is not None:
+        result["mavlink"].update(sink.link.stats.as_dict())  # the last heartbeats
+    (args.output / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
+    print_summary(result)
     return 0

@@ -54,6 +54,10 @@ examples:
       also record the estimator's frames, /tmp/flight/camera.avi, and their calibration:
       python -m drake_landing.estimate /tmp/flight/camera.avi \
           --calibration /tmp/flight/camera_calibration.yaml --output /tmp/offline
+  python -m drake_landing.simulate --set 'camera.kind: keypoints' \
+      --mavlink udpout:127.0.0.1:14550
+      stream the in-loop estimator's LANDING_TARGETs to a ground station or a companion
+      pipeline listening on UDP 14550, at real time
 
 writes DIR/result.json, DIR/log.csv and the figures; exit status 2 with one line on
 stderr for a bad scenario or option.
@@ -85,6 +89,14 @@ def make_parser() -> argparse.ArgumentParser:
                         help="write the estimator's frames to DIR/camera.avi (lossless, one "
                         "per 0.1 s tick; rendered camera): footage for "
                         "python -m drake_landing.estimate")
+    parser.add_argument("--mavlink", metavar="URL",
+                        help="stream the estimator's LANDING_TARGETs (one a tick, simulated "
+                        "time in time_usec) and a 1 Hz HEARTBEAT to this MAVLink link, e.g. "
+                        "udpout:127.0.0.1:14550; paces the simulation at real time (needs "
+                        "the [mavlink] extra)")
+    parser.add_argument("--mavlink-frame", choices=("body_frd", "local_frd", "local_ned"),
+                        default="body_frd", help="the LANDING_TARGET's frame (default "
+                        "body_frd, ArduPilot's; local_ned: PX4's)")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--quiet", action="store_true", help="print only the output folder")
     return parser
@@ -111,7 +123,8 @@ def main(argv: list[str] | None = None) -> int:
         result = run(scenario, RunOptions(output_dir=output_dir, meshcat=args.meshcat,
                                           html=args.html, snapshot_times_s=args.snapshots,
                                           quiet=args.quiet, figures=not args.no_figures,
-                                          video=args.video))
+                                          video=args.video, mavlink=args.mavlink,
+                                          mavlink_frame=args.mavlink_frame))
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -55,6 +55,10 @@ class CameraCalibration:
     square_size_m: float = math.nan
     # Standard deviations of fx, fy, cx, cy (px) from the solve (OpenCV's estimate).
     intrinsics_std: np.ndarray = field(default_factory=lambda: np.full(4, np.nan))
+    # The camera on the vehicle (optional keys, for LANDING_TARGET): fixed at this pitch
+    # (deg, + up; None: level-stabilised) and its position from the vehicle's origin (m, FRD).
+    mount_pitch_deg: float | None = None
+    mount_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def fx(self) -> float:
@@ -264,6 +268,10 @@ def write_calibration(path: str | Path, calib: CameraCalibration) -> None:
     _write_strings(fs, "views", calib.views)
     _write_strings(fs, "rejected_views", calib.rejected_views)
     _write_strings(fs, "rejection_reasons", calib.rejection_reasons)
+    if calib.mount_pitch_deg is not None:
+        fs.write("mount_pitch_deg", float(calib.mount_pitch_deg))
+    if any(calib.mount_offset_m):
+        fs.write("mount_offset_m", np.asarray(calib.mount_offset_m, np.float64).reshape(-1, 1))
     fs.release()
 
 
@@ -318,10 +326,27 @@ def read_calibration(path: str | Path) -> CameraCalibration:
             calib.board = (int(bw.real()), int(bh.real()))
         if not sq.empty():
             calib.square_size_m = float(sq.real())
+        _read_mount(fs, calib, path)
     finally:
         fs.release()
     check_calibration(calib, str(path))
     return calib
+
+
+def _read_mount(fs, calib: CameraCalibration, path: Path) -> None:
+    pitch, offset = fs.getNode("mount_pitch_deg"), fs.getNode("mount_offset_m")
+    if not pitch.empty():
+        value = pitch.real()
+        if not (math.isfinite(value) and -90.0 <= value <= 90.0):
+            raise CalibrationError(f"{path}: mount_pitch_deg must be -90..90 (got {value:g})")
+        calib.mount_pitch_deg = float(value)
+    if not offset.empty():
+        values = offset.mat() if offset.isMap() else np.array(
+            [offset.at(i).real() for i in range(offset.size())])
+        values = np.asarray(values, float).ravel()
+        if values.size != 3 or not np.all(np.isfinite(values)):
+            raise CalibrationError(f"{path}: mount_offset_m must be three numbers (m, FRD)")
+        calib.mount_offset_m = tuple(float(v) for v in values)
 
 
 def check_calibration(calib: CameraCalibration, where: str = "calibration") -> None:

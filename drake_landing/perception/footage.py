@@ -1,10 +1,13 @@
-"""The cue pose estimator on recorded footage: a video file or a folder of images.
+"""The cue pose estimator outside the simulator: a video file, a folder of images, or live
+video (a camera, a stream, a file played at its rate; :mod:`~drake_landing.perception.live`).
 
 Runs the simulator's own :class:`~drake_landing.perception.cue_pose_estimator.CuePoseEstimator`
 (the same detector, undistortion with the calibration, pose solver and filter), frame by
-frame, its periodic update driven at the footage's frame rate (:class:`OfflineEstimator`),
-and writes ``poses.csv`` and the annotated frames (:func:`estimate_footage`; the command is
-``python -m drake_landing.estimate``).
+frame, its periodic update driven at each frame's time (:class:`OfflineEstimator`), and
+writes ``poses.csv`` and the annotated frames, handing each pose to a sink on the way (a
+MAVLink link; :func:`estimate_footage`; the command is ``python -m drake_landing.estimate``).
+
+Size: the offline and the live loop share the per-frame path and the annotation here.
 """
 from __future__ import annotations
 
@@ -12,10 +15,11 @@ import csv
 import dataclasses
 import math
 import sys
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import cv2
 import numpy as np
@@ -35,6 +39,14 @@ from drake_landing.perception.cue_pose_estimator import (
     CuePoseEstimator,
     EstimatorSetup,
     reject_reason,
+)
+from drake_landing.perception.live import (
+    CapturedFrame,
+    LiveSource,
+    SourceError,
+    capture_frames,
+    open_capture,
+    source_kind,
 )
 
 if TYPE_CHECKING:
@@ -66,6 +78,18 @@ VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpe
 
 class EstimateError(ValueError):
     """Bad input to the offline estimator: a one-line message for the user."""
+
+
+class PoseSink(Protocol):
+    """Where each frame's pose goes besides poses.csv (a MAVLink link): ``send`` gets the
+    frame and its accepted pose (None: no pose) and returns its poses.csv cells (one per
+    ``columns``); ``summary`` its part of the run's summary."""
+    columns: tuple[str, ...]
+
+    def send(self, frame: CapturedFrame, pose: np.ndarray | None,
+             attitude: np.ndarray | None) -> list: ...
+
+    def summary(self) -> dict: ...
 
 
 @dataclass
@@ -142,15 +166,17 @@ class OfflineEstimator:
         self._image = ImageRgba8U(setup.width, setup.height)
         self._k = 0
 
-    def step(self, bgr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(filtered cue_pose, raw_cue_pose, cue_points, cue_attitude) after this frame."""
+    def step(self, bgr: np.ndarray, t: float | None = None
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(filtered cue_pose, raw_cue_pose, cue_points, cue_attitude) after this frame,
+        taken at t (s; default k / fps: a live source's frames come when they come)."""
         h, w = bgr.shape[:2]
         if (w, h) != (self.setup.width, self.setup.height):
             raise EstimateError(f"frame {self._k} is {w}x{h} but the calibration is for "
                                 f"{self.setup.width}x{self.setup.height} (calibrate at the "
                                 "footage's resolution)")
         self._image.mutable_data[:] = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGBA)
-        self.context.SetTime(self._k * self.setup.period_s)
+        self.context.SetTime(self._k * self.setup.period_s if t is None else t)
         self.system.color_image_input_port().FixValue(self.context, self._image)
         update = self.system.EvalUniquePeriodicDiscreteUpdate(self.context)
         self.context.get_mutable_discrete_state().SetFrom(update)
@@ -231,73 +257,161 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
     return out
 
 
-def estimate_footage(input_path: Path, calibration: Path, output_dir: Path, scenario: Scenario,
-        filtered: bool = True, fps: float | None = None, annotate_frames: bool = True,
-        quiet: bool = False) -> dict:
-    """Estimates the cue's pose in every frame; writes poses.csv and the annotated frames.
-    Returns {frames, valid, fps, poses_csv, annotated}."""
+def offline_frames(footage: Footage) -> Iterator[CapturedFrame]:
+    """A recording's frames stamped with their time in it (capture_s k / fps)."""
+    for k, (name, bgr) in enumerate(footage.frames):
+        t = k / footage.fps
+        yield CapturedFrame(k, name, t, round(t * 1e6), bgr)
+
+
+def open_frames(source: str | Path, fps: float | None, live: bool
+                ) -> tuple[Iterator[CapturedFrame], float, int, bool, LiveSource | None]:
+    """(frames, fps, count, is_video, live source) of a device, a stream or a path; a path
+    played live with live (at fps or its own rate)."""
+    kind = source_kind(str(source))
+    if kind == "path" and not live:
+        footage = open_footage(source, fps)
+        return offline_frames(footage), footage.fps, footage.count, footage.is_video, None
+    if kind == "path":
+        footage = open_footage(source, fps)
+        frames, rate, count, is_video = (footage.frames, footage.fps, footage.count,
+                                         footage.is_video)
+        pace = rate
+    else:
+        capture, rate = open_capture(str(source))
+        rate, count, is_video, pace = fps or rate or 30.0, 0, True, None
+        frames = capture_frames(capture)
+    stream = LiveSource(frames, pace)
+    return stream, rate, count, is_video, stream
+
+
+class _Annotations:
+    """The annotated frames: a video (annotated.mp4) or a folder of images."""
+
+    def __init__(self, output_dir: Path, is_video: bool, fps: float):
+        self.path = output_dir / ("annotated.mp4" if is_video else "annotated")
+        self._video, self._fps, self._writer = is_video, fps, None
+        if not is_video:
+            self.path.mkdir(exist_ok=True)
+
+    def write(self, image: np.ndarray, name: str) -> None:
+        if not self._video:
+            cv2.imwrite(str(self.path / (Path(name).stem + ".png")), image)
+            return
+        if self._writer is None:
+            self._writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*"mp4v"),
+                                           self._fps, (image.shape[1], image.shape[0]))
+        self._writer.write(image)
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.release()
+
+
+def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path,
+        scenario: Scenario, filtered: bool = True, fps: float | None = None,
+        annotate_frames: bool = True, quiet: bool = False, live: bool = False,
+        sink: PoseSink | None = None) -> dict:
+    """Estimates the cue's pose in every frame (live: in the newest frame as they come);
+    writes poses.csv and the annotated frames; sink (e.g. a MAVLink link) gets each pose
+    and adds its columns. Returns the summary: {frames, valid, fps, dropped, latency_ms
+    (capture to the pose handed on: p50, p95, max), poses_csv, annotated, interrupted,
+    and the sink's}."""
     try:
         calib = read_calibration(calibration)
     except CalibrationError as e:
         raise EstimateError(str(e)) from None
-    footage = open_footage(input_path, fps)
+    try:
+        frames, rate, count, is_video, stream = open_frames(input_path, fps, live)
+    except SourceError as e:
+        raise EstimateError(str(e)) from None
     level = scenario.estimator.level_camera
-    offline = OfflineEstimator(estimator_setup(scenario, calib, footage.fps))
+    offline = OfflineEstimator(estimator_setup(scenario, calib, rate))
     output_dir.mkdir(parents=True, exist_ok=True)
-    writer, annotated_dir = None, None
-    if annotate_frames and not footage.is_video:
-        annotated_dir = output_dir / "annotated"
-        annotated_dir.mkdir(exist_ok=True)
-    progress = tqdm(total=footage.count or None, desc="frames", unit="frame", disable=quiet,
+    annotations = _Annotations(output_dir, is_video, rate) if annotate_frames else None
+    progress = tqdm(total=count or None, desc="frames", unit="frame", disable=quiet,
                     file=sys.stderr, leave=False)
-    n = n_valid = 0
-    reasons = []
+    counts = {"frames": 0, "valid": 0}
+    reasons, latencies = [], []
+    interrupted = False
     csv_path = output_dir / "poses.csv"
+    columns = POSE_COLUMNS + ("capture_time_us",) + (sink.columns if sink else ())
+    t0 = first_pose_s = None
     try:
         with csv_path.open("w", newline="") as f:
             rows = csv.writer(f)
-            rows.writerow(POSE_COLUMNS)
-            for k, (name, bgr) in enumerate(footage.frames):
-                t = k / footage.fps
-                progress.update(1)
-                n += 1
-                if bgr is None:  # an image that cannot be decoded: no measurement
-                    rows.writerow(pose_row(k, name, t, np.zeros(len(I)), np.zeros(2), level,
-                                           False, "unreadable"))
-                    reasons.append("unreadable")
-                    continue
-                pose, raw, points, attitude = offline.step(bgr)
-                shown = pose if filtered else raw
-                reason = ""
-                if shown[I["valid"]] < 0.5:
-                    reason = frame_reason(offline.setup, bgr, raw)
-                    reasons.append(reason)
-                rows.writerow(pose_row(k, name, t, shown, attitude, level, True, reason))
-                n_valid += int(shown[I["valid"]] > 0.5)
-                if annotate_frames:
-                    image = annotate(bgr, shown, points, attitude, offline.setup, t, level)
-                    if footage.is_video:
-                        if writer is None:
-                            writer = cv2.VideoWriter(
-                                str(output_dir / "annotated.mp4"),
-                                cv2.VideoWriter_fourcc(*"mp4v"), footage.fps,
-                                (image.shape[1], image.shape[0]))
-                        writer.write(image)
-                    else:
-                        cv2.imwrite(str(annotated_dir / (Path(name).stem + ".png")), image)
+            rows.writerow(columns)
+            try:
+                for frame in frames:
+                    t0 = frame.capture_s if t0 is None else t0
+                    row, handed_on_s = _estimate_frame(offline, frame, frame.capture_s - t0,
+                                                       filtered, level, sink, reasons,
+                                                       counts, annotations)
+                    latencies.append(handed_on_s - frame.capture_s)
+                    if first_pose_s is None and row[3] == 1:
+                        first_pose_s = handed_on_s - t0
+                    rows.writerow(row)
+                    progress.update(1)
+            except KeyboardInterrupt:  # Ctrl-C: the rows so far stay, complete
+                interrupted = True
     finally:
-        if writer is not None:
-            writer.release()
+        if stream is not None:
+            stream.close()
+        if annotations is not None:
+            annotations.close()
         progress.close()
-    if n_valid == 0:
-        cue = scenario.cue
-        common = max(set(reasons), key=reasons.count) if reasons else "not_found"
-        raise EstimateError(f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "
-                            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames: "
-                            f"{reasons.count(common)} refused as {common} (poses.csv "
-                            f"reject_reason); {ADVICE.get(common, 'check --board')}")
-    annotated = None
-    if annotate_frames:
-        annotated = str(output_dir / ("annotated.mp4" if footage.is_video else "annotated"))
-    return {"frames": n, "valid": n_valid, "fps": footage.fps, "poses_csv": str(csv_path),
-            "annotated": annotated}
+    n, n_valid = counts["frames"], counts["valid"]
+    if n_valid == 0 and not (stream is not None and (interrupted or n == 0)):
+        raise EstimateError(_no_cue_message(scenario, n, reasons))
+    summary = {"frames": n, "valid": n_valid, "fps": rate,
+               "dropped": stream.dropped if stream else 0, "live": stream is not None,
+               "interrupted": interrupted, "poses_csv": str(csv_path),
+               "annotated": None if annotations is None else str(annotations.path)}
+    if stream is not None and latencies:  # a recording's frames have no capture time
+        ms = 1000.0 * np.asarray(latencies)
+        summary["latency_ms"] = {"p50": float(np.percentile(ms, 50)),
+                                 "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
+        summary["first_pose_s"] = first_pose_s
+        summary["processed_fps"] = n / max(1e-9, time.monotonic() - t0)
+    if sink is not None:
+        summary.update(sink.summary())
+    return summary
+
+
+def _estimate_frame(offline: OfflineEstimator, frame: CapturedFrame, t: float,
+                    filtered: bool, level: bool, sink, reasons: list, counts: dict,
+                    annotations: _Annotations | None) -> tuple[list, float]:
+    """One frame's poses.csv row (the pose handed to the sink on the way) and when it was
+    handed on (time.monotonic())."""
+    k, bgr = frame.index, frame.bgr
+    counts["frames"] += 1
+    if bgr is None:  # an image that cannot be decoded: no measurement
+        reasons.append("unreadable")
+        row = pose_row(k, frame.name, t, np.zeros(len(I)), np.zeros(2), level, False,
+                       "unreadable")
+        extra = sink.send(frame, None, None) if sink else []
+        return row + [frame.capture_unix_us] + extra, time.monotonic()
+    pose, raw, points, attitude = offline.step(bgr, t)
+    shown = pose if filtered else raw
+    valid = shown[I["valid"]] > 0.5
+    extra = sink.send(frame, shown if valid else None, attitude) if sink else []
+    handed_on_s = time.monotonic()
+    reason = ""
+    if not valid:
+        reason = frame_reason(offline.setup, bgr, raw)
+        reasons.append(reason)
+    counts["valid"] += int(valid)
+    if annotations is not None:
+        annotations.write(annotate(bgr, shown, points, attitude, offline.setup, t, level),
+                          frame.name)
+    return pose_row(k, frame.name, t, shown, attitude, level, True, reason) \
+        + [frame.capture_unix_us] + extra, handed_on_s
+
+
+def _no_cue_message(scenario: Scenario, n: int, reasons: list) -> str:
+    cue = scenario.cue
+    common = max(set(reasons), key=reasons.count) if reasons else "not_found"
+    return (f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "
+            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames: "
+            f"{reasons.count(common)} refused as {common} (poses.csv reject_reason); "
+            f"{ADVICE.get(common, 'check --board')}")

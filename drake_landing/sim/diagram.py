@@ -193,11 +193,28 @@ def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
     return PiecewisePolynomial.ZeroOrderHold(breaks, np.array(samples).T)
 
 
+def _add_landing_target_sender(builder, scenario: Scenario, estimator, plant, link,
+                               frame: str) -> None:
+    """The estimator's pose as LANDING_TARGETs: the gimballed camera at its mount point,
+    the pad where the platform carries it from the cue."""
+    from drake_landing.mavlink.sender import LandingTargetSender
+    from drake_landing.mavlink.target import Mounting
+    camera, cue = scenario.camera, scenario.cue
+    mounting = Mounting(level=True, p_BC_m=(camera.offset_forward_m, 0.0, -camera.offset_up_m),
+                        pad_offset_m=(-cue.forward_offset_m, 0.0, cue.height_m))
+    sender = builder.AddNamedSystem("landing_target_sender", LandingTargetSender(
+        link, mounting, scenario.outer_loop_period_s, frame))
+    builder.Connect(estimator.cue_pose_output_port(), sender.cue_pose_input_port())
+    builder.Connect(plant.state_output_port(), sender.uav_state_input_port())
+
+
 def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           controller: System | None = None,
                           record_video: str | Path | None = None,
                           follow_camera: bool = True,
-                          action_replaces: str | None = None) -> LandingDiagram:
+                          action_replaces: str | None = None,
+                          landing_target_link=None,
+                          landing_target_frame: str = "body_frd") -> LandingDiagram:
     """Builds the whole scene for a (validated) scenario. meshcat: add a MeshcatVisualizer,
     and with follow_camera a ChaseCamera that keeps the live view on the landing (a
     recording only for a replay needs none: its page follows the landing itself).
@@ -215,7 +232,11 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     diagram's input port ``action`` (4, %) the PID's command into the flight mode selector
     (which still supervises it), or the autopilot's command (the selector and PID still run
     beside it); the signal it replaces is the output port ``expert_command`` (4, %), and the
-    UAV's odometry is the output port ``odometry`` (a learning environment's diagram)."""
+    UAV's odometry is the output port ``odometry`` (a learning environment's diagram).
+
+    landing_target_link: a :class:`~drake_landing.mavlink.link.MavlinkLink` to send the cue
+    pose estimator's output to as one LANDING_TARGET a tick (a LandingTargetSender, in
+    landing_target_frame)."""
     for name, replacer in (("a controller", controller), ("an action", action_replaces)):
         if replacer is not None and scenario.control != "closed_loop":
             raise ValueError(f"{name} replaces the PID of control: closed_loop (this "
@@ -456,6 +477,9 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     estimate_log = LogVectorOutput(estimate_port, builder, period)
     estimate_log.set_name("estimate_log")
 
+    if landing_target_link is not None:
+        _add_landing_target_sender(builder, scenario, estimator, plant, landing_target_link,
+                                   landing_target_frame)
     builder.ExportOutput(plant.state_output_port(), "uav_state")
     builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
 

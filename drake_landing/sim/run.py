@@ -49,6 +49,10 @@ class RunOptions:
     # Write the frames the estimator reads to DIR/camera.avi (lossless FFV1, one per
     # outer-loop tick): footage for python -m drake_landing.estimate.
     video: bool = False
+    # Stream the estimator's LANDING_TARGETs to this MAVLink link (pymavlink's connection
+    # string), in this frame, the simulation paced at real time.
+    mavlink: str | None = None
+    mavlink_frame: str = "body_frd"
 
 
 def _save_snapshot(landing: LandingDiagram, context, path: Path) -> None:
@@ -159,11 +163,38 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
     if options.meshcat or options.html:
         from pydrake.geometry import StartMeshcat
         meshcat = StartMeshcat()
-    landing = build_landing_diagram(scenario, meshcat=meshcat, controller=controller,
-                                    record_video=out / "camera.avi" if options.video else None,
-                                    follow_camera=options.meshcat)
+    link = _open_link(options.mavlink)
+    try:
+        landing = build_landing_diagram(
+            scenario, meshcat=meshcat, controller=controller,
+            record_video=out / "camera.avi" if options.video else None,
+            follow_camera=options.meshcat, landing_target_link=link,
+            landing_target_frame=options.mavlink_frame)
+        return _simulate(landing, scenario, options, out, meshcat, link)
+    finally:
+        if link is not None:
+            link.close()
+
+
+def _open_link(url: str | None):
+    """The MAVLink link of --mavlink (ConfigError for a bad one or without pymavlink)."""
+    if url is None:
+        return None
+    try:
+        from drake_landing.mavlink.link import LinkError, MavlinkLink
+    except ImportError:
+        raise ConfigError("mavlink", "--mavlink needs pymavlink: pip install "
+                                     "'drake_landing[mavlink]'") from None
+    try:
+        return MavlinkLink(url)
+    except LinkError as e:
+        raise ConfigError("mavlink", str(e)) from None
+
+
+def _simulate(landing: LandingDiagram, scenario: Scenario, options: RunOptions, out: Path,
+              meshcat, link) -> dict:
     simulator = make_simulator(landing, scenario)
-    if options.meshcat:
+    if options.meshcat or link is not None:  # a link's listener sees the landing as flown
         simulator.set_target_realtime_rate(1.0)
     context = simulator.get_mutable_context()
     if landing.visualizer is not None and options.html:
@@ -207,6 +238,9 @@ def run(scenario: Scenario, options: RunOptions, controller=None) -> dict:
         meshcat.SetCameraPose(*initial_camera(uav[:, 0], platform[:, 0], scenario.cue))
         (out / "replay.html").write_text(add_chase_view(meshcat.StaticHtml()))
     scenario_dict = result.pop("scenario")
+    if link is not None:
+        result["mavlink"] = {"url": link.url, "frame": options.mavlink_frame,
+                             **link.stats.as_dict()}
     result.update(snapshots=snapshots, **video, scenario=scenario_dict)
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
     if options.figures:
