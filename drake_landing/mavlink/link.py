@@ -17,7 +17,7 @@ import re
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from drake_landing.mavlink.target import MAV_FRAME, Attitude, LandingTarget
 
@@ -58,15 +58,17 @@ class LinkStats:
     """What the link did: messages sent, failed (not sent: no peer, an error, a full
     buffer), heartbeats, messages received, and the first failure's reason."""
     landing_targets: int = 0
+    landing_targets_failed: int = 0
     heartbeats: int = 0
     errors: int = 0
     received: int = 0
     reconnects: int = 0
     first_error: str = ""
-    latencies_s: list[float] = field(default_factory=list)  # capture to send, per target
 
     def as_dict(self) -> dict:
-        return {"landing_targets": self.landing_targets, "heartbeats": self.heartbeats,
+        return {"landing_targets": self.landing_targets,
+                "landing_targets_failed": self.landing_targets_failed,
+                "heartbeats": self.heartbeats,
                 "errors": self.errors, "received": self.received,
                 "reconnects": self.reconnects, "first_error": self.first_error}
 
@@ -126,12 +128,24 @@ class MavlinkLink:
         ok = self._send(msg)
         if ok:
             self.stats.landing_targets += 1
+        else:
+            self.stats.landing_targets_failed += 1
         return ok
 
     def close(self) -> None:
+        """Stops the thread and closes the link, a TCP message's unsent tail sent first
+        (half a second at most; else that message is counted failed)."""
         self._stop.set()
         self._thread.join(timeout=2.0)
         with self._lock:
+            if self._pending and self._conn is not None:
+                try:
+                    self._conn.port.settimeout(0.5)
+                    self._conn.port.sendall(self._pending)
+                except OSError:
+                    self.stats.landing_targets -= 1
+                    self.stats.landing_targets_failed += 1
+                self._pending = b""
             self._close_conn()
 
     # -- writing -----------------------------------------------------------------------------

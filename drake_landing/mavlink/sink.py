@@ -46,7 +46,7 @@ class LandingTargetSink:
             sent = int(ok)
         if target is None:
             return ["", "", "", "", sent]
-        return [f"{v:.9g}" for v in (*target.p, target.distance)] + [sent]
+        return [f"{v:.17g}" for v in (*target.p, target.distance)] + [sent]
 
     def summary(self) -> dict:
         out = {"target_frame": self.frame, "pad_offset_m": list(self.mounting.pad_offset_m),

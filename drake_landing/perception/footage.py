@@ -14,7 +14,9 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+import signal
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -285,6 +287,28 @@ def open_frames(source: str | Path, fps: float | None, live: bool
     return stream, rate, count, is_video, stream
 
 
+class _StopOnCtrlC:
+    """For a live source, Ctrl-C (SIGINT) stops the stream between frames, so that every
+    row the summary counts is in poses.csv (a recording stops by KeyboardInterrupt)."""
+
+    def __init__(self, stream: LiveSource | None):
+        self.stream, self.requested, self._previous = stream, False, None
+
+    def __enter__(self):
+        if self.stream is not None and threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        self.requested = True
+        self.stream.stop()
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+        return False
+
+
 class _Annotations:
     """The annotated frames: a video (annotated.mp4) or a folder of images."""
 
@@ -337,8 +361,9 @@ def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path
     csv_path = output_dir / "poses.csv"
     columns = POSE_COLUMNS + ("capture_time_us",) + (sink.columns if sink else ())
     t0 = first_pose_s = None
+    stop = _StopOnCtrlC(stream)
     try:
-        with csv_path.open("w", newline="") as f:
+        with csv_path.open("w", newline="") as f, stop:
             rows = csv.writer(f)
             rows.writerow(columns)
             try:
@@ -351,9 +376,12 @@ def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path
                     if first_pose_s is None and row[3] == 1:
                         first_pose_s = handed_on_s - t0
                     rows.writerow(row)
+                    if stream is not None:  # a live run's rows are on disk as they come
+                        f.flush()
                     progress.update(1)
             except KeyboardInterrupt:  # Ctrl-C: the rows so far stay, complete
                 interrupted = True
+            interrupted = interrupted or stop.requested
     finally:
         if stream is not None:
             stream.close()

@@ -136,14 +136,20 @@ class LiveSource:
         self.start()
         while True:
             with self._cv:
-                while self._slot is None and not self._done:
-                    self._cv.wait(0.1)  # a timeout keeps Ctrl-C prompt
+                while self._slot is None and not self._done and not self._stop.is_set():
+                    self._cv.wait(0.1)  # a timeout keeps a stop prompt
+                if self._stop.is_set():
+                    return
                 frame, self._slot = self._slot, None
             if frame is None:
                 if self._error is not None:
                     raise self._error
                 return
             yield frame
+
+    def stop(self) -> None:
+        """Ends the iteration at the next frame (safe from a signal handler)."""
+        self._stop.set()
 
     def close(self) -> None:
         """Stops the reader (the frames it holds are dropped and counted)."""
