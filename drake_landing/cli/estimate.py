@@ -8,16 +8,16 @@
 
 Runs the simulator's own :class:`~drake_landing.perception.cue_pose_estimator.CuePoseEstimator` (the
 same detector, undistortion with the calibration, pose solver and filter), frame by frame,
-its periodic update driven at the footage's frame rate. Writes
+its periodic update driven at each frame's time. Writes
 
 - ``DIR/poses.csv``: ``frame, file, t, valid, fwd, side, vert, yaw, reprojection_error_px,
   roll, pitch, points`` per frame: distances in m from the camera to the centre of the
   cue's point grid (the inner corners) in the cue frame, angles in rad (roll and pitch
   only with ``--no-level-camera``), empty fields where the frame gave no pose;
-  then ``capture_time_us`` (the frame's capture, Unix time; a recording's: its time in it)
-  and, with ``--mavlink`` or ``--pad-offset``, ``target_x, target_y, target_z,
-  target_distance`` (m: the pad's centre from the vehicle in ``--mavlink-frame``) and
-  ``mavlink_sent``;
+  then ``capture_time_us`` (the frame's capture, Unix time; a recording's: its time in it),
+  ``latency_ms`` (live: from the capture to the pose sent) and, with ``--mavlink`` or
+  ``--pad-offset``, ``target_x, target_y, target_z, target_distance`` (m: the pad's
+  centre from the vehicle in ``--mavlink-frame``) and ``mavlink_sent``;
 - ``DIR/annotated.mp4`` (a video) or ``DIR/annotated/`` (images): the detected points, the
   cue frame's axes and the numbers drawn on each frame;
 - ``DIR/summary.json``: frames, poses, frames dropped, the capture-to-send latency, the
@@ -44,7 +44,8 @@ from pathlib import Path
 from drake_landing.common.settings import ConfigError
 from drake_landing.mavlink.target import FRAMES, Mounting
 from drake_landing.perception.calibration import CalibrationError, parse_board, read_calibration
-from drake_landing.perception.footage import EstimateError, estimate_footage
+from drake_landing.perception.estimate_run import estimate_footage
+from drake_landing.perception.footage import EstimateError
 from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
 from drake_landing.scenario.schema import Scenario
 

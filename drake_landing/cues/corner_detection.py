@@ -16,12 +16,15 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import cv2
 import numpy as np
 
+from drake_landing.common.numeric import median_1d
 from drake_landing.cues import board_presence
 
 PATTERN = (3, 3)
@@ -355,7 +358,7 @@ class _BoardView:
             d = np.arange(-1, 2)
             patches = self.grey[(yi[:, None, None] + d[None, :, None]),
                                 (xi[:, None, None] + d[None, None, :])]
-            out[inside] = np.median(patches.reshape(len(xi), 9), axis=1)
+            out[inside] = np.partition(patches.reshape(len(xi), 9), 4, axis=1)[:, 4]
         return out
 
 
@@ -376,7 +379,7 @@ def _contrast(black: np.ndarray, white: np.ndarray) -> float:
     black, white = black[np.isfinite(black)], white[np.isfinite(white)]
     if len(black) < 2 or len(white) < 2:
         return math.nan
-    return float(np.median(white) - np.median(black))
+    return median_1d(white) - median_1d(black)
 
 
 def square_contrast(grey: np.ndarray, corners: np.ndarray,
@@ -422,8 +425,11 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
     board, whose design has one ("no_margin"): other boards are printed with narrow ones,
     and beyond lies anything. Samples beyond the image's edge are not judged."""
     view = _BoardView(grey, corners, pattern)
-    black_points, white_points = _inner_squares(pattern)
-    black, white = view.sample(black_points), view.sample(white_points)
+    groups = _problem_samples(tuple(pattern))
+    # Every sample the checks may need in one transform (the checks stop at the first
+    # problem; sampling all costs less than sampling each group apart).
+    values = view.sample(groups.points)
+    black, white = values[groups.black], values[groups.white]
     contrast = _contrast(black, white)
     if not contrast >= 20:  # (NaN: too few squares in view to judge)
         return "no_contrast"
@@ -431,29 +437,53 @@ def board_problem(grey: np.ndarray, corners: np.ndarray,
     if _square_px(corners, pattern) >= MIN_JUDGED_SQUARE_PX:
         # A grid that skips a line (a detector's wrong 3 x 3 on a larger board) has two
         # colours in some of its cells.
-        centres = np.concatenate([black_points, white_points])
-        is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
-        wrong = 0
-        for d in ((-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)):
-            values = view.sample(centres + d)
-            wrong += int(np.sum(np.isfinite(values) & ((values < middle) != is_black)))
-        if wrong > 0.1 * 4 * len(centres):
+        quarter = values[groups.quarters]  # (4, squares): a quarter square off each way
+        wrong = int(np.sum(np.isfinite(quarter) & ((quarter < middle) != groups.is_black)))
+        if wrong > 0.1 * quarter.size:
             return "mixed_squares"
-    for points, black_ring in _ring_sides(pattern):
-        values = view.sample(points)
-        seen = np.isfinite(values)
-        dark, light = values[seen & black_ring], values[seen & ~black_ring]
+    for ring, black_ring in groups.rings:
+        ring_values = values[ring]
+        seen = np.isfinite(ring_values)
+        dark, light = ring_values[seen & black_ring], ring_values[seen & ~black_ring]
         if len(dark) >= 2 and len(light) >= 2 \
-                and np.median(light) - np.median(dark) > 0.5 * contrast:
+                and median_1d(light) - median_1d(dark) > 0.5 * contrast:
             return "larger_board"
-    if tuple(pattern) == PATTERN:
+    if groups.margin is not None:
         # The cue's white margin, where in view; fewer than 8 samples in view pass (the
         # board at the image's edge).
-        margin = view.sample(_MARGIN_SAMPLES)
+        margin = values[groups.margin]
         seen = margin[np.isfinite(margin)]
         if len(seen) >= 8 and not np.all(seen > middle):
             return "no_margin"
     return None
+
+
+class _ProblemSamples(NamedTuple):
+    """board_problem's sample points (squares from the grid's centre), each check's part."""
+    points: np.ndarray
+    black: slice
+    white: slice
+    quarters: np.ndarray  # (4, squares) indices
+    is_black: np.ndarray
+    rings: tuple
+    margin: slice | None
+
+
+@functools.lru_cache(maxsize=16)
+def _problem_samples(pattern: tuple[int, int]) -> _ProblemSamples:
+    black_points, white_points = _inner_squares(pattern)
+    centres, sides, cue = np.concatenate([black_points, white_points]), \
+        _ring_sides(pattern), pattern == PATTERN
+    groups = [black_points, white_points, *(centres + d for d in (
+        (-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25))),
+        *(points for points, _ in sides), *([_MARGIN_SAMPLES] if cue else [])]
+    starts = np.cumsum([0] + [len(g) for g in groups])
+    spans = [slice(int(a), int(b)) for a, b in zip(starts[:-1], starts[1:])]
+    quarters = np.stack([np.arange(sp.start, sp.stop) for sp in spans[2:6]])
+    rings = tuple((spans[6 + i], black) for i, (_, black) in enumerate(sides))
+    is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
+    return _ProblemSamples(np.concatenate(groups), spans[0], spans[1], quarters, is_black,
+                           rings, spans[-1] if cue else None)
 
 
 def has_cue_margin(grey: np.ndarray, corners: np.ndarray,

@@ -2,12 +2,17 @@
 from a simulation (``python -m drake_landing.simulate --mavlink URL``)."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_landing.mavlink.link import MavlinkLink
 from drake_landing.mavlink.target import Attitude, Mounting, landing_target
 from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
 
 UAV_STATE_SIZE = 12
 
@@ -61,3 +66,17 @@ class LandingTargetSender(LeafSystem):
                                 attitude_from_uav_state(self._uav_state.Eval(context)))
         self._link.send_landing_target(time_usec, target, True)
         return EventStatus.Succeeded()
+
+
+def add_landing_target_sender(builder, scenario: Scenario, cue_pose_port, uav_state_port,
+                              link: MavlinkLink, frame: str = "body_frd") -> LandingTargetSender:
+    """A LandingTargetSender in a diagram: the gimballed camera at its mount point, the pad
+    where the platform carries it from the cue, one LANDING_TARGET an outer-loop tick."""
+    camera, cue = scenario.camera, scenario.cue
+    mounting = Mounting(level=True, p_BC_m=(camera.offset_forward_m, 0.0, -camera.offset_up_m),
+                        pad_offset_m=(-cue.forward_offset_m, 0.0, cue.height_m))
+    sender = builder.AddNamedSystem("landing_target_sender", LandingTargetSender(
+        link, mounting, scenario.outer_loop_period_s, frame))
+    builder.Connect(cue_pose_port, sender.cue_pose_input_port())
+    builder.Connect(uav_state_port, sender.uav_state_input_port())
+    return sender

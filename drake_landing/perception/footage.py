@@ -11,13 +11,8 @@ Size: the offline and the live loop share the per-frame path and the annotation 
 """
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
-import signal
-import sys
-import threading
-import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +21,6 @@ from typing import TYPE_CHECKING, Protocol
 import cv2
 import numpy as np
 from pydrake.systems.sensors import ImageRgba8U
-from tqdm import tqdm
 
 from drake_landing.perception import pose as pnp
 from drake_landing.perception.calibration import (
@@ -34,7 +28,6 @@ from drake_landing.perception.calibration import (
     CalibrationError,
     CameraCalibration,
     image_files,
-    read_calibration,
 )
 from drake_landing.perception.cue_pose import I
 from drake_landing.perception.cue_pose_estimator import (
@@ -44,11 +37,6 @@ from drake_landing.perception.cue_pose_estimator import (
 )
 from drake_landing.perception.live import (
     CapturedFrame,
-    LiveSource,
-    SourceError,
-    capture_frames,
-    open_capture,
-    source_kind,
 )
 
 if TYPE_CHECKING:
@@ -165,7 +153,10 @@ class OfflineEstimator:
         self.setup = setup
         self.system = CuePoseEstimator(setup, source="image")
         self.context = self.system.CreateDefaultContext()
-        self._image = ImageRgba8U(setup.width, setup.height)
+        # Fixed once; each frame is converted into it in place (GetMutableData tells the
+        # context that it changed) instead of a 3.7 MB copy into a new fixed value.
+        self._fixed = self.system.color_image_input_port().FixValue(
+            self.context, ImageRgba8U(setup.width, setup.height))
         self._k = 0
 
     def step(self, bgr: np.ndarray, t: float | None = None
@@ -177,9 +168,9 @@ class OfflineEstimator:
             raise EstimateError(f"frame {self._k} is {w}x{h} but the calibration is for "
                                 f"{self.setup.width}x{self.setup.height} (calibrate at the "
                                 "footage's resolution)")
-        self._image.mutable_data[:] = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGBA)
+        rgba = self._fixed.GetMutableData().get_mutable_value().mutable_data
+        cv2.cvtColor(bgr, cv2.COLOR_BGR2RGBA, dst=rgba)
         self.context.SetTime(self._k * self.setup.period_s if t is None else t)
-        self.system.color_image_input_port().FixValue(self.context, self._image)
         update = self.system.EvalUniquePeriodicDiscreteUpdate(self.context)
         self.context.get_mutable_discrete_state().SetFrom(update)
         self._k += 1
@@ -259,187 +250,9 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
     return out
 
 
-def offline_frames(footage: Footage) -> Iterator[CapturedFrame]:
-    """A recording's frames stamped with their time in it (capture_s k / fps)."""
-    for k, (name, bgr) in enumerate(footage.frames):
-        t = k / footage.fps
-        yield CapturedFrame(k, name, t, round(t * 1e6), bgr)
-
-
-def open_frames(source: str | Path, fps: float | None, live: bool
-                ) -> tuple[Iterator[CapturedFrame], float, int, bool, LiveSource | None]:
-    """(frames, fps, count, is_video, live source) of a device, a stream or a path; a path
-    played live with live (at fps or its own rate)."""
-    kind = source_kind(str(source))
-    if kind == "path" and not live:
-        footage = open_footage(source, fps)
-        return offline_frames(footage), footage.fps, footage.count, footage.is_video, None
-    if kind == "path":
-        footage = open_footage(source, fps)
-        frames, rate, count, is_video = (footage.frames, footage.fps, footage.count,
-                                         footage.is_video)
-        pace = rate
-    else:
-        capture, rate = open_capture(str(source))
-        rate, count, is_video, pace = fps or rate or 30.0, 0, True, None
-        frames = capture_frames(capture)
-    stream = LiveSource(frames, pace)
-    return stream, rate, count, is_video, stream
-
-
-class _StopOnCtrlC:
-    """For a live source, Ctrl-C (SIGINT) stops the stream between frames, so that every
-    row the summary counts is in poses.csv (a recording stops by KeyboardInterrupt)."""
-
-    def __init__(self, stream: LiveSource | None):
-        self.stream, self.requested, self._previous = stream, False, None
-
-    def __enter__(self):
-        if self.stream is not None and threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handle)
-        return self
-
-    def _handle(self, signum, frame):
-        self.requested = True
-        self.stream.stop()
-
-    def __exit__(self, *exc):
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-        return False
-
-
-class _Annotations:
-    """The annotated frames: a video (annotated.mp4) or a folder of images."""
-
-    def __init__(self, output_dir: Path, is_video: bool, fps: float):
-        self.path = output_dir / ("annotated.mp4" if is_video else "annotated")
-        self._video, self._fps, self._writer = is_video, fps, None
-        if not is_video:
-            self.path.mkdir(exist_ok=True)
-
-    def write(self, image: np.ndarray, name: str) -> None:
-        if not self._video:
-            cv2.imwrite(str(self.path / (Path(name).stem + ".png")), image)
-            return
-        if self._writer is None:
-            self._writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*"mp4v"),
-                                           self._fps, (image.shape[1], image.shape[0]))
-        self._writer.write(image)
-
-    def close(self) -> None:
-        if self._writer is not None:
-            self._writer.release()
-
-
-def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path,
-        scenario: Scenario, filtered: bool = True, fps: float | None = None,
-        annotate_frames: bool = True, quiet: bool = False, live: bool = False,
-        sink: PoseSink | None = None) -> dict:
-    """Estimates the cue's pose in every frame (live: in the newest frame as they come);
-    writes poses.csv and the annotated frames; sink (e.g. a MAVLink link) gets each pose
-    and adds its columns. Returns the summary: {frames, valid, fps, dropped, latency_ms
-    (capture to the pose handed on: p50, p95, max), poses_csv, annotated, interrupted,
-    and the sink's}."""
-    try:
-        calib = read_calibration(calibration)
-    except CalibrationError as e:
-        raise EstimateError(str(e)) from None
-    try:
-        frames, rate, count, is_video, stream = open_frames(input_path, fps, live)
-    except SourceError as e:
-        raise EstimateError(str(e)) from None
-    level = scenario.estimator.level_camera
-    offline = OfflineEstimator(estimator_setup(scenario, calib, rate))
-    output_dir.mkdir(parents=True, exist_ok=True)
-    annotations = _Annotations(output_dir, is_video, rate) if annotate_frames else None
-    progress = tqdm(total=count or None, desc="frames", unit="frame", disable=quiet,
-                    file=sys.stderr, leave=False)
-    counts = {"frames": 0, "valid": 0}
-    reasons, latencies = [], []
-    interrupted = False
-    csv_path = output_dir / "poses.csv"
-    columns = POSE_COLUMNS + ("capture_time_us",) + (sink.columns if sink else ())
-    t0 = first_pose_s = None
-    stop = _StopOnCtrlC(stream)
-    try:
-        with csv_path.open("w", newline="") as f, stop:
-            rows = csv.writer(f)
-            rows.writerow(columns)
-            try:
-                for frame in frames:
-                    t0 = frame.capture_s if t0 is None else t0
-                    row, handed_on_s = _estimate_frame(offline, frame, frame.capture_s - t0,
-                                                       filtered, level, sink, reasons,
-                                                       counts, annotations)
-                    latencies.append(handed_on_s - frame.capture_s)
-                    if first_pose_s is None and row[3] == 1:
-                        first_pose_s = handed_on_s - t0
-                    rows.writerow(row)
-                    if stream is not None:  # a live run's rows are on disk as they come
-                        f.flush()
-                    progress.update(1)
-            except KeyboardInterrupt:  # Ctrl-C: the rows so far stay, complete
-                interrupted = True
-            interrupted = interrupted or stop.requested
-    finally:
-        if stream is not None:
-            stream.close()
-        if annotations is not None:
-            annotations.close()
-        progress.close()
-    n, n_valid = counts["frames"], counts["valid"]
-    if n_valid == 0 and not (stream is not None and (interrupted or n == 0)):
-        raise EstimateError(_no_cue_message(scenario, n, reasons))
-    summary = {"frames": n, "valid": n_valid, "fps": rate,
-               "dropped": stream.dropped if stream else 0, "live": stream is not None,
-               "interrupted": interrupted, "poses_csv": str(csv_path),
-               "annotated": None if annotations is None else str(annotations.path)}
-    if stream is not None and latencies:  # a recording's frames have no capture time
-        ms = 1000.0 * np.asarray(latencies)
-        summary["latency_ms"] = {"p50": float(np.percentile(ms, 50)),
-                                 "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
-        summary["first_pose_s"] = first_pose_s
-        summary["processed_fps"] = n / max(1e-9, time.monotonic() - t0)
-    if sink is not None:
-        summary.update(sink.summary())
-    return summary
-
-
-def _estimate_frame(offline: OfflineEstimator, frame: CapturedFrame, t: float,
-                    filtered: bool, level: bool, sink, reasons: list, counts: dict,
-                    annotations: _Annotations | None) -> tuple[list, float]:
-    """One frame's poses.csv row (the pose handed to the sink on the way) and when it was
-    handed on (time.monotonic())."""
-    k, bgr = frame.index, frame.bgr
-    counts["frames"] += 1
-    if bgr is None:  # an image that cannot be decoded: no measurement
-        reasons.append("unreadable")
-        row = pose_row(k, frame.name, t, np.zeros(len(I)), np.zeros(2), level, False,
-                       "unreadable")
-        extra = sink.send(frame, None, None) if sink else []
-        return row + [frame.capture_unix_us] + extra, time.monotonic()
-    pose, raw, points, attitude = offline.step(bgr, t)
-    shown = pose if filtered else raw
-    valid = shown[I["valid"]] > 0.5
-    extra = sink.send(frame, shown if valid else None, attitude) if sink else []
-    handed_on_s = time.monotonic()
-    reason = ""
-    if not valid:
-        reason = frame_reason(offline.setup, bgr, raw)
-        reasons.append(reason)
-    counts["valid"] += int(valid)
-    if annotations is not None:
-        annotations.write(annotate(bgr, shown, points, attitude, offline.setup, t, level),
-                          frame.name)
-    return pose_row(k, frame.name, t, shown, attitude, level, True, reason) \
-        + [frame.capture_unix_us] + extra, handed_on_s
-
-
-def _no_cue_message(scenario: Scenario, n: int, reasons: list) -> str:
-    cue = scenario.cue
-    common = max(set(reasons), key=reasons.count) if reasons else "not_found"
-    return (f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "
-            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames: "
-            f"{reasons.count(common)} refused as {common} (poses.csv reject_reason); "
-            f"{ADVICE.get(common, 'check --board')}")
+def __getattr__(name: str):
+    # The estimate's loop lives in estimate_run (which reads this module's parts).
+    if name == "estimate_footage":
+        from drake_landing.perception.estimate_run import estimate_footage
+        return estimate_footage
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -193,21 +193,6 @@ def command_schedule(scenario: Scenario) -> PiecewisePolynomial:
     return PiecewisePolynomial.ZeroOrderHold(breaks, np.array(samples).T)
 
 
-def _add_landing_target_sender(builder, scenario: Scenario, estimator, plant, link,
-                               frame: str) -> None:
-    """The estimator's pose as LANDING_TARGETs: the gimballed camera at its mount point,
-    the pad where the platform carries it from the cue."""
-    from drake_landing.mavlink.sender import LandingTargetSender
-    from drake_landing.mavlink.target import Mounting
-    camera, cue = scenario.camera, scenario.cue
-    mounting = Mounting(level=True, p_BC_m=(camera.offset_forward_m, 0.0, -camera.offset_up_m),
-                        pad_offset_m=(-cue.forward_offset_m, 0.0, cue.height_m))
-    sender = builder.AddNamedSystem("landing_target_sender", LandingTargetSender(
-        link, mounting, scenario.outer_loop_period_s, frame))
-    builder.Connect(estimator.cue_pose_output_port(), sender.cue_pose_input_port())
-    builder.Connect(plant.state_output_port(), sender.uav_state_input_port())
-
-
 def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                           controller: System | None = None,
                           record_video: str | Path | None = None,
@@ -478,8 +463,10 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     estimate_log.set_name("estimate_log")
 
     if landing_target_link is not None:
-        _add_landing_target_sender(builder, scenario, estimator, plant, landing_target_link,
-                                   landing_target_frame)
+        from drake_landing.mavlink.sender import add_landing_target_sender
+        add_landing_target_sender(builder, scenario, estimator.cue_pose_output_port(),
+                                  plant.state_output_port(), landing_target_link,
+                                  landing_target_frame)
     builder.ExportOutput(plant.state_output_port(), "uav_state")
     builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
 

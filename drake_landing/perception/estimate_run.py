@@ -1,0 +1,288 @@
+"""The estimate command's loop: frames in (a recording, or live video newest first), each
+pose handed to a sink (a MAVLink link) as soon as it is known, then poses.csv and the
+annotated frames written by a second thread, off the path from capture to send."""
+from __future__ import annotations
+
+import csv
+import queue
+import signal
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import cv2
+import numpy as np
+from tqdm import tqdm
+
+from drake_landing.perception.calibration import CalibrationError, read_calibration
+from drake_landing.perception.cue_pose import I
+from drake_landing.perception.footage import (
+    ADVICE,
+    POSE_COLUMNS,
+    EstimateError,
+    Footage,
+    OfflineEstimator,
+    PoseSink,
+    annotate,
+    estimator_setup,
+    frame_reason,
+    open_footage,
+    pose_row,
+)
+from drake_landing.perception.live import (
+    CapturedFrame,
+    LiveSource,
+    SourceError,
+    capture_frames,
+    open_capture,
+    source_kind,
+)
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
+
+QUEUE_FRAMES = 4  # frames the writer may lag behind before the estimate waits for it
+
+
+def offline_frames(footage: Footage) -> Iterator[CapturedFrame]:
+    """A recording's frames stamped with their time in it (capture_s k / fps)."""
+    for k, (name, bgr) in enumerate(footage.frames):
+        t = k / footage.fps
+        yield CapturedFrame(k, name, t, round(t * 1e6), bgr)
+
+
+def open_frames(source: str | Path, fps: float | None, live: bool
+                ) -> tuple[Iterator[CapturedFrame], float, int, bool, LiveSource | None]:
+    """(frames, fps, count, is_video, live source) of a device, a stream or a path; a path
+    played live with live (at fps or its own rate)."""
+    kind = source_kind(str(source))
+    if kind == "path":
+        footage = open_footage(source, fps)
+        if not live:
+            return offline_frames(footage), footage.fps, footage.count, footage.is_video, None
+        stream = LiveSource(footage.frames, footage.fps)
+        return stream, footage.fps, footage.count, footage.is_video, stream
+    capture, rate = open_capture(str(source))
+    stream = LiveSource(capture_frames(capture))
+    return stream, fps or rate or 30.0, 0, True, stream
+
+
+class _Annotations:
+    """The annotated frames: a video (annotated.mp4) or a folder of images."""
+
+    def __init__(self, output_dir: Path, is_video: bool, fps: float):
+        self.path = output_dir / ("annotated.mp4" if is_video else "annotated")
+        self._video, self._fps, self._writer = is_video, fps, None
+        if not is_video:
+            self.path.mkdir(exist_ok=True)
+
+    def write(self, image: np.ndarray, name: str) -> None:
+        if not self._video:
+            cv2.imwrite(str(self.path / (Path(name).stem + ".png")), image)
+            return
+        if self._writer is None:
+            self._writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*"mp4v"),
+                                           self._fps, (image.shape[1], image.shape[0]))
+        self._writer.write(image)
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.release()
+
+
+@dataclass
+class _Estimated:
+    """A frame's estimate, handed from the estimating thread to the writer."""
+    frame: CapturedFrame
+    t: float
+    shown: np.ndarray | None  # None: the frame could not be decoded
+    raw: np.ndarray | None
+    points: np.ndarray | None
+    attitude: np.ndarray | None
+    extra: list
+    latency_s: float | None = None  # capture to send (a live source's frames)
+
+
+class _RowWriter:
+    """Writes poses.csv rows (with each refused frame's reason, which takes a search) and
+    the annotated frames in a thread of its own, in the frames' order; close() waits for
+    the last."""
+
+    def __init__(self, path: Path, columns: tuple, offline: OfflineEstimator, level: bool,
+                 annotations: _Annotations | None, flush: bool):
+        self.rows = self.valid = 0
+        self.reasons: list[str] = []
+        self._file = path.open("w", newline="")
+        self._csv = csv.writer(self._file)
+        self._csv.writerow(columns)
+        self._offline, self._level, self._annotations = offline, level, annotations
+        self._flush = flush
+        self._queue: queue.Queue = queue.Queue(maxsize=QUEUE_FRAMES)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="poses-writer", daemon=True)
+        self._thread.start()
+
+    def put(self, item: _Estimated) -> None:
+        if self._error is not None:
+            raise self._error
+        self._queue.put(item)
+
+    def close(self) -> None:
+        self._queue.put(None)
+        self._thread.join()
+        self._file.close()
+        if self._annotations is not None:
+            self._annotations.close()
+        if self._error is not None:
+            raise self._error
+
+    def _run(self) -> None:
+        while (item := self._queue.get()) is not None:
+            if self._error is None:
+                try:
+                    self._write(item)
+                except BaseException as e:  # raised in the estimating thread
+                    self._error = e
+
+    def _write(self, e: _Estimated) -> None:
+        k, name, level = e.frame.index, e.frame.name, self._level
+        if e.shown is None:  # an image that cannot be decoded: no measurement
+            self.reasons.append("unreadable")
+            row = pose_row(k, name, e.t, np.zeros(len(I)), np.zeros(2), level, False,
+                           "unreadable")
+        else:
+            valid = e.shown[I["valid"]] > 0.5
+            reason = "" if valid else frame_reason(self._offline.setup, e.frame.bgr, e.raw)
+            if not valid:
+                self.reasons.append(reason)
+            self.valid += int(valid)
+            row = pose_row(k, name, e.t, e.shown, e.attitude, level, True, reason)
+            if self._annotations is not None:
+                self._annotations.write(annotate(e.frame.bgr, e.shown, e.points, e.attitude,
+                                                 self._offline.setup, e.t, level), name)
+        latency = "" if e.latency_s is None else f"{1000.0 * e.latency_s:.3f}"
+        self._csv.writerow(row + [e.frame.capture_unix_us, latency] + e.extra)
+        if self._flush:  # a live run's rows are on disk as they come
+            self._file.flush()
+        self.rows += 1
+
+
+class _StopOnCtrlC:
+    """For a live source, Ctrl-C (SIGINT) stops the stream between frames, so that every
+    frame estimated is written (a recording stops by KeyboardInterrupt)."""
+
+    def __init__(self, stream: LiveSource | None):
+        self.stream, self.requested, self._previous = stream, False, None
+
+    def __enter__(self):
+        if self.stream is not None and threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        self.requested = True
+        self.stream.stop()
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+        return False
+
+
+def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path,
+        scenario: Scenario, filtered: bool = True, fps: float | None = None,
+        annotate_frames: bool = True, quiet: bool = False, live: bool = False,
+        sink: PoseSink | None = None) -> dict:
+    """Estimates the cue's pose in every frame (live: in the newest frame as they come);
+    writes poses.csv and the annotated frames; sink (e.g. a MAVLink link) gets each pose
+    and adds its columns. Returns the summary: {frames, valid, fps, dropped, live,
+    interrupted, poses_csv, annotated; live: latency_ms (capture to the pose handed on:
+    p50, p95, max), first_pose_s, processed_fps; and the sink's}."""
+    try:
+        calib = read_calibration(calibration)
+    except CalibrationError as e:
+        raise EstimateError(str(e)) from None
+    try:
+        frames, rate, count, is_video, stream = open_frames(input_path, fps, live)
+    except SourceError as e:
+        raise EstimateError(str(e)) from None
+    offline = OfflineEstimator(estimator_setup(scenario, calib, rate))
+    output_dir.mkdir(parents=True, exist_ok=True)
+    columns = POSE_COLUMNS + ("capture_time_us", "latency_ms") + (sink.columns if sink else ())
+    writer = _RowWriter(output_dir / "poses.csv", columns, offline,
+                        scenario.estimator.level_camera,
+                        _Annotations(output_dir, is_video, rate) if annotate_frames else None,
+                        flush=stream is not None)
+    progress = tqdm(total=count or None, desc="frames", unit="frame", disable=quiet,
+                    file=sys.stderr, leave=False)
+    timing = {"latencies": [], "t0": None, "first_pose_s": None}
+    interrupted = False
+    stop = _StopOnCtrlC(stream)
+    try:
+        with stop:
+            for frame in frames:
+                estimated = _estimate_frame(offline, frame, filtered, sink, timing)
+                if stream is not None:
+                    estimated.latency_s = timing["latencies"][-1]
+                writer.put(estimated)
+                progress.update(1)
+    except KeyboardInterrupt:  # Ctrl-C: the frames estimated so far are written
+        interrupted = True
+    finally:
+        if stream is not None:
+            stream.close()
+        progress.close()
+        writer.close()
+    interrupted = interrupted or stop.requested
+    n, n_valid = writer.rows, writer.valid
+    if n_valid == 0 and not (stream is not None and (interrupted or n == 0)):
+        raise EstimateError(_no_cue_message(scenario, n, writer.reasons))
+    summary = {"frames": n, "valid": n_valid, "fps": rate,
+               "dropped": stream.dropped if stream else 0, "live": stream is not None,
+               "interrupted": interrupted, "poses_csv": str(output_dir / "poses.csv"),
+               "annotated": None if writer._annotations is None
+               else str(writer._annotations.path)}
+    if stream is not None and timing["latencies"]:  # a recording has no capture times
+        ms = 1000.0 * np.asarray(timing["latencies"])
+        summary["latency_ms"] = {"p50": float(np.percentile(ms, 50)),
+                                 "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
+        summary["first_pose_s"] = timing["first_pose_s"]
+        summary["processed_fps"] = n / max(1e-9, time.monotonic() - timing["t0"])
+    if sink is not None:
+        summary.update(sink.summary())
+    return summary
+
+
+def _estimate_frame(offline: OfflineEstimator, frame: CapturedFrame, filtered: bool, sink,
+                    timing: dict) -> _Estimated:
+    """One frame's estimate, handed to the sink at once; timing: the capture-to-send
+    latency and the first pose's time, from the first frame's capture."""
+    if timing["t0"] is None:
+        timing["t0"] = frame.capture_s
+    t = frame.capture_s - timing["t0"]
+    if frame.bgr is None:
+        extra = sink.send(frame, None, None) if sink else []
+        timing["latencies"].append(time.monotonic() - frame.capture_s)
+        return _Estimated(frame, t, None, None, None, None, extra)
+    pose, raw, points, attitude = offline.step(frame.bgr, t)
+    shown = pose if filtered else raw
+    valid = shown[I["valid"]] > 0.5
+    extra = sink.send(frame, shown if valid else None, attitude) if sink else []
+    handed_on_s = time.monotonic()
+    timing["latencies"].append(handed_on_s - frame.capture_s)
+    if valid and timing["first_pose_s"] is None:
+        timing["first_pose_s"] = handed_on_s - timing["t0"]
+    return _Estimated(frame, t, shown, raw, points, attitude, extra)
+
+
+def _no_cue_message(scenario: Scenario, n: int, reasons: list) -> str:
+    cue = scenario.cue
+    common = max(set(reasons), key=reasons.count) if reasons else "not_found"
+    return (f"no cue ({cue.kind}, {cue.cols}x{cue.rows} squares of "
+            f"{cue.square_m * 1000:g} mm) found in any of the {n} frames: "
+            f"{reasons.count(common)} refused as {common} (poses.csv reject_reason); "
+            f"{ADVICE.get(common, 'check --board')}")
