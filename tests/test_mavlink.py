@@ -420,3 +420,79 @@ def test_simulate_streams_a_landing_target_a_tick(tmp_path, capsys):
     assert valid and all(m.frame == 12 and m.distance > 0 for m in valid)
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["mavlink"]["landing_targets"] == 21 and result["mavlink"]["errors"] == 0
+
+
+@pytest.mark.slow
+def test_a_stream_faster_than_the_estimator_never_builds_a_backlog(approach, tmp_path, capsys):
+    """The recording served over HTTP on loopback: a stream that delivers frames as fast as
+    it downloads. The estimator takes the newest each time; the rest are dropped, counted,
+    and no frame waits long for it."""
+    import functools
+    import http.server
+    import socketserver
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(approach))
+    handler.log_message = lambda *a: None
+    server = socketserver.TCPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        url = f"http://127.0.0.1:{server.server_address[1]}/approach.avi"
+        code, out, err = estimate([url, "--calibration", approach / "cam.yaml",
+                                   "--no-annotated", "--quiet", "--output", tmp_path], capsys)
+    finally:
+        server.shutdown()
+        server.server_close()
+    assert code == 0, err
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["live"] and summary["dropped"] > 0
+    assert summary["frames"] + summary["dropped"] == len(APPROACH_M) * REPEAT
+    rows = read_rows(tmp_path / "poses.csv")
+    assert [int(r["frame"]) for r in rows] == sorted(int(r["frame"]) for r in rows)
+    assert summary["latency_ms"]["max"] < 500  # a frame never waits behind a queue
+
+
+def test_a_serial_port_unplugged_is_counted_not_raised():
+    """A pseudo-terminal as the autopilot's serial port, its other end closed mid-run."""
+    pytest.importorskip("serial")
+    from drake_landing.mavlink.link import MavlinkLink
+    master, slave = os.openpty()
+    device = os.ttyname(slave)
+    warnings = []
+    link = MavlinkLink(f"{device},57600", warn=warnings.append)
+    target = tgt.landing_target(5.0, 0.4, 0.5, 0.0, 0.0, 0.0, tgt.Mounting())
+    assert all(link.send_landing_target(k, target, True) for k in range(5))
+    assert len(os.read(master, 4096)) > 0  # the messages came out of the port
+    os.close(master)
+    os.close(slave)  # unplugged
+    results = [link.send_landing_target(k, target, True) for k in range(5, 20)]
+    time.sleep(1.5)  # a reopening attempt
+    link.close()
+    assert not all(results) and link.stats.landing_targets_failed > 0
+    assert link.stats.landing_targets + link.stats.landing_targets_failed == 20
+    assert len(warnings) == 1 and device in warnings[0]
+
+
+@pytest.mark.slow
+def test_a_camera_fixed_pitched_down_gives_the_pad_in_the_body_frame(tmp_path, capsys):
+    """A rendered view from a camera fixed 20 deg nose-down on a level vehicle, 4 m behind
+    the board, 0.3 m left of and 0.8 m above its centre; the pitch given by the calibration
+    file's mount_pitch_deg (which implies the 6-DoF solve)."""
+    renderer = BoardViewRenderer((3, 3), 0.12, K, 1280, 720)
+    R_QC = pnp.rotation_from_yaw_pitch_roll(0.0, math.radians(-20.0), 0.0)
+    p_QC = np.array([-0.3, -0.8, -4.0])
+    (tmp_path / "views").mkdir()
+    image = renderer.render(RigidTransform(RotationMatrix(R_QC), p_QC))
+    cv2.imwrite(str(tmp_path / "views" / "v0.png"), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+    calib = CameraCalibration(1280, 720, K, np.zeros(5), 0.0, mount_pitch_deg=-20.0)
+    write_calibration(tmp_path / "cam.yaml", calib)
+    code, _, err = estimate([tmp_path / "views", "--calibration", tmp_path / "cam.yaml",
+                             "--pad-offset=-1.0,0,0.25", "--no-filter", "--quiet",
+                             "--output", tmp_path / "out"], capsys)
+    assert code == 0, err
+    row = read_rows(tmp_path / "out" / "poses.csv")[0]
+    # One view at 4 m: the 6-DoF pitch within a degree (measured 0.6).
+    assert float(row["pitch"]) == pytest.approx(math.radians(-20.0), abs=math.radians(1.0))
+    p = [float(row[c]) for c in ("target_x", "target_y", "target_z")]
+    # Within 3 cm (measured 1.1 cm); the camera's pitch left out would put z 1 m off.
+    np.testing.assert_allclose(p, [3.0, 0.3, 1.05], atol=0.03)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["camera"] == "fixed, pitch -20 deg"

@@ -63,7 +63,6 @@ examples:
   python -m drake_landing.estimate flight.mp4 --calibration cam.yaml --level-camera \
       --scenario my_scenario.yaml --set 'estimator.filter_window: 40' --output out/
       the cue and estimator settings of a scenario (here the paper's 40-sample filter)
-
   python -m drake_landing.estimate /dev/video0 --calibration cam.yaml \
       --mavlink /dev/ttyUSB0,921600 --pad-offset=-1.0,0,0.25 --output out/
       a live camera, each frame's pad position sent to the autopilot as LANDING_TARGET
@@ -72,6 +71,10 @@ examples:
       --mavlink udpout:127.0.0.1:14550 --mavlink-frame local_ned --output out/
       a recording played as a live camera at its frame rate; positions in the local NED
       frame from the vehicle's ATTITUDE and LOCAL_POSITION_NED (what PX4 reads)
+  python -m drake_landing.estimate 0 --calibration cam.yaml --camera-pitch-deg -30 \
+      --camera-offset 0.12,0,0.05 --mavlink tcp:127.0.0.1:5760 --output out/
+      camera 0, fixed on the body 30 deg down (the 6-DoF solve), 12 cm ahead of and 5 cm
+      below the vehicle's origin
 
 exit status 2 with one line on stderr for bad input (missing or unreadable input, a camera
 or stream that does not open, a bad --mavlink link, a calibration for another resolution,

@@ -55,9 +55,9 @@ examples:
       python -m drake_landing.estimate /tmp/flight/camera.avi \
           --calibration /tmp/flight/camera_calibration.yaml --output /tmp/offline
   python -m drake_landing.simulate --set 'camera.kind: keypoints' \
-      --mavlink udpout:127.0.0.1:14550
+      --mavlink udpout:127.0.0.1:14550 --mavlink-frame local_ned
       stream the in-loop estimator's LANDING_TARGETs to a ground station or a companion
-      pipeline listening on UDP 14550, at real time
+      pipeline listening on UDP 14550, at real time, in the local NED frame (PX4's)
 
 writes DIR/result.json, DIR/log.csv and the figures; exit status 2 with one line on
 stderr for a bad scenario or option.
