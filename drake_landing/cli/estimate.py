@@ -116,7 +116,11 @@ def make_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-annotated", action="store_true",
                         help="write poses.csv only")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    live = parser.add_argument_group("live video and MAVLink")
+    _add_live_options(parser.add_argument_group("live video and MAVLink"))
+    return parser
+
+
+def _add_live_options(live) -> None:
     live.add_argument("--live", action="store_true",
                       help="process frames as they come, the newest first (implied for "
                            "cameras and streams; a file is played at its frame rate)")
@@ -139,7 +143,6 @@ def make_parser() -> argparse.ArgumentParser:
     live.add_argument("--camera-offset", metavar="FWD,RIGHT,DOWN", type=_triple,
                       help="the camera from the vehicle's origin, m, body FRD (default: the "
                            "calibration file's mount_offset_m, else 0,0,0)")
-    return parser
 
 
 def _triple(text: str) -> tuple[float, float, float]:
