@@ -16,15 +16,17 @@ from pathlib import Path
 from drake_landing.common import paths
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.reference import render_reference
-from drake_landing.sim.diagram import build_landing_diagram, graphviz_dot
+from drake_landing.sim.diagram import build_landing_diagram
+from drake_landing.sim.graphviz import readable_dot
 
 DOCS = Path(__file__).resolve().parent
 
 
 def diagram_dot() -> str:
-    """The default scenario's diagram (the paper's Case 1, rendered camera)."""
+    """The default scenario's diagram (the paper's Case 1, rendered camera), laid out to
+    read: top to bottom, grouped by subpackage, the loggers folded."""
     scenario = load_scenario(paths.scenario_path(paths.DEFAULT_SCENARIO))
-    return graphviz_dot(build_landing_diagram(scenario))
+    return readable_dot(build_landing_diagram(scenario))
 
 
 def main() -> int:
@@ -37,7 +39,7 @@ def main() -> int:
               file=sys.stderr)
         return 0
     subprocess.run([dot, "-Tsvg", str(dot_file), "-o", str(DOCS / "diagram.svg")], check=True)
-    subprocess.run([dot, "-Tpng", "-Gdpi=48", str(dot_file), "-o", str(DOCS / "diagram.png")],
+    subprocess.run([dot, "-Tpng", "-Gdpi=72", str(dot_file), "-o", str(DOCS / "diagram.png")],
                    check=True)
     return 0
 

@@ -3,6 +3,7 @@ study has its page with its command, links resolve, and no page speaks of how th
 organised."""
 
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -33,6 +34,24 @@ def test_the_diagram_dot_is_the_built_diagram():
                           cwd=REPO, capture_output=True, text=True, timeout=300, check=True)
     assert proc.stdout == (DOCS / "diagram.dot").read_text(), (
         "docs/diagram.dot is stale: run python docs/generate.py")
+
+
+def test_the_diagram_picture_reads_at_a_page_width(tmp_path):
+    """Top to bottom, the blocks as the subpackages are, the loggers folded into one note,
+    and drawn no wider than a page holds (Drake's own layout: a 4305 x 558 strip)."""
+    text = (DOCS / "diagram.dot").read_text()
+    assert "rankdir=TB" in text and "VectorLogSink" not in text and "6 loggers" in text
+    for block in ("world", "vehicle", "perception", "estimation", "control", "flight",
+                  "monitor"):
+        assert f"cluster_{block}" in text, block
+    if shutil.which("dot") is None:
+        pytest.skip("Graphviz's dot is not installed")
+    png = tmp_path / "diagram.png"
+    subprocess.run(["dot", "-Tpng", "-Gdpi=72", str(DOCS / "diagram.dot"), "-o", str(png)],
+                   check=True)
+    import cv2
+    height, width = cv2.imread(str(png)).shape[:2]
+    assert width <= 1400 and width / height < 1.5, (width, height)  # measured 1221 x 1018
 
 
 def test_every_study_has_a_page_with_its_command():
