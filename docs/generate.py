@@ -3,14 +3,22 @@ settings dataclasses) and the diagram's picture (from the real built Drake diagr
 
     python docs/generate.py
 
-Writes docs/scenario_reference.md, docs/diagram.dot and, where Graphviz's ``dot`` is
-installed (Debian's graphviz package), docs/diagram.svg and docs/diagram.png. The tests fail
-when the committed reference or DOT differ from what this writes (tests/test_docs.py).
+Writes docs/results/simulate_default.json (the default command's printed line and
+outcome, which the README quotes), docs/scenario_reference.md, docs/api.md (the API
+reference's page), docs/diagram.dot and, where Graphviz's ``dot`` is installed (Debian's
+graphviz package), docs/diagram.svg and docs/diagram.png. The tests fail when what is
+committed differs from what this writes (tests/test_docs.py, tests/test_readme.py).
 """
 
+import importlib
+import inspect
+import json
+import pkgutil
+import re
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 from drake_landing.common import paths
@@ -29,8 +37,79 @@ def diagram_dot() -> str:
     return readable_dot(build_landing_diagram(scenario))
 
 
+def leaf_systems() -> list[str]:
+    """Every LeafSystem class the package defines, dotted, in module order."""
+    from pydrake.systems.framework import LeafSystem
+
+    import drake_landing
+    found = []
+    for info in pkgutil.walk_packages(drake_landing.__path__, "drake_landing."):
+        if info.name.rsplit(".", 1)[-1].startswith("_") or info.name.endswith("_kernel"):
+            continue
+        module = importlib.import_module(info.name)
+        for name, value in vars(module).items():
+            # (a scalar-templated system once: its float instantiation, not the alias)
+            if (inspect.isclass(value) and issubclass(value, LeafSystem)
+                    and value.__module__ == info.name and not name.startswith("_")
+                    and value.__name__ == name):
+                found.append(f"{info.name}.{name}")
+    return found
+
+
+def api_reference() -> str:
+    """docs/api.md: the public API (``import drake_landing as dl``) and every LeafSystem,
+    from their docstrings (Sphinx's autodoc; the ports blocks rendered)."""
+    import drake_landing
+    lines = ["# API reference", "",
+             "Generated from the docstrings by `python docs/generate.py`; the site: "
+             "`python -m sphinx -b html docs DIR`.", "",
+             "## The public API", "",
+             "`import drake_landing as dl`: each name below is `dl.<name>`.", "",
+             "```{eval-rst}", ".. automodule:: drake_landing", ""]
+    for public in sorted(drake_landing._API):
+        module, attribute = drake_landing._API[public]
+        target = f"drake_landing.{module}" + (f".{attribute}" if attribute else "")
+        value = getattr(drake_landing, public)
+        kind = ("automodule" if attribute is None else "autoclass" if inspect.isclass(value)
+                else "autofunction")
+        lines += [f".. {kind}:: {target}", ""]
+    lines += ["```", "", "## The systems", "",
+              "Every `LeafSystem` of the package, its ports in the block at the top.", "",
+              "```{eval-rst}"]
+    for system in leaf_systems():
+        lines += [f".. autoclass:: {system}", "   :no-members:", ""]
+    lines += ["```", ""]
+    return "\n".join(lines)
+
+
+DEFAULT_RUN = DOCS / "results" / "simulate_default.json"
+RUN_LINE = re.compile(r"^(?P<line>.*; real-time factor )(?P<rtf>[0-9.]+|inf)$")
+
+
+def default_run() -> dict:
+    """The default command on a fresh process (``python -m drake_landing.simulate``, the
+    figures left out): the line it prints and its result's headline numbers."""
+    with tempfile.TemporaryDirectory() as tmp:
+        proc = subprocess.run([sys.executable, "-m", "drake_landing.simulate", "--no-figures",
+                               "--output", tmp], capture_output=True, text=True, check=True)
+        result = json.loads((Path(tmp) / "result.json").read_text())
+    keys = ("landed", "touchdown_surface", "landing_error_m", "landing_error_forward_m",
+            "landing_error_side_m", "time_to_threshold_s", "touchdown_time_s")
+    return {"command": "python -m drake_landing.simulate", "line": proc.stdout.splitlines()[0],
+            **{k: result[k] for k in keys}}
+
+
+def same_run_line(a: str, b: str) -> bool:
+    """Two printed lines of the default command equal but for the real-time factor."""
+    ma, mb = RUN_LINE.match(a), RUN_LINE.match(b)
+    return bool(ma and mb and ma["line"] == mb["line"])
+
+
 def main() -> int:
+    DEFAULT_RUN.parent.mkdir(exist_ok=True)
+    DEFAULT_RUN.write_text(json.dumps(default_run(), indent=2) + "\n")
     (DOCS / "scenario_reference.md").write_text(render_reference())
+    (DOCS / "api.md").write_text(api_reference())
     dot_file = DOCS / "diagram.dot"
     dot_file.write_text(diagram_dot())
     dot = shutil.which("dot")

@@ -2,6 +2,7 @@
 study has its page with its command, links resolve, and no page speaks of how the work was
 organised."""
 
+import importlib
 import re
 import shutil
 import subprocess
@@ -52,6 +53,40 @@ def test_the_diagram_picture_reads_at_a_page_width(tmp_path):
     import cv2
     height, width = cv2.imread(str(png)).shape[:2]
     assert width <= 1400 and width / height < 1.5, (width, height)  # measured 1221 x 1018
+
+
+def test_the_api_reference_is_current():
+    sys.path.insert(0, str(DOCS))
+    try:
+        import generate
+    finally:
+        sys.path.remove(str(DOCS))
+    assert generate.api_reference() == (DOCS / "api.md").read_text(), (
+        "docs/api.md is stale: run python docs/generate.py")
+    for system in generate.leaf_systems():  # each LeafSystem says its ports
+        module, name = system.rsplit(".", 1)
+        doc = getattr(importlib.import_module(module), name).__doc__ or ""
+        assert ".. pydrake_system::" in doc, f"{system} has no ports block"
+
+
+@pytest.mark.slow
+def test_the_docs_site_builds_without_a_warning(tmp_path):
+    """Sphinx with MyST, warnings as errors: a broken link, a page no toctree reaches, a bad
+    reference or a docstring that is not valid reST fails the build."""
+    proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b",
+                           "html", str(DOCS), str(tmp_path / "site")],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    site = tmp_path / "site"
+    for page in sorted(DOCS.glob("*.md")):
+        assert (site / f"{page.stem}.html").is_file(), page.name
+    sys.path.insert(0, str(DOCS))
+    try:
+        import generate
+    finally:
+        sys.path.remove(str(DOCS))
+    api = (site / "api.html").read_text()  # every LeafSystem's ports
+    assert api.count('class="pydrake-system') >= len(generate.leaf_systems()) >= 24
 
 
 def test_every_study_has_a_page_with_its_command():

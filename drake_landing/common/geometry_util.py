@@ -43,7 +43,16 @@ def add_visual(scene_graph, source_id, frame_id, name: str, shape, X_FG: RigidTr
 class FramePoseSource(LeafSystem):
     """Base of the systems that own one SceneGraph frame and pose it from a vector input:
     registers the source and the frame, declares the input and the ``geometry_pose`` output
-    (connect it to SceneGraph's source pose port). Subclasses give ``pose_from_input``."""
+    (connect it to SceneGraph's source pose port). Subclasses give ``pose_from_input``.
+
+    .. pydrake_system::
+
+        name: FramePoseSource
+        input_ports:
+        - <input_name>
+        output_ports:
+        - geometry_pose
+    """
 
     def __init__(self, scene_graph, source_name: str, frame_name: str, input_name: str,
                  input_size: int):

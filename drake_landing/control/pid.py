@@ -46,7 +46,7 @@ class Gains:
 
 @dataclass(frozen=True)
 class AxisSchedule:
-    """levels[0] is the farthest; switch_at[i] is the |error| below which level i + 1 takes
+    """levels[0] is the farthest; switch_at[i] is the ``|error|`` below which level i + 1 takes
     over from level i (so len(switch_at) == len(levels) - 1, decreasing)."""
 
     levels: tuple[Gains, ...]
@@ -69,7 +69,7 @@ def initial_axis_state() -> np.ndarray:
 
 
 def select_level(schedule: AxisSchedule, magnitude: float, previous: int | None) -> int:
-    """Level for |error| = magnitude; with hysteresis around each switch relative to the
+    """Level for ``|error|`` = magnitude; with hysteresis around each switch relative to the
     previous level."""
     level = 0
     for i, s in enumerate(schedule.switch_at):
