@@ -1,5 +1,6 @@
 """Regenerates the docs that are made from the code: the scenario reference (from the
-settings dataclasses) and the diagram's picture (from the real built Drake diagram).
+settings dataclasses), the API reference's page, the diagram's picture (from the real
+built Drake diagram) and the default command's printed line.
 
     python docs/generate.py
 
