@@ -4,7 +4,8 @@ and the stationary platform with a 45-degree initial yaw, with the rendered came
     python analysis/tracking_cases.py --output DIR [--camera rendered|keypoints]
                                       [--set 'key: value' ...]
 
-Each case's outputs (result.json, log.csv, figures) go to DIR/<case>/; DIR/tracking_cases.md
+Each case's outputs (result.json, log.csv, the figures trajectory_top.png,
+trajectory_side.png and relative_distances.png) go to DIR/<case>/; DIR/tracking_cases.md
 and DIR/tracking_cases.json put the outcomes beside the paper's (15 x 15 cm threshold).
 """
 

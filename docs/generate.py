@@ -2,13 +2,16 @@
 settings dataclasses), the API reference's page, the diagram's picture (from the real
 built Drake diagram) and the default command's printed line.
 
-    python docs/generate.py
+    python docs/generate.py [--figures [PAGE ...]]
 
 Writes docs/results/simulate_default.json (the default command's printed line and
 outcome, which the README quotes), docs/scenario_reference.md, docs/api.md (the API
 reference's page), docs/diagram.dot and, where Graphviz's ``dot`` is installed (Debian's
 graphviz package), docs/diagram.svg and docs/diagram.png. The tests fail when what is
 committed differs from what this writes (tests/test_docs.py, tests/test_readme.py).
+With ``--figures`` it first runs each study's short mode (about 10 min; or only the given
+pages' studies, e.g. ``--figures loop_margins``) and keeps the figures its page shows,
+small, in docs/figures/ with docs/figures/manifest.json naming the command that drew each.
 """
 
 import importlib
@@ -106,7 +109,68 @@ def same_run_line(a: str, b: str) -> bool:
     return bool(ma and mb and ma["line"] == mb["line"])
 
 
+FIGURES_DIR = DOCS / "figures"
+MAX_FIGURE_BYTES = 150_000
+MAX_FIGURE_PX = 1000  # wide: a page's width
+# Each study page's figures: (page, the study's command in its short mode, [(the file the
+# command writes, the figure's name under docs/figures/)]). DIR is a temporary folder.
+FIGURES = [
+    ("loop_margins.md", "python analysis/frequency_response.py --output DIR --no-validation",
+     [("bode_pitch.png", "loop_margins_bode_pitch.png"),
+      ("nyquist_pitch.png", "loop_margins_nyquist_pitch.png")]),
+    ("flight_envelope.md", "python analysis/flight_envelope.py --output DIR --runs-per-cell 3",
+     [("envelope.png", "flight_envelope.png")]),
+    ("ship_landing.md", "python analysis/ship_landing.py --output DIR --runs 5",
+     [("safe_rate.png", "ship_landing_safe_rate.png"),
+      ("deck_motion.png", "ship_landing_deck_motion.png")]),
+    ("landing_accuracy.md", "python analysis/landing_accuracy.py --output DIR --per-cell 5",
+     [("landing_points_5cm.png", "landing_accuracy_points_5cm.png"),
+      ("relative_distance.png", "landing_accuracy_relative_distance.png")]),
+    ("vision_accuracy.md", "python analysis/vision_validation.py --output DIR --poses 60",
+     [("approach.png", "vision_accuracy_approach.png")]),
+    ("paper_cases.md", "python analysis/tracking_cases.py --output DIR",
+     [("s_pattern_1mps/trajectory_top.png", "paper_cases_s_pattern_top.png"),
+      ("circle_1mps/relative_distances.png", "paper_cases_circle_distances.png")]),
+]
+
+
+def small_png(source: Path, target: Path) -> None:
+    """The figure at most MAX_FIGURE_PX wide, in a 256-colour palette (a plot's few
+    colours): under MAX_FIGURE_BYTES."""
+    from PIL import Image
+    with Image.open(source) as image:
+        image = image.convert("RGB")
+        image.thumbnail((MAX_FIGURE_PX, MAX_FIGURE_PX * 4), Image.Resampling.LANCZOS)
+        image.quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(
+            target, optimize=True)
+    if target.stat().st_size > MAX_FIGURE_BYTES:
+        raise SystemExit(f"{target.name}: {target.stat().st_size} bytes, over "
+                         f"{MAX_FIGURE_BYTES}")
+
+
+def study_figures(only: list[str] | None = None) -> None:
+    """Runs each study's short mode and keeps the figures its page shows, with
+    docs/figures/manifest.json saying which command wrote each (a test checks them)."""
+    FIGURES_DIR.mkdir(exist_ok=True)
+    manifest_path = FIGURES_DIR / "manifest.json"
+    manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
+    for page, command, figures in FIGURES:
+        if only and page.removesuffix(".md") not in only:
+            continue
+        with tempfile.TemporaryDirectory() as tmp:
+            args = [sys.executable if a == "python" else a.replace("DIR", tmp)
+                    for a in command.split()]
+            print(f"{page}: {command}", file=sys.stderr)
+            subprocess.run(args, cwd=DOCS.parent, check=True, stdout=subprocess.DEVNULL)
+            for source, name in figures:
+                small_png(Path(tmp) / source, FIGURES_DIR / name)
+                manifest[name] = {"page": page, "command": command, "writes": source}
+        manifest_path.write_text(json.dumps(dict(sorted(manifest.items())), indent=2) + "\n")
+
+
 def main() -> int:
+    if "--figures" in sys.argv[1:]:
+        study_figures(sys.argv[sys.argv.index("--figures") + 1:])
     DEFAULT_RUN.parent.mkdir(exist_ok=True)
     DEFAULT_RUN.write_text(json.dumps(default_run(), indent=2) + "\n")
     (DOCS / "scenario_reference.md").write_text(render_reference())

@@ -3,6 +3,7 @@ study has its page with its command, links resolve, and no page speaks of how th
 organised."""
 
 import importlib
+import json
 import re
 import shutil
 import subprocess
@@ -87,6 +88,45 @@ def test_the_docs_site_builds_without_a_warning(tmp_path):
         sys.path.remove(str(DOCS))
     api = (site / "api.html").read_text()  # every LeafSystem's ports
     assert api.count('class="pydrake-system') >= len(generate.leaf_systems()) >= 24
+
+
+FIGURE = re.compile(r"!\[[^\]]*\]\((figures/[^)]+\.png)\)")
+
+
+def _written_by(script: Path, name: str) -> bool:
+    """Whether the study script names this output file (its docstring's patterns:
+    ``bode_<axis>.png``, ``landing_points_{25,15,5}cm.png``)."""
+    for token in re.findall(r"[\w<>{},]+\.png", script.read_text()):
+        pattern = re.sub(r"<[^>]+>", r"[^/]+", re.escape(token).replace("\\<", "<")
+                         .replace("\\>", ">"))
+        pattern = re.sub(r"\\\{([^}]*)\\\}", lambda m: "(" + m.group(1).replace(
+            "\\,", "|").replace(",", "|") + ")", pattern)
+        if re.fullmatch(pattern, name):
+            return True
+    return False
+
+
+def test_every_figure_a_page_shows_is_one_its_study_draws():
+    """docs/figures/: each figure a page shows is small, listed in the manifest that
+    ``python docs/generate.py --figures`` writes with the command that drew it, that
+    command is the page's study, and its script names the file among its outputs."""
+    manifest = json.loads((DOCS / "figures" / "manifest.json").read_text())
+    shown = set()
+    for page in PAGES:
+        text = page.read_text()
+        for target in FIGURE.findall(text):
+            figure = DOCS / target
+            assert figure.is_file(), (page.name, target)
+            assert figure.stat().st_size <= 150_000, (target, figure.stat().st_size)
+            entry = manifest[figure.name]
+            assert entry["page"] == page.name, (figure.name, entry)
+            script = entry["command"].split()[1]
+            assert f"python {script}" in text, (page.name, script)
+            assert _written_by(REPO / script, Path(entry["writes"]).name), entry
+            shown.add(figure.name)
+    kept = {p.name for p in (DOCS / "figures").glob("*.png")}
+    assert kept == shown == set(manifest), "a figure kept but not shown, or the reverse"
+    assert sum((DOCS / "figures" / name).stat().st_size for name in kept) <= 4 * 2**20
 
 
 def test_every_study_has_a_page_with_its_command():
