@@ -9,8 +9,9 @@ For each registered cue kind (``drake_landing.cues.CUES``): the vision validatio
 filter, median absolute errors per distance bin), the head-on detection range
 (``studies.vision.max_range``), and the share of poses within 10 m that still give a pose with
 the top-left quarter of the pattern painted over (``studies.vision.occlusion_trial``), with
-that pose's median forward error. Writes ``DIR/cue_comparison.json`` and
-``DIR/cue_comparison.md``.
+that pose's median forward error. Writes ``DIR/cue_comparison.json``,
+``DIR/cue_comparison.md`` and ``DIR/cue_errors.png`` (each cue's median side and forward
+error and its detection rate against the distance).
 """
 
 from __future__ import annotations
@@ -106,8 +107,38 @@ def main(argv=None) -> int:
     args.output.mkdir(parents=True, exist_ok=True)
     (args.output / "cue_comparison.json").write_text(json.dumps(results, indent=2) + "\n")
     (args.output / "cue_comparison.md").write_text(markdown(results))
+    write_figure(results, args.output / "cue_errors.png")
     print(args.output / "cue_comparison.md")
     return 0
+
+
+def write_figure(results: dict, path: Path) -> None:
+    """Per cue against the distance: the median side and forward errors of a tracked
+    single-frame estimate (log scale) and the detection rate."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.6))
+    for i, (kind, result) in enumerate(results.items()):
+        bins = result["validation"]["bins"]
+        d = [b["distance_m"] for b in bins]
+        for ax, key in zip(axes[:2], ("side_err_median_m", "fwd_err_median_m")):
+            ax.plot(d, [np.nan if b[key] is None else 100 * b[key] for b in bins], "o-",
+                    color=f"C{i}", label=kind)
+        axes[2].plot(d, [100 * b["detection_rate"] for b in bins], "o-", color=f"C{i}",
+                     label=kind)
+    for ax, label in zip(axes, ("median side error (cm)", "median forward error (cm)",
+                                "detected (%)")):
+        ax.set_xlabel("distance (m)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].set_yscale("log")
+    axes[1].set_yscale("log")
+    axes[2].set_ylim(-5, 105)
+    axes[2].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

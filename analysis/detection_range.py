@@ -9,7 +9,8 @@ The range is the last distance before the first frame with no accepted pose or w
 corners (any more than 3 px from where the corners really are); the forward error there is
 reported too. Writes
 ``DIR/detection_range.json`` (``{"rows": [{"height_px", "square_mm", "max_range_m"}, ...]}``)
-and ``DIR/detection_range.md`` beside the paper's numbers.
+, ``DIR/detection_range.md`` beside the paper's numbers and ``DIR/detection_range.png``
+(the range against the resolution, per square size, beside the paper's).
 """
 
 from __future__ import annotations
@@ -59,7 +60,34 @@ def main(argv=None) -> int:
         lines.append(f"| {height}p | {cells[0]} | {cells[1]} |")
     (args.output / "detection_range.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    write_figure(rows, args.output / "detection_range.png")
     return 0
+
+
+def write_figure(rows: list[dict], path: Path) -> None:
+    """Maximum range against the image height, one line per square size, the paper's
+    dashed."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for i, square_mm in enumerate(SQUARES_MM):
+        mine = sorted((r["height_px"], r["max_range_m"], r["paper_m"]) for r in rows
+                      if r["square_mm"] == square_mm)
+        if not mine:
+            continue
+        heights, reach, paper = zip(*mine)
+        ax.plot(heights, reach, "o-", color=f"C{i}", label=f"{square_mm} mm squares")
+        ax.plot(heights, paper, "s--", color=f"C{i}", mfc="none",
+                label=f"{square_mm} mm, the paper")
+    ax.set_xlabel("image height (px), HFOV 69 deg")
+    ax.set_ylabel("continuous detection range (m)")
+    ax.set_title("Detection range of the cue")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -5,8 +5,9 @@ thresholds, time to reach the threshold and landing error.
                                      [--seeds 1] [--set 'key: value' ...]
 
 One landing per (speed, threshold, seed) from the shipped straight_*.yaml scenarios (the
-seed changes the keypoint noise); writes DIR/landing_table.json and DIR/landing_table.md
-beside the paper's Table 2. The randomized study is analysis/landing_accuracy.py.
+seed changes the keypoint noise); writes DIR/landing_table.json, DIR/landing_table.md
+beside the paper's Table 2 and DIR/time_to_threshold.png (each cell's time beside the
+paper's). The randomized study is analysis/landing_accuracy.py.
 """
 
 from __future__ import annotations
@@ -80,7 +81,37 @@ def main(argv=None) -> int:
         lines.append(" |".join(row) + " |")
     (args.output / "landing_table.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    write_figure(cells, args.output / "time_to_threshold.png", args.camera)
     return 0
+
+
+def write_figure(cells: list[dict], path: Path, camera: str) -> None:
+    """Time to the threshold per speed, one bar group per threshold, the paper's times as
+    open markers."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4))
+    x = np.arange(len(SPEEDS))
+    width = 0.26
+    for i, threshold in enumerate(THRESHOLDS_M):
+        row = [next(c for c in cells if c["speed_mps"] == float(v)
+                    and c["threshold_m"] == threshold) for v in SPEEDS]
+        ours = [np.nan if c["time_to_threshold_mean_s"] is None
+                else c["time_to_threshold_mean_s"] for c in row]
+        offset = (i - 1) * width
+        ax.bar(x + offset, ours, width, label=f"{100 * threshold:g} cm", color=f"C{i}")
+        ax.plot(x + offset, [c["paper_time_s"] for c in row], "o", mfc="none", mec="k",
+                label="paper" if i == 0 else None)
+    ax.set_xticks(x, [f"{v} m/s" for v in SPEEDS])
+    ax.set_xlabel("platform speed")
+    ax.set_ylabel("time to the threshold (s)")
+    ax.set_title(f"Time to the landing threshold ({camera} camera) against the paper's")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(ncol=4, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ import inspect
 import json
 import pkgutil
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -112,8 +113,9 @@ def same_run_line(a: str, b: str) -> bool:
 FIGURES_DIR = DOCS / "figures"
 MAX_FIGURE_BYTES = 150_000
 MAX_FIGURE_PX = 1000  # wide: a page's width
-# Each study page's figures: (page, the study's command in its short mode, [(the file the
-# command writes, the figure's name under docs/figures/)]). DIR is a temporary folder.
+# Each study page's figures: (page, the study's command (its page's, or a short mode of the
+# longer studies), [(the file the command writes, the figure's name under docs/figures/)]).
+# DIR is a temporary folder.
 FIGURES = [
     ("loop_margins.md", "python analysis/frequency_response.py --output DIR --no-validation",
      [("bode_pitch.png", "loop_margins_bode_pitch.png"),
@@ -128,6 +130,14 @@ FIGURES = [
       ("relative_distance.png", "landing_accuracy_relative_distance.png")]),
     ("vision_accuracy.md", "python analysis/vision_validation.py --output DIR --poses 60",
      [("approach.png", "vision_accuracy_approach.png")]),
+    ("table2.md", "python analysis/landing_table.py --output DIR --seeds 3",
+     [("time_to_threshold.png", "table2_time_to_threshold.png")]),
+    ("detection_range.md",
+     "python analysis/detection_range.py --output DIR --heights 540 720 1080",
+     [("detection_range.png", "detection_range.png")]),
+    ("cue_plugins.md", "python analysis/cue_comparison.py --output DIR --set "
+                       "'camera.realism: ideal'",
+     [("cue_errors.png", "cue_plugins_errors.png")]),
     ("paper_cases.md", "python analysis/tracking_cases.py --output DIR",
      [("s_pattern_1mps/trajectory_top.png", "paper_cases_s_pattern_top.png"),
       ("circle_1mps/relative_distances.png", "paper_cases_circle_distances.png")]),
@@ -159,7 +169,7 @@ def study_figures(only: list[str] | None = None) -> None:
             continue
         with tempfile.TemporaryDirectory() as tmp:
             args = [sys.executable if a == "python" else a.replace("DIR", tmp)
-                    for a in command.split()]
+                    for a in shlex.split(command)]
             print(f"{page}: {command}", file=sys.stderr)
             subprocess.run(args, cwd=DOCS.parent, check=True, stdout=subprocess.DEVNULL)
             for source, name in figures:
