@@ -11,7 +11,8 @@ on; the camera faults, wind and platform disturbances with the keypoint camera, 
 degradations (and the distractor board) with the rendered camera on fewer runs. Writes
 ``DIR/robustness.json`` (per row: the fault, its level, runs, success rate, median landing
 error, false poses among the accepted estimates, the longest cue loss) and
-``DIR/robustness.md``, and each sweep's runs under ``DIR/<row>/``. A false pose is an
+``DIR/robustness.md``, ``DIR/robustness.png`` (each row's success rate), and each sweep's
+runs under ``DIR/<row>/``. A false pose is an
 accepted (valid) estimate more than 0.5 m off in forward or vertical distance, or in side
 within ``controller.directional_range_m`` (6 m; beyond it the side is known to be weak and
 the flight modes do not use it).
@@ -170,8 +171,32 @@ def main(argv=None) -> int:
     args.output.mkdir(parents=True, exist_ok=True)
     (args.output / "robustness.json").write_text(json.dumps(report, indent=2) + "\n")
     (args.output / "robustness.md").write_text(md)
+    if results:
+        write_figure(results, args.output / "robustness.png")
     print(args.output / "robustness.md")
     return 0
+
+
+def write_figure(results: list[dict], path: Path) -> None:
+    """Each row's success rate as a bar (keypoint rows blue, rendered orange), its false
+    poses written beside it."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 0.22 * len(results) + 1.2))
+    y = np.arange(len(results))[::-1]
+    ax.barh(y, [100 * (r["success_rate"] or 0.0) for r in results],
+            color=["C0" if r["camera"] == "keypoints" else "C1" for r in results])
+    for yi, r in zip(y, results):
+        ax.text(101, yi, f"{r['landed']}/{r['runs']}"
+                + (f", {r['false_poses']} false" if r["false_poses"] else ""),
+                va="center", fontsize=7)
+    ax.set_yticks(y, [f"{r['fault']} {r['level']}" for r in results], fontsize=7)
+    ax.set_xlim(0, 125)
+    ax.set_xlabel("landed within 15 cm (%); blue: keypoints, orange: rendered")
+    ax.grid(axis="x", alpha=0.3)
+    fig.savefig(path, dpi=110, bbox_inches="tight")  # the long row names whole
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -138,6 +138,10 @@ FIGURES = [
     ("cue_plugins.md", "python analysis/cue_comparison.py --output DIR --set "
                        "'camera.realism: ideal'",
      [("cue_errors.png", "cue_plugins_errors.png")]),
+    ("robustness.md", "python analysis/robustness.py --output DIR --runs 3 --wind-runs 5 "
+                      "--rendered-runs 1 --vision-frames 0 --set 'cue.outer_corners: false' "
+                      "--set 'camera.realism: ideal'",
+     [("robustness.png", "robustness_success.png")]),
     ("paper_cases.md", "python analysis/tracking_cases.py --output DIR",
      [("s_pattern_1mps/trajectory_top.png", "paper_cases_s_pattern_top.png"),
       ("circle_1mps/relative_distances.png", "paper_cases_circle_distances.png")]),
