@@ -17,7 +17,9 @@
    roll and pitch errors, and what the level-camera solve makes of the same views; and the
    6-DoF solve flown in the loop (the gimbal's level camera, keypoints, 5 seeds).
 
-Writes ``DIR/real_footage.json`` and ``DIR/real_footage.md`` (the tables of docs/real_footage.md).
+Writes ``DIR/real_footage.json``, ``DIR/real_footage.md`` (the tables of
+docs/real_footage.md) and ``DIR/footage_errors.png`` (the offline estimates' median and 90 %
+forward and side errors: the pinhole footage, and the barrel lens's through each lens model).
 """
 
 from __future__ import annotations
@@ -234,6 +236,30 @@ def markdown(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def write_figure(errors: dict, path: Path) -> None:
+    """Median and 90th-percentile forward and side errors of the offline estimates of the
+    recorded flights (cm, log scale): the pinhole footage, and the barrel lens's footage
+    through the true lens, the recovered one and none."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    names = [n for n in errors if not n.endswith("in_loop")]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    x = np.arange(len(names))
+    for ax, (column, label) in zip(axes, ((0, "forward"), (1, "side"))):
+        ax.bar(x - 0.2, [errors[n]["median"][column] for n in names], 0.4, label="median")
+        ax.bar(x + 0.2, [errors[n]["p90"][column] for n in names], 0.4, label="90 %")
+        ax.set_xticks(x, [n.replace("_", " ") for n in names], rotation=30, ha="right",
+                      fontsize=8)
+        ax.set_title(f"{label} error, each frame estimated offline")
+        ax.set_yscale("log")
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("|error| (cm)")
+    axes[0].legend(fontsize=8)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, required=True, metavar="DIR")
@@ -255,6 +281,7 @@ def main(argv: list[str] | None = None) -> int:
     (out / "real_footage.json").write_text(json.dumps(result, indent=2))
     text = markdown(result)
     (out / "real_footage.md").write_text(text)
+    write_figure(result["footage"]["errors"], out / "footage_errors.png")
     print(text)
     print(f"{result['seconds'] / 60:.1f} min: {out}")
     return 0

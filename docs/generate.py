@@ -142,6 +142,9 @@ FIGURES = [
                       "--rendered-runs 1 --vision-frames 0 --set 'cue.outer_corners: false' "
                       "--set 'camera.realism: ideal'",
      [("robustness.png", "robustness_success.png")]),
+    ("real_footage.md", "python analysis/real_footage.py --output DIR --set "
+                        "'camera.realism: ideal'",
+     [("footage_errors.png", "real_footage_errors.png")]),
     ("paper_cases.md", "python analysis/tracking_cases.py --output DIR",
      [("s_pattern_1mps/trajectory_top.png", "paper_cases_s_pattern_top.png"),
       ("circle_1mps/relative_distances.png", "paper_cases_circle_distances.png")]),

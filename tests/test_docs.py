@@ -126,6 +126,11 @@ def test_every_figure_a_page_shows_is_one_its_study_draws():
             shown.add(figure.name)
     kept = {p.name for p in (DOCS / "figures").glob("*.png")}
     assert kept == shown == set(manifest), "a figure kept but not shown, or the reverse"
+    studies = [p for p in PAGES if p.read_text().split("\n\n")[1].startswith(
+        "`python analysis/")]  # a study's page opens with its command
+    assert len(studies) >= 11
+    for page in studies:
+        assert FIGURE.search(page.read_text()), f"{page.name} shows no figure of its study"
     assert sum((DOCS / "figures" / name).stat().st_size for name in kept) <= 4 * 2**20
 
 
