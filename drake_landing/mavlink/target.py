@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_landing.perception.pose import rotation_from_yaw_pitch_roll
+from drake_landing.world.sea_state import rotation_rpy
 
 FRAMES = ("body_frd", "local_frd", "local_ned")
 MAV_FRAME = {"local_ned": 1, "body_frd": 12, "local_frd": 20}  # MAVLink's MAV_FRAME values
@@ -32,21 +33,6 @@ MAV_FRAME = {"local_ned": 1, "body_frd": 12, "local_frd": 20}  # MAVLink's MAV_F
 # FRD axes in the cue frame Q (forward = Q's z, right = Q's x, down = Q's y).
 R_FRD_RDF = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 R_QP = R_FRD_RDF.T
-
-
-def rot_x(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def rot_y(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def rot_z(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 @dataclass(frozen=True)
@@ -60,7 +46,7 @@ class Attitude:
 
     @property
     def R_LB(self) -> np.ndarray:
-        return rot_y(self.pitch) @ rot_x(self.roll)
+        return rotation_rpy(self.roll, self.pitch, 0.0)
 
 
 @dataclass(frozen=True)
@@ -91,7 +77,9 @@ class Mounting:
     @property
     def R_MC(self) -> np.ndarray:
         """The camera in its mount frame M (L for a level camera, B for a fixed one)."""
-        return R_FRD_RDF if self.level else rot_y(math.radians(self.pitch_deg)) @ R_FRD_RDF
+        if self.level:
+            return R_FRD_RDF
+        return rotation_rpy(0.0, math.radians(self.pitch_deg), 0.0) @ R_FRD_RDF
 
 
 @dataclass(frozen=True)
@@ -140,7 +128,7 @@ def landing_target(fwd: float, side: float, vert: float, yaw: float, roll: float
     else:
         if attitude is None or attitude.p_N is None:
             return None
-        R_NL = rot_z(attitude.yaw)
+        R_NL = rotation_rpy(0.0, 0.0, attitude.yaw)
         p, R = R_NL @ p_L + np.asarray(attitude.p_N, float), R_NL @ R_LP
     # ArduPilot's angles: the line of sight from the vehicle in its body frame.
     los_B = R_LB.T @ p_L

@@ -213,9 +213,9 @@ def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path
     offline = OfflineEstimator(estimator_setup(scenario, calib, rate))
     output_dir.mkdir(parents=True, exist_ok=True)
     columns = POSE_COLUMNS + ("capture_time_us", "latency_ms") + (sink.columns if sink else ())
+    annotations = _Annotations(output_dir, is_video, rate) if annotate_frames else None
     writer = _RowWriter(output_dir / "poses.csv", columns, offline,
-                        scenario.estimator.level_camera,
-                        _Annotations(output_dir, is_video, rate) if annotate_frames else None,
+                        scenario.estimator.level_camera, annotations,
                         flush=stream is not None)
     progress = tqdm(total=count or None, desc="frames", unit="frame", disable=quiet,
                     file=sys.stderr, leave=False)
@@ -244,8 +244,7 @@ def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path
     summary = {"frames": n, "valid": n_valid, "fps": rate,
                "dropped": stream.dropped if stream else 0, "live": stream is not None,
                "interrupted": interrupted, "poses_csv": str(output_dir / "poses.csv"),
-               "annotated": None if writer._annotations is None
-               else str(writer._annotations.path)}
+               "annotated": None if annotations is None else str(annotations.path)}
     if stream is not None and timing["latencies"]:  # a recording has no capture times
         ms = 1000.0 * np.asarray(timing["latencies"])
         summary["latency_ms"] = {"p50": float(np.percentile(ms, 50)),

@@ -35,9 +35,7 @@ from drake_landing.perception.cue_pose_estimator import (
     EstimatorSetup,
     reject_reason,
 )
-from drake_landing.perception.live import (
-    CapturedFrame,
-)
+from drake_landing.perception.live import CapturedFrame, capture_frames
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
@@ -122,18 +120,7 @@ def open_footage(path: str | Path, fps: float | None = None) -> Footage:
         raise EstimateError(f"video {path} does not say its frame rate: give --fps")
     count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
 
-    def video():
-        frame = first
-        try:
-            while frame is not None:
-                yield "", frame
-                ok, frame = capture.read()
-                if not ok:
-                    frame = None
-        finally:
-            capture.release()
-
-    return Footage(video(), float(rate), count, True)
+    return Footage(capture_frames(capture, first), float(rate), count, True)
 
 
 def estimator_setup(scenario: Scenario, calib: CameraCalibration, fps: float) -> EstimatorSetup:

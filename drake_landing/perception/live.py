@@ -74,9 +74,13 @@ def open_capture(source: str) -> tuple[cv2.VideoCapture, float]:
     return capture, float(rate) if rate and math.isfinite(rate) and rate > 0 else 0.0
 
 
-def capture_frames(capture: cv2.VideoCapture) -> Iterator[tuple[str, np.ndarray | None]]:
-    """A capture's frames until it ends or fails."""
+def capture_frames(capture: cv2.VideoCapture, first: np.ndarray | None = None
+                   ) -> Iterator[tuple[str, np.ndarray | None]]:
+    """A capture's frames (after first, one already read) until it ends or fails; the
+    capture released at the end."""
     try:
+        if first is not None:
+            yield "", first
         while True:
             ok, frame = capture.read()
             if not ok or frame is None:

@@ -57,11 +57,12 @@ def readable_dot(landing: LandingDiagram) -> str:
     connected systems labelled with the signals it carries, the loggers folded into one
     box. The same text in any process (systems in the order they were added)."""
     diagram = landing.diagram
+    connections = diagram.connection_map()
     systems = list(diagram.GetSystems())
     index = {id(s): i for i, s in enumerate(systems)}
     loggers = [s for s in systems if type(s).__name__ == _LOGGER]
     signals: dict[tuple[int, int], list[str]] = {}
-    for (dst, _), (src, out) in diagram.connection_map().items():
+    for (dst, _), (src, out) in connections.items():
         if type(dst).__name__ == _LOGGER:
             continue
         pair = (index[id(src)], index[id(dst)])
@@ -92,9 +93,9 @@ def readable_dot(landing: LandingDiagram) -> str:
                          f"{kind}</font>>];")
         lines.append("  }")
     if loggers:
-        logged = "<br/>".join(
-            diagram.connection_map()[(s, s.get_input_port(0).get_index())][0].get_name()
-            + "." + _logged_port(diagram, s) for s in loggers)
+        sources = [connections[(s, s.get_input_port(0).get_index())] for s in loggers]
+        logged = "<br/>".join(f"{src.get_name()}.{src.get_output_port(out).get_name()}"
+                              for src, out in sources)
         lines.append(f'  loggers [shape=note, fillcolor="#fffbe6", label=<<b>{len(loggers)} '
                      f'loggers</b> (LogVectorOutput, every tick)<br/><font point-size="9">'
                      f"{logged}</font>>]; {{ rank=sink; loggers; }}")
@@ -130,8 +131,3 @@ def _feedback_edges(signals: dict, blocks: list[str]) -> set[tuple[int, int]]:
         if a not in state:
             visit(a)
     return back
-
-
-def _logged_port(diagram, logger) -> str:
-    src, out = diagram.connection_map()[(logger, logger.get_input_port(0).get_index())]
-    return src.get_output_port(out).get_name()
