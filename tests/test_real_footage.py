@@ -362,8 +362,8 @@ def test_estimate_on_a_flown_video_matches_the_in_loop_estimator(pinhole_flight,
     in_loop = errors_against_truth(poses, log, in_loop=True)
     assert len(offline) >= len(in_loop) - 1 and len(offline) > 40
     # The same estimator: the same accuracy (the in-loop one also carries its yaw prior over
-    # the UAV's turns, which the footage does not record). Measured medians: offline 1.2 /
-    # 2.7 / 0.1 cm / 0.4 deg, in loop 1.0 / 2.6 / 0.1 cm / 0.4 deg.
+    # the UAV's turns, which the footage does not record). Measured medians: offline 0.5 /
+    # 1.2 / 0.1 cm / 0.34 deg, in loop 0.3 / 1.4 / 0.6 cm / 0.61 deg.
     for column, tolerance in zip(range(4), (0.005, 0.005, 0.002, math.radians(0.2))):
         assert np.median(offline[:, column]) <= 1.25 * np.median(in_loop[:, column]) \
             + tolerance, column

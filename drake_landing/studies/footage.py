@@ -90,18 +90,13 @@ def read_rows(path: Path) -> list[dict]:
 def errors_against_truth(poses: list[dict], log: list[dict], in_loop: bool = False
                          ) -> np.ndarray:
     """|estimate - truth| (fwd, side, vert m, yaw rad) of each valid frame k against log row
-    k (the truth when frame k was taken). poses: poses.csv rows; in_loop: the simulator's
-    own estimate of frame k instead, which log.csv records one tick later (est_*)."""
+    k (the truth when frame k was taken). poses: poses.csv rows; in_loop: instead the
+    estimate the loop flew on at row k (log.csv's est_*: the relative-state estimator's,
+    which predicts the frame's latency away, so it is of row k's time too)."""
     rows = []
-    for k, p in enumerate(poses):
-        if k + 1 >= len(log):
-            break
-        if in_loop:
-            source, prefix = log[k + 1], "est_"
-            valid = float(source["est_valid"]) > 0.5
-        else:
-            source, prefix = p, ""
-            valid = p["valid"] == "1"
+    for k, p in enumerate(poses[:len(log)]):
+        source, prefix = (log[k], "est_") if in_loop else (p, "")
+        valid = float(source[prefix + "valid"]) > 0.5
         if valid:
             rows.append([abs(float(source[prefix + c]) - float(log[k]["true_" + c]))
                          for c in ("fwd", "side", "vert", "yaw")])
