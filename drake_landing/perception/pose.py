@@ -28,18 +28,12 @@ import numpy as np
 
 from drake_landing.common import compiled
 from drake_landing.cues.corner_detection import point_spacing_px
-from drake_landing.perception.camera_model import project
+from drake_landing.perception.camera_model import project, rot_y
 
 _kernel = compiled.load("drake_landing.perception.pose_kernel")
 # The compiled level solve's refusals, as estimate_pose names them.
 _LEVEL_REFUSALS = {_kernel.COLLINEAR: "too_few_points", _kernel.NO_FIRST_GUESS: "pnp_failed",
                    _kernel.NOT_AHEAD: "no_level_pose"}
-
-
-def rot_y(angle: float) -> np.ndarray:
-    """Rotation about the y axis (the cue's and camera's down axis) by an angle (rad)."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 
