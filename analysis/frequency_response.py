@@ -62,8 +62,31 @@ def validate(scenario, level: int, speed: float, step_m: float, output: Path) ->
             "within_tolerance": overshoot_err <= STEP_TOLERANCE and rise_err <= STEP_TOLERANCE}
 
 
+def worst_case_rows(loops: list[dict]) -> list[str]:
+    """Per axis, the worst margins over its levels and speeds (the loop-margins page's
+    table): the smallest gain, phase and delay margins, the crossovers' range."""
+    lines = ["| axis | levels | gain margin (dB) | phase margin (deg) | crossover (rad/s) | "
+             "delay margin (s) |", "|---|---|---|---|---|---|"]
+
+    def least(entries, key, digits):
+        values = [e[key] for e in entries if e[key] is not None]
+        return _fmt(min(values), digits) if values else "-"
+
+    for axis in dict.fromkeys(e["axis"] for e in loops):
+        mine = [e for e in loops if e["axis"] == axis]
+        crossings = [e["gain_crossover_rad_s"] for e in mine
+                     if e["gain_crossover_rad_s"] is not None]
+        levels = ", ".join(str(v) for v in sorted({e["level"] for e in mine}))
+        lines.append(f"| {axis} | {levels} | {least(mine, 'gain_margin_db', 1)} | "
+                     f"{least(mine, 'phase_margin_deg', 1)} | {min(crossings):.2f}-"
+                     f"{max(crossings):.2f} | {least(mine, 'delay_margin_s', 2)} |")
+    return lines
+
+
 def markdown(loops: list[dict], validation: list[dict], ramp: list[dict] = ()) -> str:
-    lines = [f"Loop margins (targets: gain >= {MIN_GAIN_MARGIN_DB:g} dB, phase >= "
+    lines = ["Worst case per axis over its levels and the speeds:", "",
+             *worst_case_rows(loops), "",
+             f"Loop margins (targets: gain >= {MIN_GAIN_MARGIN_DB:g} dB, phase >= "
              f"{MIN_PHASE_MARGIN_DEG:g} deg; '-' = no crossover); latency and filter included.",
              "", "| axis | level | speed (m/s) | kp / ki / kd | GM (dB) | PM (deg) | "
              "w_gc (rad/s) | w_pc (rad/s) | bandwidth (rad/s) | max pole | delay margin (s) "

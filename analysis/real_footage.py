@@ -196,43 +196,72 @@ def tilted_study() -> dict:
     return {"views": rows, "six_dof_in_loop": flights}
 
 
-def markdown(result: dict) -> str:
-    lines = ["Calibration (16 rendered views of a 9 x 6 board of 30 mm):", "",
-             "| lens | views | RMS px | fx, fy, cx, cy error % | ray error px: central 80 %, "
-             "all | distortion field: central max px, all max px (% of the lens's) |",
-             "|---|---|---|---|---|---|"]
-    for name, c in result["calibration"].items():
-        e = c["intrinsics_relative_error"]
-        f = c["distortion_field"]
-        lines.append(f"| {name} | {c['views']} | {c['rms_px']:.3f} | "
+LENS_LABELS = {"pinhole_1280x960": "pinhole 1280 x 960", "barrel_1280x720": "barrel 1280 x 720"}
+ESTIMATE_LABELS = {"pinhole_in_loop": "pinhole camera, in the loop",
+                   "pinhole_offline": "pinhole camera, offline",
+                   "barrel_in_loop": "barrel lens, in the loop",
+                   "barrel_true_lens": "barrel lens, offline with the true lens",
+                   "barrel_recovered_lens": "barrel lens, offline with the recovered lens",
+                   "barrel_distortion_ignored": "barrel lens, offline, distortion ignored"}
+
+
+def _calibration_rows(calibration: dict) -> list[str]:
+    lines = ["| lens | RMS px | fx, fy, cx, cy error % | ray error: central 80 %, whole image "
+             "(px) | distortion field error: central 80 %, whole image (px) |",
+             "|---|---|---|---|---|"]
+    for name, c in calibration.items():
+        e, f = c["intrinsics_relative_error"], c["distortion_field"]
+        lens = ("... `--fix-k3`" if name.endswith("_fix_k3") else LENS_LABELS.get(name, name))
+        share = (f" ({100 * f['max_fraction']:.1f} % of its {f['true_max_px']:.0f} px)"
+                 if f["true_max_px"] >= 1 else " (the lens has none)")
+        lines.append(f"| {lens} | {c['rms_px']:.3f} | "
                      + ", ".join(f"{100 * e[k]:+.3f}" for k in ("fx", "fy", "cx", "cy"))
-                     + f" | {c['ray_error_central_px']:.2f}, {c['ray_error_px']:.2f} | "
-                       f"{f['central_max_px']:.2f}, "
-                       f"{f['max_px']:.2f}"
-                     + (f" ({100 * f['max_fraction']:.1f} % of {f['true_max_px']:.0f}) |"
-                        if f["true_max_px"] >= 1 else " (the lens has none) |"))
-    lines += ["", "Footage of 2 m/s approaches (median / p90 |error| per frame: fwd, side, vert "
-              "cm, yaw deg):", "", "| estimate | frames | median | p90 |", "|---|---|---|---|"]
+                     + f" | {c['ray_error_central_px']:.1f}, {c['ray_error_px']:.1f} | "
+                       f"{f['central_max_px']:.2f}, {f['max_px']:.1f}{share} |")
+    return lines
+
+
+def _tilted_rows(views: list[dict]) -> list[str]:
+    lines = ["| yaw, pitch, roll (deg) | 6-DoF: position / angle error | the level (4-DoF) "
+             "solve |", "|---|---|---|"]
+
+    def solve(r):
+        if not r["valid"]:
+            return "rejected"
+        text = f"{r['position_error_cm']:.1f} cm / {r['angle_error_deg']:.2f} deg"
+        if r["position_error_cm"] > 10:
+            text = (f"accepted ({r['reprojection_error_px']:.2f} px) and "
+                    f"{r['position_error_cm'] / 100:.1f} m off, {r['angle_error_deg']:.0f} deg")
+        return text
+
+    free = [r for r in views if r["solve"] == "6-DoF"]
+    level = [r for r in views if r["solve"] != "6-DoF"]
+    for f, g in zip(free, level):
+        lines.append(f"| {f['yaw_deg']:g}, {f['pitch_deg']:g}, {f['roll_deg']:g} | {solve(f)} | "
+                     f"{solve(g)} |")
+    return lines
+
+
+def markdown(result: dict) -> str:
+    """The page's tables: the calibrations, the footage's errors, the tilted camera."""
+    lines = ["Calibration (16 rendered views of a 9 x 6 board of 30 mm):", "",
+             *_calibration_rows(result["calibration"]), "",
+             "Footage of 2 m/s approaches (median / p90 |error| per frame: fwd, side, vert cm, "
+             "yaw deg):", "", "| estimate | frames | median | p90 |", "|---|---|---|---|"]
     for name, s in result["footage"]["errors"].items():
-        lines.append(f"| {name} | {s['frames']} | {s['median']} | {s['p90']} |")
+        p90 = s["p90"]
+        lines.append(f"| {ESTIMATE_LABELS.get(name, name)} | {s['frames']} | "
+                     + ", ".join(f"{v:.2f}" for v in s["median"])
+                     + f" | {p90[0]:.1f}, {p90[1]:.1f}, {p90[2]:.2f}, {p90[3]:.1f} |")
     lines += ["", "Landings of those flights: " + "; ".join(
         f"{kind}: " + ", ".join(f"{'yes' if f['landed'] else 'no'} {f['error_cm']:.1f} cm"
                                 for f in flights)
         for kind, flights in result["footage"]["flights"].items()), "",
         "A camera that is not level (the paper's cue at 3 m):", "",
-        "| solve | yaw, pitch, roll deg | pose | position error cm | angle error deg | px |",
-        "|---|---|---|---|---|---|"]
-    for r in result["tilted"]["views"]:
-        if r["valid"]:
-            lines.append(f"| {r['solve']} | {r['yaw_deg']}, {r['pitch_deg']}, {r['roll_deg']} | "
-                         f"yes | {r['position_error_cm']:.1f} | {r['angle_error_deg']:.2f} | "
-                         f"{r['reprojection_error_px']:.2f} |")
-        else:
-            lines.append(f"| {r['solve']} | {r['yaw_deg']}, {r['pitch_deg']}, {r['roll_deg']} | "
-                         "rejected | | | |")
-    lines += ["", "The 6-DoF solve in the loop (keypoints, straight 2 m/s): " + ", ".join(
-        f"seed {f['seed']} {'landed' if f['landed'] else 'not landed'} ({f['surface']}, "
-        f"{f['error_cm']:.1f} cm)" for f in result["tilted"]["six_dof_in_loop"])]
+        *_tilted_rows(result["tilted"]["views"]), "",
+        "The 6-DoF solve in the loop (keypoints, straight 2 m/s): " + ", ".join(
+            f"seed {f['seed']} {'landed' if f['landed'] else 'not landed'} ({f['surface']}, "
+            f"{f['error_cm']:.1f} cm)" for f in result["tilted"]["six_dof_in_loop"])]
     return "\n".join(lines) + "\n"
 
 

@@ -1,7 +1,7 @@
 """The Gymnasium environment's throughput and memory, against the plain simulator.
 
     python benchmarks/bench_gym.py [--episodes 500] [--baseline-runs 20] [--rendered-steps 100]
-                                   [--vector-steps 400] [--json FILE]
+                                   [--vector-steps 400] [--json FILE] [--markdown FILE]
 
 Keypoint camera, the shipped straight_0.5mps scenario (the paper's Case 1) with the
 Monte-Carlo draws of ``reset(seed=0)`` and the sweep's next runs: ``--episodes`` episodes
@@ -17,7 +17,7 @@ policy, ``--vector-steps`` steps each after 20 to warm up): ``make_vec`` with on
 environment in one worker process (the baseline: the same exchange per step), then 2, 4 and
 8 environments on 2 workers, and Gymnasium's ``AsyncVectorEnv`` with one process an
 environment; each as environment steps per second and its ratio to the baseline.
-``--json FILE`` writes the figures.
+``--json FILE`` writes the figures, ``--markdown FILE`` the table of docs/gymnasium.md.
 """
 
 from __future__ import annotations
@@ -134,6 +134,42 @@ def vector_scaling(steps: int) -> dict:
     return out
 
 
+def markdown(out: dict) -> str:
+    """docs/gymnasium.md's table of the figures."""
+    expert, base = out["keypoints_expert"], out["simulate_baseline"]
+    rss = expert["rss_mb"]
+    lines = ["| | |", "|---|---|",
+             f"| keypoints, the PID as a policy | {expert['steps_per_s']:.0f} steps/s over "
+             f"{expert['episodes']} episodes ({expert['steps']:,} steps) |",
+             f"| the first {base['runs']} episodes, and the same {base['runs']} runs flown by "
+             f"`simulate`'s code (a diagram built per run) | "
+             f"{out['env_same_runs_steps_per_s']:.0f} and {base['steps_per_s']:.0f} steps/s: "
+             f"{out['env_over_simulate']:.2f}x |",
+             f"| keypoints, a random policy | {out['keypoints_random_steps_per_s']:.0f} "
+             "steps/s |",
+             f"| resident memory over {expert['episodes']} episodes | {rss[0][1]:.0f} MB after "
+             f"{rss[0][0]}, {rss[-1][1]:.0f} MB after {rss[-1][0]}: "
+             f"{expert['rss_growth_mb_per_episode']:+.3f} MB an episode |"]
+    for obs in ("estimate", "image"):
+        key = f"rendered_360p_{obs}_steps_per_s"
+        if key in out:
+            lines.append(f"| rendered 640x360, realistic, `obs=\"{obs}\"` | {out[key]:.1f} "
+                         "steps/s |")
+    v = out.get("vector")
+    if v:
+        many = {k: r for k, r in v.items() if k.startswith("make_vec_")}
+        counts = ", ".join(k.split("_")[2] for k in many)
+        lines += [f"| `make_vec(1, workers=1)`: one environment in a worker process (the "
+                  f"baseline) | {v['one_env_one_worker_steps_per_s']:.0f} steps/s |",
+                  f"| `make_vec(n, workers=2)`, n = {counts} | "
+                  + ", ".join(f"{r['steps_per_s']:.0f}" for r in many.values()) + " steps/s: "
+                  + ", ".join(f"{r['x_one']:.2f}x" for r in many.values()) + " |",
+                  f"| Gymnasium's `AsyncVectorEnv`, 2 processes | "
+                  f"{v['async_vector_env_2']['steps_per_s']:.0f} steps/s: "
+                  f"{v['async_vector_env_2']['x_one']:.2f}x |"]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=500)
@@ -141,6 +177,7 @@ def main(argv=None) -> int:
     parser.add_argument("--rendered-steps", type=int, default=100)
     parser.add_argument("--vector-steps", type=int, default=400)
     parser.add_argument("--json", type=Path)
+    parser.add_argument("--markdown", type=Path, metavar="FILE")
     args = parser.parse_args(argv)
     env = LandingEnv(SCENARIO, KEYPOINTS)
     baseline = simulate_baseline(args.baseline_runs)
@@ -176,6 +213,8 @@ def main(argv=None) -> int:
                           for k, r in v.items() if isinstance(r, dict)))
     if args.json:
         args.json.write_text(json.dumps(out, indent=2) + "\n")
+    if args.markdown:
+        args.markdown.write_text(markdown(out))
     return 0
 
 

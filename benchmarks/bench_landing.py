@@ -1,6 +1,7 @@
 """Times one reference landing three ways in one process: where the wall time goes.
 
-    python benchmarks/bench_landing.py [--json FILE] [--profile DIR] [--only NAME ...]
+    python benchmarks/bench_landing.py [--json FILE] [--markdown FILE] [--profile DIR]
+                                       [--only NAME ...]
 
 The reference landing is the shipped straight_8.5mps scenario (15 cm threshold, seed 0),
 flown with (a) the default rendered camera at 1280x720 (``rendered_720p``: the realistic
@@ -29,6 +30,7 @@ command, ``python -m drake_landing.simulate``, timed as a process from start to 
 (``sim_s``, ``wall_s``, ``realtime_factor``: what a user waits for, imports and figures
 included), and ``gym_steps_per_s``: the Gymnasium environment (keypoints, the PID as its
 policy, 20 episodes of the paper's Case 1; ``benchmarks/bench_gym.py`` has the rest).
+``--markdown FILE`` writes the tables of docs/performance.md.
 ``--pytest`` adds ``pytest_s``: the README's test command's wall seconds (about 5 min).
 ``--profile DIR`` also writes a pyinstrument profile per configuration
 (``pip install pyinstrument``).
@@ -256,9 +258,48 @@ def report(name: str, r: dict, baseline: dict | None) -> str:
             f"\n{'':14s} ms/step: {parts}")
 
 
+LABELS = {"baseline": "baseline (naive, per frame, ideal look)",
+          "rendered_720p": "rendered 1280x720, the default (realistic) camera",
+          "rendered_720p_ideal": "rendered 1280x720, `camera.realism: ideal`",
+          "rendered_720p_full_frame": "rendered 1280x720 realistic, every frame whole",
+          "rendered_360p": "rendered 640x360 (realistic)",
+          "rendered_720p_realistic": "rendered 1280x720, `camera.realism: realistic` set",
+          "keypoints": "keypoints"}
+
+
+def markdown(results: dict) -> str:
+    """docs/performance.md's tables: each configuration's stages, the whole process."""
+    def ms(r, stage, digits=1):
+        v = r["ms_per_step"].get(stage)
+        return "-" if not v or v < 0.005 else f"{v:.{digits}f}"
+
+    base = results["baseline"]["ms_per_step_total"]
+    lines = ["| configuration | real-time factor | ms / step | x baseline | render | detection "
+             "| pose | filter | control | Python glue | dynamics | peak RSS (MB) |",
+             "|" + "---|" * 12]
+    for name, label in LABELS.items():
+        if name in results:
+            r = results[name]
+            lines.append(f"| {label} | {r['realtime_factor']:.2f} | {r['ms_per_step_total']:.1f}"
+                         f" | {r['ms_per_step_total'] / base:.2f} | {ms(r, 'render')} | "
+                         f"{ms(r, 'detection')} | {ms(r, 'pose')} | {ms(r, 'filter', 2)} | "
+                         f"{ms(r, 'control')} | {ms(r, 'python_overhead')} | "
+                         f"{ms(r, 'dynamics')} | {r['peak_rss_mb']:.0f} |")
+    w = results["whole_process_default"]
+    lines += ["", "| | |", "|---|---|",
+              f"| the default command as a whole process (`whole_process_default`) | "
+              f"{w['sim_s']:.1f} s simulated in {w['wall_s']:.1f} s of wall time "
+              f"({w['realtime_factor']:.2f}x real time) |",
+              f"| the Gymnasium environment (`gym_steps_per_s`) | "
+              f"{results['gym_steps_per_s']:.0f} steps/s |"]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=Path, help="write the results here")
+    parser.add_argument("--markdown", type=Path, metavar="FILE",
+                        help="write docs/performance.md's tables here")
     parser.add_argument("--profile", type=Path, metavar="DIR",
                         help="write a pyinstrument profile per configuration here")
     parser.add_argument("--only", nargs="*", choices=list(CONFIGS), default=list(CONFIGS))
@@ -283,6 +324,8 @@ def main(argv=None) -> int:
         print(f"{'pytest':14s} python -m pytest: {results['pytest_s']:.0f} s", flush=True)
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
+    if args.markdown:
+        args.markdown.write_text(markdown(results))
     return 0
 
 

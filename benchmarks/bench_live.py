@@ -1,6 +1,6 @@
 """Times the estimate command on live 1280x720 video, each pose sent over MAVLink.
 
-    python benchmarks/bench_live.py [--runs 3] [--json FILE]
+    python benchmarks/bench_live.py [--runs 3] [--json FILE] [--markdown FILE]
 
 The footage: the simulator's realistic camera on straight_2mps (8 s, a frame a tick),
 re-encoded as Motion JPEG at 30 frames/s (a USB camera's format) and played as a live
@@ -10,6 +10,7 @@ second and dropped, the capture-to-send latency (p50, p95: every frame, and whil
 the first pose after the cue comes into view (the first frame the estimator finds in the
 recording), LANDING_TARGETs received against sent. The baseline, in the same process: the
 same file estimated as a recording (not paced), its frames a second. Medians over the runs.
+``--markdown FILE`` writes the table of docs/real_vehicle.md.
 """
 
 from __future__ import annotations
@@ -101,10 +102,29 @@ def live_run(video: Path, calib: Path, out: Path, cue_in_view_s: float) -> dict:
             "landing_targets_received": counts.get("LANDING_TARGET", 0)}
 
 
+def markdown(result: dict) -> str:
+    """docs/real_vehicle.md's table of the medians."""
+    r = result
+    return "\n".join([
+        "| | |", "|---|---|",
+        f"| frames processed a second | {r['processed_fps']:.1f} (the source's "
+        f"{r['source_fps']:g}; {r['dropped']:.0f} dropped) |",
+        f"| capture to send, every frame: p50, p95 | {r['latency_p50_ms']:.1f} ms, "
+        f"{r['latency_p95_ms']:.1f} ms |",
+        f"| capture to send, while tracking: p50, p95 | {r['tracking_latency_p50_ms']:.1f} ms, "
+        f"{r['tracking_latency_p95_ms']:.1f} ms |",
+        f"| first pose after the cue comes fully into view | "
+        f"{r['first_pose_after_cue_in_view_s']:.2f} s |",
+        f"| LANDING_TARGETs received of those sent | {r['landing_targets_received']:.0f} of "
+        f"{r['landing_targets_sent']:.0f} |",
+        f"| the same file as a recording (not paced) | {r['recording_fps']:.0f} frames/s |"]) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--json", type=Path, metavar="FILE")
+    parser.add_argument("--markdown", type=Path, metavar="FILE")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -128,6 +148,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  {'recording (not paced) frames/s':34s} {baseline_fps:8.2f}")
     if args.json:
         args.json.write_text(json.dumps(result, indent=2) + "\n")
+    if args.markdown:
+        args.markdown.write_text(markdown(result))
     return 0
 
 

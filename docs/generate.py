@@ -2,7 +2,7 @@
 settings dataclasses), the API reference's page, the diagram's picture (from the real
 built Drake diagram) and the default command's printed line.
 
-    python docs/generate.py [--figures [PAGE ...]]
+    python docs/generate.py [--figures [PAGE ...] | --results [NAME ...]]
 
 Writes docs/results/simulate_default.json (the default command's printed line and
 outcome, which the README quotes), docs/scenario_reference.md, docs/api.md (the API
@@ -12,6 +12,10 @@ committed differs from what this writes (tests/test_docs.py, tests/test_readme.p
 With ``--figures`` it first runs each study's short mode (about 10 min; or only the given
 pages' studies, e.g. ``--figures loop_margins``) and keeps the figures its page shows,
 small, in docs/figures/ with docs/figures/manifest.json naming the command that drew each.
+With ``--results`` it runs the commands whose results the README's results table quotes
+(about 80 min; or only the named ones, docs/headlines.py's ``RUNS``), keeps what each wrote
+as docs/results/<NAME>.json and rewrites that table from them; without, it rewrites the
+table from the kept files.
 """
 
 import importlib
@@ -31,6 +35,9 @@ from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.reference import render_reference
 from drake_landing.sim.diagram import build_landing_diagram
 from drake_landing.sim.graphviz import readable_dot
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import headlines  # noqa: E402  (docs/headlines.py)
 
 DOCS = Path(__file__).resolve().parent
 
@@ -175,19 +182,107 @@ def study_figures(only: list[str] | None = None) -> None:
         if only and page.removesuffix(".md") not in only:
             continue
         with tempfile.TemporaryDirectory() as tmp:
-            args = [sys.executable if a == "python" else a.replace("DIR", tmp)
-                    for a in shlex.split(command)]
-            print(f"{page}: {command}", file=sys.stderr)
-            subprocess.run(args, cwd=DOCS.parent, check=True, stdout=subprocess.DEVNULL)
+            run_command(command, tmp)
             for source, name in figures:
                 small_png(Path(tmp) / source, FIGURES_DIR / name)
                 manifest[name] = {"page": page, "command": command, "writes": source}
         manifest_path.write_text(json.dumps(dict(sorted(manifest.items())), indent=2) + "\n")
 
 
+def run_command(command: str, tmp: str) -> None:
+    """One study's or benchmark's command, from the repository root, DIR as ``tmp``."""
+    args = [sys.executable if a == "python" else a.replace("DIR", tmp)
+            for a in shlex.split(command)]
+    print(command, file=sys.stderr, flush=True)
+    subprocess.run(args, cwd=DOCS.parent, check=True, stdout=subprocess.DEVNULL)
+
+
+def study_results(only: list[str]) -> None:
+    """Runs the commands the README's headline results quote (all, or the named ones) and
+    keeps the JSON and the Markdown each writes as docs/results/<name>.json."""
+    unknown = sorted(set(only) - set(headlines.RUNS))
+    if unknown:
+        raise SystemExit(f"--results: unknown {', '.join(unknown)} "
+                         f"(known: {', '.join(headlines.RUNS)})")
+    for name, (command, writes, markdown) in headlines.RUNS.items():
+        if only and name not in only:
+            continue
+        with tempfile.TemporaryDirectory() as tmp:
+            run_command(command, tmp)
+            kept = {"command": command, "result": json.loads((Path(tmp) / writes).read_text())}
+            if markdown:
+                kept["markdown"] = (Path(tmp) / markdown).read_text()
+        (headlines.RESULTS_DIR / f"{name}.json").write_text(json.dumps(kept, indent=1) + "\n")
+
+
+def _tables(lines: list[str]) -> list[tuple[int, int]]:
+    """(first, end) line indices of each Markdown table."""
+    spans, start = [], None
+    for i, line in enumerate([*lines, ""]):
+        if line.startswith("|") and start is None:
+            start = i
+        elif not line.startswith("|") and start is not None:
+            spans.append((start, i))
+            start = None
+    return spans
+
+
+def _cells(rows: list[str]) -> list[str]:
+    return [cell.strip() for row in rows for cell in row.strip("|").split("|")]
+
+
+def page_with_tables(page: str, markdown: str) -> str:
+    """The page with each table of a run's Markdown in place of the page's table of the same
+    header and rows' first cells that shares the most cells with it (a page may show several
+    runs' tables of one form). A table the page does not show is left out."""
+    lines = page.splitlines()
+    ours = markdown.splitlines()
+    for first, end in _tables(ours):
+        table = ours[first:end]
+        keys = [row.split("|")[1] for row in table]
+        best, best_score = None, -1.0
+        for start, stop in _tables(lines):
+            shown = lines[start:stop]
+            if [row.split("|")[1] for row in shown] != keys or shown[0] != table[0]:
+                continue
+            a, b = _cells(shown), _cells(table)
+            score = sum(x == y for x, y in zip(a, b)) / max(len(a), len(b))
+            if score > best_score:
+                best, best_score = (start, stop), score
+        if best:
+            lines[best[0]:best[1]] = table
+    return "\n".join(lines) + "\n"
+
+
+def update_pages(results: dict) -> None:
+    """Puts each kept run's tables on its study's page."""
+    pages = {name: page for _, _, name, _, page in headlines.ROWS if name}
+    for name, kept in results.items():
+        if name not in headlines.RUNS or "markdown" not in kept:
+            continue
+        page = DOCS / pages[next(n for n in pages if name == n or name.startswith(n + "_"))]
+        page.write_text(page_with_tables(page.read_text(), kept["markdown"]))
+
+
+def readme_with_headlines(readme: str, results: dict) -> str:
+    """The README with its results table (from the header line to the first blank line)
+    rendered from the kept results."""
+    start = readme.index(headlines.TABLE_HEADER)
+    end = readme.index("\n\n", start) + 1
+    return readme[:start] + headlines.headline_table(results) + readme[end:]
+
+
 def main() -> int:
-    if "--figures" in sys.argv[1:]:
-        study_figures(sys.argv[sys.argv.index("--figures") + 1:])
+    args = sys.argv[1:]
+    readme = DOCS.parent / "README.md"
+    if "--results" in args:
+        study_results(args[args.index("--results") + 1:])
+        update_pages(headlines.load_results())
+        readme.write_text(readme_with_headlines(readme.read_text(), headlines.load_results()))
+        return 0
+    readme.write_text(readme_with_headlines(readme.read_text(), headlines.load_results()))
+    if "--figures" in args:
+        study_figures(args[args.index("--figures") + 1:])
     DEFAULT_RUN.parent.mkdir(exist_ok=True)
     DEFAULT_RUN.write_text(json.dumps(default_run(), indent=2) + "\n")
     (DOCS / "scenario_reference.md").write_text(render_reference())

@@ -78,3 +78,69 @@ def test_the_default_command_prints_the_recorded_line(tmp_path):
     line, folder = proc.stdout.splitlines()
     assert generate.same_run_line(line, recorded["line"]), (line, recorded["line"])
     assert folder == str(tmp_path / "run")
+
+
+def _headlines():
+    sys.path.insert(0, str(REPO / "docs"))
+    import headlines
+    return headlines
+
+
+def _table(text: str, header: str) -> str:
+    start = text.index(header)
+    return text[start:text.index("\n\n", start) + 1]
+
+
+def test_the_readme_results_are_the_kept_runs():
+    """Every number of the README's results table is rendered from a command's own output
+    kept in docs/results/ (python docs/generate.py --results NAME reruns one)."""
+    headlines = _headlines()
+    results = headlines.load_results()
+    assert set(headlines.RUNS) <= set(results), sorted(set(headlines.RUNS) - set(results))
+    for name, kept in results.items():
+        if name in headlines.RUNS:
+            assert kept["command"] == headlines.RUNS[name][0], name
+    assert _table(README.read_text(), headlines.TABLE_HEADER) == \
+        headlines.headline_table(results), "run python docs/generate.py"
+
+
+def _words(text: str) -> str:
+    return " ".join(text.replace("`", " ").split())
+
+
+def _tables(text: str) -> list[list[str]]:
+    tables, rows = [], []
+    for line in [*text.splitlines(), ""]:
+        if line.startswith("|"):
+            rows.append(line)
+        elif rows:
+            tables.append(rows)
+            rows = []
+    return tables
+
+
+def _form(table: list[str]) -> tuple:
+    """A table's header and its rows' first cells."""
+    return table[0], [row.split("|")[1] for row in table]
+
+
+def test_every_kept_run_is_the_command_of_its_page():
+    """Each kept run's command is on its study's page, and each of the run's tables that the
+    page shows (the same header and first column) is shown as the run wrote it."""
+    headlines = _headlines()
+    pages = {name: page for _, _, name, _, page in headlines.ROWS if name}
+    for name, kept in headlines.load_results().items():
+        if name not in headlines.RUNS:
+            continue
+        page = pages[next(n for n in pages if name == n or name.startswith(n + "_"))]
+        text = (REPO / "docs" / page).read_text()
+        command = headlines.shown_command(kept["command"])
+        assert _words(command) in _words(text), (page, command)
+        shown = _tables(text)
+        ours = _tables(kept.get("markdown", ""))
+        matched = [t for t in ours if any(_form(t) == _form(s) for s in shown)]
+        assert matched or not ours, f"{page} shows none of {name}'s tables"
+        for table in matched:
+            assert table in shown, (f"{page} shows {name}'s table {table[0]} otherwise than "
+                                    f"the run wrote it: python docs/generate.py --results "
+                                    f"{name}")
