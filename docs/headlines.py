@@ -66,7 +66,8 @@ RUNS = {
 
 
 def load_results() -> dict:
-    """Every kept result, by name: ``{"command": ..., "result": ...}``."""
+    """Every kept result, by name: ``{"command": ..., "result": ..., "markdown": ...}`` (the
+    command, the JSON it wrote, the Markdown it wrote)."""
     return {path.stem: json.loads(path.read_text())
             for path in sorted(RESULTS_DIR.glob("*.json"))}
 
@@ -131,9 +132,7 @@ def _landing_accuracy(r: dict) -> str:
     chain = _accuracy_counts(r["landing_accuracy_papers_chain"]["result"])
     return (f"{_share(landed, runs)} landed, mean time at or below the paper's in {good} / "
             f"{total} cells, the sweep {summary['wall_time_s'] / 60:.1f} min on 2 cores; the "
-            "paper's "
-            "chain and points (`--set 'estimator.filter: moving_average' --set "
-            f"'cue.outer_corners: false'`) {_share(chain[0], chain[1])}, {chain[2]} / "
+            f"paper's chain and points (`{CHAIN}`) {_share(chain[0], chain[1])}, {chain[2]} / "
             f"{chain[3]} cells")
 
 
@@ -220,6 +219,10 @@ def _cell(rows: list[dict], dimension: str, value: float) -> dict:
     return next(x for x in rows if x["dimension"] == dimension and x["value"] == value)
 
 
+_ENVELOPE_LABELS = {"latency_s": ("latency", "s"), "braking_mps2": ("braking", "m/s^2"),
+                    "turbulence_intensity_mps": ("turbulence", "m/s")}
+
+
 def _flight_envelope(r: dict) -> str:
     rows = r["flight_envelope"]["result"]
     strikes = sum(x["cue_strikes"] for x in rows)
@@ -231,9 +234,12 @@ def _flight_envelope(r: dict) -> str:
             + f", to {1000 * _full_to(rows, 'latency_s'):.0f} ms of latency, braking at "
               f"{_full_to(rows, 'braking_mps2'):g} m/s^2 and turbulence to "
               f"{_full_to(rows, 'turbulence_intensity_mps'):g} m/s")
-    below = [x for x in rows if x["success_rate"] < 1 and not x["dimension"].endswith("speed_mps")]
-    text += "".join(f"; {x['dimension'].split('_')[0]} {x['value']:g} "
-                    f"{100 * x['success_rate']:.0f} %" for x in below)
+    for dimension, (label, unit) in _ENVELOPE_LABELS.items():
+        below = [x for x in rows if x["dimension"] == dimension and x["success_rate"] < 1]
+        if below:
+            values = ", ".join(f"{x['value']:g}" for x in below)
+            shares = " / ".join(f"{100 * x['success_rate']:.0f}" for x in below)
+            text += f"; {label} at {values} {unit} {shares} %"
     text += (f"; {sum(x['false_poses'] for x in rows)} false poses in "
              f"{sum(x['runs'] for x in rows)} runs")
     chain = r["flight_envelope_papers_chain"]["result"]
