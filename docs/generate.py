@@ -272,15 +272,27 @@ def readme_with_headlines(readme: str, results: dict) -> str:
     return readme[:start] + headlines.headline_table(results) + readme[end:]
 
 
+def write_readme_table() -> int:
+    """Rewrites the README's results table from the kept results; 1 if one is missing."""
+    results = headlines.load_results()
+    missing = sorted(set(headlines.RUNS) - set(results))
+    if missing:
+        print(f"README's results table not rewritten: no kept run of {', '.join(missing)} "
+              "(python docs/generate.py --results NAME)", file=sys.stderr)
+        return 1
+    readme = DOCS.parent / "README.md"
+    readme.write_text(readme_with_headlines(readme.read_text(), results))
+    return 0
+
+
 def main() -> int:
     args = sys.argv[1:]
-    readme = DOCS.parent / "README.md"
     if "--results" in args:
         study_results(args[args.index("--results") + 1:])
         update_pages(headlines.load_results())
-        readme.write_text(readme_with_headlines(readme.read_text(), headlines.load_results()))
-        return 0
-    readme.write_text(readme_with_headlines(readme.read_text(), headlines.load_results()))
+        return write_readme_table()
+    if write_readme_table():
+        return 1
     if "--figures" in args:
         study_figures(args[args.index("--figures") + 1:])
     DEFAULT_RUN.parent.mkdir(exist_ok=True)
