@@ -195,8 +195,11 @@ def _robustness(r: dict) -> str:
                 x["fault"] in ("faults.latency_s", "faults.drop_probability",
                                "faults.blackout_duration_s", "wind.speed_mps") for x in below)
             else f"100 % in {len(rows) - len(below)} of {len(rows)} rows")
-    text += "".join(f"; {x['fault'].split('.')[-1]} {x['level']} ({x['camera']}) "
-                    f"{100 * x['success_rate']:.0f} %" for x in below)
+    for x in below:
+        fault = x["fault"].split(".")[-1].replace("_", " ")
+        landed = round(x["success_rate"] * x["runs"])
+        text += (f"; {fault} {x['level'].removesuffix(' (rendered)')} ({x['camera']}) "
+                 f"{_share(landed, x['runs'])}")
     text += f"; {false} false poses in {accepted} accepted estimates"
     sweep = report.get("vision_fault_sweep")
     if sweep:
@@ -295,7 +298,7 @@ def _real_footage(r: dict) -> str:
 
 def _gymnasium(r: dict) -> str:
     g = r["gymnasium"]["result"]
-    best = max((v for v in g["vector"].values() if isinstance(v, dict)),
+    best = max((v for k, v in g["vector"].items() if k.startswith("make_vec_")),
                key=lambda v: v["x_one"])
     return (f"`check_env` without a warning (estimate, image); the PID as a policy "
             f"{g['keypoints_expert']['steps_per_s']:.0f} steps/s with keypoints, `make_vec` "
