@@ -13,7 +13,7 @@ With ``--figures`` it first runs each study's short mode (about 10 min; or only 
 pages' studies, e.g. ``--figures loop_margins``) and keeps the figures its page shows,
 small, in docs/figures/ with docs/figures/manifest.json naming the command that drew each.
 With ``--results`` it runs the commands whose results the README's results table quotes
-(about 80 min; or only the named ones, docs/headlines.py's ``RUNS``), keeps what each wrote
+(about 70 min; or only the named ones, docs/headlines.py's ``RUNS``), keeps what each wrote
 as docs/results/<NAME>.json and rewrites that table from them; without, it rewrites the
 table from the kept files.
 """
@@ -215,18 +215,6 @@ def study_results(only: list[str]) -> None:
         (headlines.RESULTS_DIR / f"{name}.json").write_text(json.dumps(kept, indent=1) + "\n")
 
 
-def _tables(lines: list[str]) -> list[tuple[int, int]]:
-    """(first, end) line indices of each Markdown table."""
-    spans, start = [], None
-    for i, line in enumerate([*lines, ""]):
-        if line.startswith("|") and start is None:
-            start = i
-        elif not line.startswith("|") and start is not None:
-            spans.append((start, i))
-            start = None
-    return spans
-
-
 def _cells(rows: list[str]) -> list[str]:
     return [cell.strip() for row in rows for cell in row.strip("|").split("|")]
 
@@ -236,14 +224,11 @@ def page_with_tables(page: str, markdown: str) -> str:
     header and rows' first cells that shares the most cells with it (a page may show several
     runs' tables of one form). A table the page does not show is left out."""
     lines = page.splitlines()
-    ours = markdown.splitlines()
-    for first, end in _tables(ours):
-        table = ours[first:end]
-        keys = [row.split("|")[1] for row in table]
+    for table in headlines.tables(markdown):
         best, best_score = None, -1.0
-        for start, stop in _tables(lines):
+        for start, stop in headlines.table_spans(lines):
             shown = lines[start:stop]
-            if [row.split("|")[1] for row in shown] != keys or shown[0] != table[0]:
+            if headlines.table_form(shown) != headlines.table_form(table):
                 continue
             a, b = _cells(shown), _cells(table)
             score = sum(x == y for x, y in zip(a, b)) / max(len(a), len(b))
@@ -256,11 +241,10 @@ def page_with_tables(page: str, markdown: str) -> str:
 
 def update_pages(results: dict) -> None:
     """Puts each kept run's tables on its study's page."""
-    pages = {name: page for _, _, name, _, page in headlines.ROWS if name}
     for name, kept in results.items():
         if name not in headlines.RUNS or "markdown" not in kept:
             continue
-        page = DOCS / pages[next(n for n in pages if name == n or name.startswith(n + "_"))]
+        page = DOCS / headlines.page_of(name)
         page.write_text(page_with_tables(page.read_text(), kept["markdown"]))
 
 

@@ -65,6 +65,35 @@ RUNS = {
 }
 
 
+def table_spans(lines: list[str]) -> list[tuple[int, int]]:
+    """(first, end) line indices of each Markdown table in ``lines``."""
+    spans, start = [], None
+    for i, line in enumerate([*lines, ""]):
+        if line.startswith("|") and start is None:
+            start = i
+        elif not line.startswith("|") and start is not None:
+            spans.append((start, i))
+            start = None
+    return spans
+
+
+def tables(text: str) -> list[list[str]]:
+    """Each Markdown table of a text, as its lines."""
+    lines = text.splitlines()
+    return [lines[start:end] for start, end in table_spans(lines)]
+
+
+def table_form(table: list[str]) -> tuple:
+    """A table's header and its rows' first cells: which table of a page a run's one is."""
+    return table[0], [row.split("|")[1] for row in table]
+
+
+def page_of(name: str) -> str:
+    """The study page of a kept run (a variant, ``<run>_<variant>``, is on its run's)."""
+    pages = {run: page for _, _, run, _, page in ROWS if run}
+    return pages[next(run for run in pages if name == run or name.startswith(run + "_"))]
+
+
 def load_results() -> dict:
     """Every kept result, by name: ``{"command": ..., "result": ..., "markdown": ...}`` (the
     command, the JSON it wrote, the Markdown it wrote)."""

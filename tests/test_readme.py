@@ -108,37 +108,21 @@ def _words(text: str) -> str:
     return " ".join(text.replace("`", " ").split())
 
 
-def _tables(text: str) -> list[list[str]]:
-    tables, rows = [], []
-    for line in [*text.splitlines(), ""]:
-        if line.startswith("|"):
-            rows.append(line)
-        elif rows:
-            tables.append(rows)
-            rows = []
-    return tables
-
-
-def _form(table: list[str]) -> tuple:
-    """A table's header and its rows' first cells."""
-    return table[0], [row.split("|")[1] for row in table]
-
-
 def test_every_kept_run_is_the_command_of_its_page():
     """Each kept run's command is on its study's page, and each of the run's tables that the
     page shows (the same header and first column) is shown as the run wrote it."""
     headlines = _headlines()
-    pages = {name: page for _, _, name, _, page in headlines.ROWS if name}
     for name, kept in headlines.load_results().items():
         if name not in headlines.RUNS:
             continue
-        page = pages[next(n for n in pages if name == n or name.startswith(n + "_"))]
+        page = headlines.page_of(name)
         text = (REPO / "docs" / page).read_text()
         command = headlines.shown_command(kept["command"])
         assert _words(command) in _words(text), (page, command)
-        shown = _tables(text)
-        ours = _tables(kept.get("markdown", ""))
-        matched = [t for t in ours if any(_form(t) == _form(s) for s in shown)]
+        shown = headlines.tables(text)
+        ours = headlines.tables(kept.get("markdown", ""))
+        forms = [headlines.table_form(s) for s in shown]
+        matched = [t for t in ours if headlines.table_form(t) in forms]
         assert matched or not ours, f"{page} shows none of {name}'s tables"
         for table in matched:
             assert table in shown, (f"{page} shows {name}'s table {table[0]} otherwise than "
