@@ -249,7 +249,7 @@ def test_the_distractor_board_never_passes_for_the_cue(monkeypatch, realism):
         grey, truth = renderer.render(fwd, offset, 0.0, 0.0)
         half = 0.12 * setup.K[0, 0] / fwd  # a square, px: the crop on the distractor
         box = (639.5 - half, 359.5 - half, 639.5 + half, 359.5 + half)
-        monkeypatch.setattr(corner_detection, "board_problem", lambda g, c, pattern=None: None)
+        monkeypatch.setattr(corner_detection, "board_problem", lambda *args: None)
         fooled = corner_detection.detect_corners(grey, box, setup.detector)
         monkeypatch.setattr(corner_detection, "board_problem", check)
         # (the realistic camera's detector is not always fooled: it may find nothing, or

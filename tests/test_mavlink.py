@@ -79,6 +79,38 @@ class Listener:
         return [m for _, m in self.messages if m.get_type() == kind]
 
 
+class Autopilot(Listener):
+    """A listener that streams, once the estimator has written to it, an autopilot's
+    telemetry as PX4's onboard link does: ATTITUDE at 100 Hz and LOCAL_POSITION_NED at
+    30 Hz, stamped with its own boot clock (time_boot_ms)."""
+
+    def __init__(self, url: str, attitude: tgt.Attitude):
+        self.attitude, self.boot = attitude, time.monotonic() - 12.345  # booted earlier
+        super().__init__(url)
+        self._streamer = threading.Thread(target=self._stream, daemon=True)
+        self._streamer.start()
+
+    def time_boot_ms(self) -> int:
+        return int(1000 * (time.monotonic() - self.boot))
+
+    def _stream(self):
+        a, k = self.attitude, 0
+        while not self._stop.is_set():
+            if self.messages:  # udpin answers whoever wrote last
+                self.conn.mav.attitude_send(self.time_boot_ms(), a.roll, a.pitch, a.yaw,
+                                            0, 0, 0)
+                if k % 3 == 0 and a.p_N is not None:
+                    self.conn.mav.local_position_ned_send(self.time_boot_ms(), *a.p_N,
+                                                          0, 0, 0)
+                k += 1
+            time.sleep(0.01)
+
+    def stop(self):
+        super().stop()
+        self._streamer.join()
+        return self
+
+
 # --------------------------------------------------------------------------------------------
 # The geometry (pure).
 
@@ -196,7 +228,7 @@ def estimate(args, capsys):
 def test_a_recording_played_live_sends_every_pose_as_pymavlink_reads_it(approach, tmp_path,
                                                                         capsys):
     port = free_port()
-    listener = Listener(f"udpin:127.0.0.1:{port}")
+    listener = Autopilot(f"udpin:127.0.0.1:{port}", tgt.Attitude())  # level
     code, out, err = estimate([approach / "approach.avi", "--live", "--calibration",
                                approach / "cam.yaml", "--mavlink", f"udpout:127.0.0.1:{port}",
                                "--pad-offset=" + ",".join(map(str, PAD)), "--no-annotated",
@@ -215,8 +247,10 @@ def test_a_recording_played_live_sends_every_pose_as_pymavlink_reads_it(approach
     for row, msg in zip(rows, targets):
         assert msg.get_msgbuf()[0] == 0xFD  # MAVLink 2: the position fields are extensions
         assert msg.time_usec == int(row["capture_time_us"])
-        assert msg.type == 2 and msg.position_valid == int(row["valid"])  # VISION_FIDUCIAL
-        if row["valid"] != "1":
+        # VISION_FIDUCIAL; a valid pose with the vehicle's attitude at its capture
+        assert msg.type == 2 and msg.position_valid == int(row["position_valid"] or 0)
+        assert row["position_valid"] == ("" if row["valid"] != "1" else row["position_valid"])
+        if row["position_valid"] != "1":
             assert (msg.x, msg.y, msg.z) == (0, 0, 0)
             continue
         valid += 1
@@ -251,13 +285,8 @@ def test_local_ned_uses_the_attitude_and_position_the_autopilot_sends(approach, 
                                                                        capsys):
     attitude = tgt.Attitude(roll=0.02, pitch=-0.05, yaw=math.radians(90.0),
                             p_N=(10.0, 5.0, -3.0))
-
-    def autopilot(conn):
-        conn.mav.attitude_send(0, attitude.roll, attitude.pitch, attitude.yaw, 0, 0, 0)
-        conn.mav.local_position_ned_send(0, *attitude.p_N, 0, 0, 0)
-
     port = free_port()
-    listener = Listener(f"udpin:127.0.0.1:{port}", reply=autopilot)
+    listener = Autopilot(f"udpin:127.0.0.1:{port}", attitude)
     code, _, err = estimate([approach / "approach.avi", "--calibration", approach / "cam.yaml",
                              "--mavlink", f"udpout:127.0.0.1:{port}", "--mavlink-frame",
                              "local_ned", "--no-annotated", "--quiet", "--output", tmp_path,
@@ -267,7 +296,7 @@ def test_local_ned_uses_the_attitude_and_position_the_autopilot_sends(approach, 
     rows, targets = read_rows(tmp_path / "poses.csv"), listener.of("LANDING_TARGET")
     assert len(targets) == len(rows)
     sent = [(r, m) for r, m in zip(rows, targets) if m.position_valid]
-    assert len(sent) > 40  # from the first reply on
+    assert len(sent) > 40  # from the first telemetry on
     for row, msg in sent:
         assert msg.frame == 1  # MAV_FRAME_LOCAL_NED
         p = np.array([float(row[c]) for c in ("target_x", "target_y", "target_z")])

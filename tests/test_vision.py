@@ -141,7 +141,8 @@ def test_without_the_presence_test_the_whole_frame_is_searched_coarse_to_fine():
 def test_the_presence_test_finds_the_board_where_the_whole_frame_search_does():
     """Near and far, the crop around the presence test's corners gives the whole-frame
     search's corners; a lost cue's frames but every few look from half scale (as its
-    coarse search did), where a 20 m board has too few pixels."""
+    coarse search did), where the 20 m board's corners still show (in the blocks turned by
+    45 deg: the quadrants alone missed them there)."""
     whole = corner_detection.DetectorParams(presence_test=False)
     for fwd in (2.0, 8.0, 20.0, 28.0):
         grey = synthetic_board_image(fwd, 0.2, 0.0, 0.0)
@@ -151,7 +152,8 @@ def test_the_presence_test_finds_the_board_where_the_whole_frame_search_does():
         np.testing.assert_allclose(found.corners, searched.corners, atol=0.02)
     far = synthetic_board_image(20.0, 0.2, 0.0, 0.0)
     half_scale = corner_detection.DetectorParams(full_search=False)
-    assert board_presence.board_candidates(far, full_scale=False) == []
+    assert board_presence.board_candidates(far, full_scale=False)
+    assert corner_detection.detect_corners(far, params=half_scale).method == "presence"
     assert corner_detection.detect_corners(synthetic_board_image(4.0, 0.2, 0.0, 0.0),
                                            params=half_scale).method == "presence"
 

@@ -17,11 +17,17 @@ its periodic update driven at each frame's time. Writes
   then ``capture_time_us`` (the frame's capture, Unix time; a recording's: its time in it),
   ``latency_ms`` (live: from the capture to the pose sent) and, with ``--mavlink`` or
   ``--pad-offset``, ``target_x, target_y, target_z, target_distance`` (m: the pad's
-  centre from the vehicle in ``--mavlink-frame``) and ``mavlink_sent``;
+  centre from the vehicle in ``--mavlink-frame``), ``mavlink_sent``, ``position_valid``
+  and ``vehicle_age_ms`` (the vehicle data's distance in time from the capture);
 - ``DIR/annotated.mp4`` (a video) or ``DIR/annotated/`` (images): the detected points, the
   cue frame's axes and the numbers drawn on each frame;
-- ``DIR/summary.json``: frames, poses, frames dropped, the capture-to-send latency, the
-  link's counts.
+- ``DIR/summary.json``: frames, poses, frames dropped, each reject reason's count, the
+  capture-to-send latency, the link's counts, the libraries' own messages (written however
+  the run ends, with its ``error``).
+
+A frame that cannot be used (unreadable, corrupt, of another size or format) is a row with
+its ``reject_reason`` and the run goes on. The libraries' own lines (OpenCV's, FFmpeg's,
+libjpeg's) stay off the terminal unless ``--verbose``.
 
 Live sources (a camera index or ``/dev/video0``, an ``rtsp://`` or ``http://`` stream, or a
 file with ``--live``) are read as they come: the newest frame wins, the stale ones are
@@ -39,10 +45,13 @@ import argparse
 import json
 import math
 import sys
+import time
 from pathlib import Path
 
+from drake_landing.common.library_messages import LibraryMessages
 from drake_landing.common.settings import ConfigError
 from drake_landing.mavlink.target import FRAMES, Mounting
+from drake_landing.mavlink.telemetry import DEFAULT_MAX_AGE_S
 from drake_landing.perception.calibration import CalibrationError, parse_board, read_calibration
 from drake_landing.perception.estimate_run import estimate_footage
 from drake_landing.perception.footage import EstimateError
@@ -75,11 +84,18 @@ examples:
       --camera-offset 0.12,0,0.05 --mavlink tcp:127.0.0.1:5760 --output out/
       camera 0, fixed on the body 30 deg down (the 6-DoF solve), 12 cm ahead of and 5 cm
       below the vehicle's origin
+  python -m drake_landing.estimate rtsp://192.168.42.1/live --calibration fisheye.yaml \
+      --mavlink udpout:127.0.0.1:14550 --mavlink-frame local_ned --max-vehicle-age-ms 50 \
+      --verbose --output out/
+      a fisheye calibration (calibrate --lens fisheye); a target's position only with the
+      vehicle's telemetry within 50 ms of the frame's capture; FFmpeg's own messages shown
 
 exit status 2 with one line on stderr for bad input (missing or unreadable input, a camera
-or stream that does not open, a bad --mavlink link, a calibration for another resolution,
-no cue in any frame of a recording). A link that fails while running does not stop the
-estimate: its errors are counted in the summary.
+or stream that does not open, a bad --mavlink link, a first frame of another resolution
+than the calibration's, no cue in any frame of a recording). A frame that cannot be used
+is a row of poses.csv, counted in summary.json; a link that fails while running does not
+stop the estimate: its errors are counted in the summary; stale telemetry gives targets
+with position_valid 0 (--max-vehicle-age-ms).
 """
 
 
@@ -116,6 +132,9 @@ def make_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-annotated", action="store_true",
                         help="write poses.csv only")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--verbose", action="store_true",
+                        help="let OpenCV's, FFmpeg's and libjpeg's own messages through to "
+                             "stderr (default: counted in summary.json)")
     _add_live_options(parser.add_argument_group("live video and MAVLink"))
     return parser
 
@@ -143,6 +162,11 @@ def _add_live_options(live) -> None:
     live.add_argument("--camera-offset", metavar="FWD,RIGHT,DOWN", type=_triple,
                       help="the camera from the vehicle's origin, m, body FRD (default: the "
                            "calibration file's mount_offset_m, else 0,0,0)")
+    live.add_argument("--max-vehicle-age-ms", type=float, metavar="MS",
+                      default=1000.0 * DEFAULT_MAX_AGE_S,
+                      help="a target needing the vehicle's attitude or position goes out "
+                           "with position_valid 1 only with telemetry this close to the "
+                           "frame's capture (default %(default)g; docs/real_vehicle.md)")
 
 
 def _triple(text: str) -> tuple[float, float, float]:
@@ -212,7 +236,11 @@ def make_sink(args, scenario: Scenario):
     """The LANDING_TARGET sink the options ask for (None: poses.csv's own columns only)."""
     if args.mavlink is None and args.pad_offset is None:
         return None
-    from drake_landing.mavlink.sink import LandingTargetSink  # noqa: PLC0415
+    from drake_landing.mavlink.sink import LandingTargetSink, streams_needed  # noqa: PLC0415
+    if not (math.isfinite(args.max_vehicle_age_ms) and args.max_vehicle_age_ms > 0):
+        raise EstimateError(f"--max-vehicle-age-ms must be > 0 (got "
+                            f"{args.max_vehicle_age_ms:g})")
+    mounting = mounting_for(args, scenario)
     link = None
     if args.mavlink is not None:
         try:
@@ -222,10 +250,12 @@ def make_sink(args, scenario: Scenario):
                                 "'drake_landing[mavlink]'") from None
         try:
             check_url(args.mavlink)
-            link = MavlinkLink(args.mavlink)
+            link = MavlinkLink(args.mavlink,
+                               streams=streams_needed(args.mavlink_frame, mounting))
         except LinkError as e:
             raise EstimateError(str(e)) from None
-    return LandingTargetSink(mounting_for(args, scenario), args.mavlink_frame, link)
+    return LandingTargetSink(mounting, args.mavlink_frame, link,
+                             max_age_s=args.max_vehicle_age_ms / 1000.0)
 
 
 def print_summary(result: dict) -> None:
@@ -247,6 +277,21 @@ def print_summary(result: dict) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
+    started = time.time()
+    result = None
+    with LibraryMessages(passthrough=args.verbose) as messages:
+        try:
+            result = _estimate(args)
+        except (EstimateError, ConfigError) as e:
+            print(f"error: {e}", file=sys.stderr)
+    _note_library_messages(args.output / "summary.json", messages, started)
+    if result is None:
+        return 2
+    print_summary(result)
+    return 0
+
+
+def _estimate(args) -> dict:
     sink = None
     try:
         if fixed_pitch_deg(args) is not None:  # a camera fixed on the body is not level
@@ -257,18 +302,18 @@ def main(argv: list[str] | None = None) -> int:
             args.level_camera = False
         scenario = scenario_for(args)
         sink = make_sink(args, scenario)
-        result = estimate_footage(args.input, args.calibration, args.output, scenario,
-                                  filtered=not args.no_filter, fps=args.fps,
-                                  annotate_frames=not args.no_annotated, quiet=args.quiet,
-                                  live=args.live, sink=sink)
-    except (EstimateError, ConfigError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+        return estimate_footage(args.input, args.calibration, args.output, scenario,
+                                filtered=not args.no_filter, fps=args.fps,
+                                annotate_frames=not args.no_annotated, quiet=args.quiet,
+                                live=args.live, sink=sink)
     finally:
-        if sink is not None and sink.link is not None:
-            sink.link.close()
-    if sink is not None and sink.link is not None:
-        result["mavlink"].update(sink.link.stats.as_dict())  # the last heartbeats
-    (args.output / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
-    print_summary(result)
-    return 0
+        if sink is not None:
+            sink.close()
+
+
+def _note_library_messages(path: Path, messages: LibraryMessages, started: float) -> None:
+    """The libraries' lines, counted in the summary.json this run wrote."""
+    if path.is_file() and path.stat().st_mtime >= started - 1.0:
+        summary = json.loads(path.read_text())
+        summary["library_messages"] = messages.summary()
+        path.write_text(json.dumps(summary, indent=2) + "\n")

@@ -24,7 +24,7 @@ import math
 import cv2
 import numpy as np
 
-from drake_landing.cues.corner_detection import _square_px, board_samples
+from drake_landing.cues.board_checks import board_samples, square_px
 
 # Along each black square's outer edge, the crossings are sampled over this span of its
 # length (away from its ends, where the neighbouring edge's blur mixes in), one a pixel
@@ -193,8 +193,8 @@ def outer_corners(grey: np.ndarray, corners: np.ndarray,
     H, _ = cv2.findHomography(grid, g.reshape(-1, 2))
     if H is None:
         return result
-    square_px = _square_px(g.reshape(-1, 2), pattern)
-    side_n, side_c = _side_lines(grey, H, pattern, square_px)
+    square = square_px(g.reshape(-1, 2), pattern)
+    side_n, side_c = _side_lines(grey, H, pattern, square)
     if np.all(np.isnan(side_c)):
         return result
     # Lines x = -hx, the inner columns, x = hx (likewise y): the sides (NaN where not
@@ -211,6 +211,6 @@ def outer_corners(grey: np.ndarray, corners: np.ndarray,
     points = _intersections(col_n[ci], col_c[ci], row_n[ri], row_c[ri])
     with np.errstate(invalid="ignore"):
         near = np.linalg.norm(points - _apply(H, board_out), axis=1) \
-            <= _MAX_CORNER_OFFSET_SQUARES * square_px
+            <= _MAX_CORNER_OFFSET_SQUARES * square
     result[near] = points[near]
     return result

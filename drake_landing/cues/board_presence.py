@@ -61,7 +61,14 @@ def saddle_corners_numpy(grey: np.ndarray, min_contrast: float,
     # Blocks wholly inside the frame (the last row and column of m reach past it).
     tl, tr = m[:h - s - 1, :w - s - 1], m[:h - s - 1, s:w - 1]
     bl, br = m[s:h - 1, :w - s - 1], m[s:h - 1, s:w - 1]
-    response = 0.5 * (np.abs((tl + br) - (tr + bl)) - np.abs(tl - br) - np.abs(tr - bl))
+    response = _saddle(tl, br, tr, bl)
+    # The blocks 2 px above, below, left and right of each point (a corner turned by
+    # 45 deg), where all four lie in the frame.
+    rh, rw = response.shape
+    n, so = m[0:rh - 3, 2:rw - 1], m[4:rh + 1, 2:rw - 1]
+    we, ea = m[2:rh - 1, 0:rw - 3], m[2:rh - 1, 4:rw + 1]
+    inner = response[1:rh - 2, 1:rw - 2]
+    np.maximum(inner, _saddle(n, so, we, ea), out=inner)
     peaks = (response > min_contrast) & (response >= cv2.dilate(response, np.ones((5, 5))))
     ys, xs = np.nonzero(peaks)
     strength = response[ys, xs]
@@ -70,6 +77,10 @@ def saddle_corners_numpy(grey: np.ndarray, min_contrast: float,
         xs, ys, strength = xs[keep], ys[keep], strength[keep]
     # The point between the four quadrants (pixel centres at integers).
     return np.c_[xs + s - 0.5, ys + s - 0.5], strength
+
+
+def _saddle(p, q, s, t):
+    return 0.5 * (np.abs((p + q) - (s + t)) - np.abs(p - q) - np.abs(s - t))
 
 
 def _distinct(points: np.ndarray, strength: np.ndarray, radius: float) -> np.ndarray:
@@ -109,34 +120,62 @@ def board_candidates(grey: np.ndarray, pattern: tuple[int, int] = (3, 3),
                      ) -> list[tuple[float, float, float, float, float]]:
     """The board-presence test: (u_min, v_min, u_max, v_max, square) px, the box around a
     group of checkerboard corners and their spacing, for each group at least 60 % as many
-    as the pattern's inner corners (:func:`saddle_corners` at each level of an area
+    as the pattern's inner corners (:func:`saddle_corners` at every level of an area
     pyramid, for boards of a few to hundreds of px a square; full_scale False: from half
-    scale). A few ms on a 720p frame where the whole-frame search fails in seconds on the
-    realistic camera's noise: the board is then searched for in a crop around each box
-    only. min_contrast is lowered in a dim frame (:func:`contrast_threshold`). Empty: no
-    board."""
+    scale), the most grid-like first (:func:`_grid_score`). A few ms on a 720p frame where
+    the whole-frame search fails in seconds on the realistic camera's noise: the board is
+    then searched for in a crop around each box only. min_contrast is lowered in a dim
+    frame (:func:`contrast_threshold`). Empty: no board.
+
+    Every level is looked at, and a box may overlap another of a different square size: a
+    real photograph's blurred board gives its corners only at a coarser level, where a
+    finer one shows a patch of texture or noise over it."""
     need = max(4, math.ceil(0.6 * pattern[0] * pattern[1]))
     # A large board's corners all kept, beside a textured frame's strongest few hundred.
     max_peaks = max(PRESENCE_MAX_PEAKS, 2 * pattern[0] * pattern[1])
     min_contrast = contrast_threshold(grey, min_contrast)
-    boxes: list[tuple[float, float, float, float, float]] = []
+    found: list[tuple[float, tuple[float, ...]]] = []
     image, scale = grey, 1
     if not full_scale:
         # A lost cue's frames but every full_search_every-th: from half scale (boards of
         # 6 px a square and more; the full scale's far ones on the next full frame).
         image, scale = cv2.resize(grey, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA), 2
-    while min(image.shape[:2]) >= PRESENCE_MIN_SIDE_PX and len(boxes) < max_boxes:
+    while min(image.shape[:2]) >= PRESENCE_MIN_SIDE_PX:
         points, strength = saddle_corners(image, min_contrast, max_peaks)
         for group in _groups(_distinct(points, strength, 2.0), need):
             full = (group + 0.5) * scale - 0.5  # in the frame's pixels
-            box = (*full.min(axis=0), *full.max(axis=0), _spacing(full))
-            if not any(_overlap(box, other) for other in boxes):
-                boxes.append(tuple(float(v) for v in box))
-        if boxes:
-            break  # the finest level that shows the board
+            box = tuple(float(v) for v in (*full.min(axis=0), *full.max(axis=0),
+                                           _spacing(full)))
+            score = _grid_score(full)
+            if score > 0:
+                found.append((score, box))
         image = cv2.resize(image, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
         scale *= 2
+    boxes: list[tuple[float, float, float, float, float]] = []
+    for _, box in sorted(found, key=lambda item: -item[0]):
+        if not any(_same_board(box, other) for other in boxes):
+            boxes.append(box)
     return boxes[:max_boxes]
+
+
+def _grid_score(points: np.ndarray) -> float:
+    """How many of a group's points have their nearest neighbour at the group's spacing
+    (within 0.7-1.4 times its median): a grid's corners do, noise's and texture's
+    scatter. 0 for points along a line (an aliased edge's steps), which no board is."""
+    d = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    np.fill_diagonal(d, np.inf)
+    nearest = d.min(axis=1)
+    spacing = np.median(nearest)
+    across = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)[-1]
+    if across / math.sqrt(len(points)) < 0.3 * spacing:
+        return 0.0
+    ratio = nearest / spacing
+    return float(np.sum((ratio > 0.7) & (ratio < 1.4)))
+
+
+def _same_board(a, b) -> bool:
+    """Two boxes that overlap at about the same square size (within 1.5 times)."""
+    return _overlap(a, b) and max(a[4], b[4]) < 1.5 * min(a[4], b[4])
 
 
 def contrast_threshold(grey: np.ndarray, min_contrast: float) -> float:

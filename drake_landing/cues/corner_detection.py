@@ -12,22 +12,30 @@
 3. :func:`grid_problem` and :func:`board_problem`: the corners are a flat grid (judged in
    the board's frame: any roll, any perspective) and a whole board: its squares alternate,
    and it does not continue beyond its edge as a patch of a larger checkerboard would.
+
+With a calibrated lens (``DetectorParams.lens``) the order and both judgements are made
+where an ideal pinhole camera would see the corners: a strong barrel lens bends a large
+board's rows and columns far beyond what a flat grid's perspective explains.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import cv2
 import numpy as np
 
-from drake_landing.common.numeric import median_1d
 from drake_landing.cues import board_presence
+from drake_landing.cues.board_checks import (
+    PATTERN,
+    PointLens,
+    board_problem,
+    square_contrast,
+    square_px,
+    to_ideal,
+)
 
-PATTERN = (3, 3)
 N_CORNERS = 9
 # The presence test's crops fall back to findChessboardCornersSB, and retry at a larger
 # scale, below this square (px): a far board's, at a few px a square.
@@ -49,23 +57,27 @@ def order_corners(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np
     """Rows from the top of the image, each row from the left: index cols r + c matches
     cue_model.inner_corners_Q (pattern = (cols, rows) of inner corners). Valid for a level
     camera (rows stay near horizontal)."""
-    cols, rows = pattern
     pts = np.asarray(corners, float).reshape(-1, 2)
-    by_row = pts[np.argsort(pts[:, 1], kind="stable")]
-    ordered = [row[np.argsort(row[:, 0], kind="stable")]
-               for row in by_row.reshape(rows, cols, 2)]
-    return np.concatenate(ordered)
+    return pts[row_order(pts, pattern)]
+
+
+def row_order(points: np.ndarray, pattern: tuple[int, int] = PATTERN) -> np.ndarray:
+    """The indices that put points (N, 2) in order_corners' order."""
+    cols, rows = pattern
+    by_row = np.argsort(points[:, 1], kind="stable").reshape(rows, cols)
+    return np.concatenate([r[np.argsort(points[r, 0], kind="stable")] for r in by_row])
 
 
 def order_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN,
-               grey: np.ndarray | None = None) -> np.ndarray:
+               grey: np.ndarray | None = None, lens: PointLens | None = None) -> np.ndarray:
     """The detector's row-major grid (pattern = (cols, rows)) turned so that it reads as
     order_corners does, rows from the top and each from the left: of the grid's symmetries
     (a half turn; for a square grid also the quarter turns and transposes that keep its
     shape), the one whose row direction points most to the image's right and column
     direction most down. With the image (grey), first those that put a black square at the
     board's top left: a board whose half turn swaps its colours (an odd number of squares
-    along one side, OpenCV's 10 x 7) then reads the same at any roll."""
+    along one side, OpenCV's 10 x 7) then reads the same at any roll (lens: the image's
+    calibrated lens, for sampling the squares)."""
     cols, rows = pattern
     g = np.asarray(corners, float).reshape(rows, cols, 2)
     candidates = [g, g[::-1, ::-1]]
@@ -85,28 +97,34 @@ def order_grid(corners: np.ndarray, pattern: tuple[int, int] = PATTERN,
         return along[:, 0].mean() + down[:, 1].mean() + (10.0 if handed else 0.0)
 
     if grey is not None:
-        contrast = [square_contrast(grey, c.reshape(-1, 2), pattern) for c in candidates]
+        contrast = [square_contrast(grey, c.reshape(-1, 2), pattern, lens) for c in candidates]
         if max(contrast) > 0 > min(contrast):
             candidates = [c for c, k in zip(candidates, contrast) if k > 0]
     return max(candidates, key=score).reshape(-1, 2)
 
 
-def grid_problem(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> str | None:
+def grid_problem(corners: np.ndarray, pattern: tuple[int, int] = PATTERN,
+                 image_corners: np.ndarray | None = None) -> str | None:
     """Why these ordered corners (pattern = (cols, rows), row-major) are not a view of a
     flat grid, or None: judged in the board's own frame, so any roll and perspective pass.
     Every cell must turn the same way (no fold), its sides be of one scale (within 3x), and
     the homography of the grid explain every corner to within a quarter of a square (the
     barrel lens of OpenCV's sample photographs bends a 9 x 6 grid by up to 0.11 of one; a
-    wrong grid by far more)."""
+    wrong grid by far more). With a lens, corners are where an ideal camera sees them and
+    image_corners where the image has them: the scale may be even in either (a fisheye's
+    pinhole view stretches a board far off its axis)."""
     cols, rows = pattern
     g = np.asarray(corners, float).reshape(rows, cols, 2)
+    if not np.all(np.isfinite(g)):
+        return "grid_not_planar"  # beyond a fisheye's pinhole view
     a, b = g[:-1, 1:] - g[:-1, :-1], g[1:, :-1] - g[:-1, :-1]
     turn = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     if not (np.all(turn > 0) or np.all(turn < 0)):
         return "grid_folded"
-    spacing = np.concatenate([np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
-                              np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])
-    if spacing.min() <= 0 or spacing.max() > 3.0 * spacing.min():
+    spacing = _spacings(g)
+    if spacing.min() <= 0 or (spacing.max() > 3.0 * spacing.min() and not (
+            image_corners is not None and _even(_spacings(
+                np.asarray(image_corners, float).reshape(rows, cols, 2))))):
         return "grid_spacing"
     board = np.array([(x, y) for y in range(rows) for x in range(cols)], np.float32)
     H, _ = cv2.findHomography(board, g.reshape(-1, 2).astype(np.float32), 0)
@@ -116,6 +134,15 @@ def grid_problem(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> str
     if np.linalg.norm(fit - g.reshape(-1, 2), axis=1).max() > 0.25 * np.median(spacing):
         return "grid_not_planar"
     return None
+
+
+def _spacings(g: np.ndarray) -> np.ndarray:
+    return np.concatenate([np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
+                           np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])
+
+
+def _even(spacing: np.ndarray) -> bool:
+    return bool(spacing.min() > 0 and spacing.max() <= 3.0 * spacing.min())
 
 
 def _refine(grey: np.ndarray, corners: np.ndarray, square_px: float) -> np.ndarray:
@@ -132,13 +159,6 @@ def point_spacing_px(points: np.ndarray) -> float:
     gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
     np.fill_diagonal(gaps, np.inf)
     return float(np.median(gaps.min(axis=1)))
-
-
-def _square_px(corners: np.ndarray, pattern: tuple[int, int] = PATTERN) -> float:
-    g = np.asarray(corners, float).reshape(pattern[1], pattern[0], 2)  # ordered corners
-    return float(np.median(np.concatenate([
-        np.linalg.norm(np.diff(g, axis=1), axis=2).ravel(),
-        np.linalg.norm(np.diff(g, axis=0), axis=2).ravel()])))
 
 
 @dataclass(frozen=True)
@@ -171,6 +191,9 @@ class DetectorParams:
     # grid is kept and only turned to read from the top left (order_grid: by the board's
     # colours at any roll where they tell its ends apart, else for |roll| < 45 deg).
     level_camera: bool = True
+    # The image's calibrated lens (None: a pinhole): the grid is judged and ordered where
+    # an ideal camera sees it.
+    lens: PointLens | None = None
 
 
 def _search(grey: np.ndarray, x0: int, y0: int, x1: int, y1: int, scale: float,
@@ -219,13 +242,15 @@ def detect_corners(grey: np.ndarray, prior_box: tuple[float, float, float, float
         if pts is None:
             _note(reasons, "not_found")
             continue
-        ordered = _ordered(grey, pts, pattern, params.level_camera)
-        problem = grid_problem(ordered, pattern)
+        lens = params.lens
+        ordered = _ordered(grey, pts, pattern, params.level_camera, lens)
+        problem = _grid_problem(ordered, pattern, lens)
         if problem is None:
-            refined = _refine(grey, ordered, _square_px(ordered, pattern))
+            refined = _refine(grey, ordered, square_px(ordered, pattern))
             # (refined in the detector's row-major order, then ordered again)
-            refined = _ordered(grey, refined, pattern, params.level_camera)
-            problem = grid_problem(refined, pattern) or board_problem(grey, refined, pattern)
+            refined = _ordered(grey, refined, pattern, params.level_camera, lens)
+            problem = _grid_problem(refined, pattern, lens) \
+                or board_problem(grey, refined, pattern, lens)
         if problem is not None:
             _note(reasons, problem)  # e.g. 3 x 3 corners of a larger checkerboard
             continue
@@ -271,11 +296,11 @@ def _attempts(grey, prior_box, params: DetectorParams, pattern, reasons):
         if not boxes:
             _note(reasons, "not_found")
         for box in boxes:
-            # The SB detector and the retry only for a far board (their slow searches of a
-            # near one's crop find what the plain one does).
+            # The retry at a larger scale only for a far board; the SB detector for any
+            # (the plain one fails on some real photographs' crops that it reads whole).
             far = box[4] < SB_MAX_SQUARE_PX
             yield from _crop_attempts("presence", box, (h, w), params, pattern,
-                                      params.use_sb_fallback and far, retry=far)
+                                      params.use_sb_fallback, retry=far)
         return
     full_scale = min(1.0, math.sqrt(params.max_search_pixels / (w * h)))
     coarse = full_scale * params.coarse_scale
@@ -290,206 +315,23 @@ def _note(reasons: list | None, reason: str) -> None:
         reasons.append(reason)
 
 
+def _grid_problem(corners: np.ndarray, pattern: tuple[int, int], lens: PointLens | None):
+    """grid_problem of image corners, judged where an ideal camera sees them."""
+    if lens is None:
+        return grid_problem(corners, pattern)
+    return grid_problem(lens.to_ideal(corners), pattern, corners)
+
+
 def _ordered(grey: np.ndarray, pts: np.ndarray, pattern: tuple[int, int],
-             level_camera: bool) -> np.ndarray:
-    """The fixed order: by image position for a level camera (order_corners), unless that
-    does not read as a grid (a rolled view), then the detector's grid turned by the board's
-    colours and position (order_grid)."""
+             level_camera: bool, lens: PointLens | None = None) -> np.ndarray:
+    """The fixed order: by position for a level camera (order_corners, where an ideal
+    camera sees them), unless that does not read as a grid (a rolled view), then the
+    detector's grid turned by the board's colours and position (order_grid)."""
     if level_camera:
-        by_position = order_corners(pts, pattern)
-        if grid_problem(by_position, pattern) is None:
-            return by_position
-    return order_grid(pts, pattern, grey)
-
-
-# Board coordinates in squares, origin at the centre of the inner corners (which are at -1,
-# 0, 1): the 4 x 4 squares span -2..2, the white margin -3..-2 and 2..3.
-_MARGIN_SAMPLES = np.array([(x, y) for y in (-2.5, 2.5) for x in (-2.0, -1.0, 0.0, 1.0, 2.0)]
-                           + [(x, y) for x in (-2.5, 2.5) for y in (-2.0, -1.0, 0.0, 1.0, 2.0)])
-_BLACK_SAMPLES = np.array([(-1.5, -1.5), (0.5, -1.5), (-0.5, -0.5), (1.5, -0.5),
-                           (-1.5, 0.5), (0.5, 0.5), (-0.5, 1.5), (1.5, 1.5)])
-_WHITE_SAMPLES = np.array([(x + 1.0, y) for x, y in _BLACK_SAMPLES if x + 1.0 < 2.0]
-                          + [(x - 1.0, y) for x, y in _BLACK_SAMPLES if x - 1.0 > -2.0])
-_GRID = np.array([(x, y) for y in (-1.0, 0.0, 1.0) for x in (-1.0, 0.0, 1.0)])
-
-
-def board_samples(pattern: tuple[int, int]) -> tuple[np.ndarray, ...]:
-    """(inner-corner grid, black-square centres, white-square centres, margin points) of a
-    board with pattern = (cols, rows) inner corners, in squares from the grid's centre (the
-    top-left square black). The cue's 3 x 3 keeps the sample sets it was tuned with."""
-    if tuple(pattern) == PATTERN:
-        return _GRID, _BLACK_SAMPLES, _WHITE_SAMPLES, _MARGIN_SAMPLES
-    cols, rows = pattern[0] + 1, pattern[1] + 1  # squares
-    grid = np.array([(x - (pattern[0] - 1) / 2, y - (pattern[1] - 1) / 2)
-                     for y in range(pattern[1]) for x in range(pattern[0])], float)
-    centres = [((c - cols / 2 + 0.5), (r - rows / 2 + 0.5), (r + c) % 2 == 0)
-               for r in range(rows) for c in range(cols)]
-    black = np.array([(x, y) for x, y, b in centres if b])
-    white = np.array([(x, y) for x, y, b in centres if not b])
-    xs, ys = np.arange(-cols / 2, cols / 2 + 0.5), np.arange(-rows / 2, rows / 2 + 0.5)
-    margin = np.array([(x, y) for y in (-rows / 2 - 0.5, rows / 2 + 0.5) for x in xs]
-                      + [(x, y) for x in (-cols / 2 - 0.5, cols / 2 + 0.5) for y in ys])
-    return grid, black, white, margin
-
-
-class _BoardView:
-    """The image seen through the homography of one set of corners (computed once for all
-    the samples a check takes)."""
-
-    def __init__(self, grey: np.ndarray, corners: np.ndarray, pattern: tuple[int, int]):
-        grid = board_samples(pattern)[0]
-        self.H, _ = cv2.findHomography(grid.astype(np.float32),
-                                       np.asarray(corners, np.float32))
-        self.grey = grey
-
-    def sample(self, points: np.ndarray) -> np.ndarray:
-        """Grey levels (3 x 3 median) at board points (squares from the grid's centre); NaN
-        outside the image or without a homography."""
-        if self.H is None:
-            return np.full(len(points), math.nan)
-        h, w = self.grey.shape
-        uv = cv2.perspectiveTransform(np.asarray(points, np.float32).reshape(-1, 1, 2),
-                                      self.H).reshape(-1, 2)
-        out = np.full(len(uv), math.nan)
-        x, y = np.rint(uv[:, 0]), np.rint(uv[:, 1])
-        inside = (x >= 1) & (x < w - 1) & (y >= 1) & (y < h - 1)
-        if inside.any():
-            xi, yi = x[inside].astype(int), y[inside].astype(int)
-            d = np.arange(-1, 2)
-            patches = self.grey[(yi[:, None, None] + d[None, :, None]),
-                                (xi[:, None, None] + d[None, None, :])]
-            out[inside] = np.partition(patches.reshape(len(xi), 9), 4, axis=1)[:, 4]
-        return out
-
-
-def _inner_squares(pattern: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """(black, white) centres of the squares the inner corners enclose on every side, in
-    squares from the grid's centre (the board's top-left square black): these are whole
-    on any board, however narrow its outer squares and margin."""
-    if tuple(pattern) == PATTERN:
-        return _BLACK_SAMPLES, _WHITE_SAMPLES  # the cue's 4 x 4, whole
-    cols, rows = pattern
-    centres = [(x + 0.5 - (cols - 1) / 2, y + 0.5 - (rows - 1) / 2, (x + y) % 2 == 0)
-               for y in range(rows - 1) for x in range(cols - 1)]
-    return (np.array([(x, y) for x, y, b in centres if b]),
-            np.array([(x, y) for x, y, b in centres if not b]))
-
-
-def _contrast(black: np.ndarray, white: np.ndarray) -> float:
-    black, white = black[np.isfinite(black)], white[np.isfinite(white)]
-    if len(black) < 2 or len(white) < 2:
-        return math.nan
-    return median_1d(white) - median_1d(black)
-
-
-def square_contrast(grey: np.ndarray, corners: np.ndarray,
-                    pattern: tuple[int, int] = PATTERN) -> float:
-    """Median grey of the board's white squares less that of its black ones, with the
-    corners' order putting a black square at the top left (negative: that order sees the
-    board's colours swapped; NaN: too few squares in view)."""
-    view = _BoardView(grey, corners, pattern)
-    black_points, white_points = _inner_squares(pattern)
-    return _contrast(view.sample(black_points), view.sample(white_points))
-
-
-def _ring_sides(pattern: tuple[int, int]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per side of the board, (centres, black?) of the squares one beyond its outer ones
-    where a larger checkerboard would continue (squares from the grid's centre)."""
-    cols, rows = pattern  # inner corners; the squares' centres lie at -cols/2 .. cols/2
-    half_x, half_y = cols / 2, rows / 2
-    xs = np.arange(cols + 1) - half_x  # the board's square columns' centres
-    ys = np.arange(rows + 1) - half_y
-    sides = []
-    for y, j in ((-half_y - 1, -1), (half_y + 1, rows + 1)):
-        sides.append((np.array([(x, y) for x in xs]),
-                      np.array([(i + j) % 2 == 0 for i in range(cols + 1)])))
-    for x, i in ((-half_x - 1, -1), (half_x + 1, cols + 1)):
-        sides.append((np.array([(x, y) for y in ys]),
-                      np.array([(i + j) % 2 == 0 for j in range(rows + 1)])))
-    return sides
-
-
-# Squares smaller than this (px) are not judged for one colour across their middle: the
-# 3 x 3 pixel samples a quarter of a square from the middle reach the blur of its edges
-# (the cue at 25 m).
-MIN_JUDGED_SQUARE_PX = 8.0
-
-
-def board_problem(grey: np.ndarray, corners: np.ndarray,
-                  pattern: tuple[int, int] = PATTERN) -> str | None:
-    """Why the ordered corners are not a whole board of this pattern, or None. The squares
-    they enclose must alternate black and white with contrast ("no_contrast"), each of one
-    colour across its middle ("mixed_squares"), and no side may continue the checker
-    pattern one square beyond the board ("larger_board": a patch of a larger checkerboard,
-    the fault layer's distractor). A white margin is required only of the cue's own 4 x 4
-    board, whose design has one ("no_margin"): other boards are printed with narrow ones,
-    and beyond lies anything. Samples beyond the image's edge are not judged."""
-    view = _BoardView(grey, corners, pattern)
-    groups = _problem_samples(tuple(pattern))
-    # Every sample the checks may need in one transform (the checks stop at the first
-    # problem; sampling all costs less than sampling each group apart).
-    values = view.sample(groups.points)
-    black, white = values[groups.black], values[groups.white]
-    contrast = _contrast(black, white)
-    if not contrast >= 20:  # (NaN: too few squares in view to judge)
-        return "no_contrast"
-    middle = 0.5 * (np.nanmedian(black) + np.nanmedian(white))
-    if _square_px(corners, pattern) >= MIN_JUDGED_SQUARE_PX:
-        # A grid that skips a line (a detector's wrong 3 x 3 on a larger board) has two
-        # colours in some of its cells.
-        quarter = values[groups.quarters]  # (4, squares): a quarter square off each way
-        wrong = int(np.sum(np.isfinite(quarter) & ((quarter < middle) != groups.is_black)))
-        if wrong > 0.1 * quarter.size:
-            return "mixed_squares"
-    for ring, black_ring in groups.rings:
-        ring_values = values[ring]
-        seen = np.isfinite(ring_values)
-        dark, light = ring_values[seen & black_ring], ring_values[seen & ~black_ring]
-        if len(dark) >= 2 and len(light) >= 2 \
-                and median_1d(light) - median_1d(dark) > 0.5 * contrast:
-            return "larger_board"
-    if groups.margin is not None:
-        # The cue's white margin, where in view; fewer than 8 samples in view pass (the
-        # board at the image's edge).
-        margin = values[groups.margin]
-        seen = margin[np.isfinite(margin)]
-        if len(seen) >= 8 and not np.all(seen > middle):
-            return "no_margin"
-    return None
-
-
-class _ProblemSamples(NamedTuple):
-    """board_problem's sample points (squares from the grid's centre), each check's part."""
-    points: np.ndarray
-    black: slice
-    white: slice
-    quarters: np.ndarray  # (4, squares) indices
-    is_black: np.ndarray
-    rings: tuple
-    margin: slice | None
-
-
-@functools.lru_cache(maxsize=16)
-def _problem_samples(pattern: tuple[int, int]) -> _ProblemSamples:
-    black_points, white_points = _inner_squares(pattern)
-    centres, sides, cue = np.concatenate([black_points, white_points]), \
-        _ring_sides(pattern), pattern == PATTERN
-    groups = [black_points, white_points, *(centres + d for d in (
-        (-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25))),
-        *(points for points, _ in sides), *([_MARGIN_SAMPLES] if cue else [])]
-    starts = np.cumsum([0] + [len(g) for g in groups])
-    spans = [slice(int(a), int(b)) for a, b in zip(starts[:-1], starts[1:])]
-    quarters = np.stack([np.arange(sp.start, sp.stop) for sp in spans[2:6]])
-    rings = tuple((spans[6 + i], black) for i, (_, black) in enumerate(sides))
-    is_black = np.r_[np.ones(len(black_points), bool), np.zeros(len(white_points), bool)]
-    return _ProblemSamples(np.concatenate(groups), spans[0], spans[1], quarters, is_black,
-                           rings, spans[-1] if cue else None)
-
-
-def has_cue_margin(grey: np.ndarray, corners: np.ndarray,
-                   pattern: tuple[int, int] = PATTERN) -> bool:
-    """Whether the corners are a whole board of the pattern (:func:`board_problem`)."""
-    return board_problem(grey, corners, pattern) is None
+        order = row_order(to_ideal(lens, pts), pattern)
+        if _grid_problem(pts[order], pattern, lens) is None:
+            return pts[order]
+    return order_grid(pts, pattern, grey, lens)
 
 
 def corner_box(corners: np.ndarray) -> tuple[float, float, float, float]:

@@ -5,7 +5,10 @@
 reproduces): at each point between four 2 x 2 quadrants of pixels, half of
 ``|TL + BR - TR - BL| - |TL - BR| - |TR - BL|`` (quadrant means, grey levels), about the
 black-white contrast across a checkerboard corner and nothing across an edge, an L-shaped
-corner or a T-junction; then the 5 x 5 local maxima above a contrast.
+corner or a T-junction; the same of four 2 x 2 blocks 2 px above, below, left and right of
+the point (``|N + S - E - W| - |N - S| - |E - W|``), which sees a corner turned by 45 deg
+that the quadrants straddle; the larger of the two; then the 5 x 5 local maxima above a
+contrast.
 
 A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`).
 """
@@ -15,6 +18,17 @@ import numpy as np
 
 HALF = cython.declare(cython.int, 2)  # corner_detection.SADDLE_HALF_PX
 REACH = cython.declare(cython.int, 2)  # the local maximum's 5 x 5 neighbourhood
+
+
+@cython.cfunc
+@cython.inline
+def _saddle(p: cython.int, q: cython.int, s: cython.int, t: cython.int) -> cython.int:
+    """|p + q - s - t| - |p - q| - |s - t|: opposite blocks (p, q) and (s, t) that agree
+    within each pair and differ between them."""
+    a: cython.int = (p + q) - (s + t)
+    b: cython.int = p - q
+    c: cython.int = s - t
+    return (a if a >= 0 else -a) - (b if b >= 0 else -b) - (c if c >= 0 else -c)
 
 
 def saddle_peaks(grey: cython.const[cython.uchar][:, ::1], min_contrast: cython.float,
@@ -42,18 +56,18 @@ def saddle_peaks(grey: cython.const[cython.uchar][:, ::1], min_contrast: cython.
         for x in range(w - 1):
             sums[y, x] = grey[y, x] + grey[y, x + 1] + grey[y + 1, x] + grey[y + 1, x + 1]
     threshold: cython.int = cython.cast(cython.int, 8.0 * min_contrast)
-    a: cython.int
-    b: cython.int
-    c: cython.int
     v: cython.int
+    d: cython.int
     r: cython.float
     for y in range(rh):
         for x in range(rw):
-            a = (sums[y, x] + sums[y + HALF, x + HALF]) - (sums[y, x + HALF]
-                                                          + sums[y + HALF, x])
-            b = sums[y, x] - sums[y + HALF, x + HALF]
-            c = sums[y, x + HALF] - sums[y + HALF, x]
-            v = (a if a >= 0 else -a) - (b if b >= 0 else -b) - (c if c >= 0 else -c)
+            v = _saddle(sums[y, x], sums[y + HALF, x + HALF], sums[y, x + HALF],
+                        sums[y + HALF, x])
+            if 1 <= y < rh - 2 and 1 <= x < rw - 2:  # the turned blocks inside the frame
+                d = _saddle(sums[y - 1, x + 1], sums[y + 3, x + 1], sums[y + 1, x - 1],
+                            sums[y + 1, x + 3])
+                if d > v:
+                    v = d
             if v > threshold:
                 response[y, x] = 0.125 * v
     xs_np = np.zeros(max_peaks, np.intp)

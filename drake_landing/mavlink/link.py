@@ -1,31 +1,51 @@
 """A MAVLink 2 link to an autopilot: HEARTBEAT at 1 Hz as an onboard controller, one
 ``LANDING_TARGET`` per estimate, the vehicle's ``ATTITUDE`` and ``LOCAL_POSITION_NED`` read
-back. pymavlink encodes and parses (its MAVLink 2 ``common`` dialect, whatever pymavlink's
-global dialect is) and opens the connection strings it knows (``udpout:HOST:PORT``,
-``udpin:HOST:PORT``, ``tcp:HOST:PORT``, ``/dev/ttyUSB0,921600``).
+back, ``TIMESYNC`` answered and asked. pymavlink encodes and parses (its MAVLink 2
+``common`` dialect, whatever pymavlink's global dialect is) and opens the connection strings
+it knows (``udpout:HOST:PORT``, ``udpin:HOST:PORT``, ``tcp:HOST:PORT``,
+``/dev/ttyUSB0,921600``).
 
 A link that fails never stops the caller: the bytes are written here, not by pymavlink's
 ``write`` (which drops errors without saying), so that every failed message is counted
 (``errors``), the first one warned about once, and a lost TCP peer or serial port reopened
 in the background each second. A bad connection string raises :class:`LinkError`.
+
+What comes back never reaches the caller unchecked: the telemetry's values are checked and
+kept by the autopilot's clock (:mod:`~drake_landing.mavlink.telemetry`), the caller asks for
+the vehicle at a frame's capture time (:meth:`MavlinkLink.vehicle_at`), and whatever the link
+receives (garbage, broken or non-finite messages) is counted, never raised. The autopilot's
+``TIMESYNC`` requests are answered with this computer's Unix time (the clock of
+``LANDING_TARGET.time_usec``), so that PX4 maps the targets' stamps onto its own clock; this
+link's own requests (its monotonic clock) map the autopilot's ``time_boot_ms``. Once an
+autopilot's heartbeat is heard, the streams the caller needs are asked for with
+``MAV_CMD_SET_MESSAGE_INTERVAL`` (again every few seconds while they come slower).
 """
 from __future__ import annotations
 
 import math
 import os
 import re
+import select
 import sys
 import threading
 import time
 from dataclasses import dataclass
 
 from drake_landing.mavlink.target import MAV_FRAME, Attitude, LandingTarget
+from drake_landing.mavlink.telemetry import Telemetry, VehicleState
 
 SCHEMES = ("udpout", "udpin", "udp", "tcp")  # udp: is udpin, as in pymavlink
 HEARTBEAT_PERIOD_S = 1.0
-POLL_PERIOD_S = 0.02  # the background thread's read and reconnect cadence
+POLL_PERIOD_S = 0.02  # the background thread's longest wait for bytes (and reconnects)
+MAX_READS_PER_POLL = 256
 RECONNECT_PERIOD_S = 1.0
 MAV_COMP_ID_ONBOARD_COMPUTER = 191
+MAV_AUTOPILOT_INVALID = 8
+TIMESYNC_PERIOD_S = 1.0
+STREAM_REQUEST_PERIOD_S = 5.0
+# The streams asked for (message id: Hz): PX4's onboard link's own rates for them.
+ATTITUDE_ID, LOCAL_POSITION_NED_ID = 30, 32
+STREAM_RATES_HZ = {ATTITUDE_ID: 50.0, LOCAL_POSITION_NED_ID: 30.0}
 
 
 class LinkError(ValueError):
@@ -64,13 +84,18 @@ class LinkStats:
     received: int = 0
     reconnects: int = 0
     first_error: str = ""
+    unreadable: int = 0  # bytes or messages that did not parse, or could not be read
+    timesync_answered: int = 0
+    stream_requests: int = 0
 
     def as_dict(self) -> dict:
         return {"landing_targets": self.landing_targets,
                 "landing_targets_failed": self.landing_targets_failed,
                 "heartbeats": self.heartbeats,
                 "errors": self.errors, "received": self.received,
-                "reconnects": self.reconnects, "first_error": self.first_error}
+                "reconnects": self.reconnects, "first_error": self.first_error,
+                "unreadable": self.unreadable, "timesync_answered": self.timesync_answered,
+                "stream_requests": self.stream_requests}
 
 
 class MavlinkLink:
@@ -78,7 +103,8 @@ class MavlinkLink:
     computer) to an autopilot. ``send_landing_target`` from the estimating thread; a daemon
     thread sends the heartbeat, reads what comes back and reopens a lost link."""
 
-    def __init__(self, url: str, system_id: int = 1, warn=None):
+    def __init__(self, url: str, system_id: int = 1, warn=None,
+                 streams: tuple[int, ...] = ()):
         self.url = url
         self.scheme, self.address = check_url(url)
         from pymavlink.dialects.v20 import common  # noqa: PLC0415 (the optional extra)
@@ -91,8 +117,11 @@ class MavlinkLink:
         self._lock = threading.Lock()
         self._conn = None
         self._pending = b""  # the unsent tail of a TCP write (a message is never split)
-        self._attitude: tuple[float, float, float] | None = None
-        self._p_N: tuple[float, float, float] | None = None
+        self.telemetry = Telemetry()
+        self._streams = tuple(streams)  # message ids to ask the autopilot for
+        self._received_ids: dict[int, list[float]] = {}  # id -> arrival times, last 5 s
+        self._autopilot: tuple[int, int] | None = None  # (system, component) heard
+        self._timesync_sent: dict[int, float] = {}  # our request's ts1 (ns) -> sent at
         self._stop = threading.Event()
         self._next_open = 0.0
         self._open()
@@ -100,12 +129,19 @@ class MavlinkLink:
         self._thread.start()
 
     # -- what the caller sees ----------------------------------------------------------------
-    def attitude(self) -> Attitude | None:
-        """The vehicle's latest ATTITUDE (and LOCAL_POSITION_NED), None before one comes."""
+    def vehicle_at(self, t_monotonic_s: float) -> VehicleState | None:
+        """The vehicle at t_monotonic_s (time.monotonic()): its checked ATTITUDE and
+        LOCAL_POSITION_NED matched to that instant by the autopilot's clock, with their
+        ages (:meth:`Telemetry.vehicle_at`); None before the first ATTITUDE."""
         with self._lock:
-            if self._attitude is None:
-                return None
-            return Attitude(*self._attitude, p_N=self._p_N)
+            return self.telemetry.vehicle_at(t_monotonic_s)
+
+    def attitude(self) -> Attitude | None:
+        """The vehicle now (:meth:`vehicle_at` this instant), None before an ATTITUDE."""
+        state = self.vehicle_at(time.monotonic())
+        if state is None:
+            return None
+        return Attitude(state.roll, state.pitch, state.yaw, p_N=state.p_N)
 
     def send_landing_target(self, time_usec: int, target: LandingTarget | None,
                             position_valid: bool) -> bool:
@@ -225,27 +261,75 @@ class MavlinkLink:
                 pass
 
     def _run(self) -> None:
-        m = self._mavlink
-        next_beat = time.monotonic()
+        next_beat = next_sync = time.monotonic()
+        next_request = 0.0
         while not self._stop.is_set():
             now = time.monotonic()
-            if self._conn is None and now >= self._next_open:
-                self._open()
-            if now >= next_beat:
-                next_beat += HEARTBEAT_PERIOD_S * max(1, math.ceil((now - next_beat)
-                                                                  / HEARTBEAT_PERIOD_S))
-                beat = self._mav.heartbeat_encode(
-                    m.MAV_TYPE_ONBOARD_CONTROLLER, m.MAV_AUTOPILOT_INVALID, 0, 0,
-                    m.MAV_STATE_ACTIVE)
-                if self._send(beat):
-                    self.stats.heartbeats += 1
-            self._receive()
-            self._stop.wait(POLL_PERIOD_S)
+            try:
+                if self._conn is None and now >= self._next_open:
+                    self._open()
+                if now >= next_beat:
+                    next_beat += HEARTBEAT_PERIOD_S * max(1, math.ceil((now - next_beat)
+                                                                      / HEARTBEAT_PERIOD_S))
+                    self._send_heartbeat()
+                if now >= next_sync:
+                    next_sync = now + TIMESYNC_PERIOD_S
+                    self._send_timesync_request(now)
+                if self._autopilot is not None and now >= next_request:
+                    next_request = now + STREAM_REQUEST_PERIOD_S
+                    self._request_streams(now)
+                for _ in range(MAX_READS_PER_POLL):  # all that is waiting
+                    if not self._receive():
+                        break
+            except Exception as e:  # nothing the link does stops it
+                with self._lock:
+                    self.stats.unreadable += 1
+                    self._failed(e)
+            self._wait_readable(POLL_PERIOD_S)
 
-    def _receive(self) -> None:
+    def _wait_readable(self, timeout_s: float) -> None:
+        """Until the link has bytes to read (their arrival time is then the reading's), a
+        stop, or timeout_s."""
+        conn = self._conn
+        try:
+            fd = conn.port.fileno()
+            select.select([fd], [], [], timeout_s)
+        except Exception:  # no link, or a port select() cannot watch
+            self._stop.wait(timeout_s)
+
+    def _send_heartbeat(self) -> None:
+        m = self._mavlink
+        beat = self._mav.heartbeat_encode(m.MAV_TYPE_ONBOARD_CONTROLLER, m.MAV_AUTOPILOT_INVALID,
+                                          0, 0, m.MAV_STATE_ACTIVE)
+        if self._send(beat):
+            self.stats.heartbeats += 1
+
+    def _send_timesync_request(self, now: float) -> None:
+        ts1 = time.monotonic_ns()
+        self._timesync_sent = {k: v for k, v in self._timesync_sent.items() if v > now - 10}
+        self._timesync_sent[ts1] = now
+        self._send(self._mav.timesync_encode(0, ts1))
+
+    def _request_streams(self, now: float) -> None:
+        """MAV_CMD_SET_MESSAGE_INTERVAL for each wanted stream arriving at under half its
+        rate over the last STREAM_REQUEST_PERIOD_S."""
+        system, component = self._autopilot
+        for msg_id in self._streams:
+            rate = STREAM_RATES_HZ.get(msg_id, 10.0)
+            recent = [t for t in self._received_ids.get(msg_id, []) if t > now - 5.0]
+            if len(recent) >= 0.5 * rate * STREAM_REQUEST_PERIOD_S:
+                continue
+            command = self._mav.command_long_encode(
+                system, component, self._mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
+                float(msg_id), 1e6 / rate, 0, 0, 0, 0, 0)
+            if self._send(command):
+                self.stats.stream_requests += 1
+
+    def _receive(self) -> bool:
+        """Reads and handles what one read gives; False when nothing was waiting."""
         conn = self._conn
         if conn is None:
-            return
+            return False
         try:
             if self.scheme == "serial":
                 data = conn.port.read(conn.port.in_waiting or 0)
@@ -256,24 +340,63 @@ class MavlinkLink:
                 if not data and self.scheme == "tcp":
                     raise ConnectionResetError("the TCP peer closed the link")
         except (BlockingIOError, InterruptedError):
-            return
+            return False
         except Exception as e:
             with self._lock:
                 self._failed(e)
-            return
+            return False
+        if not data:
+            return False
+        arrived = time.monotonic()
         try:
             messages = self._mav.parse_buffer(data) or []
-        except self._mavlink.MAVError:
-            return
+        except Exception:  # pymavlink's MAVError, or a struct error on a broken packet
+            self.stats.unreadable += 1
+            return True
         for msg in messages:
-            self._read(msg)
+            try:
+                self._read(msg, arrived)
+            except Exception:  # a message whose fields do not decode as they should
+                self.stats.unreadable += 1
+        return True
 
-    def _read(self, msg) -> None:
-        self.stats.received += 1
+    def _read(self, msg, arrived: float) -> None:
         kind = msg.get_type()
+        if kind == "BAD_DATA":
+            self.stats.unreadable += 1
+            return
+        self.stats.received += 1
+        msg_id = msg.get_msgId()
+        times = self._received_ids.setdefault(msg_id, [])
+        times.append(arrived)
+        if len(times) > 512:
+            del times[:256]
         with self._lock:
             if kind == "ATTITUDE":
-                self._attitude = (msg.roll, msg.pitch, msg.yaw)
+                self.telemetry.add_attitude(msg.time_boot_ms, msg.roll, msg.pitch, msg.yaw,
+                                            (msg.rollspeed, msg.pitchspeed, msg.yawspeed),
+                                            arrived)
             elif kind == "LOCAL_POSITION_NED":
-                self._p_N = (msg.x, msg.y, msg.z)
+                self.telemetry.add_position(msg.time_boot_ms, (msg.x, msg.y, msg.z),
+                                            (msg.vx, msg.vy, msg.vz), arrived)
+            elif kind == "TIMESYNC":
+                self._timesync(msg, arrived)
+            elif kind == "HEARTBEAT" and msg.autopilot != MAV_AUTOPILOT_INVALID \
+                    and self._autopilot is None:
+                self._autopilot = (msg.get_srcSystem(), msg.get_srcComponent())
 
+    def _timesync(self, msg, arrived: float) -> None:
+        """A request (tc1 0) answered with this computer's Unix time in ns; an answer to
+        one of this link's requests (its ts1) maps the autopilot's clock."""
+        if msg.tc1 == 0:
+            self.telemetry.add_clock_sample(msg.ts1 / 1e9, arrived)
+            reply = self._mav.timesync_encode(time.time_ns(), msg.ts1)
+            try:
+                self._mav.send(reply)
+                self.stats.timesync_answered += 1
+            except Exception as e:
+                self._failed(e)
+            return
+        sent = self._timesync_sent.pop(msg.ts1, None)
+        if sent is not None and msg.tc1 > 0:
+            self.telemetry.clock.observe_round_trip(sent, msg.tc1 / 1e9, arrived)

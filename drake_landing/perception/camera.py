@@ -61,7 +61,7 @@ def camera_lens(camera: CameraConfig) -> LensCanvas:
     if calib is None:
         return lens_canvas(opencv_camera_matrix(camera), None, camera.width, camera.height)
     return lens_canvas(calib.camera_matrix, calib.distortion_coefficients, camera.width,
-                       camera.height)
+                       camera.height, calib.distortion_model)
 
 
 def simulated_calibration(camera: CameraConfig) -> CameraCalibration:

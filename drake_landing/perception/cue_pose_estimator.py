@@ -46,6 +46,12 @@ class EstimatorSetup:
     # the pose solve (None or zeros: an ideal pinhole).
     distortion: np.ndarray | None = None
     full_search_every: int = 1  # while lost, the full-scale whole-frame search's period
+    distortion_model: str = "opencv"  # camera_model.LENS_MODELS: "opencv" or "fisheye"
+
+    def ideal_points(self, uv: np.ndarray) -> np.ndarray:
+        """Image pixels -> where an ideal pinhole camera of K sees them (the lens removed)."""
+        return camera_model.undistort_points(uv, self.K, self.distortion,
+                                             self.distortion_model)
 
     def lost_search(self, frames_missed: float) -> EstimatorSetup:
         """The setup for a frame searched whole after frames_missed misses: the coarse
@@ -62,19 +68,25 @@ class EstimatorSetup:
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, K: np.ndarray,
-                      distortion: np.ndarray | None = None) -> EstimatorSetup:
+                      distortion: np.ndarray | None = None,
+                      distortion_model: str = "opencv") -> EstimatorSetup:
         """The estimator's parameters from a scenario and the camera matrix K (and
-        distortion; None: the scenario camera's calibration's, if it has one)."""
+        distortion of distortion_model; None: the scenario camera's calibration's, if it
+        has one)."""
         e, cam = scenario.estimator, scenario.camera
         if distortion is None and cam.calibration:
-            distortion = read_calibration(cam.calibration).distortion_coefficients
+            calib = read_calibration(cam.calibration)
+            distortion, distortion_model = calib.distortion_coefficients, calib.distortion_model
+        if distortion is not None:
+            distortion = np.asarray(distortion, float).ravel()
         return cls(
             K=K, width=cam.width, height=cam.height, cue=make_cue(scenario.cue),
             detector=corner_detection.DetectorParams(
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
                 use_sb_fallback=e.long_range_fallback, level_camera=e.level_camera,
-                coarse_scale=e.coarse_search_scale, presence_test=e.presence_test),
+                coarse_scale=e.coarse_search_scale, presence_test=e.presence_test,
+                lens=camera_model.lens_or_none(K, distortion, distortion_model)),
             pose=pnp.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px,
                                    corner_noise_px=e.corner_noise_px,
                                    level_camera=e.level_camera),
@@ -85,7 +97,7 @@ class EstimatorSetup:
                 max_rejections=e.max_filter_rejections),
             period_s=scenario.outer_loop_period_s, full_search_every=e.full_search_every,
             yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg),
-            distortion=None if distortion is None else np.asarray(distortion, float).ravel())
+            distortion=distortion, distortion_model=distortion_model)
 
 
 def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.ndarray | None,
@@ -116,7 +128,7 @@ def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
                                                                   setup.corners_Q[seen])
     # A real lens: solve on where a pinhole camera would see the points (the corners
     # returned stay in the image, for the tracking crop).
-    ideal = camera_model.undistort_points(corners, setup.K, setup.distortion)
+    ideal = setup.ideal_points(corners)
     pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.pose, yaw_prior)
     n = setup.cue.n_track_points
     if pose is None and len(p_Q) > n and seen[:n].all():
@@ -151,7 +163,7 @@ def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
     seen = np.all(np.isfinite(points), axis=1)
     if seen.sum() < setup.cue.min_points:
         return "too_few_points"
-    ideal = camera_model.undistort_points(points[seen], setup.K, setup.distortion)
+    ideal = setup.ideal_points(points[seen])
     reasons = []
     pose = pnp.estimate_pose(setup.K, setup.corners_Q[seen], ideal, setup.pose,
                              reasons=reasons)

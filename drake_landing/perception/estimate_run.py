@@ -1,14 +1,22 @@
 """The estimate command's loop: frames in (a recording, or live video newest first), each
 pose handed to a sink (a MAVLink link) as soon as it is known, then poses.csv and the
-annotated frames written by a second thread, off the path from capture to send."""
+annotated frames written by a second thread, off the path from capture to send.
+
+A frame that cannot be used (unreadable, corrupt, of another size than the calibration, of a
+format the detector does not take, or one the estimator fails on) is a poses.csv row with
+its reason and the run goes on; only a first decoded frame of another size than the
+calibration stops it (the calibration is another camera's). Whatever ends the run (its end,
+Ctrl-C, an error) leaves poses.csv complete and summary.json written."""
 from __future__ import annotations
 
 import csv
+import json
 import queue
 import signal
 import sys
 import threading
 import time
+from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +30,7 @@ from drake_landing.perception.calibration import CalibrationError, read_calibrat
 from drake_landing.perception.cue_pose import I
 from drake_landing.perception.footage import (
     ADVICE,
+    FRAME_PROBLEMS,
     POSE_COLUMNS,
     EstimateError,
     Footage,
@@ -32,6 +41,7 @@ from drake_landing.perception.footage import (
     frame_reason,
     open_footage,
     pose_row,
+    usable_image,
 )
 from drake_landing.perception.live import (
     CapturedFrame,
@@ -50,9 +60,9 @@ QUEUE_FRAMES = 4  # frames the writer may lag behind before the estimate waits f
 
 def offline_frames(footage: Footage) -> Iterator[CapturedFrame]:
     """A recording's frames stamped with their time in it (capture_s k / fps)."""
-    for k, (name, bgr) in enumerate(footage.frames):
+    for k, (name, image, problem) in enumerate(footage.frames):
         t = k / footage.fps
-        yield CapturedFrame(k, name, t, round(t * 1e6), bgr)
+        yield CapturedFrame(k, name, t, round(t * 1e6), image, problem)
 
 
 def open_frames(source: str | Path, fps: float | None, live: bool
@@ -67,7 +77,7 @@ def open_frames(source: str | Path, fps: float | None, live: bool
         stream = LiveSource(footage.frames, footage.fps)
         return stream, footage.fps, footage.count, footage.is_video, stream
     capture, rate = open_capture(str(source))
-    stream = LiveSource(capture_frames(capture))
+    stream = LiveSource(capture_frames(capture, reopen=lambda: open_capture(str(source))))
     return stream, fps or rate or 30.0, 0, True, stream
 
 
@@ -99,12 +109,14 @@ class _Estimated:
     """A frame's estimate, handed from the estimating thread to the writer."""
     frame: CapturedFrame
     t: float
-    shown: np.ndarray | None  # None: the frame could not be decoded
+    shown: np.ndarray | None  # None: the frame could not be used (problem says why)
     raw: np.ndarray | None
     points: np.ndarray | None
     attitude: np.ndarray | None
     extra: list
     latency_s: float | None = None  # capture to send (a live source's frames)
+    problem: str = ""
+    bgr: np.ndarray | None = None  # the frame as the estimator took it
 
 
 class _RowWriter:
@@ -116,6 +128,7 @@ class _RowWriter:
                  annotations: _Annotations | None, flush: bool):
         self.rows = self.valid = 0
         self.reasons: list[str] = []
+        self.first_error = ""
         self._file = path.open("w", newline="")
         self._csv = csv.writer(self._file)
         self._csv.writerow(columns)
@@ -150,25 +163,32 @@ class _RowWriter:
 
     def _write(self, e: _Estimated) -> None:
         k, name, level = e.frame.index, e.frame.name, self._level
-        if e.shown is None:  # an image that cannot be decoded: no measurement
-            self.reasons.append("unreadable")
+        if e.shown is None:  # a frame that cannot be used: no measurement
+            self.reasons.append(e.problem)
             row = pose_row(k, name, e.t, np.zeros(len(I)), np.zeros(2), level, False,
-                           "unreadable")
+                           e.problem)
         else:
             valid = e.shown[I["valid"]] > 0.5
-            reason = "" if valid else frame_reason(self._offline.setup, e.frame.bgr, e.raw)
+            reason = "" if valid else self._reason(e)
             if not valid:
                 self.reasons.append(reason)
             self.valid += int(valid)
             row = pose_row(k, name, e.t, e.shown, e.attitude, level, True, reason)
             if self._annotations is not None:
-                self._annotations.write(annotate(e.frame.bgr, e.shown, e.points, e.attitude,
+                self._annotations.write(annotate(e.bgr, e.shown, e.points, e.attitude,
                                                  self._offline.setup, e.t, level), name)
         latency = "" if e.latency_s is None else f"{1000.0 * e.latency_s:.3f}"
         self._csv.writerow(row + [e.frame.capture_unix_us, latency] + e.extra)
         if self._flush:  # a live run's rows are on disk as they come
             self._file.flush()
         self.rows += 1
+
+    def _reason(self, e: _Estimated) -> str:
+        try:
+            return frame_reason(self._offline.setup, e.bgr, e.raw)
+        except Exception as error:  # the reason's own search failed on this frame
+            self.first_error = self.first_error or f"{type(error).__name__}: {error}"
+            return "error"
 
 
 class _StopOnCtrlC:
@@ -196,12 +216,15 @@ class _StopOnCtrlC:
 def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path,
         scenario: Scenario, filtered: bool = True, fps: float | None = None,
         annotate_frames: bool = True, quiet: bool = False, live: bool = False,
-        sink: PoseSink | None = None) -> dict:
+        sink: PoseSink | None = None, notes: dict | None = None) -> dict:
     """Estimates the cue's pose in every frame (live: in the newest frame as they come);
-    writes poses.csv and the annotated frames; sink (e.g. a MAVLink link) gets each pose
-    and adds its columns. Returns the summary: {frames, valid, fps, dropped, live,
-    interrupted, poses_csv, annotated; live: latency_ms (capture to the pose handed on:
-    p50, p95, max), first_pose_s, processed_fps; and the sink's}."""
+    writes poses.csv, the annotated frames and summary.json, however the run ends; sink
+    (e.g. a MAVLink link, closed at the end) gets each pose and adds its columns; notes
+    are added to the summary. Returns the summary: {frames, valid, fps, dropped, live,
+    interrupted, poses_csv, annotated, reject_reasons, unusable_frames, error; live:
+    latency_ms (capture to the pose handed on: p50, p95, max), first_pose_s,
+    processed_fps; and the sink's}; raises EstimateError (the summary written) for a run
+    that cannot be made or that found no cue."""
     try:
         calib = read_calibration(calibration)
     except CalibrationError as e:
@@ -217,65 +240,130 @@ def estimate_footage(input_path: Path | str, calibration: Path, output_dir: Path
     writer = _RowWriter(output_dir / "poses.csv", columns, offline,
                         scenario.estimator.level_camera, annotations,
                         flush=stream is not None)
+    loop = _Loop(offline, filtered, sink, live=stream is not None)
+    error: EstimateError | None = None
+    try:
+        _run_frames(frames, stream, loop, writer, quiet, count)
+    except EstimateError as e:
+        error = e
+    except Exception as e:  # an error of the machine's (disk, memory): the run ends here
+        error = EstimateError(f"the estimate stopped at frame {writer.rows}: "
+                              f"{type(e).__name__}: {e}")
+    finally:
+        if sink is not None and hasattr(sink, "close"):
+            sink.close()
+    summary = _summary(writer, loop, stream, rate, output_dir, annotations, sink, notes)
+    if error is None and summary["valid"] == 0 and not (
+            stream is not None and (loop.interrupted or summary["frames"] == 0)):
+        error = EstimateError(_no_cue_message(scenario, summary["frames"], writer.reasons))
+    summary["error"] = None if error is None else str(error)
+    (output_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if error is not None:
+        raise error
+    return summary
+
+
+def _run_frames(frames, stream, loop, writer, quiet: bool, count: int) -> None:
+    """Estimates every frame and hands it to the writer (closed at the end, whatever ends
+    the loop; Ctrl-C ends it as the stream's end does)."""
     progress = tqdm(total=count or None, desc="frames", unit="frame", disable=quiet,
                     file=sys.stderr, leave=False)
-    timing = {"latencies": [], "t0": None, "first_pose_s": None}
-    interrupted = False
     stop = _StopOnCtrlC(stream)
     try:
         with stop:
             for frame in frames:
-                estimated = _estimate_frame(offline, frame, filtered, sink, timing)
-                if stream is not None:
-                    estimated.latency_s = timing["latencies"][-1]
-                writer.put(estimated)
+                writer.put(loop.estimate(frame))
                 progress.update(1)
     except KeyboardInterrupt:  # Ctrl-C: the frames estimated so far are written
-        interrupted = True
+        loop.interrupted = True
     finally:
         if stream is not None:
             stream.close()
         progress.close()
         writer.close()
-    interrupted = interrupted or stop.requested
-    n, n_valid = writer.rows, writer.valid
-    if n_valid == 0 and not (stream is not None and (interrupted or n == 0)):
-        raise EstimateError(_no_cue_message(scenario, n, writer.reasons))
-    summary = {"frames": n, "valid": n_valid, "fps": rate,
+        loop.interrupted = loop.interrupted or stop.requested
+
+
+def _summary(writer, loop, stream, rate, output_dir, annotations, sink, notes) -> dict:
+    reasons = Counter(writer.reasons)
+    summary = {"frames": writer.rows, "valid": writer.valid, "fps": rate,
                "dropped": stream.dropped if stream else 0, "live": stream is not None,
-               "interrupted": interrupted, "poses_csv": str(output_dir / "poses.csv"),
-               "annotated": None if annotations is None else str(annotations.path)}
-    if stream is not None and timing["latencies"]:  # a recording has no capture times
-        ms = 1000.0 * np.asarray(timing["latencies"])
+               "interrupted": loop.interrupted, "poses_csv": str(output_dir / "poses.csv"),
+               "annotated": None if annotations is None else str(annotations.path),
+               "reject_reasons": dict(sorted(reasons.items())),
+               "unusable_frames": sum(reasons[r] for r in FRAME_PROBLEMS),
+               "first_frame_error": loop.first_error or writer.first_error or None}
+    if stream is not None and loop.latencies:  # a recording has no capture times
+        ms = 1000.0 * np.asarray(loop.latencies)
         summary["latency_ms"] = {"p50": float(np.percentile(ms, 50)),
                                  "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
-        summary["first_pose_s"] = timing["first_pose_s"]
-        summary["processed_fps"] = n / max(1e-9, time.monotonic() - timing["t0"])
+        summary["first_pose_s"] = loop.first_pose_s
+        summary["processed_fps"] = writer.rows / max(1e-9, time.monotonic() - loop.t0)
     if sink is not None:
         summary.update(sink.summary())
+    summary.update(notes or {})
     return summary
 
 
-def _estimate_frame(offline: OfflineEstimator, frame: CapturedFrame, filtered: bool, sink,
-                    timing: dict) -> _Estimated:
-    """One frame's estimate, handed to the sink at once; timing: the capture-to-send
-    latency and the first pose's time, from the first frame's capture."""
-    if timing["t0"] is None:
-        timing["t0"] = frame.capture_s
-    t = frame.capture_s - timing["t0"]
-    if frame.bgr is None:
-        extra = sink.send(frame, None, None) if sink else []
-        timing["latencies"].append(time.monotonic() - frame.capture_s)
-        return _Estimated(frame, t, None, None, None, None, extra)
-    pose, raw, points, attitude = offline.step(frame.bgr, t)
-    shown = pose if filtered else raw
-    valid = shown[I["valid"]] > 0.5
-    extra = sink.send(frame, shown if valid else None, attitude) if sink else []
-    handed_on_s = time.monotonic()
-    timing["latencies"].append(handed_on_s - frame.capture_s)
-    if valid and timing["first_pose_s"] is None:
-        timing["first_pose_s"] = handed_on_s - timing["t0"]
-    return _Estimated(frame, t, shown, raw, points, attitude, extra)
+class _Loop:
+    """The per-frame path: each frame checked, estimated and handed to the sink at once;
+    the capture-to-send latencies and the first pose's time, from the first frame's
+    capture."""
+
+    def __init__(self, offline: OfflineEstimator, filtered: bool, sink, live: bool):
+        self.offline, self.filtered, self.sink, self.live = offline, filtered, sink, live
+        self.latencies: list[float] = []
+        self.t0: float | None = None
+        self.first_pose_s: float | None = None
+        self.first_error = ""
+        self.interrupted = False
+        self._decoded = False  # a frame of the source has been decoded
+
+    def estimate(self, frame: CapturedFrame) -> _Estimated:
+        if self.t0 is None:
+            self.t0 = frame.capture_s
+        t = frame.capture_s - self.t0
+        setup = self.offline.setup
+        bgr, problem = (None, frame.problem) if frame.problem else \
+            usable_image(frame.bgr, setup.width, setup.height)
+        if problem == "frame_size" and not self._decoded:
+            h, w = frame.bgr.shape[:2]
+            raise EstimateError(f"frame {frame.index} is {w}x{h} but the calibration is for "
+                                f"{setup.width}x{setup.height} (calibrate at the footage's "
+                                "resolution)")
+        self._decoded = self._decoded or frame.bgr is not None
+        if bgr is not None:
+            try:
+                return self._estimated(frame, t, bgr)
+            except Exception as e:  # a frame the estimator fails on: a row, not the end
+                self.first_error = self.first_error or f"{type(e).__name__}: {e}"
+                problem = "error"
+        extra = self._send(frame, None, None)
+        self.latencies.append(time.monotonic() - frame.capture_s)
+        return _Estimated(frame, t, None, None, None, None, extra, self._latency(),
+                          problem)
+
+    def _estimated(self, frame: CapturedFrame, t: float, bgr: np.ndarray) -> _Estimated:
+        pose, raw, points, attitude = self.offline.step(bgr, t)
+        shown = pose if self.filtered else raw
+        valid = shown[I["valid"]] > 0.5
+        extra = self._send(frame, shown if valid else None, attitude)
+        handed_on_s = time.monotonic()
+        self.latencies.append(handed_on_s - frame.capture_s)
+        if valid and self.first_pose_s is None:
+            self.first_pose_s = handed_on_s - self.t0
+        return _Estimated(frame, t, shown, raw, points, attitude, extra, self._latency(),
+                          bgr=bgr)
+
+    def _send(self, frame: CapturedFrame, pose, attitude) -> list:
+        if self.sink is None:
+            return []
+        # A recording's frames are matched to the vehicle as they are estimated.
+        vehicle_time_s = frame.capture_s if self.live else time.monotonic()
+        return self.sink.send(frame, pose, attitude, vehicle_time_s)
+
+    def _latency(self) -> float | None:
+        return self.latencies[-1] if self.live else None
 
 
 def _no_cue_message(scenario: Scenario, n: int, reasons: list) -> str:

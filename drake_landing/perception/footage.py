@@ -22,12 +22,11 @@ import cv2
 import numpy as np
 from pydrake.systems.sensors import ImageRgba8U
 
+from drake_landing.perception import camera_model
 from drake_landing.perception import pose as pnp
 from drake_landing.perception.calibration import (
-    IMAGE_SUFFIXES,
     CalibrationError,
     CameraCalibration,
-    image_files,
 )
 from drake_landing.perception.cue_pose import I
 from drake_landing.perception.cue_pose_estimator import (
@@ -35,6 +34,7 @@ from drake_landing.perception.cue_pose_estimator import (
     EstimatorSetup,
     reject_reason,
 )
+from drake_landing.perception.images import IMAGE_SUFFIXES, image_files, read_image
 from drake_landing.perception.live import CapturedFrame, capture_frames
 
 if TYPE_CHECKING:
@@ -60,7 +60,14 @@ ADVICE = {
                        "drake_landing.calibrate)",
     "filter_outlier": "try --no-filter",
     "unreadable": "the images cannot be decoded",
+    "corrupt": "the images are truncated or damaged",
+    "frame_size": "the frames are not the calibration's size",
+    "unsupported_format": "the frames are not 8-bit grey, BGR or BGRA",
+    "error": "the estimator failed on these frames (the first error is in summary.json)",
 }
+# What a frame that cannot be used is refused as (poses.csv reject_reason), beside the
+# estimator's own reasons.
+FRAME_PROBLEMS = ("unreadable", "corrupt", "frame_size", "unsupported_format", "error")
 VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg", ".wmv")
 
 
@@ -82,8 +89,9 @@ class PoseSink(Protocol):
 
 @dataclass
 class Footage:
-    """Frames (name, BGR image or None if it cannot be decoded), their rate and count."""
-    frames: Iterator[tuple[str, np.ndarray | None]]
+    """Frames (name, image or None if it cannot be decoded, the problem: "", "unreadable",
+    "corrupt"), their rate and count."""
+    frames: Iterator[tuple[str, np.ndarray | None, str]]
     fps: float
     count: int  # for the progress bar (a video's header may be approximate)
     is_video: bool
@@ -103,7 +111,7 @@ def open_footage(path: str | Path, fps: float | None = None) -> Footage:
 
         def images():
             for f in files:
-                yield f.name, cv2.imread(str(f), cv2.IMREAD_COLOR)
+                yield (f.name, *read_image(f))
 
         return Footage(images(), fps or 10.0, len(files), False)
     if path.suffix.lower() in IMAGE_SUFFIXES:
@@ -123,11 +131,31 @@ def open_footage(path: str | Path, fps: float | None = None) -> Footage:
     return Footage(capture_frames(capture, first), float(rate), count, True)
 
 
+def usable_image(image: np.ndarray | None, width: int, height: int
+                 ) -> tuple[np.ndarray | None, str]:
+    """(BGR image, "") of a frame the estimator can take (8-bit grey, BGR or BGRA, the
+    calibration's width x height), or (None, why): "unreadable", "unsupported_format",
+    "frame_size"."""
+    if image is None:
+        return None, "unreadable"
+    if not isinstance(image, np.ndarray) or image.dtype != np.uint8 or image.ndim not in (2, 3) \
+            or (image.ndim == 3 and image.shape[2] not in (1, 3, 4)):
+        return None, "unsupported_format"
+    if image.shape[1] != width or image.shape[0] != height:
+        return None, "frame_size"
+    if image.ndim == 2 or image.shape[2] == 1:
+        return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR), ""
+    if image.shape[2] == 4:
+        return cv2.cvtColor(image, cv2.COLOR_BGRA2BGR), ""
+    return image, ""
+
+
 def estimator_setup(scenario: Scenario, calib: CameraCalibration, fps: float) -> EstimatorSetup:
     """The scenario's estimator (cue, detector, solver, filter) at the calibration's
     intrinsics, its update period one frame."""
     setup = EstimatorSetup.from_scenario(scenario, calib.camera_matrix.copy(),
-                                         calib.distortion_coefficients.copy())
+                                         calib.distortion_coefficients.copy(),
+                                         calib.distortion_model)
     return dataclasses.replace(setup, width=calib.image_width, height=calib.image_height,
                                period_s=1.0 / fps)
 
@@ -211,14 +239,13 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
         R_QC = pnp.rotation_from_yaw_pitch_roll(pose[I["yaw"]], pitch, roll)
         p_QC = -np.array([pose[I["side"]], pose[I["vert"]], pose[I["fwd"]]])
         R_CQ = R_QC.T
-        rvec, _ = cv2.Rodrigues(R_CQ)
         tvec = -R_CQ @ p_QC
         length = 0.5 * setup.cue.pattern_width_m
         axes_Q = np.array([[0, 0, 0], [length, 0, 0], [0, length, 0], [0, 0, length]], float)
-        if np.all((axes_Q @ R_CQ.T + tvec)[:, 2] > 0.01):  # all in front of the camera
-            uv, _ = cv2.projectPoints(axes_Q.reshape(-1, 1, 3), rvec, tvec, setup.K,
-                                      np.zeros(5) if setup.distortion is None
-                                      else setup.distortion)
+        axes_C = axes_Q @ R_CQ.T + tvec
+        if np.all(axes_C[:, 2] > 0.01):  # all in front of the camera
+            uv = camera_model.project_points(axes_C, setup.K, setup.distortion,
+                                             setup.distortion_model)
             origin, *ends = (tuple(int(round(c)) for c in p) for p in uv.reshape(-1, 2))
             for end, colour in zip(ends, ((0, 0, 255), (0, 255, 0), (255, 0, 0))):  # BGR
                 cv2.line(out, origin, end, colour, 2 * scale, cv2.LINE_AA)

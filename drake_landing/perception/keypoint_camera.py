@@ -31,17 +31,19 @@ def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,
                       noise_px: float, rng: np.random.Generator | None,
                       occlusion_half_width_m: float = 0.0,
                       distortion: np.ndarray | None = None,
-                      max_view_angle_deg: float = 90.0) -> np.ndarray:
+                      max_view_angle_deg: float = 90.0,
+                      distortion_model: str = "opencv") -> np.ndarray:
     """(N, 2) pixel positions of the cue's points; NaN rows for points out of the image or
     behind the fault layer's occluding bar (half width occlusion_half_width_m, see
     faults.occluded), and all NaN if the cue is beyond max_range_m, behind the camera, seen
     from its back or more than max_view_angle_deg off its normal (the rendered detector's
-    limit). distortion: OpenCV coefficients of a calibrated lens, applied to the
-    projections (the noise is the detector's, in the distorted image)."""
+    limit). distortion: OpenCV coefficients of a calibrated lens (of distortion_model),
+    applied to the projections (the noise is the detector's, in the distorted image)."""
     return project_keypoints_at(K, X_WC.rotation().matrix(), X_WC.translation(),
                                 X_WQ.rotation().matrix(), X_WQ.translation(), corners_Q,
                                 width, height, max_range_m, noise_px, rng,
-                                occlusion_half_width_m, distortion, max_view_angle_deg)
+                                occlusion_half_width_m, distortion, max_view_angle_deg,
+                                distortion_model)
 
 
 def project_keypoints_at(K: np.ndarray, R_WC: np.ndarray, p_WC: np.ndarray,
@@ -49,7 +51,8 @@ def project_keypoints_at(K: np.ndarray, R_WC: np.ndarray, p_WC: np.ndarray,
                          width: int, height: int, max_range_m: float, noise_px: float,
                          rng: np.random.Generator | None, occlusion_half_width_m: float = 0.0,
                          distortion: np.ndarray | None = None,
-                         max_view_angle_deg: float = 90.0) -> np.ndarray:
+                         max_view_angle_deg: float = 90.0,
+                         distortion_model: str = "opencv") -> np.ndarray:
     """:func:`project_keypoints` with the camera's and the cue's poses as rotation matrices
     and positions (world): the per-frame path, without Drake's transform objects."""
     out = np.full((len(corners_Q), 2), np.nan)
@@ -66,7 +69,8 @@ def project_keypoints_at(K: np.ndarray, R_WC: np.ndarray, p_WC: np.ndarray,
     uv = p_C[:, :2] / np.where(in_front, p_C[:, 2], 1.0)[:, None]
     uv = uv * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
     if distortion is not None and np.any(distortion) and in_front.any():
-        uv[in_front] = camera_model.distort_points(uv[in_front], K, distortion)
+        uv[in_front] = camera_model.distort_points(uv[in_front], K, distortion,
+                                                   distortion_model)
     if rng is not None and noise_px > 0:
         uv = uv + rng.normal(0.0, noise_px, uv.shape)
     inside = in_front & (uv[:, 0] >= 0) & (uv[:, 0] <= width - 1) & (uv[:, 1] >= 0) & (
@@ -104,9 +108,10 @@ class KeypointCamera(SeededSystem, LeafSystem):
 
     def __init__(self, K: np.ndarray, camera: CameraConfig, cue: CueConfig, period_s: float,
                  seed: int, occlusion_fraction: float = 0.0,
-                 distortion: np.ndarray | None = None):
+                 distortion: np.ndarray | None = None, distortion_model: str = "opencv"):
         super().__init__()
         self._distortion = None if distortion is None else np.asarray(distortion, float)
+        self._distortion_model = distortion_model
         plugin = make_cue(cue)
         self._occlusion_half_width = 0.5 * occlusion_fraction * plugin.pattern_width_m
         self._K = np.asarray(K, float)
@@ -158,5 +163,6 @@ class KeypointCamera(SeededSystem, LeafSystem):
             points = project_keypoints_at(
                 self._K, R_WC, X_WG.translation(), R_WQ, p_WQ, self._corners_Q, cam.width,
                 cam.height, cam.keypoint_max_range_m, cam.keypoint_noise_px, rng,
-                self._occlusion_half_width, self._distortion, cam.keypoint_max_view_angle_deg)
+                self._occlusion_half_width, self._distortion, cam.keypoint_max_view_angle_deg,
+                self._distortion_model)
         output.set_value(self._plugin.visible_points(points))

@@ -22,9 +22,12 @@ import numpy as np
 
 from drake_landing.perception import camera_model
 
-# A canvas beyond this many times the image's pixels (a fisheye) is refused: the pinhole
-# model cannot hold a field of view near 180 degrees.
-MAX_CANVAS_AREA_FACTOR = 6.0
+# A canvas beyond this many times the image's pixels is refused: the pinhole model cannot
+# hold a field of view near 180 degrees (a fisheye's 150 deg diagonal needs about 8 times).
+MAX_CANVAS_AREA_FACTOR = 12.0
+# A fisheye's rays beyond this angle from the axis (its border's) cannot be rendered: the
+# canvas would be infinite at 90 degrees.
+MAX_FISHEYE_HALF_ANGLE_DEG = 80.0
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,7 @@ class LensCanvas:
     canvas_height: int
     offset_x: int
     offset_y: int
+    distortion_model: str = "opencv"  # camera_model.LENS_MODELS
 
     @property
     def canvas_K(self) -> np.ndarray:
@@ -53,8 +57,9 @@ class LensCanvas:
 
     def ideal_canvas_points(self, uv: np.ndarray) -> np.ndarray:
         """Distorted image pixels (N, 2) -> canvas pixels that show the same rays."""
-        return camera_model.undistort_points(uv, self.K, self.distortion) + [self.offset_x,
-                                                                        self.offset_y]
+        return camera_model.undistort_points(uv, self.K, self.distortion,
+                                             self.distortion_model) + [self.offset_x,
+                                                                       self.offset_y]
 
 
 def _border(width: int, height: int, step: int = 4) -> np.ndarray:
@@ -64,24 +69,29 @@ def _border(width: int, height: int, step: int = 4) -> np.ndarray:
                            np.c_[np.zeros_like(vs), vs], np.c_[np.full_like(vs, width - 1), vs]])
 
 
-def lens_canvas(K: np.ndarray, distortion: np.ndarray | None, width: int, height: int
-                ) -> LensCanvas:
+def lens_canvas(K: np.ndarray, distortion: np.ndarray | None, width: int, height: int,
+                model: str = "opencv") -> LensCanvas:
     """The canvas that holds every ray of a width x height distorted image (3 px to spare
-    for the bilinear lookup); the image itself when there is no distortion. ValueError when
-    the distortion maps the image's border outside any finite canvas (a fisheye)."""
+    for the bilinear lookup) of OpenCV's lens model (camera_model.LENS_MODELS); the image
+    itself when there is no distortion. ValueError when the distortion maps the image's
+    border outside any finite canvas (a field of view too wide for a pinhole canvas)."""
     K = np.asarray(K, float)
     D = np.zeros(5) if distortion is None else np.asarray(distortion, float).ravel()
     if not np.any(D):
-        return LensCanvas(width, height, K, D, width, height, 0, 0)
+        return LensCanvas(width, height, K, D, width, height, 0, 0, model)
     # The ideal positions of the distorted border (its extreme rays). The border of a
     # physical lens's image maps monotonically; a model fitted beyond its data may fold
     # back, which the round trip below catches.
     border = _border(width, height)
-    ideal = camera_model.undistort_points(border, K, D)
-    back = camera_model.distort_points(ideal, K, D)
+    if model == "fisheye":
+        _check_fisheye_field(border, K, D)
+    ideal = camera_model.undistort_points(border, K, D, model)
+    back = camera_model.distort_points(ideal, K, D, model) if np.all(np.isfinite(ideal)) \
+        else ideal
     if not np.all(np.isfinite(ideal)) or np.abs(back - border).max() > 0.05:
-        raise ValueError("the distortion model does not invert over the image (a fisheye "
-                         "or a model fitted beyond its views): cannot render it")
+        raise ValueError("the distortion model does not invert over the image (a field "
+                         "of view of 180 deg or more, or a model fitted beyond its views): "
+                         "cannot render it")
     x0, y0 = np.floor(ideal.min(axis=0)) - 3
     x1, y1 = np.ceil(ideal.max(axis=0)) + 3
     x0, y0 = min(x0, 0.0), min(y0, 0.0)
@@ -91,7 +101,16 @@ def lens_canvas(K: np.ndarray, distortion: np.ndarray | None, width: int, height
         raise ValueError(f"the distortion needs a {cw}x{ch} pinhole canvas for a {width}x"
                          f"{height} image (more than {MAX_CANVAS_AREA_FACTOR:g} times its "
                          "pixels): too wide a field of view to render")
-    return LensCanvas(width, height, K, D, cw, ch, int(-x0), int(-y0))
+    return LensCanvas(width, height, K, D, cw, ch, int(-x0), int(-y0), model)
+
+
+def _check_fisheye_field(border: np.ndarray, K: np.ndarray, D: np.ndarray) -> None:
+    theta = camera_model.fisheye_theta(border, K, D)
+    widest = float(np.degrees(np.nanmax(theta)))
+    if not widest <= MAX_FISHEYE_HALF_ANGLE_DEG:
+        raise ValueError(f"the fisheye sees {widest:.0f} deg from its axis at the image's "
+                         f"border: at most {MAX_FISHEYE_HALF_ANGLE_DEG:g} can be rendered "
+                         "through a pinhole canvas")
 
 
 class DistortionRemap:

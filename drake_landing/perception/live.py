@@ -5,6 +5,10 @@ A live source never builds a backlog: when the estimator is still busy with a fr
 next one arrives, the one waiting is replaced (dropped, counted). Each frame carries its
 capture time: when the reader got it from the device, the stream or, for a file played
 live, when its turn came at the file's frame rate.
+
+A stream or a camera that stops giving frames is opened again (every RECONNECT_PERIOD_S, for
+up to RECONNECT_FOR_S) before its end is taken as the run's; a video file's frame that does
+not decode is a frame with the problem "unreadable", and the file read on past it.
 """
 from __future__ import annotations
 
@@ -21,6 +25,11 @@ import numpy as np
 
 STREAM_SCHEMES = ("rtsp", "rtsps", "rtmp", "http", "https", "udp", "tcp", "srt")
 OPEN_TIMEOUT_MS = 5000  # a stream that says nothing for this long is not there
+RECONNECT_PERIOD_S = 1.0
+RECONNECT_FOR_S = 10.0  # a stream gone this long has ended
+# A video file's reads that fail in a row before it is taken to have ended (FFmpeg skips a
+# corrupt packet on the next read).
+MAX_FAILED_READS = 30
 
 
 class SourceError(ValueError):
@@ -30,13 +39,15 @@ class SourceError(ValueError):
 @dataclass
 class CapturedFrame:
     """One frame: its index in the source (gaps are the frames dropped), the capture time
-    (time.monotonic(), s; and Unix time, us, for time_usec) and the BGR image (None: the
-    frame could not be decoded)."""
+    (time.monotonic(), s; and Unix time, us, for time_usec) and the image as decoded (BGR,
+    or whatever the source gave; None: it could not be decoded, problem says why:
+    "unreadable", "corrupt")."""
     index: int
     name: str
     capture_s: float
     capture_unix_us: int
     bgr: np.ndarray | None
+    problem: str = ""
 
 
 def source_kind(source: str) -> str:
@@ -74,20 +85,60 @@ def open_capture(source: str) -> tuple[cv2.VideoCapture, float]:
     return capture, float(rate) if rate and math.isfinite(rate) and rate > 0 else 0.0
 
 
-def capture_frames(capture: cv2.VideoCapture, first: np.ndarray | None = None
-                   ) -> Iterator[tuple[str, np.ndarray | None]]:
-    """A capture's frames (after first, one already read) until it ends or fails; the
-    capture released at the end."""
+def capture_frames(capture: cv2.VideoCapture, first: np.ndarray | None = None,
+                   reopen=None) -> Iterator[tuple[str, np.ndarray | None, str]]:
+    """A capture's frames (name, image, problem) after first (one already read), until it
+    ends; the capture released at the end. A file's read that fails is a frame that did
+    not decode ("unreadable") when a later one does (MAX_FAILED_READS at most in a row); a
+    live source's capture (reopen: a function that opens it again, or None) is reopened for
+    up to RECONNECT_FOR_S before its end is taken."""
     try:
         if first is not None:
-            yield "", first
+            yield "", first, ""
+        failed = 0
         while True:
             ok, frame = capture.read()
-            if not ok or frame is None:
+            if ok and frame is not None:
+                yield from (("", None, "unreadable") for _ in range(failed))
+                failed = 0
+                yield "", frame, ""
+                continue
+            if reopen is not None and _more_to_read(capture):  # broken, not at its end
+                capture.release()
+                capture = _reconnect(reopen)
+                if capture is None:
+                    return
+                continue
+            failed += 1
+            if reopen is not None or failed >= MAX_FAILED_READS \
+                    or not _more_to_read(capture):
                 return
-            yield "", frame
     finally:
-        capture.release()
+        if capture is not None:
+            capture.release()
+
+
+def _more_to_read(capture: cv2.VideoCapture) -> bool:
+    """Whether a capture has frames past the read position (one that does not say its
+    length, a camera or a live stream: assumed so)."""
+    count = capture.get(cv2.CAP_PROP_FRAME_COUNT)
+    position = capture.get(cv2.CAP_PROP_POS_FRAMES)
+    if not (count and math.isfinite(count) and count > 0):
+        return True
+    return position < count - 1
+
+
+def _reconnect(reopen) -> cv2.VideoCapture | None:
+    """The source opened again, trying every RECONNECT_PERIOD_S for RECONNECT_FOR_S; None
+    if it does not come back."""
+    deadline = time.monotonic() + RECONNECT_FOR_S
+    while time.monotonic() < deadline:
+        try:
+            capture, _ = reopen()
+            return capture
+        except SourceError:
+            time.sleep(RECONNECT_PERIOD_S)
+    return None
 
 
 class LiveSource:
@@ -96,7 +147,7 @@ class LiveSource:
     themselves) and hands the estimator the latest one. ``dropped`` counts the frames
     replaced before the estimator took them."""
 
-    def __init__(self, frames: Iterator[tuple[str, np.ndarray | None]],
+    def __init__(self, frames: Iterator[tuple[str, np.ndarray | None, str]],
                  pace_fps: float | None = None):
         self.dropped = 0
         self.captured = 0
@@ -116,14 +167,15 @@ class LiveSource:
     def _read(self) -> None:
         start = time.monotonic()
         try:
-            for k, (name, bgr) in enumerate(self._frames):
+            for k, (name, bgr, problem) in enumerate(self._frames):
                 if self._pace:
                     due = start + k / self._pace
                     if self._stop.wait(max(0.0, due - time.monotonic())):
                         break
                 elif self._stop.is_set():
                     break
-                frame = CapturedFrame(k, name, time.monotonic(), time.time_ns() // 1000, bgr)
+                frame = CapturedFrame(k, name, time.monotonic(), time.time_ns() // 1000, bgr,
+                                      problem)
                 with self._cv:
                     self.dropped += self._slot is not None
                     self._slot = frame

@@ -121,7 +121,7 @@ class CameraConfig:
                 "a skewed camera_matrix (K[0][1] != 0) cannot be rendered")
         try:
             lens_canvas(calib.camera_matrix, calib.distortion_coefficients, self.width,
-                        self.height)
+                        self.height, calib.distortion_model)
         except ValueError as e:
             raise ConfigError(f"{name}.calibration", str(e)) from None
 

@@ -327,7 +327,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     else:
         keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
             K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed,
-            scenario.faults.occlusion_fraction, setup.distortion))
+            scenario.faults.occlusion_fraction, setup.distortion, setup.distortion_model))
         builder.Connect(gimbal.X_WG_output_port(), keypoint_camera.X_WG_input_port())
         builder.Connect(platform.platform_state_output_port(),
                         keypoint_camera.platform_state_input_port())

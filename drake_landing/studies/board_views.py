@@ -32,6 +32,7 @@ from pydrake.systems.sensors import CameraInfo
 
 from drake_landing.common.geometry_util import add_visual
 from drake_landing.cues.base import PANEL_RGBA, SQUARE_RGBA
+from drake_landing.perception import camera_model
 from drake_landing.perception.lens import DistortionRemap, lens_canvas
 
 # The black squares are this thin (m) in front of the white panel: thin enough that their
@@ -68,16 +69,19 @@ def look_at_X_BC(p_BC: np.ndarray, target_B: np.ndarray, roll: float = 0.0) -> R
 class BoardViewRenderer:
     """Renders RGB views (H, W, 3, uint8) of a board of (cols, rows) inner corners of
     square_m squares with a camera of OpenCV matrix K at width x height, an optional
-    OpenCV distortion, rendered at supersample times the resolution and averaged."""
+    OpenCV distortion (of distortion_model: "opencv" or "fisheye"), rendered at supersample
+    times the resolution and averaged."""
 
     def __init__(self, board: tuple[int, int], square_m: float, K: np.ndarray, width: int,
                  height: int, distortion: np.ndarray | None = None, supersample: int = 2,
-                 near_m: float = 0.05, far_m: float = 50.0):
+                 near_m: float = 0.05, far_m: float = 50.0, distortion_model: str = "opencv"):
         self.board, self.square_m = tuple(board), float(square_m)
         self.K = np.asarray(K, float)
         self.width, self.height = int(width), int(height)
         self.distortion = np.zeros(5) if distortion is None else np.asarray(distortion, float)
-        self.lens = lens_canvas(self.K, self.distortion, self.width, self.height)
+        self.distortion_model = distortion_model
+        self.lens = lens_canvas(self.K, self.distortion, self.width, self.height,
+                                distortion_model)
         self._remap = DistortionRemap(self.lens) if self.lens.distorted else None
         self._factor = int(supersample)
         builder = DiagramBuilder()
@@ -129,11 +133,8 @@ class BoardViewRenderer:
     def project(self, X_BC: RigidTransform, p_B: np.ndarray | None = None) -> np.ndarray:
         """Where points p_B (default: the inner corners) appear in the (distorted) image."""
         p_B = self.corners_B if p_B is None else np.asarray(p_B, float)
-        X_CB = X_BC.inverse()
-        rvec, _ = cv2.Rodrigues(X_CB.rotation().matrix())
-        uv, _ = cv2.projectPoints(p_B.reshape(-1, 1, 3), rvec, X_CB.translation(), self.K,
-                                  self.distortion)
-        return uv.reshape(-1, 2)
+        p_C = X_BC.inverse().multiply(p_B.T).T
+        return camera_model.project_points(p_C, self.K, self.distortion, self.distortion_model)
 
     def in_view(self, X_BC: RigidTransform, margin_px: float = 20.0) -> bool:
         """Whether the whole board, margin included, projects inside the image."""
