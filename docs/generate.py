@@ -152,6 +152,8 @@ FIGURES = [
     ("real_footage.md", "python analysis/real_footage.py --output DIR --set "
                         "'camera.realism: ideal'",
      [("footage_errors.png", "real_footage_errors.png")]),
+    ("board_detection.md", "python analysis/board_detection.py --output DIR",
+     [("detection_rates.png", "board_detection_rates.png")]),
     ("paper_cases.md", "python analysis/tracking_cases.py --output DIR",
      [("s_pattern_1mps/trajectory_top.png", "paper_cases_s_pattern_top.png"),
       ("circle_1mps/relative_distances.png", "paper_cases_circle_distances.png")]),

@@ -60,6 +60,8 @@ RUNS = {
     "live": (f"python benchmarks/bench_live.py{BENCH_OUTPUTS}", *BENCH),
     "gymnasium": (f"python benchmarks/bench_gym.py{BENCH_OUTPUTS}", *BENCH),
     "speed": (f"python benchmarks/bench_landing.py{BENCH_OUTPUTS}", *BENCH),
+    "board_detection": ("python analysis/board_detection.py --output DIR",
+                        "board_detection.json", "board_detection.md"),
     "robustness": ("python analysis/robustness.py --output DIR --set 'cue.outer_corners: "
                    f"false' {IDEAL}", "robustness.json", "robustness.md"),
 }
@@ -90,7 +92,7 @@ def table_form(table: list[str]) -> tuple:
 
 def page_of(name: str) -> str:
     """The study page of a kept run (a variant, ``<run>_<variant>``, is on its run's)."""
-    pages = {run: page for _, _, run, _, page in ROWS if run}
+    pages = {run: page for _, _, run, _, page in ROWS if run} | PAGES_OF
     return pages[next(run for run in pages if name == run or name.startswith(run + "_"))]
 
 
@@ -381,6 +383,8 @@ ROWS = [
     ("speed", _speed, "speed", "performance", "performance.md"),
     ("live video to MAVLink", _live, "live", "on a real vehicle", "real_vehicle.md"),
 ]
+# Kept runs that the README's table does not quote: their pages.
+PAGES_OF = {"board_detection": "board_detection.md"}
 # Rows whose command is a test, not a kept run.
 TEST_COMMANDS = {"the UAV and its autopilot": "`python -m pytest tests/test_uav.py`"}
 VARIANTS = {"detection_range_ideal": "the ideal camera"}

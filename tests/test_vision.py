@@ -1,6 +1,7 @@
 """Pure vision functions: pose from projected points, corner ordering, rejection of wrong
 grids, detection on synthetic images, the filter's band and window behaviour."""
 
+import itertools
 import math
 
 import cv2
@@ -193,9 +194,9 @@ def test_the_compiled_corner_response_is_the_numpy_one():
     frames = [synthetic_board_image(3.0, 0.2, 0.0, 0.1), synthetic_board_image(15.0, -0.5,
                                                                                0.2, 0.0),
               (rng.random((240, 320)) * 255).astype(np.uint8)]
-    for frame in frames:
-        fast, fast_r = board_presence.saddle_corners(frame, 30.0)
-        numpy, numpy_r = board_presence.saddle_corners_numpy(frame, 30.0)
+    for frame, turned in itertools.product(frames, (True, False)):
+        fast, fast_r = board_presence.saddle_corners(frame, 30.0, turned=turned)
+        numpy, numpy_r = board_presence.saddle_corners_numpy(frame, 30.0, turned=turned)
         order_f, order_n = np.lexsort(fast.T), np.lexsort(numpy.T)
         np.testing.assert_array_equal(fast[order_f], numpy[order_n])
         np.testing.assert_allclose(fast_r[order_f], numpy_r[order_n], rtol=1e-6)

@@ -291,16 +291,17 @@ def _attempts(grey, prior_box, params: DetectorParams, pattern, reasons):
         yield from _crop_attempts("crop", prior_box, (h, w), params, pattern,
                                   params.use_sb_fallback)
     if params.presence_test:
-        boxes = board_presence.board_candidates(grey, pattern, params.presence_min_contrast,
-                                                full_scale=params.full_search)
-        if not boxes:
+        seen = False
+        for boxes in board_presence.board_candidate_levels(
+                grey, pattern, params.presence_min_contrast, full_scale=params.full_search):
+            seen = seen or bool(boxes)
+            for box in boxes:
+                # The retry at a larger scale and the SB detector only for a far board.
+                far = box[4] < SB_MAX_SQUARE_PX
+                yield from _crop_attempts("presence", box, (h, w), params, pattern,
+                                          params.use_sb_fallback and far, retry=far)
+        if not seen:
             _note(reasons, "not_found")
-        for box in boxes:
-            # The retry at a larger scale only for a far board; the SB detector for any
-            # (the plain one fails on some real photographs' crops that it reads whole).
-            far = box[4] < SB_MAX_SQUARE_PX
-            yield from _crop_attempts("presence", box, (h, w), params, pattern,
-                                      params.use_sb_fallback, retry=far)
         return
     full_scale = min(1.0, math.sqrt(params.max_search_pixels / (w * h)))
     coarse = full_scale * params.coarse_scale
