@@ -31,6 +31,13 @@ canvas and a LensDistortion (after any ImageDownsampler) gives the lens's image;
 ``record_video`` a FrameRecorder writes the estimator's frames. With ``action_replaces`` (a
 learning environment's diagram) the input port ``action`` takes the place of the PID's or
 the selector's command, which becomes the output ``expert_command``.
+
+``build_landing_diagram`` is a short sequence of one helper a block (``_add_world``,
+``_add_uav``, ``_add_camera_chain``, ``_add_estimation``, ``_add_control``, ``_add_monitor``,
+``_add_logs``, the MAVLink sender and ``_add_visualizer``), each returning a small dataclass
+of the systems and ports it made for the next.
+
+Size: the helpers of every block, read top to bottom in the order the diagram is built.
 """
 
 from __future__ import annotations
@@ -41,7 +48,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.geometry import SceneGraph
-from pydrake.systems.framework import Diagram, DiagramBuilder, System
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort, System
 from pydrake.systems.primitives import (
     LogVectorOutput,
     PassThrough,
@@ -93,41 +100,6 @@ from drake_landing.world.wind import Wind, mean_airspeed, wind_active
 if TYPE_CHECKING:
     from drake_landing.vehicle.autopilot import Autopilot
     from drake_landing.vehicle.plant import UavPlant
-
-
-@dataclasses.dataclass
-class UavBlocks:
-    """The UAV's systems in a diagram: the compiled flight, or the reference's plant,
-    autopilot and wind."""
-    plant: UavPlant | UavFlight
-    autopilot: Autopilot | UavFlight
-    flight: UavFlight | None = None
-    wind: Wind | None = None
-
-
-def _add_uav(builder: DiagramBuilder, scenario: Scenario) -> UavBlocks:
-    """The UAV's inner loop and rigid body (and the wind they fly in): one UavFlight
-    (inner_loop compiled), or UavPlant, Autopilot and Wind under Drake's integrator."""
-    if resolve_inner_loop(scenario.inner_loop, scenario.simulator) == "compiled":
-        flight = builder.AddNamedSystem("uav_flight", UavFlight(
-            FlightSetup.from_scenario(scenario), scenario.seed))
-        return UavBlocks(plant=flight, autopilot=flight, flight=flight)
-    # The templated (scalar-convertible) reference systems cost 0.15 s to define: on use.
-    from drake_landing.vehicle.autopilot import Autopilot
-    from drake_landing.vehicle.plant import UavPlant
-    inner_loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
-    plant = builder.AddNamedSystem("uav_plant", UavPlant(inner_loop.model))
-    autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))
-    builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
-    builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
-    wind = None
-    if wind_active(scenario.wind):
-        airspeed, heading = mean_airspeed(scenario.platform, scenario.wind)
-        wind = builder.AddNamedSystem("wind", Wind(
-            scenario.wind, scenario.duration_s, scenario.seed, airspeed_mps=airspeed,
-            airspeed_heading_rad=heading))
-        builder.Connect(wind.wind_velocity_output_port(), plant.wind_velocity_input_port())
-    return UavBlocks(plant=plant, autopilot=autopilot, wind=wind)
 
 
 @dataclasses.dataclass
@@ -222,6 +194,46 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     landing_target_link: a :class:`~drake_landing.mavlink.link.MavlinkLink` to send the cue
     pose estimator's output to as one LANDING_TARGET a tick (a LandingTargetSender, in
     landing_target_frame)."""
+    _check_replacers(scenario, controller, action_replaces)
+    builder = DiagramBuilder()
+    world = _add_world(builder, scenario)
+    uav = _add_uav(builder, scenario, world.scene_graph)
+    chain = _add_camera_chain(builder, scenario, world, uav, record_video)
+    estimation = _add_estimation(builder, scenario, chain.estimator, uav,
+                                 odometry_out=action_replaces is not None)
+    if scenario.control == "closed_loop":
+        control = _add_control(builder, scenario, estimation, chain.estimator, uav,
+                               controller, action_replaces)
+    else:
+        control = _add_script(builder, scenario)
+    builder.Connect(control.command, uav.autopilot.command_input_port())
+    monitor = _add_monitor(builder, scenario, uav, world)
+    logs = _add_logs(builder, scenario, uav, world, control, estimation)
+    if landing_target_link is not None:
+        from drake_landing.mavlink.sender import add_landing_target_sender
+        add_landing_target_sender(builder, scenario, chain.estimator.cue_pose_output_port(),
+                                  uav.state, landing_target_link, landing_target_frame)
+    builder.ExportOutput(uav.state, "uav_state")
+    builder.ExportOutput(world.platform_state, "platform_state")
+    visualizer = None
+    if meshcat is not None:
+        visualizer = _add_visualizer(builder, scenario, world, uav, meshcat, follow_camera)
+    diagram = builder.Build()
+    diagram.set_name("drake_landing")
+    return LandingDiagram(
+        diagram=diagram, scene_graph=world.scene_graph, plant=uav.plant,
+        autopilot=uav.autopilot, platform=world.platform, gimbal=chain.gimbal,
+        camera=chain.sensor, keypoint_camera=chain.keypoint_camera,
+        estimator=chain.estimator, pid=control.pid, selector=control.selector,
+        monitor=monitor, uav_log=logs.uav, platform_log=logs.platform,
+        command_log=logs.command, estimate_log=logs.estimate, mode_log=control.mode_log,
+        visualizer=visualizer, windowed_camera=chain.windowed,
+        camera_faults=chain.camera_faults, frame_recorder=chain.recorder, wind=uav.wind,
+        flight=uav.flight, relative_state=estimation.relative_state,
+        odometry=estimation.odometry, kf_log=estimation.kf_log)
+
+
+def _check_replacers(scenario: Scenario, controller, action_replaces) -> None:
     for name, replacer in (("a controller", controller), ("an action", action_replaces)):
         if replacer is not None and scenario.control != "closed_loop":
             raise ValueError(f"{name} replaces the PID of control: closed_loop (this "
@@ -229,139 +241,248 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     if action_replaces not in (None, "pid_command", "command"):
         raise ValueError("action_replaces must be 'pid_command' or 'command' (got "
                          f"{action_replaces!r})")
-    builder = DiagramBuilder()
+
+
+@dataclasses.dataclass
+class World:
+    """The scene and the platform's motion."""
+    scene_graph: SceneGraph
+    platform: PlatformTrajectory
+    platform_state: OutputPort  # (12) the platform's state
+
+
+def _add_world(builder: DiagramBuilder, scenario: Scenario) -> World:
+    """SceneGraph with the ground (or sea), the platform's trajectory and its geometry."""
     scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
     add_ground(scene_graph, sea=scenario.platform.kind == "ship",
                textured=scenario.camera.realism == "realistic")
-
     platform = builder.AddNamedSystem(
         "platform_trajectory", PlatformTrajectory(scenario.platform, scenario.duration_s,
                                                   scenario.seed))
-    platform_geometry = builder.AddNamedSystem(
+    geometry = builder.AddNamedSystem(
         "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue,
                                               scenario.faults.occlusion_fraction,
                                               scenario.faults.distractor))
     builder.Connect(platform.platform_state_output_port(),
-                    platform_geometry.platform_state_input_port())
-    builder.Connect(platform_geometry.geometry_pose_output_port(),
-                    scene_graph.get_source_pose_port(platform_geometry.source_id))
+                    geometry.platform_state_input_port())
+    builder.Connect(geometry.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(geometry.source_id))
+    return World(scene_graph, platform, platform.platform_state_output_port())
 
-    uav = _add_uav(builder, scenario)
-    plant, autopilot = uav.plant, uav.autopilot
 
-    uav_geometry = builder.AddNamedSystem("uav_geometry", UavGeometry(scene_graph, scenario.uav))
-    builder.Connect(plant.state_output_port(), uav_geometry.uav_state_input_port())
-    builder.Connect(uav_geometry.geometry_pose_output_port(),
-                    scene_graph.get_source_pose_port(uav_geometry.source_id))
+@dataclasses.dataclass
+class UavBlocks:
+    """The UAV's systems in a diagram: the compiled flight, or the reference's plant,
+    autopilot and wind; and its geometry in the scene."""
+    plant: UavPlant | UavFlight
+    autopilot: Autopilot | UavFlight
+    state: OutputPort  # (12) the UAV's state (UavPlant's layout)
+    flight: UavFlight | None = None
+    wind: Wind | None = None
 
-    gimbal = builder.AddNamedSystem("gimbal", GimbalFrame(scene_graph, scenario.camera))
-    builder.Connect(plant.state_output_port(), gimbal.uav_state_input_port())
-    builder.Connect(gimbal.geometry_pose_output_port(),
-                    scene_graph.get_source_pose_port(gimbal.source_id))
 
-    cam = scenario.camera
-    K = camera_lib.opencv_camera_matrix(cam)
-    setup = EstimatorSetup.from_scenario(scenario, K)
-    sensor, keypoint_camera, windowed, camera_faults = None, None, None, None
-    recorder = None
-    if record_video is not None and cam.kind != "rendered":
-        raise ValueError("recording a video needs camera.kind rendered (got "
-                         f"{cam.kind!r})")
-    if cam.kind == "rendered":
-        camera_lib.add_renderer(scene_graph)
-        sensor = builder.AddNamedSystem("camera", camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
-        builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
-        lens = camera_lib.camera_lens(cam)
-        canvas_w, canvas_h = lens.canvas_width, lens.canvas_height
-
-        sensor_params = SensorParams(cam.blur_sigma_px, cam.full_well_e, cam.read_noise_e)
-
-        def to_estimator_image(image_port, prefix, window_port=None):
-            # Supersampled render -> averaged; a pinhole canvas -> the calibrated lens's image.
-            if cam.supersample > 1:
-                downsampler = builder.AddNamedSystem(
-                    prefix + "image_downsampler",
-                    ImageDownsampler(cam.supersample, canvas_w, canvas_h))
-                builder.Connect(image_port, downsampler.image_in_input_port())
-                image_port = downsampler.image_out_output_port()
-            if lens.distorted:
-                distortion = builder.AddNamedSystem(prefix + "lens_distortion",
-                                                    LensDistortion(lens))
-                builder.Connect(image_port, distortion.canvas_input_port())
-                image_port = distortion.color_image_output_port()
-            if sensor_params.active:
-                exposure = builder.AddNamedSystem(prefix + "camera_sensor", CameraSensor(
-                    sensor_params, scenario.seed, scenario.outer_loop_period_s, cam.width,
-                    cam.height, cam.supersample))
-                builder.Connect(image_port, exposure.image_in_input_port())
-                if window_port is not None and not lens.distorted:
-                    builder.Connect(window_port, exposure.render_window_input_port())
-                image_port = exposure.image_out_output_port()
-            return image_port
-
-        image_port = to_estimator_image(sensor.color_image_output_port(), "")
-        builder.ExportOutput(image_port, "color_image")  # the whole frame
-        if cam.render_window:
-            windowed = builder.AddNamedSystem(
-                "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
-            builder.Connect(scene_graph.get_query_output_port(),
-                            windowed.query_object_input_port())
-            image_port = to_estimator_image(windowed.color_image_output_port(), "windowed_",
-                                            windowed.render_window_output_port())
-            builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
-        if faults_lib.frame_faults_active(scenario.faults):
-            camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
-                "image", scenario.faults, scenario.seed, scenario.outer_loop_period_s, K,
-                scenario.cue, cam.width, cam.height))
-            builder.Connect(image_port, camera_faults.frame_in_input_port())
-            image_port = camera_faults.frame_out_output_port()
-        estimator = builder.AddNamedSystem("cue_pose_estimator",
-                                           CuePoseEstimator(setup, source="image"))
-        builder.Connect(image_port, estimator.color_image_input_port())
-        if record_video is not None:
-            recorder = builder.AddNamedSystem(
-                "frame_recorder", FrameRecorder(record_video, scenario.outer_loop_period_s))
-            builder.Connect(image_port, recorder.color_image_input_port())
-        if windowed is not None:
-            builder.Connect(estimator.cue_box_output_port(), windowed.cue_box_input_port())
+def _add_uav(builder: DiagramBuilder, scenario: Scenario, scene_graph: SceneGraph
+             ) -> UavBlocks:
+    """The UAV's inner loop and rigid body (and the wind they fly in): one UavFlight
+    (inner_loop compiled), or UavPlant, Autopilot and Wind under Drake's integrator; and
+    its geometry in the scene."""
+    if resolve_inner_loop(scenario.inner_loop, scenario.simulator) == "compiled":
+        flight = builder.AddNamedSystem("uav_flight", UavFlight(
+            FlightSetup.from_scenario(scenario), scenario.seed))
+        uav = UavBlocks(plant=flight, autopilot=flight, state=flight.state_output_port(),
+                        flight=flight)
     else:
-        keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
-            K, cam, scenario.cue, scenario.outer_loop_period_s, scenario.seed,
-            scenario.faults.occlusion_fraction, setup.distortion, setup.distortion_model))
-        builder.Connect(gimbal.X_WG_output_port(), keypoint_camera.X_WG_input_port())
-        builder.Connect(platform.platform_state_output_port(),
-                        keypoint_camera.platform_state_input_port())
-        keypoints_port = keypoint_camera.keypoints_output_port()
-        if faults_lib.frame_faults_active(scenario.faults):
-            camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
-                "keypoints", scenario.faults, scenario.seed, scenario.outer_loop_period_s,
-                cue=scenario.cue))
-            builder.Connect(keypoints_port, camera_faults.frame_in_input_port())
-            keypoints_port = camera_faults.frame_out_output_port()
-        estimator = builder.AddNamedSystem("cue_pose_estimator",
-                                           CuePoseEstimator(setup, source="keypoints"))
-        builder.Connect(keypoints_port, estimator.keypoints_input_port())
-    if camera_faults is not None:
-        builder.Connect(camera_faults.frame_delivered_output_port(),
-                        estimator.frame_info_input_port())
-        builder.Connect(plant.state_output_port(), camera_faults.uav_state_input_port())
-        builder.Connect(platform.platform_state_output_port(),
-                        camera_faults.platform_state_input_port())
-    builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
-    builder.Connect(plant.state_output_port(), estimator.uav_state_input_port())  # heading
+        uav = _add_reference_uav(builder, scenario)
+    geometry = builder.AddNamedSystem("uav_geometry", UavGeometry(scene_graph, scenario.uav))
+    builder.Connect(uav.state, geometry.uav_state_input_port())
+    builder.Connect(geometry.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(geometry.source_id))
+    return uav
 
-    pid, selector, mode_log = None, None, None
-    relative_state = odometry = kf_log = None
+
+def _add_reference_uav(builder: DiagramBuilder, scenario: Scenario) -> UavBlocks:
+    # The templated (scalar-convertible) reference systems cost 0.15 s to define: on use.
+    from drake_landing.vehicle.autopilot import Autopilot
+    from drake_landing.vehicle.plant import UavPlant
+    inner_loop = InnerLoop.from_params(scenario.uav, scenario.autopilot)
+    plant = builder.AddNamedSystem("uav_plant", UavPlant(inner_loop.model))
+    autopilot = builder.AddNamedSystem("autopilot", Autopilot(inner_loop))
+    builder.Connect(plant.state_output_port(), autopilot.uav_state_input_port())
+    builder.Connect(autopilot.rotor_thrusts_output_port(), plant.rotor_thrusts_input_port())
+    wind = None
+    if wind_active(scenario.wind):
+        airspeed, heading = mean_airspeed(scenario.platform, scenario.wind)
+        wind = builder.AddNamedSystem("wind", Wind(
+            scenario.wind, scenario.duration_s, scenario.seed, airspeed_mps=airspeed,
+            airspeed_heading_rad=heading))
+        builder.Connect(wind.wind_velocity_output_port(), plant.wind_velocity_input_port())
+    return UavBlocks(plant=plant, autopilot=autopilot, state=plant.state_output_port(),
+                     wind=wind)
+
+
+@dataclasses.dataclass
+class CameraChain:
+    """The gimbal, the camera (rendered or keypoints) with its lens, sensor and faults, and
+    the cue pose estimator that reads it."""
+    gimbal: GimbalFrame
+    estimator: CuePoseEstimator
+    sensor: RgbdSensor | None = None
+    keypoint_camera: KeypointCamera | None = None
+    windowed: WindowedCamera | None = None
+    camera_faults: CameraFaults | None = None
+    recorder: FrameRecorder | None = None
+
+
+def _add_camera_chain(builder: DiagramBuilder, scenario: Scenario, world: World,
+                      uav: UavBlocks, record_video) -> CameraChain:
+    """The gimbal on the UAV, the camera scenario.camera names and the estimator."""
+    if record_video is not None and scenario.camera.kind != "rendered":
+        raise ValueError("recording a video needs camera.kind rendered (got "
+                         f"{scenario.camera.kind!r})")
+    gimbal = builder.AddNamedSystem("gimbal", GimbalFrame(world.scene_graph, scenario.camera))
+    builder.Connect(uav.state, gimbal.uav_state_input_port())
+    builder.Connect(gimbal.geometry_pose_output_port(),
+                    world.scene_graph.get_source_pose_port(gimbal.source_id))
+    K = camera_lib.opencv_camera_matrix(scenario.camera)
+    setup = EstimatorSetup.from_scenario(scenario, K)
+    if scenario.camera.kind == "rendered":
+        chain = _add_rendered_camera(builder, scenario, world, gimbal, setup, record_video)
+    else:
+        chain = _add_keypoint_camera(builder, scenario, world, gimbal, setup)
+    estimator = chain.estimator
+    if chain.camera_faults is not None:
+        builder.Connect(chain.camera_faults.frame_delivered_output_port(),
+                        estimator.frame_info_input_port())
+        builder.Connect(uav.state, chain.camera_faults.uav_state_input_port())
+        builder.Connect(world.platform_state, chain.camera_faults.platform_state_input_port())
+    builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
+    builder.Connect(uav.state, estimator.uav_state_input_port())  # heading
+    return chain
+
+
+def _add_rendered_camera(builder: DiagramBuilder, scenario: Scenario, world: World,
+                         gimbal: GimbalFrame, setup: EstimatorSetup, record_video
+                         ) -> CameraChain:
+    """Drake's renderer and RgbdSensor on the gimbal (and a WindowedCamera around the cue
+    with camera.render_window), each through the lens and sensor, frame faults, the
+    estimator and a FrameRecorder."""
+    cam = scenario.camera
+    camera_lib.add_renderer(world.scene_graph)
+    sensor = builder.AddNamedSystem("camera",
+                                    camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
+    builder.Connect(world.scene_graph.get_query_output_port(),
+                    sensor.query_object_input_port())
+    image_port = _add_image_chain(builder, scenario, sensor.color_image_output_port(), "")
+    builder.ExportOutput(image_port, "color_image")  # the whole frame
+    windowed = None
+    if cam.render_window:
+        windowed = builder.AddNamedSystem(
+            "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
+        builder.Connect(world.scene_graph.get_query_output_port(),
+                        windowed.query_object_input_port())
+        image_port = _add_image_chain(builder, scenario, windowed.color_image_output_port(),
+                                      "windowed_", windowed.render_window_output_port())
+        builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
+    camera_faults = None
+    if faults_lib.frame_faults_active(scenario.faults):
+        camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+            "image", scenario.faults, scenario.seed, scenario.outer_loop_period_s,
+            setup.K, scenario.cue, cam.width, cam.height))
+        builder.Connect(image_port, camera_faults.frame_in_input_port())
+        image_port = camera_faults.frame_out_output_port()
+    estimator = builder.AddNamedSystem("cue_pose_estimator",
+                                       CuePoseEstimator(setup, source="image"))
+    builder.Connect(image_port, estimator.color_image_input_port())
+    recorder = None
+    if record_video is not None:
+        recorder = builder.AddNamedSystem(
+            "frame_recorder", FrameRecorder(record_video, scenario.outer_loop_period_s))
+        builder.Connect(image_port, recorder.color_image_input_port())
+    if windowed is not None:
+        builder.Connect(estimator.cue_box_output_port(), windowed.cue_box_input_port())
+    return CameraChain(gimbal, estimator, sensor=sensor, windowed=windowed,
+                       camera_faults=camera_faults, recorder=recorder)
+
+
+def _add_image_chain(builder: DiagramBuilder, scenario: Scenario, image_port: OutputPort,
+                     prefix: str, window_port: OutputPort | None = None) -> OutputPort:
+    """A render to the estimator's image: a supersampled render averaged, a pinhole canvas
+    turned into the calibrated lens's image, the sensor's blur and noise."""
+    cam = scenario.camera
+    lens = camera_lib.camera_lens(cam)
+    if cam.supersample > 1:
+        downsampler = builder.AddNamedSystem(
+            prefix + "image_downsampler",
+            ImageDownsampler(cam.supersample, lens.canvas_width, lens.canvas_height))
+        builder.Connect(image_port, downsampler.image_in_input_port())
+        image_port = downsampler.image_out_output_port()
+    if lens.distorted:
+        distortion = builder.AddNamedSystem(prefix + "lens_distortion", LensDistortion(lens))
+        builder.Connect(image_port, distortion.canvas_input_port())
+        image_port = distortion.color_image_output_port()
+    sensor_params = SensorParams(cam.blur_sigma_px, cam.full_well_e, cam.read_noise_e)
+    if sensor_params.active:
+        exposure = builder.AddNamedSystem(prefix + "camera_sensor", CameraSensor(
+            sensor_params, scenario.seed, scenario.outer_loop_period_s, cam.width,
+            cam.height, cam.supersample))
+        builder.Connect(image_port, exposure.image_in_input_port())
+        if window_port is not None and not lens.distorted:
+            builder.Connect(window_port, exposure.render_window_input_port())
+        image_port = exposure.image_out_output_port()
+    return image_port
+
+
+def _add_keypoint_camera(builder: DiagramBuilder, scenario: Scenario, world: World,
+                         gimbal: GimbalFrame, setup: EstimatorSetup) -> CameraChain:
+    """The cue's corners projected through the lens (no renderer), frame faults and the
+    estimator."""
+    keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
+        setup.K, scenario.camera, scenario.cue, scenario.outer_loop_period_s,
+        scenario.seed, scenario.faults.occlusion_fraction, setup.distortion,
+        setup.distortion_model))
+    builder.Connect(gimbal.X_WG_output_port(), keypoint_camera.X_WG_input_port())
+    builder.Connect(world.platform_state, keypoint_camera.platform_state_input_port())
+    keypoints_port = keypoint_camera.keypoints_output_port()
+    camera_faults = None
+    if faults_lib.frame_faults_active(scenario.faults):
+        camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+            "keypoints", scenario.faults, scenario.seed, scenario.outer_loop_period_s,
+            cue=scenario.cue))
+        builder.Connect(keypoints_port, camera_faults.frame_in_input_port())
+        keypoints_port = camera_faults.frame_out_output_port()
+    estimator = builder.AddNamedSystem("cue_pose_estimator",
+                                       CuePoseEstimator(setup, source="keypoints"))
+    builder.Connect(keypoints_port, estimator.keypoints_input_port())
+    return CameraChain(gimbal, estimator, keypoint_camera=keypoint_camera,
+                       camera_faults=camera_faults)
+
+
+@dataclasses.dataclass
+class Estimation:
+    """The UAV's odometry and the relative-state filter (estimator.filter kalman), and the
+    pose the controllers and the log take."""
+    pose: OutputPort  # (10) the cue pose the controllers fly on
+    odometry: UavOdometry | None = None
+    relative_state: RelativeStateEstimator | None = None
+    kf_log: VectorLogSink | None = None
+
+
+def _add_estimation(builder: DiagramBuilder, scenario: Scenario,
+                    estimator: CuePoseEstimator, uav: UavBlocks, odometry_out: bool
+                    ) -> Estimation:
+    """Odometry (for the filter, or exported as ``odometry`` with odometry_out) and the
+    relative-state filter on the estimator's raw poses, in a closed loop."""
+    estimation = Estimation(pose=estimator.cue_pose_output_port())
+    closed = scenario.control == "closed_loop"
+    kalman = closed and scenario.estimator.filter == "kalman"
     period = scenario.outer_loop_period_s
-    control_pose_port = estimator.cue_pose_output_port()
-    if scenario.control == "closed_loop" and (scenario.estimator.filter == "kalman"
-                                              or action_replaces is not None):
-        odometry = builder.AddNamedSystem("odometry", UavOdometry(
+    if closed and (kalman or odometry_out):
+        estimation.odometry = builder.AddNamedSystem("odometry", UavOdometry(
             scenario.odometry, scenario.seed, period))
-        builder.Connect(plant.state_output_port(), odometry.uav_state_input_port())
-    if action_replaces is not None:
-        builder.ExportOutput(odometry.odometry_output_port(), "odometry")
-    if scenario.control == "closed_loop" and scenario.estimator.filter == "kalman":
+        builder.Connect(uav.state, estimation.odometry.uav_state_input_port())
+    if odometry_out:
+        builder.ExportOutput(estimation.odometry.odometry_output_port(), "odometry")
+    if kalman:
         relative_state = builder.AddNamedSystem(
             "relative_state_estimator",
             RelativeStateEstimator(RelativeStateSetup.from_scenario(scenario)))
@@ -369,129 +490,159 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
                         relative_state.measurement_input_port())
         builder.Connect(estimator.raw_capture_time_output_port(),
                         relative_state.measurement_time_input_port())
-        builder.Connect(odometry.odometry_output_port(), relative_state.odometry_input_port())
-        control_pose_port = relative_state.cue_pose_output_port()
-        kf_log = LogVectorOutput(relative_state.kf_log_output_port(), builder, period)
-        kf_log.set_name("kf_log")
-    if scenario.control == "closed_loop":
-        if controller is None:
-            pid = builder.AddNamedSystem("scheduled_pid",
-                                         ScheduledPid(PidSetup.from_scenario(scenario)))
-        else:
-            for name, kind in (("cue_pose", "input"), ("pid_command", "output")):
-                has = controller.HasInputPort if kind == "input" else controller.HasOutputPort
-                if not has(name):
-                    raise ValueError(f"the controller {controller.get_name()!r} has no "
-                                     f"{kind} port named {name!r}")
-            pid = builder.AddSystem(controller)
-        selector = builder.AddNamedSystem(
-            "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
-        builder.Connect(control_pose_port, pid.GetInputPort("cue_pose"))
-        builder.Connect(control_pose_port, selector.cue_pose_input_port())
-        action = None
-        if action_replaces is not None:
-            action = builder.AddNamedSystem("action", PassThrough(4))
-            builder.ExportInput(action.get_input_port(), "action")
-        if action_replaces == "pid_command":
-            builder.Connect(action.get_output_port(), selector.pid_command_input_port())
-            builder.ExportOutput(pid.GetOutputPort("pid_command"), "expert_command")
-        else:
-            builder.Connect(pid.GetOutputPort("pid_command"), selector.pid_command_input_port())
-        sources = {"applied_command": selector.command_output_port(),
-                   "overridden": selector.overridden_output_port(),
-                   "uav_state": plant.state_output_port()}
-        for name, source in sources.items():
-            if pid.HasInputPort(name):
-                builder.Connect(source, pid.GetInputPort(name))
-        if pid.HasOutputPort("platform_velocity"):
-            builder.Connect(pid.GetOutputPort("platform_velocity"),
-                            selector.platform_velocity_input_port())
-        motion_port = None
-        if relative_state is not None:
-            # The filter's estimate is predicted to now: no frame age to soften gains for.
-            motion_port = relative_state.platform_motion_output_port()
-            if pid.HasInputPort("disturbance_accel"):
-                builder.Connect(relative_state.disturbance_accel_output_port(),
-                                pid.GetInputPort("disturbance_accel"))
-            builder.Connect(relative_state.cue_prediction_output_port(),
-                            selector.cue_prediction_input_port())
-            builder.Connect(relative_state.platform_motion_output_port(),
-                            selector.platform_motion_input_port())
-        elif pid.HasInputPort("frame_age"):
-            builder.Connect(estimator.frame_age_output_port(), pid.GetInputPort("frame_age"))
-        if motion_port is not None and pid.HasInputPort("platform_motion"):
-            builder.Connect(motion_port, pid.GetInputPort("platform_motion"))
-        if pid.HasOutputPort("disturbance_tilt"):
-            builder.Connect(pid.GetOutputPort("disturbance_tilt"),
-                            selector.disturbance_tilt_input_port())
-        builder.Connect(plant.state_output_port(), selector.uav_state_input_port())
-        if relative_state is not None and relative_state.setup.kf.wave_sigma()[2] > 0:
-            builder.Connect(relative_state.deck_heave_output_port(),
-                            selector.deck_heave_input_port())
-        command_port = selector.command_output_port()
-        if action_replaces == "command":
-            builder.ExportOutput(command_port, "expert_command")
-            command_port = action.get_output_port()
-        mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
-        mode_log.set_name("mode_log")
-        builder.ExportOutput(selector.mode_output_port(), "mode")
-        # Unconnected in a landing (zero offset); drake_landing.loop steps it.
-        if pid.HasInputPort("setpoint_offset"):
-            builder.ExportInput(pid.GetInputPort("setpoint_offset"), "setpoint_offset")
-    else:
-        commands = builder.AddNamedSystem("commands",
-                                          TrajectorySource(command_schedule(scenario)))
-        command_port = commands.get_output_port()
-    builder.Connect(command_port, autopilot.command_input_port())
+        builder.Connect(estimation.odometry.odometry_output_port(),
+                        relative_state.odometry_input_port())
+        estimation.relative_state = relative_state
+        estimation.pose = relative_state.cue_pose_output_port()
+        estimation.kf_log = LogVectorOutput(relative_state.kf_log_output_port(), builder,
+                                            period)
+        estimation.kf_log.set_name("kf_log")
+    return estimation
 
+
+@dataclasses.dataclass
+class Control:
+    """What commands the autopilot: the PID under the flight mode selector, or a script."""
+    command: OutputPort  # (4) % roll, pitch, yaw, throttle into the autopilot
+    pid: System | None = None
+    selector: FlightModeSelector | None = None
+    mode_log: VectorLogSink | None = None
+
+
+def _add_script(builder: DiagramBuilder, scenario: Scenario) -> Control:
+    """control: script: the scenario's open-loop commands."""
+    commands = builder.AddNamedSystem("commands", TrajectorySource(command_schedule(scenario)))
+    return Control(command=commands.get_output_port())
+
+
+def _add_control(builder: DiagramBuilder, scenario: Scenario, estimation: Estimation,
+                 estimator: CuePoseEstimator, uav: UavBlocks, controller: System | None,
+                 action_replaces: str | None) -> Control:
+    """The ScheduledPid (or the controller passed in) under the FlightModeSelector, on the
+    estimation's pose; an ``action`` input in place of the PID's or the selector's
+    command with action_replaces."""
+    period = scenario.outer_loop_period_s
+    if controller is None:
+        pid = builder.AddNamedSystem("scheduled_pid",
+                                     ScheduledPid(PidSetup.from_scenario(scenario)))
+    else:
+        pid = builder.AddSystem(_checked_controller(controller))
+    selector = builder.AddNamedSystem(
+        "flight_mode_selector", FlightModeSelector(ModeParams.from_scenario(scenario), period))
+    builder.Connect(estimation.pose, pid.GetInputPort("cue_pose"))
+    builder.Connect(estimation.pose, selector.cue_pose_input_port())
+    action = None
+    if action_replaces is not None:
+        action = builder.AddNamedSystem("action", PassThrough(4))
+        builder.ExportInput(action.get_input_port(), "action")
+    if action_replaces == "pid_command":
+        builder.Connect(action.get_output_port(), selector.pid_command_input_port())
+        builder.ExportOutput(pid.GetOutputPort("pid_command"), "expert_command")
+    else:
+        builder.Connect(pid.GetOutputPort("pid_command"), selector.pid_command_input_port())
+    _connect_pid(builder, pid, selector, estimation, estimator, uav)
+    command = selector.command_output_port()
+    if action_replaces == "command":
+        builder.ExportOutput(command, "expert_command")
+        command = action.get_output_port()
+    mode_log = LogVectorOutput(selector.mode_output_port(), builder, period)
+    mode_log.set_name("mode_log")
+    builder.ExportOutput(selector.mode_output_port(), "mode")
+    # Unconnected in a landing (zero offset); drake_landing.loop steps it.
+    if pid.HasInputPort("setpoint_offset"):
+        builder.ExportInput(pid.GetInputPort("setpoint_offset"), "setpoint_offset")
+    return Control(command=command, pid=pid, selector=selector, mode_log=mode_log)
+
+
+def _checked_controller(controller: System) -> System:
+    for name, kind in (("cue_pose", "input"), ("pid_command", "output")):
+        has = controller.HasInputPort if kind == "input" else controller.HasOutputPort
+        if not has(name):
+            raise ValueError(f"the controller {controller.get_name()!r} has no "
+                             f"{kind} port named {name!r}")
+    return controller
+
+
+def _connect_pid(builder: DiagramBuilder, pid: System, selector: FlightModeSelector,
+                 estimation: Estimation, estimator: CuePoseEstimator, uav: UavBlocks
+                 ) -> None:
+    """The PID's feedback, and the selector's inputs from the PID and the filter. A
+    controller passed in gets those of ScheduledPid's optional ports it declares."""
+    sources = {"applied_command": selector.command_output_port(),
+               "overridden": selector.overridden_output_port(),
+               "uav_state": uav.state}
+    for name, source in sources.items():
+        if pid.HasInputPort(name):
+            builder.Connect(source, pid.GetInputPort(name))
+    if pid.HasOutputPort("platform_velocity"):
+        builder.Connect(pid.GetOutputPort("platform_velocity"),
+                        selector.platform_velocity_input_port())
+    relative_state = estimation.relative_state
+    if relative_state is not None:
+        # The filter's estimate is predicted to now: no frame age to soften gains for.
+        if pid.HasInputPort("disturbance_accel"):
+            builder.Connect(relative_state.disturbance_accel_output_port(),
+                            pid.GetInputPort("disturbance_accel"))
+        builder.Connect(relative_state.cue_prediction_output_port(),
+                        selector.cue_prediction_input_port())
+        builder.Connect(relative_state.platform_motion_output_port(),
+                        selector.platform_motion_input_port())
+        if pid.HasInputPort("platform_motion"):
+            builder.Connect(relative_state.platform_motion_output_port(),
+                            pid.GetInputPort("platform_motion"))
+    elif pid.HasInputPort("frame_age"):
+        builder.Connect(estimator.frame_age_output_port(), pid.GetInputPort("frame_age"))
+    if pid.HasOutputPort("disturbance_tilt"):
+        builder.Connect(pid.GetOutputPort("disturbance_tilt"),
+                        selector.disturbance_tilt_input_port())
+    builder.Connect(uav.state, selector.uav_state_input_port())
+    if relative_state is not None and relative_state.setup.kf.wave_sigma()[2] > 0:
+        builder.Connect(relative_state.deck_heave_output_port(),
+                        selector.deck_heave_input_port())
+
+
+def _add_monitor(builder: DiagramBuilder, scenario: Scenario, uav: UavBlocks, world: World
+                 ) -> LandingMonitor:
     # With the compiled flight the touchdown is found in its kernel: the monitor judges it.
     monitor = builder.AddNamedSystem("landing_monitor", LandingMonitor(
         TouchdownGeometry.from_scenario(scenario), witnesses=uav.flight is None))
-    builder.Connect(plant.state_output_port(), monitor.uav_state_input_port())
-    builder.Connect(platform.platform_state_output_port(), monitor.platform_state_input_port())
+    builder.Connect(uav.state, monitor.uav_state_input_port())
+    builder.Connect(world.platform_state, monitor.platform_state_input_port())
+    return monitor
 
-    uav_log = LogVectorOutput(plant.state_output_port(), builder, period)
-    uav_log.set_name("uav_log")
-    platform_log = LogVectorOutput(platform.platform_state_output_port(), builder, period)
-    platform_log.set_name("platform_log")
-    command_log = LogVectorOutput(command_port, builder, period)
-    command_log.set_name("command_log")
+
+@dataclasses.dataclass
+class Logs:
+    """The histories a run writes to log.csv, one sample a tick."""
+    uav: VectorLogSink
+    platform: VectorLogSink
+    command: VectorLogSink
+    estimate: VectorLogSink
+
+
+def _add_logs(builder: DiagramBuilder, scenario: Scenario, uav: UavBlocks, world: World,
+              control: Control, estimation: Estimation) -> Logs:
+    period = scenario.outer_loop_period_s
     # The estimation chain's pose: the relative-state filter's with kalman.
-    estimate_port = estimator.cue_pose_output_port() if relative_state is None \
-        else relative_state.cue_pose_output_port()
-    estimate_log = LogVectorOutput(estimate_port, builder, period)
-    estimate_log.set_name("estimate_log")
+    sources = (("uav_log", uav.state), ("platform_log", world.platform_state),
+               ("command_log", control.command), ("estimate_log", estimation.pose))
+    sinks = []
+    for name, port in sources:
+        sink = LogVectorOutput(port, builder, period)
+        sink.set_name(name)
+        sinks.append(sink)
+    return Logs(*sinks)
 
-    if landing_target_link is not None:
-        from drake_landing.mavlink.sender import add_landing_target_sender
-        add_landing_target_sender(builder, scenario, estimator.cue_pose_output_port(),
-                                  plant.state_output_port(), landing_target_link,
-                                  landing_target_frame)
-    builder.ExportOutput(plant.state_output_port(), "uav_state")
-    builder.ExportOutput(platform.platform_state_output_port(), "platform_state")
 
-    visualizer = None
-    if meshcat is not None:
-        from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
-        visualizer = MeshcatVisualizer.AddToBuilder(
-            builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
-        if follow_camera:
-            chase = builder.AddNamedSystem(
-                "chase_camera",
-                ChaseCamera(meshcat, scenario.cue, scenario.outer_loop_period_s))
-            builder.Connect(plant.state_output_port(), chase.uav_state_input_port())
-            builder.Connect(platform.platform_state_output_port(),
-                            chase.platform_state_input_port())
-
-    diagram = builder.Build()
-    diagram.set_name("drake_landing")
-    return LandingDiagram(diagram=diagram, scene_graph=scene_graph, plant=plant,
-                          autopilot=autopilot, platform=platform, gimbal=gimbal,
-                          camera=sensor, keypoint_camera=keypoint_camera, estimator=estimator,
-                          pid=pid, selector=selector, monitor=monitor, uav_log=uav_log,
-                          platform_log=platform_log, command_log=command_log,
-                          estimate_log=estimate_log, mode_log=mode_log, visualizer=visualizer,
-                          windowed_camera=windowed, camera_faults=camera_faults,
-                          frame_recorder=recorder, wind=uav.wind, flight=uav.flight,
-                          relative_state=relative_state,
-                          odometry=odometry, kf_log=kf_log)
+def _add_visualizer(builder: DiagramBuilder, scenario: Scenario, world: World,
+                    uav: UavBlocks, meshcat, follow_camera: bool):
+    """A MeshcatVisualizer of the scene, and a ChaseCamera on the landing."""
+    from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder, world.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
+    if follow_camera:
+        chase = builder.AddNamedSystem(
+            "chase_camera", ChaseCamera(meshcat, scenario.cue, scenario.outer_loop_period_s))
+        builder.Connect(uav.state, chase.uav_state_input_port())
+        builder.Connect(world.platform_state, chase.platform_state_input_port())
+    return visualizer
