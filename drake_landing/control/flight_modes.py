@@ -347,58 +347,21 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     how = np.full(4, PID)
     valid = cue_pose[I["valid"]] > 0.5 and bool(np.all(np.isfinite(cue_pose[1:5])))
     if valid:
-        s[_LAST_VALID] = t
-        s[_LAST_FWD] = cue_pose[I["fwd"]]
-        s[_LAST_PX] = cue_pose[I["px_offset_x"]]
-        if platform_velocity_mps is not None and cue_pose[I["filter_active"]] > 0.5 and all(
-                math.isfinite(v) for v in platform_velocity_mps):
-            c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
-            f, left = platform_velocity_mps
-            v_world = (c * f - sn * left, sn * f + c * left)
-            # Only its speed along the platform's heading (the cue's normal: the UAV's
-            # heading plus the relative yaw) is kept, never negative: the tracker's lateral
-            # part swings with the UAV's own manoeuvres, and holding a wrong one in a loss
-            # flew a UAV 200 m sideways.
-            heading = uav_state[5] + cue_pose[I["yaw"]]
-            u = (math.cos(heading), math.sin(heading))
-            speed = max(0.0, v_world[0] * u[0] + v_world[1] * u[1])
-            s[_PLATFORM_VW] = (speed * u[0], speed * u[1])
+        _note_valid(s, t, cue_pose, uav_state, platform_velocity_mps)
     else:
         s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
         s[_INSIDE_SINCE] = math.nan  # and no dwell
     mode = int(s[_MODE])
 
     if mode == TAKEOFF:
-        z, vz = uav_state[2], uav_state[8]
-        error = params.takeoff_altitude_m - z
-        if abs(error) <= params.takeoff_tolerance_m and abs(vz) < 0.2:
-            mode = TRACKING if valid else SCANNING
-        else:
-            override[:] = 0.0
-            # Hold position over the ground while climbing (only the wind's tilt: at rest).
-            override[ROLL] = clip(disturbance_tilt_pct[0], -100, 100)
-            override[PITCH] = clip(disturbance_tilt_pct[1], -100, 100)
-            override[THROTTLE] = clip(params.takeoff_gain_pct_per_m * error, -100, 100)
-            how[:] = SET
-            s[_MODE], s[_OVERRIDE], s[_HOW] = TAKEOFF, override, how
+        mode = _takeoff(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
+        if mode == TAKEOFF:
             return s
 
     lost = (t - s[_LAST_VALID]) > params.cue_lost_timeout_s + 1e-9
     if s[_LATCHED] > 0:
         mode = LANDING
-        override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
-        if not valid:
-            # Blind for the last centimetres (the cue above the view): keep pace with the
-            # platform's last known velocity, as level as that allows (with the thrust cut
-            # the attitude hardly matters; in a controlled descent onto a ship, levelling
-            # would brake the UAV off the pad), plus the wind's tilt.
-            c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
-            vx, vy = s[_PLATFORM_VW]
-            roll, pitch = hold_tilt_pct(params, c * vx + sn * vy, -sn * vx + c * vy)
-            override[ROLL] = clip(roll + disturbance_tilt_pct[0], -100, 100)
-            override[PITCH] = clip(pitch + disturbance_tilt_pct[1], -100, 100)
-            override[YAW] = 0.0
-            how[:3] = SET
+        _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
     elif lost and prediction is not None and prediction[0] > 0.5 and bool(
             np.all(np.isfinite(prediction))):
         mode = SCANNING
@@ -406,101 +369,188 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         how[:] = SET
     elif lost:
         mode = SCANNING
-        held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
-        # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
-        # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid
-        # out while manoeuvring), or after the hold: the paper's stop over the ground and
-        # turn towards where it went.
-        hold_s = params.scan_hold_s if abs(s[_LAST_PX]) < SCAN_HOLD_MAX_OFFSET else 0.0
-        target = s[_PLATFORM_VW] if held < hold_s else (0.0, 0.0)
-        roll, pitch = _brake(params, uav_state, target)
-        roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
-        pitch = clip(pitch + disturbance_tilt_pct[1], -100, 100)
-        speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
-        # Turn towards the side of the image where the cue was last seen (positive yaw is to
-        # the right), or the configured way if it was near the centre.
-        scan = params.scan_yaw_pct
-        if abs(s[_LAST_PX]) > 0.05:
-            scan = math.copysign(abs(params.scan_yaw_pct), s[_LAST_PX])
-        yaw = scan if speed < params.scan_stopped_speed_mps and held >= hold_s else 0.0
-        if s[_LAST_FWD] < params.scan_backoff_m:
-            # Lost from close by (the cue overfills the view or slid off its edge): back
-            # away from it, relative to the platform, until it is in view again.
-            pitch = clip(pitch + params.scan_backoff_pitch_pct, -100, 100)
-        throttle = 0.0  # hold the altitude
-        if s[_LAST_FWD] - params.fwd_setpoint_m < params.lost_climb_range_m:
-            # Lost in the final approach: climb clear of the vehicle and the board instead
-            # of staying low and blind beside them (on the UAV's own altitude sensing).
-            throttle = clip(params.takeoff_gain_pct_per_m
-                                     * (params.lost_climb_altitude_m - uav_state[2]),
-                                     -100, 100)
-        override[:] = [roll, pitch, yaw, throttle]
+        override[:] = _scan_command(params, s, t, uav_state, disturbance_tilt_pct)
         how[:] = SET
     elif not valid:
         # A brief dropout: keep flying the PID, which holds its last command.
         mode = mode if mode != SCANNING else TRACKING
     else:
-        if math.isnan(s[_TRACK_START]):
-            s[_TRACK_START] = t
-        mode = TRACKING
-        fwd_error = cue_pose[I["fwd"]] - params.fwd_setpoint_m
-        side_error = cue_pose[I["side"]]
-        filter_active = cue_pose[I["filter_active"]] > 0.5
-        if not filter_active or cue_pose[I["fwd"]] > params.directional_range_m:
-            mode = DIRECTIONAL
-            offset = cue_pose[I["px_offset_x"]]
-            roll = 0.0
-            if abs(offset) > params.directional_offset_fraction:
-                roll = math.copysign(params.directional_roll_pct, offset)
-            # (plus the wind's tilt: a fixed roll alone drifts off in a crosswind)
-            roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
-            # Yaw 0 (the paper's); with the relative-state filter, turned to keep the cue
-            # in the middle of the view, which a turning platform otherwise leaves.
-            yaw = 0.0 if prediction is None else keep_in_view_yaw_pct(
-                params, cue_pose[I["fwd"]], cue_pose[I["side"]], cue_pose[I["yaw"]])
-            override[ROLL], override[YAW] = roll, yaw
-            how[ROLL] = how[YAW] = SET
-        escaping = _escape(params, s, cue_pose, uav_state, platform_motion)
-        if escaping:
-            mode = COLLISION
-            override[PITCH], how[PITCH] = -100.0, SET
-            override[THROTTLE] = escape_throttle_pct(params.escape, cue_pose[I["vert"]])
-            how[THROTTLE] = SET
-        elif fwd_error < -params.collision_margin_m:
-            mode = COLLISION
-            # Pitch back relative to the pitch that keeps pace with the platform (at rest,
-            # the paper's -10 %): an absolute -10 % at speed is a violent brake.
-            hold = 0.0
-            if not math.isnan(s[_PREV_EF]):
-                fwd_rate = (fwd_error - s[_PREV_EF]) / params.period_s
-                side_rate = (side_error - s[_PREV_ES]) / params.period_s
-                hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
-                                                                side_rate))[1]
-            # A command, so within [-100, 100] % like every other.
-            override[PITCH] = clip(hold + params.collision_pitch_pct, -100, 100)
-            how[PITCH] = AT_MOST
-        inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
-        if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
-            s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
-        predicted_inside = filter_active and inside and not escaping and \
-            _touchdown_predicted_inside(
-            params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
-            t - s[_THRESHOLD_T], platform_velocity_mps,
-            # (On a deck the rates are the mean course's.)
-            prediction[6:8] if prediction is not None and len(prediction) > 7
-            and deck_heave is None else None)
-        if not predicted_inside:
-            s[_INSIDE_SINCE] = math.nan
-        elif math.isnan(s[_INSIDE_SINCE]):
-            s[_INSIDE_SINCE] = t
-        if predicted_inside and t - s[_INSIDE_SINCE] >= params.landing_dwell_s - 1e-9 \
-                and deck_quiet(params, deck_heave):
-            mode = LANDING
-            s[_LATCHED] = 1.0
-            override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
-        s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
+        mode = _track(params, s, t, cue_pose, uav_state, platform_velocity_mps,
+                      disturbance_tilt_pct, deck_heave, prediction, platform_motion,
+                      override, how)
     s[_MODE], s[_OVERRIDE], s[_HOW] = mode, override, how
     return s
+
+
+def _note_valid(s: np.ndarray, t: float, cue_pose, uav_state, platform_velocity_mps) -> None:
+    """Keeps a valid estimate's time, range, image offset and the platform's velocity."""
+    s[_LAST_VALID] = t
+    s[_LAST_FWD] = cue_pose[I["fwd"]]
+    s[_LAST_PX] = cue_pose[I["px_offset_x"]]
+    if platform_velocity_mps is not None and cue_pose[I["filter_active"]] > 0.5 and all(
+            math.isfinite(v) for v in platform_velocity_mps):
+        c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+        f, left = platform_velocity_mps
+        v_world = (c * f - sn * left, sn * f + c * left)
+        # Only its speed along the platform's heading (the cue's normal: the UAV's
+        # heading plus the relative yaw) is kept, never negative: the tracker's lateral
+        # part swings with the UAV's own manoeuvres, and holding a wrong one in a loss
+        # flew a UAV 200 m sideways.
+        heading = uav_state[5] + cue_pose[I["yaw"]]
+        u = (math.cos(heading), math.sin(heading))
+        speed = max(0.0, v_world[0] * u[0] + v_world[1] * u[1])
+        s[_PLATFORM_VW] = (speed * u[0], speed * u[1])
+
+
+def _takeoff(params: ModeParams, s: np.ndarray, uav_state, valid: bool,
+             disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> int:
+    """Climbs to the take-off altitude (the override set and s finished while climbing);
+    the next mode once there."""
+    z, vz = uav_state[2], uav_state[8]
+    error = params.takeoff_altitude_m - z
+    if abs(error) <= params.takeoff_tolerance_m and abs(vz) < 0.2:
+        return TRACKING if valid else SCANNING
+    override[:] = 0.0
+    # Hold position over the ground while climbing (only the wind's tilt: at rest).
+    override[ROLL] = clip(disturbance_tilt_pct[0], -100, 100)
+    override[PITCH] = clip(disturbance_tilt_pct[1], -100, 100)
+    override[THROTTLE] = clip(params.takeoff_gain_pct_per_m * error, -100, 100)
+    how[:] = SET
+    s[_MODE], s[_OVERRIDE], s[_HOW] = TAKEOFF, override, how
+    return TAKEOFF
+
+
+def _landing(params: ModeParams, s: np.ndarray, uav_state, valid: bool,
+             disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> None:
+    """The latched landing's throttle, and the attitude while blind."""
+    override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
+    if not valid:
+        # Blind for the last centimetres (the cue above the view): keep pace with the
+        # platform's last known velocity, as level as that allows (with the thrust cut
+        # the attitude hardly matters; in a controlled descent onto a ship, levelling
+        # would brake the UAV off the pad), plus the wind's tilt.
+        c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+        vx, vy = s[_PLATFORM_VW]
+        roll, pitch = hold_tilt_pct(params, c * vx + sn * vy, -sn * vx + c * vy)
+        override[ROLL] = clip(roll + disturbance_tilt_pct[0], -100, 100)
+        override[PITCH] = clip(pitch + disturbance_tilt_pct[1], -100, 100)
+        override[YAW] = 0.0
+        how[:3] = SET
+
+
+def _scan_command(params: ModeParams, s: np.ndarray, t: float, uav_state,
+                  disturbance_tilt_pct) -> list:
+    """[roll, pitch, yaw, throttle] % while the cue is lost and no prediction is trusted."""
+    held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
+    # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
+    # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid
+    # out while manoeuvring), or after the hold: the paper's stop over the ground and
+    # turn towards where it went.
+    hold_s = params.scan_hold_s if abs(s[_LAST_PX]) < SCAN_HOLD_MAX_OFFSET else 0.0
+    target = s[_PLATFORM_VW] if held < hold_s else (0.0, 0.0)
+    roll, pitch = _brake(params, uav_state, target)
+    roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
+    pitch = clip(pitch + disturbance_tilt_pct[1], -100, 100)
+    speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
+    # Turn towards the side of the image where the cue was last seen (positive yaw is to
+    # the right), or the configured way if it was near the centre.
+    scan = params.scan_yaw_pct
+    if abs(s[_LAST_PX]) > 0.05:
+        scan = math.copysign(abs(params.scan_yaw_pct), s[_LAST_PX])
+    yaw = scan if speed < params.scan_stopped_speed_mps and held >= hold_s else 0.0
+    if s[_LAST_FWD] < params.scan_backoff_m:
+        # Lost from close by (the cue overfills the view or slid off its edge): back
+        # away from it, relative to the platform, until it is in view again.
+        pitch = clip(pitch + params.scan_backoff_pitch_pct, -100, 100)
+    throttle = 0.0  # hold the altitude
+    if s[_LAST_FWD] - params.fwd_setpoint_m < params.lost_climb_range_m:
+        # Lost in the final approach: climb clear of the vehicle and the board instead
+        # of staying low and blind beside them (on the UAV's own altitude sensing).
+        throttle = clip(params.takeoff_gain_pct_per_m
+                        * (params.lost_climb_altitude_m - uav_state[2]), -100, 100)
+    return [roll, pitch, yaw, throttle]
+
+
+def _track(params: ModeParams, s: np.ndarray, t: float, cue_pose, uav_state,
+           platform_velocity_mps, disturbance_tilt_pct, deck_heave, prediction,
+           platform_motion, override: np.ndarray, how: np.ndarray) -> int:
+    """A valid estimate, not latched: tracking (directional while far or unfiltered),
+    collision or escape, and the landing's decision. Returns the mode."""
+    if math.isnan(s[_TRACK_START]):
+        s[_TRACK_START] = t
+    mode = TRACKING
+    fwd_error = cue_pose[I["fwd"]] - params.fwd_setpoint_m
+    side_error = cue_pose[I["side"]]
+    filter_active = cue_pose[I["filter_active"]] > 0.5
+    if not filter_active or cue_pose[I["fwd"]] > params.directional_range_m:
+        mode = DIRECTIONAL
+        _directional(params, cue_pose, disturbance_tilt_pct, prediction, override, how)
+    escaping = _escape(params, s, cue_pose, uav_state, platform_motion)
+    if escaping:
+        mode = COLLISION
+        override[PITCH], how[PITCH] = -100.0, SET
+        override[THROTTLE] = escape_throttle_pct(params.escape, cue_pose[I["vert"]])
+        how[THROTTLE] = SET
+    elif fwd_error < -params.collision_margin_m:
+        mode = COLLISION
+        # Pitch back relative to the pitch that keeps pace with the platform (at rest,
+        # the paper's -10 %): an absolute -10 % at speed is a violent brake.
+        hold = 0.0
+        if not math.isnan(s[_PREV_EF]):
+            fwd_rate = (fwd_error - s[_PREV_EF]) / params.period_s
+            side_rate = (side_error - s[_PREV_ES]) / params.period_s
+            hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
+                                                            side_rate))[1]
+        # A command, so within [-100, 100] % like every other.
+        override[PITCH] = clip(hold + params.collision_pitch_pct, -100, 100)
+        how[PITCH] = AT_MOST
+    if _landing_decided(params, s, t, fwd_error, side_error, filter_active, escaping,
+                        uav_state, platform_velocity_mps, deck_heave, prediction):
+        mode = LANDING
+        s[_LATCHED] = 1.0
+        override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
+    s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
+    return mode
+
+
+def _directional(params: ModeParams, cue_pose, disturbance_tilt_pct, prediction,
+                 override: np.ndarray, how: np.ndarray) -> None:
+    """The paper's directional mode: a fixed roll towards the cue's side of the image."""
+    offset = cue_pose[I["px_offset_x"]]
+    roll = 0.0
+    if abs(offset) > params.directional_offset_fraction:
+        roll = math.copysign(params.directional_roll_pct, offset)
+    # (plus the wind's tilt: a fixed roll alone drifts off in a crosswind)
+    roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
+    # Yaw 0 (the paper's); with the relative-state filter, turned to keep the cue
+    # in the middle of the view, which a turning platform otherwise leaves.
+    yaw = 0.0 if prediction is None else keep_in_view_yaw_pct(
+        params, cue_pose[I["fwd"]], cue_pose[I["side"]], cue_pose[I["yaw"]])
+    override[ROLL], override[YAW] = roll, yaw
+    how[ROLL] = how[YAW] = SET
+
+
+def _landing_decided(params: ModeParams, s: np.ndarray, t: float, fwd_error: float,
+                     side_error: float, filter_active: bool, escaping: bool, uav_state,
+                     platform_velocity_mps, deck_heave, prediction) -> bool:
+    """Whether to latch the landing now: the touchdown predicted inside the box for the
+    dwell (and the deck quiet). Keeps the threshold's and the dwell's times in s."""
+    inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
+    if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
+        s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
+    predicted_inside = filter_active and inside and not escaping and \
+        _touchdown_predicted_inside(
+        params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
+        t - s[_THRESHOLD_T], platform_velocity_mps,
+        # (On a deck the rates are the mean course's.)
+        prediction[6:8] if prediction is not None and len(prediction) > 7
+        and deck_heave is None else None)
+    if not predicted_inside:
+        s[_INSIDE_SINCE] = math.nan
+    elif math.isnan(s[_INSIDE_SINCE]):
+        s[_INSIDE_SINCE] = t
+    return bool(predicted_inside and t - s[_INSIDE_SINCE] >= params.landing_dwell_s - 1e-9
+                and deck_quiet(params, deck_heave))
 
 
 def _escape(params: ModeParams, s: np.ndarray, cue_pose, uav_state, platform_motion) -> bool:

@@ -84,6 +84,19 @@ def select_level(schedule: AxisSchedule, magnitude: float, previous: int | None)
     return level
 
 
+def pid_law(gains: Gains, error: float, integral: float, derivative: float,
+            offset: float = 0.0, scale: float = 1.0, feedforward: float = 0.0) -> float:
+    """The law's output (%) before clipping: one level's P, I and D terms, the bumpless
+    transfer offset, the output scale and the feedforward. The loop analysis linearizes
+    this same function."""
+    return (gains.kp * error + integral + gains.kd * derivative + offset) * scale + feedforward
+
+
+def integrated(gains: Gains, integral: float, error: float, dt: float) -> float:
+    """The integral after one step of error (no anti-windup: :func:`pid_step` decides)."""
+    return integral + gains.ki * error * dt
+
+
 @dataclass
 class PidStep:
     """One step's output and its terms (for the diagnostics port)."""
@@ -130,8 +143,8 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
         if g.ki > 0 and (not overridden or unwinding) and abs(d) < schedule.integration_rate:
             # Integrate only while the error is nearly steady (tracking with an offset, what
             # integral action is for), not while it sweeps through an approach.
-            candidate = integral + g.ki * error * dt
-            u_candidate = (g.kp * error + candidate + g.kd * d + offset) * scale + feedforward
+            candidate = integrated(g, integral, error, dt)
+            u_candidate = pid_law(g, error, candidate, d, offset, scale, feedforward)
             saturating = abs(u_candidate) >= 100.0 and np.sign(u_candidate) == np.sign(error)
             if not saturating:
                 integral = candidate
@@ -144,7 +157,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
         elif scale > 0 and (level != previous_level or rescaled):
             # Bumpless: this step's output equals the previous one.
             offset = (u_prev - feedforward) / scale - (g.kp * error + integral + g.kd * d)
-    raw = (g.kp * error + integral + g.kd * d + offset) * scale + feedforward
+    raw = pid_law(g, error, integral, d, offset, scale, feedforward)
     out = clip(raw, -100.0, 100.0)
     s[_I], s[_E], s[_LEVEL], s[_U], s[_INIT], s[_SCALE], s[_B] = (
         integral, error, level, out, 1.0, scale, offset)

@@ -429,6 +429,103 @@ def _input(params: KfParams, odometry) -> np.ndarray:
     return np.append(model_acceleration(params, odometry), odometry[5])
 
 
+def _repeated(params: KfParams, state: np.ndarray, tick: int) -> StepResult:
+    # This tick is already in (an output read again after the tick's own update): as is.
+    H = params.history
+    meta = state[H * ROW_SIZE:]
+    row = state[(tick % H) * ROW_SIZE:(tick % H + 1) * ROW_SIZE]
+    since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 \
+        else math.inf
+    return StepResult(state=state, x=row[_X].copy(), P=row[_P].reshape(N, N).copy(),
+                      initialized=meta[_INIT] > 0.5, fused=False, mirrored=False,
+                      refused=False, nis=math.nan, fused_count=int(meta[_FUSED]),
+                      since_fused_s=since, repeated=True, confirmed=meta[_TENTATIVE] < 0.5)
+
+
+def _first_frame(params: KfParams, x_c: np.ndarray, P_c: np.ndarray, z: np.ndarray,
+                 yaw_c: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The platform's part started from the first frame: (x, P, the frame's branch)."""
+    # No prediction yet to resolve the planar ambiguity with: the branch that has the
+    # platform heading nearer the UAV's (it starts behind it, facing its way); both
+    # branches see the cue at the same angle off its normal.
+    z = min((z, mirrored(z)), key=lambda m: abs(wrap(m[3])))
+    x_c, P_c = from_measurement(params, x_c, P_c, z, yaw_c)
+    # The platform's speed unknown: start it at the UAV's own along the cue's normal (a
+    # UAV keeping pace is the usual start; one at rest gives 0, the prior's mean anyway),
+    # so a late first frame is not predicted to now on a platform assumed at rest while
+    # the UAV flies at its speed.
+    heading = x_c[HEADING]
+    x_c[SPEED] = math.cos(heading) * x_c[UVX] + math.sin(heading) * x_c[UVY]
+    return x_c, P_c, z
+
+
+def _gated_frame(params: KfParams, meta: np.ndarray, tick: int, x_c: np.ndarray,
+                 P_c: np.ndarray, z: np.ndarray, yaw_c: float):
+    """A frame against the prediction at its capture: fused on the branch the gate takes,
+    a tentative track started or restarted, or refused. Updates meta's track counters.
+    Returns (x, P, the fused branch or None, fused, refused, mirrored, nis)."""
+    fused = refused = False
+    # Both branches of the planar ambiguity against the prediction: the solved one unless
+    # it is outside the gate or the mirror is much nearer (nearly head-on the two differ
+    # by noise, and a choice by noise walks the heading off onto the mirror).
+    nu, S, Hm, nis = innovation(params, x_c, P_c, z, yaw_c)
+    zm = mirrored(z)
+    nu_m, S_m, H_m, nis_m = innovation(params, x_c, P_c, zm, yaw_c)
+    was_mirrored = False
+    if nis_m + params.mirror_margin_nis < nis or (nis > params.gate_nis >= nis_m):
+        z_best, nu, S, Hm, nis = zm, nu_m, S_m, H_m, nis_m
+        was_mirrored = abs(math.atan2(z[1], z[0])) > math.radians(1.0)
+    else:
+        z_best = z
+    used = z_best if nis <= params.gate_nis else None
+    if used is None:
+        was_mirrored = False
+    tentative = meta[_TENTATIVE] > 0.5
+    lost = (tick - meta[_LAST_ARRIVAL]) * params.period_s > params.confirm_gap_s + 1e-9 \
+        and math.sqrt(P_c[RX, RX] + P_c[RY, RY]) > params.confirm_sigma_m
+    # A tentative track agrees with a frame on the frame's own branch only.
+    contradicted = tentative and (used is None or was_mirrored)
+    if params.confirm_frames > 1 and (lost or contradicted):
+        # Re-acquired after a loss the prediction no longer bounds (any frame would pass
+        # its gate), or a tentative track contradicted: start a tentative track on it.
+        pick, was_mirrored = restart_branch(z, x_c[HEADING], P_c[HEADING, HEADING], yaw_c)
+        x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
+        used, fused = pick, True
+        meta[_TENTATIVE] = 1.0
+    elif used is not None:
+        x_c, P_c = kalman_update(x_c, P_c, nu, S, Hm)
+        fused = True
+        if tentative:
+            meta[_TENTATIVE] += 1.0
+            if meta[_TENTATIVE] >= params.confirm_frames:
+                meta[_TENTATIVE] = 0.0
+    else:
+        refused = True
+        meta[_REFUSED] += 1
+        if meta[_REFUSED] >= params.reset_after:
+            # The prediction has lost the platform: restart on the frame.
+            pick, was_mirrored = restart_branch(z, x_c[HEADING], P_c[HEADING, HEADING],
+                                                yaw_c)
+            x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
+            used, fused, refused = pick, True, False
+            meta[_TENTATIVE] = float(params.confirm_frames > 1)
+    return x_c, P_c, used, fused, refused, was_mirrored, nis
+
+
+def _repropagate(params: KfParams, rows: np.ndarray, c: int, newest: int) -> None:
+    """Re-propagates through the stored odometry from row c to the newest row, re-fusing
+    any frame captured after c that arrived earlier."""
+    H = params.history
+    for k in range(c + 1, newest + 1):
+        prev, row = rows[(k - 1) % H], rows[k % H]
+        x_k, P_k = propagate(params, prev[_X], prev[_P].reshape(N, N), prev[_U])
+        x_k, P_k = odometry_update(params, x_k, P_k, row[_ODO])
+        if row[_HAS_Z] > 0.5:
+            nu, S, Hm, _ = innovation(params, x_k, P_k, row[_Z], row[_ODO][2])
+            x_k, P_k = kalman_update(x_k, P_k, nu, S, Hm)
+        row[_X], row[_P] = x_k, P_k.ravel()
+
+
 def step(params: KfParams, state: np.ndarray, tick: int, odometry,
          frame=None, capture_tick: int | None = None) -> StepResult:
     """The filter at tick ``tick``: fuses ``frame`` ([fwd, side, vert, yaw], captured at
@@ -440,15 +537,7 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
     meta = state[H * ROW_SIZE:]
     newest = int(meta[_NEWEST])
     if newest == tick and state[(tick % H) * ROW_SIZE + _TICK] == tick:
-        # This tick is already in (an output read again after the tick's own update): as is.
-        row = state[(tick % H) * ROW_SIZE:(tick % H + 1) * ROW_SIZE]
-        since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 \
-            else math.inf
-        return StepResult(state=state, x=row[_X].copy(), P=row[_P].reshape(N, N).copy(),
-                          initialized=meta[_INIT] > 0.5, fused=False, mirrored=False,
-                          refused=False, nis=math.nan, fused_count=int(meta[_FUSED]),
-                          since_fused_s=since, repeated=True,
-                          confirmed=meta[_TENTATIVE] < 0.5)
+        return _repeated(params, state, tick)
     state = state.copy()
     rows = _rows(params, state)
     meta = state[H * ROW_SIZE:]
@@ -472,71 +561,13 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
         if c <= newest and row_c[_TICK] == c and c > newest - H:
             x_c = row_c[_X].copy()
             P_c = row_c[_P].reshape(N, N).copy()
-            yaw_c = row_c[_ODO][2]
             z = np.asarray(frame, float)
             if meta[_INIT] < 0.5:
-                # No prediction yet to resolve the planar ambiguity with: the branch that
-                # has the platform heading nearer the UAV's (it starts behind it, facing
-                # its way); both branches see the cue at the same angle off its normal.
-                z = min((z, mirrored(z)), key=lambda m: abs(wrap(m[3])))
-                x_c, P_c = from_measurement(params, x_c, P_c, z, yaw_c)
-                # The platform's speed unknown: start it at the UAV's own along the cue's
-                # normal (a UAV keeping pace is the usual start; one at rest gives 0, the
-                # prior's mean anyway), so a late first frame is not predicted to now on a
-                # platform assumed at rest while the UAV flies at its speed.
-                heading = x_c[HEADING]
-                x_c[SPEED] = math.cos(heading) * x_c[UVX] + math.sin(heading) * x_c[UVY]
+                x_c, P_c, used = _first_frame(params, x_c, P_c, z, row_c[_ODO][2])
                 meta[_INIT], fused = 1.0, True
-                used = z
             else:
-                # Both branches of the planar ambiguity against the prediction: the solved
-                # one unless it is outside the gate or the mirror is much nearer (nearly
-                # head-on the two differ by noise, and a choice by noise walks the
-                # heading off onto the mirror).
-                nu, S, Hm, nis = innovation(params, x_c, P_c, z, yaw_c)
-                zm = mirrored(z)
-                nu_m, S_m, H_m, nis_m = innovation(params, x_c, P_c, zm, yaw_c)
-                if nis_m + params.mirror_margin_nis < nis or (
-                        nis > params.gate_nis >= nis_m):
-                    z_best, nu, S, Hm, nis = zm, nu_m, S_m, H_m, nis_m
-                    was_mirrored = abs(math.atan2(z[1], z[0])) > math.radians(1.0)
-                else:
-                    z_best = z
-                used = z_best if nis <= params.gate_nis else None
-                if used is None:
-                    was_mirrored = False
-                tentative = meta[_TENTATIVE] > 0.5
-                lost = (tick - meta[_LAST_ARRIVAL]) * params.period_s > \
-                    params.confirm_gap_s + 1e-9 and math.sqrt(
-                        P_c[RX, RX] + P_c[RY, RY]) > params.confirm_sigma_m
-                # A tentative track agrees with a frame on the frame's own branch only.
-                contradicted = tentative and (used is None or was_mirrored)
-                if params.confirm_frames > 1 and (lost or contradicted):
-                    # Re-acquired after a loss the prediction no longer bounds (any frame
-                    # would pass its gate), or a tentative track contradicted: start a
-                    # tentative track on this frame.
-                    pick, was_mirrored = restart_branch(z, x_c[HEADING],
-                                                        P_c[HEADING, HEADING], yaw_c)
-                    x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
-                    used, fused = pick, True
-                    meta[_TENTATIVE] = 1.0
-                elif used is not None:
-                    x_c, P_c = kalman_update(x_c, P_c, nu, S, Hm)
-                    fused = True
-                    if tentative:
-                        meta[_TENTATIVE] += 1.0
-                        if meta[_TENTATIVE] >= params.confirm_frames:
-                            meta[_TENTATIVE] = 0.0
-                else:
-                    refused = True
-                    meta[_REFUSED] += 1
-                    if meta[_REFUSED] >= params.reset_after:
-                        # The prediction has lost the platform: restart on the frame.
-                        pick, was_mirrored = restart_branch(z, x_c[HEADING],
-                                                            P_c[HEADING, HEADING], yaw_c)
-                        x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
-                        used, fused, refused = pick, True, False
-                        meta[_TENTATIVE] = float(params.confirm_frames > 1)
+                x_c, P_c, used, fused, refused, was_mirrored, nis = _gated_frame(
+                    params, meta, tick, x_c, P_c, z, row_c[_ODO][2])
             if fused:
                 meta[_REFUSED] = 0.0
                 meta[_FUSED] += 1
@@ -544,16 +575,7 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
                 meta[_LAST_CAPTURE] = max(meta[_LAST_CAPTURE], c)
                 row_c[_X], row_c[_P] = x_c, P_c.ravel()
                 row_c[_HAS_Z], row_c[_Z] = 1.0, used
-                # Re-propagate through the stored odometry to the newest row, re-fusing any
-                # frame captured after this one that arrived earlier.
-                for k in range(c + 1, newest + 1):
-                    prev, row = rows[(k - 1) % H], rows[k % H]
-                    x_k, P_k = propagate(params, prev[_X], prev[_P].reshape(N, N), prev[_U])
-                    x_k, P_k = odometry_update(params, x_k, P_k, row[_ODO])
-                    if row[_HAS_Z] > 0.5:
-                        nu, S, Hm, _ = innovation(params, x_k, P_k, row[_Z], row[_ODO][2])
-                        x_k, P_k = kalman_update(x_k, P_k, nu, S, Hm)
-                    row[_X], row[_P] = x_k, P_k.ravel()
+                _repropagate(params, rows, c, newest)
         else:
             refused = True
     if start is not None:

@@ -49,6 +49,7 @@ from pydrake.systems.primitives import Linearize
 
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control.flight_modes import body_velocity
+from drake_landing.control.pid import integrated, pid_law
 from drake_landing.control.scheduled_pid import (
     PidSetup,
     drag_feedforward,
@@ -344,19 +345,23 @@ def controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivities, axis
         e = measured + sens.s_r * r
         # The derivative on the measurement: a moved setpoint is not platform motion.
         rate = (measured - m_prev) / T
-        integral = integral + gains.ki * T * e
-        u = gains.kp * e + integral + gains.kd * rate + feedforward * vel
+        integral = integrated(gains, integral, e, T)
+        u = pid_law(gains, e, integral, rate, feedforward=feedforward * vel)
         return np.r_[pos, buffer[:-1], measured, integral], u
 
-    size = n + 2
-    A, B = np.zeros((size, size)), np.zeros((size, 3))
-    C, D = np.zeros((1, size)), np.zeros((1, 3))
+    return _linear_step_ss(step, n + 2, 3, T)
+
+
+def _linear_step_ss(step, size: int, n_in: int, T: float) -> control.StateSpace:
+    """The discrete state space of a linear step ``step(x, w) -> (x_next, u)``, from its
+    response to unit vectors, without the states that do nothing here (the integral with
+    ki = 0: left in, they would be closed-loop poles at z = 1 or 0)."""
+    A, B = np.zeros((size, size)), np.zeros((size, n_in))
+    C, D = np.zeros((1, size)), np.zeros((1, n_in))
     for i in range(size):
-        A[:, i], C[0, i] = step(np.eye(size)[i], np.zeros(3))
-    for j in range(3):
-        B[:, j], D[0, j] = step(np.zeros(size), np.eye(3)[j])
-    # Drop states that do nothing here (the integral with ki = 0): left in, they would be
-    # closed-loop poles at z = 1 or 0.
+        A[:, i], C[0, i] = step(np.eye(size)[i], np.zeros(n_in))
+    for j in range(n_in):
+        B[:, j], D[0, j] = step(np.zeros(size), np.eye(n_in)[j])
     keep = _structural_states(A, np.abs(B).sum(axis=1), C)
     return control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, T)
 
@@ -511,20 +516,11 @@ def kalman_controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivitie
         else:
             d = (e - e_prev) / T
             ff = -100.0 * motion[2] / setup.max_yaw_rate_rad_s if axis == "yaw" else 0.0
-        integral = integral + gains.ki * T * e
-        u = gains.kp * e + integral + gains.kd * d + ff
+        integral = integrated(gains, integral, e, T)
+        u = pid_law(gains, e, integral, d, feedforward=ff)
         return np.r_[dx, pos, vel, att, e, integral], u
 
-    size = n + 5
-    n_in = 4 if tilting else 3
-    A, B = np.zeros((size, size)), np.zeros((size, n_in))
-    C, D = np.zeros((1, size)), np.zeros((1, n_in))
-    for i in range(size):
-        A[:, i], C[0, i] = lin_step(np.eye(size)[i], np.zeros(n_in))
-    for j in range(n_in):
-        B[:, j], D[0, j] = lin_step(np.zeros(size), np.eye(n_in)[j])
-    keep = _structural_states(A, np.abs(B).sum(axis=1), C)
-    return control.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, T)
+    return _linear_step_ss(lin_step, n + 5, 4 if tilting else 3, T)
 
 
 def loop_model(scenario: Scenario, axis: str, level: int, speed_mps: float,

@@ -332,20 +332,8 @@ class CuePoseEstimator(LeafSystem):
         prior_box = tuple(track[1:5]) if track[0] > 0 else None
 
         value = self._input.Eval(context)
-        # While the cue is in sight, the last estimate's yaw (filtered once the window is
-        # full) is the prior: near eye level the planar ambiguity's mirror branch wins a few
-        # frames in ten without it, and one such frame while the window fills used to lock
-        # the filter onto the mirror (side and yaw flipped).
         tick = round(context.get_time() / setup.period_s)
-        heading = self._uav.Eval(context)[5] if self._uav.HasValue(context) else math.nan
-        previous_heading = context.get_discrete_state(self._heading_state).get_value()[0]
-        discrete_state.get_mutable_vector(self._heading_state).SetFromVector([heading])
-        yaw_prior = None
-        if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["valid"]] > 0.5:
-            turned = heading - previous_heading  # NaN without a heading: no carry-over
-            turned = math.remainder(turned, math.tau) if math.isfinite(turned) else 0.0
-            # The relative yaw is about the cue's down axis: a left turn (+) decreases it.
-            yaw_prior = (pose_vec[I["yaw"]] - turned, setup.yaw_prior_sigma_rad)
+        yaw_prior = self._yaw_prior(context, discrete_state, pose_vec)
         missed = track[5]
         if self._frame_info.HasValue(context) and self._frame_info.Eval(context)[0] < 0.5 \
                 and pose_vec[I["valid"]] > 0.5 and missed < FILTER_STALE_FRAMES:
@@ -381,7 +369,28 @@ class CuePoseEstimator(LeafSystem):
         if missed >= FILTER_STALE_FRAMES:
             # Re-acquired after a loss: the window holds where the cue was, not where it is.
             filt = pose_filter.initial_state(setup.filter.window)
+        self._store_pose(context, discrete_state, pose, points, filt, tick)
 
+    def _yaw_prior(self, context, discrete_state, pose_vec):
+        """(yaw, sigma) for the pose solve, or None; keeps the UAV's heading for the next.
+        While the cue is in sight, the last estimate's yaw (filtered once the window is
+        full) is the prior: near eye level the planar ambiguity's mirror branch wins a few
+        frames in ten without it, and one such frame while the window fills used to lock
+        the filter onto the mirror (side and yaw flipped)."""
+        setup = self._setup
+        heading = self._uav.Eval(context)[5] if self._uav.HasValue(context) else math.nan
+        previous_heading = context.get_discrete_state(self._heading_state).get_value()[0]
+        discrete_state.get_mutable_vector(self._heading_state).SetFromVector([heading])
+        if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["valid"]] > 0.5:
+            turned = heading - previous_heading  # NaN without a heading: no carry-over
+            turned = math.remainder(turned, math.tau) if math.isfinite(turned) else 0.0
+            # The relative yaw is about the cue's down axis: a left turn (+) decreases it.
+            return (pose_vec[I["yaw"]] - turned, setup.yaw_prior_sigma_rad)
+        return None
+
+    def _store_pose(self, context, discrete_state, pose, points, filt, tick: int) -> None:
+        """A frame's pose into the filter, and the raw and filtered estimates into state."""
+        setup = self._setup
         track = tracked_points(setup, points)
         offset = camera_model.cue_pixel_offset(track, setup.width, setup.height)
         raw = pose.as_array()
