@@ -17,7 +17,8 @@ KERNELS = [
     "drake_landing/common/rng_kernel.py",
     "drake_landing/cues/saddle_kernel.py",
     "drake_landing/perception/keypoint_kernel.py",
-]
+    "drake_landing/common/linalg_kernel.py",  # cimported by the pose, filter and
+]                                            # relative-state kernels
 
 # optional: without a C compiler the install still succeeds and the sources run as Python.
 # Without debug information (gcc, clang): a third off each kernel's compile.

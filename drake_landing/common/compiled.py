@@ -28,6 +28,7 @@ KERNELS = (
     "drake_landing.common.rng_kernel",
     "drake_landing.cues.saddle_kernel",
     "drake_landing.perception.keypoint_kernel",
+    "drake_landing.common.linalg_kernel",
 )
 
 
@@ -58,6 +59,14 @@ def load_source(name: str, as_name: str | None = None) -> ModuleType:
     sys.modules[as_name] = module
     spec.loader.exec_module(module)
     return module
+
+
+def shared_source(name: str) -> ModuleType:
+    """The source of a kernel whose C functions other kernels cimport, run by the
+    interpreter: what those kernels call when they run as Python (a compiled module does
+    not offer its C functions to Python)."""
+    as_name = name + "__source"
+    return sys.modules.get(as_name) or load_source(name, as_name)
 
 
 def load(name: str) -> ModuleType:

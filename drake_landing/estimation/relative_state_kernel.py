@@ -16,6 +16,12 @@ import cython
 import numpy as np
 from cython.cimports.libc import math
 
+if cython.compiled:
+    from cython.cimports.drake_landing.common.linalg_kernel import solve
+else:  # the interpreter runs this source: the shared linear algebra's source too
+    from drake_landing.common.compiled import shared_source
+    solve = shared_source("drake_landing.common.linalg_kernel").solve
+
 N = cython.declare(cython.int, 18)  # relative_state.N, in relative_state.STATE_FIELDS order
 RX = cython.declare(cython.int, 0)
 RY = cython.declare(cython.int, 1)
@@ -70,49 +76,6 @@ def _wrap(angle: cython.double) -> cython.double:
     if r != 0.0 and r < 0:
         r += TAU
     return r - PI
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-def _solve(A: cython.double[:, ::1], B: cython.double[:, ::1], m: cython.int,
-           cols: cython.int) -> cython.bint:
-    """B <- A^-1 B for A (m, m), B (m, cols), m <= 4, by Gaussian elimination with partial
-    pivoting (LAPACK's gesv); A is overwritten. False if singular."""
-    i: cython.int
-    j: cython.int
-    k: cython.int
-    p: cython.int
-    f: cython.double
-    tmp: cython.double
-    for k in range(m):
-        p = k
-        for i in range(k + 1, m):
-            if math.fabs(A[i, k]) > math.fabs(A[p, k]):
-                p = i
-        if A[p, k] == 0.0:
-            return False
-        if p != k:
-            for j in range(m):
-                tmp = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = tmp
-            for j in range(cols):
-                tmp = B[k, j]
-                B[k, j] = B[p, j]
-                B[p, j] = tmp
-        for i in range(k + 1, m):
-            f = A[i, k] / A[k, k]
-            for j in range(k, m):
-                A[i, j] -= f * A[k, j]
-            for j in range(cols):
-                B[i, j] -= f * B[k, j]
-    for i in range(m - 1, -1, -1):
-        for j in range(cols):
-            f = B[i, j]
-            for k in range(i + 1, m):
-                f -= A[i, k] * B[k, j]
-            B[i, j] = f / A[i, i]
-    return True
 
 
 @cython.cfunc
@@ -386,7 +349,7 @@ def innovation(params: cython.const[cython.double][::1], x: cython.const[cython.
         for j in range(4):
             Sc[i, j] = S[i, j]
         b[i, 0] = nu[i]
-    if not _solve(Sc, b, 4, 1):
+    if not solve(Sc, b, 4, 1):
         return NAN
     acc = 0.0
     for i in range(4):
@@ -423,7 +386,7 @@ def kalman_update(x: cython.const[cython.double][::1], P: cython.const[cython.do
                 acc += HP[i, k] * H[j, k]
             R[i, j] = S[i, j] - acc
             Sc[i, j] = S[i, j]
-    if not _solve(Sc, HP, m, N):
+    if not solve(Sc, HP, m, N):
         return False
     # K = HP^T now (N, m)
     for i in range(N):

@@ -122,6 +122,47 @@ def _wind_at(t: cython.double, wind: cython.const[cython.double][::1],
 
 @cython.cfunc
 @cython.exceptval(check=False)
+def _rotor_thrusts(params: cython.const[cython.double][::1],
+                   x: cython.const[cython.double][::1],
+                   command: cython.const[cython.double][::1], cr: cython.double,
+                   sr: cython.double, cp: cython.double, thrusts: cython.double[4]
+                   ) -> cython.void:
+    """The Autopilot's rotor thrusts (InnerLoop.thrusts, N) at the state x: setpoints from
+    the command, PD attitude, P yaw rate, vertical speed, each rotor saturated. cr, sr, cp:
+    cos and sin of the roll, cos of the pitch."""
+    roll: cython.double = x[3]
+    pitch: cython.double = x[4]
+    tilt: cython.double = params[P_MAX_TILT]
+    roll_d: cython.double = command[0] * 0.01 * tilt
+    pitch_d: cython.double = command[1] * 0.01 * tilt
+    yaw_rate_d: cython.double = -command[2] * 0.01 * params[P_MAX_YAW_RATE]
+    vz_d: cython.double = command[3] * 0.01 * params[P_MAX_VZ]
+    kp: cython.double = params[P_ATTITUDE_KP]
+    kd: cython.double = params[P_ATTITUDE_KD]
+    wrench = cython.declare(cython.double[4])
+    wrench[1] = params[P_IXX] * (kp * (roll_d - roll) - kd * x[9])
+    wrench[2] = params[P_IYY] * (kp * (pitch_d - pitch) - kd * x[10])
+    yaw_rate: cython.double = (sr * x[10] + cr * x[11]) / cp
+    wrench[3] = params[P_IZZ] * params[P_YAW_RATE_GAIN] * (yaw_rate_d - yaw_rate)
+    accel_z: cython.double = params[P_GRAVITY] + params[P_VZ_GAIN] * (vz_d - x[8])
+    wrench[0] = params[P_MASS] * accel_z / (math.cos(roll) * math.cos(pitch))
+    i: cython.int
+    f: cython.double
+    row: cython.int
+    max_thrust: cython.double = params[P_MAX_THRUST]
+    for i in range(4):
+        row = P_INVERSE_MIXER + 4 * i
+        f = (params[row] * wrench[0] + params[row + 1] * wrench[1]
+             + params[row + 2] * wrench[2] + params[row + 3] * wrench[3])
+        if f < 0.0:
+            f = 0.0
+        elif f > max_thrust:
+            f = max_thrust
+        thrusts[i] = f
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
 def _derivatives(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
                  command: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
                  wind: cython.const[cython.double][::1], out: cython.double[::1]) -> cython.void:
@@ -143,36 +184,8 @@ def _derivatives(params: cython.const[cython.double][::1], x: cython.const[cytho
     ixx: cython.double = params[P_IXX]
     iyy: cython.double = params[P_IYY]
     izz: cython.double = params[P_IZZ]
-    # The inner loop: setpoints from the command, PD attitude, P yaw rate, vertical speed.
-    tilt: cython.double = params[P_MAX_TILT]
-    roll_d: cython.double = command[0] * 0.01 * tilt
-    pitch_d: cython.double = command[1] * 0.01 * tilt
-    yaw_rate_d: cython.double = -command[2] * 0.01 * params[P_MAX_YAW_RATE]
-    vz_d: cython.double = command[3] * 0.01 * params[P_MAX_VZ]
-    kp: cython.double = params[P_ATTITUDE_KP]
-    kd: cython.double = params[P_ATTITUDE_KD]
-    wrench = cython.declare(cython.double[4])
-    wrench[1] = ixx * (kp * (roll_d - roll) - kd * wx)
-    wrench[2] = iyy * (kp * (pitch_d - pitch) - kd * wy)
-    yaw_rate: cython.double = (sr * wy + cr * wz) / cp
-    wrench[3] = izz * params[P_YAW_RATE_GAIN] * (yaw_rate_d - yaw_rate)
-    gravity: cython.double = params[P_GRAVITY]
-    accel_z: cython.double = gravity + params[P_VZ_GAIN] * (vz_d - x[8])
-    wrench[0] = params[P_MASS] * accel_z / (math.cos(roll) * math.cos(pitch))
     thrusts = cython.declare(cython.double[4])
-    i: cython.int
-    f: cython.double
-    row: cython.int
-    max_thrust: cython.double = params[P_MAX_THRUST]
-    for i in range(4):
-        row = P_INVERSE_MIXER + 4 * i
-        f = (params[row] * wrench[0] + params[row + 1] * wrench[1]
-             + params[row + 2] * wrench[2] + params[row + 3] * wrench[3])
-        if f < 0.0:
-            f = 0.0
-        elif f > max_thrust:
-            f = max_thrust
-        thrusts[i] = f
+    _rotor_thrusts(params, x, command, cr, sr, cp, thrusts)
     # The rigid body.
     r02: cython.double = cy * sp * cr + sy * sr
     r12: cython.double = sy * sp * cr - cy * sr
@@ -188,6 +201,7 @@ def _derivatives(params: cython.const[cython.double][::1], x: cython.const[cytho
     my: cython.double = 0.0
     mz: cython.double = 0.0
     spin: cython.double
+    i: cython.int
     for i in range(4):
         mx = mx + thrusts[i] * params[P_ROTOR_XY + 2 * i + 1]
         my = my + (-thrusts[i]) * params[P_ROTOR_XY + 2 * i]
@@ -201,7 +215,7 @@ def _derivatives(params: cython.const[cython.double][::1], x: cython.const[cytho
     out[5] = (sr * wy + cr * wz) / cp
     out[6] = (r02 * total - drag * rx + force[0]) * inv_m
     out[7] = (r12 * total - drag * ry + force[1]) * inv_m
-    out[8] = (r22 * total - drag * rz + force[2]) * inv_m - gravity
+    out[8] = (r22 * total - drag * rz + force[2]) * inv_m - params[P_GRAVITY]
     out[9] = (mx - (izz - iyy) * wy * wz) / ixx
     out[10] = (my - (ixx - izz) * wz * wx) / iyy
     out[11] = (mz - (iyy - ixx) * wx * wy) / izz
@@ -388,6 +402,48 @@ def witnesses(x: cython.const[cython.double][::1], t: cython.double,
     _witnesses(x, t, geometry, platform, platform_step, work, out)
 
 
+@cython.cfunc
+@cython.exceptval(check=False)
+def _isolate(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
+             t: cython.double, h: cython.double, isolation: cython.double,
+             command: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
+             wind: cython.const[cython.double][::1], gusts: cython.const[cython.double][::1],
+             turbulence: cython.const[cython.double][:, ::1],
+             geometry: cython.const[cython.double][::1],
+             platform: cython.const[cython.double][:, ::1], platform_step: cython.double,
+             scratch: cython.double[:, ::1], w0: cython.const[cython.double][::1],
+             wc: cython.double[::1], xc: cython.double[::1]) -> cython.double:
+    """Simulator::IsolateWitnessTriggers: halves [t, t + h] while a witness still triggers
+    over [t, c]; where none does, the integration goes on from c. Returns c, with its state
+    in xc and its witnesses in wc (still triggered against w0: isolated)."""
+    a: cython.double = t
+    b: cython.double = t + h
+    c: cython.double
+    while True:
+        c = (a + b) / 2
+        _rk3_step(params, x, t, c - t, command, force, wind, gusts, turbulence, scratch, xc)
+        _witnesses(xc, c, geometry, platform, platform_step, scratch, wc)
+        if not _triggered(w0, wc):
+            break
+        b = c
+        if not b - a > isolation:
+            break
+    return c
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
+def _store_knot(knot_t: cython.double[::1], knot_x: cython.double[:, ::1], k: cython.Py_ssize_t,
+                t: cython.double, x_new: cython.const[cython.double][::1],
+                x: cython.double[::1]) -> cython.void:
+    """Knot k is (t, x_new), and the integration goes on from x_new."""
+    i: cython.int
+    for i in range(N):
+        knot_x[k, i] = x_new[i]
+        x[i] = x_new[i]
+    knot_t[k] = t
+
+
 def fly(x0: cython.const[cython.double][::1], t_start: cython.double, t_end: cython.double,
         max_step: cython.double, isolation: cython.double,
         command: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
@@ -418,8 +474,6 @@ def fly(x0: cython.const[cython.double][::1], t_start: cython.double, t_end: cyt
     k: cython.Py_ssize_t = 1
     t: cython.double = t_start
     h: cython.double
-    a: cython.double
-    b: cython.double
     c: cython.double
     isolated: cython.bint
     if active:
@@ -432,30 +486,14 @@ def fly(x0: cython.const[cython.double][::1], t_start: cython.double, t_end: cyt
         if active:
             _witnesses(x1, t + h, geometry, platform, platform_step, scratch, w1)
         if active and _triggered(w0, w1):
-            # Simulator::IsolateWitnessTriggers: halve [t, t + h] while a witness still
-            # triggers over [t, c]; where none does, the integration goes on from c.
-            a = t
-            b = t + h
-            isolated = True
-            while True:
-                c = (a + b) / 2
-                _rk3_step(params, x, t, c - t, command, force, wind, gusts, turbulence,
-                          scratch, xc)
-                _witnesses(xc, c, geometry, platform, platform_step, scratch, wc)
-                if not _triggered(w0, wc):
-                    isolated = False
-                    break
-                b = c
-                if not b - a > isolation:
-                    break
+            c = _isolate(params, x, t, h, isolation, command, force, wind, gusts, turbulence,
+                         geometry, platform, platform_step, scratch, w0, wc, xc)
             if k >= n_knots:
                 return -1, -1.0
-            for i in range(N):
-                knot_x[k, i] = xc[i]
-                x[i] = xc[i]
+            _store_knot(knot_t, knot_x, k, c, xc, x)
+            isolated = _triggered(w0, wc)
             w0[0] = wc[0]
             w0[1] = wc[1]
-            knot_t[k] = c
             k += 1
             t = c
             if isolated:
@@ -463,10 +501,7 @@ def fly(x0: cython.const[cython.double][::1], t_start: cython.double, t_end: cyt
             continue
         if k >= n_knots:
             return -1, -1.0
-        for i in range(N):
-            knot_x[k, i] = x1[i]
-            x[i] = x1[i]
-        knot_t[k] = t + h
+        _store_knot(knot_t, knot_x, k, t + h, x1, x)
         k += 1
         t = t + h
         if active:

@@ -11,6 +11,12 @@ import cython
 import numpy as np
 from cython.cimports.libc import math
 
+if cython.compiled:
+    from cython.cimports.drake_landing.common.linalg_kernel import solve
+else:  # the interpreter runs this source: the shared linear algebra's source too
+    from drake_landing.common.compiled import shared_source
+    solve = shared_source("drake_landing.common.linalg_kernel").solve
+
 
 @cython.cfunc
 @cython.exceptval(check=False)
@@ -50,7 +56,7 @@ def _trend(k: cython.const[cython.double][::1], samples: cython.const[cython.dou
     for i in range(m):
         for j in range(m):
             normal[i, j] = moments[i + j]
-    if not _solve_columns(normal, rhs, m, q):
+    if not solve(normal, rhs, m, q):
         return False
     d = at - centre
     for r in range(q):
@@ -183,45 +189,3 @@ def filter_step(state: cython.const[cython.double][::1],
         new_state[tbase + i] = times[i]
         for j in range(4):
             new_state[base + 4 * i + j] = window[i, j]
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-def _solve_columns(A: cython.double[:, ::1], B: cython.double[:, ::1], m: cython.int,
-                   cols: cython.int) -> cython.bint:
-    """B <- A^-1 B for A (m, m), m <= 4, by Gaussian elimination with partial pivoting."""
-    i: cython.int
-    j: cython.int
-    c: cython.int
-    p: cython.int
-    f: cython.double
-    tmp: cython.double
-    for c in range(m):
-        p = c
-        for i in range(c + 1, m):
-            if math.fabs(A[i, c]) > math.fabs(A[p, c]):
-                p = i
-        if A[p, c] == 0.0:
-            return False
-        if p != c:
-            for j in range(m):
-                tmp = A[c, j]
-                A[c, j] = A[p, j]
-                A[p, j] = tmp
-            for j in range(cols):
-                tmp = B[c, j]
-                B[c, j] = B[p, j]
-                B[p, j] = tmp
-        for i in range(c + 1, m):
-            f = A[i, c] / A[c, c]
-            for j in range(c, m):
-                A[i, j] -= f * A[c, j]
-            for j in range(cols):
-                B[i, j] -= f * B[c, j]
-    for i in range(m - 1, -1, -1):
-        for j in range(cols):
-            f = B[i, j]
-            for c in range(i + 1, m):
-                f -= A[i, c] * B[c, j]
-            B[i, j] = f / A[i, i]
-    return True

@@ -24,6 +24,13 @@ import cython
 import numpy as np
 from cython.cimports.libc import math
 
+if cython.compiled:
+    from cython.cimports.drake_landing.common.linalg_kernel import lstsq, solve
+else:  # the interpreter runs this source: the shared linear algebra's source too
+    from drake_landing.common.compiled import shared_source
+    _linalg = shared_source("drake_landing.common.linalg_kernel")
+    lstsq, solve = _linalg.lstsq, _linalg.solve
+
 # solve_level's status codes (the reasons estimate_pose gives).
 OK = 0
 COLLINEAR = 1  # "too_few_points": the points lie on one line
@@ -31,165 +38,8 @@ NO_FIRST_GUESS = 2  # "pnp_failed": the linear first yaw is undetermined
 NOT_AHEAD = 3  # "no_level_pose": no seed puts the cue in front of the camera
 
 MAX_SEEDS = cython.declare(cython.int, 4)
-EPS = cython.declare(cython.double, 2.220446049250313e-16)
 LM_FEW = cython.declare(cython.int, 3)  # iterations from every seed
 LM_FULL = cython.declare(cython.int, 30)  # iterations for the best
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-def _solve4(A: cython.double[:, ::1], b: cython.double[::1], x: cython.double[::1],
-            n: cython.int) -> cython.bint:
-    """x = A^-1 b for n <= 5 by Gaussian elimination with partial pivoting (LAPACK's
-    gesv); A and b are overwritten. False if singular."""
-    i: cython.int
-    j: cython.int
-    k: cython.int
-    p: cython.int
-    f: cython.double
-    tmp: cython.double
-    for k in range(n):
-        p = k
-        for i in range(k + 1, n):
-            if math.fabs(A[i, k]) > math.fabs(A[p, k]):
-                p = i
-        if A[p, k] == 0.0:
-            return False
-        if p != k:
-            for j in range(n):
-                tmp = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = tmp
-            tmp = b[k]
-            b[k] = b[p]
-            b[p] = tmp
-        for i in range(k + 1, n):
-            f = A[i, k] / A[k, k]
-            for j in range(k, n):
-                A[i, j] -= f * A[k, j]
-            b[i] -= f * b[k]
-    for i in range(n - 1, -1, -1):
-        f = b[i]
-        for j in range(i + 1, n):
-            f -= A[i, j] * x[j]
-        x[i] = f / A[i, i]
-    return True
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-def _lstsq(A: cython.double[:, ::1], b: cython.double[::1], m: cython.int, k: cython.int,
-           R: cython.double[:, ::1], V: cython.double[:, ::1], x: cython.double[::1]) -> cython.int:
-    """Least squares x (k) minimizing |A x - b| for A (m, k), k <= 5 (A and b are
-    overwritten): Householder QR, then a one-sided Jacobi SVD of R (k, k); numpy's lstsq
-    rank rule (singular values above eps max(m, k) times the largest). Returns the rank."""
-    i: cython.int
-    j: cython.int
-    col: cython.int
-    p: cython.int
-    q: cython.int
-    _sweep: cython.int
-    norm: cython.double
-    alpha: cython.double
-    beta: cython.double
-    gamma: cython.double
-    vnorm2: cython.double
-    dot: cython.double
-    zeta: cython.double
-    t: cython.double
-    c: cython.double
-    s: cython.double
-    u: cython.double
-    w: cython.double
-    rotated: cython.bint
-    for j in range(k):
-        for col in range(k):
-            R[j, col] = 0.0
-    for j in range(k):
-        norm = 0.0
-        for i in range(j, m):
-            norm += A[i, j] * A[i, j]
-        norm = math.sqrt(norm)
-        if norm == 0.0:
-            continue
-        alpha = -norm if A[j, j] > 0 else norm
-        A[j, j] -= alpha  # the reflector v = A[j:, j] now
-        vnorm2 = 0.0
-        for i in range(j, m):
-            vnorm2 += A[i, j] * A[i, j]
-        for col in range(j + 1, k):
-            dot = 0.0
-            for i in range(j, m):
-                dot += A[i, j] * A[i, col]
-            dot = 2.0 * dot / vnorm2
-            for i in range(j, m):
-                A[i, col] -= dot * A[i, j]
-        dot = 0.0
-        for i in range(j, m):
-            dot += A[i, j] * b[i]
-        dot = 2.0 * dot / vnorm2
-        for i in range(j, m):
-            b[i] -= dot * A[i, j]
-        R[j, j] = alpha
-        for col in range(j + 1, k):
-            R[j, col] = A[j, col]
-    # R V = U S: rotate R's columns until they are orthogonal.
-    for i in range(k):
-        for j in range(k):
-            V[i, j] = 1.0 if i == j else 0.0
-    for _sweep in range(60):
-        rotated = False
-        for p in range(k - 1):
-            for q in range(p + 1, k):
-                alpha = 0.0
-                beta = 0.0
-                gamma = 0.0
-                for i in range(k):
-                    alpha += R[i, p] * R[i, p]
-                    beta += R[i, q] * R[i, q]
-                    gamma += R[i, p] * R[i, q]
-                if gamma == 0.0 or math.fabs(gamma) <= EPS * math.sqrt(alpha * beta):
-                    continue
-                rotated = True
-                zeta = (beta - alpha) / (2.0 * gamma)
-                t = (1.0 if zeta >= 0 else -1.0) / (math.fabs(zeta)
-                                                    + math.sqrt(1.0 + zeta * zeta))
-                c = 1.0 / math.sqrt(1.0 + t * t)
-                s = c * t
-                for i in range(k):
-                    u = R[i, p]
-                    w = R[i, q]
-                    R[i, p] = c * u - s * w
-                    R[i, q] = s * u + c * w
-                    u = V[i, p]
-                    w = V[i, q]
-                    V[i, p] = c * u - s * w
-                    V[i, q] = s * u + c * w
-        if not rotated:
-            break
-    sigma = cython.declare(cython.double[5])
-    largest: cython.double = 0.0
-    for j in range(k):
-        alpha = 0.0
-        for i in range(k):
-            alpha += R[i, j] * R[i, j]
-        sigma[j] = math.sqrt(alpha)
-        largest = max(largest, sigma[j])
-    tol: cython.double = EPS * (m if m > k else k) * largest
-    rank: cython.int = 0
-    for j in range(k):
-        x[j] = 0.0
-    for j in range(k):
-        if sigma[j] > tol:
-            rank += 1
-            # x += V_j (u_j . Q^T b) / sigma_j, u_j = (R V)_j / sigma_j
-            u = 0.0
-            for i in range(k):
-                u += R[i, j] * b[i]
-            u = u / (sigma[j] * sigma[j])
-            for i in range(k):
-                x[i] += V[i, j] * u
-    return rank
 
 
 @cython.cfunc
@@ -356,7 +206,7 @@ def _refine(x: cython.double[::1], iterations: cython.int, f: cython.const[cytho
     damped: cython.double[:, ::1] = work[8:12, 0:4]
     JTr: cython.double[::1] = work[12, 0:4]
     JTr_new: cython.double[::1] = work[13, 0:4]
-    rhs: cython.double[::1] = work[14, 0:4]
+    step: cython.double[:, ::1] = work[12:16, 4:5]  # the damped step, solved in place
     x_new: cython.double[::1] = work[15, 0:4]
     lam: cython.double = 1e-3
     cost: cython.double = _cost_and_normal(x, f, p_Q, uv, n, has_prior, prior_yaw, weight,
@@ -373,13 +223,13 @@ def _refine(x: cython.double[::1], iterations: cython.int, f: cython.const[cytho
             for b in range(4):
                 damped[a, b] = JTJ[a, b]
             damped[a, a] = JTJ[a, a] + lam * (JTJ[a, a] + 1e-12)
-            rhs[a] = -JTr[a]
-        if not _solve4(damped, rhs, x_new, 4):
+            step[a, 0] = -JTr[a]
+        if not solve(damped, step, 4, 1):
             break
         biggest = 0.0
         for a in range(4):
-            biggest = max(biggest, math.fabs(x_new[a]))
-            x_new[a] = x[a] + x_new[a]
+            biggest = max(biggest, math.fabs(step[a, 0]))
+            x_new[a] = x[a] + step[a, 0]
         cost_new = _cost_and_normal(x_new, f, p_Q, uv, n, has_prior, prior_yaw, weight,
                                     JTJ_new, JTr_new)
         better = cost_new < cost
@@ -432,7 +282,7 @@ def _first_yaw(f: cython.const[cython.double][::1], p_Q: cython.const[cython.dou
         A[n + i, 3] = -1.0
         A[n + i, 4] = yn
         b[n + i] = p_Q[i, 1]
-    if _lstsq(A, b, m, 5, R, V, sol) < 5:
+    if lstsq(A, b, m, 5, R, V, sol) < 5:
         return False
     for i in range(5):
         if not math.isfinite(sol[i]):
@@ -501,10 +351,8 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
     # x_n Z = X, y_n Z = Y with the rotation fixed (the matrix does not depend on the yaw).
     M_np = np.zeros((3, 3))
     M: cython.double[:, ::1] = M_np
-    rhs_np = np.zeros(3)
-    rhs: cython.double[::1] = rhs_np
-    t_np = np.zeros(3)
-    t: cython.double[::1] = t_np
+    rhs_np = np.zeros((3, 1))
+    rhs: cython.double[:, ::1] = rhs_np  # the translation t, solved in place
     X_np = np.zeros((4, 4))
     X: cython.double[:, ::1] = X_np
     c: cython.double
@@ -526,9 +374,9 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
     for k in range(n_seeds):
         c = math.cos(seeds[k])
         s = math.sin(seeds[k])
-        rhs[0] = 0.0
-        rhs[1] = 0.0
-        rhs[2] = 0.0
+        rhs[0, 0] = 0.0
+        rhs[1, 0] = 0.0
+        rhs[2, 0] = 0.0
         for i in range(n):
             xn = (uv[i, 0] - cx) / fx
             yn = (uv[i, 1] - cy) / fy
@@ -536,9 +384,9 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
             rz = s * p_Q[i, 0] + c * p_Q[i, 2]
             bx = xn * rz - rx
             by = yn * rz - p_Q[i, 1]
-            rhs[0] += bx
-            rhs[1] += by
-            rhs[2] += -xn * bx - yn * by
+            rhs[0, 0] += bx
+            rhs[1, 0] += by
+            rhs[2, 0] += -xn * bx - yn * by
         M[0, 0] = n
         M[0, 1] = 0.0
         M[0, 2] = -sx
@@ -548,13 +396,13 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
         M[2, 0] = -sx
         M[2, 1] = -sy
         M[2, 2] = sxy2
-        if not _solve4(M, rhs, t, 3):
+        if not solve(M, rhs, 3, 1):
             continue
-        if t[2] > 0:
+        if rhs[2, 0] > 0:
             X[n_ahead, 0] = seeds[k]
-            X[n_ahead, 1] = t[0]
-            X[n_ahead, 2] = t[1]
-            X[n_ahead, 3] = t[2]
+            X[n_ahead, 1] = rhs[0, 0]
+            X[n_ahead, 2] = rhs[1, 0]
+            X[n_ahead, 3] = rhs[2, 0]
             n_ahead += 1
     if n_ahead == 0:
         return NOT_AHEAD
