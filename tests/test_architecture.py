@@ -76,3 +76,20 @@ def test_no_module_over_500_lines_without_a_reason():
             doc = ast.get_docstring(ast.parse(path.read_text())) or ""
             assert "Size:" in doc, (f"{path.relative_to(REPO)} has {lines} lines and no "
                                     "'Size:' reason in its docstring")
+
+
+MAX_FUNCTION_LINES = 80
+
+
+def test_no_function_over_80_lines():
+    """A function fits on a screen, the compiled kernels' included (split into C helper
+    functions, which cost next to nothing to call)."""
+    long = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lines = node.end_lineno - node.lineno + 1
+                if lines > MAX_FUNCTION_LINES:
+                    long.append(f"{path.relative_to(REPO)}:{node.lineno} {node.name} "
+                                f"({lines} lines)")
+    assert not long, "functions over 80 lines:\n" + "\n".join(long)

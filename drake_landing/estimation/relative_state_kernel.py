@@ -101,6 +101,74 @@ def _sandwich(F: cython.const[cython.double][:, ::1], P: cython.const[cython.dou
             out[i, j] = acc
 
 
+@cython.cfunc
+@cython.exceptval(check=False)
+def _wave_transition(params: cython.const[cython.double][::1],
+                     x: cython.const[cython.double][::1], x_out: cython.double[::1],
+                     F: cython.double[:, ::1]) -> cython.void:
+    """The deck waves' states (each axis's [height, rate], A of its period) one period on,
+    into x_out and F; an axis without a wave is held at zero."""
+    axis: cython.int
+    base: cython.int
+    p0: cython.int
+    p1: cython.int
+    for axis in range(3):
+        base = K_WAVE + 9 * axis
+        p0 = WX + axis
+        p1 = WVX + axis
+        if params[base] > 0.5:
+            x_out[p0] = params[base + 1] * x[p0] + params[base + 2] * x[p1]
+            x_out[p1] = params[base + 3] * x[p0] + params[base + 4] * x[p1]
+            F[p0, p0] = params[base + 1]
+            F[p0, p1] = params[base + 2]
+            F[p1, p0] = params[base + 3]
+            F[p1, p1] = params[base + 4]
+        else:
+            x_out[p0] = 0.0
+            x_out[p1] = 0.0
+            F[p0, p0] = 0.0
+            F[p1, p1] = 0.0
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
+def _add_process_noise(params: cython.const[cython.double][::1], decay: cython.double,
+                       turn_decay: cython.double, vz_decay: cython.double,
+                       P_out: cython.double[:, ::1]) -> cython.void:
+    """P_out += Q, one period's process noise (decays: the acceleration's, the turn's and
+    the platform's vertical speed's over the period)."""
+    T: cython.double = params[K_PERIOD]
+    axis: cython.int
+    base: cython.int
+    p0: cython.int
+    p1: cython.int
+    uav: cython.double = params[K_UAV_ACCEL_SIGMA]
+    P_out[ACCEL, ACCEL] += params[K_ACCEL_SIGMA] ** 2 * (1.0 - decay * decay)
+    P_out[TURN, TURN] += params[K_TURN_SIGMA] ** 2 * (1.0 - turn_decay * turn_decay)
+    P_out[HEADING, HEADING] += params[K_HEADING_SIGMA] ** 2 * T
+    P_out[PVZ, PVZ] += params[K_VERTICAL_SIGMA] ** 2 * (1.0 - vz_decay * vz_decay)
+    P_out[UVX, UVX] += (uav * T) ** 2
+    P_out[UVY, UVY] += (uav * T) ** 2
+    P_out[DX, DX] += params[K_DISTURBANCE_SIGMA] ** 2 * T
+    P_out[DY, DY] += params[K_DISTURBANCE_SIGMA] ** 2 * T
+    P_out[RX, RX] += (0.5 * uav * T * T) ** 2
+    P_out[RY, RY] += (0.5 * uav * T * T) ** 2
+    cross: cython.double = -0.5 * uav ** 2 * T ** 3
+    P_out[RX, UVX] += cross
+    P_out[UVX, RX] += cross
+    P_out[RY, UVY] += cross
+    P_out[UVY, RY] += cross
+    for axis in range(3):
+        base = K_WAVE + 9 * axis
+        if params[base] > 0.5:
+            p0 = WX + axis
+            p1 = WVX + axis
+            P_out[p0, p0] += params[base + 5]
+            P_out[p0, p1] += params[base + 6]
+            P_out[p1, p0] += params[base + 7]
+            P_out[p1, p1] += params[base + 8]
+
+
 def propagate(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
               P: cython.const[cython.double][:, ::1], u: cython.const[cython.double][::1],
               x_out: cython.double[::1], P_out: cython.double[:, ::1], work: cython.double[:, ::1]):
@@ -129,10 +197,6 @@ def propagate(params: cython.const[cython.double][::1], x: cython.const[cython.d
     h2: cython.double = 0.5 * T * T
     i: cython.int
     j: cython.int
-    axis: cython.int
-    base: cython.int
-    p0: cython.int
-    p1: cython.int
     for i in range(N):
         x_out[i] = x[i]
         for j in range(N):
@@ -168,49 +232,9 @@ def propagate(params: cython.const[cython.double][::1], x: cython.const[cython.d
     F[PVZ, PVZ] = vz_decay
     F[UVX, DX] = T
     F[UVY, DY] = T
-    for axis in range(3):
-        base = K_WAVE + 9 * axis
-        p0 = WX + axis
-        p1 = WVX + axis
-        if params[base] > 0.5:
-            x_out[p0] = params[base + 1] * x[p0] + params[base + 2] * x[p1]
-            x_out[p1] = params[base + 3] * x[p0] + params[base + 4] * x[p1]
-            F[p0, p0] = params[base + 1]
-            F[p0, p1] = params[base + 2]
-            F[p1, p0] = params[base + 3]
-            F[p1, p1] = params[base + 4]
-        else:
-            x_out[p0] = 0.0
-            x_out[p1] = 0.0
-            F[p0, p0] = 0.0
-            F[p1, p1] = 0.0
+    _wave_transition(params, x, x_out, F)
     _sandwich(F, P, tmp, P_out)
-    # + Q
-    uav: cython.double = params[K_UAV_ACCEL_SIGMA]
-    P_out[ACCEL, ACCEL] += params[K_ACCEL_SIGMA] ** 2 * (1.0 - decay * decay)
-    P_out[TURN, TURN] += params[K_TURN_SIGMA] ** 2 * (1.0 - turn_decay * turn_decay)
-    P_out[HEADING, HEADING] += params[K_HEADING_SIGMA] ** 2 * T
-    P_out[PVZ, PVZ] += params[K_VERTICAL_SIGMA] ** 2 * (1.0 - vz_decay * vz_decay)
-    P_out[UVX, UVX] += (uav * T) ** 2
-    P_out[UVY, UVY] += (uav * T) ** 2
-    P_out[DX, DX] += params[K_DISTURBANCE_SIGMA] ** 2 * T
-    P_out[DY, DY] += params[K_DISTURBANCE_SIGMA] ** 2 * T
-    P_out[RX, RX] += (0.5 * uav * T * T) ** 2
-    P_out[RY, RY] += (0.5 * uav * T * T) ** 2
-    cross: cython.double = -0.5 * uav ** 2 * T ** 3
-    P_out[RX, UVX] += cross
-    P_out[UVX, RX] += cross
-    P_out[RY, UVY] += cross
-    P_out[UVY, RY] += cross
-    for axis in range(3):
-        base = K_WAVE + 9 * axis
-        if params[base] > 0.5:
-            p0 = WX + axis
-            p1 = WVX + axis
-            P_out[p0, p0] += params[base + 5]
-            P_out[p0, p1] += params[base + 6]
-            P_out[p1, p0] += params[base + 7]
-            P_out[p1, p1] += params[base + 8]
+    _add_process_noise(params, decay, turn_decay, vz_decay, P_out)
 
 
 @cython.cfunc

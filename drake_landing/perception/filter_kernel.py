@@ -105,6 +105,38 @@ def _window_value(window: cython.const[cython.double][:, ::1],
         _window_value(window, times, first, False, degree, t_eval, k_work, out)
 
 
+@cython.cfunc
+@cython.exceptval(check=False)
+def _restart(sample: cython.const[cython.double][::1], n: cython.int, t: cython.double,
+             new_state: cython.double[::1], result: cython.double[::1]) -> cython.void:
+    """Persistent disagreement: the filter restarts from this sample (inactive)."""
+    i: cython.int
+    j: cython.int
+    for i in range(2 + 5 * n):
+        new_state[i] = 0.0
+    new_state[0] = 1.0
+    for j in range(4):
+        new_state[2 + 4 * (n - 1) + j] = sample[j]
+        result[j] = sample[j]
+        result[5 + j] = 0.0
+    new_state[2 + 4 * n + n - 1] = t
+    result[4] = 0.0
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
+def _store_window(window: cython.const[cython.double][:, ::1],
+                  times: cython.const[cython.double][::1], n: cython.int,
+                  new_state: cython.double[::1]) -> cython.void:
+    """The window's samples and times into the state layout."""
+    i: cython.int
+    j: cython.int
+    for i in range(n):
+        new_state[2 + 4 * n + i] = times[i]
+        for j in range(4):
+            new_state[2 + 4 * i + j] = window[i, j]
+
+
 def filter_step(state: cython.const[cython.double][::1],
                 sample: cython.const[cython.double][::1], window_size: cython.int,
                 bands: cython.const[cython.double][::1], use_trend: cython.bint,
@@ -150,16 +182,7 @@ def filter_step(state: cython.const[cython.double][::1],
         if any_rejected:
             rejections += 1
             if rejections > max_rejections:
-                # Persistent disagreement: restart from this sample.
-                for i in range(2 + 5 * n):
-                    new_state[i] = 0.0
-                new_state[0] = 1.0
-                for j in range(4):
-                    new_state[base + 4 * (n - 1) + j] = sample[j]
-                    result[j] = sample[j]
-                    result[5 + j] = 0.0
-                new_state[tbase + n - 1] = t
-                result[4] = 0.0
+                _restart(sample, n, t, new_state, result)
                 return
             for j in range(4):
                 if result[5 + j] > 0.5:
@@ -185,7 +208,4 @@ def filter_step(state: cython.const[cython.double][::1],
     result[4] = 1.0 if active else 0.0
     new_state[0] = count
     new_state[1] = rejections
-    for i in range(n):
-        new_state[tbase + i] = times[i]
-        for j in range(4):
-            new_state[base + 4 * i + j] = window[i, j]
+    _store_window(window, times, n, new_state)

@@ -15,27 +15,14 @@ from cython.cimports.libc import math
 NAN = cython.declare(cython.double, float("nan"))
 
 
-def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.double][:, ::1],
-            p_WC: cython.const[cython.double][::1],
-            platform: cython.const[cython.double][::1], cue_ahead_m: cython.double,
-            cue_up_m: cython.double, stabilized: cython.bint,
-            corners_Q: cython.const[cython.double][:, ::1], width: cython.double,
-            height: cython.double, max_range_m: cython.double, cos_max_view: cython.double,
-            noise: cython.const[cython.double][:, ::1], out: cython.double[:, ::1]
-            ) -> cython.bint:
-    """The points' pixels (N, 2) into out (NaN rows for unseen ones): f = [fx, fy, cx, cy];
-    the cue frame Q from the platform state (world: its pose on the deck, cue_ahead_m ahead
-    of and cue_up_m above the pad centre; stabilized: level, the platform's yaw only);
-    noise (N, 2) px added to every projection. False when the whole cue is unseen (behind
-    the camera or the board, beyond max_range_m, more than the viewing angle off its
-    normal)."""
-    n: cython.Py_ssize_t = corners_Q.shape[0]
-    i: cython.Py_ssize_t
+@cython.cfunc
+@cython.exceptval(check=False)
+def _cue_frame(platform: cython.const[cython.double][::1], cue_ahead_m: cython.double,
+               cue_up_m: cython.double, stabilized: cython.bint, RQ: cython.double[9],
+               p_WQ: cython.double[3]) -> cython.void:
+    """The cue frame Q in the world from the platform state: R_WQ (row-major) into RQ,
+    p_WQ."""
     j: cython.Py_ssize_t
-    k: cython.Py_ssize_t
-    for i in range(n):
-        out[i, 0] = NAN
-        out[i, 1] = NAN
     # R_WP = Rz(yaw) Ry(pitch) Rx(roll) of the platform state [.., yaw 3, .., roll 8,
     # pitch 9], and R_WQ = R_WP' R_PQ with R_PQ the RDF-in-FLU axes (x_Q = -y_P, y_Q = -z_P,
     # z_Q = x_P).
@@ -58,7 +45,6 @@ def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.doubl
     R[6] = -sp
     R[7] = cp * sr
     R[8] = cp * cr
-    p_WQ = cython.declare(cython.double[3])
     for j in range(3):
         p_WQ[j] = platform[j] + (R[3 * j] * cue_ahead_m + R[3 * j + 2] * cue_up_m)
     if stabilized:
@@ -72,11 +58,36 @@ def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.doubl
         R[7] = 0.0
         R[8] = 1.0
     # R_WQ columns: x_Q = -y_P, y_Q = -z_P, z_Q = x_P.
-    RQ = cython.declare(cython.double[9])
     for j in range(3):
         RQ[3 * j] = -R[3 * j + 1]
         RQ[3 * j + 1] = -R[3 * j + 2]
         RQ[3 * j + 2] = R[3 * j]
+
+
+def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.double][:, ::1],
+            p_WC: cython.const[cython.double][::1],
+            platform: cython.const[cython.double][::1], cue_ahead_m: cython.double,
+            cue_up_m: cython.double, stabilized: cython.bint,
+            corners_Q: cython.const[cython.double][:, ::1], width: cython.double,
+            height: cython.double, max_range_m: cython.double, cos_max_view: cython.double,
+            noise: cython.const[cython.double][:, ::1], out: cython.double[:, ::1]
+            ) -> cython.bint:
+    """The points' pixels (N, 2) into out (NaN rows for unseen ones): f = [fx, fy, cx, cy];
+    the cue frame Q from the platform state (world: its pose on the deck, cue_ahead_m ahead
+    of and cue_up_m above the pad centre; stabilized: level, the platform's yaw only);
+    noise (N, 2) px added to every projection. False when the whole cue is unseen (behind
+    the camera or the board, beyond max_range_m, more than the viewing angle off its
+    normal)."""
+    n: cython.Py_ssize_t = corners_Q.shape[0]
+    i: cython.Py_ssize_t
+    j: cython.Py_ssize_t
+    k: cython.Py_ssize_t
+    for i in range(n):
+        out[i, 0] = NAN
+        out[i, 1] = NAN
+    RQ = cython.declare(cython.double[9])
+    p_WQ = cython.declare(cython.double[3])
+    _cue_frame(platform, cue_ahead_m, cue_up_m, stabilized, RQ, p_WQ)
     d = cython.declare(cython.double[3])
     for j in range(3):
         d[j] = p_WQ[j] - p_WC[j]

@@ -303,33 +303,12 @@ def first_yaw(f: cython.const[cython.double][::1], p_Q: cython.const[cython.doub
     return float(out_np[0])
 
 
-def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.double][:, ::1],
-                uv: cython.const[cython.double][:, ::1], has_prior: cython.bint,
-                prior_yaw: cython.double, prior_weight: cython.double,
-                out: cython.double[::1]) -> cython.int:
-    """The level camera's pose of the N points: f = [fx, fy, cx, cy]; prior_weight px/rad
-    of the yaw prior (has_prior). Returns a status (OK, COLLINEAR, NO_FIRST_GUESS,
-    NOT_AHEAD); on OK out (7) = [yaw, tx, ty, tz (t_C: p_C = Ry(yaw)^T p_Q + t), RMS
-    reprojection error (px), largest point error (px), median nearest-neighbour spacing of
-    uv (px)]."""
-    n: cython.int = p_Q.shape[0]
-    i: cython.int
-    j: cython.int
-    if _collinear(p_Q, n):
-        return COLLINEAR
-    fx: cython.double = f[0]
-    fy: cython.double = f[1]
-    cx: cython.double = f[2]
-    cy: cython.double = f[3]
-    xn: cython.double
-    yn: cython.double
-    work_np = np.zeros((16, 5))
-    work: cython.double[:, ::1] = work_np
-    yaw0: cython.double = 0.0
-    if not _first_yaw(f, p_Q, uv, n, work, out):
-        return NO_FIRST_GUESS
-    yaw0 = out[0]
-    seeds = cython.declare(cython.double[4])
+@cython.cfunc
+@cython.exceptval(check=False)
+def _seeds(yaw0: cython.double, has_prior: cython.bint, prior_yaw: cython.double,
+           seeds: cython.double[4]) -> cython.int:
+    """The distinct yaws to start from (the first guess, its mirror, zero and the prior),
+    into seeds; returns how many."""
     candidates = cython.declare(cython.double[4])
     candidates[0] = yaw0
     candidates[1] = -yaw0
@@ -337,6 +316,7 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
     candidates[3] = prior_yaw
     n_candidates: cython.int = 4 if has_prior else 3
     n_seeds: cython.int = 0
+    j: cython.int
     k: cython.int
     same: cython.bint
     for k in range(n_candidates):
@@ -347,14 +327,31 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
         if not same:
             seeds[n_seeds] = candidates[k]
             n_seeds += 1
-    # Each seed's linear translation (pose._level_translations): the normal equations of
-    # x_n Z = X, y_n Z = Y with the rotation fixed (the matrix does not depend on the yaw).
+    return n_seeds
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
+def _seed_translations(f: cython.const[cython.double][::1],
+                       p_Q: cython.const[cython.double][:, ::1],
+                       uv: cython.const[cython.double][:, ::1], n: cython.int,
+                       seeds: cython.double[4], n_seeds: cython.int,
+                       X: cython.double[:, ::1]) -> cython.int:
+    """Each seed's linear translation (pose._level_translations): the normal equations of
+    x_n Z = X, y_n Z = Y with the rotation fixed (the matrix does not depend on the yaw).
+    The seeds that put the cue ahead go into X's rows [yaw, tx, ty, tz]; returns how many."""
+    fx: cython.double = f[0]
+    fy: cython.double = f[1]
+    cx: cython.double = f[2]
+    cy: cython.double = f[3]
     M_np = np.zeros((3, 3))
     M: cython.double[:, ::1] = M_np
     rhs_np = np.zeros((3, 1))
     rhs: cython.double[:, ::1] = rhs_np  # the translation t, solved in place
-    X_np = np.zeros((4, 4))
-    X: cython.double[:, ::1] = X_np
+    i: cython.int
+    k: cython.int
+    xn: cython.double
+    yn: cython.double
     c: cython.double
     s: cython.double
     rx: cython.double
@@ -404,6 +401,60 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
             X[n_ahead, 2] = rhs[1, 0]
             X[n_ahead, 3] = rhs[2, 0]
             n_ahead += 1
+    return n_ahead
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
+def _fit_errors(f: cython.const[cython.double][::1], p_Q: cython.const[cython.double][:, ::1],
+                uv: cython.const[cython.double][:, ::1], n: cython.int,
+                x: cython.const[cython.double][::1], out: cython.double[::1]) -> cython.void:
+    """The fit of pose x [yaw, tx, ty, tz] without the prior: out[4] its RMS and out[5]
+    its largest point error (px)."""
+    c: cython.double = math.cos(x[0])
+    s: cython.double = math.sin(x[0])
+    total: cython.double = 0.0
+    largest: cython.double = 0.0
+    du: cython.double
+    dv: cython.double
+    e2: cython.double
+    iz: cython.double
+    i: cython.int
+    for i in range(n):
+        iz = 1.0 / (s * p_Q[i, 0] + c * p_Q[i, 2] + x[3])
+        du = f[0] * ((c * p_Q[i, 0] - s * p_Q[i, 2] + x[1]) * iz) + (f[2] - uv[i, 0])
+        dv = f[1] * ((p_Q[i, 1] + x[2]) * iz) + (f[3] - uv[i, 1])
+        e2 = du * du + dv * dv
+        total += e2
+        if e2 > largest:
+            largest = e2
+    out[4] = math.sqrt(total / n)
+    out[5] = math.sqrt(largest)
+
+
+def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.double][:, ::1],
+                uv: cython.const[cython.double][:, ::1], has_prior: cython.bint,
+                prior_yaw: cython.double, prior_weight: cython.double,
+                out: cython.double[::1]) -> cython.int:
+    """The level camera's pose of the N points: f = [fx, fy, cx, cy]; prior_weight px/rad
+    of the yaw prior (has_prior). Returns a status (OK, COLLINEAR, NO_FIRST_GUESS,
+    NOT_AHEAD); on OK out (7) = [yaw, tx, ty, tz (t_C: p_C = Ry(yaw)^T p_Q + t), RMS
+    reprojection error (px), largest point error (px), median nearest-neighbour spacing of
+    uv (px)]."""
+    n: cython.int = p_Q.shape[0]
+    j: cython.int
+    k: cython.int
+    if _collinear(p_Q, n):
+        return COLLINEAR
+    work_np = np.zeros((16, 5))
+    work: cython.double[:, ::1] = work_np
+    if not _first_yaw(f, p_Q, uv, n, work, out):
+        return NO_FIRST_GUESS
+    seeds = cython.declare(cython.double[4])
+    n_seeds: cython.int = _seeds(out[0], has_prior, prior_yaw, seeds)
+    X_np = np.zeros((4, 4))
+    X: cython.double[:, ::1] = X_np
+    n_ahead: cython.int = _seed_translations(f, p_Q, uv, n, seeds, n_seeds, X)
     if n_ahead == 0:
         return NOT_AHEAD
     best: cython.int = 0
@@ -415,27 +466,9 @@ def solve_level(f: cython.const[cython.double][::1], p_Q: cython.const[cython.do
             best = k
             best_cost = cost
     _refine(X[best], LM_FULL, f, p_Q, uv, n, has_prior, prior_yaw, prior_weight, work)
-    # The fit without the prior: RMS and largest point error, and the points' spacing.
-    c = math.cos(X[best, 0])
-    s = math.sin(X[best, 0])
-    total: cython.double = 0.0
-    largest: cython.double = 0.0
-    du: cython.double
-    dv: cython.double
-    e2: cython.double
-    iz: cython.double
-    for i in range(n):
-        iz = 1.0 / (s * p_Q[i, 0] + c * p_Q[i, 2] + X[best, 3])
-        du = fx * ((c * p_Q[i, 0] - s * p_Q[i, 2] + X[best, 1]) * iz) + (cx - uv[i, 0])
-        dv = fy * ((p_Q[i, 1] + X[best, 2]) * iz) + (cy - uv[i, 1])
-        e2 = du * du + dv * dv
-        total += e2
-        if e2 > largest:
-            largest = e2
+    _fit_errors(f, p_Q, uv, n, X[best], out)
     for j in range(4):
         out[j] = X[best, j]
-    out[4] = math.sqrt(total / n)
-    out[5] = math.sqrt(largest)
     out[6] = _spacing(uv, n)
     return OK
 
