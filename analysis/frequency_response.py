@@ -140,8 +140,8 @@ def main(argv=None) -> int:
         print("error: --step-m: must be in (0, 1] m (a small step)", file=sys.stderr)
         return 2
     args.output.mkdir(parents=True, exist_ok=True)
-    models = la.analyse(scenario)
-    loops = [la.margins(m) for m in models]
+    models = la.analyse_loop(scenario)
+    loops = [la.loop_margins(m) for m in models]
     for axis in la.AXES:
         mine = [m for m in models if m.axis == axis]
         loop_plots.save(loop_plots.bode_figure(mine, f"{axis} loop L(z), all levels"),
@@ -153,8 +153,8 @@ def main(argv=None) -> int:
     ramp_models = []
     if scenario.controller.approach_speed_mps > 0:
         ramp_scenario = loop_steps.approach_ramp_scenario(scenario)
-        ramp_models = [m for m in la.analyse(ramp_scenario) if m.axis in ("pitch", "roll")]
-    ramp = [la.margins(m) for m in ramp_models]
+        ramp_models = [m for m in la.analyse_loop(ramp_scenario) if m.axis in ("pitch", "roll")]
+    ramp = [la.loop_margins(m) for m in ramp_models]
     validation = []
     if not args.no_validation:
         for speed in la.OPERATING_SPEEDS_MPS:

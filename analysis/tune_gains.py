@@ -53,7 +53,7 @@ def main(argv=None) -> int:
         worst = None
         ok = True
         for v, plant in plants.items():
-            m = la.margins(la.loop_model(s, args.axis, args.level, v, plant), points=3000)
+            m = la.loop_margins(la.loop_model(s, args.axis, args.level, v, plant), points=3000)
             gm, pm = m["gain_margin_db"], m["phase_margin_deg"]
             if (gm is not None and gm < args.min_gm_db) or pm is None or pm < args.min_pm_deg \
                     or m["max_pole_magnitude"] >= 1:

@@ -80,7 +80,7 @@ def api_reference() -> str:
              "```{eval-rst}", ".. automodule:: drake_landing", ""]
     for public in sorted(drake_landing._API):
         module, attribute = drake_landing._API[public]
-        target = f"drake_landing.{module}" + (f".{attribute}" if attribute else "")
+        target = module + (f".{attribute}" if attribute else "")
         value = getattr(drake_landing, public)
         kind = ("automodule" if attribute is None else "autoclass" if inspect.isclass(value)
                 else "autofunction")

@@ -53,62 +53,79 @@ Everything else is importable from its block (see docs/architecture.md); names a
 on first use, so ``import drake_landing`` stays cheap.
 """
 
+# ruff: noqa: F401  (the TYPE_CHECKING block is the API, read by _public_names and __all__)
+import ast
 import importlib
-
-from drake_landing import _compat
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-# Public name -> (module, attribute); None: the module itself.
-_API = {
-    "load_scenario": ("scenario.loading", "load_scenario"),
-    "scenario_path": ("common.paths", "scenario_path"),
-    "scenario_to_dict": ("scenario.loading", "scenario_to_dict"),
-    "Scenario": ("scenario.schema", "Scenario"),
-    "ConfigError": ("common.settings", "ConfigError"),
-    "build_landing_diagram": ("sim.diagram", "build_landing_diagram"),
-    "make_simulator": ("sim.simulator", "make_simulator"),
-    "reset_simulator": ("sim.simulator", "reset_simulator"),
-    "set_run_seed": ("sim.simulator", "set_run_seed"),
-    "LandingDiagram": ("sim.diagram", "LandingDiagram"),
-    "run_landing": ("sim.run", "run_landing"),
-    "run": ("sim.run", "run"),
-    "RunOptions": ("sim.run", "RunOptions"),
-    "summary_line": ("sim.run", "summary_line"),
-    "read_log": ("sim.figures", "read_log"),
-    "run_sweep": ("sweeps.monte_carlo", "run_sweep"),
-    "run_monte_carlo": ("sweeps.monte_carlo", "run_monte_carlo"),
-    "SweepOptions": ("sweeps.monte_carlo", "SweepOptions"),
-    "read_runs": ("sweeps.monte_carlo", "read_runs"),
-    "run_config": ("sweeps.monte_carlo", "run_config"),
-    "analyse_loop": ("loop.analysis", "analyse"),
-    "loop_model": ("loop.analysis", "loop_model"),
-    "loop_margins": ("loop.analysis", "margins"),
-    "linear_step": ("loop.steps", "linear_step"),
-    "nonlinear_forward_step": ("loop.steps", "nonlinear_forward_step"),
-    "frozen_level": ("loop.steps", "frozen_level"),
-    "step_metrics": ("loop.steps", "step_metrics"),
-    "PidGains": ("control.settings", "PidGains"),
-    "PidSetup": ("control.scheduled_pid", "PidSetup"),
-    "select_level": ("control.pid", "select_level"),
-    "CueRenderer": ("studies.vision", "CueRenderer"),
-    "EstimatorSetup": ("perception.cue_pose_estimator", "EstimatorSetup"),
-    "detect_corners": ("cues.corner_detection", "detect_corners"),
-    "order_corners": ("cues.corner_detection", "order_corners"),
-    "outer_corners": ("cues.board_edges", "outer_corners"),
-    "estimate_pose": ("perception.pose", "estimate_pose"),
-    "yaw_of": ("perception.pose", "yaw_of"),
-    "relative_state": ("estimation.relative_state", None),
-    "RelativeStateSetup": ("estimation.relative_state_estimator", "RelativeStateSetup"),
-    "figures": ("sim.figures", None),
-    "loop_figures": ("loop.plots", None),
-    "landing_study": ("studies.landing", None),
-    "vision_study": ("studies.vision", None),
-    "LandingEnv": ("gym.env", "LandingEnv"),
-    "RewardConfig": ("gym.settings", "RewardConfig"),
-    "gym_observations": ("gym.observations", None),
-}
+if TYPE_CHECKING:  # the public API: plain re-exports of the definitions themselves
+    from drake_landing.common.paths import scenario_path
+    from drake_landing.common.settings import ConfigError
+    from drake_landing.control.pid import select_level
+    from drake_landing.control.scheduled_pid import PidSetup
+    from drake_landing.control.settings import PidGains
+    from drake_landing.cues.board_edges import outer_corners
+    from drake_landing.cues.corner_detection import detect_corners, order_corners
+    from drake_landing.estimation import relative_state
+    from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
+    from drake_landing.gym import observations as gym_observations
+    from drake_landing.gym.env import LandingEnv
+    from drake_landing.gym.settings import RewardConfig
+    from drake_landing.loop import plots as loop_figures
+    from drake_landing.loop.analysis import analyse_loop, loop_margins, loop_model
+    from drake_landing.loop.steps import (
+        frozen_level,
+        linear_step,
+        nonlinear_forward_step,
+        step_metrics,
+    )
+    from drake_landing.perception.cue_pose_estimator import EstimatorSetup
+    from drake_landing.perception.pose import estimate_pose, yaw_of
+    from drake_landing.scenario.loading import load_scenario, scenario_to_dict
+    from drake_landing.scenario.schema import Scenario
+    from drake_landing.sim import figures
+    from drake_landing.sim.diagram import LandingDiagram, build_landing_diagram
+    from drake_landing.sim.figures import read_log
+    from drake_landing.sim.run import RunOptions, run, run_landing, summary_line
+    from drake_landing.sim.simulator import make_simulator, reset_simulator, set_run_seed
+    from drake_landing.studies import landing as landing_study
+    from drake_landing.studies import vision as vision_study
+    from drake_landing.studies.vision import CueRenderer
+    from drake_landing.sweeps.monte_carlo import (
+        SweepOptions,
+        read_runs,
+        run_config,
+        run_monte_carlo,
+        run_sweep,
+    )
 
+
+def _public_names() -> dict[str, tuple[str, str | None]]:
+    """Public name -> (module, attribute; None: the module itself), read from the block
+    above, so that the names are written once and import on first use (``import
+    drake_landing`` stays cheap: it imports neither Drake nor OpenCV)."""
+    tree = ast.parse(Path(__file__).read_text())
+    block = next(node for node in tree.body if isinstance(node, ast.If)
+                 and getattr(node.test, "id", None) == "TYPE_CHECKING")
+    names = {}
+    for node in block.body:
+        for alias in node.names:
+            public = alias.asname or alias.name
+            if f"{node.module}.{alias.name}" in _SUBMODULES:
+                names[public] = (f"{node.module}.{alias.name}", None)
+            else:
+                names[public] = (node.module, alias.name)
+    return names
+
+
+# The re-exported modules (the rest are functions and classes).
+_SUBMODULES = {"drake_landing.estimation.relative_state", "drake_landing.gym.observations",
+               "drake_landing.loop.plots", "drake_landing.sim.figures",
+               "drake_landing.studies.landing", "drake_landing.studies.vision"}
+_API = _public_names()
 __all__ = sorted(_API)
 
 
@@ -116,7 +133,7 @@ def __getattr__(name: str):
     if name not in _API:
         raise AttributeError(f"module 'drake_landing' has no attribute {name!r}")
     module, attribute = _API[name]
-    value = importlib.import_module(f"drake_landing.{module}")
+    value = importlib.import_module(module)
     if attribute is not None:
         value = getattr(value, attribute)
     globals()[name] = value
@@ -125,6 +142,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(set(globals()) | set(_API))
-
-
-_compat.install()

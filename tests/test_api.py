@@ -1,12 +1,11 @@
-"""The documented Python API (``import drake_landing as dl``), the notebooks' use of it, and
-the former flat module names still importing, with a DeprecationWarning."""
+"""The documented Python API (``import drake_landing as dl``): each name the definition
+itself under its own name, cheap to import; and the notebooks' use of it."""
 
 import ast
 import importlib
 import json
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import pytest
@@ -47,28 +46,15 @@ def test_the_notebooks_use_only_the_api(path):
             assert node.attr in dl.__all__, f"{path.name} uses dl.{node.attr}"
 
 
-@pytest.mark.parametrize("former,name,home", [
-    ("config", "load_scenario", "drake_landing.scenario.loading"),
-    ("vision", "estimate_pose", "drake_landing.perception.pose"),
-    ("vision", "detect_corners", "drake_landing.cues.corner_detection"),
-    ("scheduled_pid", "PidSetup", "drake_landing.control.scheduled_pid"),
-    ("plots", "read_log", "drake_landing.sim.figures"),
-    ("loop_analysis", "nonlinear_forward_step", "drake_landing.loop.steps"),
-])
-def test_a_former_module_name_still_imports_with_a_warning(former, name, home):
-    sys.modules.pop(f"drake_landing.{former}", None)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        module = importlib.import_module(f"drake_landing.{former}")
-    assert any(issubclass(w.category, DeprecationWarning) and f"drake_landing.{former}"
-               in str(w.message) for w in caught)
-    assert getattr(module, name) is getattr(importlib.import_module(home), name)
+def test_each_name_is_its_definition_under_its_own_name():
+    """Plain re-exports: a function or class is the one its module defines, by its name
+    (no alias table); a module is the module itself."""
+    import types
+    for name in dl.__all__:
+        value = getattr(dl, name)
+        if isinstance(value, types.ModuleType):
+            assert value is sys.modules[value.__name__]
+            continue
+        assert value.__name__ == name, f"dl.{name} is {value.__module__}.{value.__name__}"
+        assert getattr(importlib.import_module(value.__module__), name) is value
 
-
-def test_the_command_modules_forward_what_they_held():
-    from drake_landing import simulate
-    with pytest.warns(DeprecationWarning, match=r"drake_landing\.simulate\.run is deprecated: "
-                                                r"use drake_landing\.sim\.run\.run"):
-        run = simulate.run
-    from drake_landing.sim.run import run as new_run
-    assert run is new_run

@@ -55,7 +55,7 @@ def test_margins_of_a_delayed_discrete_integrator():
     PM = 90 deg - 3 asin(k T / 2) at w = (2 / T) asin(k T / 2)."""
     k, T = 2.0, 0.1
     loop = control.tf2ss(control.tf([k * T], [1.0, -1.0, 0.0], T))
-    m = la.loop_margins(loop)
+    m = la.transfer_margins(loop)
     assert m["gain_margin_db"] == pytest.approx(20 * math.log10(1 / (k * T)), abs=1e-3)
     assert m["phase_crossover_rad_s"] == pytest.approx(math.pi / (3 * T), rel=1e-4)
     w_gc = 2 / T * math.asin(k * T / 2)
@@ -96,7 +96,7 @@ def assert_margin_targets(s, gain_db=6.0, phase_deg=45.0):
         plant = la.linearize_uav(s, speed)
         for axis in la.AXES:
             for level in range(1, len(la.axis_levels(s, axis)) + 1):
-                m = la.margins(la.loop_model(s, axis, level, speed, plant), points=4000)
+                m = la.loop_margins(la.loop_model(s, axis, level, speed, plant), points=4000)
                 where = f"{axis} level {level} at {speed} m/s"
                 assert m["max_pole_magnitude"] < 1.0, where
                 assert m["gain_margin_db"] is None or m["gain_margin_db"] >= gain_db, where

@@ -557,7 +557,7 @@ def loop_model(scenario: Scenario, axis: str, level: int, speed_mps: float,
                      reference=reference, sensitivities=sens, period_s=T)
 
 
-def loop_margins(loop: control.StateSpace, points: int = 20000) -> dict:
+def transfer_margins(loop: control.StateSpace, points: int = 20000) -> dict:
     """Gain margin (dB), phase margin (deg), their crossovers (rad/s) and the delay margin
     (s) of a discrete SISO loop transfer (negative feedback), from its exact frequency
     response on a dense grid up to the Nyquist frequency (python-control's
@@ -576,10 +576,10 @@ def loop_margins(loop: control.StateSpace, points: int = 20000) -> dict:
             "delay_margin_s": math.radians(pm) / w_gc if pm is not None and w_gc else None}
 
 
-def margins(model: LoopModel, points: int = 20000) -> dict:
+def loop_margins(model: LoopModel, points: int = 20000) -> dict:
     """One entry of margins.json: the loop's margins, the closed loop's bandwidth and
     largest pole magnitude (< 1: stable), and the gains."""
-    m = loop_margins(model.loop, points)
+    m = transfer_margins(model.loop, points)
     return {"axis": model.axis, "level": model.level, "speed_mps": model.speed_mps,
             "kp": model.gains.kp, "ki": model.gains.ki, "kd": model.gains.kd,
             "gain_margin_db": m["gain_margin_db"], "phase_margin_deg": m["phase_margin_deg"],
@@ -600,7 +600,7 @@ def _bandwidth(model: LoopModel) -> float | None:
     return None if len(below) == 0 else float(omega[below[0]])
 
 
-def analyse(scenario: Scenario, speeds_mps=OPERATING_SPEEDS_MPS) -> list[LoopModel]:
+def analyse_loop(scenario: Scenario, speeds_mps=OPERATING_SPEEDS_MPS) -> list[LoopModel]:
     """Every level of every axis at every operating speed."""
     models = []
     for speed in speeds_mps:
