@@ -11,12 +11,12 @@ from setuptools import Extension, setup
 # setuptools and Cython).
 KERNELS = [
     "drake_landing/flight/kernel.py",
-    "drake_landing/perception/pose_kernel.py",
-    "drake_landing/perception/filter_kernel.py",
+    "drake_landing/cue_pose/pose_kernel.py",
+    "drake_landing/cue_pose/filter_kernel.py",
     "drake_landing/estimation/relative_state_kernel.py",
     "drake_landing/common/rng_kernel.py",
     "drake_landing/cues/saddle_kernel.py",
-    "drake_landing/perception/keypoint_kernel.py",
+    "drake_landing/camera/keypoint_kernel.py",
     "drake_landing/common/linalg_kernel.py",  # cimported by the pose, filter and
 ]                                            # relative-state kernels
 

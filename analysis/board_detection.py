@@ -39,15 +39,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from drake_landing.camera import camera_model  # noqa: E402
+from drake_landing.camera.calibration_file import read_calibration  # noqa: E402
 from drake_landing.cli import calibrate as calibrate_cli  # noqa: E402
 from drake_landing.cli import estimate as estimate_cli  # noqa: E402
 from drake_landing.cues import corner_detection  # noqa: E402
-from drake_landing.perception import camera_model  # noqa: E402
-from drake_landing.perception.calibration import (  # noqa: E402
-    board_points,
-    read_calibration,
-)
-from drake_landing.perception.images import image_files  # noqa: E402
+from drake_landing.field.calibration import board_points  # noqa: E402
+from drake_landing.field.images import image_files  # noqa: E402
 from drake_landing.studies.footage import read_rows  # noqa: E402
 from drake_landing.studies.hard_views import ViewSet, build_all  # noqa: E402
 

@@ -37,16 +37,16 @@ import cv2
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from drake_landing.cli import calibrate as calibrate_cli
-from drake_landing.cli import estimate as estimate_cli
-from drake_landing.cli import simulate
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.calibration import (
+from drake_landing.camera.calibration_file import (
     CameraCalibration,
     read_calibration,
     write_calibration,
 )
-from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame
+from drake_landing.cli import calibrate as calibrate_cli
+from drake_landing.cli import estimate as estimate_cli
+from drake_landing.cli import simulate
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose.estimator import EstimatorSetup, measure_frame
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.studies.board_views import BoardViewRenderer
 from drake_landing.studies.footage import (

@@ -34,12 +34,12 @@ import cv2
 import numpy as np
 
 from drake_landing.common import paths
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.estimator import measure_frame
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
-from drake_landing.perception import pose as pnp
-from drake_landing.perception import pose_filter
-from drake_landing.perception.cue_pose_estimator import measure_frame
-from drake_landing.perception.footage import OfflineEstimator
+from drake_landing.field.footage import OfflineEstimator
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.studies.vision import CueRenderer, sample_poses
 

@@ -53,10 +53,10 @@ import numpy as np
 from drake_landing.common import paths
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.control.scheduled_pid import ScheduledPid
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.estimator import CuePoseEstimator
 from drake_landing.cues import corner_detection
-from drake_landing.perception import pose as pnp
-from drake_landing.perception import pose_filter
-from drake_landing.perception.cue_pose_estimator import CuePoseEstimator
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.run import RunOptions, run
 

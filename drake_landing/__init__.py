@@ -67,6 +67,8 @@ if TYPE_CHECKING:  # the public API: plain re-exports of the definitions themsel
     from drake_landing.control.pid import select_level
     from drake_landing.control.scheduled_pid import PidSetup
     from drake_landing.control.settings import PidGains
+    from drake_landing.cue_pose.estimator import EstimatorSetup
+    from drake_landing.cue_pose.pose import estimate_pose, yaw_of
     from drake_landing.cues.board_edges import outer_corners
     from drake_landing.cues.corner_detection import detect_corners, order_corners
     from drake_landing.estimation import relative_state
@@ -82,8 +84,6 @@ if TYPE_CHECKING:  # the public API: plain re-exports of the definitions themsel
         nonlinear_forward_step,
         step_metrics,
     )
-    from drake_landing.perception.cue_pose_estimator import EstimatorSetup
-    from drake_landing.perception.pose import estimate_pose, yaw_of
     from drake_landing.scenario.loading import load_scenario, scenario_to_dict
     from drake_landing.scenario.schema import Scenario
     from drake_landing.sim import figures

@@ -39,7 +39,7 @@ def test_the_import_contracts_hold():
 
 @pytest.mark.parametrize("importer,imported", [
     ("common/frames.py", "drake_landing.sim.diagram"),         # a helper importing upwards
-    ("perception/pose.py", "drake_landing.perception.cue_pose_estimator"),  # a pure core
+    ("cue_pose/pose.py", "drake_landing.cue_pose.estimator"),  # a pure core
 ])
 @pytest.mark.slow
 def test_an_import_against_the_direction_breaks_them(tmp_path, importer, imported):

@@ -15,7 +15,7 @@ from drake_landing.control.collision import (
     least_gap_m,
     must_escape,
 )
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.run import RunOptions, run
 

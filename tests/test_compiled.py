@@ -12,14 +12,14 @@ import sys
 import numpy as np
 import pytest
 
+from drake_landing.camera.camera_model import project
 from drake_landing.cli.simulate import main as simulate
 from drake_landing.common import compiled, paths
 from drake_landing.common.settings import ConfigError
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose import pose_filter
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
-from drake_landing.perception import pose as pnp
-from drake_landing.perception import pose_filter
-from drake_landing.perception.camera_model import project
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram, make_simulator
 
@@ -140,7 +140,7 @@ def test_the_compiled_level_solve_gives_the_numpy_poses():
 
 
 def test_the_compiled_first_yaw_is_the_closed_form_one():
-    kernel = compiled.load("drake_landing.perception.pose_kernel")
+    kernel = compiled.load("drake_landing.cue_pose.pose_kernel")
     rng = np.random.default_rng(1)
     for K, P, uv, _ in _views(rng, 100):
         f = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
@@ -213,8 +213,8 @@ def test_the_kernels_sources_run_uncompiled_to_the_same_numbers():
     numbers on the same inputs (C and Python do the same IEEE operations)."""
     flight_c = compiled.load("drake_landing.flight.kernel")
     flight_py = compiled.load_source("drake_landing.flight.kernel", "_flight_kernel_py")
-    pose_c = compiled.load("drake_landing.perception.pose_kernel")
-    pose_py = compiled.load_source("drake_landing.perception.pose_kernel", "_pose_kernel_py")
+    pose_c = compiled.load("drake_landing.cue_pose.pose_kernel")
+    pose_py = compiled.load_source("drake_landing.cue_pose.pose_kernel", "_pose_kernel_py")
     assert compiled.is_compiled(flight_c) and not compiled.is_compiled(flight_py)
     from drake_landing.flight.uav_flight import FlightSetup, UavFlight
     s = load_scenario(None, ["wind.speed_mps: 2", "wind.gust_amplitude_mps: 1.5",

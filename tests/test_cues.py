@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw
 
+from drake_landing.camera import camera_model
 from drake_landing.common.settings import ConfigError
+from drake_landing.cue_pose.estimator import EstimatorSetup, measure_frame
 from drake_landing.cues import corner_detection, settings
 from drake_landing.cues.base import Cue, Visual
 from drake_landing.cues.checkerboard import CheckerboardCue
 from drake_landing.cues.registry import CUES, make_cue
 from drake_landing.cues.settings import CueConfig
-from drake_landing.perception import camera_model
-from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.studies.vision import CueRenderer
 

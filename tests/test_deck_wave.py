@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from drake_landing.common import paths
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.deck_wave import encounter_period_s, resonator
 from drake_landing.estimation.relative_state_estimator import (
@@ -16,7 +17,6 @@ from drake_landing.estimation.relative_state_estimator import (
     RelativeStateEstimator,
     RelativeStateSetup,
 )
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram
 

@@ -43,7 +43,7 @@ def test_the_diagram_picture_reads_at_a_page_width(tmp_path):
     and drawn no wider than a page holds (Drake's own layout: a 4305 x 558 strip)."""
     text = (DOCS / "diagram.dot").read_text()
     assert "rankdir=TB" in text and "VectorLogSink" not in text and "6 loggers" in text
-    for block in ("world", "vehicle", "perception", "estimation", "control", "flight",
+    for block in ("world", "vehicle", "camera", "cue_pose", "estimation", "control", "flight",
                   "monitor"):
         assert f"cluster_{block}" in text, block
     if shutil.which("dot") is None:

@@ -10,19 +10,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.sensors import ImageRgba8U
 from test_vision import synthetic_board_image
 
+from drake_landing.camera import camera_model
+from drake_landing.camera.gimbal_frame import X_WG_from_state
+from drake_landing.camera.keypoint_camera import X_GC, KeypointCamera
+from drake_landing.camera.renderer import opencv_camera_matrix
 from drake_landing.common import paths
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose.estimator import CUE_POSE_SIZE, CuePoseEstimator, EstimatorSetup, I
 from drake_landing.cues import model as cue_model
-from drake_landing.perception import camera_model
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.camera import opencv_camera_matrix
-from drake_landing.perception.cue_pose_estimator import (
-    CUE_POSE_SIZE,
-    CuePoseEstimator,
-    EstimatorSetup,
-    I,
-)
-from drake_landing.perception.gimbal_frame import X_WG_from_state
-from drake_landing.perception.keypoint_camera import X_GC, KeypointCamera
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram
 

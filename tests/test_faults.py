@@ -9,17 +9,17 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
+from drake_landing.camera import camera_model, faults
+from drake_landing.camera.camera_faults import CameraFaults
+from drake_landing.camera.settings import FaultsConfig
 from drake_landing.cli.simulate import main
 from drake_landing.control import flight_modes as fm
 from drake_landing.control.flight_mode_selector import FlightModeSelector
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.cues import corner_detection
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
-from drake_landing.perception import camera_model, faults
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.camera_faults import CameraFaults
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
-from drake_landing.perception.settings import FaultsConfig
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.world.settings import WindConfig
 from drake_landing.world.wind import gust_start_times, wind_speed_mps
@@ -204,7 +204,7 @@ def test_a_two_second_blackout_while_tracking_ends_in_a_landing(tmp_path, chain)
                  "--output", str(tmp_path), "--quiet", "--no-figures"]) == 0
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["landed"] and result["landing_error_m"] <= 0.15 * math.sqrt(2)
-    from drake_landing.perception.cue_pose_estimator import FILTER_STALE_FRAMES
+    from drake_landing.cue_pose.estimator import FILTER_STALE_FRAMES
     from drake_landing.scenario.schema import Scenario
     # Frames stop at the start; the last (0.1 s old when fused) is bridged this long.
     bridged = Scenario().kalman.coast_s + PERIOD if chain == "kalman" \
@@ -237,7 +237,7 @@ def test_the_distractor_board_never_passes_for_the_cue(monkeypatch, realism):
     distance, with the realistic one at some); the whole-board check rejects them as a
     patch of a larger board: at 1.6 m, the cue out of view, the estimator reports no pose;
     from 3-6 m the cue, beside it, is the one found."""
-    from drake_landing.perception.cue_pose_estimator import measure_frame
+    from drake_landing.cue_pose.estimator import measure_frame
     from drake_landing.studies.vision import CueRenderer
     renderer = CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
                                       "faults.distractor: true", "camera.render_window: false",

@@ -19,18 +19,18 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from run_cache import built_once
 
-from drake_landing.cli import calibrate as calibrate_cli
-from drake_landing.cli import estimate as estimate_cli
-from drake_landing.common.library_messages import LibraryMessages
-from drake_landing.mavlink import telemetry as tm
-from drake_landing.perception import live
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.calibration import (
+from drake_landing.camera.calibration_file import (
     CameraCalibration,
     read_calibration,
     write_calibration,
 )
-from drake_landing.perception.footage import usable_image
+from drake_landing.cli import calibrate as calibrate_cli
+from drake_landing.cli import estimate as estimate_cli
+from drake_landing.common.library_messages import LibraryMessages
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.field import live
+from drake_landing.field.footage import usable_image
+from drake_landing.mavlink import telemetry as tm
 from drake_landing.studies.board_views import BoardViewRenderer
 from drake_landing.studies.footage import read_rows
 
@@ -146,7 +146,7 @@ def test_a_stream_that_changes_resolution_goes_on(frames, tmp_path, capsys):
 
 
 def test_a_frame_the_estimator_fails_on_is_a_row(frames, tmp_path, capsys, monkeypatch):
-    from drake_landing.perception import footage
+    from drake_landing.field import footage
     step = footage.OfflineEstimator.step
     calls = []
 

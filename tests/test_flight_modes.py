@@ -8,7 +8,7 @@ import pytest
 
 from drake_landing.control import flight_modes as fm
 from drake_landing.control.flight_mode_selector import FlightModeSelector
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.scenario.loading import load_scenario
 
 SCENARIO = load_scenario(None)

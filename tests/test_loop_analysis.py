@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.cue_pose import pose_filter
 from drake_landing.loop import analysis as la
 from drake_landing.loop import steps as loop_steps
-from drake_landing.perception import pose_filter
 from drake_landing.scenario.schema import Scenario
 from drake_landing.vehicle.dynamics import drag_coefficients
 

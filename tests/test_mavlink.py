@@ -19,11 +19,11 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from run_cache import built_once
 
+from drake_landing.camera.calibration_file import CameraCalibration, write_calibration
 from drake_landing.cli import estimate as estimate_cli
 from drake_landing.cli import simulate
+from drake_landing.cue_pose import pose as pnp
 from drake_landing.mavlink import target as tgt
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.calibration import CameraCalibration, write_calibration
 from drake_landing.studies.board_views import BoardViewRenderer
 from drake_landing.studies.footage import read_rows
 

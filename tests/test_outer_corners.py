@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from test_vision import K, synthetic_board_image, view
 
+from drake_landing.camera import camera_model
+from drake_landing.cue_pose import pose as pnp
 from drake_landing.cues import board_edges, corner_detection
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
 from drake_landing.cues.settings import CueConfig
-from drake_landing.perception import camera_model
-from drake_landing.perception import pose as pnp
 
 CUE = CueConfig()
 PATTERN = (3, 3)

@@ -10,7 +10,7 @@ import pytest
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control import pid
 from drake_landing.control import scheduled_pid as sp
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.schema import Scenario
 

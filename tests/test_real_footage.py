@@ -18,20 +18,20 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from run_cache import built_once
 
-from drake_landing.cli import calibrate as calibrate_cli
-from drake_landing.cli import estimate as estimate_cli
-from drake_landing.cli import simulate
-from drake_landing.common.settings import ConfigError
-from drake_landing.cues import corner_detection
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.calibration import (
+from drake_landing.camera.calibration_file import (
     CalibrationError,
     CameraCalibration,
     read_calibration,
     write_calibration,
 )
-from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame
-from drake_landing.perception.keypoint_camera import project_keypoints
+from drake_landing.camera.keypoint_camera import project_keypoints
+from drake_landing.cli import calibrate as calibrate_cli
+from drake_landing.cli import estimate as estimate_cli
+from drake_landing.cli import simulate
+from drake_landing.common.settings import ConfigError
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose.estimator import EstimatorSetup, measure_frame
+from drake_landing.cues import corner_detection
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.studies.board_views import BoardViewRenderer
 from drake_landing.studies.footage import (
@@ -569,7 +569,7 @@ def test_camera_calibration_config_key(tmp_path):
     good = tmp_path / "cam.yaml"
     write_calibration(good, CameraCalibration(1280, 720, K_WIDE, D_WIDE, 0.1))
     scenario = load_scenario(None, [f"camera.calibration: {good}"])
-    from drake_landing.perception import camera as camera_lib
+    from drake_landing.camera import renderer as camera_lib
     np.testing.assert_array_equal(camera_lib.opencv_camera_matrix(scenario.camera), K_WIDE)
     lens = camera_lib.camera_lens(scenario.camera)
     assert lens.distorted and lens.canvas_width > 1280 and lens.canvas_height > 720
@@ -707,7 +707,7 @@ def test_render_window_through_a_distorting_lens_equals_the_full_frame(tmp_path)
     """With a barrel lens the render window is the cue box's rays on the pinhole canvas:
     the windowed, distorted frame gives the full frame's pose within 1 mm (pixel for
     pixel: no sensor noise, whose draw differs between a window and a frame)."""
-    from drake_landing.perception import camera as camera_lib
+    from drake_landing.camera import renderer as camera_lib
     from drake_landing.studies.vision import CueRenderer
 
     path = tmp_path / "lens.yaml"

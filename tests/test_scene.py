@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
+from drake_landing.camera.renderer import focal_length_px
 from drake_landing.common import paths
 from drake_landing.cues import model as cue_model
-from drake_landing.perception.camera import focal_length_px
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram, initial_uav_state
 

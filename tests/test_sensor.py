@@ -1,13 +1,13 @@
-"""The camera's optics and pixels (drake_landing.perception.sensor) and camera.realism."""
+"""The camera's optics and pixels (drake_landing.camera.sensor) and camera.realism."""
 
 import math
 
 import numpy as np
 import pytest
 
+from drake_landing.camera.sensor import CameraSensor, SensorParams, expose, noise_sigma_dn
+from drake_landing.camera.settings import CameraConfig
 from drake_landing.common.settings import ConfigError
-from drake_landing.perception.sensor import CameraSensor, SensorParams, expose, noise_sigma_dn
-from drake_landing.perception.settings import CameraConfig
 from drake_landing.scenario.loading import load_scenario
 
 SMALL_PIXELS = SensorParams(blur_sigma_px=0.0, full_well_e=5000.0, read_noise_e=3.0)
@@ -92,7 +92,7 @@ def test_the_realistic_camera_is_as_accurate_as_the_ideal_one_at_3_m():
     from drake_landing.studies.vision import CueRenderer
     renderer = CueRenderer(overrides=["camera.realism: realistic",
                                       "camera.render_window: false"])
-    from drake_landing.perception.cue_pose_estimator import measure_frame
+    from drake_landing.cue_pose.estimator import measure_frame
     errors = []
     for k, pose in enumerate([(3.0, 0.3, 0.1, 0.1), (3.0, -0.4, -0.2, -0.15),
                               (3.0, 0.0, 0.2, 0.25)]):

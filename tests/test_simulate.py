@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.camera.image_downsampler import ImageDownsampler
 from drake_landing.cli.simulate import main
 from drake_landing.common import paths
-from drake_landing.perception.image_downsampler import ImageDownsampler
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim import figures as plots
 from drake_landing.sim.diagram import build_landing_diagram

@@ -8,11 +8,12 @@ import cv2
 import numpy as np
 import pytest
 
+from drake_landing.camera import camera_model
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose import pose_filter
 from drake_landing.cues import board_presence, corner_detection
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
-from drake_landing.perception import camera_model, pose_filter
-from drake_landing.perception import pose as pnp
 
 CUE = CueConfig()
 P_Q = cue_model.inner_corners_Q(CUE)
@@ -358,8 +359,8 @@ def test_the_keypoint_cameras_viewing_angle_is_the_rendered_detectors():
     sees nothing."""
     from pydrake.math import RigidTransform, RollPitchYaw
 
-    from drake_landing.perception.cue_pose_estimator import measure_frame
-    from drake_landing.perception.keypoint_camera import project_keypoints
+    from drake_landing.camera.keypoint_camera import project_keypoints
+    from drake_landing.cue_pose.estimator import measure_frame
     from drake_landing.studies.vision import CueRenderer
 
     renderer = CueRenderer()

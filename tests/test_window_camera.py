@@ -6,15 +6,11 @@ import cv2
 import numpy as np
 import pytest
 
+from drake_landing.camera.window_camera import WindowedCamera, density_divisor, render_window
 from drake_landing.common import paths
 from drake_landing.common.settings import ConfigError
+from drake_landing.cue_pose.estimator import measure_frame
 from drake_landing.cues import corner_detection
-from drake_landing.perception.cue_pose_estimator import measure_frame
-from drake_landing.perception.window_camera import (
-    WindowedCamera,
-    density_divisor,
-    render_window,
-)
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram, make_simulator
 from drake_landing.studies.vision import CueRenderer

@@ -8,7 +8,7 @@ either of OpenCV's chessboard detectors reads is used. Prints each view's fate (
 its reprojection error and detector, or why it was rejected: no complete board, unreadable
 or corrupt, blurred, another size, an outlier) and writes the OpenCV FileStorage YAML that
 ``python -m drake_landing.estimate --calibration`` and the ``camera.calibration`` scenario key
-read (see :mod:`drake_landing.perception.calibration`). Exit status 2 with one line on bad input.
+read (see :mod:`drake_landing.field.calibration`). Exit status 2 with one line on bad input.
 """
 
 from __future__ import annotations
@@ -21,15 +21,14 @@ from pathlib import Path
 import cv2
 from tqdm import tqdm
 
-from drake_landing.common.library_messages import LibraryMessages
-from drake_landing.perception.calibration import (
+from drake_landing.camera.calibration_file import (
     LENS_MODELS,
     CalibrationError,
-    calibrate,
-    parse_board,
     write_calibration,
 )
-from drake_landing.perception.images import image_files, read_image
+from drake_landing.common.library_messages import LibraryMessages
+from drake_landing.field.calibration import calibrate, parse_board
+from drake_landing.field.images import image_files, read_image
 
 EXAMPLES = """\
 examples:

@@ -6,7 +6,7 @@
     python -m drake_landing.estimate rtsp://192.168.42.1/live --calibration cam.yaml \\
         --mavlink udpout:127.0.0.1:14550 --output out/
 
-Runs the simulator's own :class:`~drake_landing.perception.cue_pose_estimator.CuePoseEstimator` (the
+Runs the simulator's own :class:`~drake_landing.cue_pose.estimator.CuePoseEstimator` (the
 same detector, undistortion with the calibration, pose solver and filter), frame by frame,
 its periodic update driven at each frame's time. Writes
 
@@ -48,13 +48,14 @@ import sys
 import time
 from pathlib import Path
 
+from drake_landing.camera.calibration_file import CalibrationError, read_calibration
 from drake_landing.common.library_messages import LibraryMessages
 from drake_landing.common.settings import ConfigError
+from drake_landing.field.calibration import parse_board
+from drake_landing.field.estimate_run import estimate_footage
+from drake_landing.field.footage import EstimateError
 from drake_landing.mavlink.target import FRAMES, Mounting
 from drake_landing.mavlink.telemetry import DEFAULT_MAX_AGE_S
-from drake_landing.perception.calibration import CalibrationError, parse_board, read_calibration
-from drake_landing.perception.estimate_run import estimate_footage
-from drake_landing.perception.footage import EstimateError
 from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
 from drake_landing.scenario.schema import Scenario
 

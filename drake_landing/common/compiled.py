@@ -22,12 +22,12 @@ PURE_PYTHON_ENV = "DRAKE_LANDING_PURE_PYTHON"
 # Every kernel, as setup.py compiles them.
 KERNELS = (
     "drake_landing.flight.kernel",
-    "drake_landing.perception.pose_kernel",
-    "drake_landing.perception.filter_kernel",
+    "drake_landing.cue_pose.pose_kernel",
+    "drake_landing.cue_pose.filter_kernel",
     "drake_landing.estimation.relative_state_kernel",
     "drake_landing.common.rng_kernel",
     "drake_landing.cues.saddle_kernel",
-    "drake_landing.perception.keypoint_kernel",
+    "drake_landing.camera.keypoint_kernel",
     "drake_landing.common.linalg_kernel",
 )
 

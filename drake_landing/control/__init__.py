@@ -12,6 +12,6 @@
   braking platform by its stopping distance, ``collision``).
 - ``settings``: ``controller``, the open-loop ``commands`` and ``control``.
 
-May import: drake_landing.estimation, drake_landing.perception, drake_landing.world,
-drake_landing.cues, drake_landing.vehicle, drake_landing.common.
+May import: drake_landing.estimation, drake_landing.cue_pose, drake_landing.camera,
+drake_landing.world, drake_landing.cues, drake_landing.vehicle, drake_landing.common.
 """

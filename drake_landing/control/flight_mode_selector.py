@@ -6,9 +6,9 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_landing.control import flight_modes
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE
 from drake_landing.estimation.platform_motion import MOTION_SIZE
 from drake_landing.estimation.relative_state_estimator import PREDICTION_SIZE
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 

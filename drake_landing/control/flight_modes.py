@@ -60,8 +60,8 @@ import numpy as np
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.common.numeric import clip
 from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
+from drake_landing.cue_pose.layout import I
 from drake_landing.cues.registry import make_cue
-from drake_landing.perception.cue_pose import I
 from drake_landing.vehicle.dynamics import drag_coefficients
 
 if TYPE_CHECKING:

@@ -25,8 +25,8 @@ from drake_landing.control.flight_modes import (
     hold_tilt_pct,
     vertical_setpoint_m,
 )
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.estimation.platform_motion import MOTION_SIZE
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 if TYPE_CHECKING:

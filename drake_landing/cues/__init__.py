@@ -9,7 +9,7 @@ sizes, picked by ``cue.kind`` with :func:`make_cue`.
 - ``model``: the board's geometry in the platform frame, its texture, the relative pose.
 - ``settings``: ``cue`` (:class:`CueConfig`).
 
-No Drake systems: the world block draws a cue, the perception block finds it.
+No Drake systems: the world block draws a cue, the cue pose estimator finds it.
 
 May import: drake_landing.vehicle, drake_landing.common.
 """

@@ -25,7 +25,7 @@ PATTERN = (3, 3)  # the cue's inner corners (cols, rows)
 
 class PointLens(Protocol):
     """A calibrated lens, for the detector: image pixels to where an ideal pinhole camera of
-    the same K sees them, and back (``drake_landing.perception.camera_model.Lens``)."""
+    the same K sees them, and back (``drake_landing.camera.camera_model.Lens``)."""
 
     def to_ideal(self, uv: np.ndarray) -> np.ndarray: ...
 

@@ -66,7 +66,7 @@ OCCLUSION_OFFSET_M = 0.05  # the occluding bar stands this far in front of the b
 
 def relative_pose(X_WC: RigidTransform, X_WQ: RigidTransform) -> np.ndarray:
     """Ground truth in the estimator's terms: [fwd, side, vert, yaw] of the cue origin from
-    the camera C, in the cue frame Q (see drake_landing.perception.pose). yaw is C's heading
+    the camera C, in the cue frame Q (see drake_landing.cue_pose.pose). yaw is C's heading
     relative to Q about the down axis, positive to the right."""
     X_QC = X_WQ.inverse() @ X_WC
     p_QC = X_QC.translation()

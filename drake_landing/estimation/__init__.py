@@ -10,6 +10,6 @@
   controllers read from it) is pure.
 - ``settings``: ``kalman``.
 
-May import: drake_landing.perception, drake_landing.world, drake_landing.cues,
+May import: drake_landing.cue_pose, drake_landing.camera, drake_landing.world, drake_landing.cues,
 drake_landing.vehicle, drake_landing.common.
 """

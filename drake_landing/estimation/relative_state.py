@@ -26,7 +26,7 @@ turns it, which the relative quantities do not feel):
   that the filter's platform states are the mean course the controllers fly; zero, and
   not estimated, elsewhere.
 
-A camera frame measures ``[fwd, side, vert, yaw]`` (:mod:`drake_landing.perception.cue_pose`)
+A camera frame measures ``[fwd, side, vert, yaw]`` (:mod:`drake_landing.cue_pose.layout`)
 from the camera at the UAV's position and heading at its capture. Its noise is modelled in
 range, bearing and board yaw and mapped to those four (:func:`measurement_noise`), so the
 filter knows that a yaw error moves the side distance with it.

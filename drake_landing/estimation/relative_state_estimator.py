@@ -12,10 +12,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.deck_wave import encounter_period_s
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import drag_coefficients
 from drake_landing.vehicle.odometry import ODOMETRY_SIZE
 

@@ -12,7 +12,7 @@ and ``settings`` (:class:`EnvConfig`, :class:`RewardConfig`). Importing it regis
     env = gymnasium.make("drake_landing/Landing-v0", scenario="circle_1mps.yaml")
 
 May import: drake_landing.sim, drake_landing.sweeps, drake_landing.scenario,
-drake_landing.control, drake_landing.monitor, drake_landing.perception,
+drake_landing.control, drake_landing.monitor, drake_landing.cue_pose, drake_landing.camera,
 drake_landing.common.
 """
 

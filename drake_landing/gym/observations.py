@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 
 from drake_landing.control.flight_modes import MODE_NAMES
-from drake_landing.perception.cue_pose import CUE_POSE_FIELDS
+from drake_landing.cue_pose.layout import CUE_POSE_FIELDS
 
 _FAR_M, _FAST_MPS = 1.0e4, 100.0
 # (name, unit, low, high) in the order of the observation vector.

@@ -56,11 +56,11 @@ from drake_landing.control.scheduled_pid import (
     errors,
 )
 from drake_landing.control.settings import PidGains
+from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
-from drake_landing.perception import pose_filter
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.scenario.schema import Scenario
 from drake_landing.vehicle.autopilot import Autopilot
 from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, drag_coefficients

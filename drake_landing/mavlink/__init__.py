@@ -9,5 +9,6 @@
 - ``sender`` (``LandingTargetSender``): a LeafSystem sending the in-loop estimate from a
   simulation; inputs ``cue_pose``, ``uav_state``.
 
-May import: drake_landing.perception, drake_landing.world, drake_landing.common.
+May import: drake_landing.field, drake_landing.cue_pose, drake_landing.camera,
+drake_landing.world, drake_landing.common.
 """

@@ -7,9 +7,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.mavlink.link import MavlinkLink
 from drake_landing.mavlink.target import Attitude, Mounting, landing_target
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario

@@ -14,6 +14,8 @@ import math
 
 import numpy as np
 
+from drake_landing.cue_pose.layout import I
+from drake_landing.field.live import CapturedFrame
 from drake_landing.mavlink.link import (
     ATTITUDE_ID,
     LOCAL_POSITION_NED_ID,
@@ -21,8 +23,6 @@ from drake_landing.mavlink.link import (
 )
 from drake_landing.mavlink.target import Attitude, Mounting, landing_target
 from drake_landing.mavlink.telemetry import DEFAULT_MAX_AGE_S, VehicleState
-from drake_landing.perception.cue_pose import I
-from drake_landing.perception.live import CapturedFrame
 
 COLUMNS = ("target_x", "target_y", "target_z", "target_distance", "mavlink_sent",
            "position_valid", "vehicle_age_ms")

@@ -4,7 +4,7 @@ carries (pure NumPy, no Drake system, no link).
 Frames (Drake's notation ``p_AB_F``: the position of B from A expressed in F):
 
 - Q, the cue: origin at the centre of its point grid, x right, y down, z away from the
-  camera (into the board), as the estimator reports it (:mod:`~drake_landing.perception.pose`);
+  camera (into the board), as the estimator reports it (:mod:`~drake_landing.cue_pose.pose`);
 - C, the camera: OpenCV's x right, y down, z along the optical axis;
 - B, the vehicle's body, FRD (x forward, y right, z down), MAVLink's ``MAV_FRAME_BODY_FRD``;
 - L, the vehicle-carried level frame: FRD turned by the vehicle's heading only (MAVLink's
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_landing.perception.pose import rotation_from_yaw_pitch_roll
+from drake_landing.cue_pose.pose import rotation_from_yaw_pitch_roll
 from drake_landing.world.sea_state import rotation_rpy
 
 FRAMES = ("body_frd", "local_frd", "local_ned")

@@ -6,6 +6,6 @@ pitched deck's normal on a ship), the ground or the cue, and the landing is eval
 (error in the platform frame, closing speed against the deck's point under the UAV, the
 deck's attitude, the safe-touchdown limits). ``settings``: ``landing``.
 
-May import: drake_landing.perception, drake_landing.world, drake_landing.cues,
+May import: drake_landing.cue_pose, drake_landing.camera, drake_landing.world, drake_landing.cues,
 drake_landing.vehicle, drake_landing.common.
 """

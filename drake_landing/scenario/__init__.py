@@ -7,6 +7,6 @@ validation), ``validation`` (the checks that relate blocks) and ``reference`` (t
 reference, docs/scenario_reference.md, generated from the dataclasses).
 
 May import: drake_landing.control, drake_landing.monitor, drake_landing.estimation,
-drake_landing.perception, drake_landing.world, drake_landing.cues, drake_landing.vehicle,
-drake_landing.common.
+drake_landing.cue_pose, drake_landing.camera, drake_landing.world, drake_landing.cues,
+drake_landing.vehicle, drake_landing.common.
 """

@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_landing.camera.settings import REALISM_PRESETS
 from drake_landing.common import paths
 from drake_landing.common.settings import (
     ConfigError,
@@ -23,7 +24,6 @@ from drake_landing.common.settings import (
     parse_yaml,
     to_dict,
 )
-from drake_landing.perception.settings import REALISM_PRESETS
 from drake_landing.scenario.schema import Scenario
 from drake_landing.scenario.validation import validate
 from drake_landing.world.settings import KIND_DEFAULTS
@@ -53,7 +53,7 @@ def apply_kind_defaults(scenario: Scenario, given: set[str] = frozenset()) -> Sc
 
 
 def apply_realism(scenario: Scenario, given: set[str] = frozenset()) -> Scenario:
-    """Sets camera.realism's look (perception.settings.REALISM_PRESETS) on the camera
+    """Sets camera.realism's look (camera.settings.REALISM_PRESETS) on the camera
     fields the scenario does not set itself."""
     preset = REALISM_PRESETS.get(scenario.camera.realism)
     if preset is None:

@@ -11,11 +11,12 @@ from dataclasses import dataclass, field
 
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_landing.camera.settings import CameraConfig, FaultsConfig
 from drake_landing.control.settings import CommandStep, ControllerConfig
+from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.cues.settings import CueConfig
 from drake_landing.estimation.settings import KalmanConfig
 from drake_landing.monitor.settings import LandingConfig
-from drake_landing.perception.settings import CameraConfig, EstimatorConfig, FaultsConfig
 from drake_landing.vehicle.settings import AutopilotParams, OdometryConfig, UavParams
 from drake_landing.world.settings import PlatformConfig, WindConfig
 

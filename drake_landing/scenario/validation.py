@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import warnings
 
+from drake_landing.camera.settings import camera_half_tangents
 from drake_landing.common.settings import (
     ConfigError,
     require,
@@ -16,7 +17,6 @@ from drake_landing.common.settings import (
 )
 from drake_landing.control.settings import CONTROL_KINDS, validate_commands
 from drake_landing.flight.settings import resolve_inner_loop
-from drake_landing.perception.settings import camera_half_tangents
 from drake_landing.scenario.schema import Scenario
 from drake_landing.world.settings import deck_x_range_m
 

@@ -8,6 +8,6 @@ them), ``figures`` (the paper's figures from a log) and ``replay`` (the Meshcat 
 on the landing).
 
 May import: drake_landing.scenario, drake_landing.control, drake_landing.monitor,
-drake_landing.estimation, drake_landing.perception, drake_landing.world, drake_landing.cues,
-drake_landing.vehicle, drake_landing.common.
+drake_landing.estimation, drake_landing.cue_pose, drake_landing.camera, drake_landing.world,
+drake_landing.cues, drake_landing.vehicle, drake_landing.common.
 """

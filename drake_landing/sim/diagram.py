@@ -58,9 +58,20 @@ from pydrake.systems.primitives import (
 from pydrake.systems.sensors import RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_landing.camera import faults as faults_lib
+from drake_landing.camera import renderer as camera_lib
+from drake_landing.camera.camera_faults import CameraFaults
+from drake_landing.camera.frame_recorder import FrameRecorder
+from drake_landing.camera.gimbal_frame import GimbalFrame
+from drake_landing.camera.image_downsampler import ImageDownsampler
+from drake_landing.camera.keypoint_camera import KeypointCamera
+from drake_landing.camera.lens_distortion import LensDistortion
+from drake_landing.camera.sensor import CameraSensor, SensorParams
+from drake_landing.camera.window_camera import WindowedCamera
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.control.flight_modes import ModeParams
 from drake_landing.control.scheduled_pid import PidSetup, ScheduledPid
+from drake_landing.cue_pose.estimator import CuePoseEstimator, EstimatorSetup
 from drake_landing.estimation.relative_state_estimator import (
     RelativeStateEstimator,
     RelativeStateSetup,
@@ -68,17 +79,6 @@ from drake_landing.estimation.relative_state_estimator import (
 from drake_landing.flight.settings import resolve_inner_loop
 from drake_landing.flight.uav_flight import FlightSetup, UavFlight
 from drake_landing.monitor.landing_monitor import LandingMonitor, TouchdownGeometry
-from drake_landing.perception import camera as camera_lib
-from drake_landing.perception import faults as faults_lib
-from drake_landing.perception.camera_faults import CameraFaults
-from drake_landing.perception.cue_pose_estimator import CuePoseEstimator, EstimatorSetup
-from drake_landing.perception.frame_recorder import FrameRecorder
-from drake_landing.perception.gimbal_frame import GimbalFrame
-from drake_landing.perception.image_downsampler import ImageDownsampler
-from drake_landing.perception.keypoint_camera import KeypointCamera
-from drake_landing.perception.lens_distortion import LensDistortion
-from drake_landing.perception.sensor import CameraSensor, SensorParams
-from drake_landing.perception.window_camera import WindowedCamera
 from drake_landing.scenario.schema import Scenario
 from drake_landing.sim.graphviz import graphviz_dot  # noqa: F401  (users import it here)
 from drake_landing.sim.replay import ChaseCamera

@@ -35,11 +35,11 @@ def graphviz_dot(landing: LandingDiagram, max_depth: int = 1) -> str:
 
 
 # The subpackage each kind of Drake system of the diagram belongs with.
-_DRAKE_BLOCKS = {"SceneGraph": "world", "RgbdSensor": "perception",
+_DRAKE_BLOCKS = {"SceneGraph": "world", "RgbdSensor": "camera",
                  "TrajectorySource": "control"}
 # Top to bottom, as the signal flows from the scene to the command; an edge against it
 # (the UAV's state fed back, the estimator's crop to the camera) does not rank the layout.
-_BLOCK_ORDER = ("world", "vehicle", "perception", "estimation", "control", "flight",
+_BLOCK_ORDER = ("world", "vehicle", "camera", "cue_pose", "estimation", "control", "flight",
                 "monitor", "mavlink", "gym", "sim")
 _LOGGER = "VectorLogSink"
 

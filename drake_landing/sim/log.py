@@ -10,13 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_landing.camera.gimbal_frame import X_WG_from_state
+from drake_landing.camera.keypoint_camera import X_GC
+from drake_landing.cue_pose.layout import I
 from drake_landing.cues import model as cue_model
 from drake_landing.estimation.relative_state import STATE_FIELDS
 from drake_landing.estimation.relative_state_estimator import KF_LOG_SIZE
 from drake_landing.monitor.landing_monitor import relative_to_pad
-from drake_landing.perception.cue_pose import I
-from drake_landing.perception.gimbal_frame import X_WG_from_state
-from drake_landing.perception.keypoint_camera import X_GC
 from drake_landing.world.platform_trajectory import X_WQ_from_state
 
 LOG_COLUMNS = (

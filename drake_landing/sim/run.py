@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_landing.camera import renderer as camera_lib
+from drake_landing.camera.calibration_file import write_calibration
 from drake_landing.common.settings import ConfigError
 from drake_landing.control.flight_modes import MODE_NAMES, forward_setpoint_m
 from drake_landing.monitor.landing_monitor import relative_to_pad
-from drake_landing.perception import camera as camera_lib
-from drake_landing.perception.calibration import write_calibration
 from drake_landing.scenario.loading import scenario_to_dict
 from drake_landing.scenario.schema import Scenario
 from drake_landing.sim.diagram import LandingDiagram, build_landing_diagram, make_simulator

@@ -4,7 +4,7 @@ Ground truth for the calibration and real-footage tools: a SceneGraph holding
 only a flat checkerboard (OpenCV's pattern: cols x rows inner corners, a one-square white
 margin, the top-left square black, as the cue), rendered by Drake's VTK engine from camera
 poses that need not be level, at known intrinsics, optionally supersampled and then distorted
-by OpenCV's lens model (:mod:`drake_landing.perception.lens_distortion`).
+by OpenCV's lens model (:mod:`drake_landing.camera.lens_distortion`).
 
 Frames: the board frame B has its origin at the centre of the inner-corner grid, x right,
 y down, z into the board (the cue frame Q's convention); the camera C is right-down-forward.
@@ -30,10 +30,10 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo
 
+from drake_landing.camera import camera_model
+from drake_landing.camera.lens import DistortionRemap, lens_canvas
 from drake_landing.common.geometry_util import add_visual
 from drake_landing.cues.base import PANEL_RGBA, SQUARE_RGBA
-from drake_landing.perception import camera_model
-from drake_landing.perception.lens import DistortionRemap, lens_canvas
 
 # The black squares are this thin (m) in front of the white panel: thin enough that their
 # sides, seen obliquely, stay well under a tenth of a pixel at calibration distances.

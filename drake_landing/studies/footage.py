@@ -14,8 +14,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from drake_landing.perception.calibration import CameraCalibration
-from drake_landing.perception.camera_model import undistort_points
+from drake_landing.camera.calibration_file import CameraCalibration
+from drake_landing.camera.camera_model import undistort_points
 from drake_landing.studies.board_views import BoardViewRenderer, calibration_poses
 
 # The calibration board of the studies: 9 x 6 inner corners of 30 mm (an A4 print).

@@ -14,7 +14,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from drake_landing.perception.calibration import CameraCalibration, write_calibration
+from drake_landing.camera.calibration_file import CameraCalibration, write_calibration
 from drake_landing.studies.board_views import BoardViewRenderer, calibration_poses
 
 # The large board: a lab's calibration target of 13 x 12 inner corners of 30 mm.

@@ -10,13 +10,13 @@ import math
 
 import numpy as np
 
+from drake_landing.camera import renderer as camera_lib
+from drake_landing.camera.keypoint_camera import X_GC, project_keypoints
 from drake_landing.control.flight_modes import forward_setpoint_m, vertical_setpoint_m
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose.estimator import EstimatorSetup, measure_frame_points
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
-from drake_landing.perception import camera as camera_lib
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.cue_pose_estimator import EstimatorSetup, measure_frame_points
-from drake_landing.perception.keypoint_camera import X_GC, project_keypoints
 from drake_landing.scenario.schema import Scenario
 from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL
 from drake_landing.world.platform_trajectory import X_WQ_from_state
@@ -142,7 +142,7 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
     vert (m) and yaw (deg) errors of the accepted ones; and with the acceptance checks off,
     the level fit's RMS reprojection error (px) and its mean absolute errors (``fit_*``):
     how far a rolled or pitched board is from what the 4-DoF model can explain."""
-    from drake_landing.perception.gimbal_frame import X_WG_from_state
+    from drake_landing.camera.gimbal_frame import X_WG_from_state
     K = camera_lib.opencv_camera_matrix(scenario.camera)
     setup = EstimatorSetup.from_scenario(scenario, K)
     rng = np.random.default_rng(seed)

@@ -14,16 +14,17 @@ import cv2
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drake_landing.cues import corner_detection
-from drake_landing.cues import model as cue_model
-from drake_landing.cues.base import frame_for
-from drake_landing.perception import camera_model, pose_filter
-from drake_landing.perception.cue_pose_estimator import (
+from drake_landing.camera import camera_model
+from drake_landing.camera.keypoint_camera import X_GC
+from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.estimator import (
     measure_frame,
     measure_frame_points,
     tracked_points,
 )
-from drake_landing.perception.keypoint_camera import X_GC
+from drake_landing.cues import corner_detection
+from drake_landing.cues import model as cue_model
+from drake_landing.cues.base import frame_for
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.schema import Scenario
 from drake_landing.sim.diagram import build_landing_diagram
@@ -32,7 +33,7 @@ from drake_landing.world.platform_trajectory import X_WQ_from_state
 
 class CueRenderer:
     """Renders grey frames of the cue seen from relative poses (fwd, side, vert, yaw) in the
-    estimator's convention (drake_landing.perception.pose)."""
+    estimator's convention (drake_landing.cue_pose.pose)."""
 
     def __init__(self, scenario: Scenario | None = None, overrides: list[str] = ()):
         base = ["platform.kind: stationary", "platform.speed_mps: 0", "camera.kind: rendered",
@@ -307,8 +308,8 @@ def fault_sweep(frames: int = 2000, seed: int = 0, side_range_m: float = 6.0) ->
     accepted estimates and the false ones among them (more than 0.5 m off in forward or
     vertical distance, or in side within side_range_m, where the flight modes use it), with
     the yaw prior the estimator flies with. Returns per kind and in total."""
-    from drake_landing.perception.faults import degrade_image
-    from drake_landing.perception.settings import FaultsConfig
+    from drake_landing.camera.faults import degrade_image
+    from drake_landing.camera.settings import FaultsConfig
     renderers = {
         False: CueRenderer(overrides=["camera.width: 1280", "camera.height: 720",
                                       "camera.render_window: false", "faults.distractor: true"]),

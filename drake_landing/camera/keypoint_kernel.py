@@ -3,7 +3,7 @@
 """The synthetic keypoint camera's projection in one compiled call: the cue's points seen
 through the gimballed pinhole camera, with the frame's pixel noise, the ones outside the
 image and the whole cue beyond its range or viewing angle dropped
-(:func:`drake_landing.perception.keypoint_camera.project_keypoints_at`, its reference, for
+(:func:`drake_landing.camera.keypoint_camera.project_keypoints_at`, its reference, for
 a lens without distortion and no occluding bar).
 
 A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`).

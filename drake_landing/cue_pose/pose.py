@@ -26,11 +26,11 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from drake_landing.camera.camera_model import project, rot_y
 from drake_landing.common import compiled
 from drake_landing.cues.corner_detection import point_spacing_px
-from drake_landing.perception.camera_model import project, rot_y
 
-_kernel = compiled.load("drake_landing.perception.pose_kernel")
+_kernel = compiled.load("drake_landing.cue_pose.pose_kernel")
 # The compiled level solve's refusals, as estimate_pose names them.
 _LEVEL_REFUSALS = {_kernel.COLLINEAR: "too_few_points", _kernel.NO_FIRST_GUESS: "pnp_failed",
                    _kernel.NOT_AHEAD: "no_level_pose"}

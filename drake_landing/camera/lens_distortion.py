@@ -1,5 +1,5 @@
 """The Drake system that resamples a rendered pinhole canvas through a real lens (see
-:mod:`drake_landing.perception.lens` for the model)."""
+:mod:`drake_landing.camera.lens` for the model)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
-from drake_landing.perception.lens import DistortionRemap, LensCanvas
+from drake_landing.camera.lens import DistortionRemap, LensCanvas
 
 
 class LensDistortion(LeafSystem):

@@ -9,11 +9,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from drake_landing.camera import faults
+from drake_landing.camera.settings import FaultsConfig
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues.corner_detection import N_CORNERS
 from drake_landing.cues.registry import make_cue
-from drake_landing.perception import faults
-from drake_landing.perception.settings import FaultsConfig
 from drake_landing.vehicle.dynamics import STATE_SIZE
 from drake_landing.world.platform_path import PLATFORM_STATE_SIZE
 from drake_landing.world.platform_trajectory import X_WQ_from_state
@@ -47,7 +47,7 @@ class CameraFaults(SeededSystem, LeafSystem):
     """Applies ``faults`` to the frames on their way to the estimator, on the outer-loop
     tick: frame drops and blackouts (no frame that tick), constant and random latency
     (whole frames; a late frame never overtakes a newer one), and for images the camera's
-    degradations (:func:`drake_landing.perception.faults.degrade_image`: motion blur from the UAV's
+    degradations (:func:`drake_landing.camera.faults.degrade_image`: motion blur from the UAV's
     velocity relative to the cue, exposure, Gaussian and salt-and-pepper noise, JPEG). A tick
     without a frame delivers a black image, or all-NaN keypoints, which the estimator reports
     as invalid. Seeded from (seed, frame): reproducible.

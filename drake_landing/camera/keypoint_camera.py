@@ -9,21 +9,21 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.camera import camera_model, faults
+from drake_landing.camera.gimbal_frame import R_GC
+from drake_landing.camera.settings import CameraConfig
 from drake_landing.common import compiled
 from drake_landing.common.rng import StreamRng
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
 from drake_landing.cues.settings import CueConfig
-from drake_landing.perception import camera_model, faults
-from drake_landing.perception.gimbal_frame import R_GC
-from drake_landing.perception.settings import CameraConfig
 from drake_landing.world.platform_path import PLATFORM_STATE_SIZE
 from drake_landing.world.platform_trajectory import R_p_WQ_from_state
 
 X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
 _R_GC = R_GC.matrix()
-_kernel = compiled.load("drake_landing.perception.keypoint_kernel")
+_kernel = compiled.load("drake_landing.camera.keypoint_kernel")
 
 
 def project_keypoints(K: np.ndarray, X_WC: RigidTransform, X_WQ: RigidTransform,

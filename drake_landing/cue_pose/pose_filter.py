@@ -30,7 +30,7 @@ import numpy as np
 
 from drake_landing.common import compiled
 
-_kernel = compiled.load("drake_landing.perception.filter_kernel")
+_kernel = compiled.load("drake_landing.cue_pose.filter_kernel")
 N_QUANTITIES = 4
 
 

@@ -18,11 +18,11 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
-from drake_landing.perception.calibration import CameraCalibration, read_calibration
-from drake_landing.perception.camera_model import camera_matrix_from_info
-from drake_landing.perception.gimbal_frame import R_GC
-from drake_landing.perception.lens import LensCanvas, lens_canvas
-from drake_landing.perception.settings import CameraConfig, camera_vertical_fov_rad
+from drake_landing.camera.calibration_file import CameraCalibration, read_calibration
+from drake_landing.camera.camera_model import camera_matrix_from_info
+from drake_landing.camera.gimbal_frame import R_GC
+from drake_landing.camera.lens import LensCanvas, lens_canvas
+from drake_landing.camera.settings import CameraConfig, camera_vertical_fov_rad
 
 RENDERER_NAME = "vtk"
 SKY_RGB = np.array([0.72, 0.80, 0.92])

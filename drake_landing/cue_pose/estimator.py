@@ -12,13 +12,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from drake_landing.camera import camera_model
+from drake_landing.camera.calibration_file import read_calibration
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
 from drake_landing.cues import corner_detection
 from drake_landing.cues.base import Cue, frame_for
 from drake_landing.cues.registry import make_cue
-from drake_landing.perception import camera_model, pose_filter
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.calibration import read_calibration
-from drake_landing.perception.cue_pose import CUE_POSE_SIZE, I
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 if TYPE_CHECKING:
@@ -153,7 +154,7 @@ def tracked_points(setup: EstimatorSetup, points: np.ndarray) -> np.ndarray:
 
 def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
     """Why a frame searched whole gives no pose: the detector's reason (the plug-in's
-    ``why_not_found``) or the pose solve's (:func:`drake_landing.perception.pose.
+    ``why_not_found``) or the pose solve's (:func:`drake_landing.cue_pose.pose.
     estimate_pose`), e.g. ``not_found``, ``larger_board``, ``reprojection``; "" if it gives
     one."""
     detection = setup.cue.detect(grey, None, setup.detector)

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from drake_landing.camera.settings import FaultsConfig
 from drake_landing.common.rng import StreamRng
-from drake_landing.perception.settings import FaultsConfig
 
 _TAG_DROP, _TAG_DELAY, _TAG_NOISE, _TAG_SALT = 0xD0, 0xDE, 0x40, 0x5A
 _RNG = StreamRng()  # default_rng's draws, seeded fast (each drawn from at once)

@@ -1,7 +1,7 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
 # cython: initializedcheck=False
 """The level-camera pose solve in one compiled call: the numeric core of
-:func:`drake_landing.perception.pose.estimate_pose` (whose numpy functions,
+:func:`drake_landing.cue_pose.pose.estimate_pose` (whose numpy functions,
 ``level_first_guess``, ``solve_level_pnp`` and ``_refine_level``, are the reference it
 reproduces).
 

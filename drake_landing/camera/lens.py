@@ -9,7 +9,7 @@ canvas where its ray lands (``cv2.undistortPoints`` once per pixel, then ``cv2.r
 
 :func:`lens_canvas` sizes the canvas; :class:`DistortionRemap` is the image mapping; the
 Drake system between the render and the estimator is
-:class:`drake_landing.perception.lens_distortion.LensDistortion`.
+:class:`drake_landing.camera.lens_distortion.LensDistortion`.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from drake_landing.perception import camera_model
+from drake_landing.camera import camera_model
 
 # A canvas beyond this many times the image's pixels is refused: the pinhole model cannot
 # hold a field of view near 180 degrees (a fisheye's 150 deg diagonal needs about 8 times).

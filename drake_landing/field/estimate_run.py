@@ -26,9 +26,9 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
-from drake_landing.perception.calibration import CalibrationError, read_calibration
-from drake_landing.perception.cue_pose import I
-from drake_landing.perception.footage import (
+from drake_landing.camera.calibration_file import CalibrationError, read_calibration
+from drake_landing.cue_pose.layout import I
+from drake_landing.field.footage import (
     ADVICE,
     FRAME_PROBLEMS,
     POSE_COLUMNS,
@@ -43,7 +43,7 @@ from drake_landing.perception.footage import (
     pose_row,
     usable_image,
 )
-from drake_landing.perception.live import (
+from drake_landing.field.live import (
     CapturedFrame,
     LiveSource,
     SourceError,

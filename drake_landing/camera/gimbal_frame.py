@@ -8,9 +8,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
 
+from drake_landing.camera.settings import CameraConfig
 from drake_landing.common.frames import R_FLU_RDF
 from drake_landing.common.geometry_util import FramePoseSource
-from drake_landing.perception.settings import CameraConfig
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 # The camera's optical frame C (right-down-forward) in the gimbal frame G (forward-left-up).

@@ -12,9 +12,9 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import CameraInfo, ImageRgba8U
 
-from drake_landing.perception import camera as camera_lib
-from drake_landing.perception.gimbal_frame import R_GC
-from drake_landing.perception.settings import CameraConfig
+from drake_landing.camera import renderer as camera_lib
+from drake_landing.camera.gimbal_frame import R_GC
+from drake_landing.camera.settings import CameraConfig
 
 # The estimator's track state: [has_box, u_min, v_min, u_max, v_max, frames missed].
 CUE_BOX_SIZE = 6

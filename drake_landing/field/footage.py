@@ -1,7 +1,7 @@
 """The cue pose estimator outside the simulator: a video file, a folder of images, or live
-video (a camera, a stream, a file played at its rate; :mod:`~drake_landing.perception.live`).
+video (a camera, a stream, a file played at its rate; :mod:`~drake_landing.field.live`).
 
-Runs the simulator's own :class:`~drake_landing.perception.cue_pose_estimator.CuePoseEstimator`
+Runs the simulator's own :class:`~drake_landing.cue_pose.estimator.CuePoseEstimator`
 (the same detector, undistortion with the calibration, pose solver and filter), frame by
 frame, its periodic update driven at each frame's time (:class:`OfflineEstimator`), and
 writes ``poses.csv`` and the annotated frames, handing each pose to a sink on the way (a
@@ -22,20 +22,13 @@ import cv2
 import numpy as np
 from pydrake.systems.sensors import ImageRgba8U
 
-from drake_landing.perception import camera_model
-from drake_landing.perception import pose as pnp
-from drake_landing.perception.calibration import (
-    CalibrationError,
-    CameraCalibration,
-)
-from drake_landing.perception.cue_pose import I
-from drake_landing.perception.cue_pose_estimator import (
-    CuePoseEstimator,
-    EstimatorSetup,
-    reject_reason,
-)
-from drake_landing.perception.images import IMAGE_SUFFIXES, image_files, read_image
-from drake_landing.perception.live import CapturedFrame, capture_frames
+from drake_landing.camera import camera_model
+from drake_landing.camera.calibration_file import CalibrationError, CameraCalibration
+from drake_landing.cue_pose import pose as pnp
+from drake_landing.cue_pose.estimator import CuePoseEstimator, EstimatorSetup, reject_reason
+from drake_landing.cue_pose.layout import I
+from drake_landing.field.images import IMAGE_SUFFIXES, image_files, read_image
+from drake_landing.field.live import CapturedFrame, capture_frames
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
@@ -267,6 +260,6 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
 def __getattr__(name: str):
     # The estimate's loop lives in estimate_run (which reads this module's parts).
     if name == "estimate_footage":
-        from drake_landing.perception.estimate_run import estimate_footage
+        from drake_landing.field.estimate_run import estimate_footage
         return estimate_footage
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
