@@ -17,8 +17,12 @@ KERNELS = [
     "drake_landing/common/rng_kernel.py",
     "drake_landing/cues/saddle_kernel.py",
     "drake_landing/camera/keypoint_kernel.py",
-    "drake_landing/common/linalg_kernel.py",  # cimported by the pose, filter and
-]                                            # relative-state kernels
+    # cimported: the linear algebra by the pose, filter and relative-state kernels, the
+    # UAV's and the wind's equations by the flight
+    "drake_landing/common/linalg_kernel.py",
+    "drake_landing/vehicle/dynamics_kernel.py",
+    "drake_landing/world/wind_kernel.py",
+]
 
 # optional: without a C compiler the install still succeeds and the sources run as Python.
 # Without debug information (gcc, clang): a third off each kernel's compile.

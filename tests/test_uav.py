@@ -17,8 +17,14 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.scenario.schema import Scenario
-from drake_landing.vehicle.autopilot import Autopilot, CommandRangeError
-from drake_landing.vehicle.dynamics import InnerLoop, RigidBodyModel, x_layout
+from drake_landing.vehicle.autopilot import Autopilot
+from drake_landing.vehicle.dynamics import (
+    CommandRangeError,
+    InnerLoop,
+    RigidBodyModel,
+    dynamics_kernel,
+    x_layout,
+)
 from drake_landing.vehicle.plant import UavPlant
 
 
@@ -110,10 +116,20 @@ def test_full_pitch_limits_the_other_axes():
     mixer = loop.model.mixer
 
     def realized(cmd, pitch_rad):
+        """(the rotors' wrench, the autopilot's laws' wrench at rest, rotors saturated)."""
         x = np.zeros(12)
         x[2], x[4] = 5.0, pitch_rad
-        thrusts, saturated = loop.thrusts(cmd, x)
-        return mixer @ np.array(thrusts), np.array(loop.wrench(cmd, x)), saturated
+        thrusts = np.zeros(4)
+        saturated = dynamics_kernel.rotor_thrusts(loop.kernel_params(), x,
+                                                  np.asarray(cmd, float), thrusts)
+        m, (ixx, iyy, izz) = loop.model.mass_kg, loop.model.inertia_diag
+        roll_d, pitch_d = (0.01 * c * loop.max_tilt_rad for c in cmd[:2])
+        want = [m * (loop.model.gravity + loop.vertical_speed_gain * 0.01 * cmd[3]
+                     * loop.max_vertical_speed_mps) / math.cos(pitch_rad),
+                ixx * loop.attitude_kp * roll_d,
+                iyy * loop.attitude_kp * (pitch_d - pitch_rad),
+                izz * loop.yaw_rate_gain * -0.01 * cmd[2] * loop.max_yaw_rate_rad_s]
+        return mixer @ thrusts, np.array(want), saturated
 
     got, want, saturated = realized([0, 0, 100, 55], 0.0)
     np.testing.assert_allclose(got, want, rtol=1e-9)  # Level: all of it is realized.

@@ -29,6 +29,8 @@ KERNELS = (
     "drake_landing.cues.saddle_kernel",
     "drake_landing.camera.keypoint_kernel",
     "drake_landing.common.linalg_kernel",
+    "drake_landing.vehicle.dynamics_kernel",
+    "drake_landing.world.wind_kernel",
 )
 
 

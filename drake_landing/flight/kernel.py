@@ -7,8 +7,8 @@ A Cython module in pure-Python mode: ``pip install`` compiles it; the interprete
 same source when it is not compiled (``DRAKE_LANDING_PURE_PYTHON=1``,
 :mod:`drake_landing.common.compiled`).
 
-It steps the equations of :mod:`drake_landing.vehicle.dynamics` (the reference, whose
-Drake systems ``UavPlant`` and ``Autopilot`` ``Linearize`` differentiates) the way Drake's
+It steps the UAV's equations (:mod:`drake_landing.vehicle.dynamics_kernel`, which the
+reference Drake systems ``UavPlant`` and ``Autopilot`` evaluate too) the way Drake's
 fixed-step ``runge_kutta3`` integrator steps those systems: Kutta's third-order rule, the
 command and the external force held over the tick, the wind (steady, 1-cosine gusts and
 Dryden turbulence, :mod:`drake_landing.world.wind`) sampled at each stage's time. The
@@ -20,10 +20,9 @@ step's start, to the witness isolation length.
 
 Array layouts (filled by :mod:`drake_landing.flight.uav_flight`):
 
-- ``params``: the body and inner loop (:func:`pack_params`);
-- ``wind``: steady wind and gusts (:func:`pack_wind`); ``gusts`` (G,): the gusts' start
-  times (s), ascending; ``turbulence`` (n, 3): world m/s every ``wind[W_TURBULENCE_STEP]``
-  s (n = 0: none);
+- ``params``: the body and inner loop
+  (:func:`drake_landing.vehicle.dynamics_kernel.pack_params`);
+- ``wind``, ``gusts``, ``turbulence``: the wind (:mod:`drake_landing.world.wind_kernel`);
 - ``geometry``: the touchdown surfaces (:func:`pack_geometry`; inactive: no touchdown);
 - ``platform`` (m, 12): the platform state (:mod:`drake_landing.world.platform_path`)
   every ``platform_step_s`` from t = 0, interpolated by cubic Hermite with its rates;
@@ -37,39 +36,17 @@ import cython
 import numpy as np
 from cython.cimports.libc import math
 
+if cython.compiled:
+    from cython.cimports.drake_landing.vehicle.dynamics_kernel import derivatives
+    from cython.cimports.drake_landing.world.wind_kernel import wind_at
+else:  # the interpreter runs this source: the UAV's equations' source too
+    from drake_landing.common.compiled import shared_source
+    derivatives = shared_source("drake_landing.vehicle.dynamics_kernel").derivatives
+    wind_at = shared_source("drake_landing.world.wind_kernel").wind_at
+
 N = cython.declare(cython.int, 12)  # the state's size (dynamics.STATE_SIZE)
-PI = cython.declare(cython.double, 3.141592653589793)
 # Drake's fixed steps stretch by up to this factor to land on an event.
 STRETCH = cython.declare(cython.double, 1.01)
-
-# params
-P_MASS = cython.declare(cython.int, 0)
-P_IXX = cython.declare(cython.int, 1)
-P_IYY = cython.declare(cython.int, 2)
-P_IZZ = cython.declare(cython.int, 3)
-P_ROTOR_XY = cython.declare(cython.int, 4)  # 8: x0, y0, x1, y1, ... (m)
-P_YAW_TORQUE = cython.declare(cython.int, 12)  # rotor drag torque per newton (m)
-P_DRAG_LINEAR = cython.declare(cython.int, 13)
-P_DRAG_QUADRATIC = cython.declare(cython.int, 14)
-P_GRAVITY = cython.declare(cython.int, 15)
-P_MAX_TILT = cython.declare(cython.int, 16)  # rad
-P_MAX_YAW_RATE = cython.declare(cython.int, 17)  # rad/s
-P_MAX_VZ = cython.declare(cython.int, 18)  # m/s
-P_ATTITUDE_KP = cython.declare(cython.int, 19)
-P_ATTITUDE_KD = cython.declare(cython.int, 20)
-P_YAW_RATE_GAIN = cython.declare(cython.int, 21)
-P_VZ_GAIN = cython.declare(cython.int, 22)
-P_MAX_THRUST = cython.declare(cython.int, 23)  # N per rotor
-P_INVERSE_MIXER = cython.declare(cython.int, 24)  # 16, row-major: thrusts = M^-1 wrench
-P_SIZE = cython.declare(cython.int, 40)
-
-# wind
-W_DIRECTION = cython.declare(cython.int, 0)  # 3: unit vector it blows towards (world)
-W_SPEED = cython.declare(cython.int, 3)  # steady speed (m/s)
-W_GUST_AMPLITUDE = cython.declare(cython.int, 4)
-W_GUST_LENGTH = cython.declare(cython.int, 5)  # s
-W_TURBULENCE_STEP = cython.declare(cython.int, 6)  # s
-W_SIZE = cython.declare(cython.int, 7)
 
 # touchdown geometry (drake_landing.monitor.landing_monitor.TouchdownGeometry)
 T_ACTIVE = cython.declare(cython.int, 0)
@@ -89,140 +66,6 @@ T_SIZE = cython.declare(cython.int, 12)
 
 @cython.cfunc
 @cython.exceptval(check=False)
-def _wind_at(t: cython.double, wind: cython.const[cython.double][::1],
-             gusts: cython.const[cython.double][::1],
-             turbulence: cython.const[cython.double][:, ::1],
-             out: cython.double[::1]) -> cython.void:
-    """The air's velocity (world, m/s) at t: world.wind.Wind's output."""
-    speed: cython.double = wind[W_SPEED]
-    length: cython.double = wind[W_GUST_LENGTH]
-    i: cython.Py_ssize_t
-    t0: cython.double
-    for i in range(gusts.shape[0]):
-        t0 = gusts[i]
-        if t0 <= t and t < t0 + length:
-            speed += 0.5 * wind[W_GUST_AMPLITUDE] * (1 - math.cos(2 * PI * (t - t0) / length))
-        elif t0 > t:
-            break
-    n: cython.Py_ssize_t = turbulence.shape[0]
-    x: cython.double
-    f: cython.double
-    k: cython.Py_ssize_t
-    j: cython.Py_ssize_t
-    for j in range(3):
-        out[j] = speed * wind[W_DIRECTION + j]
-    if n > 1:
-        x = min(max(t / wind[W_TURBULENCE_STEP], 0.0), n - 1.000001)
-        k = cython.cast(cython.Py_ssize_t, x)
-        f = x - k
-        for j in range(3):
-            out[j] = out[j] + (turbulence[k, j] + f * (turbulence[k + 1, j]
-                                                        - turbulence[k, j]))
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-def _rotor_thrusts(params: cython.const[cython.double][::1],
-                   x: cython.const[cython.double][::1],
-                   command: cython.const[cython.double][::1], cr: cython.double,
-                   sr: cython.double, cp: cython.double, thrusts: cython.double[4]
-                   ) -> cython.void:
-    """The Autopilot's rotor thrusts (InnerLoop.thrusts, N) at the state x: setpoints from
-    the command, PD attitude, P yaw rate, vertical speed, each rotor saturated. cr, sr, cp:
-    cos and sin of the roll, cos of the pitch."""
-    roll: cython.double = x[3]
-    pitch: cython.double = x[4]
-    tilt: cython.double = params[P_MAX_TILT]
-    roll_d: cython.double = command[0] * 0.01 * tilt
-    pitch_d: cython.double = command[1] * 0.01 * tilt
-    yaw_rate_d: cython.double = -command[2] * 0.01 * params[P_MAX_YAW_RATE]
-    vz_d: cython.double = command[3] * 0.01 * params[P_MAX_VZ]
-    kp: cython.double = params[P_ATTITUDE_KP]
-    kd: cython.double = params[P_ATTITUDE_KD]
-    wrench = cython.declare(cython.double[4])
-    wrench[1] = params[P_IXX] * (kp * (roll_d - roll) - kd * x[9])
-    wrench[2] = params[P_IYY] * (kp * (pitch_d - pitch) - kd * x[10])
-    yaw_rate: cython.double = (sr * x[10] + cr * x[11]) / cp
-    wrench[3] = params[P_IZZ] * params[P_YAW_RATE_GAIN] * (yaw_rate_d - yaw_rate)
-    accel_z: cython.double = params[P_GRAVITY] + params[P_VZ_GAIN] * (vz_d - x[8])
-    wrench[0] = params[P_MASS] * accel_z / (math.cos(roll) * math.cos(pitch))
-    i: cython.int
-    f: cython.double
-    row: cython.int
-    max_thrust: cython.double = params[P_MAX_THRUST]
-    for i in range(4):
-        row = P_INVERSE_MIXER + 4 * i
-        f = (params[row] * wrench[0] + params[row + 1] * wrench[1]
-             + params[row + 2] * wrench[2] + params[row + 3] * wrench[3])
-        if f < 0.0:
-            f = 0.0
-        elif f > max_thrust:
-            f = max_thrust
-        thrusts[i] = f
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-def _derivatives(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
-                 command: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
-                 wind: cython.const[cython.double][::1], out: cython.double[::1]) -> cython.void:
-    """xdot: the Autopilot's rotor thrusts (InnerLoop.thrusts) into the UavPlant's
-    equations (dynamics.state_derivatives), at the state x."""
-    roll: cython.double = x[3]
-    pitch: cython.double = x[4]
-    yaw: cython.double = x[5]
-    wx: cython.double = x[9]
-    wy: cython.double = x[10]
-    wz: cython.double = x[11]
-    cr: cython.double = math.cos(roll)
-    sr: cython.double = math.sin(roll)
-    cp: cython.double = math.cos(pitch)
-    sp: cython.double = math.sin(pitch)
-    cy: cython.double = math.cos(yaw)
-    sy: cython.double = math.sin(yaw)
-    tp: cython.double = math.tan(pitch)
-    ixx: cython.double = params[P_IXX]
-    iyy: cython.double = params[P_IYY]
-    izz: cython.double = params[P_IZZ]
-    thrusts = cython.declare(cython.double[4])
-    _rotor_thrusts(params, x, command, cr, sr, cp, thrusts)
-    # The rigid body.
-    r02: cython.double = cy * sp * cr + sy * sr
-    r12: cython.double = sy * sp * cr - cy * sr
-    r22: cython.double = cp * cr
-    total: cython.double = thrusts[0] + thrusts[1] + thrusts[2] + thrusts[3]
-    rx: cython.double = x[6] - wind[0]
-    ry: cython.double = x[7] - wind[1]
-    rz: cython.double = x[8] - wind[2]
-    speed: cython.double = math.sqrt(rx * rx + ry * ry + rz * rz + 1e-12)
-    drag: cython.double = params[P_DRAG_LINEAR] + params[P_DRAG_QUADRATIC] * speed
-    inv_m: cython.double = 1.0 / params[P_MASS]
-    mx: cython.double = 0.0
-    my: cython.double = 0.0
-    mz: cython.double = 0.0
-    spin: cython.double
-    i: cython.int
-    for i in range(4):
-        mx = mx + thrusts[i] * params[P_ROTOR_XY + 2 * i + 1]
-        my = my + (-thrusts[i]) * params[P_ROTOR_XY + 2 * i]
-        spin = 1.0 if i % 2 == 0 else -1.0
-        mz = mz + thrusts[i] * spin * params[P_YAW_TORQUE]
-    out[0] = x[6]
-    out[1] = x[7]
-    out[2] = x[8]
-    out[3] = wx + (sr * wy + cr * wz) * tp
-    out[4] = cr * wy - sr * wz
-    out[5] = (sr * wy + cr * wz) / cp
-    out[6] = (r02 * total - drag * rx + force[0]) * inv_m
-    out[7] = (r12 * total - drag * ry + force[1]) * inv_m
-    out[8] = (r22 * total - drag * rz + force[2]) * inv_m - params[P_GRAVITY]
-    out[9] = (mx - (izz - iyy) * wy * wz) / ixx
-    out[10] = (my - (ixx - izz) * wz * wx) / iyy
-    out[11] = (mz - (iyy - ixx) * wx * wy) / izz
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
 def _rk3_step(params: cython.const[cython.double][::1], x0: cython.const[cython.double][::1],
               t0: cython.double, h: cython.double, command: cython.const[cython.double][::1],
               force: cython.const[cython.double][::1], wind: cython.const[cython.double][::1],
@@ -235,18 +78,19 @@ def _rk3_step(params: cython.const[cython.double][::1], x0: cython.const[cython.
     k2: cython.double[::1] = work[1]
     k3: cython.double[::1] = work[2]
     stage: cython.double[::1] = work[3]
-    air: cython.double[::1] = work[4]
+    air: cython.double[::1] = work[4, 0:3]
+    thrusts: cython.double[::1] = work[4, 4:8]
     i: cython.int
-    _wind_at(t0, wind, gusts, turbulence, air)
-    _derivatives(params, x0, command, force, air, k1)
+    wind_at(t0, wind, gusts, turbulence, air)
+    derivatives(params, x0, command, force, air, thrusts, k1)
     for i in range(N):
         stage[i] = x0[i] + h / 2 * k1[i]
-    _wind_at(t0 + h / 2, wind, gusts, turbulence, air)
-    _derivatives(params, stage, command, force, air, k2)
+    wind_at(t0 + h / 2, wind, gusts, turbulence, air)
+    derivatives(params, stage, command, force, air, thrusts, k2)
     for i in range(N):
         stage[i] = x0[i] + -h * k1[i] + 2 * h * k2[i]
-    _wind_at(t0 + h, wind, gusts, turbulence, air)
-    _derivatives(params, stage, command, force, air, k3)
+    wind_at(t0 + h, wind, gusts, turbulence, air)
+    derivatives(params, stage, command, force, air, thrusts, k3)
     h6: cython.double = h / 6.0
     for i in range(N):
         out[i] = x0[i] + h6 * k1[i] + 4 * h6 * k2[i] + h6 * k3[i]
@@ -387,13 +231,6 @@ def state_at(params: cython.const[cython.double][::1], x0: cython.const[cython.d
     _rk3_step(params, x0, t0, h, command, force, wind, gusts, turbulence, work, out)
 
 
-def wind_at(t: cython.double, wind: cython.const[cython.double][::1],
-            gusts: cython.const[cython.double][::1],
-            turbulence: cython.const[cython.double][:, ::1], out: cython.double[::1]):
-    """The air's velocity (world, m/s) at t, into out (3)."""
-    _wind_at(t, wind, gusts, turbulence, out)
-
-
 def witnesses(x: cython.const[cython.double][::1], t: cython.double,
               geometry: cython.const[cython.double][::1],
               platform: cython.const[cython.double][:, ::1], platform_step: cython.double,
@@ -508,45 +345,6 @@ def fly(x0: cython.const[cython.double][::1], t_start: cython.double, t_end: cyt
             w0[0] = w1[0]
             w0[1] = w1[1]
     return k, -1.0
-
-
-def pack_params(mass_kg, inertia_diag_kgm2, rotor_xy_m, yaw_torque_per_thrust_m, drag_linear,
-                drag_quadratic, gravity_mps2, max_tilt_rad, max_yaw_rate_rad_s,
-                max_vertical_speed_mps, attitude_kp, attitude_kd, yaw_rate_gain,
-                vertical_speed_gain, max_rotor_thrust_n, inverse_mixer) -> np.ndarray:
-    """The ``params`` array: the rigid body (RigidBodyModel) and the inner loop
-    (InnerLoop), rotor_xy_m four (x, y) hubs, inverse_mixer (4, 4)."""
-    p = np.zeros(P_SIZE)
-    p[P_MASS] = mass_kg
-    p[P_IXX:P_IZZ + 1] = inertia_diag_kgm2
-    p[P_ROTOR_XY:P_ROTOR_XY + 8] = np.asarray(rotor_xy_m, float).ravel()
-    p[P_YAW_TORQUE] = yaw_torque_per_thrust_m
-    p[P_DRAG_LINEAR] = drag_linear
-    p[P_DRAG_QUADRATIC] = drag_quadratic
-    p[P_GRAVITY] = gravity_mps2
-    p[P_MAX_TILT] = max_tilt_rad
-    p[P_MAX_YAW_RATE] = max_yaw_rate_rad_s
-    p[P_MAX_VZ] = max_vertical_speed_mps
-    p[P_ATTITUDE_KP] = attitude_kp
-    p[P_ATTITUDE_KD] = attitude_kd
-    p[P_YAW_RATE_GAIN] = yaw_rate_gain
-    p[P_VZ_GAIN] = vertical_speed_gain
-    p[P_MAX_THRUST] = max_rotor_thrust_n
-    p[P_INVERSE_MIXER:P_INVERSE_MIXER + 16] = np.asarray(inverse_mixer, float).ravel()
-    return p
-
-
-def pack_wind(direction, speed_mps, gust_amplitude_mps, gust_length_s,
-              turbulence_step_s) -> np.ndarray:
-    """The ``wind`` array: the unit direction it blows towards (3, world), the steady speed,
-    the gusts' amplitude and length, the turbulence series' step."""
-    w = np.zeros(W_SIZE)
-    w[W_DIRECTION:W_DIRECTION + 3] = direction
-    w[W_SPEED] = speed_mps
-    w[W_GUST_AMPLITUDE] = gust_amplitude_mps
-    w[W_GUST_LENGTH] = gust_length_s
-    w[W_TURBULENCE_STEP] = turbulence_step_s
-    return w
 
 
 def pack_geometry(active, half_height_m=0.0, deck_x_range_m=(0.0, 0.0), deck_half_width_m=0.0,

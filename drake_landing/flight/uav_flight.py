@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
 
 kernel = compiled.load("drake_landing.flight.kernel")
+wind_kernel = compiled.load("drake_landing.world.wind_kernel")
 
 # The update that steps a tick runs this long after the tick's discrete updates (which read
 # the state at the tick and set the command it flies with).
@@ -73,16 +74,6 @@ class FlightSetup:
                    duration_s=s.duration_s, wind=s.wind, airspeed_mps=airspeed,
                    airspeed_heading_rad=heading, platform=s.platform,
                    touchdown=TouchdownGeometry.from_scenario(s))
-
-
-def kernel_params(loop: InnerLoop) -> np.ndarray:
-    """The kernel's ``params`` of an inner loop and its body."""
-    m = loop.model
-    return kernel.pack_params(
-        m.mass_kg, m.inertia_diag, m.rotor_xy_m, m.yaw_torque_per_thrust_m, m.drag_linear,
-        m.drag_quadratic, m.gravity, loop.max_tilt_rad, loop.max_yaw_rate_rad_s,
-        loop.max_vertical_speed_mps, loop.attitude_kp, loop.attitude_kd, loop.yaw_rate_gain,
-        loop.vertical_speed_gain, loop.max_rotor_thrust_n, loop.inverse_mixer)
 
 
 def kernel_geometry(geometry: TouchdownGeometry | None) -> np.ndarray:
@@ -158,14 +149,14 @@ class UavFlight(SeededSystem, LeafSystem):
     def __init__(self, setup: FlightSetup, seed: int = 0):
         super().__init__()
         self._setup = setup
-        self._params = kernel_params(setup.inner_loop)
+        self._params = setup.inner_loop.kernel_params()
         self._geometry = kernel_geometry(setup.touchdown)
         w = setup.wind
         direction = math.radians(w.direction_deg)
-        self._wind = kernel.pack_wind([math.cos(direction), math.sin(direction), 0.0],
+        self._wind = wind_kernel.pack_wind([math.cos(direction), math.sin(direction), 0.0],
                                       w.speed_mps, w.gust_amplitude_mps, w.gust_length_s,
                                       TURBULENCE_STEP_S) if wind_active(w) else \
-            kernel.pack_wind([0.0, 0.0, 0.0], 0.0, 0.0, 1.0, TURBULENCE_STEP_S)
+            wind_kernel.pack_wind([0.0, 0.0, 0.0], 0.0, 0.0, 1.0, TURBULENCE_STEP_S)
         self._work = np.zeros((11, STATE_SIZE))
         self._declare_seed(seed, lambda s: draw_flight(setup, s))
         self._command = self.DeclareVectorInputPort("command", 4)
@@ -268,7 +259,7 @@ class UavFlight(SeededSystem, LeafSystem):
     def _calc_wind(self, context, output):
         drawn = self.drawn(context)
         out = np.empty(3)
-        kernel.wind_at(context.get_time(), self._wind, drawn.gusts, drawn.turbulence, out)
+        wind_kernel.wind_at(context.get_time(), self._wind, drawn.gusts, drawn.turbulence, out)
         output.SetFromVector(out)
 
     def DoGetWitnessFunctions(self, context):

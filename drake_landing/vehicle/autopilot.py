@@ -1,22 +1,16 @@
-"""The inner-loop autopilot: % commands in, rotor thrusts out."""
+"""The inner-loop autopilot: % commands in, rotor thrusts out (the equations of
+:mod:`drake_landing.vehicle.dynamics_kernel`, compiled for float and run as source for
+Drake's AutoDiffXd)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-import pydrake.math as drake_math
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-# CommandRangeError and check_command lived here: still importable from this module.
-from drake_landing.vehicle.dynamics import (  # noqa: F401
-    STATE_SIZE,
-    CommandRangeError,
-    InnerLoop,
-    check_command,
-)
+from drake_landing.common import compiled
+from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, check_command, dynamics_kernel
 
 
 @TemplateSystem.define("Autopilot_", T_list=[float, AutoDiffXd])
@@ -51,7 +45,10 @@ def Autopilot_(T):
         def _construct(self, inner_loop: InnerLoop, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._loop = inner_loop
-            self._math = math if T is float else drake_math
+            self._params = inner_loop.kernel_params()
+            # The source takes AutoDiffXd: how Linearize differentiates the same equations.
+            self._equations = dynamics_kernel if T is float else compiled.shared_source(
+                "drake_landing.vehicle.dynamics_kernel")
             self._command = self.DeclareVectorInputPort("command", 4)
             self._state = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
             self._thrusts = self.DeclareVectorOutputPort(
@@ -81,11 +78,16 @@ def Autopilot_(T):
         def _solve(self, context):
             cmd = self._command.Eval(context)
             check_command(cmd)
-            return self._loop.thrusts(cmd, self._state.Eval(context), self._math)
+            thrusts = np.empty(4, float if T is float else object)
+            saturated = self._equations.rotor_thrusts(self._params, self._state.Eval(context),
+                                                      cmd, thrusts)
+            if T is not float:  # a saturated rotor's thrust is a constant
+                thrusts = np.array([t if isinstance(t, T) else T(t) for t in thrusts])
+            return thrusts, saturated
 
         def _calc_thrusts(self, context, output):
             thrusts, _ = self._solve(context)
-            output.SetFromVector(np.array(thrusts, dtype=float if T is float else object))
+            output.SetFromVector(thrusts)
 
         def _calc_saturated(self, context, output):
             _, saturated = self._solve(context)

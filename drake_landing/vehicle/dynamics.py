@@ -1,16 +1,10 @@
-"""Pure rigid-body quadrotor dynamics and inner-loop laws, generic over the scalar type.
+"""The UAV's model parameters and the inner loop's gains, derived from its settings.
 
-These functions take plain Python/NumPy numbers or Drake ``AutoDiffXd`` values (pass
-``pydrake.math`` as ``m`` for the latter) so that the same code serves the ``float``
-simulation and the scalar-converted systems that ``Linearize`` differentiates.
-
-State (12): ``[x, y, z, roll, pitch, yaw, vx, vy, vz, wx, wy, wz]``: position p_WB and
-velocity v_WB of the centre of mass in the world frame W (z up), Drake's
-``RollPitchYaw`` angles of R_WB (R = Rz(yaw) Ry(pitch) Rx(roll)), and the angular velocity
-w_WB expressed in the body frame B (x forward, y left, z up).
-
-Rotor order: 0 front-left, 1 front-right, 2 rear-right, 3 rear-left ("x" layout). Rotors 0
-and 2 react a +z torque on the body (they spin clockwise seen from above), 1 and 3 a -z torque.
+The equations they enter are written once, in :mod:`drake_landing.vehicle.dynamics_kernel`
+(the rotor thrusts of the Parrot-style autopilot and the rigid body with drag), which the
+compiled flight and the reference ``UavPlant`` and ``Autopilot`` evaluate; ``params``
+packs what this module derives for them. The state layout and the rotor order are that
+module's.
 """
 
 from __future__ import annotations
@@ -21,8 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_landing.common import compiled
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.vehicle.settings import AutopilotParams, UavParams
+
+dynamics_kernel = compiled.load("drake_landing.vehicle.dynamics_kernel")
 
 STATE_SIZE = 12
 ROTOR_SPIN = (1.0, -1.0, 1.0, -1.0)  # Sign of each rotor's reaction torque about +Bz.
@@ -49,6 +46,12 @@ class RigidBodyModel:
                 [s * self.yaw_torque_per_thrust_m for s in ROTOR_SPIN]]
         return np.array(rows)
 
+    def kernel_params(self) -> np.ndarray:
+        """The equations' ``params`` with only the body set (the rigid body's derivative)."""
+        return dynamics_kernel.pack_params(
+            self.mass_kg, self.inertia_diag, self.rotor_xy_m, self.yaw_torque_per_thrust_m,
+            self.drag_linear, self.drag_quadratic, self.gravity)
+
 
 def drag_coefficients(params: UavParams, max_tilt_deg: float) -> tuple[float, float]:
     """(c1, c2) with c1 v + c2 v^2 = m g tan(max tilt) at v = max_speed_mps, and c1 v being
@@ -74,62 +77,6 @@ def make_rigid_body_model(params: UavParams, autopilot: AutopilotParams) -> Rigi
         rotor_xy_m=x_layout(params.rotor_x_m, params.rotor_y_m),
         yaw_torque_per_thrust_m=params.yaw_torque_per_thrust_m,
         drag_linear=c1, drag_quadratic=c2)
-
-
-def rotation_matrix(roll, pitch, yaw, m=np):
-    """R_WB for Drake's RollPitchYaw convention, as a nested list (works for AutoDiff)."""
-    cr, sr = m.cos(roll), m.sin(roll)
-    cp, sp = m.cos(pitch), m.sin(pitch)
-    cy, sy = m.cos(yaw), m.sin(yaw)
-    return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr]]
-
-
-def rpy_rates(roll, pitch, w_B, m=np):
-    """d/dt (roll, pitch, yaw) from the body-frame angular velocity (singular at pitch 90 deg)."""
-    wx, wy, wz = w_B
-    sr, cr = m.sin(roll), m.cos(roll)
-    cp, tp = m.cos(pitch), m.tan(pitch)
-    return (wx + (sr * wy + cr * wz) * tp,
-            cr * wy - sr * wz,
-            (sr * wy + cr * wz) / cp)
-
-
-def _smooth_norm(vx, vy, vz, m):
-    # The tiny floor keeps |v| differentiable at hover, where Linearize evaluates it.
-    return m.sqrt(vx * vx + vy * vy + vz * vz + 1e-12)
-
-
-def state_derivatives(model: RigidBodyModel, x, thrusts, m=np,
-                      force_W=(0.0, 0.0, 0.0), wind_W=(0.0, 0.0, 0.0)) -> list:
-    """xdot for the state layout above, rotor thrusts in N; force_W is an external force,
-    wind_W the air's velocity (m/s, world): the drag acts on the velocity relative to it."""
-    roll, pitch, yaw = x[3], x[4], x[5]
-    vx, vy, vz = x[6], x[7], x[8]
-    w = (x[9], x[10], x[11])
-    R = rotation_matrix(roll, pitch, yaw, m)
-
-    total = thrusts[0] + thrusts[1] + thrusts[2] + thrusts[3]
-    rx, ry, rz = vx - wind_W[0], vy - wind_W[1], vz - wind_W[2]
-    speed = _smooth_norm(rx, ry, rz, m)
-    drag = model.drag_linear + model.drag_quadratic * speed
-    inv_m = 1.0 / model.mass_kg
-    ax = (R[0][2] * total - drag * rx + force_W[0]) * inv_m
-    ay = (R[1][2] * total - drag * ry + force_W[1]) * inv_m
-    az = (R[2][2] * total - drag * rz + force_W[2]) * inv_m - model.gravity
-
-    Mx = sum(thrusts[i] * model.rotor_xy_m[i][1] for i in range(4))
-    My = sum(-thrusts[i] * model.rotor_xy_m[i][0] for i in range(4))
-    Mz = sum(thrusts[i] * ROTOR_SPIN[i] * model.yaw_torque_per_thrust_m for i in range(4))
-    Ixx, Iyy, Izz = model.inertia_diag
-    # Euler's equations for a diagonal inertia: I wdot = M - w x (I w).
-    dwx = (Mx - (Izz - Iyy) * w[1] * w[2]) / Ixx
-    dwy = (My - (Ixx - Izz) * w[2] * w[0]) / Iyy
-    dwz = (Mz - (Iyy - Ixx) * w[0] * w[1]) / Izz
-
-    droll, dpitch, dyaw = rpy_rates(roll, pitch, w, m)
-    return [vx, vy, vz, droll, dpitch, dyaw, ax, ay, az, dwx, dwy, dwz]
 
 
 # --------------------------------------------------------------------------------------------
@@ -186,42 +133,15 @@ class InnerLoop:
         landing's wall time."""
         return np.linalg.inv(self.model.mixer)
 
-    def setpoints(self, cmd_pct):
-        """(roll_rad, pitch_rad, yaw_rate_rad_s, vz_mps) from [roll, pitch, yaw, throttle] %.
-        Yaw right (clockwise from above) is a negative rate about +z."""
-        return (cmd_pct[0] * 0.01 * self.max_tilt_rad,
-                cmd_pct[1] * 0.01 * self.max_tilt_rad,
-                -cmd_pct[2] * 0.01 * self.max_yaw_rate_rad_s,
-                cmd_pct[3] * 0.01 * self.max_vertical_speed_mps)
-
-    def wrench(self, cmd_pct, x, m=np):
-        """Desired [F, Mx, My, Mz] in the body frame."""
-        roll_d, pitch_d, yaw_rate_d, vz_d = self.setpoints(cmd_pct)
-        roll, pitch = x[3], x[4]
-        w = (x[9], x[10], x[11])
-        Ixx, Iyy, Izz = self.model.inertia_diag
-        mx = Ixx * (self.attitude_kp * (roll_d - roll) - self.attitude_kd * w[0])
-        my = Iyy * (self.attitude_kp * (pitch_d - pitch) - self.attitude_kd * w[1])
-        yaw_rate = rpy_rates(roll, pitch, w, m)[2]
-        mz = Izz * self.yaw_rate_gain * (yaw_rate_d - yaw_rate)
-        # Gravity and tilt compensated: zero throttle holds the vertical speed at zero.
-        accel_z = self.model.gravity + self.vertical_speed_gain * (vz_d - x[8])
-        force = self.model.mass_kg * accel_z / (m.cos(roll) * m.cos(pitch))
-        return [force, mx, my, mz]
-
-    def thrusts(self, cmd_pct, x, m=np) -> tuple[list, int]:
-        """Rotor thrusts (N), each saturated to [0, max], and how many rotors saturated."""
-        w = self.wrench(cmd_pct, x, m)
-        inv = self.inverse_mixer
-        out, saturated = [], 0
-        for i in range(4):
-            f = inv[i, 0] * w[0] + inv[i, 1] * w[1] + inv[i, 2] * w[2] + inv[i, 3] * w[3]
-            if f < 0.0:
-                f, saturated = 0.0 * f, saturated + 1
-            elif f > self.max_rotor_thrust_n:
-                f, saturated = 0.0 * f + self.max_rotor_thrust_n, saturated + 1
-            out.append(f)
-        return out, saturated
+    def kernel_params(self) -> np.ndarray:
+        """The equations' ``params`` (dynamics_kernel.pack_params): the body and this loop."""
+        m = self.model
+        return dynamics_kernel.pack_params(
+            m.mass_kg, m.inertia_diag, m.rotor_xy_m, m.yaw_torque_per_thrust_m,
+            m.drag_linear, m.drag_quadratic, m.gravity, self.max_tilt_rad,
+            self.max_yaw_rate_rad_s, self.max_vertical_speed_mps, self.attitude_kp,
+            self.attitude_kd, self.yaw_rate_gain, self.vertical_speed_gain,
+            self.max_rotor_thrust_n, self.inverse_mixer)
 
 
 def horizontal_acceleration(roll: float, pitch: float, yaw: float, velocity,

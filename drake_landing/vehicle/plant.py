@@ -1,15 +1,16 @@
-"""The quadrotor rigid body with rotor thrust inputs and aerodynamic drag."""
+"""The quadrotor rigid body with rotor thrust inputs and aerodynamic drag: the equations of
+:mod:`drake_landing.vehicle.dynamics_kernel`, compiled for float and run as source for
+Drake's AutoDiffXd."""
 
 from __future__ import annotations
 
-import math
-
-import pydrake.math as drake_math
+import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_landing.vehicle.dynamics import STATE_SIZE, RigidBodyModel, state_derivatives
+from drake_landing.common import compiled
+from drake_landing.vehicle.dynamics import STATE_SIZE, RigidBodyModel, dynamics_kernel
 
 
 @TemplateSystem.define("UavPlant_", T_list=[float, AutoDiffXd])
@@ -41,7 +42,11 @@ def UavPlant_(T):
         def _construct(self, model: RigidBodyModel, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._model = model
-            self._math = math if T is float else drake_math
+            self._params = model.kernel_params()
+            # The source takes AutoDiffXd: how Linearize differentiates the same equations.
+            self._equations = dynamics_kernel if T is float else compiled.shared_source(
+                "drake_landing.vehicle.dynamics_kernel")
+            self._dtype = float if T is float else object
             self._thrusts = self.DeclareVectorInputPort("rotor_thrusts", 4)
             self._force = self.DeclareVectorInputPort("external_force", 3)
             self._wind = self.DeclareVectorInputPort("wind_velocity", 3)
@@ -71,9 +76,11 @@ def UavPlant_(T):
         def DoCalcTimeDerivatives(self, context, derivatives):
             x = context.get_continuous_state_vector().CopyToVector()
             u = self._thrusts.Eval(context)
-            force = self._force.Eval(context) if self._force.HasValue(context) else (0, 0, 0)
-            wind = self._wind.Eval(context) if self._wind.HasValue(context) else (0, 0, 0)
-            xdot = state_derivatives(self._model, x, u, self._math, force, wind)
+            still = np.zeros(3, self._dtype)
+            force = self._force.Eval(context) if self._force.HasValue(context) else still
+            wind = self._wind.Eval(context) if self._wind.HasValue(context) else still
+            xdot = np.empty(STATE_SIZE, self._dtype)
+            self._equations.body_derivatives(self._params, x, u, force, wind, xdot)
             derivatives.get_mutable_vector().SetFromVector(xdot)
 
     return Impl

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_landing.common import compiled
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.world.settings import PlatformConfig, WindConfig
 from drake_landing.world.turbulence import dryden_series
@@ -19,6 +20,10 @@ TURBULENCE_STEP_S = 0.01
 # The altitude the turbulence is evaluated at: the low-altitude model's floor (a landing
 # UAV flies lower; drake_landing.world.turbulence).
 TURBULENCE_ALTITUDE_M = 3.05
+wind_kernel = compiled.load("drake_landing.world.wind_kernel")
+_CALM = np.zeros((0, 3))  # no turbulence series
+_NO_GUSTS = np.zeros(0)
+_STILL = wind_kernel.pack_wind((0.0, 0.0, 0.0), 0.0, 0.0, 1.0, TURBULENCE_STEP_S)
 
 
 def gust_start_times(config: WindConfig, duration_s: float, seed: int) -> np.ndarray:
@@ -37,16 +42,20 @@ def gust_start_times(config: WindConfig, duration_s: float, seed: int) -> np.nda
 
 def wind_speed_mps(config: WindConfig, starts: np.ndarray, t: float) -> float:
     """The wind speed along its direction at time t: steady plus each gust's 1-cosine
-    profile, (A / 2) (1 - cos(2 pi (t - t0) / L)) for t0 <= t < t0 + L (the discrete gust
-    of MIL-F-8785C, in time)."""
-    v = config.speed_mps
-    length = config.gust_length_s
-    for t0 in starts:
-        if t0 <= t < t0 + length:
-            v += 0.5 * config.gust_amplitude_mps * (1 - math.cos(2 * math.pi * (t - t0) / length))
-        elif t0 > t:
-            break
-    return v
+    profile (wind_kernel.wind_at's)."""
+    out = np.zeros(3)
+    wind_kernel.wind_at(t, pack(config, (1.0, 0.0, 0.0)), np.asarray(starts, float),
+                        _CALM, out)
+    return float(out[0])
+
+
+def pack(config: WindConfig, direction=None) -> np.ndarray:
+    """The wind kernel's ``wind`` array of this wind (towards direction, default its own)."""
+    if direction is None:
+        heading = math.radians(config.direction_deg)
+        direction = (math.cos(heading), math.sin(heading), 0.0)
+    return wind_kernel.pack_wind(direction, config.speed_mps, config.gust_amplitude_mps,
+                                 config.gust_length_s, TURBULENCE_STEP_S)
 
 
 @dataclass(frozen=True)
@@ -57,11 +66,14 @@ class WindDraw:
 
     def turbulence_at(self, t: float) -> np.ndarray:
         """The turbulence's velocity (world, m/s) at time t (zero without turbulence)."""
-        if self.turbulence is None:
-            return np.zeros(3)
-        x = min(max(t / TURBULENCE_STEP_S, 0.0), len(self.turbulence) - 1.000001)
-        k = int(x)
-        return self.turbulence[k] + (x - k) * (self.turbulence[k + 1] - self.turbulence[k])
+        out = np.zeros(3)
+        wind_kernel.wind_at(t, _STILL, _NO_GUSTS, self.series(), out)
+        return out
+
+    def series(self) -> np.ndarray:
+        """The turbulence as the wind kernel reads it ((0, 3): none)."""
+        return _CALM if self.turbulence is None else np.ascontiguousarray(self.turbulence,
+                                                                          float)
 
 
 def wind_active(config: WindConfig) -> bool:
@@ -115,8 +127,7 @@ class Wind(SeededSystem, LeafSystem):
                  airspeed_mps: float = 0.0, airspeed_heading_rad: float = 0.0):
         super().__init__()
         self._config = config
-        heading = math.radians(config.direction_deg)
-        self._direction = np.array([math.cos(heading), math.sin(heading), 0.0])
+        self._packed = pack(config)
 
         def draw(seed: int) -> WindDraw:
             return draw_wind(config, duration_s, seed, airspeed_mps, airspeed_heading_rad)
@@ -141,7 +152,8 @@ class Wind(SeededSystem, LeafSystem):
         return drawn.turbulence_at(t)
 
     def _calc(self, context, output):
-        t = context.get_time()
         drawn = self.drawn(context)
-        speed = wind_speed_mps(self._config, drawn.gust_starts_s, t)
-        output.SetFromVector(speed * self._direction + drawn.turbulence_at(t))
+        out = np.zeros(3)
+        wind_kernel.wind_at(context.get_time(), self._packed,
+                            np.asarray(drawn.gust_starts_s, float), drawn.series(), out)
+        output.SetFromVector(out)
