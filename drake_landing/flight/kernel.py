@@ -11,11 +11,11 @@ It steps the UAV's equations (:mod:`drake_landing.vehicle.dynamics_kernel`, whic
 reference Drake systems ``UavPlant`` and ``Autopilot`` evaluate too) the way Drake's
 fixed-step ``runge_kutta3`` integrator steps those systems: Kutta's third-order rule, the
 command and the external force held over the tick, the wind (steady, 1-cosine gusts and
-Dryden turbulence, :mod:`drake_landing.world.wind`) sampled at each stage's time. The
-touchdown is found the way Drake's witness functions find it
-(:mod:`drake_landing.monitor.landing_monitor`): the clearance of the UAV's underside above
-the pad, deck or ground (less the contact tolerance) and of its nose to the cue board,
-evaluated at each step's end, a sign change isolated by bisection, re-integrating from the
+Dryden turbulence, :mod:`drake_landing.world.wind_kernel`) sampled at each stage's time.
+The touchdown is found the way Drake's witness functions find it: the clearances of
+:mod:`drake_landing.monitor.touchdown_kernel` (the UAV's underside above the pad, deck or
+ground, less the contact tolerance, and its nose to the cue board) evaluated at each
+step's end, a sign change isolated by bisection, re-integrating from the
 step's start, to the witness isolation length.
 
 Array layouts (filled by :mod:`drake_landing.flight.uav_flight`):
@@ -23,45 +23,32 @@ Array layouts (filled by :mod:`drake_landing.flight.uav_flight`):
 - ``params``: the body and inner loop
   (:func:`drake_landing.vehicle.dynamics_kernel.pack_params`);
 - ``wind``, ``gusts``, ``turbulence``: the wind (:mod:`drake_landing.world.wind_kernel`);
-- ``geometry``: the touchdown surfaces (:func:`pack_geometry`; inactive: no touchdown);
+- ``geometry``: the touchdown surfaces (:mod:`drake_landing.monitor.touchdown_kernel`;
+  inactive: no touchdown);
 - ``platform`` (m, 12): the platform state (:mod:`drake_landing.world.platform_path`)
   every ``platform_step_s`` from t = 0, interpolated by cubic Hermite with its rates;
 - ``knot_t`` (K,), ``knot_x`` (K, 12): out: the times and states the steps reached.
 
-Size: the step, the wind, the platform's table and the witnesses must be C functions of one
-module to call each other without Python; the packers beside them own the layouts.
+The equations it steps are cimported from their modules (C calls, no Python); the
+platform's table and the witness isolation are this module's.
 """
 
 import cython
-import numpy as np
-from cython.cimports.libc import math
 
 if cython.compiled:
+    from cython.cimports.drake_landing.monitor.touchdown_kernel import clearances
     from cython.cimports.drake_landing.vehicle.dynamics_kernel import derivatives
     from cython.cimports.drake_landing.world.wind_kernel import wind_at
 else:  # the interpreter runs this source: the UAV's equations' source too
     from drake_landing.common.compiled import shared_source
     derivatives = shared_source("drake_landing.vehicle.dynamics_kernel").derivatives
     wind_at = shared_source("drake_landing.world.wind_kernel").wind_at
+    clearances = shared_source("drake_landing.monitor.touchdown_kernel").clearances
 
 N = cython.declare(cython.int, 12)  # the state's size (dynamics.STATE_SIZE)
 # Drake's fixed steps stretch by up to this factor to land on an event.
 STRETCH = cython.declare(cython.double, 1.01)
 
-# touchdown geometry (drake_landing.monitor.landing_monitor.TouchdownGeometry)
-T_ACTIVE = cython.declare(cython.int, 0)
-T_HALF_HEIGHT = cython.declare(cython.int, 1)
-T_DECK_X_MIN = cython.declare(cython.int, 2)
-T_DECK_X_MAX = cython.declare(cython.int, 3)
-T_DECK_HALF_WIDTH = cython.declare(cython.int, 4)
-T_HAS_DECK = cython.declare(cython.int, 5)
-T_CUE_PLANE = cython.declare(cython.int, 6)
-T_CUE_HALF = cython.declare(cython.int, 7)
-T_CUE_CENTRE_UP = cython.declare(cython.int, 8)
-T_UAV_HALF_LENGTH = cython.declare(cython.int, 9)
-T_CUE_STABILIZED = cython.declare(cython.int, 10)
-T_CONTACT_TOLERANCE = cython.declare(cython.int, 11)
-T_SIZE = cython.declare(cython.int, 12)
 
 
 @cython.cfunc
@@ -134,82 +121,15 @@ def _platform_at(t: cython.double, platform: cython.const[cython.double][:, ::1]
 
 @cython.cfunc
 @cython.exceptval(check=False)
-def _rotation(roll: cython.double, pitch: cython.double, yaw: cython.double,
-              R: cython.double[:, ::1]) -> cython.void:
-    """R_WP = Rz(yaw) Ry(pitch) Rx(roll) (Drake's RollPitchYaw)."""
-    cr: cython.double = math.cos(roll)
-    sr: cython.double = math.sin(roll)
-    cp: cython.double = math.cos(pitch)
-    sp: cython.double = math.sin(pitch)
-    cy: cython.double = math.cos(yaw)
-    sy: cython.double = math.sin(yaw)
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
 def _witnesses(x: cython.const[cython.double][::1], t: cython.double,
                geometry: cython.const[cython.double][::1],
                platform: cython.const[cython.double][:, ::1], platform_step: cython.double,
                work: cython.double[:, ::1], out: cython.double[::1]) -> cython.void:
-    """[touchdown, cue strike]: the LandingMonitor's witness values (clearance of the
-    underside above the surface below it plus the contact tolerance; the nose's distance
-    behind the cue plane where it is level with the panel, else 1 m)."""
+    """[touchdown, cue strike]: the LandingMonitor's witness values at t, the platform's
+    pose from its table. work: (5, 12) scratch."""
     pose: cython.double[::1] = work[0]
-    rel: cython.double[::1] = work[1]
-    R: cython.double[:, ::1] = work[2:5]
     _platform_at(t, platform, platform_step, pose)
-    dx: cython.double = x[0] - pose[0]
-    dy: cython.double = x[1] - pose[1]
-    dz: cython.double = x[2] - pose[2]
-    tilted: cython.bint = pose[4] != 0.0 or pose[5] != 0.0
-    c: cython.double
-    s: cython.double
-    i: cython.int
-    if tilted:
-        _rotation(pose[4], pose[5], pose[3], R)
-        for i in range(3):
-            rel[i] = R[0, i] * dx + R[1, i] * dy + R[2, i] * dz
-    else:
-        c = math.cos(pose[3])
-        s = math.sin(pose[3])
-        rel[0] = c * dx + s * dy
-        rel[1] = -s * dx + c * dy
-        rel[2] = dz
-    half_height: cython.double = geometry[T_HALF_HEIGHT]
-    over_deck: cython.bint = (geometry[T_HAS_DECK] > 0.5 and geometry[T_DECK_X_MIN] <= rel[0]
-                              and rel[0] <= geometry[T_DECK_X_MAX]
-                              and math.fabs(rel[1]) <= geometry[T_DECK_HALF_WIDTH])
-    if over_deck:
-        out[0] = rel[2] - half_height + geometry[T_CONTACT_TOLERANCE]
-    else:
-        out[0] = x[2] - half_height + geometry[T_CONTACT_TOLERANCE]
-    plane: cython.double = geometry[T_CUE_PLANE]
-    up: cython.double = geometry[T_CUE_CENTRE_UP]
-    pw = cython.declare(cython.double[3])
-    if geometry[T_CUE_STABILIZED] > 0.5 and tilted:
-        # The board stands level about its centre: the UAV in the yaw-only frame there.
-        for i in range(3):
-            pw[i] = (R[i, 0] * rel[0] + R[i, 1] * rel[1] + R[i, 2] * rel[2]) - (
-                R[i, 0] * plane + R[i, 2] * up)
-        c = math.cos(pose[3])
-        s = math.sin(pose[3])
-        rel[0] = (c * pw[0] + s * pw[1]) + plane
-        rel[1] = -s * pw[0] + c * pw[1]
-        rel[2] = pw[2] + up
-    half: cython.double = geometry[T_CUE_HALF]
-    if math.fabs(rel[1]) > half or math.fabs(rel[2] - up) > half:
-        out[1] = 1.0
-    else:
-        out[1] = plane - (rel[0] + geometry[T_UAV_HALF_LENGTH])
+    clearances(x, pose, geometry, work[1:5], out)
 
 
 @cython.cfunc
@@ -303,7 +223,7 @@ def fly(x0: cython.const[cython.double][::1], t_start: cython.double, t_end: cyt
     x1: cython.double[::1] = work[9]
     xc: cython.double[::1] = work[10]
     i: cython.int
-    active: cython.bint = geometry[T_ACTIVE] > 0.5
+    active: cython.bint = geometry[0] > 0.5  # touchdown_kernel.T_ACTIVE
     for i in range(N):
         x[i] = x0[i]
         knot_x[0, i] = x0[i]
@@ -345,24 +265,3 @@ def fly(x0: cython.const[cython.double][::1], t_start: cython.double, t_end: cyt
             w0[0] = w1[0]
             w0[1] = w1[1]
     return k, -1.0
-
-
-def pack_geometry(active, half_height_m=0.0, deck_x_range_m=(0.0, 0.0), deck_half_width_m=0.0,
-                  has_deck=False, cue_plane_m=0.0, cue_half_m=0.0, cue_centre_up_m=0.0,
-                  uav_half_length_m=0.0, cue_stabilized=True,
-                  contact_tolerance_m=0.0) -> np.ndarray:
-    """The ``geometry`` array: TouchdownGeometry's surfaces and the touchdown witness's
-    contact tolerance (active False: no touchdown is looked for)."""
-    g = np.zeros(T_SIZE)
-    g[T_ACTIVE] = float(bool(active))
-    g[T_HALF_HEIGHT] = half_height_m
-    g[T_DECK_X_MIN], g[T_DECK_X_MAX] = deck_x_range_m
-    g[T_DECK_HALF_WIDTH] = deck_half_width_m
-    g[T_HAS_DECK] = float(bool(has_deck))
-    g[T_CUE_PLANE] = cue_plane_m
-    g[T_CUE_HALF] = cue_half_m
-    g[T_CUE_CENTRE_UP] = cue_centre_up_m
-    g[T_UAV_HALF_LENGTH] = uav_half_length_m
-    g[T_CUE_STABILIZED] = float(bool(cue_stabilized))
-    g[T_CONTACT_TOLERANCE] = contact_tolerance_m
-    return g

@@ -33,6 +33,7 @@ if TYPE_CHECKING:
 
 kernel = compiled.load("drake_landing.flight.kernel")
 wind_kernel = compiled.load("drake_landing.world.wind_kernel")
+touchdown_kernel = compiled.load("drake_landing.monitor.touchdown_kernel")
 
 # The update that steps a tick runs this long after the tick's discrete updates (which read
 # the state at the tick and set the command it flies with).
@@ -74,17 +75,6 @@ class FlightSetup:
                    duration_s=s.duration_s, wind=s.wind, airspeed_mps=airspeed,
                    airspeed_heading_rad=heading, platform=s.platform,
                    touchdown=TouchdownGeometry.from_scenario(s))
-
-
-def kernel_geometry(geometry: TouchdownGeometry | None) -> np.ndarray:
-    """The kernel's ``geometry`` of the touchdown surfaces (None: inactive)."""
-    if geometry is None:
-        return kernel.pack_geometry(False)
-    g = geometry
-    return kernel.pack_geometry(
-        True, g.half_height_m, g.deck_x_range_m, g.deck_half_width_m, g.has_deck,
-        g.cue_plane_m, g.cue_half_m, g.cue_centre_up_m, g.uav_half_length_m,
-        g.cue_stabilized, CONTACT_TOLERANCE_M)
 
 
 @dataclass(frozen=True)
@@ -150,7 +140,8 @@ class UavFlight(SeededSystem, LeafSystem):
         super().__init__()
         self._setup = setup
         self._params = setup.inner_loop.kernel_params()
-        self._geometry = kernel_geometry(setup.touchdown)
+        self._geometry = touchdown_kernel.pack_geometry(False) if setup.touchdown is None \
+            else setup.touchdown.kernel_params(CONTACT_TOLERANCE_M)
         w = setup.wind
         direction = math.radians(w.direction_deg)
         self._wind = wind_kernel.pack_wind([math.cos(direction), math.sin(direction), 0.0],

@@ -1,7 +1,9 @@
-"""Ground-truth touchdown detection: ends the simulation when the UAV touches down."""
+"""Ground-truth touchdown detection: ends the simulation when the UAV touches down (the
+geometry's equations in :mod:`drake_landing.monitor.touchdown_kernel`)."""
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -14,6 +16,7 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
+from drake_landing.common import compiled
 from drake_landing.cues.registry import make_cue
 from drake_landing.vehicle.dynamics import STATE_SIZE
 from drake_landing.world.platform_path import (
@@ -25,7 +28,7 @@ from drake_landing.world.platform_path import (
     YAW,
     YAW_RATE,
 )
-from drake_landing.world.sea_state import angular_velocity, rotation_rpy
+from drake_landing.world.sea_state import angular_velocity
 from drake_landing.world.settings import deck_x_range_m
 
 if TYPE_CHECKING:
@@ -36,24 +39,24 @@ if TYPE_CHECKING:
 CONTACT_TOLERANCE_M = 0.005
 
 
-def _tilted(platform_state) -> bool:
-    return len(platform_state) > PITCH and (platform_state[ROLL] != 0.0
-                                           or platform_state[PITCH] != 0.0)
+touchdown_kernel = compiled.load("drake_landing.monitor.touchdown_kernel")
+
+
+def platform_pose(platform_state) -> np.ndarray:
+    """The touchdown kernel's ``pose``: the platform's [x, y, z, yaw, roll, pitch]."""
+    tilts = len(platform_state) > PITCH
+    return np.array([platform_state[0], platform_state[1], platform_state[2],
+                     platform_state[YAW], platform_state[ROLL] if tilts else 0.0,
+                     platform_state[PITCH] if tilts else 0.0])
 
 
 def relative_to_pad(uav_xyz, platform_state) -> np.ndarray:
     """UAV centre relative to the pad centre in the platform frame P: [forward, side (left),
     up] (m); on a rolling and pitching deck, along the deck's axes (up: its normal)."""
-    dx = uav_xyz[0] - platform_state[0]
-    dy = uav_xyz[1] - platform_state[1]
-    dz = uav_xyz[2] - platform_state[2]
-    if _tilted(platform_state):
-        R_WP = rotation_rpy(platform_state[ROLL], platform_state[PITCH], platform_state[YAW])
-        return R_WP.T @ np.array([dx, dy, dz])
-    # A rotation about z by the heading: R_PW d in plain floats (the witness functions
-    # evaluate this at every integrator step).
-    c, s = math.cos(platform_state[YAW]), math.sin(platform_state[YAW])
-    return np.array([c * dx + s * dy, -s * dx + c * dy, dz])
+    rel = np.zeros(3)
+    touchdown_kernel.relative_to_pad(np.asarray(uav_xyz[:3], float),
+                                     platform_pose(platform_state), np.zeros((3, 3)), rel)
+    return rel
 
 
 def deck_velocity_at(point_xyz, platform_state) -> np.ndarray:
@@ -110,29 +113,37 @@ class TouchdownGeometry:
         return self.has_deck and (self.deck_x_range_m[0] <= rel[0] <= self.deck_x_range_m[1]
                                   and abs(rel[1]) <= self.deck_half_width_m)
 
+    def kernel_params(self, contact_tolerance_m: float = 0.0) -> np.ndarray:
+        """The touchdown kernel's ``geometry`` of these surfaces."""
+        return touchdown_kernel.pack_geometry(
+            True, self.half_height_m, self.deck_x_range_m, self.deck_half_width_m,
+            self.has_deck, self.cue_plane_m, self.cue_half_m, self.cue_centre_up_m,
+            self.uav_half_length_m, self.cue_stabilized, contact_tolerance_m)
+
+    @functools.cached_property
+    def _exact(self) -> np.ndarray:
+        return self.kernel_params()
+
+    def clearances(self, uav_state, platform_state, geometry: np.ndarray | None = None
+                   ) -> np.ndarray:
+        """[the UAV's underside above the surface below it: the deck (along its normal when
+        it rolls or pitches) or the ground (the sea's still surface) (m), its nose behind
+        the cue plane where it is level with the panel (m; +1 elsewhere: no board to hit)],
+        with geometry's contact tolerance (default none)."""
+        out = np.zeros(2)
+        touchdown_kernel.clearances(np.asarray(uav_state, float), platform_pose(platform_state),
+                                    self._exact if geometry is None else geometry,
+                                    np.zeros((4, 12)), out)
+        return out
+
     def clearance_m(self, uav_state, platform_state) -> float:
-        """Height of the UAV's underside above the surface below it: the deck (along its
-        normal when it rolls or pitches) or the ground (the sea's still surface)."""
-        rel = relative_to_pad(uav_state[:3], platform_state)
-        if self.over_deck(rel):
-            return rel[2] - self.half_height_m
-        return uav_state[2] - self.half_height_m
+        """Height of the UAV's underside above the surface below it."""
+        return float(self.clearances(uav_state, platform_state)[0])
 
     def cue_clearance_m(self, uav_state, platform_state) -> float:
         """Distance of the UAV's nose behind the cue plane, where it is level with the
         panel; +1 m elsewhere (no board to hit)."""
-        rel = relative_to_pad(uav_state[:3], platform_state)
-        if self.cue_stabilized and _tilted(platform_state):
-            # The board stands level about its centre: the UAV in the yaw-only frame there.
-            centre = np.array([self.cue_plane_m, 0.0, self.cue_centre_up_m])
-            R_WP = rotation_rpy(platform_state[ROLL], platform_state[PITCH],
-                                platform_state[YAW])
-            R_WH = rotation_rpy(0.0, 0.0, platform_state[YAW])
-            p_W = R_WP @ rel - R_WP @ centre  # UAV from the board's centre, world
-            rel = R_WH.T @ p_W + centre
-        if abs(rel[1]) > self.cue_half_m or abs(rel[2] - self.cue_centre_up_m) > self.cue_half_m:
-            return 1.0
-        return self.cue_plane_m - (rel[0] + self.uav_half_length_m)
+        return float(self.clearances(uav_state, platform_state)[1])
 
 
 @dataclass
@@ -191,6 +202,7 @@ class LandingMonitor(LeafSystem):
     def __init__(self, geometry: TouchdownGeometry, witnesses: bool = True):
         super().__init__()
         self._geometry = geometry
+        self._witness_geometry = geometry.kernel_params(CONTACT_TOLERANCE_M)
         self._witnesses_on = witnesses
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._platform = self.DeclareVectorInputPort("platform_state", PLATFORM_STATE_SIZE)
@@ -217,12 +229,12 @@ class LandingMonitor(LeafSystem):
         return [self._touchdown, self._strike] if self._witnesses_on else []
 
     def _clearance(self, context):
-        return self._geometry.clearance_m(self._uav.Eval(context), self._platform.Eval(context)) \
-            + CONTACT_TOLERANCE_M
+        return self._geometry.clearances(self._uav.Eval(context), self._platform.Eval(context),
+                                         self._witness_geometry)[0]
 
     def _cue_clearance(self, context):
-        return self._geometry.cue_clearance_m(self._uav.Eval(context),
-                                              self._platform.Eval(context))
+        return self._geometry.clearances(self._uav.Eval(context), self._platform.Eval(context),
+                                         self._witness_geometry)[1]
 
     def _terminate(self, context, event):
         return EventStatus.ReachedTermination(self, "touchdown")
