@@ -69,7 +69,14 @@ class Listener:
                 self._reply(self.conn)
 
     def stop(self):
-        time.sleep(0.3)  # the last datagrams in
+        # The last datagrams in: until none has arrived for 0.3 s (a loaded machine's
+        # receiving thread runs behind the sender), at most 10 s.
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline:
+            count = len(self.messages)
+            time.sleep(0.3)
+            if len(self.messages) == count:
+                break
         self._stop.set()
         self._thread.join()
         self.conn.close()

@@ -10,7 +10,14 @@ A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`).
 """
 
 import cython
+import numpy as np
 from cython.cimports.libc import math
+
+if cython.compiled:
+    from cython.cimports.drake_landing.common.linalg_kernel import rotation_rpy
+else:  # the interpreter runs this source: the shared linear algebra's source too
+    from drake_landing.common.compiled import shared_source
+    rotation_rpy = shared_source("drake_landing.common.linalg_kernel").rotation_rpy
 
 NAN = cython.declare(cython.double, float("nan"))
 
@@ -18,10 +25,10 @@ NAN = cython.declare(cython.double, float("nan"))
 @cython.cfunc
 @cython.exceptval(check=False)
 def _cue_frame(platform: cython.const[cython.double][::1], cue_ahead_m: cython.double,
-               cue_up_m: cython.double, stabilized: cython.bint, RQ: cython.double[9],
-               p_WQ: cython.double[3]) -> cython.void:
+               cue_up_m: cython.double, stabilized: cython.bint, R: cython.double[:, ::1],
+               RQ: cython.double[9], p_WQ: cython.double[3]) -> cython.void:
     """The cue frame Q in the world from the platform state: R_WQ (row-major) into RQ,
-    p_WQ."""
+    p_WQ. R: (3, 3) scratch (R_WP, or its yaw alone when stabilized)."""
     j: cython.Py_ssize_t
     # R_WP = Rz(yaw) Ry(pitch) Rx(roll) of the platform state [.., yaw 3, .., roll 8,
     # pitch 9], and R_WQ = R_WP' R_PQ with R_PQ the RDF-in-FLU axes (x_Q = -y_P, y_Q = -z_P,
@@ -29,39 +36,28 @@ def _cue_frame(platform: cython.const[cython.double][::1], cue_ahead_m: cython.d
     roll: cython.double = platform[8]
     pitch: cython.double = platform[9]
     yaw: cython.double = platform[3]
-    cr: cython.double = math.cos(roll)
-    sr: cython.double = math.sin(roll)
-    cp: cython.double = math.cos(pitch)
-    sp: cython.double = math.sin(pitch)
-    cy: cython.double = math.cos(yaw)
-    sy: cython.double = math.sin(yaw)
-    R = cython.declare(cython.double[9])
-    R[0] = cy * cp
-    R[1] = cy * sp * sr - sy * cr
-    R[2] = cy * sp * cr + sy * sr
-    R[3] = sy * cp
-    R[4] = sy * sp * sr + cy * cr
-    R[5] = sy * sp * cr - cy * sr
-    R[6] = -sp
-    R[7] = cp * sr
-    R[8] = cp * cr
+    rotation_rpy(roll, pitch, yaw, R)
     for j in range(3):
-        p_WQ[j] = platform[j] + (R[3 * j] * cue_ahead_m + R[3 * j + 2] * cue_up_m)
+        p_WQ[j] = platform[j] + (R[j, 0] * cue_ahead_m + R[j, 2] * cue_up_m)
+    cy: cython.double
+    sy: cython.double
     if stabilized:
-        R[0] = cy
-        R[1] = -sy
-        R[2] = 0.0
-        R[3] = sy
-        R[4] = cy
-        R[5] = 0.0
-        R[6] = 0.0
-        R[7] = 0.0
-        R[8] = 1.0
+        cy = math.cos(yaw)
+        sy = math.sin(yaw)
+        R[0, 0] = cy
+        R[0, 1] = -sy
+        R[0, 2] = 0.0
+        R[1, 0] = sy
+        R[1, 1] = cy
+        R[1, 2] = 0.0
+        R[2, 0] = 0.0
+        R[2, 1] = 0.0
+        R[2, 2] = 1.0
     # R_WQ columns: x_Q = -y_P, y_Q = -z_P, z_Q = x_P.
     for j in range(3):
-        RQ[3 * j] = -R[3 * j + 1]
-        RQ[3 * j + 1] = -R[3 * j + 2]
-        RQ[3 * j + 2] = R[3 * j]
+        RQ[3 * j] = -R[j, 1]
+        RQ[3 * j + 1] = -R[j, 2]
+        RQ[3 * j + 2] = R[j, 0]
 
 
 def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.double][:, ::1],
@@ -87,7 +83,8 @@ def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.doubl
         out[i, 1] = NAN
     RQ = cython.declare(cython.double[9])
     p_WQ = cython.declare(cython.double[3])
-    _cue_frame(platform, cue_ahead_m, cue_up_m, stabilized, RQ, p_WQ)
+    R_np = np.empty((3, 3))
+    _cue_frame(platform, cue_ahead_m, cue_up_m, stabilized, R_np, RQ, p_WQ)
     d = cython.declare(cython.double[3])
     for j in range(3):
         d[j] = p_WQ[j] - p_WC[j]

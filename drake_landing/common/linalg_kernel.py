@@ -3,7 +3,7 @@
 """The compiled kernels' linear algebra, written once: Gaussian elimination with partial
 pivoting (LAPACK's gesv) and least squares by Householder QR and a one-sided Jacobi SVD
 (numpy's lstsq rank rule), for the small systems of the pose solve, the pose filter's
-trend and the relative-state filter.
+trend and the relative-state filter; and the rotation matrix of Drake's RollPitchYaw.
 
 A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`); the kernels
 cimport its C functions (``linalg_kernel.pxd``) when compiled and call the same source
@@ -199,3 +199,25 @@ def lstsq(A: cython.double[:, ::1], b: cython.double[::1], m: cython.int, k: cyt
             for i in range(k):
                 x[i] += V[i, j] * u
     return rank
+
+
+@cython.ccall
+@cython.exceptval(check=False)
+def rotation_rpy(roll: cython.double, pitch: cython.double, yaw: cython.double,
+                 R: cython.double[:, ::1]) -> cython.void:
+    """R (3, 3) = Rz(yaw) Ry(pitch) Rx(roll), Drake's RollPitchYaw."""
+    cr: cython.double = math.cos(roll)
+    sr: cython.double = math.sin(roll)
+    cp: cython.double = math.cos(pitch)
+    sp: cython.double = math.sin(pitch)
+    cy: cython.double = math.cos(yaw)
+    sy: cython.double = math.sin(yaw)
+    R[0, 0] = cy * cp
+    R[0, 1] = cy * sp * sr - sy * cr
+    R[0, 2] = cy * sp * cr + sy * sr
+    R[1, 0] = sy * cp
+    R[1, 1] = sy * sp * sr + cy * cr
+    R[1, 2] = sy * sp * cr - cy * sr
+    R[2, 0] = -sp
+    R[2, 1] = cp * sr
+    R[2, 2] = cp * cr

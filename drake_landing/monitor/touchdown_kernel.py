@@ -15,6 +15,12 @@ import cython
 import numpy as np
 from cython.cimports.libc import math
 
+if cython.compiled:
+    from cython.cimports.drake_landing.common.linalg_kernel import rotation_rpy
+else:  # the interpreter runs this source: the shared linear algebra's source too
+    from drake_landing.common.compiled import shared_source
+    rotation_rpy = shared_source("drake_landing.common.linalg_kernel").rotation_rpy
+
 # the geometry array (drake_landing.monitor.landing_monitor.TouchdownGeometry)
 T_ACTIVE = cython.declare(cython.int, 0)
 T_HALF_HEIGHT = cython.declare(cython.int, 1)
@@ -29,28 +35,6 @@ T_UAV_HALF_LENGTH = cython.declare(cython.int, 9)
 T_CUE_STABILIZED = cython.declare(cython.int, 10)
 T_CONTACT_TOLERANCE = cython.declare(cython.int, 11)
 T_SIZE = cython.declare(cython.int, 12)
-
-
-@cython.cfunc
-@cython.exceptval(check=False)
-def _rotation(roll: cython.double, pitch: cython.double, yaw: cython.double,
-              R: cython.double[:, ::1]) -> cython.void:
-    """R_WP = Rz(yaw) Ry(pitch) Rx(roll) (Drake's RollPitchYaw)."""
-    cr: cython.double = math.cos(roll)
-    sr: cython.double = math.sin(roll)
-    cp: cython.double = math.cos(pitch)
-    sp: cython.double = math.sin(pitch)
-    cy: cython.double = math.cos(yaw)
-    sy: cython.double = math.sin(yaw)
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
 
 
 @cython.ccall
@@ -68,7 +52,7 @@ def relative_to_pad(x: cython.const[cython.double][::1], pose: cython.const[cyth
     s: cython.double
     i: cython.int
     if tilted:
-        _rotation(pose[4], pose[5], pose[3], R)
+        rotation_rpy(pose[4], pose[5], pose[3], R)
         for i in range(3):
             rel[i] = R[0, i] * dx + R[1, i] * dy + R[2, i] * dz
     else:

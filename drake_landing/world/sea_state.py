@@ -28,6 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_landing.common import compiled
+
+_linalg = compiled.load("drake_landing.common.linalg_kernel")
+
 GRAVITY_MPS2 = 9.81
 
 # NATO sea-state table (STANAG 4194, open ocean): significant wave height (m) and most
@@ -181,11 +185,9 @@ class DeckMotion:
 
 def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """R = Rz(yaw) Ry(pitch) Rx(roll), Drake's RollPitchYaw, as a 3 x 3 array."""
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    R = np.empty((3, 3))
+    _linalg.rotation_rpy(roll, pitch, yaw, R)
+    return R
 
 
 def angular_velocity(roll: float, pitch: float, yaw: float, roll_rate: float,
