@@ -65,19 +65,19 @@ def _rk3_step(params: cython.const[cython.double][::1], x0: cython.const[cython.
     k2: cython.double[::1] = work[1]
     k3: cython.double[::1] = work[2]
     stage: cython.double[::1] = work[3]
-    air: cython.double[::1] = work[4, 0:3]
-    thrusts: cython.double[::1] = work[4, 4:8]
+    air: cython.double[::1] = work[4]
     i: cython.int
+    # out holds the rotor thrusts until the step's end writes the state there.
     wind_at(t0, wind, gusts, turbulence, air)
-    derivatives(params, x0, command, force, air, thrusts, k1)
+    derivatives(params, x0, command, force, air, out, k1)
     for i in range(N):
         stage[i] = x0[i] + h / 2 * k1[i]
     wind_at(t0 + h / 2, wind, gusts, turbulence, air)
-    derivatives(params, stage, command, force, air, thrusts, k2)
+    derivatives(params, stage, command, force, air, out, k2)
     for i in range(N):
         stage[i] = x0[i] + -h * k1[i] + 2 * h * k2[i]
     wind_at(t0 + h, wind, gusts, turbulence, air)
-    derivatives(params, stage, command, force, air, thrusts, k3)
+    derivatives(params, stage, command, force, air, out, k3)
     h6: cython.double = h / 6.0
     for i in range(N):
         out[i] = x0[i] + h6 * k1[i] + 4 * h6 * k2[i] + h6 * k3[i]
