@@ -235,6 +235,18 @@ def test_calibrate_keeps_libjpegs_lines_off_the_terminal(tmp_path, capfd):
     assert "JPEG" in capfd.readouterr().err
 
 
+def test_calibrate_refuses_an_unwritable_output_before_reading_a_view(capfd, monkeypatch):
+    """A bad --output is one line and exit 2 at once, not after every view is read."""
+    read = []
+    monkeypatch.setattr(calibrate_cli, "read_image",
+                        lambda path: read.append(path) or (None, "unreadable"))
+    assert calibrate_cli.main([str(SAMPLE_PHOTOS), "--board", "9x6", "--square-mm", "25",
+                               "--output", "cam.txt"]) == 2
+    err = capfd.readouterr().err.strip().splitlines()
+    assert err == ["error: --output must end in .yaml, .yml, .xml or .json (OpenCV "
+                   "FileStorage), got 'cam.txt'"]
+    assert read == []
+
 def test_library_messages_are_caught_at_the_descriptor_and_given_back(capfd):
     with LibraryMessages() as caught:
         os.write(2, b"Premature end of JPEG file\n")  # as a C library writes it

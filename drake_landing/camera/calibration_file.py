@@ -81,12 +81,20 @@ def _write_strings(fs, name: str, values: list[str]) -> None:
     fs.endWriteStruct()
 
 
+FILE_SUFFIXES = (".yaml", ".yml", ".xml", ".json")  # what OpenCV's FileStorage writes
+
+
+def check_output_path(path: str | Path) -> None:
+    """Raises CalibrationError unless path names a file FileStorage can write."""
+    if Path(path).suffix.lower() not in FILE_SUFFIXES:
+        raise CalibrationError(f"--output must end in .yaml, .yml, .xml or .json (OpenCV "
+                               f"FileStorage), got {Path(path).name!r}")
+
+
 def write_calibration(path: str | Path, calib: CameraCalibration) -> None:
     """Writes the calibration as OpenCV FileStorage YAML (see the module docstring)."""
+    check_output_path(path)
     path = Path(path)
-    if path.suffix.lower() not in (".yaml", ".yml", ".xml", ".json"):
-        raise CalibrationError(f"--output must end in .yaml, .yml, .xml or .json (OpenCV "
-                               f"FileStorage), got {path.name!r}")
     path.parent.mkdir(parents=True, exist_ok=True)
     fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
     if not fs.isOpened():

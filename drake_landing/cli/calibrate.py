@@ -24,6 +24,7 @@ from tqdm import tqdm
 from drake_landing.camera.calibration_file import (
     LENS_MODELS,
     CalibrationError,
+    check_output_path,
     write_calibration,
 )
 from drake_landing.common.library_messages import LibraryMessages
@@ -103,6 +104,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _calibrate(args):
     board = parse_board(args.board)
+    check_output_path(args.output)  # before the views are read, not after
     files = image_files(args.images_dir)
     progress = tqdm(total=len(files), desc="views", unit="image", disable=args.quiet,
                     file=sys.stderr, leave=False)
