@@ -277,20 +277,9 @@ def measure(params: KfParams, x: np.ndarray, uav_yaw: float, wave: bool = True
             ) -> tuple[np.ndarray, np.ndarray]:
     """(the predicted [fwd, side, vert, yaw] of a frame taken at uav_yaw, its Jacobian H):
     of the cue where it is (wave) or on its mean course (not wave: what the controllers
-    fly on a deck)."""
-    cu, su = math.cos(uav_yaw), math.sin(uav_yaw)
-    w = 1.0 if wave else 0.0
-    dx = x[RX] + w * x[WX] - params.camera_forward_m * cu
-    dy = x[RY] + w * x[WY] - params.camera_forward_m * su
-    c, s = math.cos(x[HEADING]), math.sin(x[HEADING])
-    z = np.array([dx * c + dy * s, dx * s - dy * c, params.camera_up_m - x[RZ] - w * x[WZ],
-                  wrap(x[HEADING] - uav_yaw)])
-    H = np.zeros((4, N))
-    H[0, RX], H[0, RY], H[0, HEADING] = c, s, -dx * s + dy * c
-    H[1, RX], H[1, RY], H[1, HEADING] = s, -c, dx * c + dy * s
-    H[2, RZ] = -1.0
-    H[3, HEADING] = 1.0
-    H[:3, WX], H[:3, WY], H[:3, WZ] = w * H[:3, RX], w * H[:3, RY], w * H[:3, RZ]
+    fly on a deck). The kernel's equations."""
+    z, H = np.empty(4), np.empty((4, N))
+    _kernel.measure(kernel_params(params), _vector(x), float(uav_yaw), bool(wave), z, H)
     return z, H
 
 
