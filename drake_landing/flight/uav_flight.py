@@ -92,8 +92,7 @@ def draw_flight(setup: FlightSetup, seed: int) -> FlightDraw:
     wind = draw_wind(setup.wind, setup.duration_s, seed, setup.airspeed_mps,
                      setup.airspeed_heading_rad) if wind_active(setup.wind) else None
     gusts = np.zeros(0) if wind is None else np.asarray(wind.gust_starts_s, float)
-    turbulence = np.zeros((0, 3)) if wind is None or wind.turbulence is None else \
-        np.ascontiguousarray(wind.turbulence, float)
+    turbulence = np.zeros((0, 3)) if wind is None else wind.series()
     platform = np.zeros((2, 12))
     if setup.platform is not None and setup.touchdown is not None:
         path = PlatformPath(setup.platform, setup.duration_s, seed)
