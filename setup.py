@@ -18,10 +18,12 @@ KERNELS = [
     "drake_landing/cues/saddle_kernel.py",
     "drake_landing/camera/keypoint_kernel.py",
     # cimported: the linear algebra by the pose, filter and relative-state kernels, the
-    # UAV's, the wind's and the touchdown's equations by the flight
+    # UAV's, the wind's and the touchdown's equations by the flight, the cue mount by the
+    # keypoint camera
     "drake_landing/common/linalg_kernel.py",
     "drake_landing/vehicle/dynamics_kernel.py",
     "drake_landing/world/wind_kernel.py",
+    "drake_landing/world/cue_mount_kernel.py",
     "drake_landing/monitor/touchdown_kernel.py",
 ]
 

@@ -13,9 +13,9 @@ CuePoseEstimator's update, tracking) over a rendered straight approach, 12 m to 
 median, 95th percentile and maximum ms per frame, and each median as a ratio of the
 baseline's.
 
-Then the numeric cores, compiled against their NumPy references in the same process
-(microseconds a call, median): the level-camera pose solve on the frames' tracked corners
-(with the yaw prior; the largest difference between the two poses, mm and mrad), the
+Then the numeric cores, each compiled kernel against its own source run by the interpreter
+in the same process (microseconds a call, median): the level-camera pose solve on the
+frames' tracked corners (with the yaw prior; on how many views the two poses differ), the
 moving-window filter's step, and the relative-state filter's predict (``propagate``) and
 update (``kalman_update``).
 """
@@ -33,8 +33,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from drake_landing.common import paths
-from drake_landing.cue_pose import pose as pnp
+from drake_landing.common import compiled, paths
 from drake_landing.cue_pose import pose_filter
 from drake_landing.cue_pose.estimator import measure_frame
 from drake_landing.estimation import relative_state as rs
@@ -85,57 +84,71 @@ def per_call_us(fn, calls: int = 200) -> float:
     return float(np.median(batches))
 
 
+def _kernels(name: str):
+    """A kernel compiled, and its source run by the interpreter (the baseline)."""
+    return compiled.load(name), compiled.load_source(name, name + "__bench_source")
+
+
 def numeric_cores(setup, frames) -> dict:
-    """The compiled kernels against their NumPy references, on this run's frames."""
+    """The compiled kernels against their own sources run by the interpreter, on this run's
+    frames: what the compiler buys, on the same code."""
     views = []  # the cue's points as the estimator solves on them (all 25 where seen)
     for grey, prior in frames:
         detection = setup.cue.detect(grey, prior, setup.detector)
         if detection is not None and np.isfinite(detection.corners).all():
-            views.append(detection.corners)
-    p_Q = setup.corners_Q
-    out, worst_mm, worst_mrad = {}, 0.0, 0.0
-    fast_us, numpy_us = [], []
-    prior = (0.05, math.radians(3.0))  # a tracker's yaw prior
+            views.append(np.ascontiguousarray(detection.corners, float))
+    p_Q = np.ascontiguousarray(setup.corners_Q, float)
+    K = setup.K
+    f = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
+    prior_yaw, weight = 0.05, setup.pose.corner_noise_px / math.radians(3.0)  # tracking
+    kernels = _kernels("drake_landing.cue_pose.pose_kernel")
+    timings, differs = ([], []), 0
     for uv in views:
-        fast = pnp.estimate_pose(setup.K, p_Q, uv, setup.pose, prior)
-        ref = pnp.estimate_pose(setup.K, p_Q, uv, setup.pose, prior, reference=True)
-        if fast is not None and ref is not None:
-            d = np.abs(fast.as_array() - ref.as_array())
-            worst_mm, worst_mrad = max(worst_mm, 1e3 * d[:3].max()), max(worst_mrad,
-                                                                         1e3 * d[3])
-        fast_us.append(per_call_us(lambda uv=uv: pnp.estimate_pose(
-            setup.K, p_Q, uv, setup.pose, prior), 20))
-        numpy_us.append(per_call_us(lambda uv=uv: pnp.estimate_pose(
-            setup.K, p_Q, uv, setup.pose, prior, reference=True), 5))
-    out["level_solve"] = {"compiled_us": float(np.median(fast_us)),
-                          "numpy_us": float(np.median(numpy_us)), "views": len(views),
-                          "max_difference_mm": worst_mm, "max_difference_mrad": worst_mrad}
+        outs = []
+        for kernel, us in zip(kernels, timings):
+            out = np.empty(7)
+            us.append(per_call_us(lambda k=kernel, o=out, uv=uv: k.solve_level(
+                f, p_Q, uv, True, prior_yaw, weight, o), 20 if kernel is kernels[0] else 2))
+            outs.append(out)
+        differs += not np.array_equal(*outs)
+    out = {"level_solve": {"compiled_us": float(np.median(timings[0])),
+                           "source_us": float(np.median(timings[1])), "views": len(views),
+                           "views_differing": differs}}
     params = setup.filter
     state = pose_filter.initial_state(params.window)
     for k in range(params.window):
         state, _ = pose_filter.filter_step(state, np.array([5 - 0.1 * k, 0.2, -0.3, 0.05]),
                                            params, float(k), float(k))
-    sample, t = np.array([3.9, 0.21, -0.3, 0.05]), float(params.window)
-    out["window_filter_step"] = {
-        "compiled_us": per_call_us(lambda: pose_filter.filter_step(state, sample, params, t,
-                                                                   t)),
-        "numpy_us": per_call_us(lambda: pose_filter.filter_step_numpy(state, sample, params,
-                                                                      t, t))}
+    sample, t, bands = np.array([3.9, 0.21, -0.3, 0.05]), float(params.window), \
+        np.asarray(params.bands, float)
+    new_state, result = np.empty_like(state), np.empty(2 * pose_filter.N_QUANTITIES + 1)
+    out["window_filter_step"] = _compiled_and_source(
+        "drake_landing.cue_pose.filter_kernel", lambda k: k.filter_step(
+            state, sample, params.window, bands, params.trend, params.trend_degree,
+            params.max_rejections, t, t, new_state, result))
     kf = RelativeStateSetup.from_scenario(
         load_scenario(paths.scenario_path(paths.DEFAULT_SCENARIO))).kf
     rng = np.random.default_rng(3)
     x = rng.normal(size=rs.N) * 0.5
     A = rng.normal(size=(rs.N, rs.N)) * 0.1
     P, u = A @ A.T + np.eye(rs.N) * 0.01, rng.normal(size=3)
-    z = np.array([6.0, 0.3, -0.2, 0.05])
-    nu, S, H = rs.innovation(kf, x, P, z, 0.1)[:3]
-    out["relative_state_predict"] = {
-        "compiled_us": per_call_us(lambda: rs.propagate(kf, x, P, u)),
-        "numpy_us": per_call_us(lambda: rs.propagate_numpy(kf, x, P, u))}
-    out["relative_state_update"] = {
-        "compiled_us": per_call_us(lambda: rs.kalman_update(x, P, nu, S, H)),
-        "numpy_us": per_call_us(lambda: rs.kalman_update_numpy(x, P, nu, S, H))}
+    nu, S, H = rs.innovation(kf, x, P, np.array([6.0, 0.3, -0.2, 0.05]), 0.1)[:3]
+    packed, x_out, P_out = rs.kernel_params(kf), np.empty(rs.N), np.empty((rs.N, rs.N))
+    work = np.empty((3 * rs.N + 8, rs.N))
+    out["relative_state_predict"] = _compiled_and_source(
+        "drake_landing.estimation.relative_state_kernel",
+        lambda k: k.propagate(packed, x, P, u, x_out, P_out, work))
+    out["relative_state_update"] = _compiled_and_source(
+        "drake_landing.estimation.relative_state_kernel",
+        lambda k: k.kalman_update(x, P, nu, S, H, 4, x_out, P_out, work))
     return out
+
+
+def _compiled_and_source(name: str, call) -> dict:
+    """Microseconds a call of one kernel function, compiled and as source."""
+    fast, source = _kernels(name)
+    return {"compiled_us": per_call_us(lambda: call(fast)),
+            "source_us": per_call_us(lambda: call(source), 20)}
 
 
 def main(argv=None) -> int:
@@ -189,13 +202,13 @@ def main(argv=None) -> int:
         print(f"{name:28s} {r['median_ms']:8.2f} {r['p95_ms']:8.2f} {r['max_ms']:8.2f}  "
               f"{r['median_ms'] / base:.2f}")
     cores = numeric_cores(setup, frames)
-    print(f"{'numeric core':28s} {'compiled':>9s} {'numpy':>9s}  (us a call, median)")
+    print(f"{'numeric core':28s} {'compiled':>9s} {'source':>9s}  (us a call, median)")
     for name, r in cores.items():
-        print(f"{name:28s} {r['compiled_us']:9.1f} {r['numpy_us']:9.1f}  "
-              f"{r['numpy_us'] / r['compiled_us']:.1f}x")
+        r["ratio"] = r["source_us"] / r["compiled_us"]
+        print(f"{name:28s} {r['compiled_us']:9.1f} {r['source_us']:9.1f}  {r['ratio']:.1f}x")
     level = cores["level_solve"]
-    print(f"level solve on {level['views']} tracked views: compiled and numpy poses within "
-          f"{level['max_difference_mm']:.4f} mm, {level['max_difference_mrad']:.4f} mrad")
+    print(f"level solve on {level['views']} tracked views: compiled and source poses differ "
+          f"on {level['views_differing']}")
     results["numeric_cores"] = cores
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")

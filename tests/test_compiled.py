@@ -1,7 +1,8 @@
-"""The compiled kernels against what they replace: the compiled flight lands where the
-continuous reference (UavPlant, Autopilot, Wind, LandingMonitor under Drake's integrator)
-lands on every shipped scenario; each kernel gives its numpy reference's numbers; the same
-sources run uncompiled (DRAKE_LANDING_PURE_PYTHON=1) give the compiled run's landing."""
+"""The compiled kernels: the compiled flight lands where the continuous reference
+(UavPlant, Autopilot, Wind, LandingMonitor under Drake's integrator) lands on every shipped
+scenario; the estimator's kernels compute what their mathematics says (the least-squares
+optimum, the closed form, the textbook filter); the same sources run uncompiled
+(DRAKE_LANDING_PURE_PYTHON=1) give the compiled numbers."""
 
 import json
 import math
@@ -98,7 +99,7 @@ def test_every_kernel_is_compiled():
         assert compiled.is_compiled(compiled.load(name)), f"{name} is not compiled"
 
 
-# -- each kernel against its numpy reference ----------------------------------------------
+# -- each kernel against the mathematics it implements -----------------------------------
 
 def _views(rng, n_views=300):
     """Noisy pixels of the cue's 25 points from random level poses, some partly seen."""
@@ -115,81 +116,209 @@ def _views(rng, n_views=300):
         uv += rng.normal(0, rng.choice([0.0, 0.3, 1.0, 3.0]), uv.shape)
         keep = rng.random(len(P)) > (0.3 if trial % 3 == 0 else -1)
         prior = None if trial % 2 else (yaw + rng.normal(0, 0.05), math.radians(5))
-        yield K, P[keep], uv[keep], prior
+        yield K, P[keep], uv[keep], prior, np.r_[yaw, R @ [side, vert, fwd]]
+
+
+def _level_residuals(K, P, uv, x, prior):
+    """Reprojection residuals (px) of x = [yaw, t] (p_C = Ry(yaw)^T p + t), and the yaw
+    prior's (corner noise over its spread) when there is one."""
+    r = (project(K, pnp.rot_y(x[0]).T, x[1:], P) - uv).ravel()
+    if prior is None:
+        return r
+    return np.r_[r, pnp.PoseParams().corner_noise_px / prior[1] * (x[0] - prior[0])]
 
 
 @pytest.mark.slow
-def test_the_compiled_level_solve_gives_the_numpy_poses():
-    """Within 0.1 mm (and rad x 1e-4): the fits agree to their convergence tolerance (at
-    30 m and 3 px of noise the cost is flat to 1e-12 across 20 um)."""
+def test_the_level_solve_is_the_least_squares_optimum():
+    """On 300 random views, against SciPy's Levenberg-Marquardt (MINPACK) on the same
+    residuals: exact pixels give the true pose; noisy ones a pose that SciPy, started
+    there, improves by less than 0.1 % in cost (the kernel's own stop: measured at most
+    0.075 %, a few cm at 20-27 m where the cost is flat) and whose cost is within 5 % of
+    the lower of SciPy's from there and from the truth (above it by more than 1e-6 in 9
+    of 220: those early stops, and the planar ambiguity's other basin in far views)."""
+    from scipy.optimize import least_squares
     rng = np.random.default_rng(0)
-    solved = 0
-    for K, P, uv, prior in _views(rng):
-        why_fast, why_numpy = [], []
-        fast = pnp.estimate_pose(K, P, uv, yaw_prior=prior, reasons=why_fast)
-        numpy = pnp.estimate_pose(K, P, uv, yaw_prior=prior, reasons=why_numpy,
-                                  reference=True)
-        assert why_fast == why_numpy
-        if fast is None:
+    solved = exact = other_basin = 0
+    for K, P, uv, prior, truth in _views(rng):
+        why = []
+        pose = pnp.estimate_pose(K, P, uv, yaw_prior=prior, reasons=why)
+        if pose is None:
+            assert len(why) == 1 and why[0] in ("reprojection", "yaw_limit", "too_few_points")
             continue
         solved += 1
-        np.testing.assert_allclose(fast.as_array(), numpy.as_array(), atol=1e-4)
-        assert fast.reprojection_error_px == pytest.approx(numpy.reprojection_error_px,
-                                                           abs=1e-6)
-    assert solved > 200
+        p_QC = -np.array([pose.side, pose.vert, pose.fwd])
+        x = np.r_[pose.yaw, -pnp.rot_y(pose.yaw).T @ p_QC]
+        if np.allclose(_level_residuals(K, P, uv, truth, None)[:2 * len(P)], 0, atol=1e-9):
+            exact += 1
+            if prior is None:
+                np.testing.assert_allclose(x, truth, atol=1e-6)
+        r = _level_residuals(K, P, uv, x, prior)
+        assert pose.reprojection_error_px == pytest.approx(
+            math.sqrt(np.sum(r[:2 * len(P)] ** 2) / len(P)), rel=1e-9, abs=1e-12)
+        cost = r @ r
+
+        def residuals(v, K=K, P=P, uv=uv, prior=prior):
+            return _level_residuals(K, P, uv, v, prior)
+
+        fits = [least_squares(residuals, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+                for x0 in (x, truth)]
+        assert cost - 2 * fits[0].cost <= 1e-3 * cost + 1e-12
+        best = 2 * min(fit.cost for fit in fits)
+        assert cost <= 1.05 * best + 1e-12
+        other_basin += cost > best * (1 + 1e-6) + 1e-12
+    assert solved > 200 and exact > 40 and other_basin < 0.05 * solved
 
 
 def test_the_compiled_first_yaw_is_the_closed_form_one():
     kernel = compiled.load("drake_landing.cue_pose.pose_kernel")
     rng = np.random.default_rng(1)
-    for K, P, uv, _ in _views(rng, 100):
+    for K, P, uv, _, _ in _views(rng, 100):
         f = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
         xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
+        n = len(P)
+        # x_n (s px + c pz + tz) = c px - s pz + tx, y_n (s px + c pz + tz) = py + ty
+        A = np.zeros((2 * n, 5))
+        A[:n, 0], A[:n, 1], A[:n, 2], A[:n, 4] = xn[:, 0] * P[:, 2] - P[:, 0], \
+            xn[:, 0] * P[:, 0] + P[:, 2], -1.0, xn[:, 0]
+        A[n:, 0], A[n:, 1], A[n:, 3], A[n:, 4] = xn[:, 1] * P[:, 2], xn[:, 1] * P[:, 0], \
+            -1.0, xn[:, 1]
+        c, s = np.linalg.lstsq(A, np.r_[np.zeros(n), P[:, 1]], rcond=None)[0][:2]
         assert kernel.first_yaw(f, np.ascontiguousarray(P), uv) == pytest.approx(
-            pnp.level_first_guess(xn, P), abs=1e-10)
+            math.atan2(s, c), abs=1e-10)
+
+
+def _paper_filter(params, samples, times):
+    """The moving-window filter as its docstring states it, with NumPy's polyfit: the
+    window's values and times after each (sample, t, t_eval), and each step's (output,
+    active, rejected)."""
+    window, stamps, rejections, outputs = [], [], 0, []
+    bands = np.asarray(params.bands)
+
+    def trend(values, at):
+        values, k = np.array(values), np.array(stamps, float)
+        if not params.trend or len(values) < params.trend_degree + 2:
+            return values.mean(axis=0)
+        c = np.polyfit(k - k[-1], values, params.trend_degree)
+        return np.array([np.polyval(c[:, j], at - k[-1]) for j in range(values.shape[1])])
+
+    for sample, t, t_eval in zip(samples, *times):
+        rejected, value = np.zeros(4, bool), sample.copy()
+        if len(window) == params.window:
+            predicted = trend(window, t - 1.0)
+            rejected = np.abs(sample - predicted) > bands
+            rejections = rejections + 1 if rejected.any() else 0
+            if rejections > params.max_rejections:
+                window, stamps, rejections = [sample.copy()], [t], 0
+                outputs.append((sample.copy(), False, np.zeros(4, bool)))
+                continue
+            value = np.where(rejected, predicted, sample)
+        window, stamps = (window + [value])[-params.window:], (stamps + [t])[-params.window:]
+        active = len(window) == params.window
+        outputs.append((trend(window, t_eval) if active else value, active, rejected))
+    return outputs
 
 
 @pytest.mark.slow
-def test_the_compiled_window_filter_is_the_numpy_one():
+def test_the_window_filter_is_the_papers_with_a_least_squares_trend():
+    """Against the filter written from its description with np.polyfit: 200 random
+    settings, frames lost and late, outliers."""
     rng = np.random.default_rng(2)
     for _ in range(200):
         params = pose_filter.FilterParams(
             window=int(rng.integers(4, 15)), trend=bool(rng.random() < 0.8),
             trend_degree=int(rng.integers(1, 3)), max_rejections=int(rng.integers(1, 4)))
-        state, t = pose_filter.initial_state(params.window), 0.0
+        state, t, samples, times, evals = pose_filter.initial_state(params.window), 0.0, [], \
+            [], []
         for k in range(40):
             t += rng.choice([1.0, 1.0, 2.0, 3.0])  # frames lost and late
-            sample = np.array([5 - 0.1 * k, 0.2, -0.3, 0.05]) + rng.normal(0, 0.05, 4) \
-                + (rng.random() < 0.1) * rng.normal(0, 2, 4)  # outliers
-            t_eval = t + rng.integers(0, 3)
-            fast, out = pose_filter.filter_step(state, sample, params, t, t_eval)
-            numpy, ref = pose_filter.filter_step_numpy(state, sample, params, t, t_eval)
-            np.testing.assert_allclose(fast, numpy, rtol=1e-12, atol=1e-12)
-            np.testing.assert_allclose(out.value, ref.value, rtol=1e-12, atol=1e-12)
-            assert out.active == ref.active and np.array_equal(out.rejected, ref.rejected)
-            state = fast
+            samples.append(np.array([5 - 0.1 * k, 0.2, -0.3, 0.05]) + rng.normal(0, 0.05, 4)
+                           + (rng.random() < 0.1) * rng.normal(0, 2, 4))  # outliers
+            times.append(t)
+            evals.append(t + rng.integers(0, 3))
+        expected = _paper_filter(params, samples, (times, evals))
+        for sample, t, t_eval, (value, active, rejected) in zip(samples, times, evals,
+                                                                expected):
+            state, out = pose_filter.filter_step(state, sample, params, t, t_eval)
+            np.testing.assert_allclose(out.value, value, rtol=1e-9, atol=1e-9)
+            assert out.active == active and np.array_equal(out.rejected, rejected)
+
+
+def _jacobian_fd(f, x, wrapped=(), h=1e-6):
+    """Central differences of f at x (angle outputs in wrapped taken modulo 2 pi)."""
+    columns = []
+    for j in range(len(x)):
+        dx = np.zeros(len(x))
+        dx[j] = h
+        d = f(x + dx) - f(x - dx)
+        for i in wrapped:
+            d[i] = rs.wrap(d[i])
+        columns.append(d / (2 * h))
+    return np.array(columns).T
 
 
 @pytest.mark.parametrize("name", ["straight_2mps", "ship_ss4_5mps"])
-def test_the_compiled_relative_state_filter_is_the_numpy_one(name):
-    """Predict, innovation and update (Joseph form) on random states, with and without the
-    deck's wave states."""
+def test_the_relative_state_filter_is_the_textbook_extended_kalman_filter(name):
+    """On random states, with and without the deck's wave states: the prediction's
+    covariance is F P F^T + Q with F the central-difference Jacobian of its mean and Q
+    the discretised Ornstein-Uhlenbeck and random-walk noises; the innovation is z - h(x)
+    with S = H P H^T + R, H the Jacobian of h; the update is the Joseph form."""
     kf = RelativeStateSetup.from_scenario(load_scenario(paths.scenario_path(name))).kf
-    rng = np.random.default_rng(3)
-    for _ in range(100):
+    T, rng = kf.period_s, np.random.default_rng(3)
+    for _ in range(40):
         x = rng.normal(size=rs.N) * 0.5
         A = rng.normal(size=(rs.N, rs.N)) * 0.1
         P = A @ A.T + np.eye(rs.N) * 0.01
         u, yaw = rng.normal(size=3), rng.uniform(-3, 3)
         z = np.array([rng.uniform(1, 20), rng.normal(), rng.normal(), rng.normal() * 0.3])
-        for fast, numpy in zip(rs.propagate(kf, x, P, u), rs.propagate_numpy(kf, x, P, u)):
-            np.testing.assert_allclose(fast, numpy, rtol=1e-12, atol=1e-13)
-        innovation = rs.innovation(kf, x, P, z, yaw)
-        for fast, numpy in zip(innovation, rs.innovation_numpy(kf, x, P, z, yaw)):
-            np.testing.assert_allclose(fast, numpy, rtol=1e-10, atol=1e-12)
-        for fast, numpy in zip(rs.kalman_update(x, P, *innovation[:3]),
-                               rs.kalman_update_numpy(x, P, *innovation[:3])):
-            np.testing.assert_allclose(fast, numpy, rtol=1e-10, atol=1e-12)
+        F = _jacobian_fd(lambda v, P=P, u=u: rs.propagate(kf, v, P, u)[0], x, [rs.HEADING])
+        _, Q = rs.propagate(kf, x, np.zeros((rs.N, rs.N)), u)
+        np.testing.assert_allclose(rs.propagate(kf, x, P, u)[1], F @ P @ F.T + Q,
+                                   rtol=1e-7, atol=1e-9)
+        for i, sigma, tau in ((rs.ACCEL, kf.accel_sigma_mps2, kf.accel_time_s),
+                              (rs.TURN, kf.turn_rate_sigma_rad_s, kf.turn_time_s),
+                              (rs.PVZ, kf.vertical_sigma_mps, kf.vertical_time_s)):
+            assert Q[i, i] == pytest.approx(sigma**2 * (1 - math.exp(-2 * T / tau)), rel=1e-12)
+        assert Q[rs.HEADING, rs.HEADING] == pytest.approx(
+            kf.heading_sigma_rad_per_sqrt_s**2 * T, rel=1e-12)
+        assert np.all(np.linalg.eigvalsh(Q) > -1e-15)
+        nu, S, H, nis = rs.innovation(kf, x, P, z, yaw)
+        zp, _ = rs.measure(kf, x, yaw)
+        np.testing.assert_allclose(H, _jacobian_fd(lambda v, yaw=yaw: rs.measure(kf, v, yaw)[0],
+                                                   x, [3]), rtol=1e-6, atol=1e-7)
+        expected_nu = z - zp
+        expected_nu[3] = rs.wrap(expected_nu[3])
+        R = rs.measurement_noise(kf, z)
+        np.testing.assert_allclose(nu, expected_nu, atol=1e-12)
+        np.testing.assert_allclose(S, H @ P @ H.T + R, rtol=1e-12, atol=1e-12)
+        assert nis == pytest.approx(nu @ np.linalg.solve(S, nu), rel=1e-10)
+        x_new, P_new = rs.kalman_update(x, P, nu, S, H)
+        K = P @ H.T @ np.linalg.inv(S)
+        expected_x = x + K @ nu
+        expected_x[rs.HEADING] = rs.wrap(expected_x[rs.HEADING])
+        IKH = np.eye(rs.N) - K @ H
+        np.testing.assert_allclose(x_new, expected_x, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(P_new, IKH @ P @ IKH.T + K @ R @ K.T, rtol=1e-9,
+                                   atol=1e-12)
+
+
+def test_the_measurement_noise_is_range_bearing_and_yaw_noise_through_the_geometry():
+    """R = J diag(range, bearing, vertical, board yaw variances) J^T with J the Jacobian of
+    (fwd, side) = r (cos phi, sin phi), phi = board yaw - bearing, at any frame."""
+    kf = RelativeStateSetup.from_scenario(load_scenario(paths.scenario_path(
+        "straight_2mps"))).kf
+    for fwd, side in ((5.0, 0.0), (12.0, -3.0), (2.0, 1.5)):
+        r, phi = math.hypot(fwd, side), math.atan2(side, fwd)
+        # q = (range, bearing, vertical, board yaw)
+        J = _jacobian_fd(lambda q: np.array([q[0] * math.cos(q[3] - q[1]),
+                                             q[0] * math.sin(q[3] - q[1]), q[2], q[3]]),
+                         np.array([r, -phi, 0.0, 0.0]))
+        sigma = [kf.range_noise_m + kf.range_noise_per_m2 * r * r, kf.bearing_noise_rad,
+                 kf.vert_noise_m + kf.vert_noise_per_m2 * r * r,
+                 kf.yaw_noise_rad + kf.yaw_noise_rad_per_m * r]
+        expected = J @ np.diag(np.square(sigma)) @ J.T
+        expected[3, 3] += kf.odometry_yaw_sigma_rad**2
+        np.testing.assert_allclose(rs.measurement_noise(kf, [fwd, side, 0.3, 0.1]),
+                                   expected, rtol=1e-8, atol=1e-14)
 
 
 def test_the_fast_seeding_draws_what_default_rng_draws():
@@ -235,7 +364,7 @@ def test_the_kernels_sources_run_uncompiled_to_the_same_numbers():
     np.testing.assert_array_equal(outs[0][2], outs[1][2])
     np.testing.assert_array_equal(outs[0][3], outs[1][3])
     rng = np.random.default_rng(4)
-    for K, P, uv, _ in _views(rng, 40):
+    for K, P, uv, _, _ in _views(rng, 40):
         f = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
         results = []
         for kernel in (pose_c, pose_py):
@@ -261,3 +390,25 @@ def test_a_landing_without_the_compiler_is_the_compiled_landing(tmp_path):
     for key in ("landing_error_forward_m", "landing_error_side_m", "touchdown_time_s",
                 "time_to_threshold_s"):
         assert results["pure"][key] == results["compiled"][key], key
+
+
+@pytest.mark.parametrize("stabilized", [False, True])
+def test_the_cue_mount_is_drakes_transform(stabilized):
+    """The cue frame from the platform state, as Drake composes it: X_WP (RollPitchYaw of
+    the deck) times the mount's offset, and the cue's axes R_PQ (level on a stabilised
+    mount: the platform's yaw only)."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+    from drake_landing.cues import model as cue_model
+    from drake_landing.cues.settings import CueConfig
+    from drake_landing.world.platform_trajectory import R_p_WQ_from_state
+    cue = CueConfig(forward_offset_m=1.3, height_m=0.7, stabilized=stabilized)
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        state = rng.normal(size=12)
+        X_WP = RigidTransform(RollPitchYaw(state[8], state[9], state[3]), state[:3])
+        p_WQ = X_WP @ np.array([cue.forward_offset_m, 0.0, cue.height_m])
+        R_WP = RollPitchYaw(0.0, 0.0, state[3]).ToRotationMatrix() if stabilized \
+            else X_WP.rotation()
+        R_WQ, p = R_p_WQ_from_state(state, cue)
+        np.testing.assert_allclose(p, p_WQ, atol=1e-14)
+        np.testing.assert_allclose(R_WQ, (R_WP @ cue_model.R_PQ).matrix(), atol=1e-15)

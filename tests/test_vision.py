@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from drake_landing.camera import camera_model
+from drake_landing.common import compiled
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose import pose_filter
 from drake_landing.cues import board_presence, corner_detection
@@ -190,17 +191,43 @@ def test_the_presence_test_sees_no_board_in_a_frame_without_one():
         assert corner_detection.detect_corners(frame) is None
 
 
-def test_the_compiled_corner_response_is_the_numpy_one():
+def _saddle_peaks_opencv(grey, min_contrast, turned):
+    """The corner response as the kernel's docstring states it, with OpenCV's box filter
+    and dilation: the 5 x 5 local maxima (points between the quadrants) above
+    min_contrast."""
+    s, g = board_presence.SADDLE_HALF_PX, grey.astype(np.float32)
+    m = cv2.boxFilter(g, -1, (s, s), anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)
+    h, w = g.shape
+
+    def saddle(p, q, a, b):
+        return 0.5 * (np.abs((p + q) - (a + b)) - np.abs(p - q) - np.abs(a - b))
+
+    response = saddle(m[:h - s - 1, :w - s - 1], m[s:h - 1, s:w - 1], m[:h - s - 1, s:w - 1],
+                      m[s:h - 1, :w - s - 1])
+    rh, rw = response.shape
+    if turned:  # blocks 2 px above, below, left and right, all four in the frame
+        inner = response[1:rh - 2, 1:rw - 2]
+        np.maximum(inner, saddle(m[0:rh - 3, 2:rw - 1], m[4:rh + 1, 2:rw - 1],
+                                 m[2:rh - 1, 0:rw - 3], m[2:rh - 1, 4:rw + 1]), out=inner)
+    peaks = (response > min_contrast) & (response >= cv2.dilate(response, np.ones((5, 5))))
+    ys, xs = np.nonzero(peaks)
+    return np.c_[xs + s - 0.5, ys + s - 0.5], response[ys, xs]
+
+
+def test_the_corner_response_is_the_quadrant_contrast():
     rng = np.random.default_rng(1)
     frames = [synthetic_board_image(3.0, 0.2, 0.0, 0.1), synthetic_board_image(15.0, -0.5,
                                                                                0.2, 0.0),
               (rng.random((240, 320)) * 255).astype(np.uint8)]
     for frame, turned in itertools.product(frames, (True, False)):
-        fast, fast_r = board_presence.saddle_corners(frame, 30.0, turned=turned)
-        numpy, numpy_r = board_presence.saddle_corners_numpy(frame, 30.0, turned=turned)
-        order_f, order_n = np.lexsort(fast.T), np.lexsort(numpy.T)
-        np.testing.assert_array_equal(fast[order_f], numpy[order_n])
-        np.testing.assert_allclose(fast_r[order_f], numpy_r[order_n], rtol=1e-6)
+        fast, fast_r = board_presence.saddle_corners(frame, 30.0, max_peaks=10**6,
+                                                     turned=turned)
+        expected, expected_r = _saddle_peaks_opencv(frame, 30.0, turned)
+        order_f, order_e = np.lexsort(fast.T), np.lexsort(expected.T)
+        np.testing.assert_array_equal(fast[order_f], expected[order_e])
+        np.testing.assert_allclose(fast_r[order_f], expected_r[order_e], rtol=1e-6)
+    with pytest.raises(TypeError, match="8-bit grey frame"):
+        board_presence.saddle_corners(frames[0].astype(np.float32), 30.0)
 
 
 def test_crop_search_tracks_a_far_board_that_the_full_frame_misses():
@@ -289,49 +316,61 @@ def test_the_closed_form_yaw_is_exact_on_exact_points(truth):
     it)."""
     R, t = view(*truth)
     uv = camera_model.project(K, R, t, P_Q)
-    xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
-    assert pnp.level_first_guess(xn, P_Q) == pytest.approx(truth[3], abs=1e-9)
+    assert pnp.level_first_guess(K, P_Q, uv) == pytest.approx(truth[3], abs=1e-9)
     if truth[0] == 5.0:
         rng = np.random.default_rng(2)
         guess, refined = [], []
         for _ in range(100):
             noisy = uv + rng.normal(0, 0.3, uv.shape)
-            noisy_xn = (noisy - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
-            guess.append(abs(pnp.level_first_guess(noisy_xn, P_Q) - truth[3]))
+            guess.append(abs(pnp.level_first_guess(K, P_Q, noisy) - truth[3]))
             refined.append(abs(pnp.estimate_pose(K, P_Q, noisy).yaw - truth[3]))
         assert np.median(guess) < 2 * np.median(refined)
-    assert pnp.level_first_guess(xn[:2], P_Q[:2]) is None  # two points fix no yaw
-
-
-def test_the_batched_refinement_is_each_rows_own():
-    """Levenberg-Marquardt on several starts at once gives each row what it gives alone."""
-    rng = np.random.default_rng(3)
-    uv = camera_model.project(K, *view(6.0, 0.4, -0.2, 0.15), P_Q) + rng.normal(0, 0.3, (9, 2))
-    starts = np.array([[0.15, -0.4, 0.2, 6.0], [-0.15, -0.3, 0.1, 6.2], [0.0, -0.5, 0.2, 5.8]])
-    X, costs = pnp._refine_level(starts, K, P_Q, uv, None)
-    for k in range(len(starts)):
-        x, cost = pnp._refine_level(starts[k:k + 1], K, P_Q, uv, None)
-        np.testing.assert_allclose(X[k], x[0], atol=1e-12)
-        assert costs[k] == pytest.approx(cost[0], rel=1e-12)
+    assert pnp.level_first_guess(K, P_Q[:2], uv[:2]) is None  # two points fix no yaw
 
 
 @pytest.mark.parametrize("prior", [None, (0.1, 30.0)])
-def test_level_jacobian_matches_finite_differences(prior):
-    """The analytic Jacobian of the level-camera residuals equals central differences (and
-    its residuals are the reference _residuals), so LM takes the same steps."""
-    rng = np.random.default_rng(1)
-    uv = camera_model.project(K, *view(4.0, 0.3, -0.2, 0.2), P_Q) + rng.normal(0, 0.5, (9, 2))
-    for x in ([0.2, -0.3, 0.2, 4.0], [-0.6, 1.0, 0.5, 9.0], [0.0, 0.0, 0.0, 1.0]):
+def test_level_normal_equations_match_finite_differences(prior):
+    """The level solve's J^T r is half the gradient of its cost (central differences of
+    the reprojection residuals; prior = (yaw, weight px/rad)), and its J^T J the cost's
+    half Hessian where the residuals vanish (exact pixels at the truth), so
+    Levenberg-Marquardt steps on the true problem. The kernel's source, run by the
+    interpreter, exposes its C functions."""
+    kernel = compiled.load_source("drake_landing.cue_pose.pose_kernel", "_pose_kernel_fd")
+    f = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
+    R_CQ, t_C = view(4.0, 0.3, -0.2, 0.2)
+    exact = camera_model.project(K, R_CQ, t_C, P_Q)
+    truth = np.r_[0.2, t_C]
+
+    def cost(x, uv, prior):
+        r = (camera_model.project(K, pnp.rot_y(x[0]).T, x[1:], P_Q) - uv).ravel()
+        return r @ r + (0.0 if prior is None else (prior[1] * (x[0] - prior[0])) ** 2)
+
+    def normal(x, uv, prior):
+        JTJ, JTr = np.zeros((4, 4)), np.zeros(4)
+        c = kernel._cost_and_normal(np.array(x, float), f, P_Q, np.ascontiguousarray(uv),
+                                    len(P_Q), prior is not None, *(prior or (0.0, 0.0)),
+                                    JTJ, JTr)
+        return c, JTJ, JTr
+
+    h, rng = 1e-6, np.random.default_rng(1)
+    for x, uv in (([0.2, -0.3, 0.2, 4.0], exact + rng.normal(0, 0.5, (len(P_Q), 2))),
+                  ([-0.6, 1.0, 0.5, 9.0], exact), ([0.0, 0.0, 0.0, 1.0], exact)):
         x = np.array(x)
-        r, J = pnp._residuals_and_jacobian(x, K, P_Q, uv, prior)
-        np.testing.assert_allclose(r, pnp._residuals(x, K, P_Q, uv, prior), atol=1e-9)
-        J_fd = np.empty_like(J)
-        for j in range(4):
-            dx = np.zeros(4)
-            dx[j] = 1e-6
-            J_fd[:, j] = (pnp._residuals(x + dx, K, P_Q, uv, prior)
-                          - pnp._residuals(x - dx, K, P_Q, uv, prior)) / 2e-6
-        np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-4)
+        c, _, JTr = normal(x, uv, prior)
+        assert c == pytest.approx(cost(x, uv, prior), rel=1e-12)
+        gradient = [(cost(x + h * e, uv, prior) - cost(x - h * e, uv, prior)) / (2 * h)
+                    for e in np.eye(4)]
+        np.testing.assert_allclose(2 * JTr, gradient, rtol=1e-6, atol=1e-4)
+    at_truth = None if prior is None else (truth[0], prior[1])
+    _, JTJ, _ = normal(truth, exact, at_truth)
+    h = 1e-4
+
+    def c(dx):
+        return cost(truth + dx, exact, at_truth)
+
+    hessian = np.array([[(c(h * (a + b)) - c(h * (a - b)) - c(h * (b - a)) + c(-h * (a + b)))
+                         / (4 * h * h) for b in np.eye(4)] for a in np.eye(4)])
+    np.testing.assert_allclose(2 * JTJ, hessian, rtol=1e-5, atol=1e-3)
 
 
 def test_filter_fits_capture_times_and_predicts_across_missing_frames():

@@ -54,31 +54,39 @@ def project_keypoints_at(K: np.ndarray, R_WC: np.ndarray, p_WC: np.ndarray,
                          max_view_angle_deg: float = 90.0,
                          distortion_model: str = "opencv") -> np.ndarray:
     """:func:`project_keypoints` with the camera's and the cue's poses as rotation matrices
-    and positions (world): the per-frame path, without Drake's transform objects."""
-    out = np.full((len(corners_Q), 2), np.nan)
-    R_CQ = R_WC.T @ R_WQ
-    d_W = np.asarray(p_WQ, float) - np.asarray(p_WC, float)
-    p_QC = -(R_WQ.T @ d_W)
-    distance = math.sqrt(float(p_QC @ p_QC))
-    if p_QC[2] >= 0 or distance > max_range_m:
-        return out  # Behind the board, or too far.
-    if -p_QC[2] < distance * math.cos(math.radians(max_view_angle_deg)):
-        return out  # Seen too obliquely for the detector.
-    p_C = corners_Q @ R_CQ.T + R_WC.T @ d_W
-    in_front = p_C[:, 2] > 1e-3
-    uv = p_C[:, :2] / np.where(in_front, p_C[:, 2], 1.0)[:, None]
-    uv = uv * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
-    if distortion is not None and np.any(distortion) and in_front.any():
-        uv[in_front] = camera_model.distort_points(uv[in_front], K, distortion,
-                                                   distortion_model)
-    if rng is not None and noise_px > 0:
-        uv = uv + rng.normal(0.0, noise_px, uv.shape)
-    inside = in_front & (uv[:, 0] >= 0) & (uv[:, 0] <= width - 1) & (uv[:, 1] >= 0) & (
-        uv[:, 1] <= height - 1)
+    and positions (world): the per-frame path, without Drake's transform objects. The
+    pinhole projection and the cue's culling are the compiled kernel's; a lens's
+    distortion and the occluding bar follow it."""
+    n = len(corners_Q)
+    noise = rng.normal(0.0, noise_px, (n, 2)) if rng is not None and noise_px > 0 \
+        else np.zeros((n, 2))
+    f = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
+    cos_view = math.cos(math.radians(max_view_angle_deg))
+    args = (f, np.ascontiguousarray(R_WC, float), np.ascontiguousarray(p_WC, float),
+            np.ascontiguousarray(R_WQ, float), np.ascontiguousarray(p_WQ, float),
+            np.ascontiguousarray(corners_Q, float))
+    out = np.empty((n, 2))
+    distorted = distortion is not None and np.any(distortion)
+    if not distorted and occlusion_half_width_m <= 0:
+        _kernel.project_at(*args, width, height, max_range_m, cos_view, noise, out)
+        return out
+    # The pinhole pixels of the points ahead of the camera, then the lens, the detector's
+    # noise (in the distorted image), the image's bounds and the bar.
+    if not _kernel.project_at(*args, math.inf, math.inf, max_range_m, cos_view,
+                              np.zeros((n, 2)), out):
+        return out
+    in_front = ~np.isnan(out[:, 0])
+    if distorted and in_front.any():
+        out[in_front] = camera_model.distort_points(out[in_front], K, distortion,
+                                                    distortion_model)
+    out += noise
+    inside = in_front & (out[:, 0] >= 0) & (out[:, 0] <= width - 1) & (out[:, 1] >= 0) & (
+        out[:, 1] <= height - 1)
     if occlusion_half_width_m > 0:
+        p_QC = -(np.asarray(R_WQ).T @ (np.asarray(p_WQ, float) - np.asarray(p_WC, float)))
         inside &= ~faults.occluded(p_QC, corners_Q, occlusion_half_width_m,
                                    cue_model.OCCLUSION_OFFSET_M)
-    out[inside] = uv[inside]
+    out[~inside] = np.nan
     return out
 
 

@@ -31,6 +31,7 @@ KERNELS = (
     "drake_landing.common.linalg_kernel",
     "drake_landing.vehicle.dynamics_kernel",
     "drake_landing.world.wind_kernel",
+    "drake_landing.world.cue_mount_kernel",
     "drake_landing.monitor.touchdown_kernel",
 )
 

@@ -2,7 +2,7 @@
 # cython: initializedcheck=False
 """The moving-window filter's numeric core compiled: the window's trend (np.polyfit's
 least-squares polynomial) and :func:`drake_landing.cue_pose.pose_filter.filter_step` on
-its state layout (``filter_step_numpy`` there is the reference this reproduces).
+its state layout: the filter's one implementation.
 
 A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`).
 """

@@ -5,10 +5,10 @@ functions, no Drake systems.
 free, and the level-camera 4-DoF problem (yaw, x, y, z) is solved by least squares, which
 removes the two-fold planar ambiguity that flips the yaw of a 6-DoF solution: a closed-form
 first yaw (:func:`level_first_guess`, linear in cos and sin of the yaw), its mirror, head-on
-and the tracker's prior as seeds, a few Levenberg-Marquardt steps for all of them at once,
-the best refined to convergence. A camera that is not level gets OpenCV's
-``solvePnPRansac`` and iterative ``solvePnP`` (6-DoF). The result is accepted only if its
-reprojection error is below a bound.
+and the tracker's prior as seeds, a few Levenberg-Marquardt steps from each, the best
+refined to convergence: one compiled call (:mod:`.pose_kernel`). A camera that is not level
+gets OpenCV's ``solvePnPRansac`` and iterative ``solvePnP`` (6-DoF). The result is accepted
+only if its reprojection error is below a bound.
 
 Conventions: the camera C and the cue Q are right-down-forward (see
 :mod:`drake_landing.cues.model`). The pose is reported as the paper's distances from the
@@ -21,6 +21,7 @@ the camera is turned to the right (clockwise from above).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -63,158 +64,16 @@ def pose_from_level_camera(yaw: float, p_QC: np.ndarray, rms: float, n: int) -> 
                    reprojection_error_px=rms, n_corners=n)
 
 
-def _level_translations(yaws: np.ndarray, xn: np.ndarray, p_Q: np.ndarray) -> np.ndarray:
-    """Linear least squares for t_C with R_CQ = Ry(yaw)^T fixed, for each of the yaws
-    (S,): (S, 3). xn = normalized image coordinates. Algebraic error:
-    x_n (R p + t)_z = (R p + t)_x, likewise y; the matrix does not depend on the yaw."""
-    n = len(p_Q)
-    A = np.zeros((2 * n, 3))
-    A[:n, 0], A[:n, 2] = 1.0, -xn[:, 0]
-    A[n:, 1], A[n:, 2] = 1.0, -xn[:, 1]
-    c, s = np.cos(yaws)[:, None], np.sin(yaws)[:, None]
-    px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
-    # Rows of R_CQ p with R_CQ = Ry(yaw)^T: (c px - s pz, py, s px + c pz).
-    rx, rz = c * px - s * pz, s * px + c * pz
-    b = np.concatenate([xn[:, 0] * rz - rx, xn[:, 1] * rz - py], axis=1)
-    return b @ np.linalg.pinv(A).T
-
-
-def level_first_guess(xn: np.ndarray, p_Q: np.ndarray) -> float | None:
+def level_first_guess(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray) -> float | None:
     """A closed-form yaw for the level camera: with c = cos(yaw), s = sin(yaw) taken as
     independent unknowns, the projection equations x_n Z = X and y_n Z = Y of
     p_C = Ry(yaw)^T p_Q + t are linear in (c, s, t): one least-squares solve over every
-    point, no iteration. xn: normalized image coordinates (N, 2). None when the points do
-    not fix it (fewer than 3, or degenerate)."""
-    n = len(p_Q)
-    if n < 3:
+    point, no iteration (the level solve's first seed). None when the points do not fix
+    it (fewer than 3, or degenerate)."""
+    if len(p_Q) < 3:
         return None
-    px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
-    x, y = xn[:, 0], xn[:, 1]
-    A = np.zeros((2 * n, 5))  # unknowns: c, s, tx, ty, tz
-    b = np.zeros(2 * n)
-    # x_n (s px + c pz + tz) = c px - s pz + tx
-    A[:n, 0], A[:n, 1], A[:n, 2], A[:n, 4] = x * pz - px, x * px + pz, -1.0, x
-    # y_n (s px + c pz + tz) = py + ty
-    A[n:, 0], A[n:, 1], A[n:, 3], A[n:, 4] = y * pz, y * px, -1.0, y
-    b[n:] = py
-    sol, _, rank, _ = np.linalg.lstsq(A, b, rcond=None)
-    if rank < 5 or not np.all(np.isfinite(sol)) or np.hypot(sol[0], sol[1]) < 1e-9:
-        return None
-    return math.atan2(sol[1], sol[0])
-
-
-def _residuals(params: np.ndarray, K, p_Q, uv, prior=None) -> np.ndarray:
-    yaw, t = params[0], params[1:]
-    r = (project(K, rot_y(yaw).T, t, p_Q) - uv).ravel()
-    if prior is None:
-        return r
-    yaw_prior, weight = prior
-    return np.append(r, weight * (yaw - yaw_prior))  # (np.r_ costs 10 x more here)
-
-
-def solve_level_pnp(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
-                    yaw_seeds: list[float],
-                    prior: tuple[float, float] | None = None) -> tuple[float, np.ndarray, float]:
-    """4-DoF (yaw about the camera's vertical axis + translation) reprojection-error
-    minimization. Returns (yaw, t_C, rms px over the corners). Each seed gets a linear
-    translation and is refined by Levenberg-Marquardt; the lowest refined cost wins.
-    prior = (yaw, weight px/rad)
-    adds a Gaussian prior on the yaw (a tracker's prediction), MAP instead of ML."""
-    xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
-    # Multi-start: near eye level the two-fold planar ambiguity leaves two minima of similar
-    # initial cost; choosing on the unrefined cost picked the wrong one in a few frames out
-    # of a hundred. A few iterations from every seed at once (one batch of array
-    # operations) tell the basins apart; only the winner is refined to convergence.
-    tried: list[float] = []
-    for yaw in yaw_seeds:
-        if not any(abs(yaw - other) < 0.03 for other in tried):  # else the same basin
-            tried.append(float(yaw))
-    yaws = np.array(tried)
-    t = _level_translations(yaws, xn, p_Q)
-    ahead = t[:, 2] > 0
-    if not np.any(ahead):
-        raise ValueError("no level-camera pose puts the cue in front of the camera")
-    X, costs = _refine_level(np.c_[yaws, t][ahead], K, p_Q, uv, prior, iterations=3)
-    x, _ = _refine_level(X[np.argmin(costs)][None], K, p_Q, uv, prior)
-    x = x[0]
-    fit = _residuals(x, K, p_Q, uv)
-    rms = math.sqrt(float(fit @ fit) / len(p_Q))
-    return float(x[0]), x[1:], rms
-
-
-def _residuals_and_jacobian(x: np.ndarray, K, p_Q, uv, prior=None
-                            ) -> tuple[np.ndarray, np.ndarray]:
-    """The residuals of :func:`_residuals` and their analytic Jacobian (rows as r, columns
-    yaw, tx, ty, tz): p_C = Ry(yaw)^T p_Q + t, u = fx X / Z + cx, v = fy Y / Z + cy."""
-    r, J = _batch_residuals_and_jacobians(np.asarray(x, float)[None], K, p_Q, uv, prior)
-    return r[0], J[0]
-
-
-def _batch_residuals_and_jacobians(X: np.ndarray, K, p_Q, uv, prior=None
-                                   ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_residuals_and_jacobian` for S parameter vectors X (S, 4) at once: (S, m)
-    and (S, m, 4)."""
-    c, s = np.cos(X[:, :1]), np.sin(X[:, :1])
-    px, py, pz = p_Q[:, 0], p_Q[:, 1], p_Q[:, 2]
-    # Ry(yaw)^T p and its derivative in yaw.
-    Xc = c * px - s * pz + X[:, 1:2]
-    Yc = py + X[:, 2:3]
-    Zc = s * px + c * pz + X[:, 3:4]
-    dX = -s * px - c * pz
-    dZ = c * px - s * pz
-    fx, fy = K[0, 0], K[1, 1]
-    iz = 1.0 / Zc
-    u_over, v_over = Xc * iz, Yc * iz
-    n = len(p_Q)
-    S = len(X)
-    m = 2 * n + (prior is not None)
-    r = np.empty((S, m))
-    J = np.zeros((S, m, 4))
-    r[:, 0:2 * n:2] = fx * u_over + (K[0, 2] - uv[:, 0])
-    r[:, 1:2 * n:2] = fy * v_over + (K[1, 2] - uv[:, 1])
-    J[:, 0:2 * n:2, 0] = fx * (dX - u_over * dZ) * iz
-    J[:, 0:2 * n:2, 1] = fx * iz
-    J[:, 0:2 * n:2, 3] = -fx * u_over * iz
-    J[:, 1:2 * n:2, 0] = -fy * v_over * dZ * iz
-    J[:, 1:2 * n:2, 2] = fy * iz
-    J[:, 1:2 * n:2, 3] = -fy * v_over * iz
-    if prior is not None:
-        yaw_prior, weight = prior
-        r[:, -1] = weight * (X[:, 0] - yaw_prior)
-        J[:, -1, 0] = weight
-    return r, J
-
-
-def _refine_level(X: np.ndarray, K, p_Q, uv, prior, iterations: int = 30
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """Levenberg-Marquardt on the level-camera residuals from each row of X (S, 4), all at
-    once: (X, final costs (S,)). An iteration is one evaluation: a step that does not lower
-    a row's cost raises its damping instead. The Jacobian is analytic (finite differences
-    cost four more residual evaluations a step)."""
-    X = np.array(X, float)
-    lam = np.full(len(X), 1e-3)
-    r, J = _batch_residuals_and_jacobians(X, K, p_Q, uv, prior)
-    cost = np.einsum("sm,sm->s", r, r)
-    active = np.ones(len(X), bool)
-    eye = np.eye(4)
-    for _ in range(iterations):
-        JTJ = np.einsum("smi,smj->sij", J, J)
-        JTr = np.einsum("smi,sm->si", J, r)
-        damped = JTJ + lam[:, None, None] * (JTJ * eye + 1e-12 * eye)
-        delta = np.linalg.solve(damped, -JTr[:, :, None])[:, :, 0]
-        X_new = X + delta
-        r_new, J_new = _batch_residuals_and_jacobians(X_new, K, p_Q, uv, prior)
-        cost_new = np.einsum("sm,sm->s", r_new, r_new)
-        better = active & (cost_new < cost)
-        tiny = np.abs(delta).max(axis=1) < 1e-10
-        converged = better & ((cost - cost_new) < 1e-12 * np.maximum(cost, 1e-12))
-        X[better], r[better], J[better] = X_new[better], r_new[better], J_new[better]
-        cost[better] = cost_new[better]
-        lam = np.where(better, np.maximum(lam / 10, 1e-9), lam * 10)
-        active &= ~(converged | tiny | (lam > 1e8))
-        if not np.any(active):
-            break
-    return X, cost
+    return _kernel.first_yaw(np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]]),
+                             np.ascontiguousarray(p_Q, float), np.ascontiguousarray(uv, float))
 
 
 def yaw_of(R_QC: np.ndarray) -> float:
@@ -254,21 +113,26 @@ class PoseParams:
 def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                   params: PoseParams = PoseParams(),
                   yaw_prior: tuple[float, float] | None = None,
-                  reasons: list | None = None, reference: bool = False) -> CuePose | None:
+                  reasons: list | None = None, reference: bool | None = None
+                  ) -> CuePose | None:
     """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
     yaw_prior = (yaw, standard deviation) in rad, from a tracker: MAP level-camera solve.
     reasons: if given, why a pose was rejected is appended ("too_few_points",
     "pnp_failed", "no_level_pose", "reprojection", "behind_camera", "yaw_limit").
-    The level-camera solve is the compiled kernel (:mod:`.pose_kernel`); reference=True
-    runs this module's numpy functions instead (the kernel's reference)."""
+    The level-camera solve is the compiled kernel's (:mod:`.pose_kernel`); ``reference``
+    is no longer offered (a warning: the kernel's solve runs)."""
     def reject(reason):
         if reasons is not None:
             reasons.append(reason)
         return None
 
+    if reference is not None:
+        warnings.warn("estimate_pose(reference=...) is no longer offered: the level solve "
+                      "has one implementation, the compiled kernel's", FutureWarning,
+                      stacklevel=2)
     if len(uv) < 4 or np.any(~np.isfinite(uv)):
         return reject("too_few_points")
-    if params.level_camera and not reference:
+    if params.level_camera:
         return _level_pose(K, p_Q, uv, params, yaw_prior, reject)
     # Points on one line (a side of the board alone in view) fix no pose: OpenCV's solvers
     # fail on them, or worse, answer.
@@ -276,7 +140,7 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     if spread[1] < 0.05 * spread[0]:
         return reject("too_few_points")
     try:
-        return _estimate_pose(K, p_Q, uv, params, yaw_prior, reject)
+        return _estimate_pose_6dof(K, p_Q, uv, params, reject)
     except cv2.error:  # a degenerate set OpenCV refuses: no pose, not a crash
         return reject("pnp_failed")
 
@@ -301,31 +165,6 @@ def _level_pose(K, p_Q, uv, params, yaw_prior, reject):
     pose = CuePose(fwd=-s * tx + c * tz, side=c * tx + s * tz, vert=ty, yaw=yaw,
                    reprojection_error_px=rms, n_corners=len(uv))
     return _judge(pose, params, reject)
-
-
-def _estimate_pose(K, p_Q, uv, params, yaw_prior, reject):
-    if params.level_camera:
-        xn = (uv - [K[0, 2], K[1, 2]]) / [K[0, 0], K[1, 1]]
-        yaw0 = level_first_guess(xn, p_Q)
-        if yaw0 is None:
-            return reject("pnp_failed")
-        return _accept(K, p_Q, uv, params, *_level_fit(K, p_Q, uv, params, yaw_prior, yaw0),
-                       reject)
-    return _estimate_pose_6dof(K, p_Q, uv, params, reject)
-
-
-def _level_fit(K, p_Q, uv, params, yaw_prior, yaw0):
-    """The level camera's modified rotation: the planar two-fold ambiguity gives a second
-    yaw of the opposite sign, so seed both, plus head-on (and the tracker's prior)."""
-    prior = None
-    if yaw_prior is not None:
-        prior = (yaw_prior[0], params.corner_noise_px / yaw_prior[1])
-    seeds = [yaw0, -yaw0, 0.0] + ([yaw_prior[0]] if yaw_prior is not None else [])
-    try:
-        yaw, t_fit, _ = solve_level_pnp(K, p_Q, uv, seeds, prior)
-    except ValueError:  # no level pose puts the cue in front: a rolled or tilted view
-        return None, None, None, 0.0, 0.0
-    return yaw, rot_y(yaw).T, -rot_y(yaw) @ t_fit, 0.0, 0.0
 
 
 def _estimate_pose_6dof(K, p_Q, uv, params, reject):
@@ -358,10 +197,8 @@ def _estimate_pose_6dof(K, p_Q, uv, params, reject):
 
 
 def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject):
-    """The pose of a fit (R_CQ = R_fit, the camera at p_QC in the cue frame), or None with
+    """The pose of a 6-DoF fit (R_CQ = R_fit, the camera at p_QC in the cue frame), or None with
     the reason it is refused."""
-    if R_fit is None:
-        return reject("no_level_pose")
     t_fit = -R_fit @ p_QC
     errors = np.linalg.norm(project(K, R_fit, t_fit, p_Q) - uv, axis=1)
     rms = float(np.sqrt(np.mean(errors**2)))

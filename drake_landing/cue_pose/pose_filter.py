@@ -96,7 +96,7 @@ def filter_step(state: np.ndarray, sample: np.ndarray, params: FilterParams,
                 ) -> tuple[np.ndarray, FilterOutput]:
     """Feeds one valid sample captured at frame t (None: one frame after the previous
     sample); returns the new state and the filtered value at frame t_eval (None: t). The
-    compiled kernel's (:func:`filter_step_numpy` is its reference)."""
+    compiled kernel's equations (:mod:`.filter_kernel`)."""
     n = params.window
     state = np.ascontiguousarray(state, float)
     if t is None:
@@ -109,50 +109,6 @@ def filter_step(state: np.ndarray, sample: np.ndarray, params: FilterParams,
                         params.max_rejections, float(t), float(t_eval), new_state, result)
     return new_state, FilterOutput(result[:N_QUANTITIES], bool(result[N_QUANTITIES]),
                                    result[N_QUANTITIES + 1:] > 0.5)
-
-
-def filter_step_numpy(state: np.ndarray, sample: np.ndarray, params: FilterParams,
-                      t: float | None = None, t_eval: float | None = None
-                      ) -> tuple[np.ndarray, FilterOutput]:
-    """:func:`filter_step` in numpy: the compiled kernel's reference."""
-    n = params.window
-    count, rejections, window, times = _unpack(state, n)
-    if t is None:
-        t = times[-1] + 1.0 if count else 0.0
-    if t_eval is None:
-        t_eval = t
-    sample = np.asarray(sample, float)
-    history = window[n - count:] if count else window[:0]
-    history_t = times[n - count:] if count else times[:0]
-    rejected = np.zeros(N_QUANTITIES, bool)
-    value = sample.copy()
-    if count == n:
-        # The paper's test: the sample against the window's value a frame before it (the band
-        # absorbs a frame's motion); over a gap of lost frames, the trend carried across it.
-        predicted = _prediction(history, params.trend, params.trend_degree, history_t, t - 1.0)
-        rejected = np.abs(sample - predicted) > np.asarray(params.bands)
-        if rejected.any():
-            rejections += 1
-            if rejections > params.max_rejections:
-                # Persistent disagreement: the cue really moved; restart from this sample.
-                new = initial_state(n)
-                new[0] = 1
-                new[2 + (n - 1) * N_QUANTITIES:2 + n * N_QUANTITIES] = sample
-                new[-1] = t
-                return new, FilterOutput(sample.copy(), False, np.zeros(N_QUANTITIES, bool))
-            value = np.where(rejected, predicted, sample)
-        else:
-            rejections = 0
-    new_window = np.vstack([window[1:], value])
-    new_times = np.r_[times[1:], t]
-    count = min(count + 1, n)
-    active = count == n
-    # Until the window is full the raw sample passes through (the paper's first second).
-    output = value
-    if active:
-        output = _prediction(new_window, params.trend, params.trend_degree, new_times, t_eval)
-    new_state = np.concatenate([[count, rejections], new_window.ravel(), new_times])
-    return new_state, FilterOutput(output, active, rejected)
 
 
 def predict(state: np.ndarray, params: FilterParams, t_eval: float) -> np.ndarray | None:

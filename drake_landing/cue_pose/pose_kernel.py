@@ -1,15 +1,13 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
 # cython: initializedcheck=False
 """The level-camera pose solve in one compiled call: the numeric core of
-:func:`drake_landing.cue_pose.pose.estimate_pose` (whose numpy functions,
-``level_first_guess``, ``solve_level_pnp`` and ``_refine_level``, are the reference it
-reproduces).
+:func:`drake_landing.cue_pose.pose.estimate_pose`, its only implementation.
 
 A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`): ``pip install``
 compiles it; ``DRAKE_LANDING_PURE_PYTHON=1`` runs the same source uncompiled.
 
 :func:`solve_level` takes the camera's intrinsics, the cue points p_Q (N, 3) and their
-pixels uv (N, 2) and, as the reference does: refuses points that fix no pose (collinear),
+pixels uv (N, 2) and: refuses points that fix no pose (collinear),
 takes the closed-form first yaw (linear least squares in cos and sin of the yaw, by a
 Jacobi SVD with numpy's rank rule), seeds it, its mirror, head-on and the prior, gives each
 its linear translation, runs three Levenberg-Marquardt iterations from every seed ahead of
@@ -116,7 +114,8 @@ def _cost_and_normal(x: cython.const[cython.double][::1], f: cython.const[cython
                      prior_yaw: cython.double, weight: cython.double, JTJ: cython.double[:, ::1],
                      JTr: cython.double[::1]) -> cython.double:
     """The residuals' squared norm at x = [yaw, tx, ty, tz] and J^T J, J^T r
-    (pose._batch_residuals_and_jacobians). f = [fx, fy, cx, cy]."""
+    f = [fx, fy, cx, cy]: p_C = Ry(yaw)^T p_Q + t,
+    u = fx X / Z + cx, v = fy Y / Z + cy, the prior's residual weight (yaw - prior_yaw)."""
     c: cython.double = math.cos(x[0])
     s: cython.double = math.sin(x[0])
     i: cython.int
@@ -197,9 +196,9 @@ def _refine(x: cython.double[::1], iterations: cython.int, f: cython.const[cytho
             p_Q: cython.const[cython.double][:, ::1], uv: cython.const[cython.double][:, ::1],
             n: cython.int, has_prior: cython.bint, prior_yaw: cython.double, weight: cython.double,
             work: cython.double[:, ::1]) -> cython.double:
-    """Levenberg-Marquardt from x (4, refined in place), as pose._refine_level does for one
-    row: a step that does not lower the cost raises the damping instead; it stops once the
-    cost stops falling, the step is tiny or the damping huge. Returns the cost.
+    """Levenberg-Marquardt from x (4, refined in place), J^T J damped by its diagonal
+    (Marquardt's scaling): a step that does not lower the cost raises the damping instead;
+    it stops once the cost stops falling, the step is tiny or the damping huge. Returns the cost.
     work: (16, 5) scratch."""
     JTJ: cython.double[:, ::1] = work[0:4, 0:4]
     JTJ_new: cython.double[:, ::1] = work[4:8, 0:4]
@@ -254,7 +253,7 @@ def _refine(x: cython.double[::1], iterations: cython.int, f: cython.const[cytho
 def _first_yaw(f: cython.const[cython.double][::1], p_Q: cython.const[cython.double][:, ::1],
                uv: cython.const[cython.double][:, ::1], n: cython.int, work: cython.double[:, ::1],
                out: cython.double[::1]) -> cython.bint:
-    """The closed-form first yaw into out[0] (pose.level_first_guess): with c = cos(yaw),
+    """The closed-form first yaw into out[0] (pose.level_first_guess's): with c = cos(yaw),
     s = sin(yaw) independent unknowns beside t, the projections are linear; False when the
     points do not fix it. work: (16, 5) scratch."""
     m: cython.int = 2 * n
@@ -337,7 +336,7 @@ def _seed_translations(f: cython.const[cython.double][::1],
                        uv: cython.const[cython.double][:, ::1], n: cython.int,
                        seeds: cython.double[4], n_seeds: cython.int,
                        X: cython.double[:, ::1]) -> cython.int:
-    """Each seed's linear translation (pose._level_translations): the normal equations of
+    """Each seed's linear translation: the normal equations of
     x_n Z = X, y_n Z = Y with the rotation fixed (the matrix does not depend on the yaw).
     The seeds that put the cue ahead go into X's rows [yaw, tx, ty, tz]; returns how many."""
     fx: cython.double = f[0]

@@ -44,10 +44,11 @@ def saddle_corners(grey: np.ndarray, min_contrast: float, max_peaks: int = PRESE
     """(points (M, 2) px, responses (M,)): the local maxima of the checkerboard-corner
     response (about the black-white contrast across the corner, grey levels) above
     min_contrast, at one scale, the max_peaks strongest (turned: also the turned blocks'
-    response, for a corner turned by 45 deg); the compiled kernel's for a uint8 frame
-    (:func:`saddle_corners_numpy` is its reference)."""
-    if grey.dtype != np.uint8:
-        return saddle_corners_numpy(grey, min_contrast, max_peaks, turned)
+    response, for a corner turned by 45 deg), of an 8-bit grey frame: the compiled
+    kernel's (:mod:`.saddle_kernel`)."""
+    if grey.dtype != np.uint8 or grey.ndim != 2:
+        raise TypeError(f"saddle_corners takes an 8-bit grey frame, got {grey.dtype} of "
+                        f"shape {grey.shape}")
     xs, ys, strength = _saddle_kernel.saddle_peaks(np.ascontiguousarray(grey),
                                                    float(min_contrast), 65536, turned)
     if len(xs) > max_peaks:
@@ -55,40 +56,6 @@ def saddle_corners(grey: np.ndarray, min_contrast: float, max_peaks: int = PRESE
         xs, ys, strength = xs[keep], ys[keep], strength[keep]
     s = SADDLE_HALF_PX
     return np.c_[xs + s - 0.5, ys + s - 0.5], strength
-
-
-def saddle_corners_numpy(grey: np.ndarray, min_contrast: float,
-                         max_peaks: int = PRESENCE_MAX_PEAKS, turned: bool = True
-                         ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`saddle_corners` in numpy (any dtype): the compiled kernel's reference."""
-    s = SADDLE_HALF_PX
-    g = grey.astype(np.float32)
-    m = cv2.boxFilter(g, -1, (s, s), anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)
-    h, w = g.shape
-    # Blocks wholly inside the frame (the last row and column of m reach past it).
-    tl, tr = m[:h - s - 1, :w - s - 1], m[:h - s - 1, s:w - 1]
-    bl, br = m[s:h - 1, :w - s - 1], m[s:h - 1, s:w - 1]
-    response = _saddle(tl, br, tr, bl)
-    # The blocks 2 px above, below, left and right of each point (a corner turned by
-    # 45 deg), where all four lie in the frame.
-    rh, rw = response.shape
-    if turned:
-        n, so = m[0:rh - 3, 2:rw - 1], m[4:rh + 1, 2:rw - 1]
-        we, ea = m[2:rh - 1, 0:rw - 3], m[2:rh - 1, 4:rw + 1]
-        inner = response[1:rh - 2, 1:rw - 2]
-        np.maximum(inner, _saddle(n, so, we, ea), out=inner)
-    peaks = (response > min_contrast) & (response >= cv2.dilate(response, np.ones((5, 5))))
-    ys, xs = np.nonzero(peaks)
-    strength = response[ys, xs]
-    if len(xs) > max_peaks:
-        keep = np.argsort(strength, kind="stable")[-max_peaks:]
-        xs, ys, strength = xs[keep], ys[keep], strength[keep]
-    # The point between the four quadrants (pixel centres at integers).
-    return np.c_[xs + s - 0.5, ys + s - 0.5], strength
-
-
-def _saddle(p, q, s, t):
-    return 0.5 * (np.abs((p + q) - (s + t)) - np.abs(p - q) - np.abs(s - t))
 
 
 def _distinct(points: np.ndarray, strength: np.ndarray, radius: float) -> np.ndarray:

@@ -1,8 +1,8 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
 # cython: initializedcheck=False
 """The board-presence test's corner response in one compiled pass over a grey frame
-(:func:`drake_landing.cues.corner_detection.saddle_corners`, whose numpy version this
-reproduces): at each point between four 2 x 2 quadrants of pixels, half of
+(:func:`drake_landing.cues.board_presence.saddle_corners`, its one implementation): at
+each point between four 2 x 2 quadrants of pixels, half of
 ``|TL + BR - TR - BL| - |TL - BR| - |TR - BL|`` (quadrant means, grey levels), about the
 black-white contrast across a checkerboard corner and nothing across an edge, an L-shaped
 corner or a T-junction; the same of four 2 x 2 blocks 2 px above, below, left and right of

@@ -5,8 +5,8 @@
   ``odometry`` (the UAV's own, ``drake_landing.vehicle.odometry``); outputs ``cue_pose``
   (predicted to now), ``platform_motion``, ``disturbance_accel``, ``cue_prediction``,
   ``kf_log``, ``deck_heave``. Its filter (``relative_state``: an extended Kalman filter
-  with delayed fusion, gating and the mirrored branch; ``camera_noise``, the frame's noise
-  and mirror; ``deck_wave``, a moving deck's oscillation; ``platform_motion``, what the
+  with delayed fusion, gating and the mirrored branch; ``camera_noise``, the frame's
+  mirror; ``deck_wave``, a moving deck's oscillation; ``platform_motion``, what the
   controllers read from it) is pure.
 - ``settings``: ``kalman``.
 

@@ -59,7 +59,6 @@ import numpy as np
 
 from drake_landing.common import compiled
 from drake_landing.estimation.camera_noise import (
-    measurement_noise,
     mirrored,
     restart_branch,
     wrap,
@@ -191,86 +190,12 @@ def _vector(v) -> np.ndarray:
 def propagate(params: KfParams, x: np.ndarray, P: np.ndarray, u) -> tuple[np.ndarray,
                                                                           np.ndarray]:
     """One period's prediction. u: [amx, amy (the UAV's model acceleration, frame O),
-    vz (the UAV's climb rate from its odometry)] held over the period. The compiled
-    kernel's (:func:`propagate_numpy` is its reference)."""
+    vz (the UAV's climb rate from its odometry)] held over the period (the kernel's
+    equations)."""
     x_out, P_out = np.empty(N), np.empty((N, N))
     _kernel.propagate(kernel_params(params), _vector(x), _vector(P), _vector(u), x_out,
                       P_out, _work())
     return x_out, P_out
-
-
-def propagate_numpy(params: KfParams, x: np.ndarray, P: np.ndarray, u
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`propagate` in numpy: the compiled kernel's reference."""
-    T = params.period_s
-    c, s = math.cos(x[HEADING]), math.sin(x[HEADING])
-    v, a, w = x[SPEED], x[ACCEL], x[TURN]
-    L = params.cue_ahead_m
-    ax_u, ay_u = u[0] + x[DX], u[1] + x[DY]
-    # The cue stands L ahead of the point the platform turns about: its velocity is v along
-    # the heading plus w L across it, its acceleration (a - w^2 L) along and v w across.
-    along, across = a - w * w * L, v * w
-    vpx, vpy = v * c - w * L * s, v * s + w * L * c
-    apx, apy = along * c - across * s, along * s + across * c
-    decay = math.exp(-T / params.accel_time_s)
-    turn_decay = math.exp(-T / params.turn_time_s)
-    vz_decay = math.exp(-T / params.vertical_time_s)
-    new = x.copy()
-    h2 = 0.5 * T * T
-    new[RX] += T * (vpx - x[UVX]) + h2 * (apx - ax_u)
-    new[RY] += T * (vpy - x[UVY]) + h2 * (apy - ay_u)
-    new[RZ] += T * (x[PVZ] - u[2])
-    new[SPEED] += T * a
-    new[ACCEL] *= decay
-    new[HEADING] = wrap(x[HEADING] + T * w)
-    new[TURN] *= turn_decay
-    new[PVZ] *= vz_decay
-    new[UVX] += T * ax_u
-    new[UVY] += T * ay_u
-    F = np.eye(N)
-    F[RX, SPEED] = T * c - h2 * w * s
-    F[RX, ACCEL] = h2 * c
-    F[RX, HEADING] = -T * vpy - h2 * apy
-    F[RX, TURN] = -T * L * s + h2 * (-2.0 * w * L * c - v * s)
-    F[RX, UVX] = -T
-    F[RX, DX] = -h2
-    F[RY, SPEED] = T * s + h2 * w * c
-    F[RY, ACCEL] = h2 * s
-    F[RY, HEADING] = T * vpx + h2 * apx
-    F[RY, TURN] = T * L * c + h2 * (-2.0 * w * L * s + v * c)
-    F[RY, UVY] = -T
-    F[RY, DY] = -h2
-    F[RZ, PVZ] = T
-    F[SPEED, ACCEL] = T
-    F[ACCEL, ACCEL] = decay
-    F[HEADING, TURN] = T
-    F[TURN, TURN] = turn_decay
-    F[PVZ, PVZ] = vz_decay
-    F[UVX, DX] = T
-    F[UVY, DY] = T
-    q = np.zeros(N)
-    q[ACCEL] = params.accel_sigma_mps2 ** 2 * (1.0 - decay * decay)
-    q[TURN] = params.turn_rate_sigma_rad_s ** 2 * (1.0 - turn_decay * turn_decay)
-    q[HEADING] = params.heading_sigma_rad_per_sqrt_s ** 2 * T
-    q[PVZ] = params.vertical_sigma_mps ** 2 * (1.0 - vz_decay * vz_decay)
-    q[UVX] = q[UVY] = (params.uav_accel_sigma_mps2 * T) ** 2
-    q[DX] = q[DY] = params.disturbance_sigma_mps2_per_sqrt_s ** 2 * T
-    # The UAV's unexplained acceleration moves the relative position too.
-    q[RX] = q[RY] = (0.5 * params.uav_accel_sigma_mps2 * T * T) ** 2
-    Q = np.diag(q)
-    Q[RX, UVX] = Q[UVX, RX] = Q[RY, UVY] = Q[UVY, RY] = -0.5 * params.uav_accel_sigma_mps2 \
-        ** 2 * T ** 3
-    for axis, sigma in enumerate(params.wave_sigma()):
-        i = [WX + axis, WVX + axis]
-        if sigma > 0:
-            A, Qw = resonator(params.wave_period_s, params.wave_damping, sigma, T)
-            new[i] = A @ x[i]
-            F[np.ix_(i, i)] = A
-            Q[np.ix_(i, i)] = Qw
-        else:
-            new[i] = 0.0
-            F[np.ix_(i, i)] = 0.0
-    return new, F @ P @ F.T + Q
 
 
 def measure(params: KfParams, x: np.ndarray, uav_yaw: float, wave: bool = True
@@ -283,44 +208,33 @@ def measure(params: KfParams, x: np.ndarray, uav_yaw: float, wave: bool = True
     return z, H
 
 
+def measurement_noise(params: KfParams, z) -> np.ndarray:
+    """R (4 x 4) of a measured [fwd, side, vert, yaw]: independent errors in range r,
+    bearing, vertical and the board's yaw, through fwd = r cos(phi), side = r sin(phi), with
+    phi the board normal's angle to the line of sight (phi = board yaw - bearing), plus the
+    odometry heading's noise on the yaw. The kernel's equations."""
+    R = np.empty((4, 4))
+    _kernel.measurement_noise(kernel_params(params), _vector(z), R)
+    return R
+
+
 def innovation(params: KfParams, x, P, z, uav_yaw):
-    """(innovation, S, H, nis) of a measurement against the prediction (the compiled
-    kernel's; :func:`innovation_numpy` is its reference)."""
+    """(innovation, S, H, nis) of a measurement against the prediction (the kernel's
+    equations)."""
     nu, S, H = np.empty(4), np.empty((4, 4)), np.empty((4, N))
     nis = _kernel.innovation(kernel_params(params), _vector(x), _vector(P), _vector(z),
                              float(uav_yaw), nu, S, H, _work())
     return nu, S, H, float(nis)
 
 
-def innovation_numpy(params: KfParams, x, P, z, uav_yaw):
-    """:func:`innovation` in numpy: the compiled kernel's reference."""
-    zp, H = measure(params, x, uav_yaw)
-    nu = np.asarray(z, float) - zp
-    nu[3] = wrap(nu[3])
-    S = H @ P @ H.T + measurement_noise(params, z)
-    nis = float(nu @ np.linalg.solve(S, nu))
-    return nu, S, H, nis
-
-
 def kalman_update(x, P, nu, S, H) -> tuple[np.ndarray, np.ndarray]:
-    """The Kalman update in Joseph form (keeps P symmetric and positive); the compiled
-    kernel's (:func:`kalman_update_numpy` is its reference)."""
+    """The Kalman update in Joseph form (keeps P symmetric and positive): the kernel's."""
     H = _vector(H)
     x_out, P_out = np.empty(N), np.empty((N, N))
     if not _kernel.kalman_update(_vector(x), _vector(P), _vector(nu), _vector(S), H,
                                  H.shape[0], x_out, P_out, _work()):
         raise np.linalg.LinAlgError("Singular matrix")
     return x_out, P_out
-
-
-def kalman_update_numpy(x, P, nu, S, H) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`kalman_update` in numpy: the compiled kernel's reference."""
-    K = np.linalg.solve(S, H @ P).T
-    new = x + K @ nu
-    new[HEADING] = wrap(new[HEADING])
-    IKH = np.eye(N) - K @ H
-    R = S - H @ P @ H.T
-    return new, IKH @ P @ IKH.T + K @ R @ K.T
 
 
 def odometry_update(params: KfParams, x, P, odometry) -> tuple[np.ndarray, np.ndarray]:

@@ -1,8 +1,8 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
 # cython: initializedcheck=False
 """The relative-state filter's numeric core compiled: the prediction, the camera frame's
-innovation and the Kalman update of :mod:`drake_landing.estimation.relative_state` (whose
-numpy functions of the same names, with ``_numpy``, are the reference this reproduces).
+innovation and the Kalman update of :mod:`drake_landing.estimation.relative_state`, whose
+functions of the same names call them: the filter's equations, written once.
 
 A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`): ``pip install``
 compiles it; ``DRAKE_LANDING_PURE_PYTHON=1`` runs the same source uncompiled.
@@ -285,7 +285,7 @@ def measure(params: cython.const[cython.double][::1], x: cython.const[cython.dou
 def _measurement_noise(params: cython.const[cython.double][::1],
                        z: cython.const[cython.double][::1],
                        R: cython.double[:, ::1]) -> cython.void:
-    """camera_noise.measurement_noise: R (4, 4) of a measured [fwd, side, vert, yaw]."""
+    """relative_state.measurement_noise: R (4, 4) of a measured [fwd, side, vert, yaw]."""
     fwd: cython.double = z[0]
     side: cython.double = z[1]
     r: cython.double = math.hypot(fwd, side)
@@ -333,7 +333,7 @@ def _measurement_noise(params: cython.const[cython.double][::1],
 
 def measurement_noise(params: cython.const[cython.double][::1], z: cython.const[cython.double][::1],
                       R: cython.double[:, ::1]):
-    """camera_noise.measurement_noise into R (4, 4)."""
+    """relative_state.measurement_noise into R (4, 4)."""
     _measurement_noise(params, z, R)
 
 

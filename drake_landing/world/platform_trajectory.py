@@ -7,12 +7,13 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_landing.common import compiled
 from drake_landing.common.seeded import SeededSystem
-from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
 from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, YAW, PlatformPath
-from drake_landing.world.sea_state import rotation_rpy
 from drake_landing.world.settings import PlatformConfig
+
+_cue_mount = compiled.load("drake_landing.world.cue_mount_kernel")
 
 
 class PlatformTrajectory(SeededSystem, LeafSystem):
@@ -81,14 +82,10 @@ def X_WQ_from_state(platform_state, cue: CueConfig) -> RigidTransform:
     return RigidTransform(RotationMatrix(R_WQ), p_WQ)
 
 
-_R_PQ = cue_model.R_PQ.matrix()
-
-
 def R_p_WQ_from_state(platform_state, cue: CueConfig) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`X_WQ_from_state` as (R_WQ (3, 3), p_WQ (3)) arrays (the per-frame path)."""
-    R_WP = rotation_rpy(platform_state[ROLL], platform_state[PITCH], platform_state[YAW])
-    p_WQ = np.asarray(platform_state[:3], float) + R_WP @ [cue.forward_offset_m, 0.0,
-                                                           cue.height_m]
-    if cue.stabilized:
-        R_WP = rotation_rpy(0.0, 0.0, platform_state[YAW])
-    return R_WP @ _R_PQ, p_WQ
+    """:func:`X_WQ_from_state` as (R_WQ (3, 3), p_WQ (3)) arrays (the per-frame path): the
+    cue mount's kernel (:mod:`.cue_mount_kernel`)."""
+    R_WQ, p_WQ = np.empty((3, 3)), np.empty(3)
+    _cue_mount.cue_frame(np.ascontiguousarray(platform_state, float), cue.forward_offset_m,
+                         cue.height_m, cue.stabilized, R_WQ, p_WQ)
+    return R_WQ, p_WQ
