@@ -15,7 +15,7 @@ from drake_landing.control.collision import (
     least_gap_m,
     must_escape,
 )
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.run import RunOptions, run
 
@@ -53,8 +53,8 @@ def test_must_escape_needs_the_filters_motion_and_a_margin():
 
 def tracking_step(params, state, motion, fwd=1.0, vert=0.0):
     pose = np.zeros(CUE_POSE_SIZE)
-    pose[I["valid"]] = pose[I["filter_active"]] = 1.0
-    pose[I["fwd"]], pose[I["vert"]] = fwd, vert
+    CuePoseVector(pose).valid = CuePoseVector(pose).filter_active = 1.0
+    CuePoseVector(pose).fwd, CuePoseVector(pose).vert = fwd, vert
     uav = np.zeros(12)
     uav[2], uav[6] = 1.0, float(motion[0]) - float(motion[5])
     return fm.step(params, state, 10.0, pose, uav, platform_motion=motion)
@@ -64,18 +64,19 @@ def test_the_selector_brakes_and_climbs_while_the_board_closes():
     params = fm.ModeParams.from_scenario(load_scenario(None, ["camera.kind: keypoints"]))
     assert params.escape is not None and params.escape.on
     state = fm.initial_state()
-    state[fm._MODE] = fm.TRACKING
-    state[fm._LAST_VALID] = 9.9
+    view = fm.SelectorState(state)
+    view.mode, view.last_valid_t = fm.TRACKING, 9.9
     # The platform braking at 5 m/s^2 from 4 m/s, the UAV at 4 m/s (closing at 0).
     braking = np.array([4.0, 0.0, 0.0, -5.0, 0.0, 0.0, 0.0])
     s = tracking_step(params, state, braking)
     assert fm.mode_of(s) == fm.COLLISION
-    assert s[fm._OVERRIDE][fm.PITCH] == -100.0 and s[fm._HOW][fm.PITCH] == fm.SET
-    assert s[fm._OVERRIDE][fm.THROTTLE] == 100.0 and s[fm._HOW][fm.THROTTLE] == fm.SET
+    view = fm.SelectorState(s)
+    assert view.override_pitch == -100.0 and view.how_pitch == fm.SET
+    assert view.override_throttle == 100.0 and view.how_throttle == fm.SET
     # Above the board the climb stops; while the board still closes the escape holds.
     closing = np.array([1.0, 0.0, 0.0, -5.0, 0.0, -0.5, 0.0])
     s = tracking_step(params, s, closing, fwd=1.5, vert=params.escape.clear_vert_m + 0.1)
-    assert fm.mode_of(s) == fm.COLLISION and s[fm._OVERRIDE][fm.THROTTLE] == 0.0
+    assert fm.mode_of(s) == fm.COLLISION and fm.SelectorState(s).override_throttle == 0.0
     # The platform at rest and the UAV stopped: back to tracking, no landing on the way.
     rest = np.zeros(7)
     s = tracking_step(params, s, rest, fwd=1.5)

@@ -398,6 +398,7 @@ def test_the_cue_mount_is_drakes_transform(stabilized):
     the deck) times the mount's offset, and the cue's axes R_PQ (level on a stabilised
     mount: the platform's yaw only)."""
     from pydrake.math import RigidTransform, RollPitchYaw
+
     from drake_landing.cues import model as cue_model
     from drake_landing.cues.settings import CueConfig
     from drake_landing.world.platform_trajectory import R_p_WQ_from_state

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from drake_landing.common import paths
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.deck_wave import encounter_period_s, resonator
 from drake_landing.estimation.relative_state_estimator import (
@@ -117,7 +117,8 @@ def test_the_estimator_gives_the_deck_heave_on_a_ship_only():
         system = RelativeStateEstimator(RelativeStateSetup.from_scenario(scenario))
         context = system.CreateDefaultContext()
         pose = np.zeros(CUE_POSE_SIZE)
-        pose[I["valid"]], pose[I["fwd"]], pose[I["vert"]] = 1.0, 1.4, -0.05
+        view = CuePoseVector(pose)
+        view.valid, view.fwd, view.vert = 1.0, 1.4, -0.05
         system.measurement_input_port().FixValue(context, np.zeros(CUE_POSE_SIZE))
         system.measurement_time_input_port().FixValue(context, [math.nan])
         system.odometry_input_port().FixValue(context, [0, 0, 0, 5.0, 0, 0, 1.5])
@@ -130,7 +131,7 @@ def test_the_estimator_gives_the_deck_heave_on_a_ship_only():
         assert np.all(np.isfinite(heave)) == on_deck
         if on_deck:  # one frame: the wave still near its mean, the cue 5 cm up mostly mean
             assert abs(heave[0]) < 0.05
-        assert system.cue_pose_output_port().Eval(context)[I["valid"]] == 1.0
+        assert CuePoseVector(system.cue_pose_output_port().Eval(context)).valid == 1.0
         assert len(system.kf_log_output_port().Eval(context)) == KF_LOG_SIZE == 2 * rs.N + 2
 
 

@@ -16,7 +16,8 @@ from drake_landing.camera.keypoint_camera import X_GC, KeypointCamera
 from drake_landing.camera.renderer import opencv_camera_matrix
 from drake_landing.common import paths
 from drake_landing.cue_pose import pose as pnp
-from drake_landing.cue_pose.estimator import CUE_POSE_SIZE, CuePoseEstimator, EstimatorSetup, I
+from drake_landing.cue_pose.estimator import CUE_POSE_SIZE, CuePoseEstimator, EstimatorSetup
+from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.cues import model as cue_model
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram
@@ -41,33 +42,35 @@ def test_estimator_update_with_a_fixed_image():
     context = estimator.CreateDefaultContext()
     estimator.color_image_input_port().FixValue(context, image_value(
         synthetic_board_image(*truth)))
-    assert estimator.cue_pose_output_port().Eval(context)[I["valid"]] == 0  # Before a tick.
+    before = CuePoseVector(estimator.cue_pose_output_port().Eval(context))
+    assert before.valid == 0  # Before a tick.
     state = estimator.EvalUniquePeriodicDiscreteUpdate(context)
     context.SetDiscreteState(state)
     pose = estimator.cue_pose_output_port().Eval(context)
     assert pose.shape == (CUE_POSE_SIZE,)
-    assert pose[I["valid"]] == 1 and pose[I["filter_active"]] == 0
-    err = pose[I["fwd"]:I["yaw"] + 1] - truth
+    assert CuePoseVector(pose).valid == 1 and CuePoseVector(pose).filter_active == 0
+    err = CuePoseVector(pose).pose - truth
     assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01  # fwd and vert within 1 cm at 3 m.
     assert abs(err[1]) < 0.05 and abs(math.degrees(err[3])) < 1.0  # side, yaw: see README.
     # The 9 inner corners and the 16 outer ones.
-    assert pose[I["corner_count"]] == 25 and pose[I["reprojection_error_px"]] < 0.5
+    view = CuePoseVector(pose)
+    assert view.corner_count == 25 and view.reprojection_error_px < 0.5
     # The pixel offset of the cue centre, as a fraction of the width: the cue is 4.8 deg to
     # the right of the camera but the camera looks 8 deg right, so it shows left of centre.
     bearing = math.atan2(truth[1], truth[0]) - truth[3]
     expected = setup.K[0, 0] * math.tan(bearing) / scenario.camera.width
-    assert pose[I["px_offset_x"]] == pytest.approx(expected, abs=0.002)
-    assert pose[I["px_offset_y"]] < 0  # vert = -0.1: the cue is above the camera.
+    assert CuePoseVector(pose).px_offset_x == pytest.approx(expected, abs=0.002)
+    assert CuePoseVector(pose).px_offset_y < 0  # vert = -0.1: the cue is above the camera.
     raw = estimator.raw_cue_pose_output_port().Eval(context)
-    np.testing.assert_allclose(raw[I["fwd"]:I["yaw"] + 1], pose[I["fwd"]:I["yaw"] + 1])
+    np.testing.assert_allclose(CuePoseVector(raw).pose, CuePoseVector(pose).pose)
 
     # A blank frame: invalid, and the last valid estimate is kept.
     estimator.color_image_input_port().FixValue(
         context, image_value(np.full((720, 1280), 120, np.uint8)))
     context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(context))
     blank = estimator.cue_pose_output_port().Eval(context)
-    assert blank[I["valid"]] == 0
-    np.testing.assert_array_equal(blank[I["fwd"]:I["yaw"] + 1], pose[I["fwd"]:I["yaw"] + 1])
+    assert CuePoseVector(blank).valid == 0
+    np.testing.assert_array_equal(CuePoseVector(blank).pose, CuePoseVector(pose).pose)
 
 
 def test_filter_activates_after_the_window_in_a_simulation():
@@ -79,12 +82,12 @@ def test_filter_activates_after_the_window_in_a_simulation():
     estimator.keypoints_input_port().FixValue(context, uv)
     simulator = Simulator(estimator, context)
     simulator.AdvanceTo(0.85)  # Ticks at 0, 0.1, ..., 0.8: nine samples.
-    assert estimator.cue_pose_output_port().Eval(context)[I["filter_active"]] == 0
+    assert CuePoseVector(estimator.cue_pose_output_port().Eval(context)).filter_active == 0
     simulator.AdvanceTo(0.95)  # The tenth.
     pose = estimator.cue_pose_output_port().Eval(context)
-    assert pose[I["filter_active"]] == 1
+    assert CuePoseVector(pose).filter_active == 1
     # Cue origin 0.2 m right of and 0.1 m below the camera, 4 m ahead, head-on.
-    np.testing.assert_allclose(pose[I["fwd"]:I["yaw"] + 1], [4.0, 0.2, 0.1, 0.0], atol=1e-9)
+    np.testing.assert_allclose(CuePoseVector(pose).pose, [4.0, 0.2, 0.1, 0.0], atol=1e-9)
 
 
 def test_keypoint_camera_matches_the_rendered_geometry():
@@ -166,8 +169,8 @@ def uav_at(scenario, fwd, side, vert, yaw_deg):
 def test_rendered_estimate_at_3m(rendered):
     scenario, _ = rendered
     pose, truth = render_and_estimate(rendered, uav_at(scenario, 3.0, 0.3, 0.1, 0.0))
-    assert pose[I["valid"]] == 1
-    err = pose[I["fwd"]:I["yaw"] + 1] - truth
+    assert CuePoseVector(pose).valid == 1
+    err = CuePoseVector(pose).pose - truth
     assert abs(err[0]) < 0.01 and abs(err[2]) < 0.01  # fwd, vert within 1 cm
     assert abs(err[1]) < 0.05 and abs(math.degrees(err[3])) < 1.0
 
@@ -185,8 +188,8 @@ def test_rendered_estimate_at_15m_tracked(rendered):
             approach = [uav_at(scenario, d, side, vert, 0.0) for d in (10.0, 12.0, 13.5)]
             pose, truth = render_and_estimate(rendered, uav_at(scenario, 15.0, side, vert, 0.0),
                                               approach)
-            if pose[I["valid"]] == 1:
-                errors.append(pose[I["fwd"]:I["yaw"] + 1] - truth)
+            if CuePoseVector(pose).valid == 1:
+                errors.append(CuePoseVector(pose).pose - truth)
     errors = np.abs(np.array(errors))
     assert len(errors) >= 12
     assert np.median(errors[:, 0]) < 0.01 * 15.0 and errors[:, 0].max() < 0.025 * 15.0
@@ -232,7 +235,7 @@ def test_yaw_prior_holds_the_branch_while_the_filter_fills():
         estimator.keypoints_input_port().FixValue(context, uv)
         context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(context))
         raw = estimator.raw_cue_pose_output_port().Eval(context)
-        flipped += abs(raw[I["yaw"]] - truth[3]) > 0.1
+        flipped += abs(CuePoseVector(raw).yaw - truth[3]) > 0.1
     assert flipped == 0
 
 
@@ -266,7 +269,7 @@ def test_yaw_prior_is_carried_over_the_uavs_own_turn():
             if connect_heading:
                 estimator.uav_state_input_port().FixValue(context, x)
             context.SetDiscreteState(estimator.EvalUniquePeriodicDiscreteUpdate(context))
-        return estimator.raw_cue_pose_output_port().Eval(context)[I["yaw"]]
+        return CuePoseVector(estimator.raw_cue_pose_output_port().Eval(context)).yaw
 
     with_heading = abs(second_yaw(True) - (yaw0 - turn))
     without = abs(second_yaw(False) - (yaw0 - turn))

@@ -16,7 +16,7 @@ from drake_landing.cli.simulate import main
 from drake_landing.control import flight_modes as fm
 from drake_landing.control.flight_mode_selector import FlightModeSelector
 from drake_landing.cue_pose import pose as pnp
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.cues import corner_detection
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
@@ -156,8 +156,8 @@ def test_a_drifting_uav_goes_with_the_wind(tmp_path):
 
 def _pose(valid=True, fwd=3.0, side=0.1):
     p = np.zeros(CUE_POSE_SIZE)
-    p[I["valid"]], p[I["fwd"]], p[I["side"]] = float(valid), fwd, side
-    p[I["filter_active"]], p[I["corner_count"]] = 1.0, 9
+    CuePoseVector(p).valid, CuePoseVector(p).fwd, CuePoseVector(p).side = float(valid), fwd, side
+    CuePoseVector(p).filter_active, CuePoseVector(p).corner_count = 1.0, 9
     return p
 
 
@@ -173,7 +173,7 @@ def test_no_nan_reaches_the_commands(bad):
     # A non-finite PID command and a "valid" estimate with a non-finite field.
     selector.pid_command_input_port().FixValue(context, np.array([bad, 10.0, bad, 0.0]))
     pose = _pose()
-    pose[I["side"]] = bad
+    CuePoseVector(pose).side = bad
     selector.cue_pose_input_port().FixValue(context, pose)
     for k in range(1, 20):
         context.SetTime(k * PERIOD)

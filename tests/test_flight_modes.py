@@ -8,7 +8,7 @@ import pytest
 
 from drake_landing.control import flight_modes as fm
 from drake_landing.control.flight_mode_selector import FlightModeSelector
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.scenario.loading import load_scenario
 
 SCENARIO = load_scenario(None)
@@ -18,10 +18,10 @@ PID_CMD = np.array([12.0, 34.0, -5.0, 7.0])
 
 
 def pose(valid=True, fwd=3.0, side=0.5, active=True, px=0.0):
-    p = np.zeros(CUE_POSE_SIZE)
-    p[I["valid"]], p[I["fwd"]], p[I["side"]] = float(valid), fwd, side
-    p[I["filter_active"]], p[I["px_offset_x"]], p[I["corner_count"]] = float(active), px, 9
-    return p
+    p = CuePoseVector(np.zeros(CUE_POSE_SIZE))
+    p.valid, p.fwd, p.side = float(valid), fwd, side
+    p.filter_active, p.px_offset_x, p.corner_count = float(active), px, 9
+    return p[:]
 
 
 def uav(z=SCENARIO.controller.takeoff_altitude_m, vx=0.0, vz=0.0):

@@ -10,7 +10,7 @@ import pytest
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.control import pid
 from drake_landing.control import scheduled_pid as sp
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.schema import Scenario
 
@@ -24,9 +24,9 @@ def at_rest():
 
 def pose(fwd, side=0.0, active=True):
     p = np.zeros(CUE_POSE_SIZE)
-    p[I["valid"]], p[I["fwd"]], p[I["side"]] = 1.0, fwd, side
-    p[I["vert"]] = SETUP.vert_setpoint_m
-    p[I["filter_active"]] = 1.0 if active else 0.0
+    CuePoseVector(p).valid, CuePoseVector(p).fwd, CuePoseVector(p).side = 1.0, fwd, side
+    CuePoseVector(p).vert = SETUP.vert_setpoint_m
+    CuePoseVector(p).filter_active = 1.0 if active else 0.0
     return p
 
 

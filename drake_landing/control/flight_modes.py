@@ -58,9 +58,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.common.named_vector import named_vector
 from drake_landing.common.numeric import clip
 from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
-from drake_landing.cue_pose.layout import I
+from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.cues.registry import make_cue
 from drake_landing.vehicle.dynamics import drag_coefficients
 
@@ -78,20 +79,19 @@ ROLL, PITCH, YAW, THROTTLE = range(4)
 # board's top.
 ESCAPE_CLEARANCE_M = 0.1
 
-# Selector state: [mode, last_valid_t, tracking_start_t, landing_latched, threshold_t,
-#                  last_valid_fwd, previous fwd error, previous side error,
-#                  last pixel offset x, override (4), how (4),
-#                  platform velocity in the world at the last valid frame (vx, vy),
-#                  since when the predicted touchdown has been inside the box (NaN: not),
-#                  escaping a braking platform (0/1)]
-STATE_SIZE = 21
-(_MODE, _LAST_VALID, _TRACK_START, _LATCHED, _THRESHOLD_T, _LAST_FWD, _PREV_EF,
- _PREV_ES, _LAST_PX) = range(9)
-_OVERRIDE = slice(9, 13)
-_HOW = slice(13, 17)
-_PLATFORM_VW = slice(17, 19)
-_INSIDE_SINCE = 19
-_ESCAPE = 20
+# The selector's state, by name: the mode, when the cue was last seen (its range and image
+# offset then), when tracking began, whether the landing is latched, when the box was first
+# reached, the previous tick's forward and side errors, the command it flies instead of the
+# PID's and how (per axis), the platform's velocity in the world at the last valid frame,
+# since when the predicted touchdown has been inside the box (NaN: not), and whether it is
+# escaping a braking platform (0/1).
+_AXES = ("roll", "pitch", "yaw", "throttle")
+SelectorState = named_vector("SelectorState", [
+    "mode", "last_valid_t", "tracking_start_t", "landing_latched", "threshold_t",
+    "last_valid_fwd_m", "previous_fwd_error_m", "previous_side_error_m", "last_px_offset_x",
+    ("override", _AXES), ("how", _AXES), ("platform_v_W", ("x", "y")), "inside_since_t",
+    "escaping"])
+STATE_SIZE = SelectorState.size
 
 
 @dataclass(frozen=True)
@@ -241,31 +241,31 @@ def vertical_setpoint_m(s: Scenario) -> float:
 
 def initial_state() -> np.ndarray:
     """The selector's state before the first tick: take-off, nothing seen yet."""
-    state = np.zeros(STATE_SIZE)
-    state[_MODE] = TAKEOFF
-    state[_LAST_VALID] = -math.inf
-    state[_TRACK_START] = math.nan
-    state[_THRESHOLD_T] = math.nan
-    state[_LAST_FWD] = math.inf
-    state[_PREV_EF] = state[_PREV_ES] = math.nan
-    state[_PLATFORM_VW] = 0.0
-    state[_INSIDE_SINCE] = math.nan
-    return state
+    state = SelectorState(np.zeros(STATE_SIZE))
+    state.mode = TAKEOFF
+    state.last_valid_t = -math.inf
+    state.tracking_start_t = math.nan
+    state.threshold_t = math.nan
+    state.last_valid_fwd_m = math.inf
+    state.previous_fwd_error_m = state.previous_side_error_m = math.nan
+    state.platform_v_W = 0.0
+    state.inside_since_t = math.nan
+    return state[:]
 
 
 def mode_of(state: np.ndarray) -> int:
     """The current mode code (an index of MODE_NAMES)."""
-    return int(state[_MODE])
+    return int(SelectorState(state).mode)
 
 
 def tracking_start_time(state: np.ndarray) -> float:
     """When tracking began (s), NaN until it has."""
-    return float(state[_TRACK_START])
+    return float(SelectorState(state).tracking_start_t)
 
 
 def threshold_time(state: np.ndarray) -> float:
     """When the landing box was first reached (s), NaN until it has."""
-    return float(state[_THRESHOLD_T])
+    return float(SelectorState(state).threshold_t)
 
 
 def _brake(params: ModeParams, uav_state: np.ndarray,
@@ -342,24 +342,25 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     escapes a platform braking harder than the UAV can follow (:mod:`collision`): full
     brake and climb over the board while the gap would close within
     ``controller.escape_margin_m`` and the board still approaches."""
-    s = state.copy()
+    s = SelectorState(np.array(state, float))
     override = np.zeros(4)
     how = np.full(4, PID)
-    valid = cue_pose[I["valid"]] > 0.5 and bool(np.all(np.isfinite(cue_pose[1:5])))
+    pose = CuePoseVector(cue_pose)
+    valid = pose.valid > 0.5 and bool(np.all(np.isfinite(pose.pose)))
     if valid:
         _note_valid(s, t, cue_pose, uav_state, platform_velocity_mps)
     else:
-        s[_PREV_EF] = s[_PREV_ES] = math.nan  # No rate across a gap.
-        s[_INSIDE_SINCE] = math.nan  # and no dwell
-    mode = int(s[_MODE])
+        s.previous_fwd_error_m = s.previous_side_error_m = math.nan  # No rate across a gap.
+        s.inside_since_t = math.nan  # and no dwell
+    mode = int(s.mode)
 
     if mode == TAKEOFF:
         mode = _takeoff(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
         if mode == TAKEOFF:
-            return s
+            return s[:]
 
-    lost = (t - s[_LAST_VALID]) > params.cue_lost_timeout_s + 1e-9
-    if s[_LATCHED] > 0:
+    lost = (t - s.last_valid_t) > params.cue_lost_timeout_s + 1e-9
+    if s.landing_latched > 0:
         mode = LANDING
         _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
     elif lost and prediction is not None and prediction[0] > 0.5 and bool(
@@ -378,16 +379,17 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         mode = _track(params, s, t, cue_pose, uav_state, platform_velocity_mps,
                       disturbance_tilt_pct, deck_heave, prediction, platform_motion,
                       override, how)
-    s[_MODE], s[_OVERRIDE], s[_HOW] = mode, override, how
-    return s
+    s.mode, s.override, s.how = mode, override, how
+    return s[:]
 
 
-def _note_valid(s: np.ndarray, t: float, cue_pose, uav_state, platform_velocity_mps) -> None:
+def _note_valid(s: SelectorState, t: float, cue_pose, uav_state, platform_velocity_mps) -> None:
     """Keeps a valid estimate's time, range, image offset and the platform's velocity."""
-    s[_LAST_VALID] = t
-    s[_LAST_FWD] = cue_pose[I["fwd"]]
-    s[_LAST_PX] = cue_pose[I["px_offset_x"]]
-    if platform_velocity_mps is not None and cue_pose[I["filter_active"]] > 0.5 and all(
+    seen = CuePoseVector(cue_pose)
+    s.last_valid_t = t
+    s.last_valid_fwd_m = seen.fwd
+    s.last_px_offset_x = seen.px_offset_x
+    if platform_velocity_mps is not None and seen.filter_active > 0.5 and all(
             math.isfinite(v) for v in platform_velocity_mps):
         c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
         f, left = platform_velocity_mps
@@ -396,13 +398,13 @@ def _note_valid(s: np.ndarray, t: float, cue_pose, uav_state, platform_velocity_
         # heading plus the relative yaw) is kept, never negative: the tracker's lateral
         # part swings with the UAV's own manoeuvres, and holding a wrong one in a loss
         # flew a UAV 200 m sideways.
-        heading = uav_state[5] + cue_pose[I["yaw"]]
+        heading = uav_state[5] + seen.yaw
         u = (math.cos(heading), math.sin(heading))
         speed = max(0.0, v_world[0] * u[0] + v_world[1] * u[1])
-        s[_PLATFORM_VW] = (speed * u[0], speed * u[1])
+        s.platform_v_W = (speed * u[0], speed * u[1])
 
 
-def _takeoff(params: ModeParams, s: np.ndarray, uav_state, valid: bool,
+def _takeoff(params: ModeParams, s: SelectorState, uav_state, valid: bool,
              disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> int:
     """Climbs to the take-off altitude (the override set and s finished while climbing);
     the next mode once there."""
@@ -416,11 +418,11 @@ def _takeoff(params: ModeParams, s: np.ndarray, uav_state, valid: bool,
     override[PITCH] = clip(disturbance_tilt_pct[1], -100, 100)
     override[THROTTLE] = clip(params.takeoff_gain_pct_per_m * error, -100, 100)
     how[:] = SET
-    s[_MODE], s[_OVERRIDE], s[_HOW] = TAKEOFF, override, how
+    s.mode, s.override, s.how = TAKEOFF, override, how
     return TAKEOFF
 
 
-def _landing(params: ModeParams, s: np.ndarray, uav_state, valid: bool,
+def _landing(params: ModeParams, s: SelectorState, uav_state, valid: bool,
              disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> None:
     """The latched landing's throttle, and the attitude while blind."""
     override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
@@ -430,7 +432,7 @@ def _landing(params: ModeParams, s: np.ndarray, uav_state, valid: bool,
         # the attitude hardly matters; in a controlled descent onto a ship, levelling
         # would brake the UAV off the pad), plus the wind's tilt.
         c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
-        vx, vy = s[_PLATFORM_VW]
+        vx, vy = s.platform_v_W
         roll, pitch = hold_tilt_pct(params, c * vx + sn * vy, -sn * vx + c * vy)
         override[ROLL] = clip(roll + disturbance_tilt_pct[0], -100, 100)
         override[PITCH] = clip(pitch + disturbance_tilt_pct[1], -100, 100)
@@ -438,16 +440,16 @@ def _landing(params: ModeParams, s: np.ndarray, uav_state, valid: bool,
         how[:3] = SET
 
 
-def _scan_command(params: ModeParams, s: np.ndarray, t: float, uav_state,
+def _scan_command(params: ModeParams, s: SelectorState, t: float, uav_state,
                   disturbance_tilt_pct) -> list:
     """[roll, pitch, yaw, throttle] % while the cue is lost and no prediction is trusted."""
-    held = t - s[_LAST_VALID] - params.cue_lost_timeout_s
+    held = t - s.last_valid_t - params.cue_lost_timeout_s
     # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
     # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid
     # out while manoeuvring), or after the hold: the paper's stop over the ground and
     # turn towards where it went.
-    hold_s = params.scan_hold_s if abs(s[_LAST_PX]) < SCAN_HOLD_MAX_OFFSET else 0.0
-    target = s[_PLATFORM_VW] if held < hold_s else (0.0, 0.0)
+    hold_s = params.scan_hold_s if abs(s.last_px_offset_x) < SCAN_HOLD_MAX_OFFSET else 0.0
+    target = s.platform_v_W if held < hold_s else (0.0, 0.0)
     roll, pitch = _brake(params, uav_state, target)
     roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
     pitch = clip(pitch + disturbance_tilt_pct[1], -100, 100)
@@ -455,15 +457,15 @@ def _scan_command(params: ModeParams, s: np.ndarray, t: float, uav_state,
     # Turn towards the side of the image where the cue was last seen (positive yaw is to
     # the right), or the configured way if it was near the centre.
     scan = params.scan_yaw_pct
-    if abs(s[_LAST_PX]) > 0.05:
-        scan = math.copysign(abs(params.scan_yaw_pct), s[_LAST_PX])
+    if abs(s.last_px_offset_x) > 0.05:
+        scan = math.copysign(abs(params.scan_yaw_pct), s.last_px_offset_x)
     yaw = scan if speed < params.scan_stopped_speed_mps and held >= hold_s else 0.0
-    if s[_LAST_FWD] < params.scan_backoff_m:
+    if s.last_valid_fwd_m < params.scan_backoff_m:
         # Lost from close by (the cue overfills the view or slid off its edge): back
         # away from it, relative to the platform, until it is in view again.
         pitch = clip(pitch + params.scan_backoff_pitch_pct, -100, 100)
     throttle = 0.0  # hold the altitude
-    if s[_LAST_FWD] - params.fwd_setpoint_m < params.lost_climb_range_m:
+    if s.last_valid_fwd_m - params.fwd_setpoint_m < params.lost_climb_range_m:
         # Lost in the final approach: climb clear of the vehicle and the board instead
         # of staying low and blind beside them (on the UAV's own altitude sensing).
         throttle = clip(params.takeoff_gain_pct_per_m
@@ -471,34 +473,35 @@ def _scan_command(params: ModeParams, s: np.ndarray, t: float, uav_state,
     return [roll, pitch, yaw, throttle]
 
 
-def _track(params: ModeParams, s: np.ndarray, t: float, cue_pose, uav_state,
+def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
            platform_velocity_mps, disturbance_tilt_pct, deck_heave, prediction,
            platform_motion, override: np.ndarray, how: np.ndarray) -> int:
     """A valid estimate, not latched: tracking (directional while far or unfiltered),
     collision or escape, and the landing's decision. Returns the mode."""
-    if math.isnan(s[_TRACK_START]):
-        s[_TRACK_START] = t
+    if math.isnan(s.tracking_start_t):
+        s.tracking_start_t = t
     mode = TRACKING
-    fwd_error = cue_pose[I["fwd"]] - params.fwd_setpoint_m
-    side_error = cue_pose[I["side"]]
-    filter_active = cue_pose[I["filter_active"]] > 0.5
-    if not filter_active or cue_pose[I["fwd"]] > params.directional_range_m:
+    seen = CuePoseVector(cue_pose)
+    fwd_error = seen.fwd - params.fwd_setpoint_m
+    side_error = seen.side
+    filter_active = seen.filter_active > 0.5
+    if not filter_active or seen.fwd > params.directional_range_m:
         mode = DIRECTIONAL
         _directional(params, cue_pose, disturbance_tilt_pct, prediction, override, how)
     escaping = _escape(params, s, cue_pose, uav_state, platform_motion)
     if escaping:
         mode = COLLISION
         override[PITCH], how[PITCH] = -100.0, SET
-        override[THROTTLE] = escape_throttle_pct(params.escape, cue_pose[I["vert"]])
+        override[THROTTLE] = escape_throttle_pct(params.escape, seen.vert)
         how[THROTTLE] = SET
     elif fwd_error < -params.collision_margin_m:
         mode = COLLISION
         # Pitch back relative to the pitch that keeps pace with the platform (at rest,
         # the paper's -10 %): an absolute -10 % at speed is a violent brake.
         hold = 0.0
-        if not math.isnan(s[_PREV_EF]):
-            fwd_rate = (fwd_error - s[_PREV_EF]) / params.period_s
-            side_rate = (side_error - s[_PREV_ES]) / params.period_s
+        if not math.isnan(s.previous_fwd_error_m):
+            fwd_rate = (fwd_error - s.previous_fwd_error_m) / params.period_s
+            side_rate = (side_error - s.previous_side_error_m) / params.period_s
             hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
                                                             side_rate))[1]
         # A command, so within [-100, 100] % like every other.
@@ -507,16 +510,17 @@ def _track(params: ModeParams, s: np.ndarray, t: float, cue_pose, uav_state,
     if _landing_decided(params, s, t, fwd_error, side_error, filter_active, escaping,
                         uav_state, platform_velocity_mps, deck_heave, prediction):
         mode = LANDING
-        s[_LATCHED] = 1.0
+        s.landing_latched = 1.0
         override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
-    s[_PREV_EF], s[_PREV_ES] = fwd_error, side_error
+    s.previous_fwd_error_m, s.previous_side_error_m = fwd_error, side_error
     return mode
 
 
 def _directional(params: ModeParams, cue_pose, disturbance_tilt_pct, prediction,
                  override: np.ndarray, how: np.ndarray) -> None:
     """The paper's directional mode: a fixed roll towards the cue's side of the image."""
-    offset = cue_pose[I["px_offset_x"]]
+    estimate = CuePoseVector(cue_pose)
+    offset = estimate.px_offset_x
     roll = 0.0
     if abs(offset) > params.directional_offset_fraction:
         roll = math.copysign(params.directional_roll_pct, offset)
@@ -525,47 +529,47 @@ def _directional(params: ModeParams, cue_pose, disturbance_tilt_pct, prediction,
     # Yaw 0 (the paper's); with the relative-state filter, turned to keep the cue
     # in the middle of the view, which a turning platform otherwise leaves.
     yaw = 0.0 if prediction is None else keep_in_view_yaw_pct(
-        params, cue_pose[I["fwd"]], cue_pose[I["side"]], cue_pose[I["yaw"]])
+        params, estimate.fwd, estimate.side, estimate.yaw)
     override[ROLL], override[YAW] = roll, yaw
     how[ROLL] = how[YAW] = SET
 
 
-def _landing_decided(params: ModeParams, s: np.ndarray, t: float, fwd_error: float,
+def _landing_decided(params: ModeParams, s: SelectorState, t: float, fwd_error: float,
                      side_error: float, filter_active: bool, escaping: bool, uav_state,
                      platform_velocity_mps, deck_heave, prediction) -> bool:
     """Whether to latch the landing now: the touchdown predicted inside the box for the
     dwell (and the deck quiet). Keeps the threshold's and the dwell's times in s."""
     inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
-    if filter_active and inside and math.isnan(s[_THRESHOLD_T]):
-        s[_THRESHOLD_T] = t  # The paper's "time to achieve the landing threshold".
+    if filter_active and inside and math.isnan(s.threshold_t):
+        s.threshold_t = t  # The paper's "time to achieve the landing threshold".
     predicted_inside = filter_active and inside and not escaping and \
         _touchdown_predicted_inside(
-        params, fwd_error, side_error, s[_PREV_EF], s[_PREV_ES], uav_state,
-        t - s[_THRESHOLD_T], platform_velocity_mps,
+        params, fwd_error, side_error, s.previous_fwd_error_m, s.previous_side_error_m, uav_state,
+        t - s.threshold_t, platform_velocity_mps,
         # (On a deck the rates are the mean course's.)
         prediction[6:8] if prediction is not None and len(prediction) > 7
         and deck_heave is None else None)
     if not predicted_inside:
-        s[_INSIDE_SINCE] = math.nan
-    elif math.isnan(s[_INSIDE_SINCE]):
-        s[_INSIDE_SINCE] = t
-    return bool(predicted_inside and t - s[_INSIDE_SINCE] >= params.landing_dwell_s - 1e-9
+        s.inside_since_t = math.nan
+    elif math.isnan(s.inside_since_t):
+        s.inside_since_t = t
+    return bool(predicted_inside and t - s.inside_since_t >= params.landing_dwell_s - 1e-9
                 and deck_quiet(params, deck_heave))
 
 
-def _escape(params: ModeParams, s: np.ndarray, cue_pose, uav_state, platform_motion) -> bool:
+def _escape(params: ModeParams, s: SelectorState, cue_pose, uav_state, platform_motion) -> bool:
     """Whether to escape a braking platform this tick (updating the latch in s): while the
     predicted least gap is under the margin, and after it while the board still closes."""
     if params.escape is None or platform_motion is None:
-        s[_ESCAPE] = 0.0
+        s.escaping = 0.0
         return False
     forward = body_velocity(uav_state)[0]
-    if must_escape(params.escape, cue_pose[I["fwd"]], platform_motion, forward,
+    if must_escape(params.escape, CuePoseVector(cue_pose).fwd, platform_motion, forward,
                    float(uav_state[4])):
-        s[_ESCAPE] = 1.0
-    elif s[_ESCAPE] > 0.5 and not float(platform_motion[5]) < 0.0:
-        s[_ESCAPE] = 0.0  # no longer closing
-    return bool(s[_ESCAPE] > 0.5)
+        s.escaping = 1.0
+    elif s.escaping > 0.5 and not float(platform_motion[5]) < 0.0:
+        s.escaping = 0.0  # no longer closing
+    return bool(s.escaping > 0.5)
 
 
 def deck_quiet(params: ModeParams, deck_heave) -> bool:
@@ -672,7 +676,8 @@ def overridden_axes(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
     """For each axis on which the selector flies something else than the PID's command: 1
     where it replaces it, 2 where it caps it (AT_MOST, the PID's command above the cap);
     0 elsewhere."""
-    override, how = state[_OVERRIDE], state[_HOW]
+    view = SelectorState(state)
+    override, how = view.override, view.how
     capped = (how == AT_MOST) & (pid_command > override)
     return np.where(how == SET, 1.0, np.where(capped, 2.0, 0.0))
 
@@ -681,7 +686,8 @@ def combine(state: np.ndarray, pid_command: np.ndarray) -> np.ndarray:
     """The command flown: the PID's, with the selector's overrides applied. A non-finite
     PID command (a controller plugged in may send one) is flown as 0 %: level, no yaw, hold
     the altitude; the autopilot never sees a NaN."""
-    override, how = state[_OVERRIDE], state[_HOW]
+    view = SelectorState(state)
+    override, how = view.override, view.how
     out = np.asarray(pid_command, float).copy()
     out = np.where(np.isfinite(out), out, 0.0)
     out = np.where(how == SET, override, out)

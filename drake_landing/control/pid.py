@@ -29,11 +29,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_landing.common.named_vector import named_vector
 from drake_landing.common.numeric import clip
 
-AXIS_STATE_SIZE = 7
-_I, _E, _LEVEL, _U, _INIT, _SCALE, _B = range(AXIS_STATE_SIZE)
-PREVIOUS_ERROR, INITIALIZED = _E, _INIT
+# One axis's state: the integral, the last error, the gain level, the last output (%),
+# whether it has stepped, the output scale it stepped with and the bumpless offset.
+AxisState = named_vector("AxisState", ["integral", "previous_error", "level", "output_pct",
+                                       "initialized", "scale", "offset"])
+AXIS_STATE_SIZE = AxisState.size
 
 
 @dataclass(frozen=True)
@@ -120,9 +123,9 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
     the scaled law before the output is clipped. derivative: the error's rate from elsewhere
     (a complementary estimate); None: the difference of the last two errors. capped: the
     override was a cap on this law's command (the collision mode's), not a replacement."""
-    s = state.copy()
-    first = s[_INIT] == 0
-    previous_level = None if first else int(s[_LEVEL])
+    s = AxisState(np.array(state, float))
+    first = s.initialized == 0
+    previous_level = None if first else int(s.level)
     level = select_level(schedule, abs(error), previous_level)
     g = schedule.levels[level]
     if first or fresh:
@@ -130,9 +133,9 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
     elif derivative is not None:
         d = float(derivative)
     else:
-        d = (error - s[_E]) / dt
-    integral, offset = s[_I], s[_B]
-    u_prev = s[_U]
+        d = (error - s.previous_error) / dt
+    integral, offset = s.integral, s.offset
+    u_prev = s.output_pct
     overridden = applied is not None and not first
     if not first:
         offset *= math.exp(-dt / schedule.bleed_s)
@@ -149,7 +152,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
             if not saturating:
                 integral = candidate
         integral = clip(integral, -schedule.integral_limit, schedule.integral_limit)
-        rescaled = abs(scale - s[_SCALE]) > 1e-12
+        rescaled = abs(scale - s.scale) > 1e-12
         if overridden:
             # The law takes over as it stands when the override ends (tracking the flown
             # command instead carried derivative spikes of the override into the offset).
@@ -159,7 +162,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
             offset = (u_prev - feedforward) / scale - (g.kp * error + integral + g.kd * d)
     raw = pid_law(g, error, integral, d, offset, scale, feedforward)
     out = clip(raw, -100.0, 100.0)
-    s[_I], s[_E], s[_LEVEL], s[_U], s[_INIT], s[_SCALE], s[_B] = (
+    s.integral, s.previous_error, s.level, s.output_pct, s.initialized, s.scale, s.offset = (
         integral, error, level, out, 1.0, scale, offset)
-    return s, PidStep(output=out, level=level, p=g.kp * error * scale, i=integral * scale,
+    return s[:], PidStep(output=out, level=level, p=g.kp * error * scale, i=integral * scale,
                       d=g.kd * d * scale, offset=offset * scale)

@@ -25,7 +25,7 @@ from drake_landing.control.flight_modes import (
     hold_tilt_pct,
     vertical_setpoint_m,
 )
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation.platform_motion import MOTION_SIZE
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
@@ -117,13 +117,14 @@ def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None,
     own speed (zero at rest), so a landing released there touches down at the centre.
     setpoint_offset (4): added to the [side (m), fwd (m), yaw (rad), vert (m)] setpoints of
     the estimator's quantities (None: zero)."""
+    estimate = CuePoseVector(cue_pose)
     lead = 0.0 if uav_state is None else fall_back_m(setup.modes, uav_state)
     d = np.zeros(4) if setpoint_offset is None else np.asarray(setpoint_offset, float)
-    fwd_error = cue_pose[I["fwd"]] - (setup.fwd_setpoint_m + d[1]) + lead
+    fwd_error = estimate.fwd - (setup.fwd_setpoint_m + d[1]) + lead
     higher = approach_height(setup, fwd_error)
-    return np.array([cue_pose[I["side"]] - d[0], fwd_error,
-                     -(cue_pose[I["yaw"]] - d[2]),
-                     -(cue_pose[I["vert"]] - (setup.vert_setpoint_m + d[3] + higher))])
+    return np.array([estimate.side - d[0], fwd_error,
+                     -(estimate.yaw - d[2]),
+                     -(estimate.vert - (setup.vert_setpoint_m + d[3] + higher))])
 
 
 def drag_feedforward(setup: PidSetup, platform_velocity_mps) -> tuple[float, float]:
@@ -225,7 +226,7 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
         if disturbance_tilt_pct is not None:
             roll_ff += disturbance_tilt_pct[0]
             pitch_ff += disturbance_tilt_pct[1]
-        if d_fwd is not None and cue_pose[I["filter_active"]] > 0.5:
+        if d_fwd is not None and CuePoseVector(cue_pose).filter_active > 0.5:
             # Only on a settled estimate: a closing speed asked on top of a restarting
             # estimate's rate drove one approach at 3 m/s into the cue.
             # (slower with late frames, like the gains)
@@ -364,7 +365,8 @@ class ScheduledPid(LeafSystem):
 
     def _update(self, context, discrete_state):
         cue_pose = self._cue_pose.Eval(context)
-        if cue_pose[I["valid"]] < 0.5 or not np.all(np.isfinite(cue_pose[1:5])):
+        pose = CuePoseVector(cue_pose)
+        if pose.valid < 0.5 or not np.all(np.isfinite(pose.pose)):
             # No estimate (or a non-finite one, which the estimator never sends): hold.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])
             return

@@ -16,7 +16,7 @@ from drake_landing.camera import camera_model
 from drake_landing.camera.calibration_file import read_calibration
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose import pose_filter
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.cues import corner_detection
 from drake_landing.cues.base import Cue, frame_for
 from drake_landing.cues.registry import make_cue
@@ -337,7 +337,7 @@ class CuePoseEstimator(LeafSystem):
         yaw_prior = self._yaw_prior(context, discrete_state, pose_vec)
         missed = track[5]
         if self._frame_info.HasValue(context) and self._frame_info.Eval(context)[0] < 0.5 \
-                and pose_vec[I["valid"]] > 0.5 and missed < FILTER_STALE_FRAMES:
+                and CuePoseVector(pose_vec).valid > 0.5 and missed < FILTER_STALE_FRAMES:
             # No new frame this tick (dropped, late): not a miss of the cue. The filter's trend
             # carries the estimate to now, for at most FILTER_STALE_FRAMES ticks.
             predicted = pose_filter.predict(filt, setup.filter, float(tick))
@@ -360,8 +360,8 @@ class CuePoseEstimator(LeafSystem):
             np.full(2 * len(setup.corners_Q), np.nan) if points is None else points.ravel())
 
         if pose is None:
-            pose_vec[I["valid"]] = 0.0
-            raw_vec[I["valid"]] = 0.0
+            CuePoseVector(pose_vec).valid = 0.0
+            CuePoseVector(raw_vec).valid = 0.0
             discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
             discrete_state.get_mutable_vector(self._raw_state).SetFromVector(raw_vec)
             discrete_state.get_mutable_vector(self._track_state).SetFromVector(
@@ -382,11 +382,11 @@ class CuePoseEstimator(LeafSystem):
         heading = self._uav.Eval(context)[5] if self._uav.HasValue(context) else math.nan
         previous_heading = context.get_discrete_state(self._heading_state).get_value()[0]
         discrete_state.get_mutable_vector(self._heading_state).SetFromVector([heading])
-        if setup.yaw_prior_sigma_rad > 0 and pose_vec[I["valid"]] > 0.5:
+        if setup.yaw_prior_sigma_rad > 0 and CuePoseVector(pose_vec).valid > 0.5:
             turned = heading - previous_heading  # NaN without a heading: no carry-over
             turned = math.remainder(turned, math.tau) if math.isfinite(turned) else 0.0
             # The relative yaw is about the cue's down axis: a left turn (+) decreases it.
-            return (pose_vec[I["yaw"]] - turned, setup.yaw_prior_sigma_rad)
+            return (CuePoseVector(pose_vec).yaw - turned, setup.yaw_prior_sigma_rad)
         return None
 
     def _store_pose(self, context, discrete_state, pose, points, filt, tick: int) -> None:

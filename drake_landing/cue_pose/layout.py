@@ -8,7 +8,14 @@
 ``corner_count`` (points used) and ``reprojection_error_px`` (RMS).
 """
 
+
+from drake_landing.common.named_vector import named_vector
+
 CUE_POSE_FIELDS = ("valid", "fwd", "side", "vert", "yaw", "filter_active", "px_offset_x",
                    "px_offset_y", "corner_count", "reprojection_error_px")
-CUE_POSE_SIZE = len(CUE_POSE_FIELDS)
-I = {name: i for i, name in enumerate(CUE_POSE_FIELDS)}  # Index of each field.
+# A view of a cue_pose vector by name (``CuePoseVector(v).fwd``); ``.pose`` is
+# [fwd, side, vert, yaw] and ``.image`` the four image fields from px_offset_x on.
+CuePoseVector = named_vector("CuePoseVector", CUE_POSE_FIELDS,
+                             spans={"pose": ("fwd", "yaw"),
+                                    "image": ("px_offset_x", "reprojection_error_px")})
+CUE_POSE_SIZE = CuePoseVector.size

@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_landing.common import compiled
+from drake_landing.common.named_vector import named_vector
 from drake_landing.estimation.camera_noise import (
     mirrored,
     restart_branch,
@@ -79,22 +80,19 @@ WAVE = slice(WX, WVZ + 1)
 # Odometry as the filter reads it (drake_landing.vehicle.odometry): [roll, pitch, yaw (rad),
 # vx, vy, vz (m/s, frame O), altitude (m)].
 
-# A history row: [tick, x (N), P (N x N), input (amx, amy, uav vz), odometry (vx, vy, yaw),
-# frame fused here (0/1), its measurement (4)].
-_TICK = 0
-_X = slice(1, 1 + N)
-_P = slice(1 + N, 1 + N + N * N)
-_U = slice(1 + N + N * N, 4 + N + N * N)
-_ODO = slice(4 + N + N * N, 7 + N + N * N)
-_HAS_Z = 7 + N + N * N
-_Z = slice(8 + N + N * N, 12 + N + N * N)
-ROW_SIZE = 12 + N + N * N
-# The filter's bookkeeping after the rows: [relative part initialized, frames refused in a
-# row, frames fused since the start, tick of the last fused frame's arrival, capture tick
-# of the newest frame fused, tick of the newest row, frames fused on a tentative track (0:
-# confirmed)].
-META_SIZE = 7
-_INIT, _REFUSED, _FUSED, _LAST_ARRIVAL, _LAST_CAPTURE, _NEWEST, _TENTATIVE = range(META_SIZE)
+# A history row, one a tick: its tick, the posterior x and P (flat), the input held over
+# the next period (the UAV's model acceleration, its climb rate), the odometry fused (its
+# velocity, heading), whether a frame was fused here and that frame.
+HistoryRow = named_vector("HistoryRow", [
+    "tick", ("x", STATE_FIELDS), ("P", N * N), ("u", ("amx", "amy", "uav_vz")),
+    ("odometry", ("vx", "vy", "yaw")), "has_z", ("z", ("fwd", "side", "vert", "yaw"))])
+ROW_SIZE = HistoryRow.size
+_TICK_COLUMN = HistoryRow.index_of("tick")
+# The filter's bookkeeping after the rows.
+FilterMeta = named_vector("FilterMeta", [
+    "initialized", "refused_in_a_row", "fused_count", "last_arrival_tick",
+    "last_capture_tick", "newest_tick", "tentative_frames"])  # 0: confirmed
+META_SIZE = FilterMeta.size
 
 
 @dataclass(frozen=True)
@@ -301,9 +299,9 @@ def empty_state(params: KfParams) -> np.ndarray:
     """The flat filter state before the first tick."""
     state = np.zeros(params.state_size())
     rows = state[:params.history * ROW_SIZE].reshape(params.history, ROW_SIZE)
-    rows[:, _TICK] = -1.0
-    meta = state[params.history * ROW_SIZE:]
-    meta[_LAST_ARRIVAL] = meta[_LAST_CAPTURE] = meta[_NEWEST] = -1e9
+    rows[:, _TICK_COLUMN] = -1.0
+    meta = FilterMeta(state[params.history * ROW_SIZE:])
+    meta.last_arrival_tick = meta.last_capture_tick = meta.newest_tick = -1e9
     return state
 
 
@@ -335,14 +333,14 @@ def _input(params: KfParams, odometry) -> np.ndarray:
 def _repeated(params: KfParams, state: np.ndarray, tick: int) -> StepResult:
     # This tick is already in (an output read again after the tick's own update): as is.
     H = params.history
-    meta = state[H * ROW_SIZE:]
-    row = state[(tick % H) * ROW_SIZE:(tick % H + 1) * ROW_SIZE]
-    since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 \
+    meta = FilterMeta(state[H * ROW_SIZE:])
+    row = HistoryRow(state[(tick % H) * ROW_SIZE:(tick % H + 1) * ROW_SIZE])
+    since = (tick - meta.last_arrival_tick) * params.period_s if meta.fused_count > 0 \
         else math.inf
-    return StepResult(state=state, x=row[_X].copy(), P=row[_P].reshape(N, N).copy(),
-                      initialized=meta[_INIT] > 0.5, fused=False, mirrored=False,
-                      refused=False, nis=math.nan, fused_count=int(meta[_FUSED]),
-                      since_fused_s=since, repeated=True, confirmed=meta[_TENTATIVE] < 0.5)
+    return StepResult(state=state, x=row.x.copy(), P=row.P.reshape(N, N).copy(),
+                      initialized=meta.initialized > 0.5, fused=False, mirrored=False,
+                      refused=False, nis=math.nan, fused_count=int(meta.fused_count),
+                      since_fused_s=since, repeated=True, confirmed=meta.tentative_frames < 0.5)
 
 
 def _first_frame(params: KfParams, x_c: np.ndarray, P_c: np.ndarray, z: np.ndarray,
@@ -362,7 +360,7 @@ def _first_frame(params: KfParams, x_c: np.ndarray, P_c: np.ndarray, z: np.ndarr
     return x_c, P_c, z
 
 
-def _gated_frame(params: KfParams, meta: np.ndarray, tick: int, x_c: np.ndarray,
+def _gated_frame(params: KfParams, meta: FilterMeta, tick: int, x_c: np.ndarray,
                  P_c: np.ndarray, z: np.ndarray, yaw_c: float):
     """A frame against the prediction at its capture: fused on the branch the gate takes,
     a tentative track started or restarted, or refused. Updates meta's track counters.
@@ -383,8 +381,8 @@ def _gated_frame(params: KfParams, meta: np.ndarray, tick: int, x_c: np.ndarray,
     used = z_best if nis <= params.gate_nis else None
     if used is None:
         was_mirrored = False
-    tentative = meta[_TENTATIVE] > 0.5
-    lost = (tick - meta[_LAST_ARRIVAL]) * params.period_s > params.confirm_gap_s + 1e-9 \
+    tentative = meta.tentative_frames > 0.5
+    lost = (tick - meta.last_arrival_tick) * params.period_s > params.confirm_gap_s + 1e-9 \
         and math.sqrt(P_c[RX, RX] + P_c[RY, RY]) > params.confirm_sigma_m
     # A tentative track agrees with a frame on the frame's own branch only.
     contradicted = tentative and (used is None or was_mirrored)
@@ -394,24 +392,24 @@ def _gated_frame(params: KfParams, meta: np.ndarray, tick: int, x_c: np.ndarray,
         pick, was_mirrored = restart_branch(z, x_c[HEADING], P_c[HEADING, HEADING], yaw_c)
         x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
         used, fused = pick, True
-        meta[_TENTATIVE] = 1.0
+        meta.tentative_frames = 1.0
     elif used is not None:
         x_c, P_c = kalman_update(x_c, P_c, nu, S, Hm)
         fused = True
         if tentative:
-            meta[_TENTATIVE] += 1.0
-            if meta[_TENTATIVE] >= params.confirm_frames:
-                meta[_TENTATIVE] = 0.0
+            meta.tentative_frames += 1.0
+            if meta.tentative_frames >= params.confirm_frames:
+                meta.tentative_frames = 0.0
     else:
         refused = True
-        meta[_REFUSED] += 1
-        if meta[_REFUSED] >= params.reset_after:
+        meta.refused_in_a_row += 1
+        if meta.refused_in_a_row >= params.reset_after:
             # The prediction has lost the platform: restart on the frame.
             pick, was_mirrored = restart_branch(z, x_c[HEADING], P_c[HEADING, HEADING],
                                                 yaw_c)
             x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
             used, fused, refused = pick, True, False
-            meta[_TENTATIVE] = float(params.confirm_frames > 1)
+            meta.tentative_frames = float(params.confirm_frames > 1)
     return x_c, P_c, used, fused, refused, was_mirrored, nis
 
 
@@ -420,13 +418,13 @@ def _repropagate(params: KfParams, rows: np.ndarray, c: int, newest: int) -> Non
     any frame captured after c that arrived earlier."""
     H = params.history
     for k in range(c + 1, newest + 1):
-        prev, row = rows[(k - 1) % H], rows[k % H]
-        x_k, P_k = propagate(params, prev[_X], prev[_P].reshape(N, N), prev[_U])
-        x_k, P_k = odometry_update(params, x_k, P_k, row[_ODO])
-        if row[_HAS_Z] > 0.5:
-            nu, S, Hm, _ = innovation(params, x_k, P_k, row[_Z], row[_ODO][2])
+        prev, row = HistoryRow(rows[(k - 1) % H]), HistoryRow(rows[k % H])
+        x_k, P_k = propagate(params, prev.x, prev.P.reshape(N, N), prev.u)
+        x_k, P_k = odometry_update(params, x_k, P_k, row.odometry)
+        if row.has_z > 0.5:
+            nu, S, Hm, _ = innovation(params, x_k, P_k, row.z, row.odometry[2])
             x_k, P_k = kalman_update(x_k, P_k, nu, S, Hm)
-        row[_X], row[_P] = x_k, P_k.ravel()
+        row.x, row.P = x_k, P_k.ravel()
 
 
 def step(params: KfParams, state: np.ndarray, tick: int, odometry,
@@ -437,62 +435,62 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
     capture, is refused. (A tick already in returns the state given, not a copy.)"""
     state = np.asarray(state, float)
     H = params.history
-    meta = state[H * ROW_SIZE:]
-    newest = int(meta[_NEWEST])
-    if newest == tick and state[(tick % H) * ROW_SIZE + _TICK] == tick:
+    meta = FilterMeta(state[H * ROW_SIZE:])
+    newest = int(meta.newest_tick)
+    if newest == tick and state[(tick % H) * ROW_SIZE + _TICK_COLUMN] == tick:
         return _repeated(params, state, tick)
     state = state.copy()
     rows = _rows(params, state)
-    meta = state[H * ROW_SIZE:]
+    meta = FilterMeta(state[H * ROW_SIZE:])
     odometry = np.asarray(odometry, float)
     odo_row = np.array([odometry[3], odometry[4], odometry[2]])
     fused = refused = was_mirrored = False
     nis = math.nan
-    if newest < 0 or rows[newest % H, _TICK] != newest or tick - newest != 1:
+    if newest < 0 or rows[newest % H, _TICK_COLUMN] != newest or tick - newest != 1:
         # The first tick (or a gap in the ticks): start the UAV's part from the odometry.
         x = np.zeros(N)
         x[UVX], x[UVY] = odometry[3], odometry[4]
         P = initial_covariance(params)
-        meta[_INIT] = 0.0
-        rows[:, _TICK] = -1.0
+        meta.initialized = 0.0
+        rows[:, _TICK_COLUMN] = -1.0
         start = None
     else:
         start = newest
     if frame is not None and capture_tick is not None and start is not None:
         c = int(capture_tick)
-        row_c = rows[c % H]
-        if c <= newest and row_c[_TICK] == c and c > newest - H:
-            x_c = row_c[_X].copy()
-            P_c = row_c[_P].reshape(N, N).copy()
+        row_c = HistoryRow(rows[c % H])
+        if c <= newest and row_c.tick == c and c > newest - H:
+            x_c = row_c.x.copy()
+            P_c = row_c.P.reshape(N, N).copy()
             z = np.asarray(frame, float)
-            if meta[_INIT] < 0.5:
-                x_c, P_c, used = _first_frame(params, x_c, P_c, z, row_c[_ODO][2])
-                meta[_INIT], fused = 1.0, True
+            if meta.initialized < 0.5:
+                x_c, P_c, used = _first_frame(params, x_c, P_c, z, row_c.odometry[2])
+                meta.initialized, fused = 1.0, True
             else:
                 x_c, P_c, used, fused, refused, was_mirrored, nis = _gated_frame(
-                    params, meta, tick, x_c, P_c, z, row_c[_ODO][2])
+                    params, meta, tick, x_c, P_c, z, row_c.odometry[2])
             if fused:
-                meta[_REFUSED] = 0.0
-                meta[_FUSED] += 1
-                meta[_LAST_ARRIVAL] = tick
-                meta[_LAST_CAPTURE] = max(meta[_LAST_CAPTURE], c)
-                row_c[_X], row_c[_P] = x_c, P_c.ravel()
-                row_c[_HAS_Z], row_c[_Z] = 1.0, used
+                meta.refused_in_a_row = 0.0
+                meta.fused_count += 1
+                meta.last_arrival_tick = tick
+                meta.last_capture_tick = max(meta.last_capture_tick, c)
+                row_c.x, row_c.P = x_c, P_c.ravel()
+                row_c.has_z, row_c.z = 1.0, used
                 _repropagate(params, rows, c, newest)
         else:
             refused = True
     if start is not None:
-        prev = rows[start % H]
-        x, P = propagate(params, prev[_X], prev[_P].reshape(N, N), prev[_U])
+        prev = HistoryRow(rows[start % H])
+        x, P = propagate(params, prev.x, prev.P.reshape(N, N), prev.u)
         x, P = odometry_update(params, x, P, odo_row)
-    row = rows[tick % H]
-    row[_TICK] = tick
-    row[_X], row[_P] = x, P.ravel()
-    row[_U], row[_ODO] = _input(params, odometry), odo_row
-    row[_HAS_Z] = 0.0
-    meta[_NEWEST] = tick
-    since = (tick - meta[_LAST_ARRIVAL]) * params.period_s if meta[_FUSED] > 0 else math.inf
-    return StepResult(state=state, x=x, P=P, initialized=meta[_INIT] > 0.5, fused=fused,
+    row = HistoryRow(rows[tick % H])
+    row.tick = tick
+    row.x, row.P = x, P.ravel()
+    row.u, row.odometry = _input(params, odometry), odo_row
+    row.has_z = 0.0
+    meta.newest_tick = tick
+    since = (tick - meta.last_arrival_tick) * params.period_s if meta.fused_count > 0 else math.inf
+    return StepResult(state=state, x=x, P=P, initialized=meta.initialized > 0.5, fused=fused,
                       mirrored=was_mirrored, refused=refused, nis=nis,
-                      fused_count=int(meta[_FUSED]), since_fused_s=since,
-                      confirmed=meta[_TENTATIVE] < 0.5)
+                      fused_count=int(meta.fused_count), since_fused_s=since,
+                      confirmed=meta.tentative_frames < 0.5)

@@ -12,7 +12,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.deck_wave import encounter_period_s
@@ -121,10 +121,10 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         fresh = result.since_fused_s <= setup.coast_s + 1e-9 and result.confirmed
         active = fresh and result.fused_count >= setup.min_updates and math.sqrt(
             P[rs.SPEED, rs.SPEED]) <= setup.active_speed_sigma_mps
-        cue[I["valid"]] = float(fresh)
+        CuePoseVector(cue).valid = float(fresh)
         cue[1:5] = z
-        cue[I["filter_active"]] = float(active)
-        cue[I["px_offset_x"]:] = extra[1:5]
+        CuePoseVector(cue).filter_active = float(active)
+        CuePoseVector(cue).image = extra[1:5]
         sigma_xy = math.sqrt(max(P[rs.RX, rs.RX] + P[rs.RY, rs.RY], 0.0))
         trusted = sigma_xy <= setup.reacquire_sigma_m and result.since_fused_s <= \
             setup.reacquire_s and result.confirmed
@@ -132,7 +132,7 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         prediction = np.array([float(trusted), z[0], z[1], z[3], motion[0], motion[1],
                                *pm.rate_uncertainty(setup.kf, x, P, yaw)])
     else:
-        cue[I["valid"]] = 0.0
+        CuePoseVector(cue).valid = 0.0
         prediction = np.full(PREDICTION_SIZE, math.nan)
         prediction[0] = 0.0
         motion = np.full(pm.MOTION_SIZE, math.nan)
@@ -271,12 +271,12 @@ class RelativeStateEstimator(LeafSystem):
         measurement = self._measurement.Eval(context)
         captured_s = float(self._time.Eval(context)[0])
         frame = capture_tick = None
-        if measurement[I["valid"]] > 0.5 and math.isfinite(captured_s) \
-                and captured_s != extra[0]:
-            frame = measurement[1:5]
+        seen = CuePoseVector(measurement)
+        if seen.valid > 0.5 and math.isfinite(captured_s) and captured_s != extra[0]:
+            frame = seen.pose
             capture_tick = round(captured_s / setup.kf.period_s)
             extra[0] = captured_s
-            extra[1:5] = measurement[I["px_offset_x"]:]
+            extra[1:5] = seen.image
         result = rs.step(setup.kf, filter_state, tick, odometry, frame, capture_tick)
         return result, extra, odometry, outputs(setup, result, odometry, extra)
 

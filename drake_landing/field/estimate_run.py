@@ -27,7 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from drake_landing.camera.calibration_file import CalibrationError, read_calibration
-from drake_landing.cue_pose.layout import I
+from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.field.footage import (
     ADVICE,
     FRAME_PROBLEMS,
@@ -165,10 +165,10 @@ class _RowWriter:
         k, name, level = e.frame.index, e.frame.name, self._level
         if e.shown is None:  # a frame that cannot be used: no measurement
             self.reasons.append(e.problem)
-            row = pose_row(k, name, e.t, np.zeros(len(I)), np.zeros(2), level, False,
+            row = pose_row(k, name, e.t, np.zeros(CuePoseVector.size), np.zeros(2), level, False,
                            e.problem)
         else:
-            valid = e.shown[I["valid"]] > 0.5
+            valid = CuePoseVector(e.shown).valid > 0.5
             reason = "" if valid else self._reason(e)
             if not valid:
                 self.reasons.append(reason)
@@ -346,7 +346,7 @@ class _Loop:
     def _estimated(self, frame: CapturedFrame, t: float, bgr: np.ndarray) -> _Estimated:
         pose, raw, points, attitude = self.offline.step(bgr, t)
         shown = pose if self.filtered else raw
-        valid = shown[I["valid"]] > 0.5
+        valid = CuePoseVector(shown).valid > 0.5
         extra = self._send(frame, shown if valid else None, attitude)
         handed_on_s = time.monotonic()
         self.latencies.append(handed_on_s - frame.capture_s)

@@ -26,7 +26,7 @@ from drake_landing.camera import camera_model
 from drake_landing.camera.calibration_file import CalibrationError, CameraCalibration
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose.estimator import CuePoseEstimator, EstimatorSetup, reject_reason
-from drake_landing.cue_pose.layout import I
+from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.field.images import IMAGE_SUFFIXES, image_files, read_image
 from drake_landing.field.live import CapturedFrame, capture_frames
 
@@ -192,14 +192,15 @@ def pose_row(k: int, name: str, t: float, pose: np.ndarray, attitude: np.ndarray
              level_camera: bool, fresh: bool, reason: str = "") -> list:
     """One poses.csv row (POSE_COLUMNS); empty pose fields unless this frame gave a pose,
     and then reason (``reject_reason``) says why not."""
-    valid = fresh and pose[I["valid"]] > 0.5
+    view = CuePoseVector(pose)
+    valid = fresh and view.valid > 0.5
     row = [k, name, f"{t:.4f}", int(valid)]
     if not valid:
         return row + [""] * (len(POSE_COLUMNS) - len(row) - 1) + [reason]
-    row += [f"{pose[I[c]]:.5f}" for c in ("fwd", "side", "vert", "yaw")]
-    row.append(f"{pose[I['reprojection_error_px']]:.4f}")
+    row += [f"{value:.5f}" for value in view.pose]
+    row.append(f"{view.reprojection_error_px:.4f}")
     row += ["", ""] if level_camera else [f"{attitude[0]:.5f}", f"{attitude[1]:.5f}"]
-    row.append(int(pose[I["corner_count"]]))
+    row.append(int(view.corner_count))
     row.append("")
     return row
 
@@ -208,7 +209,7 @@ def frame_reason(setup: EstimatorSetup, bgr: np.ndarray, raw: np.ndarray) -> str
     """Why a frame has no pose in poses.csv: the raw measurement's reason
     (:func:`reject_reason`), or ``filter_outlier`` when the frame gave one the filter did
     not pass."""
-    if raw[I["valid"]] > 0.5:
+    if CuePoseVector(raw).valid > 0.5:
         return "filter_outlier"
     frame = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB) if setup.cue.image == "rgb" \
         else cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY)
@@ -226,11 +227,12 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
         if np.isfinite(u) and np.isfinite(v):
             colour = (0, 200, 255) if i else (255, 0, 255)  # the first point in magenta
             cv2.circle(out, (round(u), round(v)), 4 * scale, colour, scale, cv2.LINE_AA)
-    valid = pose[I["valid"]] > 0.5 and np.all(np.isfinite(pts))
+    view = CuePoseVector(pose)
+    valid = view.valid > 0.5 and np.all(np.isfinite(pts))
     if valid:
         roll, pitch = attitude
-        R_QC = pnp.rotation_from_yaw_pitch_roll(pose[I["yaw"]], pitch, roll)
-        p_QC = -np.array([pose[I["side"]], pose[I["vert"]], pose[I["fwd"]]])
+        R_QC = pnp.rotation_from_yaw_pitch_roll(view.yaw, pitch, roll)
+        p_QC = -np.array([view.side, view.vert, view.fwd])
         R_CQ = R_QC.T
         tvec = -R_CQ @ p_QC
         length = 0.5 * setup.cue.pattern_width_m
@@ -242,11 +244,11 @@ def annotate(bgr: np.ndarray, pose: np.ndarray, points: np.ndarray, attitude: np
             origin, *ends = (tuple(int(round(c)) for c in p) for p in uv.reshape(-1, 2))
             for end, colour in zip(ends, ((0, 0, 255), (0, 255, 0), (255, 0, 0))):  # BGR
                 cv2.line(out, origin, end, colour, 2 * scale, cv2.LINE_AA)
-        text = (f"t {t:.2f} s  fwd {pose[I['fwd']]:.3f}  side {pose[I['side']]:.3f}  vert "
-                f"{pose[I['vert']]:.3f} m  yaw {math.degrees(pose[I['yaw']]):.1f} deg")
+        text = (f"t {t:.2f} s  fwd {view.fwd:.3f}  side {view.side:.3f}  vert "
+                f"{view.vert:.3f} m  yaw {math.degrees(view.yaw):.1f} deg")
         if not level_camera:
             text += f"  roll {math.degrees(roll):.1f}  pitch {math.degrees(pitch):.1f} deg"
-        text += f"  {pose[I['reprojection_error_px']]:.2f} px"
+        text += f"  {view.reprojection_error_px:.2f} px"
         colour = (40, 220, 40)
     else:
         text, colour = f"t {t:.2f} s  no cue", (40, 40, 230)

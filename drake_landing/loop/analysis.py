@@ -57,7 +57,7 @@ from drake_landing.control.scheduled_pid import (
 )
 from drake_landing.control.settings import PidGains
 from drake_landing.cue_pose import pose_filter
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
@@ -229,11 +229,10 @@ def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
     from drake_landing.sim.log import true_cue_pose
     platform = dataclasses.replace(scenario.platform, kind="straight", heading_deg=0.0)
     truth = true_cue_pose(scenario, x, PlatformPath(platform, 1.0).state(0.0))
-    pose = np.zeros(CUE_POSE_SIZE)
-    pose[I["valid"]] = pose[I["filter_active"]] = 1.0
-    for name, value in zip(("fwd", "side", "vert", "yaw"), truth):
-        pose[I[name]] = value
-    return pose
+    pose = CuePoseVector(np.zeros(CUE_POSE_SIZE))
+    pose.valid = pose.filter_active = 1.0
+    pose.pose = truth[:4]
+    return pose[:]
 
 
 def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
@@ -252,7 +251,7 @@ def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
         x[index] += d
         return x
 
-    field = I[spec.quantity]
+    field = CuePoseVector.index_of(spec.quantity)
     q_pos = central(lambda d: _cue_pose(scenario, with_state(spec.position, d))[field])
     h_pos = central(lambda d: errors(setup, _cue_pose(scenario, with_state(spec.position, d)),
                                      x0)[spec.error])
@@ -408,7 +407,7 @@ def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
     x_uav, _ = trim(scenario, speed_mps)
     odometry = np.array([x_uav[3], x_uav[4], x_uav[5], x_uav[6], x_uav[7], x_uav[8],
                          x_uav[2]])
-    z0 = _cue_pose(scenario, x_uav)[[I["fwd"], I["side"], I["vert"], I["yaw"]]]
+    z0 = CuePoseVector(_cue_pose(scenario, x_uav)).pose.copy()
     x0 = np.zeros(rs.N)
     x0, _ = rs.from_measurement(p, x0, rs.initial_covariance(p), z0, odometry[2])
     x0[rs.SPEED], x0[rs.UVX], x0[rs.UVY] = speed_mps, odometry[3], odometry[4]
@@ -463,7 +462,7 @@ def kalman_controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivitie
     def pose_of(index, d):
         x = x_uav.copy()
         x[index] += d
-        return _cue_pose(scenario, x)[[I["fwd"], I["side"], I["vert"], I["yaw"]]]
+        return CuePoseVector(_cue_pose(scenario, x)).pose.copy()
 
     # How a frame's [fwd, side, vert, yaw] and the odometry move with the axis's state.
     dz_dpos = (pose_of(spec.position, step) - pose_of(spec.position, -step)) / (2 * step)

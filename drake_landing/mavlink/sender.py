@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from drake_landing.cue_pose.layout import CUE_POSE_SIZE, I
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.mavlink.link import MavlinkLink
 from drake_landing.mavlink.target import Attitude, Mounting, landing_target
 
@@ -58,11 +58,12 @@ class LandingTargetSender(LeafSystem):
     def _publish(self, context) -> EventStatus:
         pose = self._cue_pose.Eval(context)
         time_usec = round(context.get_time() * 1e6)
-        if pose[I["valid"]] < 0.5:
+        seen = CuePoseVector(pose)
+        if seen.valid < 0.5:
             self._link.send_landing_target(time_usec, None, False)
             return EventStatus.Succeeded()
-        target = landing_target(pose[I["fwd"]], pose[I["side"]], pose[I["vert"]],
-                                pose[I["yaw"]], 0.0, 0.0, self._mounting, self._frame,
+        target = landing_target(seen.fwd, seen.side, seen.vert, seen.yaw, 0.0, 0.0,
+                                self._mounting, self._frame,
                                 attitude_from_uav_state(self._uav_state.Eval(context)))
         self._link.send_landing_target(time_usec, target, True)
         return EventStatus.Succeeded()

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from drake_landing.cue_pose.layout import I
+from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.field.live import CapturedFrame
 from drake_landing.mavlink.link import (
     ATTITUDE_ID,
@@ -70,8 +70,7 @@ class LandingTargetSink:
                                          else vehicle_time_s)
             if age is not None:
                 age_ms = f"{1000.0 * age:.1f}"
-            args = (pose[I["fwd"]], pose[I["side"]], pose[I["vert"]], pose[I["yaw"]],
-                    attitude[0], attitude[1], self.mounting)
+            args = (*CuePoseVector(pose).pose, attitude[0], attitude[1], self.mounting)
             fresh = vehicle is not None and (not any(self.needs) or age <= self.max_age_s)
             if any(self.needs) and self.link is not None and not fresh:
                 self.stale += vehicle is not None

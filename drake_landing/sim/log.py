@@ -12,7 +12,7 @@ import numpy as np
 
 from drake_landing.camera.gimbal_frame import X_WG_from_state
 from drake_landing.camera.keypoint_camera import X_GC
-from drake_landing.cue_pose.layout import I
+from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.cues import model as cue_model
 from drake_landing.estimation.relative_state import STATE_FIELDS
 from drake_landing.estimation.relative_state_estimator import KF_LOG_SIZE
@@ -130,8 +130,8 @@ def log_rows(scenario, times, uav, platform, estimate, modes, command, kf=None
         truth = true_cue_pose(scenario, x, p)
         mode = modes[k]
         rows.append([t, *x[:9], p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[8], p[9], *rel,
-                     e[I["valid"]], e[I["fwd"]], e[I["side"]], e[I["vert"]], e[I["yaw"]],
-                     e[I["filter_active"]], *truth, mode, *u, 0.0, "",
+                     CuePoseVector(e).valid, *CuePoseVector(e).pose, CuePoseVector(e).filter_active,
+                     *truth, mode, *u, 0.0, "",
                      *(empty if kf is None else kf[:, k])])
     return rows
 
