@@ -100,7 +100,7 @@ def numeric_cores(setup, frames) -> dict:
     p_Q = np.ascontiguousarray(setup.corners_Q, float)
     K = setup.K
     f = np.array([K[0, 0], K[1, 1], K[0, 2], K[1, 2]])
-    prior_yaw, weight = 0.05, setup.pose.corner_noise_px / math.radians(3.0)  # tracking
+    prior_yaw, weight = 0.05, setup.estimator.corner_noise_px / math.radians(3.0)  # tracking
     kernels = _kernels("drake_landing.cue_pose.pose_kernel")
     timings, differs = ([], []), 0
     for uv in views:
@@ -114,18 +114,19 @@ def numeric_cores(setup, frames) -> dict:
     out = {"level_solve": {"compiled_us": float(np.median(timings[0])),
                            "source_us": float(np.median(timings[1])), "views": len(views),
                            "views_differing": differs}}
-    params = setup.filter
-    state = pose_filter.initial_state(params.window)
-    for k in range(params.window):
+    params = setup.estimator
+    state = pose_filter.initial_state(params.filter_window)
+    for k in range(params.filter_window):
         state, _ = pose_filter.filter_step(state, np.array([5 - 0.1 * k, 0.2, -0.3, 0.05]),
                                            params, float(k), float(k))
-    sample, t, bands = np.array([3.9, 0.21, -0.3, 0.05]), float(params.window), \
-        np.asarray(params.bands, float)
+    sample, t = np.array([3.9, 0.21, -0.3, 0.05]), float(params.filter_window)
+    bands = pose_filter.bands(params)
     new_state, result = np.empty_like(state), np.empty(2 * pose_filter.N_QUANTITIES + 1)
     out["window_filter_step"] = _compiled_and_source(
         "drake_landing.cue_pose.filter_kernel", lambda k: k.filter_step(
-            state, sample, params.window, bands, params.trend, params.trend_degree,
-            params.max_rejections, t, t, new_state, result))
+            state, sample, params.filter_window, bands, params.filter_trend,
+            params.filter_trend_degree, params.max_filter_rejections, t, t, new_state,
+            result))
     kf = RelativeStateSetup.from_scenario(
         load_scenario(paths.scenario_path(paths.DEFAULT_SCENARIO))).kf
     rng = np.random.default_rng(3)

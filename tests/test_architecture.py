@@ -9,6 +9,7 @@ import sys
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -93,3 +94,33 @@ def test_no_function_over_80_lines():
                     long.append(f"{path.relative_to(REPO)}:{node.lineno} {node.name} "
                                 f"({lines} lines)")
     assert not long, "functions over 80 lines:\n" + "\n".join(long)
+
+
+def test_settings_flow_into_their_blocks_without_copies():
+    """Each block's parameters hold their scenario section as it is and add only what they
+    derive: none of their fields repeats one of the section's, so a new setting is one
+    section field plus its use."""
+    import dataclasses
+
+    from drake_landing.control.flight_modes import ModeParams
+    from drake_landing.control.scheduled_pid import PidSetup
+    from drake_landing.control.settings import ControllerConfig
+    from drake_landing.cue_pose.estimator import EstimatorSetup
+    from drake_landing.cue_pose.settings import EstimatorConfig
+    from drake_landing.estimation.relative_state import KfParams
+    from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
+    from drake_landing.estimation.settings import KalmanConfig
+    from drake_landing.scenario.loading import load_scenario
+    scenario = load_scenario(None)
+    for params, section, name in (
+            (ModeParams.from_scenario(scenario), ControllerConfig, "controller"),
+            (PidSetup.from_scenario(scenario), ControllerConfig, "controller"),
+            (RelativeStateSetup.from_scenario(scenario).kf, KalmanConfig, "kalman"),
+            (RelativeStateSetup.from_scenario(scenario), KalmanConfig, "kalman"),
+            (EstimatorSetup.from_scenario(scenario, np.eye(3)), EstimatorConfig, "estimator")):
+        copied = {f.name for f in dataclasses.fields(params)} & {
+            f.name for f in dataclasses.fields(section)}
+        assert not copied, f"{type(params).__name__} copies {sorted(copied)}"
+        assert getattr(params, name) is getattr(scenario, name)
+    assert {f.name for f in dataclasses.fields(KfParams)} & {
+        f.name for f in dataclasses.fields(KalmanConfig)} == set()

@@ -19,6 +19,7 @@ from drake_landing.common import compiled, paths
 from drake_landing.common.settings import ConfigError
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
 from drake_landing.scenario.loading import load_scenario
@@ -125,7 +126,7 @@ def _level_residuals(K, P, uv, x, prior):
     r = (project(K, pnp.rot_y(x[0]).T, x[1:], P) - uv).ravel()
     if prior is None:
         return r
-    return np.r_[r, pnp.PoseParams().corner_noise_px / prior[1] * (x[0] - prior[0])]
+    return np.r_[r, EstimatorConfig().corner_noise_px / prior[1] * (x[0] - prior[0])]
 
 
 @pytest.mark.slow
@@ -192,28 +193,30 @@ def _paper_filter(params, samples, times):
     window's values and times after each (sample, t, t_eval), and each step's (output,
     active, rejected)."""
     window, stamps, rejections, outputs = [], [], 0, []
-    bands = np.asarray(params.bands)
+    bands = np.array([params.band_fwd_m, params.band_side_m, params.band_vert_m,
+                      math.radians(params.band_yaw_deg)])
 
     def trend(values, at):
         values, k = np.array(values), np.array(stamps, float)
-        if not params.trend or len(values) < params.trend_degree + 2:
+        if not params.filter_trend or len(values) < params.filter_trend_degree + 2:
             return values.mean(axis=0)
-        c = np.polyfit(k - k[-1], values, params.trend_degree)
+        c = np.polyfit(k - k[-1], values, params.filter_trend_degree)
         return np.array([np.polyval(c[:, j], at - k[-1]) for j in range(values.shape[1])])
 
     for sample, t, t_eval in zip(samples, *times):
         rejected, value = np.zeros(4, bool), sample.copy()
-        if len(window) == params.window:
+        if len(window) == params.filter_window:
             predicted = trend(window, t - 1.0)
             rejected = np.abs(sample - predicted) > bands
             rejections = rejections + 1 if rejected.any() else 0
-            if rejections > params.max_rejections:
+            if rejections > params.max_filter_rejections:
                 window, stamps, rejections = [sample.copy()], [t], 0
                 outputs.append((sample.copy(), False, np.zeros(4, bool)))
                 continue
             value = np.where(rejected, predicted, sample)
-        window, stamps = (window + [value])[-params.window:], (stamps + [t])[-params.window:]
-        active = len(window) == params.window
+        n = params.filter_window
+        window, stamps = (window + [value])[-n:], (stamps + [t])[-n:]
+        active = len(window) == n
         outputs.append((trend(window, t_eval) if active else value, active, rejected))
     return outputs
 
@@ -224,11 +227,13 @@ def test_the_window_filter_is_the_papers_with_a_least_squares_trend():
     settings, frames lost and late, outliers."""
     rng = np.random.default_rng(2)
     for _ in range(200):
-        params = pose_filter.FilterParams(
-            window=int(rng.integers(4, 15)), trend=bool(rng.random() < 0.8),
-            trend_degree=int(rng.integers(1, 3)), max_rejections=int(rng.integers(1, 4)))
-        state, t, samples, times, evals = pose_filter.initial_state(params.window), 0.0, [], \
-            [], []
+        params = EstimatorConfig(
+            filter_window=int(rng.integers(4, 15)), filter_trend=bool(rng.random() < 0.8),
+            filter_trend_degree=int(rng.integers(1, 3)),
+            max_filter_rejections=int(rng.integers(1, 4)), band_fwd_m=0.5, band_side_m=0.3,
+            band_vert_m=0.3, band_yaw_deg=10.0)
+        state, t, samples, times, evals = pose_filter.initial_state(params.filter_window), \
+            0.0, [], [], []
         for k in range(40):
             t += rng.choice([1.0, 1.0, 2.0, 3.0])  # frames lost and late
             samples.append(np.array([5 - 0.1 * k, 0.2, -0.3, 0.05]) + rng.normal(0, 0.05, 4)
@@ -274,12 +279,12 @@ def test_the_relative_state_filter_is_the_textbook_extended_kalman_filter(name):
         _, Q = rs.propagate(kf, x, np.zeros((rs.N, rs.N)), u)
         np.testing.assert_allclose(rs.propagate(kf, x, P, u)[1], F @ P @ F.T + Q,
                                    rtol=1e-7, atol=1e-9)
-        for i, sigma, tau in ((rs.ACCEL, kf.accel_sigma_mps2, kf.accel_time_s),
-                              (rs.TURN, kf.turn_rate_sigma_rad_s, kf.turn_time_s),
-                              (rs.PVZ, kf.vertical_sigma_mps, kf.vertical_time_s)):
+        for i, sigma, tau in ((rs.ACCEL, kf.kalman.accel_sigma_mps2, kf.course_accel_time_s),
+                              (rs.TURN, kf.kalman.turn_rate_sigma_rad_s, kf.kalman.turn_time_s),
+                              (rs.PVZ, kf.kalman.vertical_sigma_mps, kf.course_vertical_time_s)):
             assert Q[i, i] == pytest.approx(sigma**2 * (1 - math.exp(-2 * T / tau)), rel=1e-12)
         assert Q[rs.HEADING, rs.HEADING] == pytest.approx(
-            kf.heading_sigma_rad_per_sqrt_s**2 * T, rel=1e-12)
+            kf.kalman.heading_sigma_rad_per_sqrt_s**2 * T, rel=1e-12)
         assert np.all(np.linalg.eigvalsh(Q) > -1e-15)
         nu, S, H, nis = rs.innovation(kf, x, P, z, yaw)
         zp, _ = rs.measure(kf, x, yaw)
@@ -312,9 +317,10 @@ def test_the_measurement_noise_is_range_bearing_and_yaw_noise_through_the_geomet
         J = _jacobian_fd(lambda q: np.array([q[0] * math.cos(q[3] - q[1]),
                                              q[0] * math.sin(q[3] - q[1]), q[2], q[3]]),
                          np.array([r, -phi, 0.0, 0.0]))
-        sigma = [kf.range_noise_m + kf.range_noise_per_m2 * r * r, kf.bearing_noise_rad,
-                 kf.vert_noise_m + kf.vert_noise_per_m2 * r * r,
-                 kf.yaw_noise_rad + kf.yaw_noise_rad_per_m * r]
+        k = kf.kalman
+        sigma = [k.range_noise_m + k.range_noise_per_m2 * r * r, k.bearing_noise_rad,
+                 k.vert_noise_m + k.vert_noise_per_m2 * r * r,
+                 math.radians(k.yaw_noise_deg + k.yaw_noise_deg_per_m * r)]
         expected = J @ np.diag(np.square(sigma)) @ J.T
         expected[3, 3] += kf.odometry_yaw_sigma_rad**2
         np.testing.assert_allclose(rs.measurement_noise(kf, [fwd, side, 0.3, 0.1]),

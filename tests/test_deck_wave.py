@@ -144,4 +144,4 @@ def test_a_ships_diagram_has_one_estimator_and_the_paper_chain_is_warned():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         from drake_landing.control.flight_modes import ModeParams
-        assert ModeParams.from_scenario(s).landing_quiet_heave_m == 0.0
+        assert ModeParams.from_scenario(s).quiet_heave_m == 0.0

@@ -210,13 +210,13 @@ def test_yaw_prior_holds_the_branch_while_the_filter_fills():
     clean = camera_model.project(setup.K, R_CQ, t_C, setup.corners_Q)
     rng = np.random.default_rng(18)
     every = [pnp.estimate_pose(setup.K, setup.corners_Q, clean + rng.normal(0, 0.3, clean.shape),
-                               setup.pose) for _ in range(200)]
+                               setup.estimator) for _ in range(200)]
     assert all(abs(p.yaw - truth[3]) < 0.1 for p in every)
     scenario, setup = setup_for(["cue.outer_corners: false"])
     clean = camera_model.project(setup.K, R_CQ, t_C, setup.corners_Q)
     rng = np.random.default_rng(18)
     noisy = [clean + rng.normal(0, 0.3, clean.shape) for _ in range(200)]
-    alone = [pnp.estimate_pose(setup.K, setup.corners_Q, uv, setup.pose) for uv in noisy]
+    alone = [pnp.estimate_pose(setup.K, setup.corners_Q, uv, setup.estimator) for uv in noisy]
     flips = [k for k, p in enumerate(alone) if abs(p.yaw - truth[3]) > 0.1]
     right = [k for k, p in enumerate(alone) if abs(p.yaw - truth[3]) < 0.05]
     # The ambiguity is real at this pose (measured: 10 of 200 frames flip alone). A track
@@ -225,7 +225,7 @@ def test_yaw_prior_holds_the_branch_while_the_filter_fills():
     # window fills (frames 1-8), where the filter is not active yet:
     assert len(flips) >= 4
     order = [right[0]] + [k for pair in zip(flips[:4], right[1:5]) for k in pair] + right[5:36]
-    assert any(k in flips for k in order[:setup.filter.window])
+    assert any(k in flips for k in order[:setup.estimator.filter_window])
     frames = [noisy[k] for k in order]
     first = 0
     estimator = CuePoseEstimator(setup, source="keypoints")

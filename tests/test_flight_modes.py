@@ -13,6 +13,12 @@ from drake_landing.scenario.loading import load_scenario
 
 SCENARIO = load_scenario(None)
 PARAMS = fm.ModeParams.from_scenario(SCENARIO)
+
+
+def with_controller(**changes) -> fm.ModeParams:
+    """PARAMS with some of the controller section's settings changed."""
+    return dataclasses.replace(PARAMS, controller=dataclasses.replace(PARAMS.controller,
+                                                                      **changes))
 FWD_SP = fm.forward_setpoint_m(SCENARIO)
 PID_CMD = np.array([12.0, 34.0, -5.0, 7.0])
 
@@ -54,7 +60,7 @@ def test_takeoff_climbs_then_hands_over():
     mode, cmd = s.tick(0.0, pose(), uav(z=0.03))
     assert mode == "takeoff"
     assert cmd[fm.THROTTLE] == pytest.approx(
-        PARAMS.takeoff_gain_pct_per_m * (PARAMS.takeoff_altitude_m - 0.03))
+        PARAMS.controller.takeoff_gain_pct_per_m * (PARAMS.controller.takeoff_altitude_m - 0.03))
     assert list(cmd[:3]) == [0, 0, 0]
     mode, cmd = s.tick(0.1, pose(), uav(vz=0.5))  # At altitude but still climbing fast.
     assert mode == "takeoff"
@@ -67,7 +73,7 @@ def test_takeoff_without_a_cue_starts_scanning():
     s = Selector()
     mode, cmd = s.tick(0.0, pose(valid=False), uav())
     assert mode == "scanning"
-    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # At rest: turn at once.
+    assert cmd[fm.YAW] == PARAMS.controller.scan_yaw_pct  # At rest: turn at once.
 
 
 def test_brief_dropout_keeps_tracking_then_scanning_holds_then_turns():
@@ -79,13 +85,13 @@ def test_brief_dropout_keeps_tracking_then_scanning_holds_then_turns():
     mode, cmd = s.tick(0.4, pose(valid=False), uav(vx=2.0))
     assert mode == "scanning"
     # No platform velocity known here: hold station means stop.
-    assert cmd[fm.PITCH] == pytest.approx(-PARAMS.scan_brake_gain_pct_per_mps * 2.0)
+    assert cmd[fm.PITCH] == pytest.approx(-PARAMS.controller.scan_brake_gain_pct_per_mps * 2.0)
     assert cmd[fm.YAW] == 0.0  # Not while moving.
     mode, cmd = s.tick(0.5, pose(valid=False), uav(vx=0.1))
     assert cmd[fm.YAW] == 0.0  # Stopped, but holding for scan_hold_s first.
-    t_turn = 0.1 + PARAMS.cue_lost_timeout_s + PARAMS.scan_hold_s + 0.05
+    t_turn = 0.1 + PARAMS.controller.cue_lost_timeout_s + PARAMS.controller.scan_hold_s + 0.05
     mode, cmd = s.tick(t_turn, pose(valid=False), uav(vx=0.1))
-    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # Held long enough, stopped: scan.
+    assert cmd[fm.YAW] == PARAMS.controller.scan_yaw_pct  # Held long enough, stopped: scan.
     mode, cmd = s.tick(t_turn + 0.1, pose(), uav())  # One valid detection ends scanning.
     assert mode == "tracking"
 
@@ -95,12 +101,13 @@ def test_lost_from_close_backs_away_climbs_and_turns_after_the_cue():
     s.airborne(pose(fwd=1.0, side=0.5, px=-0.4))  # Last seen near the left edge, close.
     mode, cmd = s.tick(0.5, pose(valid=False), uav())
     assert mode == "scanning"
-    assert cmd[fm.PITCH] == PARAMS.scan_backoff_pitch_pct  # at rest: the back-off alone
-    assert cmd[fm.YAW] == -abs(PARAMS.scan_yaw_pct)  # slid off the edge: turn left, after it
+    k = PARAMS.controller
+    assert cmd[fm.PITCH] == k.scan_backoff_pitch_pct  # at rest: the back-off alone
+    assert cmd[fm.YAW] == -abs(k.scan_yaw_pct)  # slid off the edge: turn left, after it
     # Lost in the final approach: climb towards lost_climb_altitude_m on its own altimeter.
     z = SCENARIO.controller.takeoff_altitude_m
     assert cmd[fm.THROTTLE] == pytest.approx(min(
-        100.0, PARAMS.takeoff_gain_pct_per_m * (PARAMS.lost_climb_altitude_m - z)))
+        100.0, k.takeoff_gain_pct_per_m * (k.lost_climb_altitude_m - z)))
 
 
 def test_lost_in_mid_view_holds_before_turning():
@@ -108,8 +115,8 @@ def test_lost_in_mid_view_holds_before_turning():
     s.airborne(pose(fwd=3.0, side=0.1, px=0.05))  # In the middle of the image: a blackout.
     mode, cmd = s.tick(0.5, pose(valid=False), uav())
     assert mode == "scanning" and cmd[fm.YAW] == 0.0
-    mode, cmd = s.tick(0.5 + PARAMS.scan_hold_s, pose(valid=False), uav())
-    assert cmd[fm.YAW] == PARAMS.scan_yaw_pct  # held long enough: scan
+    mode, cmd = s.tick(0.5 + PARAMS.controller.scan_hold_s, pose(valid=False), uav())
+    assert cmd[fm.YAW] == PARAMS.controller.scan_yaw_pct  # held long enough: scan
 
 
 def test_scanning_holds_the_platform_velocity_it_last_knew():
@@ -137,7 +144,7 @@ def test_directional_approach_while_the_filter_fills(px, roll):
 
 def test_directional_approach_at_range():
     s = Selector()
-    mode, cmd = s.airborne(pose(fwd=PARAMS.directional_range_m + 1.0, px=0.25))
+    mode, cmd = s.airborne(pose(fwd=PARAMS.controller.directional_range_m + 1.0, px=0.25))
     assert mode == "directional" and cmd[fm.ROLL] == 10.0
 
 
@@ -145,19 +152,19 @@ def test_collision_prevention_past_the_pad_centre():
     s = Selector()
     mode, cmd = s.airborne(pose(fwd=FWD_SP - 0.3, side=0.5))
     assert mode == "collision"
-    assert cmd[fm.PITCH] == PARAMS.collision_pitch_pct  # min(34, -10)
+    assert cmd[fm.PITCH] == PARAMS.controller.collision_pitch_pct  # min(34, -10)
     assert cmd[fm.ROLL] == PID_CMD[fm.ROLL]
 
 
 def test_immediate_landing_inside_the_threshold_is_latched():
     """The paper's trigger (landing_predicted_fraction 0): inside the box, land."""
-    s = Selector(dataclasses.replace(PARAMS, landing_predicted_fraction=0.0))
+    s = Selector(with_controller(landing_predicted_fraction=0.0))
     thr = SCENARIO.landing.threshold_m
     mode, _ = s.airborne(pose(fwd=FWD_SP + thr * 1.1, side=0.0))
     assert mode == "tracking"  # Just outside.
     mode, cmd = s.tick(0.1, pose(fwd=FWD_SP + thr * 0.9, side=-thr * 0.9), uav())
     assert mode == "landing"
-    assert cmd[fm.THROTTLE] == PARAMS.landing_throttle_pct
+    assert cmd[fm.THROTTLE] == PARAMS.controller.landing_throttle_pct
     np.testing.assert_array_equal(cmd[:3], PID_CMD[:3])
     mode, cmd = s.tick(0.2, pose(fwd=FWD_SP + 0.5, side=0.4), uav(z=0.98))
     assert mode == "landing" and cmd[fm.THROTTLE] == -100  # Latched.
@@ -194,9 +201,9 @@ def test_hold_tilt_balances_drag_at_the_configured_top_speed():
     top = SCENARIO.uav.max_speed_mps
     roll, pitch = fm.hold_tilt_pct(PARAMS, top, 0.0)
     assert roll == pytest.approx(0.0) and pitch == pytest.approx(
-        100.0 * PARAMS.drag_feedforward_fraction)
+        100.0 * PARAMS.controller.drag_feedforward_fraction)
     roll, pitch = fm.hold_tilt_pct(PARAMS, 0.0, -top)  # Moving right: roll right.
-    assert roll == pytest.approx(100.0 * PARAMS.drag_feedforward_fraction)
+    assert roll == pytest.approx(100.0 * PARAMS.controller.drag_feedforward_fraction)
     assert fm.hold_tilt_pct(PARAMS, 0.0, 0.0) == (0.0, 0.0)
 
 
@@ -217,22 +224,24 @@ def test_collision_after_a_gap_uses_no_stale_rate():
     s.tick(0.1, pose(valid=False), uav(vx=1.0))
     mode, cmd = s.tick(0.2, pose(fwd=FWD_SP - 0.5), uav(vx=1.0))
     assert mode == "collision"
-    assert cmd[fm.PITCH] == PARAMS.collision_pitch_pct
+    assert cmd[fm.PITCH] == PARAMS.controller.collision_pitch_pct
 
 
 def test_predicted_fraction_relaxes_to_its_maximum():
     """Half the box when it is first reached, the whole box after landing_predicted_relax_s:
     noise at speed can delay the landing but not hold it off for ever."""
-    p = dataclasses.replace(PARAMS, landing_predicted_fraction=0.5,
-                            landing_predicted_relax_s=10.0, landing_predicted_max_fraction=1.0)
+    p = with_controller(landing_predicted_fraction=0.5, landing_predicted_relax_s=10.0,
+                        landing_predicted_max_fraction=1.0)
     assert fm.predicted_fraction(p, 0.0) == 0.5
     assert fm.predicted_fraction(p, 5.0) == pytest.approx(0.75)
     assert fm.predicted_fraction(p, 30.0) == 1.0
-    capped = dataclasses.replace(p, landing_predicted_max_fraction=0.8)
+    capped = with_controller(landing_predicted_fraction=0.5, landing_predicted_relax_s=10.0,
+                             landing_predicted_max_fraction=0.8)
     assert fm.predicted_fraction(capped, 5.0) == pytest.approx(0.65)
     assert fm.predicted_fraction(capped, 30.0) == pytest.approx(0.8)
     assert fm.predicted_fraction(p, math.nan) == 0.5  # threshold not reached yet
-    never = dataclasses.replace(p, landing_predicted_relax_s=0.0)
+    never = with_controller(landing_predicted_fraction=0.5, landing_predicted_relax_s=0.0,
+                            landing_predicted_max_fraction=1.0)
     assert fm.predicted_fraction(never, 30.0) == 0.5
 
 

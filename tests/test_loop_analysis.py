@@ -10,6 +10,7 @@ import pytest
 
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.loop import analysis as la
 from drake_landing.loop import steps as loop_steps
 from drake_landing.scenario.schema import Scenario
@@ -67,8 +68,8 @@ def test_margins_of_a_delayed_discrete_integrator():
 
 @pytest.mark.parametrize("trend,degree", [(True, 2), (True, 1), (False, 1)])
 def test_filter_is_the_fir_of_its_taps(trend, degree):
-    params = pose_filter.FilterParams(window=10, bands=(1e9,) * 4, trend=trend,
-                                      trend_degree=degree)
+    params = EstimatorConfig(filter_window=10, band_fwd_m=1e9, band_side_m=1e9, band_vert_m=1e9,
+                             band_yaw_deg=1e9, filter_trend=trend, filter_trend_degree=degree)
     taps = pose_filter.fir_taps(10, trend, degree)
     assert taps.sum() == pytest.approx(1.0)
     rng = np.random.default_rng(3)

@@ -124,12 +124,13 @@ def test_closing_speed_reference_only_far_out():
     from drake_landing.scenario.loading import load_scenario
 
     setup = PidSetup.from_scenario(load_scenario(None))
-    assert (setup.approach_speed_mps, setup.approach_gain_per_s,
-            setup.approach_start_m) == (1.0, 1.0, 0.3)
+    assert (setup.controller.approach_speed_mps, setup.controller.approach_gain_per_s,
+            setup.controller.approach_start_m) == (1.0, 1.0, 0.3)
     assert approach_rate(setup, 0.0) == 0.0
     assert approach_rate(setup, 0.3) == 0.0 and approach_rate(setup, -0.29) == 0.0
     assert approach_rate(setup, 0.8) == pytest.approx(0.5)
     assert approach_rate(setup, -0.8) == pytest.approx(-0.5)
     assert approach_rate(setup, 5.0) == 1.0 and approach_rate(setup, -5.0) == -1.0
-    off = dataclasses.replace(setup, approach_speed_mps=0.0)
+    off = dataclasses.replace(setup, modes=dataclasses.replace(
+        setup.modes, controller=dataclasses.replace(setup.controller, approach_speed_mps=0.0)))
     assert approach_rate(off, 5.0) == 0.0

@@ -1,6 +1,7 @@
 """What the PID takes from the estimated platform motion (the relative-state filter's
 ``platform_motion`` and wind) and what the paper's chain flies without it."""
 
+import dataclasses
 import math
 import warnings
 
@@ -52,7 +53,7 @@ def test_with_the_filters_motion_the_derivative_is_its_relative_velocity():
     fwd = SETUP.fwd_setpoint_m + 0.1  # inside approach_start_m: no closing-speed reference
     motion = np.array([1.0, 0.0, 0.0, 0.0, 0.0, -0.2, 0.0])
     _, diagnostics = fly([pose(fwd + 0.05), pose(fwd)], motion=motion)
-    level = SETUP.pitch.levels[int(diagnostics[4])]
+    level = SETUP.pitch_schedule.levels[int(diagnostics[4])]
     assert derivative(diagnostics, 1) == pytest.approx(level.kd * -0.2)
 
 
@@ -61,7 +62,7 @@ def test_the_paper_chain_differentiates_the_measured_error_not_the_setpoint():
     setpoint step between the two frames does not kick it."""
     fwd = SETUP.fwd_setpoint_m + 0.1
     _, diagnostics = fly([pose(fwd + 0.02), pose(fwd)])
-    level = SETUP.pitch.levels[int(diagnostics[4])]
+    level = SETUP.pitch_schedule.levels[int(diagnostics[4])]
     assert derivative(diagnostics, 1) == pytest.approx(level.kd * -0.02 / T)
     _, stepped = fly([pose(fwd), pose(fwd)],
                      offsets=[np.zeros(4), np.array([0.0, 0.05, 0.0, 0.0])])
@@ -104,4 +105,10 @@ def test_the_removed_trackers_keys_still_load_with_a_warning(key):
         warnings.simplefilter("always")
         s = load_scenario(None, [f"controller.{key}: 1.0"])
     assert any(key in str(w.message) and "ignored" in str(w.message) for w in caught)
-    assert sp.PidSetup.from_scenario(s) == sp.PidSetup.from_scenario(Scenario())
+    # The key is kept in the section (and said to be ignored); nothing reads it.
+    ignored, default = sp.PidSetup.from_scenario(s), sp.PidSetup.from_scenario(Scenario())
+    assert getattr(ignored.controller, key) == 1.0
+    reset = dataclasses.replace(ignored.controller, **{key: getattr(default.controller, key)})
+    assert reset == default.controller
+    assert dataclasses.replace(ignored, modes=dataclasses.replace(ignored.modes,
+                                                                 controller=reset)) == default

@@ -10,11 +10,14 @@ import pytest
 
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
+from drake_landing.estimation.settings import KalmanConfig
 from drake_landing.vehicle import odometry as odo
 from drake_landing.vehicle.settings import OdometryConfig
 
+# A track trusted at its first frame (confirm_frames 1) unless a test asks otherwise.
 P = rs.KfParams(period_s=0.1, camera_forward_m=0.08, camera_up_m=0.0, drag_linear=0.01,
-                drag_quadratic=0.005, mass_kg=0.32, cue_ahead_m=1.0)
+                drag_quadratic=0.005, mass_kg=0.32, cue_ahead_m=1.0,
+                kalman=KalmanConfig(confirm_frames=1))
 RADIUS, SPEED = 8.0, 2.0
 TURN = SPEED / RADIUS
 
@@ -94,8 +97,8 @@ def test_a_yaw_error_moves_the_side_distance_with_it():
     R = rs.measurement_noise(P, [5.0, 0.0, 0.0, 0.0])
     corr = R[1, 3] / math.sqrt(R[1, 1] * R[3, 3])
     assert corr > 0.95
-    assert math.sqrt(R[1, 1]) == pytest.approx(5.0 * (P.yaw_noise_rad + 5 * P.yaw_noise_rad_per_m),
-                                               rel=0.05)
+    yaw_noise_rad = math.radians(P.kalman.yaw_noise_deg + 5 * P.kalman.yaw_noise_deg_per_m)
+    assert math.sqrt(R[1, 1]) == pytest.approx(5.0 * yaw_noise_rad, rel=0.05)
 
 
 def test_tracks_a_turning_platform():
@@ -164,7 +167,8 @@ def test_a_reacquisition_is_tentative_until_frames_agree():
     trusting = run(transform=regain, ticks=170)
     assert math.sqrt(trusting[159].P[rs.RX, rs.RX] + trusting[159].P[rs.RY, rs.RY]) > 2.0
     assert trusting[160].fused and trusting[160].confirmed and error(160, trusting[160]) > 2
-    out = run(transform=regain, ticks=170, params=dataclasses.replace(P, confirm_frames=3))
+    out = run(transform=regain, ticks=170,
+              params=dataclasses.replace(P, kalman=KalmanConfig(confirm_frames=3)))
     assert [out[k].confirmed for k in range(159, 165)] == [True, False, False, False, True,
                                                            True]
     assert error(163, out[163]) < 0.3

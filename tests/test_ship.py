@@ -217,7 +217,7 @@ def test_descent_profile_and_quiet_deck():
     t_slow, _ = fm.descent_profile(0.5675, -1.0, 4.0)
     assert t_slow == pytest.approx(0.5675 / 1.0 + 0.25, abs=0.05)
     params = fm.ModeParams.from_scenario(ship())
-    h, r = params.landing_quiet_heave_m, params.landing_quiet_rate_mps
+    h, r = params.quiet_heave_m, params.controller.landing_quiet_rate_mps
     assert fm.deck_quiet(params, (0.5 * h, -0.5 * r))
     assert not fm.deck_quiet(params, (h + 0.01, 0.0))
     assert not fm.deck_quiet(params, (0.0, r + 0.05))

@@ -12,6 +12,7 @@ from drake_landing.camera import camera_model
 from drake_landing.common import compiled
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose import pose_filter
+from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.cues import board_presence, corner_detection
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.settings import CueConfig
@@ -54,7 +55,7 @@ def test_level_solve_keeps_the_yaw_with_noise(fwd):
     for _ in range(200):
         uv = clean + rng.normal(0, 0.1, clean.shape)
         level = pnp.estimate_pose(K, P_Q, uv)
-        full = pnp.estimate_pose(K, P_Q, uv, pnp.PoseParams(level_camera=False))
+        full = pnp.estimate_pose(K, P_Q, uv, EstimatorConfig(level_camera=False))
         assert level is not None and full is not None
         level_err.append(level.yaw - truth[3])
         full_err.append(full.yaw - truth[3])
@@ -252,12 +253,22 @@ def test_camera_matrix_half_pixel_shift():
 
 # ---- the moving-average filter --------------------------------------------------------------
 
-PARAMS = pose_filter.FilterParams(window=10, bands=(0.5, 0.3, 0.3, math.radians(10)),
-                                  trend=False)
+
+
+def filter_settings(window=10, bands_m=(0.5, 0.3, 0.3), band_yaw_deg=10.0, trend=True,
+                    degree=1, max_rejections=3) -> EstimatorConfig:
+    """The estimator section's filter settings (bands: fwd, side, vert m, yaw deg)."""
+    return EstimatorConfig(filter_window=window, band_fwd_m=bands_m[0], band_side_m=bands_m[1],
+                           band_vert_m=bands_m[2], band_yaw_deg=band_yaw_deg,
+                           filter_trend=trend, filter_trend_degree=degree,
+                           max_filter_rejections=max_rejections)
+
+
+PARAMS = filter_settings(trend=False)
 
 
 def run_filter(samples, params=PARAMS):
-    state = pose_filter.initial_state(params.window)
+    state = pose_filter.initial_state(params.filter_window)
     outputs = []
     for s in samples:
         state, out = pose_filter.filter_step(state, s, params)
@@ -287,7 +298,7 @@ def test_filter_replaces_an_outlier_with_the_average():
 
 
 def test_filter_restarts_after_persistent_outliers():
-    params = pose_filter.FilterParams(window=10, trend=False, max_rejections=3)
+    params = filter_settings(trend=False, max_rejections=3)
     samples = [np.array([5.0, 0.1, 0.0, 0.0])] * 10 + [np.array([5.0, 1.5, 0.0, 0.0])] * 4
     _, outs = run_filter(samples, params)
     assert [o.rejected[1] for o in outs[10:13]] == [True] * 3
@@ -299,7 +310,7 @@ def test_trend_prediction_follows_a_closing_uav():
     the trend prediction accepts them and has no lag."""
     samples = [np.array([20.0 - 0.4 * k, 0.0, 0.0, 0.0]) for k in range(20)]
     _, plain = run_filter(samples, PARAMS)
-    trend_params = pose_filter.FilterParams(window=10, bands=PARAMS.bands, trend=True)
+    trend_params = filter_settings(trend=True)
     _, trend = run_filter(samples, trend_params)
     assert any(o.rejected[0] for o in plain)
     assert not any(o.rejected[0] for o in trend)
@@ -377,9 +388,9 @@ def test_filter_fits_capture_times_and_predicts_across_missing_frames():
     """A UAV closing at 0.2 m a frame, with frames 3 and 7 lost: the trend is fitted against
     the frames' times, so the estimate at a frame that never came (predict) and a late
     sample's answer for now are on the line."""
-    params = pose_filter.FilterParams(window=6, bands=(1.0, 1.0, 1.0, 1.0), trend=True,
-                                      trend_degree=1)
-    state = pose_filter.initial_state(params.window)
+    params = filter_settings(window=6, bands_m=(1.0, 1.0, 1.0), band_yaw_deg=math.degrees(1.0),
+                             trend=True, degree=1)
+    state = pose_filter.initial_state(params.filter_window)
     for k in [0, 1, 2, 4, 5, 6, 8]:
         sample = np.array([10.0 - 0.2 * k, 0.1, 0.0, 0.0])
         state, out = pose_filter.filter_step(state, sample, params, float(k), float(k))

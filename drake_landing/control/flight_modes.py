@@ -66,6 +66,7 @@ from drake_landing.cues.registry import make_cue
 from drake_landing.vehicle.dynamics import drag_coefficients
 
 if TYPE_CHECKING:
+    from drake_landing.control.settings import ControllerConfig
     from drake_landing.scenario.schema import Scenario
 
 TAKEOFF, SCANNING, TRACKING, DIRECTIONAL, COLLISION, LANDING = range(6)
@@ -96,37 +97,12 @@ STATE_SIZE = SelectorState.size
 
 @dataclass(frozen=True)
 class ModeParams:
-    """The mode selector's parameters (from the scenario's controller, landing and UAV sections)."""
+    """The mode selector's parameters: the scenario's controller section as it is, and
+    what the selector derives from the other sections."""
+    controller: ControllerConfig
     fwd_setpoint_m: float
     threshold_m: float
-    takeoff_altitude_m: float
-    takeoff_gain_pct_per_m: float
-    takeoff_tolerance_m: float
-    scan_yaw_pct: float
-    scan_brake_gain_pct_per_mps: float
-    scan_stopped_speed_mps: float
-    cue_lost_timeout_s: float
-    directional_roll_pct: float
-    directional_offset_fraction: float
-    directional_range_m: float
-    collision_pitch_pct: float
-    collision_margin_m: float
-    landing_throttle_pct: float
-    scan_backoff_m: float
-    scan_backoff_pitch_pct: float
-    lost_climb_range_m: float
-    lost_climb_altitude_m: float
-    scan_hold_s: float
     period_s: float
-    # Predictive landing: the touchdown point predicted from the error, its rate and the
-    # fall-back while the thrust is cut must be inside this fraction of the threshold
-    # (0: off, the paper's trigger on the error alone).
-    landing_predicted_fraction: float
-    landing_predicted_relax_s: float
-    landing_predicted_max_fraction: float
-    landing_dwell_s: float
-    landing_quiet_heave_m: float
-    landing_quiet_rate_mps: float
     fall_time_s: float  # the descent from the hover height at the landing throttle
     # The fall-back per unit of drag deceleration over that descent (s^2): t^2 / 2 with the
     # thrust cut; less in a controlled descent, where the thrust falls short only at first
@@ -136,13 +112,12 @@ class ModeParams:
     drag_quadratic: float
     mass_kg: float
     max_tilt_rad: float
-    drag_feedforward_fraction: float
+    # The lull the landing waits for is the relative-state filter's heave: none (0) on the
+    # paper's chain.
+    quiet_heave_m: float = 0.0
     # How old the estimate is when the selector acts on it: a frame with the paper's chain;
     # 0 with the relative-state estimator, whose pose is predicted to now.
     estimate_age_s: float = 0.1
-    reacquire_standoff_m: float = 3.0
-    reacquire_gain_per_s: float = 0.8
-    reacquire_speed_mps: float = 2.0
     max_yaw_rate_rad_s: float = 1.0
     escape: EscapeParams | None = None  # with the relative-state estimator's motion
 
@@ -159,53 +134,27 @@ class ModeParams:
             max(k.hover_height_m - s.uav.body_size_m[2] / 2, 0.0),
             k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
             s.autopilot.vertical_speed_gain_per_s, correction)
-        return cls(fwd_setpoint_m=forward_setpoint_m(s), threshold_m=s.landing.threshold_m,
-                   takeoff_altitude_m=k.takeoff_altitude_m,
-                   takeoff_gain_pct_per_m=k.takeoff_gain_pct_per_m,
-                   takeoff_tolerance_m=k.takeoff_tolerance_m, scan_yaw_pct=k.scan_yaw_pct,
-                   scan_brake_gain_pct_per_mps=k.scan_brake_gain_pct_per_mps,
-                   scan_stopped_speed_mps=k.scan_stopped_speed_mps,
-                   cue_lost_timeout_s=k.cue_lost_timeout_s,
-                   directional_roll_pct=k.directional_roll_pct,
-                   directional_offset_fraction=k.directional_offset_fraction,
-                   directional_range_m=k.directional_range_m,
-                   collision_pitch_pct=k.collision_pitch_pct,
-                   collision_margin_m=k.collision_margin_m,
-                   landing_throttle_pct=k.landing_throttle_pct,
-                   scan_backoff_m=k.scan_backoff_m,
-                   scan_backoff_pitch_pct=k.scan_backoff_pitch_pct,
-                   lost_climb_range_m=k.lost_climb_range_m,
-                   lost_climb_altitude_m=k.lost_climb_altitude_m,
-                   scan_hold_s=k.scan_hold_s,
-                   period_s=s.outer_loop_period_s,
-                   landing_predicted_fraction=k.landing_predicted_fraction,
-                   landing_predicted_relax_s=k.landing_predicted_relax_s,
-                   landing_predicted_max_fraction=k.landing_predicted_max_fraction,
-                   landing_dwell_s=k.landing_dwell_s,
-                   # The lull is the relative-state filter's heave: none on the paper's chain.
-                   landing_quiet_heave_m=k.landing_quiet_heave_m
-                   if s.estimator.filter == "kalman" else 0.0,
-                   landing_quiet_rate_mps=k.landing_quiet_rate_mps,
+        kalman = s.estimator.filter == "kalman"
+        return cls(controller=k, fwd_setpoint_m=forward_setpoint_m(s),
+                   threshold_m=s.landing.threshold_m, period_s=s.outer_loop_period_s,
                    fall_time_s=descent[0], fall_back_s2=descent[1],
                    drag_linear=c1, drag_quadratic=c2, mass_kg=s.uav.mass_kg,
                    max_tilt_rad=math.radians(s.autopilot.max_tilt_deg),
-                   drag_feedforward_fraction=k.drag_feedforward_fraction,
-                   estimate_age_s=0.0 if s.estimator.filter == "kalman"
-                   else s.outer_loop_period_s,
-                   reacquire_standoff_m=k.reacquire_standoff_m,
-                   reacquire_gain_per_s=k.reacquire_gain_per_s,
-                   reacquire_speed_mps=k.reacquire_speed_mps,
+                   quiet_heave_m=k.landing_quiet_heave_m if kalman else 0.0,
+                   estimate_age_s=0.0 if kalman else s.outer_loop_period_s,
                    max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s),
-                   escape=EscapeParams(
-                       margin_m=k.escape_margin_m,
-                       brake_mps2=GRAVITY_MPS2 * math.tan(math.radians(
-                           s.autopilot.max_tilt_deg)),
-                       reaction_s=1.0 / s.autopilot.attitude_bandwidth_rad_s
-                       + s.outer_loop_period_s,
-                       front_m=s.uav.body_size_m[0] / 2 - s.camera.offset_forward_m,
-                       clear_vert_m=make_cue(s.cue).panel_size_m / 2 + s.camera.offset_up_m
-                       + s.uav.body_size_m[2] / 2 + ESCAPE_CLEARANCE_M)
-                   if s.estimator.filter == "kalman" else None)
+                   escape=_escape_params(s) if kalman else None)
+
+
+def _escape_params(s: Scenario) -> EscapeParams:
+    """The escape from a braking platform (the relative-state estimator's motion)."""
+    return EscapeParams(
+        margin_m=s.controller.escape_margin_m,
+        brake_mps2=GRAVITY_MPS2 * math.tan(math.radians(s.autopilot.max_tilt_deg)),
+        reaction_s=1.0 / s.autopilot.attitude_bandwidth_rad_s + s.outer_loop_period_s,
+        front_m=s.uav.body_size_m[0] / 2 - s.camera.offset_forward_m,
+        clear_vert_m=make_cue(s.cue).panel_size_m / 2 + s.camera.offset_up_m
+        + s.uav.body_size_m[2] / 2 + ESCAPE_CLEARANCE_M)
 
 
 def descent_profile(height_m: float, vz_command_mps: float, gain_per_s: float,
@@ -280,7 +229,7 @@ def _brake(params: ModeParams, uav_state: np.ndarray,
     left = -s * vx + c * vy
     hold_roll, hold_pitch = hold_tilt_pct(params, c * target_vw[0] + s * target_vw[1],
                                           -s * target_vw[0] + c * target_vw[1])
-    k = params.scan_brake_gain_pct_per_mps
+    k = params.controller.scan_brake_gain_pct_per_mps
     pitch = clip(hold_pitch - k * forward, -100, 100)
     roll = clip(hold_roll + k * left, -100, 100)  # Drifting left: roll right.
     return roll, pitch
@@ -299,10 +248,11 @@ def reacquire_command(params: ModeParams, prediction, uav_state,
     ahead = np.array([math.cos(normal), math.sin(normal)])
     right = np.array([math.sin(normal), -math.cos(normal)])
     to_cue = fwd * ahead + side * right  # camera to cue, world
-    correction = params.reacquire_gain_per_s * (to_cue - params.reacquire_standoff_m * ahead)
+    k = params.controller
+    correction = k.reacquire_gain_per_s * (to_cue - k.reacquire_standoff_m * ahead)
     norm = float(np.hypot(*correction))
-    if norm > params.reacquire_speed_mps:
-        correction *= params.reacquire_speed_mps / norm
+    if norm > params.controller.reacquire_speed_mps:
+        correction *= params.controller.reacquire_speed_mps / norm
     c, s = math.cos(heading_u), math.sin(heading_u)
     f, left = float(prediction[4]), float(prediction[5])
     target = np.array([c * f - s * left, s * f + c * left]) + correction
@@ -359,7 +309,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         if mode == TAKEOFF:
             return s[:]
 
-    lost = (t - s.last_valid_t) > params.cue_lost_timeout_s + 1e-9
+    lost = (t - s.last_valid_t) > params.controller.cue_lost_timeout_s + 1e-9
     if s.landing_latched > 0:
         mode = LANDING
         _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
@@ -409,14 +359,14 @@ def _takeoff(params: ModeParams, s: SelectorState, uav_state, valid: bool,
     """Climbs to the take-off altitude (the override set and s finished while climbing);
     the next mode once there."""
     z, vz = uav_state[2], uav_state[8]
-    error = params.takeoff_altitude_m - z
-    if abs(error) <= params.takeoff_tolerance_m and abs(vz) < 0.2:
+    error = params.controller.takeoff_altitude_m - z
+    if abs(error) <= params.controller.takeoff_tolerance_m and abs(vz) < 0.2:
         return TRACKING if valid else SCANNING
     override[:] = 0.0
     # Hold position over the ground while climbing (only the wind's tilt: at rest).
     override[ROLL] = clip(disturbance_tilt_pct[0], -100, 100)
     override[PITCH] = clip(disturbance_tilt_pct[1], -100, 100)
-    override[THROTTLE] = clip(params.takeoff_gain_pct_per_m * error, -100, 100)
+    override[THROTTLE] = clip(params.controller.takeoff_gain_pct_per_m * error, -100, 100)
     how[:] = SET
     s.mode, s.override, s.how = TAKEOFF, override, how
     return TAKEOFF
@@ -425,7 +375,7 @@ def _takeoff(params: ModeParams, s: SelectorState, uav_state, valid: bool,
 def _landing(params: ModeParams, s: SelectorState, uav_state, valid: bool,
              disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> None:
     """The latched landing's throttle, and the attitude while blind."""
-    override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
+    override[THROTTLE], how[THROTTLE] = params.controller.landing_throttle_pct, SET
     if not valid:
         # Blind for the last centimetres (the cue above the view): keep pace with the
         # platform's last known velocity, as level as that allows (with the thrust cut
@@ -443,12 +393,13 @@ def _landing(params: ModeParams, s: SelectorState, uav_state, valid: bool,
 def _scan_command(params: ModeParams, s: SelectorState, t: float, uav_state,
                   disturbance_tilt_pct) -> list:
     """[roll, pitch, yaw, throttle] % while the cue is lost and no prediction is trusted."""
-    held = t - s.last_valid_t - params.cue_lost_timeout_s
+    held = t - s.last_valid_t - params.controller.cue_lost_timeout_s
     # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
     # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid
     # out while manoeuvring), or after the hold: the paper's stop over the ground and
     # turn towards where it went.
-    hold_s = params.scan_hold_s if abs(s.last_px_offset_x) < SCAN_HOLD_MAX_OFFSET else 0.0
+    hold_s = params.controller.scan_hold_s if abs(s.last_px_offset_x) < SCAN_HOLD_MAX_OFFSET \
+        else 0.0
     target = s.platform_v_W if held < hold_s else (0.0, 0.0)
     roll, pitch = _brake(params, uav_state, target)
     roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
@@ -456,20 +407,20 @@ def _scan_command(params: ModeParams, s: SelectorState, t: float, uav_state,
     speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
     # Turn towards the side of the image where the cue was last seen (positive yaw is to
     # the right), or the configured way if it was near the centre.
-    scan = params.scan_yaw_pct
+    scan = params.controller.scan_yaw_pct
     if abs(s.last_px_offset_x) > 0.05:
-        scan = math.copysign(abs(params.scan_yaw_pct), s.last_px_offset_x)
-    yaw = scan if speed < params.scan_stopped_speed_mps and held >= hold_s else 0.0
-    if s.last_valid_fwd_m < params.scan_backoff_m:
+        scan = math.copysign(abs(params.controller.scan_yaw_pct), s.last_px_offset_x)
+    yaw = scan if speed < params.controller.scan_stopped_speed_mps and held >= hold_s else 0.0
+    if s.last_valid_fwd_m < params.controller.scan_backoff_m:
         # Lost from close by (the cue overfills the view or slid off its edge): back
         # away from it, relative to the platform, until it is in view again.
-        pitch = clip(pitch + params.scan_backoff_pitch_pct, -100, 100)
+        pitch = clip(pitch + params.controller.scan_backoff_pitch_pct, -100, 100)
     throttle = 0.0  # hold the altitude
-    if s.last_valid_fwd_m - params.fwd_setpoint_m < params.lost_climb_range_m:
+    if s.last_valid_fwd_m - params.fwd_setpoint_m < params.controller.lost_climb_range_m:
         # Lost in the final approach: climb clear of the vehicle and the board instead
         # of staying low and blind beside them (on the UAV's own altitude sensing).
-        throttle = clip(params.takeoff_gain_pct_per_m
-                        * (params.lost_climb_altitude_m - uav_state[2]), -100, 100)
+        throttle = clip(params.controller.takeoff_gain_pct_per_m
+                        * (params.controller.lost_climb_altitude_m - uav_state[2]), -100, 100)
     return [roll, pitch, yaw, throttle]
 
 
@@ -485,7 +436,7 @@ def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
     fwd_error = seen.fwd - params.fwd_setpoint_m
     side_error = seen.side
     filter_active = seen.filter_active > 0.5
-    if not filter_active or seen.fwd > params.directional_range_m:
+    if not filter_active or seen.fwd > params.controller.directional_range_m:
         mode = DIRECTIONAL
         _directional(params, cue_pose, disturbance_tilt_pct, prediction, override, how)
     escaping = _escape(params, s, cue_pose, uav_state, platform_motion)
@@ -494,7 +445,7 @@ def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
         override[PITCH], how[PITCH] = -100.0, SET
         override[THROTTLE] = escape_throttle_pct(params.escape, seen.vert)
         how[THROTTLE] = SET
-    elif fwd_error < -params.collision_margin_m:
+    elif fwd_error < -params.controller.collision_margin_m:
         mode = COLLISION
         # Pitch back relative to the pitch that keeps pace with the platform (at rest,
         # the paper's -10 %): an absolute -10 % at speed is a violent brake.
@@ -505,13 +456,13 @@ def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
             hold = hold_tilt_pct(params, *platform_velocity(uav_state, fwd_rate,
                                                             side_rate))[1]
         # A command, so within [-100, 100] % like every other.
-        override[PITCH] = clip(hold + params.collision_pitch_pct, -100, 100)
+        override[PITCH] = clip(hold + params.controller.collision_pitch_pct, -100, 100)
         how[PITCH] = AT_MOST
     if _landing_decided(params, s, t, fwd_error, side_error, filter_active, escaping,
                         uav_state, platform_velocity_mps, deck_heave, prediction):
         mode = LANDING
         s.landing_latched = 1.0
-        override[THROTTLE], how[THROTTLE] = params.landing_throttle_pct, SET
+        override[THROTTLE], how[THROTTLE] = params.controller.landing_throttle_pct, SET
     s.previous_fwd_error_m, s.previous_side_error_m = fwd_error, side_error
     return mode
 
@@ -522,8 +473,8 @@ def _directional(params: ModeParams, cue_pose, disturbance_tilt_pct, prediction,
     estimate = CuePoseVector(cue_pose)
     offset = estimate.px_offset_x
     roll = 0.0
-    if abs(offset) > params.directional_offset_fraction:
-        roll = math.copysign(params.directional_roll_pct, offset)
+    if abs(offset) > params.controller.directional_offset_fraction:
+        roll = math.copysign(params.controller.directional_roll_pct, offset)
     # (plus the wind's tilt: a fixed roll alone drifts off in a crosswind)
     roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
     # Yaw 0 (the paper's); with the relative-state filter, turned to keep the cue
@@ -553,7 +504,8 @@ def _landing_decided(params: ModeParams, s: SelectorState, t: float, fwd_error: 
         s.inside_since_t = math.nan
     elif math.isnan(s.inside_since_t):
         s.inside_since_t = t
-    return bool(predicted_inside and t - s.inside_since_t >= params.landing_dwell_s - 1e-9
+    dwell_s = params.controller.landing_dwell_s
+    return bool(predicted_inside and t - s.inside_since_t >= dwell_s - 1e-9
                 and deck_quiet(params, deck_heave))
 
 
@@ -576,12 +528,12 @@ def deck_quiet(params: ModeParams, deck_heave) -> bool:
     """Whether the deck is in a lull where the cue stands: its height within
     landing_quiet_heave_m of its mean and moving slower than landing_quiet_rate_mps (always,
     with landing_quiet_heave_m 0). Unknown (None, NaN) is not quiet."""
-    if params.landing_quiet_heave_m <= 0:
+    if params.quiet_heave_m <= 0:
         return True
     if deck_heave is None or not np.all(np.isfinite(deck_heave)):
         return False
-    return (abs(deck_heave[0]) <= params.landing_quiet_heave_m
-            and abs(deck_heave[1]) <= params.landing_quiet_rate_mps)
+    return (abs(deck_heave[0]) <= params.quiet_heave_m
+            and abs(deck_heave[1]) <= params.controller.landing_quiet_rate_mps)
 
 
 def body_velocity(uav_state) -> tuple[float, float]:
@@ -601,12 +553,12 @@ def platform_velocity(uav_state, fwd_rate: float, side_rate: float) -> tuple[flo
 def hold_tilt_pct(params: ModeParams, forward_mps: float, left_mps: float) -> tuple[float, float]:
     """(roll, pitch) % whose tilt balances the drag at this velocity (times the configured
     fraction): what flying alongside a platform at that velocity takes."""
-    if params.drag_feedforward_fraction == 0:
+    if params.controller.drag_feedforward_fraction == 0:
         return 0.0, 0.0
     speed = math.hypot(forward_mps, left_mps)
     per_speed = (params.drag_linear + params.drag_quadratic * speed) / (params.mass_kg
                                                                         * GRAVITY_MPS2)
-    k = params.drag_feedforward_fraction * 100.0 / params.max_tilt_rad
+    k = params.controller.drag_feedforward_fraction * 100.0 / params.max_tilt_rad
     # Forward motion needs nose down (+pitch); leftward motion needs roll left (-roll). Past
     # the top speed no command holds the pace: the hold saturates at the full command.
     roll = clip(-k * math.atan(per_speed * left_mps), -100.0, 100.0)
@@ -627,11 +579,11 @@ def predicted_fraction(params: ModeParams, since_threshold_s: float) -> float:
     fraction when the box is first reached, growing linearly to landing_predicted_max_
     fraction over landing_predicted_relax_s (0: never), so noise at speed cannot hold the
     landing off, while the predicted point's own error still has room inside the box."""
-    f = params.landing_predicted_fraction
-    if params.landing_predicted_relax_s <= 0 or not since_threshold_s > 0:
+    f = params.controller.landing_predicted_fraction
+    if params.controller.landing_predicted_relax_s <= 0 or not since_threshold_s > 0:
         return f
-    ramp = min(1.0, since_threshold_s / params.landing_predicted_relax_s)
-    return f + (params.landing_predicted_max_fraction - f) * ramp
+    ramp = min(1.0, since_threshold_s / params.controller.landing_predicted_relax_s)
+    return f + (params.controller.landing_predicted_max_fraction - f) * ramp
 
 
 def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_fwd,
@@ -652,7 +604,7 @@ def _touchdown_predicted_inside(params: ModeParams, fwd_error, side_error, prev_
     m/s): the predicted point must be inside by its extrapolation's spread, lead x sigma,
     so that one tick of velocity noise cannot latch a landing at the box's edge (at
     8.5 m/s the filter's cross velocity is uncertain by about 0.1 m/s)."""
-    if params.landing_predicted_fraction <= 0:
+    if params.controller.landing_predicted_fraction <= 0:
         return True
     if math.isnan(prev_fwd):
         return False  # Need a rate first.

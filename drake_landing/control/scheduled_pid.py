@@ -21,7 +21,6 @@ from drake_landing.control.flight_modes import (
     ModeParams,
     body_velocity,
     fall_back_m,
-    forward_setpoint_m,
     hold_tilt_pct,
     vertical_setpoint_m,
 )
@@ -30,6 +29,7 @@ from drake_landing.estimation.platform_motion import MOTION_SIZE
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 if TYPE_CHECKING:
+    from drake_landing.control.settings import ControllerConfig
     from drake_landing.scenario.schema import Scenario
 
 AXES = ("roll", "pitch", "yaw", "throttle")
@@ -39,22 +39,32 @@ DIAGNOSTICS_SIZE = 16
 
 @dataclass(frozen=True)
 class PidSetup:
-    """The ScheduledPid's parameters: one schedule per axis, setpoints, feedforwards."""
-    roll: pid.AxisSchedule
-    pitch: pid.AxisSchedule
-    yaw: pid.AxisSchedule
-    throttle: pid.AxisSchedule
-    fwd_setpoint_m: float
+    """The ScheduledPid's parameters: one schedule per axis (the PID core's own type) and
+    the mode selector's parameters, whose controller section the rest is read from."""
+    roll_schedule: pid.AxisSchedule
+    pitch_schedule: pid.AxisSchedule
+    yaw_schedule: pid.AxisSchedule
+    throttle_schedule: pid.AxisSchedule
     vert_setpoint_m: float
-    yaw_level1_scale: float
-    period_s: float
-    modes: ModeParams  # for the fall-back of the landing aim point
-    approach_speed_mps: float = 0.0  # closing-speed reference far from the setpoint (0: off)
-    approach_gain_per_s: float = 1.0
-    approach_start_m: float = 0.3
-    latency_scale_s: float = 0.0  # gains / (1 + frame age / this) (0: off)
-    approach_height_m: float = 0.0  # higher while far behind the hover point (0: off)
-    max_yaw_rate_rad_s: float = 1.0  # the yaw rate at 100 % (for the turn's feed-forward)
+    modes: ModeParams  # the setpoints, period and fall-back of the landing aim point
+
+    @property
+    def controller(self) -> ControllerConfig:
+        """The scenario's controller section."""
+        return self.modes.controller
+
+    @property
+    def fwd_setpoint_m(self) -> float:
+        return self.modes.fwd_setpoint_m
+
+    @property
+    def period_s(self) -> float:
+        return self.modes.period_s
+
+    @property
+    def max_yaw_rate_rad_s(self) -> float:
+        """The yaw rate at 100 % (for the turn's feed-forward)."""
+        return self.modes.max_yaw_rate_rad_s
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:
@@ -68,18 +78,12 @@ class PidSetup:
                 integral_limit=k.integral_limit_pct, bleed_s=k.bumpless_bleed_s,
                 integration_rate=k.integration_rate)
 
-        return cls(roll=schedule(k.roll_levels, [k.roll_switch_m]),
-                   pitch=schedule(k.pitch_levels, k.pitch_switch_m),
-                   yaw=schedule(k.yaw_levels, [math.radians(k.yaw_switch_deg)]),
-                   throttle=schedule([k.throttle], []),
-                   fwd_setpoint_m=forward_setpoint_m(s), vert_setpoint_m=vertical_setpoint_m(s),
-                   yaw_level1_scale=k.yaw_level1_scale, period_s=s.outer_loop_period_s,
-                   modes=ModeParams.from_scenario(s),
-                   approach_speed_mps=k.approach_speed_mps,
-                   approach_gain_per_s=k.approach_gain_per_s,
-                   approach_start_m=k.approach_start_m,
-                   latency_scale_s=k.latency_scale_s, approach_height_m=k.approach_height_m,
-                   max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s))
+        return cls(roll_schedule=schedule(k.roll_levels, [k.roll_switch_m]),
+                   pitch_schedule=schedule(k.pitch_levels, k.pitch_switch_m),
+                   yaw_schedule=schedule(k.yaw_levels, [math.radians(k.yaw_switch_deg)]),
+                   throttle_schedule=schedule([k.throttle], []),
+                   vert_setpoint_m=vertical_setpoint_m(s),
+                   modes=ModeParams.from_scenario(s))
 
 
 def approach_rate(setup: PidSetup, error: float) -> float:
@@ -87,11 +91,11 @@ def approach_rate(setup: PidSetup, error: float) -> float:
     linear loop the margins were computed for), then a ramp of approach_gain_per_s up to
     approach_speed_mps. Added to the error's rate it makes the derivative act on the
     deviation from that closing speed."""
-    if setup.approach_speed_mps <= 0:
+    if setup.controller.approach_speed_mps <= 0:
         return 0.0
-    excess = max(abs(error) - setup.approach_start_m, 0.0)
-    return math.copysign(min(setup.approach_speed_mps, setup.approach_gain_per_s * excess),
-                         error)
+    k = setup.controller
+    excess = max(abs(error) - k.approach_start_m, 0.0)
+    return math.copysign(min(k.approach_speed_mps, k.approach_gain_per_s * excess), error)
 
 
 # The approach height applies in full this far behind the hover point (m) and fades out by
@@ -101,11 +105,11 @@ APPROACH_HEIGHT_START_M, APPROACH_HEIGHT_END_M = 1.5, 0.5
 
 def approach_height(setup: PidSetup, fwd_error: float) -> float:
     """How much higher than the hover height to fly (m) at this forward error."""
-    if setup.approach_height_m <= 0:
+    if setup.controller.approach_height_m <= 0:
         return 0.0
     ramp = (fwd_error - APPROACH_HEIGHT_END_M) / (APPROACH_HEIGHT_START_M
                                                   - APPROACH_HEIGHT_END_M)
-    return setup.approach_height_m * min(max(ramp, 0.0), 1.0)
+    return setup.controller.approach_height_m * min(max(ramp, 0.0), 1.0)
 
 
 def errors(setup: PidSetup, cue_pose: np.ndarray, uav_state=None,
@@ -199,9 +203,9 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     roll_turn = pitch_turn = yaw_turn = 0.0
     if motion is not None:
         roll_turn, pitch_turn, yaw_turn = motion_feedforward(setup, motion)
-    new[2], yaw = pid.pid_step(setup.yaw, states[2], e[2], dt, flown(2), fresh=fresh,
+    new[2], yaw = pid.pid_step(setup.yaw_schedule, states[2], e[2], dt, flown(2), fresh=fresh,
                                feedforward=yaw_turn, capped=capped(2))
-    scale = setup.yaw_level1_scale if yaw.level == 0 else 1.0
+    scale = setup.controller.yaw_level1_scale if yaw.level == 0 else 1.0
     # The measured errors (no setpoint offset: a moved setpoint is not platform motion).
     e_measured = e if setpoint_offset is None else errors(setup, cue_pose, uav_state)
     previous = np.zeros(MEASURED_STATE_SIZE) if measured_state is None \
@@ -209,8 +213,8 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     measured = np.array([1.0, e_measured[0], e_measured[1]])
     e_side, e_fwd = e[0], e[1]
     late = 1.0
-    if setup.latency_scale_s > 0 and frame_age_s > 0:
-        late = 1.0 / (1.0 + frame_age_s / setup.latency_scale_s)
+    if setup.controller.latency_scale_s > 0 and frame_age_s > 0:
+        late = 1.0 / (1.0 + frame_age_s / setup.controller.latency_scale_s)
     roll_ff = pitch_ff = 0.0
     d_side = d_fwd = None
     if uav_state is not None:
@@ -232,11 +236,11 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
             # (slower with late frames, like the gains)
             d_side += late * approach_rate(setup, e_side)
             d_fwd += late * approach_rate(setup, e_fwd)
-    new[0], roll = pid.pid_step(setup.roll, states[0], e_side, dt, flown(0), scale * late,
+    new[0], roll = pid.pid_step(setup.roll_schedule, states[0], e_side, dt, flown(0), scale * late,
                                 fresh, roll_ff, d_side, capped(0))
-    new[1], pitch = pid.pid_step(setup.pitch, states[1], e_fwd, dt, flown(1), scale * late,
+    new[1], pitch = pid.pid_step(setup.pitch_schedule, states[1], e_fwd, dt, flown(1), scale * late,
                                  fresh, pitch_ff, d_fwd, capped(1))
-    new[3], throttle = pid.pid_step(setup.throttle, states[3], e[3], dt, flown(3), late,
+    new[3], throttle = pid.pid_step(setup.throttle_schedule, states[3], e[3], dt, flown(3), late,
                                     fresh=fresh, capped=capped(3))
     for k, step in enumerate((roll, pitch, yaw, throttle)):
         commands[k] = step.output

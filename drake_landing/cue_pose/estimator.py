@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -17,6 +18,7 @@ from drake_landing.camera.calibration_file import read_calibration
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose import pose_filter
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
+from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.cues import corner_detection
 from drake_landing.cues.base import Cue, frame_for
 from drake_landing.cues.registry import make_cue
@@ -38,16 +40,38 @@ class EstimatorSetup:
     width: int
     height: int
     cue: Cue  # the plug-in: its model points and its detector
+    # The cue plug-in's detector settings (drake_landing.cues's contract, below this block).
     detector: corner_detection.DetectorParams
-    pose: pnp.PoseParams
-    filter: pose_filter.FilterParams
+    estimator: EstimatorConfig  # the scenario's estimator section: pose solve and filter
     period_s: float
-    yaw_prior_sigma_rad: float  # 0: no prior
     # The camera's OpenCV distortion coefficients: detected points are undistorted before
     # the pose solve (None or zeros: an ideal pinhole).
     distortion: np.ndarray | None = None
-    full_search_every: int = 1  # while lost, the full-scale whole-frame search's period
     distortion_model: str = "opencv"  # camera_model.LENS_MODELS: "opencv" or "fisheye"
+
+    @property
+    def yaw_prior_sigma_rad(self) -> float:
+        """The tracking yaw prior's standard deviation (0: no prior)."""
+        return math.radians(self.estimator.yaw_prior_sigma_deg)
+
+    @property
+    def full_search_every(self) -> int:
+        """While lost, the full-scale whole-frame search's period (frames)."""
+        return self.estimator.full_search_every
+
+    @property
+    def pose(self) -> EstimatorConfig:
+        """Deprecated: the pose solve's settings are the estimator section's."""
+        warnings.warn("EstimatorSetup.pose is EstimatorSetup.estimator (the pose solve "
+                      "reads the estimator section)", FutureWarning, stacklevel=2)
+        return self.estimator
+
+    @property
+    def filter(self) -> EstimatorConfig:
+        """Deprecated: the filter's settings are the estimator section's."""
+        warnings.warn("EstimatorSetup.filter is EstimatorSetup.estimator (the filter reads "
+                      "the estimator section)", FutureWarning, stacklevel=2)
+        return self.estimator
 
     def ideal_points(self, uv: np.ndarray) -> np.ndarray:
         """Image pixels -> where an ideal pinhole camera of K sees them (the lens removed)."""
@@ -88,17 +112,8 @@ class EstimatorSetup:
                 use_sb_fallback=e.long_range_fallback, level_camera=e.level_camera,
                 coarse_scale=e.coarse_search_scale, presence_test=e.presence_test,
                 lens=camera_model.lens_or_none(K, distortion, distortion_model)),
-            pose=pnp.PoseParams(max_reprojection_error_px=e.max_reprojection_error_px,
-                                   corner_noise_px=e.corner_noise_px,
-                                   level_camera=e.level_camera),
-            filter=pose_filter.FilterParams(
-                window=e.filter_window,
-                bands=(e.band_fwd_m, e.band_side_m, e.band_vert_m, math.radians(e.band_yaw_deg)),
-                trend=e.filter_trend, trend_degree=e.filter_trend_degree,
-                max_rejections=e.max_filter_rejections),
-            period_s=scenario.outer_loop_period_s, full_search_every=e.full_search_every,
-            yaw_prior_sigma_rad=math.radians(e.yaw_prior_sigma_deg),
-            distortion=distortion, distortion_model=distortion_model)
+            estimator=e, period_s=scenario.outer_loop_period_s, distortion=distortion,
+            distortion_model=distortion_model)
 
 
 def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.ndarray | None,
@@ -130,13 +145,13 @@ def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
     # A real lens: solve on where a pinhole camera would see the points (the corners
     # returned stay in the image, for the tracking crop).
     ideal = setup.ideal_points(corners)
-    pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.pose, yaw_prior)
+    pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.estimator, yaw_prior)
     n = setup.cue.n_track_points
     if pose is None and len(p_Q) > n and seen[:n].all():
         # The outer points, farther from the centre, are the first to leave the level
         # camera's model (a board rolled with a deck, a bent print): the inner ones alone
         # may still fit it.
-        pose = pnp.estimate_pose(setup.K, p_Q[:n], ideal[:n], setup.pose, yaw_prior)
+        pose = pnp.estimate_pose(setup.K, p_Q[:n], ideal[:n], setup.estimator, yaw_prior)
     if pose is None:
         return None, None, None
     return pose, corners, np.asarray(points, float)
@@ -166,7 +181,7 @@ def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
         return "too_few_points"
     ideal = setup.ideal_points(points[seen])
     reasons = []
-    pose = pnp.estimate_pose(setup.K, setup.corners_Q[seen], ideal, setup.pose,
+    pose = pnp.estimate_pose(setup.K, setup.corners_Q[seen], ideal, setup.estimator,
                              reasons=reasons)
     return "" if pose is not None else (reasons[-1] if reasons else "pnp_failed")
 
@@ -264,7 +279,7 @@ class CuePoseEstimator(LeafSystem):
         self._pose_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
         self._raw_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
         self._filter_state = self.DeclareDiscreteState(
-            pose_filter.initial_state(setup.filter.window))
+            pose_filter.initial_state(setup.estimator.filter_window))
         self._track_state = self.DeclareDiscreteState(_TRACK_SIZE)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._frame_info = self.DeclareVectorInputPort("frame_info", 2)
@@ -340,7 +355,7 @@ class CuePoseEstimator(LeafSystem):
                 and CuePoseVector(pose_vec).valid > 0.5 and missed < FILTER_STALE_FRAMES:
             # No new frame this tick (dropped, late): not a miss of the cue. The filter's trend
             # carries the estimate to now, for at most FILTER_STALE_FRAMES ticks.
-            predicted = pose_filter.predict(filt, setup.filter, float(tick))
+            predicted = pose_filter.predict(filt, setup.estimator, float(tick))
             if predicted is not None and np.all(np.isfinite(predicted)):
                 pose_vec[1:5] = predicted
                 discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
@@ -369,7 +384,7 @@ class CuePoseEstimator(LeafSystem):
             return
         if missed >= FILTER_STALE_FRAMES:
             # Re-acquired after a loss: the window holds where the cue was, not where it is.
-            filt = pose_filter.initial_state(setup.filter.window)
+            filt = pose_filter.initial_state(setup.estimator.filter_window)
         self._store_pose(context, discrete_state, pose, points, filt, tick)
 
     def _yaw_prior(self, context, discrete_state, pose_vec):
@@ -402,12 +417,12 @@ class CuePoseEstimator(LeafSystem):
             info = self._frame_info.Eval(context)
             if info[0] > 0.5:
                 captured = int(info[1])
-        new_filter, out = pose_filter.filter_step(filt, raw, setup.filter, float(captured),
+        new_filter, out = pose_filter.filter_step(filt, raw, setup.estimator, float(captured),
                                                   float(tick))
         discrete_state.get_mutable_vector(self._age_state).SetFromVector(
             [(tick - captured) * setup.period_s])
         if not np.all(np.isfinite(out.value)):  # cannot happen with a finite sample: guard
-            new_filter, out = pose_filter.initial_state(setup.filter.window), \
+            new_filter, out = pose_filter.initial_state(setup.estimator.filter_window), \
                 pose_filter.FilterOutput(raw.copy(), False, np.zeros(4, bool))
         common = [*offset, pose.n_corners, pose.reprojection_error_px]
         discrete_state.get_mutable_vector(self._attitude_state).SetFromVector(

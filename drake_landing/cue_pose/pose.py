@@ -29,6 +29,7 @@ import numpy as np
 
 from drake_landing.camera.camera_model import project, rot_y
 from drake_landing.common import compiled
+from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.cues.corner_detection import point_spacing_px
 
 _kernel = compiled.load("drake_landing.cue_pose.pose_kernel")
@@ -97,26 +98,20 @@ def rotation_from_yaw_pitch_roll(yaw: float, pitch: float, roll: float) -> np.nd
     return rot_y(yaw) @ R_x @ R_z
 
 
-@dataclass(frozen=True)
-class PoseParams:
-    """PnP acceptance limits, the level-camera switch and the yaw prior's noise scale."""
-    max_reprojection_error_px: float = 2.0
-    ransac_reprojection_px: float = 3.0
-    max_abs_yaw_rad: float = math.radians(80.0)
-    level_camera: bool = True
-    # Weight of a yaw prior (from the filter, while tracking): corner noise (px) over the
-    # prior's standard deviation (rad). At range the corners barely constrain the yaw and
-    # the side distance with it; the prior keeps both from wandering.
-    corner_noise_px: float = 0.3
+# The estimator section's defaults, for a call that passes none.
+_DEFAULTS = EstimatorConfig()
 
 
 def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
-                  params: PoseParams = PoseParams(),
+                  params: EstimatorConfig = _DEFAULTS,
                   yaw_prior: tuple[float, float] | None = None,
                   reasons: list | None = None, reference: bool | None = None
                   ) -> CuePose | None:
     """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
-    yaw_prior = (yaw, standard deviation) in rad, from a tracker: MAP level-camera solve.
+    params: the estimator section (its acceptance limits, the level-camera switch and the
+    corner noise that weighs the prior). yaw_prior = (yaw, standard deviation) in rad, from
+    a tracker: MAP level-camera solve (the prior's weight: corner noise over its spread; at
+    range the corners barely constrain the yaw and the side distance with it).
     reasons: if given, why a pose was rejected is appended ("too_few_points",
     "pnp_failed", "no_level_pose", "reprojection", "behind_camera", "yaw_limit").
     The level-camera solve is the compiled kernel's (:mod:`.pose_kernel`); ``reference``
@@ -213,7 +208,7 @@ def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject):
     return _judge(pose, params, reject)
 
 
-def _judge(pose: CuePose, params: PoseParams, reject) -> CuePose | None:
+def _judge(pose: CuePose, params: EstimatorConfig, reject) -> CuePose | None:
     """The pose, or None with the reason it is refused: not finite, its RMS reprojection
     error, behind the camera, beyond the yaw limit."""
     if not (math.isfinite(pose.fwd) and math.isfinite(pose.side) and math.isfinite(pose.vert)
@@ -224,6 +219,6 @@ def _judge(pose: CuePose, params: PoseParams, reject) -> CuePose | None:
         return reject("reprojection")
     if not pose.fwd > 0:
         return reject("behind_camera")
-    if not abs(pose.yaw) < params.max_abs_yaw_rad:
+    if not abs(pose.yaw) < math.radians(params.max_abs_yaw_deg):
         return reject("yaw_limit")
     return pose

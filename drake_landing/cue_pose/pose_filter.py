@@ -24,24 +24,22 @@ times (N, frames)]``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from drake_landing.common import compiled
+from drake_landing.cue_pose.settings import EstimatorConfig
 
 _kernel = compiled.load("drake_landing.cue_pose.filter_kernel")
 N_QUANTITIES = 4
 
 
-@dataclass(frozen=True)
-class FilterParams:
-    """Window length, outlier bands (fwd, side, vert m; yaw rad), trend and restarts."""
-    window: int = 10
-    bands: tuple[float, float, float, float] = (0.5, 0.3, 0.3, np.radians(10.0))
-    trend: bool = True
-    trend_degree: int = 1
-    max_rejections: int = 3
+def bands(params: EstimatorConfig) -> np.ndarray:
+    """The outlier bands [fwd, side, vert (m), yaw (rad)] of the estimator section."""
+    return np.array([params.band_fwd_m, params.band_side_m, params.band_vert_m,
+                     math.radians(params.band_yaw_deg)])
 
 
 def state_size(window: int) -> int:
@@ -91,34 +89,35 @@ class FilterOutput:
     rejected: np.ndarray  # (4,) bool: which quantities were replaced by the prediction
 
 
-def filter_step(state: np.ndarray, sample: np.ndarray, params: FilterParams,
+def filter_step(state: np.ndarray, sample: np.ndarray, params: EstimatorConfig,
                 t: float | None = None, t_eval: float | None = None
                 ) -> tuple[np.ndarray, FilterOutput]:
     """Feeds one valid sample captured at frame t (None: one frame after the previous
     sample); returns the new state and the filtered value at frame t_eval (None: t). The
     compiled kernel's equations (:mod:`.filter_kernel`)."""
-    n = params.window
+    n = params.filter_window
     state = np.ascontiguousarray(state, float)
     if t is None:
         t = state[1 + (N_QUANTITIES + 1) * n] + 1.0 if state[0] else 0.0
     if t_eval is None:
         t_eval = t
     new_state, result = np.empty(state_size(n)), np.empty(2 * N_QUANTITIES + 1)
-    _kernel.filter_step(state, np.ascontiguousarray(sample, float), n,
-                        np.asarray(params.bands, float), params.trend, params.trend_degree,
-                        params.max_rejections, float(t), float(t_eval), new_state, result)
+    _kernel.filter_step(state, np.ascontiguousarray(sample, float), n, bands(params),
+                        params.filter_trend, params.filter_trend_degree,
+                        params.max_filter_rejections, float(t), float(t_eval), new_state,
+                        result)
     return new_state, FilterOutput(result[:N_QUANTITIES], bool(result[N_QUANTITIES]),
                                    result[N_QUANTITIES + 1:] > 0.5)
 
 
-def predict(state: np.ndarray, params: FilterParams, t_eval: float) -> np.ndarray | None:
+def predict(state: np.ndarray, params: EstimatorConfig, t_eval: float) -> np.ndarray | None:
     """The window's trend at frame t_eval without a new sample (a frame that never came):
     None unless the filter is active."""
-    n = params.window
+    n = params.filter_window
     count, _, window, times = _unpack(state, n)
     if count < n:
         return None
-    return _prediction(window, params.trend, params.trend_degree, times, t_eval)
+    return _prediction(window, params.filter_trend, params.filter_trend_degree, times, t_eval)
 
 
 def fir_taps(window: int, trend: bool = True, trend_degree: int = 1) -> np.ndarray:

@@ -30,6 +30,8 @@ class EstimatorConfig:
     filter_trend_degree: int = 2  # 1: a line through the window, 2: a parabola
     max_filter_rejections: int = 3  # outliers in a row, then the window restarts from them
     max_reprojection_error_px: float = 2.0  # a pose with a larger RMS error is rejected
+    max_abs_yaw_deg: float = 80.0  # a pose turned further from the cue's normal is rejected
+    ransac_reprojection_px: float = 3.0  # the 6-DoF solve's RANSAC inlier distance
     # While the cue is in sight, the last estimate's yaw (filtered once the window is full)
     # is a Gaussian prior of this standard deviation on the next frame's level-camera solve
     # (0: none, every frame on its own as in the paper).
@@ -62,7 +64,8 @@ class EstimatorConfig:
         require(self.filter_window >= 1, f"{name}.filter_window",
                 f"must be >= 1 (got {self.filter_window})")
         for key in ("band_fwd_m", "band_side_m", "band_vert_m", "band_yaw_deg",
-                    "max_reprojection_error_px", "crop_margin_squares", "target_square_px"):
+                    "max_reprojection_error_px", "crop_margin_squares", "target_square_px",
+                    "max_abs_yaw_deg", "ransac_reprojection_px"):
             require_positive(getattr(self, key), f"{name}.{key}")
         require(self.full_search_every >= 1, f"{name}.full_search_every",
                 f"must be >= 1 (got {self.full_search_every})")

@@ -53,7 +53,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -65,6 +65,7 @@ from drake_landing.estimation.camera_noise import (
     wrap,
 )
 from drake_landing.estimation.deck_wave import resonator, wave_covariance
+from drake_landing.estimation.settings import KalmanConfig
 from drake_landing.vehicle.dynamics import horizontal_acceleration
 
 STATE_FIELDS = ("rel_x", "rel_y", "rel_z", "speed", "accel", "heading", "turn_rate",
@@ -97,7 +98,9 @@ META_SIZE = FilterMeta.size
 
 @dataclass(frozen=True)
 class KfParams:
-    """The filter's model (see :class:`drake_landing.estimation.settings.KalmanConfig`)."""
+    """The filter's model: the scenario's ``kalman`` section as it is (see
+    :class:`drake_landing.estimation.settings.KalmanConfig`), and what it takes from the
+    UAV, camera, cue, odometry and platform."""
     period_s: float
     camera_forward_m: float
     camera_up_m: float
@@ -105,36 +108,18 @@ class KfParams:
     drag_quadratic: float
     mass_kg: float
     cue_ahead_m: float = 0.0  # the cue's origin ahead of the platform's turning point
-    accel_sigma_mps2: float = 2.0
-    accel_time_s: float = 1.0
-    turn_rate_sigma_rad_s: float = 0.3
-    turn_time_s: float = 5.0
-    heading_sigma_rad_per_sqrt_s: float = 0.03
-    vertical_sigma_mps: float = 0.1
-    vertical_time_s: float = 1.0
-    uav_accel_sigma_mps2: float = 0.5
-    disturbance_sigma_mps2_per_sqrt_s: float = 0.3
+    # Not in the hash (a section is mutable), in the comparison.
+    kalman: KalmanConfig = field(default_factory=KalmanConfig, hash=False)
+    # The correlation times of the platform's mean course: the kalman section's, or on a
+    # deck the controller's deck filters' (deck_model).
+    course_accel_time_s: float = 1.0
+    course_vertical_time_s: float = 1.0
     odometry_velocity_sigma_mps: float = 0.05
-    range_noise_m: float = 0.005
-    range_noise_per_m2: float = 0.0012
-    bearing_noise_rad: float = 0.002
-    vert_noise_m: float = 0.01
-    vert_noise_per_m2: float = 0.0005
-    yaw_noise_rad: float = math.radians(0.5)
-    yaw_noise_rad_per_m: float = math.radians(0.6)
     odometry_yaw_sigma_rad: float = math.radians(0.5)  # the heading the frame is read at
-    gate_nis: float = 18.5
-    mirror_margin_nis: float = 9.0
-    reset_after: int = 5
-    # Re-acquired after confirm_gap_s with the position known no better than confirm_sigma_m:
-    # a tentative track until confirm_frames agree in a row (1: trusted at once).
-    confirm_frames: int = 1
-    confirm_gap_s: float = 0.3
-    confirm_sigma_m: float = 2.0
     history: int = 25  # rows (ticks) of history
-    # The deck's oscillation (deck_wave): period (s, 0: none), damping, spreads (m, 0: off).
+    # The deck's oscillation (deck_wave): period (s, 0: none), spreads (m, 0: an axis not
+    # modelled); its damping is the kalman section's deck_damping.
     wave_period_s: float = 0.0
-    wave_damping: float = 0.3
     wave_horizontal_sigma_m: float = 0.0
     wave_vertical_sigma_m: float = 0.0
 
@@ -163,17 +148,18 @@ _kernel = compiled.load("drake_landing.estimation.relative_state_kernel")
 def kernel_params(params: KfParams) -> np.ndarray:
     """The compiled kernel's ``params`` of a filter model (its wave resonators over a
     period included)."""
-    waves = [resonator(params.wave_period_s, params.wave_damping, sigma, params.period_s)
+    waves = [resonator(params.wave_period_s, params.kalman.deck_damping, sigma, params.period_s)
              if sigma > 0 else None for sigma in params.wave_sigma()]
-    p = params
+    p, k = params, params.kalman
     packed = _kernel.pack_params(
-        p.period_s, p.camera_forward_m, p.camera_up_m, p.cue_ahead_m, p.accel_sigma_mps2,
-        p.accel_time_s, p.turn_rate_sigma_rad_s, p.turn_time_s,
-        p.heading_sigma_rad_per_sqrt_s, p.vertical_sigma_mps, p.vertical_time_s,
-        p.uav_accel_sigma_mps2, p.disturbance_sigma_mps2_per_sqrt_s,
-        p.odometry_velocity_sigma_mps, p.range_noise_m, p.range_noise_per_m2,
-        p.bearing_noise_rad, p.vert_noise_m, p.vert_noise_per_m2, p.yaw_noise_rad,
-        p.yaw_noise_rad_per_m, p.odometry_yaw_sigma_rad, waves)
+        p.period_s, p.camera_forward_m, p.camera_up_m, p.cue_ahead_m, k.accel_sigma_mps2,
+        p.course_accel_time_s, k.turn_rate_sigma_rad_s, k.turn_time_s,
+        k.heading_sigma_rad_per_sqrt_s, k.vertical_sigma_mps, p.course_vertical_time_s,
+        k.uav_accel_sigma_mps2, k.disturbance_sigma_mps2_per_sqrt_s,
+        p.odometry_velocity_sigma_mps, k.range_noise_m, k.range_noise_per_m2,
+        k.bearing_noise_rad, k.vert_noise_m, k.vert_noise_per_m2,
+        math.radians(k.yaw_noise_deg), math.radians(k.yaw_noise_deg_per_m),
+        p.odometry_yaw_sigma_rad, waves)
     return packed
 
 
@@ -373,20 +359,20 @@ def _gated_frame(params: KfParams, meta: FilterMeta, tick: int, x_c: np.ndarray,
     zm = mirrored(z)
     nu_m, S_m, H_m, nis_m = innovation(params, x_c, P_c, zm, yaw_c)
     was_mirrored = False
-    if nis_m + params.mirror_margin_nis < nis or (nis > params.gate_nis >= nis_m):
+    if nis_m + params.kalman.mirror_margin_nis < nis or (nis > params.kalman.gate_nis >= nis_m):
         z_best, nu, S, Hm, nis = zm, nu_m, S_m, H_m, nis_m
         was_mirrored = abs(math.atan2(z[1], z[0])) > math.radians(1.0)
     else:
         z_best = z
-    used = z_best if nis <= params.gate_nis else None
+    used = z_best if nis <= params.kalman.gate_nis else None
     if used is None:
         was_mirrored = False
     tentative = meta.tentative_frames > 0.5
-    lost = (tick - meta.last_arrival_tick) * params.period_s > params.confirm_gap_s + 1e-9 \
-        and math.sqrt(P_c[RX, RX] + P_c[RY, RY]) > params.confirm_sigma_m
+    lost = (tick - meta.last_arrival_tick) * params.period_s > params.kalman.coast_s + 1e-9 \
+        and math.sqrt(P_c[RX, RX] + P_c[RY, RY]) > params.kalman.reacquire_sigma_m
     # A tentative track agrees with a frame on the frame's own branch only.
     contradicted = tentative and (used is None or was_mirrored)
-    if params.confirm_frames > 1 and (lost or contradicted):
+    if params.kalman.confirm_frames > 1 and (lost or contradicted):
         # Re-acquired after a loss the prediction no longer bounds (any frame would pass
         # its gate), or a tentative track contradicted: start a tentative track on it.
         pick, was_mirrored = restart_branch(z, x_c[HEADING], P_c[HEADING, HEADING], yaw_c)
@@ -398,18 +384,18 @@ def _gated_frame(params: KfParams, meta: FilterMeta, tick: int, x_c: np.ndarray,
         fused = True
         if tentative:
             meta.tentative_frames += 1.0
-            if meta.tentative_frames >= params.confirm_frames:
+            if meta.tentative_frames >= params.kalman.confirm_frames:
                 meta.tentative_frames = 0.0
     else:
         refused = True
         meta.refused_in_a_row += 1
-        if meta.refused_in_a_row >= params.reset_after:
+        if meta.refused_in_a_row >= params.kalman.reset_after:
             # The prediction has lost the platform: restart on the frame.
             pick, was_mirrored = restart_branch(z, x_c[HEADING], P_c[HEADING, HEADING],
                                                 yaw_c)
             x_c, P_c = from_measurement(params, x_c, P_c, pick, yaw_c)
             used, fused, refused = pick, True, False
-            meta.tentative_frames = float(params.confirm_frames > 1)
+            meta.tentative_frames = float(params.kalman.confirm_frames > 1)
     return x_c, P_c, used, fused, refused, was_mirrored, nis
 
 

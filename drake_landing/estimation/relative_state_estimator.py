@@ -20,6 +20,7 @@ from drake_landing.vehicle.dynamics import drag_coefficients
 from drake_landing.vehicle.odometry import ODOMETRY_SIZE
 
 if TYPE_CHECKING:
+    from drake_landing.estimation.settings import KalmanConfig
     from drake_landing.scenario.schema import Scenario
 
 # The log port: [x (N), its standard deviations (N), the frame's NIS (NaN: none), what
@@ -33,13 +34,13 @@ _EXTRA = 5
 
 @dataclass(frozen=True)
 class RelativeStateSetup:
-    """The filter's model and the system's thresholds, from a scenario."""
+    """The filter's model, whose ``kalman`` section also holds the system's thresholds."""
     kf: rs.KfParams
-    min_updates: int
-    active_speed_sigma_mps: float
-    coast_s: float
-    reacquire_sigma_m: float
-    reacquire_s: float
+
+    @property
+    def kalman(self) -> KalmanConfig:
+        """The scenario's kalman section."""
+        return self.kf.kalman
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> RelativeStateSetup:
@@ -47,29 +48,13 @@ class RelativeStateSetup:
         k = s.kalman
         c1, c2 = drag_coefficients(s.uav, s.autopilot.max_tilt_deg)
         T = s.outer_loop_period_s
-        deck = deck_model(s)
-        kf = rs.KfParams(
+        return cls(kf=rs.KfParams(
             period_s=T, camera_forward_m=s.camera.offset_forward_m,
             camera_up_m=s.camera.offset_up_m, drag_linear=c1, drag_quadratic=c2,
-            mass_kg=s.uav.mass_kg, cue_ahead_m=s.cue.forward_offset_m,
-            turn_rate_sigma_rad_s=k.turn_rate_sigma_rad_s, turn_time_s=k.turn_time_s,
-            heading_sigma_rad_per_sqrt_s=k.heading_sigma_rad_per_sqrt_s,
-            uav_accel_sigma_mps2=k.uav_accel_sigma_mps2,
-            disturbance_sigma_mps2_per_sqrt_s=k.disturbance_sigma_mps2_per_sqrt_s,
+            mass_kg=s.uav.mass_kg, cue_ahead_m=s.cue.forward_offset_m, kalman=k,
             odometry_velocity_sigma_mps=max(s.odometry.velocity_noise_mps, 0.01),
             odometry_yaw_sigma_rad=max(math.radians(s.odometry.yaw_noise_deg), 1e-3),
-            range_noise_m=k.range_noise_m, range_noise_per_m2=k.range_noise_per_m2,
-            bearing_noise_rad=k.bearing_noise_rad, vert_noise_m=k.vert_noise_m,
-            vert_noise_per_m2=k.vert_noise_per_m2,
-            yaw_noise_rad=math.radians(k.yaw_noise_deg),
-            yaw_noise_rad_per_m=math.radians(k.yaw_noise_deg_per_m), gate_nis=k.gate_nis,
-            mirror_margin_nis=k.mirror_margin_nis,
-            reset_after=k.reset_after, history=max(2, math.ceil(k.history_s / T) + 1),
-            confirm_frames=k.confirm_frames, confirm_gap_s=k.coast_s,
-            confirm_sigma_m=k.reacquire_sigma_m, **deck)
-        return cls(kf=kf, min_updates=k.min_updates,
-                   active_speed_sigma_mps=k.active_speed_sigma_mps, coast_s=k.coast_s,
-                   reacquire_sigma_m=k.reacquire_sigma_m, reacquire_s=k.reacquire_s)
+            history=max(2, math.ceil(k.history_s / T) + 1), **deck_model(s)))
 
 
 def deck_model(s: Scenario) -> dict:
@@ -80,9 +65,8 @@ def deck_model(s: Scenario) -> dict:
     correlation times (their spreads the ``kalman`` section's, which a ship's scenario sets
     small); elsewhere the ``kalman`` section's manoeuvring platform."""
     k, c = s.kalman, s.controller
-    fields = {"accel_sigma_mps2": k.accel_sigma_mps2, "accel_time_s": k.accel_time_s,
-              "vertical_sigma_mps": k.vertical_sigma_mps,
-              "vertical_time_s": k.vertical_time_s}
+    fields = {"course_accel_time_s": k.accel_time_s,
+              "course_vertical_time_s": k.vertical_time_s}
     if c.deck_filter_s <= 0 and c.heave_filter_s <= 0:
         return fields
     period = k.deck_period_s
@@ -93,12 +77,12 @@ def deck_model(s: Scenario) -> dict:
                              f"(controller.deck_filter_s) on a platform of kind {p.kind!r}")
         period = encounter_period_s(p.sea_state, p.froude_scale, p.speed_mps,
                                     p.wave_from_deg)
-    fields.update(wave_period_s=period, wave_damping=k.deck_damping)
+    fields.update(wave_period_s=period)
     if c.deck_filter_s > 0:
-        fields.update(accel_time_s=c.deck_filter_s,
+        fields.update(course_accel_time_s=c.deck_filter_s,
                       wave_horizontal_sigma_m=k.deck_horizontal_sigma_m)
     if c.heave_filter_s > 0:
-        fields.update(vertical_time_s=c.heave_filter_s,
+        fields.update(course_vertical_time_s=c.heave_filter_s,
                       wave_vertical_sigma_m=k.deck_heave_sigma_m)
     return fields
 
@@ -118,16 +102,16 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         z, _ = rs.measure(setup.kf, x, yaw, wave=False)
         if setup.kf.wave_sigma()[2] > 0:
             heave = x[[rs.WZ, rs.WVZ]].copy()
-        fresh = result.since_fused_s <= setup.coast_s + 1e-9 and result.confirmed
-        active = fresh and result.fused_count >= setup.min_updates and math.sqrt(
-            P[rs.SPEED, rs.SPEED]) <= setup.active_speed_sigma_mps
+        fresh = result.since_fused_s <= setup.kalman.coast_s + 1e-9 and result.confirmed
+        active = fresh and result.fused_count >= setup.kalman.min_updates and math.sqrt(
+            P[rs.SPEED, rs.SPEED]) <= setup.kalman.active_speed_sigma_mps
         CuePoseVector(cue).valid = float(fresh)
         cue[1:5] = z
         CuePoseVector(cue).filter_active = float(active)
         CuePoseVector(cue).image = extra[1:5]
         sigma_xy = math.sqrt(max(P[rs.RX, rs.RX] + P[rs.RY, rs.RY], 0.0))
-        trusted = sigma_xy <= setup.reacquire_sigma_m and result.since_fused_s <= \
-            setup.reacquire_s and result.confirmed
+        trusted = sigma_xy <= setup.kalman.reacquire_sigma_m and result.since_fused_s <= \
+            setup.kalman.reacquire_s and result.confirmed
         motion = pm.platform_motion(x, yaw)
         prediction = np.array([float(trusted), z[0], z[1], z[3], motion[0], motion[1],
                                *pm.rate_uncertainty(setup.kf, x, P, yaw)])

@@ -146,8 +146,8 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
     K = camera_lib.opencv_camera_matrix(scenario.camera)
     setup = EstimatorSetup.from_scenario(scenario, K)
     rng = np.random.default_rng(seed)
-    unchecked = dataclasses.replace(setup.pose, max_reprojection_error_px=1e9,
-                                    max_abs_yaw_rad=math.pi)
+    unchecked = dataclasses.replace(setup.estimator, max_reprojection_error_px=1e9,
+                                    max_abs_yaw_deg=180.0)
     out = []
     for stabilized in (True, False):
         cue = copy.deepcopy(scenario.cue)

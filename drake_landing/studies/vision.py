@@ -195,14 +195,14 @@ def validate(renderer: CueRenderer, n_poses: int, seed: int) -> dict:
 
 def approach(renderer: CueRenderer, seconds: float = 12.0) -> dict:
     """A flown approach at 10 Hz: 12 m to 1 m ahead, weaving sideways and in yaw."""
-    params = renderer.setup.filter
+    params = renderer.setup.estimator
     t = np.arange(0.0, seconds, 0.1)
     s = t / seconds
     fwd = 12.0 - 11.0 * s
     side = 0.6 * np.sin(2 * math.pi * 0.15 * t) * (0.3 + 0.7 * (fwd / 12))
     vert = 0.15 * np.sin(2 * math.pi * 0.1 * t)
     yaw = np.radians(8.0 * np.sin(2 * math.pi * 0.12 * t + 0.5))
-    state = pose_filter.initial_state(params.window)
+    state = pose_filter.initial_state(params.filter_window)
     truth, raw, filtered = [], [], []
     prior = None
     for k in range(len(t)):
