@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.estimation.platform_motion import PlatformMotion
 
 # The prediction's time grid (s): long enough for a platform at 8.5 m/s braking at 1 m/s^2
 # to be overtaken or left behind, fine enough for a tenth of a second of reaction.
@@ -71,8 +72,9 @@ def must_escape(params: EscapeParams, fwd_m: float, platform_motion, uav_forward
     if not params.on or platform_motion is None or not all(
             math.isfinite(float(v)) for v in platform_motion[:5]):
         return False
-    return least_gap_m(fwd_m - params.front_m, float(platform_motion[0]),
-                       float(platform_motion[3]), uav_forward_mps, params.brake_mps2,
+    motion = PlatformMotion(platform_motion)
+    return least_gap_m(fwd_m - params.front_m, float(motion.v_forward),
+                       float(motion.a_forward), uav_forward_mps, params.brake_mps2,
                        params.reaction_s, GRAVITY_MPS2 * math.tan(-uav_pitch_rad)
                        ) < params.margin_m
 

@@ -63,7 +63,8 @@ from drake_landing.common.numeric import clip
 from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
 from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.cues.registry import make_cue
-from drake_landing.vehicle.dynamics import drag_coefficients
+from drake_landing.estimation.platform_motion import CuePrediction, DeckHeave, PlatformMotion
+from drake_landing.vehicle.dynamics import UavState, drag_coefficients
 
 if TYPE_CHECKING:
     from drake_landing.control.settings import ControllerConfig
@@ -222,9 +223,10 @@ def _brake(params: ModeParams, uav_state: np.ndarray,
     """Roll, pitch (%) that bring the UAV's horizontal velocity to target_vw (world, m/s;
     the platform's last known velocity: hold station relative to it), with the tilt that
     holds that speed against the drag."""
-    yaw = uav_state[5]
+    uav = UavState(uav_state)
+    yaw = uav.yaw
     c, s = math.cos(yaw), math.sin(yaw)
-    vx, vy = uav_state[6] - target_vw[0], uav_state[7] - target_vw[1]
+    vx, vy = uav.vx - target_vw[0], uav.vy - target_vw[1]
     forward = c * vx + s * vy
     left = -s * vx + c * vy
     hold_roll, hold_pitch = hold_tilt_pct(params, c * target_vw[0] + s * target_vw[1],
@@ -242,8 +244,8 @@ def reacquire_command(params: ModeParams, prediction, uav_state,
     platform's predicted velocity plus a correction towards that point, turned towards the
     cue, holding the altitude. prediction: [trusted, fwd, side, yaw, platform velocity
     forward, left] (the relative-state filter's ``cue_prediction``)."""
-    fwd, side, yaw = float(prediction[1]), float(prediction[2]), float(prediction[3])
-    heading_u = uav_state[5]
+    _, fwd, side, yaw, f, left = (float(v) for v in prediction[:6])  # CuePrediction's
+    heading_u = UavState(uav_state).yaw
     normal = heading_u + yaw  # the cue normal's heading in the world
     ahead = np.array([math.cos(normal), math.sin(normal)])
     right = np.array([math.sin(normal), -math.cos(normal)])
@@ -254,7 +256,6 @@ def reacquire_command(params: ModeParams, prediction, uav_state,
     if norm > params.controller.reacquire_speed_mps:
         correction *= params.controller.reacquire_speed_mps / norm
     c, s = math.cos(heading_u), math.sin(heading_u)
-    f, left = float(prediction[4]), float(prediction[5])
     target = np.array([c * f - s * left, s * f + c * left]) + correction
     roll, pitch = _brake(params, uav_state, target)
     roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
@@ -313,7 +314,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     if s.landing_latched > 0:
         mode = LANDING
         _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
-    elif lost and prediction is not None and prediction[0] > 0.5 and bool(
+    elif lost and prediction is not None and prediction[0] > 0.5 and bool(  # trusted
             np.all(np.isfinite(prediction))):
         mode = SCANNING
         override[:] = reacquire_command(params, prediction, uav_state, disturbance_tilt_pct)
@@ -335,20 +336,21 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
 
 def _note_valid(s: SelectorState, t: float, cue_pose, uav_state, platform_velocity_mps) -> None:
     """Keeps a valid estimate's time, range, image offset and the platform's velocity."""
+    uav = UavState(uav_state)
     seen = CuePoseVector(cue_pose)
     s.last_valid_t = t
     s.last_valid_fwd_m = seen.fwd
     s.last_px_offset_x = seen.px_offset_x
     if platform_velocity_mps is not None and seen.filter_active > 0.5 and all(
             math.isfinite(v) for v in platform_velocity_mps):
-        c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+        c, sn = math.cos(uav.yaw), math.sin(uav.yaw)
         f, left = platform_velocity_mps
         v_world = (c * f - sn * left, sn * f + c * left)
         # Only its speed along the platform's heading (the cue's normal: the UAV's
         # heading plus the relative yaw) is kept, never negative: the tracker's lateral
         # part swings with the UAV's own manoeuvres, and holding a wrong one in a loss
         # flew a UAV 200 m sideways.
-        heading = uav_state[5] + seen.yaw
+        heading = uav.yaw + seen.yaw
         u = (math.cos(heading), math.sin(heading))
         speed = max(0.0, v_world[0] * u[0] + v_world[1] * u[1])
         s.platform_v_W = (speed * u[0], speed * u[1])
@@ -358,7 +360,8 @@ def _takeoff(params: ModeParams, s: SelectorState, uav_state, valid: bool,
              disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> int:
     """Climbs to the take-off altitude (the override set and s finished while climbing);
     the next mode once there."""
-    z, vz = uav_state[2], uav_state[8]
+    uav = UavState(uav_state)
+    z, vz = uav.z, uav.vz
     error = params.controller.takeoff_altitude_m - z
     if abs(error) <= params.controller.takeoff_tolerance_m and abs(vz) < 0.2:
         return TRACKING if valid else SCANNING
@@ -375,13 +378,14 @@ def _takeoff(params: ModeParams, s: SelectorState, uav_state, valid: bool,
 def _landing(params: ModeParams, s: SelectorState, uav_state, valid: bool,
              disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> None:
     """The latched landing's throttle, and the attitude while blind."""
+    uav = UavState(uav_state)
     override[THROTTLE], how[THROTTLE] = params.controller.landing_throttle_pct, SET
     if not valid:
         # Blind for the last centimetres (the cue above the view): keep pace with the
         # platform's last known velocity, as level as that allows (with the thrust cut
         # the attitude hardly matters; in a controlled descent onto a ship, levelling
         # would brake the UAV off the pad), plus the wind's tilt.
-        c, sn = math.cos(uav_state[5]), math.sin(uav_state[5])
+        c, sn = math.cos(uav.yaw), math.sin(uav.yaw)
         vx, vy = s.platform_v_W
         roll, pitch = hold_tilt_pct(params, c * vx + sn * vy, -sn * vx + c * vy)
         override[ROLL] = clip(roll + disturbance_tilt_pct[0], -100, 100)
@@ -393,6 +397,7 @@ def _landing(params: ModeParams, s: SelectorState, uav_state, valid: bool,
 def _scan_command(params: ModeParams, s: SelectorState, t: float, uav_state,
                   disturbance_tilt_pct) -> list:
     """[roll, pitch, yaw, throttle] % while the cue is lost and no prediction is trusted."""
+    uav = UavState(uav_state)
     held = t - s.last_valid_t - params.controller.cue_lost_timeout_s
     # Lost in mid-view (a blackout, an occlusion): hold station relative to the platform
     # for scan_hold_s, the cue should be where it was. Lost off the image edge (it slid
@@ -404,7 +409,7 @@ def _scan_command(params: ModeParams, s: SelectorState, t: float, uav_state,
     roll, pitch = _brake(params, uav_state, target)
     roll = clip(roll + disturbance_tilt_pct[0], -100, 100)
     pitch = clip(pitch + disturbance_tilt_pct[1], -100, 100)
-    speed = math.hypot(uav_state[6] - target[0], uav_state[7] - target[1])
+    speed = math.hypot(uav.vx - target[0], uav.vy - target[1])
     # Turn towards the side of the image where the cue was last seen (positive yaw is to
     # the right), or the configured way if it was near the centre.
     scan = params.controller.scan_yaw_pct
@@ -420,7 +425,8 @@ def _scan_command(params: ModeParams, s: SelectorState, t: float, uav_state,
         # Lost in the final approach: climb clear of the vehicle and the board instead
         # of staying low and blind beside them (on the UAV's own altitude sensing).
         throttle = clip(params.controller.takeoff_gain_pct_per_m
-                        * (params.controller.lost_climb_altitude_m - uav_state[2]), -100, 100)
+                        * (params.controller.lost_climb_altitude_m - uav.z),
+                        -100, 100)
     return [roll, pitch, yaw, throttle]
 
 
@@ -498,8 +504,8 @@ def _landing_decided(params: ModeParams, s: SelectorState, t: float, fwd_error: 
         params, fwd_error, side_error, s.previous_fwd_error_m, s.previous_side_error_m, uav_state,
         t - s.threshold_t, platform_velocity_mps,
         # (On a deck the rates are the mean course's.)
-        prediction[6:8] if prediction is not None and len(prediction) > 7
-        and deck_heave is None else None)
+        CuePrediction(prediction).sigmas if prediction is not None
+        and len(prediction) == CuePrediction.size and deck_heave is None else None)
     if not predicted_inside:
         s.inside_since_t = math.nan
     elif math.isnan(s.inside_since_t):
@@ -517,9 +523,9 @@ def _escape(params: ModeParams, s: SelectorState, cue_pose, uav_state, platform_
         return False
     forward = body_velocity(uav_state)[0]
     if must_escape(params.escape, CuePoseVector(cue_pose).fwd, platform_motion, forward,
-                   float(uav_state[4])):
+                   float(UavState(uav_state).pitch)):
         s.escaping = 1.0
-    elif s.escaping > 0.5 and not float(platform_motion[5]) < 0.0:
+    elif s.escaping > 0.5 and not float(PlatformMotion(platform_motion).relative_v_forward) < 0.0:
         s.escaping = 0.0  # no longer closing
     return bool(s.escaping > 0.5)
 
@@ -532,14 +538,16 @@ def deck_quiet(params: ModeParams, deck_heave) -> bool:
         return True
     if deck_heave is None or not np.all(np.isfinite(deck_heave)):
         return False
-    return (abs(deck_heave[0]) <= params.quiet_heave_m
-            and abs(deck_heave[1]) <= params.controller.landing_quiet_rate_mps)
+    heave = DeckHeave(deck_heave)
+    return (abs(heave.height_m) <= params.quiet_heave_m
+            and abs(heave.rate_mps) <= params.controller.landing_quiet_rate_mps)
 
 
 def body_velocity(uav_state) -> tuple[float, float]:
     """The UAV's own horizontal velocity along its heading: (forward, left), m/s."""
-    yaw = uav_state[5]
-    vx, vy = uav_state[6], uav_state[7]
+    uav = UavState(uav_state)
+    yaw = uav.yaw
+    vx, vy = uav.vx, uav.vy
     return (math.cos(yaw) * vx + math.sin(yaw) * vy, -math.sin(yaw) * vx + math.cos(yaw) * vy)
 
 
@@ -569,7 +577,8 @@ def hold_tilt_pct(params: ModeParams, forward_mps: float, left_mps: float) -> tu
 def fall_back_m(params: ModeParams, uav_state) -> float:
     """How far the UAV drops back relative to the platform while it falls onto the pad with
     the thrust cut: only drag acts, (drag / m) t_fall^2 / 2 at its own airspeed."""
-    speed = math.hypot(uav_state[6], uav_state[7])
+    uav = UavState(uav_state)
+    speed = math.hypot(uav.vx, uav.vy)
     drag_accel = (params.drag_linear * speed + params.drag_quadratic * speed**2) / params.mass_kg
     return drag_accel * params.fall_back_s2
 

@@ -25,7 +25,7 @@ from drake_landing.control.flight_modes import (
     vertical_setpoint_m,
 )
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
-from drake_landing.estimation.platform_motion import MOTION_SIZE
+from drake_landing.estimation.platform_motion import MOTION_SIZE, PlatformMotion
 from drake_landing.vehicle.dynamics import STATE_SIZE
 
 if TYPE_CHECKING:
@@ -142,13 +142,14 @@ def motion_feedforward(setup: PidSetup, platform_motion) -> tuple[float, float, 
     """(roll, pitch, yaw) % that follow a turning, accelerating platform: the tilt of its
     acceleration (along its path and the curvature's v w across it, in the UAV's heading
     frame) and its turn rate, so the loops only correct what is left."""
-    a_fwd, a_left = float(platform_motion[3]), float(platform_motion[4])
+    motion = PlatformMotion(platform_motion)
+    a_fwd, a_left = float(motion.a_forward), float(motion.a_left)
     k = 100.0 / setup.modes.max_tilt_rad
     # Nose down (+pitch) accelerates forward; accelerating left takes roll left (-).
     pitch = k * math.atan(a_fwd / GRAVITY_MPS2)
     roll = -k * math.atan(a_left / GRAVITY_MPS2)
     # A left turn (+ rate) is a negative yaw command (positive turns right).
-    yaw = -100.0 * float(platform_motion[2]) / setup.max_yaw_rate_rad_s
+    yaw = -100.0 * float(PlatformMotion(platform_motion).turn_rate) / setup.max_yaw_rate_rad_s
     return (clip(roll, -100, 100), clip(pitch, -100, 100),
             clip(yaw, -100, 100))
 
@@ -219,9 +220,10 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     d_side = d_fwd = None
     if uav_state is not None:
         if motion is not None:
-            roll_ff, pitch_ff = drag_feedforward(setup, motion[0:2])
+            seen = PlatformMotion(motion)
+            roll_ff, pitch_ff = drag_feedforward(setup, seen.velocity)
             # The filter's own relative velocity (its two velocities' errors cancel).
-            d_fwd, d_side = motion[5], -motion[6]
+            d_fwd, d_side = seen.relative_v_forward, -seen.relative_v_left
         else:
             roll_ff, pitch_ff = drag_feedforward(setup, body_velocity(uav_state))
             if not fresh and previous[0] > 0.5:

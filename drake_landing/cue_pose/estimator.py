@@ -15,6 +15,7 @@ from pydrake.systems.sensors import ImageRgba8U
 
 from drake_landing.camera import camera_model
 from drake_landing.camera.calibration_file import read_calibration
+from drake_landing.common.named_vector import named_vector
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose import pose_filter
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
@@ -27,7 +28,10 @@ from drake_landing.vehicle.dynamics import STATE_SIZE
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
 
-_TRACK_SIZE = 6  # [has_box, u_min, v_min, u_max, v_max, frames since the last valid one]
+# The tracking state: whether the cue's box is known, the box (px), and the frames missed
+# since the last valid one.
+TrackState = named_vector("TrackState", ["has_box", ("box", ("u_min", "v_min", "u_max",
+                                                              "v_max")), "frames_missed"])
 # After this many frames without the cue the filter's window is stale: restart it.
 FILTER_STALE_FRAMES = 3
 
@@ -195,16 +199,16 @@ def _pose_vector(valid: float, pose, active: float, common) -> np.ndarray:
 
 def _track_vector(box) -> np.ndarray:
     """The tracking state of a frame that found the cue in box (u0, v0, u1, v1)."""
-    out = np.zeros(_TRACK_SIZE)
-    out[0], out[1:5] = 1.0, box
-    return out
+    out = TrackState(np.zeros(TrackState.size))
+    out.has_box, out.box = 1.0, box
+    return out[:]
 
 
 def _lost_track(missed: float) -> np.ndarray:
     """The tracking state of a frame that missed the cue (missed in a row)."""
-    out = np.zeros(_TRACK_SIZE)
-    out[-1] = missed
-    return out
+    out = TrackState(np.zeros(TrackState.size))
+    out.frames_missed = missed
+    return out[:]
 
 
 class CuePoseEstimator(LeafSystem):
@@ -280,7 +284,7 @@ class CuePoseEstimator(LeafSystem):
         self._raw_state = self.DeclareDiscreteState(CUE_POSE_SIZE)
         self._filter_state = self.DeclareDiscreteState(
             pose_filter.initial_state(setup.estimator.filter_window))
-        self._track_state = self.DeclareDiscreteState(_TRACK_SIZE)
+        self._track_state = self.DeclareDiscreteState(TrackState.size)
         self._uav = self.DeclareVectorInputPort("uav_state", STATE_SIZE)
         self._frame_info = self.DeclareVectorInputPort("frame_info", 2)
         self._heading_state = self.DeclareDiscreteState(np.full(1, np.nan))  # at last update
@@ -344,23 +348,24 @@ class CuePoseEstimator(LeafSystem):
         pose_vec = context.get_discrete_state(self._pose_state).get_value().copy()
         raw_vec = context.get_discrete_state(self._raw_state).get_value().copy()
         filt = context.get_discrete_state(self._filter_state).get_value()
-        track = context.get_discrete_state(self._track_state).get_value()
-        prior_box = tuple(track[1:5]) if track[0] > 0 else None
+        track = TrackState(context.get_discrete_state(self._track_state).get_value())
+        prior_box = tuple(track.box) if track.has_box > 0 else None
 
         value = self._input.Eval(context)
         tick = round(context.get_time() / setup.period_s)
         yaw_prior = self._yaw_prior(context, discrete_state, pose_vec)
-        missed = track[5]
+        missed = track.frames_missed
         if self._frame_info.HasValue(context) and self._frame_info.Eval(context)[0] < 0.5 \
                 and CuePoseVector(pose_vec).valid > 0.5 and missed < FILTER_STALE_FRAMES:
             # No new frame this tick (dropped, late): not a miss of the cue. The filter's trend
             # carries the estimate to now, for at most FILTER_STALE_FRAMES ticks.
             predicted = pose_filter.predict(filt, setup.estimator, float(tick))
             if predicted is not None and np.all(np.isfinite(predicted)):
-                pose_vec[1:5] = predicted
+                CuePoseVector(pose_vec).pose = predicted
                 discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
-                discrete_state.get_mutable_vector(self._track_state).SetFromVector(
-                    np.append(track[:5], missed + 1))
+                held = TrackState(track[:].copy())
+                held.frames_missed = missed + 1
+                discrete_state.get_mutable_vector(self._track_state).SetFromVector(held[:])
                 return
         if self._source == "image":
             rgba = np.asarray(value.data)

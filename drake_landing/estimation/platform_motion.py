@@ -8,10 +8,27 @@ import math
 
 import numpy as np
 
+from drake_landing.common.named_vector import named_vector
 from drake_landing.estimation import relative_state as rs
 
-MOTION_SIZE = 7
-TURN_RATE_INDEX = 2  # in platform_motion's layout
+# What platform_motion gives: the platform's velocity, turn rate and acceleration in the
+# UAV's heading frame, and its velocity relative to the UAV.
+PlatformMotion = named_vector("PlatformMotion", [
+    "v_forward", "v_left", "turn_rate", "a_forward", "a_left", "relative_v_forward",
+    "relative_v_left"], spans={"velocity": ("v_forward", "v_left")})
+MOTION_SIZE = PlatformMotion.size
+TURN_RATE_INDEX = PlatformMotion.index_of("turn_rate")
+
+# The predicted cue while it is lost: whether it is trusted, where (fwd, side m, yaw rad),
+# the platform's velocity (forward, left m/s) and the spread the landing predictor allows
+# for (sigma of the relative forward velocity, of the platform velocity's left part).
+CuePrediction = named_vector("CuePrediction", [
+    "trusted", "fwd", "side", "yaw", "platform_v_forward", "platform_v_left",
+    "relative_v_forward_sigma", "platform_v_left_sigma"],
+    spans={"platform_v": ("platform_v_forward", "platform_v_left"),
+           "sigmas": ("relative_v_forward_sigma", "platform_v_left_sigma")})
+# The cue's height above its mean (m) and its rate (m/s): the filter's wave.
+DeckHeave = named_vector("DeckHeave", ["height_m", "rate_mps"])
 
 
 def rate_uncertainty(params: rs.KfParams, x: np.ndarray, P: np.ndarray, uav_yaw: float

@@ -67,6 +67,7 @@ from drake_landing.estimation.camera_noise import (
 from drake_landing.estimation.deck_wave import resonator, wave_covariance
 from drake_landing.estimation.settings import KalmanConfig
 from drake_landing.vehicle.dynamics import horizontal_acceleration
+from drake_landing.vehicle.vectors import Odometry
 
 STATE_FIELDS = ("rel_x", "rel_y", "rel_z", "speed", "accel", "heading", "turn_rate",
                 "platform_vz", "uav_vx", "uav_vy", "dist_x", "dist_y",
@@ -137,8 +138,9 @@ class KfParams:
 def model_acceleration(params: KfParams, odometry) -> np.ndarray:
     """The UAV's horizontal acceleration (frame O, m/s^2) that its odometry's attitude and
     still-air drag give (:func:`drake_landing.vehicle.dynamics.horizontal_acceleration`)."""
-    return horizontal_acceleration(odometry[0], odometry[1], odometry[2], odometry[3:6],
-                                   params.drag_linear, params.drag_quadratic, params.mass_kg)
+    o = Odometry(odometry)
+    return horizontal_acceleration(o.roll, o.pitch, o.yaw, o.v, params.drag_linear,
+                                   params.drag_quadratic, params.mass_kg)
 
 
 _kernel = compiled.load("drake_landing.estimation.relative_state_kernel")
@@ -221,11 +223,12 @@ def kalman_update(x, P, nu, S, H) -> tuple[np.ndarray, np.ndarray]:
     return x_out, P_out
 
 
-def odometry_update(params: KfParams, x, P, odometry) -> tuple[np.ndarray, np.ndarray]:
-    """Fuses the odometry's horizontal velocity (frame O)."""
+def odometry_update(params: KfParams, x, P, velocity_O) -> tuple[np.ndarray, np.ndarray]:
+    """Fuses the odometry's horizontal velocity velocity_O = (vx, vy, ...) (frame O)."""
     H = np.zeros((2, N))
     H[0, UVX] = H[1, UVY] = 1.0
-    nu = np.array([odometry[0] - x[UVX], odometry[1] - x[UVY]])
+    vx, vy = velocity_O[0], velocity_O[1]
+    nu = np.array([vx - x[UVX], vy - x[UVY]])
     S = H @ P @ H.T + np.eye(2) * params.odometry_velocity_sigma_mps ** 2
     return kalman_update(x, P, nu, S, H)
 
@@ -313,7 +316,7 @@ def _rows(params: KfParams, state: np.ndarray) -> np.ndarray:
 
 
 def _input(params: KfParams, odometry) -> np.ndarray:
-    return np.append(model_acceleration(params, odometry), odometry[5])
+    return np.append(model_acceleration(params, odometry), Odometry(odometry).vz)
 
 
 def _repeated(params: KfParams, state: np.ndarray, tick: int) -> StepResult:
@@ -408,7 +411,7 @@ def _repropagate(params: KfParams, rows: np.ndarray, c: int, newest: int) -> Non
         x_k, P_k = propagate(params, prev.x, prev.P.reshape(N, N), prev.u)
         x_k, P_k = odometry_update(params, x_k, P_k, row.odometry)
         if row.has_z > 0.5:
-            nu, S, Hm, _ = innovation(params, x_k, P_k, row.z, row.odometry[2])
+            nu, S, Hm, _ = innovation(params, x_k, P_k, row.z, row.odometry_yaw)
             x_k, P_k = kalman_update(x_k, P_k, nu, S, Hm)
         row.x, row.P = x_k, P_k.ravel()
 
@@ -429,13 +432,14 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
     rows = _rows(params, state)
     meta = FilterMeta(state[H * ROW_SIZE:])
     odometry = np.asarray(odometry, float)
-    odo_row = np.array([odometry[3], odometry[4], odometry[2]])
+    seen = Odometry(odometry)
+    odo_row = np.array([seen.vx, seen.vy, seen.yaw])
     fused = refused = was_mirrored = False
     nis = math.nan
     if newest < 0 or rows[newest % H, _TICK_COLUMN] != newest or tick - newest != 1:
         # The first tick (or a gap in the ticks): start the UAV's part from the odometry.
         x = np.zeros(N)
-        x[UVX], x[UVY] = odometry[3], odometry[4]
+        x[UVX], x[UVY] = seen.vx, seen.vy
         P = initial_covariance(params)
         meta.initialized = 0.0
         rows[:, _TICK_COLUMN] = -1.0
@@ -450,11 +454,11 @@ def step(params: KfParams, state: np.ndarray, tick: int, odometry,
             P_c = row_c.P.reshape(N, N).copy()
             z = np.asarray(frame, float)
             if meta.initialized < 0.5:
-                x_c, P_c, used = _first_frame(params, x_c, P_c, z, row_c.odometry[2])
+                x_c, P_c, used = _first_frame(params, x_c, P_c, z, row_c.odometry_yaw)
                 meta.initialized, fused = 1.0, True
             else:
                 x_c, P_c, used, fused, refused, was_mirrored, nis = _gated_frame(
-                    params, meta, tick, x_c, P_c, z, row_c.odometry[2])
+                    params, meta, tick, x_c, P_c, z, row_c.odometry_yaw)
             if fused:
                 meta.refused_in_a_row = 0.0
                 meta.fused_count += 1

@@ -12,12 +12,13 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from drake_landing.common.named_vector import named_vector
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
 from drake_landing.estimation.deck_wave import encounter_period_s
 from drake_landing.vehicle.dynamics import drag_coefficients
-from drake_landing.vehicle.odometry import ODOMETRY_SIZE
+from drake_landing.vehicle.vectors import ODOMETRY_SIZE, Odometry
 
 if TYPE_CHECKING:
     from drake_landing.estimation.settings import KalmanConfig
@@ -27,9 +28,10 @@ if TYPE_CHECKING:
 # became of it (FRAME_*)].
 KF_LOG_SIZE = 2 * rs.N + 2
 FRAME_NONE, FRAME_FUSED, FRAME_MIRRORED, FRAME_REFUSED = 0.0, 1.0, 2.0, -1.0
-# After the filter state: [capture time of the last frame passed to the filter (s), the
-# last frame's px_offset_x, px_offset_y, corner_count, reprojection_error_px].
-_EXTRA = 5
+# After the filter's state: the capture time of the last frame passed to the filter, and
+# that frame's image fields (passed on in cue_pose).
+LastFrame = named_vector("LastFrame", ["captured_s", ("image", (
+    "px_offset_x", "px_offset_y", "corner_count", "reprojection_error_px"))])
 
 
 @dataclass(frozen=True)
@@ -87,16 +89,16 @@ def deck_model(s: Scenario) -> dict:
     return fields
 
 
-PREDICTION_SIZE = 8
+PREDICTION_SIZE = pm.CuePrediction.size
 
 
 def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
             ) -> dict[str, np.ndarray]:
     """The system's output vectors from one filter step (pure)."""
     x, P = result.x, result.P
-    yaw = float(odometry[2])
-    cue = np.zeros(CUE_POSE_SIZE)
-    heave = np.full(2, math.nan)
+    yaw = float(Odometry(odometry).yaw)
+    cue = CuePoseVector(np.zeros(CUE_POSE_SIZE))
+    heave = np.full(pm.DeckHeave.size, math.nan)
     if result.initialized:
         # The mean course (on a deck; elsewhere the cue itself: no wave states).
         z, _ = rs.measure(setup.kf, x, yaw, wave=False)
@@ -105,20 +107,22 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
         fresh = result.since_fused_s <= setup.kalman.coast_s + 1e-9 and result.confirmed
         active = fresh and result.fused_count >= setup.kalman.min_updates and math.sqrt(
             P[rs.SPEED, rs.SPEED]) <= setup.kalman.active_speed_sigma_mps
-        CuePoseVector(cue).valid = float(fresh)
-        cue[1:5] = z
-        CuePoseVector(cue).filter_active = float(active)
-        CuePoseVector(cue).image = extra[1:5]
+        cue.valid, cue.pose, cue.filter_active = float(fresh), z, float(active)
+        cue.image = LastFrame(extra).image
         sigma_xy = math.sqrt(max(P[rs.RX, rs.RX] + P[rs.RY, rs.RY], 0.0))
         trusted = sigma_xy <= setup.kalman.reacquire_sigma_m and result.since_fused_s <= \
             setup.kalman.reacquire_s and result.confirmed
         motion = pm.platform_motion(x, yaw)
-        prediction = np.array([float(trusted), z[0], z[1], z[3], motion[0], motion[1],
-                               *pm.rate_uncertainty(setup.kf, x, P, yaw)])
+        fwd, side, _, cue_yaw = z
+        prediction = pm.CuePrediction(np.zeros(PREDICTION_SIZE))
+        prediction.trusted = float(trusted)
+        prediction.fwd, prediction.side, prediction.yaw = fwd, side, cue_yaw
+        prediction.platform_v = pm.PlatformMotion(motion).velocity
+        prediction.sigmas = pm.rate_uncertainty(setup.kf, x, P, yaw)
     else:
-        CuePoseVector(cue).valid = 0.0
-        prediction = np.full(PREDICTION_SIZE, math.nan)
-        prediction[0] = 0.0
+        cue.valid = 0.0
+        prediction = pm.CuePrediction(np.full(PREDICTION_SIZE, math.nan))
+        prediction.trusted = 0.0
         motion = np.full(pm.MOTION_SIZE, math.nan)
     c, s = math.cos(yaw), math.sin(yaw)
     disturbance = np.array([c * x[rs.DX] + s * x[rs.DY], -s * x[rs.DX] + c * x[rs.DY]])
@@ -128,8 +132,8 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
     elif result.refused:
         how = FRAME_REFUSED
     log = np.concatenate([x, np.sqrt(np.maximum(np.diag(P), 0.0)), [result.nis, how]])
-    return {"cue_pose": cue, "platform_motion": motion, "disturbance_accel": disturbance,
-            "cue_prediction": prediction, "kf_log": log, "deck_heave": heave}
+    return {"cue_pose": cue[:], "platform_motion": motion, "disturbance_accel": disturbance,
+            "cue_prediction": prediction[:], "kf_log": log, "deck_heave": heave}
 
 
 class RelativeStateEstimator(LeafSystem):
@@ -193,7 +197,9 @@ class RelativeStateEstimator(LeafSystem):
         self._measurement = self.DeclareVectorInputPort("measurement", CUE_POSE_SIZE)
         self._time = self.DeclareVectorInputPort("measurement_time", 1)
         self._odometry = self.DeclareVectorInputPort("odometry", ODOMETRY_SIZE)
-        initial = np.r_[rs.empty_state(setup.kf), -math.inf, np.zeros(_EXTRA - 1)]
+        last = LastFrame(np.zeros(LastFrame.size))
+        last.captured_s = -math.inf
+        initial = np.r_[rs.empty_state(setup.kf), last[:]]
         self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(setup.kf.period_s, 0.0, self._update)
         tickets = {self.xd_ticket(), self._measurement.ticket(), self._time.ticket(),
@@ -249,20 +255,20 @@ class RelativeStateEstimator(LeafSystem):
         setup = self._setup
         stored = context.get_discrete_state(self._state).get_value()
         n = setup.kf.state_size()
-        filter_state, extra = stored[:n], stored[n:].copy()
+        filter_state, extra = stored[:n], LastFrame(stored[n:].copy())
         tick = round(context.get_time() / setup.kf.period_s)
         odometry = self._odometry.Eval(context)
         measurement = self._measurement.Eval(context)
         captured_s = float(self._time.Eval(context)[0])
         frame = capture_tick = None
         seen = CuePoseVector(measurement)
-        if seen.valid > 0.5 and math.isfinite(captured_s) and captured_s != extra[0]:
+        if seen.valid > 0.5 and math.isfinite(captured_s) and captured_s != extra.captured_s:
             frame = seen.pose
             capture_tick = round(captured_s / setup.kf.period_s)
-            extra[0] = captured_s
-            extra[1:5] = seen.image
+            extra.captured_s = captured_s
+            extra.image = seen.image
         result = rs.step(setup.kf, filter_state, tick, odometry, frame, capture_tick)
-        return result, extra, odometry, outputs(setup, result, odometry, extra)
+        return result, extra[:], odometry, outputs(setup, result, odometry, extra[:])
 
     def _update(self, context, discrete_state):
         result, extra, _, _ = self._step_cache.Eval(context)

@@ -16,6 +16,7 @@ from pydrake.systems.framework import (
 )
 
 from drake_landing.common import compiled
+from drake_landing.common.named_vector import named_vector
 from drake_landing.common.seeded import SeededSystem
 from drake_landing.monitor.landing_monitor import CONTACT_TOLERANCE_M, TouchdownGeometry
 from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, check_command
@@ -41,11 +42,13 @@ STEP_OFFSET_S = 1e-9
 # Knots a tick can store: five steps, or a touchdown's isolation restarts (at most one a
 # halving of a step).
 MAX_KNOTS = 64
-# State layout: [knot count, touchdown time (inf: none), command (4), force (3), knot
-# times (MAX_KNOTS), knot states (MAX_KNOTS x 12)].
-_COUNT, _TOUCHDOWN, _COMMAND, _FORCE, _TIMES = 0, 1, slice(2, 6), slice(6, 9), 9
-_STATES = _TIMES + MAX_KNOTS
-STATE_VECTOR_SIZE = _STATES + MAX_KNOTS * STATE_SIZE
+# The discrete state: the tick's knots (how many, their times and the UAV's states, which
+# the state output interpolates between), the touchdown's time (inf: none), and the
+# command and force the tick was flown with.
+FlightState = named_vector("FlightState", [
+    "knot_count", "touchdown_t", ("command", 4), ("force", 3), ("knot_t", MAX_KNOTS),
+    ("knot_x", MAX_KNOTS * STATE_SIZE)])
+STATE_VECTOR_SIZE = FlightState.size
 
 
 @dataclass(frozen=True)
@@ -187,10 +190,10 @@ class UavFlight(SeededSystem, LeafSystem):
     @staticmethod
     def _held(x) -> np.ndarray:
         """A state vector holding x at every time until the next tick steps it."""
-        v = np.zeros(STATE_VECTOR_SIZE)
-        v[_COUNT], v[_TOUCHDOWN], v[_TIMES] = 1, math.inf, -math.inf
-        v[_STATES:_STATES + STATE_SIZE] = x
-        return v
+        v = FlightState(np.zeros(STATE_VECTOR_SIZE))
+        v.knot_count, v.touchdown_t, v.knot_t_0 = 1, math.inf, -math.inf
+        v.knot_x[:STATE_SIZE] = x
+        return v[:]
 
     def set_state(self, context, x) -> None:
         """Puts the UAV at state x (12) in this system's context, held until the next tick
@@ -199,50 +202,50 @@ class UavFlight(SeededSystem, LeafSystem):
 
     def touchdown_time(self, context) -> float:
         """When the touchdown the last step found happens (inf: none)."""
-        return float(context.get_discrete_state(0).get_value()[_TOUCHDOWN])
+        return float(FlightState(context.get_discrete_state(0).get_value()).touchdown_t)
 
     def _fly(self, context, state):
         setup = self._setup
         t = context.get_time()
         tick = round((t - STEP_OFFSET_S) / setup.period_s)
-        stored = context.get_discrete_state(0).get_value()
-        last = int(stored[_COUNT]) - 1
-        x0 = stored[_STATES + last * STATE_SIZE:_STATES + (last + 1) * STATE_SIZE].copy()
+        stored = FlightState(context.get_discrete_state(0).get_value())
+        x0 = stored.knot_x.reshape(MAX_KNOTS, STATE_SIZE)[int(stored.knot_count) - 1].copy()
         command = np.array(self._command.Eval(context), float)
         check_command(command)
         force = np.array(self._force.Eval(context), float) if self._force.HasValue(context) \
             else np.zeros(3)
-        new = state.get_mutable_discrete_state().get_mutable_vector(0).get_mutable_value()
+        new = FlightState(
+            state.get_mutable_discrete_state().get_mutable_vector(0).get_mutable_value())
         drawn = self.drawn(context)
         knots, touchdown = kernel.fly(
             x0, tick * setup.period_s, (tick + 1) * setup.period_s, setup.max_step_s,
             setup.isolation_s, command, force, self._params, self._wind, drawn.gusts,
             drawn.turbulence, self._geometry, drawn.platform, setup.max_step_s, self._work,
-            new[_TIMES:_STATES], new[_STATES:].reshape(MAX_KNOTS, STATE_SIZE))
+            new.knot_t, new.knot_x.reshape(MAX_KNOTS, STATE_SIZE))
         if knots < 0:
             raise RuntimeError(f"UavFlight: more than {MAX_KNOTS} integration steps in the "
                                f"tick at {t:.6f} s isolating a touchdown")
-        new[_COUNT] = knots
-        new[_TOUCHDOWN] = touchdown if touchdown >= 0 else math.inf
-        new[_COMMAND], new[_FORCE] = command, force
+        new.knot_count = knots
+        new.touchdown_t = touchdown if touchdown >= 0 else math.inf
+        new.command, new.force = command, force
         if 0 <= touchdown <= t:
             return EventStatus.ReachedTermination(self, "touchdown")
         return EventStatus.Succeeded()
 
     def _calc_state(self, context, output):
-        stored = context.get_discrete_state(0).get_value()
-        count = int(stored[_COUNT])
-        times = stored[_TIMES:_TIMES + count]
+        stored = FlightState(context.get_discrete_state(0).get_value())
+        count = int(stored.knot_count)
+        times = stored.knot_t[:count]
         t = context.get_time()
         i = max(int(np.searchsorted(times, t, side="right")) - 1, 0)
-        x_i = stored[_STATES + i * STATE_SIZE:_STATES + (i + 1) * STATE_SIZE].copy()
+        x_i = stored.knot_x.reshape(MAX_KNOTS, STATE_SIZE)[i].copy()
         if i == count - 1 or times[i] == t:
             output.SetFromVector(x_i)
             return
         drawn = self.drawn(context)
         out = np.empty(STATE_SIZE)
         kernel.state_at(self._params, x_i, times[i], t - times[i],
-                        stored[_COMMAND].copy(), stored[_FORCE].copy(), self._wind,
+                        stored.command.copy(), stored.force.copy(), self._wind,
                         drawn.gusts, drawn.turbulence, self._work, out)
         output.SetFromVector(out)
 

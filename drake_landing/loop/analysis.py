@@ -60,11 +60,13 @@ from drake_landing.cue_pose import pose_filter
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
+from drake_landing.estimation.platform_motion import PlatformMotion
 from drake_landing.estimation.relative_state_estimator import RelativeStateSetup
 from drake_landing.scenario.schema import Scenario
 from drake_landing.vehicle.autopilot import Autopilot
-from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, drag_coefficients
+from drake_landing.vehicle.dynamics import STATE_SIZE, InnerLoop, UavState, drag_coefficients
 from drake_landing.vehicle.plant import UavPlant
+from drake_landing.vehicle.vectors import Odometry
 from drake_landing.world.platform_path import PlatformPath
 
 OPERATING_SPEEDS_MPS = (0.0, 2.0, 6.0, 8.5)
@@ -405,12 +407,12 @@ def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
     setup = RelativeStateSetup.from_scenario(scenario)
     p = setup.kf
     x_uav, _ = trim(scenario, speed_mps)
-    odometry = np.array([x_uav[3], x_uav[4], x_uav[5], x_uav[6], x_uav[7], x_uav[8],
-                         x_uav[2]])
+    uav = UavState(x_uav)
+    odometry = np.array([uav.roll, uav.pitch, uav.yaw, uav.vx, uav.vy, uav.vz, uav.z])
     z0 = CuePoseVector(_cue_pose(scenario, x_uav)).pose.copy()
     x0 = np.zeros(rs.N)
-    x0, _ = rs.from_measurement(p, x0, rs.initial_covariance(p), z0, odometry[2])
-    x0[rs.SPEED], x0[rs.UVX], x0[rs.UVY] = speed_mps, odometry[3], odometry[4]
+    x0, _ = rs.from_measurement(p, x0, rs.initial_covariance(p), z0, Odometry(odometry).yaw)
+    x0[rs.SPEED], x0[rs.UVX], x0[rs.UVY] = speed_mps, Odometry(odometry).vx, Odometry(odometry).vy
     u0 = rs._input(p, odometry)
     # The wind that balances the model's acceleration error at the trim: none, by the trim.
     x0[rs.DX], x0[rs.DY] = -u0[0], -u0[1]
@@ -419,7 +421,7 @@ def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
     # The filter's own Joseph-form updates at zero innovation: the short form (I - K H) P
     # loses symmetry over hundreds of steps and its "steady state" wandered (an unstable
     # loop at 8.5 m/s after 600 steps, a stable one after 1200).
-    _, H = rs.measure(p, x0, odometry[2])
+    _, H = rs.measure(p, x0, Odometry(odometry).yaw)
     for _ in range(iterations):
         _, P = rs.kalman_update(x0, P, np.zeros(4), H @ P @ H.T + R, H)
         _, P = rs.propagate(p, x0, P, u0)
@@ -434,10 +436,11 @@ def kalman_linear(scenario: Scenario, speed_mps: float, iterations: int = 600
                           Ho @ P).T
     F = _jacobian(lambda x: rs.propagate(p, x, np.eye(rs.N), u0)[0], x0)
     G_u = _jacobian(lambda u: rs.propagate(p, x0, np.eye(rs.N), u)[0], u0)
-    du_do = _jacobian(lambda o: rs._input(p, np.r_[o, odometry[6]]), odometry[:6])
-    H_u = _jacobian(lambda y: rs.measure(p, x0, float(y[0]))[0], np.array([odometry[2]]))
-    M = _jacobian(lambda x: pm.platform_motion(x, odometry[2]), x0)
-    M_u = _jacobian(lambda y: pm.platform_motion(x0, float(y[0])), np.array([odometry[2]]))
+    o = Odometry(odometry)
+    du_do = _jacobian(lambda v: rs._input(p, np.r_[v, o.altitude]), odometry[:6])
+    H_u = _jacobian(lambda y: rs.measure(p, x0, float(y[0]))[0], np.array([o.yaw]))
+    M = _jacobian(lambda x: pm.platform_motion(x, o.yaw), x0)
+    M_u = _jacobian(lambda y: pm.platform_motion(x0, float(y[0])), np.array([o.yaw]))
     return KalmanLinear(K_v=K_v, H=H, H_u=H_u, F=F, G=G_u @ du_do, K_o=K_o, M=M, M_u=M_u,
                         odometry=odometry, x=x0)
 
@@ -505,16 +508,17 @@ def kalman_controller_ss(scenario: Scenario, gains: PidGains, sens: Sensitivitie
         motion = kl.M @ dx + kl.M_u[:, 0] * o_now[2]
         q = pose[("fwd", "side", "vert", "yaw").index(spec.quantity)]
         e = de_dq * q + sens.h_vel * vel + sens.s_r * r
+        m = PlatformMotion(motion)
         if axis == "pitch":
-            d = motion[5]
+            d = m.relative_v_forward
             # drag, the platform's acceleration, and the tilt against the wind's push
-            ff = sens.g_ff * motion[0] + k_tilt * (motion[3] - dx[rs.DX])
+            ff = sens.g_ff * m.v_forward + k_tilt * (m.a_forward - dx[rs.DX])
         elif axis == "roll":
-            d = -motion[6]
-            ff = sens.g_ff * motion[1] - k_tilt * (motion[4] - dx[rs.DY])
+            d = -m.relative_v_left
+            ff = sens.g_ff * m.v_left - k_tilt * (m.a_left - dx[rs.DY])
         else:
             d = (e - e_prev) / T
-            ff = -100.0 * motion[2] / setup.max_yaw_rate_rad_s if axis == "yaw" else 0.0
+            ff = -100.0 * m.turn_rate / setup.max_yaw_rate_rad_s if axis == "yaw" else 0.0
         integral = integrated(gains, integral, e, T)
         u = pid_law(gains, e, integral, d, feedforward=ff)
         return np.r_[dx, pos, vel, att, e, integral], u

@@ -18,15 +18,20 @@ from pydrake.systems.framework import (
 
 from drake_landing.common import compiled
 from drake_landing.cues.registry import make_cue
-from drake_landing.vehicle.dynamics import STATE_SIZE
+from drake_landing.vehicle.dynamics import STATE_SIZE, UavState
 from drake_landing.world.platform_path import (
     PITCH,
     PITCH_RATE,
     PLATFORM_STATE_SIZE,
     ROLL,
     ROLL_RATE,
+    VX,
+    VZ,
     YAW,
     YAW_RATE,
+    X,
+    Y,
+    Z,
 )
 from drake_landing.world.sea_state import angular_velocity
 from drake_landing.world.settings import deck_x_range_m
@@ -45,7 +50,7 @@ touchdown_kernel = compiled.load("drake_landing.monitor.touchdown_kernel")
 def platform_pose(platform_state) -> np.ndarray:
     """The touchdown kernel's ``pose``: the platform's [x, y, z, yaw, roll, pitch]."""
     tilts = len(platform_state) > PITCH
-    return np.array([platform_state[0], platform_state[1], platform_state[2],
+    return np.array([platform_state[X], platform_state[Y], platform_state[Z],
                      platform_state[YAW], platform_state[ROLL] if tilts else 0.0,
                      platform_state[PITCH] if tilts else 0.0])
 
@@ -66,7 +71,7 @@ def deck_velocity_at(point_xyz, platform_state) -> np.ndarray:
                          platform_state[ROLL_RATE], platform_state[PITCH_RATE],
                          platform_state[YAW_RATE])
     offset = np.asarray(point_xyz[:3], float) - np.asarray(platform_state[:3], float)
-    return np.asarray(platform_state[4:7], float) + np.cross(w, offset)
+    return np.asarray(platform_state[VX:VZ + 1], float) + np.cross(w, offset)
 
 
 @dataclass(frozen=True)
@@ -173,7 +178,7 @@ def evaluate(geometry: TouchdownGeometry, uav_state, platform_state) -> Touchdow
               and abs(rel[1]) <= geometry.threshold_m)
     surface_vz = deck_velocity_at(uav_state[:3], platform_state)[2] if kind in (
         "pad", "deck", "cue") else 0.0
-    relative_vz = float(uav_state[8] - surface_vz)
+    relative_vz = float(UavState(uav_state).vz - surface_vz)
     roll = math.degrees(platform_state[ROLL]) if len(platform_state) > PITCH else 0.0
     pitch = math.degrees(platform_state[PITCH]) if len(platform_state) > PITCH else 0.0
     safe = (landed and -relative_vz <= geometry.max_touchdown_vz_mps

@@ -18,7 +18,7 @@ from drake_landing.cue_pose.estimator import EstimatorSetup, measure_frame_point
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
 from drake_landing.scenario.schema import Scenario
-from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL
+from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, PlatformState
 from drake_landing.world.platform_trajectory import X_WQ_from_state
 from drake_landing.world.sea_state import DeckMotion, ShipParams
 
@@ -119,7 +119,7 @@ def hover_uav_state(scenario: Scenario, platform_state: np.ndarray) -> np.ndarra
     cue_level.stabilized = True
     X_WQ = X_WQ_from_state(platform_state, cue_level)
     fwd, vert = forward_setpoint_m(scenario), vertical_setpoint_m(scenario)
-    yaw = platform_state[3]
+    yaw = PlatformState(platform_state).yaw
     c, s = math.cos(yaw), math.sin(yaw)
     p_cue = X_WQ.translation()
     cam = p_cue - np.array([c * fwd, s * fwd, -vert])

@@ -18,10 +18,10 @@ import numpy as np
 from drake_landing.common import compiled
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.vehicle.settings import AutopilotParams, UavParams
+from drake_landing.vehicle.vectors import STATE_SIZE, UavState  # noqa: F401 (re-exported)
 
 dynamics_kernel = compiled.load("drake_landing.vehicle.dynamics_kernel")
 
-STATE_SIZE = 12
 ROTOR_SPIN = (1.0, -1.0, 1.0, -1.0)  # Sign of each rotor's reaction torque about +Bz.
 
 

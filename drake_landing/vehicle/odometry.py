@@ -11,12 +11,15 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_landing.common.rng import StreamRng
 from drake_landing.common.seeded import SeededSystem
-from drake_landing.vehicle.dynamics import STATE_SIZE
 from drake_landing.vehicle.settings import OdometryConfig
+from drake_landing.vehicle.vectors import (  # noqa: F401 (the layout's home is vectors)
+    ODOMETRY_FIELDS,
+    ODOMETRY_SIZE,
+    STATE_SIZE,
+    Odometry,
+    UavState,
+)
 
-# [roll, pitch, yaw (rad), vx, vy, vz (m/s, odometry frame), altitude (m)]
-ODOMETRY_FIELDS = ("roll", "pitch", "yaw", "vx", "vy", "vz", "altitude")
-ODOMETRY_SIZE = len(ODOMETRY_FIELDS)
 # The noise stream of the odometry is drawn apart from every other of the seed's.
 _STREAM = 0x0D0
 _RNG = StreamRng()  # default_rng's draws, seeded fast
@@ -42,18 +45,19 @@ def measure(uav_state, noise, yaw_bias: float, scale: float) -> np.ndarray:
     """The odometry of a true state: the attitude with its noise and the heading's bias; the
     velocity measured in the heading frame (scaled, noisy) and reported in the odometry
     frame (turned by the bias)."""
-    yaw = uav_state[5]
+    uav = UavState(uav_state)
+    yaw = uav.yaw
     c, s = math.cos(yaw), math.sin(yaw)
-    vx, vy = uav_state[6], uav_state[7]
+    vx, vy = uav.vx, uav.vy
     forward = (c * vx + s * vy) * (1.0 + scale) + noise[3]
     left = (-s * vx + c * vy) * (1.0 + scale) + noise[4]
     yaw_odo = yaw + yaw_bias + noise[2]
     # The flow is turned into the odometry frame by the heading the autopilot believes.
     heading = yaw + yaw_bias
     ch, sh = math.cos(heading), math.sin(heading)
-    return np.array([uav_state[3] + noise[0], uav_state[4] + noise[1], yaw_odo,
-                     ch * forward - sh * left, sh * forward + ch * left,
-                     uav_state[8] + noise[5], uav_state[2]])
+    return np.array([uav.roll + noise[0], uav.pitch + noise[1], yaw_odo,
+                     ch * forward - sh * left, sh * forward + ch * left, uav.vz + noise[5],
+                     uav.z])
 
 
 class UavOdometry(SeededSystem, LeafSystem):

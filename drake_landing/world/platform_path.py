@@ -23,12 +23,19 @@ import math
 
 import numpy as np
 
+from drake_landing.common.named_vector import named_vector
 from drake_landing.world.sea_state import DeckMotion, ShipParams, pad_offset, pad_offsets
 from drake_landing.world.settings import PlatformConfig
 
-PLATFORM_STATE_SIZE = 12
-# Indices into platform_state.
-X, Y, Z, YAW, VX, VY, VZ, YAW_RATE, ROLL, PITCH, ROLL_RATE, PITCH_RATE = range(12)
+# The platform's state: the pad centre's position (m), heading (rad), velocity (m/s), turn
+# rate (rad/s), the deck's roll and pitch (rad) and their rates (rad/s), in the world.
+PlatformState = named_vector("PlatformState", [
+    "x", "y", "z", "yaw", "vx", "vy", "vz", "yaw_rate", "roll", "pitch", "roll_rate",
+    "pitch_rate"], spans={"p_WP": ("x", "z"), "v_WP": ("vx", "vz")})
+PLATFORM_STATE_SIZE = PlatformState.size
+# Its columns (in logs of many states).
+X, Y, Z, YAW, VX, VY, VZ, YAW_RATE, ROLL, PITCH, ROLL_RATE, PITCH_RATE = (
+    PlatformState.index_of(field) for field in PlatformState.get_fields())
 
 
 class SpeedProfile:
