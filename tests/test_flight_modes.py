@@ -27,7 +27,7 @@ def pose(valid=True, fwd=3.0, side=0.5, active=True, px=0.0):
     p = CuePoseVector(np.zeros(CUE_POSE_SIZE))
     p.valid, p.fwd, p.side = float(valid), fwd, side
     p.filter_active, p.px_offset_x, p.corner_count = float(active), px, 9
-    return p[:]
+    return np.asarray(p)
 
 
 def uav(z=SCENARIO.controller.takeoff_altitude_m, vx=0.0, vz=0.0):

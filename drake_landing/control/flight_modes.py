@@ -200,7 +200,7 @@ def initial_state() -> np.ndarray:
     state.previous_fwd_error_m = state.previous_side_error_m = math.nan
     state.platform_v_W = 0.0
     state.inside_since_t = math.nan
-    return state[:]
+    return np.asarray(state)
 
 
 def mode_of(state: np.ndarray) -> int:
@@ -308,7 +308,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     if mode == TAKEOFF:
         mode = _takeoff(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
         if mode == TAKEOFF:
-            return s[:]
+            return np.asarray(s)
 
     lost = (t - s.last_valid_t) > params.controller.cue_lost_timeout_s + 1e-9
     if s.landing_latched > 0:
@@ -331,7 +331,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
                       disturbance_tilt_pct, deck_heave, prediction, platform_motion,
                       override, how)
     s.mode, s.override, s.how = mode, override, how
-    return s[:]
+    return np.asarray(s)
 
 
 def _note_valid(s: SelectorState, t: float, cue_pose, uav_state, platform_velocity_mps) -> None:

@@ -123,7 +123,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
     the scaled law before the output is clipped. derivative: the error's rate from elsewhere
     (a complementary estimate); None: the difference of the last two errors. capped: the
     override was a cap on this law's command (the collision mode's), not a replacement."""
-    s = AxisState(np.array(state, float))
+    s = AxisState.read(state)
     first = s.initialized == 0
     previous_level = None if first else int(s.level)
     level = select_level(schedule, abs(error), previous_level)
@@ -162,7 +162,7 @@ def pid_step(schedule: AxisSchedule, state: np.ndarray, error: float, dt: float,
             offset = (u_prev - feedforward) / scale - (g.kp * error + integral + g.kd * d)
     raw = pid_law(g, error, integral, d, offset, scale, feedforward)
     out = clip(raw, -100.0, 100.0)
-    s.integral, s.previous_error, s.level, s.output_pct, s.initialized, s.scale, s.offset = (
-        integral, error, level, out, 1.0, scale, offset)
-    return s[:], PidStep(output=out, level=level, p=g.kp * error * scale, i=integral * scale,
+    new = AxisState.make(integral=integral, previous_error=error, level=level, output_pct=out,
+                         initialized=1.0, scale=scale, offset=offset)
+    return new, PidStep(output=out, level=level, p=g.kp * error * scale, i=integral * scale,
                       d=g.kd * d * scale, offset=offset * scale)

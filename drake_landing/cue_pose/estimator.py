@@ -191,24 +191,25 @@ def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
 
 
 def _pose_vector(valid: float, pose, active: float, common) -> np.ndarray:
-    """A cue_pose vector: [valid, fwd, side, vert, yaw, filter_active, the rest]."""
-    out = np.empty(CUE_POSE_SIZE)
-    out[0], out[1:5], out[5], out[6:] = valid, pose, active, common
-    return out
+    """A cue_pose vector: valid, the pose [fwd, side, vert, yaw], filter_active and the
+    image fields (common)."""
+    out = CuePoseVector(np.empty(CUE_POSE_SIZE))
+    out.valid, out.pose, out.filter_active, out.image = valid, pose, active, common
+    return np.asarray(out)
 
 
 def _track_vector(box) -> np.ndarray:
     """The tracking state of a frame that found the cue in box (u0, v0, u1, v1)."""
     out = TrackState(np.zeros(TrackState.size))
     out.has_box, out.box = 1.0, box
-    return out[:]
+    return np.asarray(out)
 
 
 def _lost_track(missed: float) -> np.ndarray:
     """The tracking state of a frame that missed the cue (missed in a row)."""
     out = TrackState(np.zeros(TrackState.size))
     out.frames_missed = missed
-    return out[:]
+    return np.asarray(out)
 
 
 class CuePoseEstimator(LeafSystem):
@@ -363,9 +364,9 @@ class CuePoseEstimator(LeafSystem):
             if predicted is not None and np.all(np.isfinite(predicted)):
                 CuePoseVector(pose_vec).pose = predicted
                 discrete_state.get_mutable_vector(self._pose_state).SetFromVector(pose_vec)
-                held = TrackState(track[:].copy())
+                held = TrackState(np.array(track))
                 held.frames_missed = missed + 1
-                discrete_state.get_mutable_vector(self._track_state).SetFromVector(held[:])
+                discrete_state.get_mutable_vector(self._track_state).SetFromVector(np.asarray(held))
                 return
         if self._source == "image":
             rgba = np.asarray(value.data)

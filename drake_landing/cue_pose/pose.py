@@ -29,6 +29,7 @@ import numpy as np
 
 from drake_landing.camera.camera_model import project, rot_y
 from drake_landing.common import compiled
+from drake_landing.common.named_vector import named_vector
 from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.cues.corner_detection import point_spacing_px
 
@@ -98,6 +99,11 @@ def rotation_from_yaw_pitch_roll(yaw: float, pitch: float, roll: float) -> np.nd
     return rot_y(yaw) @ R_x @ R_z
 
 
+# The level solve's answer (pose_kernel.solve_level's out): the yaw, the translation t_C
+# (p_C = Ry(yaw)^T p_Q + t_C), the RMS and largest reprojection errors and the points'
+# nearest-neighbour spacing (px).
+LevelFit = named_vector("LevelFit", ["yaw", ("t_C", ("x", "y", "z")), "rms_px", "largest_px",
+                                     "spacing_px"])
 # The estimator section's defaults, for a call that passes none.
 _DEFAULTS = EstimatorConfig()
 
@@ -142,7 +148,7 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
 
 def _level_pose(K, p_Q, uv, params, yaw_prior, reject):
     """The level camera's pose by the compiled kernel, accepted as :func:`_accept` does."""
-    out = np.empty(7)
+    out = np.empty(LevelFit.size)
     prior_yaw = prior_weight = 0.0
     if yaw_prior is not None:
         prior_yaw, prior_weight = yaw_prior[0], params.corner_noise_px / yaw_prior[1]
@@ -151,14 +157,15 @@ def _level_pose(K, p_Q, uv, params, yaw_prior, reject):
         np.ascontiguousarray(uv, float), yaw_prior is not None, prior_yaw, prior_weight, out)
     if status != _kernel.OK:
         return reject(_LEVEL_REFUSALS[status])
-    yaw, rms, largest, square_px = out[0], out[4], out[5], out[6]
-    if largest > max(2 * params.max_reprojection_error_px, 0.25 * square_px):
+    fit = LevelFit(out)
+    if fit.largest_px > max(2 * params.max_reprojection_error_px, 0.25 * fit.spacing_px):
         return reject("reprojection")
+    yaw = fit.yaw
     c, s = math.cos(yaw), math.sin(yaw)
-    tx, ty, tz = out[1:4]
+    tx, ty, tz = fit.t_C
     # p_QC = -Ry(yaw) t
     pose = CuePose(fwd=-s * tx + c * tz, side=c * tx + s * tz, vert=ty, yaw=yaw,
-                   reprojection_error_px=rms, n_corners=len(uv))
+                   reprojection_error_px=fit.rms_px, n_corners=len(uv))
     return _judge(pose, params, reject)
 
 

@@ -132,8 +132,9 @@ def outputs(setup: RelativeStateSetup, result: rs.StepResult, odometry, extra
     elif result.refused:
         how = FRAME_REFUSED
     log = np.concatenate([x, np.sqrt(np.maximum(np.diag(P), 0.0)), [result.nis, how]])
-    return {"cue_pose": cue[:], "platform_motion": motion, "disturbance_accel": disturbance,
-            "cue_prediction": prediction[:], "kf_log": log, "deck_heave": heave}
+    return {"cue_pose": np.asarray(cue), "platform_motion": motion,
+            "disturbance_accel": disturbance, "cue_prediction": np.asarray(prediction),
+            "kf_log": log, "deck_heave": heave}
 
 
 class RelativeStateEstimator(LeafSystem):
@@ -199,7 +200,7 @@ class RelativeStateEstimator(LeafSystem):
         self._odometry = self.DeclareVectorInputPort("odometry", ODOMETRY_SIZE)
         last = LastFrame(np.zeros(LastFrame.size))
         last.captured_s = -math.inf
-        initial = np.r_[rs.empty_state(setup.kf), last[:]]
+        initial = np.r_[rs.empty_state(setup.kf), np.asarray(last)]
         self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(setup.kf.period_s, 0.0, self._update)
         tickets = {self.xd_ticket(), self._measurement.ticket(), self._time.ticket(),
@@ -268,7 +269,7 @@ class RelativeStateEstimator(LeafSystem):
             extra.captured_s = captured_s
             extra.image = seen.image
         result = rs.step(setup.kf, filter_state, tick, odometry, frame, capture_tick)
-        return result, extra[:], odometry, outputs(setup, result, odometry, extra[:])
+        return result, np.asarray(extra), odometry, outputs(setup, result, odometry, extra)
 
     def _update(self, context, discrete_state):
         result, extra, _, _ = self._step_cache.Eval(context)

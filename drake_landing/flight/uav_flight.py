@@ -193,7 +193,7 @@ class UavFlight(SeededSystem, LeafSystem):
         v = FlightState(np.zeros(STATE_VECTOR_SIZE))
         v.knot_count, v.touchdown_t, v.knot_t_0 = 1, math.inf, -math.inf
         v.knot_x[:STATE_SIZE] = x
-        return v[:]
+        return np.asarray(v)
 
     def set_state(self, context, x) -> None:
         """Puts the UAV at state x (12) in this system's context, held until the next tick

@@ -234,7 +234,7 @@ def _cue_pose(scenario: Scenario, x: np.ndarray) -> np.ndarray:
     pose = CuePoseVector(np.zeros(CUE_POSE_SIZE))
     pose.valid = pose.filter_active = 1.0
     pose.pose = truth[:4]
-    return pose[:]
+    return np.asarray(pose)
 
 
 def sensitivities(scenario: Scenario, axis: str, speed_mps: float,
