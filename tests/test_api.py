@@ -58,3 +58,15 @@ def test_each_name_is_its_definition_under_its_own_name():
         assert value.__name__ == name, f"dl.{name} is {value.__module__}.{value.__name__}"
         assert getattr(importlib.import_module(value.__module__), name) is value
 
+
+
+def test_the_setups_former_fields_still_read_with_a_warning():
+    """PidSetup's and RelativeStateSetup's former fields read where each now lives."""
+    scenario = dl.load_scenario(None)
+    pid, filt = dl.PidSetup.from_scenario(scenario), dl.RelativeStateSetup.from_scenario(scenario)
+    for setup, old, new in ((pid, "pitch", pid.pitch_schedule),
+                            (pid, "approach_speed_mps", scenario.controller.approach_speed_mps),
+                            (filt, "coast_s", scenario.kalman.coast_s),
+                            (filt, "min_updates", scenario.kalman.min_updates)):
+        with pytest.warns(FutureWarning, match=old):
+            assert getattr(setup, old) == new

@@ -18,6 +18,7 @@ import functools
 import math
 import types
 import typing
+import warnings
 
 import yaml
 
@@ -221,3 +222,13 @@ def require_finite(settings, path: str = "") -> None:
     elif is_struct(type(settings)):
         for name in schema_fields(type(settings)):
             require_finite(getattr(settings, name), f"{path}.{name}" if path else name)
+
+
+def moved_attribute(old: str, new: str, get) -> property:
+    """A read-only property under a former name: get(self), with a FutureWarning naming
+    where the value now lives (a public class's field that moved)."""
+    def read(self):
+        warnings.warn(f"{type(self).__name__}.{old} is {new}", FutureWarning, stacklevel=2)
+        return get(self)
+
+    return property(read, doc=f"Deprecated: {new}.")

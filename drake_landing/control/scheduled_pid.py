@@ -16,6 +16,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.common.numeric import clip
+from drake_landing.common.settings import moved_attribute
 from drake_landing.control import pid
 from drake_landing.control.flight_modes import (
     ModeParams,
@@ -65,6 +66,25 @@ class PidSetup:
     def max_yaw_rate_rad_s(self) -> float:
         """The yaw rate at 100 % (for the turn's feed-forward)."""
         return self.modes.max_yaw_rate_rad_s
+
+    # Former fields, read where they now live (with a warning).
+    roll = moved_attribute("roll", "roll_schedule", lambda self: self.roll_schedule)
+    pitch = moved_attribute("pitch", "pitch_schedule", lambda self: self.pitch_schedule)
+    yaw = moved_attribute("yaw", "yaw_schedule", lambda self: self.yaw_schedule)
+    throttle = moved_attribute("throttle", "throttle_schedule",
+                               lambda self: self.throttle_schedule)
+    yaw_level1_scale = moved_attribute("yaw_level1_scale", "controller.yaw_level1_scale",
+                                       lambda self: self.controller.yaw_level1_scale)
+    approach_speed_mps = moved_attribute("approach_speed_mps", "controller.approach_speed_mps",
+                                         lambda self: self.controller.approach_speed_mps)
+    approach_gain_per_s = moved_attribute("approach_gain_per_s", "controller.approach_gain_per_s",
+                                          lambda self: self.controller.approach_gain_per_s)
+    approach_start_m = moved_attribute("approach_start_m", "controller.approach_start_m",
+                                       lambda self: self.controller.approach_start_m)
+    latency_scale_s = moved_attribute("latency_scale_s", "controller.latency_scale_s",
+                                      lambda self: self.controller.latency_scale_s)
+    approach_height_m = moved_attribute("approach_height_m", "controller.approach_height_m",
+                                        lambda self: self.controller.approach_height_m)
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PidSetup:

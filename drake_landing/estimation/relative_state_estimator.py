@@ -13,6 +13,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_landing.common.named_vector import named_vector
+from drake_landing.common.settings import moved_attribute
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
@@ -43,6 +44,19 @@ class RelativeStateSetup:
     def kalman(self) -> KalmanConfig:
         """The scenario's kalman section."""
         return self.kf.kalman
+
+    # Former fields, read where they now live (with a warning).
+    min_updates = moved_attribute("min_updates", "kalman.min_updates",
+                                  lambda self: self.kalman.min_updates)
+    active_speed_sigma_mps = moved_attribute(
+        "active_speed_sigma_mps", "kalman.active_speed_sigma_mps",
+        lambda self: self.kalman.active_speed_sigma_mps)
+    coast_s = moved_attribute("coast_s", "kalman.coast_s",
+                              lambda self: self.kalman.coast_s)
+    reacquire_sigma_m = moved_attribute("reacquire_sigma_m", "kalman.reacquire_sigma_m",
+                                        lambda self: self.kalman.reacquire_sigma_m)
+    reacquire_s = moved_attribute("reacquire_s", "kalman.reacquire_s",
+                                  lambda self: self.kalman.reacquire_s)
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> RelativeStateSetup:
