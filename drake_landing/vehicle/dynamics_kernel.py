@@ -94,20 +94,14 @@ def _thrusts(params: cython.const[cython.double][::1], x: cython.const[cython.do
 
 @cython.cfunc
 @cython.exceptval(check=False)
-def _body(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
-          thrusts: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
-          wind: cython.const[cython.double][::1], cr: cython.double, sr: cython.double,
-          cp: cython.double, sp: cython.double, cy: cython.double, sy: cython.double,
-          tp: cython.double, out: cython.double[::1]) -> cython.void:
-    """xdot of the rigid body under the rotor thrusts (N), an external force (world, N) and
-    drag on the velocity relative to the wind (world, m/s); Euler's equations for its
-    diagonal inertia. The trigonometric values are those of the state's angles."""
-    wx: cython.double = x[9]
-    wy: cython.double = x[10]
-    wz: cython.double = x[11]
-    ixx: cython.double = params[P_IXX]
-    iyy: cython.double = params[P_IYY]
-    izz: cython.double = params[P_IZZ]
+def _wrench(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
+            thrusts: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
+            wind: cython.const[cython.double][::1], cr: cython.double, sr: cython.double,
+            cp: cython.double, sp: cython.double, cy: cython.double, sy: cython.double,
+            out: cython.double[::1], at: cython.int) -> cython.void:
+    """The rotors', the drag's and the external force on the body at its centre of mass
+    into out[at:at + 6]: [force (world frame, N), torque (body frame, N m)], gravity not
+    included. Drag acts on the velocity relative to the wind (world, m/s)."""
     r02: cython.double = cy * sp * cr + sy * sr
     r12: cython.double = sy * sp * cr - cy * sr
     r22: cython.double = cp * cr
@@ -118,7 +112,6 @@ def _body(params: cython.const[cython.double][::1], x: cython.const[cython.doubl
     # The tiny floor keeps |v| differentiable at hover, where Linearize evaluates it.
     speed: cython.double = sqrt(rx * rx + ry * ry + rz * rz + 1e-12)
     drag: cython.double = params[P_DRAG_LINEAR] + params[P_DRAG_QUADRATIC] * speed
-    inv_m: cython.double = 1.0 / params[P_MASS]
     mx: cython.double = 0.0
     my: cython.double = 0.0
     mz: cython.double = 0.0
@@ -129,18 +122,45 @@ def _body(params: cython.const[cython.double][::1], x: cython.const[cython.doubl
         my = my + (-thrusts[i]) * params[P_ROTOR_XY + 2 * i]
         spin = 1.0 if i % 2 == 0 else -1.0
         mz = mz + thrusts[i] * spin * params[P_YAW_TORQUE]
+    out[at] = r02 * total - drag * rx + force[0]
+    out[at + 1] = r12 * total - drag * ry + force[1]
+    out[at + 2] = r22 * total - drag * rz + force[2]
+    out[at + 3] = mx
+    out[at + 4] = my
+    out[at + 5] = mz
+
+
+@cython.cfunc
+@cython.exceptval(check=False)
+def _body(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
+          thrusts: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
+          wind: cython.const[cython.double][::1], cr: cython.double, sr: cython.double,
+          cp: cython.double, sp: cython.double, cy: cython.double, sy: cython.double,
+          tp: cython.double, out: cython.double[::1]) -> cython.void:
+    """xdot of the rigid body under the rotor thrusts (N), an external force (world, N) and
+    drag on the velocity relative to the wind (world, m/s): the wrench of :func:`_wrench`
+    and Euler's equations for its diagonal inertia. The trigonometric values are those of
+    the state's angles."""
+    wx: cython.double = x[9]
+    wy: cython.double = x[10]
+    wz: cython.double = x[11]
+    ixx: cython.double = params[P_IXX]
+    iyy: cython.double = params[P_IYY]
+    izz: cython.double = params[P_IZZ]
+    _wrench(params, x, thrusts, force, wind, cr, sr, cp, sp, cy, sy, out, 6)  # out[6:12]
+    inv_m: cython.double = 1.0 / params[P_MASS]
     out[0] = x[6]
     out[1] = x[7]
     out[2] = x[8]
     out[3] = wx + (sr * wy + cr * wz) * tp
     out[4] = cr * wy - sr * wz
     out[5] = (sr * wy + cr * wz) / cp
-    out[6] = (r02 * total - drag * rx + force[0]) * inv_m
-    out[7] = (r12 * total - drag * ry + force[1]) * inv_m
-    out[8] = (r22 * total - drag * rz + force[2]) * inv_m - params[P_GRAVITY]
-    out[9] = (mx - (izz - iyy) * wy * wz) / ixx
-    out[10] = (my - (ixx - izz) * wz * wx) / iyy
-    out[11] = (mz - (iyy - ixx) * wx * wy) / izz
+    out[6] = out[6] * inv_m
+    out[7] = out[7] * inv_m
+    out[8] = out[8] * inv_m - params[P_GRAVITY]
+    out[9] = (out[9] - (izz - iyy) * wy * wz) / ixx
+    out[10] = (out[10] - (ixx - izz) * wz * wx) / iyy
+    out[11] = (out[11] - (iyy - ixx) * wx * wy) / izz
 
 
 @cython.ccall
@@ -183,6 +203,18 @@ def body_derivatives(params: cython.const[cython.double][::1],
     """xdot of the rigid body under the rotor thrusts (N) at the state x, into out (12)."""
     _body(params, x, thrusts, force, wind, cos(x[3]), sin(x[3]), cos(x[4]), sin(x[4]),
           cos(x[5]), sin(x[5]), tan(x[4]), out)
+
+
+@cython.ccall
+@cython.exceptval(check=False)
+def wrench(params: cython.const[cython.double][::1], x: cython.const[cython.double][::1],
+           thrusts: cython.const[cython.double][::1], force: cython.const[cython.double][::1],
+           wind: cython.const[cython.double][::1], out: cython.double[::1]) -> cython.void:
+    """The force (world, N) and torque (body, N m) on the body at its centre of mass, at the
+    state x under the rotor thrusts (N), into out (6): what a multibody model of the UAV
+    applies to its body (gravity is the plant's)."""
+    _wrench(params, x, thrusts, force, wind, cos(x[3]), sin(x[3]), cos(x[4]), sin(x[4]),
+            cos(x[5]), sin(x[5]), out, 0)
 
 
 def pack_params(mass_kg, inertia_diag_kgm2, rotor_xy_m, yaw_torque_per_thrust_m, drag_linear,

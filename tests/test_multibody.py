@@ -1,0 +1,115 @@
+"""The UAV as a Drake multibody model (models/anafi.sdf): its mass and inertia are the
+scenario's, and in free flight under the same rotor thrusts, drag and wind it flies the
+UavPlant's trajectory (Drake's rigid-body dynamics against the package's Euler equations)."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_landing.scenario.schema import Scenario
+from drake_landing.vehicle.dynamics import InnerLoop
+from drake_landing.vehicle.multibody import (
+    UavWrench,
+    add_uav,
+    set_uav_inertia,
+    set_uav_state,
+    uav_state,
+)
+from drake_landing.vehicle.plant import UavPlant
+
+SCENARIO = Scenario()
+
+
+def _thrusts():
+    """Hover thrust per rotor, a little uneven: the UAV climbs, rolls, pitches and yaws."""
+    hover = SCENARIO.uav.mass_kg * 9.81 / 4
+    return hover * np.array([1.02, 1.01, 1.03, 1.00])
+
+
+def _fly_plant(x0, thrusts, wind, t_end):
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(UavPlant(InnerLoop.from_params(SCENARIO.uav,
+                                                             SCENARIO.autopilot).model))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(thrusts)).get_output_port(),
+                    plant.rotor_thrusts_input_port())
+    builder.Connect(builder.AddSystem(ConstantVectorSource(wind)).get_output_port(),
+                    plant.wind_velocity_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    context.SetContinuousState(x0)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+    simulator.AdvanceTo(t_end)
+    return np.array(context.get_continuous_state_vector().CopyToVector())
+
+
+def _fly_multibody(x0, thrusts, wind, t_end, params=SCENARIO.uav):
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    body = add_uav(plant)
+    plant.Finalize()
+    model = InnerLoop.from_params(params, SCENARIO.autopilot).model
+    wrench = builder.AddSystem(UavWrench(body, model))
+    builder.Connect(plant.get_body_poses_output_port(), wrench.body_poses_input_port())
+    builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                    wrench.body_spatial_velocities_input_port())
+    builder.Connect(builder.AddSystem(ConstantVectorSource(thrusts)).get_output_port(),
+                    wrench.rotor_thrusts_input_port())
+    builder.Connect(builder.AddSystem(ConstantVectorSource(wind)).get_output_port(),
+                    wrench.wind_velocity_input_port())
+    builder.Connect(wrench.applied_spatial_force_output_port(),
+                    plant.get_applied_spatial_force_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    set_uav_inertia(plant, context, body, params)
+    set_uav_state(plant, context, body, x0)
+    np.testing.assert_allclose(uav_state(plant, context, body), x0, atol=1e-15)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+    simulator.AdvanceTo(t_end)
+    return uav_state(plant, context, body), plant, scene_graph, context, body
+
+
+def test_the_model_has_the_scenarios_mass_inertia_and_feet():
+    params = Scenario().uav
+    params.mass_kg, params.inertia_diag_kgm2 = 0.5, [2e-3, 1.5e-3, 3e-3]
+    _, plant, scene_graph, context, body = _fly_multibody(
+        np.r_[0, 0, 1, np.zeros(9)], np.zeros(4), np.zeros(3), 0.0, params)
+    assert body.get_mass(context) == pytest.approx(0.5)
+    inertia = body.CalcSpatialInertiaInBodyFrame(context)
+    np.testing.assert_allclose(np.diag(inertia.CalcRotationalInertia().CopyToFullMatrix3()),
+                               [2e-3, 1.5e-3, 3e-3], rtol=1e-12)
+    np.testing.assert_allclose(inertia.get_com(), 0.0, atol=1e-15)
+    # Four feet: contact geometry whose lowest points lie on the body's underside, under
+    # the rotor hubs.
+    inspector = scene_graph.model_inspector()
+    feet = plant.GetCollisionGeometriesForBody(body)
+    assert len(feet) == 4
+    for g in feet:
+        p = inspector.GetPoseInFrame(g).translation()
+        assert (abs(p[0]), abs(p[1])) == pytest.approx((SCENARIO.uav.rotor_x_m,
+                                                        SCENARIO.uav.rotor_y_m))
+        assert p[2] - inspector.GetShape(g).radius() == pytest.approx(
+            -SCENARIO.uav.body_size_m[2] / 2, abs=1e-12)
+        assert inspector.GetProximityProperties(g).GetProperty("material",
+                                                               "coulomb_friction") is not None
+
+
+@pytest.mark.parametrize("wind", [np.zeros(3), np.array([3.0, -1.0, 0.5])])
+def test_in_free_flight_the_multibody_uav_flies_the_uav_plants_trajectory(wind):
+    """Within 1 mm and 1 mrad over 2 s, through a roll to -81 deg (measured: 2e-11)."""
+    x0 = np.zeros(12)
+    x0[2], x0[6], x0[9], x0[11] = 2.0, 1.5, 0.2, -0.3
+    thrusts = _thrusts()
+    reference = _fly_plant(x0, thrusts, wind, 2.0)
+    multibody, *_ = _fly_multibody(x0, thrusts, wind, 2.0)
+    assert np.linalg.norm(reference[:3] - x0[:3]) > 0.5  # it went somewhere
+    assert abs(reference[5]) > math.radians(5)  # and turned
+    np.testing.assert_allclose(multibody[:3], reference[:3], atol=1e-3)
+    np.testing.assert_allclose(multibody[3:6], reference[3:6], atol=1e-3)
+    np.testing.assert_allclose(multibody[6:], reference[6:], atol=1e-3)
