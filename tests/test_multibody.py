@@ -113,3 +113,44 @@ def test_in_free_flight_the_multibody_uav_flies_the_uav_plants_trajectory(wind):
     np.testing.assert_allclose(multibody[:3], reference[:3], atol=1e-3)
     np.testing.assert_allclose(multibody[3:6], reference[3:6], atol=1e-3)
     np.testing.assert_allclose(multibody[6:], reference[6:], atol=1e-3)
+
+
+def _rest_on_inclined_deck(theta_rad: float, t_end: float) -> float:
+    """How far (m) the UAV, motors off, slides in t_end from rest on a static deck inclined
+    by theta about its y axis (SAP, 1 ms steps)."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+
+    from drake_landing.world.deck_model import add_deck
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=1e-3, discrete_contact_approximation="sap"), builder)
+    body = add_uav(plant)
+    deck = add_deck(plant)
+    R_WD = RollPitchYaw(0.0, theta_rad, 0.0)
+    plant.WeldFrames(plant.world_frame(), deck.body_frame(), RigidTransform(R_WD, [0, 0, 0]))
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    set_uav_inertia(plant, context, body, SCENARIO.uav)
+    x0 = np.zeros(12)  # the underside on the deck, tilted with it
+    x0[:3] = R_WD.ToRotationMatrix() @ [0.0, 0.0, SCENARIO.uav.body_size_m[2] / 2]
+    x0[4] = theta_rad
+    set_uav_state(plant, context, body, x0)
+    simulator.AdvanceTo(t_end)
+    return float(np.linalg.norm(uav_state(plant, context, body)[:3] - x0[:3]))
+
+
+@pytest.mark.parametrize("offset_deg", [-0.5, 0.5, 2.0])
+def test_on_an_inclined_deck_the_uav_slides_exactly_when_tan_theta_exceeds_mu(offset_deg):
+    """Coulomb: at rest while tan(theta) <= mu, else it slides down with
+    a = g (sin theta - mu cos theta); checked 0.5 deg either side of atan(mu) (measured:
+    0.04 mm of settling below, 49.9 mm in 1 s above against 50.5 mm)."""
+    from drake_landing.world.deck_model import DECK_FRICTION
+    theta = math.atan(DECK_FRICTION) + math.radians(offset_deg)
+    moved = _rest_on_inclined_deck(theta, 1.0)
+    if offset_deg < 0:
+        assert moved < 1e-4
+    else:
+        a = 9.81 * (math.sin(theta) - DECK_FRICTION * math.cos(theta))
+        assert moved == pytest.approx(0.5 * a, rel=0.02)
