@@ -115,9 +115,9 @@ def test_in_free_flight_the_multibody_uav_flies_the_uav_plants_trajectory(wind):
     np.testing.assert_allclose(multibody[6:], reference[6:], atol=1e-3)
 
 
-def _rest_on_inclined_deck(theta_rad: float, t_end: float) -> float:
-    """How far (m) the UAV, motors off, slides in t_end from rest on a static deck inclined
-    by theta about its y axis (SAP, 1 ms steps)."""
+def _on_inclined_deck(theta_rad: float, t_end: float, friction=None) -> tuple[float, float]:
+    """(how far (m) the UAV, motors off, moves in t_end from rest on a static deck inclined
+    by theta about its y axis, its pitch then (rad)); SAP, 1 ms steps."""
     from pydrake.math import RigidTransform, RollPitchYaw
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 
@@ -125,8 +125,8 @@ def _rest_on_inclined_deck(theta_rad: float, t_end: float) -> float:
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=1e-3, discrete_contact_approximation="sap"), builder)
-    body = add_uav(plant)
-    deck = add_deck(plant)
+    body = add_uav(plant, friction=friction)
+    deck = add_deck(plant, friction=friction)
     R_WD = RollPitchYaw(0.0, theta_rad, 0.0)
     plant.WeldFrames(plant.world_frame(), deck.body_frame(), RigidTransform(R_WD, [0, 0, 0]))
     plant.Finalize()
@@ -138,7 +138,8 @@ def _rest_on_inclined_deck(theta_rad: float, t_end: float) -> float:
     x0[4] = theta_rad
     set_uav_state(plant, context, body, x0)
     simulator.AdvanceTo(t_end)
-    return float(np.linalg.norm(uav_state(plant, context, body)[:3] - x0[:3]))
+    x = uav_state(plant, context, body)
+    return float(np.linalg.norm(x[:3] - x0[:3])), float(x[4])
 
 
 @pytest.mark.parametrize("offset_deg", [-0.5, 0.5, 2.0])
@@ -148,9 +149,24 @@ def test_on_an_inclined_deck_the_uav_slides_exactly_when_tan_theta_exceeds_mu(of
     0.04 mm of settling below, 49.9 mm in 1 s above against 50.5 mm)."""
     from drake_landing.world.deck_model import DECK_FRICTION
     theta = math.atan(DECK_FRICTION) + math.radians(offset_deg)
-    moved = _rest_on_inclined_deck(theta, 1.0)
+    moved, _ = _on_inclined_deck(theta, 1.0)
     if offset_deg < 0:
         assert moved < 1e-4
     else:
         a = 9.81 * (math.sin(theta) - DECK_FRICTION * math.cos(theta))
         assert moved == pytest.approx(0.5 * a, rel=0.02)
+
+
+def test_with_high_friction_the_uav_tips_at_the_angle_its_feet_and_centre_of_mass_give():
+    """Friction 3 (no slide before 71 deg): it stays on its feet while the deck's pitch is
+    below atan(foot half-track / height of the centre of mass above the feet) =
+    atan(0.07 / 0.0325) = 65.1 deg, and tips over its downhill feet above it (0.5 deg
+    either side; measured: stands at 64.8 deg, tips at 65.4 deg)."""
+    tip = math.atan(SCENARIO.uav.rotor_x_m / (SCENARIO.uav.body_size_m[2] / 2))
+    for offset_deg, tips in ((-0.5, False), (0.5, True)):
+        moved, pitch = _on_inclined_deck(tip + math.radians(offset_deg), 1.0, friction=3.0)
+        if tips:
+            assert abs(pitch - (tip + math.radians(offset_deg))) > math.radians(20)
+        else:
+            assert moved < 1e-4 and pitch == pytest.approx(tip + math.radians(offset_deg),
+                                                          abs=1e-3)

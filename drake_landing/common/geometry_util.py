@@ -3,6 +3,9 @@ systems that pose one SceneGraph frame."""
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import (
     FramePoseVector,
@@ -84,3 +87,17 @@ class FramePoseSource(LeafSystem):
     def _calc_geometry_pose(self, context, output):
         output.get_mutable_value().set_value(
             self._frame_id, self.pose_from_input(self._input.Eval(context)))
+
+
+def parse_with_friction(parser, path, friction: float | None):
+    """The model instances of an SDFormat file parsed by parser, with every collision's
+    Coulomb friction (static and dynamic) set to friction when given (a study's
+    setting; the file's otherwise)."""
+    if friction is None:
+        return parser.AddModels(str(path))
+    if not friction > 0:
+        raise ValueError(f"friction must be > 0 (got {friction})")
+    text = re.sub(r"<drake:mu_(static|dynamic)>[^<]*</drake:mu_\1>",
+                  lambda m: f"<drake:mu_{m.group(1)}>{friction!r}</drake:mu_{m.group(1)}>",
+                  Path(path).read_text())
+    return parser.AddModelsFromString(text, "sdf")

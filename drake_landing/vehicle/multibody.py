@@ -17,6 +17,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_landing.common import paths
 from drake_landing.common.constants import GRAVITY_MPS2
+from drake_landing.common.geometry_util import parse_with_friction
 from drake_landing.vehicle.dynamics import RigidBodyModel, dynamics_kernel
 from drake_landing.vehicle.settings import UavParams
 from drake_landing.vehicle.vectors import STATE_SIZE, UavState
@@ -25,12 +26,13 @@ UAV_MODEL_FILE = "anafi.sdf"
 UAV_BODY = "body"
 
 
-def add_uav(plant, model_name: str = "uav"):
+def add_uav(plant, model_name: str = "uav", friction: float | None = None):
     """Parses the UAV's model into plant (before Finalize); returns its body. Gravity is
-    set to the package's (``GRAVITY_MPS2``, world -z)."""
+    set to the package's (``GRAVITY_MPS2``, world -z). friction: the feet's Coulomb
+    coefficient instead of the model's."""
     parser = Parser(plant)
     parser.SetAutoRenaming(True)
-    (instance,) = parser.AddModels(str(paths.models_dir() / UAV_MODEL_FILE))
+    (instance,) = parse_with_friction(parser, paths.models_dir() / UAV_MODEL_FILE, friction)
     plant.RenameModelInstance(instance, model_name)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -GRAVITY_MPS2])
     return plant.GetBodyByName(UAV_BODY, instance)
