@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_landing.scenario.schema import Scenario
@@ -170,3 +170,70 @@ def test_with_high_friction_the_uav_tips_at_the_angle_its_feet_and_centre_of_mas
         else:
             assert moved < 1e-4 and pitch == pytest.approx(tip + math.radians(offset_deg),
                                                           abs=1e-3)
+
+
+class _Braking(LeafSystem):
+    """The deck's desired [position, velocity] along x: v0, then braking at a from t_b."""
+
+    def __init__(self, v0: float, a: float, t_b: float):
+        super().__init__()
+        self._v0, self._a, self._t_b = v0, a, t_b
+        self.DeclareVectorOutputPort("x_d", 2, self._calc)
+
+    def _calc(self, context, output):
+        t = context.get_time()
+        tb = max(t - self._t_b, 0.0)
+        output.SetFromVector([self._v0 * t - 0.5 * self._a * tb * tb,
+                              self._v0 - self._a * tb])
+
+
+def _on_braking_deck(a: float, v0: float = 8.0, settle_s: float = 0.3, t_s: float = 0.8):
+    """How far (m) the UAV, motors off, slides along a deck that moves at v0 and brakes at a
+    (driven by a stiff PD actuator on a prismatic joint, SAP) over t_s, after settle_s on
+    it; and the deck's final speed."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import PdControllerGains, PrismaticJoint
+
+    from drake_landing.world.deck_model import add_deck
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=1e-3, discrete_contact_approximation="sap"), builder)
+    body, deck = add_uav(plant), add_deck(plant)
+    joint = plant.AddJoint(PrismaticJoint("deck_x", plant.world_frame(), deck.body_frame(),
+                                          [1.0, 0.0, 0.0]))
+    plant.AddJointActuator("deck_x", joint).set_controller_gains(PdControllerGains(p=1e7,
+                                                                                   d=1e5))
+    plant.Finalize()
+    braking = builder.AddSystem(_Braking(v0, a, settle_s))
+    builder.Connect(braking.get_output_port(),
+                    plant.get_desired_state_input_port(deck.model_instance()))
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    set_uav_inertia(plant, context, body, SCENARIO.uav)
+    joint.set_translation_rate(context, v0)
+    x0 = np.zeros(12)
+    x0[2], x0[6] = SCENARIO.uav.body_size_m[2] / 2, v0
+    set_uav_state(plant, context, body, x0)
+
+    def on_deck():
+        return uav_state(plant, context, body)[0] - joint.get_translation(context)
+
+    simulator.AdvanceTo(settle_s)
+    start = on_deck()
+    simulator.AdvanceTo(settle_s + t_s)
+    return on_deck() - start, joint.get_translation_rate(context)
+
+
+def test_on_a_braking_deck_the_uav_slides_exactly_when_a_exceeds_mu_g():
+    """Coulomb again: it stays put while the deck brakes at a <= mu g, and slides forward
+    at (a - mu g) relative to it above (0.1 m/s^2 either side of mu g = 5.886; measured:
+    0.1 mm below, 36 mm in 0.8 s above; 162 mm against 160 mm at 0.5 m/s^2 above)."""
+    from drake_landing.world.deck_model import DECK_FRICTION
+    mu_g = DECK_FRICTION * 9.81
+    below, v_deck = _on_braking_deck(mu_g - 0.1)
+    assert v_deck == pytest.approx(8.0 - (mu_g - 0.1) * 0.8, abs=0.02)  # PD tracking
+    assert abs(below) < 5e-4
+    above, _ = _on_braking_deck(mu_g + 0.1)
+    assert above > 0.02
+    well_above, _ = _on_braking_deck(mu_g + 0.5)
+    assert well_above == pytest.approx(0.5 * 0.5 * 0.8**2, rel=0.05)
