@@ -1,5 +1,5 @@
-"""Helpers to register visual/perception geometry with SceneGraph, and the base of the
-systems that pose one SceneGraph frame."""
+"""Helpers to register visual/perception geometry with SceneGraph, the base of the systems
+that pose one SceneGraph frame, and a model of ``models/`` parsed into a MultibodyPlant."""
 
 from __future__ import annotations
 
@@ -17,7 +17,10 @@ from pydrake.geometry import (
     Rgba,
 )
 from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
 from pydrake.systems.framework import LeafSystem
+
+from drake_landing.common import paths
 
 
 def add_visual(scene_graph, source_id, frame_id, name: str, shape, X_FG: RigidTransform,
@@ -89,15 +92,22 @@ class FramePoseSource(LeafSystem):
             self._frame_id, self.pose_from_input(self._input.Eval(context)))
 
 
-def parse_with_friction(parser, path, friction: float | None):
-    """The model instances of an SDFormat file parsed by parser, with every collision's
-    Coulomb friction (static and dynamic) set to friction when given (a study's
-    setting; the file's otherwise)."""
+def add_model(plant, file_name: str, model_name: str, body_name: str,
+              friction: float | None = None):
+    """Parses one model of ``models/`` into plant (before Finalize) as model_name (renamed
+    if taken) and returns its body body_name; with friction, every collision's Coulomb
+    friction (static and dynamic) is that instead of the file's."""
+    parser = Parser(plant)
+    parser.SetAutoRenaming(True)
+    path = paths.models_dir() / file_name
     if friction is None:
-        return parser.AddModels(str(path))
-    if not friction > 0:
-        raise ValueError(f"friction must be > 0 (got {friction})")
-    text = re.sub(r"<drake:mu_(static|dynamic)>[^<]*</drake:mu_\1>",
-                  lambda m: f"<drake:mu_{m.group(1)}>{friction!r}</drake:mu_{m.group(1)}>",
-                  Path(path).read_text())
-    return parser.AddModelsFromString(text, "sdf")
+        (instance,) = parser.AddModels(str(path))
+    else:
+        if not friction > 0:
+            raise ValueError(f"friction must be > 0 (got {friction})")
+        text = re.sub(r"<drake:mu_(static|dynamic)>[^<]*</drake:mu_\1>",
+                      lambda m: f"<drake:mu_{m.group(1)}>{friction!r}</drake:mu_{m.group(1)}>",
+                      Path(path).read_text())
+        (instance,) = parser.AddModelsFromString(text, "sdf")
+    plant.RenameModelInstance(instance, model_name)
+    return plant.GetBodyByName(body_name, instance)

@@ -10,14 +10,12 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 from pydrake.systems.framework import LeafSystem
 
-from drake_landing.common import paths
 from drake_landing.common.constants import GRAVITY_MPS2
-from drake_landing.common.geometry_util import parse_with_friction
+from drake_landing.common.geometry_util import add_model
 from drake_landing.vehicle.dynamics import RigidBodyModel, dynamics_kernel
 from drake_landing.vehicle.settings import UavParams
 from drake_landing.vehicle.vectors import STATE_SIZE, UavState
@@ -30,12 +28,8 @@ def add_uav(plant, model_name: str = "uav", friction: float | None = None):
     """Parses the UAV's model into plant (before Finalize); returns its body. Gravity is
     set to the package's (``GRAVITY_MPS2``, world -z). friction: the feet's Coulomb
     coefficient instead of the model's."""
-    parser = Parser(plant)
-    parser.SetAutoRenaming(True)
-    (instance,) = parse_with_friction(parser, paths.models_dir() / UAV_MODEL_FILE, friction)
-    plant.RenameModelInstance(instance, model_name)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -GRAVITY_MPS2])
-    return plant.GetBodyByName(UAV_BODY, instance)
+    return add_model(plant, UAV_MODEL_FILE, model_name, UAV_BODY, friction)
 
 
 def set_uav_inertia(plant, context, body, params: UavParams) -> None:
