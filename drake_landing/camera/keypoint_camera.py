@@ -127,6 +127,7 @@ class KeypointCamera(SeededSystem, LeafSystem):
         self._corners_Q = np.ascontiguousarray(plugin.points_Q, float)
         self._f = np.array([self._K[0, 0], self._K[1, 1], self._K[0, 2], self._K[1, 2]])
         self._cos_view = math.cos(math.radians(camera.keypoint_max_view_angle_deg))
+        self._R_WQ, self._p_WQ = np.empty((3, 3)), np.empty(3)  # the kernel's cue frame
         # The compiled projection: a pinhole lens, no occluding bar (else project_keypoints_at).
         self._compiled = self._occlusion_half_width <= 0 and (
             self._distortion is None or not np.any(self._distortion))
@@ -165,7 +166,7 @@ class KeypointCamera(SeededSystem, LeafSystem):
                             np.ascontiguousarray(platform, float), self._cue.forward_offset_m,
                             self._cue.height_m, self._cue.stabilized, self._corners_Q,
                             cam.width, cam.height, cam.keypoint_max_range_m, self._cos_view,
-                            noise, points)
+                            noise, points, self._R_WQ, self._p_WQ)
         else:
             R_WQ, p_WQ = R_p_WQ_from_state(platform, self._cue)
             points = project_keypoints_at(

@@ -10,7 +10,6 @@ A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`).
 """
 
 import cython
-import numpy as np
 from cython.cimports.libc import math
 
 if cython.compiled:
@@ -28,14 +27,11 @@ def project(f: cython.const[cython.double][::1], R_WC: cython.const[cython.doubl
             cue_up_m: cython.double, stabilized: cython.bint,
             corners_Q: cython.const[cython.double][:, ::1], width: cython.double,
             height: cython.double, max_range_m: cython.double, cos_max_view: cython.double,
-            noise: cython.const[cython.double][:, ::1], out: cython.double[:, ::1]
-            ) -> cython.bint:
+            noise: cython.const[cython.double][:, ::1], out: cython.double[:, ::1],
+            R_WQ: cython.double[:, ::1], p_WQ: cython.double[::1]) -> cython.bint:
     """:func:`project_at` with the cue frame from the platform state
-    (:func:`drake_landing.world.cue_mount_kernel.cue_frame`)."""
-    R_WQ_np = np.empty((3, 3))
-    p_WQ_np = np.empty(3)
-    R_WQ: cython.double[:, ::1] = R_WQ_np
-    p_WQ: cython.double[::1] = p_WQ_np
+    (:func:`drake_landing.world.cue_mount_kernel.cue_frame`, into R_WQ (3, 3) and p_WQ
+    (3): the caller's, so that a frame allocates nothing)."""
     cue_frame(platform, cue_ahead_m, cue_up_m, stabilized, R_WQ, p_WQ)
     return _project(f, R_WC, p_WC, R_WQ, p_WQ, corners_Q, width, height, max_range_m,
                     cos_max_view, noise, out)
