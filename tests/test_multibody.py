@@ -115,9 +115,12 @@ def test_in_free_flight_the_multibody_uav_flies_the_uav_plants_trajectory(wind):
     np.testing.assert_allclose(multibody[6:], reference[6:], atol=1e-3)
 
 
-def _on_inclined_deck(theta_rad: float, t_end: float, friction=None) -> tuple[float, float]:
-    """(how far (m) the UAV, motors off, moves in t_end from rest on a static deck inclined
-    by theta about its y axis, its pitch then (rad)); SAP, 1 ms steps."""
+def _on_inclined_deck(theta_rad: float, t_end: float, friction=None
+                      ) -> tuple[float, float, float]:
+    """(how far (m) the UAV, motors off, moves along the deck in t_end from rest on a
+    static deck inclined by theta about its y axis, how far in the second half of it
+    (once its compliant feet have settled: a slide, not their compression), its pitch then
+    (rad)); SAP, 1 ms steps."""
     from pydrake.math import RigidTransform, RollPitchYaw
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 
@@ -137,21 +140,26 @@ def _on_inclined_deck(theta_rad: float, t_end: float, friction=None) -> tuple[fl
     x0[:3] = R_WD.ToRotationMatrix() @ [0.0, 0.0, SCENARIO.uav.body_size_m[2] / 2]
     x0[4] = theta_rad
     set_uav_state(plant, context, body, x0)
+    tangent = R_WD.ToRotationMatrix().matrix()[:, :2].T
+    simulator.AdvanceTo(t_end / 2)
+    x_half = uav_state(plant, context, body)
     simulator.AdvanceTo(t_end)
     x = uav_state(plant, context, body)
-    return float(np.linalg.norm(x[:3] - x0[:3])), float(x[4])
+    return (float(np.linalg.norm(tangent @ (x[:3] - x0[:3]))),
+            float(np.linalg.norm(tangent @ (x[:3] - x_half[:3]))), float(x[4]))
 
 
 @pytest.mark.parametrize("offset_deg", [-0.5, 0.5, 2.0])
 def test_on_an_inclined_deck_the_uav_slides_exactly_when_tan_theta_exceeds_mu(offset_deg):
     """Coulomb: at rest while tan(theta) <= mu, else it slides down with
     a = g (sin theta - mu cos theta); checked 0.5 deg either side of atan(mu) (measured:
-    0.04 mm of settling below, 49.9 mm in 1 s above against 50.5 mm)."""
+    below, 0.2 mm as the compliant feet settle, then 1.5 um in the next 0.5 s; above,
+    50.0 mm in 1 s against 50.5 mm)."""
     from drake_landing.world.deck_model import DECK_FRICTION
     theta = math.atan(DECK_FRICTION) + math.radians(offset_deg)
-    moved, _ = _on_inclined_deck(theta, 1.0)
+    moved, late, _ = _on_inclined_deck(theta, 1.0)
     if offset_deg < 0:
-        assert moved < 1e-4
+        assert late < 1e-5 and moved < 1e-3
     else:
         a = 9.81 * (math.sin(theta) - DECK_FRICTION * math.cos(theta))
         assert moved == pytest.approx(0.5 * a, rel=0.02)
@@ -161,15 +169,18 @@ def test_with_high_friction_the_uav_tips_at_the_angle_its_feet_and_centre_of_mas
     """Friction 3 (no slide before 71 deg): it stays on its feet while the deck's pitch is
     below atan(foot half-track / height of the centre of mass above the feet) =
     atan(0.07 / 0.0325) = 65.1 deg, and tips over its downhill feet above it (0.5 deg
-    either side; measured: stands at 64.8 deg, tips at 65.4 deg)."""
+    either side; measured: stands at 64.8 deg, 0.15 deg steeper than the deck on its
+    compressed downhill feet, not moving along it after 0.5 s; tips at 65.4 deg)."""
     tip = math.atan(SCENARIO.uav.rotor_x_m / (SCENARIO.uav.body_size_m[2] / 2))
     for offset_deg, tips in ((-0.5, False), (0.5, True)):
-        moved, pitch = _on_inclined_deck(tip + math.radians(offset_deg), 1.0, friction=3.0)
+        moved, late, pitch = _on_inclined_deck(tip + math.radians(offset_deg), 1.0,
+                                               friction=3.0)
         if tips:
             assert abs(pitch - (tip + math.radians(offset_deg))) > math.radians(20)
         else:
-            assert moved < 1e-4 and pitch == pytest.approx(tip + math.radians(offset_deg),
-                                                          abs=1e-3)
+            # On its feet: tilted with the deck but for its downhill feet's compression.
+            assert late < 1e-5 and moved < 1e-3
+            assert pitch == pytest.approx(tip + math.radians(offset_deg), abs=0.01)
 
 
 class _Braking(LeafSystem):
@@ -237,3 +248,83 @@ def test_on_a_braking_deck_the_uav_slides_exactly_when_a_exceeds_mu_g():
     assert above > 0.02
     well_above, _ = _on_braking_deck(mu_g + 0.5)
     assert well_above == pytest.approx(0.5 * 0.5 * 0.8**2, rel=0.05)
+
+
+def _drop(v0: float, time_step_s: float) -> tuple[float, float]:
+    """(rebound speed (m/s) as the feet leave the deck, the highest the feet rise after it
+    (m)) of the UAV dropped flat onto a static deck at v0, motors off; SAP."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+
+    from drake_landing.world.deck_model import add_deck
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=time_step_s, discrete_contact_approximation="sap", contact_model="point"),
+        builder)
+    body, deck = add_uav(plant), add_deck(plant)
+    plant.WeldFrames(plant.world_frame(), deck.body_frame())
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    set_uav_inertia(plant, context, body, SCENARIO.uav)
+    half = SCENARIO.uav.body_size_m[2] / 2
+    x0 = np.zeros(12)
+    x0[2], x0[8] = half + 1e-5, -v0
+    set_uav_state(plant, context, body, x0)
+    heights, speeds = [], []
+    for k in range(int(0.2 / time_step_s)):
+        simulator.AdvanceTo((k + 1) * time_step_s)
+        x = uav_state(plant, context, body)
+        heights.append(x[2] - half)
+        speeds.append(x[8])
+    heights, speeds = np.array(heights), np.array(speeds)
+    rising = int(np.argmax(speeds > 0))
+    leaves = rising + int(np.argmax(heights[rising:] > 0))
+    return float(speeds[leaves]), float(heights[rising:].max())
+
+
+def _kelvin_voigt_restitution(v0: float) -> float:
+    """The rebound of the feet's contact model integrated: four feet, each k x + tau k xdot
+    (never pulling), k the feet's and deck's in series, tau their relaxation times summed
+    (Drake's rules), from the models' files."""
+    import re
+
+    from scipy.integrate import solve_ivp
+
+    from drake_landing.common import paths
+
+    def prop(file, name):
+        text = (paths.models_dir() / file).read_text()
+        return float(re.search(rf"<drake:{name}>([^<]+)<", text).group(1))
+    kf, kd = (prop(f, "point_contact_stiffness") for f in ("anafi.sdf", "deck.sdf"))
+    k = kf * kd / (kf + kd)
+    tau = prop("anafi.sdf", "relaxation_time") + prop("deck.sdf", "relaxation_time")
+    m = SCENARIO.uav.mass_kg
+
+    def f(_, y):
+        depth, rate = -y[0], -y[1]
+        return [y[1], -9.81 + 4 * max(k * depth + tau * k * rate, 0.0) / m if depth > 0
+                else -9.81]
+
+    def leaves(_, y):
+        return y[0]
+    leaves.terminal, leaves.direction = True, 1
+    sol = solve_ivp(f, [0, 1], [-1e-12, -v0], events=leaves, rtol=1e-10, atol=1e-13,
+                    max_step=1e-5)
+    return float(sol.y_events[0][0][1] / v0)
+
+
+def test_dropped_on_the_deck_it_rebounds_as_its_feet_dissipation_says_and_gains_no_energy():
+    """Dropped flat at 1 m/s: the rebound converges on the feet's Kelvin-Voigt model's
+    (e = 0.372 integrated; SAP measured 0.367 at 0.1 ms, 0.299 at the touchdown's 2 ms:
+    a discrete step only dissipates more), and the feet rise no higher than that rebound's
+    energy lifts them (measured: 6.8 mm against 7.1 mm at 0.1 ms; 4.6 mm at 2 ms), far
+    below the 51 mm the impact's energy would."""
+    v0 = 1.0
+    e_model = _kelvin_voigt_restitution(v0)
+    assert 0.2 < e_model < 0.6  # a landing gear's, not a rigid bounce or a dead stop
+    fine, fine_height = _drop(v0, 1e-4)
+    assert fine / v0 == pytest.approx(e_model, rel=0.03)
+    coarse, coarse_height = _drop(v0, 2e-3)
+    assert coarse < fine
+    rebound_height = (e_model * v0)**2 / (2 * 9.81)
+    assert coarse_height < fine_height <= rebound_height < v0**2 / (2 * 9.81)

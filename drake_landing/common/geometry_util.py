@@ -93,21 +93,24 @@ class FramePoseSource(LeafSystem):
 
 
 def add_model(plant, file_name: str, model_name: str, body_name: str,
-              friction: float | None = None):
+              friction: float | None = None, edit=None):
     """Parses one model of ``models/`` into plant (before Finalize) as model_name (renamed
     if taken) and returns its body body_name; with friction, every collision's Coulomb
-    friction (static and dynamic) is that instead of the file's."""
+    friction (static and dynamic) is that instead of the file's; edit: a function of the
+    file's text giving the text to parse (a scenario's dimensions)."""
     parser = Parser(plant)
     parser.SetAutoRenaming(True)
     path = paths.models_dir() / file_name
-    if friction is None:
+    if friction is None and edit is None:
         (instance,) = parser.AddModels(str(path))
     else:
-        if not friction > 0:
-            raise ValueError(f"friction must be > 0 (got {friction})")
-        text = re.sub(r"<drake:mu_(static|dynamic)>[^<]*</drake:mu_\1>",
-                      lambda m: f"<drake:mu_{m.group(1)}>{friction!r}</drake:mu_{m.group(1)}>",
-                      Path(path).read_text())
-        (instance,) = parser.AddModelsFromString(text, "sdf")
+        text = Path(path).read_text()
+        if friction is not None:
+            if not friction > 0:
+                raise ValueError(f"friction must be > 0 (got {friction})")
+            text = re.sub(r"<drake:mu_(static|dynamic)>[^<]*</drake:mu_\1>",
+                          lambda m: f"<drake:mu_{m.group(1)}>{friction!r}"
+                                    f"</drake:mu_{m.group(1)}>", text)
+        (instance,) = parser.AddModelsFromString(edit(text) if edit else text, "sdf")
     plant.RenameModelInstance(instance, model_name)
     return plant.GetBodyByName(body_name, instance)

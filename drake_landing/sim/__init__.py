@@ -7,7 +7,8 @@ log.csv, the figures, a replay), ``log`` (log.csv's rows and what result.json co
 them), ``figures`` (the paper's figures from a log) and ``replay`` (the Meshcat view framed
 on the landing).
 
-May import: drake_landing.scenario, drake_landing.control, drake_landing.monitor,
-drake_landing.estimation, drake_landing.cue_pose, drake_landing.camera, drake_landing.world,
-drake_landing.cues, drake_landing.vehicle, drake_landing.common.
+May import: drake_landing.scenario, drake_landing.touchdown, drake_landing.control,
+drake_landing.monitor, drake_landing.estimation, drake_landing.cue_pose,
+drake_landing.camera, drake_landing.world, drake_landing.cues, drake_landing.vehicle,
+drake_landing.common.
 """

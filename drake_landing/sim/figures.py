@@ -157,9 +157,35 @@ def deck_motion_figure(t, heave_m, roll_rad, pitch_rad, vz_mps, touchdown_t_s=No
     return fig
 
 
+def touchdown_figure(rows: dict, title: str):
+    """Foot loads, the UAV's slide on the deck and the deck's motion against time from
+    first contact (touchdown.csv's columns)."""
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    t = rows["t_s"]
+    for name in ("front_left", "front_right", "rear_left", "rear_right"):
+        axes[0].plot(t, rows[f"foot_load_{name}_n"], lw=1, label=name.replace("_", " "))
+    axes[0].set_ylabel("foot load (N)")
+    axes[0].legend(fontsize=7, ncol=4)
+    for key, label in (("forward_on_deck_m", "forward"), ("side_on_deck_m", "side")):
+        axes[1].plot(t, 100 * (rows[key] - rows[key][0]), lw=1, label=label)
+    axes[1].set_ylabel("slide on the deck (cm)")
+    axes[1].legend(fontsize=7)
+    axes[2].plot(t, rows["deck_roll_deg"], lw=1, label="roll (deg)")
+    axes[2].plot(t, rows["deck_pitch_deg"], lw=1, label="pitch (deg)")
+    axes[2].plot(t, 100 * (rows["deck_z_m"] - rows["deck_z_m"][0]), lw=1,
+                 label="heave (cm)")
+    axes[2].set_ylabel("deck")
+    axes[2].set_xlabel("time from first contact (s)")
+    axes[2].legend(fontsize=7, ncol=3)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 def write_figures(log_path: Path, out_dir: Path, scenario: Scenario) -> list[Path]:
-    """trajectory_top.png, trajectory_side.png and relative_distances.png in out_dir, and
-    deck_motion.png for a ship."""
+    """trajectory_top.png, trajectory_side.png and relative_distances.png in out_dir,
+    deck_motion.png for a ship and touchdown.png where touchdown.csv is beside the log."""
     log = read_log(log_path)
     written = []
     figures = [("trajectory_top.png", trajectory_top_figure(log)),
@@ -173,6 +199,12 @@ def write_figures(log_path: Path, out_dir: Path, scenario: Scenario) -> list[Pat
                         scenario.landing.max_deck_pitch_deg),
             title=f"Deck motion at the pad: sea state {scenario.platform.sea_state}, "
                   f"{scenario.platform.speed_mps:g} m/s (touchdown dashed)")))
+    touchdown_csv = Path(log_path).parent / "touchdown.csv"
+    if touchdown_csv.is_file():
+        rows = np.genfromtxt(touchdown_csv, delimiter=",", names=True, ndmin=1)
+        if rows.size > 1:
+            figures.append(("touchdown.png", touchdown_figure(
+                {k: rows[k] for k in rows.dtype.names}, "Touchdown on the deck")))
     for name, fig in figures:
         written.append(out_dir / name)
         fig.savefig(written[-1], dpi=100)

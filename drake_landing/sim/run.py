@@ -35,6 +35,15 @@ from drake_landing.sim.log import (
     write_log,
 )
 from drake_landing.sim.replay import add_chase_view, initial_camera
+from drake_landing.touchdown.phase import (
+    TOUCHDOWN_COLUMNS,
+    TouchdownRecord,
+    TouchdownStart,
+    model_key,
+    simulate_touchdown,
+    touchdown_rows,
+)
+from drake_landing.vehicle.dynamics import InnerLoop, dynamics_kernel
 
 
 @dataclass
@@ -68,11 +77,66 @@ def _mode_names(landing: LandingDiagram, context, n: int) -> list[str]:
     return [MODE_NAMES[int(c)] for c in codes[:n]]
 
 
+def touchdown_start(landing: LandingDiagram, context, scenario: Scenario) -> TouchdownStart:
+    """Where the touchdown phase starts: the flight's end (first contact) in the root
+    context at the end of a run."""
+    def port_value(system, port):
+        return port.Eval(system.GetMyContextFromRoot(context))
+
+    x = np.asarray(port_value(landing.plant, landing.plant.state_output_port()), float)
+    command = np.asarray(port_value(landing.autopilot, landing.autopilot.command_input_port()),
+                         float)
+    inner = InnerLoop.from_params(scenario.uav, scenario.autopilot)
+    thrusts = np.empty(4)
+    dynamics_kernel.rotor_thrusts(inner.kernel_params(), x, command, thrusts)
+    air = np.zeros(3)
+    if landing.wind is not None:
+        air = np.asarray(port_value(landing.wind, landing.wind.wind_velocity_output_port()))
+    platform = landing.platform
+    return TouchdownStart(
+        key=model_key(scenario, landing.monitor.geometry), inner_loop=inner,
+        uav=scenario.uav, path=platform.path_in(platform.GetMyContextFromRoot(context)),
+        t_contact=context.get_time(), x_contact=x, thrusts_n=thrusts, air_velocity_mps=air)
+
+
+def touchdown_phase(landing: LandingDiagram, context, scenario: Scenario,
+                    touchdown) -> TouchdownRecord:
+    """The touchdown's physics from the flight's end (first contact) with the physics
+    judge; the outcome alone where the first contact is the ground (``missed_deck``) or
+    the cue (``struck_cue``)."""
+    if touchdown.kind not in ("pad", "deck"):
+        return TouchdownRecord(
+            outcome="missed_deck" if touchdown.kind == "ground" else "struck_cue",
+            impact_speed_mps=-touchdown.relative_vz_mps, peak_foot_load_n=math.nan,
+            slide_m=0.0, time_to_rest_s=None, duration_s=0.0)
+    return simulate_touchdown(touchdown_start(landing, context, scenario), scenario.landing)
+
+
+def _touchdown_fields(touchdown, record: TouchdownRecord | None, scenario: Scenario) -> dict:
+    """result.json's ``touchdown`` and ``safe_touchdown`` under the scenario's judge."""
+    geometric_safe = bool(touchdown is not None and touchdown.safe)
+    if record is None:
+        return {"touchdown": None, "safe_touchdown": geometric_safe,
+                "safe_touchdown_geometric": geometric_safe}
+    safe = bool(touchdown.landed and record.outcome == "settled"
+                and record.impact_speed_mps <= scenario.landing.max_touchdown_vz_mps)
+    return {"touchdown": record.summary(), "safe_touchdown": safe,
+            "safe_touchdown_geometric": geometric_safe}
+
+
+def _timed_touchdown(landing, context, scenario, touchdown, wall_time_s):
+    start = time.perf_counter()
+    record = touchdown_phase(landing, context, scenario, touchdown)
+    return record, wall_time_s + time.perf_counter() - start
+
+
 def collect_result(landing: LandingDiagram, context, scenario: Scenario, terminated: bool,
-                   wall_time_s: float) -> tuple[dict, list]:
+                   wall_time_s: float, record: TouchdownRecord | None = None
+                   ) -> tuple[dict, list]:
     """result.json's content (but for the files a run writes: ``snapshots``, ``video``) and
     log.csv's rows, from the root context at the end of a run; terminated: whether it ended
-    at touchdown (the simulator's termination condition)."""
+    at touchdown (the simulator's termination condition). With the physics judge the
+    touchdown phase is flown here (record: one already flown)."""
     sim_time = context.get_time()
     # Histories at the outer-loop rate, then the final (touchdown) state as the last row.
     logs = [landing.uav_log, landing.platform_log, landing.estimate_log, landing.command_log]
@@ -111,6 +175,9 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
         timing = port_value(landing.selector, landing.selector.timing_output_port())
     tracking_start, threshold_t = float(timing[0]), float(timing[1])
     rel = relative_to_pad(x_final[:3], p_final)
+    if touchdown is not None and record is None and scenario.landing.judge == "physics":
+        record, wall_time_s = _timed_touchdown(landing, context, scenario, touchdown,
+                                               wall_time_s)
 
     def finite_or_none(v):
         return None if v is None or not math.isfinite(v) else float(v)
@@ -125,7 +192,7 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
         "touchdown_relative_vz_mps": None if touchdown is None else touchdown.relative_vz_mps,
         "touchdown_deck_roll_deg": None if touchdown is None else touchdown.deck_roll_deg,
         "touchdown_deck_pitch_deg": None if touchdown is None else touchdown.deck_pitch_deg,
-        "safe_touchdown": bool(touchdown is not None and touchdown.safe),
+        **_touchdown_fields(touchdown, record, scenario),
         "time_to_threshold_s": finite_or_none(threshold_t - tracking_start),
         "tracking_start_s": finite_or_none(tracking_start),
         "touchdown_time_s": sim_time if terminated else None,
@@ -227,7 +294,13 @@ def _simulate(landing: LandingDiagram, scenario: Scenario, options: RunOptions, 
         video = {"video": "camera.avi", "video_frames": landing.frame_recorder.frames_written,
                  "video_calibration": "camera_calibration.yaml"}
 
-    result, rows = collect_result(landing, context, scenario, terminated, wall_time)
+    record = None
+    if terminated and scenario.landing.judge == "physics":
+        touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context))
+        record, wall_time = _timed_touchdown(landing, context, scenario, touchdown,
+                                             wall_time)
+        _write_touchdown(out / "touchdown.csv", record)
+    result, rows = collect_result(landing, context, scenario, terminated, wall_time, record)
     write_log(out / "log.csv", rows)
     if landing.visualizer is not None and options.html:
         landing.visualizer.StopRecording()
@@ -254,6 +327,16 @@ def _simulate(landing: LandingDiagram, scenario: Scenario, options: RunOptions, 
         except KeyboardInterrupt:
             pass
     return result
+
+
+def _write_touchdown(path: Path, record: TouchdownRecord) -> None:
+    """touchdown.csv: the touchdown phase's histories (foot loads, the UAV on the deck,
+    the rotors' thrust, the deck's motion), one row a contact step."""
+    import csv
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(TOUCHDOWN_COLUMNS)
+        writer.writerows([f"{v:.6g}" for v in row] for row in touchdown_rows(record))
 
 
 def summary_line(name: str, result: dict) -> str:

@@ -51,7 +51,9 @@ RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forwar
                "modes_directional", "modes_collision", "worker_rss_mb", "attempts",
                "cue_lost_events", "max_cue_lost_s", "valid_estimates", "false_poses",
                "touchdown_relative_vz_mps", "touchdown_deck_roll_deg",
-               "touchdown_deck_pitch_deg", "safe_touchdown")
+               "touchdown_deck_pitch_deg", "safe_touchdown", "safe_touchdown_geometric",
+               "touchdown_outcome", "touchdown_impact_speed_mps",
+               "touchdown_peak_foot_load_n", "touchdown_slide_m", "touchdown_time_to_rest_s")
 
 
 def run_seed(seed: int, index: int) -> int:
@@ -177,13 +179,26 @@ def simulate_one(index: int, config: dict) -> dict:
                    touchdown_relative_vz_mps=result["touchdown_relative_vz_mps"],
                    touchdown_deck_roll_deg=result["touchdown_deck_roll_deg"],
                    touchdown_deck_pitch_deg=result["touchdown_deck_pitch_deg"],
-                   safe_touchdown=result["safe_touchdown"])
+                   safe_touchdown=result["safe_touchdown"],
+                   safe_touchdown_geometric=result["safe_touchdown_geometric"],
+                   **_touchdown_columns(result["touchdown"]))
     except Exception as e:  # Recorded, and the sweep goes on.
         row["error"] = f"{type(e).__name__}: {e}".replace("\n", " ")[:500]
         traceback.print_exc(file=sys.stderr)
     row["wall_time_s"] = time.perf_counter() - start
     row["worker_rss_mb"] = resident_mb()
     return row
+
+
+def _touchdown_columns(touchdown: dict | None) -> dict:
+    """runs.csv's touchdown_* columns from result.json's ``touchdown`` (physics judge)."""
+    if touchdown is None:
+        return {}
+    return {"touchdown_outcome": touchdown["outcome"],
+            "touchdown_impact_speed_mps": touchdown["impact_speed_mps"],
+            "touchdown_peak_foot_load_n": touchdown["peak_foot_load_n"],
+            "touchdown_slide_m": touchdown["slide_m"],
+            "touchdown_time_to_rest_s": touchdown["time_to_rest_s"]}
 
 
 def _format(value) -> str:
@@ -205,9 +220,9 @@ def read_runs(path: Path) -> list[dict]:
             for key, value in raw.items():
                 if value == "":
                     row[key] = None
-                elif key in ("error", "touchdown_surface"):
+                elif key in ("error", "touchdown_surface", "touchdown_outcome"):
                     row[key] = value
-                elif key in ("landed", "safe_touchdown"):
+                elif key in ("landed", "safe_touchdown", "safe_touchdown_geometric"):
                     row[key] = value == "True"
                 else:
                     row[key] = float(value)
@@ -230,8 +245,15 @@ def _stats(rows: list[dict], wall_time_s: float | None) -> dict:
     times = [r["time_to_threshold_s"] for r in rows if r.get("time_to_threshold_s") is not None]
     run_time = sum(r["wall_time_s"] or 0.0 for r in rows)
     hours = (wall_time_s if wall_time_s else run_time) / 3600.0
+    outcomes: dict = {}
+    for r in rows:
+        if r.get("touchdown_outcome"):
+            outcomes[r["touchdown_outcome"]] = outcomes.get(r["touchdown_outcome"], 0) + 1
     return {"runs": len(rows), "landed": len(landed), "failed": len(failed),
             "success_rate": len(landed) / len(rows) if rows else None,
+            "safe": sum(bool(r.get("safe_touchdown")) for r in rows),
+            "safe_geometric": sum(bool(r.get("safe_touchdown_geometric")) for r in rows),
+            "touchdown_outcomes": outcomes,
             "landing_error_m": _percentiles([r["landing_error_m"] for r in landed]),
             "time_to_threshold_s": None if not times else {
                 "mean": float(np.mean(times)), "std": float(np.std(times))},

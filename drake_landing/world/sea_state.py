@@ -192,9 +192,10 @@ def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 def angular_velocity(roll: float, pitch: float, yaw: float, roll_rate: float,
                      pitch_rate: float, yaw_rate: float) -> np.ndarray:
-    """The world angular velocity of the RollPitchYaw frame from the angles' rates."""
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    cp, sp = math.cos(pitch), math.sin(pitch)
+    """The world angular velocity of the RollPitchYaw frame from the angles' rates: (3,)
+    for scalars, (3, n) for arrays of n."""
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    cp, sp = np.cos(pitch), np.sin(pitch)
     # w = yaw_rate z + pitch_rate Rz y + roll_rate Rz Ry x
     return np.array([-sy * pitch_rate + cy * cp * roll_rate,
                      cy * pitch_rate + sy * cp * roll_rate,

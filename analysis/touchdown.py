@@ -1,0 +1,98 @@
+"""The touchdown phase's contact solver, chosen by convergence, and a touchdown's figure.
+
+    python analysis/touchdown.py --output DIR [--seeds N]
+
+Flies N seeded landings (default 4) of each of a set of scenarios (the shipped ground
+vehicle's paths and speeds, braking, the ship in sea states 4 and 5) to first contact,
+adds five touchdowns on a vehicle braking at 5 to 10 m/s^2 just after contact, then
+flies each touchdown with Drake's discrete contact approximations (sap: the feet's
+Kelvin-Voigt dissipation; lagged and similar: their Hunt-Crossley one) at time steps from
+0.5 to 5 ms against the same approximation at 0.25 ms: outcomes that differ, and the
+slide, time to rest and peak foot load differences. Writes DIR/touchdown_convergence.json,
+DIR/touchdown_convergence.md (the table of docs/touchdown.md) and DIR/touchdown.png (foot
+loads, slide and deck motion against time of one sea-state-5 touchdown).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from drake_landing.scenario.loading import load_scenario
+from drake_landing.studies.touchdown import (
+    braking_vehicle,
+    convergence,
+    flown_start,
+    synthetic_start,
+)
+from drake_landing.sweeps.monte_carlo import run_scenario
+
+SCENARIOS = [
+    ("straight_8.5mps", []), ("straight_0.5mps", []), ("circle_2mps", []),
+    ("s_pattern_2mps", []), ("stationary_yaw45", []),
+    ("straight_8.5mps", ["platform.speed_step_time_s: 12.0", "platform.speed_step_mps: 0.0",
+                         "platform.speed_step_accel_mps2: 4.0"]),
+    ("ship_ss4_5mps", []), ("ship_ss4_5mps", ["platform.sea_state: 5"]),
+]
+APPROXIMATIONS = ("sap", "lagged", "similar")
+TIME_STEPS_S = (0.0005, 0.001, 0.002, 0.005)
+REFERENCE_STEP_S = 0.00025
+
+
+def starts(seeds: int):
+    """The flown first contacts: (label, start, scenario) of every landing on the deck."""
+    out = []
+    for name, overrides in SCENARIOS:
+        base = load_scenario(f"scenarios/{name}.yaml", ["camera.kind: keypoints", *overrides])
+        for i in range(seeds):
+            scenario = run_scenario(base, 1, i)
+            start, _ = flown_start(scenario)
+            if start is not None:
+                out.append((f"{name}{'+' if overrides else ''} #{i}", start, scenario))
+    # Braking under a UAV that has just touched down: held, sliding, sliding off.
+    for accel, forward in ((5.0, 0.0), (7.0, 0.0), (8.0, 0.0), (8.0, 0.3), (10.0, 0.0)):
+        scenario = braking_vehicle(accel, 10.15)
+        out.append((f"braking {accel:g} m/s^2, {forward:g} m ahead",
+                    synthetic_start(scenario, 10.0, forward_m=forward), scenario))
+    return out
+
+
+def markdown(table: dict) -> str:
+    lines = ["| approximation | step (ms) | outcomes differing | slide diff median / max "
+             "(mm) | time to rest diff max (ms) | peak foot load diff median / max (%) | "
+             "steps a touchdown |", "|---|---|---|---|---|---|---|"]
+    for r in table["solvers"]:
+        def mm(d):
+            return "-" if d["median"] is None else f"{1e3 * d['median']:.2f} / " \
+                                                   f"{1e3 * d['max']:.2f}"
+        rest = r["time_to_rest_s"]["max"]
+        load = r["peak_foot_load_rel"]
+        lines.append(
+            f"| {r['approximation']} | {1e3 * r['time_step_s']:g} | "
+            f"{r['outcomes_differing']} of {table['touchdowns']} | {mm(r['slide_m'])} | "
+            f"{'-' if rest is None else f'{1e3 * rest:.0f}'} | "
+            f"{100 * load['median']:.0f} / {100 * load['max']:.0f} | "
+            f"{r['steps_mean']:.0f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", required=True, type=Path)
+    parser.add_argument("--seeds", type=int, default=4)
+    args = parser.parse_args(argv)
+    args.output.mkdir(parents=True, exist_ok=True)
+    flown = starts(args.seeds)
+    landing = flown[0][2].landing
+    table = convergence([s for _, s, _ in flown], landing, list(TIME_STEPS_S),
+                        list(APPROXIMATIONS), REFERENCE_STEP_S)
+    table["landings"] = [label for label, _, _ in flown]
+    (args.output / "touchdown_convergence.json").write_text(json.dumps(table, indent=2) + "\n")
+    (args.output / "touchdown_convergence.md").write_text(markdown(table))
+    print(markdown(table))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

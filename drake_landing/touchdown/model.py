@@ -1,0 +1,77 @@
+"""The touchdown's multibody diagram: the UAV's model and the deck's in one discrete
+``MultibodyPlant`` (point contact with the compliance and the Kelvin-Voigt dissipation of
+the models' feet and plate, Drake's SAP solver). The deck is a free body outside gravity
+whose pose and velocity the touchdown phase sets at every step from the platform's
+trajectory (prescribed motion: its mass, 100 times the UAV's, keeps the UAV's loads from
+moving it by more than 2 mm/s within a step). Built once a process for each deck and time step."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_landing.touchdown.outcome import DeckExtent
+from drake_landing.vehicle.multibody import add_uav
+from drake_landing.world.deck_model import add_deck
+
+DECK_MASS_KG = 30.0  # the UAV's contact impulses of one step move it by < 2 mm/s
+
+
+@dataclass(frozen=True)
+class ModelKey:
+    """What a touchdown model is built for (the rest is set in its context per run)."""
+    extent: DeckExtent
+    time_step_s: float
+    # Drake's discrete contact approximation: "sap" (the feet's Kelvin-Voigt dissipation;
+    # chosen by the convergence check of docs/touchdown.md), "lagged" or "similar" (their
+    # Hunt-Crossley one).
+    approximation: str = "sap"
+
+
+@dataclass
+class TouchdownModel:
+    """The built diagram, a simulator on it, and handles to its parts."""
+    key: ModelKey
+    simulator: Simulator
+    plant: object
+    uav: object  # the UAV's body
+    deck: object  # the deck's body
+    feet: dict  # foot collision GeometryId -> foot index
+    foot_points_B: np.ndarray  # (4, 3) the feet's centres in the body frame
+    foot_radius_m: float
+    default_context: object  # the root context as built, to reset from
+
+
+@functools.lru_cache(maxsize=4)
+def touchdown_model(key: ModelKey) -> TouchdownModel:
+    """The touchdown diagram for key, built on first use in a process."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=key.time_step_s, contact_model="point",
+        discrete_contact_approximation=key.approximation), builder)
+    uav = add_uav(plant)
+    deck = add_deck(plant, extent_m=(key.extent.rear_m, key.extent.front_m,
+                                     key.extent.half_width_m))
+    plant.set_gravity_enabled(deck.model_instance(), False)
+    plant.Finalize()
+    builder.ExportInput(plant.get_applied_spatial_force_input_port(), "applied_spatial_force")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    # Heavy and stiff, with the plate's inertia shape.
+    unit = deck.CalcSpatialInertiaInBodyFrame(context).get_unit_inertia()
+    deck.SetSpatialInertiaInBodyFrame(context, SpatialInertia(DECK_MASS_KG, np.zeros(3), unit))
+    inspector = scene_graph.model_inspector()
+    feet = sorted(plant.GetCollisionGeometriesForBody(uav), key=inspector.GetName)
+    return TouchdownModel(
+        key=key, simulator=simulator, plant=plant, uav=uav, deck=deck,
+        feet={g: i for i, g in enumerate(feet)},
+        foot_points_B=np.array([inspector.GetPoseInFrame(g).translation() for g in feet]),
+        foot_radius_m=inspector.GetShape(feet[0]).radius(),
+        default_context=simulator.get_context().Clone())
