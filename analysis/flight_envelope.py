@@ -9,7 +9,9 @@ circular (8 m radius) and S-pattern paths at 0.5-3 m/s, camera latency 0-400 ms 
 braking from 4 m/s at 1-5 m/s^2, Dryden turbulence of 0-3 m/s intensity at 2 m/s. Writes
 ``DIR/envelope.json`` (one row per cell: ``dimension``, ``value``, ``runs``, ``landed``,
 ``success_rate``, ``landing_error_p95_m``, ``cue_strikes``, ``false_poses``),
-``DIR/envelope.md``, ``DIR/envelope.png`` (the success maps) and each cell's sweep under
+``DIR/envelope.md``, ``DIR/envelope.png`` (the success maps), ``DIR/touchdown_judges.md``
+(safe touchdowns under the physics and the geometric judge, per cell, and the landings
+they call differently) and each cell's sweep under
 ``DIR/cells/<dimension>_<value>/``.
 """
 
@@ -24,6 +26,7 @@ from drake_landing.common import paths
 from drake_landing.common.settings import ConfigError
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.studies import envelope
+from drake_landing.studies.touchdown import judges_markdown
 from drake_landing.sweeps.monte_carlo import read_runs, run_sweep
 
 
@@ -48,7 +51,7 @@ def main(argv=None) -> int:
               f"{', '.join(sorted({c.dimension for c in envelope.cells()}))})", file=sys.stderr)
         return 2
     out = args.output
-    rows = []
+    rows, runs = [], {}
     try:
         for cell in cells:
             scenario = load_scenario(paths.scenario_path(cell.scenario), [
@@ -56,7 +59,8 @@ def main(argv=None) -> int:
             folder = out / "cells" / cell.name
             run_sweep(scenario, folder, args.runs_per_cell, seed=args.seed,
                       workers=args.workers, quiet=True)
-            row = envelope.cell_row(cell, read_runs(folder / "runs.csv"))
+            runs[cell.name] = read_runs(folder / "runs.csv")
+            row = envelope.cell_row(cell, runs[cell.name])
             rows.append(row)
             print(f"{cell.name:32s} {row['landed']:3d}/{row['runs']:<3d} landed, "
                   f"cue strikes {row['cue_strikes']}, false poses {row['false_poses']}",
@@ -67,6 +71,7 @@ def main(argv=None) -> int:
     (out / "envelope.json").write_text(json.dumps(rows, indent=2) + "\n")
     (out / "envelope.md").write_text(envelope.markdown(rows))
     envelope.envelope_figure(rows).savefig(out / "envelope.png", dpi=110)
+    (out / "touchdown_judges.md").write_text(judges_markdown(runs))
     print(out)
     return 0
 

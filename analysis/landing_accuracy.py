@@ -8,8 +8,10 @@ Runs drake_landing.monte_carlo over 0.5, 2, 4, 6, 8.5 m/s x 25, 15, 5 cm (run i 
 i mod 15), with the scenario's randomized initial conditions. Writes DIR/runs.csv and
 DIR/summary.json (from the sweep), DIR/landing_points_{25,15,5}cm.png (the paper's
 landing-accuracy figure: pad outline, points coloured by speed), DIR/relative_distance.png
-(distance to the pad centre over time, one replayed run per speed and threshold) and
-DIR/table2.md beside the paper's Table 2.
+(distance to the pad centre over time, one replayed run per speed and threshold),
+DIR/table2.md beside the paper's Table 2, and DIR/touchdown_judges.md (safe touchdowns
+under the physics and the geometric judge per speed, and the landings they call
+differently).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.figures import read_log
 from drake_landing.sim.run import RunOptions, run
 from drake_landing.studies import landing as landing_study
+from drake_landing.studies.touchdown import judges_markdown
 from drake_landing.sweeps.monte_carlo import SweepOptions, read_runs, run_config, run_monte_carlo
 
 SPEEDS, THRESHOLDS = landing_study.SPEEDS_MPS, landing_study.THRESHOLDS_M
@@ -103,6 +106,12 @@ def main(argv=None) -> int:
     text = landing_study.table2_markdown(summary)
     (args.output / "table2.md").write_text(text)
     print(text)
+    groups = {}
+    for r in rows:
+        groups.setdefault(f"{r['speed_mps']:g} m/s", []).append(r)
+    judges = judges_markdown(groups)
+    (args.output / "touchdown_judges.md").write_text(judges)
+    print(judges)
     good, total = landing_study.cells_at_or_below_paper(summary)
     print(json.dumps({**{k: summary[k] for k in ("runs", "landed", "failed", "success_rate",
                                                  "landings_per_hour", "wall_time_s")},

@@ -39,6 +39,7 @@ from drake_landing.studies.ship import (
     markdown,
     sea_state_table,
 )
+from drake_landing.studies.touchdown import judges_markdown
 from drake_landing.sweeps.monte_carlo import SweepOptions, read_runs, run_monte_carlo
 
 SCENARIO = "ship_ss4_5mps"
@@ -172,10 +173,13 @@ def main(argv=None) -> int:
     (args.output / "ship_landing.json").write_text(json.dumps(report, indent=2) + "\n")
 
     md = [f"# Ship landing: {args.runs} landings per cell (`{SCENARIO}`, keypoint camera)", "",
-          f"Safe touchdown: within {100 * base.landing.threshold_m:.0f} cm of the pad centre, "
-          f"closing at most {base.landing.max_touchdown_vz_mps:g} m/s, deck roll within "
-          f"{base.landing.max_deck_roll_deg:g} deg and pitch within "
-          f"{base.landing.max_deck_pitch_deg:g} deg.", "", markdown(cells),
+          f"Safe touchdown (the physics judge): within {100 * base.landing.threshold_m:.0f} cm "
+          f"of the pad centre, closing at most {base.landing.max_touchdown_vz_mps:g} m/s, and "
+          "at rest on the deck after the touchdown's contact physics; the geometric judge "
+          f"asks instead for the deck's roll within {base.landing.max_deck_roll_deg:g} deg "
+          f"and pitch within {base.landing.max_deck_pitch_deg:g} deg at first contact.", "",
+          markdown(cells), "The two judges, and the landings they call differently:", "",
+          judges_markdown(rows_by_cell),
           "Deck motion (model scale, significant single amplitudes):", "",
           "| sea state | speed | Hs (m) | Tp (s) | pad heave (m) | pad vertical speed (m/s) | "
           "roll (deg) | pitch (deg) |", "|---|---|---|---|---|---|---|---|"]

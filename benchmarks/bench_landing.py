@@ -28,7 +28,9 @@ compare across machines. ``--json FILE`` writes ``{"rendered_720p": {...}, "rend
 ``ms_per_step`` (per stage) and ``peak_rss_mb``, and ``whole_process_default``: the default
 command, ``python -m drake_landing.simulate``, timed as a process from start to exit
 (``sim_s``, ``wall_s``, ``realtime_factor``: what a user waits for, imports and figures
-included), and ``gym_steps_per_s``: the Gymnasium environment (keypoints, the PID as its
+included), ``touchdown``: a keypoint landing's wall time with the geometric judge and
+with the touchdown's physics (``geometric_s``, ``physics_s``, ``ratio``), and
+``gym_steps_per_s``: the Gymnasium environment (keypoints, the PID as its
 policy, 20 episodes of the paper's Case 1; ``benchmarks/bench_gym.py`` has the rest).
 ``--markdown FILE`` writes the tables of docs/performance.md.
 ``--pytest`` adds ``pytest_s``: the README's test command's wall seconds (about 5 min).
@@ -240,6 +242,25 @@ def bench_gym(episodes: int = 20) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def bench_touchdown(reps: int = 15) -> dict:
+    """The touchdown phase's cost: the keypoint landing of straight_8.5mps flown on one
+    built diagram (as a sweep's worker flies it), judged geometrically and with the
+    physics judge, alternately; medians of wall seconds a landing and their ratio."""
+    from drake_landing.sweeps.monte_carlo import fly
+    times = {"geometric": [], "physics": []}
+    scenarios = {judge: load_scenario(paths.scenario_path("straight_8.5mps"), [
+        "camera.kind: keypoints", f"landing.judge: {judge}", "seed: 0"]) for judge in times}
+    for scenario in scenarios.values():
+        fly(scenario)  # builds the diagrams (and the touchdown model) once
+    for _ in range(reps):
+        for judge, scenario in scenarios.items():
+            start = time.perf_counter()
+            fly(scenario)
+            times[judge].append(time.perf_counter() - start)
+    geometric, physics = (float(np.median(times[j])) for j in ("geometric", "physics"))
+    return {"geometric_s": geometric, "physics_s": physics, "ratio": physics / geometric}
+
+
 def bench_pytest() -> float:
     """The README's test command (``python -m pytest``) in this checkout, wall seconds."""
     start = time.perf_counter()
@@ -290,6 +311,10 @@ def markdown(results: dict) -> str:
               f"| the default command as a whole process (`whole_process_default`) | "
               f"{w['sim_s']:.1f} s simulated in {w['wall_s']:.1f} s of wall time "
               f"({w['realtime_factor']:.2f}x real time) |",
+              f"| a keypoint landing on a built diagram, geometric judge / physics judge "
+              f"(`touchdown`) | {1e3 * results['touchdown']['geometric_s']:.0f} ms / "
+              f"{1e3 * results['touchdown']['physics_s']:.0f} ms "
+              f"({100 * (results['touchdown']['ratio'] - 1):+.0f} %) |",
               f"| the Gymnasium environment (`gym_steps_per_s`) | "
               f"{results['gym_steps_per_s']:.0f} steps/s |"]
     return "\n".join(lines) + "\n"
@@ -316,6 +341,11 @@ def main(argv=None) -> int:
     print(f"{'whole process':14s} the default command: {w['sim_s']:.1f} s simulated in "
           f"{w['wall_s']:.1f} s of wall time (real-time factor {w['realtime_factor']:.2f})",
           flush=True)
+    results["touchdown"] = bench_touchdown()
+    td = results["touchdown"]
+    print(f"{'touchdown':14s} a keypoint landing {1e3 * td['geometric_s']:.0f} ms judged "
+          f"geometrically, {1e3 * td['physics_s']:.0f} ms with the touchdown's physics "
+          f"({100 * (td['ratio'] - 1):+.0f} %)", flush=True)
     results["gym_steps_per_s"] = bench_gym()
     print(f"{'gym':14s} {results['gym_steps_per_s']:.0f} environment steps/s (keypoints, "
           "the PID as its policy)", flush=True)

@@ -12,8 +12,8 @@ import pytest
 from drake_landing.common.settings import ConfigError
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.scenario.schema import Scenario
-from drake_landing.touchdown import outcome as oc
 from drake_landing.studies.touchdown import braking_vehicle, synthetic_start
+from drake_landing.touchdown import outcome as oc
 from drake_landing.touchdown.phase import simulate_touchdown
 from drake_landing.world.settings import DECK_FRONT_BEYOND_PAD_M
 

@@ -124,6 +124,10 @@ def _touchdown_fields(touchdown, record: TouchdownRecord | None, scenario: Scena
             "safe_touchdown_geometric": geometric_safe}
 
 
+def _finite_or_none(v):
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
 def _timed_touchdown(landing, context, scenario, touchdown, wall_time_s):
     start = time.perf_counter()
     record = touchdown_phase(landing, context, scenario, touchdown)
@@ -178,10 +182,6 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
     if touchdown is not None and record is None and scenario.landing.judge == "physics":
         record, wall_time_s = _timed_touchdown(landing, context, scenario, touchdown,
                                                wall_time_s)
-
-    def finite_or_none(v):
-        return None if v is None or not math.isfinite(v) else float(v)
-
     result = {
         "landed": bool(touchdown is not None and touchdown.landed),
         "termination": "touchdown" if terminated else "timeout",
@@ -193,8 +193,8 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
         "touchdown_deck_roll_deg": None if touchdown is None else touchdown.deck_roll_deg,
         "touchdown_deck_pitch_deg": None if touchdown is None else touchdown.deck_pitch_deg,
         **_touchdown_fields(touchdown, record, scenario),
-        "time_to_threshold_s": finite_or_none(threshold_t - tracking_start),
-        "tracking_start_s": finite_or_none(tracking_start),
+        "time_to_threshold_s": _finite_or_none(threshold_t - tracking_start),
+        "tracking_start_s": _finite_or_none(tracking_start),
         "touchdown_time_s": sim_time if terminated else None,
         "final_approach_sign_changes": final_approach_sign_changes(
             rows, forward_setpoint_m(scenario)),

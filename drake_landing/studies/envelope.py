@@ -70,11 +70,14 @@ def _p95(values) -> float | None:
 
 def cell_row(cell: Cell, rows: list[dict]) -> dict:
     """envelope.json's row of a cell from its runs.csv rows: runs, landed, success rate,
-    landing error p95 (every touchdown), cue strikes and false poses (accepted estimates
-    more than 0.5 m off the truth, summed over the runs)."""
+    landing error p95 (every touchdown), cue strikes, false poses (accepted estimates
+    more than 0.5 m off the truth, summed over the runs) and safe touchdowns under the
+    physics and the geometric judge."""
     landed = sum(bool(r["landed"]) for r in rows)
     return {"dimension": cell.dimension, "value": cell.value, "runs": len(rows),
             "landed": landed, "success_rate": landed / len(rows) if rows else None,
+            "safe": sum(bool(r.get("safe_touchdown")) for r in rows),
+            "safe_geometric": sum(bool(r.get("safe_touchdown_geometric")) for r in rows),
             "landing_error_p95_m": _p95([r.get("landing_error_m") for r in rows]),
             "cue_strikes": sum(r.get("touchdown_surface") == "cue" for r in rows),
             "false_poses": int(sum(r.get("false_poses") or 0 for r in rows))}
@@ -83,12 +86,13 @@ def cell_row(cell: Cell, rows: list[dict]) -> dict:
 def markdown(rows: list[dict]) -> str:
     """The envelope as a Markdown table."""
     out = ["| dimension | value | landed / runs | success | error p95 (cm) | cue strikes | "
-           "false poses |", "|---|---|---|---|---|---|---|"]
+           "false poses | safe: physics / geometric |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         p95 = "-" if r["landing_error_p95_m"] is None else f"{100 * r['landing_error_p95_m']:.1f}"
         out.append(f"| {r['dimension']} | {r['value']:g} | {r['landed']} / {r['runs']} | "
                    f"{100 * r['success_rate']:.0f} % | {p95} | {r['cue_strikes']} | "
-                   f"{r['false_poses']} |")
+                   f"{r['false_poses']} | {r.get('safe', '-')} / "
+                   f"{r.get('safe_geometric', '-')} |")
     return "\n".join(out) + "\n"
 
 

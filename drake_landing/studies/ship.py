@@ -39,9 +39,11 @@ def _percentile(values, q):
 
 def cell_summary(rows: list[dict]) -> dict:
     """A cell's numbers from its runs.csv rows (``monte_carlo.read_runs``): runs, landed
-    (within the threshold), safe (landed, closing speed and deck attitude within limits),
-    touched down at all, landing error and touchdown closing speed percentiles, the largest
-    deck roll and pitch at touchdown, and the share of frames with a valid estimate."""
+    (within the threshold), safe (the scenario's judge: by default landed, closing speed
+    within the limit and at rest on the deck after the touchdown's physics), safe under the
+    geometric judge (landed, closing speed and deck attitude within limits), touched down,
+    landing error and touchdown closing speed percentiles, the largest deck roll and pitch
+    at touchdown, and the share of frames with a valid estimate."""
     touched = [r for r in rows if r["touchdown_surface"] is not None]
     landed = [r for r in rows if r["landed"]]
     safe = [r for r in rows if r.get("safe_touchdown")]
@@ -51,6 +53,7 @@ def cell_summary(rows: list[dict]) -> dict:
     valid = sum(r["valid_estimates"] or 0 for r in rows)
     return {
         "runs": len(rows), "landed": len(landed), "safe": len(safe), "touched_down": len(touched),
+        "safe_geometric": sum(bool(r.get("safe_touchdown_geometric")) for r in rows),
         "safe_rate": len(safe) / len(rows) if rows else None,
         "landing_error_p50_m": _percentile([r["landing_error_m"] for r in touched], 50),
         "landing_error_p95_m": _percentile([r["landing_error_m"] for r in touched], 95),
@@ -76,19 +79,23 @@ def _num(v, fmt="{:.2f}"):
 def markdown(cells: list[dict]) -> str:
     """The study's table: per sea state and speed, each cue mounting's safe landings, landing
     error and touchdown closing speed."""
-    lines = ["Per cell: safe / runs (landed within the threshold, closing speed and deck "
-             "attitude within the limits); landing error p50 / p95 (cm, every touchdown); "
-             "touchdown closing speed p50 / max (m/s); share of frames with a valid estimate.",
-             "", "| sea state | speed | cue | safe | landed | error p50 / p95 (cm) | "
-             "closing p50 / max (m/s) | max deck roll / pitch (deg) | valid frames |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["Per cell: safe / runs (the physics judge: landed within the threshold, closing "
+             "speed within the limit, at rest on the deck after the touchdown's contact "
+             "physics), safe under the geometric judge (closing speed and deck attitude "
+             "within the limits at first contact); landing error p50 / p95 (cm, every "
+             "touchdown); touchdown closing speed p50 / max (m/s); share of frames with a "
+             "valid estimate.",
+             "", "| sea state | speed | cue | safe | safe (geometric) | landed | error p50 / "
+             "p95 (cm) | closing p50 / max (m/s) | max deck roll / pitch (deg) | "
+             "valid frames |", "|---|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         s = c["summary"]
         lines.append(
             f"| {c['sea_state']} | {c['speed_mps']:g} m/s | "
             f"{'stabilised' if c['stabilized'] else 'deck-fixed'} | {s['safe']} / {s['runs']} "
             f"({_num(100 * s['safe_rate'] if s['safe_rate'] is not None else None, '{:.0f}')} %)"
-            f" | {s['landed']} | {_cm(s['landing_error_p50_m'])} / "
+            f" | {s.get('safe_geometric', '-')} | {s['landed']} |"
+            f" {_cm(s['landing_error_p50_m'])} / "
             f"{_cm(s['landing_error_p95_m'])} | {_num(s['closing_speed_p50_mps'])} / "
             f"{_num(s['closing_speed_max_mps'])} | {_num(s['deck_roll_max_deg'], '{:.1f}')} / "
             f"{_num(s['deck_pitch_max_deg'], '{:.1f}')} | "

@@ -149,3 +149,22 @@ def disagreements(rows: list[dict]) -> dict:
 def finite(value) -> float | None:
     """None for a missing or non-finite number (JSON's null)."""
     return None if value is None or not math.isfinite(value) else float(value)
+
+
+def judges_markdown(groups: dict[str, list[dict]]) -> str:
+    """A table of the two judges' safe-touchdown counts per group of runs (runs.csv rows),
+    then one of the runs they call differently, by verdict and physics outcome."""
+    lines = ["| | runs | landed | safe (physics) | safe (geometric) | called differently |",
+             "|---|---|---|---|---|---|"]
+    kinds: dict = {}
+    for label, rows in groups.items():
+        d = disagreements(rows)
+        landed = sum(bool(r.get("landed")) for r in rows)
+        lines.append(f"| {label} | {d['runs']} | {landed} | {d['physics_safe']} | "
+                     f"{d['geometric_safe']} | {d['disagree']} |")
+        for kind, n in d["by_kind"].items():
+            kinds[kind] = kinds.get(kind, 0) + n
+    lines += ["", "| the geometric judge, the physics judge: outcome | landings |",
+              "|---|---|"]
+    lines += [f"| {kind} | {n} |" for kind, n in sorted(kinds.items())] or ["| none | 0 |"]
+    return "\n".join(lines) + "\n"
