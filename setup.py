@@ -17,6 +17,7 @@ KERNELS = [
     "drake_landing/common/rng_kernel.py",
     "drake_landing/cues/saddle_kernel.py",
     "drake_landing/camera/keypoint_kernel.py",
+    "drake_landing/touchdown/contact_kernel.py",
     # cimported: the linear algebra by the pose, filter and relative-state kernels, the
     # UAV's, the wind's and the touchdown's equations by the flight, the cue mount by the
     # keypoint camera

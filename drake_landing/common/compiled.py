@@ -28,6 +28,7 @@ KERNELS = (
     "drake_landing.common.rng_kernel",
     "drake_landing.cues.saddle_kernel",
     "drake_landing.camera.keypoint_kernel",
+    "drake_landing.touchdown.contact_kernel",
     "drake_landing.common.linalg_kernel",
     "drake_landing.vehicle.dynamics_kernel",
     "drake_landing.world.wind_kernel",

@@ -3,7 +3,8 @@
 """The compiled kernels' linear algebra, written once: Gaussian elimination with partial
 pivoting (LAPACK's gesv) and least squares by Householder QR and a one-sided Jacobi SVD
 (numpy's lstsq rank rule), for the small systems of the pose solve, the pose filter's
-trend and the relative-state filter; and the rotation matrix of Drake's RollPitchYaw.
+trend and the relative-state filter; and the rotation matrix of Drake's RollPitchYaw and the
+angular velocity of its rates.
 
 A Cython module in pure-Python mode (:mod:`drake_landing.common.compiled`); the kernels
 cimport its C functions (``linalg_kernel.pxd``) when compiled and call the same source
@@ -221,3 +222,19 @@ def rotation_rpy(roll: cython.double, pitch: cython.double, yaw: cython.double,
     R[2, 0] = -sp
     R[2, 1] = cp * sr
     R[2, 2] = cp * cr
+
+
+@cython.ccall
+@cython.exceptval(check=False)
+def angular_velocity_rpy(roll: cython.double, pitch: cython.double, yaw: cython.double,
+                         roll_rate: cython.double, pitch_rate: cython.double,
+                         yaw_rate: cython.double, w: cython.double[::1]) -> cython.void:
+    """The world angular velocity w (3) of Drake's RollPitchYaw frame from the angles'
+    rates: yaw_rate z + pitch_rate Rz(yaw) y + roll_rate Rz(yaw) Ry(pitch) x."""
+    cy: cython.double = math.cos(yaw)
+    sy: cython.double = math.sin(yaw)
+    cp: cython.double = math.cos(pitch)
+    sp: cython.double = math.sin(pitch)
+    w[0] = -sy * pitch_rate + cy * cp * roll_rate
+    w[1] = cy * pitch_rate + sy * cp * roll_rate
+    w[2] = yaw_rate - sp * roll_rate

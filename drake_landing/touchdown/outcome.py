@@ -1,5 +1,5 @@
-"""Pure tests on the UAV's state relative to the deck: at rest, tipped, off the deck's
-edge, bounced clear of it (the touchdown phase's outcome)."""
+"""The touchdown's outcome tests on the UAV's state relative to the deck: at rest, tipped,
+off the deck's edge, bounced clear of it (their equations: :mod:`.contact_kernel`)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from drake_landing.common import compiled
+
+contact_kernel = compiled.load("drake_landing.touchdown.contact_kernel")
 
 OUTCOMES = ("settled", "sliding", "slid_off", "tipped", "bounced_off", "airborne",
             "missed_deck", "struck_cue")
@@ -16,6 +20,8 @@ REST_THRUST_FRACTION = 0.05  # the rotors' thrust at most this fraction of the w
 REST_HOLD_S = 0.1  # for this long
 BOUNCE_CLEARANCE_M = 0.05  # bounced off: the feet this far above the deck
 CONTACT_CLEARANCE_M = 0.002  # on the deck at the end: the lowest foot within this
+_FAILURES = {contact_kernel.TIPPED: "tipped", contact_kernel.SLID_OFF: "slid_off",
+             contact_kernel.BOUNCED_OFF: "bounced_off"}
 
 
 @dataclass(frozen=True)
@@ -25,15 +31,18 @@ class DeckExtent:
     front_m: float
     half_width_m: float
 
-    def contains(self, p_DB) -> bool:
-        """Whether a point's projection on the deck lies on the plate."""
-        return (self.rear_m <= p_DB[0] <= self.front_m and abs(p_DB[1]) <= self.half_width_m)
-
 
 def tip_angle_rad(foot_x_m: float, foot_y_m: float, com_height_m: float) -> float:
     """The smallest tilt on the deck past which the UAV falls over its feet: the centre of
     mass, com_height_m above the feet's contact points, over the line of two of them."""
     return math.atan2(min(foot_x_m, foot_y_m), com_height_m)
+
+
+def limits(extent: DeckExtent, tip_rad: float) -> np.ndarray:
+    """The contact kernel's ``limits`` for this deck and tip angle."""
+    return contact_kernel.pack_limits(extent.rear_m, extent.front_m, extent.half_width_m,
+                                      tip_rad, BOUNCE_CLEARANCE_M, REST_SPEED_MPS,
+                                      REST_RATE_RAD_S, REST_THRUST_FRACTION)
 
 
 @dataclass(frozen=True)
@@ -46,41 +55,44 @@ class Relative:
     clearance_m: float  # the lowest foot's height above the deck's plane
     n_D: np.ndarray  # the deck's normal (world)
 
+    @classmethod
+    def from_array(cls, rel: np.ndarray) -> Relative:
+        """From the contact kernel's ``rel``."""
+        return cls(p_DB=rel[0:3].copy(), v_DB=rel[3:6].copy(), w_rel=rel[6:9].copy(),
+                   tilt_rad=float(rel[9]), clearance_m=float(rel[10]), n_D=rel[11:14].copy())
 
-def _cross(a, b) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
-
-
-def relative_state(R_WD, p_WD, v_WD, w_WD, R_WB, p_WB, v_WB, w_WB, foot_points_B,
-                   foot_radius_m: float) -> Relative:
-    """The UAV (pose R_WB, p_WB, velocities v_WB, w_WB in the world) relative to the deck
-    (R_WD, p_WD, v_WD, w_WD), its feet's centres foot_points_B (4, 3) in its body frame."""
-    offset = p_WB - p_WD
-    v_point = v_WD + _cross(w_WD, offset)
-    n_D = R_WD[:, 2]
-    heights = (foot_points_B @ (R_WB.T @ n_D)) + float(offset @ n_D) - foot_radius_m
-    cos_tilt = min(max(float(R_WB[:, 2] @ n_D), -1.0), 1.0)
-    return Relative(p_DB=offset @ R_WD, v_DB=(v_WB - v_point) @ R_WD, w_rel=w_WB - w_WD,
-                    tilt_rad=math.acos(cos_tilt), clearance_m=float(heights.min()),
-                    n_D=n_D)
+    def array(self) -> np.ndarray:
+        """As the contact kernel's ``rel``."""
+        return np.r_[self.p_DB, self.v_DB, self.w_rel, self.tilt_rad, self.clearance_m,
+                     self.n_D, 0.0]
 
 
-def at_rest(rel: Relative, thrust_n: float, weight_n: float) -> bool:
+def relative_state(platform_state, x, R_WB, feet_B, foot_radius_m: float) -> Relative:
+    """The UAV (state x (12), rotation R_WB) relative to the deck of a platform state; its
+    feet's centres feet_B (n, 3) in its body frame."""
+    rel = np.zeros(contact_kernel.REL_SIZE)
+    contact_kernel.relative(np.ascontiguousarray(platform_state, float),
+                            np.ascontiguousarray(x, float), np.ascontiguousarray(R_WB, float),
+                            np.ascontiguousarray(feet_B, float), foot_radius_m,
+                            np.zeros((3, 3)), rel)
+    return Relative.from_array(rel)
+
+
+def at_rest(rel: Relative, thrust_n: float, weight_n: float,
+            extent: DeckExtent = DeckExtent(-math.inf, math.inf, math.inf)) -> bool:
     """Still on the deck (to REST_SPEED_MPS and REST_RATE_RAD_S), the motors spun down."""
-    return (float(rel.v_DB @ rel.v_DB) <= REST_SPEED_MPS**2
-            and float(rel.w_rel @ rel.w_rel) <= REST_RATE_RAD_S**2
-            and thrust_n <= REST_THRUST_FRACTION * weight_n)
+    return contact_kernel.verdict(rel.array(), limits(extent, math.pi), thrust_n,
+                                  weight_n) == contact_kernel.AT_REST
 
 
 def failure(rel: Relative, extent: DeckExtent, tip_rad: float) -> str | None:
     """The outcome that ends the touchdown early: ``tipped`` (past its tip angle),
     ``slid_off`` (the centre of mass past the deck's edge), ``bounced_off`` (its feet
     BOUNCE_CLEARANCE_M clear of the deck); None while none holds."""
-    if rel.tilt_rad > tip_rad:
-        return "tipped"
-    if not extent.contains(rel.p_DB):
-        return "slid_off"
-    if rel.clearance_m > BOUNCE_CLEARANCE_M:
-        return "bounced_off"
-    return None
+    return _FAILURES.get(contact_kernel.verdict(rel.array(), limits(extent, tip_rad), 0.0,
+                                                1.0))
+
+
+def failure_of(verdict: int) -> str | None:
+    """The outcome name of a contact kernel verdict's failure (None: none)."""
+    return _FAILURES.get(verdict)

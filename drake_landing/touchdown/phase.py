@@ -10,6 +10,7 @@ import numpy as np
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 
+from drake_landing.common import compiled
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.monitor.settings import LandingConfig
 from drake_landing.touchdown import outcome as oc
@@ -17,14 +18,12 @@ from drake_landing.touchdown.model import ModelKey, TouchdownModel, touchdown_mo
 from drake_landing.vehicle.dynamics import dynamics_kernel
 from drake_landing.vehicle.multibody import set_uav_inertia, set_uav_state
 from drake_landing.vehicle.settings import UavParams
-from drake_landing.world.platform_path import PlatformState
-from drake_landing.world.sea_state import angular_velocity, rotation_rpy
+
+_kernel = oc.contact_kernel
+_linalg = compiled.load("drake_landing.common.linalg_kernel")
 
 START_CLEARANCE_M = 0.0005  # the lowest foot this far above the deck when physics takes over
 MAX_BACKUP_S = 0.05  # how far back along its path the UAV is moved to get there
-_ROLL, _PITCH, _YAW, _ROLL_RATE, _PITCH_RATE, _YAW_RATE = (
-    PlatformState.index_of(f) for f in ("roll", "pitch", "yaw", "roll_rate", "pitch_rate",
-                                        "yaw_rate"))
 LOCK_SPEED_MPS = 0.05  # the deck lock engages below this speed on the deck, feet all down
 
 
@@ -52,21 +51,12 @@ class TouchdownRecord:
                 "deck_locked": self.locked}
 
 
-def deck_frame(platform_state) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(R_WD, p_WD, v_WD, w_WD): the deck frame (the pad centre's, on its surface) and its
-    velocities in the world, from a platform state."""
-    s = np.asarray(platform_state, float)  # PlatformState's layout
-    roll, pitch, yaw = s[_ROLL], s[_PITCH], s[_YAW]
-    w_WD = angular_velocity(roll, pitch, yaw, s[_ROLL_RATE], s[_PITCH_RATE], s[_YAW_RATE])
-    return rotation_rpy(roll, pitch, yaw), s[0:3], s[4:7], w_WD
-
-
-def _relative(model: TouchdownModel, x, platform_state, R_WB=None) -> oc.Relative:
-    x = np.asarray(x, float)  # UavState's layout
-    if R_WB is None:
-        R_WB = rotation_rpy(x[3], x[4], x[5])
-    return oc.relative_state(*deck_frame(platform_state), R_WB, x[0:3], x[6:9],
-                             R_WB @ x[9:12], model.foot_points_B, model.foot_radius_m)
+def _relative(model: TouchdownModel, x, platform_state) -> oc.Relative:
+    x = np.ascontiguousarray(x, float)  # UavState's layout
+    R_WB = np.empty((3, 3))
+    _linalg.rotation_rpy(x[3], x[4], x[5], R_WB)
+    return oc.relative_state(platform_state, x, R_WB, model.foot_points_B,
+                             model.foot_radius_m)
 
 
 def start_state(model: TouchdownModel, path, t_contact: float, x_contact):
@@ -85,21 +75,17 @@ def start_state(model: TouchdownModel, path, t_contact: float, x_contact):
     deck = path.state(t0)
     rel = _relative(model, x0, deck)
     if rel.clearance_m < START_CLEARANCE_M:
-        x0[:3] += (START_CLEARANCE_M - rel.clearance_m) * deck_frame(deck)[0][:, 2]
+        x0[:3] += (START_CLEARANCE_M - rel.clearance_m) * rel.n_D
     return t0, x0
 
 
 def deck_table(path, times) -> tuple[np.ndarray, np.ndarray]:
     """The deck at each time: its free body's [q (quaternion w x y z, position), v (angular,
     translational; world)] (n, 13), and the platform states (n, 12)."""
-    s = np.atleast_2d(path.states(times))
-    roll, pitch, yaw = s[:, 8], s[:, 9], s[:, 3]
-    cr, sr, cp, sp, cy, sy = (np.cos(roll / 2), np.sin(roll / 2), np.cos(pitch / 2),
-                              np.sin(pitch / 2), np.cos(yaw / 2), np.sin(yaw / 2))
-    quat = np.column_stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-                            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
-    w = angular_velocity(roll, pitch, yaw, s[:, 10], s[:, 11], s[:, 7]).T
-    return np.column_stack([quat, s[:, 0:3], w, s[:, 4:7]]), s
+    states = np.ascontiguousarray(np.atleast_2d(path.states(times)))
+    q_v = np.empty((len(states), 13))
+    _kernel.deck_coordinates(states, q_v)
+    return q_v, states
 
 
 class _DeckTrack:
@@ -110,7 +96,7 @@ class _DeckTrack:
     physics, and the deck's momentum no longer dominates the contact solver's
     convergence test)."""
 
-    CHUNK = 64
+    CHUNK = 32
 
     def __init__(self, path, t0: float, h: float):
         self._path, self._t0, self._h = path, t0, h
@@ -217,27 +203,32 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
     stepper = _Stepper(model, context, start.inner_loop,
                        np.asarray(start.air_velocity_mps, float) - deck.v0)
     thrust0 = np.asarray(start.thrusts_n, float)
+    thrust_sum = float(thrust0.sum())
     weight = uav.mass_kg * GRAVITY_MPS2
-    tip = oc.tip_angle_rad(float(np.min(np.abs(model.foot_points_B[:, 0]))),
-                           float(np.min(np.abs(model.foot_points_B[:, 1]))),
-                           float(-model.foot_points_B[0, 2] + model.foot_radius_m))
-    rel = rel0 = _relative(model, x0, deck.state(0))
+    feet = model.foot_points_B
+    limits = oc.limits(key.extent, oc.tip_angle_rad(
+        float(np.min(np.abs(feet[:, 0]))), float(np.min(np.abs(feet[:, 1]))),
+        float(-feet[0, 2] + model.foot_radius_m)))
+    rel0 = _relative(model, x0, deck.state(0))
+    rel, R_WD = np.zeros(_kernel.REL_SIZE), np.zeros((3, 3))
     history, states = _History(steps), []
     rest_since, result, lock = None, None, np.zeros(3)
     for k in range(1, steps + 1):
-        thrusts = thrust0 * math.exp(-(k - 0.5) * h / landing.spin_down_s)
+        decay = math.exp(-(k - 0.5) * h / landing.spin_down_s)
+        thrusts, thrust = thrust0 * decay, thrust_sum * decay
         x, R_WB, loads = stepper.step(k * h, deck.qv(k - 1), thrusts, lock)
         deck_state = deck.state(k)
-        rel = _relative(model, x, deck_state, R_WB)
+        _kernel.relative(deck_state, x, R_WB, feet, model.foot_radius_m, R_WD, rel)
         states.append(deck_state)
-        history.add(k * h, loads, rel.p_DB, float(thrusts.sum()))
-        result = oc.failure(rel, key.extent, tip)
+        history.add(k * h, loads, rel[0:3], thrust)
+        verdict = _kernel.verdict(rel, limits, thrust, weight)
+        result = oc.failure_of(verdict)
         if result is not None:
             break
         if lock.any() or (landing.deck_lock and np.all(loads > 0)
-                           and rel.v_DB @ rel.v_DB < LOCK_SPEED_MPS**2):
-            lock = -landing.deck_lock_force_n * rel.n_D  # it pulls along the deck's normal
-        if oc.at_rest(rel, float(thrusts.sum()), weight):
+                           and rel[3:6] @ rel[3:6] < LOCK_SPEED_MPS**2):
+            lock = -landing.deck_lock_force_n * rel[11:14]  # along the deck's normal
+        if verdict == _kernel.AT_REST:
             rest_since = k * h if rest_since is None else rest_since
             if k * h - rest_since >= oc.REST_HOLD_S - 1e-9:
                 result = "settled"
@@ -245,10 +236,11 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
         else:
             rest_since = None
     if result is None:
-        result = "sliding" if rel.clearance_m <= oc.CONTACT_CLEARANCE_M else "airborne"
+        result = "sliding" if rel[10] <= oc.CONTACT_CLEARANCE_M else "airborne"
     world_states = deck.unshifted(np.array(states).reshape(-1, 12),
                                   t0 + h * np.arange(1, len(states) + 1))
-    return history.record(result, rel0, rel, h, bool(lock.any()), rest_since, world_states)
+    return history.record(result, rel0, oc.Relative.from_array(rel), h, bool(lock.any()),
+                          rest_since, world_states)
 
 
 class _Stepper:
@@ -269,7 +261,8 @@ class _Stepper:
         self._applied = ExternallyAppliedSpatialForce()
         self._applied.body_index = model.uav.index()
         self._applied.p_BoBq_B = np.zeros(3)
-        self._x, self._R_WB = _uav_state(model, context)
+        self._x, self._R_WB = np.empty(12), np.empty((3, 3))
+        _uav_state(model, context, self._x, self._R_WB)
 
     def step(self, t: float, deck_qv, thrusts, lock_force):
         """Advances to t; returns the UAV's state and R_WB then, and its feet's loads."""
@@ -280,26 +273,14 @@ class _Stepper:
         self._applied.F_Bq_W = SpatialForce(self._R_WB @ self._wrench[3:], self._wrench[:3])
         self._force_port.FixValue(self._root, [self._applied])
         self.model.simulator.AdvanceTo(t)
-        self._x, self._R_WB = _uav_state(self.model, context)
+        _uav_state(self.model, context, self._x, self._R_WB)
         return self._x, self._R_WB, _foot_loads(self.model, context)
 
 
-def _uav_state(model: TouchdownModel, context) -> tuple[np.ndarray, np.ndarray]:
-    """(the UAV's state in UavState's layout, R_WB) from its free body's q and v."""
+def _uav_state(model: TouchdownModel, context, x, R_WB) -> None:
+    """The UAV's state (UavState's layout) into x and R_WB from its free body's q, v."""
     qv = model.plant.GetPositionsAndVelocities(context, model.uav.model_instance())
-    w, i, j, k = qv[0:4] / math.sqrt(qv[0:4] @ qv[0:4])
-    R_WB = np.array([[1 - 2 * (j * j + k * k), 2 * (i * j - w * k), 2 * (i * k + w * j)],
-                     [2 * (i * j + w * k), 1 - 2 * (i * i + k * k), 2 * (j * k - w * i)],
-                     [2 * (i * k - w * j), 2 * (j * k + w * i), 1 - 2 * (i * i + j * j)]])
-    x = np.empty(12)
-    x[0:3] = qv[4:7]
-    # Drake's RollPitchYaw of R_WB (pitch within +-90 deg: the UAV has tipped long before)
-    x[3] = math.atan2(R_WB[2, 1], R_WB[2, 2])
-    x[4] = math.atan2(-R_WB[2, 0], math.hypot(R_WB[0, 0], R_WB[1, 0]))
-    x[5] = math.atan2(R_WB[1, 0], R_WB[0, 0])
-    x[6:9] = qv[10:13]
-    x[9:12] = qv[7:10] @ R_WB  # w_WB in the body frame
-    return x, R_WB
+    _kernel.uav_state(qv, x, R_WB)
 
 
 class _History:
@@ -344,6 +325,6 @@ def touchdown_rows(record: TouchdownRecord) -> list[list[float]]:
     """touchdown.csv's rows (TOUCHDOWN_COLUMNS): one a contact step."""
     d = record.deck_states
     return [[float(t), *map(float, loads), *map(float, p), float(thrust), float(s[2]),
-             math.degrees(s[_ROLL]), math.degrees(s[_PITCH])]
+             math.degrees(s[8]), math.degrees(s[9])]
             for t, loads, p, thrust, s in zip(record.times_s, record.foot_loads_n,
                                                record.p_DB_m, record.thrust_n, d)]

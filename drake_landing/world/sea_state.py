@@ -192,14 +192,11 @@ def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 def angular_velocity(roll: float, pitch: float, yaw: float, roll_rate: float,
                      pitch_rate: float, yaw_rate: float) -> np.ndarray:
-    """The world angular velocity of the RollPitchYaw frame from the angles' rates: (3,)
-    for scalars, (3, n) for arrays of n."""
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    # w = yaw_rate z + pitch_rate Rz y + roll_rate Rz Ry x
-    return np.array([-sy * pitch_rate + cy * cp * roll_rate,
-                     cy * pitch_rate + sy * cp * roll_rate,
-                     yaw_rate - sp * roll_rate])
+    """The world angular velocity of the RollPitchYaw frame from the angles' rates
+    (``linalg_kernel.angular_velocity_rpy``)."""
+    w = np.empty(3)
+    _linalg.angular_velocity_rpy(roll, pitch, yaw, roll_rate, pitch_rate, yaw_rate, w)
+    return w
 
 
 def pad_offset(motion: DeckMotion, t: float, yaw: float) -> tuple[np.ndarray, np.ndarray,
