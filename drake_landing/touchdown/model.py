@@ -3,7 +3,8 @@
 the models' feet and plate, Drake's SAP solver). The deck is a free body outside gravity
 whose pose and velocity the touchdown phase sets at every step from the platform's
 trajectory (prescribed motion: its mass, 100 times the UAV's, keeps the UAV's loads from
-moving it by more than 2 mm/s within a step). Built once a process for each deck and time step."""
+moving it by more than 2 mm/s within a step). Built once a process for each deck, UAV
+geometry and time step."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_landing.touchdown.outcome import DeckExtent
 from drake_landing.vehicle.multibody import add_uav
+from drake_landing.vehicle.settings import UavParams
 from drake_landing.world.deck_model import add_deck
 
 DECK_MASS_KG = 30.0  # the UAV's contact impulses of one step move it by < 2 mm/s
@@ -28,6 +30,8 @@ class ModelKey:
     """What a touchdown model is built for (the rest is set in its context per run)."""
     extent: DeckExtent
     time_step_s: float
+    # the UAV's rotor hubs and body (rotor_x_m, rotor_y_m, length, width, height): its feet
+    uav_geometry_m: tuple[float, ...] = (0.07, 0.095, 0.105, 0.084, 0.065)
     # Drake's discrete contact approximation: "sap" (the feet's Kelvin-Voigt dissipation;
     # chosen by the convergence check of docs/touchdown.md), "lagged" or "similar" (their
     # Hunt-Crossley one).
@@ -55,7 +59,9 @@ def touchdown_model(key: ModelKey) -> TouchdownModel:
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=key.time_step_s, contact_model="point",
         discrete_contact_approximation=key.approximation), builder)
-    uav = add_uav(plant)
+    rotor_x, rotor_y, *body = key.uav_geometry_m
+    uav = add_uav(plant, params=UavParams(rotor_x_m=rotor_x, rotor_y_m=rotor_y,
+                                          body_size_m=list(body)))
     deck = add_deck(plant, extent_m=(key.extent.rear_m, key.extent.front_m,
                                      key.extent.half_width_m))
     plant.set_gravity_enabled(deck.model_instance(), False)

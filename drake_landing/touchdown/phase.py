@@ -160,8 +160,10 @@ def _foot_loads(model: TouchdownModel, context) -> np.ndarray:
 def model_key(scenario, geometry) -> ModelKey:
     """The touchdown model of a scenario (its deck), from its TouchdownGeometry."""
     rear, front = geometry.deck_x_range_m
+    uav = scenario.uav
     return ModelKey(extent=oc.DeckExtent(rear, front, geometry.deck_half_width_m),
-                    time_step_s=scenario.landing.contact_time_step_s)
+                    time_step_s=scenario.landing.contact_time_step_s,
+                    uav_geometry_m=(uav.rotor_x_m, uav.rotor_y_m, *map(float, uav.body_size_m)))
 
 
 def _reset(model: TouchdownModel, uav: UavParams, x0) -> object:

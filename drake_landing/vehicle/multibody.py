@@ -6,6 +6,9 @@ applies the rotors', the drag's and an external force to it from the same equati
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -24,12 +27,65 @@ UAV_MODEL_FILE = "anafi.sdf"
 UAV_BODY = "body"
 
 
-def add_uav(plant, model_name: str = "uav", friction: float | None = None):
+def add_uav(plant, model_name: str = "uav", friction: float | None = None,
+            params: UavParams | None = None):
     """Parses the UAV's model into plant (before Finalize); returns its body. Gravity is
     set to the package's (``GRAVITY_MPS2``, world -z). friction: the feet's Coulomb
-    coefficient instead of the model's."""
+    coefficient instead of the model's. params: a UAV whose rotor hubs and body differ
+    from the model's (:func:`uav_model_text`)."""
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -GRAVITY_MPS2])
-    return add_model(plant, UAV_MODEL_FILE, model_name, UAV_BODY, friction)
+    edit = None if params is None else functools.partial(uav_model_text, params=params)
+    return add_model(plant, UAV_MODEL_FILE, model_name, UAV_BODY, friction, edit)
+
+
+_CORNERS = {"front_left": (1, 1), "front_right": (1, -1), "rear_right": (-1, -1),
+            "rear_left": (-1, 1)}
+
+
+def uav_model_text(text: str, params: UavParams) -> str:
+    """The UAV model's SDFormat with params' geometry: the body box body_size_m, each rotor
+    hub at (+-rotor_x_m, +-rotor_y_m) with its arm from the body's centre and its leg and
+    foot under it, the foot's lowest point on the body's underside (the touchdown box's)."""
+    import xml.etree.ElementTree as ET
+    ET.register_namespace("drake", "http://drake.mit.edu")  # Drake reads "drake:" names
+    root = ET.fromstring(text)
+    length, width, height = params.body_size_m
+    half = height / 2
+    for element in root.iter():
+        name = element.get("name", "")
+        if element.tag == "visual" and name == "body":
+            element.find("geometry/box/size").text = f"{length!r} {width!r} {height!r}"
+        corner = next((c for c in _CORNERS if name.endswith(c)), None)
+        if corner is None or element.tag not in ("visual", "collision"):
+            continue
+        sx, sy = _CORNERS[corner]
+        x, y = sx * params.rotor_x_m, sy * params.rotor_y_m
+        pose = element.find("pose")
+        if name.startswith("arm_"):
+            arm = math.hypot(x, y)
+            pose.text = f"{x / 2!r} {y / 2!r} 0 0 0 {math.atan2(y, x)!r}"
+            box = element.find("geometry/box/size")
+            box.text = " ".join([repr(arm)] + box.text.split()[1:])
+        elif name.startswith("rotor_"):
+            pose.text = f"{x!r} {y!r} {_z(pose)!r} 0 0 0"
+        elif name.startswith("leg_"):
+            radius = _foot_radius(root)
+            leg = half - radius
+            pose.text = f"{x!r} {y!r} {-leg / 2!r} 0 0 0"
+            element.find("geometry/cylinder/length").text = repr(leg)
+        elif name.startswith("foot_"):
+            radius = float(element.find("geometry/sphere/radius").text)
+            pose.text = f"{x!r} {y!r} {-half + radius!r} 0 0 0"
+    return ET.tostring(root, encoding="unicode")
+
+
+def _z(pose) -> float:
+    return float(pose.text.split()[2])
+
+
+def _foot_radius(root) -> float:
+    foot = next(c for c in root.iter("collision") if c.get("name", "").startswith("foot_"))
+    return float(foot.find("geometry/sphere/radius").text)
 
 
 def set_uav_inertia(plant, context, body, params: UavParams) -> None:
