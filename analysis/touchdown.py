@@ -19,7 +19,10 @@ import argparse
 import json
 from pathlib import Path
 
+import numpy as np
+
 from drake_landing.scenario.loading import load_scenario
+from drake_landing.sim.figures import touchdown_figure
 from drake_landing.studies.touchdown import (
     braking_vehicle,
     convergence,
@@ -27,6 +30,7 @@ from drake_landing.studies.touchdown import (
     synthetic_start,
 )
 from drake_landing.sweeps.monte_carlo import run_scenario
+from drake_landing.touchdown.phase import TOUCHDOWN_COLUMNS, simulate_touchdown, touchdown_rows
 
 SCENARIOS = [
     ("straight_8.5mps", []), ("straight_0.5mps", []), ("circle_2mps", []),
@@ -77,6 +81,19 @@ def markdown(table: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def write_figure(flown, path: Path) -> dict:
+    """touchdown.png of the first sea-state-5 touchdown, flown with the shipped solver;
+    returns its summary."""
+    label, start, scenario = next(f for f in flown if f[0].startswith("ship_ss4_5mps+"))
+    record = simulate_touchdown(start, scenario.landing)
+    rows = np.array(touchdown_rows(record))
+    columns = {name: rows[:, i] for i, name in enumerate(TOUCHDOWN_COLUMNS)}
+    fig = touchdown_figure(columns, f"Touchdown in sea state 5 at 5 m/s ({label}): "
+                                    f"{record.outcome}")
+    fig.savefig(path, dpi=100)
+    return {"landing": label, **record.summary()}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", required=True, type=Path)
@@ -88,6 +105,7 @@ def main(argv=None) -> int:
     table = convergence([s for _, s, _ in flown], landing, list(TIME_STEPS_S),
                         list(APPROXIMATIONS), REFERENCE_STEP_S)
     table["landings"] = [label for label, _, _ in flown]
+    table["figure"] = write_figure(flown, args.output / "touchdown.png")
     (args.output / "touchdown_convergence.json").write_text(json.dumps(table, indent=2) + "\n")
     (args.output / "touchdown_convergence.md").write_text(markdown(table))
     print(markdown(table))

@@ -14,7 +14,7 @@ from drake_landing.studies import envelope
 
 REPO = Path(__file__).resolve().parents[1]
 FIELDS = ["dimension", "value", "runs", "landed", "success_rate", "landing_error_p95_m",
-          "cue_strikes", "false_poses"]
+          "cue_strikes", "false_poses", "safe", "safe_geometric"]
 
 
 def test_every_cell_is_a_valid_scenario():
@@ -30,7 +30,7 @@ def test_every_cell_is_a_valid_scenario():
 
 def test_a_cells_row_counts_landings_strikes_and_false_poses():
     rows = [{"landed": True, "landing_error_m": 0.05, "touchdown_surface": "pad",
-             "false_poses": 2},
+             "false_poses": 2, "safe_touchdown": False, "safe_touchdown_geometric": True},
             {"landed": False, "landing_error_m": 0.4, "touchdown_surface": "cue",
              "false_poses": 5},
             {"landed": False, "landing_error_m": None, "touchdown_surface": None,
@@ -38,6 +38,7 @@ def test_a_cells_row_counts_landings_strikes_and_false_poses():
     row = envelope.cell_row(envelope.Cell("latency_s", 0.2, "straight_2mps"), rows)
     assert list(row) == FIELDS
     assert (row["runs"], row["landed"], row["cue_strikes"], row["false_poses"]) == (3, 1, 1, 7)
+    assert (row["safe"], row["safe_geometric"]) == (0, 1)
     assert row["success_rate"] == pytest.approx(1 / 3)
     assert row["landing_error_p95_m"] == pytest.approx(0.05 + 0.95 * (0.4 - 0.05))
 

@@ -3,7 +3,9 @@ that pose one SceneGraph frame, and a model of ``models/`` parsed into a Multibo
 
 from __future__ import annotations
 
+import functools
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 from pydrake.common.value import AbstractValue
@@ -15,9 +17,12 @@ from pydrake.geometry import (
     PerceptionProperties,
     RenderLabel,
     Rgba,
+    Role,
+    SceneGraph,
 )
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
 from drake_landing.common import paths
@@ -98,10 +103,10 @@ def add_model(plant, file_name: str, model_name: str, body_name: str,
     if taken) and returns its body body_name; with friction, every collision's Coulomb
     friction (static and dynamic) is that instead of the file's; edit: a function of the
     file's text giving the text to parse (a scenario's dimensions)."""
-    parser = Parser(plant)
-    parser.SetAutoRenaming(True)
     path = paths.models_dir() / file_name
     if friction is None and edit is None:
+        parser = Parser(plant)
+        parser.SetAutoRenaming(True)
         (instance,) = parser.AddModels(str(path))
     else:
         text = Path(path).read_text()
@@ -111,6 +116,46 @@ def add_model(plant, file_name: str, model_name: str, body_name: str,
             text = re.sub(r"<drake:mu_(static|dynamic)>[^<]*</drake:mu_\1>",
                           lambda m: f"<drake:mu_{m.group(1)}>{friction!r}"
                                     f"</drake:mu_{m.group(1)}>", text)
-        (instance,) = parser.AddModelsFromString(edit(text) if edit else text, "sdf")
+        return add_model_text(plant, edit(text) if edit else text, model_name, body_name)
     plant.RenameModelInstance(instance, model_name)
     return plant.GetBodyByName(body_name, instance)
+
+
+def add_model_text(plant, text: str, model_name: str, body_name: str):
+    """Parses one model's SDFormat text into plant (before Finalize) as model_name
+    (renamed if taken) and returns its body body_name."""
+    parser = Parser(plant)
+    parser.SetAutoRenaming(True)
+    (instance,) = parser.AddModelsFromString(text, "sdf")
+    plant.RenameModelInstance(instance, model_name)
+    return plant.GetBodyByName(body_name, instance)
+
+
+@dataclass(frozen=True)
+class ModelVisual:
+    """One visual of a model's body: its name, shape, pose in the body frame and colour."""
+    name: str
+    shape: object
+    X_BG: RigidTransform
+    rgba: Rgba
+
+
+@functools.lru_cache(maxsize=32)
+def model_visuals(text: str, body_name: str) -> tuple[ModelVisual, ...]:
+    """The visuals of body_name in a model's SDFormat text, as Drake's Parser reads them
+    (shape, pose, material's diffuse colour), in the file's order: a scene geometry source
+    registers them on its own frame (add_visual)."""
+    plant = MultibodyPlant(0.0)
+    scene_graph = SceneGraph()
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    body = add_model_text(plant, text, "model", body_name)
+    inspector = scene_graph.model_inspector()
+    frame = plant.GetBodyFrameIdOrThrow(body.index())
+    out = []
+    for g in inspector.GetGeometries(frame, Role.kIllustration):
+        diffuse = inspector.GetIllustrationProperties(g).GetPropertyOrDefault(
+            "phong", "diffuse", Rgba(1, 1, 1, 1))
+        out.append(ModelVisual(inspector.GetName(g).split("::")[-1],
+                               inspector.GetShape(g).Clone(), inspector.GetPoseInFrame(g),
+                               diffuse))
+    return tuple(out)

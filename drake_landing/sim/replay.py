@@ -6,7 +6,9 @@ follows the approach.
 - Live (``simulate --meshcat``), :class:`ChaseCamera` moves the view target with that
   midpoint every outer-loop tick and the camera by the same displacement (with
   ``?tracked_camera=on`` in the URL, from wherever the user has orbited it to).
-- In the replay (``simulate --html``), :func:`add_chase_view` adds the same chase to
+- In the replay (``simulate --html``), :func:`record_touchdown` adds the touchdown phase
+  (its feet on the deck, flown in the contact model after the diagram stops) to the
+  recording, and :func:`add_chase_view` adds the same chase to
   Drake's self-contained page as a few lines of script run in the browser at every
   frame: the recording holds the objects' motion, the script keeps them in view, and the
   user can still orbit and zoom.
@@ -88,6 +90,25 @@ class ChaseCamera(LeafSystem):
             camera = camera + (target - self._target)
         self._meshcat.SetCameraPose(camera, target)
         self._camera, self._target = camera, target
+
+
+def record_touchdown(landing, root_context, record, frame_period_s: float) -> int:
+    """Adds the touchdown's steps, one every frame_period_s (Meshcat's frame rate), to the
+    visualizer's recording: the UAV at its contact-model state and the platform at its
+    pose at each step's time (it changes root_context's time and UAV state). Returns the
+    frames added."""
+    visualizer = landing.visualizer
+    context = visualizer.GetMyContextFromRoot(root_context)
+    times = record.t_first_contact_s + record.times_s
+    frames, next_t = 0, -math.inf
+    for t, x in zip(times, record.uav_states):
+        if t < next_t - 1e-9:
+            continue
+        root_context.SetTime(t)
+        landing.set_uav_state(root_context, x)
+        visualizer.ForcedPublish(context)
+        frames, next_t = frames + 1, t + frame_period_s
+    return frames
 
 
 # The replay's chase, run by the browser on Drake's page (its global `viewer` is meshcat's

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pydrake.geometry import MeshcatVisualizerParams
 
 from drake_landing.camera import renderer as camera_lib
 from drake_landing.camera.calibration_file import write_calibration
@@ -34,7 +35,7 @@ from drake_landing.sim.log import (
     mode_segments,
     write_log,
 )
-from drake_landing.sim.replay import add_chase_view, initial_camera
+from drake_landing.sim.replay import add_chase_view, initial_camera, record_touchdown
 from drake_landing.touchdown.phase import (
     TOUCHDOWN_COLUMNS,
     TouchdownRecord,
@@ -303,6 +304,9 @@ def _simulate(landing: LandingDiagram, scenario: Scenario, options: RunOptions, 
     result, rows = collect_result(landing, context, scenario, terminated, wall_time, record)
     write_log(out / "log.csv", rows)
     if landing.visualizer is not None and options.html:
+        if record is not None:
+            record_touchdown(landing, context, record,
+                             MeshcatVisualizerParams().publish_period)
         landing.visualizer.StopRecording()
         landing.visualizer.PublishRecording()
         # The replay opens on the start of the landing; its script follows the approach.

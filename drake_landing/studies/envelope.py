@@ -76,11 +76,11 @@ def cell_row(cell: Cell, rows: list[dict]) -> dict:
     landed = sum(bool(r["landed"]) for r in rows)
     return {"dimension": cell.dimension, "value": cell.value, "runs": len(rows),
             "landed": landed, "success_rate": landed / len(rows) if rows else None,
-            "safe": sum(bool(r.get("safe_touchdown")) for r in rows),
-            "safe_geometric": sum(bool(r.get("safe_touchdown_geometric")) for r in rows),
             "landing_error_p95_m": _p95([r.get("landing_error_m") for r in rows]),
             "cue_strikes": sum(r.get("touchdown_surface") == "cue" for r in rows),
-            "false_poses": int(sum(r.get("false_poses") or 0 for r in rows))}
+            "false_poses": int(sum(r.get("false_poses") or 0 for r in rows)),
+            "safe": sum(bool(r.get("safe_touchdown")) for r in rows),
+            "safe_geometric": sum(bool(r.get("safe_touchdown_geometric")) for r in rows)}
 
 
 def markdown(rows: list[dict]) -> str:

@@ -1,10 +1,11 @@
-"""The touchdown's multibody diagram: the UAV's model and the deck's in one discrete
+"""The touchdown's multibody diagram: the UAV's model and the platform's in one discrete
 ``MultibodyPlant`` (point contact with the compliance and the Kelvin-Voigt dissipation of
-the models' feet and plate, Drake's SAP solver). The deck is a free body outside gravity
+the UAV's feet on the pad, deck and hull, Drake's SAP solver; the models the scene draws).
+The deck (the platform's body) is a free body outside gravity
 whose pose and velocity the touchdown phase sets at every step from the platform's
 trajectory (prescribed motion: its mass, 100 times the UAV's, keeps the UAV's loads from
-moving it by more than 2 mm/s within a step). Built once a process for each deck, UAV
-geometry and time step."""
+moving it by more than 2 mm/s within a step). Built once a process for each platform
+model, UAV geometry and time step."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_landing.touchdown.outcome import DeckExtent
 from drake_landing.vehicle.multibody import add_uav
 from drake_landing.vehicle.settings import UavParams
-from drake_landing.world.deck_model import add_deck
+from drake_landing.world.platform_model import add_platform
 
 DECK_MASS_KG = 30.0  # the UAV's contact impulses of one step move it by < 2 mm/s
 
@@ -30,6 +31,9 @@ class ModelKey:
     """What a touchdown model is built for (the rest is set in its context per run)."""
     extent: DeckExtent
     time_step_s: float
+    # the platform's model sized to the scenario (world.platform_model.platform_model_text:
+    # the scene's geometry too); its pad, deck and hull are what the feet touch
+    platform_sdf: str
     # the UAV's rotor hubs and body (rotor_x_m, rotor_y_m, length, width, height): its feet
     uav_geometry_m: tuple[float, ...] = (0.07, 0.095, 0.105, 0.084, 0.065)
     # Drake's discrete contact approximation: "sap" (the feet's Kelvin-Voigt dissipation;
@@ -44,6 +48,7 @@ class TouchdownModel:
     key: ModelKey
     simulator: Simulator
     plant: object
+    scene_graph: object
     uav: object  # the UAV's body
     deck: object  # the deck's body
     feet: dict  # foot collision GeometryId -> foot index
@@ -62,8 +67,7 @@ def touchdown_model(key: ModelKey) -> TouchdownModel:
     rotor_x, rotor_y, *body = key.uav_geometry_m
     uav = add_uav(plant, params=UavParams(rotor_x_m=rotor_x, rotor_y_m=rotor_y,
                                           body_size_m=list(body)))
-    deck = add_deck(plant, extent_m=(key.extent.rear_m, key.extent.front_m,
-                                     key.extent.half_width_m))
+    deck = add_platform(plant, key.platform_sdf, "deck")
     plant.set_gravity_enabled(deck.model_instance(), False)
     plant.Finalize()
     builder.ExportInput(plant.get_applied_spatial_force_input_port(), "applied_spatial_force")
@@ -76,7 +80,7 @@ def touchdown_model(key: ModelKey) -> TouchdownModel:
     inspector = scene_graph.model_inspector()
     feet = sorted(plant.GetCollisionGeometriesForBody(uav), key=inspector.GetName)
     return TouchdownModel(
-        key=key, simulator=simulator, plant=plant, uav=uav, deck=deck,
+        key=key, simulator=simulator, plant=plant, scene_graph=scene_graph, uav=uav, deck=deck,
         feet={g: i for i, g in enumerate(feet)},
         foot_points_B=np.array([inspector.GetPoseInFrame(g).translation() for g in feet]),
         foot_radius_m=inspector.GetShape(feet[0]).radius(),

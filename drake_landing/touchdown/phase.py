@@ -18,6 +18,7 @@ from drake_landing.touchdown.model import ModelKey, TouchdownModel, touchdown_mo
 from drake_landing.vehicle.dynamics import dynamics_kernel
 from drake_landing.vehicle.multibody import set_uav_inertia, set_uav_state
 from drake_landing.vehicle.settings import UavParams
+from drake_landing.world.platform_model import platform_model_text
 
 _kernel = oc.contact_kernel
 _linalg = compiled.load("drake_landing.common.linalg_kernel")
@@ -42,6 +43,8 @@ class TouchdownRecord:
     p_DB_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # UAV on the deck
     deck_states: np.ndarray = field(default_factory=lambda: np.zeros((0, 12)))
     thrust_n: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    uav_states: np.ndarray = field(default_factory=lambda: np.zeros((0, 12)))  # world
+    t_first_contact_s: float = 0.0  # the scenario's time at the first foot's contact
 
     def summary(self) -> dict:
         """result.json's ``touchdown``."""
@@ -100,6 +103,7 @@ class _DeckTrack:
 
     def __init__(self, path, t0: float, h: float):
         self._path, self._t0, self._h = path, t0, h
+        self.t0 = t0  # the phase's start (the moving frame's origin time)
         self._first = None
         self.v0 = np.asarray(path.state(t0)[4:7], float)
 
@@ -125,6 +129,13 @@ class _DeckTrack:
         out = np.array(states, float)
         out[:, 0:3] += np.outer(np.asarray(times) - self._t0, self.v0)
         out[:, 4:7] += self.v0
+        return out
+
+    def unshifted_uav(self, states: np.ndarray, times) -> np.ndarray:
+        """UAV states (UavState's layout) of the moving frame back in the world."""
+        out = np.array(states, float)
+        out[:, 0:3] += np.outer(np.asarray(times) - self._t0, self.v0)
+        out[:, 6:9] += self.v0
         return out
 
     def qv(self, k: int) -> np.ndarray:
@@ -161,8 +172,10 @@ def model_key(scenario, geometry) -> ModelKey:
     """The touchdown model of a scenario (its deck), from its TouchdownGeometry."""
     rear, front = geometry.deck_x_range_m
     uav = scenario.uav
+    text = platform_model_text(scenario.platform, scenario.cue,
+                               2 * geometry.cue_half_m)
     return ModelKey(extent=oc.DeckExtent(rear, front, geometry.deck_half_width_m),
-                    time_step_s=scenario.landing.contact_time_step_s,
+                    time_step_s=scenario.landing.contact_time_step_s, platform_sdf=text,
                     uav_geometry_m=(uav.rotor_x_m, uav.rotor_y_m, *map(float, uav.body_size_m)))
 
 
@@ -213,7 +226,7 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
         float(-feet[0, 2] + model.foot_radius_m)))
     rel0 = _relative(model, x0, deck.state(0))
     rel, R_WD = np.zeros(_kernel.REL_SIZE), np.zeros((3, 3))
-    history, states = _History(steps), []
+    history = _History(steps)
     rest_since, result, lock = None, None, np.zeros(3)
     for k in range(1, steps + 1):
         decay = math.exp(-(k - 0.5) * h / landing.spin_down_s)
@@ -221,8 +234,7 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
         x, R_WB, loads = stepper.step(k * h, deck.qv(k - 1), thrusts, lock)
         deck_state = deck.state(k)
         _kernel.relative(deck_state, x, R_WB, feet, model.foot_radius_m, R_WD, rel)
-        states.append(deck_state)
-        history.add(k * h, loads, rel[0:3], thrust)
+        history.add(k * h, loads, rel[0:3], thrust, x, deck_state)
         verdict = _kernel.verdict(rel, limits, thrust, weight)
         result = oc.failure_of(verdict)
         if result is not None:
@@ -239,10 +251,8 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
             rest_since = None
     if result is None:
         result = "sliding" if rel[10] <= oc.CONTACT_CLEARANCE_M else "airborne"
-    world_states = deck.unshifted(np.array(states).reshape(-1, 12),
-                                  t0 + h * np.arange(1, len(states) + 1))
     return history.record(result, rel0, oc.Relative.from_array(rel), h, bool(lock.any()),
-                          rest_since, world_states)
+                          rest_since, deck)
 
 
 class _Stepper:
@@ -294,14 +304,18 @@ class _History:
         self.loads = np.zeros((steps, 4))
         self.p_DB = np.zeros((steps, 3))
         self.thrust = np.zeros(steps)
+        self.x = np.zeros((steps, 12))  # the UAV's state in the moving frame
+        self.deck_states = []  # the deck's, in the moving frame
 
-    def add(self, t: float, loads, p_DB, thrust: float) -> None:
+    def add(self, t: float, loads, p_DB, thrust: float, x, deck_state) -> None:
         i = self.count
         self.times[i], self.loads[i], self.p_DB[i], self.thrust[i] = t, loads, p_DB, thrust
+        self.x[i] = x
+        self.deck_states.append(deck_state)
         self.count += 1
 
     def record(self, outcome: str, rel0: oc.Relative, rel: oc.Relative, h: float,
-               locked: bool, rest_since: float | None, deck_states) -> TouchdownRecord:
+               locked: bool, rest_since: float | None, deck: _DeckTrack) -> TouchdownRecord:
         """The record, its times from the first foot's contact (the phase starts a few
         milliseconds before it)."""
         n = self.count
@@ -314,7 +328,10 @@ class _History:
             time_to_rest_s=rest_since - first if outcome == "settled" else None,
             duration_s=n * h - first, locked=locked, times_s=self.times[:n] - first,
             foot_loads_n=self.loads[:n], p_DB_m=self.p_DB[:n],
-            deck_states=deck_states, thrust_n=self.thrust[:n])
+            deck_states=deck.unshifted(np.array(self.deck_states), deck.t0 + self.times[:n]),
+            thrust_n=self.thrust[:n],
+            uav_states=deck.unshifted_uav(self.x[:n], deck.t0 + self.times[:n]),
+            t_first_contact_s=deck.t0 + first)
 
 
 TOUCHDOWN_COLUMNS = ("t_s", "foot_load_front_left_n", "foot_load_front_right_n",

@@ -1,17 +1,16 @@
-"""The UAV's visual model (illustration only: the camera sits inside it)."""
+"""The UAV's visual model: ``models/anafi.sdf``'s visuals (the touchdown's contact model
+too), sized to the scenario's UAV, posed from the plant state; illustration only (Meshcat):
+the camera sits inside it."""
 
 from __future__ import annotations
 
-from pydrake.geometry import Box, Cylinder, Rgba
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drake_landing.common.geometry_util import FramePoseSource, add_visual
-from drake_landing.vehicle.dynamics import STATE_SIZE, x_layout
+from drake_landing.common import paths
+from drake_landing.common.geometry_util import FramePoseSource, add_visual, model_visuals
+from drake_landing.vehicle.dynamics import STATE_SIZE
+from drake_landing.vehicle.multibody import UAV_BODY, UAV_MODEL_FILE, uav_model_text
 from drake_landing.vehicle.settings import UavParams
-
-# Magenta: the small body stands out in Meshcat views (it is not in camera images).
-BODY_RGBA = Rgba(0.85, 0.05, 0.55, 1.0)
-ROTOR_RGBA = Rgba(0.6, 0.6, 0.65, 0.6)
 
 
 def X_WB_from_state(x) -> RigidTransform:
@@ -20,8 +19,8 @@ def X_WB_from_state(x) -> RigidTransform:
 
 
 class UavGeometry(FramePoseSource):
-    """Registers a box body and four rotor discs on a frame posed from the plant state.
-    Its own SceneGraph source, so no download of Drake's quadrotor model is needed.
+    """Registers the UAV model's visuals (magenta body, arms, rotor discs, legs and feet)
+    on a frame posed from the plant state: the body the touchdown's contact moves.
 
     .. pydrake_system::
 
@@ -34,15 +33,10 @@ class UavGeometry(FramePoseSource):
 
     def __init__(self, scene_graph, params: UavParams):
         super().__init__(scene_graph, "uav", "uav_body", "uav_state", STATE_SIZE)
-        length, width, height = params.body_size_m
-        add_visual(scene_graph, self._source_id, self._frame_id, "body",
-                   Box(0.6 * length, 0.35 * width, height), RigidTransform(), BODY_RGBA,
-                   perception=False)
-        radius = 0.45 * min(params.rotor_x_m, params.rotor_y_m)
-        for i, (x, y) in enumerate(x_layout(params.rotor_x_m, params.rotor_y_m)):
-            add_visual(scene_graph, self._source_id, self._frame_id, f"rotor_{i}",
-                       Cylinder(radius, 0.005), RigidTransform([x, y, height / 2]),
-                       ROTOR_RGBA, perception=False)
+        text = uav_model_text((paths.models_dir() / UAV_MODEL_FILE).read_text(), params)
+        for v in model_visuals(text, UAV_BODY):
+            add_visual(scene_graph, self._source_id, self._frame_id, v.name, v.shape,
+                       v.X_BG, v.rgba, perception=False)
 
     def uav_state_input_port(self):
         return self._input

@@ -6,33 +6,32 @@ import numpy as np
 from pydrake.geometry import Box, GeometryFrame, Mesh, Rgba
 from pydrake.math import RigidTransform
 
-from drake_landing.common.geometry_util import FramePoseSource, add_visual
+from drake_landing.common.geometry_util import FramePoseSource, add_visual, model_visuals
 from drake_landing.common.paths import MODELS_PACKAGE, resolve_model_url
 from drake_landing.cues import model as cue_model
 from drake_landing.cues.registry import make_cue
 from drake_landing.cues.settings import CueConfig
+from drake_landing.world.platform_model import (
+    PLATFORM_BODY,
+    platform_model_text,
+    platform_parts,
+)
 from drake_landing.world.platform_path import PLATFORM_STATE_SIZE
 from drake_landing.world.platform_trajectory import X_WP_from_state, X_WQ_from_state
-from drake_landing.world.settings import PlatformConfig, deck_x_range_m
+from drake_landing.world.settings import PlatformConfig
 
 DISTRACTOR_URL = f"package://{MODELS_PACKAGE}/distractor_board.obj"
-# Light surfaces next to the board keep the contrast the chessboard detector needs.
-DECK_RGBA = Rgba(0.78, 0.78, 0.76, 1.0)
-PAD_RGBA = Rgba(0.93, 0.80, 0.55, 1.0)
-BODY_RGBA = Rgba(0.35, 0.42, 0.60, 1.0)
-POST_RGBA = Rgba(0.35, 0.35, 0.35, 1.0)
-HULL_RGBA = Rgba(0.30, 0.33, 0.36, 1.0)
-HANGAR_RGBA = Rgba(0.62, 0.64, 0.66, 1.0)
-# A ship's hangar face stands this far beyond the cue's plane (the board, 3 cm in front of
-# its backing, is mounted on it).
-HANGAR_BEHIND_CUE_M = 0.1
+# The platform's own colours are its model's (models/ground_vehicle.sdf, models/ship.sdf):
+# light surfaces next to the board keep the contrast the chessboard detector needs.
+POST_RGBA = Rgba(0.35, 0.35, 0.35, 1.0)  # the fault layer's occluding bar, a bare post
 LABEL_PLATFORM, LABEL_PAD, LABEL_CUE = 2, 3, 4
-PAD_THICKNESS_M = 0.004
 
 
 class PlatformGeometry(FramePoseSource):
-    """Registers the vehicle (a deck on a body, or a ship's flight deck on its hull with a
-    hangar forward) and the 3 x 3 ft pad with SceneGraph on the frame P (pad centre on the
+    """Registers the platform's model (drake_landing.world.platform_model: a deck on a
+    body, or a ship's flight deck on its hull with a hangar forward, and the 3 x 3 ft pad;
+    with platform.show_vehicle false only the cue's post) with SceneGraph on the frame P
+    (pad centre on the
     pad surface), the cue board on its own frame Q (on the deck, or on its stabilised
     mount: cue.stabilized), and poses both.
 
@@ -82,63 +81,22 @@ class PlatformGeometry(FramePoseSource):
                        X_PD @ RigidTransform([0, 0, 0.035]), POST_RGBA, label=LABEL_PLATFORM)
 
     def _register(self, sg, platform: PlatformConfig, cue: CueConfig) -> None:
+        """The platform model's visuals (platform_model_text: the touchdown's contact model
+        too) on P, and the cue's board on Q."""
         src, frame = self._source_id, self._frame_id
-        _, deck_front = deck_x_range_m(platform)
-        length, width, height = (platform.vehicle_length_m, platform.vehicle_width_m,
-                                 platform.deck_height_m)
-        deck_top = -PAD_THICKNESS_M
-        if height > 0 and platform.show_vehicle:
-            deck_thickness = min(0.05, height)
-            add_visual(sg, src, frame, "deck", Box(length, width, deck_thickness),
-                       RigidTransform([deck_front - length / 2, 0, deck_top - deck_thickness / 2]),
-                       DECK_RGBA, label=LABEL_PLATFORM)
-            body_height = height - deck_thickness - 0.25
-            if body_height > 0.05:  # A body under the deck, with ground clearance.
-                add_visual(sg, src, frame, "body", Box(length, width * 0.95, body_height),
-                           RigidTransform([deck_front - length / 2, 0,
-                                           deck_top - deck_thickness - body_height / 2]),
-                           BODY_RGBA, label=LABEL_PLATFORM)
-        if platform.kind == "ship" and platform.show_vehicle:
-            self._register_ship(sg, platform, cue)
-        if platform.show_vehicle:
-            add_visual(sg, src, frame, "pad", Box(platform.pad_size_m, platform.pad_size_m,
-                                                  PAD_THICKNESS_M),
-                       RigidTransform([0, 0, -PAD_THICKNESS_M / 2]), PAD_RGBA, label=LABEL_PAD)
-
         plugin = make_cue(cue)
-        panel = plugin.panel_size_m
+        if platform.show_vehicle:
+            text = platform_model_text(platform, cue, plugin.panel_size_m)
+            for v in model_visuals(text, PLATFORM_BODY):
+                add_visual(sg, src, frame, v.name, v.shape, v.X_BG, v.rgba,
+                           label=LABEL_PAD if v.name == "pad" else LABEL_PLATFORM)
+        elif (post := platform_parts(platform, cue, plugin.panel_size_m).get("cue_post")):
+            size, centre = post
+            add_visual(sg, src, frame, "cue_post", Box(*size), RigidTransform(list(centre)),
+                       POST_RGBA, label=LABEL_PLATFORM)
         for v in plugin.visuals():  # the board (and its backing) on the cue frame
             add_visual(sg, src, self._cue_frame_id, v.name, v.shape, v.X_QG, v.rgba,
                        label=LABEL_CUE)
-        post_bottom = -height
-        post_top = cue.height_m - panel / 2
-        if post_top - post_bottom > 0.01:
-            add_visual(sg, src, frame, "cue_post", Box(0.05, 0.05, post_top - post_bottom),
-                       RigidTransform([cue.forward_offset_m + 0.07, 0,
-                                       (post_top + post_bottom) / 2]),
-                       POST_RGBA, label=LABEL_PLATFORM)
-
-    def _register_ship(self, sg, platform: PlatformConfig, cue: CueConfig) -> None:
-        """The hull (from the flight deck's underside to 0.3 m below the water, centred on
-        the centre of motion) and a hangar from just beyond the cue to the bow's half."""
-        src, frame = self._source_id, self._frame_id
-        deck_bottom = -PAD_THICKNESS_M - min(0.05, platform.deck_height_m)
-        draft = 0.3
-        hull_height = platform.deck_height_m + deck_bottom + draft
-        centre_x = platform.pad_aft_m
-        add_visual(sg, src, frame, "hull",
-                   Box(platform.ship_length_m, platform.ship_beam_m, hull_height),
-                   RigidTransform([centre_x, 0, deck_bottom - hull_height / 2]), HULL_RGBA,
-                   label=LABEL_PLATFORM)
-        hangar_rear = cue.forward_offset_m + HANGAR_BEHIND_CUE_M
-        hangar_front = centre_x + platform.ship_length_m / 4
-        if hangar_front > hangar_rear:
-            height = cue.height_m + 3 * cue.square_m + 0.3
-            add_visual(sg, src, frame, "hangar",
-                       Box(hangar_front - hangar_rear, 0.9 * platform.ship_beam_m, height),
-                       RigidTransform([(hangar_front + hangar_rear) / 2, 0,
-                                       deck_bottom + height / 2]), HANGAR_RGBA,
-                       label=LABEL_PLATFORM)
 
     def platform_state_input_port(self):
         return self._input
