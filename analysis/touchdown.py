@@ -1,6 +1,6 @@
 """The touchdown phase's contact solver, chosen by convergence, and a touchdown's figure.
 
-    python analysis/touchdown.py --output DIR [--seeds N]
+    python analysis/touchdown.py --output DIR [--seeds N] [--scenario-runs M]
 
 Flies N seeded landings (default 4) of each of a set of scenarios (the shipped ground
 vehicle's paths and speeds, braking, the ship in sea states 4 and 5) to first contact,
@@ -8,9 +8,12 @@ adds five touchdowns on a vehicle braking at 5 to 10 m/s^2 just after contact, t
 flies each touchdown with Drake's discrete contact approximations (sap: the feet's
 Kelvin-Voigt dissipation; lagged and similar: their Hunt-Crossley one) at time steps from
 0.5 to 5 ms against the same approximation at 0.25 ms: outcomes that differ, and the
-slide, time to rest and peak foot load differences. Writes DIR/touchdown_convergence.json,
-DIR/touchdown_convergence.md (the table of docs/touchdown.md) and DIR/touchdown.png (foot
-loads, slide and deck motion against time of one sea-state-5 touchdown).
+slide, time to rest and peak foot load differences; draws DIR/touchdown.png (foot loads,
+slide and deck motion against time of one sea-state-5 touchdown). Then flies M randomized
+landings (default 20, the keypoint camera, seed 0) of every shipped scenario with the
+physics judge: the safe touchdowns under both judges and the landings they call
+differently (each scenario's sweep in DIR/scenarios/<name>/). Writes DIR/touchdown.json
+and DIR/touchdown.md (the tables of docs/touchdown.md).
 """
 
 from __future__ import annotations
@@ -21,15 +24,18 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_landing.common import paths
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.figures import touchdown_figure
 from drake_landing.studies.touchdown import (
     braking_vehicle,
     convergence,
+    disagreements,
     flown_start,
+    judges_markdown,
     synthetic_start,
 )
-from drake_landing.sweeps.monte_carlo import run_scenario
+from drake_landing.sweeps.monte_carlo import read_runs, run_scenario, run_sweep
 from drake_landing.touchdown.phase import TOUCHDOWN_COLUMNS, simulate_touchdown, touchdown_rows
 
 SCENARIOS = [
@@ -94,10 +100,22 @@ def write_figure(flown, path: Path) -> dict:
     return {"landing": label, **record.summary()}
 
 
+def scenario_judges(out: Path, runs: int) -> dict:
+    """Every shipped scenario's sweep under the physics judge: its runs.csv rows by name."""
+    rows = {}
+    for path in sorted(paths.scenarios_dir().glob("*.yaml")):
+        scenario = load_scenario(path, ["camera.kind: keypoints"])
+        folder = out / "scenarios" / path.stem
+        run_sweep(scenario, folder, runs, seed=0, quiet=True)
+        rows[path.stem] = read_runs(folder / "runs.csv")
+    return rows
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", required=True, type=Path)
     parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--scenario-runs", type=int, default=20)
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
     flown = starts(args.seeds)
@@ -105,10 +123,16 @@ def main(argv=None) -> int:
     table = convergence([s for _, s, _ in flown], landing, list(TIME_STEPS_S),
                         list(APPROXIMATIONS), REFERENCE_STEP_S)
     table["landings"] = [label for label, _, _ in flown]
-    table["figure"] = write_figure(flown, args.output / "touchdown.png")
-    (args.output / "touchdown_convergence.json").write_text(json.dumps(table, indent=2) + "\n")
-    (args.output / "touchdown_convergence.md").write_text(markdown(table))
-    print(markdown(table))
+    out = {"convergence": table, "figure": write_figure(flown, args.output / "touchdown.png"),
+           "scenarios": {}}
+    text = markdown(table)
+    if args.scenario_runs > 0:
+        runs = scenario_judges(args.output, args.scenario_runs)
+        out["scenarios"] = {name: disagreements(rows) for name, rows in runs.items()}
+        text += "\n" + judges_markdown(runs)
+    (args.output / "touchdown.json").write_text(json.dumps(out, indent=2) + "\n")
+    (args.output / "touchdown.md").write_text(text)
+    print(text)
     return 0
 
 

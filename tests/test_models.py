@@ -1,6 +1,6 @@
-"""The scene and the touchdown's contact see the same models (models/*.sdf): the boxes the
-camera renders and Meshcat draws are the boxes the feet touch, the UAV drawn is the UAV
-whose feet carry it, and the replay shows the touchdown."""
+"""The scene and the touchdown's contact see the same models (models/*.sdf): the surfaces
+the camera renders and Meshcat draws are the surfaces the feet touch, the UAV drawn is the
+UAV whose feet carry it, and the replay shows the touchdown."""
 
 import numpy as np
 import pytest
@@ -41,14 +41,36 @@ def test_the_feet_touch_the_boxes_the_scene_draws(name, parts):
     model = touchdown_model(model_key(scenario, TouchdownGeometry.from_scenario(scenario)))
     contact = model.plant.GetCollisionGeometriesForBody(model.deck)
     touched = _boxes(model.scene_graph.model_inspector(), contact)
-    assert set(touched) == {"pad", "deck"} | ({"hull"} if "hull" in parts else set())
-    for part, (size, centre) in touched.items():
-        np.testing.assert_allclose(size, drawn[part][0], atol=1e-12)
-        np.testing.assert_allclose(centre, drawn[part][1], atol=1e-12)
-    # The pad's top is the platform frame's origin: where the monitor's touchdown is.
-    size, centre = touched["pad"]
-    assert centre[2] + size[2] / 2 == pytest.approx(0.0, abs=1e-12)
-    assert size[0] == pytest.approx(scenario.platform.pad_size_m)
+
+    def top(box):
+        return box[1][2] + box[0][2] / 2
+
+    def footprint(box):
+        (sx, sy, _), (cx, cy, _) = box
+        return np.array([cx - sx / 2, cx + sx / 2, cy - sy / 2, cy + sy / 2])
+
+    # The pad's top is the platform frame's origin (where the monitor's touchdown is), on
+    # the drawn pad's footprint; the box reaches through the deck under it.
+    pad, deck = touched.pop("pad"), drawn["deck"]
+    assert top(pad) == pytest.approx(0.0, abs=1e-12) == top(drawn["pad"])
+    np.testing.assert_allclose(footprint(pad), footprint(drawn["pad"]), atol=1e-12)
+    assert top(pad) - pad[0][2] <= top(deck) - deck[0][2] + 1e-12
+    assert pad[0][0] == pytest.approx(scenario.platform.pad_size_m)
+    if "hull" in parts:
+        hull = touched.pop("hull")
+        np.testing.assert_allclose(hull[0], drawn["hull"][0], atol=1e-12)
+        np.testing.assert_allclose(hull[1], drawn["hull"][1], atol=1e-12)
+    # The rest tile the drawn deck's top around the pad: at its height, inside it, their
+    # areas and the pad's the deck's.
+    assert set(touched) == {"deck_rear", "deck_front", "deck_left", "deck_right"}
+    area = pad[0][0] * pad[0][1]
+    x0, x1, y0, y1 = footprint(deck)
+    for strip in touched.values():
+        assert top(strip) == pytest.approx(top(deck), abs=1e-12)
+        xa, xb, ya, yb = footprint(strip)
+        assert x0 - 1e-12 <= xa < xb <= x1 + 1e-12 and y0 - 1e-12 <= ya < yb <= y1 + 1e-12
+        area += strip[0][0] * strip[0][1]
+    assert area == pytest.approx(deck[0][0] * deck[0][1], rel=1e-12)
 
 
 def test_the_uav_drawn_is_the_uav_on_its_feet():
@@ -98,16 +120,33 @@ def test_the_replay_records_the_touchdown_after_the_flight():
         landing.monitor.GetMyContextFromRoot(context)))
     assert record.outcome == "settled"
     frames = record_touchdown(landing, context, record, 1 / 64)
-    # One frame each 1/64 s of the phase (its steps are 5 ms: every fourth or third).
-    assert frames == pytest.approx(record.duration_s * 64, abs=2)
-    t_end = record.t_first_contact_s + record.times_s[-1]
+    # One frame each 1/64 s of the phase, the last within a frame of its end.
+    times = record.t_first_contact_s + record.times_s
+    assert frames == int((times[-1] - times[0]) * 64 + 1e-9) + 1
     assert context.get_time() > t_flight_end + 0.1
-    assert context.get_time() == pytest.approx(t_end, abs=1 / 64)
+    assert times[-1] - 1 / 64 < context.get_time() <= times[-1]
     # The drawn UAV is the contact model's, at rest on the pad.
     geometry = landing.diagram.GetSubsystemByName("uav_geometry")
     poses = geometry.geometry_pose_output_port().Eval(geometry.GetMyContextFromRoot(context))
     x = landing.uav_state(context)
     assert poses.value(geometry.frame_id).IsNearlyEqualTo(X_WB_from_state(x), 1e-12)
-    k = int(np.argmin(abs(record.t_first_contact_s + record.times_s - context.get_time())))
-    np.testing.assert_allclose(x, record.uav_states[k], atol=1e-9)
+    # Between the steps around the frame's time, where the deck has carried it.
+    k = int(np.searchsorted(times, context.get_time()))
+    around = np.asarray(record.uav_states)[[k - 1, k], :3]
+    assert np.all(around.min(axis=0) - 1e-9 <= x[:3])
+    assert np.all(x[:3] <= around.max(axis=0) + 1e-9)
     landing.visualizer.StopRecording()
+
+
+def test_the_closed_form_checks_deck_has_the_platforms_contact():
+    """tests/test_multibody.py checks Coulomb, tipping and the rebound on models/deck.sdf's
+    plate: its contact properties are those of every box the feet touch in flight."""
+    import re
+    def properties(text):
+        return re.findall(r"<drake:(\w+)>([^<]*)</drake:\1>", text)
+    plate = properties((paths.models_dir() / "deck.sdf").read_text())
+    assert len(plate) == 5
+    for name in ("ground_vehicle.sdf", "ship.sdf"):
+        text = (paths.models_dir() / name).read_text()
+        boxes = text.count("<collision")
+        assert boxes >= 2 and properties(text) == plate * boxes, name

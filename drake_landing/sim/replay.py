@@ -93,22 +93,23 @@ class ChaseCamera(LeafSystem):
 
 
 def record_touchdown(landing, root_context, record, frame_period_s: float) -> int:
-    """Adds the touchdown's steps, one every frame_period_s (Meshcat's frame rate), to the
-    visualizer's recording: the UAV at its contact-model state and the platform at its
-    pose at each step's time (it changes root_context's time and UAV state). Returns the
-    frames added."""
+    """Adds the touchdown phase to the visualizer's recording, one frame every
+    frame_period_s (Meshcat's frame rate): the UAV at its contact-model state, interpolated
+    between the phase's steps, and the platform at its pose at the frame's time (it changes
+    root_context's time and UAV state). Returns the frames added."""
     visualizer = landing.visualizer
     context = visualizer.GetMyContextFromRoot(root_context)
     times = record.t_first_contact_s + record.times_s
-    frames, next_t = 0, -math.inf
-    for t, x in zip(times, record.uav_states):
-        if t < next_t - 1e-9:
-            continue
-        root_context.SetTime(t)
+    if len(times) == 0:
+        return 0
+    frames = np.arange(times[0], times[-1] + 1e-9, frame_period_s)
+    states = np.column_stack([np.interp(frames, times, column)
+                              for column in np.asarray(record.uav_states).T])
+    for t, x in zip(frames, states):
+        root_context.SetTime(float(t))
         landing.set_uav_state(root_context, x)
         visualizer.ForcedPublish(context)
-        frames, next_t = frames + 1, t + frame_period_s
-    return frames
+    return len(frames)
 
 
 # The replay's chase, run by the browser on Drake's page (its global `viewer` is meshcat's

@@ -130,8 +130,8 @@ def _counts(values) -> dict:
 
 
 def disagreements(rows: list[dict]) -> dict:
-    """The runs the two judges call differently: counts by (geometric, physics) verdict and
-    physics outcome, and the rows themselves (run, outcome, why)."""
+    """The runs the two judges call differently, counted by (geometric, physics) verdict and
+    physics outcome; each judge's safe count and the runs by outcome."""
     cases = [r for r in rows if bool(r.get("safe_touchdown")) != bool(
         r.get("safe_touchdown_geometric"))]
     table: dict = {}

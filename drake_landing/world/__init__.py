@@ -5,8 +5,11 @@ stationary, or a ship in a seaway), its geometry and the wind.
   NATO sea states as a seeded wave spectrum through the hull's responses.
 - ``PlatformTrajectory`` (``platform_trajectory``): outputs ``platform_state`` (12: pad
   position, heading, velocity, yaw rate, deck roll and pitch and their rates) and ``X_WP``.
+- ``platform_model``: the platform's SDFormat model (``models/ground_vehicle.sdf``,
+  ``models/ship.sdf``) sized to a scenario: the scene's geometry and the touchdown's
+  contact; ``deck_model``: a plain deck plate (``models/deck.sdf``) for the contact checks.
 - ``PlatformGeometry`` (``platform_geometry``): input ``platform_state``; output
-  ``geometry_pose`` (the vehicle, the pad and the cue on SceneGraph).
+  ``geometry_pose`` (the platform model's visuals and the cue on SceneGraph).
 - ``Wind`` (``wind``): output ``wind_velocity`` (3, m/s): steady plus seeded gusts.
 - ``ground``: the ground plane and the world's lights.
 - ``settings``: ``platform`` and ``wind``, and the platform kinds' own defaults.

@@ -53,6 +53,32 @@ def platform_parts(platform: PlatformConfig, cue: CueConfig,
     return parts
 
 
+def contact_parts(platform: PlatformConfig, cue: CueConfig,
+                  cue_panel_m: float) -> dict[str, tuple[tuple, tuple]]:
+    """The collision boxes the feet touch: name -> (box size, box centre in P), m. The pad
+    with the deck under it as one box (a foot's compression, up to a centimetre, must not
+    reach a thin box's far face, where point contact's normal flips), the deck around the
+    pad in four strips (the pad's footprint left out: a foot on the pad touches it once),
+    and a ship's hull."""
+    visual = platform_parts(platform, cue, cue_panel_m)
+    (pad, _, pad_thickness), _ = visual["pad"]
+    depth = pad_thickness + DECK_THICKNESS_M
+    parts = {"pad": ((pad, pad, depth), (0.0, 0.0, -depth / 2))}
+    if "deck" in visual:
+        (length, width, thickness), (cx, _, cz) = visual["deck"]
+        x0, x1, y1, half = cx - length / 2, cx + length / 2, width / 2, pad / 2
+        strips = {"deck_rear": ((x0, min(-half, x1)), (-y1, y1)),
+                  "deck_front": ((max(half, x0), x1), (-y1, y1)),
+                  "deck_left": ((max(-half, x0), min(half, x1)), (half, y1)),
+                  "deck_right": ((max(-half, x0), min(half, x1)), (-y1, -half))}
+        for name, ((xa, xb), (ya, yb)) in strips.items():
+            if xb - xa > 1e-9 and yb - ya > 1e-9:
+                parts[name] = ((xb - xa, yb - ya, thickness), ((xa + xb) / 2, (ya + yb) / 2, cz))
+    if "hull" in visual:
+        parts["hull"] = visual["hull"]
+    return parts
+
+
 def _ship_parts(platform: PlatformConfig, cue: CueConfig, deck_bottom: float) -> dict:
     """The hull (from the flight deck's underside to SHIP_DRAFT_M below the water, centred
     on the centre of motion) and a hangar from just beyond the cue to the bow's half."""
@@ -70,16 +96,18 @@ def _ship_parts(platform: PlatformConfig, cue: CueConfig, deck_bottom: float) ->
 
 
 def platform_model_text(platform: PlatformConfig, cue: CueConfig, cue_panel_m: float) -> str:
-    """The platform's SDFormat with platform_parts' sizes and poses; a part the scenario's
-    platform has not (no body under a low deck, no hangar) is left out."""
+    """The platform's SDFormat with platform_parts' visuals and contact_parts' collision
+    boxes; a part the scenario's platform has not (no body under a low deck, no hangar) is
+    left out."""
     ET.register_namespace("drake", "http://drake.mit.edu")  # Drake reads "drake:" names
     root = ET.fromstring((paths.models_dir() / model_file(platform)).read_text())
-    parts = platform_parts(platform, cue, cue_panel_m)
+    parts = {"visual": platform_parts(platform, cue, cue_panel_m),
+             "collision": contact_parts(platform, cue, cue_panel_m)}
     for link in root.iter("link"):
         for element in list(link):
-            if element.tag not in ("visual", "collision"):
+            if element.tag not in parts:
                 continue
-            part = parts.get(element.get("name"))
+            part = parts[element.tag].get(element.get("name"))
             if part is None:
                 link.remove(element)
                 continue
