@@ -62,6 +62,7 @@ RUNS = {
     "speed": (f"python benchmarks/bench_landing.py{BENCH_OUTPUTS}", *BENCH),
     "board_detection": ("python analysis/board_detection.py --output DIR",
                         "board_detection.json", "board_detection.md"),
+    "touchdown": ("python analysis/touchdown.py --output DIR", "touchdown.json", "touchdown.md"),
     "robustness": ("python analysis/robustness.py --output DIR --set 'cue.outer_corners: "
                    f"false' {IDEAL}", "robustness.json", "robustness.md"),
 }
@@ -352,6 +353,22 @@ def _live(r: dict) -> str:
             f"{v['first_pose_after_cue_in_view_s']:.2f} s after the cue is in view")
 
 
+def _touchdown(r: dict) -> str:
+    result = r["touchdown"]["result"]
+    table = result["convergence"]
+    shipped = next(x for x in table["solvers"]
+                   if x["approximation"] == "sap" and x["time_step_s"] == 0.005)
+    scenarios = result["scenarios"].values()
+    runs = sum(d["runs"] for d in scenarios)
+    physics, geometric = (sum(d[k] for d in scenarios) for k in ("physics_safe",
+                                                                  "geometric_safe"))
+    return (f"Coulomb, tipping, braking and the rebound as closed-form mechanics says "
+            f"(tested); SAP at 5 ms changes {shipped['outcomes_differing']} of "
+            f"{table['touchdowns']} outcomes against 0.25 ms; the {len(result['scenarios'])} "
+            f"shipped scenarios: {_share(physics, runs)} safe (the geometric judge "
+            f"{geometric}, {sum(d['disagree'] for d in scenarios)} called differently)")
+
+
 def _uav(r: dict) -> str:
     return ("hover, top speed, yaw rate and saturation as specified; Drake's `QuadrotorPlant` "
             "matched (tested)")
@@ -378,6 +395,7 @@ ROWS = [
      "cue_plugins.md"),
     ("calibration and footage", _real_footage, "real_footage", "real footage",
      "real_footage.md"),
+    ("touchdown as contact physics", _touchdown, "touchdown", "touchdown", "touchdown.md"),
     ("the UAV and its autopilot", _uav, None, "UAV model", "uav_model.md"),
     ("Gymnasium environment", _gymnasium, "gymnasium", "Gymnasium", "gymnasium.md"),
     ("speed", _speed, "speed", "performance", "performance.md"),
