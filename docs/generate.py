@@ -154,6 +154,8 @@ FIGURES = [
      [("footage_errors.png", "real_footage_errors.png")]),
     ("board_detection.md", "python analysis/board_detection.py --output DIR",
      [("detection_rates.png", "board_detection_rates.png")]),
+    ("touchdown.md", "python analysis/touchdown.py --output DIR --seeds 1 --scenario-runs 0",
+     [("touchdown.png", "touchdown_ss5.png")]),
     ("paper_cases.md", "python analysis/tracking_cases.py --output DIR",
      [("s_pattern_1mps/trajectory_top.png", "paper_cases_s_pattern_top.png"),
       ("circle_1mps/relative_distances.png", "paper_cases_circle_distances.png")]),

@@ -70,7 +70,8 @@ def touchdown_model(key: ModelKey) -> TouchdownModel:
     deck = add_platform(plant, key.platform_sdf, "deck")
     plant.set_gravity_enabled(deck.model_instance(), False)
     plant.Finalize()
-    builder.ExportInput(plant.get_applied_spatial_force_input_port(), "applied_spatial_force")
+    builder.ExportInput(plant.get_applied_generalized_force_input_port(),
+                        "applied_generalized_force")
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())

@@ -7,8 +7,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 
 from drake_landing.common import compiled
 from drake_landing.common.constants import GRAVITY_MPS2
@@ -268,12 +266,15 @@ class _Stepper:
         self._uav = model.uav.model_instance()
         root = model.simulator.get_mutable_context()
         self._diagram = model.simulator.get_system()
-        self._force_port = self._diagram.GetInputPort("applied_spatial_force")
         self._root = root
         self._wrench = np.empty(6)
-        self._applied = ExternallyAppliedSpatialForce()
-        self._applied.body_index = model.uav.index()
-        self._applied.p_BoBq_B = np.zeros(3)
+        # The rotors', drag's and lock's wrench as the UAV's generalized forces (its free
+        # joint's [torque, force] at its centre of mass, world frame), written in place.
+        self._generalized = np.zeros(model.plant.num_velocities())
+        start = model.uav.floating_velocities_start_in_v()
+        self._torque, self._force = slice(start, start + 3), slice(start + 3, start + 6)
+        self._fixed = self._diagram.GetInputPort("applied_generalized_force").FixValue(
+            root, self._generalized)
         self._x, self._R_WB = np.empty(12), np.empty((3, 3))
         _uav_state(model, context, self._x, self._R_WB)
 
@@ -283,8 +284,10 @@ class _Stepper:
         plant.SetPositionsAndVelocities(context, self._deck, deck_qv)
         dynamics_kernel.wrench(self._params, self._x, thrusts, lock_force, self._air,
                                self._wrench)
-        self._applied.F_Bq_W = SpatialForce(self._R_WB @ self._wrench[3:], self._wrench[:3])
-        self._force_port.FixValue(self._root, [self._applied])
+        generalized = self._generalized
+        generalized[self._torque] = self._R_WB @ self._wrench[3:]
+        generalized[self._force] = self._wrench[:3]
+        self._fixed.GetMutableData().get_mutable_value().SetFromVector(generalized)
         # The plant's step is its forced update: what AdvanceTo would run, to the bit, with
         # none of the Simulator's event bookkeeping (a third of a step's cost).
         self._diagram.ExecuteForcedEvents(self._root)

@@ -5,6 +5,7 @@ camera and Meshcat) and the touchdown's contact (``drake_landing.touchdown.model
 
 from __future__ import annotations
 
+import functools
 import xml.etree.ElementTree as ET
 
 from drake_landing.common import paths
@@ -99,10 +100,19 @@ def platform_model_text(platform: PlatformConfig, cue: CueConfig, cue_panel_m: f
     """The platform's SDFormat with platform_parts' visuals and contact_parts' collision
     boxes; a part the scenario's platform has not (no body under a low deck, no hangar) is
     left out."""
+    def frozen(parts: dict) -> tuple:
+        return tuple(sorted((name, tuple(map(float, size)), tuple(map(float, centre)))
+                            for name, (size, centre) in parts.items()))
+    return _edited_model(model_file(platform), frozen(platform_parts(platform, cue, cue_panel_m)),
+                         frozen(contact_parts(platform, cue, cue_panel_m)))
+
+
+@functools.lru_cache(maxsize=16)  # a sweep's runs share their platform's text
+def _edited_model(file_name: str, visuals: tuple, collisions: tuple) -> str:
     ET.register_namespace("drake", "http://drake.mit.edu")  # Drake reads "drake:" names
-    root = ET.fromstring((paths.models_dir() / model_file(platform)).read_text())
-    parts = {"visual": platform_parts(platform, cue, cue_panel_m),
-             "collision": contact_parts(platform, cue, cue_panel_m)}
+    root = ET.fromstring((paths.models_dir() / file_name).read_text())
+    parts = {"visual": {name: rest for name, *rest in visuals},
+             "collision": {name: rest for name, *rest in collisions}}
     for link in root.iter("link"):
         for element in list(link):
             if element.tag not in parts:
@@ -112,8 +122,8 @@ def platform_model_text(platform: PlatformConfig, cue: CueConfig, cue_panel_m: f
                 link.remove(element)
                 continue
             size, centre = part
-            element.find("geometry/box/size").text = " ".join(map(repr, map(float, size)))
-            element.find("pose").text = " ".join(map(repr, map(float, centre))) + " 0 0 0"
+            element.find("geometry/box/size").text = " ".join(map(repr, size))
+            element.find("pose").text = " ".join(map(repr, centre)) + " 0 0 0"
     return ET.tostring(root, encoding="unicode")
 
 
