@@ -294,9 +294,12 @@ def _ship_landing(r: dict) -> str:
         return _share(s["safe"], s["runs"])
 
     five = [c["summary"] for c in cells if c["sea_state"] == 5 and c["stabilized"]]
+
+    def span(key):
+        return f"{min(s[key] for s in five)}-{max(s[key] for s in five)}"
     return (f"{safe(4, 5.0, True)} safe with the stabilised cue (deck-fixed: "
-            f"{safe(4, 5.0, False)}); sea state 5 {min(s['safe'] for s in five)}-"
-            f"{max(s['safe'] for s in five)} of {five[0]['runs']}" if five else
+            f"{safe(4, 5.0, False)}); sea state 5 {span('safe')} of {five[0]['runs']} "
+            f"(the geometric judge {span('safe_geometric')})" if five else
             f"{safe(4, 5.0, True)} safe with the stabilised cue (deck-fixed: "
             f"{safe(4, 5.0, False)})")
 

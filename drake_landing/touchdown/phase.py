@@ -149,18 +149,19 @@ class _DeckTrack:
         return self._states[k - self._first]
 
 
-def _foot_loads(model: TouchdownModel, context) -> np.ndarray:
+def _foot_loads(model: TouchdownModel, context, port=None) -> np.ndarray:
     """The normal force on each foot (N): the contact force's size (the friction part is
     within mu of it; the figure and the peak load want the normal one)."""
-    results = model.plant.get_contact_results_output_port().Eval(context)
+    port = port or model.plant.get_contact_results_output_port()
+    results = port.Eval(context)
     loads = np.zeros(4)
-    feet = model.feet
+    foot_of = model.feet.get
     for i in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(i)
         pair = info.point_pair()
-        foot = feet.get(pair.id_A)
+        foot = foot_of(pair.id_A)
         if foot is None:
-            foot = feet.get(pair.id_B)
+            foot = foot_of(pair.id_B)
         if foot is not None:
             loads[foot] += abs(info.contact_force() @ pair.nhat_BA_W)
     return loads
@@ -225,7 +226,7 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
     rel0 = _relative(model, x0, deck.state(0))
     rel, R_WD = np.zeros(_kernel.REL_SIZE), np.zeros((3, 3))
     history = _History(steps)
-    rest_since, result, lock = None, None, np.zeros(3)
+    rest_since, result, lock, locked = None, None, np.zeros(3), False
     for k in range(1, steps + 1):
         decay = math.exp(-(k - 0.5) * h / landing.spin_down_s)
         thrusts, thrust = thrust0 * decay, thrust_sum * decay
@@ -237,9 +238,9 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
         result = oc.failure_of(verdict)
         if result is not None:
             break
-        if lock.any() or (landing.deck_lock and np.all(loads > 0)
-                           and rel[3:6] @ rel[3:6] < LOCK_SPEED_MPS**2):
-            lock = -landing.deck_lock_force_n * rel[11:14]  # along the deck's normal
+        if landing.deck_lock and (locked or (np.all(loads > 0)
+                                             and rel[3:6] @ rel[3:6] < LOCK_SPEED_MPS**2)):
+            locked, lock = True, -landing.deck_lock_force_n * rel[11:14]  # along the normal
         if verdict == _kernel.AT_REST:
             rest_since = k * h if rest_since is None else rest_since
             if k * h - rest_since >= oc.REST_HOLD_S - 1e-9:
@@ -249,7 +250,7 @@ def simulate_touchdown(start: TouchdownStart, landing: LandingConfig) -> Touchdo
             rest_since = None
     if result is None:
         result = "sliding" if rel[10] <= oc.CONTACT_CLEARANCE_M else "airborne"
-    return history.record(result, rel0, oc.Relative.from_array(rel), h, bool(lock.any()),
+    return history.record(result, rel0, oc.Relative.from_array(rel), h, locked,
                           rest_since, deck)
 
 
@@ -275,6 +276,7 @@ class _Stepper:
         self._torque, self._force = slice(start, start + 3), slice(start + 3, start + 6)
         self._fixed = self._diagram.GetInputPort("applied_generalized_force").FixValue(
             root, self._generalized)
+        self._contact_results = model.plant.get_contact_results_output_port()
         self._x, self._R_WB = np.empty(12), np.empty((3, 3))
         _uav_state(model, context, self._x, self._R_WB)
 
@@ -293,7 +295,7 @@ class _Stepper:
         self._diagram.ExecuteForcedEvents(self._root)
         self._root.SetTime(t)
         _uav_state(self.model, context, self._x, self._R_WB)
-        return self._x, self._R_WB, _foot_loads(self.model, context)
+        return self._x, self._R_WB, _foot_loads(self.model, context, self._contact_results)
 
 
 def _uav_state(model: TouchdownModel, context, x, R_WB) -> None:
