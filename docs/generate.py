@@ -132,6 +132,8 @@ FIGURES = [
     ("ship_landing.md", "python analysis/ship_landing.py --output DIR --runs 5",
      [("safe_rate.png", "ship_landing_safe_rate.png"),
       ("deck_motion.png", "ship_landing_deck_motion.png")]),
+    ("ship_landing.md", "python analysis/deck_prediction.py --output DIR --seeds 2",
+     [("deck_prediction.png", "ship_landing_deck_prediction.png")]),
     ("landing_accuracy.md", "python analysis/landing_accuracy.py --output DIR --per-cell 5",
      [("landing_points_5cm.png", "landing_accuracy_points_5cm.png"),
       ("relative_distance.png", "landing_accuracy_relative_distance.png")]),

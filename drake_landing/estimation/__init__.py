@@ -8,6 +8,9 @@
   with delayed fusion, gating and the mirrored branch; ``camera_noise``, the frame's
   mirror; ``deck_wave``, a moving deck's oscillation; ``platform_motion``, what the
   controllers read from it) is pure.
+- ``deck_prediction`` (pure): the deck's heave, roll or pitch forecast a few seconds
+  ahead with its confidence from the UAV's own samples (an autoregressive model fitted
+  online by recursive least squares).
 - ``settings``: ``kalman``.
 
 May import: drake_landing.cue_pose, drake_landing.camera, drake_landing.world, drake_landing.cues,

@@ -247,3 +247,63 @@ def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
                    "pitch_share": c[3] / c[0] if c[0] else None,
                    "roll_share": c[4] / c[0] if c[0] else None}
             for name, c in counts.items()}
+
+
+# What the deck predictor is given, each with the noise of its measurement: the cue's heave
+# (a stabilised cue shows only that, the relative-state filter's deck model estimates it),
+# and the pad's heave, roll and pitch (seen with a deck-fixed cue or the deck in view).
+PREDICTED_SIGNALS = {"cue_heave_m": 0.02, "pad_heave_m": 0.02,
+                     "roll_rad": math.radians(0.3), "pitch_rad": math.radians(0.3)}
+
+
+def deck_signals(scenario: Scenario, seed: int, times: np.ndarray) -> dict:
+    """The sea model's truth of each PREDICTED_SIGNALS signal at the times (a seeded sea)."""
+    p = scenario.platform
+    heave, pitch, roll = DeckMotion(ShipParams.from_platform(p), seed).hull_history(times)
+    cue_aft = p.pad_aft_m - scenario.cue.forward_offset_m
+    return {"cue_heave_m": heave + cue_aft * np.sin(pitch),
+            "pad_heave_m": heave + p.pad_aft_m * np.sin(pitch),
+            "roll_rad": roll, "pitch_rad": pitch}
+
+
+def prediction_error(scenario: Scenario, horizons_s, seeds: int = 10,
+                     duration_s: float = 180.0, start_s: float = 30.0) -> dict:
+    """The deck predictor (``estimation.deck_prediction.ArPredictor``, its defaults) on the
+    sea model: each signal sampled at its step with its measurement noise, forecast from
+    every sample after start_s at each horizon; per signal and horizon the forecast's rms
+    error against the truth over the signal's own spread (0: perfect, 1: no better than its
+    mean), persistence's (the last measurement held) beside it, and the share of the truth
+    within the forecast's 2-sigma band (its confidence; 0.95 when calibrated)."""
+    from drake_landing.estimation.deck_prediction import ArPredictor
+    step_s = ArPredictor().step_s
+    steps = [max(1, int(round(h / step_s))) for h in horizons_s]
+    times = np.arange(0.0, duration_s, step_s)
+    rng = np.random.default_rng([scenario.seed, 0xDEC])
+    out = {}
+    for name, noise in PREDICTED_SIGNALS.items():
+        errors = {h: [] for h in steps}
+        held = {h: [] for h in steps}
+        inside = {h: [] for h in steps}
+        spread = []
+        for seed in range(seeds):
+            truth = deck_signals(scenario, seed, times)[name]
+            measured = truth + rng.normal(0.0, noise, len(truth))
+            predictor = ArPredictor()
+            for i in range(len(times) - max(steps)):
+                predictor.update(measured[i])
+                if times[i] < start_s:
+                    continue
+                mean, std = predictor.forecast(max(steps))
+                for h in steps:
+                    e = mean[h - 1] - truth[i + h]
+                    errors[h].append(e)
+                    held[h].append(measured[i] - truth[i + h])
+                    inside[h].append(abs(e) <= 2 * std[h - 1])
+            spread.append(np.var(truth[times >= start_s]))
+        sigma = math.sqrt(float(np.mean(spread)))
+        out[name] = {"sigma": sigma, "horizons": [
+            {"horizon_s": h * step_s,
+             "error_rel": float(np.sqrt(np.mean(np.square(errors[h])))) / sigma,
+             "persistence_rel": float(np.sqrt(np.mean(np.square(held[h])))) / sigma,
+             "within_2_sigma": float(np.mean(inside[h]))} for h in steps]}
+    return out
