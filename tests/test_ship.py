@@ -241,7 +241,7 @@ def test_ship_validation():
     with pytest.raises(ConfigError, match="initial.altitude_m"):
         load_scenario(SHIP, ["initial.altitude_m: 0"])
     with pytest.raises(ConfigError, match="platform.sea_state"):
-        load_scenario(SHIP, ["platform.sea_state: 7"])
+        load_scenario(SHIP, ["platform.sea_state: 8"])  # the table ends at 7
     with pytest.raises(ConfigError, match="platform.vehicle_length_m"):
         load_scenario(SHIP, ["platform.vehicle_length_m: 3.0"])
     with pytest.raises(ConfigError, match="controller.landing_quiet_heave_m"):

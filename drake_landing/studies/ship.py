@@ -22,7 +22,7 @@ from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, 
 from drake_landing.world.platform_trajectory import X_WQ_from_state
 from drake_landing.world.sea_state import DeckMotion, ShipParams
 
-SEA_STATES = (3, 4, 5)
+SEA_STATES = (3, 4, 5, 6)
 SPEEDS_MPS = (2.5, 5.0, 7.5)
 
 
@@ -50,6 +50,9 @@ def cell_summary(rows: list[dict]) -> dict:
     closing = [-r["touchdown_relative_vz_mps"] for r in touched
                if r["touchdown_relative_vz_mps"] is not None]
     frames = sum((r["sim_time_s"] or 0.0) / 0.1 for r in rows)
+    # From the first sight of the cue (the start of tracking) to touchdown, where it came.
+    waits = [r["touchdown_time_s"] - r["tracking_start_s"] for r in touched
+             if r.get("touchdown_time_s") is not None and r.get("tracking_start_s") is not None]
     valid = sum(r["valid_estimates"] or 0 for r in rows)
     return {
         "runs": len(rows), "landed": len(landed), "safe": len(safe), "touched_down": len(touched),
@@ -64,6 +67,8 @@ def cell_summary(rows: list[dict]) -> dict:
         "deck_pitch_max_deg": max((abs(r["touchdown_deck_pitch_deg"]) for r in touched
                                    if r["touchdown_deck_pitch_deg"] is not None), default=None),
         "valid_frame_share": valid / frames if frames else None,
+        "sight_to_touchdown_p50_s": _percentile(waits, 50),
+        "sight_to_touchdown_p95_s": _percentile(waits, 95),
         "failed_runs": sum(bool(r["error"]) for r in rows),
     }
 
@@ -84,10 +89,12 @@ def markdown(cells: list[dict]) -> str:
              "physics), safe under the geometric judge (closing speed and deck attitude "
              "within the limits at first contact); landing error p50 / p95 (cm, every "
              "touchdown); touchdown closing speed p50 / max (m/s); share of frames with a "
-             "valid estimate.",
+             "valid estimate; from the first sight of the cue to touchdown p50 / p95 (s, the "
+             "runs that touch down).",
              "", "| sea state | speed | cue | safe | safe (geometric) | landed | error p50 / "
              "p95 (cm) | closing p50 / max (m/s) | max deck roll / pitch (deg) | "
-             "valid frames |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "valid frames | sight to touchdown p50 / p95 (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         s = c["summary"]
         lines.append(
@@ -99,7 +106,9 @@ def markdown(cells: list[dict]) -> str:
             f"{_cm(s['landing_error_p95_m'])} | {_num(s['closing_speed_p50_mps'])} / "
             f"{_num(s['closing_speed_max_mps'])} | {_num(s['deck_roll_max_deg'], '{:.1f}')} / "
             f"{_num(s['deck_pitch_max_deg'], '{:.1f}')} | "
-            f"{_num(100 * s['valid_frame_share'] if s['valid_frame_share'] is not None else None, '{:.0f}')} % |")  # noqa: E501
+            f"{_num(100 * s['valid_frame_share'] if s['valid_frame_share'] is not None else None, '{:.0f}')} % | "  # noqa: E501
+            f"{_num(s.get('sight_to_touchdown_p50_s'), '{:.1f}')} / "
+            f"{_num(s.get('sight_to_touchdown_p95_s'), '{:.1f}')} |")
     return "\n".join(lines) + "\n"
 
 

@@ -38,7 +38,7 @@ GRAVITY_MPS2 = 9.81
 # probable modal period (s), full scale. The table gives no period for sea states 0-1:
 # 4 s is a young wind sea (SS0 is calm water).
 SEA_STATES = {0: (0.0, 4.0), 1: (0.05, 4.0), 2: (0.3, 7.5), 3: (0.88, 7.5),
-              4: (1.88, 8.8), 5: (3.25, 9.7), 6: (5.0, 12.4)}
+              4: (1.88, 8.8), 5: (3.25, 9.7), 6: (5.0, 12.4), 7: (7.5, 15.0)}
 WAVE_COMPONENTS = 80
 # The spectrum is sampled over [LOW, HIGH] x the modal frequency: 99.7 % of its energy.
 LOW_FRACTION, HIGH_FRACTION = 0.5, 4.0

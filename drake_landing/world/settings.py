@@ -48,7 +48,7 @@ class PlatformConfig:
     heading heading_deg, at rest, and accelerates from t = 0 at accel_mps2 to speed_mps.
 
     kind ``ship``: a hull under way at speed_mps from t = 0 on a straight course, its deck
-    heaving, pitching and rolling in sea state sea_state (0-6, the NATO table Froude-scaled
+    heaving, pitching and rolling in sea state sea_state (0-7, the NATO table Froude-scaled
     by froude_scale; see drake_landing.world.sea_state); the flight deck is vehicle_length_m x
     vehicle_width_m at the stern of a ship_length_m x ship_beam_m hull, the pad pad_aft_m
     behind the hull's centre of motion and deck_height_m above the water (z = 0)."""
@@ -72,7 +72,7 @@ class PlatformConfig:
     speed_step_time_s: float | None = None
     speed_step_mps: float = 0.0  # the speed after the step (0: brake to a stop)
     speed_step_accel_mps2: float = 3.0  # how hard it changes speed
-    sea_state: int = 4  # ship: the NATO sea state 0-6 (significant height and period)
+    sea_state: int = 4  # ship: the NATO sea state 0-7 (significant height and period)
     wave_from_deg: float = 30.0  # ship: where the waves come from, off the bow (+: port)
     froude_scale: float = 0.25  # ship: lengths x this, times x its square root
     ship_length_m: float = 10.0  # ship: hull length (a 40 m patrol vessel at 1/4)
@@ -113,8 +113,8 @@ class PlatformConfig:
             self._validate_ship(name)
 
     def _validate_ship(self, name: str) -> None:
-        require(isinstance(self.sea_state, int) and 0 <= self.sea_state <= 6,
-                f"{name}.sea_state", f"must be an integer 0-6 (got {self.sea_state})")
+        require(isinstance(self.sea_state, int) and 0 <= self.sea_state <= 7,
+                f"{name}.sea_state", f"must be an integer 0-7 (got {self.sea_state})")
         require(0 < self.froude_scale <= 1, f"{name}.froude_scale",
                 f"must be in (0, 1] (got {self.froude_scale})")
         for key in ("ship_length_m", "ship_beam_m", "heave_period_s", "pitch_period_s",
