@@ -1,7 +1,7 @@
 """Landing on a ship's deck in a seaway: sea states x ship speeds x (stabilised cue /
 deck-fixed cue), with the keypoint camera.
 
-    python analysis/ship_landing.py --output DIR [--runs 50] [--sea-states 3 4 5]
+    python analysis/ship_landing.py --output DIR [--runs 50] [--sea-states 3 4 5 6]
                                     [--speeds 2.5 5 7.5] [--workers K] [--seed 0]
                                     [--set 'key: value' ...]
 

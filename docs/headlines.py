@@ -294,12 +294,15 @@ def _ship_landing(r: dict) -> str:
         return _share(s["safe"], s["runs"])
 
     five = [c["summary"] for c in cells if c["sea_state"] == 5 and c["stabilized"]]
+    six = [c["summary"] for c in cells if c["sea_state"] == 6 and c["stabilized"]]
 
-    def span(key):
-        return f"{min(s[key] for s in five)}-{max(s[key] for s in five)}"
+    def span(summaries, key):
+        return f"{min(s[key] for s in summaries)}-{max(s[key] for s in summaries)}"
+    rough = "".join(f"; sea state {n} {span(group, 'safe')} of {group[0]['runs']} (the "
+                    f"geometric judge {span(group, 'safe_geometric')})"
+                    for n, group in ((5, five), (6, six)) if group)
     return (f"{safe(4, 5.0, True)} safe with the stabilised cue (deck-fixed: "
-            f"{safe(4, 5.0, False)}); sea state 5 {span('safe')} of {five[0]['runs']} "
-            f"(the geometric judge {span('safe_geometric')})" if five else
+            f"{safe(4, 5.0, False)}){rough}" if five else
             f"{safe(4, 5.0, True)} safe with the stabilised cue (deck-fixed: "
             f"{safe(4, 5.0, False)})")
 
