@@ -297,7 +297,8 @@ def _ship_landing(r: dict) -> str:
     six = [c["summary"] for c in cells if c["sea_state"] == 6 and c["stabilized"]]
 
     def span(summaries, key):
-        return f"{min(s[key] for s in summaries)}-{max(s[key] for s in summaries)}"
+        low, high = min(s[key] for s in summaries), max(s[key] for s in summaries)
+        return f"{low}" if low == high else f"{low}-{high}"
     rough = "".join(f"; sea state {n} {span(group, 'safe')} of {group[0]['runs']} (the "
                     f"geometric judge {span(group, 'safe_geometric')})"
                     for n, group in ((5, five), (6, six)) if group)
