@@ -215,19 +215,17 @@ def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
     all starts against those in a lull of the cue's heave (the mode selector's test, on the
     exact heave about its heave_filter_s mean and its exact rate: what the deck model
     estimates). Returns the unsafe shares and what made them."""
-    p, k, lim = scenario.platform, scenario.controller, scenario.landing
+    k, lim = scenario.controller, scenario.landing
     v_cmd = k.landing_throttle_pct * 0.01 * scenario.autopilot.max_vertical_speed_mps
     gain = scenario.autopilot.vertical_speed_gain_per_s
     start_height = k.hover_height_m - scenario.uav.body_size_m[2] / 2
-    cue_aft = p.pad_aft_m - scenario.cue.forward_offset_m
     counts = {"all": [0, 0, 0, 0, 0], "lull": [0, 0, 0, 0, 0]}  # n, unsafe, vz, pitch, roll
     t = np.arange(0.0, duration_s, dt)
     a_mean = 1.0 - math.exp(-dt / max(k.heave_filter_s, dt))
     for seed in range(seeds):
-        m = DeckMotion(ShipParams.from_platform(p), seed)
-        heave, pitch, roll = m.hull_history(t)
-        pad_z = heave + p.pad_aft_m * np.sin(pitch)
-        cue_z = heave + cue_aft * np.sin(pitch)
+        deck = deck_signals(scenario, seed, t)
+        pad_z, cue_z = deck["pad_heave_m"], deck["cue_heave_m"]
+        pitch, roll = deck["pitch_rad"], deck["roll_rad"]
         pad_vz = np.gradient(pad_z, t)
         mean = np.zeros_like(cue_z)
         rate = np.gradient(cue_z, t)

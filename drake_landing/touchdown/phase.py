@@ -122,18 +122,12 @@ class _DeckTrack:
         self._qv = np.column_stack([q[:, :7], v[:, 7:]])
         self._first = first
 
-    def unshifted(self, states: np.ndarray, times) -> np.ndarray:
-        """Platform states of the moving frame back in the world."""
+    def unshifted(self, states: np.ndarray, times, velocity_at: int = 4) -> np.ndarray:
+        """States of the moving frame back in the world: positions in columns 0:3, the
+        velocity at velocity_at:velocity_at + 3 (4: the platform's layout, 6: UavState's)."""
         out = np.array(states, float)
         out[:, 0:3] += np.outer(np.asarray(times) - self._t0, self.v0)
-        out[:, 4:7] += self.v0
-        return out
-
-    def unshifted_uav(self, states: np.ndarray, times) -> np.ndarray:
-        """UAV states (UavState's layout) of the moving frame back in the world."""
-        out = np.array(states, float)
-        out[:, 0:3] += np.outer(np.asarray(times) - self._t0, self.v0)
-        out[:, 6:9] += self.v0
+        out[:, velocity_at:velocity_at + 3] += self.v0
         return out
 
     def qv(self, k: int) -> np.ndarray:
@@ -339,7 +333,7 @@ class _History:
             foot_loads_n=self.loads[:n], p_DB_m=self.p_DB[:n],
             deck_states=deck.unshifted(np.array(self.deck_states), deck.t0 + self.times[:n]),
             thrust_n=self.thrust[:n],
-            uav_states=deck.unshifted_uav(self.x[:n], deck.t0 + self.times[:n]),
+            uav_states=deck.unshifted(self.x[:n], deck.t0 + self.times[:n], velocity_at=6),
             t_first_contact_s=deck.t0 + first)
 
 
