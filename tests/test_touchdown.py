@@ -57,6 +57,22 @@ def test_braking_beyond_mu_g_slides_it_along_the_deck_unless_the_deck_lock_holds
     assert not gentle.locked and gentle.outcome == "settled" and gentle.slide_m < 0.02
 
 
+def test_touchdowns_in_threads_at_once_are_the_serial_ones():
+    """A Dask worker flies a run a thread: each thread's touchdowns have their own model
+    and context, and give the serial results to the bit."""
+    from concurrent.futures import ThreadPoolExecutor
+    cases = [(_braking(a), d) for a in (8.0, 5.0) for d in (0.5, 0.9)] * 2
+
+    def fly(case):
+        s, descent = case
+        r = simulate_touchdown(_start(s, descent), s.landing)
+        return r.outcome, r.slide_m, r.peak_foot_load_n, r.p_DB_m[-1].tolist()
+    serial = [fly(c) for c in cases]
+    with ThreadPoolExecutor(4) as pool:
+        threaded = list(pool.map(fly, cases))
+    assert threaded == serial
+
+
 def test_it_slides_off_the_front_edge_it_lands_near():
     """Landed 0.3 m ahead of the pad's centre, the same slide takes it past the deck's
     front edge, 0.56 m ahead: the phase ends there."""

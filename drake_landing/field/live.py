@@ -3,8 +3,8 @@ own frame rate, read by a thread that keeps only the newest frame.
 
 A live source never builds a backlog: when the estimator is still busy with a frame as the
 next one arrives, the one waiting is replaced (dropped, counted). Each frame carries its
-capture time: when the reader got it from the device, the stream or, for a file played
-live, when its turn came at the file's frame rate.
+capture time: when the reader got it from the device or the stream or, for a file played
+live, when its turn comes at the file's frame rate (a camera's, however late it is decoded).
 
 A stream or a camera that stops giving frames is opened again (every RECONNECT_PERIOD_S, for
 up to RECONNECT_FOR_S) before its end is taken as the run's; a video file's frame that does
@@ -165,17 +165,21 @@ class LiveSource:
             self._thread.start()
 
     def _read(self) -> None:
-        start = time.monotonic()
+        start, start_unix_us = time.monotonic(), time.time_ns() // 1000
         try:
             for k, (name, bgr, problem) in enumerate(self._frames):
                 if self._pace:
+                    # A file played live is a camera's frames: frame k is captured at k /
+                    # fps, whenever the reader gets to it (a late decode is latency).
                     due = start + k / self._pace
                     if self._stop.wait(max(0.0, due - time.monotonic())):
                         break
+                    stamps = due, start_unix_us + round(k * 1e6 / self._pace)
                 elif self._stop.is_set():
                     break
-                frame = CapturedFrame(k, name, time.monotonic(), time.time_ns() // 1000, bgr,
-                                      problem)
+                else:
+                    stamps = time.monotonic(), time.time_ns() // 1000
+                frame = CapturedFrame(k, name, *stamps, bgr, problem)
                 with self._cv:
                     self.dropped += self._slot is not None
                     self._slot = frame

@@ -5,8 +5,8 @@ spinning-down rotors, drag and gravity, against the platform's pad, deck and hul
 body set to the platform's trajectory at every step, until it is at rest on the deck, has
 slid off, tipped or bounced off.
 
-- ``model`` (:func:`touchdown_model`): the plant and its diagram, built once a process for
-  a deck and a UAV and reused by every run.
+- ``model`` (:func:`touchdown_model`): the plant and its diagram, built once a thread for
+  a deck and a UAV and reused by every run in it.
 - ``phase`` (:func:`simulate_touchdown`): one touchdown from the flight's state at first
   contact: its :class:`TouchdownRecord` (outcome, peak foot load, slide, time to rest, the
   histories).

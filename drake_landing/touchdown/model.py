@@ -4,12 +4,14 @@ the UAV's feet on the pad, deck and hull, Drake's SAP solver; the models the sce
 The deck (the platform's body) is a free body outside gravity
 whose pose and velocity the touchdown phase sets at every step from the platform's
 trajectory (prescribed motion: its mass, 100 times the UAV's, keeps the UAV's loads from
-moving it by more than 2 mm/s within a step). Built once a process for each platform
-model, UAV geometry and time step."""
+moving it by more than 2 mm/s within a step). Built once a thread for each platform
+model, UAV geometry and time step: a model's simulator and context fly one touchdown at a
+time, so threads (a Dask worker's) each have their own."""
 
 from __future__ import annotations
 
-import functools
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,9 +59,25 @@ class TouchdownModel:
     default_context: object  # the root context as built, to reset from
 
 
-@functools.lru_cache(maxsize=4)
+_MODELS = threading.local()
+MODELS_KEPT = 4  # a thread's most recently used models
+
+
 def touchdown_model(key: ModelKey) -> TouchdownModel:
-    """The touchdown diagram for key, built on first use in a process."""
+    """The touchdown diagram for key, built on first use in the calling thread."""
+    cache = getattr(_MODELS, "cache", None)
+    if cache is None:
+        cache = _MODELS.cache = OrderedDict()
+    if key in cache:
+        cache.move_to_end(key)
+        return cache[key]
+    model = cache[key] = _build(key)
+    while len(cache) > MODELS_KEPT:
+        cache.popitem(last=False)
+    return model
+
+
+def _build(key: ModelKey) -> TouchdownModel:
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=key.time_step_s, contact_model="point",
