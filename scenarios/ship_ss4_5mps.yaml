@@ -1,7 +1,7 @@
 # Beyond the paper: a small ship under way at 5 m/s in sea state 4 (1/4 Froude scale: a
 # 40 m patrol vessel at 10 m/s in Hs 1.88 m, Tp 8.8 s seas from 30 deg off the port bow),
 # the UAV approaching from astern in flight, the cue gyro-stabilised on the hangar face.
-duration_s: 60.0  # a rough sea's lull can take a while: the time to touchdown p95 budget
+duration_s: 60.0  # the time-to-touchdown budget (p95) in a rough sea
 platform:
   kind: ship
   speed_mps: 5.0
@@ -28,11 +28,11 @@ controller:
   landing_dwell_s: 0.5  # hold station inside the box,
   landing_predicted_fraction: 0.3  # well inside it,
   landing_predicted_max_fraction: 0.5
-  # then land in a lull of the deck's heave: slow enough that the descent's 1 m/s plus the
-  # deck's rise stays under the 1.8 m/s limit with margin (the deck's roll and pitch at
-  # contact do not fail a landing under the physics judge: it settles on its feet)
-  landing_quiet_heave_m: 0.15
-  landing_quiet_rate_mps: 0.4
+  # then descend riding 0.8 of the deck's heave (its rate fed forward, the tilt held
+  # against the thrust's swings): the deck closes on the descent at a fifth of its rate,
+  # so no lull is needed (controller.landing_quiet_heave_m), and the cue heaves a fifth
+  # as much in the view
+  heave_follow_fraction: 0.8
   lost_climb_altitude_m: 3.0
   # The gain schedule's near levels over the whole final approach (1.4 m from the cue).
   pitch_switch_m: [6.0, 2.0]

@@ -145,3 +145,23 @@ def test_a_ships_diagram_has_one_estimator_and_the_paper_chain_is_warned():
         warnings.simplefilter("ignore")
         from drake_landing.control.flight_modes import ModeParams
         assert ModeParams.from_scenario(s).quiet_heave_m == 0.0
+
+
+def test_the_filters_deck_spreads_are_the_sea_models_at_the_cue():
+    """By default the wave filter's spreads are the ship model's at the cue: in sea state 4
+    at 5 m/s the 4 and 12 cm this scenario was once tuned to by hand, three times that in
+    sea state 6; the first-order spread is the record's own, sampled with the full
+    kinematics, to 5 %."""
+    from drake_landing.world.sea_state import DeckMotion, ShipParams, pad_offsets, point_spread_m
+    sigma = RelativeStateSetup.from_scenario(ship()).kf.wave_sigma()
+    np.testing.assert_allclose(sigma, [0.037, 0.037, 0.118], atol=0.003)
+    rough = RelativeStateSetup.from_scenario(ship(["platform.sea_state: 6"])).kf.wave_sigma()
+    assert rough[2] == pytest.approx(0.348, abs=0.005) and rough[0] > 2 * sigma[0]
+    # Set by hand, a spread is kept.
+    kept = ship(["kalman.deck_heave_sigma_m: 0.2"])
+    assert RelativeStateSetup.from_scenario(kept).kf.wave_sigma()[2] == 0.2
+    motion = DeckMotion(ShipParams.from_platform(ship(["platform.sea_state: 6"]).platform), 4)
+    times = np.arange(0.0, 4000.0, 0.05)
+    displacement, _, _ = pad_offsets(motion, times, np.zeros_like(times))
+    np.testing.assert_allclose(point_spread_m(motion, 0.0, 0.0), displacement.std(axis=0),
+                               rtol=0.05)

@@ -216,13 +216,51 @@ def test_descent_profile_and_quiet_deck():
     assert s2 == pytest.approx(t**2 / 2, rel=0.02)
     t_slow, _ = fm.descent_profile(0.5675, -1.0, 4.0)
     assert t_slow == pytest.approx(0.5675 / 1.0 + 0.25, abs=0.05)
-    params = fm.ModeParams.from_scenario(ship())
+    params = fm.ModeParams.from_scenario(ship(["controller.landing_quiet_heave_m: 0.15"]))
     h, r = params.quiet_heave_m, params.controller.landing_quiet_rate_mps
     assert fm.deck_quiet(params, (0.5 * h, -0.5 * r))
     assert not fm.deck_quiet(params, (h + 0.01, 0.0))
     assert not fm.deck_quiet(params, (0.0, r + 0.05))
     assert not fm.deck_quiet(params, None)
     assert fm.deck_quiet(fm.ModeParams.from_scenario(load_scenario(None)), None)
+
+
+def test_heave_following_moves_the_setpoint_and_feeds_the_rate_forward():
+    params = fm.ModeParams.from_scenario(load_scenario(paths.scenario_path("ship_ss6_5mps")))
+    assert params.controller.heave_follow_fraction == 0.8
+    assert params.max_vertical_speed_mps == 4.0
+    # 0.8 of 0.2 m up; 0.8 of 0.5 m/s is 0.4 m/s, 10 % of the autopilot's 4 m/s.
+    assert fm.heave_follow(params, (0.2, 0.5)) == pytest.approx((0.16, 10.0))
+    assert fm.landing_throttle_pct(params, (0.2, 0.5)) == pytest.approx(-25.0 + 10.0)
+    assert fm.heave_follow(params, (math.nan, 0.5)) == (0.0, 0.0)  # unknown: the mean
+    assert fm.heave_follow(params, None) == (0.0, 0.0)
+    held = fm.ModeParams.from_scenario(ship(["controller.heave_follow_fraction: 0"]))
+    assert fm.heave_follow(held, (0.2, 0.5)) == (0.0, 0.0)
+    with pytest.raises(ConfigError, match="controller.heave_follow_fraction"):
+        load_scenario(None, ["controller.heave_follow_fraction: 0.5"])  # no heave model
+    with pytest.raises(ConfigError, match="controller.heave_follow_fraction"):
+        load_scenario(SHIP, ["controller.heave_follow_fraction: 1.5"])
+
+
+@pytest.mark.parametrize("fraction", [0.0, 0.8])
+def test_riding_the_heave_in_the_hover_keeps_the_deck_away(fraction, tmp_path):
+    """Sea state 6, holding station (no landing) from 10 s to 30 s: riding 0.8 of the
+    heave, the UAV moves with the pad (its height's spread over 0.6 of the pad's, against
+    0.15 holding the mean) and the pad's spread relative to it falls by about a third
+    (measured: 0.31 m holding the mean, 0.20 riding it); the deck stays 10 cm clear."""
+    import csv
+    s = load_scenario(paths.scenario_path("ship_ss6_5mps"), [
+        "camera.kind: keypoints", f"controller.heave_follow_fraction: {fraction}",
+        "controller.landing_dwell_s: 1000", "duration_s: 30"])
+    run(s, RunOptions(output_dir=tmp_path, figures=False, quiet=True))
+    rows = [r for r in csv.DictReader(open(tmp_path / "log.csv")) if float(r["t"]) > 10]
+    up, pad, uav = (np.array([float(r[k]) for r in rows])
+                    for k in ("rel_up", "platform_z", "uav_z"))
+    if fraction == 0.0:
+        assert uav.std() < 0.15 * pad.std() and up.std() > 0.28
+    else:
+        assert uav.std() > 0.6 * pad.std() and up.std() < 0.7 * 0.31
+        assert up.min() > 0.1
 
 
 def test_integral_unwinds_under_a_cap_but_holds_when_replaced():
@@ -276,9 +314,17 @@ def test_landing_on_a_ship_in_sea_state_4(seed, tmp_path):
     assert (tmp_path / "deck_motion.png").is_file()
 
 
-def test_landing_in_a_lull_is_safer_on_the_sea_model():
+def test_landing_in_a_lull_or_riding_the_heave_is_safer_on_the_sea_model():
+    """Descents started at every instant of six records: in a lull (the scenario's
+    former 15 cm, 0.4 m/s) fewer close too fast than at any instant; riding 0.8 of the
+    heave, still fewer, at any instant (measured in sea state 6: 26 %, 6 % of the lull's
+    14 % of the instants, 1.3 %)."""
     from drake_landing.studies.ship import lull_benefit
     result = lull_benefit(ship(), seeds=6, duration_s=80.0)
     assert result["lull"]["starts"] > 0.05 * result["all"]["starts"]
     assert result["lull"]["unsafe_share"] < 0.5 * result["all"]["unsafe_share"]
     assert result["lull"]["closing_share"] <= result["all"]["closing_share"]
+    rough = lull_benefit(ship(["platform.sea_state: 6"]), seeds=6, duration_s=80.0)
+    assert rough["ride"]["starts"] == rough["all"]["starts"]
+    assert rough["ride"]["closing_share"] < 0.1 * rough["all"]["closing_share"]
+    assert rough["ride"]["closing_share"] < 0.5 * rough["lull"]["closing_share"]

@@ -63,6 +63,7 @@ from drake_landing.common.numeric import clip
 from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
 from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.cues.registry import make_cue
+from drake_landing.estimation.deck_wave import deck_period_s
 from drake_landing.estimation.platform_motion import CuePrediction, DeckHeave, PlatformMotion
 from drake_landing.vehicle.dynamics import UavState, drag_coefficients
 
@@ -121,6 +122,10 @@ class ModeParams:
     estimate_age_s: float = 0.1
     max_yaw_rate_rad_s: float = 1.0
     escape: EscapeParams | None = None  # with the relative-state estimator's motion
+    max_vertical_speed_mps: float = 4.0  # the autopilot's at 100 % throttle
+    # The filter's heave resonator (period, damping): the heave's expected acceleration.
+    heave_period_s: float = math.inf
+    heave_damping: float = 0.3
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> ModeParams:
@@ -144,7 +149,11 @@ class ModeParams:
                    quiet_heave_m=k.landing_quiet_heave_m if kalman else 0.0,
                    estimate_age_s=0.0 if kalman else s.outer_loop_period_s,
                    max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s),
-                   escape=_escape_params(s) if kalman else None)
+                   escape=_escape_params(s) if kalman else None,
+                   max_vertical_speed_mps=s.autopilot.max_vertical_speed_mps,
+                   heave_period_s=deck_period_s(s.kalman, s.platform)
+                   if kalman and k.heave_follow_fraction > 0 else math.inf,
+                   heave_damping=s.kalman.deck_damping)
 
 
 def _escape_params(s: Scenario) -> EscapeParams:
@@ -313,7 +322,7 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     lost = (t - s.last_valid_t) > params.controller.cue_lost_timeout_s + 1e-9
     if s.landing_latched > 0:
         mode = LANDING
-        _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how)
+        _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how, deck_heave)
     elif lost and prediction is not None and prediction[0] > 0.5 and bool(  # trusted
             np.all(np.isfinite(prediction))):
         mode = SCANNING
@@ -375,11 +384,18 @@ def _takeoff(params: ModeParams, s: SelectorState, uav_state, valid: bool,
     return TAKEOFF
 
 
+def landing_throttle_pct(params: ModeParams, deck_heave) -> float:
+    """The descent's throttle: the landing's, plus the heave followed's rate."""
+    return clip(params.controller.landing_throttle_pct + heave_follow(params, deck_heave)[1],
+                -100, 100)
+
+
 def _landing(params: ModeParams, s: SelectorState, uav_state, valid: bool,
-             disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> None:
+             disturbance_tilt_pct, override: np.ndarray, how: np.ndarray,
+             deck_heave=None) -> None:
     """The latched landing's throttle, and the attitude while blind."""
     uav = UavState(uav_state)
-    override[THROTTLE], how[THROTTLE] = params.controller.landing_throttle_pct, SET
+    override[THROTTLE], how[THROTTLE] = landing_throttle_pct(params, deck_heave), SET
     if not valid:
         # Blind for the last centimetres (the cue above the view): keep pace with the
         # platform's last known velocity, as level as that allows (with the thrust cut
@@ -468,7 +484,7 @@ def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
                         uav_state, platform_velocity_mps, deck_heave, prediction):
         mode = LANDING
         s.landing_latched = 1.0
-        override[THROTTLE], how[THROTTLE] = params.controller.landing_throttle_pct, SET
+        override[THROTTLE], how[THROTTLE] = landing_throttle_pct(params, deck_heave), SET
     s.previous_fwd_error_m, s.previous_side_error_m = fwd_error, side_error
     return mode
 
@@ -541,6 +557,43 @@ def deck_quiet(params: ModeParams, deck_heave) -> bool:
     heave = DeckHeave(deck_heave)
     return (abs(heave.height_m) <= params.quiet_heave_m
             and abs(heave.rate_mps) <= params.controller.landing_quiet_rate_mps)
+
+
+def heave_follow(params: ModeParams, deck_heave) -> tuple[float, float]:
+    """(vertical setpoint offset (m), throttle feedforward (%)) that fly
+    ``heave_follow_fraction`` of the deck's heave (the cue's height above its mean and its
+    rate): the setpoint moves with it and its rate is fed forward as the autopilot's
+    vertical speed. Zero without the fraction or while the heave is unknown."""
+    f = params.controller.heave_follow_fraction
+    if f <= 0 or deck_heave is None or not np.all(np.isfinite(deck_heave)):
+        return 0.0, 0.0
+    heave = DeckHeave(deck_heave)
+    return f * float(heave.height_m), \
+        100.0 * f * float(heave.rate_mps) / params.max_vertical_speed_mps
+
+
+def heave_follow_accel_mps2(params: ModeParams, deck_heave) -> float:
+    """The vertical acceleration (m/s^2, up) that riding the heave asks of the UAV: the
+    fraction of the heave resonator's expected acceleration, -w^2 z - 2 zeta w v."""
+    f = params.controller.heave_follow_fraction
+    if f <= 0 or deck_heave is None or not np.all(np.isfinite(deck_heave)):
+        return 0.0
+    heave = DeckHeave(deck_heave)
+    w = 2.0 * math.pi / params.heave_period_s
+    return -f * (w * w * float(heave.height_m) + 2.0 * params.heave_damping * w
+                 * float(heave.rate_mps))
+
+
+def tilt_under_vertical_accel_pct(params: ModeParams, tilt_pct: float,
+                                  accel_up_mps2: float) -> float:
+    """The tilt (%) that gives the horizontal acceleration tilt_pct gives in level flight
+    (g tan theta) while the thrust also accelerates the UAV up at accel_up_mps2: an attitude
+    autopilot's thrust is (g + a) / cos theta, so its horizontal part is (g + a) tan theta."""
+    if accel_up_mps2 == 0.0:
+        return tilt_pct
+    theta = tilt_pct / 100.0 * params.max_tilt_rad
+    ratio = GRAVITY_MPS2 / max(GRAVITY_MPS2 + accel_up_mps2, 0.5 * GRAVITY_MPS2)
+    return clip(100.0 * math.atan(math.tan(theta) * ratio) / params.max_tilt_rad, -100, 100)
 
 
 def body_velocity(uav_state) -> tuple[float, float]:

@@ -22,7 +22,10 @@ from drake_landing.control.flight_modes import (
     ModeParams,
     body_velocity,
     fall_back_m,
+    heave_follow,
+    heave_follow_accel_mps2,
     hold_tilt_pct,
+    tilt_under_vertical_accel_pct,
     vertical_setpoint_m,
 )
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
@@ -193,8 +196,8 @@ MEASURED_STATE_SIZE = 3
 def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                applied: np.ndarray | None, overridden: np.ndarray | None, fresh: bool,
                uav_state=None, setpoint_offset=None, measured_state=None,
-               disturbance_tilt_pct=None, frame_age_s: float = 0.0, platform_motion=None
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+               disturbance_tilt_pct=None, frame_age_s: float = 0.0, platform_motion=None,
+               deck_heave=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(new per-axis states (4, 7), commands (4), diagnostics (16), new measured-error
     state (3)) for one valid estimate. applied/overridden: what the selector flew, and on
     which axes it replaced the PID. setpoint_offset: see :func:`errors`. Without uav_state
@@ -205,7 +208,8 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
     turn rate. Without it (the paper's chain) the derivative is the measured error's
     difference and the drag fed forward is the UAV's own velocity's.
     disturbance_tilt_pct: (roll, pitch) % against the wind's push (the filter's), added to
-    the feedforward."""
+    the feedforward. deck_heave (2, the filter's): with ``controller.heave_follow_fraction``
+    the throttle rides that share of it (:func:`.flight_modes.heave_follow`)."""
     e = errors(setup, cue_pose, uav_state, setpoint_offset)
     motion = None
     if platform_motion is not None and np.all(np.isfinite(platform_motion)):
@@ -233,9 +237,7 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
         else np.asarray(measured_state, float)
     measured = np.array([1.0, e_measured[0], e_measured[1]])
     e_side, e_fwd = e[0], e[1]
-    late = 1.0
-    if setup.controller.latency_scale_s > 0 and frame_age_s > 0:
-        late = 1.0 / (1.0 + frame_age_s / setup.controller.latency_scale_s)
+    late = latency_scale(setup, frame_age_s)
     roll_ff = pitch_ff = 0.0
     d_side = d_fwd = None
     if uav_state is not None:
@@ -262,12 +264,32 @@ def pid_update(setup: PidSetup, states: np.ndarray, cue_pose: np.ndarray,
                                 fresh, roll_ff, d_side, capped(0))
     new[1], pitch = pid.pid_step(setup.pitch_schedule, states[1], e_fwd, dt, flown(1), scale * late,
                                  fresh, pitch_ff, d_fwd, capped(1))
-    new[3], throttle = pid.pid_step(setup.throttle_schedule, states[3], e[3], dt, flown(3), late,
-                                    fresh=fresh, capped=capped(3))
+    # (The heave followed: the vertical setpoint moves with it, its rate fed forward.)
+    heave_up_m, throttle_ff = heave_follow(setup.modes, deck_heave)
+    new[3], throttle = pid.pid_step(setup.throttle_schedule, states[3], e[3] + heave_up_m, dt,
+                                    flown(3), late, fresh, throttle_ff, capped=capped(3))
     for k, step in enumerate((roll, pitch, yaw, throttle)):
         commands[k] = step.output
         diagnostics[4 * k:4 * k + 4] = [step.level, step.p, step.i, step.d]
+    _hold_horizontal_thrust(setup, commands, deck_heave)
     return new, commands, diagnostics, measured
+
+
+def latency_scale(setup: PidSetup, frame_age_s: float) -> float:
+    """The gains' factor for an estimate frame_age_s old: 1 / (1 + age /
+    controller.latency_scale_s) (1 without the scale)."""
+    if setup.controller.latency_scale_s > 0 and frame_age_s > 0:
+        return 1.0 / (1.0 + frame_age_s / setup.controller.latency_scale_s)
+    return 1.0
+
+
+def _hold_horizontal_thrust(setup: PidSetup, commands: np.ndarray, deck_heave) -> None:
+    """Riding the heave accelerates the UAV up and down: its roll and pitch (in place)
+    tilted so that the horizontal thrust stays what the PIDs asked for (at 7.5 m/s the
+    drag's tilt would otherwise surge the UAV back and forth by a quarter metre)."""
+    accel = heave_follow_accel_mps2(setup.modes, deck_heave)
+    for k in (0, 1):
+        commands[k] = tilt_under_vertical_accel_pct(setup.modes, commands[k], accel)
 
 
 class ScheduledPid(LeafSystem):
@@ -291,6 +313,7 @@ class ScheduledPid(LeafSystem):
         - frame_age (optional)
         - platform_motion (optional)
         - disturbance_accel (optional)
+        - deck_heave (optional)
         output_ports:
         - pid_command
         - diagnostics
@@ -313,6 +336,9 @@ class ScheduledPid(LeafSystem):
       :class:`RelativeStateEstimator` (``estimator.filter: kalman``): the platform's
       velocity, turn and acceleration and the relative velocity, and the wind's
       acceleration (m/s^2, the UAV's heading frame) to tilt against.
+    - ``deck_heave`` (2): the filter's ``[height above its mean (m), rate (m/s)]`` of the
+      cue: with ``controller.heave_follow_fraction`` the vertical setpoint rides that
+      fraction of it, its rate fed forward (unconnected: the mean height).
     - ``pid_command`` (4, %): ``[roll, pitch, yaw, throttle]`` in [-100, 100].
     - ``diagnostics`` (16): per axis ``[level, P, I, D]`` (levels from 0, the farthest).
     - ``platform_velocity`` (2, m/s): ``platform_motion``'s velocity ``[forward, left]`` in
@@ -334,6 +360,7 @@ class ScheduledPid(LeafSystem):
         self._frame_age = self.DeclareVectorInputPort("frame_age", 1)
         self._motion = self.DeclareVectorInputPort("platform_motion", MOTION_SIZE)
         self._disturbance_in = self.DeclareVectorInputPort("disturbance_accel", 2)
+        self._deck_heave = self.DeclareVectorInputPort("deck_heave", 2)
         self._axes = self.DeclareDiscreteState(4 * pid.AXIS_STATE_SIZE)
         self._command = self.DeclareDiscreteState(4)
         self._diagnostics = self.DeclareDiscreteState(DIAGNOSTICS_SIZE)
@@ -377,6 +404,9 @@ class ScheduledPid(LeafSystem):
     def disturbance_accel_input_port(self):
         return self._disturbance_in
 
+    def deck_heave_input_port(self):
+        return self._deck_heave
+
     def pid_command_output_port(self):
         return self._pid_command
 
@@ -407,10 +437,11 @@ class ScheduledPid(LeafSystem):
         age = float(self._frame_age.Eval(context)[0]) if self._frame_age.HasValue(context) \
             else 0.0
         motion = self._motion.Eval(context) if self._motion.HasValue(context) else None
+        heave = self._deck_heave.Eval(context) if self._deck_heave.HasValue(context) else None
         new, commands, diagnostics, measured = pid_update(
             self._setup, states, cue_pose, applied, overridden, fresh, uav_state, offset,
             context.get_discrete_state(self._measured).get_value(),
-            self._disturbance_tilt(context), age, motion)
+            self._disturbance_tilt(context), age, motion, heave)
         if not np.all(np.isfinite(commands)):
             # A NaN command can not reach the autopilot: keep the last one and the state.
             discrete_state.get_mutable_vector(self._stale).SetFromVector([1.0])

@@ -159,6 +159,11 @@ class ControllerConfig:
     # landing_quiet_rate_mps. 0: off.
     landing_quiet_heave_m: float = 0.0
     landing_quiet_rate_mps: float = 0.15  # ... the lull's limit on the cue's vertical speed
+    # Beyond the paper: with the deck's heave modelled, fly this fraction of it (0: hold the
+    # mean height; 1: ride it), its rate fed forward to the throttle, in the hover and in
+    # the descent: the deck then rises into a hover or a descent at (1 - fraction) of its
+    # rate, and the cue heaves that much less in the view.
+    heave_follow_fraction: float = 0.0
 
     def validate(self, name: str = "controller") -> None:
         require(len(self.pitch_levels) == 3, f"{name}.pitch_levels",
@@ -232,6 +237,10 @@ class ControllerConfig:
                 f"{name}.landing_quiet_heave_m", "needs the deck's heave modelled "
                 "(controller.heave_filter_s > 0), which measures it")
         require_in(self.landing_predicted_fraction, 0, 1, f"{name}.landing_predicted_fraction")
+        require_in(self.heave_follow_fraction, 0, 1, f"{name}.heave_follow_fraction")
+        require(self.heave_follow_fraction == 0 or self.heave_filter_s > 0,
+                f"{name}.heave_follow_fraction", "needs the deck's heave modelled "
+                "(controller.heave_filter_s > 0), which measures it")
 
 
 @dataclass

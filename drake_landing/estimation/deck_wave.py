@@ -13,7 +13,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from drake_landing.world.sea_state import encounter_frequency, significant_wave
+from drake_landing.world.sea_state import (
+    DeckMotion,
+    ShipParams,
+    encounter_frequency,
+    point_spread_m,
+    significant_wave,
+)
 
 
 @lru_cache(maxsize=32)
@@ -49,6 +55,29 @@ def encounter_period_s(sea_state: int, froude_scale: float, speed_mps: float,
         # period keeps the resonator finite.
         we = w
     return 2.0 * math.pi / abs(we)
+
+
+def deck_period_s(kalman, platform) -> float:
+    """The wave filter's period: ``kalman.deck_period_s``, or by default (0) the
+    encounter period of a ship's sea state at its speed and heading."""
+    if kalman.deck_period_s > 0:
+        return kalman.deck_period_s
+    if platform.kind != "ship":
+        raise ValueError("kalman.deck_period_s must be set (> 0) for a deck model "
+                         f"(controller.deck_filter_s) on a platform of kind {platform.kind!r}")
+    return encounter_period_s(platform.sea_state, platform.froude_scale, platform.speed_mps,
+                              platform.wave_from_deg)
+
+
+def cue_spread_m(platform, cue) -> tuple[float, float]:
+    """(horizontal, heave) standard deviations (m) of the cue's oscillation on a ship: the
+    ship's motion model in the sea state at its speed and heading (its response to the
+    sea, which its operator knows as the encounter period above) carried to the cue's
+    mount; horizontal is the rms of surge and sway. The record of seed 0: any other's is
+    within 3 %."""
+    surge, sway, heave = point_spread_m(DeckMotion(ShipParams.from_platform(platform), 0),
+                                        cue.forward_offset_m, cue.height_m)
+    return math.sqrt(0.5 * (surge * surge + sway * sway)), heave
 
 
 def wave_covariance(period_s: float, sigma) -> np.ndarray:

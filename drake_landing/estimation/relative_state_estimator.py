@@ -17,7 +17,7 @@ from drake_landing.common.settings import moved_attribute
 from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.estimation import platform_motion as pm
 from drake_landing.estimation import relative_state as rs
-from drake_landing.estimation.deck_wave import encounter_period_s
+from drake_landing.estimation.deck_wave import cue_spread_m, deck_period_s
 from drake_landing.vehicle.dynamics import drag_coefficients
 from drake_landing.vehicle.vectors import ODOMETRY_SIZE, Odometry
 
@@ -85,21 +85,23 @@ def deck_model(s: Scenario) -> dict:
               "course_vertical_time_s": k.vertical_time_s}
     if c.deck_filter_s <= 0 and c.heave_filter_s <= 0:
         return fields
-    period = k.deck_period_s
-    if period <= 0:
-        p = s.platform
-        if p.kind != "ship":
-            raise ValueError("kalman.deck_period_s must be set (> 0 s) for a deck model "
+    period, p = deck_period_s(k, s.platform), s.platform
+    horizontal, heave = k.deck_horizontal_sigma_m, k.deck_heave_sigma_m
+    for key, value in (("deck_horizontal_sigma_m", horizontal), ("deck_heave_sigma_m", heave)):
+        if value <= 0 and p.kind != "ship":
+            raise ValueError(f"kalman.{key} must be set (> 0) for a deck model "
                              f"(controller.deck_filter_s) on a platform of kind {p.kind!r}")
-        period = encounter_period_s(p.sea_state, p.froude_scale, p.speed_mps,
-                                    p.wave_from_deg)
+    if horizontal <= 0 or heave <= 0:
+        spread = cue_spread_m(p, s.cue)
+        horizontal, heave = horizontal if horizontal > 0 else spread[0], \
+            heave if heave > 0 else spread[1]
     fields.update(wave_period_s=period)
     if c.deck_filter_s > 0:
         fields.update(course_accel_time_s=c.deck_filter_s,
-                      wave_horizontal_sigma_m=k.deck_horizontal_sigma_m)
+                      wave_horizontal_sigma_m=horizontal)
     if c.heave_filter_s > 0:
         fields.update(course_vertical_time_s=c.heave_filter_s,
-                      wave_vertical_sigma_m=k.deck_heave_sigma_m)
+                      wave_vertical_sigma_m=heave)
     return fields
 
 

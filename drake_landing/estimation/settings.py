@@ -62,8 +62,12 @@ class KalmanConfig:
     # modal wave at the ship's speed and heading (platform.kind: ship).
     deck_period_s: float = 0.0
     deck_damping: float = 0.3  # the resonator's damping ratio (a broad band about it)
-    deck_horizontal_sigma_m: float = 0.04  # spread of the cue's surge and sway
-    deck_heave_sigma_m: float = 0.12  # spread of the cue's heave
+    # The spread (standard deviation) of the cue's surge and sway. 0: the ship's motion
+    # model's at the cue in the sea state, speed and heading (platform.kind: ship; sea
+    # state 4 at 5 m/s 0.04 m, sea state 6 0.09 m).
+    deck_horizontal_sigma_m: float = 0.0
+    # ... of the cue's heave; 0: the ship model's (sea state 4 at 5 m/s 0.12 m, 6 0.35 m).
+    deck_heave_sigma_m: float = 0.0
 
     def validate(self, name: str = "kalman") -> None:
         for key in ("accel_sigma_mps2", "turn_rate_sigma_rad_s",

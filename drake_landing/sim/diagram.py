@@ -25,8 +25,8 @@ selector. With ``camera.render_window`` a WindowedCamera renders the estimator's
 window around the cue while it is tracked, fed back from the estimator's ``cue_box``); the
 RgbdSensor stays for the exported whole ``color_image``. With ``controller.deck_filter_s``
 or ``heave_filter_s`` (a ship) the relative-state estimator models the deck's oscillation
-and gives the controllers the cue's mean course (its ``deck_heave`` to the selector). With
-a distorting ``camera.calibration`` the renderers draw the lens's pinhole
+and gives the controllers the cue's mean course (its ``deck_heave`` to the selector and the
+PID). With a distorting ``camera.calibration`` the renderers draw the lens's pinhole
 canvas and a LensDistortion (after any ImageDownsampler) gives the lens's image; with
 ``record_video`` a FrameRecorder writes the estimator's frames. With ``action_replaces`` (a
 learning environment's diagram) the input port ``action`` takes the place of the PID's or
@@ -599,6 +599,9 @@ def _connect_pid(builder: DiagramBuilder, pid: System, selector: FlightModeSelec
     if relative_state is not None and relative_state.setup.kf.wave_sigma()[2] > 0:
         builder.Connect(relative_state.deck_heave_output_port(),
                         selector.deck_heave_input_port())
+        if pid.HasInputPort("deck_heave"):
+            builder.Connect(relative_state.deck_heave_output_port(),
+                            pid.GetInputPort("deck_heave"))
 
 
 def _add_monitor(builder: DiagramBuilder, scenario: Scenario, uav: UavBlocks, world: World

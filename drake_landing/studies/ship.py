@@ -207,43 +207,41 @@ def deck_attitude_sensitivity(scenario: Scenario, attitudes_deg, noise_px: float
     return out
 
 
+# The lull the ship's scenario waited for before it rode the heave, and the share it rides.
+LULL_HEAVE_M, LULL_RATE_MPS, RIDE_FRACTION = 0.15, 0.4, 0.8
+
+
 def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
                  dt: float = 0.01) -> dict:
-    """Why land in a lull, on the sea model alone: a descent (the autopilot's first-order
-    vertical loop at the landing throttle, from the hover height above the pad's mean)
-    started at every 0.1 s of `seeds` seeded records, judged by the safe-touchdown limits;
-    all starts against those in a lull of the cue's heave (the mode selector's test, on the
-    exact heave about its heave_filter_s mean and its exact rate: what the deck model
-    estimates). Returns the unsafe shares and what made them."""
-    k, lim = scenario.controller, scenario.landing
-    v_cmd = k.landing_throttle_pct * 0.01 * scenario.autopilot.max_vertical_speed_mps
-    gain = scenario.autopilot.vertical_speed_gain_per_s
-    start_height = k.hover_height_m - scenario.uav.body_size_m[2] / 2
-    counts = {"all": [0, 0, 0, 0, 0], "lull": [0, 0, 0, 0, 0]}  # n, unsafe, vz, pitch, roll
+    """Why land in a lull or riding the heave, on the sea model alone: a descent (the
+    autopilot's first-order vertical loop at the landing throttle, from the hover height
+    above the pad's mean) started at every 0.1 s of `seeds` seeded records, judged by the
+    safe-touchdown limits: all starts; those in a lull of the cue's heave (the mode
+    selector's test on the exact heave about its heave_filter_s mean and its exact rate,
+    what the deck model estimates; the scenario's lull, or LULL_*); and all starts riding
+    a fraction of the cue's heave (the scenario's heave_follow_fraction, or RIDE_FRACTION;
+    followed exactly). Returns the unsafe shares and what made them."""
+    k = scenario.controller
+    quiet_m, quiet_mps = (k.landing_quiet_heave_m, k.landing_quiet_rate_mps) \
+        if k.landing_quiet_heave_m > 0 else (LULL_HEAVE_M, LULL_RATE_MPS)
+    ride = k.heave_follow_fraction or RIDE_FRACTION
+    counts = {name: [0, 0, 0, 0, 0] for name in ("all", "lull", "ride")}  # n, unsafe, vz, ..
     t = np.arange(0.0, duration_s, dt)
     a_mean = 1.0 - math.exp(-dt / max(k.heave_filter_s, dt))
     for seed in range(seeds):
         deck = deck_signals(scenario, seed, t)
-        pad_z, cue_z = deck["pad_heave_m"], deck["cue_heave_m"]
-        pitch, roll = deck["pitch_rad"], deck["roll_rad"]
-        pad_vz = np.gradient(pad_z, t)
+        cue_z = deck["cue_heave_m"]
         mean = np.zeros_like(cue_z)
-        rate = np.gradient(cue_z, t)
         for i in range(1, len(t)):
             mean[i] = mean[i - 1] + a_mean * (cue_z[i] - mean[i - 1])
+        heave = cue_z - mean
+        rate = np.gradient(cue_z, t)
         for i0 in range(int(20.0 / dt), len(t) - int(5.0 / dt), int(0.1 / dt)):
-            z, vz, i = start_height, 0.0, i0
-            while z > pad_z[i] and i < len(t) - 1:
-                vz += max(gain * (v_cmd - vz), -9.81) * dt
-                z += vz * dt
-                i += 1
-            fails = (pad_vz[i] - vz > lim.max_touchdown_vz_mps,
-                     abs(math.degrees(pitch[i])) > lim.max_deck_pitch_deg,
-                     abs(math.degrees(roll[i])) > lim.max_deck_roll_deg)
-            quiet = (abs(cue_z[i0] - mean[i0]) <= k.landing_quiet_heave_m
-                     and abs(rate[i0]) <= k.landing_quiet_rate_mps)
-            for name, on in (("all", True), ("lull", quiet)):
+            quiet = abs(heave[i0]) <= quiet_m and abs(rate[i0]) <= quiet_mps
+            for name, fraction, on in (("all", 0.0, True), ("lull", 0.0, quiet),
+                                       ("ride", ride, True)):
                 if on:
+                    fails = _descent_fails(scenario, deck, heave, rate, t, i0, fraction)
                     c = counts[name]
                     c[0] += 1
                     c[1] += any(fails)
@@ -254,6 +252,27 @@ def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
                    "pitch_share": c[3] / c[0] if c[0] else None,
                    "roll_share": c[4] / c[0] if c[0] else None}
             for name, c in counts.items()}
+
+
+def _descent_fails(scenario: Scenario, deck: dict, heave, rate, t, i0: int,
+                   fraction: float) -> tuple[bool, bool, bool]:
+    """(closing too fast, pitch, roll past the limits) at the touchdown of a descent started
+    at t[i0], riding fraction of the cue's heave (its rate added to the descent's)."""
+    k, lim = scenario.controller, scenario.landing
+    v_cmd = k.landing_throttle_pct * 0.01 * scenario.autopilot.max_vertical_speed_mps
+    gain = scenario.autopilot.vertical_speed_gain_per_s
+    dt = t[1] - t[0]
+    pad_z = deck["pad_heave_m"]
+    z, vz, i = k.hover_height_m - scenario.uav.body_size_m[2] / 2 + fraction * heave[i0], \
+        fraction * rate[i0], i0
+    while z > pad_z[i] and i < len(t) - 1:
+        vz += max(gain * (v_cmd + fraction * rate[i] - vz), -9.81) * dt
+        z += vz * dt
+        i += 1
+    pad_vz = (pad_z[min(i + 1, len(t) - 1)] - pad_z[max(i - 1, 0)]) / (2 * dt)
+    return (pad_vz - vz > lim.max_touchdown_vz_mps,
+            abs(math.degrees(deck["pitch_rad"][i])) > lim.max_deck_pitch_deg,
+            abs(math.degrees(deck["roll_rad"][i])) > lim.max_deck_roll_deg)
 
 
 # What the deck predictor is given, each with the noise of its measurement: the cue's heave

@@ -183,6 +183,21 @@ class DeckMotion:
                 "pad_vz_mps": 2 * pad_rate_sigma}
 
 
+def point_spread_m(motion: DeckMotion, forward_of_pad_m: float, above_pad_m: float
+                   ) -> np.ndarray:
+    """The standard deviations (m) of a deck point's [surge, sway, heave] (the ship's
+    frame), the point forward_of_pad_m ahead of the pad centre and above_pad_m above it:
+    the hull's heave, pitch and roll carried to it to first order (surge = pitch x height,
+    sway = -roll x height, heave = heave - pitch x the point's distance ahead of the centre
+    of motion), each the exact variance of the record's sinusoids."""
+    p = motion.params
+    x = forward_of_pad_m - p.pad_aft_m  # ahead of the centre of motion
+    z = p.deck_height_m + above_pad_m  # above the still water line
+    heave, pitch, roll = motion._coefficients
+    components = (z * pitch, -z * roll, heave - x * pitch)
+    return np.array([math.sqrt(float(np.sum(0.5 * np.abs(c) ** 2))) for c in components])
+
+
 def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """R = Rz(yaw) Ry(pitch) Rx(roll), Drake's RollPitchYaw, as a 3 x 3 array."""
     R = np.empty((3, 3))
