@@ -12,14 +12,15 @@ Writes ``DIR/ship_landing.json`` (per cell: runs, landed, safe, landing error an
 closing-speed percentiles, the deck attitude at touchdown, the share of valid frames; the
 deck motion of each cell; the single-frame deck-attitude sensitivity), ``DIR/ship_landing.md``
 (the tables), ``DIR/safe_rate.png``, ``DIR/closing_speed.png``, ``DIR/deck_motion.png``
-(60 s of sea state 4 at 5 m/s) and ``DIR/deck_attitude_sensitivity.png`` (and why the lull
-helps, on the sea model alone: ``lull_benefit``), and each cell's
+(60 s of sea state 4 at 5 m/s) and ``DIR/deck_attitude_sensitivity.png`` (and descents on
+the sea model alone, in a lull and riding the heave: ``lull_benefit``), and each cell's
 runs under ``DIR/ss<S>_<speed>mps_<stabilised|deck_fixed>/``.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import sys
 from pathlib import Path
@@ -169,7 +170,11 @@ def main(argv=None) -> int:
 
     grid = [(r, 0.0) for r in ROLL_GRID_DEG] + [(0.0, p) for p in ROLL_GRID_DEG if p != 0]
     report["deck_attitude_sensitivity"] = deck_attitude_sensitivity(base, grid, seed=args.seed)
-    report["lull_benefit"] = lull = lull_benefit(base)
+    report["lull_benefit"] = lull = {}
+    for ss in args.sea_states:
+        sea = copy.deepcopy(base)
+        sea.platform.sea_state = ss
+        lull[str(ss)] = lull_benefit(sea)
     (args.output / "ship_landing.json").write_text(json.dumps(report, indent=2) + "\n")
 
     md = [f"# Ship landing: {args.runs} landings per cell (`{SCENARIO}`, keypoint camera)", "",
@@ -187,14 +192,17 @@ def main(argv=None) -> int:
         md.append(f"| {m['sea_state']} | {m['speed_mps']:g} m/s | {m['hs_m']:.2f} | "
                   f"{m['tp_s']:.1f} | {m['pad_heave_m']:.2f} | {m['pad_vz_mps']:.2f} | "
                   f"{m['roll_deg']:.1f} | {m['pitch_deg']:.1f} |")
-    md += ["", f"Why the lull (sea state {base.platform.sea_state}, "
-           f"{base.platform.speed_mps:g} m/s, the sea model alone, 40 records of 120 s): a "
-           f"descent started at any instant is unsafe {100 * lull['all']['unsafe_share']:.1f} % "
-           f"of the time (closing {100 * lull['all']['closing_share']:.1f} %, pitch "
-           f"{100 * lull['all']['pitch_share']:.1f} %, roll "
-           f"{100 * lull['all']['roll_share']:.2f} %); started in a lull "
-           f"({100 * lull['lull']['starts'] / lull['all']['starts']:.0f} % of the instants), "
-           f"{100 * lull['lull']['unsafe_share']:.1f} %."]
+    md += ["", f"Descents on the sea model alone ({base.platform.speed_mps:g} m/s, 40 records "
+           "of 120 s, a descent started every 0.1 s; `studies.ship.lull_benefit`): the share "
+           "closing faster than the limit, started at any instant, in a lull (15 cm, 0.4 "
+           "m/s; the share of the instants that are one) and at any instant riding 0.8 of "
+           "the heave:", "", "| sea state | any instant | in a lull | lull instants | "
+           "riding the heave |", "|---|---|---|---|---|"]
+    for ss, b in lull.items():
+        md.append(f"| {ss} | {100 * b['all']['closing_share']:.1f} % | "
+                  f"{100 * b['lull']['closing_share']:.1f} % | "
+                  f"{100 * b['lull']['starts'] / b['all']['starts']:.0f} % | "
+                  f"{100 * b['ride']['closing_share']:.1f} % |")
     md += ["", "One frame at the hover point, 0.3 px corner noise, 20 draws: frames accepted by "
            "the level-camera PnP; with its checks off, the level fit's RMS reprojection error "
            "and mean |side| (cm), |vert| (cm) and |yaw| (deg) errors:", "",

@@ -134,6 +134,8 @@ FIGURES = [
       ("deck_motion.png", "ship_landing_deck_motion.png")]),
     ("ship_landing.md", "python analysis/deck_prediction.py --output DIR --seeds 2",
      [("deck_prediction.png", "ship_landing_deck_prediction.png")]),
+    ("ship_landing.md", "python analysis/ship_timeline.py --output DIR",
+     [("ship_timeline.png", "ship_landing_timeline.png")]),
     ("landing_accuracy.md", "python analysis/landing_accuracy.py --output DIR --per-cell 5",
      [("landing_points_5cm.png", "landing_accuracy_points_5cm.png"),
       ("relative_distance.png", "landing_accuracy_relative_distance.png")]),

@@ -31,6 +31,7 @@ from drake_landing.world.sea_state import (
     ShipParams,
     bretschneider,
     pad_offset,
+    pad_offsets,
     significant_wave,
 )
 
@@ -105,6 +106,36 @@ def test_deck_rates_and_pad_velocity_are_the_derivatives():
     # The seed draws the phases: the same seed repeats, another differs.
     assert motion(seed=3).hull(4.0)[0] == pytest.approx(motion(seed=3).hull(4.0)[0])
     assert not np.allclose(motion(seed=3).hull(4.0)[0], motion(seed=4).hull(4.0)[0])
+
+
+def test_the_hulls_surge_sway_and_yaw_move_the_pad_and_the_cues_heading():
+    """With platform.hull_planar_motion the hull moves with the water's horizontal orbital
+    motion: the pad's velocity is still its displacement's derivative, the path's yaw and
+    yaw rate carry the hull's yaw (and the cue's heading with them), and in sea state 6 at
+    5 m/s the pad sways more than the roll alone swings it (surge 0.11 against 0.08 m,
+    sway 0.13 against 0.10 m rms); without it the planar motion is exactly zero."""
+    planar = ship(["platform.sea_state: 6", "platform.hull_planar_motion: true"])
+    m = DeckMotion(ShipParams.from_platform(planar.platform), 5)
+    h = 1e-5
+    for t in (0.3, 5.7, 12.1):
+        _, v, att = pad_offset(m, t, 0.4)
+        (dp, _, ap), (dm, _, am) = pad_offset(m, t + h, 0.4), pad_offset(m, t - h, 0.4)
+        np.testing.assert_allclose(v, (dp - dm) / (2 * h), atol=1e-6)
+        assert att[5] == pytest.approx((ap[4] - am[4]) / (2 * h), abs=1e-6)
+    t = np.arange(0.0, 2000.0, 0.05)
+    moved, _, _ = pad_offsets(m, t, np.zeros_like(t))
+    rolled = DeckMotion(ShipParams.from_platform(ship(["platform.sea_state: 6"]).platform), 5)
+    still, _, _ = pad_offsets(rolled, t, np.zeros_like(t))
+    assert moved[:, 0].std() > 1.2 * still[:, 0].std()
+    assert moved[:, 1].std() > 1.2 * still[:, 1].std()
+    np.testing.assert_allclose(moved[:, 2].std(), still[:, 2].std(), rtol=0.02)
+    assert np.all(rolled.planar(3.0)[0] == 0) and np.any(m.planar(3.0)[0] != 0)
+    path = PlatformPath(planar.platform, 30.0, 5)
+    states = np.array([path.state(ti) for ti in np.arange(0.0, 30.0, 0.05)])
+    yaw = states[:, 3] - math.radians(planar.platform.heading_deg)
+    assert 0.1 < math.degrees(np.abs(yaw).max()) < 5.0
+    np.testing.assert_allclose(np.gradient(yaw, 0.05)[5:-5], states[5:-5, 7], atol=2e-3)
+    np.testing.assert_allclose(path.states(np.arange(0.0, 30.0, 0.05)), states, atol=1e-12)
 
 
 def test_ship_path_under_way_with_deck_motion():
@@ -328,3 +359,44 @@ def test_landing_in_a_lull_or_riding_the_heave_is_safer_on_the_sea_model():
     assert rough["ride"]["starts"] == rough["all"]["starts"]
     assert rough["ride"]["closing_share"] < 0.1 * rough["all"]["closing_share"]
     assert rough["ride"]["closing_share"] < 0.5 * rough["lull"]["closing_share"]
+
+
+def test_the_sea_drawn_about_the_hull_is_the_sea_that_moves_it():
+    """The replay's water tiles stand at the sea model's elevation and slope at their
+    centres, about the ship's mean course; at the centre of motion the elevation is the
+    waves' the hull's heave responds to (its coefficients before the hull's filters)."""
+    from pydrake.geometry import SceneGraph
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_landing.world.sea_surface import SeaSurface, tile_centres_S
+    s = load_scenario(paths.scenario_path("ship_ss6_5mps"))
+    motion = DeckMotion(ShipParams.from_platform(s.platform), 2)
+    builder = DiagramBuilder()
+    scene_graph = builder.AddSystem(SceneGraph())
+    sea = builder.AddSystem(SeaSurface(scene_graph, motion))
+    builder.ExportInput(sea.platform_state_input_port(), "platform_state")
+    builder.Connect(sea.geometry_pose_output_port(),
+                    scene_graph.get_source_pose_port(sea.source_id))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    context.SetTime(7.3)
+    yaw, pad = 0.4, np.array([30.0, -4.0])
+    state = np.zeros(PLATFORM_STATE_SIZE)
+    state[[0, 1, 3]] = pad[0], pad[1], yaw
+    diagram.get_input_port(0).FixValue(context, state)
+    poses = sea.geometry_pose_output_port().Eval(sea.GetMyContextFromRoot(context))
+    p_S = tile_centres_S()
+    eta, slope = motion.surface(p_S, 7.3)
+    R = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
+    centre = pad + s.platform.pad_aft_m * R[:, 0]
+    assert len(poses.ids()) == len(p_S) == 12
+    for i, frame in enumerate(sorted(poses.ids(), key=lambda f: f.get_value())):
+        X = poses.value(frame)
+        np.testing.assert_allclose(X.translation(), [*(centre + R @ p_S[i]), eta[i]],
+                                   atol=1e-9)
+        normal_S = np.array([-slope[i, 0], -slope[i, 1], 1.0]) / math.hypot(*slope[i], 1.0)
+        normal_W = X.rotation().matrix()[:, 2]
+        np.testing.assert_allclose(normal_W[:2], R @ normal_S[:2], atol=2e-3)
+    assert 0.2 < np.abs(eta).max() < 3.0  # sea state 6 at the model scale: Hs 1.25 m
+    heave_waves = motion._surface.sum()  # at t = 0, the centre of motion
+    assert motion.surface(np.zeros((1, 2)), 0.0)[0][0] == pytest.approx(heave_waves.real)

@@ -124,8 +124,8 @@ class ModeParams:
     escape: EscapeParams | None = None  # with the relative-state estimator's motion
     max_vertical_speed_mps: float = 4.0  # the autopilot's at 100 % throttle
     # The filter's heave resonator (period, damping): the heave's expected acceleration.
-    heave_period_s: float = math.inf
-    heave_damping: float = 0.3
+    wave_period_s: float = math.inf
+    wave_damping: float = 0.3
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> ModeParams:
@@ -151,9 +151,9 @@ class ModeParams:
                    max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s),
                    escape=_escape_params(s) if kalman else None,
                    max_vertical_speed_mps=s.autopilot.max_vertical_speed_mps,
-                   heave_period_s=deck_period_s(s.kalman, s.platform)
+                   wave_period_s=deck_period_s(s.kalman, s.platform)
                    if kalman and k.heave_follow_fraction > 0 else math.inf,
-                   heave_damping=s.kalman.deck_damping)
+                   wave_damping=s.kalman.deck_damping)
 
 
 def _escape_params(s: Scenario) -> EscapeParams:
@@ -579,8 +579,8 @@ def heave_follow_accel_mps2(params: ModeParams, deck_heave) -> float:
     if f <= 0 or deck_heave is None or not np.all(np.isfinite(deck_heave)):
         return 0.0
     heave = DeckHeave(deck_heave)
-    w = 2.0 * math.pi / params.heave_period_s
-    return -f * (w * w * float(heave.height_m) + 2.0 * params.heave_damping * w
+    w = 2.0 * math.pi / params.wave_period_s
+    return -f * (w * w * float(heave.height_m) + 2.0 * params.wave_damping * w
                  * float(heave.rate_mps))
 
 

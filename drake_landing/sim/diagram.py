@@ -95,6 +95,7 @@ from drake_landing.vehicle.odometry import UavOdometry
 from drake_landing.world.ground import add_ground
 from drake_landing.world.platform_geometry import PlatformGeometry
 from drake_landing.world.platform_trajectory import PlatformTrajectory
+from drake_landing.world.sea_surface import SeaSurface
 from drake_landing.world.wind import Wind, mean_airspeed, wind_active
 
 if TYPE_CHECKING:
@@ -639,8 +640,15 @@ def _add_logs(builder: DiagramBuilder, scenario: Scenario, uav: UavBlocks, world
 
 def _add_visualizer(builder: DiagramBuilder, scenario: Scenario, world: World,
                     uav: UavBlocks, meshcat, follow_camera: bool):
-    """A MeshcatVisualizer of the scene, and a ChaseCamera on the landing."""
+    """A MeshcatVisualizer of the scene (a ship's with the sea about it), and a
+    ChaseCamera on the landing."""
     from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+    motion = world.platform.path.deck_motion
+    if motion is not None:
+        sea = builder.AddNamedSystem("sea_surface", SeaSurface(world.scene_graph, motion))
+        builder.Connect(world.platform_state, sea.platform_state_input_port())
+        builder.Connect(sea.geometry_pose_output_port(),
+                        world.scene_graph.get_source_pose_port(sea.source_id))
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, world.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration))
     if follow_camera:

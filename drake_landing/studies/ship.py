@@ -333,3 +333,52 @@ def prediction_error(scenario: Scenario, horizons_s, seeds: int = 10,
              "persistence_rel": float(np.sqrt(np.mean(np.square(held[h])))) / sigma,
              "within_2_sigma": float(np.mean(inside[h]))} for h in steps]}
     return out
+
+
+def landing_timeline(scenario: Scenario, output_dir, seeds=range(20),
+                     warmup_s: float = 20.0, horizon_s: float = 3.0) -> dict:
+    """One landing's timeline, for the figure: the first of ``seeds`` whose landing is
+    decided at least warmup_s after the first sight of the cue (the deck predictor's
+    warm-up), flown and logged under output_dir/seed_<n>/. The deck's heave at the pad
+    (truth) and the UAV's height, the filter's estimate of the cue's heave, the deck
+    predictor's forecast of it at the decision (``ArPredictor`` on that estimate every 0.2
+    s, mean and 2-sigma band), the decision, the touchdown and the foot loads after it."""
+    import csv
+    from pathlib import Path
+
+    from drake_landing.estimation.deck_prediction import ArPredictor
+    from drake_landing.sim.run import RunOptions, run
+    for seed in seeds:
+        s = copy.deepcopy(scenario)
+        s.seed = seed
+        out = Path(output_dir) / f"seed_{seed}"
+        result = run(s, RunOptions(output_dir=out, figures=False, quiet=True))
+        rows = list(csv.DictReader(open(out / "log.csv")))
+        t = np.array([float(r["t"]) for r in rows])
+        landing = [i for i, r in enumerate(rows) if r["mode"] == "landing"]
+        if not landing or result.get("tracking_start_s") is None or \
+                t[landing[0]] - result["tracking_start_s"] < warmup_s:
+            continue
+        i_decide = landing[0]
+        predictor, step = ArPredictor(warmup_s=warmup_s), 2  # 0.2 s of the 0.1 s log
+        heave = np.array([float(r["kf_wave_z"] or "nan") for r in rows])
+        for i in range(0, i_decide + 1, step):
+            if np.isfinite(heave[i]):
+                predictor.update(heave[i])
+        n = int(round(horizon_s / predictor.step_s))
+        mean, std = predictor.forecast(n)
+        loads = list(csv.DictReader(open(out / "touchdown.csv")))
+        column = {k: np.array([float(r[k]) for r in rows])
+                  for k in ("platform_z", "uav_z", "rel_up")}
+        return {"seed": seed, "result": result, "t": t, "pad_z_m": column["platform_z"],
+                "uav_z_m": column["uav_z"], "cue_heave_estimate_m": heave,
+                "decision_s": float(t[i_decide]),
+                "forecast_t": t[i_decide] + predictor.step_s * np.arange(1, n + 1),
+                "forecast_m": mean, "forecast_std_m": std,
+                "predictor_ready": predictor.ready,
+                "touchdown_s": result.get("touchdown_time_s"),
+                "load_t": result["touchdown_time_s"] + np.array([float(r["t_s"])
+                                                                  for r in loads]),
+                "foot_loads_n": np.array([[float(r[k]) for k in r if k.startswith(
+                    "foot_load")] for r in loads])}
+    raise ValueError(f"no landing decided {warmup_s} s after the first sight in the seeds")

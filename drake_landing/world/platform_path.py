@@ -246,7 +246,9 @@ class PlatformPath:
             displacement, velocity, attitude = pad_offsets(self.deck_motion, t, psi)
             out[:, X:Z + 1] += displacement
             out[:, VX:VZ + 1] += velocity
-            out[:, ROLL:] = attitude
+            out[:, ROLL:] = attitude[:, :4]
+            out[:, YAW] += attitude[:, 4]
+            out[:, YAW_RATE] += attitude[:, 5]
         return out
 
     def state(self, t: float) -> np.ndarray:
@@ -261,5 +263,7 @@ class PlatformPath:
             displacement, velocity, attitude = pad_offset(self.deck_motion, t, psi)
             out[X:Z + 1] += displacement
             out[VX:VZ + 1] += velocity
-            out[ROLL:] = attitude
+            out[ROLL:] = attitude[:4]
+            out[YAW] += attitude[4]
+            out[YAW_RATE] += attitude[5]
         return out

@@ -82,6 +82,7 @@ class ShipParams:
     roll_period_s: float
     heave_pitch_damping_ratio: float
     roll_damping_ratio: float
+    planar_motion: bool = False  # surge, sway and yaw too
 
     @classmethod
     def from_platform(cls, p) -> ShipParams:
@@ -92,7 +93,8 @@ class ShipParams:
                    heave_period_s=p.heave_period_s, pitch_period_s=p.pitch_period_s,
                    roll_period_s=p.roll_period_s,
                    heave_pitch_damping_ratio=p.heave_pitch_damping_ratio,
-                   roll_damping_ratio=p.roll_damping_ratio)
+                   roll_damping_ratio=p.roll_damping_ratio,
+                   planar_motion=p.hull_planar_motion)
 
 
 def _resonance(omega_e: np.ndarray, period_s: float, zeta: float) -> np.ndarray:
@@ -117,6 +119,29 @@ def _mean_slope(x: np.ndarray) -> np.ndarray:
     small = ~big
     out[small] = 1 - x[small] ** 2 / 10
     return out
+
+
+# The hull's horizontal response is the water's up to this ratio of the wave's frequency to
+# the encounter's (following seas meet the waves slowly: the course keeping takes over).
+MAX_PLANAR_GAIN = 2.0
+
+
+def _planar_coefficients(params: ShipParams, amplitude, omega, omega_e, k, c, s):
+    """(3, n) surge, sway (m) and yaw (rad) per wave component, before its phase. A hull
+    short against the waves, with no horizontal restoring force and as heavy as the water
+    it displaces, moves with the water's horizontal orbital motion (deep water, at the
+    surface): its acceleration is the water's at the hull, -a omega omega_e sin(.), so its
+    displacement is a omega / omega_e along the waves' travel, averaged over its length
+    and beam; it yaws with that displacement's gradient along its length, as it pitches
+    with the surface's slope."""
+    if not params.planar_motion:
+        return np.zeros((3, len(omega)), complex)
+    half_l, half_b = params.length_m / 2, params.beam_m / 2
+    gain = np.minimum(np.abs(omega / omega_e), MAX_PLANAR_GAIN)
+    along = -1j * amplitude * gain * _sinc(k * half_l * c) * _sinc(k * half_b * s)
+    surge, sway = along * c, along * s
+    yaw = -1j * k * c * sway * _mean_slope(k * half_l * c)
+    return np.array([surge, sway, yaw])
 
 
 class DeckMotion:
@@ -153,8 +178,14 @@ class DeckMotion:
             pitch * _resonance(self.omega_e, params.pitch_period_s, zh),
             roll * _resonance(self.omega_e, params.roll_period_s, params.roll_damping_ratio),
         ]) * np.exp(1j * phase)
+        self._planar = _planar_coefficients(params, amplitude, omega, self.omega_e, k, c, s) \
+            * np.exp(1j * phase)
         self.wave_amplitude_m = amplitude
         self.wave_omega = omega
+        # The surface about the hull (drawn in replays): each component's complex amplitude
+        # at the centre of motion, its wavenumber vector in the ship's frame.
+        self._surface = amplitude * np.exp(1j * phase)
+        self._k_S = np.stack([k * c, k * s])
 
     def hull(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """([heave (m), pitch, roll (rad)], their rates) of the centre of motion at t."""
@@ -162,6 +193,19 @@ class DeckMotion:
         values = self._coefficients @ e
         rates = self._coefficients @ (1j * self.omega_e * e)
         return values.real, rates.real
+
+    def surface(self, p_S: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The sea's elevation (m) at the points p_S (n, 2; the ship's mean frame, from the
+        centre of motion, x forward, y left) at t, and its slopes (n, 2): the waves that
+        move the hull, a cos(omega_e t - k (x c + y s) + phase), seen from the ship."""
+        waves = self._surface * np.exp(1j * (self.omega_e * t - np.asarray(p_S) @ self._k_S))
+        return waves.real.sum(axis=1), (-1j * waves @ self._k_S.T).real
+
+    def planar(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """([surge, sway (m, the ship's frame), yaw (rad)], their rates) of the centre of
+        motion at t: zeros without ``planar_motion``."""
+        e = np.exp(1j * self.omega_e * t)
+        return (self._planar @ e).real, (self._planar @ (1j * self.omega_e * e)).real
 
     def hull_history(self, times) -> np.ndarray:
         """(3, n) heave, pitch, roll at the given times (vectorised, for statistics)."""
@@ -187,14 +231,15 @@ def point_spread_m(motion: DeckMotion, forward_of_pad_m: float, above_pad_m: flo
                    ) -> np.ndarray:
     """The standard deviations (m) of a deck point's [surge, sway, heave] (the ship's
     frame), the point forward_of_pad_m ahead of the pad centre and above_pad_m above it:
-    the hull's heave, pitch and roll carried to it to first order (surge = pitch x height,
-    sway = -roll x height, heave = heave - pitch x the point's distance ahead of the centre
-    of motion), each the exact variance of the record's sinusoids."""
+    the hull's motion carried to it to first order (surge = surge + pitch x height, sway =
+    sway - roll x height + yaw x the point's distance ahead of the centre of motion, heave =
+    heave - pitch x that distance), each the exact variance of the record's sinusoids."""
     p = motion.params
     x = forward_of_pad_m - p.pad_aft_m  # ahead of the centre of motion
     z = p.deck_height_m + above_pad_m  # above the still water line
     heave, pitch, roll = motion._coefficients
-    components = (z * pitch, -z * roll, heave - x * pitch)
+    surge, sway, yaw = motion._planar
+    components = (surge + z * pitch, sway - z * roll + x * yaw, heave - x * pitch)
     return np.array([math.sqrt(float(np.sum(0.5 * np.abs(c) ** 2))) for c in components])
 
 
@@ -217,46 +262,58 @@ def angular_velocity(roll: float, pitch: float, yaw: float, roll_rate: float,
 def pad_offset(motion: DeckMotion, t: float, yaw: float) -> tuple[np.ndarray, np.ndarray,
                                                                    np.ndarray]:
     """The pad centre's displacement from its still-water position (world, m), its velocity
-    relative to the still-water position's (m/s), and [roll, pitch, roll_rate, pitch_rate]
-    of the deck, for a ship on heading yaw (constant)."""
+    relative to the still-water position's (m/s), and [roll, pitch, roll_rate, pitch_rate,
+    yaw, yaw_rate] of the deck (its yaw about the course), for a ship on heading yaw
+    (constant)."""
     (heave, pitch, roll), (heave_rate, pitch_rate, roll_rate) = motion.hull(t)
+    (surge, sway, dyaw), (surge_rate, sway_rate, dyaw_rate) = motion.planar(t)
     p = motion.params
     r_body = np.array([-p.pad_aft_m, 0.0, p.deck_height_m])  # pad from the centre of motion
-    R = rotation_rpy(roll, pitch, yaw)
+    R = rotation_rpy(roll, pitch, yaw + dyaw)
     r_world = R @ r_body
-    r_still = rotation_rpy(0.0, 0.0, yaw) @ r_body
-    w = angular_velocity(roll, pitch, yaw, roll_rate, pitch_rate, 0.0)
-    displacement = r_world - r_still + np.array([0.0, 0.0, heave])
-    velocity = np.cross(w, r_world) + np.array([0.0, 0.0, heave_rate])
-    return displacement, velocity, np.array([roll, pitch, roll_rate, pitch_rate])
+    R_course = rotation_rpy(0.0, 0.0, yaw)
+    r_still = R_course @ r_body
+    w = angular_velocity(roll, pitch, yaw + dyaw, roll_rate, pitch_rate, dyaw_rate)
+    displacement = r_world - r_still + R_course @ [surge, sway, heave]
+    velocity = np.cross(w, r_world) + R_course @ [surge_rate, sway_rate, heave_rate]
+    return displacement, velocity, np.array([roll, pitch, roll_rate, pitch_rate, dyaw,
+                                             dyaw_rate])
 
 
 def pad_offsets(motion: DeckMotion, times: np.ndarray, yaw: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`pad_offset` at each of the times (vectorised): (n, 3) displacements, (n, 3)
-    velocities, (n, 4) [roll, pitch, roll_rate, pitch_rate]; yaw (n,) the ship's
-    heading at each."""
+    velocities, (n, 6) [roll, pitch, roll_rate, pitch_rate, yaw, yaw_rate]; yaw (n,) the
+    ship's heading at each."""
     t = np.asarray(times, float)
     e = np.exp(1j * np.outer(motion.omega_e, t))
     values = (motion._coefficients @ e).real
     rates = (motion._coefficients @ (1j * motion.omega_e[:, None] * e)).real
     heave, pitch, roll = values
     heave_rate, pitch_rate, roll_rate = rates
+    (surge, sway, dyaw) = (motion._planar @ e).real
+    (surge_rate, sway_rate, dyaw_rate) = (motion._planar @ (1j * motion.omega_e[:, None]
+                                                            * e)).real
+    course = np.asarray(yaw, float)
+    yaw = course + dyaw
     p = motion.params
     r_body = np.array([-p.pad_aft_m, 0.0, p.deck_height_m])
     cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
     cy, sy = np.cos(yaw), np.sin(yaw)
+    cc, sc = np.cos(course), np.sin(course)
     # R r_body with R = Rz(yaw) Ry(pitch) Rx(roll) (rotation_rpy), r_body's y being 0.
     bx, bz = r_body[0], r_body[2]
     r_world = np.stack([cy * cp * bx + (cy * sp * cr + sy * sr) * bz,
                         sy * cp * bx + (sy * sp * cr - cy * sr) * bz,
                         -sp * bx + cp * cr * bz], axis=1)
-    r_still = np.stack([cy * bx, sy * bx, np.full_like(cy, bz)], axis=1)
+    r_still = np.stack([cc * bx, sc * bx, np.full_like(cc, bz)], axis=1)
     w = np.stack([-sy * pitch_rate + cy * cp * roll_rate,
                   cy * pitch_rate + sy * cp * roll_rate,
-                  -sp * roll_rate], axis=1)
+                  -sp * roll_rate + dyaw_rate], axis=1)
     displacement = r_world - r_still
-    displacement[:, 2] += heave
+    displacement += np.stack([cc * surge - sc * sway, sc * surge + cc * sway, heave], axis=1)
     velocity = np.cross(w, r_world)
-    velocity[:, 2] += heave_rate
-    return displacement, velocity, np.stack([roll, pitch, roll_rate, pitch_rate], axis=1)
+    velocity += np.stack([cc * surge_rate - sc * sway_rate, sc * surge_rate + cc * sway_rate,
+                          heave_rate], axis=1)
+    return displacement, velocity, np.stack([roll, pitch, roll_rate, pitch_rate, dyaw,
+                                             dyaw_rate], axis=1)

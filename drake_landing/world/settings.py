@@ -83,6 +83,10 @@ class PlatformConfig:
     roll_period_s: float = 3.0  # ship: natural period in roll
     heave_pitch_damping_ratio: float = 0.4  # ship: damping of heave and pitch
     roll_damping_ratio: float = 0.1  # ship: damping of roll
+    # ship: the hull's surge, sway and yaw at the waves' frequencies too (it moves with the
+    # water's orbital motion, its course held at low frequencies); false: heave, pitch and
+    # roll only
+    hull_planar_motion: bool = False
 
     def validate(self, name: str = "platform") -> None:
         require(self.kind in PLATFORM_KINDS, f"{name}.kind",
