@@ -122,10 +122,10 @@ def validate(s: Scenario, flight: bool = True) -> None:
     s.controller.validate("controller")
     k = s.controller
     if (k.deck_filter_s > 0 or k.heave_filter_s > 0) and s.estimator.filter != "kalman":
-        warnings.warn("controller.deck_filter_s, heave_filter_s and landing_quiet_heave_m act "
-                      "through the relative-state estimator's deck model (estimator.filter: "
-                      "kalman) and are ignored on the paper's chain (estimator.filter: "
-                      f"{s.estimator.filter})", UserWarning, stacklevel=2)
+        warnings.warn("controller.deck_filter_s, heave_filter_s, landing_quiet_heave_m and "
+                      "heave_follow_fraction act through the relative-state estimator's deck "
+                      "model (estimator.filter: kalman) and are ignored on the paper's chain "
+                      f"(estimator.filter: {s.estimator.filter})", UserWarning, stacklevel=2)
     require(0 <= k.collision_margin_m < s.cue.forward_offset_m, "controller.collision_margin_m",
             f"must be in [0, cue.forward_offset_m) (got {k.collision_margin_m})")
     require(s.control in CONTROL_KINDS, "control",
