@@ -238,10 +238,11 @@ def lull_benefit(scenario: Scenario, seeds: int = 40, duration_s: float = 120.0,
         rate = np.gradient(cue_z, t)
         for i0 in range(int(20.0 / dt), len(t) - int(5.0 / dt), int(0.1 / dt)):
             quiet = abs(heave[i0]) <= quiet_m and abs(rate[i0]) <= quiet_mps
-            for name, fraction, on in (("all", 0.0, True), ("lull", 0.0, quiet),
-                                       ("ride", ride, True)):
+            held = _descent_fails(scenario, deck, heave, rate, t, i0, 0.0)  # all and lull's
+            ridden = _descent_fails(scenario, deck, heave, rate, t, i0, ride)
+            for name, fails, on in (("all", held, True), ("lull", held, quiet),
+                                    ("ride", ridden, True)):
                 if on:
-                    fails = _descent_fails(scenario, deck, heave, rate, t, i0, fraction)
                     c = counts[name]
                     c[0] += 1
                     c[1] += any(fails)
@@ -353,7 +354,7 @@ def landing_timeline(scenario: Scenario, output_dir, seeds=range(20),
         s.seed = seed
         out = Path(output_dir) / f"seed_{seed}"
         result = run(s, RunOptions(output_dir=out, figures=False, quiet=True))
-        rows = list(csv.DictReader(open(out / "log.csv")))
+        rows = list(csv.DictReader((out / "log.csv").read_text().splitlines()))
         t = np.array([float(r["t"]) for r in rows])
         landing = [i for i, r in enumerate(rows) if r["mode"] == "landing"]
         if not landing or result.get("tracking_start_s") is None or \
@@ -367,16 +368,15 @@ def landing_timeline(scenario: Scenario, output_dir, seeds=range(20),
                 predictor.update(heave[i])
         n = int(round(horizon_s / predictor.step_s))
         mean, std = predictor.forecast(n)
-        loads = list(csv.DictReader(open(out / "touchdown.csv")))
-        column = {k: np.array([float(r[k]) for r in rows])
-                  for k in ("platform_z", "uav_z", "rel_up")}
+        loads = list(csv.DictReader((out / "touchdown.csv").read_text().splitlines()))
+        column = {k: np.array([float(r[k]) for r in rows]) for k in ("platform_z", "uav_z")}
         return {"seed": seed, "result": result, "t": t, "pad_z_m": column["platform_z"],
                 "uav_z_m": column["uav_z"], "cue_heave_estimate_m": heave,
                 "decision_s": float(t[i_decide]),
                 "forecast_t": t[i_decide] + predictor.step_s * np.arange(1, n + 1),
                 "forecast_m": mean, "forecast_std_m": std,
                 "predictor_ready": predictor.ready,
-                "touchdown_s": result.get("touchdown_time_s"),
+                "touchdown_s": result["touchdown_time_s"],
                 "load_t": result["touchdown_time_s"] + np.array([float(r["t_s"])
                                                                   for r in loads]),
                 "foot_loads_n": np.array([[float(r[k]) for k in r if k.startswith(
