@@ -55,13 +55,17 @@ def screenshot(html, at_ms: int, tmp_path) -> np.ndarray:
     return cv2.imread(str(png))
 
 
-# Meshcat's animation shown at its last frame, paused.
-_SEEK_TO_END = """<script type="text/javascript">
+# Meshcat's animation shown at one frame, paused.
+_SEEK = """<script type="text/javascript">
 window.addEventListener("load", () => setTimeout(() => {
-  viewer.animator.seek(1e9); viewer.animator.pause(); viewer.set_dirty();
+  viewer.animator.seek(%s); viewer.animator.pause(); viewer.set_dirty();
 }, 0));
 </script>
 """
+
+# Virtual time (ms) given to a paused page, longer each time the cue is not yet drawn: its
+# texture decodes outside Chromium's virtual clock, so under load it can lag the geometry.
+BUDGETS_MS = (500, 2000, 8000)
 
 
 def find_uav(image: np.ndarray):
@@ -82,13 +86,23 @@ def find_cue(image: np.ndarray):
     return corners.reshape(-1, 2).mean(axis=0) / zoom if ok else None
 
 
-def seeked_to_the_end(text: str) -> str:
-    """The page with the animation sought to its end (and paused) once loaded: its last
-    frame at once, where playing to it in a software renderer took minutes of virtual
-    time. The chase moves the view by the landing's displacement since the frame before,
-    so it ends where playing it through would."""
+def paused_at(text: str, time_s: float) -> str:
+    """The page with the animation sought to time_s (and paused) once loaded. Seeking to
+    the end shows the last frame at once, where playing to it in a software renderer took
+    minutes of virtual time; the chase moves the view by the landing's displacement since
+    the frame before, so it ends where playing it through would."""
     end = text.rindex("</body>")
-    return text[:end] + _SEEK_TO_END + text[end:]
+    return text[:end] + _SEEK % repr(time_s) + text[end:]
+
+
+def uav_and_cue(page, tmp_path):
+    """The UAV's and the cue's centres (px) in the paused page, once both are drawn."""
+    for at_ms in BUDGETS_MS:
+        image = screenshot(page, at_ms, tmp_path)
+        uav, cue = find_uav(image), find_cue(image)
+        if uav is not None and cue is not None:
+            break
+    return uav, cue
 
 
 @needs_chromium
@@ -98,12 +112,12 @@ def test_the_replay_opens_on_the_landing_and_follows_it(name, tmp_path):
     scenario = load_scenario(paths.scenario_path(name), ["camera.kind: keypoints"])
     result = run_landing(scenario, tmp_path / "run", html=True, figures=False, quiet=True)
     assert result["landed"]
-    html = tmp_path / "run" / "replay.html"
-    at_end = tmp_path / "at_end.html"
-    at_end.write_text(seeked_to_the_end(html.read_text()))
-    for page, at_ms in ((html, 500), (at_end, 1000)):
-        image = screenshot(page, at_ms, tmp_path)
-        uav, cue = find_uav(image), find_cue(image)
+    text = (tmp_path / "run" / "replay.html").read_text()
+    at_start, at_end = tmp_path / "at_start.html", tmp_path / "at_end.html"
+    at_start.write_text(paused_at(text, 0.0))
+    at_end.write_text(paused_at(text, 1e9))
+    for page in (at_start, at_end):
+        uav, cue = uav_and_cue(page, tmp_path)
         assert uav is not None and cue is not None, (name, page.name, uav, cue)
         if page == at_end:  # landed: the UAV on the pad, just before the cue
             # within 200 px of a 1280 px view
@@ -111,11 +125,10 @@ def test_the_replay_opens_on_the_landing_and_follows_it(name, tmp_path):
     if name == "straight_8.5mps":
         # Without the chase, a fast landing leaves the first frame's view: the check above
         # is not true of any page.
-        text = html.read_text()
         start = text.index("<script type=\"text/javascript\">\n// drake_landing")
         text = text[:start] + text[text.index("</script>", start) + 9:]
         still = tmp_path / "still.html"
-        still.write_text(seeked_to_the_end(text))
+        still.write_text(paused_at(text, 1e9))
         image = screenshot(still, 1000, tmp_path)
         # The UAV has left the view (the platform, far off, may still show its cue).
         assert find_uav(image) is None, find_cue(image)
