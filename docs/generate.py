@@ -230,21 +230,45 @@ def _cells(rows: list[str]) -> list[str]:
 def page_with_tables(page: str, markdown: str) -> str:
     """The page with each table of a run's Markdown in place of the page's table of the same
     header and rows' first cells that shares the most cells with it (a page may show several
-    runs' tables of one form). A table the page does not show is left out."""
+    runs' tables of one form). A run's table that gained or lost rows replaces the page's
+    table of its header whose rows' first cells overlap it most. A table the page does not
+    show is left out."""
     lines = page.splitlines()
     for table in headlines.tables(markdown):
-        best, best_score = None, -1.0
-        for start, stop in headlines.table_spans(lines):
-            shown = lines[start:stop]
-            if headlines.table_form(shown) != headlines.table_form(table):
-                continue
-            a, b = _cells(shown), _cells(table)
-            score = sum(x == y for x, y in zip(a, b)) / max(len(a), len(b))
-            if score > best_score:
-                best, best_score = (start, stop), score
+        best = _same_form(lines, table) or _same_header(lines, table)
         if best:
             lines[best[0]:best[1]] = table
     return "\n".join(lines) + "\n"
+
+
+def _same_form(lines: list[str], table: list[str]):
+    """The span of the page's table of the table's form that shares most cells with it."""
+    best, best_score = None, -1.0
+    for start, stop in headlines.table_spans(lines):
+        shown = lines[start:stop]
+        if headlines.table_form(shown) != headlines.table_form(table):
+            continue
+        a, b = _cells(shown), _cells(table)
+        score = sum(x == y for x, y in zip(a, b)) / max(len(a), len(b))
+        if score > best_score:
+            best, best_score = (start, stop), score
+    return best
+
+
+def _same_header(lines: list[str], table: list[str]):
+    """The span of the page's table of the table's header whose rows' first cells overlap
+    the table's most (at least half of either's), or None."""
+    keys = set(headlines.table_form(table)[1][2:])
+    best, best_overlap = None, 0
+    for start, stop in headlines.table_spans(lines):
+        shown = lines[start:stop]
+        if shown[0] != table[0]:
+            continue
+        shown_keys = set(headlines.table_form(shown)[1][2:])
+        overlap = len(keys & shown_keys)
+        if 2 * overlap >= min(len(keys), len(shown_keys)) and overlap > best_overlap:
+            best, best_overlap = (start, stop), overlap
+    return best
 
 
 def update_pages(results: dict) -> None:

@@ -108,9 +108,19 @@ def _words(text: str) -> str:
     return " ".join(text.replace("`", " ").split())
 
 
+def _same_table(ours: list[str], shown: list[str]) -> bool:
+    """Whether a page's table shows a run's: the same header, and rows' first cells that
+    overlap (at least half of either's; a rerun may add or drop rows)."""
+    if ours[0] != shown[0]:
+        return False
+    a, b = ({row.split("|")[1] for row in t[2:]} for t in (ours, shown))
+    return 2 * len(a & b) >= min(len(a), len(b)) and bool(a & b)
+
+
 def test_every_kept_run_is_the_command_of_its_page():
     """Each kept run's command is on its study's page, and each of the run's tables that the
-    page shows (the same header and first column) is shown as the run wrote it."""
+    page shows (the same header, rows of the same first cells, or some added or dropped) is
+    shown as the run wrote it."""
     headlines = _headlines()
     for name, kept in headlines.load_results().items():
         if name not in headlines.RUNS:
@@ -121,8 +131,7 @@ def test_every_kept_run_is_the_command_of_its_page():
         assert _words(command) in _words(text), (page, command)
         shown = headlines.tables(text)
         ours = headlines.tables(kept.get("markdown", ""))
-        forms = [headlines.table_form(s) for s in shown]
-        matched = [t for t in ours if headlines.table_form(t) in forms]
+        matched = [t for t in ours if any(_same_table(t, s) for s in shown)]
         assert matched or not ours, f"{page} shows none of {name}'s tables"
         for table in matched:
             assert table in shown, (f"{page} shows {name}'s table {table[0]} otherwise than "
