@@ -32,7 +32,9 @@ print(json.dumps({"package": drake_landing.__file__, "models": str(paths.models_
 @pytest.mark.slow
 def test_non_editable_install_in_a_temporary_venv(tmp_path):
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    # Without pip or setuptools of its own: this environment's (the test extra's setuptools
+    # and wheel) build the wheel, so that the build needs no download.
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
     python = venv / "bin" / "python"
     site_dir = Path(subprocess.run(
         [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
@@ -49,7 +51,8 @@ def test_non_editable_install_in_a_temporary_venv(tmp_path):
     # Unoptimised kernels (CFLAGS comes after Python's -O3): this checks the packaging, and
     # gcc -O0 takes half the time.
     env = {**os.environ, "CFLAGS": f"{os.environ.get('CFLAGS', '')} -O0".strip()}
-    subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps", str(source)],
+    subprocess.run([python, "-m", "pip", "install", "--quiet", "--no-deps",
+                    "--no-build-isolation", "--no-index", str(source)],
                    check=True, timeout=600, env=env)
     run_dir = tmp_path / "elsewhere"
     run_dir.mkdir()
