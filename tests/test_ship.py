@@ -13,6 +13,7 @@ from drake_landing.common import paths
 from drake_landing.common.settings import ConfigError
 from drake_landing.control import flight_modes as fm
 from drake_landing.control import pid
+from drake_landing.cue_pose.layout import CUE_POSE_SIZE, CuePoseVector
 from drake_landing.monitor.landing_monitor import (
     TouchdownGeometry,
     deck_velocity_at,
@@ -271,6 +272,83 @@ def test_heave_following_moves_the_setpoint_and_feeds_the_rate_forward():
         load_scenario(None, ["controller.heave_follow_fraction: 0.5"])  # no heave model
     with pytest.raises(ConfigError, match="controller.heave_follow_fraction"):
         load_scenario(SHIP, ["controller.heave_follow_fraction: 1.5"])
+
+
+def test_the_predicted_touchdown_is_the_closed_form_descents():
+    """The descent the window predicts, against closed forms: onto a still deck from hover,
+    the first-order vertical loop's gap g0 + v (t - (1 - exp(-k t)) / k); at its rate onto
+    an undamped swell, g0 + v t - A sin(w t), its closing speed then A w cos(w t) - v."""
+    from scipy.optimize import brentq
+
+    from drake_landing.control.deck_window import DescentModel, predicted_touchdown
+    v, k, g0 = -1.0, 4.0, 0.5
+    still = DescentModel(v, k, 0.0, 2.6, 0.0)
+    t, closing = predicted_touchdown(still, g0, 0.0, 0.0, 0.0, dt_s=1e-4)
+    t_exact = brentq(lambda t: g0 + v * (t - (1 - math.exp(-k * t)) / k), 0.01, 5.0)
+    assert t == pytest.approx(t_exact, abs=2e-4)
+    assert closing == pytest.approx(-v * (1 - math.exp(-k * t_exact)), abs=1e-3)
+    a, w = 0.3, 2 * math.pi / 2.6
+    t, closing = predicted_touchdown(still, g0, v, 0.0, a * w, dt_s=1e-4)
+    t_exact = brentq(lambda t: g0 + v * t - a * math.sin(w * t), 0.01, 0.9)
+    assert t == pytest.approx(t_exact, abs=2e-4)
+    assert closing == pytest.approx(a * w * math.cos(w * t_exact) - v, abs=2e-3)
+    # A deck falling away faster than the descent is not reached within the horizon.
+    assert math.isnan(predicted_touchdown(still, 0.5, v, 0.0, -3.0, horizon_s=0.3)[1])
+
+
+def test_a_descent_into_a_rising_deck_waits_or_waves_off():
+    """The window keeps the landing from latching while the deck would rise into the
+    descent; a latched descent the prediction turns against is waved off (back to tracking,
+    counted), not within the commit gap and not past max_waveoffs."""
+    def params_at(limit_mps):
+        return fm.ModeParams.from_scenario(load_scenario(
+            paths.scenario_path("ship_ss6_5mps"), [f"controller.waveoff_closing_mps: {limit_mps}"]))
+
+    # From the hover at rest riding 0.8 of the heave: 0.96 m/s onto a calm deck (the loop's
+    # lag), 1.18 m/s onto one rising at 2 m/s from 0.4 m below its mean.
+    window = params_at(1.0)
+    assert window.descent is not None and window.descent.follow_fraction == 0.8
+    hover = pose_at(window, gap_m=window.hover_gap_m)
+    calm, rising = (0.0, 0.0), (-0.4, 2.0)
+    assert fm.touchdown_closing_mps(window, hover, uav(), calm)[1] == pytest.approx(0.96, abs=0.01)
+    assert fm.window_open(window, hover, uav(), calm)
+    assert not fm.window_open(window, hover, uav(), rising)
+    assert not fm.window_open(window, hover, uav(), None)  # unknown heave: no window
+    off = fm.ModeParams.from_scenario(ship())  # no window configured: always open
+    assert off.descent is None and fm.window_open(off, hover, uav(), rising)
+    params = params_at(1.4)
+
+    def latched_step(gap_m, heave, waveoffs=0):
+        state = fm.SelectorState(fm.initial_state())
+        state.mode, state.landing_latched, state.last_valid_t = fm.LANDING, 1.0, 0.0
+        state.waveoffs = waveoffs
+        new = fm.step(params, np.asarray(state), 0.1, pose_at(params, gap_m), uav(vz=-1.0),
+                      deck_heave=heave)
+        return fm.SelectorState(new)
+
+    # Descending at 1 m/s 0.4 m above the deck: 1.0 m/s onto a calm deck, 1.65 m/s onto one
+    # at its mean rising at 1.6 m/s.
+    rising = (0.0, 1.6)
+    assert latched_step(0.4, calm).landing_latched == 1.0
+    waved = latched_step(0.4, rising)
+    assert waved.landing_latched == 0.0 and waved.waveoffs == 1 and waved.mode != fm.LANDING
+    assert latched_step(0.1, rising).landing_latched == 1.0  # committed: within 0.15 m
+    assert latched_step(0.4, rising, waveoffs=3).landing_latched == 1.0  # no more retries
+
+
+def pose_at(params, gap_m):
+    """A valid, filtered estimate of the cue at the hover's range with the UAV's underside
+    gap_m above the pad."""
+    p = CuePoseVector(np.zeros(CUE_POSE_SIZE))
+    p.valid, p.filter_active, p.corner_count = 1.0, 1.0, 9
+    p.fwd, p.vert = params.fwd_setpoint_m, params.vert_setpoint_m + gap_m - params.hover_gap_m
+    return np.asarray(p)
+
+
+def uav(vz=0.0):
+    x = np.zeros(12)
+    x[2], x[8] = 1.0, vz
+    return x
 
 
 @pytest.mark.parametrize("fraction", [0.0, 0.8])

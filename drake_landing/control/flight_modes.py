@@ -61,6 +61,11 @@ from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.common.named_vector import named_vector
 from drake_landing.common.numeric import clip
 from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
+from drake_landing.control.deck_window import (
+    DescentModel,
+    predicted_touchdown,
+    vertical_loop_accel_mps2,
+)
 from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.cues.registry import make_cue
 from drake_landing.estimation.deck_wave import deck_period_s
@@ -87,13 +92,13 @@ ESCAPE_CLEARANCE_M = 0.1
 # reached, the previous tick's forward and side errors, the command it flies instead of the
 # PID's and how (per axis), the platform's velocity in the world at the last valid frame,
 # since when the predicted touchdown has been inside the box (NaN: not), and whether it is
-# escaping a braking platform (0/1).
+# escaping a braking platform (0/1), and how many descents it has waved off.
 _AXES = ("roll", "pitch", "yaw", "throttle")
 SelectorState = named_vector("SelectorState", [
     "mode", "last_valid_t", "tracking_start_t", "landing_latched", "threshold_t",
     "last_valid_fwd_m", "previous_fwd_error_m", "previous_side_error_m", "last_px_offset_x",
     ("override", _AXES), ("how", _AXES), ("platform_v_W", ("x", "y")), "inside_since_t",
-    "escaping"])
+    "escaping", "waveoffs"])
 STATE_SIZE = SelectorState.size
 
 
@@ -126,6 +131,12 @@ class ModeParams:
     # The filter's heave resonator (period, damping): the heave's expected acceleration.
     wave_period_s: float = math.inf
     wave_damping: float = 0.3
+    # The descent the window and the wave-off predict (None: off), and the estimate's
+    # vertical offset with the UAV at the hover height, where its underside is hover_gap_m
+    # above the pad.
+    descent: DescentModel | None = None
+    vert_setpoint_m: float = 0.0
+    hover_gap_m: float = 0.0
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> ModeParams:
@@ -141,6 +152,8 @@ class ModeParams:
             k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
             s.autopilot.vertical_speed_gain_per_s, correction)
         kalman = s.estimator.filter == "kalman"
+        wave_period_s = deck_period_s(s.kalman, s.platform) if kalman and (
+            k.heave_follow_fraction > 0 or k.waveoff_closing_mps > 0) else math.inf
         return cls(controller=k, fwd_setpoint_m=forward_setpoint_m(s),
                    threshold_m=s.landing.threshold_m, period_s=s.outer_loop_period_s,
                    fall_time_s=descent[0], fall_back_s2=descent[1],
@@ -151,9 +164,14 @@ class ModeParams:
                    max_yaw_rate_rad_s=math.radians(s.autopilot.max_yaw_rate_deg_s),
                    escape=_escape_params(s) if kalman else None,
                    max_vertical_speed_mps=s.autopilot.max_vertical_speed_mps,
-                   wave_period_s=deck_period_s(s.kalman, s.platform)
-                   if kalman and k.heave_follow_fraction > 0 else math.inf,
-                   wave_damping=s.kalman.deck_damping)
+                   wave_period_s=wave_period_s, wave_damping=s.kalman.deck_damping,
+                   descent=DescentModel(
+                       k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
+                       s.autopilot.vertical_speed_gain_per_s, k.heave_follow_fraction,
+                       wave_period_s, s.kalman.deck_damping)
+                   if k.waveoff_closing_mps > 0 and math.isfinite(wave_period_s) else None,
+                   vert_setpoint_m=vertical_setpoint_m(s),
+                   hover_gap_m=k.hover_height_m - s.uav.body_size_m[2] / 2)
 
 
 def _escape_params(s: Scenario) -> EscapeParams:
@@ -177,7 +195,7 @@ def descent_profile(height_m: float, vz_command_mps: float, gain_per_s: float,
     the landing throttle at -100 % the thrust is cut at once: sqrt(2 h / g) and t^2 / 2."""
     t = z = vz = lost = back = 0.0
     while z < height_m and t < 60.0:
-        accel = max(gain_per_s * (vz_command_mps - vz), -GRAVITY_MPS2)
+        accel = vertical_loop_accel_mps2(gain_per_s, vz_command_mps, vz)
         deficit = -accel / GRAVITY_MPS2 if accel < 0 else 0.0
         vz += accel * dt
         z -= vz * dt
@@ -225,6 +243,11 @@ def tracking_start_time(state: np.ndarray) -> float:
 def threshold_time(state: np.ndarray) -> float:
     """When the landing box was first reached (s), NaN until it has."""
     return float(SelectorState(state).threshold_t)
+
+
+def waveoffs(state: np.ndarray) -> int:
+    """How many descents the landing has waved off."""
+    return int(SelectorState(state).waveoffs)
 
 
 def _brake(params: ModeParams, uav_state: np.ndarray,
@@ -320,6 +343,8 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
             return np.asarray(s)
 
     lost = (t - s.last_valid_t) > params.controller.cue_lost_timeout_s + 1e-9
+    if s.landing_latched > 0 and valid and s.waveoffs < params.controller.max_waveoffs:
+        _wave_off(params, s, cue_pose, uav_state, deck_heave)
     if s.landing_latched > 0:
         mode = LANDING
         _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how, deck_heave)
@@ -481,7 +506,7 @@ def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
         override[PITCH] = clip(hold + params.controller.collision_pitch_pct, -100, 100)
         how[PITCH] = AT_MOST
     if _landing_decided(params, s, t, fwd_error, side_error, filter_active, escaping,
-                        uav_state, platform_velocity_mps, deck_heave, prediction):
+                        cue_pose, uav_state, platform_velocity_mps, deck_heave, prediction):
         mode = LANDING
         s.landing_latched = 1.0
         override[THROTTLE], how[THROTTLE] = landing_throttle_pct(params, deck_heave), SET
@@ -508,10 +533,11 @@ def _directional(params: ModeParams, cue_pose, disturbance_tilt_pct, prediction,
 
 
 def _landing_decided(params: ModeParams, s: SelectorState, t: float, fwd_error: float,
-                     side_error: float, filter_active: bool, escaping: bool, uav_state,
-                     platform_velocity_mps, deck_heave, prediction) -> bool:
+                     side_error: float, filter_active: bool, escaping: bool, cue_pose,
+                     uav_state, platform_velocity_mps, deck_heave, prediction) -> bool:
     """Whether to latch the landing now: the touchdown predicted inside the box for the
-    dwell (and the deck quiet). Keeps the threshold's and the dwell's times in s."""
+    dwell (and the deck quiet, and the descent's predicted closing inside the window).
+    Keeps the threshold's and the dwell's times in s."""
     inside = abs(fwd_error) <= params.threshold_m and abs(side_error) <= params.threshold_m
     if filter_active and inside and math.isnan(s.threshold_t):
         s.threshold_t = t  # The paper's "time to achieve the landing threshold".
@@ -528,7 +554,46 @@ def _landing_decided(params: ModeParams, s: SelectorState, t: float, fwd_error: 
         s.inside_since_t = t
     dwell_s = params.controller.landing_dwell_s
     return bool(predicted_inside and t - s.inside_since_t >= dwell_s - 1e-9
-                and deck_quiet(params, deck_heave))
+                and deck_quiet(params, deck_heave)
+                and window_open(params, cue_pose, uav_state, deck_heave))
+
+
+def touchdown_closing_mps(params: ModeParams, cue_pose, uav_state, deck_heave
+                          ) -> tuple[float, float]:
+    """(the UAV's underside above the deck from the estimate (m), the closing speed (m/s) of
+    the touchdown a descent from now would make, NaN past the prediction's horizon or
+    without a descent model or heave)."""
+    gap = params.hover_gap_m + float(CuePoseVector(cue_pose).vert) - params.vert_setpoint_m
+    if params.descent is None or deck_heave is None or not np.all(np.isfinite(deck_heave)):
+        return gap, math.nan
+    heave = DeckHeave(deck_heave)
+    _, closing = predicted_touchdown(params.descent, gap, float(UavState(uav_state).vz),
+                                     float(heave.height_m), float(heave.rate_mps))
+    return gap, closing
+
+
+def window_open(params: ModeParams, cue_pose, uav_state, deck_heave) -> bool:
+    """Whether a descent started now touches down closing at most waveoff_closing_mps
+    (always, without the window; never while the heave is unknown)."""
+    if params.descent is None:
+        return True
+    _, closing = touchdown_closing_mps(params, cue_pose, uav_state, deck_heave)
+    return bool(closing <= params.controller.waveoff_closing_mps)
+
+
+def _wave_off(params: ModeParams, s: SelectorState, cue_pose, uav_state, deck_heave) -> None:
+    """Waves the latched descent off (back to tracking, which climbs to the hover, and the
+    dwell held again) while it is above the commit gap and its touchdown is predicted to
+    close faster than the window allows. As a helicopter's deck landing does: the deck's
+    motion is judged until the last moment the UAV can still climb away from it."""
+    if params.descent is None:
+        return
+    gap, closing = touchdown_closing_mps(params, cue_pose, uav_state, deck_heave)
+    if gap > params.controller.waveoff_commit_gap_m and \
+            closing > params.controller.waveoff_closing_mps:
+        s.landing_latched = 0.0
+        s.inside_since_t = math.nan
+        s.waveoffs += 1.0
 
 
 def _escape(params: ModeParams, s: SelectorState, cue_pose, uav_state, platform_motion) -> bool:

@@ -164,6 +164,14 @@ class ControllerConfig:
     # the descent: the deck then rises into a hover or a descent at (1 - fraction) of its
     # rate, and the cue heaves that much less in the view.
     heave_follow_fraction: float = 0.0
+    # Beyond the paper: with the deck's heave modelled, descend only while the touchdown
+    # predicted from it (the wave filter's resonator ahead, the autopilot's vertical loop)
+    # closes at most this fast (m/s), and wave off (climb back to the hover, hold the box
+    # again) when a descent's prediction passes it, at most max_waveoffs times and not
+    # within waveoff_commit_gap_m of the deck. 0: off.
+    waveoff_closing_mps: float = 0.0
+    waveoff_commit_gap_m: float = 0.15  # the UAV's underside above the deck
+    max_waveoffs: int = 3  # then the descent goes on whatever the prediction
 
     def validate(self, name: str = "controller") -> None:
         require(len(self.pitch_levels) == 3, f"{name}.pitch_levels",
@@ -230,14 +238,25 @@ class ControllerConfig:
                 "must be in [controller.landing_predicted_fraction, 1] "
                 f"(got {self.landing_predicted_max_fraction})")
         require_nonnegative(self.landing_dwell_s, f"{name}.landing_dwell_s", "s")
-        require_nonnegative(self.landing_quiet_heave_m, f"{name}.landing_quiet_heave_m")
         require_nonnegative(self.escape_margin_m, f"{name}.escape_margin_m", "m")
+        require_in(self.landing_predicted_fraction, 0, 1, f"{name}.landing_predicted_fraction")
+        self._validate_deck(name)
+
+    def _validate_deck(self, name: str) -> None:
+        """The settings that act on the deck's modelled heave."""
+        require_nonnegative(self.landing_quiet_heave_m, f"{name}.landing_quiet_heave_m")
         require_positive(self.landing_quiet_rate_mps, f"{name}.landing_quiet_rate_mps")
         require(self.landing_quiet_heave_m == 0 or self.heave_filter_s > 0,
                 f"{name}.landing_quiet_heave_m", "needs the deck's heave modelled "
                 "(controller.heave_filter_s > 0), which measures it")
-        require_in(self.landing_predicted_fraction, 0, 1, f"{name}.landing_predicted_fraction")
         require_in(self.heave_follow_fraction, 0, 1, f"{name}.heave_follow_fraction")
+        require_nonnegative(self.waveoff_closing_mps, f"{name}.waveoff_closing_mps", "m/s")
+        require_nonnegative(self.waveoff_commit_gap_m, f"{name}.waveoff_commit_gap_m", "m")
+        require(self.max_waveoffs >= 0, f"{name}.max_waveoffs",
+                f"must be >= 0 (got {self.max_waveoffs})")
+        require(self.waveoff_closing_mps == 0 or self.heave_filter_s > 0,
+                f"{name}.waveoff_closing_mps", "needs the deck's heave modelled "
+                "(controller.heave_filter_s > 0), which predicts it")
         require(self.heave_follow_fraction == 0 or self.heave_filter_s > 0,
                 f"{name}.heave_follow_fraction", "needs the deck's heave modelled "
                 "(controller.heave_filter_s > 0), which measures it")

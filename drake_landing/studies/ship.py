@@ -12,6 +12,7 @@ import numpy as np
 
 from drake_landing.camera import renderer as camera_lib
 from drake_landing.camera.keypoint_camera import X_GC, project_keypoints
+from drake_landing.control.deck_window import vertical_loop_accel_mps2
 from drake_landing.control.flight_modes import forward_setpoint_m, vertical_setpoint_m
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose.estimator import EstimatorSetup, measure_frame_points
@@ -267,7 +268,7 @@ def _descent_fails(scenario: Scenario, deck: dict, heave, rate, t, i0: int,
     z, vz, i = k.hover_height_m - scenario.uav.body_size_m[2] / 2 + fraction * heave[i0], \
         fraction * rate[i0], i0
     while z > pad_z[i] and i < len(t) - 1:
-        vz += max(gain * (v_cmd + fraction * rate[i] - vz), -9.81) * dt
+        vz += vertical_loop_accel_mps2(gain, v_cmd + fraction * rate[i], vz) * dt
         z += vz * dt
         i += 1
     pad_vz = (pad_z[min(i + 1, len(t) - 1)] - pad_z[max(i - 1, 0)]) / (2 * dt)
