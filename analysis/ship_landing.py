@@ -7,7 +7,9 @@ deck-fixed cue), with the keypoint camera.
 
 Each cell is a Monte-Carlo sweep (``drake_landing.monte_carlo``: seeded start positions and
 headings astern, and a seeded sea: each run's seed draws its own wave phases) of the
-shipped ``ship_ss4_5mps`` scenario with the cell's sea state, speed and cue mounting.
+shipped ``ship_ss4_5mps`` scenario with the cell's sea state, speed and cue mounting (the
+deck-fixed cue read with the 6-DoF solve, ``estimator.level_camera: false``; ``--set
+'estimator.level_camera: true'`` reads it with the level camera's 4-DoF solve).
 Writes ``DIR/ship_landing.json`` (per cell: runs, landed, safe, landing error and touchdown
 closing-speed percentiles, the deck attitude at touchdown, the share of valid frames; the
 deck motion of each cell; the single-frame deck-attitude sensitivity), ``DIR/ship_landing.md``

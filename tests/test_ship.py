@@ -23,7 +23,7 @@ from drake_landing.monitor.landing_monitor import (
 from drake_landing.scenario.loading import load_scenario
 from drake_landing.sim.diagram import build_landing_diagram
 from drake_landing.sim.run import RunOptions, run
-from drake_landing.studies.ship import deck_attitude_sensitivity
+from drake_landing.studies.ship import cell_overrides, deck_attitude_sensitivity
 from drake_landing.world.platform_path import PITCH, PLATFORM_STATE_SIZE, ROLL, PlatformPath
 from drake_landing.world.platform_trajectory import X_WP_from_state, X_WQ_from_state
 from drake_landing.world.sea_state import (
@@ -407,6 +407,20 @@ def test_deck_fixed_cue_is_lost_when_the_deck_rolls():
     assert result[(False, 0, 0)]["accepted_share"] == 1.0
     assert result[(False, 3, 0)]["accepted_share"] == 0.0
     assert result[(False, 0, 3)]["vert_error_m"] < 0.01  # pitch hardly matters
+
+
+def test_the_six_dof_solve_reads_the_deck_fixed_cue_at_sea_state_5s_roll():
+    # The same frame solved in 6 DoF (estimator.level_camera: false, as the ship study
+    # reads the deck-fixed cue): accepted at 7 deg of roll, within a centimetre and half a
+    # degree of the level truth.
+    s = ship(["estimator.level_camera: false"])
+    (rolled,) = [r for r in deck_attitude_sensitivity(s, [(7, 0)], frames=5)
+                 if not r["stabilized"]]
+    assert rolled["accepted_share"] == 1.0
+    assert rolled["side_error_m"] < 0.01 and rolled["vert_error_m"] < 0.01
+    assert rolled["yaw_error_deg"] < 0.5
+    assert "estimator.level_camera: false" in cell_overrides(5, 5.0, stabilized=False)
+    assert "estimator.level_camera: false" not in cell_overrides(5, 5.0, stabilized=True)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -28,9 +28,12 @@ SPEEDS_MPS = (2.5, 5.0, 7.5)
 
 
 def cell_overrides(sea_state: int, speed_mps: float, stabilized: bool) -> list[str]:
-    """The scenario overrides of one cell (on the shipped ship scenario)."""
+    """The scenario overrides of one cell (on the shipped ship scenario). A cue fixed to the
+    deck rolls and pitches with it, so it is read with the 6-DoF solve: the level camera's
+    4-DoF solve refuses a board rolled past about a degree (deck_attitude_sensitivity)."""
     return [f"platform.sea_state: {sea_state}", f"platform.speed_mps: {speed_mps}",
-            f"cue.stabilized: {'true' if stabilized else 'false'}", "camera.kind: keypoints"]
+            f"cue.stabilized: {'true' if stabilized else 'false'}", "camera.kind: keypoints",
+            *(() if stabilized else ("estimator.level_camera: false",))]
 
 
 def _percentile(values, q):
