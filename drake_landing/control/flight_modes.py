@@ -147,10 +147,10 @@ class ModeParams:
         # g kd / 100 x max tilt of deceleration per m/s.
         correction = GRAVITY_MPS2 * k.pitch_levels[-1].kd / 100.0 * math.radians(
             s.autopilot.max_tilt_deg)
-        descent = descent_profile(
-            max(k.hover_height_m - s.uav.body_size_m[2] / 2, 0.0),
-            k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
-            s.autopilot.vertical_speed_gain_per_s, correction)
+        hover_gap_m = k.hover_height_m - s.uav.body_size_m[2] / 2
+        landing_vz_mps = k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps
+        descent = descent_profile(max(hover_gap_m, 0.0), landing_vz_mps,
+                                  s.autopilot.vertical_speed_gain_per_s, correction)
         kalman = s.estimator.filter == "kalman"
         wave_period_s = deck_period_s(s.kalman, s.platform) if kalman and (
             k.heave_follow_fraction > 0 or k.waveoff_closing_mps > 0) else math.inf
@@ -166,12 +166,10 @@ class ModeParams:
                    max_vertical_speed_mps=s.autopilot.max_vertical_speed_mps,
                    wave_period_s=wave_period_s, wave_damping=s.kalman.deck_damping,
                    descent=DescentModel(
-                       k.landing_throttle_pct * 0.01 * s.autopilot.max_vertical_speed_mps,
-                       s.autopilot.vertical_speed_gain_per_s, k.heave_follow_fraction,
-                       wave_period_s, s.kalman.deck_damping)
+                       landing_vz_mps, s.autopilot.vertical_speed_gain_per_s,
+                       k.heave_follow_fraction, wave_period_s, s.kalman.deck_damping)
                    if k.waveoff_closing_mps > 0 and math.isfinite(wave_period_s) else None,
-                   vert_setpoint_m=vertical_setpoint_m(s),
-                   hover_gap_m=k.hover_height_m - s.uav.body_size_m[2] / 2)
+                   vert_setpoint_m=vertical_setpoint_m(s), hover_gap_m=hover_gap_m)
 
 
 def _escape_params(s: Scenario) -> EscapeParams:
