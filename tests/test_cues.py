@@ -21,7 +21,7 @@ from drake_landing.studies.vision import CueRenderer
 
 
 def test_registry_matches_the_config_kinds():
-    assert set(CUES) == set(settings.CUE_KINDS)
+    assert set(CUES) == set(settings.CUE_KINDS) | {settings.PAD_MARKER_KIND}
     assert isinstance(make_cue(CueConfig()), CheckerboardCue)
     with pytest.raises(ConfigError, match="cue.kind"):
         load_scenario(None, ["cue.kind: no_such_cue"])

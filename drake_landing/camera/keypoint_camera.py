@@ -10,7 +10,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from drake_landing.camera import camera_model, faults
-from drake_landing.camera.gimbal_frame import R_GC
+from drake_landing.camera.gimbal_frame import R_GC, camera_R_GC
 from drake_landing.camera.settings import CameraConfig
 from drake_landing.common import compiled
 from drake_landing.common.rng import StreamRng
@@ -22,7 +22,6 @@ from drake_landing.world.platform_path import PLATFORM_STATE_SIZE
 from drake_landing.world.platform_trajectory import R_p_WQ_from_state
 
 X_GC = RigidTransform(R_GC, [0.0, 0.0, 0.0])
-_R_GC = R_GC.matrix()
 _kernel = compiled.load("drake_landing.camera.keypoint_kernel")
 
 
@@ -126,7 +125,12 @@ class KeypointCamera(SeededSystem, LeafSystem):
         self._camera = camera
         self._corners_Q = np.ascontiguousarray(plugin.points_Q, float)
         self._f = np.array([self._K[0, 0], self._K[1, 1], self._K[0, 2], self._K[1, 2]])
-        self._cos_view = math.cos(math.radians(camera.keypoint_max_view_angle_deg))
+        self._R_GC = camera_R_GC(camera).matrix()
+        # A plug-in that judges its own view (a marker on the pad, seen from above) culls
+        # nothing by angle here.
+        view_deg = plugin.max_view_angle_deg or camera.keypoint_max_view_angle_deg
+        self._view_deg = view_deg
+        self._cos_view = math.cos(math.radians(view_deg))
         self._R_WQ, self._p_WQ = np.empty((3, 3)), np.empty(3)  # the kernel's cue frame
         # The compiled projection: a pinhole lens, no occluding bar (else project_keypoints_at).
         self._compiled = self._occlusion_half_width <= 0 and (
@@ -157,7 +161,7 @@ class KeypointCamera(SeededSystem, LeafSystem):
         X_WG = self._X_WG.Eval(context)
         platform = self._platform.Eval(context)
         cam = self._camera
-        R_WC = X_WG.rotation().matrix() @ _R_GC
+        R_WC = X_WG.rotation().matrix() @ self._R_GC
         if self._compiled:
             points = np.empty((len(self._corners_Q), 2))
             noise = rng.normal(0.0, cam.keypoint_noise_px, points.shape) \
@@ -172,6 +176,6 @@ class KeypointCamera(SeededSystem, LeafSystem):
             points = project_keypoints_at(
                 self._K, R_WC, X_WG.translation(), R_WQ, p_WQ, self._corners_Q, cam.width,
                 cam.height, cam.keypoint_max_range_m, cam.keypoint_noise_px, rng,
-                self._occlusion_half_width, self._distortion, cam.keypoint_max_view_angle_deg,
+                self._occlusion_half_width, self._distortion, self._view_deg,
                 self._distortion_model)
         output.set_value(self._plugin.visible_points(points))

@@ -20,7 +20,7 @@ from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from drake_landing.camera.calibration_file import CameraCalibration, read_calibration
 from drake_landing.camera.camera_model import camera_matrix_from_info
-from drake_landing.camera.gimbal_frame import R_GC
+from drake_landing.camera.gimbal_frame import camera_R_GC
 from drake_landing.camera.lens import LensCanvas, lens_canvas
 from drake_landing.camera.settings import CameraConfig, camera_vertical_fov_rad
 
@@ -113,14 +113,15 @@ def render_camera_core(camera: CameraConfig, info: CameraInfo | None = None) -> 
 
 
 def make_rgbd_sensor(camera: CameraConfig, gimbal_frame_id) -> RgbdSensor:
-    """An RgbdSensor on the gimbal frame, looking along the gimbal's x axis (forward), at
-    camera.supersample times the configured resolution."""
+    """An RgbdSensor on the gimbal frame, looking along the gimbal's x axis (forward)
+    pitched by camera.pitch_deg, at camera.supersample times the configured resolution."""
     core = render_camera_core(camera, camera_info(camera, camera.supersample))
     color = ColorRenderCamera(core, show_window=False)
     # Depth is not used by the estimator; 65 m keeps it inside a 16-bit depth image.
     depth = DepthRenderCamera(core, DepthRange(camera.near_m * 1.01,
                                                min(camera.far_m * 0.99, 65.0)))
-    return RgbdSensor(gimbal_frame_id, RigidTransform(R_GC, [0, 0, 0]), color, depth)
+    return RgbdSensor(gimbal_frame_id, RigidTransform(camera_R_GC(camera), [0, 0, 0]), color,
+                      depth)
 
 
 def focal_length_px(camera: CameraConfig) -> float:

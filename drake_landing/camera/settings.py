@@ -14,6 +14,9 @@ from drake_landing.common.settings import (
 )
 
 CAMERA_KINDS = ("rendered", "keypoints")
+# gimbal: the camera follows the UAV's position and yaw only (the paper's); body: fixed to
+# the body, it rolls and pitches with it (most precision-landing rigs).
+CAMERA_MOUNTS = ("gimbal", "body")
 
 
 # camera.realism: the values it gives the camera's look where the scenario does not set
@@ -28,9 +31,14 @@ REALISM_PRESETS = {
 
 @dataclass
 class CameraConfig:
-    """Front camera on an ideal gimbal (follows the UAV's position and yaw only)."""
+    """The camera: by default forward-looking on an ideal gimbal (follows the UAV's position
+    and yaw only)."""
 
     kind: str = "rendered"  # rendered (VTK) | keypoints (the cue's points projected + noise)
+    mount: str = "gimbal"  # gimbal (position and yaw only) | body (fixed to the body)
+    # The optical axis's pitch below the gimbal's horizon (gimbal) or the body's forward
+    # axis (body), deg: 0 looks forward (the paper's), -90 straight down.
+    pitch_deg: float = 0.0
     width: int = 1280  # image width, px
     height: int = 720  # image height, px
     hfov_deg: float = 69.0  # horizontal field of view (unused with a calibration)
@@ -82,6 +90,10 @@ class CameraConfig:
     def validate(self, name: str = "camera") -> None:
         require(self.kind in CAMERA_KINDS, f"{name}.kind",
                 f"must be one of {', '.join(CAMERA_KINDS)} (got {self.kind!r})")
+        require(self.mount in CAMERA_MOUNTS, f"{name}.mount",
+                f"must be one of {', '.join(CAMERA_MOUNTS)} (got {self.mount!r})")
+        require(-90 <= self.pitch_deg <= 0, f"{name}.pitch_deg",
+                f"must be in [-90, 0] deg: 0 forward, -90 straight down (got {self.pitch_deg})")
         require(self.width >= 1, f"{name}.width", f"must be >= 1 pixel (got {self.width})")
         require(self.height >= 1, f"{name}.height", f"must be >= 1 pixel (got {self.height})")
         require(0 < self.hfov_deg < 180, f"{name}.hfov_deg",

@@ -13,7 +13,7 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import CameraInfo, ImageRgba8U
 
 from drake_landing.camera import renderer as camera_lib
-from drake_landing.camera.gimbal_frame import R_GC
+from drake_landing.camera.gimbal_frame import camera_R_GC
 from drake_landing.camera.settings import CameraConfig
 
 # The estimator's track state: [has_box, u_min, v_min, u_max, v_max, frames missed].
@@ -97,7 +97,7 @@ class WindowedCamera(LeafSystem):
         self._lens = camera_lib.camera_lens(camera)
         self._width, self._height = self._lens.canvas_width, self._lens.canvas_height
         self._parent = parent_frame_id
-        self._X_PC = RigidTransform(R_GC, [0, 0, 0])
+        self._X_PC = RigidTransform(camera_R_GC(camera), [0, 0, 0])
         self._query = self.DeclareAbstractInputPort(
             "query_object", AbstractValue.Make(QueryObject()))
         self._box = self.DeclareVectorInputPort("cue_box", CUE_BOX_SIZE)

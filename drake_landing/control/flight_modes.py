@@ -60,12 +60,14 @@ import numpy as np
 from drake_landing.common.constants import GRAVITY_MPS2
 from drake_landing.common.named_vector import named_vector
 from drake_landing.common.numeric import clip
+from drake_landing.control import precision_landing as precision
 from drake_landing.control.collision import EscapeParams, escape_throttle_pct, must_escape
 from drake_landing.control.deck_window import (
     DescentModel,
     predicted_touchdown,
     vertical_loop_accel_mps2,
 )
+from drake_landing.control.precision_landing import PrecisionLanding
 from drake_landing.cue_pose.layout import CuePoseVector
 from drake_landing.cues.registry import make_cue
 from drake_landing.estimation.deck_wave import deck_period_s
@@ -92,13 +94,15 @@ ESCAPE_CLEARANCE_M = 0.1
 # reached, the previous tick's forward and side errors, the command it flies instead of the
 # PID's and how (per axis), the platform's velocity in the world at the last valid frame,
 # since when the predicted touchdown has been inside the box (NaN: not), and whether it is
-# escaping a braking platform (0/1), and how many descents it has waved off.
+# escaping a braking platform (0/1), and how many descents it has waved off; with precision
+# landing, how many searches it has begun, when the current one began (NaN: none) and the
+# height above the pad at the last valid estimate.
 _AXES = ("roll", "pitch", "yaw", "throttle")
 SelectorState = named_vector("SelectorState", [
     "mode", "last_valid_t", "tracking_start_t", "landing_latched", "threshold_t",
     "last_valid_fwd_m", "previous_fwd_error_m", "previous_side_error_m", "last_px_offset_x",
     ("override", _AXES), ("how", _AXES), ("platform_v_W", ("x", "y")), "inside_since_t",
-    "escaping", "waveoffs"])
+    "escaping", "waveoffs", "searches", "search_start_t", "last_height_m"])
 STATE_SIZE = SelectorState.size
 
 
@@ -137,6 +141,17 @@ class ModeParams:
     descent: DescentModel | None = None
     vert_setpoint_m: float = 0.0
     hover_gap_m: float = 0.0
+    # The pad marker's precision landing (guidance.kind pad_marker, fused); None: the
+    # paper's guidance.
+    precision: PrecisionLanding | None = None
+
+    @property
+    def lost_timeout_s(self) -> float:
+        """The cue unseen this long is lost: the precision landing's target timeout, or the
+        controller's."""
+        if self.precision is not None:
+            return self.precision.target_timeout_s
+        return self.controller.cue_lost_timeout_s
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> ModeParams:
@@ -169,7 +184,8 @@ class ModeParams:
                        landing_vz_mps, s.autopilot.vertical_speed_gain_per_s,
                        k.heave_follow_fraction, wave_period_s, s.kalman.deck_damping)
                    if k.waveoff_closing_mps > 0 and math.isfinite(wave_period_s) else None,
-                   vert_setpoint_m=vertical_setpoint_m(s), hover_gap_m=hover_gap_m)
+                   vert_setpoint_m=vertical_setpoint_m(s), hover_gap_m=hover_gap_m,
+                   precision=PrecisionLanding.from_scenario(s))
 
 
 def _escape_params(s: Scenario) -> EscapeParams:
@@ -225,6 +241,8 @@ def initial_state() -> np.ndarray:
     state.previous_fwd_error_m = state.previous_side_error_m = math.nan
     state.platform_v_W = 0.0
     state.inside_since_t = math.nan
+    state.search_start_t = math.nan
+    state.last_height_m = math.inf
     return np.asarray(state)
 
 
@@ -268,12 +286,14 @@ def _brake(params: ModeParams, uav_state: np.ndarray,
 
 
 def reacquire_command(params: ModeParams, prediction, uav_state,
-                      disturbance_tilt_pct=(0.0, 0.0)) -> np.ndarray:
+                      disturbance_tilt_pct=(0.0, 0.0), standoff_m: float | None = None
+                      ) -> np.ndarray:
     """[roll, pitch, yaw, throttle] % that fly towards where the predicted cue can be seen:
     reacquire_standoff_m behind it on its normal (where the view angle is zero), at the
     platform's predicted velocity plus a correction towards that point, turned towards the
     cue, holding the altitude. prediction: [trusted, fwd, side, yaw, platform velocity
-    forward, left] (the relative-state filter's ``cue_prediction``)."""
+    forward, left] (the relative-state filter's ``cue_prediction``). standoff_m: another
+    distance behind the cue (the precision landing's: above the pad)."""
     _, fwd, side, yaw, f, left = (float(v) for v in prediction[:6])  # CuePrediction's
     heading_u = UavState(uav_state).yaw
     normal = heading_u + yaw  # the cue normal's heading in the world
@@ -281,7 +301,8 @@ def reacquire_command(params: ModeParams, prediction, uav_state,
     right = np.array([math.sin(normal), -math.cos(normal)])
     to_cue = fwd * ahead + side * right  # camera to cue, world
     k = params.controller
-    correction = k.reacquire_gain_per_s * (to_cue - k.reacquire_standoff_m * ahead)
+    standoff = k.reacquire_standoff_m if standoff_m is None else standoff_m
+    correction = k.reacquire_gain_per_s * (to_cue - standoff * ahead)
     norm = float(np.hypot(*correction))
     if norm > params.controller.reacquire_speed_mps:
         correction *= params.controller.reacquire_speed_mps / norm
@@ -340,12 +361,19 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         if mode == TAKEOFF:
             return np.asarray(s)
 
-    lost = (t - s.last_valid_t) > params.controller.cue_lost_timeout_s + 1e-9
+    lost = (t - s.last_valid_t) > params.lost_timeout_s + 1e-9
+    if valid:
+        s.search_start_t = math.nan
+    if lost and params.precision is not None and s.landing_latched < 0.5:
+        mode = _search(params, s, t, uav_state, prediction, disturbance_tilt_pct, override,
+                       how)
     if s.landing_latched > 0 and valid and s.waveoffs < params.controller.max_waveoffs:
         _wave_off(params, s, cue_pose, uav_state, deck_heave)
     if s.landing_latched > 0:
         mode = LANDING
         _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how, deck_heave)
+    elif lost and params.precision is not None:
+        pass  # searching (_search)
     elif lost and prediction is not None and prediction[0] > 0.5 and bool(  # trusted
             np.all(np.isfinite(prediction))):
         mode = SCANNING
@@ -356,8 +384,12 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
         override[:] = _scan_command(params, s, t, uav_state, disturbance_tilt_pct)
         how[:] = SET
     elif not valid:
-        # A brief dropout: keep flying the PID, which holds its last command.
+        # A brief dropout: keep flying the PID, which holds its last command (the precision
+        # landing its last throttle, as ArduPilot's descent goes on through PLND_TIMEOUT).
         mode = mode if mode != SCANNING else TRACKING
+        if params.precision is not None:
+            override[THROTTLE] = s.override[THROTTLE] if s.how[THROTTLE] == SET else 0.0
+            how[THROTTLE] = SET
     else:
         mode = _track(params, s, t, cue_pose, uav_state, platform_velocity_mps,
                       disturbance_tilt_pct, deck_heave, prediction, platform_motion,
@@ -503,13 +535,66 @@ def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
         # A command, so within [-100, 100] % like every other.
         override[PITCH] = clip(hold + params.controller.collision_pitch_pct, -100, 100)
         how[PITCH] = AT_MOST
-    if _landing_decided(params, s, t, fwd_error, side_error, filter_active, escaping,
-                        cue_pose, uav_state, platform_velocity_mps, deck_heave, prediction):
+    if params.precision is not None:
+        landing = _precision_track(params, s, t, fwd_error, side_error, filter_active,
+                                   escaping, seen.vert, override, how)
+    else:
+        landing = _landing_decided(params, s, t, fwd_error, side_error, filter_active,
+                                   escaping, cue_pose, uav_state, platform_velocity_mps,
+                                   deck_heave, prediction)
+    if landing:
         mode = LANDING
         s.landing_latched = 1.0
         override[THROTTLE], how[THROTTLE] = landing_throttle_pct(params, deck_heave), SET
     s.previous_fwd_error_m, s.previous_side_error_m = fwd_error, side_error
     return mode
+
+
+def _precision_track(params: ModeParams, s: SelectorState, t: float, fwd_error: float,
+                     side_error: float, filter_active: bool, escaping: bool, vert: float,
+                     override: np.ndarray, how: np.ndarray) -> bool:
+    """The precision landing with the marker in view (:mod:`.precision_landing`): the
+    throttle that holds or descends (unless escaping), and whether to latch the landing.
+    Keeps the threshold's time (the paper's box, as for its guidance)."""
+    p = params.precision
+    if filter_active and math.isnan(s.threshold_t) and abs(fwd_error) <= params.threshold_m \
+            and abs(side_error) <= params.threshold_m:
+        s.threshold_t = t
+    height = p.height_m(vert)
+    s.last_height_m = height
+    decision = precision.tracking_decision(p, math.hypot(fwd_error, side_error), height,
+                                           filter_active)
+    if escaping:
+        return False
+    if decision == precision.LAND:
+        return True
+    override[THROTTLE] = precision.tracking_throttle_pct(p, decision)
+    how[THROTTLE] = SET
+    return False
+
+
+def _search(params: ModeParams, s: SelectorState, t: float, uav_state, prediction,
+            disturbance_tilt_pct, override: np.ndarray, how: np.ndarray) -> int:
+    """The precision landing with the marker lost: climb and search over the platform's
+    last known course (or above the pad the filter predicts), or latch a blind landing
+    (lost in the final approach, or out of searches). Returns the mode."""
+    p = params.precision
+    decision, s.search_start_t, searches = precision.search_decision(
+        p, t, s.last_height_m, s.search_start_t, int(s.searches))
+    s.searches = searches
+    if decision == precision.LAND_BLIND:
+        s.landing_latched = 1.0
+        return LANDING
+    if prediction is not None and prediction[0] > 0.5 and bool(np.all(np.isfinite(prediction))):
+        override[:] = reacquire_command(params, prediction, uav_state, disturbance_tilt_pct,
+                                        standoff_m=params.fwd_setpoint_m)
+    else:
+        roll, pitch = _brake(params, uav_state, s.platform_v_W)
+        override[:] = [clip(roll + disturbance_tilt_pct[0], -100, 100),
+                       clip(pitch + disturbance_tilt_pct[1], -100, 100), 0.0, 0.0]
+    override[THROTTLE] = precision.search_throttle_pct(p, float(UavState(uav_state).z))
+    how[:] = SET
+    return SCANNING
 
 
 def _directional(params: ModeParams, cue_pose, disturbance_tilt_pct, prediction,

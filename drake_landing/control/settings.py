@@ -283,3 +283,59 @@ def validate_commands(commands: list[CommandStep], name: str = "commands") -> No
         last_t = step.t_s
         for key in ("roll_pct", "pitch_pct", "yaw_pct", "throttle_pct"):
             require_in(getattr(step, key), -100, 100, f"{name}[{i}].{key}", "%")
+
+
+# vertical_cue: the paper's, the forward camera on the board beyond the pad; pad_marker: the
+# industry's, a camera looking down on an AprilTag on the pad, flown as precision landing;
+# fused: both cameras, both cues, fused in the relative-state estimator, flown as precision
+# landing.
+GUIDANCE_KINDS = ("vertical_cue", "pad_marker", "fused")
+
+
+@dataclass
+class GuidanceConfig:
+    """Which cue the UAV lands by and how (the scenario's ``guidance``). The precision
+    landing's settings follow PX4's PrecLand (PLD_*) and ArduPilot's AC_PrecLand (PLND_*):
+    approach at the altitude it has, descend while centred over the marker, search (climb
+    and wait) when it is lost, at most max_searches times, then land where it is."""
+
+    kind: str = "vertical_cue"  # vertical_cue | pad_marker | fused
+    # fused: the second camera's pitch, looking at the pad marker (the rest is camera's).
+    pad_camera_pitch_deg: float = -90.0
+    # Descend only while the UAV is within this of the pad centre horizontally (PX4's
+    # PLD_HACC_RAD, 0.2 m); further, hold the altitude and close in. 0: the landing box's
+    # half side (landing.threshold_m), the paper's criterion.
+    acceptance_radius_m: float = 0.0
+    descent_speed_mps: float = 0.5  # the descent above the marker (PX4's MPC_LAND_SPEED 0.7)
+    # Below this height above the pad (the UAV's centre), centred: the final drop at
+    # controller.landing_throttle_pct; lost below it: land anyway (PX4's PLD_FAPPR_ALT,
+    # ArduPilot's PLND_ALT_MIN 0.75 m).
+    final_approach_height_m: float = 0.25
+    # The marker unseen this long: search (PX4's PLD_BTOUT, 5 s; shorter here, a moving
+    # pad leaves the view fast).
+    target_timeout_s: float = 1.0
+    search_height_m: float = 10.0  # climb to this altitude to search (PX4's PLD_SRCH_ALT)
+    search_timeout_s: float = 10.0  # each search's length (PX4's PLD_SRCH_TOUT)
+    max_searches: int = 3  # then land where it is (PX4's PLD_MAX_SRCH; ArduPilot's RET_MAX 4)
+
+    @property
+    def precision_landing(self) -> bool:
+        """Whether the modes fly the precision landing (the pad marker's guidance)."""
+        return self.kind != "vertical_cue"
+
+    @property
+    def uses_pad_marker(self) -> bool:
+        return self.kind != "vertical_cue"
+
+    def validate(self, name: str = "guidance") -> None:
+        require(self.kind in GUIDANCE_KINDS, f"{name}.kind",
+                f"must be one of {', '.join(GUIDANCE_KINDS)} (got {self.kind!r})")
+        require(-90 <= self.pad_camera_pitch_deg <= 0, f"{name}.pad_camera_pitch_deg",
+                f"must be in [-90, 0] deg (got {self.pad_camera_pitch_deg})")
+        for key in ("descent_speed_mps", "final_approach_height_m", "target_timeout_s",
+                    "search_height_m"):
+            require_positive(getattr(self, key), f"{name}.{key}")
+        for key in ("acceptance_radius_m", "search_timeout_s"):
+            require_nonnegative(getattr(self, key), f"{name}.{key}")
+        require(isinstance(self.max_searches, int) and self.max_searches >= 0,
+                f"{name}.max_searches", f"must be an integer >= 0 (got {self.max_searches})")

@@ -15,6 +15,7 @@ from pydrake.systems.sensors import ImageRgba8U
 
 from drake_landing.camera import camera_model
 from drake_landing.camera.calibration_file import read_calibration
+from drake_landing.camera.gimbal_frame import camera_R_LC
 from drake_landing.common.named_vector import named_vector
 from drake_landing.cue_pose import pose as pnp
 from drake_landing.cue_pose import pose_filter
@@ -52,6 +53,9 @@ class EstimatorSetup:
     # the pose solve (None or zeros: an ideal pinhole).
     distortion: np.ndarray | None = None
     distortion_model: str = "opencv"  # camera_model.LENS_MODELS: "opencv" or "fisheye"
+    # A camera pitched on its mount: its optical frame in the mount's level frame (the pose
+    # is the level frame's); None: it looks along it (camera.pitch_deg 0).
+    R_LC: np.ndarray | None = None
 
     @property
     def yaw_prior_sigma_rad(self) -> float:
@@ -98,18 +102,21 @@ class EstimatorSetup:
     @classmethod
     def from_scenario(cls, scenario: Scenario, K: np.ndarray,
                       distortion: np.ndarray | None = None,
-                      distortion_model: str = "opencv") -> EstimatorSetup:
+                      distortion_model: str = "opencv", cue=None,
+                      camera=None) -> EstimatorSetup:
         """The estimator's parameters from a scenario and the camera matrix K (and
         distortion of distortion_model; None: the scenario camera's calibration's, if it
-        has one)."""
-        e, cam = scenario.estimator, scenario.camera
+        has one). cue, camera: a cue section and a camera section other than the
+        scenario's (the fused guidance's pad marker and its camera)."""
+        e = scenario.estimator
+        cam = camera or scenario.camera
         if distortion is None and cam.calibration:
             calib = read_calibration(cam.calibration)
             distortion, distortion_model = calib.distortion_coefficients, calib.distortion_model
         if distortion is not None:
             distortion = np.asarray(distortion, float).ravel()
         return cls(
-            K=K, width=cam.width, height=cam.height, cue=make_cue(scenario.cue),
+            K=K, width=cam.width, height=cam.height, cue=make_cue(cue or scenario.cue),
             detector=corner_detection.DetectorParams(
                 target_square_px=e.target_square_px, max_upscale=e.max_upscale,
                 crop_margin_squares=e.crop_margin_squares,
@@ -117,7 +124,7 @@ class EstimatorSetup:
                 coarse_scale=e.coarse_search_scale, presence_test=e.presence_test,
                 lens=camera_model.lens_or_none(K, distortion, distortion_model)),
             estimator=e, period_s=scenario.outer_loop_period_s, distortion=distortion,
-            distortion_model=distortion_model)
+            distortion_model=distortion_model, R_LC=camera_R_LC(cam))
 
 
 def measure_frame(setup: EstimatorSetup, grey: np.ndarray | None, keypoints: np.ndarray | None,
@@ -149,13 +156,14 @@ def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
     # A real lens: solve on where a pinhole camera would see the points (the corners
     # returned stay in the image, for the tracking crop).
     ideal = setup.ideal_points(corners)
-    pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.estimator, yaw_prior)
+    pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.estimator, yaw_prior, R_LC=setup.R_LC)
     n = setup.cue.n_track_points
     if pose is None and len(p_Q) > n and seen[:n].all():
         # The outer points, farther from the centre, are the first to leave the level
         # camera's model (a board rolled with a deck, a bent print): the inner ones alone
         # may still fit it.
-        pose = pnp.estimate_pose(setup.K, p_Q[:n], ideal[:n], setup.estimator, yaw_prior)
+        pose = pnp.estimate_pose(setup.K, p_Q[:n], ideal[:n], setup.estimator, yaw_prior,
+                                 R_LC=setup.R_LC)
     if pose is None:
         return None, None, None
     return pose, corners, np.asarray(points, float)
@@ -186,7 +194,7 @@ def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
     ideal = setup.ideal_points(points[seen])
     reasons = []
     pose = pnp.estimate_pose(setup.K, setup.corners_Q[seen], ideal, setup.estimator,
-                             reasons=reasons)
+                             reasons=reasons, R_LC=setup.R_LC)
     return "" if pose is not None else (reasons[-1] if reasons else "pnp_failed")
 
 

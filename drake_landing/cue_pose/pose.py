@@ -111,8 +111,8 @@ _DEFAULTS = EstimatorConfig()
 def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                   params: EstimatorConfig = _DEFAULTS,
                   yaw_prior: tuple[float, float] | None = None,
-                  reasons: list | None = None, reference: bool | None = None
-                  ) -> CuePose | None:
+                  reasons: list | None = None, reference: bool | None = None,
+                  R_LC: np.ndarray | None = None) -> CuePose | None:
     """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
     params: the estimator section (its acceptance limits, the level-camera switch and the
     corner noise that weighs the prior). yaw_prior = (yaw, standard deviation) in rad, from
@@ -121,7 +121,10 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     reasons: if given, why a pose was rejected is appended ("too_few_points",
     "pnp_failed", "no_level_pose", "reprojection", "behind_camera", "yaw_limit").
     The level-camera solve is the compiled kernel's (:mod:`.pose_kernel`); ``reference``
-    is no longer offered (a warning: the kernel's solve runs)."""
+    is no longer offered (a warning: the kernel's solve runs).
+    R_LC: a camera pitched on its mount, its optical frame C in the mount's level frame L
+    (right-down-forward; :func:`drake_landing.camera.gimbal_frame.camera_R_LC`): the pose is
+    L's, solved level (:func:`pitched_level_pose`) or in 6 DoF with L's roll and pitch."""
     def reject(reason):
         if reasons is not None:
             reasons.append(reason)
@@ -133,6 +136,8 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                       stacklevel=2)
     if len(uv) < 4 or np.any(~np.isfinite(uv)):
         return reject("too_few_points")
+    if params.level_camera and R_LC is not None:
+        return _pitched_level_pose(K, p_Q, uv, params, yaw_prior, R_LC, reject)
     if params.level_camera:
         return _level_pose(K, p_Q, uv, params, yaw_prior, reject)
     # Points on one line (a side of the board alone in view) fix no pose: OpenCV's solvers
@@ -141,7 +146,7 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     if spread[1] < 0.05 * spread[0]:
         return reject("too_few_points")
     try:
-        return _estimate_pose_6dof(K, p_Q, uv, params, reject)
+        return _estimate_pose_6dof(K, p_Q, uv, params, reject, R_LC)
     except cv2.error:  # a degenerate set OpenCV refuses: no pose, not a crash
         return reject("pnp_failed")
 
@@ -169,9 +174,10 @@ def _level_pose(K, p_Q, uv, params, yaw_prior, reject):
     return _judge(pose, params, reject)
 
 
-def _estimate_pose_6dof(K, p_Q, uv, params, reject):
-    """A camera that is not level (no gimbal): OpenCV's PnP, its roll and pitch reported.
-    The planar two-fold ambiguity is left to the solver's choice."""
+def _estimate_pose_6dof(K, p_Q, uv, params, reject, R_LC=None):
+    """A camera that is not level (no gimbal): OpenCV's PnP, its roll and pitch reported
+    (those of its mount's frame L with R_LC). The planar two-fold ambiguity is left to the
+    solver's choice."""
     obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
     img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
     ok, rvec, tvec, inliers = cv2.solvePnPRansac(
@@ -194,8 +200,77 @@ def _estimate_pose_6dof(K, p_Q, uv, params, reject):
     if not ok:
         return reject("pnp_failed")
     R_CQ, _ = cv2.Rodrigues(rvec)
-    yaw, pitch, roll = yaw_pitch_roll_of(R_CQ.T)
+    R_QL = R_CQ.T if R_LC is None else R_CQ.T @ R_LC.T
+    yaw, pitch, roll = yaw_pitch_roll_of(R_QL)
     return _accept(K, p_Q, uv, params, yaw, R_CQ, -R_CQ.T @ tvec.ravel(), roll, pitch, reject)
+
+
+def _pnp_candidates(K, p_Q, uv) -> list[tuple[np.ndarray, np.ndarray]]:
+    """OpenCV's 6-DoF solutions (R_CQ, t): both of IPPE's for planar points, else one."""
+    obj = np.ascontiguousarray(p_Q, dtype=np.float64).reshape(-1, 1, 3)
+    img = np.ascontiguousarray(uv, dtype=np.float64).reshape(-1, 1, 2)
+    planar = np.linalg.svd(p_Q - p_Q.mean(axis=0), compute_uv=False)[2] < 1e-9
+    flags = cv2.SOLVEPNP_IPPE if planar else cv2.SOLVEPNP_SQPNP
+    try:
+        n, rvecs, tvecs, _ = cv2.solvePnPGeneric(obj, img, K, None, flags=flags)
+    except cv2.error:
+        return []
+    return [(cv2.Rodrigues(r)[0], t.ravel()) for r, t in zip(rvecs[:n], tvecs[:n])
+            if np.all(np.isfinite(r)) and np.all(np.isfinite(t))]
+
+
+def _pitched_residuals(K, R_CL, p_Q, uv, x, prior):
+    """Reprojection residuals (px) of the level pose x = [yaw, p_QC] seen through a camera
+    at R_CL on the level frame L, and the yaw prior's (yaw, weight) term."""
+    R_CQ = R_CL @ rot_y(x[0]).T
+    r = (project(K, R_CQ, -R_CQ @ x[1:], p_Q) - uv).ravel()
+    if prior is not None:
+        r = np.append(r, prior[1] * math.remainder(x[0] - prior[0], math.tau))
+    return r
+
+
+def pitched_level_pose(K, p_Q, uv, R_LC, yaw_prior=None, corner_noise_px=0.3,
+                       iterations=8) -> tuple[float, np.ndarray, float] | None:
+    """The level 4-DoF pose (yaw, p_QC) of a camera pitched on a level mount (R_LC): seeded
+    from OpenCV's 6-DoF solutions levelled, refined by Gauss-Newton on the reprojection
+    (and the yaw prior's term, weighted as the compiled level solve weighs it). Returns
+    (yaw, p_QC, rms px) of the best, or None."""
+    R_CL = R_LC.T
+    prior = None if yaw_prior is None else (yaw_prior[0], corner_noise_px / yaw_prior[1])
+    best = None
+    for R_CQ, t in _pnp_candidates(K, p_Q, uv):
+        x = np.r_[yaw_of(R_CQ.T @ R_CL), -R_CQ.T @ t]
+        for _ in range(iterations):
+            r = _pitched_residuals(K, R_CL, p_Q, uv, x, prior)
+            J = np.empty((len(r), 4))
+            for j in range(4):
+                dx = np.zeros(4)
+                dx[j] = 1e-6
+                J[:, j] = (_pitched_residuals(K, R_CL, p_Q, uv, x + dx, prior) - r) / 1e-6
+            step, *_ = np.linalg.lstsq(J, -r, rcond=None)
+            x = x + step
+            if np.abs(step).max() < 1e-9:
+                break
+        cost = float(np.sum(_pitched_residuals(K, R_CL, p_Q, uv, x, prior) ** 2))
+        if np.all(np.isfinite(x)) and (best is None or cost < best[0]):
+            best = (cost, x)
+    if best is None:
+        return None
+    x = best[1]
+    errors = np.linalg.norm(_pitched_residuals(K, R_CL, p_Q, uv, x, None).reshape(-1, 2),
+                            axis=1)
+    return float(math.remainder(x[0], math.tau)), x[1:], float(np.sqrt(np.mean(errors ** 2)))
+
+
+def _pitched_level_pose(K, p_Q, uv, params, yaw_prior, R_LC, reject):
+    """The level pose of a pitched camera (:func:`pitched_level_pose`), accepted as the
+    level solve's is."""
+    fit = pitched_level_pose(K, p_Q, uv, R_LC, yaw_prior, params.corner_noise_px)
+    if fit is None:
+        return reject("pnp_failed")
+    yaw, p_QC, _ = fit
+    R_CQ = R_LC.T @ rot_y(yaw).T
+    return _accept(K, p_Q, uv, params, yaw, R_CQ, p_QC, 0.0, 0.0, reject)
 
 
 def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject):

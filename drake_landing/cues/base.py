@@ -107,6 +107,12 @@ class Cue(abc.ABC):
         """The shapes that draw the board on its frame Q."""
 
     @property
+    def max_view_angle_deg(self) -> float | None:
+        """The angle off its normal beyond which the synthetic camera culls the whole cue
+        (None: ``camera.keypoint_max_view_angle_deg``, the checkerboard detector's limit)."""
+        return None
+
+    @property
     def n_points(self) -> int:
         return len(self.points_Q)
 

@@ -5,8 +5,10 @@ from dataclasses import dataclass
 
 from drake_landing.common.settings import require, require_positive
 
-# The registered plug-ins (drake_landing.cues.registry.CUES).
+# The vertical cues a scenario's cue.kind names (drake_landing.cues.registry.CUES also has
+# the pad marker, which guidance.kind selects).
 CUE_KINDS = ("checkerboard", "aruco_board", "green_bar")
+PAD_MARKER_KIND = "pad_marker"
 
 
 @dataclass
@@ -31,6 +33,12 @@ class CueConfig:
     # corners' baseline, for yaw and side at range. false: the inner corners only (the
     # paper's).
     outer_corners: bool = True
+    # The pad marker (guidance.kind pad_marker or fused): an AprilTag 36h11 of this side on
+    # the pad centre (m), ...
+    pad_marker_m: float = 0.6
+    # ... and a small one of this side nested at its centre, for the last metre (m; 0:
+    # none, a single tag; at most a fifth of the large one, to fit its central cells).
+    pad_nested_marker_m: float = 0.12
 
     def validate(self, name: str = "cue") -> None:
         require(self.kind in CUE_KINDS, f"{name}.kind",
@@ -42,3 +50,9 @@ class CueConfig:
             require(v == 4 or self.kind == "checkerboard", f"{name}.{key}",
                     f"sizes only the checkerboard (cue.kind is {self.kind!r}; got {v})")
         require_positive(self.square_m, f"{name}.square_m")
+        require_positive(self.pad_marker_m, f"{name}.pad_marker_m")
+        require(0 <= self.pad_nested_marker_m <= self.pad_marker_m / 5 + 1e-12,
+                f"{name}.pad_nested_marker_m",
+                f"must be 0 (none) or at most a fifth of cue.pad_marker_m "
+                f"({self.pad_marker_m / 5:g} m), to fit the large tag's central cells "
+                f"(got {self.pad_nested_marker_m})")

@@ -204,6 +204,30 @@ def measurement_noise(params: KfParams, z) -> np.ndarray:
     return R
 
 
+def pad_measurement_noise(params: KfParams, z, cue_height_m: float) -> np.ndarray:
+    """R (4 x 4) of a pad marker's [fwd, side, vert, yaw] (guidance.kind fused): seen from
+    the camera's height above the pad, cue_height_m + vert, independent horizontal, height
+    and yaw errors (the kalman section's pad_* noise)."""
+    k = params.kalman
+    h = max(cue_height_m + float(z[2]), 0.0)
+    s_h = k.pad_horizontal_noise_m + k.pad_horizontal_noise_per_m * h
+    s_v = k.pad_height_noise_m + k.pad_height_noise_per_m2 * h * h
+    s_y = math.radians(k.pad_yaw_noise_deg)
+    return np.diag([s_h ** 2, s_h ** 2, s_v ** 2, s_y ** 2])
+
+
+def fuse_frames(params: KfParams, board_z, pad_z, cue_height_m: float) -> np.ndarray:
+    """One frame from the board's and the pad marker's of the same instant, each weighed by
+    its measurement covariance (measurement_noise, pad_measurement_noise): the information
+    form, (R_b^-1 + R_p^-1)^-1 (R_b^-1 z_b + R_p^-1 z_p), the yaws unwrapped together."""
+    z_b = np.asarray(board_z, float)
+    z_p = np.asarray(pad_z, float).copy()
+    z_p[3] = z_b[3] + wrap(z_p[3] - z_b[3])
+    W_b = np.linalg.inv(measurement_noise(params, z_b))
+    W_p = np.linalg.inv(pad_measurement_noise(params, z_p, cue_height_m))
+    return np.linalg.solve(W_b + W_p, W_b @ z_b + W_p @ z_p)
+
+
 def innovation(params: KfParams, x, P, z, uav_yaw):
     """(innovation, S, H, nis) of a measurement against the prediction (the kernel's
     equations)."""

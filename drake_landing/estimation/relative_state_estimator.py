@@ -32,13 +32,15 @@ FRAME_NONE, FRAME_FUSED, FRAME_MIRRORED, FRAME_REFUSED = 0.0, 1.0, 2.0, -1.0
 # After the filter's state: the capture time of the last frame passed to the filter, and
 # that frame's image fields (passed on in cue_pose).
 LastFrame = named_vector("LastFrame", ["captured_s", ("image", (
-    "px_offset_x", "px_offset_y", "corner_count", "reprojection_error_px"))])
+    "px_offset_x", "px_offset_y", "corner_count", "reprojection_error_px")),
+    "pad_captured_s"])
 
 
 @dataclass(frozen=True)
 class RelativeStateSetup:
     """The filter's model, whose ``kalman`` section also holds the system's thresholds."""
     kf: rs.KfParams
+    cue_height_m: float = 0.25  # the cue frame's origin above the pad (the pad marker's noise)
 
     @property
     def kalman(self) -> KalmanConfig:
@@ -70,7 +72,8 @@ class RelativeStateSetup:
             mass_kg=s.uav.mass_kg, cue_ahead_m=s.cue.forward_offset_m, kalman=k,
             odometry_velocity_sigma_mps=max(s.odometry.velocity_noise_mps, 0.01),
             odometry_yaw_sigma_rad=max(math.radians(s.odometry.yaw_noise_deg), 1e-3),
-            history=max(2, math.ceil(k.history_s / T) + 1), **deck_model(s)))
+            history=max(2, math.ceil(k.history_s / T) + 1), **deck_model(s)),
+            cue_height_m=s.cue.height_m)
 
 
 def deck_model(s: Scenario) -> dict:
@@ -171,6 +174,8 @@ class RelativeStateEstimator(LeafSystem):
         - measurement
         - measurement_time
         - odometry
+        - pad_measurement (optional)
+        - pad_measurement_time (optional)
         output_ports:
         - cue_pose
         - platform_motion
@@ -182,6 +187,10 @@ class RelativeStateEstimator(LeafSystem):
     - ``measurement`` (10): the estimator's ``raw_cue_pose`` (unfiltered).
     - ``measurement_time`` (1, s): its ``raw_capture_time``.
     - ``odometry`` (7): from :class:`drake_landing.vehicle.odometry.UavOdometry`.
+    - ``pad_measurement`` (10), ``pad_measurement_time`` (1, s): the pad marker's estimator's
+      (``guidance.kind: fused``): a frame captured with the board's is fused with it by
+      their covariances (:func:`~drake_landing.estimation.relative_state.fuse_frames`), a
+      newer one alone is the tick's frame. Unconnected: the board's only.
     - ``cue_pose`` (10): the ``cue_pose`` layout, ``fwd, side, vert, yaw`` predicted to now;
       ``valid`` while a frame was fused within ``kalman.coast_s``; ``filter_active`` once
       ``kalman.min_updates`` frames are fused and the platform's speed is known to
@@ -213,14 +222,17 @@ class RelativeStateEstimator(LeafSystem):
         self._setup = setup
         self._measurement = self.DeclareVectorInputPort("measurement", CUE_POSE_SIZE)
         self._time = self.DeclareVectorInputPort("measurement_time", 1)
+        self._pad_measurement = self.DeclareVectorInputPort("pad_measurement", CUE_POSE_SIZE)
+        self._pad_time = self.DeclareVectorInputPort("pad_measurement_time", 1)
         self._odometry = self.DeclareVectorInputPort("odometry", ODOMETRY_SIZE)
         last = LastFrame(np.zeros(LastFrame.size))
-        last.captured_s = -math.inf
+        last.captured_s = last.pad_captured_s = -math.inf
         initial = np.r_[rs.empty_state(setup.kf), np.asarray(last)]
         self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(setup.kf.period_s, 0.0, self._update)
         tickets = {self.xd_ticket(), self._measurement.ticket(), self._time.ticket(),
-                   self._odometry.ticket()}
+                   self._odometry.ticket(), self._pad_measurement.ticket(),
+                   self._pad_time.ticket()}
         # One filter step a tick, shared by every output and the update.
         self._step_cache = self.DeclareCacheEntry(
             "relative-state filter step", ValueProducer(
@@ -248,6 +260,12 @@ class RelativeStateEstimator(LeafSystem):
 
     def odometry_input_port(self):
         return self._odometry
+
+    def pad_measurement_input_port(self):
+        return self._pad_measurement
+
+    def pad_measurement_time_input_port(self):
+        return self._pad_time
 
     def cue_pose_output_port(self):
         return self._ports["cue_pose"]
@@ -284,8 +302,29 @@ class RelativeStateEstimator(LeafSystem):
             capture_tick = round(captured_s / setup.kf.period_s)
             extra.captured_s = captured_s
             extra.image = seen.image
+        frame, capture_tick = self._with_pad_frame(context, extra, frame, capture_tick)
         result = rs.step(setup.kf, filter_state, tick, odometry, frame, capture_tick)
         return result, np.asarray(extra), odometry, outputs(setup, result, odometry, extra)
+
+    def _with_pad_frame(self, context, extra, frame, capture_tick):
+        """The tick's frame with the pad marker's (guidance.kind fused): the two fused by
+        their covariances when captured together (rs.fuse_frames), else the newer one."""
+        if not self._pad_measurement.HasValue(context):
+            return frame, capture_tick
+        pad = CuePoseVector(self._pad_measurement.Eval(context))
+        captured_s = float(self._pad_time.Eval(context)[0])
+        if not (pad.valid > 0.5 and math.isfinite(captured_s)
+                and captured_s != extra.pad_captured_s):
+            return frame, capture_tick
+        extra.pad_captured_s = captured_s
+        pad_tick = round(captured_s / self._setup.kf.period_s)
+        if frame is not None and pad_tick == capture_tick:
+            return rs.fuse_frames(self._setup.kf, frame, pad.pose,
+                                  self._setup.cue_height_m), capture_tick
+        if frame is not None and capture_tick > pad_tick:
+            return frame, capture_tick
+        extra.image = pad.image
+        return np.asarray(pad.pose, float), pad_tick
 
     def _update(self, context, discrete_state):
         result, extra, _, _ = self._step_cache.Eval(context)

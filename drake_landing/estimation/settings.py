@@ -34,6 +34,15 @@ class KalmanConfig:
     vert_noise_per_m2: float = 0.0005  # ... growing with the square of the range
     yaw_noise_deg: float = 0.5  # at zero range ...
     yaw_noise_deg_per_m: float = 0.6  # ... growing with the range
+    # The pad marker's measurement (guidance.kind fused weighs it against the board's),
+    # seen from height h above it: horizontal (fwd, side) and height errors, and its yaw's.
+    # The closed forms of a tag's corners with 0.3 px of noise at 931 px focal length give
+    # 0.2 mm per m of height horizontally and 1.5 mm per m^2 in height for a 0.6 m tag.
+    pad_horizontal_noise_m: float = 0.003  # at zero height ...
+    pad_horizontal_noise_per_m: float = 0.002  # ... growing with the height
+    pad_height_noise_m: float = 0.005  # at zero height ...
+    pad_height_noise_per_m2: float = 0.003  # ... growing with its square
+    pad_yaw_noise_deg: float = 0.3  # ... and in its yaw
     # A frame is fused if its normalized innovation squared (4 degrees of freedom) is within
     # this (18.5: the chi-square 0.999 quantile); its mirrored branch instead if that is
     # inside when the frame is not, or nearer by mirror_margin_nis; else it is refused.
@@ -80,7 +89,10 @@ class KalmanConfig:
                     "bearing_noise_rad", "vert_noise_m", "yaw_noise_deg", "gate_nis",
                     "active_speed_sigma_mps", "reacquire_sigma_m", "history_s"):
             require_positive(getattr(self, key), f"{name}.{key}")
-        for key in ("range_noise_per_m2", "vert_noise_per_m2", "yaw_noise_deg_per_m"):
+        for key in ("pad_horizontal_noise_m", "pad_height_noise_m", "pad_yaw_noise_deg"):
+            require_positive(getattr(self, key), f"{name}.{key}")
+        for key in ("range_noise_per_m2", "vert_noise_per_m2", "yaw_noise_deg_per_m",
+                    "pad_horizontal_noise_per_m", "pad_height_noise_per_m2"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")
         require(0 < self.deck_damping < 1, f"{name}.deck_damping",
                 f"must be in (0, 1) (got {self.deck_damping})")

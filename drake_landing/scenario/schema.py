@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_landing.camera.settings import CameraConfig, FaultsConfig
-from drake_landing.control.settings import CommandStep, ControllerConfig
+from drake_landing.control.settings import CommandStep, ControllerConfig, GuidanceConfig
 from drake_landing.cue_pose.settings import EstimatorConfig
 from drake_landing.cues.settings import CueConfig
 from drake_landing.estimation.settings import KalmanConfig
@@ -78,6 +78,7 @@ class Scenario:
     kalman: KalmanConfig = field(default_factory=KalmanConfig)  # the relative-state filter
     odometry: OdometryConfig = field(default_factory=OdometryConfig)  # the UAV's own sensing
     controller: ControllerConfig = field(default_factory=ControllerConfig)  # PIDs and modes
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)  # which cue, how flown
     landing: LandingConfig = field(default_factory=LandingConfig)  # the landing box
     initial: InitialConfig = field(default_factory=InitialConfig)  # the UAV's start
     monte_carlo: MonteCarloConfig = field(default_factory=MonteCarloConfig)  # sweep draws

@@ -66,6 +66,19 @@ def _validate_camera_and_cue(s: Scenario) -> None:
             f"{cam.offset_forward_m})")
 
 
+def _validate_guidance(s: Scenario) -> None:
+    """The guidance, the camera's mount and the filter that reads them."""
+    s.guidance.validate("guidance")
+    require(s.camera.mount == "gimbal" or not s.estimator.level_camera,
+            "estimator.level_camera", "must be false with camera.mount body: a camera fixed "
+            "to the body is not level (the 6-DoF solve reads its roll and pitch)")
+    require(s.guidance.kind != "fused" or s.estimator.filter == "kalman",
+            "guidance.kind", "fused needs estimator.filter kalman: the relative-state "
+            f"estimator fuses the two cameras' frames (got {s.estimator.filter!r})")
+    require(s.guidance.kind != "fused" or s.camera.mount == "gimbal", "camera.mount",
+            "must be gimbal with guidance.kind fused (its second camera is on the gimbal)")
+
+
 def _validate_start_and_draws(s: Scenario) -> None:
     p, mc = s.platform, s.monte_carlo
     require_nonnegative(s.initial.altitude_m, "initial.altitude_m")
@@ -148,7 +161,8 @@ def validate(s: Scenario, flight: bool = True) -> None:
             require(not on, f"faults.{key}", "degrades images: needs camera.kind rendered "
                     "(the keypoint camera's noise is camera.keypoint_noise_px)")
     s.wind.validate("wind")
-    if not flight:
+    _validate_guidance(s)
+    if not flight or s.guidance.kind == "pad_marker":
         return
     h_margin, v_margin = closest_setpoint_view_margin(s)
     c, cam = s.cue, s.camera

@@ -79,6 +79,7 @@ from drake_landing.estimation.relative_state_estimator import (
 from drake_landing.flight.settings import resolve_inner_loop
 from drake_landing.flight.uav_flight import FlightSetup, UavFlight
 from drake_landing.monitor.landing_monitor import LandingMonitor, TouchdownGeometry
+from drake_landing.scenario import guidance
 from drake_landing.scenario.schema import Scenario
 from drake_landing.sim.graphviz import graphviz_dot  # noqa: F401  (users import it here)
 from drake_landing.sim.replay import ChaseCamera
@@ -135,6 +136,8 @@ class LandingDiagram:
     odometry: UavOdometry | None = None  # with estimator.filter kalman
     kf_log: VectorLogSink | None = None  # the relative-state filter's log
     flight: UavFlight | None = None  # with inner_loop compiled
+    # guidance.kind fused: the second camera's chain, on the pad marker.
+    pad_chain: CameraChain | None = None
 
     def set_uav_state(self, root_context, x) -> None:
         """Puts the UAV at state x (12, UavPlant's layout) in the root context (at a tick
@@ -199,9 +202,13 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
     builder = DiagramBuilder()
     world = _add_world(builder, scenario)
     uav = _add_uav(builder, scenario, world.scene_graph)
-    chain = _add_camera_chain(builder, scenario, world, uav, record_video)
-    estimation = _add_estimation(builder, scenario, chain.estimator, uav,
-                                 odometry_out=action_replaces is not None)
+    views = guidance.views(scenario)
+    chain = _add_camera_chain(builder, views[0], world, uav, record_video)
+    pad_chain = _add_camera_chain(builder, views[1], world, uav, None, prefix="pad_") \
+        if len(views) > 1 else None
+    estimation = _add_estimation(builder, views[0], chain.estimator, uav,
+                                 odometry_out=action_replaces is not None,
+                                 pad_estimator=pad_chain.estimator if pad_chain else None)
     if scenario.control == "closed_loop":
         control = _add_control(builder, scenario, estimation, chain.estimator, uav,
                                controller, action_replaces)
@@ -231,7 +238,7 @@ def build_landing_diagram(scenario: Scenario, *, meshcat=None,
         visualizer=visualizer, windowed_camera=chain.windowed,
         camera_faults=chain.camera_faults, frame_recorder=chain.recorder, wind=uav.wind,
         flight=uav.flight, relative_state=estimation.relative_state,
-        odometry=estimation.odometry, kf_log=estimation.kf_log)
+        odometry=estimation.odometry, kf_log=estimation.kf_log, pad_chain=pad_chain)
 
 
 def _check_replacers(scenario: Scenario, controller, action_replaces) -> None:
@@ -263,7 +270,8 @@ def _add_world(builder: DiagramBuilder, scenario: Scenario) -> World:
     geometry = builder.AddNamedSystem(
         "platform_geometry", PlatformGeometry(scene_graph, scenario.platform, scenario.cue,
                                               scenario.faults.occlusion_fraction,
-                                              scenario.faults.distractor))
+                                              scenario.faults.distractor,
+                                              guidance.pad_marker(scenario)))
     builder.Connect(platform.platform_state_output_port(),
                     geometry.platform_state_input_port())
     builder.Connect(geometry.geometry_pose_output_port(),
@@ -335,63 +343,67 @@ class CameraChain:
 
 
 def _add_camera_chain(builder: DiagramBuilder, scenario: Scenario, world: World,
-                      uav: UavBlocks, record_video) -> CameraChain:
-    """The gimbal on the UAV, the camera scenario.camera names and the estimator."""
+                      uav: UavBlocks, record_video, prefix: str = "") -> CameraChain:
+    """The gimbal on the UAV, the camera scenario.camera names and the estimator of
+    scenario.cue (a view of guidance.views); prefix names a second chain's systems and
+    ports."""
     if record_video is not None and scenario.camera.kind != "rendered":
         raise ValueError("recording a video needs camera.kind rendered (got "
                          f"{scenario.camera.kind!r})")
-    gimbal = builder.AddNamedSystem("gimbal", GimbalFrame(world.scene_graph, scenario.camera))
+    gimbal = builder.AddNamedSystem(prefix + "gimbal", GimbalFrame(
+        world.scene_graph, scenario.camera, prefix + "gimbal"))
     builder.Connect(uav.state, gimbal.uav_state_input_port())
     builder.Connect(gimbal.geometry_pose_output_port(),
                     world.scene_graph.get_source_pose_port(gimbal.source_id))
     K = camera_lib.opencv_camera_matrix(scenario.camera)
     setup = EstimatorSetup.from_scenario(scenario, K)
     if scenario.camera.kind == "rendered":
-        chain = _add_rendered_camera(builder, scenario, world, gimbal, setup, record_video)
+        chain = _add_rendered_camera(builder, scenario, world, gimbal, setup, record_video,
+                                     prefix)
     else:
-        chain = _add_keypoint_camera(builder, scenario, world, gimbal, setup)
+        chain = _add_keypoint_camera(builder, scenario, world, gimbal, setup, prefix)
     estimator = chain.estimator
     if chain.camera_faults is not None:
         builder.Connect(chain.camera_faults.frame_delivered_output_port(),
                         estimator.frame_info_input_port())
         builder.Connect(uav.state, chain.camera_faults.uav_state_input_port())
         builder.Connect(world.platform_state, chain.camera_faults.platform_state_input_port())
-    builder.ExportOutput(estimator.cue_pose_output_port(), "cue_pose")
+    builder.ExportOutput(estimator.cue_pose_output_port(), prefix + "cue_pose")
     builder.Connect(uav.state, estimator.uav_state_input_port())  # heading
     return chain
 
 
 def _add_rendered_camera(builder: DiagramBuilder, scenario: Scenario, world: World,
-                         gimbal: GimbalFrame, setup: EstimatorSetup, record_video
-                         ) -> CameraChain:
+                         gimbal: GimbalFrame, setup: EstimatorSetup, record_video,
+                         prefix: str = "") -> CameraChain:
     """Drake's renderer and RgbdSensor on the gimbal (and a WindowedCamera around the cue
     with camera.render_window), each through the lens and sensor, frame faults, the
     estimator and a FrameRecorder."""
     cam = scenario.camera
     camera_lib.add_renderer(world.scene_graph)
-    sensor = builder.AddNamedSystem("camera",
+    sensor = builder.AddNamedSystem(prefix + "camera",
                                     camera_lib.make_rgbd_sensor(cam, gimbal.frame_id))
     builder.Connect(world.scene_graph.get_query_output_port(),
                     sensor.query_object_input_port())
-    image_port = _add_image_chain(builder, scenario, sensor.color_image_output_port(), "")
-    builder.ExportOutput(image_port, "color_image")  # the whole frame
+    image_port = _add_image_chain(builder, scenario, sensor.color_image_output_port(), prefix)
+    builder.ExportOutput(image_port, prefix + "color_image")  # the whole frame
     windowed = None
     if cam.render_window:
         windowed = builder.AddNamedSystem(
-            "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
+            prefix + "windowed_camera", WindowedCamera(cam, gimbal.frame_id))
         builder.Connect(world.scene_graph.get_query_output_port(),
                         windowed.query_object_input_port())
         image_port = _add_image_chain(builder, scenario, windowed.color_image_output_port(),
-                                      "windowed_", windowed.render_window_output_port())
-        builder.ExportOutput(image_port, "estimator_image")  # what the estimator sees
+                                      prefix + "windowed_", windowed.render_window_output_port())
+        builder.ExportOutput(image_port, prefix + "estimator_image")  # what the estimator sees
     camera_faults = None
     if faults_lib.frame_faults_active(scenario.faults):
-        camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+        camera_faults = builder.AddNamedSystem(prefix + "camera_faults", CameraFaults(
             "image", scenario.faults, scenario.seed, scenario.outer_loop_period_s,
             setup.K, scenario.cue, cam.width, cam.height))
         builder.Connect(image_port, camera_faults.frame_in_input_port())
         image_port = camera_faults.frame_out_output_port()
-    estimator = builder.AddNamedSystem("cue_pose_estimator",
+    estimator = builder.AddNamedSystem(prefix + "cue_pose_estimator",
                                        CuePoseEstimator(setup, source="image"))
     builder.Connect(image_port, estimator.color_image_input_port())
     recorder = None
@@ -434,10 +446,11 @@ def _add_image_chain(builder: DiagramBuilder, scenario: Scenario, image_port: Ou
 
 
 def _add_keypoint_camera(builder: DiagramBuilder, scenario: Scenario, world: World,
-                         gimbal: GimbalFrame, setup: EstimatorSetup) -> CameraChain:
+                         gimbal: GimbalFrame, setup: EstimatorSetup, prefix: str = ""
+                         ) -> CameraChain:
     """The cue's corners projected through the lens (no renderer), frame faults and the
     estimator."""
-    keypoint_camera = builder.AddNamedSystem("keypoint_camera", KeypointCamera(
+    keypoint_camera = builder.AddNamedSystem(prefix + "keypoint_camera", KeypointCamera(
         setup.K, scenario.camera, scenario.cue, scenario.outer_loop_period_s,
         scenario.seed, scenario.faults.occlusion_fraction, setup.distortion,
         setup.distortion_model))
@@ -446,12 +459,12 @@ def _add_keypoint_camera(builder: DiagramBuilder, scenario: Scenario, world: Wor
     keypoints_port = keypoint_camera.keypoints_output_port()
     camera_faults = None
     if faults_lib.frame_faults_active(scenario.faults):
-        camera_faults = builder.AddNamedSystem("camera_faults", CameraFaults(
+        camera_faults = builder.AddNamedSystem(prefix + "camera_faults", CameraFaults(
             "keypoints", scenario.faults, scenario.seed, scenario.outer_loop_period_s,
             cue=scenario.cue))
         builder.Connect(keypoints_port, camera_faults.frame_in_input_port())
         keypoints_port = camera_faults.frame_out_output_port()
-    estimator = builder.AddNamedSystem("cue_pose_estimator",
+    estimator = builder.AddNamedSystem(prefix + "cue_pose_estimator",
                                        CuePoseEstimator(setup, source="keypoints"))
     builder.Connect(keypoints_port, estimator.keypoints_input_port())
     return CameraChain(gimbal, estimator, keypoint_camera=keypoint_camera,
@@ -469,10 +482,11 @@ class Estimation:
 
 
 def _add_estimation(builder: DiagramBuilder, scenario: Scenario,
-                    estimator: CuePoseEstimator, uav: UavBlocks, odometry_out: bool
-                    ) -> Estimation:
+                    estimator: CuePoseEstimator, uav: UavBlocks, odometry_out: bool,
+                    pad_estimator: CuePoseEstimator | None = None) -> Estimation:
     """Odometry (for the filter, or exported as ``odometry`` with odometry_out) and the
-    relative-state filter on the estimator's raw poses, in a closed loop."""
+    relative-state filter on the estimator's raw poses (and the pad marker's estimator's,
+    fused: guidance.kind fused), in a closed loop."""
     estimation = Estimation(pose=estimator.cue_pose_output_port())
     closed = scenario.control == "closed_loop"
     kalman = closed and scenario.estimator.filter == "kalman"
@@ -491,6 +505,11 @@ def _add_estimation(builder: DiagramBuilder, scenario: Scenario,
                         relative_state.measurement_input_port())
         builder.Connect(estimator.raw_capture_time_output_port(),
                         relative_state.measurement_time_input_port())
+        if pad_estimator is not None:
+            builder.Connect(pad_estimator.raw_cue_pose_output_port(),
+                            relative_state.pad_measurement_input_port())
+            builder.Connect(pad_estimator.raw_capture_time_output_port(),
+                            relative_state.pad_measurement_time_input_port())
         builder.Connect(estimation.odometry.odometry_output_port(),
                         relative_state.odometry_input_port())
         estimation.relative_state = relative_state

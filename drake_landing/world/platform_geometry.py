@@ -33,7 +33,8 @@ class PlatformGeometry(FramePoseSource):
     with platform.show_vehicle false only the cue's post) with SceneGraph on the frame P
     (pad centre on the
     pad surface), the cue board on its own frame Q (on the deck, or on its stabilised
-    mount: cue.stabilized), and poses both.
+    mount: cue.stabilized), the pad marker printed on the pad (guidance.kind pad_marker or
+    fused), and poses them.
 
     .. pydrake_system::
 
@@ -48,12 +49,18 @@ class PlatformGeometry(FramePoseSource):
     """
 
     def __init__(self, scene_graph, platform: PlatformConfig, cue: CueConfig,
-                 occlusion_fraction: float = 0.0, distractor: bool = False):
+                 occlusion_fraction: float = 0.0, distractor: bool = False,
+                 pad_marker: CueConfig | None = None):
         super().__init__(scene_graph, "platform", "platform", "platform_state",
                          PLATFORM_STATE_SIZE)
         self._cue = cue
         self._cue_frame_id = scene_graph.RegisterFrame(self._source_id, GeometryFrame("cue"))
         self._register(scene_graph, platform, cue)
+        if pad_marker is not None:  # printed on the pad: on P, where Q would be on the deck
+            X_PQ = cue_model.X_PQ(pad_marker)
+            for v in make_cue(pad_marker).visuals():
+                add_visual(scene_graph, self._source_id, self._frame_id, v.name, v.shape,
+                           X_PQ @ v.X_QG, v.rgba, label=LABEL_PAD)
         self._register_faults(scene_graph, cue, occlusion_fraction, distractor)
 
     def _register_faults(self, sg, cue: CueConfig, occlusion_fraction: float,

@@ -1,0 +1,105 @@
+"""Precision landing on a pad marker (``guidance.kind`` pad_marker or fused), as PX4's
+PrecLand navigator mode and ArduPilot's AC_PrecLand fly it: pure decisions the flight mode
+selector takes once per tick (:mod:`drake_landing.control.flight_modes`).
+
+- Approach: the PIDs close the horizontal error to the pad centre at the altitude the UAV
+  has (throttle 0: the autopilot holds it).
+- Descend above the target: while within ``acceptance_radius_m`` of the pad centre (PX4's
+  PLD_HACC_RAD; by default the landing box's half side) descend at ``descent_speed_mps``;
+  further out hold the altitude again.
+- Final approach: centred and below ``final_approach_height_m`` (PX4's PLD_FAPPR_ALT), the
+  landing is latched (the scenario's landing throttle). Lost below it, land anyway.
+- Search: the marker unseen for ``target_timeout_s`` (PLD_BTOUT): climb to
+  ``search_height_m`` (PLD_SRCH_ALT) and wait ``search_timeout_s`` (PLD_SRCH_TOUT) over the
+  platform's last known course, or fly above the pad the relative-state filter predicts
+  (ArduPilot's PLND_RET_BEHAVE 1); after ``max_searches`` (PLD_MAX_SRCH), land where it
+  is (PX4's fall-back to a normal landing).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from drake_landing.common.numeric import clip
+
+if TYPE_CHECKING:
+    from drake_landing.scenario.schema import Scenario
+
+# What a tick of precision landing decides.
+HOLD, DESCEND, LAND = "hold", "descend", "land"
+SEARCH, LAND_BLIND = "search", "land_blind"
+
+
+@dataclass(frozen=True)
+class PrecisionLanding:
+    """The precision landing's parameters (guidance section) and what it derives."""
+    acceptance_radius_m: float
+    descent_throttle_pct: float  # the descent's command: -speed / the autopilot's at 100 %
+    final_approach_height_m: float
+    target_timeout_s: float
+    search_height_m: float
+    search_timeout_s: float
+    max_searches: int
+    climb_gain_pct_per_m: float  # the search's climb, on the UAV's own altitude
+    # The UAV centre's height above the pad from the estimate's vert: height_offset + vert.
+    height_offset_m: float
+
+    @classmethod
+    def from_scenario(cls, s: Scenario) -> PrecisionLanding | None:
+        """The parameters for a scenario whose guidance flies it, else None."""
+        g = s.guidance
+        if not g.precision_landing:
+            return None
+        return cls(
+            acceptance_radius_m=g.acceptance_radius_m or s.landing.threshold_m,
+            descent_throttle_pct=clip(-100.0 * g.descent_speed_mps
+                                      / s.autopilot.max_vertical_speed_mps, -100, 0),
+            final_approach_height_m=g.final_approach_height_m,
+            target_timeout_s=g.target_timeout_s, search_height_m=g.search_height_m,
+            search_timeout_s=g.search_timeout_s, max_searches=g.max_searches,
+            climb_gain_pct_per_m=s.controller.takeoff_gain_pct_per_m,
+            height_offset_m=s.cue.height_m - s.camera.offset_up_m)
+
+    def height_m(self, vert_m: float) -> float:
+        """The UAV centre's height above the pad from the estimate's vert (the cue origin
+        below the camera)."""
+        return self.height_offset_m + vert_m
+
+
+def tracking_decision(p: PrecisionLanding, horizontal_error_m: float, height_m: float,
+                      filter_active: bool) -> str:
+    """With the marker in view: HOLD the altitude (off centre, or the filter not yet
+    active), DESCEND (centred), or LAND (centred below the final approach height)."""
+    centred = filter_active and horizontal_error_m <= p.acceptance_radius_m
+    if not centred:
+        return HOLD
+    return LAND if height_m <= p.final_approach_height_m else DESCEND
+
+
+def tracking_throttle_pct(p: PrecisionLanding, decision: str) -> float:
+    """The throttle of a HOLD or DESCEND tick."""
+    return p.descent_throttle_pct if decision == DESCEND else 0.0
+
+
+def search_decision(p: PrecisionLanding, t: float, last_height_m: float,
+                    search_start_t: float, searches: int) -> tuple[str, float, int]:
+    """The marker lost: (SEARCH or LAND_BLIND, the current search's start, searches begun).
+    Lost below the final approach height, or out of searches: land where it is."""
+    if last_height_m <= p.final_approach_height_m:
+        return LAND_BLIND, search_start_t, searches
+    if math.isnan(search_start_t):
+        if searches >= p.max_searches:
+            return LAND_BLIND, search_start_t, searches
+        return SEARCH, t, searches + 1
+    if t - search_start_t > p.search_timeout_s + 1e-9:
+        if searches >= p.max_searches:
+            return LAND_BLIND, search_start_t, searches
+        return SEARCH, t, searches + 1
+    return SEARCH, search_start_t, searches
+
+
+def search_throttle_pct(p: PrecisionLanding, altitude_m: float) -> float:
+    """The climb to (or hold at) the search altitude, on the UAV's own altitude."""
+    return clip(p.climb_gain_pct_per_m * (p.search_height_m - altitude_m), -100, 100)
