@@ -98,8 +98,8 @@ class PadMarkerCue(Cue):
     """An AprilTag 36h11 (tag 0, ``cue.pad_marker_m`` a side) on the pad centre, or with
     ``cue.pad_nested_marker_m`` > 0 a large one (tag 77) with a small one (tag 0) at its
     centre: their corners, the large tag's first, each tag in OpenCV's order (top-left,
-    top-right, bottom-right, bottom-left seen from above, the platform's forward up). A tag is read whole or not at
-    all; either alone gives a pose."""
+    top-right, bottom-right, bottom-left seen from above, the platform's forward up). A tag
+    is read whole or not at all; either alone gives a pose."""
 
     kind = "pad_marker"
 
