@@ -56,6 +56,7 @@ from drake_landing.field.estimate_run import estimate_footage
 from drake_landing.field.footage import EstimateError
 from drake_landing.mavlink.target import FRAMES, Mounting
 from drake_landing.mavlink.telemetry import DEFAULT_MAX_AGE_S
+from drake_landing.scenario import guidance
 from drake_landing.scenario.loading import load_scenario, resolve_scenario_file
 from drake_landing.scenario.schema import Scenario
 
@@ -85,6 +86,10 @@ examples:
       --camera-offset 0.12,0,0.05 --mavlink tcp:127.0.0.1:5760 --output out/
       camera 0, fixed on the body 30 deg down (the 6-DoF solve), 12 cm ahead of and 5 cm
       below the vehicle's origin
+  python -m drake_landing.estimate /dev/video0 --calibration cam.yaml --pad-marker 600,120 \
+      --camera-pitch-deg -90 --mavlink udpout:127.0.0.1:14550 --output out/
+      the industry's precision landing: a camera fixed looking down on an AprilTag 36h11
+      on the pad (a 600 mm tag with a 120 mm one nested), LANDING_TARGET per frame
   python -m drake_landing.estimate rtsp://192.168.42.1/live --calibration fisheye.yaml \
       --mavlink udpout:127.0.0.1:14550 --mavlink-frame local_ned --max-vehicle-age-ms 50 \
       --verbose --output out/
@@ -117,6 +122,11 @@ def make_parser() -> argparse.ArgumentParser:
                              "scenario's cue, the paper's 3x3 of 120 mm squares)")
     parser.add_argument("--square-mm", type=float, metavar="S",
                         help="its square size, mm (with --board)")
+    parser.add_argument("--pad-marker", metavar="MM[,NESTED_MM]", type=_marker_sizes,
+                        help="the cue is an AprilTag 36h11 on the pad, this many mm a side "
+                             "(tag 0), or with a nested one (600,120: tag 77 with tag 0 at "
+                             "its centre), read by a camera looking down (the precision "
+                             "landing's marker; docs/guidance_comparison.md)")
     parser.add_argument("--no-filter", action="store_true",
                         help="each frame's own estimate (no moving-average filter)")
     parser.add_argument("--level-camera", action=argparse.BooleanOptionalAction, default=None,
@@ -170,6 +180,17 @@ def _add_live_options(live) -> None:
                            "frame's capture (default %(default)g; docs/real_vehicle.md)")
 
 
+def _marker_sizes(text: str) -> tuple[float, float]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) not in (1, 2) or not all(math.isfinite(v) and v > 0 for v in values):
+        raise argparse.ArgumentTypeError(f"one or two sizes in mm > 0, separated by a comma "
+                                         f"(got {text!r})")
+    return values[0], values[1] if len(values) == 2 else 0.0
+
+
 def _triple(text: str) -> tuple[float, float, float]:
     try:
         values = tuple(float(v) for v in text.split(","))
@@ -196,13 +217,25 @@ def scenario_for(args) -> Scenario:
                       f"cue.square_m: {args.square_mm / 1000.0!r}"]
     elif args.square_mm is not None:
         raise EstimateError("--square-mm needs --board")
+    if args.pad_marker is not None:
+        if args.board is not None:
+            raise EstimateError("--pad-marker and --board name two cues: give one")
+        outer_mm, nested_mm = args.pad_marker
+        overrides += ["guidance.kind: pad_marker", f"cue.pad_marker_m: {outer_mm / 1000.0!r}",
+                      f"cue.pad_nested_marker_m: {nested_mm / 1000.0!r}"]
+        pitch = fixed_pitch_deg(args)
+        if pitch is not None and -90.0 <= pitch <= 0.0:
+            # Solved in the body's frame (its roll and pitch reported, a camera looking
+            # straight down has no yaw of its own to read).
+            overrides += ["camera.mount: body", f"camera.pitch_deg: {float(pitch)!r}"]
     if args.level_camera is not None:
         overrides.append(f"estimator.level_camera: {str(args.level_camera).lower()}")
     if args.fps is not None and not args.fps > 0:
         raise EstimateError(f"--fps must be > 0 (got {args.fps:g})")
     # Footage of any board at any distance: not the checks of a flown landing.
-    return load_scenario(None if args.scenario is None else resolve_scenario_file(args.scenario),
-                         overrides, flight=False)
+    scenario = load_scenario(None if args.scenario is None else resolve_scenario_file(
+        args.scenario), overrides, flight=False)
+    return guidance.views(scenario)[0]  # the cue the camera reads
 
 
 def _calibration(args):
@@ -228,6 +261,7 @@ def mounting_for(args, scenario: Scenario) -> Mounting:
     pad = args.pad_offset or (-scenario.cue.forward_offset_m, 0.0, scenario.cue.height_m)
     try:
         return Mounting(level=pitch is None, pitch_deg=pitch or 0.0, p_BC_m=tuple(offset),
+                        body_pose=pitch is not None and scenario.camera.mount == "body",
                         pad_offset_m=tuple(pad))
     except ValueError as e:
         raise EstimateError(str(e)) from None

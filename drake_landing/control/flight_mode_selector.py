@@ -59,8 +59,9 @@ class FlightModeSelector(LeafSystem):
     - ``overridden`` (4): 1 on each axis where ``command`` replaces the PID's, 2 where it
       caps it (the collision mode's pitch), 0 where it is the PID's.
     - ``mode`` (1): the mode code, ``flight_modes.MODE_NAMES``.
-    - ``timing`` (3): ``[tracking start time, time the threshold was reached]`` (s, NaN
-      until they happen), and the descents waved off (``controller.waveoff_closing_mps``).
+    - ``timing`` (4): ``[tracking start time, time the threshold was reached]`` (s, NaN
+      until they happen), the descents waved off (``controller.waveoff_closing_mps``) and
+      the precision landing's searches begun (``guidance``).
     """
 
     def __init__(self, params: flight_modes.ModeParams, period_s: float):
@@ -85,7 +86,7 @@ class FlightModeSelector(LeafSystem):
         self._mode = self.DeclareVectorOutputPort(
             "mode", BasicVector(1), self._calc_mode, prerequisites_of_calc={self.xd_ticket()})
         self._timing = self.DeclareVectorOutputPort(
-            "timing", BasicVector(3), self._calc_timing, prerequisites_of_calc={self.xd_ticket()})
+            "timing", BasicVector(4), self._calc_timing, prerequisites_of_calc={self.xd_ticket()})
 
     @property
     def params(self) -> flight_modes.ModeParams:
@@ -160,4 +161,4 @@ class FlightModeSelector(LeafSystem):
         state = self._selector_state(context)
         output.SetFromVector([flight_modes.tracking_start_time(state),
                               flight_modes.threshold_time(state),
-                              flight_modes.waveoffs(state)])
+                              flight_modes.waveoffs(state), flight_modes.searches(state)])

@@ -266,6 +266,11 @@ def waveoffs(state: np.ndarray) -> int:
     return int(SelectorState(state).waveoffs)
 
 
+def searches(state: np.ndarray) -> int:
+    """How many searches the precision landing has begun."""
+    return int(SelectorState(state).searches)
+
+
 def _brake(params: ModeParams, uav_state: np.ndarray,
            target_vw=(0.0, 0.0)) -> tuple[float, float]:
     """Roll, pitch (%) that bring the UAV's horizontal velocity to target_vw (world, m/s;

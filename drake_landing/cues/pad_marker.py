@@ -112,7 +112,10 @@ class PadMarkerCue(Cue):
             self._ids = [OUTER_ID, INNER_ID]
         self._points_Q = np.concatenate([corners_Q(config, m) for m in self._sizes])
         parameters = cv2.aruco.DetectorParameters()
-        parameters.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+        # The AprilTag library's own quad fit: its corners on real photographs to 0.14 px
+        # (cornerSubPix, made for saddle points, pulls a tag's outer corners in: 9 cm of
+        # height at 7 m).
+        parameters.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_APRILTAG
         self._detector = cv2.aruco.ArucoDetector(
             cv2.aruco.getPredefinedDictionary(TAG_DICTIONARY), parameters)
 

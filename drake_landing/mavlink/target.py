@@ -55,11 +55,15 @@ class Mounting:
     simulator's) or fixed at pitch_deg (+ up, -90 straight down) on the body; p_BC_m its
     position from the vehicle's origin in FRD, m. The pad's offset from the cue: p_QP_m
     (forward, right, down in the cue's frame, m; the shipped platform: 1 m nearer the
-    camera than the board and 0.25 m below its centre)."""
+    camera than the board and 0.25 m below its centre). body_pose: the pose given is the
+    body's (the estimator solved in its frame), not the camera's."""
     level: bool = True
     pitch_deg: float = 0.0
     p_BC_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     pad_offset_m: tuple[float, float, float] = (-1.0, 0.0, 0.25)
+    # The estimator's attitude is the body's, not the camera's (its solve knew the pitch:
+    # camera.mount body, camera.pitch_deg; a camera looking straight down).
+    body_pose: bool = False
 
     def __post_init__(self):
         for name in ("p_BC_m", "pad_offset_m"):
@@ -76,8 +80,9 @@ class Mounting:
 
     @property
     def R_MC(self) -> np.ndarray:
-        """The camera in its mount frame M (L for a level camera, B for a fixed one)."""
-        if self.level:
+        """The camera in its mount frame M (L for a level camera, B for a fixed one; the
+        body's own right-down-forward axes when the pose is the body's)."""
+        if self.level or self.body_pose:
             return R_FRD_RDF
         return rotation_rpy(0.0, math.radians(self.pitch_deg), 0.0) @ R_FRD_RDF
 

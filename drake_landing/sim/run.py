@@ -175,7 +175,7 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
     loss = add_loss_columns(rows)
     touchdown = landing.monitor.evaluate(landing.monitor.GetMyContextFromRoot(context)) \
         if terminated else None
-    timing = [math.nan, math.nan, 0.0]
+    timing = [math.nan, math.nan, 0.0, 0.0]
     if landing.selector is not None:
         timing = port_value(landing.selector, landing.selector.timing_output_port())
     tracking_start, threshold_t = float(timing[0]), float(timing[1])
@@ -198,6 +198,7 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
         "tracking_start_s": _finite_or_none(tracking_start),
         "touchdown_time_s": sim_time if terminated else None,
         "waveoffs": int(timing[2]),
+        "searches": int(timing[3]),
         "final_approach_sign_changes": final_approach_sign_changes(
             rows, forward_setpoint_m(scenario)),
         **loss,
