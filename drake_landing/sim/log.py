@@ -154,6 +154,34 @@ def mode_segments(times, modes) -> list[dict]:
     return segments
 
 
+def _pose_seen(row) -> bool:
+    """Whether a log row's tick had a pose: a frame the relative-state filter fused
+    (kf_frame 1 or 2), or on the paper's chain a valid estimate."""
+    frame = row[LOG_COLUMNS.index("kf_frame")]
+    if math.isfinite(frame):
+        return frame > 0.5
+    return row[LOG_COLUMNS.index("est_valid")] > 0.5
+
+
+def _pad_distance_m(row) -> float:
+    """The UAV's centre from the pad centre (m)."""
+    return math.sqrt(sum(row[LOG_COLUMNS.index(c)] ** 2
+                         for c in ("rel_forward", "rel_side", "rel_up")))
+
+
+def guidance_metrics(rows, within_m: float = 1.0) -> dict:
+    """result.json's fields that compare guidances: ``detection_range_m``, the UAV's
+    distance from the pad centre at the first tick with a pose (None: never), and
+    ``final_metre_valid_share``, the share of the ticks within within_m of the pad centre
+    (before touchdown: the last row is the touchdown's) that had a pose (None: never that
+    near)."""
+    first = next((r for r in rows if _pose_seen(r)), None)
+    near = [r for r in rows[:-1] if _pad_distance_m(r) <= within_m]
+    return {"detection_range_m": None if first is None else _pad_distance_m(first),
+            "final_metre_valid_share": sum(map(_pose_seen, near)) / len(near) if near
+            else None}
+
+
 def final_approach_sign_changes(rows, fwd_setpoint_m: float, within_m: float = 1.5) -> int:
     """Sign changes of the true forward error (camera to cue minus setpoint) over the final
     approach: from the last entry inside within_m to the end. 0 or 1: no oscillation."""

@@ -31,6 +31,7 @@ from drake_landing.sim.log import (
     add_loss_columns,
     false_pose_count,
     final_approach_sign_changes,
+    guidance_metrics,
     log_rows,
     mode_segments,
     write_log,
@@ -199,6 +200,7 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
         "touchdown_time_s": sim_time if terminated else None,
         "waveoffs": int(timing[2]),
         "searches": int(timing[3]),
+        **guidance_metrics(rows),
         "final_approach_sign_changes": final_approach_sign_changes(
             rows, forward_setpoint_m(scenario)),
         **loss,

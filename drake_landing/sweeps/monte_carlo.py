@@ -54,7 +54,8 @@ RUN_COLUMNS = ("run", "seed", "landed", "landing_error_m", "landing_error_forwar
                "touchdown_deck_pitch_deg", "safe_touchdown", "safe_touchdown_geometric",
                "touchdown_outcome", "touchdown_impact_speed_mps",
                "touchdown_peak_foot_load_n", "touchdown_slide_m", "touchdown_time_to_rest_s",
-               "tracking_start_s", "touchdown_time_s", "waveoffs", "searches")
+               "tracking_start_s", "touchdown_time_s", "waveoffs", "searches",
+               "detection_range_m", "final_metre_valid_share")
 
 
 def run_seed(seed: int, index: int) -> int:
@@ -185,6 +186,8 @@ def simulate_one(index: int, config: dict) -> dict:
                    tracking_start_s=result["tracking_start_s"],
                    touchdown_time_s=result["touchdown_time_s"],
                    waveoffs=result["waveoffs"], searches=result["searches"],
+                   detection_range_m=result["detection_range_m"],
+                   final_metre_valid_share=result["final_metre_valid_share"],
                    **_touchdown_columns(result["touchdown"]))
     except Exception as e:  # Recorded, and the sweep goes on.
         row["error"] = f"{type(e).__name__}: {e}".replace("\n", " ")[:500]
