@@ -183,12 +183,20 @@ def test_precision_landing_decisions_follow_px4():
     s = load_scenario(None, ["guidance.kind: pad_marker", "camera.pitch_deg: -90",
                              "landing.threshold_m: 0.15"])
     p = pl.PrecisionLanding.from_scenario(s)
-    assert p.acceptance_radius_m == 0.15  # 0: the landing box
+    assert p.acceptance_radius_m == 0.075  # 0: half the landing box's half side
     assert p.descent_throttle_pct == pytest.approx(-100 * 0.5 / s.autopilot.max_vertical_speed_mps)
     assert pl.tracking_decision(p, 0.2, 3.0, True) == pl.HOLD  # off centre: hold, close in
-    assert pl.tracking_decision(p, 0.1, 3.0, False) == pl.HOLD  # filter not yet active
-    assert pl.tracking_decision(p, 0.1, 3.0, True) == pl.DESCEND
-    assert pl.tracking_decision(p, 0.1, 0.2, True) == pl.LAND
+    assert pl.tracking_decision(p, 0.05, 3.0, False) == pl.HOLD  # filter not yet active
+    assert pl.tracking_decision(p, 0.05, 3.0, True) == pl.DESCEND
+    assert pl.tracking_decision(p, 0.05, 0.2, True) == pl.LAND
+    # Low and off centre before the descent: climb to the approach height first; once the
+    # descent has begun, hold instead.
+    assert pl.tracking_decision(p, 0.2, 0.3, True) == pl.CLIMB
+    assert pl.tracking_throttle_pct(p, pl.CLIMB, 0.3) == pytest.approx(50.0 * 0.2)
+    assert pl.tracking_decision(p, 0.2, 0.3, True, descending=True) == pl.HOLD
+    assert pl.tracking_throttle_pct(p, pl.HOLD, 0.3) == 0.0
+    # Above the board's top (and the UAV's half height and 10 cm) no collision to guard.
+    assert p.clear_of_board(0.6) and not p.clear_of_board(0.3)
     # Lost: searches of search_timeout_s each, at most max_searches, then land in place.
     t, start, n = 0.0, math.nan, 0
     decisions = []

@@ -136,6 +136,8 @@ class KeypointCamera(SeededSystem, LeafSystem):
         self._compiled = self._occlusion_half_width <= 0 and (
             self._distortion is None or not np.any(self._distortion))
         self._plugin = plugin
+        if not plugin.seen_from_front:
+            self._points_M = np.ascontiguousarray(plugin.points_M, float)
         self._cue = cue
         self._period = period_s
         self._declare_seed(seed)
@@ -162,7 +164,9 @@ class KeypointCamera(SeededSystem, LeafSystem):
         platform = self._platform.Eval(context)
         cam = self._camera
         R_WC = X_WG.rotation().matrix() @ self._R_GC
-        if self._compiled:
+        if not self._plugin.seen_from_front:
+            points = self._project_on_face(X_WG, R_WC, platform, rng)
+        elif self._compiled:
             points = np.empty((len(self._corners_Q), 2))
             noise = rng.normal(0.0, cam.keypoint_noise_px, points.shape) \
                 if cam.keypoint_noise_px > 0 else np.zeros(points.shape)
@@ -179,3 +183,16 @@ class KeypointCamera(SeededSystem, LeafSystem):
                 self._occlusion_half_width, self._distortion, self._view_deg,
                 self._distortion_model)
         output.set_value(self._plugin.visible_points(points))
+
+    def _project_on_face(self, X_WG, R_WC, platform, rng) -> np.ndarray:
+        """A marker on the pad (not a board seen from its front): projected in its own frame
+        M, so the whole is culled only with the camera below its face or past the range."""
+        cam = self._camera
+        R_WQ, p_WQ = R_p_WQ_from_state(platform, self._cue)
+        X_QM = self._plugin.X_QM
+        R_WM = R_WQ @ X_QM.rotation().matrix()
+        p_WM = p_WQ + R_WQ @ X_QM.translation()
+        return project_keypoints_at(
+            self._K, R_WC, X_WG.translation(), R_WM, p_WM, self._points_M, cam.width,
+            cam.height, cam.keypoint_max_range_m, cam.keypoint_noise_px, rng, 0.0,
+            self._distortion, self._view_deg, self._distortion_model)

@@ -95,14 +95,14 @@ ESCAPE_CLEARANCE_M = 0.1
 # PID's and how (per axis), the platform's velocity in the world at the last valid frame,
 # since when the predicted touchdown has been inside the box (NaN: not), and whether it is
 # escaping a braking platform (0/1), and how many descents it has waved off; with precision
-# landing, how many searches it has begun, when the current one began (NaN: none) and the
-# height above the pad at the last valid estimate.
+# landing, how many searches it has begun, when the current one began (NaN: none), the
+# height above the pad at the last valid estimate and whether the descent has begun.
 _AXES = ("roll", "pitch", "yaw", "throttle")
 SelectorState = named_vector("SelectorState", [
     "mode", "last_valid_t", "tracking_start_t", "landing_latched", "threshold_t",
     "last_valid_fwd_m", "previous_fwd_error_m", "previous_side_error_m", "last_px_offset_x",
     ("override", _AXES), ("how", _AXES), ("platform_v_W", ("x", "y")), "inside_since_t",
-    "escaping", "waveoffs", "searches", "search_start_t", "last_height_m"])
+    "escaping", "waveoffs", "searches", "search_start_t", "last_height_m", "descending"])
 STATE_SIZE = SelectorState.size
 
 
@@ -527,7 +527,8 @@ def _track(params: ModeParams, s: SelectorState, t: float, cue_pose, uav_state,
         override[PITCH], how[PITCH] = -100.0, SET
         override[THROTTLE] = escape_throttle_pct(params.escape, seen.vert)
         how[THROTTLE] = SET
-    elif fwd_error < -params.controller.collision_margin_m:
+    elif fwd_error < -params.controller.collision_margin_m and not (
+            params.precision is not None and params.precision.clear_of_board(seen.vert)):
         mode = COLLISION
         # Pitch back relative to the pitch that keeps pace with the platform (at rest,
         # the paper's -10 %): an absolute -10 % at speed is a violent brake.
@@ -568,12 +569,13 @@ def _precision_track(params: ModeParams, s: SelectorState, t: float, fwd_error: 
     height = p.height_m(vert)
     s.last_height_m = height
     decision = precision.tracking_decision(p, math.hypot(fwd_error, side_error), height,
-                                           filter_active)
+                                           filter_active, s.descending > 0.5)
     if escaping:
         return False
     if decision == precision.LAND:
         return True
-    override[THROTTLE] = precision.tracking_throttle_pct(p, decision)
+    s.descending = float(s.descending > 0.5 or decision == precision.DESCEND)
+    override[THROTTLE] = precision.tracking_throttle_pct(p, decision, height)
     how[THROTTLE] = SET
     return False
 
@@ -587,6 +589,7 @@ def _search(params: ModeParams, s: SelectorState, t: float, uav_state, predictio
     decision, s.search_start_t, searches = precision.search_decision(
         p, t, s.last_height_m, s.search_start_t, int(s.searches))
     s.searches = searches
+    s.descending = 0.0  # a search ends the descent: the approach again once found
     if decision == precision.LAND_BLIND:
         s.landing_latched = 1.0
         return LANDING

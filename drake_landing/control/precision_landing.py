@@ -3,10 +3,12 @@ PrecLand navigator mode and ArduPilot's AC_PrecLand fly it: pure decisions the f
 selector takes once per tick (:mod:`drake_landing.control.flight_modes`).
 
 - Approach: the PIDs close the horizontal error to the pad centre at the altitude the UAV
-  has (throttle 0: the autopilot holds it).
-- Descend above the target: while within ``acceptance_radius_m`` of the pad centre (PX4's
-  PLD_HACC_RAD; by default the landing box's half side) descend at ``descent_speed_mps``;
-  further out hold the altitude again.
+  has (throttle 0: the autopilot holds it), climbing first to ``approach_height_m`` above
+  the pad if lower (clear of the deck's edge and the board).
+- Descend above the target: once within ``acceptance_radius_m`` of the pad centre (PX4's
+  PLD_HACC_RAD; by default half the landing box's half side, the margin the paper's
+  predictive trigger keeps) descend at ``descent_speed_mps``; off centre again, hold the
+  altitude while the PIDs close in (ArduPilot's PLND_XY_DIST_MAX).
 - Final approach: centred and below ``final_approach_height_m`` (PX4's PLD_FAPPR_ALT), the
   landing is latched (the scenario's landing throttle). Lost below it, land anyway.
 - Search: the marker unseen for ``target_timeout_s`` (PLD_BTOUT): climb to
@@ -23,12 +25,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from drake_landing.common.numeric import clip
+from drake_landing.cues import model
 
 if TYPE_CHECKING:
     from drake_landing.scenario.schema import Scenario
 
 # What a tick of precision landing decides.
-HOLD, DESCEND, LAND = "hold", "descend", "land"
+HOLD, CLIMB, DESCEND, LAND = "hold", "climb", "descend", "land"
+BOARD_CLEARANCE_M = 0.1  # the UAV's underside this far above the board's top: clear of it
 SEARCH, LAND_BLIND = "search", "land_blind"
 
 
@@ -38,6 +42,7 @@ class PrecisionLanding:
     acceptance_radius_m: float
     descent_throttle_pct: float  # the descent's command: -speed / the autopilot's at 100 %
     final_approach_height_m: float
+    approach_height_m: float
     target_timeout_s: float
     search_height_m: float
     search_timeout_s: float
@@ -45,6 +50,9 @@ class PrecisionLanding:
     climb_gain_pct_per_m: float  # the search's climb, on the UAV's own altitude
     # The UAV centre's height above the pad from the estimate's vert: height_offset + vert.
     height_offset_m: float
+    # Above this height over the pad the UAV clears the board (its top, the UAV's half
+    # height and a margin): no collision mode.
+    board_clear_height_m: float = 0.0
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> PrecisionLanding | None:
@@ -53,34 +61,47 @@ class PrecisionLanding:
         if not g.precision_landing:
             return None
         return cls(
-            acceptance_radius_m=g.acceptance_radius_m or s.landing.threshold_m,
+            acceptance_radius_m=g.acceptance_radius_m or 0.5 * s.landing.threshold_m,
             descent_throttle_pct=clip(-100.0 * g.descent_speed_mps
                                       / s.autopilot.max_vertical_speed_mps, -100, 0),
             final_approach_height_m=g.final_approach_height_m,
+            approach_height_m=g.approach_height_m,
             target_timeout_s=g.target_timeout_s, search_height_m=g.search_height_m,
             search_timeout_s=g.search_timeout_s, max_searches=g.max_searches,
             climb_gain_pct_per_m=s.controller.takeoff_gain_pct_per_m,
-            height_offset_m=s.cue.height_m - s.camera.offset_up_m)
+            height_offset_m=s.cue.height_m - s.camera.offset_up_m,
+            board_clear_height_m=s.cue.height_m + model.panel_size_m(s.cue) / 2
+            + s.uav.body_size_m[2] / 2 + BOARD_CLEARANCE_M)
 
     def height_m(self, vert_m: float) -> float:
         """The UAV centre's height above the pad from the estimate's vert (the cue origin
         below the camera)."""
         return self.height_offset_m + vert_m
 
+    def clear_of_board(self, vert_m: float) -> bool:
+        """Whether the UAV flies above the board (no collision with it to guard)."""
+        return self.height_m(vert_m) > self.board_clear_height_m
+
 
 def tracking_decision(p: PrecisionLanding, horizontal_error_m: float, height_m: float,
-                      filter_active: bool) -> str:
+                      filter_active: bool, descending: bool = False) -> str:
     """With the marker in view: HOLD the altitude (off centre, or the filter not yet
-    active), DESCEND (centred), or LAND (centred below the final approach height)."""
+    active), DESCEND (centred), or LAND (centred below the final approach height).
+    Before the descent has begun (not descending) a HOLD below the approach height climbs
+    to it (tracking_throttle_pct)."""
     centred = filter_active and horizontal_error_m <= p.acceptance_radius_m
     if not centred:
-        return HOLD
+        return HOLD if descending or height_m >= p.approach_height_m else CLIMB
     return LAND if height_m <= p.final_approach_height_m else DESCEND
 
 
-def tracking_throttle_pct(p: PrecisionLanding, decision: str) -> float:
-    """The throttle of a HOLD or DESCEND tick."""
-    return p.descent_throttle_pct if decision == DESCEND else 0.0
+def tracking_throttle_pct(p: PrecisionLanding, decision: str, height_m: float) -> float:
+    """The throttle of a HOLD, CLIMB or DESCEND tick (a climb on the vision's height)."""
+    if decision == DESCEND:
+        return p.descent_throttle_pct
+    if decision == CLIMB:
+        return clip(p.climb_gain_pct_per_m * (p.approach_height_m - height_m), 0, 100)
+    return 0.0
 
 
 def search_decision(p: PrecisionLanding, t: float, last_height_m: float,

@@ -302,10 +302,13 @@ class GuidanceConfig:
     kind: str = "vertical_cue"  # vertical_cue | pad_marker | fused
     # fused: the second camera's pitch, looking at the pad marker (the rest is camera's).
     pad_camera_pitch_deg: float = -90.0
-    # Descend only while the UAV is within this of the pad centre horizontally (PX4's
-    # PLD_HACC_RAD, 0.2 m); further, hold the altitude and close in. 0: the landing box's
-    # half side (landing.threshold_m), the paper's criterion.
+    # Begin the descent within this of the pad centre horizontally (PX4's PLD_HACC_RAD,
+    # 0.2 m); off centre again, hold the altitude and close in. 0: half the landing box's
+    # half side (landing.threshold_m), the margin the paper's predictive trigger keeps.
     acceptance_radius_m: float = 0.0
+    # The horizontal approach at least this high above the pad (the UAV's centre, by
+    # vision): clear of the deck's edge and the board; lower, it climbs first.
+    approach_height_m: float = 0.5
     descent_speed_mps: float = 0.5  # the descent above the marker (PX4's MPC_LAND_SPEED 0.7)
     # Below this height above the pad (the UAV's centre), centred: the final drop at
     # controller.landing_throttle_pct; lost below it: land anyway (PX4's PLD_FAPPR_ALT,
@@ -333,7 +336,7 @@ class GuidanceConfig:
         require(-90 <= self.pad_camera_pitch_deg <= 0, f"{name}.pad_camera_pitch_deg",
                 f"must be in [-90, 0] deg (got {self.pad_camera_pitch_deg})")
         for key in ("descent_speed_mps", "final_approach_height_m", "target_timeout_s",
-                    "search_height_m"):
+                    "search_height_m", "approach_height_m"):
             require_positive(getattr(self, key), f"{name}.{key}")
         for key in ("acceptance_radius_m", "search_timeout_s"):
             require_nonnegative(getattr(self, key), f"{name}.{key}")

@@ -156,14 +156,16 @@ def measure_frame_points(setup: EstimatorSetup, grey: np.ndarray | None,
     # A real lens: solve on where a pinhole camera would see the points (the corners
     # returned stay in the image, for the tracking crop).
     ideal = setup.ideal_points(corners)
-    pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.estimator, yaw_prior, R_LC=setup.R_LC)
+    front = setup.cue.seen_from_front
+    pose = pnp.estimate_pose(setup.K, p_Q, ideal, setup.estimator, yaw_prior, R_LC=setup.R_LC,
+                             seen_from_front=front)
     n = setup.cue.n_track_points
     if pose is None and len(p_Q) > n and seen[:n].all():
         # The outer points, farther from the centre, are the first to leave the level
         # camera's model (a board rolled with a deck, a bent print): the inner ones alone
         # may still fit it.
         pose = pnp.estimate_pose(setup.K, p_Q[:n], ideal[:n], setup.estimator, yaw_prior,
-                                 R_LC=setup.R_LC)
+                                 R_LC=setup.R_LC, seen_from_front=front)
     if pose is None:
         return None, None, None
     return pose, corners, np.asarray(points, float)
@@ -194,7 +196,8 @@ def reject_reason(setup: EstimatorSetup, grey: np.ndarray) -> str:
     ideal = setup.ideal_points(points[seen])
     reasons = []
     pose = pnp.estimate_pose(setup.K, setup.corners_Q[seen], ideal, setup.estimator,
-                             reasons=reasons, R_LC=setup.R_LC)
+                             reasons=reasons, R_LC=setup.R_LC,
+                             seen_from_front=setup.cue.seen_from_front)
     return "" if pose is not None else (reasons[-1] if reasons else "pnp_failed")
 
 

@@ -112,7 +112,8 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
                   params: EstimatorConfig = _DEFAULTS,
                   yaw_prior: tuple[float, float] | None = None,
                   reasons: list | None = None, reference: bool | None = None,
-                  R_LC: np.ndarray | None = None) -> CuePose | None:
+                  R_LC: np.ndarray | None = None, seen_from_front: bool = True
+                  ) -> CuePose | None:
     """PnP for ordered corners uv (N, 2) of cue points p_Q (N, 3); None if rejected.
     params: the estimator section (its acceptance limits, the level-camera switch and the
     corner noise that weighs the prior). yaw_prior = (yaw, standard deviation) in rad, from
@@ -124,7 +125,9 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     is no longer offered (a warning: the kernel's solve runs).
     R_LC: a camera pitched on its mount, its optical frame C in the mount's level frame L
     (right-down-forward; :func:`drake_landing.camera.gimbal_frame.camera_R_LC`): the pose is
-    L's, solved level (:func:`pitched_level_pose`) or in 6 DoF with L's roll and pitch."""
+    L's, solved level (:func:`pitched_level_pose`) or in 6 DoF with L's roll and pitch.
+    seen_from_front False (a marker on the pad, seen from above): no "behind_camera" and
+    "yaw_limit" refusals, which judge a board seen from its front."""
     def reject(reason):
         if reasons is not None:
             reasons.append(reason)
@@ -137,21 +140,22 @@ def estimate_pose(K: np.ndarray, p_Q: np.ndarray, uv: np.ndarray,
     if len(uv) < 4 or np.any(~np.isfinite(uv)):
         return reject("too_few_points")
     if params.level_camera and R_LC is not None:
-        return _pitched_level_pose(K, p_Q, uv, params, yaw_prior, R_LC, reject)
+        return _pitched_level_pose(K, p_Q, uv, params, yaw_prior, R_LC, reject,
+                                   seen_from_front)
     if params.level_camera:
-        return _level_pose(K, p_Q, uv, params, yaw_prior, reject)
+        return _level_pose(K, p_Q, uv, params, yaw_prior, reject, seen_from_front)
     # Points on one line (a side of the board alone in view) fix no pose: OpenCV's solvers
     # fail on them, or worse, answer.
     spread = np.linalg.svd(p_Q - p_Q.mean(axis=0), compute_uv=False)
     if spread[1] < 0.05 * spread[0]:
         return reject("too_few_points")
     try:
-        return _estimate_pose_6dof(K, p_Q, uv, params, reject, R_LC)
+        return _estimate_pose_6dof(K, p_Q, uv, params, reject, R_LC, seen_from_front)
     except cv2.error:  # a degenerate set OpenCV refuses: no pose, not a crash
         return reject("pnp_failed")
 
 
-def _level_pose(K, p_Q, uv, params, yaw_prior, reject):
+def _level_pose(K, p_Q, uv, params, yaw_prior, reject, front=True):
     """The level camera's pose by the compiled kernel, accepted as :func:`_accept` does."""
     out = np.empty(LevelFit.size)
     prior_yaw = prior_weight = 0.0
@@ -171,10 +175,10 @@ def _level_pose(K, p_Q, uv, params, yaw_prior, reject):
     # p_QC = -Ry(yaw) t
     pose = CuePose(fwd=-s * tx + c * tz, side=c * tx + s * tz, vert=ty, yaw=yaw,
                    reprojection_error_px=fit.rms_px, n_corners=len(uv))
-    return _judge(pose, params, reject)
+    return _judge(pose, params, reject, front)
 
 
-def _estimate_pose_6dof(K, p_Q, uv, params, reject, R_LC=None):
+def _estimate_pose_6dof(K, p_Q, uv, params, reject, R_LC=None, front=True):
     """A camera that is not level (no gimbal): OpenCV's PnP, its roll and pitch reported
     (those of its mount's frame L with R_LC). The planar two-fold ambiguity is left to the
     solver's choice."""
@@ -202,7 +206,8 @@ def _estimate_pose_6dof(K, p_Q, uv, params, reject, R_LC=None):
     R_CQ, _ = cv2.Rodrigues(rvec)
     R_QL = R_CQ.T if R_LC is None else R_CQ.T @ R_LC.T
     yaw, pitch, roll = yaw_pitch_roll_of(R_QL)
-    return _accept(K, p_Q, uv, params, yaw, R_CQ, -R_CQ.T @ tvec.ravel(), roll, pitch, reject)
+    return _accept(K, p_Q, uv, params, yaw, R_CQ, -R_CQ.T @ tvec.ravel(), roll, pitch, reject,
+                   front)
 
 
 def _pnp_candidates(K, p_Q, uv) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -262,7 +267,7 @@ def pitched_level_pose(K, p_Q, uv, R_LC, yaw_prior=None, corner_noise_px=0.3,
     return float(math.remainder(x[0], math.tau)), x[1:], float(np.sqrt(np.mean(errors ** 2)))
 
 
-def _pitched_level_pose(K, p_Q, uv, params, yaw_prior, R_LC, reject):
+def _pitched_level_pose(K, p_Q, uv, params, yaw_prior, R_LC, reject, front=True):
     """The level pose of a pitched camera (:func:`pitched_level_pose`), accepted as the
     level solve's is."""
     fit = pitched_level_pose(K, p_Q, uv, R_LC, yaw_prior, params.corner_noise_px)
@@ -270,10 +275,12 @@ def _pitched_level_pose(K, p_Q, uv, params, yaw_prior, R_LC, reject):
         return reject("pnp_failed")
     yaw, p_QC, _ = fit
     R_CQ = R_LC.T @ rot_y(yaw).T
-    return _accept(K, p_Q, uv, params, yaw, R_CQ, p_QC, 0.0, 0.0, reject)
+    if np.any((p_Q - p_QC) @ R_CQ.T[:, 2] <= 0):  # every point in front of the lens
+        return reject("behind_camera")
+    return _accept(K, p_Q, uv, params, yaw, R_CQ, p_QC, 0.0, 0.0, reject, front)
 
 
-def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject):
+def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject, front=True):
     """The pose of a 6-DoF fit (R_CQ = R_fit, the camera at p_QC in the cue frame), or None with
     the reason it is refused."""
     t_fit = -R_fit @ p_QC
@@ -287,10 +294,11 @@ def _accept(K, p_Q, uv, params, yaw, R_fit, p_QC, roll, pitch, reject):
         return reject("reprojection")
     pose = pose_from_level_camera(yaw, p_QC, rms, len(uv))
     pose.roll, pose.pitch = roll, pitch
-    return _judge(pose, params, reject)
+    return _judge(pose, params, reject, front)
 
 
-def _judge(pose: CuePose, params: EstimatorConfig, reject) -> CuePose | None:
+def _judge(pose: CuePose, params: EstimatorConfig, reject, front: bool = True
+           ) -> CuePose | None:
     """The pose, or None with the reason it is refused: not finite, its RMS reprojection
     error, behind the camera, beyond the yaw limit."""
     if not (math.isfinite(pose.fwd) and math.isfinite(pose.side) and math.isfinite(pose.vert)
@@ -299,6 +307,8 @@ def _judge(pose: CuePose, params: EstimatorConfig, reject) -> CuePose | None:
         return reject("pnp_failed")  # never a NaN or Inf pose, whatever the corners were
     if pose.reprojection_error_px > params.max_reprojection_error_px:
         return reject("reprojection")
+    if not front:
+        return pose
     if not pose.fwd > 0:
         return reject("behind_camera")
     if not abs(pose.yaw) < math.radians(params.max_abs_yaw_deg):

@@ -87,6 +87,10 @@ class Cue(abc.ABC):
 
     # What detect() takes: "grey" (H, W) uint8, or "rgb" (H, W, 3) uint8 for a colour cue.
     image: str = "grey"
+    # A board is seen from its front (the camera behind its plane, within the yaw limit:
+    # the pose solve refuses the rest); a marker on the pad is seen from above, from
+    # either side of that plane and at any heading.
+    seen_from_front: bool = True
 
     @abc.abstractmethod
     def detect(self, frame: np.ndarray, prior_box=None,

@@ -102,6 +102,7 @@ class PadMarkerCue(Cue):
     is read whole or not at all; either alone gives a pose."""
 
     kind = "pad_marker"
+    seen_from_front = False
 
     def __init__(self, config: CueConfig):
         super().__init__(config)
@@ -180,10 +181,20 @@ class PadMarkerCue(Cue):
                 out[4 * k:4 * k + 4] = np.nan
         return out
 
+    @property
+    def X_QM(self) -> RigidTransform:
+        """The marker's frame M (its face's centre, z into the pad) in the cue frame Q."""
+        return RigidTransform(R_QM, [0.0, self.config.height_m - PRINT_HEIGHT_M,
+                                     -self.config.forward_offset_m])
+
+    @property
+    def points_M(self) -> np.ndarray:
+        """The points in M (the synthetic camera culls by the marker's own face)."""
+        return self.X_QM.inverse().multiply(self.points_Q.T).T
+
     def visuals(self) -> list[Visual]:
         side = self.panel_size_m
-        X_QM = RigidTransform(R_QM, [0.0, self.config.height_m - PRINT_HEIGHT_M,
-                                     -self.config.forward_offset_m])
+        X_QM = self.X_QM
         mesh = Mesh(_marker_mesh(self.config.pad_marker_m, self.config.pad_nested_marker_m),
                     np.array([side, side, 1.0]))
         return [Visual("pad_marker", mesh, X_QM)]

@@ -35,14 +35,13 @@ class KalmanConfig:
     yaw_noise_deg: float = 0.5  # at zero range ...
     yaw_noise_deg_per_m: float = 0.6  # ... growing with the range
     # The pad marker's measurement (guidance.kind fused weighs it against the board's),
-    # seen from height h above it: horizontal (fwd, side) and height errors, and its yaw's.
-    # The closed forms of a tag's corners with 0.3 px of noise at 931 px focal length give
-    # 0.2 mm per m of height horizontally and 1.5 mm per m^2 in height for a 0.6 m tag.
-    pad_horizontal_noise_m: float = 0.003  # at zero height ...
+    # from height h above it: its horizontal (fwd, side) error at zero height, m ... (the
+    # rendered level solve: 1 cm of height at 3.7 m, a few mm horizontally)
+    pad_horizontal_noise_m: float = 0.003
     pad_horizontal_noise_per_m: float = 0.002  # ... growing with the height
-    pad_height_noise_m: float = 0.005  # at zero height ...
+    pad_height_noise_m: float = 0.005  # its height's error at zero height ...
     pad_height_noise_per_m2: float = 0.003  # ... growing with its square
-    pad_yaw_noise_deg: float = 0.3  # ... and in its yaw
+    pad_yaw_noise_deg: float = 0.3  # its yaw's error
     # A frame is fused if its normalized innovation squared (4 degrees of freedom) is within
     # this (18.5: the chi-square 0.999 quantile); its mirrored branch instead if that is
     # inside when the frame is not, or nearer by mirror_margin_nis; else it is refused.

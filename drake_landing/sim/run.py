@@ -198,8 +198,7 @@ def collect_result(landing: LandingDiagram, context, scenario: Scenario, termina
         "time_to_threshold_s": _finite_or_none(threshold_t - tracking_start),
         "tracking_start_s": _finite_or_none(tracking_start),
         "touchdown_time_s": sim_time if terminated else None,
-        "waveoffs": int(timing[2]),
-        "searches": int(timing[3]),
+        "waveoffs": int(timing[2]), "searches": int(timing[3]),
         **guidance_metrics(rows),
         "final_approach_sign_changes": final_approach_sign_changes(
             rows, forward_setpoint_m(scenario)),
