@@ -65,6 +65,8 @@ RUNS = {
     "touchdown": ("python analysis/touchdown.py --output DIR", "touchdown.json", "touchdown.md"),
     "robustness": ("python analysis/robustness.py --output DIR --set 'cue.outer_corners: "
                    f"false' {IDEAL}", "robustness.json", "robustness.md"),
+    "guidance_comparison": ("python analysis/guidance_comparison.py --output DIR",
+                            "guidance_comparison.json", "guidance_comparison.md"),
 }
 
 
@@ -376,6 +378,29 @@ def _touchdown(r: dict) -> str:
             f"{geometric}, {sum(d['disagree'] for d in scenarios)} called differently)")
 
 
+def _guidance(r: dict) -> str:
+    rows = [x for x in r["guidance_comparison"]["result"] if "(rendered)" not in x["cell"]]
+
+    def landed(guidance, start):
+        picked = [x for x in rows if x["guidance"] == guidance and x["start"] == start]
+        return _share(sum(x["landed"] for x in picked), sum(x["runs"] for x in picked))
+
+    def final_metre(guidance):
+        shares = sorted(x["final_metre_valid_share_median"] for x in rows
+                        if x["guidance"] == guidance and x["landed"]
+                        and x["final_metre_valid_share_median"] is not None)
+        return f"{100 * shares[len(shares) // 2]:.0f} %" if shares else "-"
+
+    cells = len({x["cell"] for x in rows})
+    return (f"{cells} cells (Table 2, envelope, ship SS4/5): from the paper's starts vertical "
+            f"cue {landed('vertical_cue', 'own')}, pad marker {landed('pad_marker', 'own')}, "
+            f"fused {landed('fused', 'own')}; from 5 m above the pad "
+            f"{landed('vertical_cue', 'handover')}, {landed('pad_marker', 'handover')}, "
+            f"{landed('fused', 'handover')}; final metre with a pose "
+            f"{final_metre('vertical_cue')} / {final_metre('pad_marker')} / "
+            f"{final_metre('fused')}")
+
+
 def _uav(r: dict) -> str:
     return ("hover, top speed, yaw rate and saturation as specified; Drake's `QuadrotorPlant` "
             "matched (tested)")
@@ -403,6 +428,8 @@ ROWS = [
     ("calibration and footage", _real_footage, "real_footage", "real footage",
      "real_footage.md"),
     ("touchdown as contact physics", _touchdown, "touchdown", "touchdown", "touchdown.md"),
+    ("the vertical cue against a pad marker", _guidance, "guidance_comparison",
+     "guidance comparison", "guidance_comparison.md"),
     ("the UAV and its autopilot", _uav, None, "UAV model", "uav_model.md"),
     ("Gymnasium environment", _gymnasium, "gymnasium", "Gymnasium", "gymnasium.md"),
     ("speed", _speed, "speed", "performance", "performance.md"),

@@ -9,6 +9,7 @@ platform:
 guidance:
   kind: pad_marker
 camera:
-  pitch_deg: -90.0
+  pitch_deg: -90.0  # straight down, on the gimbal ...
+  offset_forward_m: 0.0  # ... under the centre of mass, as on precision-landing rigs
 landing:
   threshold_m: 0.15

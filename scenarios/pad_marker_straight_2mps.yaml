@@ -10,7 +10,8 @@ platform:
 guidance:
   kind: pad_marker
 camera:
-  pitch_deg: -90.0  # straight down, on the gimbal
+  pitch_deg: -90.0  # straight down, on the gimbal ...
+  offset_forward_m: 0.0  # ... under the centre of mass, as on precision-landing rigs
 initial:
   forward_m: -1.0
   side_m: 0.5

@@ -195,6 +195,11 @@ def test_precision_landing_decisions_follow_px4():
     assert pl.tracking_throttle_pct(p, pl.CLIMB, 0.3) == pytest.approx(50.0 * 0.2)
     assert pl.tracking_decision(p, 0.2, 0.3, True, descending=True) == pl.HOLD
     assert pl.tracking_throttle_pct(p, pl.HOLD, 0.3) == 0.0
+    # A descent begun goes on inside the box (0.15 m), and reaches the final approach only
+    # within the acceptance radius again.
+    assert pl.tracking_decision(p, 0.12, 3.0, True, descending=True) == pl.DESCEND
+    assert pl.tracking_decision(p, 0.12, 3.0, True, descending=False) == pl.HOLD
+    assert pl.tracking_decision(p, 0.12, 0.2, True, descending=True) == pl.HOLD
     # Above the board's top (and the UAV's half height and 10 cm) no collision to guard.
     assert p.clear_of_board(0.6) and not p.clear_of_board(0.3)
     # Lost: searches of search_timeout_s each, at most max_searches, then land in place.
@@ -210,6 +215,17 @@ def test_precision_landing_decisions_follow_px4():
     assert first_blind * 0.1 == pytest.approx(3 * 10.0, abs=0.5)
     # Lost in the final approach: land anyway (PX4's PLD_FAPPR_ALT).
     assert pl.search_decision(p, 0.0, 0.2, math.nan, 0)[0] == pl.LAND_BLIND
+
+
+def test_a_pad_cameras_frame_is_moved_to_the_board_cameras_place():
+    """The fused guidance's pad camera sits under the centre, the board's 8 cm ahead: the
+    pad's frame as the board camera would take it (the truth's relative pose of a camera
+    moved along its heading)."""
+    X_WG = RigidTransform(RollPitchYaw(0, 0, 0.3), [0.2, -0.1, 2.0])
+    moved = X_WG @ RigidTransform([0.08, 0.0, 0.0])
+    z = model.relative_pose(X_WG @ RigidTransform(R_GC), X_WQ)
+    np.testing.assert_allclose(rs.moved_frame(z, 0.08), model.relative_pose(
+        moved @ RigidTransform(R_GC), X_WQ), atol=1e-12)
 
 
 def test_the_fused_frame_weighs_each_by_its_covariance():

@@ -445,9 +445,11 @@ def _takeoff(params: ModeParams, s: SelectorState, uav_state, valid: bool,
 
 
 def landing_throttle_pct(params: ModeParams, deck_heave) -> float:
-    """The descent's throttle: the landing's, plus the heave followed's rate."""
-    return clip(params.controller.landing_throttle_pct + heave_follow(params, deck_heave)[1],
-                -100, 100)
+    """The descent's throttle: the landing's (the precision landing's: its descent speed to
+    the touchdown, as PX4 lands), plus the heave followed's rate."""
+    base = params.controller.landing_throttle_pct if params.precision is None \
+        else params.precision.descent_throttle_pct
+    return clip(base + heave_follow(params, deck_heave)[1], -100, 100)
 
 
 def _landing(params: ModeParams, s: SelectorState, uav_state, valid: bool,

@@ -7,10 +7,13 @@ selector takes once per tick (:mod:`drake_landing.control.flight_modes`).
   the pad if lower (clear of the deck's edge and the board).
 - Descend above the target: once within ``acceptance_radius_m`` of the pad centre (PX4's
   PLD_HACC_RAD; by default half the landing box's half side, the margin the paper's
-  predictive trigger keeps) descend at ``descent_speed_mps``; off centre again, hold the
-  altitude while the PIDs close in (ArduPilot's PLND_XY_DIST_MAX).
+  predictive trigger keeps) descend at ``descent_speed_mps``, on while within the landing
+  box's half side; further off, hold the altitude while the PIDs close in (ArduPilot's
+  PLND_XY_DIST_MAX).
 - Final approach: centred and below ``final_approach_height_m`` (PX4's PLD_FAPPR_ALT), the
-  landing is latched (the scenario's landing throttle). Lost below it, land anyway.
+  landing is latched: the descent goes on at its speed to the touchdown (PX4's land speed;
+  not the paper's drop), the PIDs still correcting while the marker is seen. Lost below
+  it, land anyway.
 - Search: the marker unseen for ``target_timeout_s`` (PLD_BTOUT): climb to
   ``search_height_m`` (PLD_SRCH_ALT) and wait ``search_timeout_s`` (PLD_SRCH_TOUT) over the
   platform's last known course, or fly above the pad the relative-state filter predicts
@@ -40,6 +43,7 @@ SEARCH, LAND_BLIND = "search", "land_blind"
 class PrecisionLanding:
     """The precision landing's parameters (guidance section) and what it derives."""
     acceptance_radius_m: float
+    hold_radius_m: float  # off centre by more, a descent begun holds its altitude
     descent_throttle_pct: float  # the descent's command: -speed / the autopilot's at 100 %
     final_approach_height_m: float
     approach_height_m: float
@@ -62,6 +66,7 @@ class PrecisionLanding:
             return None
         return cls(
             acceptance_radius_m=g.acceptance_radius_m or 0.5 * s.landing.threshold_m,
+            hold_radius_m=max(g.acceptance_radius_m, s.landing.threshold_m),
             descent_throttle_pct=clip(-100.0 * g.descent_speed_mps
                                       / s.autopilot.max_vertical_speed_mps, -100, 0),
             final_approach_height_m=g.final_approach_height_m,
@@ -85,14 +90,19 @@ class PrecisionLanding:
 
 def tracking_decision(p: PrecisionLanding, horizontal_error_m: float, height_m: float,
                       filter_active: bool, descending: bool = False) -> str:
-    """With the marker in view: HOLD the altitude (off centre, or the filter not yet
-    active), DESCEND (centred), or LAND (centred below the final approach height).
-    Before the descent has begun (not descending) a HOLD below the approach height climbs
-    to it (tracking_throttle_pct)."""
-    centred = filter_active and horizontal_error_m <= p.acceptance_radius_m
-    if not centred:
-        return HOLD if descending or height_m >= p.approach_height_m else CLIMB
-    return LAND if height_m <= p.final_approach_height_m else DESCEND
+    """With the marker in view: DESCEND once within the acceptance radius, and on while
+    within the hold radius; HOLD the altitude further off (or with the filter not yet
+    active), and at the final approach height until within the acceptance radius; then
+    LAND. Before the descent has begun, off centre below the approach height: CLIMB to it
+    (tracking_throttle_pct)."""
+    if not filter_active:
+        return HOLD
+    accepted = horizontal_error_m <= p.acceptance_radius_m
+    if accepted and height_m <= p.final_approach_height_m:
+        return LAND
+    if accepted or (descending and horizontal_error_m <= p.hold_radius_m):
+        return DESCEND if height_m > p.final_approach_height_m else HOLD
+    return HOLD if descending or height_m >= p.approach_height_m else CLIMB
 
 
 def tracking_throttle_pct(p: PrecisionLanding, decision: str, height_m: float) -> float:

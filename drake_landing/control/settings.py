@@ -300,19 +300,24 @@ class GuidanceConfig:
     and wait) when it is lost, at most max_searches times, then land where it is."""
 
     kind: str = "vertical_cue"  # vertical_cue | pad_marker | fused
-    # fused: the second camera's pitch, looking at the pad marker (the rest is camera's).
+    # fused: the second camera's pitch, looking at the pad marker (the rest is camera's) ...
     pad_camera_pitch_deg: float = -90.0
+    # ... and its mount ahead of the centre of mass (m; 0: under the centre, where a
+    # precision-landing camera sits, the marker below it to the last centimetres).
+    pad_camera_offset_forward_m: float = 0.0
     # Begin the descent within this of the pad centre horizontally (PX4's PLD_HACC_RAD,
-    # 0.2 m); off centre again, hold the altitude and close in. 0: half the landing box's
-    # half side (landing.threshold_m), the margin the paper's predictive trigger keeps.
+    # 0.2 m), go on while within the landing box (landing.threshold_m), hold the altitude
+    # further off; the final approach only within it again. 0: half the landing box's half
+    # side, the margin the paper's predictive trigger keeps.
     acceptance_radius_m: float = 0.0
     # The horizontal approach at least this high above the pad (the UAV's centre, by
     # vision): clear of the deck's edge and the board; lower, it climbs first.
     approach_height_m: float = 0.5
     descent_speed_mps: float = 0.5  # the descent above the marker (PX4's MPC_LAND_SPEED 0.7)
-    # Below this height above the pad (the UAV's centre), centred: the final drop at
-    # controller.landing_throttle_pct; lost below it: land anyway (PX4's PLD_FAPPR_ALT,
-    # ArduPilot's PLND_ALT_MIN 0.75 m).
+    # Below this height above the pad (the UAV's centre), centred: the landing is latched,
+    # descending on at descent_speed_mps to the touchdown (PX4's land speed; not the
+    # paper's drop, controller.landing_throttle_pct); lost below it: land anyway (PX4's
+    # PLD_FAPPR_ALT, ArduPilot's PLND_ALT_MIN 0.75 m).
     final_approach_height_m: float = 0.25
     # The marker unseen this long: search (PX4's PLD_BTOUT, 5 s; shorter here, a moving
     # pad leaves the view fast).

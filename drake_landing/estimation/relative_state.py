@@ -216,6 +216,14 @@ def pad_measurement_noise(params: KfParams, z, cue_height_m: float) -> np.ndarra
     return np.diag([s_h ** 2, s_h ** 2, s_v ** 2, s_y ** 2])
 
 
+def moved_frame(z, forward_m: float) -> np.ndarray:
+    """A frame [fwd, side, vert, yaw] as a camera forward_m further ahead along its heading
+    would take it (the fused guidance's pad camera seen from the board camera's place)."""
+    fwd, side, vert, yaw = (float(v) for v in z)
+    return np.array([fwd - forward_m * math.cos(yaw), side - forward_m * math.sin(yaw), vert,
+                     yaw])
+
+
 def fuse_frames(params: KfParams, board_z, pad_z, cue_height_m: float) -> np.ndarray:
     """One frame from the board's and the pad marker's of the same instant, each weighed by
     its measurement covariance (measurement_noise, pad_measurement_noise): the information

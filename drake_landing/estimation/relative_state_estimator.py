@@ -41,6 +41,9 @@ class RelativeStateSetup:
     """The filter's model, whose ``kalman`` section also holds the system's thresholds."""
     kf: rs.KfParams
     cue_height_m: float = 0.25  # the cue frame's origin above the pad (the pad marker's noise)
+    # The board's camera ahead of the pad camera's (guidance.kind fused): the pad frames are
+    # moved there, the camera the filter's measurement model has.
+    pad_camera_behind_m: float = 0.0
 
     @property
     def kalman(self) -> KalmanConfig:
@@ -73,7 +76,9 @@ class RelativeStateSetup:
             odometry_velocity_sigma_mps=max(s.odometry.velocity_noise_mps, 0.01),
             odometry_yaw_sigma_rad=max(math.radians(s.odometry.yaw_noise_deg), 1e-3),
             history=max(2, math.ceil(k.history_s / T) + 1), **deck_model(s)),
-            cue_height_m=s.cue.height_m)
+            cue_height_m=s.cue.height_m,
+            pad_camera_behind_m=s.camera.offset_forward_m
+            - s.guidance.pad_camera_offset_forward_m)
 
 
 def deck_model(s: Scenario) -> dict:
@@ -188,8 +193,9 @@ class RelativeStateEstimator(LeafSystem):
     - ``measurement_time`` (1, s): its ``raw_capture_time``.
     - ``odometry`` (7): from :class:`drake_landing.vehicle.odometry.UavOdometry`.
     - ``pad_measurement`` (10), ``pad_measurement_time`` (1, s): the pad marker's estimator's
-      (``guidance.kind: fused``): a frame captured with the board's is fused with it by
-      their covariances (:func:`~drake_landing.estimation.relative_state.fuse_frames`), a
+      (``guidance.kind: fused``), moved to the board camera's place
+      (:func:`~drake_landing.estimation.relative_state.moved_frame`): a frame captured with
+      the board's is fused with it by their covariances (:func:`~drake_landing.estimation.relative_state.fuse_frames`), a
       newer one alone is the tick's frame. Unconnected: the board's only.
     - ``cue_pose`` (10): the ``cue_pose`` layout, ``fwd, side, vert, yaw`` predicted to now;
       ``valid`` while a frame was fused within ``kalman.coast_s``; ``filter_active`` once
@@ -318,13 +324,14 @@ class RelativeStateEstimator(LeafSystem):
             return frame, capture_tick
         extra.pad_captured_s = captured_s
         pad_tick = round(captured_s / self._setup.kf.period_s)
+        pad_frame = rs.moved_frame(pad.pose, self._setup.pad_camera_behind_m)
         if frame is not None and pad_tick == capture_tick:
-            return rs.fuse_frames(self._setup.kf, frame, pad.pose,
+            return rs.fuse_frames(self._setup.kf, frame, pad_frame,
                                   self._setup.cue_height_m), capture_tick
         if frame is not None and capture_tick > pad_tick:
             return frame, capture_tick
         extra.image = pad.image
-        return np.asarray(pad.pose, float), pad_tick
+        return pad_frame, pad_tick
 
     def _update(self, context, discrete_state):
         result, extra, _, _ = self._step_cache.Eval(context)

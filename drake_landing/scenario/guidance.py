@@ -5,7 +5,8 @@ each camera chain of the diagram, the primary first.
 - ``pad_marker``: the AprilTag on the pad (:mod:`drake_landing.cues.pad_marker`) through
   the scenario's camera (pitched down, ``camera.pitch_deg``);
 - ``fused``: both, the board through the camera and the marker through a second camera of
-  the same kind pitched by ``guidance.pad_camera_pitch_deg``.
+  the same kind pitched by ``guidance.pad_camera_pitch_deg``, mounted
+  ``guidance.pad_camera_offset_forward_m`` ahead of the centre of mass.
 
 The board stays on the vehicle whatever the guidance (the same platform for every variant).
 """
@@ -36,7 +37,8 @@ def views(s: Scenario) -> list[Scenario]:
     pad = dataclasses.replace(s, cue=pad_marker_cue(s.cue))
     if kind == "pad_marker":
         return [pad]
-    pad_camera = dataclasses.replace(s.camera, pitch_deg=s.guidance.pad_camera_pitch_deg)
+    pad_camera = dataclasses.replace(s.camera, pitch_deg=s.guidance.pad_camera_pitch_deg,
+                                     offset_forward_m=s.guidance.pad_camera_offset_forward_m)
     return [s, dataclasses.replace(pad, camera=pad_camera)]
 
 

@@ -26,7 +26,10 @@ ENVELOPE = (("latency_s", 0.2), ("latency_s", 0.4), ("braking_mps2", 3.0),
 SEA_STATES = (4, 5)
 VARIANTS = {
     "vertical_cue": ["guidance.kind: vertical_cue"],
-    "pad_marker": ["guidance.kind: pad_marker", "camera.pitch_deg: -90"],
+    # The camera looking down sits under the centre of mass, as on precision-landing rigs
+    # (the fused guidance's second camera too: guidance.pad_camera_offset_forward_m).
+    "pad_marker": ["guidance.kind: pad_marker", "camera.pitch_deg: -90",
+                   "camera.offset_forward_m: 0"],
     "fused": ["guidance.kind: fused"],
 }
 HANDOVER_HEIGHT_M = 5.0
