@@ -195,8 +195,9 @@ class RelativeStateEstimator(LeafSystem):
     - ``pad_measurement`` (10), ``pad_measurement_time`` (1, s): the pad marker's estimator's
       (``guidance.kind: fused``), moved to the board camera's place
       (:func:`~drake_landing.estimation.relative_state.moved_frame`): a frame captured with
-      the board's is fused with it by their covariances (:func:`~drake_landing.estimation.relative_state.fuse_frames`), a
-      newer one alone is the tick's frame. Unconnected: the board's only.
+      the board's is fused with it by their covariances
+      (:func:`~drake_landing.estimation.relative_state.fuse_frames`), a newer one alone is
+      the tick's frame. Unconnected: the board's only.
     - ``cue_pose`` (10): the ``cue_pose`` layout, ``fwd, side, vert, yaw`` predicted to now;
       ``valid`` while a frame was fused within ``kalman.coast_s``; ``filter_active`` once
       ``kalman.min_updates`` frames are fused and the platform's speed is known to
