@@ -162,6 +162,7 @@ def test_real_photographs_of_printed_tags_agree_with_the_apriltag_library():
     assert max(errors) < 0.25
 
 
+@pytest.mark.slow
 def test_a_rendered_downward_view_gives_the_pose_within_a_centimetre():
     """Drake's renderer, the pad marker from 1-4 m above it through the gimballed camera
     looking down: the estimator's level solve within 1 cm horizontally, 0.5 % of the height
@@ -268,6 +269,7 @@ def _land(tmp_path, name, extra=()):
     return json.loads((out / "result.json").read_text())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["pad_marker_straight_2mps", "pad_marker_stationary",
                                   "fused_straight_2mps"])
 def test_each_guidances_shipped_scenario_lands_in_the_box(tmp_path, name):
@@ -279,6 +281,7 @@ def test_each_guidances_shipped_scenario_lands_in_the_box(tmp_path, name):
         assert result["searches"] == 1  # nothing in view after take-off: climbed, found it
 
 
+@pytest.mark.slow
 def test_the_pad_marker_from_the_papers_start_on_a_moving_platform_is_never_seen(tmp_path):
     """The limit the paper claims for its cue: a downward camera taking off 3 m behind a
     pad driving away at 2 m/s never has it in view; PX4's searches run out (3 of 10 s)
@@ -289,6 +292,7 @@ def test_the_pad_marker_from_the_papers_start_on_a_moving_platform_is_never_seen
     assert result["searches"] == 3 and result["time_to_threshold_s"] is None
 
 
+@pytest.mark.slow
 def test_estimate_gives_landing_targets_from_a_camera_looking_down(tmp_path, capsys):
     """Rendered views of the nested pad marker from a camera fixed looking straight down on
     a level body, 1-3 m above the pad: ``estimate --pad-marker 600,120 --camera-pitch-deg
@@ -322,3 +326,21 @@ def test_estimate_gives_landing_targets_from_a_camera_looking_down(tmp_path, cap
             math.radians(1)
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["camera"] == "fixed, pitch -90 deg"
+
+
+@pytest.mark.slow
+def test_the_rendered_marker_is_read_from_20_m_and_not_from_30_m():
+    """Drake's renderer with the realistic look, the 0.6 m tag straight below (nested): read
+    from 20 m in every view (27.6 px a side), from none at 30 m (18.5 px), the keypoint
+    camera's 24 px threshold (23 px: 24 m) between; the nested tag alone from 4 m down."""
+    renderer = CueRenderer(overrides=["guidance.kind: pad_marker", "camera.pitch_deg: -90",
+                                      "camera.render_window: false"])
+    from drake_landing.cue_pose.estimator import measure_frame_points
+    for height_m, expected in ((20.0, True), (30.0, False)):
+        for side in (0.0, 0.5):
+            grey, _ = renderer.render(1.0, side, height_m - 0.25, 0.1)
+            assert (measure_frame_points(renderer.setup, grey, None, None)[0] is not None) \
+                == expected, (height_m, side)
+    grey, _ = renderer.render(1.0, 0.0, 4.0 - 0.25, 0.0)
+    _, _, points = measure_frame_points(renderer.setup, grey, None, None)
+    assert np.isfinite(points[4:]).all()  # the nested tag read at 4 m too

@@ -128,10 +128,11 @@ def markdown(rows: list[dict]) -> str:
         out.append(f"| {name} | " + " | ".join(
             f"{by[(name, g, s)]['landed']} / {by[(name, g, s)]['runs']}"
             if (name, g, s) in by else "-" for g, s in keys) + " |")
-    totals = [(sum(by[(n, g, s)]["landed"] for n in cell_names if (n, g, s) in by),
-               sum(by[(n, g, s)]["runs"] for n in cell_names if (n, g, s) in by))
+    swept = [n for n in cell_names if "(rendered)" not in n]
+    totals = [(sum(by[(n, g, s)]["landed"] for n in swept if (n, g, s) in by),
+               sum(by[(n, g, s)]["runs"] for n in swept if (n, g, s) in by))
               for g, s in keys]
-    out.append("| all | " + " | ".join(f"{a} / {b}" for a, b in totals) + " |")
+    out.append("| all, keypoints | " + " | ".join(f"{a} / {b}" for a, b in totals) + " |")
     out += ["", "| sweep | landed | safe | time to threshold (s) | error p50 / p95 (cm) | "
             "first pose at (m) | final metre with a pose | losses / searches a run | "
             "no touchdown |", "|---|---|---|---|---|---|---|---|---|"]
