@@ -32,21 +32,33 @@ def test_registry_matches_the_config_kinds():
 SIZED_CHECKERBOARD = ["cue.rows: 5", "cue.cols: 6", "cue.square_m: 0.08"]
 
 
-@pytest.mark.parametrize("kind,extra", [(k, []) for k in sorted(CUES)]
-                         + [("checkerboard", SIZED_CHECKERBOARD)])
+# The pad marker, chosen by guidance.kind, is read from above by a camera looking down.
+PAD_MARKER = ["guidance.kind: pad_marker", "camera.pitch_deg: -90", "camera.offset_forward_m: 0"]
+
+
+@pytest.mark.parametrize("kind,extra", [(k, []) for k in sorted(settings.CUE_KINDS)]
+                         + [("checkerboard", SIZED_CHECKERBOARD),
+                            (settings.PAD_MARKER_KIND, PAD_MARKER)])
 @pytest.mark.slow
 def test_every_cue_honours_the_contract(kind, extra):
-    renderer = CueRenderer(overrides=[f"cue.kind: {kind}", *extra])
+    assert set(CUES) == {*settings.CUE_KINDS, settings.PAD_MARKER_KIND}  # each one here
+    board = kind != settings.PAD_MARKER_KIND
+    renderer = CueRenderer(overrides=[f"cue.kind: {kind}"] * board + extra)
     cue = renderer.setup.cue
     assert cue.kind == kind
     p = cue.points_Q
     assert p.ndim == 2 and p.shape[1] == 3 and len(p) >= cue.min_points >= 4
-    np.testing.assert_allclose(p[:, 2], 0.0)  # on the board's plane
-    np.testing.assert_allclose(p.mean(axis=0)[:2], 0.0, atol=1e-12)  # Q at the centre
+    if board:
+        np.testing.assert_allclose(p[:, 2], 0.0)  # on the board's plane
+        np.testing.assert_allclose(p.mean(axis=0)[:2], 0.0, atol=1e-12)  # Q at the centre
+    else:  # on the pad's plane, centred on the pad below the board's frame
+        np.testing.assert_allclose(p[:, 1], p[0, 1])
+        np.testing.assert_allclose(p.mean(axis=0)[[0, 2]], [0.0, -1.0], atol=1e-12)
     assert cue.panel_size_m >= cue.pattern_width_m > 0
     assert all(isinstance(v, Visual) for v in cue.visuals()) and cue.visuals()
     # Found where it is in a rendered frame, in the fixed order, nothing in an empty one.
-    grey, truth = renderer.render(3.0, 0.2, -0.1, math.radians(8))
+    grey, truth = renderer.render(*((3.0, 0.2, -0.1, math.radians(8)) if board
+                                    else (1.1, 0.1, 1.5, math.radians(8))))
     detection = cue.detect(grey)
     assert detection is not None and detection.corners.shape == (len(p), 2)
     expected = renderer.projected_corners(truth)

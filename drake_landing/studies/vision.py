@@ -12,7 +12,7 @@ import time
 
 import cv2
 import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from drake_landing.camera import camera_model
 from drake_landing.camera.keypoint_camera import X_GC
@@ -61,9 +61,12 @@ class CueRenderer:
         return x
 
     def truth(self) -> np.ndarray:
-        """The camera's ground-truth pose relative to the cue in the current context."""
+        """The camera's ground-truth pose relative to the cue in the current context (of
+        its mount's level frame, for a camera pitched on it)."""
         X_WC = self.landing.camera.body_pose_in_world_output_port().Eval(
             self.landing.camera.GetMyContextFromRoot(self.context))
+        if self.setup.R_LC is not None:
+            X_WC = X_WC @ RigidTransform(RotationMatrix(self.setup.R_LC.T), [0.0, 0.0, 0.0])
         return cue_model.relative_pose(X_WC, self.X_WQ)
 
     def render(self, fwd: float, side: float, vert: float, yaw: float):
@@ -101,6 +104,8 @@ class CueRenderer:
         """Where the cue's points really are in the image, for a ground-truth pose."""
         fwd, side, vert, yaw = truth
         R_CQ = RollPitchYaw(0.0, yaw, 0.0).ToRotationMatrix().matrix().T
+        if self.setup.R_LC is not None:  # a camera pitched on its mount
+            R_CQ = self.setup.R_LC.T @ R_CQ
         t_C = -R_CQ @ np.array([-side, -vert, -fwd])
         return camera_model.project(self.setup.K, R_CQ, t_C, self.setup.corners_Q)
 
