@@ -369,16 +369,17 @@ def step(params: ModeParams, state: np.ndarray, t: float, cue_pose: np.ndarray,
     lost = (t - s.last_valid_t) > params.lost_timeout_s + 1e-9
     if valid:
         s.search_start_t = math.nan
-    if lost and params.precision is not None and s.landing_latched < 0.5:
-        mode = _search(params, s, t, uav_state, prediction, disturbance_tilt_pct, override,
-                       how)
     if s.landing_latched > 0 and valid and s.waveoffs < params.controller.max_waveoffs:
         _wave_off(params, s, cue_pose, uav_state, deck_heave)
     if s.landing_latched > 0:
         mode = LANDING
         _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how, deck_heave)
     elif lost and params.precision is not None:
-        pass  # searching (_search)
+        mode = _search(params, s, t, uav_state, prediction, disturbance_tilt_pct, override,
+                       how)
+        if mode == LANDING:  # lost in the final approach, or out of searches
+            _landing(params, s, uav_state, valid, disturbance_tilt_pct, override, how,
+                     deck_heave)
     elif lost and prediction is not None and prediction[0] > 0.5 and bool(  # trusted
             np.all(np.isfinite(prediction))):
         mode = SCANNING

@@ -62,7 +62,7 @@ class PrecisionLanding:
     def from_scenario(cls, s: Scenario) -> PrecisionLanding | None:
         """The parameters for a scenario whose guidance flies it, else None."""
         g = s.guidance
-        if not g.precision_landing:
+        if not g.uses_pad_marker:
             return None
         return cls(
             acceptance_radius_m=g.acceptance_radius_m or 0.5 * s.landing.threshold_m,

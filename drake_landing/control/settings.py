@@ -327,12 +327,8 @@ class GuidanceConfig:
     max_searches: int = 3  # then land where it is (PX4's PLD_MAX_SRCH; ArduPilot's RET_MAX 4)
 
     @property
-    def precision_landing(self) -> bool:
-        """Whether the modes fly the precision landing (the pad marker's guidance)."""
-        return self.kind != "vertical_cue"
-
-    @property
     def uses_pad_marker(self) -> bool:
+        """Whether the pad marker is read, and with it the precision landing flown."""
         return self.kind != "vertical_cue"
 
     def validate(self, name: str = "guidance") -> None:

@@ -43,19 +43,18 @@ MAX_VIEW_ANGLE_DEG = 70.0
 R_QM = RotationMatrix(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]))
 
 
-def tag_corners_P(side_m: float) -> np.ndarray:
-    """(4, 3) corners of a tag centred on the pad (platform frame P, on its surface), in
-    OpenCV's order as seen from above with the platform's forward at the image top:
+def tag_corners_M(side_m: float) -> np.ndarray:
+    """(4, 3) corners of a tag centred in the marker frame M (x right, y down as the camera
+    looking down sees it, the platform's forward at the image top), in OpenCV's order:
     top-left, top-right, bottom-right, bottom-left."""
     a = side_m / 2
-    return np.array([[a, a, 0.0], [a, -a, 0.0], [-a, -a, 0.0], [-a, a, 0.0]])
+    return np.array([[-a, -a, 0.0], [a, -a, 0.0], [a, a, 0.0], [-a, a, 0.0]])
 
 
-def corners_Q(cue: CueConfig, side_m: float) -> np.ndarray:
-    """A tag's corners (tag_corners_P) in the cue frame Q: p_Q = (-y_P, h - z_P, x_P - f)."""
-    p = tag_corners_P(side_m)
-    return np.column_stack([-p[:, 1], cue.height_m - p[:, 2] - PRINT_HEIGHT_M,
-                            p[:, 0] - cue.forward_offset_m])
+def X_QM(cue: CueConfig) -> RigidTransform:
+    """The marker's frame M (its face's centre on the pad, z into the pad) in the cue
+    frame Q."""
+    return RigidTransform(R_QM, [0.0, cue.height_m - PRINT_HEIGHT_M, -cue.forward_offset_m])
 
 
 def marker_texture(outer_m: float, nested_m: float) -> np.ndarray:
@@ -111,7 +110,8 @@ class PadMarkerCue(Cue):
         if config.pad_nested_marker_m > 0:
             self._sizes.append(config.pad_nested_marker_m)
             self._ids = [OUTER_ID, INNER_ID]
-        self._points_Q = np.concatenate([corners_Q(config, m) for m in self._sizes])
+        self._points_M = np.concatenate([tag_corners_M(m) for m in self._sizes])
+        self._points_Q = X_QM(config).multiply(self._points_M.T).T
         parameters = cv2.aruco.DetectorParameters()
         # The AprilTag library's own quad fit: its corners on real photographs to 0.14 px
         # (cornerSubPix, made for saddle points, pulls a tag's outer corners in: 9 cm of
@@ -183,14 +183,13 @@ class PadMarkerCue(Cue):
 
     @property
     def X_QM(self) -> RigidTransform:
-        """The marker's frame M (its face's centre, z into the pad) in the cue frame Q."""
-        return RigidTransform(R_QM, [0.0, self.config.height_m - PRINT_HEIGHT_M,
-                                     -self.config.forward_offset_m])
+        """The marker's frame M in the cue frame Q (:func:`X_QM`)."""
+        return X_QM(self.config)
 
     @property
     def points_M(self) -> np.ndarray:
         """The points in M (the synthetic camera culls by the marker's own face)."""
-        return self.X_QM.inverse().multiply(self.points_Q.T).T
+        return self._points_M
 
     def visuals(self) -> list[Visual]:
         side = self.panel_size_m
